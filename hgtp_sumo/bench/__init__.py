@@ -1,0 +1,39 @@
+"""Benchmarks behind ``hgtp-sumo bench WHAT``: each module has ``run(args) -> list[Figure]``.
+
+Figures are printed one per line as ``name: value unit`` and, with ``--json FILE``, written as
+``{"name": {"value": v, "unit": u}, ...}``. Benchmarks measure; tests check correctness.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+
+@dataclass(frozen=True, slots=True)
+class Figure:
+    name: str
+    value: float
+    unit: str
+
+    def line(self) -> str:
+        v = self.value
+        text = f"{v:.4g}" if isinstance(v, float) and abs(v) < 1e5 else f"{v}"
+        return f"{self.name}: {text} {self.unit}"
+
+
+def report(figures: list[Figure], json_path: str | None) -> None:
+    """Print each figure on its own line and, if asked, write them as JSON atomically."""
+    for fig in figures:
+        print(fig.line(), flush=True)
+    if json_path:
+        data = {f.name: {"value": f.value, "unit": f.unit} for f in figures}
+        path = Path(json_path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        with os.fdopen(fd, "w") as fh:
+            json.dump(data, fh, indent=2)
+        os.replace(tmp, path)

@@ -1,0 +1,122 @@
+"""Command line: parses arguments and calls the library; no logic of its own.
+
+Exit codes: 0 done, 1 the run (or a benchmark) failed, 2 bad input (a one-line message, no
+traceback). Library modules are imported inside the handlers so that ``hgtp-sumo --help`` and
+``validate`` stay fast and never import libsumo or compile numba kernels.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+class UserError(Exception):
+    """An error caused by the user's input, shown as one line without a traceback."""
+
+
+def _add_set(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--set", dest="overrides", action="append", default=[], metavar="KEY.PATH=VALUE",
+        help="override a config value (YAML syntax), e.g. --set ego.start.speed_mps=30; repeatable",
+    )
+
+
+# ---------------------------------------------------------------------------------------- run
+def _cmd_run(args: argparse.Namespace) -> int:
+    from .config import load_scenario
+    from .run import run_scenario
+
+    scenario = load_scenario(args.scenario, args.overrides, seed=args.seed)
+    result = run_scenario(scenario, Path(args.out), fcd=args.fcd)
+    print(result.summary())
+    if not result.ok:
+        print(f"error: run failed: {result.reason}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from .config import ConfigError, load_scenario
+
+    bad = 0
+    for path in args.files:
+        try:
+            sc = load_scenario(path, args.overrides)
+        except ConfigError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            bad += 1
+        else:
+            print(f"ok: {path} ({sc.run_name})")
+    return 2 if bad else 0
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from .run import plot_run
+
+    for path in plot_run(Path(args.run_dir)):
+        print(path)
+    return 0
+
+
+# -------------------------------------------------------------------------------------- bench
+def _cmd_bench(args: argparse.Namespace) -> int:
+    import importlib
+
+    from .bench import report
+
+    module = importlib.import_module(f".bench.{args.what}", __package__)
+    figures = module.run(args)
+    report(figures, args.json)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="hgtp-sumo",
+        description="Hierarchical game-theoretic planning (Fisac et al., ICRA 2019) in SUMO.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("run", help="run one scenario and write its run folder")
+    p.add_argument("scenario", help="scenario YAML file")
+    p.add_argument("--out", default="out", help="parent folder of the run folder (default: out)")
+    p.add_argument("--seed", type=int, default=None, help="override simulation.seed")
+    p.add_argument("--fcd", action="store_true", help="also write SUMO's FCD output (fcd.xml) for sumo-gui")
+    _add_set(p)
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("validate", help="check scenario files without running them")
+    p.add_argument("files", nargs="+")
+    _add_set(p)
+    p.set_defaults(func=_cmd_validate)
+
+    p = sub.add_parser("plot", help="(re)make the plots of a run folder")
+    p.add_argument("run_dir")
+    p.set_defaults(func=_cmd_plot)
+
+    p = sub.add_parser("bench", help="benchmarks; print 'name: value unit' lines")
+    p.add_argument("what", choices=["sim", "strategic", "tactical", "batch"])
+    p.add_argument("--json", default=None, metavar="FILE", help="also write the figures as JSON")
+    p.set_defaults(func=_cmd_bench)
+
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    from .config import ConfigError
+
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except (ConfigError, UserError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,1 @@
+"""See DESIGN.md for this layer's responsibility."""

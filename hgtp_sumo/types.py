@@ -1,0 +1,191 @@
+"""Small frozen value types shared by every layer.
+
+Frame (see DESIGN.md): the *road frame* has ``s`` along the road and ``d`` lateral from the centre
+of lane 0 (the rightmost lane), positive to the left. A vehicle's reference point is the centre of
+its bounding box; ``heading_rad`` is measured from the road direction, counter-clockwise (toward
++d) positive. All quantities are SI (m, s, m/s, rad).
+
+Vehicle state vectors used by the numeric code have the layout of :data:`STATE_FIELDS`
+(``[s, d, heading, speed]``), so ``VehicleState.as_array()`` is what dynamics and planners consume.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Mapping
+
+import numpy as np
+
+#: Column order of a vehicle state vector, shape (4,): s [m], d [m], heading [rad], speed [m/s].
+STATE_FIELDS: tuple[str, ...] = ("s_m", "d_m", "heading_rad", "speed_mps")
+S, D, HEADING, SPEED = range(4)
+
+
+@dataclass(frozen=True, slots=True)
+class VehicleState:
+    """Observed state of one vehicle in the road frame (centre of the bounding box)."""
+
+    s_m: float
+    d_m: float
+    heading_rad: float
+    speed_mps: float
+    length_m: float
+    width_m: float
+
+    def as_array(self) -> np.ndarray:
+        """State vector ``[s, d, heading, speed]``, shape (4,), float64."""
+        return np.array([self.s_m, self.d_m, self.heading_rad, self.speed_mps])
+
+
+@dataclass(frozen=True, slots=True)
+class Plan:
+    """A planned or predicted trajectory of one vehicle.
+
+    ``states`` is time-major, shape (T + 1, 4) with rows ``[s, d, heading, speed]`` at
+    ``t0_s + k * dt_s`` for k = 0..T (row 0 is the state the plan starts from); ``controls`` is
+    shape (T, 2) with rows ``[steer_rad, accel_mps2]`` (may be empty for non-planning drivers).
+    """
+
+    vehicle_id: str
+    t0_s: float
+    dt_s: float
+    states: np.ndarray
+    controls: np.ndarray
+
+    def state_at(self, t_s: float) -> np.ndarray:
+        """State linearly interpolated at time ``t_s`` (clamped to the plan's span), shape (4,)."""
+        k = (t_s - self.t0_s) / self.dt_s
+        n = self.states.shape[0] - 1
+        if k <= 0.0:
+            return self.states[0].copy()
+        if k >= n:
+            return self.states[n].copy()
+        i = int(math.floor(k))
+        w = k - i
+        return (1.0 - w) * self.states[i] + w * self.states[i + 1]
+
+
+@dataclass(frozen=True, slots=True)
+class ReplanInfo:
+    """Diagnostics of one planner decision (one replan), for the episode log."""
+
+    wall_ms: float
+    iterations: int
+    converged: bool
+    fallback: bool = False
+    reason: str = ""
+    objective: float = math.nan
+
+
+@dataclass(frozen=True, slots=True)
+class Command:
+    """What a driver wants its vehicle to be at the *next* simulation step (t + dt).
+
+    A target pose and speed in the road frame; ``accel_mps2``/``steer_rad`` are the controls the
+    driver used to get there (for logging; NaN when not meaningful). ``plan`` is the driver's own
+    plan and ``predictions`` its predictions of other vehicles, which later drivers in the same step
+    (and the log) may read.
+    """
+
+    s_m: float
+    d_m: float
+    heading_rad: float
+    speed_mps: float
+    accel_mps2: float = math.nan
+    steer_rad: float = math.nan
+    plan: Plan | None = None
+    predictions: Mapping[str, Plan] = field(default_factory=dict)
+    replan: ReplanInfo | None = None
+
+    def as_array(self) -> np.ndarray:
+        """Target state ``[s, d, heading, speed]``, shape (4,)."""
+        return np.array([self.s_m, self.d_m, self.heading_rad, self.speed_mps])
+
+
+@dataclass(frozen=True, slots=True)
+class Observation:
+    """Everything a driver may see at one decision instant.
+
+    ``vehicles`` holds the current state of every vehicle present; ``commands`` the commands already
+    issued at this step by drivers that acted earlier (the ego acts first, so a human model can read
+    the ego's plan and its prediction of her from ``commands[ego_id]``).
+    """
+
+    time_s: float
+    step: int
+    dt_s: float
+    ego_id: str
+    vehicles: Mapping[str, VehicleState]
+    commands: Mapping[str, Command] = field(default_factory=dict)
+
+
+@dataclass(frozen=True, slots=True)
+class Event:
+    """Something that happened during an episode: an arrival, a teleport, a vanished vehicle, a
+    planner fallback, a SUMO error, ... ``kind`` is a short machine-readable tag."""
+
+    time_s: float
+    kind: str
+    vehicle_id: str = ""
+    detail: str = ""
+
+
+@dataclass(frozen=True)
+class EpisodeLog:
+    """Columnar record of one episode; what ``sim.loop.run_episode`` returns and metrics consume.
+
+    Row ``t`` of every per-step array is the state observed at ``time_s[t]`` (row 0: the initial
+    state) and the command issued then. ``N`` vehicles, ego first (index 0), in ``vehicle_ids``
+    order. Arrays:
+
+    - ``time_s`` (T,) [s]
+    - ``states`` (T, N, 4) ``[s, d, heading, speed]`` (road frame, centre of the vehicle); NaN where
+      the vehicle was not present
+    - ``present`` (T, N) bool
+    - ``accel_mps2``, ``steer_rad`` (T, N): the controls each driver reported (NaN when unknown)
+    - ``replan_ms`` (T, N): wall time of the driver's decision (NaN for non-planning drivers)
+    - ``fallback`` (T, N) bool: the driver's safe fallback was used at that step
+    - ``lengths_m``, ``widths_m`` (N,)
+
+    ``sumo_collisions`` holds SUMO's own collision reports ``(time_s, collider, victim)`` as a
+    cross-check of our geometric metric; ``events`` everything else notable. ``status`` is ``"ok"``
+    when the episode ran to its end (or a planned early end), ``"failed"`` with ``reason`` otherwise.
+    """
+
+    scenario_name: str
+    config_hash: str
+    seed: int
+    dt_s: float
+    ego_id: str
+    vehicle_ids: tuple[str, ...]
+    lengths_m: np.ndarray
+    widths_m: np.ndarray
+    lane_centers_m: tuple[float, ...]
+    lane_widths_m: tuple[float, ...]
+    time_s: np.ndarray
+    states: np.ndarray
+    present: np.ndarray
+    accel_mps2: np.ndarray
+    steer_rad: np.ndarray
+    replan_ms: np.ndarray
+    fallback: np.ndarray
+    events: tuple[Event, ...] = ()
+    sumo_collisions: tuple[tuple[float, str, str], ...] = ()
+    status: str = "ok"
+    reason: str = ""
+
+    def index(self, vehicle_id: str) -> int:
+        """Column of ``vehicle_id`` in the per-vehicle arrays."""
+        return self.vehicle_ids.index(vehicle_id)
+
+    def trajectory_hash(self) -> str:
+        """SHA-256 (16 hex) of the time, state and presence arrays: equal iff the trajectories are
+        bit-identical (NaNs compare equal here)."""
+        import hashlib
+
+        h = hashlib.sha256()
+        for arr in (self.time_s, self.states, self.present):
+            h.update(np.ascontiguousarray(arr).tobytes())
+        h.update("|".join(self.vehicle_ids).encode())
+        return h.hexdigest()[:16]
