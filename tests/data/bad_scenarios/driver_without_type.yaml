@@ -1,0 +1,24 @@
+# expect: ego.driver: Unable to extract tag using discriminator 'type'
+name: bad
+simulation:
+  duration_s: 2.0
+  seed: 0
+road:
+  net: ../../../sumo_nets/highway2.net.xml
+ego:
+  id: ego
+  start:
+    s_m: 100.0
+    lane: 0
+    speed_mps: 32.0
+  driver:
+    speed_mps: 3.0
+humans:
+- id: human
+  start:
+    s_m: 110.0
+    lane: 1
+    speed_mps: 28.0
+  driver:
+    type: scripted
+    speed_mps: 28.0

@@ -1,0 +1,17 @@
+# expect: humans: Input should be a valid tuple
+name: bad
+simulation:
+  duration_s: 2.0
+  seed: 0
+road:
+  net: ../../../sumo_nets/highway2.net.xml
+ego:
+  id: ego
+  start:
+    s_m: 100.0
+    lane: 0
+    speed_mps: 32.0
+  driver:
+    type: constant
+humans:
+  id: human

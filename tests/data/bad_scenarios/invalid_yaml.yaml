@@ -1,0 +1,3 @@
+# expect: invalid YAML at line
+name: bad
+ego: {id: ego

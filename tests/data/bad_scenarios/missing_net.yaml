@@ -1,0 +1,23 @@
+# expect: road.net: required key is missing
+name: bad
+simulation:
+  duration_s: 2.0
+  seed: 0
+road: {}
+ego:
+  id: ego
+  start:
+    s_m: 100.0
+    lane: 0
+    speed_mps: 32.0
+  driver:
+    type: constant
+humans:
+- id: human
+  start:
+    s_m: 110.0
+    lane: 1
+    speed_mps: 28.0
+  driver:
+    type: scripted
+    speed_mps: 28.0

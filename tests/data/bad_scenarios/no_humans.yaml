@@ -1,0 +1,16 @@
+# expect: humans: Tuple should have at least 1 item
+name: bad
+simulation:
+  duration_s: 2.0
+  seed: 0
+road:
+  net: ../../../sumo_nets/highway2.net.xml
+ego:
+  id: ego
+  start:
+    s_m: 100.0
+    lane: 0
+    speed_mps: 32.0
+  driver:
+    type: constant
+humans: []

@@ -1,0 +1,24 @@
+# expect: ego.start.speed_mps: Input should be a valid number (got '32')
+name: bad
+simulation:
+  duration_s: 2.0
+  seed: 0
+road:
+  net: ../../../sumo_nets/highway2.net.xml
+ego:
+  id: ego
+  start:
+    s_m: 100.0
+    lane: 0
+    speed_mps: '32'
+  driver:
+    type: constant
+humans:
+- id: human
+  start:
+    s_m: 110.0
+    lane: 1
+    speed_mps: 28.0
+  driver:
+    type: scripted
+    speed_mps: 28.0
