@@ -1,0 +1,125 @@
+"""Run-folder files: atomic writes, the trajectory CSV, and the lossless episode archive.
+
+A run folder holds ``config.resolved.yaml``, ``trajectory.csv`` (one row per step and vehicle,
+unit-suffixed columns), ``metrics.json``, ``trajectory.png`` and ``episode.npz`` (the complete
+:class:`~hgtp_sumo.types.EpisodeLog`, so plots can be remade from a run folder). Every file is
+written to a temporary file in the same folder and renamed into place, so an interrupted run never
+leaves a truncated file and never corrupts one written before.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import tempfile
+from dataclasses import asdict, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .types import EpisodeLog, Event
+
+#: Columns of ``trajectory.csv``, in order.
+CSV_COLUMNS: tuple[str, ...] = (
+    "time_s", "vehicle_id", "s_m", "d_m", "heading_rad", "speed_mps",
+    "accel_mps2", "steer_rad", "replan_ms", "fallback",
+)
+
+
+def write_bytes_atomic(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` via a temporary file in the same folder + rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    write_bytes_atomic(path, text.encode("utf-8"))
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, (np.floating, np.integer)):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, Path):
+        return str(obj)
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def _finite_or_none(obj: Any) -> Any:
+    """JSON has no NaN/inf: write them as null / "inf" strings so files stay standard JSON."""
+    if isinstance(obj, float):
+        if math.isnan(obj):
+            return None
+        if math.isinf(obj):
+            return "inf" if obj > 0 else "-inf"
+        return obj
+    if isinstance(obj, dict):
+        return {k: _finite_or_none(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite_or_none(v) for v in obj]
+    return obj
+
+
+def write_json_atomic(path: Path, data: Any) -> None:
+    """Standard JSON (NaN -> null, inf -> "inf"), indented, written atomically."""
+    text = json.dumps(_finite_or_none(json.loads(json.dumps(data, default=_json_default))), indent=2)
+    write_text_atomic(path, text + "\n")
+
+
+def trajectory_csv(log: EpisodeLog) -> str:
+    """The episode as CSV text: one row per (step, present vehicle), columns :data:`CSV_COLUMNS`."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(CSV_COLUMNS)
+    for t, time in enumerate(log.time_s):
+        for i, vid in enumerate(log.vehicle_ids):
+            if not log.present[t, i]:
+                continue
+            s, d, psi, v = log.states[t, i]
+            w.writerow([
+                f"{time:.3f}", vid, repr(float(s)), repr(float(d)), repr(float(psi)), repr(float(v)),
+                repr(float(log.accel_mps2[t, i])), repr(float(log.steer_rad[t, i])),
+                repr(float(log.replan_ms[t, i])), int(bool(log.fallback[t, i])),
+            ])
+    return buf.getvalue()
+
+
+_ARRAY_FIELDS = ("lengths_m", "widths_m", "time_s", "states", "present", "accel_mps2", "steer_rad", "replan_ms", "fallback")
+
+
+def save_episode(log: EpisodeLog, path: Path) -> None:
+    """Archive the complete log as ``.npz`` (arrays + JSON metadata), atomically."""
+    meta = {f.name: getattr(log, f.name) for f in fields(log) if f.name not in _ARRAY_FIELDS}
+    meta["events"] = [asdict(e) for e in log.events]
+    meta["sumo_collisions"] = [list(c) for c in log.sumo_collisions]
+    buf = io.BytesIO()
+    np.savez_compressed(buf, meta=np.array(json.dumps(meta, default=_json_default)),
+                        **{name: getattr(log, name) for name in _ARRAY_FIELDS})
+    write_bytes_atomic(path, buf.getvalue())
+
+
+def load_episode(path: Path) -> EpisodeLog:
+    """Inverse of :func:`save_episode`."""
+    with np.load(path, allow_pickle=False) as z:
+        meta = json.loads(str(z["meta"]))
+        arrays = {name: z[name] for name in _ARRAY_FIELDS}
+    meta["vehicle_ids"] = tuple(meta["vehicle_ids"])
+    meta["lane_centers_m"] = tuple(meta["lane_centers_m"])
+    meta["lane_widths_m"] = tuple(meta["lane_widths_m"])
+    meta["events"] = tuple(Event(**e) for e in meta["events"])
+    meta["sumo_collisions"] = tuple((float(t), a, b) for t, a, b in meta["sumo_collisions"])
+    return EpisodeLog(**meta, **arrays)

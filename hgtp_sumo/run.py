@@ -1,0 +1,112 @@
+"""One run of one scenario, end to end (DESIGN.md "Data flow of one run").
+
+    Scenario ─► out/<name>-<hash>/config.resolved.yaml
+             ─► policies.build (value tables from the cache, built once per configuration)
+             ─► sim.loop.run_episode ─► metrics.compute
+             ─► trajectory.csv, metrics.json, episode.npz, trajectory.png
+
+Used by the CLI (``hgtp-sumo run``) and by batches. Faults inside the episode are recorded in the
+log and the metrics (``status: failed`` with a reason); they do not raise. Bad input has already
+been rejected by :func:`hgtp_sumo.config.load_scenario`.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .config import Scenario
+from .outputs import load_episode, save_episode, trajectory_csv, write_json_atomic, write_text_atomic
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """Outcome of :func:`run_scenario`: where it went, whether it ran, and its metrics."""
+
+    run_dir: Path
+    run_name: str
+    status: str
+    reason: str
+    success: bool
+    trajectory_hash: str
+    wall_s: float
+    metrics: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        """True when the episode ran to its end (whether or not the scenario succeeded)."""
+        return self.status == "ok"
+
+    def summary(self) -> str:
+        m = self.metrics
+        lines = [
+            f"run: {self.run_name}",
+            f"folder: {self.run_dir}",
+            f"status: {self.status}" + (f" ({self.reason})" if self.reason else ""),
+            f"success: {'yes' if self.success else 'no'}" + (f" ({m.get('success_reason')})" if m.get("success_reason") else ""),
+        ]
+        for key in ("collision", "min_gap_m", "min_ttc_s", "final_lead_m", "max_speed_mps", "ego_replan_p95_ms"):
+            if key in m:
+                lines.append(f"{key}: {m[key]}")
+        lines.append(f"wall_s: {self.wall_s:.2f}")
+        return "\n".join(lines)
+
+
+def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None) -> RunResult:
+    """Run ``scenario`` and write its run folder ``out_root/<name>-<hash>/``.
+
+    ``fcd`` (default: the scenario's ``outputs.fcd``) also writes SUMO's FCD output ``fcd.xml``.
+    Returns the :class:`RunResult`; never raises for faults that happen during the episode.
+    """
+    from .metrics import compute
+    from .policies import build
+    from .sim.loop import run_episode
+
+    t0 = time.perf_counter()
+    cfg = scenario.config
+    run_dir = Path(out_root) / scenario.run_name
+    run_dir.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(run_dir / "config.resolved.yaml", scenario.resolved_yaml())
+
+    policies = {v.id: build(v, scenario) for v in cfg.vehicles}
+    want_fcd = cfg.outputs.fcd if fcd is None else fcd
+    log = run_episode(scenario, policies, fcd_path=(run_dir / "fcd.xml") if want_fcd else None)
+    metrics = compute(log, cfg.success).to_dict()
+    wall = time.perf_counter() - t0
+    metrics["wall_s"] = wall
+    metrics["trajectory_hash"] = log.trajectory_hash()
+
+    save_episode(log, run_dir / "episode.npz")
+    write_text_atomic(run_dir / "trajectory.csv", trajectory_csv(log))
+    write_json_atomic(run_dir / "metrics.json", metrics)
+    if cfg.outputs.plot:
+        plot_log(log, run_dir)
+    return RunResult(
+        run_dir=run_dir,
+        run_name=scenario.run_name,
+        status=log.status,
+        reason=log.reason,
+        success=bool(metrics.get("success", False)),
+        trajectory_hash=log.trajectory_hash(),
+        wall_s=wall,
+        metrics=metrics,
+    )
+
+
+def plot_log(log, run_dir: Path) -> list[Path]:
+    """Write the run's pictures into ``run_dir``; returns their paths."""
+    from .metrics.plots import plot_run as _plot
+
+    return _plot(log, run_dir)
+
+
+def plot_run(run_dir: Path) -> list[Path]:
+    """(Re)make the pictures of an existing run folder from its ``episode.npz``."""
+    from .config import ConfigError
+
+    archive = Path(run_dir) / "episode.npz"
+    if not archive.is_file():
+        raise ConfigError(run_dir, "", "not a run folder (no episode.npz)")
+    return plot_log(load_episode(archive), Path(run_dir))
