@@ -8,6 +8,7 @@ traceback). Library modules are imported inside the handlers so that ``hgtp-sumo
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -60,6 +61,26 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
+# -------------------------------------------------------------------------------------- batch
+def _cmd_batch(args: argparse.Namespace) -> int:
+    from .batch import run_batch
+    from .config.sweep import load_sweep
+
+    sweep = load_sweep(args.sweep, tuple(args.overrides))
+    out = Path(args.out) if args.out else Path("out") / f"{sweep.config.name}-{sweep.sweep_hash}"
+    print(f"batch: {len(sweep.runs)} runs -> {out}", flush=True)
+    result = run_batch(sweep, out, workers=args.workers, backend=args.backend, resume=args.resume,
+                       ray_address=args.ray_address)
+    counts = result.counts()
+    print(f"ran: {result.ran}, kept from before: {result.skipped}, wall: {result.wall_s:.1f} s")
+    print("status: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
+    for group, s in result.summary.items():
+        print(f"{group}: success {s['success_rate']:.0%} of {s['ok']} ok runs, collisions {s['collisions']}, "
+              f"min TTC p5 {s['min_ttc_s_p5']:.2f} s, replan p95 max {s['replan_p95_ms_max']:.1f} ms")
+    print(f"results: {out / 'results.csv'}")
+    return 0 if counts["crashed"] == counts["timeout"] == counts["failed"] == 0 else 1
+
+
 # -------------------------------------------------------------------------------------- bench
 def _cmd_bench(args: argparse.Namespace) -> int:
     import importlib
@@ -95,6 +116,16 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("plot", help="(re)make the plots of a run folder")
     p.add_argument("run_dir")
     p.set_defaults(func=_cmd_plot)
+
+    p = sub.add_parser("batch", help="run a sweep of scenarios, one process per run")
+    p.add_argument("sweep", help="sweep YAML file")
+    p.add_argument("--workers", type=int, default=max(1, os.cpu_count() or 1), help="parallel runs (default: cores)")
+    p.add_argument("--backend", choices=["local", "ray"], default="local")
+    p.add_argument("--ray-address", default=None, help="existing Ray cluster (default: start a local one)")
+    p.add_argument("--out", default=None, help="batch folder (default: out/<sweep>-<hash>)")
+    p.add_argument("--resume", action="store_true", help="keep finished runs, run the rest")
+    _add_set(p)
+    p.set_defaults(func=_cmd_batch)
 
     p = sub.add_parser("bench", help="benchmarks; print 'name: value unit' lines")
     p.add_argument("what", choices=["sim", "strategic", "tactical", "batch"])

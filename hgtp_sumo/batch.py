@@ -1,0 +1,384 @@
+"""Batches: expand a sweep into runs, run each in its own process, record every outcome, resume.
+
+Each run executes in a fresh child process (``python -m hgtp_sumo.batch RUN_DIR``): libsumo holds
+one simulation per process and a broken net or a native crash can kill a process, so isolation
+is per run. The parent writes the run's ``config.resolved.yaml`` first; the child loads exactly
+that file (the resolved config reproduces the run's hash), runs it with :func:`run.run_scenario`
+and writes ``result.json`` atomically. The parent classifies every run:
+
+    ok       the episode ran to its end (the scenario may or may not have succeeded)
+    failed   the episode or the child raised; the reason is recorded
+    crashed  the child died without a result (signal, native crash, SIGKILL); the exit status is recorded
+    timeout  the run exceeded ``timeout_s`` and its process group was killed
+
+``--resume`` keeps runs whose ``result.json`` says ok or failed (deterministic outcomes) and runs
+the rest again (crashed/timeout may have had external causes, e.g. a killed worker). The final
+``results.csv`` is written from the per-run results in run order, so an interrupted-then-resumed
+batch produces the same table as an uninterrupted one. Value tables and numba caches are warmed
+once, before fan-out, by one short warm-up run per distinct driver combination.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections import defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Iterable
+
+import numpy as np
+
+from .config.sweep import RunSpec, Sweep
+from .outputs import write_json_atomic, write_text_atomic
+
+STATUSES = ("ok", "failed", "crashed", "timeout")
+_KEEP_ON_RESUME = ("ok", "failed")
+
+#: Columns of ``results.csv``, in order.
+RESULT_COLUMNS: tuple[str, ...] = (
+    "index", "run_name", "scenario", "ego_driver", "human_driver", "seed", "overrides", "status", "reason",
+    "success", "collision", "min_gap_m", "min_ttc_s", "final_lead_m", "ego_replan_p95_ms",
+    "fallbacks", "trajectory_hash", "wall_s",
+)
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    out_dir: Path
+    rows: tuple[dict[str, Any], ...]
+    summary: dict[str, Any]
+    wall_s: float
+    ran: int
+    skipped: int
+
+    def counts(self) -> dict[str, int]:
+        c = {s: 0 for s in STATUSES}
+        for r in self.rows:
+            c[r["status"]] += 1
+        return c
+
+
+# ------------------------------------------------------------------------------ child side
+def _child_main(run_dir: Path) -> int:
+    """Run the scenario in ``run_dir/config.resolved.yaml``; write ``result.json``. Exit 0."""
+    import traceback
+
+    from .config import load_scenario
+    from .run import run_scenario
+
+    t0 = time.perf_counter()
+    result: dict[str, Any]
+    try:
+        scenario = load_scenario(run_dir / "config.resolved.yaml")
+        res = run_scenario(scenario, run_dir.parent)
+        if res.run_dir.resolve() != run_dir.resolve():
+            raise RuntimeError(f"resolved config names another run ({res.run_name})")
+        result = {"status": "ok" if res.ok else "failed", "reason": res.reason, "metrics": res.metrics}
+    except Exception as exc:  # recorded, never lost: this is the child's whole job
+        result = {
+            "status": "failed",
+            "reason": f"{type(exc).__name__}: {exc}".splitlines()[0][:500],
+            "traceback": traceback.format_exc(),
+            "metrics": {},
+        }
+    result["wall_s"] = time.perf_counter() - t0
+    write_json_atomic(run_dir / "result.json", result)
+    return 0
+
+
+# ----------------------------------------------------------------------------- parent side
+def _child_env(threads: int | None) -> dict[str, str]:
+    env = dict(os.environ)
+    if threads is not None:
+        # The parallelism of a batch is across runs: one thread per numba kernel in each child.
+        env.setdefault("NUMBA_NUM_THREADS", str(threads))
+        env.setdefault("OMP_NUM_THREADS", str(threads))
+    env.setdefault("MPLBACKEND", "Agg")
+    return env
+
+
+def execute_run(run_dir: Path | str, timeout_s: float, threads: int | None = 1) -> dict[str, Any]:
+    """Run one prepared run folder in a child process and return its classified result.
+
+    ``threads`` caps numba/OpenMP threads in the child (None: the machine default)."""
+    run_dir = Path(run_dir)
+    (run_dir / "result.json").unlink(missing_ok=True)
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "hgtp_sumo.batch", str(run_dir)],
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=_child_env(threads), start_new_session=True,
+    )
+    try:
+        _, err = proc.communicate(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        return {"status": "timeout", "reason": f"exceeded timeout_s={timeout_s:g}", "metrics": {},
+                "wall_s": time.perf_counter() - t0}
+    result_file = run_dir / "result.json"
+    if result_file.is_file():
+        try:
+            return json.loads(result_file.read_text())
+        except json.JSONDecodeError:
+            pass
+    code = proc.returncode
+    why = f"killed by signal {signal.Signals(-code).name}" if code < 0 else f"exited with status {code}"
+    tail = (err or b"").decode(errors="replace").strip().splitlines()[-1:] or [""]
+    return {"status": "crashed", "reason": f"{why} {tail[0]}".strip()[:500], "metrics": {},
+            "wall_s": time.perf_counter() - t0}
+
+
+def _row(spec: RunSpec, result: dict[str, Any]) -> dict[str, Any]:
+    m = result.get("metrics") or {}
+    cfg = spec.scenario.config
+    row = {
+        "index": spec.index,
+        "run_name": spec.run_name,
+        "scenario": cfg.name,
+        "ego_driver": cfg.ego.driver.type,
+        "human_driver": cfg.humans[0].driver.type,
+        "seed": spec.seed,
+        "overrides": " ".join(spec.overrides),
+        "status": result["status"],
+        "reason": result.get("reason", ""),
+        "trajectory_hash": m.get("trajectory_hash", ""),
+        "wall_s": result.get("wall_s", math.nan),
+    }
+    for key in RESULT_COLUMNS:
+        if key not in row:
+            row[key] = m.get(key, "")
+    return row
+
+
+def _prepare(spec: RunSpec, runs_dir: Path) -> Path:
+    run_dir = runs_dir / spec.run_name
+    run_dir.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(run_dir / "config.resolved.yaml", spec.scenario.resolved_yaml())
+    return run_dir
+
+
+def _finished(run_dir: Path) -> dict[str, Any] | None:
+    path = run_dir / "result.json"
+    if not path.is_file():
+        return None
+    try:
+        result = json.loads(path.read_text())
+    except (json.JSONDecodeError, OSError):
+        return None
+    return result if result.get("status") in _KEEP_ON_RESUME else None
+
+
+def warm_up(sweep: Sweep, out_dir: Path) -> list[str]:
+    """Build value tables and fill numba's cache once, before fan-out.
+
+    Runs one 0.3 s episode per distinct (ego driver, human drivers) combination in a child process,
+    so that concurrent workers never compile or build a table at the same time. Returns the
+    combinations warmed.
+    """
+    from .config import parse_scenario
+
+    combos: dict[str, RunSpec] = {}
+    for spec in sweep.runs:
+        cfg = spec.scenario.config
+        key = json.dumps([v.driver.model_dump(mode="json") for v in cfg.vehicles], sort_keys=True)
+        combos.setdefault(key, spec)
+    warm_root = out_dir / ".warmup"
+    for spec in combos.values():
+        data = spec.scenario.config.model_dump(mode="json")
+        data["simulation"]["duration_s"] = min(0.3, data["simulation"]["duration_s"])
+        data["outputs"] = {"plot": False, "fcd": False}
+        sc = parse_scenario(data, spec.scenario.source)
+        run_dir = warm_root / sc.run_name
+        run_dir.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(run_dir / "config.resolved.yaml", sc.resolved_yaml())
+        execute_run(run_dir, sweep.config.timeout_s, threads=None)
+    return list(combos)
+
+
+def _percentile(values: list[float], q: float) -> float:
+    arr = np.array([v for v in values if isinstance(v, (int, float)) and math.isfinite(v)], dtype=float)
+    return float(np.percentile(arr, q)) if arr.size else math.nan
+
+
+def summarise(rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
+    """Per (ego driver × human driver): runs, status counts, success rate, collisions,
+    min-TTC percentiles (finite values only) and the worst replan p95."""
+    groups: dict[str, list[dict[str, Any]]] = defaultdict(list)
+    for r in rows:
+        groups[f"{r['ego_driver']} vs {r['human_driver']}"].append(r)
+    out: dict[str, Any] = {}
+    for key in sorted(groups):
+        g = groups[key]
+        done = [r for r in g if r["status"] == "ok"]
+        ttc = [r["min_ttc_s"] for r in done if isinstance(r["min_ttc_s"], (int, float))]
+        p95 = [r["ego_replan_p95_ms"] for r in done if isinstance(r["ego_replan_p95_ms"], (int, float))]
+        out[key] = {
+            "runs": len(g),
+            **{s: sum(r["status"] == s for r in g) for s in STATUSES},
+            "success_rate": (sum(bool(r["success"]) for r in done) / len(done)) if done else math.nan,
+            "collisions": sum(bool(r["collision"]) for r in done),
+            "min_ttc_s_p5": _percentile(ttc, 5),
+            "min_ttc_s_p50": _percentile(ttc, 50),
+            "replan_p95_ms_max": max([v for v in p95 if math.isfinite(v)], default=math.nan),
+        }
+    return out
+
+
+def _csv_text(rows: list[dict[str, Any]]) -> str:
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=RESULT_COLUMNS, extrasaction="ignore", lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in RESULT_COLUMNS})
+    return buf.getvalue()
+
+
+def _progress(total: int, enabled: bool) -> Callable[[dict[str, Any]], None]:
+    if enabled and sys.stderr.isatty():
+        from tqdm import tqdm
+
+        bar = tqdm(total=total, unit="run", dynamic_ncols=True)
+
+        def tick(row: dict[str, Any]) -> None:
+            bar.update(1)
+            bar.set_postfix_str(f"{row['run_name']}: {row['status']}")
+            if bar.n >= bar.total:
+                bar.close()
+
+        return tick
+    state = {"n": 0, "t0": time.perf_counter()}
+
+    def line(row: dict[str, Any]) -> None:
+        state["n"] += 1
+        el = time.perf_counter() - state["t0"]
+        eta = el / state["n"] * (total - state["n"])
+        if enabled:
+            print(f"[{state['n']}/{total}] {row['run_name']}: {row['status']} "
+                  f"({row['wall_s']:.1f} s; eta {eta:.0f} s)", file=sys.stderr, flush=True)
+
+    return line
+
+
+def run_batch(
+    sweep: Sweep,
+    out_dir: Path,
+    *,
+    workers: int = 1,
+    backend: str = "local",
+    resume: bool = False,
+    ray_address: str | None = None,
+    progress: bool = True,
+    warm: bool = True,
+) -> BatchResult:
+    """Run every run of ``sweep`` into ``out_dir/runs/<run>/`` and write ``results.csv`` and
+    ``summary.json``. ``workers`` child processes at a time (local) or Ray tasks (``backend="ray"``)."""
+    if workers < 1:
+        raise ValueError("workers must be >= 1")
+    if backend not in ("local", "ray"):
+        raise ValueError(f"backend must be 'local' or 'ray', got {backend!r}")
+    t0 = time.perf_counter()
+    out_dir = Path(out_dir)
+    runs_dir = out_dir / "runs"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(out_dir / "sweep.resolved.yaml", _sweep_listing(sweep))
+
+    results: dict[int, dict[str, Any]] = {}
+    todo: list[tuple[RunSpec, Path]] = []
+    for spec in sweep.runs:
+        run_dir = _prepare(spec, runs_dir)
+        done = _finished(run_dir) if resume else None
+        if done is not None:
+            results[spec.index] = done
+        else:
+            todo.append((spec, run_dir))
+    skipped = len(results)
+
+    if todo and warm:
+        warm_up(Sweep(sweep.config, sweep.source, tuple(s for s, _ in todo), sweep.sweep_hash), out_dir)
+
+    tick = _progress(len(todo), progress)
+    timeout = sweep.config.timeout_s
+    if backend == "local":
+        _run_local(todo, workers, timeout, results, tick)
+    else:
+        _run_ray(todo, workers, timeout, results, tick, ray_address)
+
+    rows = [_row(spec, results[spec.index]) for spec in sweep.runs]
+    summary = summarise(rows)
+    write_text_atomic(out_dir / "results.csv", _csv_text(rows))
+    write_json_atomic(out_dir / "summary.json", summary)
+    return BatchResult(out_dir=out_dir, rows=tuple(rows), summary=summary,
+                       wall_s=time.perf_counter() - t0, ran=len(todo), skipped=skipped)
+
+
+def _sweep_listing(sweep: Sweep) -> str:
+    import yaml
+
+    data = {
+        "sweep": sweep.config.model_dump(mode="json"),
+        "sweep_hash": sweep.sweep_hash,
+        "runs": [{"index": r.index, "run_name": r.run_name, "scenario": str(r.scenario_file),
+                  "overrides": list(r.overrides)} for r in sweep.runs],
+    }
+    return f"# resolved from {sweep.source}\n" + yaml.safe_dump(data, sort_keys=False)
+
+
+def _run_local(todo, workers, timeout, results, tick) -> None:
+    from concurrent.futures import ThreadPoolExecutor, as_completed
+
+    # Threads only wait on child processes; the work happens in the children.
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        futures = {pool.submit(execute_run, run_dir, timeout): spec for spec, run_dir in todo}
+        for fut in as_completed(futures):
+            spec = futures[fut]
+            results[spec.index] = fut.result()
+            tick(_row(spec, results[spec.index]))
+
+
+def _run_ray(todo, workers, timeout, results, tick, ray_address) -> None:
+    try:
+        import ray
+    except ImportError:
+        from .config import ConfigError
+
+        raise ConfigError("--backend", "ray", "Ray is not installed: pip install 'hgtp_sumo[ray]'") from None
+    started = False
+    if not ray.is_initialized():
+        kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
+        if ray_address:
+            kwargs["address"] = ray_address
+        else:
+            kwargs["num_cpus"] = workers
+        ray.init(**kwargs)
+        started = True
+    try:
+        # One task per run; max_retries=0: a crashing run is recorded, never blindly retried.
+        remote = ray.remote(num_cpus=1, max_retries=0)(execute_run)
+        pending = {remote.remote(str(run_dir), timeout): spec for spec, run_dir in todo}
+        while pending:
+            ready, _ = ray.wait(list(pending), num_returns=1)
+            for ref in ready:
+                spec = pending.pop(ref)
+                try:
+                    results[spec.index] = ray.get(ref)
+                except Exception as exc:  # the task itself died (worker lost)
+                    results[spec.index] = {"status": "crashed", "reason": f"ray task failed: {type(exc).__name__}",
+                                           "metrics": {}, "wall_s": math.nan}
+                tick(_row(spec, results[spec.index]))
+    finally:
+        if started:
+            ray.shutdown()
+
+
+if __name__ == "__main__":  # the child entry point: python -m hgtp_sumo.batch RUN_DIR
+    if len(sys.argv) != 2:
+        sys.exit("usage: python -m hgtp_sumo.batch RUN_DIR")
+    raise SystemExit(_child_main(Path(sys.argv[1])))
