@@ -89,6 +89,20 @@ class SuccessConfig(Strict):
     min_lead_m: float = Field(default=0.0, ge=0.0)
 
 
+class FaultConfig(Strict):
+    """A fault injected at ``at_s`` to test that runs record faults instead of hiding them.
+
+    ``remove_vehicle``/``teleport`` act on ``vehicle`` through SUMO; ``sumo_error`` makes the next
+    SUMO call raise; ``planner_nan``/``planner_raise``/``planner_overrun`` make ``vehicle``'s driver
+    return NaN, raise, or exceed its deadline at that step; ``kill_process`` SIGKILLs the process
+    running the episode (a crashed batch worker).
+    """
+
+    kind: Literal["remove_vehicle", "teleport", "sumo_error", "planner_nan", "planner_raise", "planner_overrun", "kill_process"]
+    at_s: float = Field(ge=0.0)
+    vehicle: str | None = None
+
+
 class OutputsConfig(Strict):
     plot: bool = True
     fcd: bool = False
@@ -103,6 +117,8 @@ class ScenarioConfig(Strict):
     humans: Seq[VehicleConfig] = Field(min_length=1)
     success: SuccessConfig = SuccessConfig()
     outputs: OutputsConfig = OutputsConfig()
+    #: Injected faults, for reliability tests; empty in normal scenarios.
+    faults: Seq[FaultConfig] = ()
 
     @property
     def vehicles(self) -> tuple[VehicleConfig, ...]:
@@ -172,6 +188,11 @@ def _check_against_road(cfg: ScenarioConfig, road: Road, source: Path) -> None:
     for (ka, fa), (kb, fb) in itertools.combinations(footprints, 2):
         if rectangles_overlap(fa, fb):
             raise ConfigError(source, f"{kb}.start", f"vehicle overlaps {ka} at the start (footprints intersect)")
+
+    for j, fault in enumerate(cfg.faults):
+        needs = fault.kind in ("remove_vehicle", "teleport", "planner_nan", "planner_raise", "planner_overrun")
+        if needs and fault.vehicle not in ids:
+            raise ConfigError(source, f"faults.{j}.vehicle", f"must name a vehicle ({', '.join(ids)}) for a {fault.kind} fault")
 
     succ = cfg.success
     if succ.kind == "ahead_in_lane":
