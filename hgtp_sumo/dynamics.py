@@ -1,0 +1,399 @@
+"""Vehicle dynamics for every planner, human model and prediction: two bicycle models in numba.
+
+Notation (road frame, SI): ``s`` along the road [m], ``d`` lateral, + left [m], ``psi`` heading
+from the road direction, CCW [rad], ``v`` speed [m/s]; controls ``delta`` steering angle [rad] and
+``a`` acceleration command [m/s^2].
+
+**Kinematic bicycle with drag** (the model of the authors' code; state ``[s, d, psi, v]``)::
+
+    s'   = v cos(psi)
+    d'   = v sin(psi)
+    psi' = v tan(delta) / L
+    v'   = a - alpha v^2
+
+with wheelbase ``L`` (3 m) and quadratic drag ``alpha`` (5.88e-4 1/m, the authors' 0.016745 per
+vis unit divided by 28.46 m per unit).
+
+**Dynamic single-track bicycle with linear tyres** (the model the paper names; state
+``[s, d, psi, v, v_y, r]`` with ``v`` the longitudinal and ``v_y`` the lateral body velocity,
+``r`` the yaw rate)::
+
+    s'   = v cos(psi) - v_y sin(psi)
+    d'   = v sin(psi) + v_y cos(psi)
+    psi' = r
+    v'   = a - alpha v^2 + r v_y
+    v_y' = (F_f cos(delta) + F_r) / m - r v
+    r'   = (l_f F_f cos(delta) - l_r F_r) / I_z
+    F_f  = C_f (delta - (v_y + l_f r) / max(v, v_min)),   F_r = C_r (l_r r - v_y) / max(v, v_min)
+
+The first four state entries mean the same in both models (:data:`hgtp_sumo.types.S` ...), so
+reward terms and the strategic projection read only those; :func:`lift_state` pads an observed
+``[s, d, psi, v]`` with ``v_y = r = 0``.
+
+**Integration**: explicit (forward) Euler with ``substeps`` equal sub-steps per step ``dt``
+(``x <- x + (dt/n) f(x, u)``, controls held constant over the step). One sub-step at 0.1 s is
+what the authors used for the kinematic model; the dynamic model's tyre modes have time constants
+of ~0.2 s at highway speed (faster at low speed), so it defaults to 5 sub-steps, and the tyre
+slip denominators are floored at ``v_min`` to stay stable at low speed.
+
+The step Jacobians ``A = dx_{k+1}/dx_k`` and ``B = dx_{k+1}/du_k`` are exact derivatives of this
+discrete map (chained through the sub-steps), so adjoint gradients of any rollout cost are exact
+up to round-off. Kernels take the model as a parameter vector (``VehicleModel.params``) so one
+compiled kernel serves both models.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numba import njit
+
+from .types import D, HEADING, S, SPEED
+
+#: Control vector layout, shape (2,): steering angle [rad], acceleration [m/s^2].
+CONTROL_FIELDS: tuple[str, ...] = ("steer_rad", "accel_mps2")
+STEER, ACCEL = 0, 1
+#: Extra state entries of the dynamic model: lateral body velocity [m/s], yaw rate [rad/s].
+VY, YAW_RATE = 4, 5
+
+KINEMATIC, DYNAMIC = 0, 1
+
+# Layout of the kernel parameter vector (VehicleModel.params).
+_P_KIND, _P_L, _P_ALPHA, _P_M, _P_IZ, _P_LF, _P_CF, _P_CR, _P_VMIN, _P_NSUB = range(10)
+_N_PARAMS = 10
+
+__all__ = [
+    "ACCEL", "CONTROL_FIELDS", "D", "DYNAMIC", "HEADING", "KINEMATIC", "S", "SPEED", "STEER",
+    "VY", "YAW_RATE", "RolloutJacobian", "VehicleModel", "lift_state", "rollout",
+    "rollout_jacobian", "rollout_vjp", "step", "step_jacobian",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class VehicleModel:
+    """Parameters of one bicycle model (SI). ``kind`` selects the equations (module docstring).
+
+    Control bounds (``steer_max_rad``, ``accel_min_mps2``, ``accel_max_mps2``) are part of the
+    vehicle: planners use them as box constraints, the model itself does not clip.
+    """
+
+    kind: Literal["kinematic", "dynamic"] = "kinematic"
+    wheelbase_m: float = 3.0
+    drag_per_m: float = 5.884e-4
+    steer_max_rad: float = 0.0867
+    accel_min_mps2: float = -5.0
+    accel_max_mps2: float = 2.5
+    substeps: int = 1
+    # dynamic model only
+    mass_kg: float = 1500.0
+    yaw_inertia_kgm2: float = 2500.0
+    front_axle_m: float = 1.4
+    cornering_front_n_per_rad: float = 80000.0
+    cornering_rear_n_per_rad: float = 80000.0
+    min_tyre_speed_mps: float = 5.0
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("kinematic", "dynamic"):
+            raise ValueError(f"kind: expected 'kinematic' or 'dynamic', got {self.kind!r}")
+        for name in ("wheelbase_m", "steer_max_rad", "accel_max_mps2", "mass_kg", "yaw_inertia_kgm2",
+                     "cornering_front_n_per_rad", "cornering_rear_n_per_rad", "min_tyre_speed_mps"):
+            if not (getattr(self, name) > 0.0 and math.isfinite(getattr(self, name))):
+                raise ValueError(f"{name}: expected a finite value > 0, got {getattr(self, name)!r}")
+        if not (self.accel_min_mps2 < 0.0):
+            raise ValueError(f"accel_min_mps2: expected < 0, got {self.accel_min_mps2!r}")
+        if not (0.0 <= self.drag_per_m < 1.0):
+            raise ValueError(f"drag_per_m: expected in [0, 1), got {self.drag_per_m!r}")
+        if not (0.0 < self.front_axle_m < self.wheelbase_m):
+            raise ValueError(f"front_axle_m: expected in (0, wheelbase_m), got {self.front_axle_m!r}")
+        if not (isinstance(self.substeps, int) and 1 <= self.substeps <= 100):
+            raise ValueError(f"substeps: expected an integer in 1..100, got {self.substeps!r}")
+
+    @property
+    def nx(self) -> int:
+        """State dimension: 4 (kinematic) or 6 (dynamic)."""
+        return 4 if self.kind == "kinematic" else 6
+
+    @property
+    def params(self) -> np.ndarray:
+        """Kernel parameter vector, shape (10,), float64."""
+        p = np.zeros(_N_PARAMS)
+        p[_P_KIND] = KINEMATIC if self.kind == "kinematic" else DYNAMIC
+        p[_P_L] = self.wheelbase_m
+        p[_P_ALPHA] = self.drag_per_m
+        p[_P_M] = self.mass_kg
+        p[_P_IZ] = self.yaw_inertia_kgm2
+        p[_P_LF] = self.front_axle_m
+        p[_P_CF] = self.cornering_front_n_per_rad
+        p[_P_CR] = self.cornering_rear_n_per_rad
+        p[_P_VMIN] = self.min_tyre_speed_mps
+        p[_P_NSUB] = self.substeps
+        return p
+
+    @property
+    def control_lo(self) -> np.ndarray:
+        """Lower control bounds ``[steer, accel]``, shape (2,)."""
+        return np.array([-self.steer_max_rad, self.accel_min_mps2])
+
+    @property
+    def control_hi(self) -> np.ndarray:
+        """Upper control bounds ``[steer, accel]``, shape (2,)."""
+        return np.array([self.steer_max_rad, self.accel_max_mps2])
+
+
+# ------------------------------------------------------------------------------------ kernels
+@njit(cache=True)
+def _nx(P):
+    return 4 if P[_P_KIND] == KINEMATIC else 6
+
+
+@njit(cache=True)
+def _deriv_jac(x, u, P, f, Fx, Fu, want_jac):
+    """Continuous-time f(x, u) into ``f``; if ``want_jac``, df/dx into Fx (nx, nx), df/du into Fu."""
+    psi = x[HEADING]
+    v = x[SPEED]
+    c = math.cos(psi)
+    sn = math.sin(psi)
+    delta = u[STEER]
+    a = u[ACCEL]
+    alpha = P[_P_ALPHA]
+    if P[_P_KIND] == KINEMATIC:
+        L = P[_P_L]
+        td = math.tan(delta)
+        f[0] = v * c
+        f[1] = v * sn
+        f[2] = v * td / L
+        f[3] = a - alpha * v * v
+        if want_jac:
+            Fx[:, :] = 0.0
+            Fu[:, :] = 0.0
+            Fx[0, 2] = -v * sn
+            Fx[0, 3] = c
+            Fx[1, 2] = v * c
+            Fx[1, 3] = sn
+            Fx[2, 3] = td / L
+            Fx[3, 3] = -2.0 * alpha * v
+            Fu[2, 0] = v * (1.0 + td * td) / L
+            Fu[3, 1] = 1.0
+        return
+    # dynamic single track, linear tyres
+    vy = x[VY]
+    r = x[YAW_RATE]
+    m = P[_P_M]
+    iz = P[_P_IZ]
+    lf = P[_P_LF]
+    lr = P[_P_L] - lf
+    cf = P[_P_CF]
+    cr = P[_P_CR]
+    vmin = P[_P_VMIN]
+    floored = v < vmin
+    vv = vmin if floored else v
+    cd = math.cos(delta)
+    sd = math.sin(delta)
+    ff = cf * (delta - (vy + lf * r) / vv)
+    fr = cr * (lr * r - vy) / vv
+    f[0] = v * c - vy * sn
+    f[1] = v * sn + vy * c
+    f[2] = r
+    f[3] = a - alpha * v * v + r * vy
+    f[4] = (ff * cd + fr) / m - r * v
+    f[5] = (lf * ff * cd - lr * fr) / iz
+    if want_jac:
+        Fx[:, :] = 0.0
+        Fu[:, :] = 0.0
+        Fx[0, 2] = -v * sn - vy * c
+        Fx[0, 3] = c
+        Fx[0, 4] = -sn
+        Fx[1, 2] = v * c - vy * sn
+        Fx[1, 3] = sn
+        Fx[1, 4] = c
+        Fx[2, 5] = 1.0
+        Fx[3, 3] = -2.0 * alpha * v
+        Fx[3, 4] = r
+        Fx[3, 5] = vy
+        dff_dvy = -cf / vv
+        dff_dr = -cf * lf / vv
+        dfr_dvy = -cr / vv
+        dfr_dr = cr * lr / vv
+        dff_dv = 0.0 if floored else cf * (vy + lf * r) / (vv * vv)
+        dfr_dv = 0.0 if floored else -cr * (lr * r - vy) / (vv * vv)
+        Fx[4, 3] = (dff_dv * cd + dfr_dv) / m - r
+        Fx[4, 4] = (dff_dvy * cd + dfr_dvy) / m
+        Fx[4, 5] = (dff_dr * cd + dfr_dr) / m - v
+        Fx[5, 3] = (lf * dff_dv * cd - lr * dfr_dv) / iz
+        Fx[5, 4] = (lf * dff_dvy * cd - lr * dfr_dvy) / iz
+        Fx[5, 5] = (lf * dff_dr * cd - lr * dfr_dr) / iz
+        dfd = cf * cd - ff * sd  # d(F_f cos delta)/d delta
+        Fu[3, 1] = 1.0
+        Fu[4, 0] = dfd / m
+        Fu[5, 0] = lf * dfd / iz
+
+
+@njit(cache=True)
+def _step(x, u, dt, P, out, A, B, want_jac, f, Fx, Fu, T):
+    """One step of ``dt`` (explicit Euler, P[_P_NSUB] sub-steps) from ``x`` into ``out``.
+
+    With ``want_jac`` also A = d out/dx (nx, nx) and B = d out/du (nx, 2). ``f, Fx, Fu, T`` are
+    scratch buffers (nx,), (nx, nx), (nx, 2), (nx, nx).
+    """
+    nx = x.shape[0]
+    nsub = int(P[_P_NSUB])
+    h = dt / nsub
+    for i in range(nx):
+        out[i] = x[i]
+    if want_jac:
+        A[:, :] = 0.0
+        B[:, :] = 0.0
+        for i in range(nx):
+            A[i, i] = 1.0
+    for _ in range(nsub):
+        _deriv_jac(out, u, P, f, Fx, Fu, want_jac)
+        if want_jac:
+            # A <- (I + h Fx) A ; B <- (I + h Fx) B + h Fu  (Jacobian evaluated before the update)
+            for i in range(nx):
+                for j in range(nx):
+                    acc = A[i, j]
+                    for k in range(nx):
+                        acc += h * Fx[i, k] * A[k, j]
+                    T[i, j] = acc
+            for i in range(nx):
+                for j in range(2):
+                    acc = B[i, j] + h * Fu[i, j]
+                    for k in range(nx):
+                        acc += h * Fx[i, k] * B[k, j]
+                    Fu[i, j] = acc  # Fu no longer needed this sub-step: reuse as the new B
+            for i in range(nx):
+                for j in range(nx):
+                    A[i, j] = T[i, j]
+                for j in range(2):
+                    B[i, j] = Fu[i, j]
+        for i in range(nx):
+            out[i] += h * f[i]
+
+
+@njit(cache=True)
+def _rollout(x0, U, dt, P, X, As, Bs, want_jac):
+    """States X (M+1, nx) from x0 under controls U (M, 2); with ``want_jac`` the step Jacobians
+    As (M, nx, nx) and Bs (M, nx, 2)."""
+    nx = x0.shape[0]
+    f = np.empty(nx)
+    Fx = np.empty((nx, nx))
+    Fu = np.empty((nx, 2))
+    T = np.empty((nx, nx))
+    for i in range(nx):
+        X[0, i] = x0[i]
+    for k in range(U.shape[0]):
+        _step(X[k], U[k], dt, P, X[k + 1], As[k], Bs[k], want_jac, f, Fx, Fu, T)
+
+
+@njit(cache=True)
+def _vjp(As, Bs, gX, gU, lam, tmp):
+    """Adjoint pass: gU[k] = B_k^T lambda_{k+1} with lambda_M = gX[M],
+    lambda_k = gX[k] + A_k^T lambda_{k+1}. ``gX`` (M+1, nx) holds dC/dx_k of a cost C; row 0 is
+    ignored (x_0 is fixed). ``lam``, ``tmp`` are scratch (nx,). gU (M, 2) is overwritten."""
+    M = Bs.shape[0]
+    nx = gX.shape[1]
+    for i in range(nx):
+        lam[i] = gX[M, i]
+    for k in range(M - 1, -1, -1):
+        for j in range(2):
+            acc = 0.0
+            for i in range(nx):
+                acc += Bs[k, i, j] * lam[i]
+            gU[k, j] = acc
+        if k > 0:
+            for j in range(nx):
+                acc = gX[k, j]
+                for i in range(nx):
+                    acc += As[k, i, j] * lam[i]
+                tmp[j] = acc
+            for j in range(nx):
+                lam[j] = tmp[j]
+
+
+# ------------------------------------------------------------------------------ public API
+def _check(model: VehicleModel, x: np.ndarray, name: str = "x") -> np.ndarray:
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    if x.shape != (model.nx,):
+        raise ValueError(f"{name}: expected shape ({model.nx},) for the {model.kind} model, got {x.shape}")
+    return x
+
+
+def _check_controls(U: np.ndarray, name: str = "U") -> np.ndarray:
+    U = np.ascontiguousarray(U, dtype=np.float64)
+    if U.ndim != 2 or U.shape[1] != 2:
+        raise ValueError(f"{name}: expected shape (M, 2) [steer_rad, accel_mps2], got {U.shape}")
+    return U
+
+
+def lift_state(model: VehicleModel, x4: np.ndarray) -> np.ndarray:
+    """Observed ``[s, d, psi, v]`` (4,) -> the model's state (nx,), extra entries zero."""
+    x4 = np.asarray(x4, dtype=np.float64)
+    if x4.shape[0] == model.nx:
+        return x4.copy()
+    if x4.shape != (4,):
+        raise ValueError(f"x4: expected shape (4,) or ({model.nx},), got {x4.shape}")
+    out = np.zeros(model.nx)
+    out[:4] = x4
+    return out
+
+
+def step(model: VehicleModel, x: np.ndarray, u: np.ndarray, dt_s: float) -> np.ndarray:
+    """State after one step of ``dt_s`` [s] from ``x`` (nx,) with controls ``u`` (2,)."""
+    return rollout(model, x, np.asarray(u, dtype=np.float64).reshape(1, 2), dt_s)[1]
+
+
+def step_jacobian(model: VehicleModel, x: np.ndarray, u: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(x_next (nx,), A = dx_next/dx (nx, nx), B = dx_next/du (nx, 2))`` of one step."""
+    jac = rollout_jacobian(model, x, np.asarray(u, dtype=np.float64).reshape(1, 2), dt_s)
+    return jac.states[1], jac.A[0], jac.B[0]
+
+
+def rollout(model: VehicleModel, x0: np.ndarray, U: np.ndarray, dt_s: float) -> np.ndarray:
+    """States (M+1, nx) from ``x0`` (nx,) under controls ``U`` (M, 2), steps of ``dt_s`` [s]."""
+    x0 = _check(model, x0, "x0")
+    U = _check_controls(U)
+    nx = model.nx
+    X = np.empty((U.shape[0] + 1, nx))
+    dummyA = np.empty((U.shape[0], nx, nx))
+    dummyB = np.empty((U.shape[0], nx, 2))
+    _rollout(x0, U, float(dt_s), model.params, X, dummyA, dummyB, False)
+    return X
+
+
+@dataclass(frozen=True, slots=True)
+class RolloutJacobian:
+    """A rollout and its step Jacobians: states (M+1, nx), A (M, nx, nx), B (M, nx, 2)."""
+
+    states: np.ndarray
+    A: np.ndarray
+    B: np.ndarray
+
+
+def rollout_jacobian(model: VehicleModel, x0: np.ndarray, U: np.ndarray, dt_s: float) -> RolloutJacobian:
+    """Rollout plus the exact Jacobians of each discrete step (see module docstring)."""
+    x0 = _check(model, x0, "x0")
+    U = _check_controls(U)
+    nx = model.nx
+    M = U.shape[0]
+    X = np.empty((M + 1, nx))
+    A = np.empty((M, nx, nx))
+    B = np.empty((M, nx, 2))
+    _rollout(x0, U, float(dt_s), model.params, X, A, B, True)
+    return RolloutJacobian(X, A, B)
+
+
+def rollout_vjp(model: VehicleModel, x0: np.ndarray, U: np.ndarray, dt_s: float, gX: np.ndarray) -> np.ndarray:
+    """Gradient (M, 2) w.r.t. ``U`` of ``sum_k gX[k] . x_k`` along the rollout (adjoint method).
+
+    ``gX`` has shape (M+1, nx); row 0 does not matter (the initial state is fixed).
+    """
+    jac = rollout_jacobian(model, x0, U, dt_s)
+    gX = np.ascontiguousarray(gX, dtype=np.float64)
+    if gX.shape != jac.states.shape:
+        raise ValueError(f"gX: expected shape {jac.states.shape}, got {gX.shape}")
+    gU = np.empty((U.shape[0], 2))
+    _vjp(jac.A, jac.B, gX, gU, np.empty(model.nx), np.empty(model.nx))
+    return gU
