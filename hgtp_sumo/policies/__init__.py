@@ -1,1 +1,10 @@
-"""See DESIGN.md for this layer's responsibility."""
+"""Drivers: one :class:`DriverPolicy` protocol for every driver, built from config by the registry.
+
+``build(vehicle_cfg, scenario)`` / ``build_all(scenario)`` construct policies by driver type
+(``registry.FACTORIES``); see DESIGN.md for this layer's responsibility.
+"""
+
+from .base import DriverPolicy
+from .registry import FACTORIES, build, build_all
+
+__all__ = ["DriverPolicy", "FACTORIES", "build", "build_all"]

@@ -1,0 +1,82 @@
+"""Validation of driver commands before they reach SUMO.
+
+SUMO accepts garbage silently (SUMO_NOTES.md): ``moveToXY`` with NaN parks the vehicle at
+(-2^30, -2^30), a pose far off the road is accepted, ``setSpeed(nan | inf | negative)`` is ignored.
+So every command is checked here first: a :class:`~hgtp_sumo.types.Command` targets the state at
+t + dt, and is accepted only if
+
+    all of s, d, heading, speed are finite,
+    0 <= speed <= max_speed_mps,
+    0 <= s <= road length,                   edge_lo - lateral_margin <= d <= edge_hi + lateral_margin,
+    |heading| <= max_heading_rad,
+    |(s, d) - (s0, d0)| <= max_speed_mps * dt + step_slack_m,   s - s0 >= -backward_tol_m,
+    |speed - speed0| <= max_accel_mps2 * dt + speed_slack_mps
+
+where ``(s0, d0, speed0)`` is the vehicle's observed state at t. The bounds catch broken or
+diverged drivers, not uncomfortable driving (metrics judge that); they are deliberately generous.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..road import Road
+from ..types import Command
+
+
+class InvalidCommandError(ValueError):
+    """A driver returned a command that must not be sent to SUMO; the message says why."""
+
+    def __init__(self, vehicle_id: str, time_s: float, why: str):
+        self.vehicle_id = vehicle_id
+        self.time_s = time_s
+        self.why = why
+        super().__init__(f"invalid command for vehicle '{vehicle_id}' at t={time_s:.2f} s: {why}")
+
+
+@dataclass(frozen=True, slots=True)
+class CommandLimits:
+    """Plausibility bounds of one command (SI units). Defaults are far beyond sane driving."""
+
+    max_speed_mps: float = 80.0
+    max_heading_rad: float = 1.0
+    lateral_margin_m: float = 1.0
+    step_slack_m: float = 1.0
+    backward_tol_m: float = 0.5
+    max_accel_mps2: float = 30.0
+    speed_slack_mps: float = 0.5
+
+
+DEFAULT_LIMITS = CommandLimits()
+
+
+def command_problem(
+    cmd: Command, s0_m: float, d0_m: float, speed0_mps: float, road: Road, dt_s: float,
+    limits: CommandLimits = DEFAULT_LIMITS,
+) -> str | None:
+    """Why ``cmd`` (the target state at t + dt) is not acceptable from the observed state
+    ``(s0, d0, speed0)`` at t, or None when it is. Scalars in SI units; see the module docstring."""
+    s, d, psi, v = cmd.s_m, cmd.d_m, cmd.heading_rad, cmd.speed_mps
+    for name, val in (("s_m", s), ("d_m", d), ("heading_rad", psi), ("speed_mps", v)):
+        if not isinstance(val, (float, int)) or not math.isfinite(val):
+            return f"{name}={val!r} is not a finite number"
+    if not 0.0 <= v <= limits.max_speed_mps:
+        return f"speed_mps={v:.6g} outside [0, {limits.max_speed_mps:g}]"
+    if not 0.0 <= s <= road.length_m:
+        return f"s_m={s:.6g} off the road (0..{road.length_m:.6g} m)"
+    lo, hi = road.edge_lo_m - limits.lateral_margin_m, road.edge_hi_m + limits.lateral_margin_m
+    if not lo <= d <= hi:
+        return f"d_m={d:.6g} off the road ([{lo:.3g}, {hi:.3g}] m incl. margin)"
+    if abs(psi) > limits.max_heading_rad:
+        return f"|heading_rad|={abs(psi):.6g} > {limits.max_heading_rad:g}"
+    ds, dd = s - s0_m, d - d0_m
+    if ds < -limits.backward_tol_m:
+        return f"moves backward by {-ds:.6g} m in one step"
+    reach = limits.max_speed_mps * dt_s + limits.step_slack_m
+    if math.hypot(ds, dd) > reach:
+        return f"jumps {math.hypot(ds, dd):.6g} m in one step (max {reach:.6g} m)"
+    dv = limits.max_accel_mps2 * dt_s + limits.speed_slack_mps
+    if abs(v - speed0_mps) > dv:
+        return f"speed jumps by {v - speed0_mps:+.6g} m/s in one step (max {dv:.6g} m/s)"
+    return None

@@ -1,0 +1,226 @@
+"""One episode: observe -> act (ego first, then humans) -> validate -> apply -> step -> log.
+
+Per step ``k`` (time ``t_k = k * dt``) the loop reads every vehicle's state into row ``k`` of
+preallocated arrays, ends the episode if it is over (duration reached, or a vehicle's front
+within ``simulation.end_margin_m`` of the road end -- an externally driven ego is clamped at its
+route's end and never arrives, SUMO_NOTES.md), and otherwise asks every externally driven policy,
+the ego first, for its command (each sees the commands issued before it in ``obs.commands``),
+validates all of them, and only then sends them and steps SUMO. SUMO-driven vehicles are never
+asked. Faults -- SUMO raising, a vehicle vanishing or teleporting, a policy raising or returning an
+invalid command -- end the episode with ``status="failed"``, a ``reason`` and an
+:class:`~hgtp_sumo.types.Event`; nothing invalid is ever sent to SUMO.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+
+from ..config.scenario import Scenario
+from ..policies.base import DriverPolicy
+from ..types import Command, EpisodeLog, Event, Observation, VehicleState
+from .commands import InvalidCommandError
+from .session import SimError, SumoSession
+
+
+def _check_policies(scenario: Scenario, policies: Mapping[str, DriverPolicy], sumo_ids: frozenset[str]) -> None:
+    ids = [v.id for v in scenario.config.vehicles]
+    missing = [i for i in ids if i not in policies]
+    extra = [i for i in policies if i not in ids]
+    if missing or extra:
+        raise ValueError(f"policies must cover exactly the vehicles {ids}: missing {missing}, unknown {extra}")
+    for vid in ids:
+        p = policies[vid]
+        if p.vehicle_id != vid:
+            raise ValueError(f"policy for '{vid}' reports vehicle_id '{p.vehicle_id}'")
+        if bool(p.driven_by_sumo) != (vid in sumo_ids):
+            kind = "a 'sumo' driver" if vid in sumo_ids else "an externally driven driver"
+            raise ValueError(f"policy for '{vid}' has driven_by_sumo={p.driven_by_sumo}, but the scenario gives it {kind}")
+
+
+def run_episode(
+    scenario: Scenario, policies: Mapping[str, DriverPolicy], *, fcd_path: str | Path | None = None,
+) -> EpisodeLog:
+    """Run one episode of ``scenario`` with one policy per vehicle id and return its log.
+
+    ``policies`` maps every vehicle id (ego and humans) to its :class:`DriverPolicy`; a policy's
+    ``driven_by_sumo`` must match its vehicle's driver type. ``fcd_path`` also writes SUMO's FCD
+    output. The log has ``T <= round(duration / dt) + 1`` rows (row 0: the initial state) for the
+    ``N`` vehicles, ego first; see :class:`~hgtp_sumo.types.EpisodeLog`. Faults are returned as
+    ``status="failed"`` logs, never raised; a mismatched ``policies`` mapping raises ``ValueError``
+    before SUMO starts, and a second simulation in one process raises ``SessionActiveError``.
+    """
+    cfg = scenario.config
+    road = scenario.road
+    dt = float(cfg.simulation.step_s)
+    seed = int(cfg.simulation.seed)
+    vehicles = cfg.vehicles
+    ids = tuple(v.id for v in vehicles)
+    n = len(ids)
+    sess = SumoSession(scenario, fcd_path=fcd_path)
+    _check_policies(scenario, policies, sess.sumo_driven)
+    ego_id = ids[0]
+    external = tuple((j, vid, policies[vid]) for j, vid in enumerate(ids) if vid not in sess.sumo_driven)
+    lengths = np.array([v.length_m for v in vehicles], dtype=float)
+    widths = np.array([v.width_m for v in vehicles], dtype=float)
+    len_f = [float(v.length_m) for v in vehicles]
+    wid_f = [float(v.width_m) for v in vehicles]
+    halves = [0.5 * x for x in len_f]
+    n_steps = int(round(cfg.simulation.duration_s / dt))
+    end_front = road.length_m - cfg.simulation.end_margin_m
+
+    rows = n_steps + 1
+    time_s = np.arange(rows, dtype=float) * dt
+    states = np.full((rows, n, 4), np.nan)
+    present = np.zeros((rows, n), dtype=bool)
+    accel = np.full((rows, n), np.nan)
+    steer = np.full((rows, n), np.nan)
+    replan_ms = np.full((rows, n), np.nan)
+    fallback = np.zeros((rows, n), dtype=bool)
+    events: list[Event] = []
+    collisions: list[tuple[float, str, str]] = []
+    status, reason = "ok", ""
+    used = 0
+
+    def fail(kind: str, t: float, vid: str, why: str) -> None:
+        nonlocal status, reason
+        status, reason = "failed", why
+        events.append(Event(t, kind, vid, why))
+
+    try:
+        for vid in ids:
+            try:
+                policies[vid].reset(road, dt, seed)
+            except Exception as exc:  # a policy's own bug must fail the episode, not the caller
+                raise _PolicyFault(vid, f"policy of '{vid}' failed in reset: {type(exc).__name__}: {exc}") from None
+        sess.start()
+    except _PolicyFault as exc:
+        fail("policy_error", 0.0, exc.vehicle_id, str(exc))
+        return _log(scenario, ids, lengths, widths, 0, time_s, states, present, accel, steer, replan_ms, fallback, events, collisions, status, reason)
+    except SimError as exc:
+        fail(exc.kind, 0.0, exc.vehicle_id, str(exc))
+        return _log(scenario, ids, lengths, widths, 0, time_s, states, present, accel, steer, replan_ms, fallback, events, collisions, status, reason)
+
+    try:
+        read = sess.read
+        is_present = sess.is_present
+        for k in range(rows):
+            t = k * dt
+            used = k + 1
+            row = states[k]
+            prow = present[k]
+            obs_vehicles: dict[str, VehicleState] = {}
+            ended = ""
+            for j, vid in enumerate(ids):
+                if not is_present(vid):
+                    continue
+                s, d, psi, v = read(vid)
+                r = row[j]
+                r[0] = s
+                r[1] = d
+                r[2] = psi
+                r[3] = v
+                prow[j] = True
+                obs_vehicles[vid] = VehicleState(s, d, psi, v, len_f[j], wid_f[j])
+                if s + halves[j] >= end_front and not ended:
+                    ended = vid
+            if ended:
+                events.append(Event(t, "road_end", ended, f"front of '{ended}' within {cfg.simulation.end_margin_m:g} m of the road end"))
+                break
+            if k == n_steps:
+                break
+            commands: dict[str, Command] = {}
+            for j, vid, pol in external:
+                if vid not in obs_vehicles:
+                    continue
+                obs = Observation(t, k, dt, ego_id, obs_vehicles, dict(commands))
+                try:
+                    cmd = pol.act(obs)
+                except Exception as exc:  # any driver bug ends the episode, recorded
+                    fail("policy_error", t, vid, f"policy of '{vid}' raised at t={t:.2f} s: {type(exc).__name__}: {exc}")
+                    break
+                if not isinstance(cmd, Command):
+                    fail("invalid_command", t, vid, f"policy of '{vid}' returned {type(cmd).__name__}, not a Command, at t={t:.2f} s")
+                    break
+                try:
+                    sess.check(vid, cmd)
+                except InvalidCommandError as exc:
+                    fail("invalid_command", t, vid, str(exc))
+                    break
+                commands[vid] = cmd
+                accel[k, j] = cmd.accel_mps2
+                steer[k, j] = cmd.steer_rad
+                info = cmd.replan
+                if info is not None:
+                    replan_ms[k, j] = info.wall_ms
+                    if info.fallback:
+                        fallback[k, j] = True
+                        events.append(Event(t, "fallback", vid, info.reason))
+            if status != "ok":
+                break
+            for j, vid, _ in external:
+                cmd = commands.get(vid)
+                if cmd is not None:
+                    sess.apply(vid, cmd, checked=True)
+            rep = sess.step()
+            if rep.collisions:
+                for c in rep.collisions:
+                    collisions.append(c)
+                    events.append(Event(c[0], "sumo_collision", c[1], f"SUMO reports '{c[1]}' colliding with '{c[2]}'"))
+            if rep.arrived:
+                for vid in rep.arrived:
+                    events.append(Event(rep.time_s, "arrived", vid, "reached the end of its route"))
+                # An arrival means a front passed the road end: a planned end; the next row
+                # (the arrival instant) is logged with the survivors.
+                if k + 1 <= n_steps:
+                    k1 = k + 1
+                    for j, vid in enumerate(ids):
+                        if is_present(vid):
+                            states[k1, j] = read(vid)
+                            present[k1, j] = True
+                    used = k1 + 1
+                break
+    except SimError as exc:
+        fail(exc.kind, sess.time_s, exc.vehicle_id, str(exc))
+    except InvalidCommandError as exc:  # pragma: no cover - commands are checked before apply
+        fail("invalid_command", exc.time_s, exc.vehicle_id, str(exc))
+    finally:
+        sess.close()
+    return _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, events, collisions, status, reason)
+
+
+class _PolicyFault(Exception):
+    def __init__(self, vehicle_id: str, message: str):
+        self.vehicle_id = vehicle_id
+        super().__init__(message)
+
+
+def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, events, collisions, status, reason) -> EpisodeLog:
+    cfg = scenario.config
+    road = scenario.road
+    return EpisodeLog(
+        scenario_name=cfg.name,
+        config_hash=scenario.config_hash,
+        seed=int(cfg.simulation.seed),
+        dt_s=float(cfg.simulation.step_s),
+        ego_id=ids[0],
+        vehicle_ids=ids,
+        lengths_m=lengths,
+        widths_m=widths,
+        lane_centers_m=tuple(road.lane_centers_m),
+        lane_widths_m=tuple(road.lane_widths_m),
+        time_s=time_s[:used].copy(),
+        states=states[:used].copy(),
+        present=present[:used].copy(),
+        accel_mps2=accel[:used].copy(),
+        steer_rad=steer[:used].copy(),
+        replan_ms=replan_ms[:used].copy(),
+        fallback=fallback[:used].copy(),
+        events=tuple(events),
+        sumo_collisions=tuple(collisions),
+        status=status,
+        reason=reason,
+    )

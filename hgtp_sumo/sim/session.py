@@ -1,0 +1,391 @@
+"""One SUMO simulation driven through libsumo: start, insert, read, command, step, close.
+
+This module (with the rest of ``sim/``) is the only code that imports ``libsumo``/``traci``. The
+rules it follows are the checked facts of SUMO_NOTES.md:
+
+- The net is validated by Python parsers (``road.load_road``, already done by the scenario
+  loader) and re-checked here before ``libsumo.start`` sees it: a truncated net crashes the process.
+- Safety-relevant options are fixed (0.1 s steps from the scenario, collision action ``warn`` with
+  mingap factor 0 and junction checks, no teleports, deterministic vTypes); ``extra_args`` may not
+  override them.
+- Every vehicle is added and immediately placed with ``moveToXY(..., keepRoute=2)`` at its exact
+  initial pose (a plain ``add`` at an unsafe gap may never appear). Externally driven vehicles get
+  speed mode 0 and lane-change mode 0 once (both persist), then every step ``moveToXY`` with
+  keepRoute 2 + ``setSpeed``: SUMO then reports exactly the commanded pose and speed.
+  SUMO-driven vehicles keep SUMO's default modes after the forced first pose.
+- Commands are validated before sending (SUMO silently accepts NaN and far-off poses).
+- Arrivals, starting teleports and vanished vehicles are checked after every step; SUMO's
+  collision list is collected as a cross-check.
+- One simulation per process: a second ``libsumo.start`` silently closes the first, so a second
+  concurrent session raises :class:`SessionActiveError`. ``close`` always runs (context manager).
+
+Frames: see :mod:`hgtp_sumo.sim.frames`. Episode time is ``step_index * dt`` with step 0 the
+instant right after insertion (SUMO's clock then reads one step length).
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import libsumo
+import traci.exceptions
+
+from ..config.base import ConfigError
+from ..config.drivers import SumoDriver
+from ..config.scenario import Scenario
+from ..road import NetError, load_road
+from ..types import Command, VehicleState
+from .commands import DEFAULT_LIMITS, CommandLimits, InvalidCommandError, command_problem
+from .frames import wrap_angle
+from .vtypes import ROUTE_ID, additional_xml, vtype_id
+
+#: Everything libsumo or traci may raise; libsumo's classes do not derive from traci's.
+SUMO_ERRORS: tuple[type[BaseException], ...] = (
+    libsumo.TraCIException,
+    libsumo.FatalTraCIError,
+    traci.exceptions.TraCIException,
+    traci.exceptions.FatalTraCIError,
+)
+
+#: Options the session sets itself; ``simulation.sumo.extra_args`` may not name them.
+FIXED_OPTIONS: frozenset[str] = frozenset({
+    "-n", "--net-file", "-a", "--additional-files", "-r", "--route-files", "-c", "--configuration-file",
+    "--step-length", "--seed", "--random", "--begin", "-b", "--end", "-e",
+    "--collision.action", "--collision.mingap-factor", "--collision.check-junctions",
+    "--time-to-teleport", "--time-to-teleport.highways", "--lanechange.duration",
+    "--error-log", "--fcd-output", "--lateral-resolution",
+})
+
+_KEEP_ROUTE_FREE = 2  # moveToXY: place anywhere, keep the exact pose (SUMO_NOTES)
+
+_vehicle = libsumo.vehicle
+_simulation = libsumo.simulation
+
+# Process-wide guard (not configuration): libsumo holds exactly one simulation per process.
+_active: list["SumoSession"] = []
+
+
+class SimError(RuntimeError):
+    """A fault of the simulation. ``kind``: ``"sumo_error"`` (SUMO raised), ``"insertion"`` (a
+    vehicle could not be inserted), ``"vanished"`` (a vehicle disappeared without arriving),
+    ``"teleport"`` (SUMO teleported a vehicle), ``"closed"`` (used after close)."""
+
+    def __init__(self, kind: str, message: str, vehicle_id: str = ""):
+        self.kind = kind
+        self.vehicle_id = vehicle_id
+        super().__init__(message)
+
+
+class SessionActiveError(RuntimeError):
+    """A second simulation was started in a process that already runs one."""
+
+
+@dataclass(frozen=True, slots=True)
+class StepReport:
+    """What one ``step`` produced besides motion: vehicles that arrived (reached the end of their
+    route) and SUMO's collision reports ``(time_s, collider, victim)``."""
+
+    time_s: float
+    arrived: tuple[str, ...] = ()
+    collisions: tuple[tuple[float, str, str], ...] = ()
+
+
+class SumoSession:
+    """Context manager around one libsumo simulation of ``scenario``.
+
+    ``with SumoSession(scenario, fcd_path=...) as sim:`` starts SUMO and inserts every vehicle at
+    its initial state; then per step ``sim.read(vid)`` / ``sim.apply(vid, cmd)`` / ``sim.step()``.
+    ``fcd_path`` also writes SUMO's FCD output there (``.xml``, or ``.csv``/``.parquet``).
+    """
+
+    def __init__(
+        self, scenario: Scenario, *, fcd_path: str | Path | None = None, limits: CommandLimits = DEFAULT_LIMITS,
+    ):
+        cfg = scenario.config
+        self.scenario = scenario
+        self.road = scenario.road
+        self.dt_s = float(cfg.simulation.step_s)
+        self.limits = limits
+        self.fcd_path = Path(fcd_path) if fcd_path is not None else None
+        vehicles = cfg.vehicles
+        #: All vehicle ids, ego first.
+        self.vehicle_ids: tuple[str, ...] = tuple(v.id for v in vehicles)
+        #: Ids of vehicles moved by SUMO's own driver model.
+        self.sumo_driven: frozenset[str] = frozenset(v.id for v in vehicles if isinstance(v.driver, SumoDriver))
+        self._length = {v.id: float(v.length_m) for v in vehicles}
+        self._half = {v.id: 0.5 * float(v.length_m) for v in vehicles}
+        self._width = {v.id: float(v.width_m) for v in vehicles}
+        self._last: dict[str, tuple[float, float, float, float]] = {}
+        self._present: set[str] = set()
+        self._step = 0
+        self._running = False
+        self._tmp: Path | None = None
+        # Road frame constants, cached for the per-step conversions (frames.py has the equations).
+        self._ox, self._oy = self.road.origin_xy
+        self._tx, self._ty = self.road.direction_xy
+        self._theta = self.road.heading_rad
+
+    # ------------------------------------------------------------------------------ lifecycle
+    def __enter__(self) -> "SumoSession":
+        self.start()
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        self.close()
+
+    @property
+    def running(self) -> bool:
+        return self._running
+
+    @property
+    def step_index(self) -> int:
+        """Steps done since insertion (0 right after insertion)."""
+        return self._step
+
+    @property
+    def time_s(self) -> float:
+        """Episode time [s]: ``step_index * dt``."""
+        return self._step * self.dt_s
+
+    def is_present(self, vid: str) -> bool:
+        """True while ``vid`` is in the simulation (inserted, not arrived or vanished)."""
+        return vid in self._present
+
+    @property
+    def present(self) -> frozenset[str]:
+        """Ids of the vehicles currently in the simulation."""
+        return frozenset(self._present)
+
+    def _options(self, add_file: Path, err_file: Path) -> list[str]:
+        sim = self.scenario.config.simulation
+        for arg in sim.sumo.extra_args:
+            if arg.split("=", 1)[0] in FIXED_OPTIONS:
+                raise ConfigError(
+                    self.scenario.source, "simulation.sumo.extra_args",
+                    f"'{arg}' overrides an option the simulation sets itself ({', '.join(sorted(FIXED_OPTIONS))})",
+                )
+        opts = [
+            "sumo", "-n", str(self.road.net_path), "-a", str(add_file),
+            "--step-length", repr(self.dt_s), "--seed", str(sim.seed), "--begin", "0",
+            "--collision.action", "warn", "--collision.mingap-factor", "0", "--collision.check-junctions", "true",
+            "--time-to-teleport", "-1", "--lanechange.duration", repr(float(sim.sumo.lanechange_duration_s)),
+            "--no-step-log", "true", "--no-warnings", "true", "--duration-log.disable", "true",
+            "--error-log", str(err_file),
+        ]
+        if self.fcd_path is not None:
+            self.fcd_path.parent.mkdir(parents=True, exist_ok=True)
+            opts += ["--fcd-output", str(self.fcd_path)]
+        return opts + list(sim.sumo.extra_args)
+
+    def _error_log_tail(self, n: int = 3) -> str:
+        if self._tmp is None:
+            return ""
+        try:
+            lines = [ln for ln in (self._tmp / "sumo-errors.log").read_text(errors="replace").splitlines() if ln.strip()]
+        except OSError:
+            return ""
+        errors = [ln for ln in lines if ln.startswith("Error")] or lines
+        return " | ".join(errors[-n:])
+
+    def start(self) -> None:
+        """Start SUMO and insert every vehicle at its exact initial state (one step is taken).
+
+        Raises :class:`SessionActiveError` if a simulation already runs in this process,
+        :class:`~hgtp_sumo.config.base.ConfigError` for forbidden extra options, and
+        :class:`SimError` (kind ``sumo_error``/``insertion``) when SUMO refuses; the session is
+        closed again in every failure case.
+        """
+        if self._running:
+            raise SessionActiveError("this session is already running")
+        if _active or libsumo.isLoaded():
+            raise SessionActiveError(
+                "a SUMO simulation already runs in this process (libsumo allows one per process); "
+                "close it first or use a child process"
+            )
+        # Never let libsumo see an unvalidated net (a truncated file is a SIGSEGV, not an error).
+        try:
+            load_road(self.road.net_path, self.road.edge_id)
+        except NetError as exc:
+            raise ConfigError(self.scenario.source, "road.net", str(exc)) from None
+        self._tmp = Path(tempfile.mkdtemp(prefix="hgtp_sumo_"))
+        add_file = self._tmp / "episode.add.xml"
+        add_file.write_text(additional_xml(self.scenario), encoding="utf-8")
+        try:
+            opts = self._options(add_file, self._tmp / "sumo-errors.log")
+            _active.append(self)
+            self._running = True
+            libsumo.start(opts)
+            self._insert()
+        except SUMO_ERRORS as exc:
+            why = self._error_log_tail() or str(exc)
+            self.close()
+            raise SimError("sumo_error", f"SUMO failed to start or insert the vehicles: {why}") from None
+        except BaseException:
+            self.close()
+            raise
+
+    def _insert(self) -> None:
+        sc = self.scenario
+        for v in sc.config.vehicles:
+            s, d, psi, speed = v.start.s_m, sc.start_d(v), v.start.heading_rad, v.start.speed_mps
+            lane = max(self.road.lane_of(d), 0)
+            front_s = min(max(s + self._half[v.id] * math.cos(psi), 0.0), self.road.length_m)
+            _vehicle.add(
+                v.id, ROUTE_ID, typeID=vtype_id(v.id), depart="now",
+                departLane=str(lane), departPos=repr(front_s), departSpeed=repr(float(speed)),
+            )
+            x, y, angle = self._to_sumo(v.id, s, d, psi)
+            _vehicle.moveToXY(v.id, "", -1, x, y, angle, _KEEP_ROUTE_FREE)
+            if v.id in self.sumo_driven:
+                if not v.driver.lane_changing:
+                    _vehicle.setLaneChangeMode(v.id, 0)
+            else:
+                _vehicle.setSpeedMode(v.id, 0)
+                _vehicle.setLaneChangeMode(v.id, 0)
+                _vehicle.setSpeed(v.id, float(speed))
+        _simulation.step()
+        known = set(_vehicle.getIDList())
+        missing = [vid for vid in self.vehicle_ids if vid not in known]
+        if missing:
+            why = self._error_log_tail()
+            raise SimError(
+                "insertion", f"SUMO did not insert vehicle(s) {', '.join(missing)}" + (f": {why}" if why else ""),
+                vehicle_id=missing[0],
+            )
+        self._present = set(self.vehicle_ids)
+        self._step = 0
+
+    def close(self) -> None:
+        """Close SUMO (idempotent; safe after failures) and remove the session's temp files."""
+        if self._running:
+            try:
+                libsumo.close()
+            except SUMO_ERRORS:
+                pass  # already closed or never fully started: nothing left to release
+            self._running = False
+        if self in _active:
+            _active.remove(self)
+        if self._tmp is not None:
+            shutil.rmtree(self._tmp, ignore_errors=True)
+            self._tmp = None
+
+    # ------------------------------------------------------------------------------ frames
+    def _to_sumo(self, vid: str, s: float, d: float, psi: float) -> tuple[float, float, float]:
+        # frames.road_to_sumo, inlined with cached constants (hot path)
+        phi = self._theta + psi
+        c, si = math.cos(phi), math.sin(phi)
+        half = self._half[vid]
+        tx, ty = self._tx, self._ty
+        x = self._ox + s * tx - d * ty + half * c
+        y = self._oy + s * ty + d * tx + half * si
+        angle = math.fmod(90.0 - math.degrees(phi), 360.0)
+        return x, y, angle + 360.0 if angle < 0.0 else angle
+
+    def _fault(self, vid: str, exc: BaseException) -> SimError:
+        if not self._running:
+            return SimError("closed", "the simulation is closed", vid)
+        try:
+            known = vid in _vehicle.getIDList()
+        except SUMO_ERRORS:
+            known = True
+        if not known:
+            self._present.discard(vid)
+            return SimError(
+                "vanished", f"vehicle '{vid}' vanished from the simulation at t={self.time_s:.2f} s "
+                "(it neither arrived nor teleported)", vid,
+            )
+        return SimError("sumo_error", f"SUMO raised for vehicle '{vid}' at t={self.time_s:.2f} s: {exc}", vid)
+
+    # ------------------------------------------------------------------------------ per step
+    def read(self, vid: str) -> tuple[float, float, float, float]:
+        """Observed ``(s, d, heading, speed)`` of ``vid`` [m, m, rad, m/s], road frame, centre of
+        the vehicle. Raises :class:`SimError` (``vanished``/``sumo_error``)."""
+        try:
+            x, y = _vehicle.getPosition(vid)
+            angle = _vehicle.getAngle(vid)
+            speed = _vehicle.getSpeed(vid)
+        except SUMO_ERRORS as exc:
+            raise self._fault(vid, exc) from None
+        # frames.sumo_to_road, inlined with cached constants (hot path)
+        phi = math.radians(90.0 - angle)
+        half = self._half[vid]
+        dx = x - half * math.cos(phi) - self._ox
+        dy = y - half * math.sin(phi) - self._oy
+        tx, ty = self._tx, self._ty
+        psi = phi - self._theta
+        if not -math.pi < psi <= math.pi:
+            psi = wrap_angle(psi)
+        out = (dx * tx + dy * ty, -dx * ty + dy * tx, psi, speed)
+        self._last[vid] = out
+        return out
+
+    def state(self, vid: str) -> VehicleState:
+        """Observed state of ``vid`` as a :class:`~hgtp_sumo.types.VehicleState`."""
+        s, d, psi, v = self.read(vid)
+        return VehicleState(s, d, psi, v, self._length[vid], self._width[vid])
+
+    def check(self, vid: str, cmd: Command) -> None:
+        """Raise :class:`InvalidCommandError` unless ``cmd`` is a plausible next state of ``vid``
+        from its last observed state (``read`` must have been called this step)."""
+        if vid in self.sumo_driven:
+            raise InvalidCommandError(vid, self.time_s, "vehicle is driven by SUMO; it takes no commands")
+        last = self._last.get(vid)
+        if last is None:
+            raise InvalidCommandError(vid, self.time_s, "no observed state to command from (call read first)")
+        why = command_problem(cmd, last[0], last[1], last[3], self.road, self.dt_s, self.limits)
+        if why is not None:
+            raise InvalidCommandError(vid, self.time_s, why)
+
+    def apply(self, vid: str, cmd: Command, *, checked: bool = False) -> None:
+        """Send ``cmd`` (target pose and speed at t + dt) for the externally driven ``vid``:
+        ``moveToXY`` keepRoute 2 + ``setSpeed``. Validates first unless ``checked``; raises
+        :class:`InvalidCommandError` (nothing sent) or :class:`SimError`."""
+        if not checked:
+            self.check(vid, cmd)
+        x, y, angle = self._to_sumo(vid, cmd.s_m, cmd.d_m, cmd.heading_rad)
+        try:
+            _vehicle.moveToXY(vid, "", -1, x, y, angle, _KEEP_ROUTE_FREE)
+            _vehicle.setSpeed(vid, cmd.speed_mps)
+        except SUMO_ERRORS as exc:
+            raise self._fault(vid, exc) from None
+
+    def step(self) -> StepReport:
+        """Advance SUMO by one step and check what happened. Returns arrivals and SUMO's collision
+        reports; raises :class:`SimError` for a teleport, a vanished vehicle or a SUMO error."""
+        if not self._running:
+            raise SimError("closed", "the simulation is closed")
+        try:
+            _simulation.step()
+            self._step += 1
+            arrived = _simulation.getArrivedIDList()
+            teleported = _simulation.getStartingTeleportIDList()
+            collisions = _simulation.getCollisions()
+            count = _vehicle.getIDCount()
+        except SUMO_ERRORS as exc:
+            why = self._error_log_tail(1)
+            raise SimError("sumo_error", f"SUMO raised at t={self.time_s:.2f} s: {exc}" + (f" ({why})" if why else "")) from None
+        t = self.time_s
+        ours = [vid for vid in teleported if vid in self._present]
+        if ours:
+            raise SimError("teleport", f"SUMO teleported vehicle '{ours[0]}' at t={t:.2f} s", ours[0])
+        if arrived:
+            self._present.difference_update(arrived)
+        if count != len(self._present):
+            known = set(_vehicle.getIDList())
+            gone = [vid for vid in self.vehicle_ids if vid in self._present and vid not in known]
+            if gone:
+                self._present.difference_update(gone)
+                raise SimError(
+                    "vanished", f"vehicle '{gone[0]}' vanished from the simulation at t={t:.2f} s "
+                    "(it neither arrived nor teleported)", gone[0],
+                )
+        if not arrived and not collisions:
+            return StepReport(t)
+        return StepReport(
+            t, tuple(a for a in arrived if a in self._length),
+            tuple((t, c.collider, c.victim) for c in collisions),
+        )

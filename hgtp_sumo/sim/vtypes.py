@@ -1,0 +1,71 @@
+"""The additional file SUMO loads for an episode: one vType per vehicle and the route.
+
+Every vType is deterministic (``sigma`` as configured, 0 by default; ``speedDev = 0``), carries the
+vehicle's length and width, and for SUMO-driven vehicles the car-following model and LC2013
+parameters of their :class:`~hgtp_sumo.config.drivers.SumoDriver` (one-to-one onto vType
+attributes). Externally driven vehicles get generous dynamic limits: with speed mode 0 SUMO does
+not apply them, and a low ``maxSpeed`` must never clip a commanded speed. Pure text, no SUMO.
+"""
+
+from __future__ import annotations
+
+from xml.sax.saxutils import quoteattr
+
+from ..config.drivers import SumoDriver
+from ..config.scenario import Scenario, VehicleConfig
+
+ROUTE_ID = "hgtp_route"
+
+#: vType limits of externally driven vehicles (not applied in speed mode 0; see module docstring).
+_EXTERNAL_LIMITS = {"accel": 50.0, "decel": 50.0, "emergencyDecel": 50.0, "maxSpeed": 100.0}
+
+
+def vtype_id(vehicle_id: str) -> str:
+    """Name of the vType of ``vehicle_id``."""
+    return f"vt_{vehicle_id}"
+
+
+def vtype_attributes(vehicle: VehicleConfig, scenario: Scenario) -> dict[str, str]:
+    """vType attributes of one vehicle, as SUMO strings (``repr`` of floats: exact round trip)."""
+    attrs: dict[str, object] = {
+        "id": vtype_id(vehicle.id),
+        "length": vehicle.length_m,
+        "width": vehicle.width_m,
+        "speedDev": 0.0,
+        "laneChangeModel": "LC2013",
+    }
+    drv = vehicle.driver
+    if isinstance(drv, SumoDriver):
+        # Desired speed = speedFactor * lane speed limit (SUMO's rule); lane 0's limit is the
+        # reference, which is exact on roads whose lanes share one limit (the repo nets).
+        limit = scenario.road.speed_limits_mps[0]
+        factor = 1.0 if drv.desired_speed_mps is None else drv.desired_speed_mps / limit
+        attrs.update(
+            carFollowModel=drv.car_following_model,
+            accel=drv.accel_mps2,
+            decel=drv.decel_mps2,
+            emergencyDecel=drv.emergency_decel_mps2,
+            tau=drv.tau_s,
+            minGap=drv.min_gap_m,
+            maxSpeed=drv.max_speed_mps,
+            speedFactor=factor,
+            sigma=drv.sigma,
+            lcStrategic=drv.lc_strategic,
+            lcCooperative=drv.lc_cooperative,
+            lcSpeedGain=drv.lc_speed_gain,
+            lcKeepRight=drv.lc_keep_right,
+        )
+    else:
+        attrs.update(_EXTERNAL_LIMITS, sigma=0.0, speedFactor=1.0)
+    return {k: (repr(float(v)) if isinstance(v, float) else str(v)) for k, v in attrs.items()}
+
+
+def additional_xml(scenario: Scenario) -> str:
+    """Text of the additional (route) file: all vTypes and the single-edge route."""
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>', "<routes>"]
+    for v in scenario.config.vehicles:
+        attrs = " ".join(f"{k}={quoteattr(val)}" for k, val in vtype_attributes(v, scenario).items())
+        lines.append(f"    <vType {attrs}/>")
+    lines.append(f"    <route id={quoteattr(ROUTE_ID)} edges={quoteattr(scenario.road.edge_id)}/>")
+    lines.append("</routes>")
+    return "\n".join(lines) + "\n"
