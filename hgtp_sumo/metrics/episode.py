@@ -1,0 +1,611 @@
+"""Metrics of one episode, computed from the log by our own geometry (never trusted from SUMO).
+
+Notation (road frame, DESIGN.md): vehicle ``i`` at step ``t`` has centre ``(s, d)`` [m], heading
+``psi`` [rad] from the road direction (CCW), speed ``v`` [m/s], length ``L`` and width ``W`` [m].
+Its footprint is the oriented rectangle ``[s, d, psi, L, W]``; the half extents of that
+rectangle's axis-aligned box along the road axes are
+
+    h_s = (L |cos psi| + W |sin psi|) / 2          (along s)
+    h_d = (L |sin psi| + W |cos psi|) / 2          (along d)
+
+For a pair ``(i, j)`` with ``j`` the one further along the road (``s_j >= s_i``):
+
+- *collision*: the oriented rectangles intersect (separating-axis test,
+  :func:`hgtp_sumo.geometry.rectangles_overlap`; touching counts). An axis-aligned-box test,
+  which is a necessary condition, runs vectorised first so the exact test only sees candidates.
+- *clearance*: the Euclidean distance between the two rectangles (0 when they collide), the exact
+  distance between disjoint convex polygons = min over vertex-to-edge distances both ways.
+- *lateral overlap*: ``|d_i - d_j| < h_d,i + h_d,j`` (strict: cars exactly side by side with no
+  lateral overlap are not "in the same lane").
+- *bumper gap*: ``g = (s_j - h_s,j) - (s_i + h_s,i)``, the follower's front to the leader's rear.
+- *time to collision*: ``TTC = g / c`` with closing speed ``c = v_i cos psi_i - v_j cos psi_j``,
+  at steps with lateral overlap, ``g >= 0`` and ``c > 0``; 0 at steps where they collide; inf when
+  never defined.
+- *lead* of the ego over a human: ``(s_ego - h_s,ego) - (s_h + h_s,h)``, the ego's rear bumper
+  ahead of the human's front bumper (the quantity of ``SuccessConfig.min_lead_m``).
+
+Lane of a vehicle: the lane whose extent contains its centre ``d`` (boundaries halfway between
+adjacent lane borders; off-road centres map to the outermost lane). A *lane change* happens at the
+time the centre crosses the boundary (linear interpolation between samples) into a lane that is
+then *held*: the vehicle stays in it for at least ``lane_hold_s``, or until the end of its record
+ending in the inner half of the lane. Shorter visits (a car straddling the line) are not changes.
+
+Ego kinematics are *finite differences of the logged states* over the logged times, not the
+drivers' reported controls: ``a_k = (v_{k+1} - v_k) / (t_{k+1} - t_k)`` at the interval midpoints
+and ``jerk = diff(a) / diff(t_mid)``; likewise the lateral acceleration from ``d``. Differences
+are only taken between consecutive steps at which the ego is present.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..config.scenario import SuccessConfig
+from ..geometry import rectangles_overlap
+from ..types import D, HEADING, S, SPEED, EpisodeLog
+
+# --------------------------------------------------------------------------------- results
+
+
+@dataclass(frozen=True, slots=True)
+class Collision:
+    """Footprints of ``vehicles`` (ids, log order) intersected at ``n_steps`` logged steps,
+    first at ``first_time_s`` and last at ``last_time_s`` [s]."""
+
+    vehicles: tuple[str, str]
+    first_time_s: float
+    last_time_s: float
+    n_steps: int
+
+
+@dataclass(frozen=True, slots=True)
+class SumoCollision:
+    """One collision as SUMO reported it (``simulation.getCollisions``), recorded for comparison."""
+
+    time_s: float
+    collider: str
+    victim: str
+
+
+@dataclass(frozen=True, slots=True)
+class LaneChange:
+    """``vehicle_id`` crossed from ``from_lane`` into ``to_lane`` at ``time_s`` [s] and held it."""
+
+    vehicle_id: str
+    time_s: float
+    from_lane: int
+    to_lane: int
+
+
+@dataclass(frozen=True, slots=True)
+class EgoHumanMetrics:
+    """Relation of the ego to one human over the episode (distances [m], times [s]).
+
+    ``min_gap_m``: smallest bumper gap at steps where their lateral extents overlap (inf if they
+    never shared a lateral band); ``min_ttc_s``: smallest TTC (inf if never closing while
+    laterally overlapping); ``min_clearance_m``: smallest distance between the footprints;
+    ``final_rel_s_m``: ``s_ego - s_human`` and ``final_lead_m``: the ego's rear bumper ahead of the
+    human's front bumper, at the last step both were present (NaN if never together).
+    """
+
+    human_id: str
+    min_gap_m: float
+    min_gap_time_s: float
+    min_ttc_s: float
+    min_ttc_time_s: float
+    min_clearance_m: float
+    min_clearance_time_s: float
+    final_rel_s_m: float
+    final_lead_m: float
+
+
+@dataclass(frozen=True, slots=True)
+class ReplanStats:
+    """Decision wall times of one planning vehicle [ms] (NaN steps ignored) and its fallbacks."""
+
+    vehicle_id: str
+    n_replans: int
+    p50_ms: float
+    p95_ms: float
+    max_ms: float
+    fallback_count: int
+
+
+@dataclass(frozen=True)
+class EpisodeMetrics:
+    """Everything :func:`compute` measures about one episode. Per-vehicle tuples follow
+    ``vehicle_ids`` (ego first). See :meth:`to_dict` for the flat JSON form."""
+
+    scenario_name: str
+    config_hash: str
+    seed: int
+    status: str
+    reason: str
+    vehicle_ids: tuple[str, ...]
+    n_steps: int
+    duration_s: float
+    # success predicate
+    success: bool
+    success_kind: str
+    success_other: str | None
+    success_lane: int | None
+    success_reason: str
+    success_time_s: float
+    # collisions (ours) and SUMO's cross-check
+    collisions: tuple[Collision, ...]
+    sumo_collisions: tuple[SumoCollision, ...]
+    sumo_missed_pairs: tuple[tuple[str, str], ...]
+    sumo_only_pairs: tuple[tuple[str, str], ...]
+    # distances
+    ego_humans: tuple[EgoHumanMetrics, ...]
+    min_gap_m: float
+    min_ttc_s: float
+    min_ttc_vehicles: tuple[str, str] | None
+    min_ttc_time_s: float
+    # lanes
+    lane_changes: tuple[LaneChange, ...]
+    final_lanes: tuple[int, ...]
+    offroad_steps: tuple[int, ...]
+    # ego kinematics (finite differences of the logged states)
+    max_speed_mps: float
+    min_speed_mps: float
+    max_abs_accel_mps2: float
+    max_abs_jerk_mps3: float
+    max_abs_lat_accel_mps2: float
+    # planners
+    replan: tuple[ReplanStats, ...]
+    fallback_count: int
+
+    @property
+    def collision(self) -> bool:
+        """True when any two footprints intersected at any step (our geometry)."""
+        return bool(self.collisions)
+
+    @property
+    def first_collision_time_s(self) -> float:
+        return min((c.first_time_s for c in self.collisions), default=math.nan)
+
+    def lane_change_times_s(self, vehicle_id: str) -> tuple[float, ...]:
+        """Times [s] of the lane changes of ``vehicle_id``, in order."""
+        return tuple(lc.time_s for lc in self.lane_changes if lc.vehicle_id == vehicle_id)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-ready values with unit-suffixed names (what ``metrics.json`` holds).
+
+        NaN (undefined) becomes ``None`` and +-inf (never happened, e.g. no TTC) the strings
+        ``"inf"``/``"-inf"``, so ``json.dumps(..., allow_nan=False)`` accepts the result. The
+        ``final_lead_m``/``final_rel_s_m`` and ``min_gap_m`` headline values refer to the success
+        criterion's human (the first human for ``no_collision``); per-human values are under
+        ``humans``. ``max_*`` kinematics are the ego's.
+        """
+        ego = self.vehicle_ids[0]
+        main = self._main_human()
+        out: dict[str, Any] = {
+            "scenario_name": self.scenario_name,
+            "config_hash": self.config_hash,
+            "seed": int(self.seed),
+            "status": self.status,
+            "reason": self.reason,
+            "vehicle_ids": list(self.vehicle_ids),
+            "n_steps": int(self.n_steps),
+            "duration_s": _j(self.duration_s),
+            "success": bool(self.success),
+            "success_kind": self.success_kind,
+            "success_other": self.success_other,
+            "success_lane": self.success_lane,
+            "success_reason": self.success_reason,
+            "success_time_s": _j(self.success_time_s),
+            "collision": self.collision,
+            "collision_count": len(self.collisions),
+            "first_collision_time_s": _j(self.first_collision_time_s),
+            "collisions": [
+                {"vehicles": list(c.vehicles), "first_time_s": _j(c.first_time_s),
+                 "last_time_s": _j(c.last_time_s), "n_steps": int(c.n_steps)}
+                for c in self.collisions
+            ],
+            "sumo_collision_count": len(self.sumo_collisions),
+            "sumo_collisions": [
+                {"time_s": _j(c.time_s), "collider": c.collider, "victim": c.victim} for c in self.sumo_collisions
+            ],
+            "sumo_missed_pairs": [list(p) for p in self.sumo_missed_pairs],
+            "sumo_only_pairs": [list(p) for p in self.sumo_only_pairs],
+            "min_gap_m": _j(self.min_gap_m),
+            "min_ttc_s": _j(self.min_ttc_s),
+            "min_ttc_vehicles": list(self.min_ttc_vehicles) if self.min_ttc_vehicles else None,
+            "min_ttc_time_s": _j(self.min_ttc_time_s),
+            "final_rel_s_m": _j(main.final_rel_s_m) if main else None,
+            "final_lead_m": _j(main.final_lead_m) if main else None,
+            "humans": {
+                h.human_id: {
+                    "min_gap_m": _j(h.min_gap_m), "min_gap_time_s": _j(h.min_gap_time_s),
+                    "min_ttc_s": _j(h.min_ttc_s), "min_ttc_time_s": _j(h.min_ttc_time_s),
+                    "min_clearance_m": _j(h.min_clearance_m), "min_clearance_time_s": _j(h.min_clearance_time_s),
+                    "final_rel_s_m": _j(h.final_rel_s_m), "final_lead_m": _j(h.final_lead_m),
+                }
+                for h in self.ego_humans
+            },
+            "lane_changes": [
+                {"vehicle": lc.vehicle_id, "time_s": _j(lc.time_s), "from_lane": lc.from_lane, "to_lane": lc.to_lane}
+                for lc in self.lane_changes
+            ],
+            "ego_lane_change_times_s": [_j(t) for t in self.lane_change_times_s(ego)],
+            "final_lanes": dict(zip(self.vehicle_ids, (int(x) for x in self.final_lanes))),
+            "offroad_steps": dict(zip(self.vehicle_ids, (int(x) for x in self.offroad_steps))),
+            "max_speed_mps": _j(self.max_speed_mps),
+            "min_speed_mps": _j(self.min_speed_mps),
+            "max_abs_accel_mps2": _j(self.max_abs_accel_mps2),
+            "max_abs_jerk_mps3": _j(self.max_abs_jerk_mps3),
+            "max_abs_lat_accel_mps2": _j(self.max_abs_lat_accel_mps2),
+            "kinematics_source": "finite differences of the logged ego states",
+            "replan": {
+                r.vehicle_id: {"n_replans": r.n_replans, "p50_ms": _j(r.p50_ms), "p95_ms": _j(r.p95_ms),
+                               "max_ms": _j(r.max_ms), "fallback_count": r.fallback_count}
+                for r in self.replan
+            },
+            "fallback_count": int(self.fallback_count),
+        }
+        ego_rp = next((r for r in self.replan if r.vehicle_id == ego), None)
+        out["ego_replan_p50_ms"] = _j(ego_rp.p50_ms) if ego_rp else None
+        out["ego_replan_p95_ms"] = _j(ego_rp.p95_ms) if ego_rp else None
+        out["ego_replan_max_ms"] = _j(ego_rp.max_ms) if ego_rp else None
+        return out
+
+    def _main_human(self) -> EgoHumanMetrics | None:
+        want = self.success_other
+        for h in self.ego_humans:
+            if want is None or h.human_id == want:
+                return h
+        return None
+
+
+def _j(x: float) -> float | str | None:
+    """A float as a JSON-ready value: NaN -> None, +-inf -> "inf"/"-inf"."""
+    x = float(x)
+    if math.isnan(x):
+        return None
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    return x
+
+
+# --------------------------------------------------------------------------------- geometry
+
+
+def _extents(states: np.ndarray, lengths: np.ndarray, widths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Half extents (h_s, h_d) of each footprint's axis-aligned box, shapes (T, N) [m]."""
+    c = np.abs(np.cos(states[..., HEADING]))
+    si = np.abs(np.sin(states[..., HEADING]))
+    return 0.5 * (lengths * c + widths * si), 0.5 * (lengths * si + widths * c)
+
+
+def _corners(fp: np.ndarray) -> np.ndarray:
+    """Corners of footprints ``fp`` (T, 5) ``[s, d, psi, L, W]`` -> (T, 4, 2), same order as
+    :func:`hgtp_sumo.geometry.corners`."""
+    c, si = np.cos(fp[:, 2]), np.sin(fp[:, 2])
+    hl, hw = 0.5 * fp[:, 3], 0.5 * fp[:, 4]
+    lx = np.stack([hl, hl, -hl, -hl], axis=1)
+    ly = np.stack([-hw, hw, hw, -hw], axis=1)
+    x = fp[:, 0:1] + lx * c[:, None] - ly * si[:, None]
+    y = fp[:, 1:2] + lx * si[:, None] + ly * c[:, None]
+    return np.stack([x, y], axis=2)
+
+
+def _point_to_polygon_edges(p: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Min distance from each of the points ``p`` (T, 4, 2) to the edges of ``poly`` (T, 4, 2) -> (T,)."""
+    a = poly
+    b = np.roll(poly, -1, axis=1)
+    ab = (b - a)[:, None, :, :]  # (T, 1, 4 edges, 2)
+    ap = p[:, :, None, :] - a[:, None, :, :]  # (T, 4 points, 4 edges, 2)
+    denom = np.maximum(np.sum(ab * ab, axis=-1), 1e-300)
+    u = np.clip(np.sum(ap * ab, axis=-1) / denom, 0.0, 1.0)
+    diff = ap - u[..., None] * ab
+    return np.sqrt(np.min(np.sum(diff * diff, axis=-1), axis=(1, 2)))
+
+
+def _pair_collision_steps(fp_i: np.ndarray, fp_j: np.ndarray, candidates: np.ndarray) -> np.ndarray:
+    """Exact overlap at the candidate steps (bool (T,)); elsewhere False."""
+    hit = np.zeros(candidates.shape[0], dtype=bool)
+    for t in np.flatnonzero(candidates):
+        hit[t] = rectangles_overlap(fp_i[t], fp_j[t])
+    return hit
+
+
+def lane_index(d_m: np.ndarray, lane_centers_m: tuple[float, ...], lane_widths_m: tuple[float, ...]) -> np.ndarray:
+    """Lane containing each lateral position ``d_m`` (any shape) [m] -> int array, same shape.
+
+    Boundaries lie halfway between the adjacent lane borders; centres off the paved road map to
+    the outermost lane (use the road edges to detect off-road). NaN maps to -1.
+    """
+    c = np.asarray(lane_centers_m, dtype=float)
+    w = np.asarray(lane_widths_m, dtype=float)
+    bounds = 0.5 * ((c[:-1] + 0.5 * w[:-1]) + (c[1:] - 0.5 * w[1:]))
+    d = np.asarray(d_m, dtype=float)
+    lane = np.searchsorted(bounds, np.where(np.isnan(d), 0.0, d), side="right").astype(int)
+    return np.where(np.isnan(d), -1, lane)
+
+
+def _lane_changes(
+    vid: str, t: np.ndarray, d: np.ndarray, lanes: np.ndarray, bounds: np.ndarray,
+    centers: np.ndarray, widths: np.ndarray, hold_s: float,
+) -> list[LaneChange]:
+    """Held lane changes of one vehicle from its valid samples (t, d, lane), each shape (K,)."""
+    k = t.shape[0]
+    if k < 2:
+        return []
+    starts = np.concatenate(([0], np.flatnonzero(np.diff(lanes)) + 1))
+    ends = np.concatenate((starts[1:], [k]))  # exclusive
+    out: list[LaneChange] = []
+    committed = int(lanes[0])
+    eps = 1e-9
+    for a, b in zip(starts[1:], ends[1:]):
+        lane = int(lanes[a])
+        last = b == k
+        # Time in the lane: from entering (sample a) to leaving (sample b) or the end of the record.
+        duration = (t[b] if not last else t[k - 1]) - t[a]
+        held = duration >= hold_s - eps
+        if not held and last:
+            held = abs(d[k - 1] - centers[lane]) <= 0.25 * widths[lane]
+        if not held or lane == committed:
+            if held:
+                committed = lane
+            continue
+        prev = int(lanes[a - 1])
+        # The boundary crossed last on the way from prev to lane (the one adjacent to the new lane).
+        bnd = bounds[lane - 1] if lane > prev else bounds[lane]
+        d0, d1 = d[a - 1], d[a]
+        w = (bnd - d0) / (d1 - d0) if d1 != d0 else 1.0
+        tc = float(t[a - 1] + min(max(w, 0.0), 1.0) * (t[a] - t[a - 1]))
+        out.append(LaneChange(vid, tc, committed, lane))
+        committed = lane
+    return out
+
+
+# --------------------------------------------------------------------------------- compute
+
+
+def _validate(log: EpisodeLog) -> tuple[int, int]:
+    t = np.asarray(log.time_s)
+    if t.ndim != 1 or t.shape[0] < 1:
+        raise ValueError(f"EpisodeLog.time_s must have shape (T,) with T >= 1, got {t.shape}")
+    n_t = t.shape[0]
+    n = len(log.vehicle_ids)
+    if n < 1:
+        raise ValueError("EpisodeLog.vehicle_ids must name at least the ego")
+    expect = {
+        "states": (n_t, n, 4), "present": (n_t, n), "accel_mps2": (n_t, n), "steer_rad": (n_t, n),
+        "replan_ms": (n_t, n), "fallback": (n_t, n), "lengths_m": (n,), "widths_m": (n,),
+    }
+    for name, shape in expect.items():
+        got = np.shape(getattr(log, name))
+        if got != shape:
+            raise ValueError(f"EpisodeLog.{name} must have shape {shape}, got {got}")
+    if n_t > 1 and not np.all(np.diff(t) > 0):
+        raise ValueError("EpisodeLog.time_s must be strictly increasing")
+    if len(log.lane_centers_m) < 1 or len(log.lane_centers_m) != len(log.lane_widths_m):
+        raise ValueError("EpisodeLog.lane_centers_m and lane_widths_m must be non-empty and of equal length")
+    if log.vehicle_ids[0] != log.ego_id:
+        raise ValueError(f"EpisodeLog.vehicle_ids[0] must be the ego '{log.ego_id}', got '{log.vehicle_ids[0]}'")
+    return n_t, n
+
+
+def _finite_diff(t: np.ndarray, x: np.ndarray, valid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """First and second finite differences of ``x(t)`` over consecutive valid samples.
+
+    Returns (dx/dt at interval midpoints, d2x/dt2 at the interior midpoints of those); entries
+    spanning an invalid sample are NaN. Shapes (T-1,), (T-2,) (empty if too short)."""
+    xv = np.where(valid, x, np.nan)
+    dt = np.diff(t)
+    rate = np.diff(xv) / dt
+    tm = 0.5 * (t[1:] + t[:-1])
+    rate2 = np.diff(rate) / np.diff(tm) if rate.shape[0] >= 2 else np.zeros(0)
+    return rate, rate2
+
+
+def _nanmax_abs(x: np.ndarray) -> float:
+    x = np.abs(x[np.isfinite(x)])
+    return float(x.max()) if x.size else math.nan
+
+
+def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0) -> EpisodeMetrics:
+    """Measure one episode.
+
+    ``log``: the :class:`~hgtp_sumo.types.EpisodeLog` (T steps, N vehicles, ego at index 0; absent
+    vehicles have NaN state rows). ``success``: the scenario's criterion. ``lane_hold_s`` [s]: how
+    long a vehicle must stay in a new lane for the crossing to count as a lane change (see the
+    module docstring). Pure function of its inputs; raises ``ValueError`` on a malformed log or a
+    ``success.other`` that is not in the log.
+    """
+    n_t, n = _validate(log)
+    if not (lane_hold_s >= 0.0 and math.isfinite(lane_hold_s)):
+        raise ValueError(f"lane_hold_s must be a finite number >= 0, got {lane_hold_s}")
+    t = np.asarray(log.time_s, dtype=float)
+    x = np.asarray(log.states, dtype=float)
+    lengths = np.asarray(log.lengths_m, dtype=float)
+    widths = np.asarray(log.widths_m, dtype=float)
+    ids = tuple(log.vehicle_ids)
+    valid = np.asarray(log.present, dtype=bool) & np.all(np.isfinite(x), axis=-1)
+    hs, hd = _extents(x, lengths, widths)
+    centers = np.asarray(log.lane_centers_m, dtype=float)
+    lwidths = np.asarray(log.lane_widths_m, dtype=float)
+    bounds = 0.5 * ((centers[:-1] + 0.5 * lwidths[:-1]) + (centers[1:] - 0.5 * lwidths[1:]))
+    edge_lo = centers[0] - 0.5 * lwidths[0]
+    edge_hi = centers[-1] + 0.5 * lwidths[-1]
+    lanes = np.where(valid, lane_index(x[..., D], log.lane_centers_m, log.lane_widths_m), -1)
+    vlong = x[..., SPEED] * np.cos(x[..., HEADING])
+
+    # ---- pairwise: collisions, TTC; ego-human: gaps, clearance, lead
+    collisions: list[Collision] = []
+    collide_any = np.zeros(n_t, dtype=bool)
+    min_ttc, min_ttc_pair, min_ttc_time = math.inf, None, math.nan
+    ego_h: list[EgoHumanMetrics] = []
+    lead_of: dict[int, np.ndarray] = {}
+    for i in range(n):
+        fp_i = np.column_stack([x[:, i, S], x[:, i, D], x[:, i, HEADING], np.full(n_t, lengths[i]), np.full(n_t, widths[i])])
+        for j in range(i + 1, n):
+            fp_j = np.column_stack([x[:, j, S], x[:, j, D], x[:, j, HEADING], np.full(n_t, lengths[j]), np.full(n_t, widths[j])])
+            both = valid[:, i] & valid[:, j]
+            ds = np.where(both, x[:, j, S] - x[:, i, S], np.nan)
+            dd = np.where(both, x[:, j, D] - x[:, i, D], np.nan)
+            with np.errstate(invalid="ignore"):
+                aabb = both & (np.abs(ds) <= hs[:, i] + hs[:, j]) & (np.abs(dd) <= hd[:, i] + hd[:, j])
+                lat = both & (np.abs(dd) < hd[:, i] + hd[:, j])
+            hit = _pair_collision_steps(fp_i, fp_j, aabb)
+            if hit.any():
+                k = np.flatnonzero(hit)
+                collisions.append(Collision((ids[i], ids[j]), float(t[k[0]]), float(t[k[-1]]), int(k.size)))
+                collide_any |= hit
+            # Follower/leader per step: j leads where ds >= 0.
+            j_leads = ds >= 0
+            gap = np.abs(ds) - hs[:, i] - hs[:, j]
+            closing = np.where(j_leads, vlong[:, i] - vlong[:, j], vlong[:, j] - vlong[:, i])
+            with np.errstate(invalid="ignore", divide="ignore"):
+                ttc = np.where(lat & (gap >= 0) & (closing > 0), gap / closing, np.inf)
+            ttc = np.where(hit, 0.0, ttc)
+            ttc = np.where(both, ttc, np.inf)
+            kt = int(np.argmin(ttc))
+            pair_ttc = float(ttc[kt])
+            if pair_ttc < min_ttc:
+                min_ttc, min_ttc_pair, min_ttc_time = pair_ttc, (ids[i], ids[j]), float(t[kt])
+            if i == 0:
+                gap_lat = np.where(lat, gap, np.inf)
+                kg = int(np.argmin(gap_lat))
+                ci, cj = _corners(fp_i[both]), _corners(fp_j[both])
+                clear = np.full(n_t, np.inf)
+                if ci.shape[0]:
+                    cl = np.minimum(_point_to_polygon_edges(ci, cj), _point_to_polygon_edges(cj, ci))
+                    clear[both] = np.where(hit[both], 0.0, cl)
+                kc = int(np.argmin(clear))
+                lead = np.where(both, (x[:, 0, S] - hs[:, 0]) - (x[:, j, S] + hs[:, j]), np.nan)
+                lead_of[j] = lead
+                kb = np.flatnonzero(both)
+                last = int(kb[-1]) if kb.size else -1
+                ego_h.append(EgoHumanMetrics(
+                    human_id=ids[j],
+                    min_gap_m=float(gap_lat[kg]),
+                    min_gap_time_s=float(t[kg]) if math.isfinite(gap_lat[kg]) else math.nan,
+                    min_ttc_s=pair_ttc,
+                    min_ttc_time_s=float(t[kt]) if math.isfinite(pair_ttc) else math.nan,
+                    min_clearance_m=float(clear[kc]),
+                    min_clearance_time_s=float(t[kc]) if math.isfinite(clear[kc]) else math.nan,
+                    final_rel_s_m=float(ds[last] * -1.0) if last >= 0 else math.nan,
+                    final_lead_m=float(lead[last]) if last >= 0 else math.nan,
+                ))
+    collisions.sort(key=lambda c: (c.first_time_s, c.vehicles))
+    min_gap = min((h.min_gap_m for h in ego_h), default=math.inf)
+
+    # ---- SUMO's own reports, compared by unordered pair
+    sumo = tuple(SumoCollision(float(a), str(b), str(c)) for a, b, c in log.sumo_collisions)
+    ours_pairs = {frozenset(c.vehicles) for c in collisions}
+    sumo_pairs = {frozenset((c.collider, c.victim)) for c in sumo}
+    order = {v: k for k, v in enumerate(ids)}
+
+    def _sorted_pairs(pairs: set) -> tuple[tuple[str, str], ...]:
+        out = [tuple(sorted(p, key=lambda v: (order.get(v, n), v))) for p in pairs]
+        return tuple(sorted(out, key=lambda p: (order.get(p[0], n), order.get(p[1], n), p)))
+
+    # ---- lanes
+    lane_changes: list[LaneChange] = []
+    final_lanes, offroad = [], []
+    for i in range(n):
+        v = valid[:, i]
+        lane_changes += _lane_changes(ids[i], t[v], x[v, i, D], lanes[v, i], bounds, centers, lwidths, lane_hold_s)
+        kv = np.flatnonzero(v)
+        final_lanes.append(int(lanes[kv[-1], i]) if kv.size else -1)
+        with np.errstate(invalid="ignore"):
+            off = v & ((x[:, i, D] - hd[:, i] < edge_lo - 1e-9) | (x[:, i, D] + hd[:, i] > edge_hi + 1e-9))
+        offroad.append(int(off.sum()))
+    lane_changes.sort(key=lambda lc: (lc.time_s, order[lc.vehicle_id]))
+
+    # ---- ego kinematics from the logged states
+    ev = valid[:, 0]
+    spd = np.where(ev, x[:, 0, SPEED], np.nan)
+    acc, jerk = _finite_diff(t, x[:, 0, SPEED], ev)
+    _, lat_acc = _finite_diff(t, x[:, 0, D], ev)
+    max_speed = float(np.nanmax(spd)) if ev.any() else math.nan
+    min_speed = float(np.nanmin(spd)) if ev.any() else math.nan
+
+    # ---- planners
+    replan_ms = np.asarray(log.replan_ms, dtype=float)
+    fallback = np.asarray(log.fallback, dtype=bool)
+    replan: list[ReplanStats] = []
+    for i in range(n):
+        r = replan_ms[:, i]
+        r = r[np.isfinite(r)]
+        if r.size:
+            replan.append(ReplanStats(ids[i], int(r.size), float(np.percentile(r, 50)), float(np.percentile(r, 95)),
+                                      float(r.max()), int(fallback[:, i].sum())))
+
+    # ---- success predicate
+    ok, why, other_id, lane_target, t_succ = _success(log, success, t, valid, lanes, lead_of, collisions, ids)
+
+    return EpisodeMetrics(
+        scenario_name=log.scenario_name, config_hash=log.config_hash, seed=int(log.seed),
+        status=log.status, reason=log.reason, vehicle_ids=ids, n_steps=n_t,
+        duration_s=float(t[-1] - t[0]),
+        success=ok, success_kind=success.kind, success_other=other_id, success_lane=lane_target,
+        success_reason=why, success_time_s=t_succ,
+        collisions=tuple(collisions), sumo_collisions=sumo,
+        sumo_missed_pairs=_sorted_pairs(ours_pairs - sumo_pairs),
+        sumo_only_pairs=_sorted_pairs(sumo_pairs - ours_pairs),
+        ego_humans=tuple(ego_h), min_gap_m=float(min_gap), min_ttc_s=float(min_ttc),
+        min_ttc_vehicles=min_ttc_pair if math.isfinite(min_ttc) else None,
+        min_ttc_time_s=min_ttc_time if math.isfinite(min_ttc) else math.nan,
+        lane_changes=tuple(lane_changes), final_lanes=tuple(final_lanes), offroad_steps=tuple(offroad),
+        max_speed_mps=max_speed, min_speed_mps=min_speed,
+        max_abs_accel_mps2=_nanmax_abs(acc), max_abs_jerk_mps3=_nanmax_abs(jerk),
+        max_abs_lat_accel_mps2=_nanmax_abs(lat_acc),
+        replan=tuple(replan), fallback_count=int(fallback.sum()),
+    )
+
+
+def _success(
+    log: EpisodeLog, success: SuccessConfig, t: np.ndarray, valid: np.ndarray, lanes: np.ndarray,
+    lead_of: dict[int, np.ndarray], collisions: list[Collision], ids: tuple[str, ...],
+) -> tuple[bool, str, str | None, int | None, float]:
+    """The scenario's predicate: (holds, reason if not, other id, target lane, time from which it
+    holds until the end [s] or NaN)."""
+    reasons: list[str] = []
+    if log.status != "ok":
+        reasons.append(f"episode {log.status}" + (f": {log.reason}" if log.reason else ""))
+    if collisions:
+        c = collisions[0]
+        reasons.append(f"collision {c.vehicles[0]}-{c.vehicles[1]} at t={c.first_time_s:.2f} s")
+    if success.kind == "no_collision":
+        ok = not reasons
+        return ok, "" if ok else "; ".join(reasons), None, None, float(t[0]) if ok else math.nan
+
+    if len(ids) < 2:
+        raise ValueError("success kind 'ahead_in_lane' needs a human in the log")
+    other_id = success.other if success.other is not None else ids[1]
+    if other_id not in ids[1:]:
+        raise ValueError(f"success.other '{other_id}' is not a human in the log ({', '.join(ids[1:])})")
+    j = ids.index(other_id)
+    end = t.shape[0] - 1
+    lane_target = success.lane
+    if lane_target is None:
+        kv = np.flatnonzero(valid[:, j])
+        lane_target = int(lanes[kv[-1], j]) if kv.size else None
+    lead = lead_of[j]
+    if not valid[end, 0]:
+        reasons.append(f"ego '{ids[0]}' not present at the end")
+    if not valid[end, j]:
+        reasons.append(f"'{other_id}' not present at the end")
+    if valid[end, 0] and valid[end, j]:
+        if lane_target is not None and lanes[end, 0] != lane_target:
+            reasons.append(f"ego ends in lane {int(lanes[end, 0])}, not lane {lane_target}")
+        if not lead[end] >= success.min_lead_m:
+            reasons.append(
+                f"ego not ahead of '{other_id}': rear-to-front lead {lead[end]:.2f} m < {success.min_lead_m:.2f} m"
+            )
+    ok = not reasons
+    t_succ = math.nan
+    if ok:
+        with np.errstate(invalid="ignore"):
+            pred = valid[:, 0] & valid[:, j] & (lanes[:, 0] == lane_target) & (lead >= success.min_lead_m)
+        suffix = np.logical_and.accumulate(pred[::-1])[::-1]
+        t_succ = float(t[int(np.argmax(suffix))])
+    return ok, "; ".join(reasons), other_id, lane_target, t_succ

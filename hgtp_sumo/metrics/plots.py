@@ -1,0 +1,282 @@
+"""Pictures of one run, from its :class:`~hgtp_sumo.types.EpisodeLog` only.
+
+``plot_trajectory`` draws, in one PNG: the cars over the road (``s`` horizontal, ``d`` vertical,
+lane lines and road edges, markers coloured by time, like the paper's Fig. 2/3), the same in the
+frame moving with the first human (``s - s_human``; footprints drawn to scale every ``every_s``),
+and speed and lateral position over time. ``animate_run`` makes an animated GIF that follows the
+cars (frames blitted with Agg, written with Pillow). matplotlib is used through ``Figure`` + ``FigureCanvasAgg`` (no pyplot, no global backend
+switch) and imported inside the functions, so importing this module has no side effects.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ..config.scenario import SuccessConfig
+from ..types import D, HEADING, S, SPEED, EpisodeLog
+
+_VEHICLE_COLORS = ("tab:red", "tab:blue", "tab:green", "tab:purple", "tab:orange", "tab:brown", "tab:pink")
+_MARKERS = ("o", "s", "^", "D", "v", "P", "X")
+_CMAP = "viridis"
+
+
+def _vehicle_style(i: int) -> tuple[str, str]:
+    return _VEHICLE_COLORS[i % len(_VEHICLE_COLORS)], _MARKERS[i % len(_MARKERS)]
+
+
+def _valid(log: EpisodeLog) -> np.ndarray:
+    return np.asarray(log.present, dtype=bool) & np.all(np.isfinite(log.states), axis=-1)
+
+
+def _corners(s: float, d: float, psi: float, length: float, width: float) -> np.ndarray:
+    c, si = math.cos(psi), math.sin(psi)
+    hl, hw = 0.5 * length, 0.5 * width
+    local = np.array([[hl, -hw], [hl, hw], [-hl, hw], [-hl, -hw]])
+    return local @ np.array([[c, si], [-si, c]]) + np.array([s, d])
+
+
+def _draw_lanes(ax, log: EpisodeLog, x0: float, x1: float) -> None:
+    """Road surface, road edges (solid) and lane boundaries (dashed) over s in [x0, x1]."""
+    c = np.asarray(log.lane_centers_m, dtype=float)
+    w = np.asarray(log.lane_widths_m, dtype=float)
+    lo, hi = c[0] - 0.5 * w[0], c[-1] + 0.5 * w[-1]
+    ax.axhspan(lo, hi, color="0.93", zorder=0)
+    for y in (lo, hi):
+        ax.axhline(y, color="k", lw=1.4, zorder=1)
+    for k in range(len(c) - 1):
+        y = 0.5 * ((c[k] + 0.5 * w[k]) + (c[k + 1] - 0.5 * w[k + 1]))
+        ax.axhline(y, color="0.45", lw=1.0, ls=(0, (6, 5)), zorder=1)
+    ax.set_ylim(lo - 0.6, hi + 0.6)
+    ax.set_xlim(x0, x1)
+
+
+def _write_atomic(fig, path: Path, **kw) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, **kw)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
+
+
+def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, dpi: int = 110) -> Path:
+    """Write the trajectory figure of ``log`` as a PNG at ``path`` and return the path.
+
+    Panels: (1) the road frame, every vehicle's centre path with markers every step coloured by
+    time [s] (vehicles told apart by marker shape and edge colour); (2) the frame moving with the
+    first human, footprints to scale every ``every_s`` [s]; (3) speed [m/s] and (4) lateral
+    position ``d`` [m] over time with lane lines, lane changes (dotted) and our geometric collisions
+    (red crosses). Works with absent vehicles (NaN rows) and single-vehicle logs.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Polygon
+
+    from .episode import compute
+
+    if not (every_s > 0 and math.isfinite(every_s)):
+        raise ValueError(f"every_s must be a positive finite number of seconds, got {every_s}")
+    t = np.asarray(log.time_s, dtype=float)
+    x = np.asarray(log.states, dtype=float)
+    valid = _valid(log)
+    n = len(log.vehicle_ids)
+    m = compute(log, SuccessConfig(kind="no_collision"))
+    norm = Normalize(vmin=float(t[0]), vmax=float(t[-1]) if t[-1] > t[0] else float(t[0]) + 1.0)
+    fig = Figure(figsize=(12.0, 9.5), layout="constrained")
+    FigureCanvasAgg(fig)
+    gs = fig.add_gridspec(3, 2, height_ratios=[1.0, 1.2, 1.3])
+    ax_road = fig.add_subplot(gs[0, :])
+    ax_rel = fig.add_subplot(gs[1, :])
+    ax_v = fig.add_subplot(gs[2, 0])
+    ax_d = fig.add_subplot(gs[2, 1])
+    cmap = fig.colorbar(ScalarMappable(norm=norm, cmap=_CMAP), ax=[ax_road, ax_rel], pad=0.01).cmap
+    fig.axes[-1].set_ylabel("time [s]")
+
+    # (1) road frame
+    s_all = x[..., S][valid]
+    x0, x1 = (float(s_all.min()) - 10.0, float(s_all.max()) + 10.0) if s_all.size else (0.0, 1.0)
+    _draw_lanes(ax_road, log, x0, x1)
+    handles = []
+    for i, vid in enumerate(log.vehicle_ids):
+        col, mk = _vehicle_style(i)
+        v = valid[:, i]
+        si, di = np.where(v, x[:, i, S], np.nan), np.where(v, x[:, i, D], np.nan)
+        ax_road.plot(si, di, color=col, lw=0.8, alpha=0.7, zorder=2)
+        ax_road.scatter(x[v, i, S], x[v, i, D], c=t[v], cmap=_CMAP, norm=norm, marker=mk, s=22,
+                        edgecolors=col, linewidths=0.8, zorder=3)
+        role = "ego" if i == 0 else "human"
+        handles.append(Line2D([], [], color=col, marker=mk, markerfacecolor="0.8", ls="-", label=f"{vid} ({role})"))
+    for c in m.collisions:
+        k = int(np.searchsorted(t, c.first_time_s))
+        for vid in c.vehicles:
+            i = log.index(vid)
+            ax_road.plot(x[k, i, S], x[k, i, D], "x", color="red", ms=11, mew=2.5, zorder=5)
+    if m.collisions:
+        handles.append(Line2D([], [], color="red", marker="x", ls="", mew=2.5, label="collision (ours)"))
+    ax_road.legend(handles=handles, loc="upper left", fontsize=8, ncols=min(len(handles), 4), framealpha=0.9)
+    ax_road.set_xlabel("s along the road [m]")
+    ax_road.set_ylabel("d [m]")
+    title = f"{log.scenario_name}  (config {log.config_hash}, seed {log.seed}, status {log.status})"
+    if log.reason:
+        title += f": {log.reason}"
+    ax_road.set_title(title, fontsize=10)
+
+    # (2) frame of the first human: footprints to scale every `every_s`
+    ref = 1 if n > 1 else 0
+    ref_s = x[:, ref, S]
+    stride = max(1, int(round(every_s / log.dt_s))) if log.dt_s > 0 else 1
+    picks = np.arange(0, t.shape[0], stride)
+    if picks[-1] != t.shape[0] - 1:
+        picks = np.append(picks, t.shape[0] - 1)
+    rel_all = (x[..., S] - ref_s[:, None])[valid & valid[:, ref : ref + 1]]
+    if rel_all.size:
+        half = max(float(np.max(np.abs(rel_all))) + 0.6 * float(np.max(log.lengths_m)) + 3.0, 10.0)
+    else:
+        half = 10.0
+    _draw_lanes(ax_rel, log, -half, half)
+    for i, vid in enumerate(log.vehicle_ids):
+        col, _ = _vehicle_style(i)
+        ok = valid[:, i] & valid[:, ref]
+        ax_rel.plot(np.where(ok, x[:, i, S] - ref_s, np.nan), np.where(ok, x[:, i, D], np.nan), color=col, lw=0.9, zorder=2)
+        for k in picks:
+            if not ok[k]:
+                continue
+            poly = _corners(x[k, i, S] - ref_s[k], x[k, i, D], x[k, i, HEADING], float(log.lengths_m[i]), float(log.widths_m[i]))
+            ax_rel.add_patch(Polygon(poly, closed=True, facecolor=cmap(norm(t[k])), edgecolor=col, lw=1.2, alpha=0.85, zorder=3))
+    ax_rel.set_xlabel(f"s - s[{log.vehicle_ids[ref]}] [m]" if ref else "s - s_ego [m]")
+    ax_rel.set_ylabel("d [m]")
+    ax_rel.set_title(f"relative to {log.vehicle_ids[ref]}; footprints every {stride * log.dt_s:.1f} s", fontsize=9)
+
+    # (3) speed and (4) lateral position over time
+    for i, vid in enumerate(log.vehicle_ids):
+        col, _ = _vehicle_style(i)
+        v = valid[:, i]
+        ax_v.plot(t, np.where(v, x[:, i, SPEED], np.nan), color=col, lw=1.5, label=vid)
+        ax_d.plot(t, np.where(v, x[:, i, D], np.nan), color=col, lw=1.5, label=vid)
+    for lc in m.lane_changes:
+        col, _ = _vehicle_style(log.index(lc.vehicle_id))
+        ax_d.axvline(lc.time_s, color=col, ls=":", lw=1.2)
+    for c in m.collisions:
+        for ax in (ax_v, ax_d):
+            ax.axvline(c.first_time_s, color="red", lw=1.0, alpha=0.6)
+    _draw_lanes(ax_d, log, float(t[0]), float(t[-1]) if t[-1] > t[0] else float(t[0]) + 1.0)
+    for cy in log.lane_centers_m:
+        ax_d.axhline(cy, color="0.7", lw=0.6, ls=":", zorder=1)
+    ax_v.set_xlim(ax_d.get_xlim())
+    ax_v.set_xlabel("time [s]")
+    ax_v.set_ylabel("speed [m/s]")
+    ax_v.grid(alpha=0.3)
+    ax_v.legend(fontsize=8)
+    ax_d.set_xlabel("time [s]")
+    ax_d.set_ylabel("d [m] (lane lines dashed, lane changes dotted)")
+    ax_d.yaxis.label.set_size(8)
+    return _write_atomic(fig, Path(path), dpi=dpi)
+
+
+def animate_run(
+    log: EpisodeLog, path_gif: str | Path, *, fps: float = 10.0, max_frames: int = 150,
+    window_m: float = 120.0, dpi: int = 80,
+) -> Path:
+    """Write an animated GIF of ``log`` at ``path_gif`` and return the path.
+
+    The view (``window_m`` [m] of road) moves with the mean ``s`` of the vehicles present, so the
+    x axis is ``s - s_view`` [m] (``s_view`` printed in each frame); footprints are drawn to scale
+    with a 3 s trail. At most ``max_frames`` frames (steps subsampled evenly), played at ``fps``
+    frames per second. Frames are blitted onto a background drawn once (the axes never change),
+    then written with Pillow (a matplotlib dependency).
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Polygon
+    from PIL import Image
+
+    if max_frames < 1 or not (fps > 0) or not (window_m > 0):
+        raise ValueError("max_frames must be >= 1 and fps, window_m > 0")
+    t = np.asarray(log.time_s, dtype=float)
+    x = np.asarray(log.states, dtype=float)
+    valid = _valid(log)
+    n_t = t.shape[0]
+    trail_steps = int(round(3.0 / log.dt_s)) if log.dt_s > 0 else 0
+    frames = np.unique(np.linspace(0, n_t - 1, min(n_t, max_frames)).round().astype(int))
+    fig = Figure(figsize=(10.0, 2.6), dpi=dpi, layout="constrained")
+    canvas = FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    _draw_lanes(ax, log, -0.5 * window_m, 0.5 * window_m)
+    ax.set_xlabel("s - s_view [m]")
+    ax.set_ylabel("d [m]")
+    ax.set_title(f"{log.scenario_name} (config {log.config_hash}, seed {log.seed})", fontsize=9)
+    polys, trails = [], []
+    for i, vid in enumerate(log.vehicle_ids):
+        col, _ = _vehicle_style(i)
+        p = Polygon(np.zeros((4, 2)), closed=True, facecolor=col, edgecolor="k", lw=0.8, zorder=4,
+                    label=vid, animated=True)
+        ax.add_patch(p)
+        polys.append(p)
+        (tr,) = ax.plot([], [], color=col, lw=1.2, alpha=0.6, zorder=3, animated=True)
+        trails.append(tr)
+    ax.legend(handles=polys, loc="upper right", fontsize=7)
+    text = ax.text(0.01, 0.97, "", transform=ax.transAxes, va="top", fontsize=8, animated=True,
+                   bbox={"facecolor": "white", "alpha": 0.8, "lw": 0})
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
+    images = []
+    for k in frames:
+        here = valid[k]
+        centre = float(np.mean(x[k, here, S])) if here.any() else 0.0
+        canvas.restore_region(background)
+        for i in range(len(log.vehicle_ids)):
+            seg = slice(max(0, k - trail_steps), k + 1)
+            vv = valid[seg, i]
+            trails[i].set_data(x[seg, i, S][vv] - centre, x[seg, i, D][vv])
+            ax.draw_artist(trails[i])
+            if here[i]:
+                polys[i].set_xy(_corners(x[k, i, S] - centre, x[k, i, D], x[k, i, HEADING],
+                                         float(log.lengths_m[i]), float(log.widths_m[i])))
+                ax.draw_artist(polys[i])
+        speeds = ", ".join(f"{vid} {x[k, i, SPEED]:.1f} m/s" for i, vid in enumerate(log.vehicle_ids) if here[i])
+        text.set_text(f"t = {t[k]:.1f} s   s_view = {centre:.0f} m   {speeds}")
+        ax.draw_artist(text)
+        images.append(Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3].copy()))
+    path_gif = Path(path_gif)
+    path_gif.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path_gif.with_name(f".{path_gif.stem}.tmp.gif")
+    try:
+        # One shared palette keeps the file small and the colours stable across frames.
+        # Built from a montage of frames spread over the run, so trails and every car are covered.
+        picks = [images[k] for k in np.linspace(0, len(images) - 1, min(len(images), 8)).round().astype(int)]
+        montage = Image.new("RGB", (picks[0].width, picks[0].height * len(picks)))
+        for r, im in enumerate(picks):
+            montage.paste(im, (0, r * im.height))
+        pal = montage.quantize(colors=96, method=Image.Quantize.MEDIANCUT)
+        frames_p = [im.quantize(palette=pal, dither=Image.Dither.NONE) for im in images]
+        frames_p[0].save(tmp, save_all=True, append_images=frames_p[1:], duration=int(round(1000.0 / fps)),
+                         loop=0, optimize=False)
+        os.replace(tmp, path_gif)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path_gif
+
+
+def plot_run(log: EpisodeLog, out_dir: str | Path, *, gif: bool = False) -> list[Path]:
+    """Write the pictures of a run into ``out_dir``: ``trajectory.png`` (see
+    :func:`plot_trajectory`) and, with ``gif=True``, ``trajectory.gif`` (:func:`animate_run`).
+    Returns the written paths."""
+    out = Path(out_dir)
+    paths = [plot_trajectory(log, out / "trajectory.png")]
+    if gif:
+        paths.append(animate_run(log, out / "trajectory.gif"))
+    return paths
