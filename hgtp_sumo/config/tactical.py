@@ -1,0 +1,228 @@
+"""Settings of the tactical planner (Fisac et al. 2019, Sec. III-C), with presets.
+
+Every number of the tactical problem is a field here, SI units, road frame (``d`` from the centre
+of the right lane, + left). Lane centres, lane widths and road edges are *not* settings: they come
+from the :class:`~hgtp_sumo.road.Road` the planner is built for; shape parameters that the
+authors tied to the lane width are given as fractions of it (``*_lane_widths``).
+
+Per car (``leader`` = the AV, ``follower`` = the AV's model of the human, also the reward of the
+``optimizer`` human), the reward of a plan is the sum over the horizon steps (no ``dt`` factor,
+as in the authors' code) of named terms (:mod:`hgtp_sumo.tactical.terms` has the formulas)::
+
+    R = sum_{k=1..M} [ lane + edge + speed + other_car + behind ](x_k)
+      + sum_{k=0..M-1} control(u_k)
+      + terminal_scale * V(g(x_M))          (only when a strategic table is given)
+
+Preset ``paper``: the authors' magnitudes (``personalDriving`` tactical rewards and the weights the
+task lists: lane 1 with the left lane weighted 4 vs 1 on the right, edges -50, speed -10, other car
+-60, behind -3, control -0.1, strategic scale 5), converted from their "vis units"
+(28.46 m per unit) to SI by :func:`_authors_to_si`. The conversion matters only where a weight
+multiplies a dimensional quantity: the speed term ``-10 (v - v_goal)^2`` in (unit/s)^2 becomes
+``-10 / 28.46^2 = -0.01235`` per (m/s)^2 -- taken literally in SI it would outweigh a collision
+(-60) for a 2.5 m/s speed error. Preset ``paper_long``: the same with M = 20 and the three
+full-left / straight / full-right initialisations (the paper's strong tactical baseline).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal, Mapping
+
+from pydantic import Field, ValidationError, model_validator
+
+from .base import ConfigError, Seq, Strict, validation_error
+
+#: Names of the plan initialisations (see ``hgtp_sumo.tactical.inits``).
+InitName = Literal["shifted", "straight", "left", "right", "keep_speed", "keep_speed_left", "keep_speed_right"]
+
+
+def _authors_to_si() -> dict[str, float]:
+    """The authors' tactical shape constants, converted from vis units (0.13 units = 3.7 m)."""
+    m_per_u = 3.7 / 0.13
+    return dict(
+        speed_per_mps2=-10.0 / m_per_u**2,
+        other_sigma_long_m=0.14 * m_per_u,  # Trajectory.r_gaussian length .14
+        other_sigma_lat_m=0.03 * m_per_u,  # width .03
+        behind_slope_per_m=100.0 / m_per_u,  # BEHIND_REWARD_SLOPE = 1 / 0.01 per unit
+        drag_per_m=0.016745192307692 / m_per_u,  # FRICTION per unit -> per metre
+    )
+
+
+class VehicleModelConfig(Strict):
+    """The bicycle model of both cars in the planner (see :mod:`hgtp_sumo.dynamics`)."""
+
+    kind: Literal["kinematic", "dynamic"] = "kinematic"
+    wheelbase_m: float = Field(default=3.0, gt=0.0, le=20.0)
+    drag_per_m: float = Field(default=5.8835e-4, ge=0.0, lt=1.0)
+    steer_max_rad: float = Field(default=0.0867, gt=0.0, le=1.0)
+    accel_min_mps2: float = Field(default=-5.0, lt=0.0, ge=-15.0)
+    accel_max_mps2: float = Field(default=2.5, gt=0.0, le=10.0)
+    substeps: int = Field(default=1, ge=1, le=100)
+    mass_kg: float = Field(default=1500.0, gt=0.0)
+    yaw_inertia_kgm2: float = Field(default=2500.0, gt=0.0)
+    front_axle_m: float = Field(default=1.4, gt=0.0)
+    cornering_front_n_per_rad: float = Field(default=80000.0, gt=0.0)
+    cornering_rear_n_per_rad: float = Field(default=80000.0, gt=0.0)
+    min_tyre_speed_mps: float = Field(default=5.0, gt=0.0)
+
+    @model_validator(mode="after")
+    def _axle(self) -> "VehicleModelConfig":
+        if not self.front_axle_m < self.wheelbase_m:
+            raise ValueError("front_axle_m must be smaller than wheelbase_m")
+        return self
+
+
+class CarRewardConfig(Strict):
+    """Weights and shapes of one car's tactical reward terms (formulas in ``tactical.terms``)."""
+
+    lane: float = 1.0
+    #: Per-lane gains, lane 0 (right) first; must have one entry per lane of the road.
+    lane_gains: Seq[float] = (1.0, 4.0)
+    lane_sigma_lane_widths: float = Field(default=0.25, gt=0.0, le=5.0)
+    edge: float = -50.0
+    #: The edge sigmoid equals ``edge_ref_cost`` at ``edge_ref_lane_widths`` inside the edge.
+    edge_ref_cost: float = Field(default=0.1, gt=0.0, lt=0.5)
+    edge_ref_lane_widths: float = Field(default=0.3, gt=0.0, le=5.0)
+    speed_per_mps2: float = -0.012345
+    goal_speed_mps: float = Field(default=35.0, ge=0.0, le=70.0)
+    other_car: float = -60.0
+    other_sigma_long_m: float = Field(default=3.9846, gt=0.0)
+    other_sigma_lat_m: float = Field(default=0.8538, gt=0.0)
+    behind: float = 0.0
+    behind_slope_per_m: float = Field(default=3.5135, gt=0.0)
+    behind_halfwidth_lane_widths: float = Field(default=0.5, gt=0.0, le=5.0)
+    control: float = -0.1
+    control_ref_steer_rad: float = Field(default=0.0867, gt=0.0)
+    control_ref_accel_mps2: float = Field(default=2.5, gt=0.0)
+    #: Multiplies the strategic value of the predicted final state (0: no terminal term).
+    terminal_scale: float = Field(default=5.0, ge=0.0)
+
+
+class SolverConfig(Strict):
+    """How the tactical game is solved and how much time it may take."""
+
+    #: ``ibr``: alternate best responses; ``nested``: the human's best response is re-solved
+    #: inside every evaluation of the AV's objective (the authors' form).
+    method: Literal["ibr", "nested"] = "ibr"
+    ibr_rounds: int = Field(default=3, ge=1, le=50)
+    #: IBR has converged when no control of either plan moved by more than this (max abs).
+    ibr_tol: float = Field(default=1e-3, gt=0.0)
+    max_iter: int = Field(default=30, ge=1, le=10_000)
+    ftol: float = Field(default=1e-9, gt=0.0)
+    gtol: float = Field(default=1e-6, gt=0.0)
+    inner_max_iter: int = Field(default=20, ge=1, le=10_000)
+    #: Initialisations of the AV's plan, each solved, the best objective kept.
+    inits: Seq[InitName] = ("shifted",)
+    #: Initialisation of the predicted human plan.
+    follower_init: InitName = "shifted"
+    #: Add the influence term (gradient through the human's best response, Sadigh 2016).
+    influence: bool = False
+    #: Step of the central differences of analytic gradients that form the human's Hessians.
+    influence_fd_step: float = Field(default=1e-6, gt=0.0, le=1e-2)
+    #: Wall-time budget of one replan; overrun -> the safe fallback.
+    deadline_s: float = Field(default=0.1, gt=0.0, le=60.0)
+
+    @model_validator(mode="after")
+    def _inits(self) -> "SolverConfig":
+        if not 1 <= len(self.inits) <= 8:
+            raise ValueError("inits: expected 1 to 8 initialisation names")
+        if len(set(self.inits)) != len(self.inits):
+            raise ValueError("inits: names must be distinct")
+        return self
+
+
+class FallbackConfig(Strict):
+    """The safe fallback plan: track the nearest lane centre and brake gently."""
+
+    decel_mps2: float = Field(default=2.0, gt=0.0, le=8.0)
+    lateral_gain_per_m: float = Field(default=0.02, ge=0.0)
+    heading_gain: float = Field(default=0.3, ge=0.0)
+    min_speed_mps: float = Field(default=0.0, ge=0.0)
+
+
+class TacticalConfig(Strict):
+    """Everything the tactical planner uses (see the module docstring)."""
+
+    horizon_steps: int = Field(default=5, ge=1, le=200)
+    dt_s: float = Field(default=0.1, gt=0.0, le=1.0)
+    vehicle: VehicleModelConfig = VehicleModelConfig()
+    leader: CarRewardConfig = CarRewardConfig(behind=-3.0, goal_speed_mps=35.0)
+    follower: CarRewardConfig = CarRewardConfig(behind=0.0, goal_speed_mps=32.0)
+    solver: SolverConfig = SolverConfig()
+    fallback: FallbackConfig = FallbackConfig()
+
+    @classmethod
+    def preset(cls, name: str, **overrides: Any) -> "TacticalConfig":
+        """A named preset (``paper``, ``paper_long``) with ``overrides`` merged key by key.
+
+        Raises :class:`ConfigError` naming the key on bad input.
+        """
+        if name not in PRESETS:
+            raise ConfigError(None, "preset", f"unknown preset {name!r}; expected one of {sorted(PRESETS)}")
+        data = _deep_merge(PRESETS[name](), overrides, "")
+        try:
+            return cls.model_validate(data)
+        except ValidationError as exc:
+            raise validation_error(None, exc) from None
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any], source: str | None = None) -> "TacticalConfig":
+        """From YAML: ``{preset: NAME, key: value, ...}`` or an explicit mapping (defaults = ``paper``)."""
+        if not isinstance(data, Mapping):
+            raise ConfigError(source, "", f"expected a mapping, got {type(data).__name__}")
+        rest = dict(data)
+        name = rest.pop("preset", None)
+        try:
+            if name is None:
+                return cls.model_validate(rest)
+            if not isinstance(name, str):
+                raise ConfigError(source, "preset", f"expected a preset name string, got {name!r}")
+            return cls.preset(name, **rest)
+        except ValidationError as exc:
+            raise validation_error(source, exc) from None
+        except ConfigError as exc:
+            if source is not None and exc.source == "<config>":
+                raise ConfigError(source, exc.key, exc.message) from None
+            raise
+
+
+def _deep_merge(base: dict, over: Mapping[str, Any], prefix: str) -> dict:
+    out = dict(base)
+    for key, value in over.items():
+        if key not in out:
+            raise ConfigError(None, prefix + str(key), "unknown key")
+        if isinstance(value, Mapping) and isinstance(out[key], dict):
+            out[key] = _deep_merge(out[key], value, f"{prefix}{key}.")
+        else:
+            out[key] = value
+    return out
+
+
+def _paper() -> dict[str, Any]:
+    a = _authors_to_si()
+    car = dict(
+        lane=1.0, lane_gains=[1.0, 4.0], lane_sigma_lane_widths=0.25,
+        edge=-50.0, edge_ref_cost=0.1, edge_ref_lane_widths=0.3,
+        speed_per_mps2=a["speed_per_mps2"],
+        other_car=-60.0, other_sigma_long_m=a["other_sigma_long_m"], other_sigma_lat_m=a["other_sigma_lat_m"],
+        behind_slope_per_m=a["behind_slope_per_m"], behind_halfwidth_lane_widths=0.5,
+        control=-0.1, control_ref_steer_rad=0.0867, control_ref_accel_mps2=2.5,
+        terminal_scale=5.0,
+    )
+    return dict(
+        horizon_steps=5, dt_s=0.1,
+        vehicle=VehicleModelConfig(drag_per_m=a["drag_per_m"]).model_dump(),
+        leader=dict(car, behind=-3.0, goal_speed_mps=35.0),
+        follower=dict(car, behind=0.0, goal_speed_mps=32.0),
+        solver=SolverConfig().model_dump(),
+        fallback=FallbackConfig().model_dump(),
+    )
+
+
+def _paper_long() -> dict[str, Any]:
+    d = _paper()
+    d["horizon_steps"] = 20
+    d["solver"] = dict(d["solver"], inits=["left", "straight", "right"], deadline_s=0.5)
+    return d
+
+
+PRESETS = {"paper": _paper, "paper_long": _paper_long}

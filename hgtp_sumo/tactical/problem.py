@@ -1,0 +1,222 @@
+"""The two-car tactical problem: both cars' rewards of a pair of plans, with exact gradients.
+
+Notation: leader ``L`` (the AV) and follower ``F`` (its model of the human); plans are control
+sequences ``U_L, U_F`` of shape (M, 2), rolled out from ``x0_L, x0_F`` by the bicycle model of
+:mod:`hgtp_sumo.dynamics` into states (M+1, nx). The reward of car ``i`` (``who``)::
+
+    R_i(U_L, U_F) = sum_{k=1..M} r_i(x_k^i, x_k^j) + sum_{k=0..M-1} c_i(u_k^i)
+                    + [table given] scale_i * V_i(g(x_M^L, x_M^F))
+
+(terms in :mod:`hgtp_sumo.tactical.terms`). Its gradients with respect to *both* plans come from
+one adjoint pass per car through the step Jacobians (``dynamics._vjp``): exact, so the solvers
+use them directly and the influence term differentiates them once more.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from ..config.tactical import TacticalConfig
+from ..dynamics import VehicleModel, _rollout, _vjp
+from ..road import Road
+from .terms import N_TERMS, RP_W_TERMINAL, TERM_NAMES, _control_reward, _state_reward, _terminal_reward, pack_reward
+
+LEADER, FOLLOWER = 0, 1
+
+
+@njit(cache=True)
+def _objective(who, x0L, UL, x0F, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo, tv_step, tv_shape,
+               XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms, want_grad):
+    """Reward of car ``who`` (0 leader, 1 follower) for the plans (UL, UF); fills the rollouts XL,
+    XF (M+1, nx), per-term values ``terms`` (N_TERMS,) and, with ``want_grad``, dR/dUL and dR/dUF
+    into gUL, gUF (M, 2). AL..BF, gXL, gXF are scratch of the rollout shapes."""
+    M = UL.shape[0]
+    nx = x0L.shape[0]
+    _rollout(x0L, UL, dt, P, XL, AL, BL, want_grad)
+    _rollout(x0F, UF, dt, P, XF, AF, BF, want_grad)
+    for t in range(terms.shape[0]):
+        terms[t] = 0.0
+    gXL[:, :] = 0.0
+    gXF[:, :] = 0.0
+    total = 0.0
+    if who == 0:
+        for k in range(1, M + 1):
+            total += _state_reward(XL[k], XF[k], rp, lane_c, lane_g, gXL[k], gXF[k], terms)
+    else:
+        for k in range(1, M + 1):
+            total += _state_reward(XF[k], XL[k], rp, lane_c, lane_g, gXF[k], gXL[k], terms)
+    if tv_flat.shape[0] > 0 and rp[RP_W_TERMINAL] != 0.0:
+        total += _terminal_reward(XL[M], XF[M], rp[RP_W_TERMINAL], tv_flat, tv_lo, tv_step, tv_shape,
+                                  gXL[M], gXF[M], terms)
+    gc = np.zeros((M, 2))
+    Uself = UL if who == 0 else UF
+    for k in range(M):
+        total += _control_reward(Uself[k], rp, gc[k], terms)
+    if want_grad:
+        lam = np.empty(nx)
+        tmp = np.empty(nx)
+        _vjp(AL, BL, gXL, gUL, lam, tmp)
+        _vjp(AF, BF, gXF, gUF, lam, tmp)
+        if who == 0:
+            for k in range(M):
+                gUL[k, 0] += gc[k, 0]
+                gUL[k, 1] += gc[k, 1]
+        else:
+            for k in range(M):
+                gUF[k, 0] += gc[k, 0]
+                gUF[k, 1] += gc[k, 1]
+    return total
+
+
+@dataclass(frozen=True)
+class TerminalValue:
+    """A strategic value table as the kernels read it (duck-compatible with ``ValueTable``).
+
+    ``lo``, ``step`` (dim,) float64, ``shape`` (dim,) int64, ``leader_flat`` / ``follower_flat``
+    the C-order flattened values of the AV and of the human, axes 3D ``[x_rel, d_A, v_rel]`` or 4D
+    ``[x_rel, d_A, d_H, v_rel]`` (SI, road frame).
+    """
+
+    dim: int
+    lo: np.ndarray
+    step: np.ndarray
+    shape: np.ndarray
+    leader_flat: np.ndarray
+    follower_flat: np.ndarray
+
+    @classmethod
+    def from_table(cls, table) -> "TerminalValue":
+        """From a :class:`hgtp_sumo.strategic.table.ValueTable` (or anything with its attributes)."""
+        tv = cls(
+            dim=int(table.dim),
+            lo=np.ascontiguousarray(table.lo, dtype=np.float64),
+            step=np.ascontiguousarray(table.step, dtype=np.float64),
+            shape=np.ascontiguousarray(table.shape, dtype=np.int64),
+            leader_flat=np.ascontiguousarray(table.leader_flat, dtype=np.float64),
+            follower_flat=np.ascontiguousarray(table.follower_flat, dtype=np.float64),
+        )
+        n = int(np.prod(tv.shape))
+        if tv.dim not in (3, 4) or tv.lo.shape != (tv.dim,) or tv.step.shape != (tv.dim,) or tv.shape.shape != (tv.dim,):
+            raise ValueError(f"table: expected dim 3 or 4 with lo/step/shape of that length, got dim {tv.dim}")
+        if tv.leader_flat.shape != (n,) or tv.follower_flat.shape != (n,):
+            raise ValueError(f"table: value arrays must have prod(shape) = {n} entries")
+        return tv
+
+
+_EMPTY_F = np.zeros(0)
+_EMPTY_I = np.zeros(0, dtype=np.int64)
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One evaluation of car ``who``'s reward: ``value``, per-term ``terms`` (name -> value),
+    the rollouts ``states_leader``/``states_follower`` (M+1, nx), and gradients (M, 2) of the
+    reward with respect to each plan (None when not asked for)."""
+
+    value: float
+    terms: dict[str, float]
+    states_leader: np.ndarray
+    states_follower: np.ndarray
+    grad_leader: np.ndarray | None
+    grad_follower: np.ndarray | None
+
+
+class TacticalProblem:
+    """The tactical game of one replan: models, rewards, optional terminal value, buffers.
+
+    Built once per planner (``from_config``); :meth:`evaluate` is the checked public entry and
+    :meth:`reward_grad` the hot path used by the solvers (no validation, shared buffers).
+    """
+
+    def __init__(self, model: VehicleModel, dt_s: float, horizon_steps: int,
+                 rp_leader: np.ndarray, rp_follower: np.ndarray, lane_c: np.ndarray,
+                 gains_leader: np.ndarray, gains_follower: np.ndarray, terminal: TerminalValue | None):
+        self.model = model
+        self.params = model.params
+        self.dt_s = float(dt_s)
+        self.M = int(horizon_steps)
+        self.rp = (rp_leader, rp_follower)
+        self.lane_c = lane_c
+        self.gains = (gains_leader, gains_follower)
+        self.terminal = terminal
+        if terminal is None:
+            self._tv = ((_EMPTY_F, _EMPTY_F, _EMPTY_F, _EMPTY_I),) * 2
+        else:
+            self._tv = tuple((flat, terminal.lo, terminal.step, terminal.shape)
+                             for flat in (terminal.leader_flat, terminal.follower_flat))
+        nx, M = model.nx, self.M
+        self.lo = model.control_lo
+        self.hi = model.control_hi
+        self._XL = np.empty((M + 1, nx))
+        self._XF = np.empty((M + 1, nx))
+        self._AL = np.empty((M, nx, nx))
+        self._BL = np.empty((M, nx, 2))
+        self._AF = np.empty((M, nx, nx))
+        self._BF = np.empty((M, nx, 2))
+        self._gXL = np.empty((M + 1, nx))
+        self._gXF = np.empty((M + 1, nx))
+        self._terms = np.zeros(N_TERMS)
+        self.n_evals = 0
+
+    @classmethod
+    def from_config(cls, cfg: TacticalConfig, road: Road, terminal: TerminalValue | None = None) -> "TacticalProblem":
+        """The problem of ``cfg`` on ``road``; ``terminal`` adds the strategic term (scale from cfg)."""
+        model = VehicleModel(**cfg.vehicle.model_dump())
+        rpL, lane_c, gL = pack_reward(cfg.leader, road)
+        rpF, _, gF = pack_reward(cfg.follower, road)
+        return cls(model, cfg.dt_s, cfg.horizon_steps, rpL, rpF, lane_c, gL, gF, terminal)
+
+    @property
+    def nx(self) -> int:
+        return self.model.nx
+
+    def reward_grad(self, who: int, x0L, UL, x0F, UF, gUL, gUF, want_grad: bool = True) -> float:
+        """Hot path: reward of ``who``; gradients into gUL, gUF (M, 2). Inputs must be contiguous
+        float64 of the right shapes (the solvers guarantee it)."""
+        self.n_evals += 1
+        tv = self._tv[who]
+        return _objective(who, x0L, UL, x0F, UF, self.dt_s, self.params, self.rp[who], self.lane_c, self.gains[who],
+                          tv[0], tv[1], tv[2], tv[3], self._XL, self._XF, self._AL, self._BL, self._AF, self._BF,
+                          self._gXL, self._gXF, gUL, gUF, self._terms, want_grad)
+
+    def evaluate(self, who: int, x0L: np.ndarray, UL: np.ndarray, x0F: np.ndarray, UF: np.ndarray,
+                 want_grad: bool = True) -> Evaluation:
+        """Reward of car ``who`` (LEADER or FOLLOWER) for plans ``UL``, ``UF`` (M, 2) from states
+        ``x0L``, ``x0F`` (nx,), with its per-term breakdown and gradients (see :class:`Evaluation`)."""
+        if who not in (LEADER, FOLLOWER):
+            raise ValueError(f"who: expected {LEADER} (leader) or {FOLLOWER} (follower), got {who!r}")
+        x0L, x0F = (self._state(x, n) for x, n in ((x0L, "x0L"), (x0F, "x0F")))
+        UL, UF = (self._plan(U, n) for U, n in ((UL, "UL"), (UF, "UF")))
+        gUL = np.zeros((self.M, 2))
+        gUF = np.zeros((self.M, 2))
+        v = self.reward_grad(who, x0L, UL, x0F, UF, gUL, gUF, want_grad)
+        return Evaluation(
+            value=float(v), terms=self.terms_dict(), states_leader=self._XL.copy(), states_follower=self._XF.copy(),
+            grad_leader=gUL if want_grad else None, grad_follower=gUF if want_grad else None,
+        )
+
+    def terms_dict(self) -> dict[str, float]:
+        """Per-term values of the last evaluation."""
+        return {name: float(self._terms[i]) for i, name in enumerate(TERM_NAMES)}
+
+    def rollout_pair(self, x0L, UL, x0F, UF) -> tuple[np.ndarray, np.ndarray]:
+        """Both rollouts (M+1, nx) for the plans."""
+        gl = np.zeros((self.M, 2))
+        gf = np.zeros((self.M, 2))
+        self.reward_grad(LEADER, x0L, UL, x0F, UF, gl, gf, False)
+        return self._XL.copy(), self._XF.copy()
+
+    def _state(self, x, name):
+        x = np.ascontiguousarray(x, dtype=np.float64)
+        if x.shape != (self.nx,):
+            raise ValueError(f"{name}: expected shape ({self.nx},), got {x.shape}")
+        return x
+
+    def _plan(self, U, name):
+        U = np.ascontiguousarray(U, dtype=np.float64)
+        if U.shape != (self.M, 2):
+            raise ValueError(f"{name}: expected shape ({self.M}, 2), got {U.shape}")
+        return U

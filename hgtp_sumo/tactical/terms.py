@@ -1,0 +1,217 @@
+"""Named, weighted tactical reward terms with analytic gradients (numba kernels).
+
+Notation: ``x = [s, d, psi, v, ...]`` the state of the car whose reward this is ("self"),
+``y`` the other car's state at the same step, ``u = [delta, a]`` self's control, ``sig(z) =
+1 / (1 + exp(-z))``. Lane centres ``c_l``, lane width ``w`` and road edges ``e_lo < e_hi`` come
+from the road. Per step (Fisac et al. 2019, Sec. III-C, with the authors' feature shapes)::
+
+    lane      = W_lane  * sum_l g_l exp(-(d - c_l)^2 / (2 sigma_lane^2))
+    edge      = W_edge  * [sig(k (d - e_hi)) + sig(k (e_lo - d))],  k = ln(1/c_ref - 1) / dist_ref
+    speed     = W_speed * (v - v_goal)^2
+    other_car = W_other * exp(-(l^2 / sigma_long^2 + q^2 / sigma_lat^2) / 2)
+                with [l, q] = R(-psi_y) [s - s_y, d - d_y]  (a Gaussian oriented with the other car)
+    behind    = W_behind * sig(b (dd + h)) sig(-b (dd - h)) sig(b (s_y - s)),  dd = d - d_y
+                (~W_behind when in the other's lane and behind it)
+    control   = W_control * ((delta / delta_ref)^2 + (a / a_ref)^2)
+    terminal  = W_terminal * V(g(x_M^leader, x_M^follower))
+                g = [s_L - s_F, d_L, v_L - v_F] (3D) or [s_L - s_F, d_L, d_F, v_L - v_F] (4D)
+
+The reward parameters of one car are packed into one float64 vector (:func:`pack_reward`, named
+indices ``RP_*``); kernels add each term's value into ``terms`` (indices ``T_*``, names
+:data:`TERM_NAMES`) and its gradient into caller buffers.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..config.tactical import CarRewardConfig
+from ..road import Road
+from ..types import D, HEADING, S, SPEED
+
+try:
+    from ..strategic.interp import interp_value_grad
+except ImportError:  # pragma: no cover - development only, until issue 3's module lands
+    from ._interp_dev import interp_value_grad
+
+TERM_NAMES: tuple[str, ...] = ("lane", "edge", "speed", "other_car", "behind", "control", "terminal")
+T_LANE, T_EDGE, T_SPEED, T_OTHER, T_BEHIND, T_CONTROL, T_TERMINAL = range(7)
+N_TERMS = 7
+
+(RP_W_LANE, RP_W_EDGE, RP_W_SPEED, RP_W_OTHER, RP_W_BEHIND, RP_W_CONTROL, RP_W_TERMINAL,
+ RP_LANE_SIGMA, RP_EDGE_LO, RP_EDGE_HI, RP_EDGE_K, RP_V_GOAL, RP_OTHER_SL, RP_OTHER_SW,
+ RP_BEHIND_SLOPE, RP_BEHIND_HW, RP_STEER_REF, RP_ACCEL_REF) = range(18)
+N_RP = 18
+
+
+def pack_reward(cfg: CarRewardConfig, road: Road) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One car's reward parameters for the kernels: ``(rp (N_RP,), lane_centres (n,), lane_gains (n,))``.
+
+    Lane geometry comes from ``road``; shapes given in lane widths use the mean lane width.
+    Raises ``ValueError`` when ``lane_gains`` does not have one entry per lane.
+    """
+    n = road.n_lanes
+    if len(cfg.lane_gains) != n:
+        raise ValueError(f"lane_gains: expected {n} entries (one per lane of road '{road.edge_id}'), got {len(cfg.lane_gains)}")
+    w = float(np.mean(road.lane_widths_m))
+    rp = np.zeros(N_RP)
+    rp[RP_W_LANE] = cfg.lane
+    rp[RP_W_EDGE] = cfg.edge
+    rp[RP_W_SPEED] = cfg.speed_per_mps2
+    rp[RP_W_OTHER] = cfg.other_car
+    rp[RP_W_BEHIND] = cfg.behind
+    rp[RP_W_CONTROL] = cfg.control
+    rp[RP_W_TERMINAL] = cfg.terminal_scale
+    rp[RP_LANE_SIGMA] = cfg.lane_sigma_lane_widths * w
+    rp[RP_EDGE_LO] = road.edge_lo_m
+    rp[RP_EDGE_HI] = road.edge_hi_m
+    rp[RP_EDGE_K] = math.log(1.0 / cfg.edge_ref_cost - 1.0) / (cfg.edge_ref_lane_widths * w)
+    rp[RP_V_GOAL] = cfg.goal_speed_mps
+    rp[RP_OTHER_SL] = cfg.other_sigma_long_m
+    rp[RP_OTHER_SW] = cfg.other_sigma_lat_m
+    rp[RP_BEHIND_SLOPE] = cfg.behind_slope_per_m
+    rp[RP_BEHIND_HW] = cfg.behind_halfwidth_lane_widths * w
+    rp[RP_STEER_REF] = cfg.control_ref_steer_rad
+    rp[RP_ACCEL_REF] = cfg.control_ref_accel_mps2
+    return rp, np.asarray(road.lane_centers_m, dtype=np.float64), np.asarray(cfg.lane_gains, dtype=np.float64)
+
+
+@njit(cache=True)
+def _sig(z):
+    """Logistic 1 / (1 + exp(-z)) without overflow."""
+    if z >= 0.0:
+        return 1.0 / (1.0 + math.exp(-z))
+    e = math.exp(z)
+    return e / (1.0 + e)
+
+
+@njit(cache=True)
+def _state_reward(x, y, rp, lane_c, lane_g, gx, gy, terms):
+    """State reward of self at ``x`` with the other car at ``y``; adds d/dx into ``gx`` and d/dy
+    into ``gy`` (both (nx,)), each term's value into ``terms``. Returns the sum."""
+    total = 0.0
+    d = x[D]
+    # lane keeping
+    w = rp[RP_W_LANE]
+    if w != 0.0:
+        inv = 1.0 / (rp[RP_LANE_SIGMA] * rp[RP_LANE_SIGMA])
+        r = 0.0
+        g = 0.0
+        for i in range(lane_c.shape[0]):
+            e = d - lane_c[i]
+            val = lane_g[i] * math.exp(-0.5 * e * e * inv)
+            r += val
+            g -= val * e * inv
+        terms[0] += w * r
+        total += w * r
+        gx[D] += w * g
+    # road edges
+    w = rp[RP_W_EDGE]
+    if w != 0.0:
+        k = rp[RP_EDGE_K]
+        s1 = _sig(k * (d - rp[RP_EDGE_HI]))
+        s2 = _sig(k * (rp[RP_EDGE_LO] - d))
+        terms[1] += w * (s1 + s2)
+        total += w * (s1 + s2)
+        gx[D] += w * k * (s1 * (1.0 - s1) - s2 * (1.0 - s2))
+    # speed goal
+    w = rp[RP_W_SPEED]
+    if w != 0.0:
+        ev = x[SPEED] - rp[RP_V_GOAL]
+        terms[2] += w * ev * ev
+        total += w * ev * ev
+        gx[SPEED] += 2.0 * w * ev
+    # the other car: Gaussian in the other car's body frame
+    w = rp[RP_W_OTHER]
+    ds = x[S] - y[S]
+    dd = d - y[D]
+    if w != 0.0:
+        th = y[HEADING]
+        c = math.cos(th)
+        sn = math.sin(th)
+        l = c * ds + sn * dd
+        q = -sn * ds + c * dd
+        il = 1.0 / (rp[RP_OTHER_SL] * rp[RP_OTHER_SL])
+        iq = 1.0 / (rp[RP_OTHER_SW] * rp[RP_OTHER_SW])
+        G = math.exp(-0.5 * (l * l * il + q * q * iq))
+        terms[3] += w * G
+        total += w * G
+        dl = -w * G * l * il
+        dq = -w * G * q * iq
+        g_ds = dl * c - dq * sn
+        g_dd = dl * sn + dq * c
+        gx[S] += g_ds
+        gx[D] += g_dd
+        gy[S] -= g_ds
+        gy[D] -= g_dd
+        gy[HEADING] += dl * q - dq * l  # d l/d th = q, d q/d th = -l
+    # behind the other car in its lane
+    w = rp[RP_W_BEHIND]
+    if w != 0.0:
+        b = rp[RP_BEHIND_SLOPE]
+        h = rp[RP_BEHIND_HW]
+        a1 = _sig(b * (dd + h))
+        a2 = _sig(-b * (dd - h))
+        a3 = _sig(-b * ds)
+        val = w * a1 * a2 * a3
+        terms[4] += val
+        total += val
+        g_dd = w * a3 * b * (a1 * (1.0 - a1) * a2 - a1 * a2 * (1.0 - a2))
+        g_ds = -w * a1 * a2 * b * a3 * (1.0 - a3)
+        gx[S] += g_ds
+        gx[D] += g_dd
+        gy[S] -= g_ds
+        gy[D] -= g_dd
+    return total
+
+
+@njit(cache=True)
+def _control_reward(u, rp, gu, terms):
+    """Control-effort reward of one step; adds d/du into ``gu`` (2,). Returns the value."""
+    w = rp[RP_W_CONTROL]
+    if w == 0.0:
+        return 0.0
+    i0 = 1.0 / rp[RP_STEER_REF]
+    i1 = 1.0 / rp[RP_ACCEL_REF]
+    a = u[0] * i0
+    b = u[1] * i1
+    val = w * (a * a + b * b)
+    terms[5] += val
+    gu[0] += 2.0 * w * a * i0
+    gu[1] += 2.0 * w * b * i1
+    return val
+
+
+@njit(cache=True)
+def _terminal_reward(xL, xF, scale, tv_flat, tv_lo, tv_step, tv_shape, gL, gF, terms):
+    """``scale * V(g(xL, xF))`` (module docstring); adds gradients into gL, gF (nx,)."""
+    dim = tv_shape.shape[0]
+    g = np.empty(dim)
+    gg = np.empty(dim)
+    g[0] = xL[S] - xF[S]
+    g[1] = xL[D]
+    if dim == 4:
+        g[2] = xF[D]
+    g[dim - 1] = xL[SPEED] - xF[SPEED]
+    val = scale * interp_value_grad(tv_flat, tv_lo, tv_step, tv_shape, g, gg)
+    terms[6] += val
+    gL[S] += scale * gg[0]
+    gF[S] -= scale * gg[0]
+    gL[D] += scale * gg[1]
+    if dim == 4:
+        gF[D] += scale * gg[2]
+    gL[SPEED] += scale * gg[dim - 1]
+    gF[SPEED] -= scale * gg[dim - 1]
+    return val
+
+
+def strategic_state(xL: np.ndarray, xF: np.ndarray, dim: int) -> np.ndarray:
+    """Strategic state of two car states: 3D ``[s_L - s_F, d_L, v_L - v_F]``, 4D adds ``d_F``."""
+    if dim == 3:
+        return np.array([xL[S] - xF[S], xL[D], xL[SPEED] - xF[SPEED]])
+    if dim == 4:
+        return np.array([xL[S] - xF[S], xL[D], xF[D], xL[SPEED] - xF[SPEED]])
+    raise ValueError(f"dim: expected 3 or 4, got {dim!r}")
