@@ -1,0 +1,34 @@
+"""Shared fixtures: the repo's net and a scenario builder from plain dicts (validated like YAML)."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Any, Callable
+
+import pytest
+
+from hgtp_sumo.config.scenario import Scenario, parse_scenario
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+NET_PATH = REPO_ROOT / "sumo_nets" / "highway2.net.xml"
+
+
+@pytest.fixture
+def net_path() -> Path:
+    """Absolute path of the repo's two-lane highway net."""
+    return NET_PATH
+
+
+@pytest.fixture
+def make_scenario() -> Callable[..., Scenario]:
+    """``make_scenario(data, source=...)``: validate ``data`` (plain YAML-like dict, deep-copied)
+    as a scenario read from ``source`` (default: a file in ``scenarios/``, so a relative
+    ``road.net`` of ``../sumo_nets/...`` resolves; ``road`` defaults to the repo net)."""
+
+    def make(data: dict[str, Any], source: str | Path = REPO_ROOT / "scenarios" / "_test.yaml") -> Scenario:
+        data = copy.deepcopy(data)
+        data.setdefault("road", {"net": str(NET_PATH)})
+        return parse_scenario(data, source)
+
+    return make
