@@ -48,6 +48,8 @@ class SweepConfig(Strict):
     grid: dict[str, Seq[Any]] = Field(default_factory=dict)
     seeds: SeedRange = SeedRange()
     perturb: dict[str, Uniform] = Field(default_factory=dict)
+    #: Per-run pictures (``trajectory.png``); off by default: drawing costs more than a short run.
+    plots: bool = False
     #: Wall-clock limit of one run, including process start [s].
     timeout_s: float = Field(default=600.0, gt=0.0, le=86_400.0)
 
@@ -124,6 +126,7 @@ def load_sweep(path: str | Path, extra_overrides: tuple[str, ...] = ()) -> Sweep
         for point in points:
             for seed in range(cfg.seeds.start, cfg.seeds.start + cfg.seeds.count):
                 overrides = [f"{k}={yaml.safe_dump(v, default_flow_style=True).strip().removesuffix('...').strip()}" for k, v in point]
+                overrides.append(f"outputs.plot={'true' if cfg.plots else 'false'}")
                 overrides += list(extra_overrides)
                 overrides.append(f"simulation.seed={seed}")
                 try:
