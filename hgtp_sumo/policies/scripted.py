@@ -28,11 +28,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from types import MappingProxyType
 
 from ..config.drivers import ScriptedDriver
 from ..config.scenario import Scenario, VehicleConfig
 from ..road import Road
 from ..types import Command, Observation
+
+# Shared empty predictions; Command's fields are passed positionally on the per-step path
+# (about 1 us cheaper per command than keywords + default_factory).
+_NONE = MappingProxyType({})
 
 
 @dataclass(frozen=True, slots=True)
@@ -142,17 +147,25 @@ class ScriptedPolicy:
         if self._road is None:
             raise RuntimeError("reset() must be called before act()")
         t, dt = obs.time_s, self._dt
-        self._apply_schedule(t)
-        me = obs.vehicles[self.vehicle_id]
+        if self._next < len(self.schedule) and self.schedule[self._next][0] <= t + 1e-9:
+            self._apply_schedule(t)
+        s = obs.vehicles[self.vehicle_id].s_m
         v = self._v
-        step = self.max_accel_mps2 * dt
-        v1 = v + min(max(self._target_v - v, -step), step)
-        _, vd0, _ = self._lat.at(t)
-        d1, vd1, _ = self._lat.at(t + dt)
+        dv = self._target_v - v
+        if dv != 0.0:
+            step = self.max_accel_mps2 * dt
+            v1 = v + min(max(dv, -step), step)
+        else:
+            v1 = v
+        self._v = v1
+        lat = self._lat
+        if t >= lat.t0 + lat.duration:  # laterally at rest: straight ahead (the common case)
+            return Command(s + 0.5 * dt * (v + v1), lat.d1, 0.0, v1, (v1 - v) / dt, math.nan, None, _NONE, None)
+        _, vd0, _ = lat.at(t)
+        d1, vd1, _ = lat.at(t + dt)
         sd0 = math.sqrt(max(v * v - vd0 * vd0, 0.0))
         sd1 = math.sqrt(max(v1 * v1 - vd1 * vd1, 0.0))
-        self._v = v1
         return Command(
-            me.s_m + 0.5 * dt * (sd0 + sd1), d1, math.atan2(vd1, sd1), math.hypot(sd1, vd1),
-            accel_mps2=(v1 - v) / dt, steer_rad=math.nan,
+            s + 0.5 * dt * (sd0 + sd1), d1, math.atan2(vd1, sd1), math.hypot(sd1, vd1),
+            (v1 - v) / dt, math.nan, None, _NONE, None,
         )

@@ -10,9 +10,14 @@ that vehicle with the vType built from its :class:`~hgtp_sumo.config.drivers.Sum
 
 from __future__ import annotations
 
+from types import MappingProxyType
+
 from ..config.scenario import Scenario, VehicleConfig
 from ..road import Road
 from ..types import Command, Observation
+
+# Shared empty predictions; Command's fields are passed positionally on the per-step path.
+_NONE = MappingProxyType({})
 
 
 class ConstantPolicy:
@@ -38,7 +43,7 @@ class ConstantPolicy:
         """Target at t + dt: ``[s + v0 dt, d0, 0, v0]``."""
         me = obs.vehicles[self.vehicle_id]
         v = self.speed_mps
-        return Command(me.s_m + v * self._dt, self.d_m, 0.0, v, accel_mps2=0.0, steer_rad=0.0)
+        return Command(me.s_m + v * self._dt, self.d_m, 0.0, v, 0.0, 0.0, None, _NONE, None)
 
 
 class SumoDrivenPolicy:

@@ -51,15 +51,55 @@ class CommandLimits:
 DEFAULT_LIMITS = CommandLimits()
 
 
+class CommandChecker:
+    """:func:`command_problem` with the road and step bounds precomputed (the per-step path)."""
+
+    __slots__ = ("road", "dt_s", "limits", "_s_hi", "_d_lo", "_d_hi", "_psi", "_v", "_back", "_reach2", "_dv")
+
+    def __init__(self, road: Road, dt_s: float, limits: CommandLimits = DEFAULT_LIMITS):
+        self.road, self.dt_s, self.limits = road, float(dt_s), limits
+        self._s_hi = road.length_m
+        self._d_lo = road.edge_lo_m - limits.lateral_margin_m
+        self._d_hi = road.edge_hi_m + limits.lateral_margin_m
+        self._psi = limits.max_heading_rad
+        self._v = limits.max_speed_mps
+        self._back = -limits.backward_tol_m
+        self._reach2 = (limits.max_speed_mps * dt_s + limits.step_slack_m) ** 2
+        self._dv = limits.max_accel_mps2 * dt_s + limits.speed_slack_mps
+
+    def problem(self, cmd: Command, s0_m: float, d0_m: float, speed0_mps: float) -> str | None:
+        """Why ``cmd`` is not acceptable from ``(s0, d0, speed0)``, or None (see module docstring)."""
+        s, d, psi, v = cmd.s_m, cmd.d_m, cmd.heading_rad, cmd.speed_mps
+        try:
+            # One test for the common case: a NaN or inf anywhere makes the sum non-finite.
+            fast = math.isfinite(s + d + psi + v)
+        except TypeError:
+            fast = False
+        if fast:
+            ds, dd = s - s0_m, d - d0_m
+            dv = v - speed0_mps
+            if (0.0 <= v <= self._v and 0.0 <= s <= self._s_hi and self._d_lo <= d <= self._d_hi
+                    and -self._psi <= psi <= self._psi and ds >= self._back
+                    and ds * ds + dd * dd <= self._reach2 and -self._dv <= dv <= self._dv):
+                return None
+        return _explain(cmd, s0_m, d0_m, speed0_mps, self.road, self.dt_s, self.limits)
+
+
 def command_problem(
     cmd: Command, s0_m: float, d0_m: float, speed0_mps: float, road: Road, dt_s: float,
     limits: CommandLimits = DEFAULT_LIMITS,
 ) -> str | None:
     """Why ``cmd`` (the target state at t + dt) is not acceptable from the observed state
     ``(s0, d0, speed0)`` at t, or None when it is. Scalars in SI units; see the module docstring."""
+    return CommandChecker(road, dt_s, limits).problem(cmd, s0_m, d0_m, speed0_mps)
+
+
+def _explain(
+    cmd: Command, s0_m: float, d0_m: float, speed0_mps: float, road: Road, dt_s: float, limits: CommandLimits,
+) -> str | None:
     s, d, psi, v = cmd.s_m, cmd.d_m, cmd.heading_rad, cmd.speed_mps
     for name, val in (("s_m", s), ("d_m", d), ("heading_rad", psi), ("speed_mps", v)):
-        if not isinstance(val, (float, int)) or not math.isfinite(val):
+        if isinstance(val, bool) or not isinstance(val, (float, int)) or not math.isfinite(val):
             return f"{name}={val!r} is not a finite number"
     if not 0.0 <= v <= limits.max_speed_mps:
         return f"speed_mps={v:.6g} outside [0, {limits.max_speed_mps:g}]"

@@ -132,11 +132,13 @@ def run_episode(
                 break
             if k == n_steps:
                 break
+            # One observation per step; its ``commands`` fills in acting order, so each policy
+            # sees exactly the commands issued before its own (ego first).
             commands: dict[str, Command] = {}
+            obs = Observation(t, k, dt, ego_id, obs_vehicles, commands)
             for j, vid, pol in external:
                 if vid not in obs_vehicles:
                     continue
-                obs = Observation(t, k, dt, ego_id, obs_vehicles, dict(commands))
                 try:
                     cmd = pol.act(obs)
                 except Exception as exc:  # any driver bug ends the episode, recorded
@@ -166,13 +168,15 @@ def run_episode(
                 if cmd is not None:
                     sess.apply(vid, cmd, checked=True)
             rep = sess.step()
+            if not rep:
+                continue
             if rep.collisions:
                 for c in rep.collisions:
                     collisions.append(c)
                     events.append(Event(c[0], "sumo_collision", c[1], f"SUMO reports '{c[1]}' colliding with '{c[2]}'"))
             if rep.arrived:
                 for vid in rep.arrived:
-                    events.append(Event(rep.time_s, "arrived", vid, "reached the end of its route"))
+                    events.append(Event(sess.time_s, "arrived", vid, "reached the end of its route"))
                 # An arrival means a front passed the road end: a planned end; the next row
                 # (the arrival instant) is logged with the survivors.
                 if k + 1 <= n_steps:

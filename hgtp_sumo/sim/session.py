@@ -39,7 +39,7 @@ from ..config.drivers import SumoDriver
 from ..config.scenario import Scenario
 from ..road import NetError, load_road
 from ..types import Command, VehicleState
-from .commands import DEFAULT_LIMITS, CommandLimits, InvalidCommandError, command_problem
+from .commands import DEFAULT_LIMITS, CommandChecker, CommandLimits, InvalidCommandError
 from .frames import wrap_angle
 from .vtypes import ROUTE_ID, additional_xml, vtype_id
 
@@ -65,6 +65,24 @@ _KEEP_ROUTE_FREE = 2  # moveToXY: place anywhere, keep the exact pose (SUMO_NOTE
 _vehicle = libsumo.vehicle
 _simulation = libsumo.simulation
 
+
+def _raw(public, name: str):
+    """The SWIG function behind a libsumo wrapper (saves one Python call, ~0.15 us, on the
+    per-step path); the public function when this libsumo build has no such attribute."""
+    module = getattr(getattr(libsumo, "libsumo", None), "_libsumo", None)
+    return getattr(module, name, public) if module is not None else public
+
+
+_get_position = _raw(_vehicle.getPosition, "vehicle_getPosition")
+_get_angle = _raw(_vehicle.getAngle, "vehicle_getAngle")
+_get_speed = _raw(_vehicle.getSpeed, "vehicle_getSpeed")
+_move_to_xy = _raw(_vehicle.moveToXY, "vehicle_moveToXY")
+_set_speed = _raw(_vehicle.setSpeed, "vehicle_setSpeed")
+_id_count = _raw(_vehicle.getIDCount, "vehicle_getIDCount")
+_sim_step = _raw(_simulation.step, "simulation_step")
+_arrived_ids = _raw(_simulation.getArrivedIDList, "simulation_getArrivedIDList")
+_teleport_ids = _raw(_simulation.getStartingTeleportIDList, "simulation_getStartingTeleportIDList")
+
 # Process-wide guard (not configuration): libsumo holds exactly one simulation per process.
 _active: list["SumoSession"] = []
 
@@ -87,11 +105,16 @@ class SessionActiveError(RuntimeError):
 @dataclass(frozen=True, slots=True)
 class StepReport:
     """What one ``step`` produced besides motion: vehicles that arrived (reached the end of their
-    route) and SUMO's collision reports ``(time_s, collider, victim)``."""
+    route) and SUMO's collision reports ``(time_s, collider, victim)``. Falsy when empty."""
 
-    time_s: float
     arrived: tuple[str, ...] = ()
     collisions: tuple[tuple[float, str, str], ...] = ()
+
+    def __bool__(self) -> bool:
+        return bool(self.arrived or self.collisions)
+
+
+_QUIET = StepReport()
 
 
 class SumoSession:
@@ -110,6 +133,7 @@ class SumoSession:
         self.road = scenario.road
         self.dt_s = float(cfg.simulation.step_s)
         self.limits = limits
+        self._checker = CommandChecker(self.road, self.dt_s, limits)
         self.fcd_path = Path(fcd_path) if fcd_path is not None else None
         vehicles = cfg.vehicles
         #: All vehicle ids, ego first.
@@ -305,9 +329,9 @@ class SumoSession:
         """Observed ``(s, d, heading, speed)`` of ``vid`` [m, m, rad, m/s], road frame, centre of
         the vehicle. Raises :class:`SimError` (``vanished``/``sumo_error``)."""
         try:
-            x, y = _vehicle.getPosition(vid)
-            angle = _vehicle.getAngle(vid)
-            speed = _vehicle.getSpeed(vid)
+            x, y = _get_position(vid)
+            angle = _get_angle(vid)
+            speed = _get_speed(vid)
         except SUMO_ERRORS as exc:
             raise self._fault(vid, exc) from None
         # frames.sumo_to_road, inlined with cached constants (hot path)
@@ -336,7 +360,7 @@ class SumoSession:
         last = self._last.get(vid)
         if last is None:
             raise InvalidCommandError(vid, self.time_s, "no observed state to command from (call read first)")
-        why = command_problem(cmd, last[0], last[1], last[3], self.road, self.dt_s, self.limits)
+        why = self._checker.problem(cmd, last[0], last[1], last[3])
         if why is not None:
             raise InvalidCommandError(vid, self.time_s, why)
 
@@ -348,8 +372,8 @@ class SumoSession:
             self.check(vid, cmd)
         x, y, angle = self._to_sumo(vid, cmd.s_m, cmd.d_m, cmd.heading_rad)
         try:
-            _vehicle.moveToXY(vid, "", -1, x, y, angle, _KEEP_ROUTE_FREE)
-            _vehicle.setSpeed(vid, cmd.speed_mps)
+            _move_to_xy(vid, "", -1, x, y, angle, _KEEP_ROUTE_FREE)
+            _set_speed(vid, cmd.speed_mps)
         except SUMO_ERRORS as exc:
             raise self._fault(vid, exc) from None
 
@@ -359,12 +383,12 @@ class SumoSession:
         if not self._running:
             raise SimError("closed", "the simulation is closed")
         try:
-            _simulation.step()
+            _sim_step()
             self._step += 1
-            arrived = _simulation.getArrivedIDList()
-            teleported = _simulation.getStartingTeleportIDList()
+            arrived = _arrived_ids()
+            teleported = _teleport_ids()
             collisions = _simulation.getCollisions()
-            count = _vehicle.getIDCount()
+            count = _id_count()
         except SUMO_ERRORS as exc:
             why = self._error_log_tail(1)
             raise SimError("sumo_error", f"SUMO raised at t={self.time_s:.2f} s: {exc}" + (f" ({why})" if why else "")) from None
@@ -384,8 +408,8 @@ class SumoSession:
                     "(it neither arrived nor teleported)", gone[0],
                 )
         if not arrived and not collisions:
-            return StepReport(t)
+            return _QUIET
         return StepReport(
-            t, tuple(a for a in arrived if a in self._length),
+            tuple(a for a in arrived if a in self._length),
             tuple((t, c.collider, c.victim) for c in collisions),
         )

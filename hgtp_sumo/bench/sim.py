@@ -1,0 +1,76 @@
+"""``hgtp-sumo bench sim``: cost of the co-simulation loop with trivial drivers.
+
+Figures (medians over repeats):
+
+- ``sim_step_overhead_us``: wall time per 0.1 s step of ``run_episode`` for two vehicles with
+  trivial drivers (constant ego, constant-speed scripted human): observe + act + validate + apply
+  + SUMO step + log. Measured differentially, ``(wall(60 s) - wall(1 s)) / (600 - 10)`` steps, so
+  start-up and close do not count. Target <= 50 us.
+- ``episode_20s_wall_s``: wall time of a whole 20 s episode after import: scenario validation,
+  policy construction, SUMO start, insertion, 200 steps, close. Target <= 0.2 s.
+- ``sumo_bare_step_us``: libsumo's own ``simulation.step`` with the same two vehicles, for context.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from pathlib import Path
+
+from . import Figure
+
+_NET = Path(__file__).resolve().parents[2] / "sumo_nets" / "highway2.net.xml"
+
+
+def _data(duration_s: float) -> dict:
+    return {
+        "name": "bench-sim",
+        "simulation": {"duration_s": duration_s, "seed": 0},
+        "road": {"net": str(_NET)},
+        "ego": {"id": "ego", "start": {"s_m": 50.0, "lane": 0, "speed_mps": 25.0}, "driver": {"type": "constant"}},
+        "humans": [{"id": "human", "start": {"s_m": 40.0, "lane": 1, "speed_mps": 24.0},
+                    "driver": {"type": "scripted", "speed_mps": 24.0}}],
+        "success": {"kind": "no_collision"},
+    }
+
+
+def _episode(duration_s: float) -> float:
+    from ..config.scenario import parse_scenario
+    from ..policies import build_all
+    from ..sim.loop import run_episode
+
+    t0 = time.perf_counter()
+    scenario = parse_scenario(_data(duration_s), _NET.parent / "bench.yaml")
+    log = run_episode(scenario, build_all(scenario))
+    wall = time.perf_counter() - t0
+    if log.status != "ok" or abs(log.time_s[-1] - duration_s) > 1e-6:
+        raise RuntimeError(f"benchmark episode did not run to its end: {log.status} {log.reason}")
+    return wall
+
+
+def _bare_step_us(n: int = 2000) -> float:
+    from ..config.scenario import parse_scenario
+    from ..sim.session import SumoSession, _simulation
+
+    scenario = parse_scenario(_data(60.0), _NET.parent / "bench.yaml")
+    with SumoSession(scenario):
+        t0 = time.perf_counter()
+        for _ in range(n):
+            _simulation.step()
+        return (time.perf_counter() - t0) / n * 1e6
+
+
+def run(args) -> list[Figure]:
+    """Measure and return the figures (see the module docstring)."""
+    repeats = int(getattr(args, "repeats", None) or 5)
+    _episode(1.0)  # warm-up: first-call imports and caches
+    overhead, wall20 = [], []
+    for _ in range(repeats):
+        long_, short = _episode(60.0), _episode(1.0)
+        overhead.append((long_ - short) / (600 - 10) * 1e6)
+        wall20.append(_episode(20.0))
+    return [
+        Figure("sim_step_overhead_us", statistics.median(overhead), "us"),
+        Figure("episode_20s_wall_s", statistics.median(wall20), "s"),
+        Figure("sumo_bare_step_us", statistics.median(_bare_step_us() for _ in range(3)), "us"),
+    ]
