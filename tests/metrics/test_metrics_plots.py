@@ -54,5 +54,7 @@ def test_animated_gif_has_frames(tmp_path):
         im.seek(11)
         last = np.asarray(im.convert("RGB"))
     assert first.shape == last.shape and np.any(first != last)  # the cars moved
-    paths = plot_run(_log(), tmp_path / "r", gif=True)
+    short = _log()
+    short = build_log(short.states[:15])  # a short run keeps the full-size GIF cheap
+    paths = plot_run(short, tmp_path / "r", gif=True)
     assert [q.name for q in paths] == ["trajectory.png", "trajectory.gif"]
