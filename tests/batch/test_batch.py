@@ -1,0 +1,143 @@
+"""Batches with real child processes and real SUMO: statuses, determinism across workers and
+backends, atomic per-run results, resume after interruption, and a SIGKILLed worker."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import threading
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from hgtp_sumo.batch import run_batch
+from hgtp_sumo.config.sweep import load_sweep
+
+REPO = Path(__file__).resolve().parents[2]
+SMOKE = REPO / "scenarios" / "smoke.yaml"
+
+
+def _sweep(tmp_path: Path, name: str = "b", **extra) -> Path:
+    data = {"name": name, "scenarios": [str(SMOKE)], "seeds": {"count": 3},
+            "perturb": {"humans.0.start.s_m": {"uniform": [-3.0, 3.0]}}, **extra}
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def _table(out: Path) -> list[dict]:
+    with open(out / "results.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    for r in rows:
+        r.pop("wall_s")
+    return rows
+
+
+@pytest.fixture(scope="module")
+def one_worker(tmp_path_factory) -> tuple[Path, Path]:
+    tmp = tmp_path_factory.mktemp("w1")
+    sweep = _sweep(tmp)
+    out = tmp / "out"
+    res = run_batch(load_sweep(sweep), out, workers=1, progress=False)
+    assert res.counts()["ok"] == 3
+    return sweep, out
+
+
+def test_every_run_has_its_folder_and_atomic_result(one_worker):
+    _, out = one_worker
+    rows = _table(out)
+    assert [r["status"] for r in rows] == ["ok"] * 3
+    for r in rows:
+        run_dir = out / "runs" / r["run_name"]
+        result = json.loads((run_dir / "result.json").read_text())
+        assert result["status"] == "ok"
+        assert (run_dir / "trajectory.csv").stat().st_size > 0
+        assert result["metrics"]["trajectory_hash"] == r["trajectory_hash"]
+    assert not list(out.rglob("*.tmp")), "no temporary files are left behind"
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["constant vs scripted"]["runs"] == 3
+
+
+def test_two_workers_give_identical_trajectories(one_worker, tmp_path: Path):
+    sweep, out1 = one_worker
+    out2 = tmp_path / "out2"
+    run_batch(load_sweep(sweep), out2, workers=2, progress=False)
+    assert _table(out2) == _table(out1)
+    assert len({r["trajectory_hash"] for r in _table(out2)}) == 3  # the perturbations differ
+
+
+def test_ray_backend_gives_identical_trajectories(one_worker, tmp_path: Path):
+    sweep, out1 = one_worker
+    out3 = tmp_path / "out3"
+    run_batch(load_sweep(sweep), out3, workers=2, backend="ray", progress=False)
+    assert _table(out3) == _table(out1)
+
+
+def test_resume_reruns_only_unfinished_runs_and_matches(one_worker, tmp_path: Path):
+    sweep, out1 = one_worker
+    out = tmp_path / "out"
+    run_batch(load_sweep(sweep), out, workers=1, progress=False)
+    rows = _table(out)
+    (out / "runs" / rows[0]["run_name"] / "result.json").unlink()          # never finished
+    crashed = out / "runs" / rows[1]["run_name"] / "result.json"
+    crashed.write_text(json.dumps({"status": "crashed", "reason": "killed", "metrics": {}}))
+    kept = (out / "runs" / rows[2]["run_name"] / "result.json").read_text()
+    res = run_batch(load_sweep(sweep), out, workers=1, resume=True, progress=False)
+    assert (res.ran, res.skipped) == (2, 1)
+    assert (out / "runs" / rows[2]["run_name"] / "result.json").read_text() == kept
+    assert _table(out) == _table(out1)
+
+
+def test_timeout_is_recorded_and_the_batch_goes_on(tmp_path: Path):
+    # 0.05 s cannot even start Python + libsumo: every run times out, none hangs the batch.
+    sweep = _sweep(tmp_path, "t", timeout_s=0.05)
+    res = run_batch(load_sweep(sweep), tmp_path / "out", workers=2, progress=False, warm=False)
+    assert res.counts()["timeout"] == 3
+    assert all("timeout_s=0.05" in r["reason"] for r in res.rows)
+
+
+def _children(run_dir: str) -> list[int]:
+    pids = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            cmd = (proc / "cmdline").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if b"hgtp_sumo.batch" in cmd and run_dir.encode() in cmd:
+            pids.append(int(proc.name))
+    return pids
+
+
+def test_sigkilled_worker_is_recorded_then_resume_completes(tmp_path: Path):
+    sweep_path = _sweep(tmp_path, "k", seeds={"count": 2}, plots=True)  # plots make runs last seconds
+    sweep = load_sweep(sweep_path)
+    out = tmp_path / "out"
+    victim = str(out / "runs" / sweep.runs[0].run_name)
+    killed: list[int] = []
+
+    def killer() -> None:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and not killed:
+            for pid in _children(victim):
+                os.kill(pid, signal.SIGKILL)
+                killed.append(pid)
+            time.sleep(0.01)
+
+    th = threading.Thread(target=killer)
+    th.start()
+    res = run_batch(sweep, out, workers=1, progress=False, warm=False)
+    th.join()
+    assert killed, "the victim run was never seen running"
+    by_name = {r["run_name"]: r for r in res.rows}
+    assert by_name[sweep.runs[0].run_name]["status"] == "crashed"
+    assert "SIGKILL" in by_name[sweep.runs[0].run_name]["reason"]
+    assert by_name[sweep.runs[1].run_name]["status"] == "ok"   # the batch went on
+    again = run_batch(sweep, out, workers=1, resume=True, progress=False, warm=False)
+    assert (again.ran, again.skipped) == (1, 1)
+    assert again.counts()["ok"] == 2
