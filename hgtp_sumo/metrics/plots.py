@@ -95,15 +95,18 @@ def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, 
     n = len(log.vehicle_ids)
     m = compute(log, SuccessConfig(kind="no_collision"))
     norm = Normalize(vmin=float(t[0]), vmax=float(t[-1]) if t[-1] > t[0] else float(t[0]) + 1.0)
-    fig = Figure(figsize=(12.0, 9.5), layout="constrained")
+    fig = Figure(figsize=(12.0, 9.5))
     FigureCanvasAgg(fig)
-    gs = fig.add_gridspec(3, 2, height_ratios=[1.0, 1.2, 1.3])
-    ax_road = fig.add_subplot(gs[0, :])
-    ax_rel = fig.add_subplot(gs[1, :])
+    # Fixed margins instead of the constrained layout engine, which alone costs half the draw.
+    gs = fig.add_gridspec(3, 3, height_ratios=[1.0, 1.2, 1.3], width_ratios=[1.0, 1.0, 0.025],
+                          left=0.06, right=0.94, bottom=0.06, top=0.96, hspace=0.38, wspace=0.16)
+    ax_road = fig.add_subplot(gs[0, :2])
+    ax_rel = fig.add_subplot(gs[1, :2])
     ax_v = fig.add_subplot(gs[2, 0])
     ax_d = fig.add_subplot(gs[2, 1])
-    cmap = fig.colorbar(ScalarMappable(norm=norm, cmap=_CMAP), ax=[ax_road, ax_rel], pad=0.01).cmap
-    fig.axes[-1].set_ylabel("time [s]")
+    cbar = fig.colorbar(ScalarMappable(norm=norm, cmap=_CMAP), cax=fig.add_subplot(gs[0:2, 2]))
+    cbar.set_label("time [s]")
+    cmap = cbar.cmap
 
     # (1) road frame
     s_all = x[..., S][valid]
@@ -181,8 +184,9 @@ def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, 
     ax_v.grid(alpha=0.3)
     ax_v.legend(fontsize=8)
     ax_d.set_xlabel("time [s]")
-    ax_d.set_ylabel("d [m] (lane lines dashed, lane changes dotted)")
-    ax_d.yaxis.label.set_size(8)
+    ax_d.set_ylabel("d [m]")
+    ax_v.set_title("speed", fontsize=9)
+    ax_d.set_title("lateral position (lane lines dashed, lane changes dotted)", fontsize=9)
     return _write_atomic(fig, Path(path), dpi=dpi)
 
 
