@@ -121,7 +121,7 @@ def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, 
         ax_road.scatter(x[v, i, S], x[v, i, D], c=t[v], cmap=_CMAP, norm=norm, marker=mk, s=22,
                         edgecolors=col, linewidths=0.8, zorder=3)
         role = "ego" if i == 0 else "human"
-        handles.append(Line2D([], [], color=col, marker=mk, markerfacecolor="0.8", ls="-", label=f"{vid} ({role})"))
+        handles.append(Line2D([], [], color=col, marker=mk, markerfacecolor="0.8", ls="-", label=vid if vid == role else f"{vid} ({role})"))
     for c in m.collisions:
         k = int(np.searchsorted(t, c.first_time_s))
         for vid in c.vehicles:
