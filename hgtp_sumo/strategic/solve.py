@@ -1,0 +1,128 @@
+"""Solve the strategic game: Algorithm 1 of Fisac et al. (2019), backward from k = K to k = 0.
+
+``V^K(s) = r(s)`` (the terminal state reward, if enabled; else 0) and for k = K-1..0 one backup
+step of :mod:`hgtp_sumo.strategic.kernels`. Next states that leave the grid are projected onto it
+(each coordinate clamped into [lo, hi]), the authors' documented fix; no value is ever -inf.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..config.strategic import TIE_TOL, StrategicConfig
+from . import kernels
+from .game import GameArrays, build_game, position_update
+from .table import SolveDiagnostics, ValueTable
+
+
+def axis_cells(lo: float, step: float, n: int, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Cell index in [0, n-2] and fraction in [0, 1] of coordinates ``x`` after clamping to the axis.
+
+    Same rule as :func:`hgtp_sumo.strategic.interp._axis_cell`; a single-node axis gives (0, 0).
+    """
+    x = np.asarray(x, dtype=np.float64)
+    if n <= 1:
+        return np.zeros(x.shape, dtype=np.int64), np.zeros(x.shape)
+    hi = lo + step * (n - 1)
+    f = (np.clip(x, lo, hi) - lo) / step
+    j = np.clip(np.floor(f).astype(np.int64), 0, n - 2)
+    t = np.clip(f - j, 0.0, 1.0)
+    return j, t
+
+
+def distinct_accel_differences(acc_a: np.ndarray, acc_h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Distinct values of ``a_A - a_H`` [m/s^2] and the index map ``m_of[i_aA, i_aH]``."""
+    da = acc_a[:, None] - acc_h[None, :]
+    key = np.round(da, 9)
+    values, inverse = np.unique(key, return_inverse=True)
+    # use the exact difference of the first pair that maps to each distinct value
+    exact = np.empty(values.size)
+    flat = da.ravel()
+    for m in range(values.size):
+        exact[m] = flat[np.flatnonzero(inverse.ravel() == m)[0]]
+    return exact, inverse.reshape(da.shape).astype(np.int64)
+
+
+def _prepare(g: GameArrays, cfg: StrategicConfig) -> dict:
+    nx, nya, nyh, nv = (int(n) for n in g.shape)
+    acc_a = np.asarray(cfg.leader_accel_mps2, dtype=np.float64)
+    acc_h = np.asarray(cfg.follower_accel_mps2, dtype=np.float64)
+    lat_a = np.asarray(cfg.leader_lat_rate_mps, dtype=np.float64)
+    lat_h = np.asarray(cfg.follower_lat_rate_mps, dtype=np.float64)
+    da, m_of = distinct_accel_differences(acc_a, acc_h)
+    x = g.lo[0] + g.step[0] * np.arange(nx)
+    v = g.lo[3] + g.step[3] * np.arange(nv)
+    v_next = v[None, :, None] + g.dt * (da[None, None, :] - g.alpha * v[None, :, None]) + 0.0 * x[:, None, None]
+    x_next = position_update(x[:, None, None], v[None, :, None], v_next, g.dt, g.trapezoid)
+    lx_j, lx_t = axis_cells(g.lo[0], g.step[0], nx, x_next)
+    lv_j, lv_t = axis_cells(g.lo[3], g.step[3], nv, v_next)
+    ya = g.lo[1] + g.step[1] * np.arange(nya)
+    yh = g.lo[2] + g.step[2] * np.arange(nyh)
+    la_j, la_t = axis_cells(g.lo[1], g.step[1], nya, ya[:, None] + g.dt * lat_a[None, :])  # (nyA, n_wa)
+    lh_j, lh_t = axis_cells(g.lo[2], g.step[2], nyh, yh[:, None] + g.dt * lat_h[None, :])  # (nyH, n_wh)
+    # lateral slice index L = iyA * nyH + iyH; source indices of the two interpolation nodes
+    a_idx = np.repeat(np.arange(nya), nyh)
+    h_idx = np.tile(np.arange(nyh), nya)
+    a_src0 = (la_j[a_idx, :].T * nyh + h_idx[None, :]).astype(np.int64)
+    a_src1 = (np.minimum(la_j[a_idx, :].T + 1, nya - 1) * nyh + h_idx[None, :]).astype(np.int64)
+    a_t = la_t[a_idx, :].T
+    h_src0 = (a_idx[None, :] * nyh + lh_j[h_idx, :].T).astype(np.int64)
+    h_src1 = (a_idx[None, :] * nyh + np.minimum(lh_j[h_idx, :].T + 1, nyh - 1)).astype(np.int64)
+    h_t = lh_t[h_idx, :].T
+    beta = g.beta
+    det = not np.isfinite(beta)
+    e_ch = np.ones_like(g.c_follower) if det else np.exp(beta * (g.c_follower - g.c_follower.max()))
+    c = np.ascontiguousarray
+    return dict(
+        c_a=c(g.c_leader), c_h=c(g.c_follower), e_ch=c(e_ch),
+        lx_j=c(lx_j), lx_t=c(lx_t), lv_j=c(lv_j), lv_t=c(lv_t), m_of=c(m_of), n_m=int(da.size),
+        a_src0=c(a_src0), a_src1=c(a_src1), a_t=c(a_t), h_src0=c(h_src0), h_src1=c(h_src1), h_t=c(h_t),
+        pow2=kernels.pow2_table(),
+        n_wa=int(lat_a.size), n_aa=int(acc_a.size), n_wh=int(lat_h.size), n_ah=int(acc_h.size),
+        beta=0.0 if det else float(beta), det=det,
+    )
+
+
+def solve(config: StrategicConfig) -> ValueTable:
+    """Run the DP for ``config`` and return its :class:`ValueTable` (values at k = 0 and k = 1).
+
+    Diagnostics: wall time of the backward pass (excluding table set-up), evaluations
+    (states x leader actions x follower actions x K) and evaluations per second.
+    """
+    g = build_game(config)
+    p = _prepare(g, config)
+    shape4 = tuple(int(n) for n in g.shape)
+    va = g.r_state_leader.copy() if g.terminal else np.zeros(shape4)
+    vh = g.r_state_follower.copy() if g.terminal else np.zeros(shape4)
+    va_new = np.empty(shape4)
+    vh_new = np.empty(shape4)
+    pol_a = np.zeros(shape4, dtype=np.int16)
+    pol_h = np.zeros(shape4, dtype=np.int16)
+    va_k1 = va.copy()
+    vh_k1 = vh.copy()
+    t0 = time.perf_counter()
+    for k in range(g.horizon - 1, -1, -1):
+        kernels._backup(va, vh, g.r_state_leader, g.r_state_follower, p["c_a"], p["c_h"], p["e_ch"], p["pow2"],
+                        p["lx_j"], p["lx_t"], p["lv_j"], p["lv_t"], p["m_of"], p["n_m"],
+                        p["a_src0"], p["a_src1"], p["a_t"], p["h_src0"], p["h_src1"], p["h_t"],
+                        p["n_wa"], p["n_aa"], p["n_wh"], p["n_ah"], p["beta"], p["det"], TIE_TOL,
+                        va_new, vh_new, pol_a, pol_h)
+        va, va_new = va_new, va
+        vh, vh_new = vh_new, vh
+        if k == 1:
+            va_k1 = va.copy()
+            vh_k1 = vh.copy()
+    wall = time.perf_counter() - t0
+    if g.horizon == 1:
+        va_k1 = g.r_state_leader.copy() if g.terminal else np.zeros(shape4)
+        vh_k1 = g.r_state_follower.copy() if g.terminal else np.zeros(shape4)
+    n_states = int(np.prod(shape4))
+    evals = n_states * g.leader_actions.shape[0] * g.follower_actions.shape[0] * g.horizon
+    diag = SolveDiagnostics(wall_s=wall, evals=evals, evals_per_s=evals / wall if wall > 0 else float("inf"),
+                            n_states=n_states, horizon=g.horizon,
+                            n_leader_actions=int(g.leader_actions.shape[0]),
+                            n_follower_actions=int(g.follower_actions.shape[0]),
+                            finite=bool(np.all(np.isfinite(va)) and np.all(np.isfinite(vh))))
+    return ValueTable.from_solver(config, va, vh, va_k1, vh_k1, pol_a, pol_h, diag)
