@@ -25,8 +25,11 @@ instant right after insertion (SUMO's clock then reads one step length).
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
 import shutil
+import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -205,13 +208,45 @@ class SumoSession:
             opts += ["--fcd-output", str(self.fcd_path)]
         return opts + list(sim.sumo.extra_args)
 
+    @staticmethod
+    @contextlib.contextmanager
+    def _stderr_to(path: Path):
+        """Send file descriptor 2 to ``path`` while SUMO starts: errors in the command line are
+        printed before ``--error-log`` takes effect and libsumo raises only 'Could not parse
+        commandline options' / 'Process Error' (SUMO_NOTES.md)."""
+        try:
+            sys.stderr.flush()
+            saved = os.dup(2)
+        except (OSError, ValueError):  # no usable fd 2 (embedded interpreter): leave it alone
+            yield
+            return
+        try:
+            with open(path, "wb") as fh:
+                os.dup2(fh.fileno(), 2)
+                try:
+                    yield
+                finally:
+                    os.dup2(saved, 2)
+        finally:
+            os.close(saved)
+
     def _error_log_tail(self, n: int = 3) -> str:
         if self._tmp is None:
             return ""
-        try:
-            lines = [ln for ln in (self._tmp / "sumo-errors.log").read_text(errors="replace").splitlines() if ln.strip()]
-        except OSError:
-            return ""
+        lines: list[str] = []
+        for name in ("sumo-start.log", "sumo-errors.log"):
+            try:
+                text = (self._tmp / name).read_text(errors="replace")
+            except OSError:
+                continue
+            for ln in text.splitlines():
+                ln = ln.strip()
+                if not ln:
+                    continue
+                if lines and not ln.startswith(("Error", "Warning")):
+                    lines[-1] += " " + ln  # SUMO continues a message on indented lines
+                else:
+                    lines.append(ln)
         errors = [ln for ln in lines if ln.startswith("Error")] or lines
         return " | ".join(errors[-n:])
 
@@ -242,7 +277,8 @@ class SumoSession:
             opts = self._options(add_file, self._tmp / "sumo-errors.log")
             _active.append(self)
             self._running = True
-            libsumo.start(opts)
+            with self._stderr_to(self._tmp / "sumo-start.log"):
+                libsumo.start(opts)
             self._insert()
         except SUMO_ERRORS as exc:
             why = self._error_log_tail() or str(exc)

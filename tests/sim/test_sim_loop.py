@@ -179,3 +179,20 @@ def test_policies_must_match_scenario(make_scenario, scenario_data):
     with pytest.raises(ValueError, match="driven_by_sumo"):
         run_episode(sc, {**pols, "human": ConstantPolicy("human", 3.7, 24.0)})
     assert not libsumo.isLoaded()
+
+
+def test_sumo_start_failure_is_a_failed_log(make_scenario, scenario_data):
+    sc = make_scenario(scenario_data(sumo={"extra_args": ["--no-such-option-xyz", "1"]}))
+    log = _run(sc)
+    assert log.status == "failed" and "no-such-option-xyz" in log.reason
+    assert log.events[-1].kind == "sumo_error" and log.states.shape == (0, 2, 4)
+    assert not libsumo.isLoaded()
+
+
+def test_insertion_refused_by_sumo_is_a_failed_log(make_scenario, scenario_data):
+    # A SUMO driver cannot start above its vType's maxSpeed: SUMO refuses the departure.
+    sc = make_scenario(scenario_data(human_start={"s_m": 60.0, "lane": 1, "speed_mps": 50.0},
+                                     human_driver={"type": "sumo", "max_speed_mps": 40.0}))
+    log = _run(sc)
+    assert log.status == "failed" and "human" in log.reason and "speed" in log.reason
+    assert len(log.time_s) == 0 and not libsumo.isLoaded()
