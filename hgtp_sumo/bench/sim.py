@@ -1,6 +1,7 @@
 """``hgtp-sumo bench sim``: cost of the co-simulation loop with trivial drivers.
 
-Figures (medians over repeats):
+Figures: the best of 7 repeats (the least disturbed estimate on a shared machine, as ``timeit``
+does) and, with ``_median`` in the name, the median:
 
 - ``sim_step_overhead_us``: wall time per 0.1 s step of ``run_episode`` for two vehicles with
   trivial drivers (constant ego, constant-speed scripted human): observe + act + validate + apply
@@ -62,15 +63,18 @@ def _bare_step_us(n: int = 2000) -> float:
 
 def run(args) -> list[Figure]:
     """Measure and return the figures (see the module docstring)."""
-    repeats = int(getattr(args, "repeats", None) or 5)
+    repeats = int(getattr(args, "repeats", None) or 7)
     _episode(1.0)  # warm-up: first-call imports and caches
     overhead, wall20 = [], []
     for _ in range(repeats):
         long_, short = _episode(60.0), _episode(1.0)
         overhead.append((long_ - short) / (600 - 10) * 1e6)
         wall20.append(_episode(20.0))
+    bare = [_bare_step_us() for _ in range(3)]
     return [
-        Figure("sim_step_overhead_us", statistics.median(overhead), "us"),
-        Figure("episode_20s_wall_s", statistics.median(wall20), "s"),
-        Figure("sumo_bare_step_us", statistics.median(_bare_step_us() for _ in range(3)), "us"),
+        Figure("sim_step_overhead_us", min(overhead), "us"),
+        Figure("sim_step_overhead_median_us", statistics.median(overhead), "us"),
+        Figure("episode_20s_wall_s", min(wall20), "s"),
+        Figure("episode_20s_wall_median_s", statistics.median(wall20), "s"),
+        Figure("sumo_bare_step_us", min(bare), "us"),
     ]
