@@ -56,7 +56,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 def _cmd_plot(args: argparse.Namespace) -> int:
     from .run import plot_run
 
-    for path in plot_run(Path(args.run_dir)):
+    for path in plot_run(Path(args.run_dir), gif=args.gif):
         print(path)
     return 0
 
@@ -115,6 +115,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("plot", help="(re)make the plots of a run folder")
     p.add_argument("run_dir")
+    p.add_argument("--gif", action="store_true", help="also write an animated trajectory.gif")
     p.set_defaults(func=_cmd_plot)
 
     p = sub.add_parser("batch", help="run a sweep of scenarios, one process per run")

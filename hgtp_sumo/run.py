@@ -95,18 +95,19 @@ def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None)
     )
 
 
-def plot_log(log, run_dir: Path) -> list[Path]:
-    """Write the run's pictures into ``run_dir``; returns their paths."""
+def plot_log(log, run_dir: Path, *, gif: bool = False) -> list[Path]:
+    """Write the run's pictures into ``run_dir`` (``trajectory.png``, and ``trajectory.gif`` with
+    ``gif``); returns their paths."""
     from .metrics.plots import plot_run as _plot
 
-    return _plot(log, run_dir)
+    return _plot(log, run_dir, gif=gif)
 
 
-def plot_run(run_dir: Path) -> list[Path]:
+def plot_run(run_dir: Path, *, gif: bool = False) -> list[Path]:
     """(Re)make the pictures of an existing run folder from its ``episode.npz``."""
     from .config import ConfigError
 
     archive = Path(run_dir) / "episode.npz"
     if not archive.is_file():
         raise ConfigError(run_dir, "", "not a run folder (no episode.npz)")
-    return plot_log(load_episode(archive), Path(run_dir))
+    return plot_log(load_episode(archive), Path(run_dir), gif=gif)
