@@ -13,7 +13,6 @@ invalid command -- end the episode with ``status="failed"``, a ``reason`` and an
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Mapping
 
