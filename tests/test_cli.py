@@ -38,7 +38,7 @@ def test_readme_run_command_works_as_written(tmp_path: Path):
     run_part = _readme_commands()[0].split("&&", 1)[1].strip()
     argv = shlex.split(run_part)
     assert argv[:2] == ["hgtp-sumo", "run"]
-    proc = _cli(*argv[2:], "--out", str(tmp_path))
+    proc = _cli(*argv[1:], "--out", str(tmp_path))
     assert proc.returncode == 0, proc.stderr
     (run_dir,) = [p for p in tmp_path.iterdir() if p.is_dir()]
     for name in ("config.resolved.yaml", "trajectory.csv", "metrics.json", "trajectory.png"):

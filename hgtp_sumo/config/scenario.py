@@ -21,7 +21,7 @@ from pydantic import Field, ValidationError, field_validator, model_validator
 from ..geometry import rectangles_overlap
 from ..road import NetError, Road, load_road
 from .base import ConfigError, Seq, Strict, apply_overrides, file_sha256, read_yaml, stable_hash, validation_error
-from .drivers import DRIVER_TAGS, DriverConfig, ScriptedDriver
+from .drivers import DRIVER_TAGS, DriverConfig, ScriptedDriver, SumoDriver
 
 _ID_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_.-]{0,63}$")
 
@@ -178,6 +178,9 @@ def _check_against_road(cfg: ScenarioConfig, road: Road, source: Path) -> None:
                 f"{road.length_m - cfg.simulation.end_margin_m - 0.5 * v.length_m:.2f}] m (got {st.s_m})",
             )
         drv = v.driver
+        if isinstance(drv, SumoDriver) and st.speed_mps > drv.max_speed_mps:
+            raise ConfigError(source, f"{key}.start.speed_mps",
+                              f"a SUMO-driven vehicle cannot start above its driver.max_speed_mps ({drv.max_speed_mps}) (got {st.speed_mps})")
         if isinstance(drv, ScriptedDriver):
             lanes = [("lane", drv.lane)] + [(f"profile.{j}.lane", p.lane) for j, p in enumerate(drv.profile)]
             for sub, lane in lanes:
