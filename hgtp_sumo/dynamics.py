@@ -241,6 +241,19 @@ def _step(x, u, dt, P, out, A, B, want_jac, f, Fx, Fu, T):
     nx = x.shape[0]
     nsub = int(P[_P_NSUB])
     h = dt / nsub
+    if nsub == 1:
+        # single Euler step: A = I + dt Fx, B = dt Fu directly (the common, hot case)
+        _deriv_jac(x, u, P, f, Fx, Fu, want_jac)
+        for i in range(nx):
+            out[i] = x[i] + h * f[i]
+        if want_jac:
+            for i in range(nx):
+                for j in range(nx):
+                    A[i, j] = h * Fx[i, j]
+                A[i, i] += 1.0
+                B[i, 0] = h * Fu[i, 0]
+                B[i, 1] = h * Fu[i, 1]
+        return
     for i in range(nx):
         out[i] = x[i]
     if want_jac:

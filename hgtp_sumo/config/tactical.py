@@ -103,6 +103,10 @@ class SolverConfig(Strict):
     #: ``ibr``: alternate best responses; ``nested``: the human's best response is re-solved
     #: inside every evaluation of the AV's objective (the authors' form).
     method: Literal["ibr", "nested"] = "ibr"
+    #: Best-response optimiser: the projected L-BFGS compiled in numba, or scipy's L-BFGS-B.
+    backend: Literal["numba", "scipy"] = "numba"
+    #: L-BFGS memory (numba backend).
+    memory: int = Field(default=8, ge=1, le=50)
     ibr_rounds: int = Field(default=3, ge=1, le=50)
     #: IBR has converged when no control of either plan moved by more than this (max abs).
     ibr_tol: float = Field(default=1e-3, gt=0.0)
@@ -131,12 +135,18 @@ class SolverConfig(Strict):
 
 
 class FallbackConfig(Strict):
-    """The safe fallback plan: track the nearest lane centre and brake gently."""
+    """The safe fallback plan: keep the nearest lane (heading toward its centre, then along it)
+    and brake at a comfortable ``decel_mps2`` down to ``min_speed_mps``.
+
+    Heading command ``psi* = -clip(lateral_gain_rad_per_m (d - c), +-max_heading_rad)``, steering
+    ``delta = atan(L heading_gain_per_s (psi* - psi) / v)`` clipped to the steering bound.
+    """
 
     decel_mps2: float = Field(default=2.0, gt=0.0, le=8.0)
-    lateral_gain_per_m: float = Field(default=0.02, ge=0.0)
-    heading_gain: float = Field(default=0.3, ge=0.0)
-    min_speed_mps: float = Field(default=0.0, ge=0.0)
+    lateral_gain_rad_per_m: float = Field(default=0.05, ge=0.0, le=1.0)
+    max_heading_rad: float = Field(default=0.05, ge=0.0, le=0.5)
+    heading_gain_per_s: float = Field(default=1.5, ge=0.0, le=20.0)
+    min_speed_mps: float = Field(default=0.0, ge=0.0, le=70.0)
 
 
 class TacticalConfig(Strict):

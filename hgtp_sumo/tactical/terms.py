@@ -32,10 +32,7 @@ from ..config.tactical import CarRewardConfig
 from ..road import Road
 from ..types import D, HEADING, S, SPEED
 
-try:
-    from ..strategic.interp import interp_value_grad
-except ImportError:  # pragma: no cover - development only, until issue 3's module lands
-    from ._interp_dev import interp_value_grad
+from ..strategic.interp import interp_value_grad
 
 TERM_NAMES: tuple[str, ...] = ("lane", "edge", "speed", "other_car", "behind", "control", "terminal")
 T_LANE, T_EDGE, T_SPEED, T_OTHER, T_BEHIND, T_CONTROL, T_TERMINAL = range(7)

@@ -1,0 +1,27 @@
+"""The one place where plans meet scipy's flat vectors.
+
+A plan is a time-major control array ``U`` of shape (M, 2) (``[steer_rad, accel_mps2]`` per step);
+scipy optimises a vector ``z`` of shape (2M,) with ``z[2k + j] = U[k, j]`` (C order), and box
+bounds in the same order.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def to_vector(U: np.ndarray) -> np.ndarray:
+    """Plan (M, 2) -> flat vector (2M,) (a copy)."""
+    return np.array(U, dtype=np.float64).reshape(-1)
+
+
+def to_plan(z: np.ndarray, horizon_steps: int) -> np.ndarray:
+    """Flat vector (2M,) -> plan (M, 2) (a view when possible)."""
+    return np.ascontiguousarray(z, dtype=np.float64).reshape(horizon_steps, 2)
+
+
+def box_bounds(horizon_steps: int, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Bounds (2M, 2) ``[[lo, hi], ...]`` of the flat vector from per-control bounds lo, hi (2,)."""
+    lo_v = np.tile(np.asarray(lo, dtype=np.float64), horizon_steps)
+    hi_v = np.tile(np.asarray(hi, dtype=np.float64), horizon_steps)
+    return np.column_stack([lo_v, hi_v])

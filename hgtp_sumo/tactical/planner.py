@@ -1,0 +1,264 @@
+"""The receding-horizon tactical planner: multi-start game solves, warm start, deadline, fallback.
+
+One :meth:`TacticalPlanner.plan` call is one replan of the AV (the leader): for every configured
+initialisation of the leader's plan (``inits``) it solves the two-car game from that start (IBR
+or the nested form, :mod:`hgtp_sumo.tactical.solve`) and keeps the solution with the best leader
+reward. The follower's start is its previous prediction shifted by one step. Both solutions are
+kept as the next replan's warm start. :meth:`TacticalPlanner.respond` is the follower's side: a
+best response to a *known* leader plan (the ``optimizer`` human model).
+
+Every replan has a wall-time ``deadline_s``. When the solver raises, returns a non-finite
+objective or plan, or the deadline passes (inside the solve or by the end of it), the result is
+the safe fallback of :mod:`hgtp_sumo.tactical.fallback` with ``fallback=True`` and the reason.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..config.tactical import TacticalConfig
+from ..dynamics import lift_state, rollout
+from ..road import Road
+from ..types import ReplanInfo
+from .fallback import fallback_plan
+from .inits import initial_plan
+from .problem import FOLLOWER, LEADER, TacticalProblem, TerminalValue
+from .solve import DeadlineExceeded, GameSolution, best_response, iterated_best_response, nested_best_response
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """Outcome of one replan.
+
+    Plans of both cars: controls (M, 2) ``[steer_rad, accel_mps2]`` and states (M+1, nx) from the
+    current states. ``who`` is the planning car (LEADER for :meth:`TacticalPlanner.plan`,
+    FOLLOWER for :meth:`TacticalPlanner.respond`); ``objective``/``terms`` are its reward and
+    per-term breakdown, ``other_objective``/``other_terms`` the other car's. ``iterations`` and
+    ``n_evals`` are totals over all L-BFGS-B calls, ``rounds`` the IBR rounds of the kept
+    solution, ``init`` the name of its initialisation, ``wall_s`` the replan's wall time,
+    ``influence_s`` the part spent on the influence term.
+    """
+
+    who: int
+    leader_controls: np.ndarray
+    leader_states: np.ndarray
+    follower_controls: np.ndarray
+    follower_states: np.ndarray
+    objective: float
+    terms: dict[str, float]
+    other_objective: float
+    other_terms: dict[str, float]
+    iterations: int
+    rounds: int
+    converged: bool
+    wall_s: float
+    fallback: bool = False
+    reason: str = ""
+    init: str = ""
+    n_evals: int = 0
+    influence_s: float = 0.0
+    per_init: dict[str, float] = field(default_factory=dict)
+
+    def replan_info(self) -> ReplanInfo:
+        """The diagnostics record of :mod:`hgtp_sumo.types` for the episode log."""
+        return ReplanInfo(wall_ms=1e3 * self.wall_s, iterations=self.iterations, converged=self.converged,
+                          fallback=self.fallback, reason=self.reason, objective=self.objective)
+
+
+class TacticalPlanner:
+    """Tactical planner of one car against one other car on ``road`` (see module docstring).
+
+    ``terminal`` (a :class:`TerminalValue`, e.g. ``TerminalValue.from_table(value_table)``) adds
+    the strategic terminal term to both cars' rewards, scaled by their ``terminal_scale``.
+    ``inject_nan`` is a fault-injection hook for tests and reliability runs: the objective of
+    every solve is replaced by NaN, which must end in the fallback.
+    """
+
+    def __init__(self, cfg: TacticalConfig, road: Road, terminal: TerminalValue | None = None, warm_up: bool = True):
+        self.cfg = cfg
+        self.road = road
+        self.problem = TacticalProblem.from_config(cfg, road, terminal)
+        self.model = self.problem.model
+        self.M = cfg.horizon_steps
+        self.lane_centers = np.asarray(road.lane_centers_m, dtype=np.float64)
+        self._prev_L: np.ndarray | None = None
+        self._prev_F: np.ndarray | None = None
+        self.inject_nan = False
+        if warm_up:
+            self.warm_up()
+
+    def warm_up(self) -> None:
+        """Compile (or load from numba's cache) every kernel a replan uses, outside any deadline,
+        so that the first real replan is not a JIT-induced overrun."""
+        x = lift_state(self.model, np.array([0.0, self.lane_centers[0], 0.0, 20.0]))
+        y = lift_state(self.model, np.array([30.0, self.lane_centers[-1], 0.0, 20.0]))
+        Z = np.zeros((self.M, 2))
+        sc = self.cfg.solver
+        for who in (LEADER, FOLLOWER):
+            best_response(self.problem, who, x, y, Z, Z, max_iter=1, backend=sc.backend)
+        if sc.influence:
+            iterated_best_response(self.problem, x, y, Z, Z, rounds=1, influence=True, max_iter=1, backend=sc.backend)
+        self.problem.evaluate(LEADER, x, Z, y, Z)
+        fallback_plan(self.model, x, self.M, self.cfg.dt_s, self.lane_centers, self.cfg.fallback)
+        self.problem.n_evals = 0
+
+    def reset(self) -> None:
+        """Forget the warm starts (start of an episode)."""
+        self._prev_L = None
+        self._prev_F = None
+
+    @property
+    def previous_plans(self) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """The warm starts ``(leader (M, 2), follower (M, 2))`` kept from the last replan."""
+        return self._prev_L, self._prev_F
+
+    # ---------------------------------------------------------------------------- leader
+    def plan(self, x_leader: np.ndarray, x_follower: np.ndarray, shift: int = 1) -> PlanResult:
+        """One replan of the leader from states ``[s, d, psi, v]`` (4,) (or the model's nx).
+
+        ``shift``: steps elapsed since the previous replan (for the shifted warm start).
+        """
+        t0 = time.perf_counter()
+        sc = self.cfg.solver
+        deadline = t0 + sc.deadline_s
+        xL, xF = self._states(x_leader, x_follower)
+        it = ne = 0
+        infl = 0.0
+        best: GameSolution | None = None
+        best_name = ""
+        per_init: dict[str, float] = {}
+        reason = ""
+        if not np.all(np.isfinite(xF)):
+            reason = "non-finite state of the other car"
+        else:
+            try:
+                UF0 = initial_plan(sc.follower_init, self.model, self.M, xF, self._prev_F, shift)
+                for name in sc.inits:
+                    UL0 = initial_plan(name, self.model, self.M, xL, self._prev_L, shift)
+                    sol = self._solve_game(xL, xF, UL0, UF0, deadline)
+                    it += sol.iterations
+                    ne += sol.n_evals
+                    infl += sol.influence_s
+                    per_init[name] = sol.leader_value
+                    ok = math.isfinite(sol.leader_value) and np.all(np.isfinite(sol.leader_controls)) \
+                        and np.all(np.isfinite(sol.follower_controls))
+                    if ok and (best is None or sol.leader_value > best.leader_value):
+                        best, best_name = sol, name
+                if best is None:
+                    reason = "non-finite objective or plan from every initialisation"
+            except DeadlineExceeded:
+                reason = f"deadline of {1e3 * sc.deadline_s:.1f} ms passed during the solve"
+            except (ArithmeticError, ValueError, RuntimeError, np.linalg.LinAlgError) as exc:
+                reason = f"solver error: {type(exc).__name__}: {exc}"
+        wall = time.perf_counter() - t0
+        if not reason and wall > sc.deadline_s:
+            reason = f"deadline overrun: {1e3 * wall:.1f} ms > {1e3 * sc.deadline_s:.1f} ms"
+        if reason:
+            return self._fallback(LEADER, xL, xF, reason, t0, it, ne)
+        assert best is not None
+        self._prev_L, self._prev_F = best.leader_controls, best.follower_controls
+        return self._result(LEADER, xL, xF, best.leader_controls, best.follower_controls, it, best.rounds,
+                            best.converged, t0, init=best_name, n_evals=ne, influence_s=infl, per_init=per_init)
+
+    def _solve_game(self, xL, xF, UL0, UF0, deadline) -> GameSolution:
+        sc = self.cfg.solver
+        if self.inject_nan:
+            return GameSolution(UL0, UF0, math.nan, math.nan, 0, 0, False, 0, 0, 0.0)
+        if sc.method == "nested":
+            return nested_best_response(self.problem, xL, xF, UL0, UF0, influence=sc.influence,
+                                        influence_h=sc.influence_fd_step, max_iter=sc.max_iter,
+                                        inner_max_iter=sc.inner_max_iter, ftol=sc.ftol, gtol=sc.gtol, deadline=deadline,
+                                        backend=sc.backend)
+        return iterated_best_response(self.problem, xL, xF, UL0, UF0, rounds=sc.ibr_rounds, tol=sc.ibr_tol,
+                                      influence=sc.influence, influence_h=sc.influence_fd_step, max_iter=sc.max_iter,
+                                      ftol=sc.ftol, gtol=sc.gtol, deadline=deadline, backend=sc.backend)
+
+    # -------------------------------------------------------------------------- follower
+    def respond(self, x_leader: np.ndarray, x_follower: np.ndarray, leader_controls: np.ndarray,
+                shift: int = 1) -> PlanResult:
+        """Best response of the follower to the leader's known plan ``leader_controls`` (M, 2)."""
+        t0 = time.perf_counter()
+        sc = self.cfg.solver
+        deadline = t0 + sc.deadline_s
+        xL, xF = self._states(x_follower=x_follower, x_leader=x_leader)
+        UL = np.ascontiguousarray(leader_controls, dtype=np.float64)
+        if UL.shape != (self.M, 2):
+            raise ValueError(f"leader_controls: expected shape ({self.M}, 2), got {UL.shape}")
+        reason = ""
+        it = ne = 0
+        br = None
+        if not (np.all(np.isfinite(xL)) and np.all(np.isfinite(UL))):
+            reason = "non-finite state or plan of the other car"
+        else:
+            try:
+                U0 = initial_plan("shifted", self.model, self.M, xF, self._prev_F, shift)
+                if self.inject_nan:
+                    raise ArithmeticError("injected NaN")
+                br = best_response(self.problem, FOLLOWER, xL, xF, U0, UL, max_iter=sc.max_iter, ftol=sc.ftol,
+                                   gtol=sc.gtol, deadline=deadline, backend=sc.backend)
+                it, ne = br.iterations, br.n_evals
+                if not (math.isfinite(br.value) and np.all(np.isfinite(br.controls))):
+                    reason = "non-finite objective or plan"
+            except DeadlineExceeded:
+                reason = f"deadline of {1e3 * sc.deadline_s:.1f} ms passed during the solve"
+            except (ArithmeticError, ValueError, RuntimeError) as exc:
+                reason = f"solver error: {type(exc).__name__}: {exc}"
+        wall = time.perf_counter() - t0
+        if not reason and wall > sc.deadline_s:
+            reason = f"deadline overrun: {1e3 * wall:.1f} ms > {1e3 * sc.deadline_s:.1f} ms"
+        if reason:
+            return self._fallback(FOLLOWER, xF, xL, reason, t0, it, ne, other_controls=UL)
+        assert br is not None
+        self._prev_F = br.controls
+        return self._result(FOLLOWER, xL, xF, UL, br.controls, it, 1, br.converged, t0, init="shifted", n_evals=ne)
+
+    # ---------------------------------------------------------------------------- helpers
+    def _states(self, x_leader, x_follower) -> tuple[np.ndarray, np.ndarray]:
+        xL = lift_state(self.model, np.asarray(x_leader, dtype=np.float64))
+        xF = lift_state(self.model, np.asarray(x_follower, dtype=np.float64))
+        return xL, xF
+
+    def _result(self, who, xL, xF, UL, UF, it, rounds, converged, t0, **extra) -> PlanResult:
+        evL = self.problem.evaluate(LEADER, xL, UL, xF, UF, want_grad=False)
+        evF = self.problem.evaluate(FOLLOWER, xL, UL, xF, UF, want_grad=False)
+        own, other = (evL, evF) if who == LEADER else (evF, evL)
+        return PlanResult(
+            who=who, leader_controls=UL.copy(), leader_states=evL.states_leader, follower_controls=UF.copy(),
+            follower_states=evL.states_follower, objective=own.value, terms=own.terms,
+            other_objective=other.value, other_terms=other.terms, iterations=it, rounds=rounds,
+            converged=converged, wall_s=time.perf_counter() - t0, **extra,
+        )
+
+    def _fallback(self, who, x_self, x_other, reason, t0, it, ne, other_controls=None) -> PlanResult:
+        U, X = fallback_plan(self.model, x_self, self.M, self.cfg.dt_s, self.lane_centers, self.cfg.fallback)
+        if other_controls is None:
+            other_controls = initial_plan("keep_speed", self.model, self.M, x_other)
+        other_controls = np.asarray(other_controls, dtype=np.float64)
+        if np.all(np.isfinite(x_other)) and np.all(np.isfinite(other_controls)):
+            Xo = rollout(self.model, x_other, other_controls, self.cfg.dt_s)
+        else:
+            Xo = np.full_like(X, np.nan)
+        if who == LEADER:
+            UL, XL, UF, XF = U, X, other_controls, Xo
+            self._prev_L, self._prev_F = U, None
+        else:
+            UL, XL, UF, XF = other_controls, Xo, U, X
+            self._prev_F = U
+        return PlanResult(
+            who=who, leader_controls=UL, leader_states=XL, follower_controls=UF, follower_states=XF,
+            objective=math.nan, terms={}, other_objective=math.nan, other_terms={}, iterations=it, rounds=0,
+            converged=False, wall_s=time.perf_counter() - t0, fallback=True, reason=reason, init="fallback",
+            n_evals=ne,
+        )
+
+
+def terminal_from_table(table) -> TerminalValue:
+    """Shorthand for :meth:`TerminalValue.from_table` (a strategic ``ValueTable``)."""
+    return TerminalValue.from_table(table)
+
+
+__all__ = ["PlanResult", "TacticalPlanner", "terminal_from_table"]
