@@ -93,6 +93,32 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+# -------------------------------------------------------------------------------------- table
+def _cmd_table_build(args: argparse.Namespace) -> int:
+    from .strategic.commands import build_table
+
+    result = build_table(args.dim, args.beta, args.overrides, args.cache_dir)
+    print(result.path)
+    return 0
+
+
+def _cmd_table_show(args: argparse.Namespace) -> int:
+    from .strategic.commands import describe_table
+
+    print(describe_table(args.path))
+    return 0
+
+
+def _cmd_table_plot(args: argparse.Namespace) -> int:
+    from .metrics.value_plot import plot_value_slice
+    from .strategic.commands import load_table, parse_slice
+
+    table = load_table(args.path)
+    out = Path(args.out) if args.out else Path(args.path).with_suffix(".png")
+    print(plot_value_slice(table, parse_slice(args.slice, table.dim), out))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="hgtp-sumo",
@@ -127,6 +153,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", action="store_true", help="keep finished runs, run the rest")
     _add_set(p)
     p.set_defaults(func=_cmd_batch)
+
+    p = sub.add_parser("table", help="strategic value tables: build, show, plot")
+    tsub = p.add_subparsers(dest="table_command", required=True)
+    t = tsub.add_parser("build", help="get or build the table of the paper preset (prints its path)")
+    t.add_argument("--dim", type=int, choices=[3, 4], default=3)
+    t.add_argument("--beta", default=None, help="follower rationality: a number > 0 or 'inf'")
+    t.add_argument("--cache-dir", default=None, help="default: $HGTP_SUMO_CACHE or ~/.cache/hgtp_sumo")
+    _add_set(t)
+    t.set_defaults(func=_cmd_table_build)
+    t = tsub.add_parser("show", help="metadata and value ranges of a table file")
+    t.add_argument("path")
+    t.set_defaults(func=_cmd_table_show)
+    t = tsub.add_parser("plot", help="heatmap PNG of the AV value over x_rel x d_A")
+    t.add_argument("path")
+    t.add_argument("--slice", default="v_rel=0", help="v_rel=V[,d_human=D] (SI; default v_rel=0, d_human=3.7)")
+    t.add_argument("--out", default=None, help="PNG path (default: the table path with .png)")
+    t.set_defaults(func=_cmd_table_plot)
 
     p = sub.add_parser("bench", help="benchmarks; print 'name: value unit' lines")
     p.add_argument("what", choices=["sim", "strategic", "tactical", "batch"])
