@@ -66,11 +66,12 @@ def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None)
 
     t0 = time.perf_counter()
     cfg = scenario.config
+    # Policies first: building one may reject the config (or build a value table) before
+    # anything is written.
+    policies = {v.id: build(v, scenario) for v in cfg.vehicles}
     run_dir = Path(out_root) / scenario.run_name
     run_dir.mkdir(parents=True, exist_ok=True)
     write_text_atomic(run_dir / "config.resolved.yaml", scenario.resolved_yaml())
-
-    policies = {v.id: build(v, scenario) for v in cfg.vehicles}
     want_fcd = cfg.outputs.fcd if fcd is None else fcd
     log = run_episode(scenario, policies, fcd_path=(run_dir / "fcd.xml") if want_fcd else None)
     metrics = compute(log, cfg.success).to_dict()

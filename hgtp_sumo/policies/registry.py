@@ -13,6 +13,7 @@ from typing import Callable, Mapping
 
 from ..config.scenario import Scenario, VehicleConfig
 from .base import DriverPolicy
+from .faults import with_faults
 
 PolicyFactory = Callable[[VehicleConfig, Scenario], DriverPolicy]
 
@@ -42,7 +43,7 @@ def build(vehicle_cfg: VehicleConfig, scenario: Scenario) -> DriverPolicy:
     policy = factory(vehicle_cfg.driver.type)(vehicle_cfg, scenario)
     if not isinstance(policy, DriverPolicy) or policy.vehicle_id != vehicle_cfg.id:
         raise TypeError(f"factory for driver type '{vehicle_cfg.driver.type}' did not build a DriverPolicy for '{vehicle_cfg.id}'")
-    return policy
+    return with_faults(policy, scenario)
 
 
 def build_all(scenario: Scenario) -> dict[str, DriverPolicy]:

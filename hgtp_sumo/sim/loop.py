@@ -25,6 +25,13 @@ from .commands import InvalidCommandError
 from .session import SimError, SumoSession
 
 
+#: Fault kinds applied to the simulation itself (the planner kinds are the policies' business).
+SIM_FAULTS = frozenset({"remove_vehicle", "teleport", "sumo_error", "kill_process"})
+# Observed motion beyond speed * dt * factor + slack in one step is a teleport.
+_JUMP_FACTOR = 1.5
+_JUMP_SLACK_M = 3.0
+
+
 def _check_policies(scenario: Scenario, policies: Mapping[str, DriverPolicy], sumo_ids: frozenset[str]) -> None:
     ids = [v.id for v in scenario.config.vehicles]
     missing = [i for i in ids if i not in policies]
@@ -70,6 +77,10 @@ def run_episode(
     halves = [0.5 * x for x in len_f]
     n_steps = int(round(cfg.simulation.duration_s / dt))
     end_front = road.length_m - cfg.simulation.end_margin_m
+
+    # Simulation-side injected faults (scenario ``faults``), applied in time order.
+    sim_faults = sorted((f for f in cfg.faults if f.kind in SIM_FAULTS), key=lambda f: f.at_s)
+    jump_limit = _JUMP_FACTOR * dt
 
     rows = n_steps + 1
     time_s = np.arange(rows, dtype=float) * dt
@@ -117,6 +128,13 @@ def run_episode(
                 if not is_present(vid):
                     continue
                 s, d, psi, v = read(vid)
+                if k and present[k - 1, j]:
+                    prev = states[k - 1, j]
+                    # A displacement no driving can produce in one step is a teleport, whatever
+                    # SUMO's teleport list says (e.g. a moveTo by another client).
+                    if abs(s - prev[0]) + abs(d - prev[1]) > max(prev[3], v) * jump_limit + _JUMP_SLACK_M:
+                        raise SimError("teleport", f"vehicle '{vid}' jumped {s - prev[0]:+.1f} m along and "
+                                       f"{d - prev[1]:+.1f} m across the road in one step at t={t:.2f} s (a teleport)", vid)
                 r = row[j]
                 r[0] = s
                 r[1] = d
@@ -166,6 +184,11 @@ def run_episode(
                 cmd = commands.get(vid)
                 if cmd is not None:
                     sess.apply(vid, cmd, checked=True)
+            # Injected faults go in after the commands, so that SUMO's next step carries them.
+            while sim_faults and sim_faults[0].at_s <= t + 1e-9:
+                fault = sim_faults.pop(0)
+                events.append(Event(t, "fault_injected", fault.vehicle or "", fault.kind))
+                sess.inject(fault.kind, fault.vehicle)
             rep = sess.step()
             if not rep:
                 continue

@@ -360,6 +360,29 @@ class SumoSession:
             )
         return SimError("sumo_error", f"SUMO raised for vehicle '{vid}' at t={self.time_s:.2f} s: {exc}", vid)
 
+    # ------------------------------------------------------------------------------ faults
+    def inject(self, kind: str, vehicle_id: str | None = None) -> None:
+        """Inject a simulation fault (scenario ``faults``, for reliability tests).
+
+        ``remove_vehicle``: SUMO removes the vehicle (it then never arrives: a vanished vehicle);
+        ``teleport``: SUMO moves the vehicle 60 m ahead in one step (what a teleport looks like to
+        the controller); ``sumo_error``: the simulation is closed underneath the session, so the
+        next SUMO call raises as it would after a SUMO failure; ``kill_process``: SIGKILL to this
+        process (a crashed batch worker).
+        """
+        if kind == "remove_vehicle":
+            _vehicle.remove(vehicle_id)
+        elif kind == "teleport":
+            s, d, psi, _ = self._last[vehicle_id]
+            x, y, angle = self._to_sumo(vehicle_id, s + 60.0, d, psi)
+            _vehicle.moveToXY(vehicle_id, "", -1, x, y, angle, _KEEP_ROUTE_FREE)
+        elif kind == "sumo_error":
+            libsumo.close()
+        elif kind == "kill_process":
+            os.kill(os.getpid(), 9)
+        else:
+            raise ValueError(f"not a simulation fault: {kind!r}")
+
     # ------------------------------------------------------------------------------ per step
     def read(self, vid: str) -> tuple[float, float, float, float]:
         """Observed ``(s, d, heading, speed)`` of ``vid`` [m, m, rad, m/s], road frame, centre of

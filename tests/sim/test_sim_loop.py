@@ -8,6 +8,8 @@ import libsumo
 import numpy as np
 import pytest
 
+from hgtp_sumo.config import ConfigError
+
 from hgtp_sumo.policies import build_all
 from hgtp_sumo.policies.simple import ConstantPolicy
 from hgtp_sumo.sim.loop import run_episode
@@ -190,9 +192,18 @@ def test_sumo_start_failure_is_a_failed_log(make_scenario, scenario_data):
 
 
 def test_insertion_refused_by_sumo_is_a_failed_log(make_scenario, scenario_data):
-    # A SUMO driver cannot start above its vType's maxSpeed: SUMO refuses the departure.
-    sc = make_scenario(scenario_data(human_start={"s_m": 60.0, "lane": 1, "speed_mps": 50.0},
-                                     human_driver={"type": "sumo", "max_speed_mps": 40.0}))
+    # A SUMO driver cannot start above its vType's maxSpeed: SUMO refuses the departure. The
+    # scenario loader rejects that config up front, so bypass it to reach SUMO's refusal.
+    import dataclasses
+
+    with pytest.raises(ConfigError, match="cannot start above its driver.max_speed_mps"):
+        make_scenario(scenario_data(human_start={"s_m": 60.0, "lane": 1, "speed_mps": 50.0},
+                                    human_driver={"type": "sumo", "max_speed_mps": 40.0}))
+    ok = make_scenario(scenario_data(human_start={"s_m": 60.0, "lane": 1, "speed_mps": 50.0},
+                                     human_driver={"type": "sumo", "max_speed_mps": 55.0}))
+    human = ok.config.humans[0]
+    slow = human.model_copy(update={"driver": human.driver.model_copy(update={"max_speed_mps": 40.0})})
+    sc = dataclasses.replace(ok, config=ok.config.model_copy(update={"humans": (slow,)}))
     log = _run(sc)
     assert log.status == "failed" and "human" in log.reason and "speed" in log.reason
     assert len(log.time_s) == 0 and not libsumo.isLoaded()
