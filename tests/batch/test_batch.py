@@ -141,3 +141,12 @@ def test_sigkilled_worker_is_recorded_then_resume_completes(tmp_path: Path):
     again = run_batch(sweep, out, workers=1, resume=True, progress=False, warm=False)
     assert (again.ran, again.skipped) == (1, 1)
     assert again.counts()["ok"] == 2
+
+
+def test_a_run_that_kills_its_process_is_crashed_and_the_rest_run(tmp_path: Path):
+    sweep = _sweep(tmp_path, "f", seeds={"count": 1},
+                   grid={"faults": [[{"kind": "kill_process", "at_s": 0.5}], [{"kind": "sumo_error", "at_s": 0.5}], []]})
+    res = run_batch(load_sweep(sweep), tmp_path / "out", workers=2, progress=False, warm=False)
+    assert [r["status"] for r in res.rows] == ["crashed", "failed", "ok"]
+    assert "SIGKILL" in res.rows[0]["reason"]
+    assert "SUMO raised" in res.rows[1]["reason"]
