@@ -74,8 +74,120 @@ class SumoDriver(Strict):
     lane_changing: bool = True
 
 
+# --- planning egos and model-driven humans (issue 4: tactical/, policies/planners.py, humans.py) ---
+from typing import Any as _Any  # noqa: E402
+
+from pydantic import field_validator as _field_validator  # noqa: E402
+
+from .strategic import StrategicConfig  # noqa: E402
+from .tactical import TacticalConfig  # noqa: E402
+
+
+def _from_preset_mapping(model, value: _Any) -> _Any:
+    """``{preset: NAME, key: value}`` -> ``model.preset(NAME, ...)``; anything else unchanged."""
+    if isinstance(value, dict) and "preset" in value:
+        return model.from_mapping(value)
+    return value
+
+
+class _PlannerDriver(Strict):
+    """Common keys of the AV planners. ``tactical`` (None: the type's preset, ``paper`` or
+    ``paper_long``; a mapping may start from ``preset: NAME``); ``human``: the id of the car to
+    plan against (None: the nearest other vehicle along the road)."""
+
+    tactical: TacticalConfig | None = None
+    human: str | None = None
+
+    @_field_validator("tactical", mode="before")
+    @classmethod
+    def _tactical_preset(cls, v: _Any) -> _Any:
+        return _from_preset_mapping(TacticalConfig, v)
+
+
+class TacticalPlannerDriver(_PlannerDriver):
+    """Tactical planner alone: M = 5, no strategic term (the paper's short-horizon baseline)."""
+
+    type: Literal["tactical"]
+
+
+class TacticalLongPlannerDriver(_PlannerDriver):
+    """Tactical planner with M = 20 and full-left / straight / full-right initialisations."""
+
+    type: Literal["tactical_long"]
+
+
+class _HierarchicalDriver(_PlannerDriver):
+    """Tactical planner (M = 5) plus the strategic terminal value of ``strategic`` (None: the
+    ``paper_3d`` / ``paper_4d`` preset; a mapping may start from ``preset: NAME``)."""
+
+    strategic: StrategicConfig | None = None
+
+    @_field_validator("strategic", mode="before")
+    @classmethod
+    def _strategic_preset(cls, v: _Any) -> _Any:
+        return _from_preset_mapping(StrategicConfig, v)
+
+
+class Hierarchical3DDriver(_HierarchicalDriver):
+    type: Literal["hierarchical_3d"]
+
+    @model_validator(mode="after")
+    def _dim(self) -> "Hierarchical3DDriver":
+        if self.strategic is not None and self.strategic.dim != 3:
+            raise ValueError("strategic.dim must be 3 for hierarchical_3d")
+        return self
+
+
+class Hierarchical4DDriver(_HierarchicalDriver):
+    type: Literal["hierarchical_4d"]
+
+    @model_validator(mode="after")
+    def _dim(self) -> "Hierarchical4DDriver":
+        if self.strategic is not None and self.strategic.dim != 4:
+            raise ValueError("strategic.dim must be 4 for hierarchical_4d")
+        return self
+
+
+class OptimizerHumanDriver(Strict):
+    """The paper's simulated human: her own tactical optimiser (the ``follower`` rewards of
+    ``tactical``, None: ``paper``) that knows the AV's actual plan for her horizon."""
+
+    type: Literal["optimizer"]
+    tactical: TacticalConfig | None = None
+
+    @_field_validator("tactical", mode="before")
+    @classmethod
+    def _tactical_preset(cls, v: _Any) -> _Any:
+        return _from_preset_mapping(TacticalConfig, v)
+
+
+class FollowerHumanDriver(Strict):
+    """Executes exactly the AV's prediction of her (keeps lane and speed when there is none)."""
+
+    type: Literal["follower"]
+
+
+class BoltzmannHumanDriver(Strict):
+    """Every ``period_s`` samples her strategic action from ``P(a_H | s, a_A)`` of the table of
+    ``strategic`` (None: ``paper_3d``) for the AV's current action, and tracks it with first-order
+    lags; seeded per episode."""
+
+    type: Literal["boltzmann"]
+    strategic: StrategicConfig | None = None
+    period_s: float = Field(default=0.5, gt=0.0, le=10.0)
+    accel_time_constant_s: float = Field(default=0.3, gt=0.0, le=10.0)
+    lateral_time_constant_s: float = Field(default=0.3, gt=0.0, le=10.0)
+
+    @_field_validator("strategic", mode="before")
+    @classmethod
+    def _strategic_preset(cls, v: _Any) -> _Any:
+        return _from_preset_mapping(StrategicConfig, v)
+
+
 DriverConfig = Annotated[
-    Union[ConstantDriver, ScriptedDriver, SumoDriver],
+    Union[ConstantDriver, ScriptedDriver, SumoDriver,
+          TacticalPlannerDriver, TacticalLongPlannerDriver, Hierarchical3DDriver, Hierarchical4DDriver,
+          OptimizerHumanDriver, FollowerHumanDriver, BoltzmannHumanDriver],
     Field(discriminator="type"),
 ]
 

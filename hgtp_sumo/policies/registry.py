@@ -22,6 +22,14 @@ FACTORIES: Mapping[str, str] = {
     "constant": "hgtp_sumo.policies.simple:ConstantPolicy.from_config",
     "sumo": "hgtp_sumo.policies.simple:SumoDrivenPolicy.from_config",
     "scripted": "hgtp_sumo.policies.scripted:ScriptedPolicy.from_config",
+    # issue 4: AV planners and model-driven humans
+    "tactical": "hgtp_sumo.policies.planners:PlannerPolicy.from_config",
+    "tactical_long": "hgtp_sumo.policies.planners:PlannerPolicy.from_config",
+    "hierarchical_3d": "hgtp_sumo.policies.planners:PlannerPolicy.from_config",
+    "hierarchical_4d": "hgtp_sumo.policies.planners:PlannerPolicy.from_config",
+    "optimizer": "hgtp_sumo.policies.humans:OptimizerHuman.from_config",
+    "follower": "hgtp_sumo.policies.humans:FollowerHuman.from_config",
+    "boltzmann": "hgtp_sumo.policies.humans:BoltzmannHuman.from_config",
 }
 
 

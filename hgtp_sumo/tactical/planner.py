@@ -88,6 +88,7 @@ class TacticalPlanner:
         self._prev_L: np.ndarray | None = None
         self._prev_F: np.ndarray | None = None
         self.inject_nan = False
+        self._fault = ""
         if warm_up:
             self.warm_up()
 
@@ -105,6 +106,23 @@ class TacticalPlanner:
         self.problem.evaluate(LEADER, x, Z, y, Z)
         fallback_plan(self.model, x, self.M, self.cfg.dt_s, self.lane_centers, self.cfg.fallback)
         self.problem.n_evals = 0
+
+    def inject_fault(self, kind: str) -> None:
+        """One-shot fault for the next replan: ``"nan"`` (the objective is NaN), ``"raise"`` (the
+        solver raises) or ``"overrun"`` (the solver stalls past the deadline). Each must end in
+        the fallback with its reason."""
+        if kind not in ("nan", "raise", "overrun"):
+            raise ValueError(f"kind: expected 'nan', 'raise' or 'overrun', got {kind!r}")
+        self._fault = kind
+
+    def _take_fault(self, deadline: float) -> bool:
+        """Apply a pending one-shot fault; True when the solve must return NaN."""
+        kind, self._fault = self._fault, ""
+        if kind == "raise":
+            raise RuntimeError("injected solver failure")
+        if kind == "overrun":
+            time.sleep(max(deadline - time.perf_counter(), 0.0) + 1e-3)
+        return kind == "nan" or self.inject_nan
 
     def reset(self) -> None:
         """Forget the warm starts (start of an episode)."""
@@ -136,10 +154,11 @@ class TacticalPlanner:
             reason = "non-finite state of the other car"
         else:
             try:
+                poisoned = self._take_fault(deadline)
                 UF0 = initial_plan(sc.follower_init, self.model, self.M, xF, self._prev_F, shift)
                 for name in sc.inits:
                     UL0 = initial_plan(name, self.model, self.M, xL, self._prev_L, shift)
-                    sol = self._solve_game(xL, xF, UL0, UF0, deadline)
+                    sol = self._solve_game(xL, xF, UL0, UF0, deadline, poisoned)
                     it += sol.iterations
                     ne += sol.n_evals
                     infl += sol.influence_s
@@ -164,9 +183,9 @@ class TacticalPlanner:
         return self._result(LEADER, xL, xF, best.leader_controls, best.follower_controls, it, best.rounds,
                             best.converged, t0, init=best_name, n_evals=ne, influence_s=infl, per_init=per_init)
 
-    def _solve_game(self, xL, xF, UL0, UF0, deadline) -> GameSolution:
+    def _solve_game(self, xL, xF, UL0, UF0, deadline, poisoned=False) -> GameSolution:
         sc = self.cfg.solver
-        if self.inject_nan:
+        if poisoned:
             return GameSolution(UL0, UF0, math.nan, math.nan, 0, 0, False, 0, 0, 0.0)
         if sc.method == "nested":
             return nested_best_response(self.problem, xL, xF, UL0, UF0, influence=sc.influence,
@@ -196,7 +215,7 @@ class TacticalPlanner:
         else:
             try:
                 U0 = initial_plan("shifted", self.model, self.M, xF, self._prev_F, shift)
-                if self.inject_nan:
+                if self._take_fault(deadline):
                     raise ArithmeticError("injected NaN")
                 br = best_response(self.problem, FOLLOWER, xL, xF, U0, UL, max_iter=sc.max_iter, ftol=sc.ftol,
                                    gtol=sc.gtol, deadline=deadline, backend=sc.backend)

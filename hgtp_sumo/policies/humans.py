@@ -1,0 +1,205 @@
+"""Model-driven humans: ``optimizer``, ``follower`` and ``boltzmann`` (Fisac et al. 2019, Sec. V).
+
+All three act after the ego in each step and read its command from ``obs.commands[obs.ego_id]``.
+
+- ``optimizer`` -- the paper's simulated human: her own tactical optimiser (the ``follower``
+  rewards of her :class:`~hgtp_sumo.config.tactical.TacticalConfig`, no strategic term) that
+  best-responds to the AV's *actual* plan over her horizon (accurate short-term knowledge). The
+  AV's plan controls are used for her M steps (padded with the last control; when the AV has no
+  plan, e.g. a scripted ego, it is assumed to keep its speed).
+- ``follower`` -- executes exactly the AV's prediction of her (``predictions[her id]``): the human
+  who adapts to the AV's plan. Without a prediction she keeps lane and speed.
+- ``boltzmann`` -- every ``period_s`` samples her strategic action from the strategic model's
+  ``P(a_H | s, a_A)`` (``ValueTable.follower_action_probs``) at the current strategic state, for
+  the AV's current strategic action (the action nearest to the AV's planned lateral rate and
+  acceleration, or the table's Stackelberg action when the AV has no plan). The sampled lateral
+  rate ``w`` and acceleration ``a`` are tracked by first-order lags
+  (``d' <- d' + (w - d') dt / tau_lat``, ``a_cur <- a_cur + (a - a_cur) dt / tau_acc``), the
+  lateral position kept between the outer lane centres. Her generator is seeded per episode
+  from the episode seed and her id, so a scenario and seed give one trajectory.
+"""
+
+from __future__ import annotations
+
+import math
+import zlib
+from types import MappingProxyType
+
+import numpy as np
+
+from ..config.drivers import BoltzmannHumanDriver, FollowerHumanDriver, OptimizerHumanDriver
+from ..config.scenario import Scenario, VehicleConfig
+from ..config.strategic import StrategicConfig
+from ..config.tactical import TacticalConfig
+from ..road import Road
+from ..tactical.inits import initial_plan
+from ..tactical.planner import PlanResult, TacticalPlanner
+from ..types import Command, Observation, Plan
+from .planners import command_from_plan, state_array
+
+_NONE = MappingProxyType({})
+
+
+def _keep_lane(obs: Observation, vehicle_id: str) -> Command:
+    me = obs.vehicles[vehicle_id]
+    return Command(me.s_m + me.speed_mps * obs.dt_s, me.d_m, 0.0, me.speed_mps, 0.0, 0.0, None, _NONE, None)
+
+
+def _plan_controls(plan: Plan | None, M: int, dt_s: float) -> np.ndarray | None:
+    """The first M controls of ``plan`` (padded with its last), or None if it has none usable."""
+    if plan is None or plan.controls.ndim != 2 or plan.controls.shape[0] == 0 or abs(plan.dt_s - dt_s) > 1e-9:
+        return None
+    U = np.asarray(plan.controls, dtype=np.float64)
+    if U.shape[0] >= M:
+        return np.ascontiguousarray(U[:M])
+    return np.vstack([U, np.repeat(U[-1:], M - U.shape[0], axis=0)])
+
+
+class OptimizerHuman:
+    """The ``optimizer`` human (module docstring)."""
+
+    driven_by_sumo = False
+
+    def __init__(self, vehicle_id: str, tactical: TacticalConfig):
+        self.vehicle_id = vehicle_id
+        self.tactical = tactical
+        self.planner: TacticalPlanner | None = None
+        self.last: PlanResult | None = None
+
+    @classmethod
+    def from_config(cls, vehicle: VehicleConfig, scenario: Scenario) -> "OptimizerHuman":
+        drv = vehicle.driver
+        if not isinstance(drv, OptimizerHumanDriver):
+            raise TypeError(f"vehicle '{vehicle.id}': expected an optimizer driver, got {type(drv).__name__}")
+        return cls(vehicle.id, drv.tactical or TacticalConfig.preset("paper"))
+
+    def reset(self, road: Road, dt_s: float, seed: int) -> None:
+        self.planner = TacticalPlanner(self.tactical, road, None)
+        self.last = None
+
+    def inject_fault(self, kind: str) -> None:
+        """Scenario fault hook (see :mod:`hgtp_sumo.policies.faults`)."""
+        if self.planner is None:
+            raise RuntimeError("inject_fault before reset")
+        self.planner.inject_fault({"planner_nan": "nan", "planner_raise": "raise", "planner_overrun": "overrun"}[kind])
+
+    def act(self, obs: Observation) -> Command:
+        if self.planner is None:
+            raise RuntimeError(f"policy of '{self.vehicle_id}' used before reset")
+        ego_id = obs.ego_id
+        if ego_id == self.vehicle_id or ego_id not in obs.vehicles:
+            return _keep_lane(obs, self.vehicle_id)
+        me = state_array(obs.vehicles[self.vehicle_id])
+        ego = state_array(obs.vehicles[ego_id])
+        M, dt = self.tactical.horizon_steps, self.tactical.dt_s
+        cmd = obs.commands.get(ego_id)
+        UL = _plan_controls(cmd.plan if cmd is not None else None, M, dt)
+        if UL is None:
+            UL = initial_plan("keep_speed", self.planner.model, M, ego)
+        r = self.planner.respond(ego, me, UL)
+        self.last = r
+        return command_from_plan(self.vehicle_id, obs.time_s, obs.dt_s, dt, r.follower_controls, r.follower_states,
+                                 {}, r.replan_info())
+
+
+class FollowerHuman:
+    """The ``follower`` human (module docstring)."""
+
+    driven_by_sumo = False
+
+    def __init__(self, vehicle_id: str):
+        self.vehicle_id = vehicle_id
+
+    @classmethod
+    def from_config(cls, vehicle: VehicleConfig, scenario: Scenario) -> "FollowerHuman":
+        if not isinstance(vehicle.driver, FollowerHumanDriver):
+            raise TypeError(f"vehicle '{vehicle.id}': expected a follower driver, got {type(vehicle.driver).__name__}")
+        return cls(vehicle.id)
+
+    def reset(self, road: Road, dt_s: float, seed: int) -> None:
+        pass
+
+    def act(self, obs: Observation) -> Command:
+        cmd = obs.commands.get(obs.ego_id)
+        pred = cmd.predictions.get(self.vehicle_id) if cmd is not None else None
+        if pred is None or pred.states.shape[0] < 2:
+            return _keep_lane(obs, self.vehicle_id)
+        nxt = pred.state_at(obs.time_s + obs.dt_s)
+        U = pred.controls
+        a = float(U[0, 1]) if U.shape[0] else math.nan
+        st = float(U[0, 0]) if U.shape[0] else math.nan
+        return Command(float(nxt[0]), float(nxt[1]), float(nxt[2]), max(float(nxt[3]), 0.0), a, st, None, _NONE, None)
+
+
+class BoltzmannHuman:
+    """The ``boltzmann`` human (module docstring)."""
+
+    driven_by_sumo = False
+
+    def __init__(self, vehicle_id: str, table, period_s: float = 0.5, accel_tau_s: float = 0.3, lateral_tau_s: float = 0.3):
+        self.vehicle_id = vehicle_id
+        self.table = table
+        self.period_s = float(period_s)
+        self.accel_tau_s = float(accel_tau_s)
+        self.lateral_tau_s = float(lateral_tau_s)
+        la = np.asarray(table.leader_actions, dtype=np.float64)
+        # normalise the two action columns so "nearest" weighs them alike
+        self._la_scale = np.maximum(np.abs(la).max(axis=0), 1e-9)
+        self._la = la / self._la_scale
+        self.actions: list[tuple[float, int]] = []  # (time, sampled action index) of this episode
+
+    @classmethod
+    def from_config(cls, vehicle: VehicleConfig, scenario: Scenario, cache_dir=None) -> "BoltzmannHuman":
+        drv = vehicle.driver
+        if not isinstance(drv, BoltzmannHumanDriver):
+            raise TypeError(f"vehicle '{vehicle.id}': expected a boltzmann driver, got {type(drv).__name__}")
+        from ..strategic.cache import get_or_build
+
+        table = get_or_build(drv.strategic or StrategicConfig.preset("paper_3d"), cache_dir)
+        return cls(vehicle.id, table, drv.period_s, drv.accel_time_constant_s, drv.lateral_time_constant_s)
+
+    def reset(self, road: Road, dt_s: float, seed: int) -> None:
+        self._rng = np.random.default_rng([int(seed), zlib.crc32(self.vehicle_id.encode())])
+        self._next_t = 0.0
+        self._w = 0.0
+        self._a = 0.0
+        self._vd = 0.0
+        self._acc = 0.0
+        self._d_lo = float(road.lane_centers_m[0])
+        self._d_hi = float(road.lane_centers_m[-1])
+        self.actions = []
+
+    def _leader_action(self, obs: Observation, state: np.ndarray) -> int:
+        cmd = obs.commands.get(obs.ego_id)
+        plan = cmd.plan if cmd is not None else None
+        if plan is None or plan.states.shape[0] < 2:
+            return int(self.table.leader_action(state))
+        T = (plan.states.shape[0] - 1) * plan.dt_s
+        w = (plan.states[-1, 1] - plan.states[0, 1]) / T
+        a = (plan.states[-1, 3] - plan.states[0, 3]) / T
+        q = np.array([w, a]) / self._la_scale
+        return int(np.argmin(np.sum((self._la - q) ** 2, axis=1)))
+
+    def act(self, obs: Observation) -> Command:
+        me = obs.vehicles[self.vehicle_id]
+        dt = obs.dt_s
+        ego = obs.vehicles.get(obs.ego_id)
+        if obs.time_s >= self._next_t - 1e-9:
+            self._next_t = obs.time_s + self.period_s
+            if ego is not None and obs.ego_id != self.vehicle_id:
+                state = self.table.strategic_state(state_array(ego), state_array(me))
+                i_a = self._leader_action(obs, state)
+                p = self.table.follower_action_probs(state, i_a)
+                i = int(self._rng.choice(p.shape[0], p=p))
+                self._w, self._a = (float(v) for v in self.table.follower_actions[i])
+                self.actions.append((obs.time_s, i))
+        self._vd += (self._w - self._vd) * min(dt / self.lateral_tau_s, 1.0)
+        self._acc += (self._a - self._acc) * min(dt / self.accel_tau_s, 1.0)
+        v1 = max(me.speed_mps + self._acc * dt, 0.0)
+        d1 = me.d_m + self._vd * dt
+        if d1 <= self._d_lo or d1 >= self._d_hi:
+            d1 = min(max(d1, self._d_lo), self._d_hi)
+            self._vd = 0.0
+        vd = (d1 - me.d_m) / dt
+        vs = math.sqrt(max(me.speed_mps**2 - vd * vd, 0.0))
+        return Command(me.s_m + vs * dt, d1, math.atan2(vd, max(vs, 1e-6)), v1, self._acc, math.nan, None, _NONE, None)

@@ -1,0 +1,127 @@
+"""The AV planners as driver policies: ``tactical``, ``tactical_long``, ``hierarchical_3d/4d``.
+
+Each step the ego replans receding-horizon with :class:`~hgtp_sumo.tactical.planner.TacticalPlanner`
+against one human (the driver's ``human`` id, else the nearest other vehicle along the road), with
+the ego as the tactical ``leader`` and the human as the ``follower``. The command is the first
+step of the plan; it carries the plan, the prediction of the human (``predictions[human_id]``,
+what the ``follower`` human executes and the ``optimizer`` human is *not* told) and the replan
+diagnostics. Hierarchical planners add the strategic terminal value of a table from
+:func:`hgtp_sumo.strategic.cache.get_or_build`, loaded once when the policy is built (never per
+step). With no other vehicle present the planner plans against a phantom car 1 km ahead, which
+none of the terms can feel.
+"""
+
+from __future__ import annotations
+
+import math
+from types import MappingProxyType
+
+import numpy as np
+
+from ..config.drivers import (
+    Hierarchical3DDriver, Hierarchical4DDriver, TacticalLongPlannerDriver, TacticalPlannerDriver,
+)
+from ..config.scenario import Scenario, VehicleConfig
+from ..config.strategic import StrategicConfig
+from ..config.tactical import TacticalConfig
+from ..road import Road
+from ..tactical.planner import PlanResult, TacticalPlanner
+from ..tactical.problem import TerminalValue
+from ..types import Command, Observation, Plan, VehicleState
+
+_PHANTOM_AHEAD_M = 1000.0
+
+
+def nearest_other(obs: Observation, self_id: str, wanted: str | None) -> str | None:
+    """The id of the vehicle to plan against: ``wanted`` if present, else the nearest along s."""
+    if wanted is not None:
+        return wanted if wanted in obs.vehicles else None
+    me = obs.vehicles[self_id]
+    best, best_ds = None, math.inf
+    for vid, st in obs.vehicles.items():
+        if vid != self_id and abs(st.s_m - me.s_m) < best_ds:
+            best, best_ds = vid, abs(st.s_m - me.s_m)
+    return best
+
+
+def state_array(st: VehicleState) -> np.ndarray:
+    """``[s, d, heading, speed]`` (4,) of an observed vehicle."""
+    return np.array([st.s_m, st.d_m, st.heading_rad, st.speed_mps])
+
+
+def command_from_plan(vehicle_id: str, t0_s: float, sim_dt_s: float, plan_dt_s: float, controls: np.ndarray,
+                      states: np.ndarray, predictions: dict[str, Plan], replan) -> Command:
+    """The command for t0 + sim_dt from a plan (states (M+1, >=4), controls (M, 2))."""
+    plan = Plan(vehicle_id, t0_s, plan_dt_s, np.ascontiguousarray(states[:, :4]), np.ascontiguousarray(controls))
+    nxt = states[1, :4] if abs(sim_dt_s - plan_dt_s) < 1e-12 else plan.state_at(t0_s + sim_dt_s)
+    return Command(float(nxt[0]), float(nxt[1]), float(nxt[2]), max(float(nxt[3]), 0.0),
+                   float(controls[0, 1]), float(controls[0, 0]), plan, MappingProxyType(predictions), replan)
+
+
+class PlannerPolicy:
+    """An AV planner (see module docstring); built by the registry with :meth:`from_config`."""
+
+    driven_by_sumo = False
+
+    def __init__(self, vehicle_id: str, kind: str, tactical: TacticalConfig, terminal: TerminalValue | None = None,
+                 human_id: str | None = None):
+        self.vehicle_id = vehicle_id
+        self.kind = kind
+        self.tactical = tactical
+        self.terminal = terminal
+        self.human_id = human_id
+        self.planner: TacticalPlanner | None = None
+        self.last: PlanResult | None = None
+        self._last_t: float | None = None
+        self._dt = 0.1
+
+    @classmethod
+    def from_config(cls, vehicle: VehicleConfig, scenario: Scenario, cache_dir=None) -> "PlannerPolicy":
+        """Build from a planner driver config; hierarchical types load (or solve once) their table."""
+        drv = vehicle.driver
+        if not isinstance(drv, (TacticalPlannerDriver, TacticalLongPlannerDriver, Hierarchical3DDriver, Hierarchical4DDriver)):
+            raise TypeError(f"vehicle '{vehicle.id}': expected a planner driver, got {type(drv).__name__}")
+        tcfg = drv.tactical or TacticalConfig.preset("paper_long" if drv.type == "tactical_long" else "paper")
+        terminal = None
+        if isinstance(drv, (Hierarchical3DDriver, Hierarchical4DDriver)):
+            from ..strategic.cache import get_or_build
+
+            scfg = drv.strategic or StrategicConfig.preset("paper_3d" if drv.type == "hierarchical_3d" else "paper_4d")
+            terminal = TerminalValue.from_table(get_or_build(scfg, cache_dir))
+        return cls(vehicle.id, drv.type, tcfg, terminal, drv.human)
+
+    def reset(self, road: Road, dt_s: float, seed: int) -> None:
+        # Building the planner compiles/loads its kernels (warm-up) outside any replan deadline.
+        self.planner = TacticalPlanner(self.tactical, road, self.terminal)
+        self._dt = float(dt_s)
+        self._last_t = None
+        self.last = None
+        self._phantom_lane = float(road.lane_centers_m[-1])
+
+    def inject_fault(self, kind: str) -> None:
+        """Scenario fault hook: the next replan's optimiser returns NaN, raises or overruns."""
+        if self.planner is None:
+            raise RuntimeError("inject_fault before reset")
+        self.planner.inject_fault({"planner_nan": "nan", "planner_raise": "raise", "planner_overrun": "overrun"}[kind])
+
+    def act(self, obs: Observation) -> Command:
+        if self.planner is None:
+            raise RuntimeError(f"policy of '{self.vehicle_id}' used before reset")
+        me = obs.vehicles[self.vehicle_id]
+        x = state_array(me)
+        hid = nearest_other(obs, self.vehicle_id, self.human_id)
+        if hid is None:
+            y = np.array([me.s_m + _PHANTOM_AHEAD_M, self._phantom_lane, 0.0, me.speed_mps])
+        else:
+            y = state_array(obs.vehicles[hid])
+        pdt = self.tactical.dt_s
+        shift = 1 if self._last_t is None else max(int(round((obs.time_s - self._last_t) / pdt)), 0)
+        r = self.planner.plan(x, y, shift=shift)
+        self._last_t = obs.time_s
+        self.last = r
+        preds: dict[str, Plan] = {}
+        if hid is not None:
+            preds[hid] = Plan(hid, obs.time_s, pdt, np.ascontiguousarray(r.follower_states[:, :4]),
+                              np.ascontiguousarray(r.follower_controls))
+        return command_from_plan(self.vehicle_id, obs.time_s, obs.dt_s, pdt, r.leader_controls, r.leader_states,
+                                 preds, r.replan_info())
