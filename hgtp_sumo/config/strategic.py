@@ -238,7 +238,7 @@ class StrategicConfig(Strict):
         """
         if name not in PRESETS:
             raise ConfigError(None, "preset", f"unknown preset {name!r}; expected one of {sorted(PRESETS)}")
-        data = _deep_merge(PRESETS[name](), overrides, "")
+        data = _deep_merge(cls.model_validate(PRESETS[name]()).model_dump(), overrides, "")
         try:
             return cls.model_validate(data)
         except ValidationError as exc:
