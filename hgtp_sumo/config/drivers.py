@@ -79,15 +79,26 @@ from typing import Any as _Any  # noqa: E402
 
 from pydantic import field_validator as _field_validator  # noqa: E402
 
+from . import strategic as _strategic  # noqa: E402
+from . import tactical as _tactical  # noqa: E402
+from .base import ConfigError as _ConfigError  # noqa: E402
 from .strategic import StrategicConfig  # noqa: E402
 from .tactical import TacticalConfig  # noqa: E402
 
 
-def _from_preset_mapping(model, value: _Any) -> _Any:
-    """``{preset: NAME, key: value}`` -> ``model.preset(NAME, ...)``; anything else unchanged."""
-    if isinstance(value, dict) and "preset" in value:
-        return model.from_mapping(value)
-    return value
+def _from_preset_mapping(module, value: _Any) -> _Any:
+    """``{preset: NAME, key: value}`` -> the preset's data with those keys merged in (validated
+    afterwards as the section's model, so errors keep their full key path); else unchanged."""
+    if not (isinstance(value, dict) and "preset" in value):
+        return value
+    rest = dict(value)
+    name = rest.pop("preset")
+    if not isinstance(name, str) or name not in module.PRESETS:
+        raise ValueError(f"preset: unknown preset {name!r}; expected one of {sorted(module.PRESETS)}")
+    try:
+        return module._deep_merge(module.PRESETS[name](), rest, "")
+    except _ConfigError as exc:
+        raise ValueError(f"{exc.key}: {exc.message}") from None
 
 
 class _PlannerDriver(Strict):
@@ -101,7 +112,7 @@ class _PlannerDriver(Strict):
     @_field_validator("tactical", mode="before")
     @classmethod
     def _tactical_preset(cls, v: _Any) -> _Any:
-        return _from_preset_mapping(TacticalConfig, v)
+        return _from_preset_mapping(_tactical, v)
 
 
 class TacticalPlannerDriver(_PlannerDriver):
@@ -125,27 +136,29 @@ class _HierarchicalDriver(_PlannerDriver):
     @_field_validator("strategic", mode="before")
     @classmethod
     def _strategic_preset(cls, v: _Any) -> _Any:
-        return _from_preset_mapping(StrategicConfig, v)
+        return _from_preset_mapping(_strategic, v)
 
 
 class Hierarchical3DDriver(_HierarchicalDriver):
     type: Literal["hierarchical_3d"]
 
-    @model_validator(mode="after")
-    def _dim(self) -> "Hierarchical3DDriver":
-        if self.strategic is not None and self.strategic.dim != 3:
-            raise ValueError("strategic.dim must be 3 for hierarchical_3d")
-        return self
+    @_field_validator("strategic", mode="after")
+    @classmethod
+    def _dim(cls, v: StrategicConfig | None) -> StrategicConfig | None:
+        if v is not None and v.dim != 3:
+            raise ValueError("dim must be 3 for hierarchical_3d")
+        return v
 
 
 class Hierarchical4DDriver(_HierarchicalDriver):
     type: Literal["hierarchical_4d"]
 
-    @model_validator(mode="after")
-    def _dim(self) -> "Hierarchical4DDriver":
-        if self.strategic is not None and self.strategic.dim != 4:
-            raise ValueError("strategic.dim must be 4 for hierarchical_4d")
-        return self
+    @_field_validator("strategic", mode="after")
+    @classmethod
+    def _dim(cls, v: StrategicConfig | None) -> StrategicConfig | None:
+        if v is not None and v.dim != 4:
+            raise ValueError("dim must be 4 for hierarchical_4d")
+        return v
 
 
 class OptimizerHumanDriver(Strict):
@@ -158,7 +171,7 @@ class OptimizerHumanDriver(Strict):
     @_field_validator("tactical", mode="before")
     @classmethod
     def _tactical_preset(cls, v: _Any) -> _Any:
-        return _from_preset_mapping(TacticalConfig, v)
+        return _from_preset_mapping(_tactical, v)
 
 
 class FollowerHumanDriver(Strict):
@@ -181,7 +194,7 @@ class BoltzmannHumanDriver(Strict):
     @_field_validator("strategic", mode="before")
     @classmethod
     def _strategic_preset(cls, v: _Any) -> _Any:
-        return _from_preset_mapping(StrategicConfig, v)
+        return _from_preset_mapping(_strategic, v)
 
 
 DriverConfig = Annotated[
