@@ -1,0 +1,23 @@
+# Fisac et al. (ICRA 2019) case study, authors' settings: both cars at 32 m/s along the road,
+# the human in the left lane, 3.7 m lanes, 15 s at 10 Hz. Gap = ego minus human, front to front
+# (equal car lengths, so also centre to centre): -28.5 m.
+# Planner, human model, beta and influence are switchable: --set ego.driver.type=tactical,
+# --set humans.0.driver.type=follower, --set ego.driver.strategic.beta=0.3, ...
+name: far_overtaking
+description: Ego 28.5 m behind the human in the left lane must end ahead of her in the left lane.
+simulation:
+  step_s: 0.1
+  duration_s: 15.0
+  seed: 0
+road:
+  net: ../sumo_nets/highway2.net.xml
+ego:
+  id: ego
+  start: {s_m: 171.5, lane: 1, speed_mps: 32.0}
+  driver: {type: hierarchical_3d}
+humans:
+  - id: human
+    start: {s_m: 200.0, lane: 1, speed_mps: 32.0}
+    driver: {type: optimizer}
+success:
+  kind: ahead_in_lane   # ego ends ahead of the human, in her (final) lane, without collision
