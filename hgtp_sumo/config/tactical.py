@@ -111,8 +111,10 @@ class SolverConfig(Strict):
     #: IBR has converged when no control of either plan moved by more than this (max abs).
     ibr_tol: float = Field(default=1e-3, gt=0.0)
     max_iter: int = Field(default=30, ge=1, le=10_000)
-    ftol: float = Field(default=1e-9, gt=0.0)
-    gtol: float = Field(default=1e-6, gt=0.0)
+    #: Stop a best response when the relative decrease of the objective is below this ...
+    ftol: float = Field(default=1e-8, gt=0.0)
+    #: ... or the projected gradient (numba: in controls scaled by their bounds) below this.
+    gtol: float = Field(default=1e-5, gt=0.0)
     inner_max_iter: int = Field(default=20, ge=1, le=10_000)
     #: Initialisations of the AV's plan, each solved, the best objective kept.
     inits: Seq[InitName] = ("shifted",)

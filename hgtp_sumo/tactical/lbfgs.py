@@ -12,10 +12,12 @@ its Cauchy-point subproblem):
 3. direction ``p = -H g`` on the free set from the two-loop recursion over the last ``mem``
    pairs ``(s, y)`` (kept only when ``s.y > 1e-12``), initial ``H0 = (s.y / y.y) I``; steepest
    descent if ``p`` is not a descent direction;
-4. backtracking (halving, at most 30 times) along the projected path ``P(z + t p)`` until the
-   Armijo condition ``F(z_t) <= F(z) + 1e-4 g.(z_t - z)`` holds; first trial ``t = 1`` except on
-   the first iteration, where ``|t p|_inf <= 0.25`` (a quarter of the steering range);
-5. stop when the relative decrease ``(F - F_new) <= ftol max(|F|, |F_new|, 1)``.
+4. safeguarded backtracking (quadratic interpolation, each trial in [0.1, 0.5] of the last; at
+   most 30 trials) along the projected path ``P(z + t p)`` until the Armijo condition
+   ``F(z_t) <= F(z) + 1e-4 g.(z_t - z)`` holds; first trial ``t = 1`` except on the first
+   iteration, where ``|t p|_inf <= 0.25`` (a quarter of the steering range);
+5. stop when the relative decrease ``(F - F_new) <= ftol max(|F|, |F_new|, 1)``; a failed line
+   search clears the memory and retries along the gradient, a failure along the gradient stops.
 
 Optionally (``J.size > 0``, leader only) the other car's plan follows the first-order response
 ``U_F = U_F^ref + J (U_L - U_L^ref)`` and the gradient carries the influence term ``J^T dR/dU_F``
@@ -205,19 +207,31 @@ def _best_response(who, x0L, x0F, U_init, U_other, J, UL_ref, UF_ref, dt, P, rp,
             if np.isfinite(ft) and ft <= f + 1e-4 * dec:
                 accepted = True
                 break
-            t *= 0.5
+            if np.isfinite(ft) and dec < 0.0:
+                # minimiser of the quadratic through F(0), F'(0) ~ dec / t and F(t), kept in
+                # [0.1 t, 0.5 t] (safeguarded backtracking, Nocedal & Wright 3.5)
+                tq = -dec * t / (2.0 * (ft - f - dec))
+                t = min(max(tq, 0.1 * t), 0.5 * t)
+            else:
+                t *= 0.1
         it += 1
         if not accepted:
-            break  # no progress possible along this direction (round-off level); keep z
+            if n_pairs > 0:
+                # the quasi-Newton model misled the search: forget it, retry steepest descent
+                n_pairs = 0
+                gamma = 1.0
+                continue
+            break  # no progress even along the gradient (round-off level); keep z
         # 5. curvature pair and the relative-decrease test
         sy = 0.0
         yy = 0.0
         for i in range(n):
-            S[head, i] = zt[i] - z[i]
-            Y[head, i] = gt[i] - g[i]
-            sy += S[head, i] * Y[head, i]
-            yy += Y[head, i] * Y[head, i]
-        if sy > 1e-12:
+            sy += (zt[i] - z[i]) * (gt[i] - g[i])
+            yy += (gt[i] - g[i]) * (gt[i] - g[i])
+        if sy > 1e-12:  # store only pairs with positive curvature (keeps H positive definite)
+            for i in range(n):
+                S[head, i] = zt[i] - z[i]
+                Y[head, i] = gt[i] - g[i]
             rho[head] = 1.0 / sy
             gamma = sy / yy
             head = (head + 1) % mem

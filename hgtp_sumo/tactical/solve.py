@@ -10,7 +10,8 @@ Notation: leader ``L`` (AV), follower ``F`` (human model), plans ``U`` (M, 2), r
   scipy overhead per iteration, far over the replan budget).
 - **Iterated best response** (IBR): per round the follower best-responds to the leader's plan,
   then the leader to the follower's; converged when neither plan moved by more than ``tol``
-  (max abs over controls) in a round.
+  (max abs over controls) in a round (from round 2 on, a follower that did not move while the
+  leader's last best response had converged ends the game without re-solving the leader).
 - **Nested** (the authors' form): ``max_{U_L} R_L(U_L, U_F*(U_L))`` with the follower's best
   response re-solved (warm-started, at most ``inner_max_iter`` iterations) inside every
   evaluation of the leader's objective.
@@ -255,6 +256,7 @@ def iterated_best_response(problem: TacticalProblem, x0L: np.ndarray, x0F: np.nd
     vL = vF = np.nan
     r = 0
     dL = np.inf
+    leader_converged = False
     for r in range(1, rounds + 1):
         brF = best_response(problem, FOLLOWER, x0L, x0F, UF, UL, **kw)
         dF = float(np.max(np.abs(brF.controls - UF)))
@@ -262,6 +264,12 @@ def iterated_best_response(problem: TacticalProblem, x0L: np.ndarray, x0F: np.nd
         vF = brF.value
         it += brF.iterations
         ne += brF.n_evals
+        if r > 1 and dF < tol and leader_converged and not influence:
+            # The leader's plan is already its (converged) best response to a follower plan
+            # that did not move: the game is solved without re-solving the leader.
+            dL = 0.0
+            converged = True
+            break
         if influence:
             t0 = time.perf_counter()
             J = response_jacobian(problem, x0L, x0F, UL, UF, influence_h)
@@ -272,6 +280,7 @@ def iterated_best_response(problem: TacticalProblem, x0L: np.ndarray, x0F: np.nd
         dL = float(np.max(np.abs(brL.controls - UL)))
         UL = brL.controls
         vL = brL.value
+        leader_converged = brL.converged
         it += brL.iterations
         ne += brL.n_evals
         if dL < tol and dF < tol:

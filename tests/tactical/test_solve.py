@@ -100,8 +100,24 @@ def _coupled_case(road, M=3):
 
 
 def _solve_follower(prob, xL, xF, UL, UF0):
-    br = best_response(prob, FOLLOWER, xL, xF, UF0, UL, max_iter=2000, gtol=1e-13, ftol=1e-18)
-    return br.controls
+    """The follower's exact best response: L-BFGS, then Newton steps on her analytic gradient
+    (Hessian by central differences of it) until the gradient is at round-off level."""
+    U = best_response(prob, FOLLOWER, xL, xF, UF0, UL, max_iter=2000, gtol=1e-12, ftol=1e-16).controls
+    M = prob.M
+
+    def grad(Uf):
+        return prob.evaluate(FOLLOWER, xL, UL, xF, Uf).grad_follower.ravel()
+
+    for _ in range(4):
+        g = grad(U)
+        H = np.empty((2 * M, 2 * M))
+        for j in range(2 * M):
+            e = np.zeros(2 * M)
+            e[j] = 1e-5
+            H[:, j] = (grad(U + e.reshape(M, 2)) - grad(U - e.reshape(M, 2))) / 2e-5
+        U = U - np.linalg.solve(0.5 * (H + H.T), g).reshape(M, 2)
+    assert np.abs(grad(U)).max() < 1e-9
+    return U
 
 
 def test_influence_gradient_equals_finite_differences_through_the_resolved_response(road):
