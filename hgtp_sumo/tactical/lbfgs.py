@@ -34,8 +34,10 @@ from .problem import _objective
 
 @njit(cache=True)
 def _eval(who, z, scale, x0L, x0F, U_other, J, UL_ref, UF_ref, dt, P, rp, lane_c, lane_g,
-          tv_flat, tv_lo, tv_step, tv_shape, B, g_out):
-    """F(z) = -R and dF/dz into g_out (n,). ``B`` is a tuple of scratch buffers."""
+          tv_flat, tv_lo, tv_step, tv_shape, B, g_out, first):
+    """F(z) = -R and dF/dz into g_out (n,). ``B`` is a tuple of scratch buffers; after the
+    ``first`` call the other car's rollout in B is reused (its plan is fixed) unless it follows
+    the response model J."""
     UL, UF, XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms = B
     M = UL.shape[0]
     n = 2 * M
@@ -59,8 +61,9 @@ def _eval(who, z, scale, x0L, x0F, U_other, J, UL_ref, UF_ref, dt, P, rp, lane_c
             UF[k, 1] = z[2 * k + 1] * scale[1]
             UL[k, 0] = U_other[k, 0]
             UL[k, 1] = U_other[k, 1]
+    fixed = (not first) and J.shape[0] == 0
     r = _objective(who, x0L, UL, x0F, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo, tv_step, tv_shape,
-                   XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms, True)
+                   XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms, True, fixed)
     gs = gUL if who == 0 else gUF
     for k in range(M):
         g_out[2 * k] = -gs[k, 0] * scale[0]
@@ -112,7 +115,7 @@ def _best_response(who, x0L, x0F, U_init, U_other, J, UL_ref, UF_ref, dt, P, rp,
     _project(z, zlo, zhi, z)
     g = np.empty(n)
     f = _eval(who, z, scale, x0L, x0F, U_other, J, UL_ref, UF_ref, dt, P, rp, lane_c, lane_g,
-              tv_flat, tv_lo, tv_step, tv_shape, B, g)
+              tv_flat, tv_lo, tv_step, tv_shape, B, g, True)
     n_eval = 1
     S = np.zeros((mem, n))
     Y = np.zeros((mem, n))
@@ -202,7 +205,7 @@ def _best_response(who, x0L, x0F, U_init, U_other, J, UL_ref, UF_ref, dt, P, rp,
             for i in range(n):
                 dec += g[i] * (zt[i] - z[i])
             ft = _eval(who, zt, scale, x0L, x0F, U_other, J, UL_ref, UF_ref, dt, P, rp, lane_c, lane_g,
-                       tv_flat, tv_lo, tv_step, tv_shape, B, gt)
+                       tv_flat, tv_lo, tv_step, tv_shape, B, gt, False)
             n_eval += 1
             if np.isfinite(ft) and ft <= f + 1e-4 * dec:
                 accepted = True

@@ -29,14 +29,20 @@ LEADER, FOLLOWER = 0, 1
 
 @njit(cache=True)
 def _objective(who, x0L, UL, x0F, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo, tv_step, tv_shape,
-               XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms, want_grad):
+               XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms, want_grad, other_fixed=False):
     """Reward of car ``who`` (0 leader, 1 follower) for the plans (UL, UF); fills the rollouts XL,
     XF (M+1, nx), per-term values ``terms`` (N_TERMS,) and, with ``want_grad``, dR/dUL and dR/dUF
-    into gUL, gUF (M, 2). AL..BF, gXL, gXF are scratch of the rollout shapes."""
+    into gUL, gUF (M, 2). AL..BF, gXL, gXF are scratch of the rollout shapes.
+
+    ``other_fixed``: the other car's rollout is already in its buffer (its plan did not change
+    since the last call) and the gradient with respect to its plan is not needed -- the inner
+    loop of a best response."""
     M = UL.shape[0]
     nx = x0L.shape[0]
-    _rollout(x0L, UL, dt, P, XL, AL, BL, want_grad)
-    _rollout(x0F, UF, dt, P, XF, AF, BF, want_grad)
+    if not (other_fixed and who == 1):
+        _rollout(x0L, UL, dt, P, XL, AL, BL, want_grad)
+    if not (other_fixed and who == 0):
+        _rollout(x0F, UF, dt, P, XF, AF, BF, want_grad)
     for t in range(terms.shape[0]):
         terms[t] = 0.0
     gXL[:, :] = 0.0
@@ -58,8 +64,10 @@ def _objective(who, x0L, UL, x0F, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo,
     if want_grad:
         lam = np.empty(nx)
         tmp = np.empty(nx)
-        _vjp(AL, BL, gXL, gUL, lam, tmp)
-        _vjp(AF, BF, gXF, gUF, lam, tmp)
+        if not (other_fixed and who == 1):
+            _vjp(AL, BL, gXL, gUL, lam, tmp)
+        if not (other_fixed and who == 0):
+            _vjp(AF, BF, gXF, gUF, lam, tmp)
         if who == 0:
             for k in range(M):
                 gUL[k, 0] += gc[k, 0]
