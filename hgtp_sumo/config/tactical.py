@@ -27,7 +27,7 @@ from __future__ import annotations
 
 from typing import Any, Literal, Mapping
 
-from pydantic import Field, ValidationError, model_validator
+from pydantic import Field, ValidationError, field_validator, model_validator
 
 from .base import ConfigError, Seq, Strict, validation_error
 
@@ -127,13 +127,14 @@ class SolverConfig(Strict):
     #: Wall-time budget of one replan; overrun -> the safe fallback.
     deadline_s: float = Field(default=0.1, gt=0.0, le=60.0)
 
-    @model_validator(mode="after")
-    def _inits(self) -> "SolverConfig":
-        if not 1 <= len(self.inits) <= 8:
-            raise ValueError("inits: expected 1 to 8 initialisation names")
-        if len(set(self.inits)) != len(self.inits):
-            raise ValueError("inits: names must be distinct")
-        return self
+    @field_validator("inits")
+    @classmethod
+    def _inits(cls, v: tuple[str, ...]) -> tuple[str, ...]:
+        if not 1 <= len(v) <= 8:
+            raise ValueError("expected 1 to 8 initialisation names")
+        if len(set(v)) != len(v):
+            raise ValueError("names must be distinct")
+        return v
 
 
 class FallbackConfig(Strict):

@@ -128,3 +128,26 @@ def test_initial_plans(road):
     np.testing.assert_array_equal(initial_plan("shifted", model, 5, x0, None), ks)
     with pytest.raises(ValueError, match="init"):
         initial_plan("zigzag", model, 5, x0)
+
+
+@pytest.mark.parametrize("over", [
+    {"vehicle": {"kind": "dynamic", "substeps": 5}},
+    {"solver": {"influence": True}},
+    {"solver": {"method": "nested", "deadline_s": 2.0}},
+    {"solver": {"method": "nested", "influence": True, "deadline_s": 5.0, "max_iter": 5}},
+    {"solver": {"backend": "scipy", "deadline_s": 2.0}},
+], ids=["dynamic_model", "ibr_influence", "nested", "nested_influence", "scipy"])
+def test_solver_options_plan_without_fallback(road, over):
+    cfg = TacticalConfig.preset("paper", **over)
+    pl = TacticalPlanner(cfg, road, smooth_table(3))
+    r = pl.plan(XL, XF)
+    assert not r.fallback, r.reason
+    assert r.leader_states.shape[1] == pl.model.nx
+    assert _inside(r.leader_controls, pl.model) and _inside(r.follower_controls, pl.model)
+    if cfg.solver.influence:
+        assert r.influence_s > 0.0
+    else:
+        assert r.influence_s == 0.0
+    # a second replan warm-starts from the first and also succeeds
+    r2 = pl.plan(r.leader_states[1], r.follower_states[1])
+    assert not r2.fallback, r2.reason
