@@ -105,10 +105,13 @@ def _child_env(threads: int | None) -> dict[str, str]:
     return env
 
 
-def execute_run(run_dir: Path | str, timeout_s: float, threads: int | None = 1) -> dict[str, Any]:
+def execute_run(
+    run_dir: Path | str, timeout_s: float, threads: int | None = 1, live: set[int] | None = None,
+) -> dict[str, Any]:
     """Run one prepared run folder in a child process and return its classified result.
 
-    ``threads`` caps numba/OpenMP threads in the child (None: the machine default)."""
+    ``threads`` caps numba/OpenMP threads in the child (None: the machine default). ``live``, if
+    given, holds the child's pid while it runs, so that an interrupted batch can kill it."""
     run_dir = Path(run_dir)
     (run_dir / "result.json").unlink(missing_ok=True)
     t0 = time.perf_counter()
@@ -116,13 +119,18 @@ def execute_run(run_dir: Path | str, timeout_s: float, threads: int | None = 1) 
         [sys.executable, "-m", "hgtp_sumo.batch", str(run_dir)],
         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=_child_env(threads), start_new_session=True,
     )
+    if live is not None:
+        live.add(proc.pid)
     try:
         _, err = proc.communicate(timeout=timeout_s)
     except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
+        _kill_group(proc.pid)
         proc.communicate()
         return {"status": "timeout", "reason": f"exceeded timeout_s={timeout_s:g}", "metrics": {},
                 "wall_s": time.perf_counter() - t0}
+    finally:
+        if live is not None:
+            live.discard(proc.pid)
     result_file = run_dir / "result.json"
     if result_file.is_file():
         try:
@@ -134,6 +142,13 @@ def execute_run(run_dir: Path | str, timeout_s: float, threads: int | None = 1) 
     tail = (err or b"").decode(errors="replace").strip().splitlines()[-1:] or [""]
     return {"status": "crashed", "reason": f"{why} {tail[0]}".strip()[:500], "metrics": {},
             "wall_s": time.perf_counter() - t0}
+
+
+def _kill_group(pid: int) -> None:
+    try:
+        os.killpg(pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass  # already gone
 
 
 def _row(spec: RunSpec, result: dict[str, Any]) -> dict[str, Any]:
@@ -334,13 +349,23 @@ def _sweep_listing(sweep: Sweep) -> str:
 def _run_local(todo, workers, timeout, results, tick) -> None:
     from concurrent.futures import ThreadPoolExecutor, as_completed
 
-    # Threads only wait on child processes; the work happens in the children.
-    with ThreadPoolExecutor(max_workers=workers) as pool:
-        futures = {pool.submit(execute_run, run_dir, timeout): spec for spec, run_dir in todo}
+    # Threads only wait on child processes; the work happens in the children, which run in
+    # sessions of their own (a timeout kills the whole group), so an interrupted batch must kill
+    # them itself.
+    live: set[int] = set()
+    pool = ThreadPoolExecutor(max_workers=workers)
+    try:
+        futures = {pool.submit(execute_run, run_dir, timeout, 1, live): spec for spec, run_dir in todo}
         for fut in as_completed(futures):
             spec = futures[fut]
             results[spec.index] = fut.result()
             tick(_row(spec, results[spec.index]))
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        for pid in list(live):
+            _kill_group(pid)
+        raise
+    pool.shutdown(wait=True)
 
 
 def _run_ray(todo, workers, timeout, results, tick, ray_address) -> None:

@@ -179,10 +179,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _sigterm(signum, frame) -> None:
+    # SIGTERM (e.g. a CI time limit) unwinds like Ctrl-C, so batches kill their child runs.
+    raise KeyboardInterrupt
+
+
 def main(argv: list[str] | None = None) -> int:
+    import signal
+
     from .config import ConfigError
 
     args = build_parser().parse_args(argv)
+    signal.signal(signal.SIGTERM, _sigterm)
     try:
         return int(args.func(args) or 0)
     except (ConfigError, UserError) as exc:

@@ -150,3 +150,25 @@ def test_a_run_that_kills_its_process_is_crashed_and_the_rest_run(tmp_path: Path
     assert [r["status"] for r in res.rows] == ["crashed", "failed", "ok"]
     assert "SIGKILL" in res.rows[0]["reason"]
     assert "SUMO raised" in res.rows[1]["reason"]
+
+
+def test_interrupted_batch_kills_its_runs_and_resume_matches(one_worker, tmp_path: Path):
+    import subprocess
+    import sys
+
+    sweep, out1 = one_worker
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "hgtp_sumo", "batch", str(sweep), "--workers", "1", "--out", str(out)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not list(out.glob("runs/*/result.json")):
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGTERM)   # what a CI time limit sends
+    assert proc.wait(60) != 0
+    time.sleep(0.2)
+    assert _children(str(out)) == [], "an interrupted batch leaves no run behind"
+    done = list(out.glob("runs/*/result.json"))
+    assert 1 <= len(done) < 3
+    res = run_batch(load_sweep(sweep), out, workers=2, resume=True, progress=False)
+    assert res.skipped == len(done) and res.ran == 3 - len(done)
+    assert _table(out) == _table(out1)
