@@ -291,14 +291,56 @@ def _rollout(x0, U, dt, P, X, As, Bs, want_jac):
     """States X (M+1, nx) from x0 under controls U (M, 2); with ``want_jac`` the step Jacobians
     As (M, nx, nx) and Bs (M, nx, 2)."""
     nx = x0.shape[0]
-    f = np.empty(nx)
-    Fx = np.empty((nx, nx))
-    Fu = np.empty((nx, 2))
-    T = np.empty((nx, nx))
+    _rollout_ws(x0, U, dt, P, X, As, Bs, want_jac, np.empty(nx), np.empty((nx, nx)), np.empty((nx, 2)),
+                np.empty((nx, nx)))
+
+
+@njit(cache=True)
+def _rollout_ws(x0, U, dt, P, X, As, Bs, want_jac, f, Fx, Fu, T):
+    """:func:`_rollout` with caller-provided scratch f (nx,), Fx (nx, nx), Fu (nx, 2), T (nx, nx)
+    (the solvers' inner loop allocates nothing)."""
+    nx = x0.shape[0]
+    if P[_P_KIND] == KINEMATIC and P[_P_NSUB] == 1:
+        _rollout_kinematic(x0, U, dt, P[_P_L], P[_P_ALPHA], X, As, Bs, want_jac)
+        return
     for i in range(nx):
         X[0, i] = x0[i]
     for k in range(U.shape[0]):
         _step(X[k], U[k], dt, P, X[k + 1], As[k], Bs[k], want_jac, f, Fx, Fu, T)
+
+
+@njit(cache=True)
+def _rollout_kinematic(x0, U, dt, L, alpha, X, As, Bs, want_jac):
+    """The hot case of :func:`_rollout_ws` -- kinematic model, one Euler step per ``dt`` --
+    written with scalar indexing (no per-step array views, which cost more than the maths)."""
+    for i in range(4):
+        X[0, i] = x0[i]
+    for k in range(U.shape[0]):
+        psi = X[k, 2]
+        v = X[k, 3]
+        delta = U[k, 0]
+        c = math.cos(psi)
+        sn = math.sin(psi)
+        td = math.tan(delta)
+        X[k + 1, 0] = X[k, 0] + dt * v * c
+        X[k + 1, 1] = X[k, 1] + dt * v * sn
+        X[k + 1, 2] = psi + dt * v * td / L
+        X[k + 1, 3] = v + dt * (U[k, 1] - alpha * v * v)
+        if want_jac:
+            for i in range(4):
+                for j in range(4):
+                    As[k, i, j] = 0.0
+                Bs[k, i, 0] = 0.0
+                Bs[k, i, 1] = 0.0
+                As[k, i, i] = 1.0
+            As[k, 0, 2] = -dt * v * sn
+            As[k, 0, 3] = dt * c
+            As[k, 1, 2] = dt * v * c
+            As[k, 1, 3] = dt * sn
+            As[k, 2, 3] = dt * td / L
+            As[k, 3, 3] = 1.0 - 2.0 * dt * alpha * v
+            Bs[k, 2, 0] = dt * v * (1.0 + td * td) / L
+            Bs[k, 3, 1] = dt
 
 
 @njit(cache=True)

@@ -29,7 +29,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .problem import _objective
+from .problem import _objective_ws, workspace
 
 
 @njit(cache=True)
@@ -38,7 +38,7 @@ def _eval(who, z, scale, x0L, x0F, U_other, J, UL_ref, UF_ref, dt, P, rp, lane_c
     """F(z) = -R and dF/dz into g_out (n,). ``B`` is a tuple of scratch buffers; after the
     ``first`` call the other car's rollout in B is reused (its plan is fixed) unless it follows
     the response model J."""
-    UL, UF, XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms = B
+    UL, UF, XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms, ws = B
     M = UL.shape[0]
     n = 2 * M
     if who == 0:
@@ -62,8 +62,8 @@ def _eval(who, z, scale, x0L, x0F, U_other, J, UL_ref, UF_ref, dt, P, rp, lane_c
             UL[k, 0] = U_other[k, 0]
             UL[k, 1] = U_other[k, 1]
     fixed = (not first) and J.shape[0] == 0
-    r = _objective(who, x0L, UL, x0F, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo, tv_step, tv_shape,
-                   XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms, True, fixed)
+    r = _objective_ws(who, x0L, UL, x0F, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo, tv_step, tv_shape,
+                      XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms, True, fixed, ws)
     gs = gUL if who == 0 else gUF
     for k in range(M):
         g_out[2 * k] = -gs[k, 0] * scale[0]
@@ -100,7 +100,8 @@ def _best_response(who, x0L, x0F, U_init, U_other, J, UL_ref, UF_ref, dt, P, rp,
     nx = x0L.shape[0]
     B = (np.empty((M, 2)), np.empty((M, 2)), np.empty((M + 1, nx)), np.empty((M + 1, nx)),
          np.empty((M, nx, nx)), np.empty((M, nx, 2)), np.empty((M, nx, nx)), np.empty((M, nx, 2)),
-         np.empty((M + 1, nx)), np.empty((M + 1, nx)), np.empty((M, 2)), np.empty((M, 2)), np.empty(7))
+         np.empty((M + 1, nx)), np.empty((M + 1, nx)), np.empty((M, 2)), np.empty((M, 2)), np.empty(7),
+         workspace(M, nx))
     scale = np.empty(2)
     scale[0] = max(abs(lo[0]), abs(hi[0]))
     scale[1] = max(abs(lo[1]), abs(hi[1]))

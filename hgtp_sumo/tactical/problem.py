@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit
 
 from ..config.tactical import TacticalConfig
-from ..dynamics import VehicleModel, _rollout, _vjp
+from ..dynamics import VehicleModel, _rollout_ws, _vjp
 from ..road import Road
 from .terms import N_TERMS, RP_W_TERMINAL, TERM_NAMES, _control_reward, _state_reward, _terminal_reward, pack_reward
 
@@ -28,8 +28,24 @@ LEADER, FOLLOWER = 0, 1
 
 
 @njit(cache=True)
+def workspace(M, nx):
+    """Scratch of :func:`_objective_ws`: (f, Fx, Fu, T, gc, lam, tmp)."""
+    return (np.empty(nx), np.empty((nx, nx)), np.empty((nx, 2)), np.empty((nx, nx)), np.empty((M, 2)),
+            np.empty(nx), np.empty(nx))
+
+
+@njit(cache=True)
 def _objective(who, x0L, UL, x0F, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo, tv_step, tv_shape,
                XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms, want_grad, other_fixed=False):
+    """:func:`_objective_ws` with its own scratch."""
+    return _objective_ws(who, x0L, UL, x0F, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo, tv_step, tv_shape,
+                         XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms, want_grad, other_fixed,
+                         workspace(UL.shape[0], x0L.shape[0]))
+
+
+@njit(cache=True)
+def _objective_ws(who, x0L, UL, x0F, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo, tv_step, tv_shape,
+                  XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms, want_grad, other_fixed, ws):
     """Reward of car ``who`` (0 leader, 1 follower) for the plans (UL, UF); fills the rollouts XL,
     XF (M+1, nx), per-term values ``terms`` (N_TERMS,) and, with ``want_grad``, dR/dUL and dR/dUF
     into gUL, gUF (M, 2). AL..BF, gXL, gXF are scratch of the rollout shapes.
@@ -38,11 +54,11 @@ def _objective(who, x0L, UL, x0F, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo,
     since the last call) and the gradient with respect to its plan is not needed -- the inner
     loop of a best response."""
     M = UL.shape[0]
-    nx = x0L.shape[0]
+    f, Fx, Fu, T, gc, lam, tmp = ws
     if not (other_fixed and who == 1):
-        _rollout(x0L, UL, dt, P, XL, AL, BL, want_grad)
+        _rollout_ws(x0L, UL, dt, P, XL, AL, BL, want_grad, f, Fx, Fu, T)
     if not (other_fixed and who == 0):
-        _rollout(x0F, UF, dt, P, XF, AF, BF, want_grad)
+        _rollout_ws(x0F, UF, dt, P, XF, AF, BF, want_grad, f, Fx, Fu, T)
     for t in range(terms.shape[0]):
         terms[t] = 0.0
     gXL[:, :] = 0.0
@@ -50,20 +66,18 @@ def _objective(who, x0L, UL, x0F, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo,
     total = 0.0
     if who == 0:
         for k in range(1, M + 1):
-            total += _state_reward(XL[k], XF[k], rp, lane_c, lane_g, gXL[k], gXF[k], terms)
+            total += _state_reward(XL, XF, k, rp, lane_c, lane_g, gXL, gXF, terms)
     else:
         for k in range(1, M + 1):
-            total += _state_reward(XF[k], XL[k], rp, lane_c, lane_g, gXF[k], gXL[k], terms)
+            total += _state_reward(XF, XL, k, rp, lane_c, lane_g, gXF, gXL, terms)
     if tv_flat.shape[0] > 0 and rp[RP_W_TERMINAL] != 0.0:
-        total += _terminal_reward(XL[M], XF[M], rp[RP_W_TERMINAL], tv_flat, tv_lo, tv_step, tv_shape,
-                                  gXL[M], gXF[M], terms)
-    gc = np.zeros((M, 2))
+        total += _terminal_reward(XL, XF, M, rp[RP_W_TERMINAL], tv_flat, tv_lo, tv_step, tv_shape,
+                                  gXL, gXF, terms)
+    gc[:, :] = 0.0
     Uself = UL if who == 0 else UF
     for k in range(M):
-        total += _control_reward(Uself[k], rp, gc[k], terms)
+        total += _control_reward(Uself, k, rp, gc, terms)
     if want_grad:
-        lam = np.empty(nx)
-        tmp = np.empty(nx)
         if not (other_fixed and who == 1):
             _vjp(AL, BL, gXL, gUL, lam, tmp)
         if not (other_fixed and who == 0):

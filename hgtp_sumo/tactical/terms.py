@@ -86,11 +86,12 @@ def _sig(z):
 
 
 @njit(cache=True)
-def _state_reward(x, y, rp, lane_c, lane_g, gx, gy, terms):
-    """State reward of self at ``x`` with the other car at ``y``; adds d/dx into ``gx`` and d/dy
-    into ``gy`` (both (nx,)), each term's value into ``terms``. Returns the sum."""
+def _state_reward(X, Y, k, rp, lane_c, lane_g, gX, gY, terms):
+    """State reward of self at ``X[k]`` with the other car at ``Y[k]`` (rollouts (M+1, nx)); adds
+    d/dX[k] into ``gX[k]`` and d/dY[k] into ``gY[k]``, each term's value into ``terms``. Returns
+    the sum. Rows are indexed, not sliced: per-step array views cost more than the maths."""
     total = 0.0
-    d = x[D]
+    d = X[k, D]
     # lane keeping
     w = rp[RP_W_LANE]
     if w != 0.0:
@@ -104,29 +105,29 @@ def _state_reward(x, y, rp, lane_c, lane_g, gx, gy, terms):
             g -= val * e * inv
         terms[0] += w * r
         total += w * r
-        gx[D] += w * g
+        gX[k, D] += w * g
     # road edges
     w = rp[RP_W_EDGE]
     if w != 0.0:
-        k = rp[RP_EDGE_K]
-        s1 = _sig(k * (d - rp[RP_EDGE_HI]))
-        s2 = _sig(k * (rp[RP_EDGE_LO] - d))
+        ke = rp[RP_EDGE_K]
+        s1 = _sig(ke * (d - rp[RP_EDGE_HI]))
+        s2 = _sig(ke * (rp[RP_EDGE_LO] - d))
         terms[1] += w * (s1 + s2)
         total += w * (s1 + s2)
-        gx[D] += w * k * (s1 * (1.0 - s1) - s2 * (1.0 - s2))
+        gX[k, D] += w * ke * (s1 * (1.0 - s1) - s2 * (1.0 - s2))
     # speed goal
     w = rp[RP_W_SPEED]
     if w != 0.0:
-        ev = x[SPEED] - rp[RP_V_GOAL]
+        ev = X[k, SPEED] - rp[RP_V_GOAL]
         terms[2] += w * ev * ev
         total += w * ev * ev
-        gx[SPEED] += 2.0 * w * ev
+        gX[k, SPEED] += 2.0 * w * ev
     # the other car: Gaussian in the other car's body frame
     w = rp[RP_W_OTHER]
-    ds = x[S] - y[S]
-    dd = d - y[D]
+    ds = X[k, S] - Y[k, S]
+    dd = d - Y[k, D]
     if w != 0.0:
-        th = y[HEADING]
+        th = Y[k, HEADING]
         c = math.cos(th)
         sn = math.sin(th)
         l = c * ds + sn * dd
@@ -140,11 +141,11 @@ def _state_reward(x, y, rp, lane_c, lane_g, gx, gy, terms):
         dq = -w * G * q * iq
         g_ds = dl * c - dq * sn
         g_dd = dl * sn + dq * c
-        gx[S] += g_ds
-        gx[D] += g_dd
-        gy[S] -= g_ds
-        gy[D] -= g_dd
-        gy[HEADING] += dl * q - dq * l  # d l/d th = q, d q/d th = -l
+        gX[k, S] += g_ds
+        gX[k, D] += g_dd
+        gY[k, S] -= g_ds
+        gY[k, D] -= g_dd
+        gY[k, HEADING] += dl * q - dq * l  # d l/d th = q, d q/d th = -l
     # behind the other car in its lane
     w = rp[RP_W_BEHIND]
     if w != 0.0:
@@ -158,50 +159,50 @@ def _state_reward(x, y, rp, lane_c, lane_g, gx, gy, terms):
         total += val
         g_dd = w * a3 * b * (a1 * (1.0 - a1) * a2 - a1 * a2 * (1.0 - a2))
         g_ds = -w * a1 * a2 * b * a3 * (1.0 - a3)
-        gx[S] += g_ds
-        gx[D] += g_dd
-        gy[S] -= g_ds
-        gy[D] -= g_dd
+        gX[k, S] += g_ds
+        gX[k, D] += g_dd
+        gY[k, S] -= g_ds
+        gY[k, D] -= g_dd
     return total
 
 
 @njit(cache=True)
-def _control_reward(u, rp, gu, terms):
-    """Control-effort reward of one step; adds d/du into ``gu`` (2,). Returns the value."""
+def _control_reward(U, k, rp, gU, terms):
+    """Control-effort reward of step ``k`` of plan U (M, 2); adds d/dU[k] into ``gU[k]``."""
     w = rp[RP_W_CONTROL]
     if w == 0.0:
         return 0.0
     i0 = 1.0 / rp[RP_STEER_REF]
     i1 = 1.0 / rp[RP_ACCEL_REF]
-    a = u[0] * i0
-    b = u[1] * i1
+    a = U[k, 0] * i0
+    b = U[k, 1] * i1
     val = w * (a * a + b * b)
     terms[5] += val
-    gu[0] += 2.0 * w * a * i0
-    gu[1] += 2.0 * w * b * i1
+    gU[k, 0] += 2.0 * w * a * i0
+    gU[k, 1] += 2.0 * w * b * i1
     return val
 
 
 @njit(cache=True)
-def _terminal_reward(xL, xF, scale, tv_flat, tv_lo, tv_step, tv_shape, gL, gF, terms):
-    """``scale * V(g(xL, xF))`` (module docstring); adds gradients into gL, gF (nx,)."""
+def _terminal_reward(XL, XF, k, scale, tv_flat, tv_lo, tv_step, tv_shape, gL, gF, terms):
+    """``scale * V(g(XL[k], XF[k]))`` (module docstring); adds gradients into gL[k], gF[k]."""
     dim = tv_shape.shape[0]
     g = np.empty(dim)
     gg = np.empty(dim)
-    g[0] = xL[S] - xF[S]
-    g[1] = xL[D]
+    g[0] = XL[k, S] - XF[k, S]
+    g[1] = XL[k, D]
     if dim == 4:
-        g[2] = xF[D]
-    g[dim - 1] = xL[SPEED] - xF[SPEED]
+        g[2] = XF[k, D]
+    g[dim - 1] = XL[k, SPEED] - XF[k, SPEED]
     val = scale * interp_value_grad(tv_flat, tv_lo, tv_step, tv_shape, g, gg)
     terms[6] += val
-    gL[S] += scale * gg[0]
-    gF[S] -= scale * gg[0]
-    gL[D] += scale * gg[1]
+    gL[k, S] += scale * gg[0]
+    gF[k, S] -= scale * gg[0]
+    gL[k, D] += scale * gg[1]
     if dim == 4:
-        gF[D] += scale * gg[2]
-    gL[SPEED] += scale * gg[dim - 1]
-    gF[SPEED] -= scale * gg[dim - 1]
+        gF[k, D] += scale * gg[2]
+    gL[k, SPEED] += scale * gg[dim - 1]
+    gF[k, SPEED] -= scale * gg[dim - 1]
     return val
 
 
