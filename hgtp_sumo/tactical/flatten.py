@@ -2,7 +2,9 @@
 
 A plan is a time-major control array ``U`` of shape (M, 2) (``[steer_rad, accel_mps2]`` per step);
 scipy optimises a vector ``z`` of shape (2M,) with ``z[2k + j] = U[k, j]`` (C order), and box
-bounds in the same order.
+bounds in the same order. The response Jacobian of the influence term uses the same order. (The
+numba L-BFGS of :mod:`hgtp_sumo.tactical.lbfgs` never leaves compiled code; its internal vector is
+this layout divided by the control scales.)
 """
 
 from __future__ import annotations
