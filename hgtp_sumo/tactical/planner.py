@@ -171,7 +171,7 @@ class TacticalPlanner:
                     reason = "non-finite objective or plan from every initialisation"
             except DeadlineExceeded:
                 reason = f"deadline of {1e3 * sc.deadline_s:.1f} ms passed during the solve"
-            except (ArithmeticError, ValueError, RuntimeError, np.linalg.LinAlgError) as exc:
+            except Exception as exc:  # any solver failure -> the safe fallback, with its reason
                 reason = f"solver error: {type(exc).__name__}: {exc}"
         wall = time.perf_counter() - t0
         if not reason and wall > sc.deadline_s:
@@ -224,7 +224,7 @@ class TacticalPlanner:
                     reason = "non-finite objective or plan"
             except DeadlineExceeded:
                 reason = f"deadline of {1e3 * sc.deadline_s:.1f} ms passed during the solve"
-            except (ArithmeticError, ValueError, RuntimeError) as exc:
+            except Exception as exc:  # any solver failure -> the safe fallback, with its reason
                 reason = f"solver error: {type(exc).__name__}: {exc}"
         wall = time.perf_counter() - t0
         if not reason and wall > sc.deadline_s:
