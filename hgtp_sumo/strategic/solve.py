@@ -17,6 +17,11 @@ from .game import GameArrays, build_game, position_update
 from .table import SolveDiagnostics, ValueTable
 
 
+#: Target number of grid states per kernel task (a block of v_rel nodes with their lateral
+#: slices): long enough inner loops to vectorise, small enough to stay in cache.
+VBLOCK_STATES = 512
+
+
 def axis_cells(lo: float, step: float, n: int, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Cell index in [0, n-2] and fraction in [0, 1] of coordinates ``x`` after clamping to the axis.
 
@@ -73,14 +78,31 @@ def _prepare(g: GameArrays, cfg: StrategicConfig) -> dict:
     h_t = lh_t[h_idx, :].T
     beta = g.beta
     det = not np.isfinite(beta)
-    e_ch = np.ones_like(g.c_follower) if det else np.exp(beta * (g.c_follower - g.c_follower.max()))
+    # the follower's control reward is separable, c_H = cw(w_H) + ca(a_H): the kernel factors it
+    w = cfg.follower_weights.control
+    cw = w * (lat_h / cfg.control_ref_lat_rate_mps) ** 2
+    ca = w * (acc_h / cfg.control_ref_accel_mps2) ** 2
+    if not np.allclose(cw[:, None] + ca[None, :], g.c_follower.reshape(lat_h.size, acc_h.size), rtol=0, atol=1e-12):
+        raise AssertionError("follower control reward is not separable as assumed by the kernel")
+    ew = np.ones_like(cw) if det else np.exp(beta * (cw - cw.max()))
+    ea = np.ones_like(ca) if det else np.exp(beta * (ca - ca.max()))
+    n_lat = nya * nyh
+    vblock = max(1, min(nv, VBLOCK_STATES // n_lat))
+    # expand the lateral source indices to a block of vblock v_rel nodes (li = b * n_lat + l)
+    off = (np.repeat(np.arange(vblock) * n_lat, n_lat))[None, :]
+
+    def block(a: np.ndarray, add: bool) -> np.ndarray:
+        t = np.tile(a, (1, vblock))
+        return t + off if add else t
+
+    a_src0, a_src1, a_t = block(a_src0, True), block(a_src1, True), block(a_t, False)
+    h_src0, h_src1, h_t = block(h_src0, True), block(h_src1, True), block(h_t, False)
     c = np.ascontiguousarray
     return dict(
-        c_a=c(g.c_leader), c_h=c(g.c_follower), e_ch=c(e_ch),
+        c_a=c(g.c_leader), cw_h=c(cw), ca_h=c(ca), ew_h=c(ew), ea_h=c(ea),
+        vblock=int(vblock),
         lx_j=c(lx_j), lx_t=c(lx_t), lv_j=c(lv_j), lv_t=c(lv_t), m_of=c(m_of), n_m=int(da.size),
         a_src0=c(a_src0), a_src1=c(a_src1), a_t=c(a_t), h_src0=c(h_src0), h_src1=c(h_src1), h_t=c(h_t),
-        pow2=kernels.pow2_table(),
-        n_wa=int(lat_a.size), n_aa=int(acc_a.size), n_wh=int(lat_h.size), n_ah=int(acc_h.size),
         beta=0.0 if det else float(beta), det=det,
     )
 
@@ -104,11 +126,11 @@ def solve(config: StrategicConfig) -> ValueTable:
     vh_k1 = vh.copy()
     t0 = time.perf_counter()
     for k in range(g.horizon - 1, -1, -1):
-        kernels._backup(va, vh, g.r_state_leader, g.r_state_follower, p["c_a"], p["c_h"], p["e_ch"], p["pow2"],
-                        p["lx_j"], p["lx_t"], p["lv_j"], p["lv_t"], p["m_of"], p["n_m"],
+        kernels._backup(va, vh, g.r_state_leader, g.r_state_follower,
+                        p["c_a"], p["cw_h"], p["ca_h"], p["ew_h"], p["ea_h"],
+                        p["lx_j"], p["lx_t"], p["lv_j"], p["lv_t"], p["m_of"], p["n_m"], p["vblock"],
                         p["a_src0"], p["a_src1"], p["a_t"], p["h_src0"], p["h_src1"], p["h_t"],
-                        p["n_wa"], p["n_aa"], p["n_wh"], p["n_ah"], p["beta"], p["det"], TIE_TOL,
-                        va_new, vh_new, pol_a, pol_h)
+                        p["beta"], p["det"], TIE_TOL, va_new, vh_new, pol_a, pol_h)
         va, va_new = va_new, va
         vh, vh_new = vh_new, vh
         if k == 1:
