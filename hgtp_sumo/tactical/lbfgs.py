@@ -258,3 +258,82 @@ def _best_response(who, x0L, x0F, U_init, U_other, J, UL_ref, UF_ref, dt, P, rp,
     info[2] = n_eval
     info[3] = 1.0 if converged else 0.0
     return -f
+
+
+@njit(cache=True)
+def _response_jacobian(x0L, x0F, UL, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo, tv_step, tv_shape,
+                       lo, hi, h, J):
+    """``J = dU_F*/dU_L`` (2M, 2M) into ``J`` at a follower optimum UF (see ``solve``): central
+    differences (step h) of the follower's analytic gradient form d2R_F/dU_F2 and d2R_F/dU_F dU_L;
+    controls at a bound are held fixed (zero rows); the reduced system is solved by least squares
+    (robust to a singular Hessian)."""
+    M = UL.shape[0]
+    n = 2 * M
+    nx = x0L.shape[0]
+    XL = np.empty((M + 1, nx))
+    XF = np.empty((M + 1, nx))
+    AL = np.empty((M, nx, nx))
+    BL = np.empty((M, nx, 2))
+    AF = np.empty((M, nx, nx))
+    BF = np.empty((M, nx, 2))
+    gXL = np.empty((M + 1, nx))
+    gXF = np.empty((M + 1, nx))
+    gUL = np.empty((M, 2))
+    gUF = np.empty((M, 2))
+    terms = np.empty(7)
+    ws = workspace(M, nx)
+    ULp = UL.copy()
+    UFp = UF.copy()
+    HFF = np.empty((n, n))
+    HFL = np.empty((n, n))
+    gp = np.empty(n)
+    for j in range(n):
+        k = j // 2
+        c = j % 2
+        for which in range(2):
+            for sgn in range(2):
+                step = h if sgn == 0 else -h
+                if which == 0:
+                    UFp[k, c] = UF[k, c] + step
+                else:
+                    ULp[k, c] = UL[k, c] + step
+                _objective_ws(1, x0L, ULp, x0F, UFp, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo, tv_step, tv_shape,
+                              XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms, True, False, ws)
+                if sgn == 0:
+                    for i in range(n):
+                        gp[i] = gUF[i // 2, i % 2]
+                else:
+                    H = HFF if which == 0 else HFL
+                    for i in range(n):
+                        H[i, j] = (gp[i] - gUF[i // 2, i % 2]) / (2.0 * h)
+            UFp[k, c] = UF[k, c]
+            ULp[k, c] = UL[k, c]
+    free = np.empty(n, dtype=np.bool_)
+    nf = 0
+    for i in range(n):
+        k = i // 2
+        c = i % 2
+        tol = 1e-9 * max(1.0, abs(lo[c]), abs(hi[c]))
+        free[i] = UF[k, c] > lo[c] + tol and UF[k, c] < hi[c] - tol
+        if free[i]:
+            nf += 1
+    J[:, :] = 0.0
+    if nf == 0:
+        return
+    idx = np.empty(nf, dtype=np.int64)
+    m = 0
+    for i in range(n):
+        if free[i]:
+            idx[m] = i
+            m += 1
+    A = np.empty((nf, nf))
+    B = np.empty((nf, n))
+    for a in range(nf):
+        for b in range(nf):
+            A[a, b] = 0.5 * (HFF[idx[a], idx[b]] + HFF[idx[b], idx[a]])
+        for b in range(n):
+            B[a, b] = HFL[idx[a], b]
+    X = np.linalg.lstsq(A, B)[0]
+    for a in range(nf):
+        for b in range(n):
+            J[idx[a], b] = -X[a, b]

@@ -36,6 +36,7 @@ from scipy.optimize import minimize
 
 from .flatten import box_bounds, to_plan, to_vector
 from .lbfgs import _best_response as _lbfgs_best_response
+from .lbfgs import _response_jacobian as _lbfgs_response_jacobian
 from .problem import FOLLOWER, LEADER, TacticalProblem
 
 RewardFn = Callable[[np.ndarray], tuple[float, np.ndarray]]
@@ -189,37 +190,16 @@ _EMPTY_U = np.zeros((0, 2))
 # ------------------------------------------------------------------------------ influence
 def response_jacobian(problem: TacticalProblem, x0L: np.ndarray, x0F: np.ndarray, UL: np.ndarray, UF: np.ndarray,
                       h: float = 1e-6) -> np.ndarray:
-    """``J = dU_F*/dU_L`` (2M, 2M) at a follower optimum ``UF`` (module docstring)."""
-    M = problem.M
-    n = 2 * M
-    gL = np.zeros((M, 2))
-    gF = np.zeros((M, 2))
-    zL = to_vector(UL)
-    zF = to_vector(UF)
-
-    def grad_f(zl: np.ndarray, zf: np.ndarray) -> np.ndarray:
-        problem.reward_grad(FOLLOWER, x0L, to_plan(zl, M), x0F, to_plan(zf, M), gL, gF)
-        return to_vector(gF)
-
-    H_FF = np.empty((n, n))
-    H_FL = np.empty((n, n))
-    for j in range(n):
-        e = np.zeros(n)
-        e[j] = h
-        H_FF[:, j] = (grad_f(zL, zF + e) - grad_f(zL, zF - e)) / (2.0 * h)
-        H_FL[:, j] = (grad_f(zL + e, zF) - grad_f(zL - e, zF)) / (2.0 * h)
-    H_FF = 0.5 * (H_FF + H_FF.T)
-    bounds = box_bounds(M, problem.lo, problem.hi)
-    tol = 1e-9 * np.maximum(1.0, np.abs(bounds).max(axis=1))
-    free = (zF > bounds[:, 0] + tol) & (zF < bounds[:, 1] - tol)
-    J = np.zeros((n, n))
-    if free.any():
-        A = H_FF[np.ix_(free, free)]
-        B = H_FL[free]
-        try:
-            J[free] = -np.linalg.solve(A, B)
-        except np.linalg.LinAlgError:
-            J[free] = -np.linalg.lstsq(A, B, rcond=None)[0]
+    """``J = dU_F*/dU_L`` (2M, 2M) at a follower optimum ``UF`` (module docstring); one compiled
+    call (:func:`hgtp_sumo.tactical.lbfgs._response_jacobian`, 4 * 2M gradient evaluations)."""
+    n = 2 * problem.M
+    J = np.empty((n, n))
+    tv = problem._tv[FOLLOWER]
+    _lbfgs_response_jacobian(np.ascontiguousarray(x0L, dtype=np.float64), np.ascontiguousarray(x0F, dtype=np.float64),
+                             np.ascontiguousarray(UL, dtype=np.float64), np.ascontiguousarray(UF, dtype=np.float64),
+                             problem.dt_s, problem.params, problem.rp[FOLLOWER], problem.lane_c, problem.gains[FOLLOWER],
+                             tv[0], tv[1], tv[2], tv[3], problem.lo, problem.hi, float(h), J)
+    problem.n_evals += 4 * n
     return J
 
 
