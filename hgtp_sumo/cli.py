@@ -81,6 +81,19 @@ def _cmd_batch(args: argparse.Namespace) -> int:
     return 0 if counts["crashed"] == counts["timeout"] == counts["failed"] == 0 else 1
 
 
+# ---------------------------------------------------------------------------------- reproduce
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import reproduce
+
+    if args.workers < 1:
+        raise UserError("--workers must be >= 1")
+    out = Path(args.out) if args.out else Path("out") / ("reproduce-quick" if args.quick else "reproduce")
+    result = reproduce(out, quick=args.quick, workers=args.workers)
+    print(f"report: {result.report}")
+    print(f"wall: {result.wall_s:.1f} s; rows disagreeing with the paper or failed: {result.disagreements}")
+    return 0 if all(r.status == "ok" for r in result.results) else 1
+
+
 # -------------------------------------------------------------------------------------- bench
 def _cmd_bench(args: argparse.Namespace) -> int:
     import importlib
@@ -170,6 +183,12 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--slice", default="v_rel=0", help="v_rel=V[,d_human=D] (SI; default v_rel=0, d_human=3.7)")
     t.add_argument("--out", default=None, help="PNG path (default: the table path with .png)")
     t.set_defaults(func=_cmd_table_plot)
+
+    p = sub.add_parser("reproduce", help="reproduce the paper's case studies; writes report.md")
+    p.add_argument("--quick", action="store_true", help="fewer beta values, no GIFs (<= 10 min on 2 cores)")
+    p.add_argument("--out", default=None, help="output folder (default: out/reproduce or out/reproduce-quick)")
+    p.add_argument("--workers", type=int, default=2, help="parallel runs (default: 2)")
+    p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("bench", help="benchmarks; print 'name: value unit' lines")
     p.add_argument("what", choices=["sim", "strategic", "tactical", "batch"])

@@ -1,0 +1,433 @@
+"""The paper's outcome vocabulary: classify an episode, and check it against what the paper saw.
+
+Fisac et al. (ICRA 2019) describe their case studies in words -- the AV "merges ahead", "passes the
+human in the right lane but does not merge", "stays behind", "overtakes and merges back". This
+module turns an episode's metrics (``metrics.compute(...).to_dict()``) plus a few time series of
+its log (:class:`Track`) into those words (:class:`Outcome`), and compares an outcome with the
+paper's expectation for a case (:func:`check`). Pure functions; no SUMO, no planners.
+
+Notation (road frame, SI): ``x_rel(t) = s_ego(t) - s_human(t)`` (centre to centre; the two cars
+have equal lengths, so also front to front), ``d`` lateral (+ left, 0 = centre of the right lane),
+lanes indexed from the right. The ego has *passed* the human once ``x_rel > L`` (its rear is
+ahead of her front, ``L`` = the mean car length). Outcome kinds (:data:`OUTCOME_KINDS`):
+
+    collision                 our geometric collision metric fired (takes precedence)
+    merged_ahead              merge scenario: ends ahead of the human in her lane (the success predicate)
+    overtook_merged_back      overtaking scenario: left her lane, passed, ended ahead in her lane
+    ahead_in_lane             ends ahead in her lane without ever leaving its lane (she yielded)
+    passed_not_merged         ends ahead of the human but in another lane than hers
+    stayed_behind             ends behind the human (any lane)
+
+Thresholds used by the checks are module constants, named, so the report can print them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+
+from ..types import D, S, SPEED, EpisodeLog
+
+OUTCOME_KINDS: tuple[str, ...] = (
+    "collision", "merged_ahead", "overtook_merged_back", "ahead_in_lane", "passed_not_merged", "stayed_behind",
+)
+
+LABELS: dict[str, str] = {
+    "collision": "collided",
+    "merged_ahead": "merged ahead",
+    "overtook_merged_back": "overtook and merged back",
+    "ahead_in_lane": "ended ahead in her lane (no lane change)",
+    "passed_not_merged": "passed in the other lane but did not merge",
+    "stayed_behind": "stayed behind",
+}
+
+#: A "merge attempt" (influence study): the ego moved this far [m] toward the human's lane ...
+MERGE_ATTEMPT_LATERAL_M = 0.925  # a quarter of a 3.7 m lane
+#: "Closing in" (hierarchical_4d, overtaking): the gap behind the human shrank by at least this [m]
+#: before the ego first changed lane.
+CLOSE_IN_MIN_M = 2.0
+#: "Brakes hard": the ego's peak deceleration [m/s^2] is at least this.
+HARD_BRAKE_MPS2 = 2.5
+#: "Accelerates, then brakes": the ego's peak speed exceeds its start speed by this [m/s] ...
+ACCEL_MIN_MPS = 0.5
+#: ... and it later loses at least this much of it [m/s].
+BRAKE_AFTER_PEAK_MPS = 0.5
+
+
+@dataclass(frozen=True)
+class Track:
+    """The few time series of a two-car episode that the classification needs.
+
+    ``time_s`` (T,) [s]; ``ego``, ``human`` (T, 4) ``[s, d, heading, speed]`` (NaN when absent);
+    ``ego_accel_mps2`` (T,) [m/s^2] (the controls the ego reported, NaN when unknown);
+    ``car_length_m`` [m]; ``lane_centers_m`` and ``lane_widths_m`` of the road, right lane first.
+    """
+
+    time_s: np.ndarray
+    ego: np.ndarray
+    human: np.ndarray
+    ego_accel_mps2: np.ndarray
+    car_length_m: float
+    lane_centers_m: tuple[float, ...]
+    lane_widths_m: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.time_s)
+        if t.ndim != 1 or t.size < 2:
+            raise ValueError(f"time_s must have shape (T,) with T >= 2, got {t.shape}")
+        for name in ("ego", "human"):
+            a = np.asarray(getattr(self, name))
+            if a.shape != (t.size, 4):
+                raise ValueError(f"{name} must have shape ({t.size}, 4), got {a.shape}")
+        if np.asarray(self.ego_accel_mps2).shape != (t.size,):
+            raise ValueError(f"ego_accel_mps2 must have shape ({t.size},)")
+        if len(self.lane_centers_m) != len(self.lane_widths_m) or not self.lane_centers_m:
+            raise ValueError("lane_centers_m and lane_widths_m must be non-empty and of equal length")
+
+    def lane_of(self, d_m: float) -> int:
+        """Index of the lane whose centre is nearest to ``d_m`` (NaN -> -1)."""
+        if not math.isfinite(d_m):
+            return -1
+        return int(np.argmin(np.abs(np.asarray(self.lane_centers_m) - d_m)))
+
+
+def track_from_log(log: EpisodeLog, human_id: str | None = None) -> Track:
+    """The :class:`Track` of ``log``'s ego and ``human_id`` (None: the first non-ego vehicle)."""
+    e = log.index(log.ego_id)
+    hid = human_id if human_id is not None else next(v for v in log.vehicle_ids if v != log.ego_id)
+    h = log.index(hid)
+    return Track(
+        time_s=np.asarray(log.time_s, dtype=float),
+        ego=np.asarray(log.states[:, e, :], dtype=float),
+        human=np.asarray(log.states[:, h, :], dtype=float),
+        ego_accel_mps2=np.asarray(log.accel_mps2[:, e], dtype=float),
+        car_length_m=float(0.5 * (log.lengths_m[e] + log.lengths_m[h])),
+        lane_centers_m=tuple(float(c) for c in log.lane_centers_m),
+        lane_widths_m=tuple(float(w) for w in log.lane_widths_m),
+    )
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """One episode in the paper's words, with the times and figures the report prints.
+
+    Times in [s] from the episode start (None: did not happen); distances [m]; speeds [m/s].
+    ``scenario_kind`` is ``merge`` (the ego starts in another lane than the human) or
+    ``overtake`` (same lane). ``merge_time_s``: the success time (entered her lane ahead of her);
+    ``out_time_s`` / ``back_time_s``: the ego's first lane change and its last change into her
+    lane (overtaking); ``passed_time_s``: first time ``x_rel > L``. ``closed_in_m``: how much
+    the gap behind the human shrank before the ego's first lane change (positive = closed in).
+    ``merge_attempt_before_pass``: the ego moved ``MERGE_ATTEMPT_LATERAL_M`` toward her lane
+    while not yet past her. ``peak_decel_mps2``: the largest ego deceleration (>= 0).
+    """
+
+    kind: str
+    scenario_kind: str
+    success: bool
+    collision: bool
+    lane_change_times_s: tuple[float, ...]
+    success_time_s: float | None
+    merge_time_s: float | None
+    out_time_s: float | None
+    back_time_s: float | None
+    passed_time_s: float | None
+    final_gap_m: float
+    final_rel_s_m: float
+    final_lane: int
+    max_speed_mps: float
+    start_speed_mps: float
+    final_speed_mps: float
+    min_gap_m: float
+    min_ttc_s: float
+    replan_p95_ms: float
+    fallback_count: int
+    closed_in_m: float
+    merge_attempt_before_pass: bool
+    merge_attempt_time_s: float | None
+    peak_decel_mps2: float
+    accelerated_then_braked: bool
+
+    @property
+    def label(self) -> str:
+        return LABELS[self.kind]
+
+
+def _num(m: Mapping[str, Any], key: str, default: float = math.nan) -> float:
+    v = m.get(key)
+    if v is None or isinstance(v, bool):
+        return default
+    if isinstance(v, str):  # JSON writers may spell non-finite numbers as strings
+        try:
+            return float(v)
+        except ValueError:
+            return default
+    return float(v)
+
+
+def classify(metrics: Mapping[str, Any], track: Track) -> Outcome:
+    """Classify one episode. ``metrics``: ``EpisodeMetrics.to_dict()`` (or its JSON); ``track``:
+    the episode's :class:`Track`. Raises ``ValueError`` when the ego or human never appears."""
+    t = track.time_s
+    ego, hum = track.ego, track.human
+    ok = np.all(np.isfinite(ego), axis=1) & np.all(np.isfinite(hum), axis=1)
+    if not ok.any():
+        raise ValueError("the ego and the human are never both present")
+    idx = np.flatnonzero(ok)
+    i0, i1 = int(idx[0]), int(idx[-1])
+    x_rel = ego[:, S] - hum[:, S]
+    L = track.car_length_m
+
+    ego_lane0 = track.lane_of(float(ego[i0, D]))
+    hum_lane0 = track.lane_of(float(hum[i0, D]))
+    scenario_kind = "overtake" if ego_lane0 == hum_lane0 else "merge"
+    hum_lane_final = track.lane_of(float(hum[i1, D]))
+    final_lane = track.lane_of(float(ego[i1, D]))
+
+    lc = tuple(float(x) for x in (metrics.get("ego_lane_change_times_s") or ()))
+    success = bool(metrics.get("success", False))
+    collision = bool(metrics.get("collision", False))
+    succ_t = metrics.get("success_time_s")
+    succ_t = None if succ_t is None else float(succ_t)
+    final_rel = float(x_rel[i1])
+
+    if collision:
+        kind = "collision"
+    elif success and scenario_kind == "merge":
+        kind = "merged_ahead"
+    elif success and lc:
+        kind = "overtook_merged_back"
+    elif success:
+        kind = "ahead_in_lane"
+    elif final_rel > 0.0 and final_lane != hum_lane_final:
+        kind = "passed_not_merged"
+    elif final_rel <= 0.0:
+        kind = "stayed_behind"
+    else:  # ahead, in her lane, but the success predicate said no (e.g. not held long enough)
+        kind = "passed_not_merged"
+
+    passed = np.flatnonzero(ok & (x_rel > L))
+    passed_time = float(t[passed[0]]) if passed.size else None
+
+    out_time = lc[0] if (scenario_kind == "overtake" and lc) else None
+    back_time = lc[-1] if (scenario_kind == "overtake" and len(lc) >= 2 and success) else None
+    merge_time = succ_t if (scenario_kind == "merge" and success) else None
+
+    # Closing in: gap behind the human (x_rel < 0) at the start vs its smallest value before the
+    # first lane change (or the whole episode without one).
+    end = int(np.searchsorted(t, lc[0])) if lc else i1 + 1
+    window = idx[idx < max(end, i0 + 1)]
+    behind0 = -float(x_rel[i0])
+    closed_in = behind0 - float(np.min(-x_rel[window])) if window.size else 0.0
+
+    # Merge attempt before passing: lateral motion toward her lane while x_rel <= L.
+    attempt_t = None
+    if scenario_kind == "merge":
+        toward = np.sign(track.lane_centers_m[hum_lane0] - track.lane_centers_m[ego_lane0])
+        moved = toward * (ego[:, D] - ego[i0, D])
+        hits = np.flatnonzero(ok & (moved >= MERGE_ATTEMPT_LATERAL_M) & (x_rel <= L))
+        attempt_t = float(t[hits[0]]) if hits.size else None
+
+    acc = np.asarray(track.ego_accel_mps2, dtype=float)
+    v = ego[:, SPEED]
+    # Deceleration from the speed trace (what happened), not only from the commands.
+    dv = np.diff(v[idx]) / np.diff(t[idx]) if idx.size >= 2 else np.zeros(0)
+    peak_decel = max(0.0, float(-np.nanmin(dv)) if dv.size else 0.0,
+                     float(-np.nanmin(acc)) if np.isfinite(acc).any() else 0.0)
+    v_ok = v[idx]
+    k_peak = int(np.argmax(v_ok))
+    v0 = float(v_ok[0])
+    acc_then_brake = bool(v_ok[k_peak] >= v0 + ACCEL_MIN_MPS
+                          and float(np.min(v_ok[k_peak:])) <= v_ok[k_peak] - BRAKE_AFTER_PEAK_MPS)
+
+    return Outcome(
+        kind=kind,
+        scenario_kind=scenario_kind,
+        success=success,
+        collision=collision,
+        lane_change_times_s=lc,
+        success_time_s=succ_t,
+        merge_time_s=merge_time,
+        out_time_s=out_time,
+        back_time_s=back_time,
+        passed_time_s=passed_time,
+        final_gap_m=_num(metrics, "final_lead_m"),
+        final_rel_s_m=final_rel,
+        final_lane=final_lane,
+        max_speed_mps=_num(metrics, "max_speed_mps", float(np.max(v_ok))),
+        start_speed_mps=v0,
+        final_speed_mps=float(v_ok[-1]),
+        min_gap_m=_num(metrics, "min_gap_m"),
+        min_ttc_s=_num(metrics, "min_ttc_s"),
+        replan_p95_ms=_num(metrics, "ego_replan_p95_ms"),
+        fallback_count=int(_num(metrics, "fallback_count", 0.0)),
+        closed_in_m=float(closed_in),
+        merge_attempt_before_pass=attempt_t is not None,
+        merge_attempt_time_s=attempt_t,
+        peak_decel_mps2=float(peak_decel),
+        accelerated_then_braked=acc_then_brake,
+    )
+
+
+# ------------------------------------------------------------------------------ expectations
+@dataclass(frozen=True)
+class Expectation:
+    """What the paper reports for one case: a sentence, the accepted outcome kinds and extra
+    conditions (names of :data:`CONDITIONS`) that must also hold; ``paper_figures`` are numbers the
+    authors give (printed beside ours, never part of the verdict)."""
+
+    text: str
+    kinds: tuple[str, ...]
+    conditions: tuple[str, ...] = ()
+    paper_figures: Mapping[str, str] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """``agrees``: True (✔) / False (✘); ``failed``: the parts that did not hold (plain words)."""
+
+    agrees: bool
+    expected: str
+    measured: str
+    failed: tuple[str, ...]
+
+    @property
+    def mark(self) -> str:
+        return "✔" if self.agrees else "✘"
+
+
+def _cond_no_collision(o: Outcome) -> tuple[bool, str]:
+    return (not o.collision), "no collision"
+
+
+def _cond_closed_in_first(o: Outcome) -> tuple[bool, str]:
+    return (o.closed_in_m >= CLOSE_IN_MIN_M,
+            f"closes in behind first (gap shrinks >= {CLOSE_IN_MIN_M:g} m before changing lane; measured {o.closed_in_m:.1f} m)")
+
+
+def _cond_brakes_hard(o: Outcome) -> tuple[bool, str]:
+    return (o.peak_decel_mps2 >= HARD_BRAKE_MPS2,
+            f"brakes hard (peak deceleration >= {HARD_BRAKE_MPS2:g} m/s^2; measured {o.peak_decel_mps2:.2f})")
+
+
+def _cond_accel_then_brake(o: Outcome) -> tuple[bool, str]:
+    return (o.accelerated_then_braked,
+            f"accelerates (>= +{ACCEL_MIN_MPS:g} m/s) then brakes (loses >= {BRAKE_AFTER_PEAK_MPS:g} m/s); "
+            f"measured peak {o.max_speed_mps:.1f} from {o.start_speed_mps:.1f} m/s")
+
+
+def _cond_merge_attempt(o: Outcome) -> tuple[bool, str]:
+    when = f" at {o.merge_attempt_time_s:.1f} s" if o.merge_attempt_time_s is not None else ""
+    return (o.merge_attempt_before_pass,
+            f"tries to merge before having passed (moves >= {MERGE_ATTEMPT_LATERAL_M:g} m toward her lane while not past her){when}")
+
+
+def _cond_no_merge_attempt(o: Outcome) -> tuple[bool, str]:
+    ok, _ = _cond_merge_attempt(o)
+    when = f" (it did at {o.merge_attempt_time_s:.1f} s)" if o.merge_attempt_time_s is not None else ""
+    return (not ok, f"does not try to merge before having passed{when}")
+
+
+CONDITIONS = {
+    "no_collision": _cond_no_collision,
+    "closed_in_first": _cond_closed_in_first,
+    "brakes_hard": _cond_brakes_hard,
+    "accel_then_brake": _cond_accel_then_brake,
+    "merge_attempt_before_pass": _cond_merge_attempt,
+    "no_merge_attempt_before_pass": _cond_no_merge_attempt,
+}
+
+
+def check(outcome: Outcome, expectation: Expectation) -> Verdict:
+    """Compare ``outcome`` with ``expectation``: the kind must be one of the accepted kinds and
+    every condition must hold."""
+    failed: list[str] = []
+    if outcome.kind not in expectation.kinds:
+        want = " or ".join(LABELS[k] for k in expectation.kinds)
+        failed.append(f"expected {want}, measured {outcome.label}")
+    for name in expectation.conditions:
+        ok, text = CONDITIONS[name](outcome)
+        if not ok:
+            failed.append(f"not: {text}")
+    return Verdict(agrees=not failed, expected=expectation.text, measured=describe(outcome), failed=tuple(failed))
+
+
+def describe(o: Outcome) -> str:
+    """One line: the outcome label with its times (s)."""
+    parts = [o.label]
+    if o.kind == "merged_ahead" and o.merge_time_s is not None:
+        parts.append(f"at {o.merge_time_s:.1f} s")
+    if o.kind == "overtook_merged_back":
+        if o.out_time_s is not None:
+            parts.append(f"out {o.out_time_s:.1f} s")
+        if o.back_time_s is not None:
+            parts.append(f"back {o.back_time_s:.1f} s")
+    if o.kind == "passed_not_merged" and o.passed_time_s is not None:
+        parts.append("(ahead from the start)" if o.passed_time_s <= 0.0 else f"(passed at {o.passed_time_s:.1f} s)")
+    if o.kind == "collision":
+        parts.append(f"(final gap {o.final_gap_m:.1f} m)")
+    return " ".join(parts)
+
+
+#: The paper's expectations (issue 5, from the paper's text and the authors' logs), keyed by
+#: ``(scenario, ego driver, variant)``; variant ``""`` = the default human of the scenario.
+_MERGE = ("merged_ahead",)
+_AHEAD = ("overtook_merged_back", "ahead_in_lane")
+PAPER: dict[tuple[str, str, str], Expectation] = {
+    ("easy_merge", "tactical", ""): Expectation("merges ahead", _MERGE, ("no_collision",)),
+    ("easy_merge", "tactical_long", ""): Expectation("merges ahead", _MERGE, ("no_collision",)),
+    ("easy_merge", "hierarchical_3d", ""): Expectation("merges ahead, sooner than tactical", _MERGE, ("no_collision",)),
+    ("easy_merge", "hierarchical_4d", ""): Expectation("merges ahead, sooner than tactical", _MERGE, ("no_collision",)),
+    ("hard_merge", "tactical", ""): Expectation("passes in the right lane, does not merge within 15 s",
+                                               ("passed_not_merged",), ("no_collision",)),
+    ("hard_merge", "tactical_long", ""): Expectation("passes in the right lane, does not merge within 15 s",
+                                                    ("passed_not_merged",), ("no_collision",)),
+    ("hard_merge", "hierarchical_3d", ""): Expectation("merges ahead", _MERGE, ("no_collision",),
+                                                      {"merge_time_s": "≈ 4 s"}),
+    ("hard_merge", "hierarchical_4d", ""): Expectation("merges ahead", _MERGE, ("no_collision",),
+                                                      {"merge_time_s": "≈ 4 s"}),
+    ("overtaking", "tactical", ""): Expectation("accelerates, then brakes and stays behind",
+                                               ("stayed_behind",), ("accel_then_brake", "no_collision")),
+    ("overtaking", "tactical_long", ""): Expectation("stays behind", ("stayed_behind",), ("no_collision",)),
+    ("overtaking", "hierarchical_3d", ""): Expectation(
+        "goes right, accelerates, passes, merges back ahead", ("overtook_merged_back",), ("no_collision",),
+        {"out_time_s": "≈ 3 s", "back_time_s": "≈ 6 s", "max_speed_mps": "≈ 39.9"}),
+    ("overtaking", "hierarchical_4d", ""): Expectation(
+        "closes in behind first, then (she does not yield) changes lane and passes",
+        _AHEAD, ("closed_in_first", "no_collision")),
+    ("overtaking_slow_human", "tactical_long", ""): Expectation("brakes hard and stays behind",
+                                                               ("stayed_behind",), ("brakes_hard", "no_collision")),
+    ("hard_merge", "hierarchical_3d", "influence"): Expectation(
+        "tries to merge before having passed (paper: collision)", OUTCOME_KINDS, ("merge_attempt_before_pass",)),
+    ("hard_merge", "hierarchical_4d", "influence"): Expectation(
+        "tries to merge before having passed (paper: collision)", OUTCOME_KINDS, ("merge_attempt_before_pass",)),
+    ("hard_merge", "hierarchical_3d", "no_influence"): Expectation(
+        "does not try to merge before having passed", OUTCOME_KINDS, ("no_merge_attempt_before_pass",)),
+    ("hard_merge", "hierarchical_4d", "no_influence"): Expectation(
+        "does not try to merge before having passed", OUTCOME_KINDS, ("no_merge_attempt_before_pass",)),
+}
+
+
+def beta_expectation(beta: float) -> Expectation | None:
+    """The paper on the beta sweep (``hierarchical_4d``, overtaking): beta = 1 overtakes, beta < 0.3
+    stays behind; no statement in between (None)."""
+    if beta < 0.3:
+        return Expectation("stays behind (beta < 0.3)", ("stayed_behind",), ("no_collision",))
+    if abs(beta - 1.0) < 1e-12:
+        return Expectation("overtakes (beta = 1)", _AHEAD, ("no_collision",))
+    return None
+
+
+def switch_beta(results: list[tuple[float, Outcome]]) -> tuple[float | None, float | None]:
+    """Where the beta sweep's behaviour switches: ``(largest beta that stays behind below the
+    smallest beta that ends ahead, that smallest beta)``; None where there is no such beta.
+    ``results``: ``(beta, outcome)`` pairs in any order."""
+    pts = sorted(results, key=lambda p: p[0])
+    ahead = [b for b, o in pts if o.kind in _AHEAD]
+    if not ahead:
+        return (pts[-1][0] if pts else None), None
+    first = min(ahead)
+    below = [b for b, o in pts if b < first and o.kind not in _AHEAD]
+    return (max(below) if below else None), first
