@@ -35,7 +35,7 @@ def small_4d():
 
 def make_small_3d(**over) -> StrategicConfig:
     """The paper's 3D game on a coarse grid (fast for the pure-Python reference)."""
-    base = dict(x_rel_axis={"n": 9}, d_leader_axis={"n": 5}, v_rel_axis={"n": 5}, horizon_steps=4)
+    base = dict(x_rel_axis={"n": 7}, d_leader_axis={"n": 5}, v_rel_axis={"n": 4}, horizon_steps=3)
     base.update(over)
     return StrategicConfig.preset("paper_3d", **base)
 
