@@ -78,14 +78,20 @@ class Case:
         return PAPER.get((self.scenario, self.ego, self.variant))
 
 
+def matrix_case(scenario: str, ego: str, human: str = "optimizer") -> Case:
+    """The matrix case of ``scenario`` (a file stem in ``scenarios/``) with ego driver type ``ego``
+    (default settings of that type) against the ``human`` driver type."""
+    return Case("matrix", scenario, ego, human,
+                overrides=(f"ego.driver={{type: {ego}}}", f"humans.0.driver={{type: {human}}}"))
+
+
 def cases(quick: bool = False) -> tuple[Case, ...]:
     """Every case of the reproduce run (quick: fewer beta values; the same rows otherwise)."""
     out: list[Case] = []
     for scen in MATRIX_SCENARIOS:
         for ego in PLANNERS:
             for human in HUMANS:
-                out.append(Case("matrix", scen, ego, human,
-                                overrides=(f"ego.driver={{type: {ego}}}", f"humans.0.driver={{type: {human}}}")))
+                out.append(matrix_case(scen, ego, human))
     for ego in PLANNERS:
         out.append(Case("slow_human", "overtaking_slow_human", ego, "scripted", overrides=(f"ego.driver={{type: {ego}}}",)))
     for ego in ("hierarchical_3d", "hierarchical_4d"):
@@ -235,30 +241,39 @@ def value_snapshots(run_dir: Path, outcome: Outcome, path: Path) -> Path:
 
 
 # ------------------------------------------------------------------------------ orchestration
+def run_cases(case_list: tuple[Case, ...], out_dir: Path | str, *, workers: int = 2, progress: bool = True,
+              quick: bool = False) -> tuple[dict[str, CaseResult], float]:
+    """Run ``case_list`` with :func:`hgtp_sumo.batch.run_batch` into ``out_dir/runs/`` (identical
+    runs once) and classify each; returns ``({case.key: CaseResult}, batch wall time [s])``."""
+    from .batch import run_batch
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    sweep, names = _sweep(case_list, out, quick)
+    if progress:
+        print(f"reproduce: {len(case_list)} cases, {len(sweep.runs)} runs, {workers} workers -> {out}", flush=True)
+    batch = run_batch(sweep, out, workers=workers, progress=progress)
+    rows = {r["run_name"]: r for r in batch.rows}
+    results: dict[str, CaseResult] = {}
+    # Tactical first: the easy-merge "sooner than tactical" check needs its merge time.
+    for c in sorted(case_list, key=lambda c: c.ego != "tactical"):
+        rn = names[c.key]
+        results[c.key] = _evaluate(c, out / "runs" / rn, rows[rn], results)
+    return results, batch.wall_s
+
+
 def reproduce(out_dir: Path | str, *, quick: bool = False, workers: int = 2, progress: bool = True,
               gifs: bool | None = None) -> ReproduceResult:
     """Run every case of :func:`cases` into ``out_dir/runs/`` and write ``out_dir/report.md``.
 
     ``gifs`` (default: not ``quick``) animates the runs of :data:`GIF_CASES`. Returns the
     :class:`ReproduceResult`; runs that fail are reported as such, never raised."""
-    from .batch import run_batch
     from .run import plot_run
 
     t0 = time.perf_counter()
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     case_list = cases(quick)
-    sweep, names = _sweep(case_list, out, quick)
-    if progress:
-        print(f"reproduce: {len(case_list)} cases, {len(sweep.runs)} runs, {workers} workers -> {out}", flush=True)
-    batch = run_batch(sweep, out, workers=workers, progress=progress)
-    rows = {r["run_name"]: r for r in batch.rows}
-
-    results: dict[str, CaseResult] = {}
-    # Tactical first: the easy-merge "sooner than tactical" check needs its merge time.
-    for c in sorted(case_list, key=lambda c: c.ego != "tactical"):
-        rn = names[c.key]
-        results[c.key] = _evaluate(c, out / "runs" / rn, rows[rn], results)
+    results, batch_wall = run_cases(case_list, out, workers=workers, progress=progress, quick=quick)
     ordered = tuple(results[c.key] for c in case_list)
 
     fig_dir = out / "figures"
@@ -285,13 +300,13 @@ def reproduce(out_dir: Path | str, *, quick: bool = False, workers: int = 2, pro
     wall = time.perf_counter() - t0
     report = out / "report.md"
     text = render_report(ordered, snapshots, gif_paths, switch, out, quick=quick, wall_s=wall,
-                         batch_wall_s=batch.wall_s, workers=workers)
+                         batch_wall_s=batch_wall, workers=workers)
     from .outputs import write_json_atomic, write_text_atomic
 
     write_text_atomic(report, text)
     write_json_atomic(out / "outcomes.json", [_json_row(r) for r in ordered])
     disagree = sum(1 for r in ordered if (r.verdict is not None and not r.verdict.agrees) or r.status != "ok")
-    return ReproduceResult(out, report, ordered, wall, batch.wall_s, disagree, switch)
+    return ReproduceResult(out, report, ordered, wall, batch_wall, disagree, switch)
 
 
 def _json_row(r: CaseResult) -> dict[str, Any]:

@@ -74,7 +74,7 @@ def plot_value_snapshots(
 
     finite = vals[np.isfinite(vals)]
     vmin, vmax = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
-    fig = Figure(figsize=(9.0, 1.9 * n + 0.8), dpi=dpi)
+    fig = Figure(figsize=(9.0, 2.2 * n + 0.9), dpi=dpi, layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(n, 1, squeeze=False)[:, 0]
     im = None
