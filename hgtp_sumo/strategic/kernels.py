@@ -152,14 +152,29 @@ def _backup(va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h, ew_h, ea_h,
         scale = scale_bits.view(np.float64)
         for wa in range(n_wa):
             # 3) along d_A for this w_A: next values for every (da, w_H) and state of the block
-            for m in range(n_m):
-                for wh in range(n_wh):
-                    for li in range(n_l):
-                        t = a_t[wa, li]
-                        na[m, wh, li] = (1.0 - t) * ta[m, wh, a_src0[wa, li]] + t * ta[m, wh, a_src1[wa, li]]
-                    for li in range(n_l):
-                        t = a_t[wa, li]
-                        nh[m, wh, li] = (1.0 - t) * th[m, wh, a_src0[wa, li]] + t * th[m, wh, a_src1[wa, li]]
+            if nyh >= 4:
+                # the d_A cell depends on (d_A, w_A) only: contiguous d_H rows, no gathers
+                for m in range(n_m):
+                    for wh in range(n_wh):
+                        for b in range(nb):
+                            for a in range(nya):
+                                li0 = b * n_lat + a * nyh
+                                s0 = a_src0[wa, li0]
+                                s1 = a_src1[wa, li0]
+                                t = a_t[wa, li0]
+                                for h in range(nyh):
+                                    na[m, wh, li0 + h] = (1.0 - t) * ta[m, wh, s0 + h] + t * ta[m, wh, s1 + h]
+                                for h in range(nyh):
+                                    nh[m, wh, li0 + h] = (1.0 - t) * th[m, wh, s0 + h] + t * th[m, wh, s1 + h]
+            else:
+                for m in range(n_m):
+                    for wh in range(n_wh):
+                        for li in range(n_l):
+                            t = a_t[wa, li]
+                            na[m, wh, li] = (1.0 - t) * ta[m, wh, a_src0[wa, li]] + t * ta[m, wh, a_src1[wa, li]]
+                        for li in range(n_l):
+                            t = a_t[wa, li]
+                            nh[m, wh, li] = (1.0 - t) * th[m, wh, a_src0[wa, li]] + t * th[m, wh, a_src1[wa, li]]
             if det:
                 for aa in range(n_aa):
                     i_a = wa * n_aa + aa
