@@ -238,7 +238,7 @@ class StrategicConfig(Strict):
         """
         if name not in PRESETS:
             raise ConfigError(None, "preset", f"unknown preset {name!r}; expected one of {sorted(PRESETS)}")
-        data = _deep_merge(cls.model_validate(PRESETS[name]()).model_dump(), overrides, "")
+        data = _deep_merge(PRESETS[name](), overrides, "")
         try:
             return cls.model_validate(data)
         except ValidationError as exc:
@@ -316,4 +316,10 @@ def _paper(dim: int) -> dict[str, Any]:
     )
 
 
-PRESETS = {"paper_3d": lambda: _paper(3), "paper_4d": lambda: _paper(4)}
+def _resolved(dim: int) -> dict[str, Any]:
+    # every field present, so that overrides of fields the preset leaves at their defaults merge
+    return StrategicConfig.model_validate(_paper(dim)).model_dump()
+
+
+#: Named presets: functions returning the full (every field) plain-data form of the settings.
+PRESETS = {"paper_3d": lambda: _resolved(3), "paper_4d": lambda: _resolved(4)}
