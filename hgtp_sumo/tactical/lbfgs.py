@@ -29,7 +29,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .problem import _objective_ws, workspace
+from .problem import _objective_ws, _workspace
 
 
 @njit(cache=True)
@@ -101,7 +101,7 @@ def _best_response(who, x0L, x0F, U_init, U_other, J, UL_ref, UF_ref, dt, P, rp,
     B = (np.empty((M, 2)), np.empty((M, 2)), np.empty((M + 1, nx)), np.empty((M + 1, nx)),
          np.empty((M, nx, nx)), np.empty((M, nx, 2)), np.empty((M, nx, nx)), np.empty((M, nx, 2)),
          np.empty((M + 1, nx)), np.empty((M + 1, nx)), np.empty((M, 2)), np.empty((M, 2)), np.empty(7),
-         workspace(M, nx))
+         _workspace(M, nx))
     scale = np.empty(2)
     scale[0] = max(abs(lo[0]), abs(hi[0]))
     scale[1] = max(abs(lo[1]), abs(hi[1]))
@@ -281,7 +281,7 @@ def _response_jacobian(x0L, x0F, UL, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_
     gUL = np.empty((M, 2))
     gUF = np.empty((M, 2))
     terms = np.empty(7)
-    ws = workspace(M, nx)
+    ws = _workspace(M, nx)
     ULp = UL.copy()
     UFp = UF.copy()
     HFF = np.empty((n, n))

@@ -28,7 +28,7 @@ LEADER, FOLLOWER = 0, 1
 
 
 @njit(cache=True)
-def workspace(M, nx):
+def _workspace(M, nx):
     """Scratch of :func:`_objective_ws`: (f, Fx, Fu, T, gc, lam, tmp)."""
     return (np.empty(nx), np.empty((nx, nx)), np.empty((nx, 2)), np.empty((nx, nx)), np.empty((M, 2)),
             np.empty(nx), np.empty(nx))
@@ -40,7 +40,7 @@ def _objective(who, x0L, UL, x0F, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo,
     """:func:`_objective_ws` with its own scratch."""
     return _objective_ws(who, x0L, UL, x0F, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo, tv_step, tv_shape,
                          XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms, want_grad, other_fixed,
-                         workspace(UL.shape[0], x0L.shape[0]))
+                         _workspace(UL.shape[0], x0L.shape[0]))
 
 
 @njit(cache=True)
