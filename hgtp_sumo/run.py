@@ -79,6 +79,8 @@ def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None)
     metrics["wall_s"] = wall
     metrics["trajectory_hash"] = log.trajectory_hash()
 
+    if want_fcd:
+        write_text_atomic(run_dir / "replay.sumocfg", replay_config(scenario))
     save_episode(log, run_dir / "episode.npz")
     write_text_atomic(run_dir / "trajectory.csv", trajectory_csv(log))
     write_json_atomic(run_dir / "metrics.json", metrics)
@@ -93,6 +95,20 @@ def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None)
         trajectory_hash=log.trajectory_hash(),
         wall_s=wall,
         metrics=metrics,
+    )
+
+
+def replay_config(scenario: Scenario) -> str:
+    """A SUMO configuration (net + step length) for replaying ``fcd.xml`` in sumo-gui with SUMO's
+    ``tools/fcdReplay.py -k replay.sumocfg -f fcd.xml`` (see the README)."""
+    from xml.sax.saxutils import quoteattr
+
+    net = quoteattr(str(scenario.road.net_path))
+    step = quoteattr(repr(float(scenario.config.simulation.step_s)))
+    return (
+        '<?xml version="1.0" encoding="UTF-8"?>\n<configuration>\n'
+        f'    <input>\n        <net-file value={net}/>\n    </input>\n'
+        f'    <time>\n        <step-length value={step}/>\n    </time>\n</configuration>\n'
     )
 
 

@@ -75,3 +75,20 @@ def test_run_then_replot_from_the_run_folder(tmp_path: Path):
     assert proc.returncode == 0, proc.stderr
     assert (run_dir / "trajectory.png").stat().st_size > 0
     assert _cli("plot", str(tmp_path)).returncode == 2
+
+
+def test_fcd_output_and_replay_config(tmp_path: Path):
+    import xml.etree.ElementTree as ET
+
+    proc = _cli("run", "scenarios/smoke.yaml", "--out", str(tmp_path), "--fcd", "--set", "outputs.plot=false")
+    assert proc.returncode == 0, proc.stderr
+    (run_dir,) = list(tmp_path.iterdir())
+    steps = ET.parse(run_dir / "fcd.xml").getroot().findall("timestep")
+    assert len(steps) >= 50
+    assert {v.get("id") for v in steps[10].findall("vehicle")} == {"ego", "human"}
+    # The replay config names the net and the step and is a valid SUMO configuration.
+    child = ("import libsumo, sys; libsumo.start(['sumo', '-c', sys.argv[1]]); "
+             "print(libsumo.simulation.getDeltaT(), *libsumo.edge.getIDList()); libsumo.close()")
+    import sys as _sys
+    out = subprocess.run([_sys.executable, "-c", child, str(run_dir / "replay.sumocfg")], capture_output=True, text=True, timeout=60)
+    assert out.stdout.split() == ["0.1", "highway"], out.stderr
