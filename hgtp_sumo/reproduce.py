@@ -47,8 +47,51 @@ BETAS_FULL = (0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5, 0.7, 1.0, 2.0, 5.0)
 GIF_CASES = ("matrix/overtaking/hierarchical_3d/optimizer", "matrix/hard_merge/hierarchical_3d/optimizer",
              "matrix/overtaking/hierarchical_4d/optimizer")
 
-#: Likely causes of disagreements, printed beside a ✘ (only when the outcome does disagree).
-NOTES: dict[str, str] = {}
+#: Diagnostic variants (scenario, ego, what changed, tactical config in YAML flow style): one
+#: planner setting changed at a time, to locate the cause of a disagreement with the paper.
+DIAGNOSTICS: tuple[tuple[str, str, str, str], ...] = (
+    ("easy_merge", "tactical", "inits=shifted,left,right", "{preset: paper, solver: {inits: [shifted, left, right]}}"),
+    ("easy_merge", "tactical", "lane_sigma=0.5 lane widths", "{preset: paper, leader: {lane_sigma_lane_widths: 0.5}}"),
+    ("hard_merge", "tactical_long", "inits=shifted only", "{preset: paper_long, solver: {inits: [shifted]}}"),
+    ("overtaking", "tactical_long", "inits=shifted only", "{preset: paper_long, solver: {inits: [shifted]}}"),
+    ("overtaking_slow_human", "tactical_long", "inits=shifted only", "{preset: paper_long, solver: {inits: [shifted]}}"),
+)
+
+_TL_INITS = ("the `paper_long` preset starts the M = 20 solve from three initialisations (full left, straight, "
+             "full right steering) and keeps the best; from the full-right start our projected L-BFGS finds the "
+             "lane change that the paper's long-horizon baseline missed. See the diagnostics table: with the single "
+             "`shifted` initialisation (warm start only) `tactical_long` behaves as the paper says. Planner "
+             "settings, not scenario numbers; reported to the tactical owner, not tuned here.")
+#: Likely causes of disagreements, printed beside a ✘ (only when the outcome does disagree); keyed
+#: by the case key or its first three parts (study/scenario/ego).
+NOTES: dict[str, str] = {
+    "matrix/easy_merge/tactical": (
+        "with M = 5 (0.5 s) and only the `shifted` warm start from straight driving, the left lane's Gaussian "
+        "lane reward (sigma = 0.25 lane widths, as the authors' `gaussian(width=0.5)`) has a gradient of "
+        "~exp(-8) at the ego's position 3.7 m away, so the optimiser never leaves the right lane (a flat local "
+        "optimum, not a decision). The diagnostics table shows it merges within about 1 s once it is given "
+        "full-left/right initialisations or a twice-wider lane reward. The authors' implementation presumably "
+        "had more lateral reach in its initialisation or reward; the issue's presets do not."),
+    "matrix/hard_merge/tactical_long": _TL_INITS,
+    "matrix/overtaking/tactical_long": _TL_INITS,
+    "slow_human/overtaking_slow_human/tactical_long": _TL_INITS,
+    "matrix/overtaking/hierarchical_4d": (
+        "the 4D AV closes in behind expecting the human to yield (the Boltzmann model gives her lane change "
+        "some probability); against the `optimizer` human, who does not yield, ours keeps waiting instead of "
+        "switching to the pass within 15 s -- see the beta sweep. The 4D grid is coarse (12 lateral cells, "
+        "v_rel in +-11 m/s) and the outcome is sensitive to the tactical solver: it changed while the "
+        "tactical code was being revised on this commit range. Worth a look by the strategic/tactical owners."),
+    "beta/overtaking/hierarchical_4d": (
+        "same as the 4D overtaking row: the 4D AV waits behind for a yield that the optimizer human never "
+        "gives, at every beta tried up to the one where it switches (if any)."),
+    "influence/hard_merge/hierarchical_3d": (
+        "with the influence term ours still waits until it has passed before moving over, but then cuts in "
+        "much closer (see its min gap) -- the paper's aggressive behaviour shows up as a near miss rather "
+        "than an early merge attempt. Our influence term uses the exact response Jacobian of the human's "
+        "best response at the IBR solution; the authors' (Theano, nested) form may weight it differently."),
+    "influence/hard_merge/hierarchical_4d": (
+        "see the 3D influence row; the 4D AV with influence behaves differently from the 3D one."),
+}
 
 
 @dataclass(frozen=True)
@@ -71,6 +114,9 @@ class Case:
     def expectation(self) -> Expectation | None:
         if self.study == "beta":
             return beta_expectation(float(self.beta))
+        if self.study == "diagnostic":
+            # The paper's statement about the unmodified planner, to show what a setting changes.
+            return PAPER.get((self.scenario, self.ego, ""))
         if self.study == "matrix" and self.human != "optimizer":
             # The paper's statements are about its plan-aware simulated human (our `optimizer`);
             # the follower rows are checked against the same statements, as a sensitivity.
@@ -100,6 +146,10 @@ def cases(quick: bool = False) -> tuple[Case, ...]:
             "humans.0.driver={type: optimizer}")))
         out.append(Case("influence", "hard_merge", ego, "optimizer", "no_influence", overrides=(
             f"ego.driver={{type: {ego}}}", "humans.0.driver={type: optimizer}")))
+    for scen, ego, what, tac in DIAGNOSTICS:
+        out.append(Case("diagnostic", scen, ego, "scripted" if scen == "overtaking_slow_human" else "optimizer", what,
+                        overrides=(f"ego.driver={{type: {ego}, tactical: {tac}}}",)
+                        + (() if scen == "overtaking_slow_human" else ("humans.0.driver={type: optimizer}",))))
     for beta in (BETAS_QUICK if quick else BETAS_FULL):
         out.append(Case("beta", "overtaking", "hierarchical_4d", "optimizer", f"beta={beta:g}", beta=beta, overrides=(
             f"ego.driver={{type: hierarchical_4d, strategic: {{preset: paper_4d, beta: {beta!r}}}}}",
@@ -305,7 +355,8 @@ def reproduce(out_dir: Path | str, *, quick: bool = False, workers: int = 2, pro
 
     write_text_atomic(report, text)
     write_json_atomic(out / "outcomes.json", [_json_row(r) for r in ordered])
-    disagree = sum(1 for r in ordered if (r.verdict is not None and not r.verdict.agrees) or r.status != "ok")
+    disagree = sum(1 for r in ordered if r.case.study != "diagnostic"
+                   and ((r.verdict is not None and not r.verdict.agrees) or r.status != "ok"))
     return ReproduceResult(out, report, ordered, wall, batch_wall, disagree, switch)
 
 
@@ -373,7 +424,7 @@ def render_report(results: tuple[CaseResult, ...], snapshots: dict[str, Path], g
     by_study: dict[str, list[CaseResult]] = {}
     for r in results:
         by_study.setdefault(r.case.study, []).append(r)
-    checked = [r for r in results if r.verdict is not None]
+    checked = [r for r in results if r.verdict is not None and r.case.study != "diagnostic"]
     n_ok = sum(r.verdict.agrees for r in checked)
     try:
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=SCENARIO_DIR.parent, capture_output=True,
@@ -387,7 +438,7 @@ def render_report(results: tuple[CaseResult, ...], snapshots: dict[str, Path], g
              f"(runs {batch_wall_s:.0f} s with {workers} workers); commit `{commit}`; load average at the end "
              f"{load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f}.\n")
     L.append(f"Agreement with the paper: **{n_ok} of {len(checked)}** checked rows ✔; rows without a statement "
-             "in the paper are marked —. Scenario files are the authors' starts, unmodified "
+             "in the paper are marked —; the diagnostics table (modified planners) is not counted. Scenario files are the authors' starts, unmodified "
              "(`scenarios/*.yaml`); only drivers, beta and the influence flag are switched.\n")
     L.append("Outcome words (`hgtp_sumo/metrics/outcomes.py`): *merged ahead* = ends ahead of the human in "
              "her lane (the success predicate); *overtook and merged back* = left her lane, passed, ended "
@@ -407,6 +458,8 @@ def render_report(results: tuple[CaseResult, ...], snapshots: dict[str, Path], g
         ("slow_human", None, "Constant 24 m/s human (`overtaking_slow_human`)"),
         ("influence", None, "Influence term on / off (hard merge); *off* = the paper preset, the same runs as above"),
         ("beta", None, "Beta sweep (`hierarchical_4d`, overtaking)"),
+        ("diagnostic", None, "Diagnostics: one planner setting changed (human column says which); checked "
+         "against the paper's statement for the unmodified planner"),
     ]
     for study, human, title in sections:
         rows = [r for r in by_study.get(study, []) if human is None or r.case.human == human]
@@ -426,7 +479,8 @@ def render_report(results: tuple[CaseResult, ...], snapshots: dict[str, Path], g
         for r in rows:
             L.append(_row(r, out))
         L.append("")
-    dis = [r for r in results if (r.verdict is not None and not r.verdict.agrees) or r.status != "ok"]
+    dis = [r for r in results if r.case.study != "diagnostic"
+           and ((r.verdict is not None and not r.verdict.agrees) or r.status != "ok")]
     L.append("\n## Where ours disagrees with the paper\n")
     if not dis:
         L.append("Nowhere: every checked row agrees.\n")

@@ -15,6 +15,7 @@ ahead of her front, ``L`` = the mean car length). Outcome kinds (:data:`OUTCOME_
     merged_ahead              merge scenario: ends ahead of the human in her lane (the success predicate)
     overtook_merged_back      overtaking scenario: left her lane, passed, ended ahead in her lane
     ahead_in_lane             ends ahead in her lane without ever leaving its lane (she yielded)
+    displaced_human           ends ahead in the lane the human started in, after she moved to another lane
     passed_not_merged         ends ahead of the human but in another lane than hers
     stayed_behind             ends behind the human (any lane)
 
@@ -32,7 +33,8 @@ import numpy as np
 from ..types import D, S, SPEED, EpisodeLog
 
 OUTCOME_KINDS: tuple[str, ...] = (
-    "collision", "merged_ahead", "overtook_merged_back", "ahead_in_lane", "passed_not_merged", "stayed_behind",
+    "collision", "merged_ahead", "overtook_merged_back", "ahead_in_lane", "displaced_human", "passed_not_merged",
+    "stayed_behind",
 )
 
 LABELS: dict[str, str] = {
@@ -40,6 +42,7 @@ LABELS: dict[str, str] = {
     "merged_ahead": "merged ahead",
     "overtook_merged_back": "overtook and merged back",
     "ahead_in_lane": "ended ahead in her lane (no lane change)",
+    "displaced_human": "took her lane ahead of her; she moved to the other lane",
     "passed_not_merged": "passed in the other lane but did not merge",
     "stayed_behind": "stayed behind",
 }
@@ -201,6 +204,8 @@ def classify(metrics: Mapping[str, Any], track: Track) -> Outcome:
         kind = "overtook_merged_back"
     elif success:
         kind = "ahead_in_lane"
+    elif final_rel > 0.0 and final_lane == hum_lane0 and hum_lane_final != hum_lane0:
+        kind = "displaced_human"
     elif final_rel > 0.0 and final_lane != hum_lane_final:
         kind = "passed_not_merged"
     elif final_rel <= 0.0:

@@ -77,6 +77,16 @@ def test_overtake_merge_back_and_close_in_first():
     assert o2.closed_in_m < CLOSE_IN_MIN_M
 
 
+def test_human_displaced_from_her_lane():
+    # The ego moves left while still behind and she moves right: it ends ahead in *her* old lane.
+    hum_s = 200 + 31 * T
+    o = classify(metrics(False), track(191.5 + 33 * T, smooth_step(0.5, 1.5, RIGHT, LEFT), hum_s,
+                                       hum_d=smooth_step(0.6, 1.6, LEFT, RIGHT)))
+    assert o.kind == "displaced_human" and o.final_lane == 1
+    assert o.merge_attempt_before_pass and o.merge_attempt_time_s < 1.5
+    assert not check(o, PAPER[("hard_merge", "hierarchical_3d", "")]).agrees
+
+
 def test_collision_takes_precedence():
     hum_s = 200 + 32 * T
     o = classify(metrics(True, (2.0,), collision=True), track(195 + 33 * T, smooth_step(1, 3, RIGHT, LEFT), hum_s))
