@@ -89,6 +89,7 @@ class TacticalPlanner:
         self._prev_F: np.ndarray | None = None
         self.inject_nan = False
         self._fault = ""
+        self._g = (np.zeros((self.M, 2)), np.zeros((self.M, 2)))
         if warm_up:
             self.warm_up()
 
@@ -242,13 +243,21 @@ class TacticalPlanner:
         return xL, xF
 
     def _result(self, who, xL, xF, UL, UF, it, rounds, converged, t0, **extra) -> PlanResult:
-        evL = self.problem.evaluate(LEADER, xL, UL, xF, UF, want_grad=False)
-        evF = self.problem.evaluate(FOLLOWER, xL, UL, xF, UF, want_grad=False)
-        own, other = (evL, evF) if who == LEADER else (evF, evL)
+        # Both cars' rewards and breakdowns of the kept plans (inputs are already checked, so the
+        # hot entry of the problem is used rather than evaluate()).
+        prob = self.problem
+        UL = np.ascontiguousarray(UL, dtype=np.float64)
+        UF = np.ascontiguousarray(UF, dtype=np.float64)
+        g1, g2 = self._g
+        vF = prob.reward_grad(FOLLOWER, xL, UL, xF, UF, g1, g2, False)
+        tF = prob.terms_dict()
+        vL = prob.reward_grad(LEADER, xL, UL, xF, UF, g1, g2, False)
+        tL = prob.terms_dict()
+        (v_own, t_own), (v_other, t_other) = ((vL, tL), (vF, tF)) if who == LEADER else ((vF, tF), (vL, tL))
         return PlanResult(
-            who=who, leader_controls=UL.copy(), leader_states=evL.states_leader, follower_controls=UF.copy(),
-            follower_states=evL.states_follower, objective=own.value, terms=own.terms,
-            other_objective=other.value, other_terms=other.terms, iterations=it, rounds=rounds,
+            who=who, leader_controls=UL.copy(), leader_states=prob._XL.copy(), follower_controls=UF.copy(),
+            follower_states=prob._XF.copy(), objective=float(v_own), terms=t_own,
+            other_objective=float(v_other), other_terms=t_other, iterations=it, rounds=rounds,
             converged=converged, wall_s=time.perf_counter() - t0, **extra,
         )
 
