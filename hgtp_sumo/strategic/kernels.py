@@ -41,7 +41,7 @@ _LN2_HI = 6.93147180369123816490e-01
 _LN2_LO = 1.90821492927058770002e-10
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath={"contract"})
 def _exp_poly(z, scale_bits, i):
     """exp(z) = p(r) 2^n, z = n ln2 + r, for z <= 0 (clamped at -700): returns p(r), writes the IEEE bits of
     2^n into ``scale_bits[i]`` (viewed as float64 by the caller). Integer bit assembly instead of
@@ -71,12 +71,283 @@ def _exp_poly(z, scale_bits, i):
 
 # fastmath 'contract' only: fused multiply-adds (deterministic for a given machine code; no
 # reassociation, no NaN/inf assumptions).
-@njit(cache=True, parallel=True, fastmath={"contract"})
-def _backup(va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h, ew_h, ea_h,
-            lx_j, lx_t, lv_j, lv_t, m_of, n_m, vblock,
-            a_src0, a_src1, a_t, h_src0, h_src1, h_t,
-            beta, det, tie, va_out, vh_out, pol_a, pol_h):
-    """One DP step over the whole grid; value arrays are (nx, nyA, nyH, nv), C order.
+_FM = {"contract"}
+
+
+@njit(cache=True, fastmath=_FM)
+def _longitudinal(va_next, vh_next, lx_j, lx_t, lv_j, lv_t, ix, iv0, nb, h_src0, h_src1, h_t, n_m):
+    """Steps 1-2 of a task: V^{k+1} interpolated along (x_rel, v_rel) per distinct da, then along
+    d_H per (da, w_H). Returns ta, th of shape (n_m, n_wh, nb * nyA * nyH)."""
+    nx, nya, nyh, nv = va_next.shape
+    n_lat = nya * nyh
+    n_l = nb * n_lat
+    n_wh = h_src0.shape[0]
+    ua = np.empty((n_m, n_l))
+    uh = np.empty((n_m, n_l))
+    for b in range(nb):
+        iv = iv0 + b
+        base = b * n_lat
+        for m in range(n_m):
+            jx = lx_j[ix, iv, m]
+            tx = lx_t[ix, iv, m]
+            jv = lv_j[ix, iv, m]
+            tv = lv_t[ix, iv, m]
+            jx1 = min(jx + 1, nx - 1)
+            jv1 = min(jv + 1, nv - 1)
+            w00 = (1.0 - tx) * (1.0 - tv)
+            w01 = (1.0 - tx) * tv
+            w10 = tx * (1.0 - tv)
+            w11 = tx * tv
+            for a in range(nya):
+                for h in range(nyh):
+                    ua[m, base + a * nyh + h] = (w00 * va_next[jx, a, h, jv] + w01 * va_next[jx, a, h, jv1]
+                                                 + w10 * va_next[jx1, a, h, jv] + w11 * va_next[jx1, a, h, jv1])
+                    uh[m, base + a * nyh + h] = (w00 * vh_next[jx, a, h, jv] + w01 * vh_next[jx, a, h, jv1]
+                                                 + w10 * vh_next[jx1, a, h, jv] + w11 * vh_next[jx1, a, h, jv1])
+    ta = np.empty((n_m, n_wh, n_l))
+    th = np.empty((n_m, n_wh, n_l))
+    for m in range(n_m):
+        for wh in range(n_wh):
+            for li in range(n_l):
+                t = h_t[wh, li]
+                ta[m, wh, li] = (1.0 - t) * ua[m, h_src0[wh, li]] + t * ua[m, h_src1[wh, li]]
+            for li in range(n_l):
+                t = h_t[wh, li]
+                th[m, wh, li] = (1.0 - t) * uh[m, h_src0[wh, li]] + t * uh[m, h_src1[wh, li]]
+    return ta, th
+
+
+@njit(cache=True, fastmath=_FM)
+def _lateral_a(ta, th, a_src0, a_src1, a_t, wa, nb, nya, nyh, na, nh):
+    """Step 3 for one w_A: next values ``na``, ``nh`` (n_m, n_wh, n_l) after the d_A interpolation."""
+    n_m, n_wh, n_l = ta.shape
+    n_lat = nya * nyh
+    # (a gather per element; a variant over contiguous d_H rows measured no faster and compiles
+    # slower)
+    for m in range(n_m):
+        for wh in range(n_wh):
+            for li in range(n_l):
+                t = a_t[wa, li]
+                na[m, wh, li] = (1.0 - t) * ta[m, wh, a_src0[wa, li]] + t * ta[m, wh, a_src1[wa, li]]
+            for li in range(n_l):
+                t = a_t[wa, li]
+                nh[m, wh, li] = (1.0 - t) * th[m, wh, a_src0[wa, li]] + t * th[m, wh, a_src1[wa, li]]
+
+
+@njit(cache=True, fastmath=_FM)
+def _choose(qa, qh, th, r_a, r_h, c_a, cw_h, ca_h, m_of, a_src0, a_src1, a_t, ix, iv0, nya, nyh, tie,
+            va_out, vh_out, pol_a, pol_h):
+    """Step 4: the leader's choice per state (first action within tie of the best), the values,
+    and the follower's most likely response (its q_H recomputed exactly as in step 3)."""
+    n_a, n_l = qa.shape
+    n_wh = cw_h.shape[0]
+    n_aa, n_ah = m_of.shape
+    n_lat = nya * nyh
+    for li in range(n_l):
+        best = -np.inf
+        for i_a in range(n_a):
+            best = max(best, qa[i_a, li])
+        pick = -1
+        for i_a in range(n_a):
+            if pick < 0 and qa[i_a, li] >= best - tie:
+                pick = i_a
+        b = li // n_lat
+        lat = li - b * n_lat
+        a = lat // nyh
+        h = lat - a * nyh
+        iv = iv0 + b
+        va_out[ix, a, h, iv] = r_a[ix, a, h, iv] + qa[pick, li]
+        vh_out[ix, a, h, iv] = r_h[ix, a, h, iv] + qh[pick, li]
+        pol_a[ix, a, h, iv] = pick
+        wa = pick // n_aa
+        aa = pick - wa * n_aa
+        s0 = a_src0[wa, li]
+        s1 = a_src1[wa, li]
+        t = a_t[wa, li]
+        qmax = -np.inf
+        for wh in range(n_wh):
+            for ah in range(n_ah):
+                m = m_of[aa, ah]
+                qmax = max(qmax, cw_h[wh] + ca_h[ah] + ((1.0 - t) * th[m, wh, s0] + t * th[m, wh, s1]))
+        ph = -1
+        for wh in range(n_wh):
+            for ah in range(n_ah):
+                m = m_of[aa, ah]
+                q = cw_h[wh] + ca_h[ah] + ((1.0 - t) * th[m, wh, s0] + t * th[m, wh, s1])
+                if ph < 0 and q >= qmax - tie:
+                    ph = wh * n_ah + ah
+        pol_h[ix, a, h, iv] = ph
+
+
+@njit(cache=True, fastmath=_FM)
+def _exact_softmax(nh, na, cw_h, ca_h, m_of, aa, li, beta):
+    """(z, sum p V_A, sum p q_H) of one leader action at one state with its own maximum."""
+    n_wh = cw_h.shape[0]
+    n_ah = ca_h.shape[0]
+    qmax = -np.inf
+    for wh in range(n_wh):
+        for ah in range(n_ah):
+            qmax = max(qmax, cw_h[wh] + ca_h[ah] + nh[m_of[aa, ah], wh, li])
+    zz = 0.0
+    s_a = 0.0
+    s_h = 0.0
+    for wh in range(n_wh):
+        for ah in range(n_ah):
+            m = m_of[aa, ah]
+            q = cw_h[wh] + ca_h[ah] + nh[m, wh, li]
+            p = math.exp(beta * (q - qmax))
+            zz += p
+            s_a += p * na[m, wh, li]
+            s_h += p * q
+    return zz, s_a, s_h
+
+
+@njit(cache=True, fastmath=_FM)
+def _task_soft(task, n_vb, vblock, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h, ew_h, ea_h,
+               lx_j, lx_t, lv_j, lv_t, m_of, n_m, a_src0, a_src1, a_t, h_src0, h_src1, h_t,
+               beta, tie, va_out, vh_out, pol_a, pol_h):
+    """One task (x_rel node, block of v_rel nodes) of the Boltzmann-follower backup."""
+    nx, nya, nyh, nv = va_next.shape
+    ix = task // n_vb
+    iv0 = (task - ix * n_vb) * vblock
+    nb = min(vblock, nv - iv0)
+    n_l = nb * nya * nyh
+    n_wa = a_src0.shape[0]
+    n_wh = h_src0.shape[0]
+    n_aa, n_ah = m_of.shape
+    ta, th = _longitudinal(va_next, vh_next, lx_j, lx_t, lv_j, lv_t, ix, iv0, nb, h_src0, h_src1, h_t, n_m)
+    na = np.empty((n_m, n_wh, n_l))
+    nh = np.empty((n_m, n_wh, n_l))
+    ee = np.empty((n_m, n_wh, n_l))
+    g0 = np.empty((n_m, n_l))
+    ga = np.empty((n_m, n_l))
+    gh = np.empty((n_m, n_l))
+    big = np.empty(n_l)
+    z = np.empty(n_l)
+    sa = np.empty(n_l)
+    sh = np.empty(n_l)
+    qa = np.empty((n_wa * n_aa, n_l))
+    qh = np.empty((n_wa * n_aa, n_l))
+    scale_bits = np.empty(n_l, dtype=np.int64)
+    scale = scale_bits.view(np.float64)
+    for wa in range(n_wa):
+        _lateral_a(ta, th, a_src0, a_src1, a_t, wa, nb, nya, nyh, na, nh)
+        for li in range(n_l):
+            big[li] = -np.inf
+        for m in range(n_m):
+            for wh in range(n_wh):
+                for li in range(n_l):
+                    big[li] = max(big[li], nh[m, wh, li])
+        for m in range(n_m):
+            for wh in range(n_wh):
+                for li in range(n_l):
+                    ee[m, wh, li] = _exp_poly(beta * (nh[m, wh, li] - big[li]), scale_bits, li)
+                for li in range(n_l):
+                    ee[m, wh, li] *= scale[li] * ew_h[wh]
+        # sums over w_H, shared by all leader accelerations (they differ only through da)
+        for m in range(n_m):
+            for li in range(n_l):
+                g0[m, li] = 0.0
+            for li in range(n_l):
+                ga[m, li] = 0.0
+            for li in range(n_l):
+                gh[m, li] = 0.0
+            for wh in range(n_wh):
+                for li in range(n_l):
+                    g0[m, li] += ee[m, wh, li]
+                for li in range(n_l):
+                    ga[m, li] += ee[m, wh, li] * na[m, wh, li]
+                c = cw_h[wh]
+                for li in range(n_l):
+                    gh[m, li] += ee[m, wh, li] * (c + nh[m, wh, li])
+        for aa in range(n_aa):
+            i_a = wa * n_aa + aa
+            for li in range(n_l):
+                z[li] = 0.0
+            for li in range(n_l):
+                sa[li] = 0.0
+            for li in range(n_l):
+                sh[li] = 0.0
+            for ah in range(n_ah):
+                m = m_of[aa, ah]
+                e = ea_h[ah]
+                c = ca_h[ah]
+                for li in range(n_l):
+                    z[li] += e * g0[m, li]
+                for li in range(n_l):
+                    sa[li] += e * ga[m, li]
+                for li in range(n_l):
+                    sh[li] += e * (gh[m, li] + c * g0[m, li])
+            for li in range(n_l):
+                if z[li] < _Z_MIN:
+                    # exact path: this leader action's own maximum (rare; large beta only)
+                    z[li], sa[li], sh[li] = _exact_softmax(nh, na, cw_h, ca_h, m_of, aa, li, beta)
+            for li in range(n_l):
+                qa[i_a, li] = c_a[i_a] + sa[li] / z[li]
+            for li in range(n_l):
+                qh[i_a, li] = sh[li] / z[li]
+    _choose(qa, qh, th, r_a, r_h, c_a, cw_h, ca_h, m_of, a_src0, a_src1, a_t, ix, iv0, nya, nyh, tie,
+            va_out, vh_out, pol_a, pol_h)
+
+
+@njit(cache=True, fastmath=_FM)
+def _task_det(task, n_vb, vblock, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h,
+              lx_j, lx_t, lv_j, lv_t, m_of, n_m, a_src0, a_src1, a_t, h_src0, h_src1, h_t,
+              tie, va_out, vh_out, pol_a, pol_h):
+    """One task of the deterministic-follower (beta = inf) backup: the follower's best response is
+    the first action (index order) within tie of the best q_H."""
+    nx, nya, nyh, nv = va_next.shape
+    ix = task // n_vb
+    iv0 = (task - ix * n_vb) * vblock
+    nb = min(vblock, nv - iv0)
+    n_l = nb * nya * nyh
+    n_wa = a_src0.shape[0]
+    n_wh = h_src0.shape[0]
+    n_aa, n_ah = m_of.shape
+    ta, th = _longitudinal(va_next, vh_next, lx_j, lx_t, lv_j, lv_t, ix, iv0, nb, h_src0, h_src1, h_t, n_m)
+    na = np.empty((n_m, n_wh, n_l))
+    nh = np.empty((n_m, n_wh, n_l))
+    z = np.empty(n_l)
+    sa = np.empty(n_l)
+    sh = np.empty(n_l)
+    qa = np.empty((n_wa * n_aa, n_l))
+    qh = np.empty((n_wa * n_aa, n_l))
+    for wa in range(n_wa):
+        _lateral_a(ta, th, a_src0, a_src1, a_t, wa, nb, nya, nyh, na, nh)
+        for aa in range(n_aa):
+            i_a = wa * n_aa + aa
+            for li in range(n_l):
+                z[li] = -np.inf
+            for wh in range(n_wh):
+                for ah in range(n_ah):
+                    m = m_of[aa, ah]
+                    c = cw_h[wh] + ca_h[ah]
+                    for li in range(n_l):
+                        z[li] = max(z[li], c + nh[m, wh, li])
+            for li in range(n_l):
+                sa[li] = np.nan
+            for wh in range(n_wh):
+                for ah in range(n_ah):
+                    m = m_of[aa, ah]
+                    c = cw_h[wh] + ca_h[ah]
+                    for li in range(n_l):
+                        if np.isnan(sa[li]) and c + nh[m, wh, li] >= z[li] - tie:
+                            sa[li] = na[m, wh, li]
+                            sh[li] = c + nh[m, wh, li]
+            for li in range(n_l):
+                qa[i_a, li] = c_a[i_a] + sa[li]
+            for li in range(n_l):
+                qh[i_a, li] = sh[li]
+    _choose(qa, qh, th, r_a, r_h, c_a, cw_h, ca_h, m_of, a_src0, a_src1, a_t, ix, iv0, nya, nyh, tie,
+            va_out, vh_out, pol_a, pol_h)
+
+
+@njit(cache=True, parallel=True)
+def _backup_soft(va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h, ew_h, ea_h,
+                 lx_j, lx_t, lv_j, lv_t, m_of, n_m, vblock,
+                 a_src0, a_src1, a_t, h_src0, h_src1, h_t,
+                 beta, tie, va_out, vh_out, pol_a, pol_h):
+    """One DP step over the whole grid, Boltzmann follower; value arrays (nx, nyA, nyH, nv), C order.
 
     c_a (nA,): leader control rewards (index i_lat * n_acc + i_acc); the follower's control reward
     is ``cw_h[w_H] + ca_h[a_H]`` with ``ew_h = exp(beta (cw_h - max))``, ``ea_h`` likewise.
@@ -84,228 +355,29 @@ def _backup(va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h, ew_h, ea_h,
     da; m_of (n_aa, n_ah): da index of (leader accel, follower accel). vblock: v_rel nodes per task.
     Block index li = b * (nyA * nyH) + iyA * nyH + iyH (b: v_rel node within the block):
     a_src0/a_src1/a_t (n_wa, vblock * nyA * nyH) give the source block indices and fraction of the
-    d_A interpolation, h_src0/h_src1/h_t (n_wh, ...) those of d_H.
-    det: deterministic follower (beta = inf). Outputs va_out, vh_out, pol_a, pol_h (int16).
+    d_A interpolation, h_src0/h_src1/h_t (n_wh, ...) those of d_H. Outputs va_out, vh_out, pol_a,
+    pol_h (int16: leader action, follower's most likely action).
     """
-    nx, nya, nyh, nv = va_next.shape
-    n_lat = nya * nyh
-    n_wa = a_src0.shape[0]
-    n_wh = h_src0.shape[0]
-    n_aa = m_of.shape[0]
-    n_ah = m_of.shape[1]
-    n_a = n_wa * n_aa
+    nx = va_next.shape[0]
+    nv = va_next.shape[3]
     n_vb = (nv + vblock - 1) // vblock
     for task in prange(nx * n_vb):
-        ix = task // n_vb
-        iv0 = (task - ix * n_vb) * vblock
-        nb = min(vblock, nv - iv0)
-        n_l = nb * n_lat
-        ua = np.empty((n_m, n_l))
-        uh = np.empty((n_m, n_l))
-        # 1) along (x_rel, v_rel), once per distinct da, for the block's lateral slices
-        for b in range(nb):
-            iv = iv0 + b
-            base = b * n_lat
-            for m in range(n_m):
-                jx = lx_j[ix, iv, m]
-                tx = lx_t[ix, iv, m]
-                jv = lv_j[ix, iv, m]
-                tv = lv_t[ix, iv, m]
-                jx1 = min(jx + 1, nx - 1)
-                jv1 = min(jv + 1, nv - 1)
-                w00 = (1.0 - tx) * (1.0 - tv)
-                w01 = (1.0 - tx) * tv
-                w10 = tx * (1.0 - tv)
-                w11 = tx * tv
-                for a in range(nya):
-                    for h in range(nyh):
-                        ua[m, base + a * nyh + h] = (w00 * va_next[jx, a, h, jv] + w01 * va_next[jx, a, h, jv1]
-                                                     + w10 * va_next[jx1, a, h, jv] + w11 * va_next[jx1, a, h, jv1])
-                for a in range(nya):
-                    for h in range(nyh):
-                        uh[m, base + a * nyh + h] = (w00 * vh_next[jx, a, h, jv] + w01 * vh_next[jx, a, h, jv1]
-                                                     + w10 * vh_next[jx1, a, h, jv] + w11 * vh_next[jx1, a, h, jv1])
-        # 2) along d_H, once per (da, w_H)
-        ta = np.empty((n_m, n_wh, n_l))
-        th = np.empty((n_m, n_wh, n_l))
-        for m in range(n_m):
-            for wh in range(n_wh):
-                for li in range(n_l):
-                    t = h_t[wh, li]
-                    ta[m, wh, li] = (1.0 - t) * ua[m, h_src0[wh, li]] + t * ua[m, h_src1[wh, li]]
-                for li in range(n_l):
-                    t = h_t[wh, li]
-                    th[m, wh, li] = (1.0 - t) * uh[m, h_src0[wh, li]] + t * uh[m, h_src1[wh, li]]
-        na = np.empty((n_m, n_wh, n_l))
-        nh = np.empty((n_m, n_wh, n_l))
-        ee = np.empty((n_m, n_wh, n_l))
-        g0 = np.empty((n_m, n_l))
-        ga = np.empty((n_m, n_l))
-        gh = np.empty((n_m, n_l))
-        big = np.empty(n_l)
-        z = np.empty(n_l)
-        sa = np.empty(n_l)
-        sh = np.empty(n_l)
-        qa = np.empty((n_a, n_l))
-        qh = np.empty((n_a, n_l))
-        scale_bits = np.empty(n_l, dtype=np.int64)
-        scale = scale_bits.view(np.float64)
-        for wa in range(n_wa):
-            # 3) along d_A for this w_A: next values for every (da, w_H) and state of the block
-            if nyh >= 4:
-                # the d_A cell depends on (d_A, w_A) only: contiguous d_H rows, no gathers
-                for m in range(n_m):
-                    for wh in range(n_wh):
-                        for b in range(nb):
-                            for a in range(nya):
-                                li0 = b * n_lat + a * nyh
-                                s0 = a_src0[wa, li0]
-                                s1 = a_src1[wa, li0]
-                                t = a_t[wa, li0]
-                                for h in range(nyh):
-                                    na[m, wh, li0 + h] = (1.0 - t) * ta[m, wh, s0 + h] + t * ta[m, wh, s1 + h]
-                                for h in range(nyh):
-                                    nh[m, wh, li0 + h] = (1.0 - t) * th[m, wh, s0 + h] + t * th[m, wh, s1 + h]
-            else:
-                for m in range(n_m):
-                    for wh in range(n_wh):
-                        for li in range(n_l):
-                            t = a_t[wa, li]
-                            na[m, wh, li] = (1.0 - t) * ta[m, wh, a_src0[wa, li]] + t * ta[m, wh, a_src1[wa, li]]
-                        for li in range(n_l):
-                            t = a_t[wa, li]
-                            nh[m, wh, li] = (1.0 - t) * th[m, wh, a_src0[wa, li]] + t * th[m, wh, a_src1[wa, li]]
-            if det:
-                for aa in range(n_aa):
-                    i_a = wa * n_aa + aa
-                    # best response: first follower action (index order) within tie of the best q_H
-                    for li in range(n_l):
-                        z[li] = -np.inf
-                    for wh in range(n_wh):
-                        for ah in range(n_ah):
-                            m = m_of[aa, ah]
-                            c = cw_h[wh] + ca_h[ah]
-                            for li in range(n_l):
-                                z[li] = max(z[li], c + nh[m, wh, li])
-                    for li in range(n_l):
-                        sa[li] = np.nan
-                    for wh in range(n_wh):
-                        for ah in range(n_ah):
-                            m = m_of[aa, ah]
-                            c = cw_h[wh] + ca_h[ah]
-                            for li in range(n_l):
-                                if np.isnan(sa[li]) and c + nh[m, wh, li] >= z[li] - tie:
-                                    sa[li] = na[m, wh, li]
-                                    sh[li] = c + nh[m, wh, li]
-                    for li in range(n_l):
-                        qa[i_a, li] = c_a[i_a] + sa[li]
-                    for li in range(n_l):
-                        qh[i_a, li] = sh[li]
-                continue
-            for li in range(n_l):
-                big[li] = -np.inf
-            for m in range(n_m):
-                for wh in range(n_wh):
-                    for li in range(n_l):
-                        big[li] = max(big[li], nh[m, wh, li])
-            for m in range(n_m):
-                for wh in range(n_wh):
-                    for li in range(n_l):
-                        ee[m, wh, li] = _exp_poly(beta * (nh[m, wh, li] - big[li]), scale_bits, li)
-                    for li in range(n_l):
-                        ee[m, wh, li] *= scale[li] * ew_h[wh]
-            # sums over w_H, shared by all leader accelerations (they differ only through da)
-            for m in range(n_m):
-                for li in range(n_l):
-                    g0[m, li] = 0.0
-                for li in range(n_l):
-                    ga[m, li] = 0.0
-                for li in range(n_l):
-                    gh[m, li] = 0.0
-                for wh in range(n_wh):
-                    for li in range(n_l):
-                        g0[m, li] += ee[m, wh, li]
-                    for li in range(n_l):
-                        ga[m, li] += ee[m, wh, li] * na[m, wh, li]
-                    c = cw_h[wh]
-                    for li in range(n_l):
-                        gh[m, li] += ee[m, wh, li] * (c + nh[m, wh, li])
-            for aa in range(n_aa):
-                i_a = wa * n_aa + aa
-                for li in range(n_l):
-                    z[li] = 0.0
-                for li in range(n_l):
-                    sa[li] = 0.0
-                for li in range(n_l):
-                    sh[li] = 0.0
-                for ah in range(n_ah):
-                    m = m_of[aa, ah]
-                    e = ea_h[ah]
-                    c = ca_h[ah]
-                    for li in range(n_l):
-                        z[li] += e * g0[m, li]
-                    for li in range(n_l):
-                        sa[li] += e * ga[m, li]
-                    for li in range(n_l):
-                        sh[li] += e * (gh[m, li] + c * g0[m, li])
-                for li in range(n_l):
-                    if z[li] < _Z_MIN:
-                        # exact path: this leader action's own maximum (rare; large beta only)
-                        qmax = -np.inf
-                        for wh in range(n_wh):
-                            for ah in range(n_ah):
-                                qmax = max(qmax, cw_h[wh] + ca_h[ah] + nh[m_of[aa, ah], wh, li])
-                        zz = 0.0
-                        s_a = 0.0
-                        s_h = 0.0
-                        for wh in range(n_wh):
-                            for ah in range(n_ah):
-                                m = m_of[aa, ah]
-                                q = cw_h[wh] + ca_h[ah] + nh[m, wh, li]
-                                p = math.exp(beta * (q - qmax))
-                                zz += p
-                                s_a += p * na[m, wh, li]
-                                s_h += p * q
-                        z[li] = zz
-                        sa[li] = s_a
-                        sh[li] = s_h
-                for li in range(n_l):
-                    qa[i_a, li] = c_a[i_a] + sa[li] / z[li]
-                for li in range(n_l):
-                    qh[i_a, li] = sh[li] / z[li]
-        # 4) the leader's choice per state: first action within tie of the best
-        for li in range(n_l):
-            best = -np.inf
-            for i_a in range(n_a):
-                best = max(best, qa[i_a, li])
-            pick = -1
-            for i_a in range(n_a):
-                if pick < 0 and qa[i_a, li] >= best - tie:
-                    pick = i_a
-            b = li // n_lat
-            lat = li - b * n_lat
-            a = lat // nyh
-            h = lat - a * nyh
-            iv = iv0 + b
-            va_out[ix, a, h, iv] = r_a[ix, a, h, iv] + qa[pick, li]
-            vh_out[ix, a, h, iv] = r_h[ix, a, h, iv] + qh[pick, li]
-            pol_a[ix, a, h, iv] = pick
-            # follower's most likely response to a_A*: recompute its q_H exactly as in step 3
-            wa = pick // n_aa
-            aa = pick - wa * n_aa
-            s0 = a_src0[wa, li]
-            s1 = a_src1[wa, li]
-            t = a_t[wa, li]
-            qmax = -np.inf
-            for wh in range(n_wh):
-                for ah in range(n_ah):
-                    m = m_of[aa, ah]
-                    qmax = max(qmax, cw_h[wh] + ca_h[ah] + ((1.0 - t) * th[m, wh, s0] + t * th[m, wh, s1]))
-            ph = -1
-            for wh in range(n_wh):
-                for ah in range(n_ah):
-                    m = m_of[aa, ah]
-                    q = cw_h[wh] + ca_h[ah] + ((1.0 - t) * th[m, wh, s0] + t * th[m, wh, s1])
-                    if ph < 0 and q >= qmax - tie:
-                        ph = wh * n_ah + ah
-            pol_h[ix, a, h, iv] = ph
+        # (prange's index is unsigned inside the gufunc: cast, or the task compiles twice)
+        _task_soft(np.int64(task), n_vb, vblock, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h, ew_h, ea_h,
+                   lx_j, lx_t, lv_j, lv_t, m_of, n_m, a_src0, a_src1, a_t, h_src0, h_src1, h_t,
+                   beta, tie, va_out, vh_out, pol_a, pol_h)
+
+
+@njit(cache=True, parallel=True)
+def _backup_det(va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h,
+                lx_j, lx_t, lv_j, lv_t, m_of, n_m, vblock,
+                a_src0, a_src1, a_t, h_src0, h_src1, h_t,
+                tie, va_out, vh_out, pol_a, pol_h):
+    """As :func:`_backup_soft` for the deterministic follower (beta = inf)."""
+    nx = va_next.shape[0]
+    nv = va_next.shape[3]
+    n_vb = (nv + vblock - 1) // vblock
+    for task in prange(nx * n_vb):
+        _task_det(np.int64(task), n_vb, vblock, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h,
+                  lx_j, lx_t, lv_j, lv_t, m_of, n_m, a_src0, a_src1, a_t, h_src0, h_src1, h_t,
+                  tie, va_out, vh_out, pol_a, pol_h)
