@@ -7,11 +7,15 @@ policy's parameters (SI units, suffixed). Adding a driver = one model here + one
 
 from __future__ import annotations
 
-from typing import Annotated, Literal, Union, get_args
+from typing import Annotated, Any, Literal, Union, get_args
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
-from .base import Seq, Strict
+from . import strategic as _strategic
+from . import tactical as _tactical
+from .base import ConfigError, Seq, Strict
+from .strategic import StrategicConfig
+from .tactical import TacticalConfig
 
 
 class ConstantDriver(Strict):
@@ -74,19 +78,10 @@ class SumoDriver(Strict):
     lane_changing: bool = True
 
 
-# --- planning egos and model-driven humans (issue 4: tactical/, policies/planners.py, humans.py) ---
-from typing import Any as _Any  # noqa: E402
-
-from pydantic import field_validator as _field_validator  # noqa: E402
-
-from . import strategic as _strategic  # noqa: E402
-from . import tactical as _tactical  # noqa: E402
-from .base import ConfigError as _ConfigError  # noqa: E402
-from .strategic import StrategicConfig  # noqa: E402
-from .tactical import TacticalConfig  # noqa: E402
+# --- planning egos and model-driven humans (tactical/, policies/planners.py, policies/humans.py) ---
 
 
-def _from_preset_mapping(module, value: _Any) -> _Any:
+def _from_preset_mapping(module, value: Any) -> Any:
     """``{preset: NAME, key: value}`` -> the preset's data with those keys merged in (validated
     afterwards as the section's model, so errors keep their full key path); else unchanged."""
     if not (isinstance(value, dict) and "preset" in value):
@@ -97,7 +92,7 @@ def _from_preset_mapping(module, value: _Any) -> _Any:
         raise ValueError(f"preset: unknown preset {name!r}; expected one of {sorted(module.PRESETS)}")
     try:
         return module._deep_merge(module.PRESETS[name](), rest, "")
-    except _ConfigError as exc:
+    except ConfigError as exc:
         raise ValueError(f"{exc.key}: {exc.message}") from None
 
 
@@ -109,9 +104,9 @@ class _PlannerDriver(Strict):
     tactical: TacticalConfig | None = None
     human: str | None = None
 
-    @_field_validator("tactical", mode="before")
+    @field_validator("tactical", mode="before")
     @classmethod
-    def _tactical_preset(cls, v: _Any) -> _Any:
+    def _tactical_preset(cls, v: Any) -> Any:
         return _from_preset_mapping(_tactical, v)
 
 
@@ -133,16 +128,16 @@ class _HierarchicalDriver(_PlannerDriver):
 
     strategic: StrategicConfig | None = None
 
-    @_field_validator("strategic", mode="before")
+    @field_validator("strategic", mode="before")
     @classmethod
-    def _strategic_preset(cls, v: _Any) -> _Any:
+    def _strategic_preset(cls, v: Any) -> Any:
         return _from_preset_mapping(_strategic, v)
 
 
 class Hierarchical3DDriver(_HierarchicalDriver):
     type: Literal["hierarchical_3d"]
 
-    @_field_validator("strategic", mode="after")
+    @field_validator("strategic", mode="after")
     @classmethod
     def _dim(cls, v: StrategicConfig | None) -> StrategicConfig | None:
         if v is not None and v.dim != 3:
@@ -153,7 +148,7 @@ class Hierarchical3DDriver(_HierarchicalDriver):
 class Hierarchical4DDriver(_HierarchicalDriver):
     type: Literal["hierarchical_4d"]
 
-    @_field_validator("strategic", mode="after")
+    @field_validator("strategic", mode="after")
     @classmethod
     def _dim(cls, v: StrategicConfig | None) -> StrategicConfig | None:
         if v is not None and v.dim != 4:
@@ -168,9 +163,9 @@ class OptimizerHumanDriver(Strict):
     type: Literal["optimizer"]
     tactical: TacticalConfig | None = None
 
-    @_field_validator("tactical", mode="before")
+    @field_validator("tactical", mode="before")
     @classmethod
-    def _tactical_preset(cls, v: _Any) -> _Any:
+    def _tactical_preset(cls, v: Any) -> Any:
         return _from_preset_mapping(_tactical, v)
 
 
@@ -191,9 +186,9 @@ class BoltzmannHumanDriver(Strict):
     accel_time_constant_s: float = Field(default=0.3, gt=0.0, le=10.0)
     lateral_time_constant_s: float = Field(default=0.3, gt=0.0, le=10.0)
 
-    @_field_validator("strategic", mode="before")
+    @field_validator("strategic", mode="before")
     @classmethod
-    def _strategic_preset(cls, v: _Any) -> _Any:
+    def _strategic_preset(cls, v: Any) -> Any:
         return _from_preset_mapping(_strategic, v)
 
 
