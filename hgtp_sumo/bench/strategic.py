@@ -5,6 +5,8 @@ Figures:
 - ``compile_cold_s``: in a fresh Python process with an empty ``NUMBA_CACHE_DIR``, the wall time of
   the first tiny 3D solve plus the first value/gradient query (numba compiles the backup kernel
   and the interpolation). Target <= 15 s.
+- ``compile_cold_cpu_s``: the CPU time of the same (less disturbed by other processes on a shared
+  machine than the wall time).
 - ``compile_warm_s``: the same in a fresh process with the normal (warm) numba cache: loading the
   cached machine code. Target ~ 0.
 - ``solve_3d_paper_s``: median warm wall time of the backward pass of the ``paper_3d`` preset
@@ -35,21 +37,25 @@ from hgtp_sumo.strategic.solve import solve
 cfg = StrategicConfig.preset("paper_3d", x_rel_axis={"n": 5}, d_leader_axis={"n": 3}, v_rel_axis={"n": 3},
                              horizon_steps=1)
 t1 = time.perf_counter()
+c1 = time.process_time()
 table = solve(cfg)
 table.value_grad(np.zeros(3))
 t2 = time.perf_counter()
-print(f"{t2 - t1:.6f}")
+c2 = time.process_time()
+print(f"{t2 - t1:.6f} {c2 - c1:.6f}")
 """
 
 
-def _child_compile_s(cache_dir: str | None) -> float:
+def _child_compile_s(cache_dir: str | None) -> tuple[float, float]:
+    """(wall, cpu) seconds of the first solve + look-up in a fresh process."""
     env = dict(os.environ)
     if cache_dir is not None:
         env["NUMBA_CACHE_DIR"] = cache_dir
     out = subprocess.run([sys.executable, "-c", _CHILD], env=env, capture_output=True, text=True, timeout=600)
     if out.returncode != 0:
         raise RuntimeError(f"compile benchmark child failed: {out.stderr.strip()[-400:]}")
-    return float(out.stdout.strip().splitlines()[-1])
+    wall, cpu = out.stdout.strip().splitlines()[-1].split()
+    return float(wall), float(cpu)
 
 
 def _solve_times(preset: str, repeats: int) -> tuple[float, float]:
@@ -70,13 +76,13 @@ def _solve_times(preset: str, repeats: int) -> tuple[float, float]:
 def run(args) -> list[Figure]:
     """Measure and return the figures listed in the module docstring."""
     with tempfile.TemporaryDirectory(prefix="hgtp_numba_cold_") as cold:
-        cold_s = _child_compile_s(cold)
-    warm_s = _child_compile_s(None)  # the normal cache, filled by the previous call's twin below
-    t3, e3 = _solve_times("paper_3d", 7)
+        cold_s, cold_cpu_s = _child_compile_s(cold)
+    t3, e3 = _solve_times("paper_3d", 7)  # also fills the normal numba cache if it was empty
     t4, e4 = _solve_times("paper_4d", 3)
-    warm_s = min(warm_s, _child_compile_s(None))  # now surely warm
+    warm_s = _child_compile_s(None)[0]
     figs = [
         Figure("compile_cold_s", cold_s, "s"),
+        Figure("compile_cold_cpu_s", cold_cpu_s, "s"),
         Figure("compile_warm_s", warm_s, "s"),
         Figure("solve_3d_paper_s", t3, "s"),
         Figure("solve_4d_paper_s", t4, "s"),
