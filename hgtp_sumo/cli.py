@@ -88,7 +88,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     if args.workers < 1:
         raise UserError("--workers must be >= 1")
     out = Path(args.out) if args.out else Path("out") / ("reproduce-quick" if args.quick else "reproduce")
-    result = reproduce(out, quick=args.quick, workers=args.workers)
+    result = reproduce(out, quick=args.quick, workers=args.workers, resume=args.resume)
     print(f"report: {result.report}")
     print(f"wall: {result.wall_s:.1f} s; rows disagreeing with the paper or failed: {result.disagreements}")
     return 0 if all(r.status == "ok" for r in result.results) else 1
@@ -188,6 +188,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="fewer beta values, no GIFs (<= 10 min on 2 cores)")
     p.add_argument("--out", default=None, help="output folder (default: out/reproduce or out/reproduce-quick)")
     p.add_argument("--workers", type=int, default=2, help="parallel runs (default: 2)")
+    p.add_argument("--resume", action="store_true", help="keep finished runs in --out, run the rest, rewrite the report")
     p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("bench", help="benchmarks; print 'name: value unit' lines")

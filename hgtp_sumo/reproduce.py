@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from .metrics.outcomes import (
-    PAPER, Expectation, Outcome, Verdict, beta_expectation, check, classify, describe, switch_beta, track_from_log,
+    PAPER, BetaSwitch, Expectation, Outcome, Verdict, beta_expectation, check, classify, describe, switch_beta, track_from_log,
     ACCEL_MIN_MPS, BRAKE_AFTER_PEAK_MPS, CLOSE_IN_MIN_M, HARD_BRAKE_MPS2, MERGE_ATTEMPT_LATERAL_M,
 )
 
@@ -76,21 +76,26 @@ NOTES: dict[str, str] = {
     "matrix/overtaking/tactical_long": _TL_INITS,
     "slow_human/overtaking_slow_human/tactical_long": _TL_INITS,
     "matrix/overtaking/hierarchical_4d": (
-        "the 4D AV closes in behind expecting the human to yield (the Boltzmann model gives her lane change "
-        "some probability); against the `optimizer` human, who does not yield, ours keeps waiting instead of "
-        "switching to the pass within 15 s -- see the beta sweep. The 4D grid is coarse (12 lateral cells, "
-        "v_rel in +-11 m/s) and the outcome is sensitive to the tactical solver: it changed while the "
-        "tactical code was being revised on this commit range. Worth a look by the strategic/tactical owners."),
+        "the 4D AV closes in behind (its Boltzmann model of the human gives her moving over some probability) "
+        "and then, against the `optimizer` human who does not yield, keeps waiting instead of switching to the "
+        "pass within 15 s. This outcome is fragile: up to commit 25d1464 the same case overtook (out 3.8 s, "
+        "back 6.7 s, 33 m ahead); commit 5a5e3ff (tactical/dynamics 'allocation-free objective workspace', a "
+        "speed-up) is not bit-identical -- it also moves hierarchical_3d's merge back on the overtaking from "
+        "5.41 s to 5.38 s -- and that small numerical change flips this case to waiting. In the beta sweep" neighbouring betas take her lane or overtake while beta = 1 waits. The 4D grid is "
+        "coarse (12 lateral cells, v_rel within +-11 m/s), so small changes in the tactical optimum flip the "
+        "terminal-value ranking of waiting vs passing. Reported to the strategic/tactical owners."),
     "beta/overtaking/hierarchical_4d": (
-        "same as the 4D overtaking row: the 4D AV waits behind for a yield that the optimizer human never "
-        "gives, at every beta tried up to the one where it switches (if any)."),
+        "see the 4D overtaking row: at beta = 1 the 4D AV waits behind for a yield the optimizer human never "
+        "gives; the sweep is not monotone in beta (see its summary line), which points at the fragile "
+        "wait-vs-pass ranking rather than at the rationality model itself."),
     "influence/hard_merge/hierarchical_3d": (
         "with the influence term ours still waits until it has passed before moving over, but then cuts in "
         "much closer (see its min gap) -- the paper's aggressive behaviour shows up as a near miss rather "
         "than an early merge attempt. Our influence term uses the exact response Jacobian of the human's "
         "best response at the IBR solution; the authors' (Theano, nested) form may weight it differently."),
     "influence/hard_merge/hierarchical_4d": (
-        "see the 3D influence row; the 4D AV with influence behaves differently from the 3D one."),
+        "see the 3D influence row; with influence the 4D AV moves over while still behind and the human "
+        "moves to the right lane to let it in."),
 }
 
 
@@ -172,6 +177,16 @@ class CaseResult:
 
 
 @dataclass(frozen=True)
+class CaseRuns:
+    """What :func:`run_cases` returns: ``results`` by case key, the batch's wall time [s] and how
+    many runs were kept from an earlier batch (``resume``)."""
+
+    results: dict[str, CaseResult]
+    batch_wall_s: float
+    kept: int
+
+
+@dataclass(frozen=True)
 class ReproduceResult:
     out_dir: Path
     report: Path
@@ -179,7 +194,7 @@ class ReproduceResult:
     wall_s: float
     batch_wall_s: float
     disagreements: int
-    switch: tuple[float | None, float | None]
+    switch: BetaSwitch
 
 
 def _sweep(case_list: tuple[Case, ...], out_dir: Path, quick: bool):
@@ -292,9 +307,10 @@ def value_snapshots(run_dir: Path, outcome: Outcome, path: Path) -> Path:
 
 # ------------------------------------------------------------------------------ orchestration
 def run_cases(case_list: tuple[Case, ...], out_dir: Path | str, *, workers: int = 2, progress: bool = True,
-              quick: bool = False) -> tuple[dict[str, CaseResult], float]:
+              quick: bool = False, resume: bool = False) -> "CaseRuns":
     """Run ``case_list`` with :func:`hgtp_sumo.batch.run_batch` into ``out_dir/runs/`` (identical
-    runs once) and classify each; returns ``({case.key: CaseResult}, batch wall time [s])``."""
+    runs once) and classify each; returns the :class:`CaseRuns`.
+    ``resume`` keeps runs already finished in ``out_dir`` (see :func:`hgtp_sumo.batch.run_batch`)."""
     from .batch import run_batch
 
     out = Path(out_dir)
@@ -302,28 +318,30 @@ def run_cases(case_list: tuple[Case, ...], out_dir: Path | str, *, workers: int 
     sweep, names = _sweep(case_list, out, quick)
     if progress:
         print(f"reproduce: {len(case_list)} cases, {len(sweep.runs)} runs, {workers} workers -> {out}", flush=True)
-    batch = run_batch(sweep, out, workers=workers, progress=progress)
+    batch = run_batch(sweep, out, workers=workers, progress=progress, resume=resume)
     rows = {r["run_name"]: r for r in batch.rows}
     results: dict[str, CaseResult] = {}
     # Tactical first: the easy-merge "sooner than tactical" check needs its merge time.
     for c in sorted(case_list, key=lambda c: c.ego != "tactical"):
         rn = names[c.key]
         results[c.key] = _evaluate(c, out / "runs" / rn, rows[rn], results)
-    return results, batch.wall_s
+    return CaseRuns(results, batch.wall_s, batch.skipped)
 
 
 def reproduce(out_dir: Path | str, *, quick: bool = False, workers: int = 2, progress: bool = True,
-              gifs: bool | None = None) -> ReproduceResult:
+              gifs: bool | None = None, resume: bool = False) -> ReproduceResult:
     """Run every case of :func:`cases` into ``out_dir/runs/`` and write ``out_dir/report.md``.
 
-    ``gifs`` (default: not ``quick``) animates the runs of :data:`GIF_CASES`. Returns the
+    ``gifs`` (default: not ``quick``) animates the runs of :data:`GIF_CASES`; ``resume`` keeps the
+    runs already finished in ``out_dir`` (same configs) and only re-draws and re-writes. Returns the
     :class:`ReproduceResult`; runs that fail are reported as such, never raised."""
     from .run import plot_run
 
     t0 = time.perf_counter()
     out = Path(out_dir)
     case_list = cases(quick)
-    results, batch_wall = run_cases(case_list, out, workers=workers, progress=progress, quick=quick)
+    runs = run_cases(case_list, out, workers=workers, progress=progress, quick=quick, resume=resume)
+    results, batch_wall = runs.results, runs.batch_wall_s
     ordered = tuple(results[c.key] for c in case_list)
 
     fig_dir = out / "figures"
@@ -350,7 +368,7 @@ def reproduce(out_dir: Path | str, *, quick: bool = False, workers: int = 2, pro
     wall = time.perf_counter() - t0
     report = out / "report.md"
     text = render_report(ordered, snapshots, gif_paths, switch, out, quick=quick, wall_s=wall,
-                         batch_wall_s=batch_wall, workers=workers)
+                         batch_wall_s=batch_wall, workers=workers, kept=runs.kept)
     from .outputs import write_json_atomic, write_text_atomic
 
     write_text_atomic(report, text)
@@ -417,9 +435,28 @@ _HEADER = ("| scenario | AV | human | outcome (ours) | paper expects | ✔/✘ |
            "replan p95 [ms] | fallbacks | trajectory |\n|" + "---|" * 17)
 
 
+def _beta_summary(rows: list[CaseResult], sw: BetaSwitch) -> str:
+    seq = ", ".join(f"{r.case.beta:g}: {r.outcome.label if r.outcome else r.status}" for r in
+                    sorted(rows, key=lambda r: r.case.beta))
+    parts = [f"Outcome by beta — {seq}.\n"]
+    if sw.first_not_behind is None:
+        parts.append(f"**No beta tried leaves the position behind the human** (largest tried: {sw.last_behind:g}).")
+    else:
+        lo = f"beta = {sw.last_behind:g} (stays behind)" if sw.last_behind is not None else "the smallest beta tried"
+        parts.append(f"**Behaviour switches between {lo} and beta = {sw.first_not_behind:g} (does not stay behind).**")
+        if not sw.monotone:
+            parts.append(" **Not monotone:** some larger beta stays behind again.")
+        if sw.first_overtake is not None:
+            parts.append(f" Smallest beta that overtakes (lane change, pass, back in her lane): {sw.first_overtake:g}.")
+        else:
+            parts.append(" No beta tried overtakes in the paper's sense (lane change, pass, back in her lane).")
+    parts.append(" Paper: beta = 1 overtakes, beta < 0.3 stays behind.\n")
+    return "".join(parts)
+
+
 def render_report(results: tuple[CaseResult, ...], snapshots: dict[str, Path], gifs: dict[str, Path],
-                  switch: tuple[float | None, float | None], out: Path, *, quick: bool, wall_s: float,
-                  batch_wall_s: float, workers: int) -> str:
+                  switch: BetaSwitch, out: Path, *, quick: bool, wall_s: float,
+                  batch_wall_s: float, workers: int, kept: int = 0) -> str:
     """The text of ``report.md`` (markdown; links relative to ``out``)."""
     by_study: dict[str, list[CaseResult]] = {}
     for r in results:
@@ -435,7 +472,9 @@ def render_report(results: tuple[CaseResult, ...], snapshots: dict[str, Path], g
     L: list[str] = []
     L.append("# Reproducing Fisac et al. (ICRA 2019) in SUMO\n")
     L.append(f"Mode: **{'quick' if quick else 'full'}**; {len(results)} cases; wall time **{wall_s:.0f} s** "
-             f"(runs {batch_wall_s:.0f} s with {workers} workers); commit `{commit}`; load average at the end "
+             f"(runs {batch_wall_s:.0f} s with {workers} workers"
+             + (f"; {kept} runs kept from an earlier run (--resume), so this is not the full wall time" if kept else "")
+             + f"); commit `{commit}`; load average at the end "
              f"{load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f}.\n")
     L.append(f"Agreement with the paper: **{n_ok} of {len(checked)}** checked rows ✔; rows without a statement "
              "in the paper are marked —; the diagnostics table (modified planners) is not counted. Scenario files are the authors' starts, unmodified "
@@ -467,14 +506,7 @@ def render_report(results: tuple[CaseResult, ...], snapshots: dict[str, Path], g
             continue
         L.append(f"\n## {title}\n")
         if study == "beta":
-            lo, hi = switch
-            if hi is None:
-                L.append(f"No beta in the sweep overtakes (largest tried: {lo}).\n")
-            elif lo is None:
-                L.append(f"Every beta from {hi:g} up overtakes; no tried beta below it stays behind.\n")
-            else:
-                L.append(f"**Behaviour switches between beta = {lo:g} (stays behind / does not end ahead) and "
-                         f"beta = {hi:g} (ends ahead).** Paper: beta = 1 overtakes, beta < 0.3 stays behind.\n")
+            L.append(_beta_summary(rows, switch))
         L.append(_HEADER)
         for r in rows:
             L.append(_row(r, out))

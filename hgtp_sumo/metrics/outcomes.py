@@ -425,14 +425,28 @@ def beta_expectation(beta: float) -> Expectation | None:
     return None
 
 
-def switch_beta(results: list[tuple[float, Outcome]]) -> tuple[float | None, float | None]:
-    """Where the beta sweep's behaviour switches: ``(largest beta that stays behind below the
-    smallest beta that ends ahead, that smallest beta)``; None where there is no such beta.
-    ``results``: ``(beta, outcome)`` pairs in any order."""
+@dataclass(frozen=True)
+class BetaSwitch:
+    """Where a beta sweep's behaviour changes (betas in the sweep's units, None: no such beta).
+
+    ``last_behind``: the largest beta below ``first_not_behind`` (all of which stay behind);
+    ``first_not_behind``: the smallest beta that does not stay behind; ``first_overtake``: the
+    smallest beta that overtakes or ends ahead in her lane; ``monotone``: every beta above
+    ``first_not_behind`` also does not stay behind."""
+
+    last_behind: float | None
+    first_not_behind: float | None
+    first_overtake: float | None
+    monotone: bool
+
+
+def switch_beta(results: list[tuple[float, Outcome]]) -> BetaSwitch:
+    """Summarise a beta sweep; ``results``: ``(beta, outcome)`` pairs in any order."""
     pts = sorted(results, key=lambda p: p[0])
-    ahead = [b for b, o in pts if o.kind in _AHEAD]
-    if not ahead:
-        return (pts[-1][0] if pts else None), None
-    first = min(ahead)
-    below = [b for b, o in pts if b < first and o.kind not in _AHEAD]
-    return (max(below) if below else None), first
+    not_behind = [b for b, o in pts if o.kind != "stayed_behind"]
+    over = [b for b, o in pts if o.kind in _AHEAD]
+    first = min(not_behind) if not_behind else None
+    below = [b for b, _ in pts if first is not None and b < first]
+    last = max(below) if below else (pts[-1][0] if (pts and first is None) else None)
+    monotone = first is None or all(o.kind != "stayed_behind" for b, o in pts if b >= first)
+    return BetaSwitch(last, first, min(over) if over else None, monotone)

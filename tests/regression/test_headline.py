@@ -34,6 +34,7 @@ from pathlib import Path
 
 import pytest
 
+from hgtp_sumo.metrics.outcomes import BetaSwitch
 from hgtp_sumo.reproduce import CaseResult, matrix_case, render_report, run_cases
 
 GOLDEN = Path(__file__).with_name("golden.json")
@@ -67,7 +68,7 @@ def _key(scenario: str, ego: str) -> str:
 def results(tmp_path_factory) -> dict[str, CaseResult]:
     case_list = tuple(matrix_case(s, e) for s, e in HEADLINE)
     out = tmp_path_factory.mktemp("regression")
-    res, _ = run_cases(case_list, out, workers=2, progress=False)
+    res = run_cases(case_list, out, workers=2, progress=False).results
     by_key = {_key(c.scenario, c.ego): res[c.key] for c in case_list}
     if REFRESH:
         GOLDEN.write_text(json.dumps({k: _golden_entry(r) for k, r in sorted(by_key.items())}, indent=2) + "\n")
@@ -134,7 +135,7 @@ def test_golden_metrics(results, scenario, ego):
 def test_report_renders_the_regression_rows(results, tmp_path):
     """The report of these runs has one row per run, the paper's expectation and a mark beside it."""
     rows = tuple(results[_key(s, e)] for s, e in HEADLINE)
-    text = render_report(rows, {}, {}, (None, None), rows[0].run_dir.parents[1], quick=True,
+    text = render_report(rows, {}, {}, BetaSwitch(None, None, None, True), rows[0].run_dir.parents[1], quick=True,
                          wall_s=1.0, batch_wall_s=1.0, workers=2)
     table = [line for line in text.splitlines() if line.startswith("| hard_merge") or line.startswith("| overtaking")]
     assert len(table) == 4

@@ -134,9 +134,15 @@ def test_beta_expectations_and_switch():
     hum_s = 200 + 32 * T
     behind = classify(metrics(False), track(180.1 + 32 * T, LEFT, hum_s))
     ahead = classify(metrics(True, (2.0, 6.0)), track(180.1 + 35 * T, LEFT, hum_s))
-    assert switch_beta([(1.0, ahead), (0.1, behind), (0.5, ahead), (0.3, behind)]) == (0.3, 0.5)
-    assert switch_beta([(0.1, behind), (1.0, behind)]) == (1.0, None)
-    assert switch_beta([(0.1, ahead), (1.0, ahead)]) == (None, 0.1)
+    sw = switch_beta([(1.0, ahead), (0.1, behind), (0.5, ahead), (0.3, behind)])
+    assert (sw.last_behind, sw.first_not_behind, sw.first_overtake, sw.monotone) == (0.3, 0.5, 0.5, True)
+    sw = switch_beta([(0.1, behind), (1.0, behind)])
+    assert (sw.last_behind, sw.first_not_behind, sw.first_overtake) == (1.0, None, None)
+    sw = switch_beta([(0.1, ahead), (1.0, ahead)])
+    assert (sw.last_behind, sw.first_not_behind, sw.first_overtake) == (None, 0.1, 0.1)
+    # Non-monotone: 0.5 ends ahead, 1.0 stays behind again, 2.0 ahead.
+    sw = switch_beta([(0.1, behind), (0.5, ahead), (1.0, behind), (2.0, ahead)])
+    assert (sw.last_behind, sw.first_not_behind, sw.monotone) == (0.1, 0.5, False)
 
 
 def test_track_shapes_are_checked():
