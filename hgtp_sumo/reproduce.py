@@ -81,7 +81,7 @@ NOTES: dict[str, str] = {
         "pass within 15 s. This outcome is fragile: up to commit 25d1464 the same case overtook (out 3.8 s, "
         "back 6.7 s, 33 m ahead); commit 5a5e3ff (tactical/dynamics 'allocation-free objective workspace', a "
         "speed-up) is not bit-identical -- it also moves hierarchical_3d's merge back on the overtaking from "
-        "5.41 s to 5.38 s -- and that small numerical change flips this case to waiting. In the beta sweep" neighbouring betas take her lane or overtake while beta = 1 waits. The 4D grid is "
+        "5.41 s to 5.38 s -- and that small numerical change flips this case to waiting. In the beta sweep neighbouring betas take her lane or overtake while beta = 1 waits. The 4D grid is "
         "coarse (12 lateral cells, v_rel within +-11 m/s), so small changes in the tactical optimum flip the "
         "terminal-value ranking of waiting vs passing. Reported to the strategic/tactical owners."),
     "beta/overtaking/hierarchical_4d": (
