@@ -84,6 +84,10 @@ def _longitudinal(va_next, vh_next, lx_j, lx_t, lv_j, lv_t, ix, iv0, nb, h_src0,
     n_wh = h_src0.shape[0]
     ua = np.empty((n_m, n_l))
     uh = np.empty((n_m, n_l))
+    # flat C-order views: lateral index l = iyA * nyH + iyH sits at stride nv, so the whole
+    # lateral slice of one (x_rel, v_rel) node is one strided run (cheap index arithmetic)
+    vaf = va_next.reshape(-1)
+    vhf = vh_next.reshape(-1)
     for b in range(nb):
         iv = iv0 + b
         base = b * n_lat
@@ -93,17 +97,21 @@ def _longitudinal(va_next, vh_next, lx_j, lx_t, lv_j, lv_t, ix, iv0, nb, h_src0,
             jv = lv_j[ix, iv, m]
             tv = lv_t[ix, iv, m]
             jx1 = min(jx + 1, nx - 1)
-            jv1 = min(jv + 1, nv - 1)
+            dv = min(jv + 1, nv - 1) - jv
             w00 = (1.0 - tx) * (1.0 - tv)
             w01 = (1.0 - tx) * tv
             w10 = tx * (1.0 - tv)
             w11 = tx * tv
-            for a in range(nya):
-                for h in range(nyh):
-                    ua[m, base + a * nyh + h] = (w00 * va_next[jx, a, h, jv] + w01 * va_next[jx, a, h, jv1]
-                                                 + w10 * va_next[jx1, a, h, jv] + w11 * va_next[jx1, a, h, jv1])
-                    uh[m, base + a * nyh + h] = (w00 * vh_next[jx, a, h, jv] + w01 * vh_next[jx, a, h, jv1]
-                                                 + w10 * vh_next[jx1, a, h, jv] + w11 * vh_next[jx1, a, h, jv1])
+            o0 = jx * n_lat * nv + jv
+            o1 = jx1 * n_lat * nv + jv
+            for l in range(n_lat):
+                k0 = o0 + l * nv
+                k1 = o1 + l * nv
+                ua[m, base + l] = w00 * vaf[k0] + w01 * vaf[k0 + dv] + w10 * vaf[k1] + w11 * vaf[k1 + dv]
+            for l in range(n_lat):
+                k0 = o0 + l * nv
+                k1 = o1 + l * nv
+                uh[m, base + l] = w00 * vhf[k0] + w01 * vhf[k0 + dv] + w10 * vhf[k1] + w11 * vhf[k1 + dv]
     ta = np.empty((n_m, n_wh, n_l))
     th = np.empty((n_m, n_wh, n_l))
     for m in range(n_m):
