@@ -286,7 +286,8 @@ def value_snapshots(run_dir: Path, outcome: Outcome, path: Path) -> Path:
     e, h = log.index(log.ego_id), 1 if log.index(log.ego_id) == 0 else 0
     times = _snapshot_times(outcome, float(log.time_s[-1]))
     steps = [int(np.argmin(np.abs(log.time_s - t))) for t in times]
-    xs = np.linspace(-40.0, 40.0, 161)
+    # The table's own x_rel domain (beyond it the value is the clamped edge value).
+    xs = np.linspace(float(table.lo[0]), float(table.hi[0]), 161)
     c, w = np.asarray(log.lane_centers_m), np.asarray(log.lane_widths_m)
     ds = np.linspace(c[0] - 0.5 * w[0], c[-1] + 0.5 * w[-1], 49)
     X, Dm = np.meshgrid(xs, ds, indexing="xy")

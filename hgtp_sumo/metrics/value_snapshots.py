@@ -5,7 +5,7 @@ v_rel)`` on a mesh of *candidate ego positions* ``(s, d)`` around the human -- `
 the human's ``d_H(t)`` and the actual ``v_rel(t) = v_A(t) - v_H(t)`` held fixed -- and passes plain
 arrays here (the metrics layer does not import ``strategic/``). Each panel is a heatmap of
 ``V`` over ``s`` (horizontal) and ``d`` (vertical) with lane lines, road edges, and both cars'
-footprints to scale at their logged poses. matplotlib via ``Figure`` + ``FigureCanvasAgg`` (no
+footprints to scale at their logged poses (a car outside the window is named at its edge). matplotlib via ``Figure`` + ``FigureCanvasAgg`` (no
 pyplot, no global backend switch), imported inside the function.
 """
 
@@ -91,7 +91,14 @@ def plot_value_snapshots(
                                            (ego[k], (lengths_m[0], widths_m[0]), "tab:red", "AV")):
             if not np.all(np.isfinite(state)):
                 continue
-            poly = _footprint(state[S] - s_h, state[D], state[HEADING], L, W)
+            x = state[S] - s_h
+            if not xs[0] <= x <= xs[-1]:  # outside the drawn window: say where it is
+                edge = xs[-1] if x > xs[-1] else xs[0]
+                ax.annotate(f"{name} at {x:+.0f} m", xy=(edge, state[D]), color=color, fontsize=8, zorder=4,
+                            ha="right" if x > xs[-1] else "left", va="center",
+                            bbox=dict(boxstyle="round", fc="white", ec=color, alpha=0.85))
+                continue
+            poly = _footprint(x, state[D], state[HEADING], L, W)
             ax.add_patch(Polygon(poly, closed=True, fc=color, ec="white", lw=1.2, zorder=3, label=name))
         ax.set_xlim(xs[0], xs[-1])
         ax.set_ylim(min(ds[0], lo - 0.3), max(ds[-1], hi + 0.3))

@@ -40,7 +40,7 @@ def test_overrides_keep_the_authors_starts():
 def test_value_snapshots_png(tmp_path):
     xs, ds = np.linspace(-40, 40, 81), np.linspace(-1.85, 5.55, 21)
     vals = np.add.outer(np.zeros(2), np.add.outer(ds, xs))  # (2, nd, ns)
-    ego = np.array([[180.0, 3.7, 0.0, 32.0], [205.0, 0.0, 0.02, 36.0]])
+    ego = np.array([[180.0, 3.7, 0.0, 32.0], [260.0, 0.0, 0.02, 36.0]])  # 2nd: outside the window
     hum = np.array([[200.0, 3.7, 0.0, 32.0], [210.0, 3.7, 0.0, 32.0]])
     out = plot_value_snapshots(tmp_path / "v.png", [0.0, 3.0], xs, ds, vals, ego, hum, (4.5, 4.5), (1.8, 1.8),
                                (0.0, 3.7), (3.7, 3.7), title="test")
