@@ -46,7 +46,7 @@ _KEEP_ON_RESUME = ("ok", "failed")
 RESULT_COLUMNS: tuple[str, ...] = (
     "index", "run_name", "scenario", "ego_driver", "human_driver", "seed", "overrides", "status", "reason",
     "success", "collision", "min_gap_m", "min_ttc_s", "final_lead_m", "ego_replan_p95_ms",
-    "fallbacks", "trajectory_hash", "wall_s",
+    "fallback_count", "trajectory_hash", "wall_s",
 )
 
 

@@ -74,7 +74,12 @@ def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None)
     write_text_atomic(run_dir / "config.resolved.yaml", scenario.resolved_yaml())
     want_fcd = cfg.outputs.fcd if fcd is None else fcd
     log = run_episode(scenario, policies, fcd_path=(run_dir / "fcd.xml") if want_fcd else None)
-    metrics = compute(log, cfg.success).to_dict()
+    if len(log.time_s):
+        metrics = compute(log, cfg.success).to_dict()
+    else:  # failed before the first observation (e.g. SUMO refused an insertion): nothing to measure
+        metrics = {"scenario_name": cfg.name, "config_hash": scenario.config_hash, "seed": cfg.simulation.seed,
+                   "status": log.status, "reason": log.reason, "n_steps": 0, "success": False,
+                   "success_reason": "the episode never started"}
     wall = time.perf_counter() - t0
     metrics["wall_s"] = wall
     metrics["trajectory_hash"] = log.trajectory_hash()
@@ -84,7 +89,7 @@ def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None)
     save_episode(log, run_dir / "episode.npz")
     write_text_atomic(run_dir / "trajectory.csv", trajectory_csv(log))
     write_json_atomic(run_dir / "metrics.json", metrics)
-    if cfg.outputs.plot:
+    if cfg.outputs.plot and len(log.time_s):
         plot_log(log, run_dir)
     return RunResult(
         run_dir=run_dir,

@@ -178,9 +178,18 @@ def _check_against_road(cfg: ScenarioConfig, road: Road, source: Path) -> None:
                 f"{road.length_m - cfg.simulation.end_margin_m - 0.5 * v.length_m:.2f}] m (got {st.s_m})",
             )
         drv = v.driver
-        if isinstance(drv, SumoDriver) and st.speed_mps > drv.max_speed_mps:
-            raise ConfigError(source, f"{key}.start.speed_mps",
-                              f"a SUMO-driven vehicle cannot start above its driver.max_speed_mps ({drv.max_speed_mps}) (got {st.speed_mps})")
+        if isinstance(drv, SumoDriver):
+            # SUMO refuses a departure above the vehicle's own top speed on that lane:
+            # min(maxSpeed, speedFactor * lane limit), speedFactor = desired / lane-0 limit.
+            top, what = drv.max_speed_mps, "driver.max_speed_mps"
+            if drv.desired_speed_mps is not None:
+                lane_i = max(road.lane_of(d), 0)
+                desired = drv.desired_speed_mps * road.speed_limits_mps[lane_i] / road.speed_limits_mps[0]
+                if desired < top:
+                    top, what = desired, "driver.desired_speed_mps"
+            if st.speed_mps > top + 1e-9:
+                raise ConfigError(source, f"{key}.start.speed_mps",
+                                  f"a SUMO-driven vehicle cannot start above its {what} ({top:g}) (got {st.speed_mps})")
         if isinstance(drv, ScriptedDriver):
             lanes = [("lane", drv.lane)] + [(f"profile.{j}.lane", p.lane) for j, p in enumerate(drv.profile)]
             for sub, lane in lanes:

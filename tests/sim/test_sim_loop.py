@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import math
 
 import libsumo
@@ -191,7 +193,7 @@ def test_sumo_start_failure_is_a_failed_log(make_scenario, scenario_data):
     assert not libsumo.isLoaded()
 
 
-def test_insertion_refused_by_sumo_is_a_failed_log(make_scenario, scenario_data):
+def test_insertion_refused_by_sumo_is_a_failed_log(make_scenario, scenario_data, tmp_path):
     # A SUMO driver cannot start above its vType's maxSpeed: SUMO refuses the departure. The
     # scenario loader rejects that config up front, so bypass it to reach SUMO's refusal.
     import dataclasses
@@ -207,3 +209,10 @@ def test_insertion_refused_by_sumo_is_a_failed_log(make_scenario, scenario_data)
     log = _run(sc)
     assert log.status == "failed" and "human" in log.reason and "speed" in log.reason
     assert len(log.time_s) == 0 and not libsumo.isLoaded()
+    # A whole run of it is recorded as failed with SUMO's reason, not lost in the metrics.
+    from hgtp_sumo.run import run_scenario
+
+    res = run_scenario(sc, tmp_path)
+    assert not res.ok and "too high" in res.reason
+    metrics = json.loads((res.run_dir / "metrics.json").read_text())
+    assert metrics["status"] == "failed" and metrics["success"] is False

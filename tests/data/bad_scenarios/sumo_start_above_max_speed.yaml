@@ -1,4 +1,4 @@
-# expect: humans.0.start.speed_mps: a SUMO-driven vehicle cannot start above its driver.max_speed_mps (20.0)
+# expect: humans.0.start.speed_mps: a SUMO-driven vehicle cannot start above its driver.max_speed_mps (20)
 name: bad
 simulation:
   duration_s: 2.0
