@@ -1,7 +1,8 @@
 # Robustness of the outcomes to the start (the authors' outcomes flipped with their initialisation
 # scheme; ours must not): the hard merge and the overtaking, with the ego's start gap within +-3 m
 # and both start speeds within +-2 m/s of the paper's, 20 seeds each, against the paper's simulated
-# human and against SUMO's own IDM driver. hgtp-sumo batch scenarios/sweeps/robustness.yaml
+# human and against SUMO's own IDM driver (desired speed 34 m/s: SUMO refuses a departure above a
+# vehicle's top speed, and her start is up to 34 m/s). hgtp-sumo batch scenarios/sweeps/robustness.yaml
 name: robustness
 scenarios: [../hard_merge.yaml, ../overtaking.yaml]
 grid:
@@ -11,7 +12,7 @@ grid:
     - {type: hierarchical_4d}
   humans.0.driver:
     - {type: optimizer}
-    - {type: sumo, car_following_model: IDM, desired_speed_mps: 32.0, lane_changing: false}
+    - {type: sumo, car_following_model: IDM, desired_speed_mps: 34.0, lane_changing: false}
 seeds: {start: 0, count: 20}
 perturb:
   ego.start.s_m: {uniform: [-3.0, 3.0]}
