@@ -20,6 +20,9 @@ from .base import DriverPolicy
 
 DRIVER_FAULTS = frozenset({"planner_nan", "planner_raise", "planner_overrun"})
 
+#: Scenario fault kind -> the tactical planner's own fault name (``TacticalPlanner.inject_fault``).
+PLANNER_FAULT: dict[str, str] = {"planner_nan": "nan", "planner_raise": "raise", "planner_overrun": "overrun"}
+
 
 class InjectedFault(RuntimeError):
     """Raised by a policy on an injected ``planner_raise`` fault."""

@@ -35,6 +35,7 @@ from ..road import Road
 from ..tactical.inits import initial_plan
 from ..tactical.planner import PlanResult, TacticalPlanner
 from ..types import Command, Observation, Plan
+from .faults import PLANNER_FAULT
 from .planners import command_from_plan, state_array
 
 _NONE = MappingProxyType({})
@@ -81,7 +82,7 @@ class OptimizerHuman:
         """Scenario fault hook (see :mod:`hgtp_sumo.policies.faults`)."""
         if self.planner is None:
             raise RuntimeError("inject_fault before reset")
-        self.planner.inject_fault({"planner_nan": "nan", "planner_raise": "raise", "planner_overrun": "overrun"}[kind])
+        self.planner.inject_fault(PLANNER_FAULT[kind])
 
     def act(self, obs: Observation) -> Command:
         if self.planner is None:

@@ -28,6 +28,7 @@ from ..road import Road
 from ..tactical.planner import PlanResult, TacticalPlanner
 from ..tactical.problem import TerminalValue
 from ..types import Command, Observation, Plan, VehicleState
+from .faults import PLANNER_FAULT
 
 _PHANTOM_AHEAD_M = 1000.0
 
@@ -102,7 +103,7 @@ class PlannerPolicy:
         """Scenario fault hook: the next replan's optimiser returns NaN, raises or overruns."""
         if self.planner is None:
             raise RuntimeError("inject_fault before reset")
-        self.planner.inject_fault({"planner_nan": "nan", "planner_raise": "raise", "planner_overrun": "overrun"}[kind])
+        self.planner.inject_fault(PLANNER_FAULT[kind])
 
     def act(self, obs: Observation) -> Command:
         if self.planner is None:
