@@ -13,6 +13,9 @@ Figures:
   (101 x 17 x 43 states, 25 x 5 actions, K = 10). Target <= 0.15 s.
 - ``solve_4d_paper_s``: the same for ``paper_4d`` (75 x 12 x 12 x 21, 25 x 25). Target <= 3 s
   (stretch 1.5 s).
+- ``solve_3d_paper_cpu_s``, ``solve_4d_paper_cpu_s``: the process CPU time (both threads) of the
+  same backward passes; on a busy shared machine ``cpu / threads`` is what the wall time would be
+  on an idle one, roughly.
 - ``evals_per_s_3d``, ``evals_per_s_4d``: states x leader actions x follower actions x K / time.
 - ``load_avg_1min``: the machine's load average when the benchmark ended (the machine is shared).
 """
@@ -58,27 +61,28 @@ def _child_compile_s(cache_dir: str | None) -> tuple[float, float]:
     return float(wall), float(cpu)
 
 
-def _solve_times(preset: str, repeats: int) -> tuple[float, float]:
+def _solve_times(preset: str, repeats: int) -> tuple[float, float, float]:
     from ..config.strategic import StrategicConfig
     from ..strategic.solve import solve
 
     cfg = StrategicConfig.preset(preset)
     solve(cfg)  # warm-up: compile or load the kernels, touch the memory
-    walls, evals = [], 0
+    walls, cpus, evals = [], [], 0
     for _ in range(repeats):
         diag = solve(cfg).diagnostics
         walls.append(diag.wall_s)
+        cpus.append(diag.cpu_s)
         evals = diag.evals
     wall = statistics.median(walls)
-    return wall, evals / wall
+    return wall, evals / wall, statistics.median(cpus)
 
 
 def run(args) -> list[Figure]:
     """Measure and return the figures listed in the module docstring."""
     with tempfile.TemporaryDirectory(prefix="hgtp_numba_cold_") as cold:
         cold_s, cold_cpu_s = _child_compile_s(cold)
-    t3, e3 = _solve_times("paper_3d", 7)  # also fills the normal numba cache if it was empty
-    t4, e4 = _solve_times("paper_4d", 3)
+    t3, e3, c3 = _solve_times("paper_3d", 7)  # also fills the normal numba cache if it was empty
+    t4, e4, c4 = _solve_times("paper_4d", 3)
     warm_s = _child_compile_s(None)[0]
     figs = [
         Figure("compile_cold_s", cold_s, "s"),
@@ -86,6 +90,8 @@ def run(args) -> list[Figure]:
         Figure("compile_warm_s", warm_s, "s"),
         Figure("solve_3d_paper_s", t3, "s"),
         Figure("solve_4d_paper_s", t4, "s"),
+        Figure("solve_3d_paper_cpu_s", c3, "s"),
+        Figure("solve_4d_paper_cpu_s", c4, "s"),
         Figure("evals_per_s_3d", float(e3), "1/s"),
         Figure("evals_per_s_4d", float(e4), "1/s"),
         Figure("load_avg_1min", os.getloadavg()[0], ""),

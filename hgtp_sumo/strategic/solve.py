@@ -125,6 +125,7 @@ def solve(config: StrategicConfig) -> ValueTable:
     va_k1 = va.copy()
     vh_k1 = vh.copy()
     t0 = time.perf_counter()
+    c0 = time.process_time()
     for k in range(g.horizon - 1, -1, -1):
         if p["det"]:
             kernels._backup_det(va, vh, g.r_state_leader, g.r_state_follower, p["c_a"], p["cw_h"], p["ca_h"],
@@ -143,6 +144,7 @@ def solve(config: StrategicConfig) -> ValueTable:
             va_k1 = va.copy()
             vh_k1 = vh.copy()
     wall = time.perf_counter() - t0
+    cpu = time.process_time() - c0
     if g.horizon == 1:
         va_k1 = g.r_state_leader.copy() if g.terminal else np.zeros(shape4)
         vh_k1 = g.r_state_follower.copy() if g.terminal else np.zeros(shape4)
@@ -152,5 +154,5 @@ def solve(config: StrategicConfig) -> ValueTable:
                             n_states=n_states, horizon=g.horizon,
                             n_leader_actions=int(g.leader_actions.shape[0]),
                             n_follower_actions=int(g.follower_actions.shape[0]),
-                            finite=bool(np.all(np.isfinite(va)) and np.all(np.isfinite(vh))))
+                            finite=bool(np.all(np.isfinite(va)) and np.all(np.isfinite(vh))), cpu_s=cpu)
     return ValueTable.from_solver(config, va, vh, va_k1, vh_k1, pol_a, pol_h, diag)

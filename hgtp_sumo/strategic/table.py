@@ -41,7 +41,7 @@ class TableError(ValueError):
 
 @dataclass(frozen=True)
 class SolveDiagnostics:
-    """How a table was solved: wall time [s] of the backward pass and evaluation counts."""
+    """How a table was solved: wall and process CPU time [s] of the backward pass, evaluations."""
 
     wall_s: float
     evals: int
@@ -51,6 +51,7 @@ class SolveDiagnostics:
     n_leader_actions: int
     n_follower_actions: int
     finite: bool
+    cpu_s: float = float("nan")  # all threads; wall_s ~ cpu_s / threads on an idle machine
 
 
 @dataclass(frozen=True, eq=False)
