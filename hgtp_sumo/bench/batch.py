@@ -1,6 +1,6 @@
 """``hgtp-sumo bench batch``: batch throughput with 1 and 2 workers on a fixed small sweep.
 
-The sweep is ``scenarios/sweeps/bench.yaml`` (8 runs of a 15 s episode). Value tables and numba
+The sweep is ``scenarios/sweeps/bench.yaml`` (8 runs of the 15 s hierarchical overtaking). Value tables and numba
 caches are warmed before timing, so the figures are steady-state throughput of process-per-run
 execution: runs per minute with 1 and 2 workers and their ratio (target >= 1.6 on 2 cores).
 """

@@ -1,8 +1,7 @@
-# The fixed small sweep behind `hgtp-sumo bench batch`: 8 runs of a 15 s episode.
+# The fixed small sweep behind `hgtp-sumo bench batch`: 8 runs of the paper's 15 s overtaking
+# (hierarchical_3d vs the optimizer human), start gap perturbed by seed.
 name: bench
-scenarios: [../smoke.yaml]
-grid:
-  simulation.duration_s: [15.0]
+scenarios: [../overtaking.yaml]
 seeds: {start: 0, count: 8}
 perturb:
-  humans.0.start.s_m: {uniform: [-3.0, 3.0]}
+  ego.start.s_m: {uniform: [-3.0, 3.0]}
