@@ -1,7 +1,6 @@
 """Bicycle models: analytic step Jacobians and the adjoint gradient against finite differences,
 and physical sanity (straight driving, drag equilibrium, kinematic limit of the dynamic model)."""
 
-import math
 
 import numpy as np
 import pytest

@@ -11,7 +11,7 @@ from __future__ import annotations
 import hashlib
 import json
 from pathlib import Path
-from typing import Annotated, Any, Mapping, TypeVar
+from typing import Annotated, Any, Callable, Mapping, TypeVar
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
@@ -111,6 +111,67 @@ def validation_error(
     if "input" in err and err["type"] not in ("missing", "extra_forbidden") and not isinstance(err["input"], (dict, list)):
         msg += f" (got {err['input']!r})"
     return ConfigError(source, ".".join(parts), msg)
+
+
+def deep_merge(base: Mapping[str, Any], over: Mapping[str, Any], prefix: str = "") -> dict:
+    """``base`` with ``over`` merged key by key (nested mappings merged, other values replaced).
+    A key of ``over`` that ``base`` lacks is a :class:`ConfigError` naming its dotted path."""
+    out = dict(base)
+    for key, value in over.items():
+        if key not in out:
+            raise ConfigError(None, prefix + str(key), "unknown key")
+        if isinstance(value, Mapping) and isinstance(out[key], dict):
+            out[key] = deep_merge(out[key], value, f"{prefix}{key}.")
+        else:
+            out[key] = value
+    return out
+
+
+class PresetConfig(Strict):
+    """A config section with named presets (``paper``, ...): ``preset(name, **overrides)`` in code,
+    ``{preset: NAME, key: value, ...}`` in YAML. Overrides are merged into the preset's fully
+    resolved data key by key (nested sections too) and the result is validated strictly.
+    Subclasses implement :meth:`presets`."""
+
+    @classmethod
+    def presets(cls) -> Mapping[str, Callable[[], dict]]:
+        """Preset name -> a function returning that preset's complete data."""
+        raise NotImplementedError
+
+    @classmethod
+    def preset_data(cls, name: Any, overrides: Mapping[str, Any]) -> dict:
+        """The preset's data with ``overrides`` merged in, not yet validated."""
+        presets = cls.presets()
+        if not isinstance(name, str) or name not in presets:
+            raise ConfigError(None, "preset", f"unknown preset {name!r}; expected one of {sorted(presets)}")
+        return deep_merge(presets[name](), overrides)
+
+    @classmethod
+    def preset(cls, name: str, **overrides: Any):
+        """A named preset with ``overrides``; :class:`ConfigError` naming the key on bad input."""
+        data = cls.preset_data(name, overrides)
+        try:
+            return cls.model_validate(data)
+        except ValidationError as exc:
+            raise validation_error(None, exc) from None
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any], source: str | None = None):
+        """From YAML: ``{preset: NAME, key: value, ...}`` or a full explicit mapping."""
+        if not isinstance(data, Mapping):
+            raise ConfigError(source, "", f"expected a mapping, got {type(data).__name__}")
+        rest = dict(data)
+        name = rest.pop("preset", None)
+        try:
+            if name is None:
+                return cls.model_validate(rest)
+            return cls.preset(name, **rest)
+        except ValidationError as exc:
+            raise validation_error(source, exc) from None
+        except ConfigError as exc:
+            if source is not None and exc.source == "<config>":
+                raise ConfigError(source, exc.key, exc.message) from None
+            raise
 
 
 def parse_override(item: str) -> tuple[list[str], Any]:

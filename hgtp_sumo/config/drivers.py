@@ -11,9 +11,7 @@ from typing import Annotated, Any, Literal, Union, get_args
 
 from pydantic import Field, field_validator, model_validator
 
-from . import strategic as _strategic
-from . import tactical as _tactical
-from .base import ConfigError, Seq, Strict
+from .base import ConfigError, PresetConfig, Seq, Strict
 from .strategic import StrategicConfig
 from .tactical import TacticalConfig
 
@@ -81,17 +79,15 @@ class SumoDriver(Strict):
 # --- planning egos and model-driven humans (tactical/, policies/planners.py, policies/humans.py) ---
 
 
-def _from_preset_mapping(module, value: Any) -> Any:
+def _from_preset_mapping(model: type[PresetConfig], value: Any) -> Any:
     """``{preset: NAME, key: value}`` -> the preset's data with those keys merged in (validated
     afterwards as the section's model, so errors keep their full key path); else unchanged."""
     if not (isinstance(value, dict) and "preset" in value):
         return value
     rest = dict(value)
     name = rest.pop("preset")
-    if not isinstance(name, str) or name not in module.PRESETS:
-        raise ValueError(f"preset: unknown preset {name!r}; expected one of {sorted(module.PRESETS)}")
     try:
-        return module._deep_merge(module.PRESETS[name](), rest, "")
+        return model.preset_data(name, rest)
     except ConfigError as exc:
         raise ValueError(f"{exc.key}: {exc.message}") from None
 
@@ -107,7 +103,7 @@ class _PlannerDriver(Strict):
     @field_validator("tactical", mode="before")
     @classmethod
     def _tactical_preset(cls, v: Any) -> Any:
-        return _from_preset_mapping(_tactical, v)
+        return _from_preset_mapping(TacticalConfig, v)
 
 
 class TacticalPlannerDriver(_PlannerDriver):
@@ -131,7 +127,7 @@ class _HierarchicalDriver(_PlannerDriver):
     @field_validator("strategic", mode="before")
     @classmethod
     def _strategic_preset(cls, v: Any) -> Any:
-        return _from_preset_mapping(_strategic, v)
+        return _from_preset_mapping(StrategicConfig, v)
 
 
 class Hierarchical3DDriver(_HierarchicalDriver):
@@ -166,7 +162,7 @@ class OptimizerHumanDriver(Strict):
     @field_validator("tactical", mode="before")
     @classmethod
     def _tactical_preset(cls, v: Any) -> Any:
-        return _from_preset_mapping(_tactical, v)
+        return _from_preset_mapping(TacticalConfig, v)
 
 
 class FollowerHumanDriver(Strict):
@@ -189,7 +185,7 @@ class BoltzmannHumanDriver(Strict):
     @field_validator("strategic", mode="before")
     @classmethod
     def _strategic_preset(cls, v: Any) -> Any:
-        return _from_preset_mapping(_strategic, v)
+        return _from_preset_mapping(StrategicConfig, v)
 
 
 DriverConfig = Annotated[

@@ -46,9 +46,9 @@ from __future__ import annotations
 import math
 from typing import Any, Literal, Mapping
 
-from pydantic import Field, ValidationError, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 
-from .base import ConfigError, Seq, Strict, stable_hash, validation_error
+from .base import PresetConfig, Seq, Strict, stable_hash
 
 #: Bumped whenever the solver's numerics change, so that cached tables of older solvers miss.
 SOLVER_VERSION = 1
@@ -120,7 +120,7 @@ def _authors_to_si() -> dict[str, Any]:
     )
 
 
-class StrategicConfig(Strict):
+class StrategicConfig(PresetConfig):
     """Every setting of the strategic dynamic program (SI, road frame); see the module docstring."""
 
     dim: Literal[3, 4] = 3
@@ -230,51 +230,8 @@ class StrategicConfig(Strict):
 
     # ------------------------------------------------------------------------------ presets
     @classmethod
-    def preset(cls, name: str, **overrides: Any) -> "StrategicConfig":
-        """A named preset (``paper_3d``, ``paper_4d``) with ``overrides`` applied key by key.
-
-        Nested sections (``leader_weights``, axes) given as mappings are merged into the preset's
-        section. Raises :class:`ConfigError` naming the key on bad input.
-        """
-        if name not in PRESETS:
-            raise ConfigError(None, "preset", f"unknown preset {name!r}; expected one of {sorted(PRESETS)}")
-        data = _deep_merge(PRESETS[name](), overrides, "")
-        try:
-            return cls.model_validate(data)
-        except ValidationError as exc:
-            raise validation_error(None, exc) from None
-
-    @classmethod
-    def from_mapping(cls, data: Mapping[str, Any], source: str | None = None) -> "StrategicConfig":
-        """Build from a YAML mapping: ``{preset: NAME, key: value, ...}`` or a full explicit mapping."""
-        if not isinstance(data, Mapping):
-            raise ConfigError(source, "", f"expected a mapping, got {type(data).__name__}")
-        rest = dict(data)
-        name = rest.pop("preset", None)
-        try:
-            if name is None:
-                return cls.model_validate(rest)
-            if not isinstance(name, str):
-                raise ConfigError(source, "preset", f"expected a preset name string, got {name!r}")
-            return cls.preset(name, **rest)
-        except ValidationError as exc:
-            raise validation_error(source, exc) from None
-        except ConfigError as exc:
-            if source is not None and exc.source == "<config>":
-                raise ConfigError(source, exc.key, exc.message) from None
-            raise
-
-
-def _deep_merge(base: dict, over: Mapping[str, Any], prefix: str) -> dict:
-    out = dict(base)
-    for key, value in over.items():
-        if key not in out:
-            raise ConfigError(None, prefix + str(key), "unknown key")
-        if isinstance(value, Mapping) and isinstance(out[key], dict):
-            out[key] = _deep_merge(out[key], value, f"{prefix}{key}.")
-        else:
-            out[key] = value
-    return out
+    def presets(cls) -> Mapping[str, Any]:
+        return PRESETS
 
 
 def _paper(dim: int) -> dict[str, Any]:

@@ -27,9 +27,9 @@ from __future__ import annotations
 
 from typing import Any, Literal, Mapping
 
-from pydantic import Field, ValidationError, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 
-from .base import ConfigError, Seq, Strict, validation_error
+from .base import PresetConfig, Seq, Strict
 
 #: Names of the plan initialisations (see ``hgtp_sumo.tactical.inits``).
 InitName = Literal["shifted", "straight", "left", "right", "keep_speed", "keep_speed_left", "keep_speed_right"]
@@ -152,7 +152,7 @@ class FallbackConfig(Strict):
     min_speed_mps: float = Field(default=0.0, ge=0.0, le=70.0)
 
 
-class TacticalConfig(Strict):
+class TacticalConfig(PresetConfig):
     """Everything the tactical planner uses (see the module docstring)."""
 
     horizon_steps: int = Field(default=5, ge=1, le=200)
@@ -164,50 +164,8 @@ class TacticalConfig(Strict):
     fallback: FallbackConfig = FallbackConfig()
 
     @classmethod
-    def preset(cls, name: str, **overrides: Any) -> "TacticalConfig":
-        """A named preset (``paper``, ``paper_long``) with ``overrides`` merged key by key.
-
-        Raises :class:`ConfigError` naming the key on bad input.
-        """
-        if name not in PRESETS:
-            raise ConfigError(None, "preset", f"unknown preset {name!r}; expected one of {sorted(PRESETS)}")
-        data = _deep_merge(PRESETS[name](), overrides, "")
-        try:
-            return cls.model_validate(data)
-        except ValidationError as exc:
-            raise validation_error(None, exc) from None
-
-    @classmethod
-    def from_mapping(cls, data: Mapping[str, Any], source: str | None = None) -> "TacticalConfig":
-        """From YAML: ``{preset: NAME, key: value, ...}`` or an explicit mapping (defaults = ``paper``)."""
-        if not isinstance(data, Mapping):
-            raise ConfigError(source, "", f"expected a mapping, got {type(data).__name__}")
-        rest = dict(data)
-        name = rest.pop("preset", None)
-        try:
-            if name is None:
-                return cls.model_validate(rest)
-            if not isinstance(name, str):
-                raise ConfigError(source, "preset", f"expected a preset name string, got {name!r}")
-            return cls.preset(name, **rest)
-        except ValidationError as exc:
-            raise validation_error(source, exc) from None
-        except ConfigError as exc:
-            if source is not None and exc.source == "<config>":
-                raise ConfigError(source, exc.key, exc.message) from None
-            raise
-
-
-def _deep_merge(base: dict, over: Mapping[str, Any], prefix: str) -> dict:
-    out = dict(base)
-    for key, value in over.items():
-        if key not in out:
-            raise ConfigError(None, prefix + str(key), "unknown key")
-        if isinstance(value, Mapping) and isinstance(out[key], dict):
-            out[key] = _deep_merge(out[key], value, f"{prefix}{key}.")
-        else:
-            out[key] = value
-    return out
+    def presets(cls) -> Mapping[str, Any]:
+        return PRESETS
 
 
 def _paper() -> dict[str, Any]:

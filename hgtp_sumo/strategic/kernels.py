@@ -129,7 +129,6 @@ def _longitudinal(va_next, vh_next, lx_j, lx_t, lv_j, lv_t, ix, iv0, nb, h_src0,
 def _lateral_a(ta, th, a_src0, a_src1, a_t, wa, nb, nya, nyh, na, nh):
     """Step 3 for one w_A: next values ``na``, ``nh`` (n_m, n_wh, n_l) after the d_A interpolation."""
     n_m, n_wh, n_l = ta.shape
-    n_lat = nya * nyh
     # (a gather per element; a variant over contiguous d_H rows measured no faster and compiles
     # slower)
     for m in range(n_m):

@@ -226,7 +226,6 @@ def iterated_best_response(problem: TacticalProblem, x0L: np.ndarray, x0F: np.nd
                            deadline: float | None = None, backend: str = "numba") -> GameSolution:
     """IBR between the leader's plan and the follower's (module docstring); starts from UL0, UF0."""
     kw = dict(max_iter=max_iter, ftol=ftol, gtol=gtol, deadline=deadline, backend=backend)
-    M = problem.M
     UL = np.array(UL0, dtype=np.float64)
     UF = np.array(UF0, dtype=np.float64)
     it = ne = 0

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hgtp_sumo.config.tactical import CarRewardConfig, TacticalConfig
+from hgtp_sumo.config.tactical import TacticalConfig
 from hgtp_sumo.dynamics import rollout
 from hgtp_sumo.tactical.problem import FOLLOWER, LEADER, TacticalProblem
 from hgtp_sumo.tactical.solve import (
