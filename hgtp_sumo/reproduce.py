@@ -78,10 +78,11 @@ NOTES: dict[str, str] = {
     "matrix/overtaking/hierarchical_4d": (
         "the 4D AV closes in behind (its Boltzmann model of the human gives her moving over some probability) "
         "and then, against the `optimizer` human who does not yield, keeps waiting instead of switching to the "
-        "pass within 15 s. This outcome is fragile: up to commit 25d1464 the same case overtook (out 3.8 s, "
-        "back 6.7 s, 33 m ahead); commit 5a5e3ff (tactical/dynamics 'allocation-free objective workspace', a "
-        "speed-up) is not bit-identical -- it also moves hierarchical_3d's merge back on the overtaking from "
-        "5.41 s to 5.38 s -- and that small numerical change flips this case to waiting. In the beta sweep neighbouring betas take her lane or overtake while beta = 1 waits. The 4D grid is "
+        "pass within 15 s. This outcome is a coin flip: moving the start by 1 cm or 1 cm/s flips it both ways "
+        "(6 of 16 such starts overtake; hierarchical_3d passes in all), and commit 5a5e3ff, which changed "
+        "the tactical objective only by rounding (relative 1e-14, checked), flipped the nominal start from "
+        "overtaking (out 3.8 s, back 6.7 s) to waiting: the solver picks a different local optimum at "
+        "t = 3.0 s. In the beta sweep neighbouring betas take her lane or overtake while beta = 1 waits. The 4D grid is "
         "coarse (12 lateral cells, v_rel within +-11 m/s), so small changes in the tactical optimum flip the "
         "terminal-value ranking of waiting vs passing. Reported to the strategic/tactical owners."),
     "beta/overtaking/hierarchical_4d": (
