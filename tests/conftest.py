@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import os
 from pathlib import Path
 from typing import Any, Callable
 
@@ -12,6 +13,19 @@ from hgtp_sumo.config.scenario import Scenario, parse_scenario
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 NET_PATH = REPO_ROOT / "sumo_nets" / "highway2.net.xml"
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _hermetic_table_cache(tmp_path_factory):
+    """Value tables built by the tests (and by the CLI and batch children they start) go to a
+    per-session folder, never into the user's cache."""
+    old = os.environ.get("HGTP_SUMO_CACHE")
+    os.environ["HGTP_SUMO_CACHE"] = str(tmp_path_factory.mktemp("table-cache"))
+    yield
+    if old is None:
+        os.environ.pop("HGTP_SUMO_CACHE", None)
+    else:
+        os.environ["HGTP_SUMO_CACHE"] = old
 
 
 @pytest.fixture
