@@ -174,9 +174,7 @@ class TacticalPlanner:
                 reason = f"deadline of {1e3 * sc.deadline_s:.1f} ms passed during the solve"
             except Exception as exc:  # any solver failure -> the safe fallback, with its reason
                 reason = f"solver error: {type(exc).__name__}: {exc}"
-        wall = time.perf_counter() - t0
-        if not reason and wall > sc.deadline_s:
-            reason = f"deadline overrun: {1e3 * wall:.1f} ms > {1e3 * sc.deadline_s:.1f} ms"
+        reason = reason or _overrun(t0, sc.deadline_s)
         if reason:
             return self._fallback(LEADER, xL, xF, reason, t0, it, ne)
         assert best is not None
@@ -227,9 +225,7 @@ class TacticalPlanner:
                 reason = f"deadline of {1e3 * sc.deadline_s:.1f} ms passed during the solve"
             except Exception as exc:  # any solver failure -> the safe fallback, with its reason
                 reason = f"solver error: {type(exc).__name__}: {exc}"
-        wall = time.perf_counter() - t0
-        if not reason and wall > sc.deadline_s:
-            reason = f"deadline overrun: {1e3 * wall:.1f} ms > {1e3 * sc.deadline_s:.1f} ms"
+        reason = reason or _overrun(t0, sc.deadline_s)
         if reason:
             return self._fallback(FOLLOWER, xF, xL, reason, t0, it, ne, other_controls=UL)
         assert br is not None
@@ -290,3 +286,9 @@ def terminal_from_table(table) -> TerminalValue:
 
 
 __all__ = ["PlanResult", "TacticalPlanner", "terminal_from_table"]
+
+
+def _overrun(t0: float, deadline_s: float) -> str:
+    """The fallback reason when a solve that started at ``t0`` ran past ``deadline_s``, else ''."""
+    wall = time.perf_counter() - t0
+    return f"deadline overrun: {1e3 * wall:.1f} ms > {1e3 * deadline_s:.1f} ms" if wall > deadline_s else ""

@@ -6,7 +6,6 @@ passes a slower scripted human (28 m/s) without collision.
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -23,18 +22,6 @@ from hgtp_sumo.types import Observation, VehicleState
 
 NET = Path(__file__).resolve().parents[2] / "sumo_nets" / "highway2.net.xml"
 S, D, PSI, V = range(4)
-
-
-@pytest.fixture(scope="module", autouse=True)
-def table_cache(tmp_path_factory):
-    """Value tables are solved once into a private cache for this module (never per step)."""
-    old = os.environ.get("HGTP_SUMO_CACHE")
-    os.environ["HGTP_SUMO_CACHE"] = str(tmp_path_factory.mktemp("tables"))
-    yield
-    if old is None:
-        os.environ.pop("HGTP_SUMO_CACHE", None)
-    else:
-        os.environ["HGTP_SUMO_CACHE"] = old
 
 
 def _data(ego_driver, human_driver=None, duration_s=15.0, faults=(), human_start=None):
