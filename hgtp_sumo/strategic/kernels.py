@@ -36,6 +36,7 @@ from numba import njit, prange
 
 #: If the shared-maximum normaliser of a leader action is below this, recompute it exactly.
 _Z_MIN = 1e-250
+_RZ_MAX = 1.0 / _Z_MIN
 _LOG2E = 1.4426950408889634
 _LN2_HI = 6.93147180369123816490e-01
 _LN2_LO = 1.90821492927058770002e-10
@@ -388,3 +389,225 @@ def _backup_det(va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h,
         _task_det(np.int64(task), n_vb, vblock, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h,
                   lx_j, lx_t, lv_j, lv_t, m_of, n_m, a_src0, a_src1, a_t, h_src0, h_src1, h_t,
                   tie, va_out, vh_out, pol_a, pol_h)
+
+
+# ---------------------------------------------------------------------------------------------
+# 3D specialisation (single-node d_H axis, one follower lateral rate): the value arrays are
+# (nx, nyA, 1, nv) with v_rel contiguous, so a task is one x_rel node with its whole (d_A, v_rel)
+# plane (block index li = iyA * nv + iv, the memory order). The d_A interpolation of a leader
+# lateral rate then reads contiguous v_rel rows with weights shared along the row (no per-element
+# index gathers, which LLVM does not vectorise on this CPU), the identity d_H stage is skipped, and
+# the leader's choice is vectorised over the plane. Same formulas (and tie rules) as the general
+# kernel.
+
+
+@njit(cache=True, fastmath=_FM, error_model="numpy")
+def _task_soft3(ix, va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t, lv_j, lv_t, m_of, n_m,
+                la_j, la_t, run_n, run_a0, run_len, run_s0, run_s1, run_t, beta, tie,
+                va_out, vh_out, pol_a, pol_h):
+    """One x_rel node of the Boltzmann-follower backup on a 3D game (see above)."""
+    nx, nya, nyh, nv = va_next.shape
+    n_l = nya * nv
+    n_wa = la_j.shape[1]
+    n_aa, n_ah = m_of.shape
+    vaf = va_next.reshape(-1)
+    vhf = vh_next.reshape(-1)
+    ua = np.empty((n_m, n_l))
+    uh = np.empty((n_m, n_l))
+    # step 1: V^{k+1} along (x_rel, v_rel) per distinct da (inner loop over d_A, stride nv)
+    for m in range(n_m):
+        for iv in range(nv):
+            jx = lx_j[ix, iv, m]
+            tx = lx_t[ix, iv, m]
+            jv = lv_j[ix, iv, m]
+            tv = lv_t[ix, iv, m]
+            jx1 = min(jx + 1, nx - 1)
+            dv = min(jv + 1, nv - 1) - jv
+            w00 = (1.0 - tx) * (1.0 - tv)
+            w01 = (1.0 - tx) * tv
+            w10 = tx * (1.0 - tv)
+            w11 = tx * tv
+            o0 = jx * n_l + jv
+            o1 = jx1 * n_l + jv
+            for a in range(nya):
+                k0 = o0 + a * nv
+                k1 = o1 + a * nv
+                ua[m, a * nv + iv] = w00 * vaf[k0] + w01 * vaf[k0 + dv] + w10 * vaf[k1] + w11 * vaf[k1 + dv]
+            for a in range(nya):
+                k0 = o0 + a * nv
+                k1 = o1 + a * nv
+                uh[m, a * nv + iv] = w00 * vhf[k0] + w01 * vhf[k0 + dv] + w10 * vhf[k1] + w11 * vhf[k1 + dv]
+    na = np.empty((n_m, n_l))
+    nh = np.empty((n_m, n_l))
+    ee = np.empty((n_m, n_l))
+    ga = np.empty((n_m, n_l))
+    gh = np.empty((n_m, n_l))
+    big = np.empty(n_l)
+    z = np.empty(n_l)
+    rz = np.empty(n_l)
+    sa = np.empty(n_l)
+    sh = np.empty(n_l)
+    qa = np.empty((n_wa * n_aa, n_l))
+    qh = np.empty((n_wa * n_aa, n_l))
+    scale_bits = np.empty(n_l, dtype=np.int64)
+    scale = scale_bits.view(np.float64)
+    for wa in range(n_wa):
+        # step 2: along d_A. A run of d_A nodes with the same source shift (all but the clamped
+        # edge nodes) is one contiguous stretch of the plane: no index gathers.
+        # (indices cast to unsigned: numba's negative-index wrap-around would turn the contiguous
+        # loads into gathers, which are not vectorised)
+        tw = run_t[wa]
+        for m in range(n_m):
+            uam = ua[m]
+            uhm = uh[m]
+            nam = na[m]
+            nhm = nh[m]
+            for r in range(run_n[wa]):
+                d0 = run_a0[wa, r] * nv
+                n = run_len[wa, r] * nv
+                b0 = run_s0[wa, r] * nv
+                b1 = run_s1[wa, r] * nv
+                for i in range(n):
+                    t = tw[np.uint64(d0 + i)]
+                    nam[np.uint64(d0 + i)] = (1.0 - t) * uam[np.uint64(b0 + i)] + t * uam[np.uint64(b1 + i)]
+                for i in range(n):
+                    t = tw[np.uint64(d0 + i)]
+                    nhm[np.uint64(d0 + i)] = (1.0 - t) * uhm[np.uint64(b0 + i)] + t * uhm[np.uint64(b1 + i)]
+        # step 3: factored softmax (one follower lateral rate: ew = 1)
+        for li in range(n_l):
+            big[li] = -np.inf
+        for m in range(n_m):
+            for li in range(n_l):
+                big[li] = max(big[li], nh[m, li])
+        for m in range(n_m):
+            for li in range(n_l):
+                ee[m, li] = _exp_poly(beta * (nh[m, li] - big[li]), scale_bits, li)
+            for li in range(n_l):
+                ee[m, li] *= scale[li]
+            for li in range(n_l):
+                ga[m, li] = ee[m, li] * na[m, li]
+            for li in range(n_l):
+                gh[m, li] = ee[m, li] * (cw0 + nh[m, li])
+        for aa in range(n_aa):
+            i_a = wa * n_aa + aa
+            ci = c_a[i_a]
+            qai = qa[i_a]
+            qhi = qh[i_a]
+            if n_ah == 5:
+                # the five follower accelerations in one pass (one load/store of the sums)
+                m0, m1, m2, m3, m4 = m_of[aa, 0], m_of[aa, 1], m_of[aa, 2], m_of[aa, 3], m_of[aa, 4]
+                e0, e1, e2, e3, e4 = ea_h[0], ea_h[1], ea_h[2], ea_h[3], ea_h[4]
+                c0, c1, c2, c3, c4 = ca_h[0], ca_h[1], ca_h[2], ca_h[3], ca_h[4]
+                # (one division per pair: the reciprocal of the normaliser; z < _Z_MIN <=> rz > 1 / _Z_MIN)
+                for li in range(n_l):
+                    rz[li] = 1.0 / (e0 * ee[m0, li] + e1 * ee[m1, li] + e2 * ee[m2, li] + e3 * ee[m3, li]
+                                    + e4 * ee[m4, li])
+                for li in range(n_l):
+                    qai[li] = ci + (e0 * ga[m0, li] + e1 * ga[m1, li] + e2 * ga[m2, li] + e3 * ga[m3, li]
+                                    + e4 * ga[m4, li]) * rz[li]
+                for li in range(n_l):
+                    qhi[li] = (e0 * (gh[m0, li] + c0 * ee[m0, li]) + e1 * (gh[m1, li] + c1 * ee[m1, li])
+                               + e2 * (gh[m2, li] + c2 * ee[m2, li]) + e3 * (gh[m3, li] + c3 * ee[m3, li])
+                               + e4 * (gh[m4, li] + c4 * ee[m4, li])) * rz[li]
+            else:
+                for li in range(n_l):
+                    z[li] = 0.0
+                for li in range(n_l):
+                    sa[li] = 0.0
+                for li in range(n_l):
+                    sh[li] = 0.0
+                for ah in range(n_ah):
+                    m = m_of[aa, ah]
+                    e = ea_h[ah]
+                    c = ca_h[ah]
+                    for li in range(n_l):
+                        z[li] += e * ee[m, li]
+                    for li in range(n_l):
+                        sa[li] += e * ga[m, li]
+                    for li in range(n_l):
+                        sh[li] += e * (gh[m, li] + c * ee[m, li])
+                for li in range(n_l):
+                    rz[li] = 1.0 / z[li]
+                for li in range(n_l):
+                    qai[li] = ci + sa[li] * rz[li]
+                for li in range(n_l):
+                    qhi[li] = sh[li] * rz[li]
+            n_small = 0
+            for li in range(n_l):
+                n_small += rz[li] > _RZ_MAX
+            for li in range(n_l if n_small > 0 else 0):
+                if rz[li] > _RZ_MAX:
+                    # exact path with this leader action's own maximum (rare; large beta only)
+                    qmax = -np.inf
+                    for ah in range(n_ah):
+                        qmax = max(qmax, cw0 + ca_h[ah] + nh[m_of[aa, ah], li])
+                    zz = 0.0
+                    s_a = 0.0
+                    s_h = 0.0
+                    for ah in range(n_ah):
+                        m = m_of[aa, ah]
+                        q = cw0 + ca_h[ah] + nh[m, li]
+                        p = math.exp(beta * (q - qmax))
+                        zz += p
+                        s_a += p * na[m, li]
+                        s_h += p * q
+                    qai[li] = ci + s_a / zz
+                    qhi[li] = s_h / zz
+    # step 4: the leader's choice (first action within tie of the best), vectorised over the plane
+    n_a = n_wa * n_aa
+    for li in range(n_l):
+        big[li] = -np.inf
+    for i_a in range(n_a):
+        for li in range(n_l):
+            big[li] = max(big[li], qa[i_a, li])
+    pick = np.full(n_l, -1, dtype=np.int64)
+    wa_of = np.empty(n_a, dtype=np.int64)  # (a table look-up instead of an integer division)
+    for i_a in range(n_a):
+        wa_of[i_a] = i_a // n_aa
+    for i_a in range(n_a):
+        for li in range(n_l):
+            if pick[li] < 0 and qa[i_a, li] >= big[li] - tie:
+                pick[li] = i_a
+    for a in range(nya):
+        for iv in range(nv):
+            li = a * nv + iv
+            i_a = pick[li]
+            va_out[ix, a, 0, iv] = r_a[ix, a, 0, iv] + qa[i_a, li]
+            vh_out[ix, a, 0, iv] = r_h[ix, a, 0, iv] + qh[i_a, li]
+            pol_a[ix, a, 0, iv] = i_a
+            wa = wa_of[i_a]
+            aa = i_a - wa * n_aa
+            t = la_t[a, wa]
+            s0 = la_j[a, wa] * nv + iv
+            s1 = min(la_j[a, wa] + 1, nya - 1) * nv + iv
+            qmax = -np.inf
+            for ah in range(n_ah):
+                m = m_of[aa, ah]
+                qmax = max(qmax, cw0 + ca_h[ah] + ((1.0 - t) * uh[m, s0] + t * uh[m, s1]))
+            ph = -1
+            for ah in range(n_ah):
+                m = m_of[aa, ah]
+                q = cw0 + ca_h[ah] + ((1.0 - t) * uh[m, s0] + t * uh[m, s1])
+                if ph < 0 and q >= qmax - tie:
+                    ph = ah
+            pol_h[ix, a, 0, iv] = ph
+
+
+@njit(cache=True, parallel=True)
+def _backup_soft3(va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t, lv_j, lv_t, m_of, n_m,
+                  la_j, la_t, run_n, run_a0, run_len, run_s0, run_s1, run_t, beta, tie,
+                  va_out, vh_out, pol_a, pol_h):
+    """One DP step of a 3D game (nyH = 1, one follower lateral rate), Boltzmann follower.
+
+    As :func:`_backup_soft` with ``cw0`` the follower's lateral control reward and la_j/la_t
+    (nyA, n_wa) the cell index and fraction of d_A+ per (d_A node, leader lateral rate); run_*
+    (n_wa, R): for each leader lateral rate, ``run_n[wa]`` runs of consecutive d_A nodes starting at
+    ``run_a0`` (``run_len`` nodes) whose two interpolation sources are the nodes ``run_s0 + i`` and
+    ``run_s1 + i`` (see :func:`hgtp_sumo.strategic.solve.d_runs`); run_t (n_wa, nyA * nv): the
+    fraction ``la_t`` of each plane index.
+    """
+    nx = va_next.shape[0]
+    for ix in prange(nx):
+        _task_soft3(np.int64(ix), va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t, lv_j, lv_t,
+                    m_of, n_m, la_j, la_t, run_n, run_a0, run_len, run_s0, run_s1, run_t, beta, tie,
+                    va_out, vh_out, pol_a, pol_h)

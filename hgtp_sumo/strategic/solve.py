@@ -50,6 +50,37 @@ def distinct_accel_differences(acc_a: np.ndarray, acc_h: np.ndarray) -> tuple[np
     return exact, inverse.reshape(da.shape).astype(np.int64)
 
 
+def d_runs(j: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Runs of consecutive nodes with the same interpolation source shift, per column.
+
+    j (n, n_w): cell index of the next lateral position of node i under rate w (sources ``j`` and
+    ``min(j + 1, n - 1)``). Returns run_n (n_w,) and (n_w, R) int64 arrays run_a0, run_len, run_s0,
+    run_s1 (source nodes of the run's first node): within a run node ``a0 + i`` interpolates
+    between nodes ``s0 + i`` and ``s1 + i``.
+    """
+    n, n_w = j.shape
+    runs = []
+    for w in range(n_w):
+        col = []
+        for a in range(n):
+            j0 = int(j[a, w])
+            j1 = min(j0 + 1, n - 1)
+            key = (j0 - a, j1 - a)
+            if col and col[-1][0] == key:
+                col[-1][2] += 1
+            else:
+                col.append([key, a, 1, j0, j1])
+        runs.append(col)
+    r_max = max(len(c) for c in runs)
+    run_n = np.array([len(c) for c in runs], dtype=np.int64)
+    out = [np.zeros((n_w, r_max), dtype=np.int64) for _ in range(4)]
+    for w, col in enumerate(runs):
+        for r, (_, a0, ln, s0, s1) in enumerate(col):
+            for arr, val in zip(out, (a0, ln, s0, s1)):
+                arr[w, r] = val
+    return (run_n, *out)
+
+
 def _prepare(g: GameArrays, cfg: StrategicConfig) -> dict:
     nx, nya, nyh, nv = (int(n) for n in g.shape)
     acc_a = np.asarray(cfg.leader_accel_mps2, dtype=np.float64)
@@ -104,6 +135,10 @@ def _prepare(g: GameArrays, cfg: StrategicConfig) -> dict:
         lx_j=c(lx_j), lx_t=c(lx_t), lv_j=c(lv_j), lv_t=c(lv_t), m_of=c(m_of), n_m=int(da.size),
         a_src0=c(a_src0), a_src1=c(a_src1), a_t=c(a_t), h_src0=c(h_src0), h_src1=c(h_src1), h_t=c(h_t),
         beta=0.0 if det else float(beta), det=det,
+        # 3D games (single-node d_H axis, one follower lateral rate): the plane kernel
+        plane3=bool(nyh == 1 and lat_h.size == 1 and not det), cw0=float(cw[0]),
+        la_j=c(la_j.astype(np.int64)), la_t=c(la_t),
+        runs=tuple(c(r) for r in d_runs(la_j)) + (c(np.repeat(la_t.T, nv, axis=1)),),
     )
 
 
@@ -127,7 +162,11 @@ def solve(config: StrategicConfig) -> ValueTable:
     t0 = time.perf_counter()
     c0 = time.process_time()
     for k in range(g.horizon - 1, -1, -1):
-        if p["det"]:
+        if p["plane3"]:
+            kernels._backup_soft3(va, vh, g.r_state_leader, g.r_state_follower, p["c_a"], p["cw0"], p["ca_h"], p["ea_h"],
+                                  p["lx_j"], p["lx_t"], p["lv_j"], p["lv_t"], p["m_of"], p["n_m"],
+                                  p["la_j"], p["la_t"], *p["runs"], p["beta"], TIE_TOL, va_new, vh_new, pol_a, pol_h)
+        elif p["det"]:
             kernels._backup_det(va, vh, g.r_state_leader, g.r_state_follower, p["c_a"], p["cw_h"], p["ca_h"],
                                 p["lx_j"], p["lx_t"], p["lv_j"], p["lv_t"], p["m_of"], p["n_m"], p["vblock"],
                                 p["a_src0"], p["a_src1"], p["a_t"], p["h_src0"], p["h_src1"], p["h_t"],
