@@ -409,7 +409,7 @@ def _task_soft3(ix, va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t
     nx, nya, nyh, nv = va_next.shape
     n_l = nya * nv
     n_wa = la_j.shape[1]
-    n_aa, n_ah = m_of.shape
+    n_aa, n_ah = m_of.shape  # n_ah == 5 (the dispatcher's condition)
     vaf = va_next.reshape(-1)
     vhf = vh_next.reshape(-1)
     ua = np.empty((n_m, n_l))
@@ -443,10 +443,7 @@ def _task_soft3(ix, va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t
     ga = np.empty((n_m, n_l))
     gh = np.empty((n_m, n_l))
     big = np.empty(n_l)
-    z = np.empty(n_l)
     rz = np.empty(n_l)
-    sa = np.empty(n_l)
-    sh = np.empty(n_l)
     qa = np.empty((n_wa * n_aa, n_l))
     qh = np.empty((n_wa * n_aa, n_l))
     scale_bits = np.empty(n_l, dtype=np.int64)
@@ -493,45 +490,21 @@ def _task_soft3(ix, va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t
             ci = c_a[i_a]
             qai = qa[i_a]
             qhi = qh[i_a]
-            if n_ah == 5:
-                # the five follower accelerations in one pass (one load/store of the sums)
-                m0, m1, m2, m3, m4 = m_of[aa, 0], m_of[aa, 1], m_of[aa, 2], m_of[aa, 3], m_of[aa, 4]
-                e0, e1, e2, e3, e4 = ea_h[0], ea_h[1], ea_h[2], ea_h[3], ea_h[4]
-                c0, c1, c2, c3, c4 = ca_h[0], ca_h[1], ca_h[2], ca_h[3], ca_h[4]
-                # (one division per pair: the reciprocal of the normaliser; z < _Z_MIN <=> rz > 1 / _Z_MIN)
-                for li in range(n_l):
-                    rz[li] = 1.0 / (e0 * ee[m0, li] + e1 * ee[m1, li] + e2 * ee[m2, li] + e3 * ee[m3, li]
-                                    + e4 * ee[m4, li])
-                for li in range(n_l):
-                    qai[li] = ci + (e0 * ga[m0, li] + e1 * ga[m1, li] + e2 * ga[m2, li] + e3 * ga[m3, li]
-                                    + e4 * ga[m4, li]) * rz[li]
-                for li in range(n_l):
-                    qhi[li] = (e0 * (gh[m0, li] + c0 * ee[m0, li]) + e1 * (gh[m1, li] + c1 * ee[m1, li])
-                               + e2 * (gh[m2, li] + c2 * ee[m2, li]) + e3 * (gh[m3, li] + c3 * ee[m3, li])
-                               + e4 * (gh[m4, li] + c4 * ee[m4, li])) * rz[li]
-            else:
-                for li in range(n_l):
-                    z[li] = 0.0
-                for li in range(n_l):
-                    sa[li] = 0.0
-                for li in range(n_l):
-                    sh[li] = 0.0
-                for ah in range(n_ah):
-                    m = m_of[aa, ah]
-                    e = ea_h[ah]
-                    c = ca_h[ah]
-                    for li in range(n_l):
-                        z[li] += e * ee[m, li]
-                    for li in range(n_l):
-                        sa[li] += e * ga[m, li]
-                    for li in range(n_l):
-                        sh[li] += e * (gh[m, li] + c * ee[m, li])
-                for li in range(n_l):
-                    rz[li] = 1.0 / z[li]
-                for li in range(n_l):
-                    qai[li] = ci + sa[li] * rz[li]
-                for li in range(n_l):
-                    qhi[li] = sh[li] * rz[li]
+            # the five follower accelerations in one pass (one load/store of the sums)
+            m0, m1, m2, m3, m4 = m_of[aa, 0], m_of[aa, 1], m_of[aa, 2], m_of[aa, 3], m_of[aa, 4]
+            e0, e1, e2, e3, e4 = ea_h[0], ea_h[1], ea_h[2], ea_h[3], ea_h[4]
+            c0, c1, c2, c3, c4 = ca_h[0], ca_h[1], ca_h[2], ca_h[3], ca_h[4]
+            # (one division per pair: the reciprocal of the normaliser; z < _Z_MIN <=> rz > 1 / _Z_MIN)
+            for li in range(n_l):
+                rz[li] = 1.0 / (e0 * ee[m0, li] + e1 * ee[m1, li] + e2 * ee[m2, li] + e3 * ee[m3, li]
+                                + e4 * ee[m4, li])
+            for li in range(n_l):
+                qai[li] = ci + (e0 * ga[m0, li] + e1 * ga[m1, li] + e2 * ga[m2, li] + e3 * ga[m3, li]
+                                + e4 * ga[m4, li]) * rz[li]
+            for li in range(n_l):
+                qhi[li] = (e0 * (gh[m0, li] + c0 * ee[m0, li]) + e1 * (gh[m1, li] + c1 * ee[m1, li])
+                           + e2 * (gh[m2, li] + c2 * ee[m2, li]) + e3 * (gh[m3, li] + c3 * ee[m3, li])
+                           + e4 * (gh[m4, li] + c4 * ee[m4, li])) * rz[li]
             n_small = 0
             for li in range(n_l):
                 n_small += rz[li] > _RZ_MAX
@@ -597,7 +570,8 @@ def _task_soft3(ix, va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t
 def _backup_soft3(va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t, lv_j, lv_t, m_of, n_m,
                   la_j, la_t, run_n, run_a0, run_len, run_s0, run_s1, run_t, beta, tie,
                   va_out, vh_out, pol_a, pol_h):
-    """One DP step of a 3D game (nyH = 1, one follower lateral rate), Boltzmann follower.
+    """One DP step of a 3D game (nyH = 1, one follower lateral rate, five follower accelerations),
+    Boltzmann follower.
 
     As :func:`_backup_soft` with ``cw0`` the follower's lateral control reward and la_j/la_t
     (nyA, n_wa) the cell index and fraction of d_A+ per (d_A node, leader lateral rate); run_*

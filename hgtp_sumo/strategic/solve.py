@@ -135,8 +135,9 @@ def _prepare(g: GameArrays, cfg: StrategicConfig) -> dict:
         lx_j=c(lx_j), lx_t=c(lx_t), lv_j=c(lv_j), lv_t=c(lv_t), m_of=c(m_of), n_m=int(da.size),
         a_src0=c(a_src0), a_src1=c(a_src1), a_t=c(a_t), h_src0=c(h_src0), h_src1=c(h_src1), h_t=c(h_t),
         beta=0.0 if det else float(beta), det=det,
-        # 3D games (single-node d_H axis, one follower lateral rate): the plane kernel
-        plane3=bool(nyh == 1 and lat_h.size == 1 and not det), cw0=float(cw[0]),
+        # 3D games (single-node d_H axis, one follower lateral rate, five follower accelerations):
+        # the plane kernel
+        plane3=bool(nyh == 1 and lat_h.size == 1 and acc_h.size == 5 and not det), cw0=float(cw[0]),
         la_j=c(la_j.astype(np.int64)), la_t=c(la_t),
         runs=tuple(c(r) for r in d_runs(la_j)) + (c(np.repeat(la_t.T, nv, axis=1)),),
     )
