@@ -21,7 +21,7 @@ class Figure:
 
     def line(self) -> str:
         v = self.value
-        text = f"{v:.4g}" if isinstance(v, float) and abs(v) < 1e5 else f"{v}"
+        text = f"{v:.4g}" if isinstance(v, float) else f"{v}"  # (4 significant digits: 6.359e+08)
         return f"{self.name}: {text} {self.unit}"
 
 

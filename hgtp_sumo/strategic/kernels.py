@@ -392,28 +392,33 @@ def _backup_det(va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h,
 
 
 # ---------------------------------------------------------------------------------------------
-# 3D specialisation (single-node d_H axis, one follower lateral rate): the value arrays are
-# (nx, nyA, 1, nv) with v_rel contiguous, so a task is one x_rel node with its whole (d_A, v_rel)
-# plane (block index li = iyA * nv + iv, the memory order). The d_A interpolation of a leader
-# lateral rate then reads contiguous v_rel rows with weights shared along the row (no per-element
-# index gathers, which LLVM does not vectorise on this CPU), the identity d_H stage is skipped, and
-# the leader's choice is vectorised over the plane. Same formulas (and tie rules) as the general
-# kernel.
+# 3D specialisation (single-node d_H axis, one follower lateral rate, five follower
+# accelerations): the value arrays are (nx, nyA, 1, nv) with v_rel contiguous, so a task is one
+# x_rel node with its whole (d_A, v_rel) plane (block index li = iyA * nv + iv, the memory order).
+# The d_A interpolation of a leader lateral rate then reads contiguous v_rel rows with weights
+# shared along the row (no per-element index gathers, which LLVM does not vectorise on this CPU),
+# the identity d_H stage is skipped, the leader's choice is vectorised over the plane, and the
+# follower's expected value is formed only for the chosen leader action. Same formulas (and tie
+# rules) as the general kernel.
 
 
 @njit(cache=True, fastmath=_FM, error_model="numpy")
 def _task_soft3(ix, va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t, lv_j, lv_t, m_of, n_m,
                 la_j, la_t, run_n, run_a0, run_len, run_s0, run_s1, run_t, beta, tie,
-                va_out, vh_out, pol_a, pol_h):
-    """One x_rel node of the Boltzmann-follower backup on a 3D game (see above)."""
+                va_out, vh_out, pol_a, pol_h, ua, uh, na, nh, ee, gh, big, rz, qa, scale_bits, pick):
+    """One x_rel node of the Boltzmann-follower backup on a 3D game (see above).
+
+    ua, uh (n_m, n_l); na (n_m, n_l); nh, ee, gh (n_wa, n_m, n_l); big, rz (n_l,); qa (n_a, n_l);
+    scale_bits, pick (n_l,) int64: the calling thread's scratch arrays, n_l = nyA * nv.
+    """
     nx, nya, nyh, nv = va_next.shape
     n_l = nya * nv
     n_wa = la_j.shape[1]
     n_aa, n_ah = m_of.shape  # n_ah == 5 (the dispatcher's condition)
     vaf = va_next.reshape(-1)
     vhf = vh_next.reshape(-1)
-    ua = np.empty((n_m, n_l))
-    uh = np.empty((n_m, n_l))
+    scale = scale_bits.view(np.float64)
+    e0, e1, e2, e3, e4 = ea_h[0], ea_h[1], ea_h[2], ea_h[3], ea_h[4]
     # step 1: V^{k+1} along (x_rel, v_rel) per distinct da (inner loop over d_A, stride nv)
     for m in range(n_m):
         for iv in range(nv):
@@ -437,17 +442,6 @@ def _task_soft3(ix, va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t
                 k0 = o0 + a * nv
                 k1 = o1 + a * nv
                 uh[m, a * nv + iv] = w00 * vhf[k0] + w01 * vhf[k0 + dv] + w10 * vhf[k1] + w11 * vhf[k1 + dv]
-    na = np.empty((n_m, n_l))
-    nh = np.empty((n_m, n_l))
-    ee = np.empty((n_m, n_l))
-    ga = np.empty((n_m, n_l))
-    gh = np.empty((n_m, n_l))
-    big = np.empty(n_l)
-    rz = np.empty(n_l)
-    qa = np.empty((n_wa * n_aa, n_l))
-    qh = np.empty((n_wa * n_aa, n_l))
-    scale_bits = np.empty(n_l, dtype=np.int64)
-    scale = scale_bits.view(np.float64)
     for wa in range(n_wa):
         # step 2: along d_A. A run of d_A nodes with the same source shift (all but the clamped
         # edge nodes) is one contiguous stretch of the plane: no index gathers.
@@ -458,7 +452,7 @@ def _task_soft3(ix, va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t
             uam = ua[m]
             uhm = uh[m]
             nam = na[m]
-            nhm = nh[m]
+            nhm = nh[wa, m]
             for r in range(run_n[wa]):
                 d0 = run_a0[wa, r] * nv
                 n = run_len[wa, r] * nv
@@ -470,62 +464,60 @@ def _task_soft3(ix, va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t
                 for i in range(n):
                     t = tw[np.uint64(d0 + i)]
                     nhm[np.uint64(d0 + i)] = (1.0 - t) * uhm[np.uint64(b0 + i)] + t * uhm[np.uint64(b1 + i)]
-        # step 3: factored softmax (one follower lateral rate: ew = 1)
+        # step 3: factored softmax (one follower lateral rate: ew = 1); ee holds the weights with
+        # the shared maximum subtracted, na is overwritten by ee * na (the leader's weighted terms)
+        nhw = nh[wa]
+        eew = ee[wa]
+        ghw = gh[wa]
         for li in range(n_l):
             big[li] = -np.inf
         for m in range(n_m):
             for li in range(n_l):
-                big[li] = max(big[li], nh[m, li])
+                big[li] = max(big[li], nhw[m, li])
         for m in range(n_m):
             for li in range(n_l):
-                ee[m, li] = _exp_poly(beta * (nh[m, li] - big[li]), scale_bits, li)
+                eew[m, li] = _exp_poly(beta * (nhw[m, li] - big[li]), scale_bits, li)
             for li in range(n_l):
-                ee[m, li] *= scale[li]
+                eew[m, li] *= scale[li]
             for li in range(n_l):
-                ga[m, li] = ee[m, li] * na[m, li]
+                na[m, li] = eew[m, li] * na[m, li]
             for li in range(n_l):
-                gh[m, li] = ee[m, li] * (cw0 + nh[m, li])
+                ghw[m, li] = eew[m, li] * (cw0 + nhw[m, li])
         for aa in range(n_aa):
             i_a = wa * n_aa + aa
             ci = c_a[i_a]
             qai = qa[i_a]
-            qhi = qh[i_a]
             # the five follower accelerations in one pass (one load/store of the sums)
             m0, m1, m2, m3, m4 = m_of[aa, 0], m_of[aa, 1], m_of[aa, 2], m_of[aa, 3], m_of[aa, 4]
-            e0, e1, e2, e3, e4 = ea_h[0], ea_h[1], ea_h[2], ea_h[3], ea_h[4]
-            c0, c1, c2, c3, c4 = ca_h[0], ca_h[1], ca_h[2], ca_h[3], ca_h[4]
             # (one division per pair: the reciprocal of the normaliser; z < _Z_MIN <=> rz > 1 / _Z_MIN)
             for li in range(n_l):
-                rz[li] = 1.0 / (e0 * ee[m0, li] + e1 * ee[m1, li] + e2 * ee[m2, li] + e3 * ee[m3, li]
-                                + e4 * ee[m4, li])
+                rz[li] = 1.0 / (e0 * eew[m0, li] + e1 * eew[m1, li] + e2 * eew[m2, li] + e3 * eew[m3, li]
+                                + e4 * eew[m4, li])
             for li in range(n_l):
-                qai[li] = ci + (e0 * ga[m0, li] + e1 * ga[m1, li] + e2 * ga[m2, li] + e3 * ga[m3, li]
-                                + e4 * ga[m4, li]) * rz[li]
-            for li in range(n_l):
-                qhi[li] = (e0 * (gh[m0, li] + c0 * ee[m0, li]) + e1 * (gh[m1, li] + c1 * ee[m1, li])
-                           + e2 * (gh[m2, li] + c2 * ee[m2, li]) + e3 * (gh[m3, li] + c3 * ee[m3, li])
-                           + e4 * (gh[m4, li] + c4 * ee[m4, li])) * rz[li]
+                qai[li] = ci + (e0 * na[m0, li] + e1 * na[m1, li] + e2 * na[m2, li] + e3 * na[m3, li]
+                                + e4 * na[m4, li]) * rz[li]
             n_small = 0
             for li in range(n_l):
                 n_small += rz[li] > _RZ_MAX
             for li in range(n_l if n_small > 0 else 0):
                 if rz[li] > _RZ_MAX:
-                    # exact path with this leader action's own maximum (rare; large beta only)
+                    # exact path with this leader action's own maximum (rare; large beta only):
+                    # recompute the leader's interpolated values of this pair
+                    t = run_t[wa, li]
+                    a = li // nv
+                    s0 = la_j[a, wa] * nv + li - a * nv
+                    s1 = min(la_j[a, wa] + 1, nya - 1) * nv + li - a * nv
                     qmax = -np.inf
                     for ah in range(n_ah):
-                        qmax = max(qmax, cw0 + ca_h[ah] + nh[m_of[aa, ah], li])
+                        qmax = max(qmax, cw0 + ca_h[ah] + nhw[m_of[aa, ah], li])
                     zz = 0.0
                     s_a = 0.0
-                    s_h = 0.0
                     for ah in range(n_ah):
                         m = m_of[aa, ah]
-                        q = cw0 + ca_h[ah] + nh[m, li]
-                        p = math.exp(beta * (q - qmax))
+                        p = math.exp(beta * (cw0 + ca_h[ah] + nhw[m, li] - qmax))
                         zz += p
-                        s_a += p * na[m, li]
-                        s_h += p * q
+                        s_a += p * ((1.0 - t) * ua[m, s0] + t * ua[m, s1])
                     qai[li] = ci + s_a / zz
-                    qhi[li] = s_h / zz
     # step 4: the leader's choice (first action within tie of the best), vectorised over the plane
     n_a = n_wa * n_aa
     for li in range(n_l):
@@ -533,43 +525,49 @@ def _task_soft3(ix, va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t
     for i_a in range(n_a):
         for li in range(n_l):
             big[li] = max(big[li], qa[i_a, li])
-    pick = np.full(n_l, -1, dtype=np.int64)
-    wa_of = np.empty(n_a, dtype=np.int64)  # (a table look-up instead of an integer division)
-    for i_a in range(n_a):
-        wa_of[i_a] = i_a // n_aa
+    for li in range(n_l):
+        pick[li] = -1
     for i_a in range(n_a):
         for li in range(n_l):
             if pick[li] < 0 and qa[i_a, li] >= big[li] - tie:
                 pick[li] = i_a
+    # step 5: the follower's expected value and most likely action under the chosen leader action
     for a in range(nya):
         for iv in range(nv):
             li = a * nv + iv
             i_a = pick[li]
-            va_out[ix, a, 0, iv] = r_a[ix, a, 0, iv] + qa[i_a, li]
-            vh_out[ix, a, 0, iv] = r_h[ix, a, 0, iv] + qh[i_a, li]
-            pol_a[ix, a, 0, iv] = i_a
-            wa = wa_of[i_a]
+            wa = i_a // n_aa
             aa = i_a - wa * n_aa
-            t = la_t[a, wa]
-            s0 = la_j[a, wa] * nv + iv
-            s1 = min(la_j[a, wa] + 1, nya - 1) * nv + iv
+            z = 0.0
+            s_h = 0.0
             qmax = -np.inf
             for ah in range(n_ah):
                 m = m_of[aa, ah]
-                qmax = max(qmax, cw0 + ca_h[ah] + ((1.0 - t) * uh[m, s0] + t * uh[m, s1]))
+                z += ea_h[ah] * ee[wa, m, li]
+                s_h += ea_h[ah] * (gh[wa, m, li] + ca_h[ah] * ee[wa, m, li])
+                qmax = max(qmax, cw0 + ca_h[ah] + nh[wa, m, li])
+            if 1.0 / z > _RZ_MAX:
+                z = 0.0
+                s_h = 0.0
+                for ah in range(n_ah):
+                    q = cw0 + ca_h[ah] + nh[wa, m_of[aa, ah], li]
+                    p = math.exp(beta * (q - qmax))
+                    z += p
+                    s_h += p * q
             ph = -1
             for ah in range(n_ah):
-                m = m_of[aa, ah]
-                q = cw0 + ca_h[ah] + ((1.0 - t) * uh[m, s0] + t * uh[m, s1])
-                if ph < 0 and q >= qmax - tie:
+                if ph < 0 and cw0 + ca_h[ah] + nh[wa, m_of[aa, ah], li] >= qmax - tie:
                     ph = ah
+            va_out[ix, a, 0, iv] = r_a[ix, a, 0, iv] + qa[i_a, li]
+            vh_out[ix, a, 0, iv] = r_h[ix, a, 0, iv] + s_h / z
+            pol_a[ix, a, 0, iv] = i_a
             pol_h[ix, a, 0, iv] = ph
 
 
 @njit(cache=True, parallel=True)
 def _backup_soft3(va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t, lv_j, lv_t, m_of, n_m,
                   la_j, la_t, run_n, run_a0, run_len, run_s0, run_s1, run_t, beta, tie,
-                  va_out, vh_out, pol_a, pol_h):
+                  va_out, vh_out, pol_a, pol_h, n_chunk):
     """One DP step of a 3D game (nyH = 1, one follower lateral rate, five follower accelerations),
     Boltzmann follower.
 
@@ -578,10 +576,29 @@ def _backup_soft3(va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t, 
     (n_wa, R): for each leader lateral rate, ``run_n[wa]`` runs of consecutive d_A nodes starting at
     ``run_a0`` (``run_len`` nodes) whose two interpolation sources are the nodes ``run_s0 + i`` and
     ``run_s1 + i`` (see :func:`hgtp_sumo.strategic.solve.d_runs`); run_t (n_wa, nyA * nv): the
-    fraction ``la_t`` of each plane index.
+    fraction ``la_t`` of each plane index. n_chunk: the number of threads; each takes one run of
+    consecutive x_rel nodes with its scratch arrays allocated once (the result does not depend on
+    it: the nodes are independent).
     """
-    nx = va_next.shape[0]
-    for ix in prange(nx):
-        _task_soft3(np.int64(ix), va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t, lv_j, lv_t,
-                    m_of, n_m, la_j, la_t, run_n, run_a0, run_len, run_s0, run_s1, run_t, beta, tie,
-                    va_out, vh_out, pol_a, pol_h)
+    nx, nya, _, nv = va_next.shape
+    n_l = nya * nv
+    n_wa = la_j.shape[1]
+    n_a = n_wa * m_of.shape[0]
+    n_chunk = max(1, min(n_chunk, nx))
+    per = (nx + n_chunk - 1) // n_chunk
+    for c in prange(n_chunk):
+        ua = np.empty((n_m, n_l))
+        uh = np.empty((n_m, n_l))
+        na = np.empty((n_m, n_l))
+        nh = np.empty((n_wa, n_m, n_l))
+        ee = np.empty((n_wa, n_m, n_l))
+        gh = np.empty((n_wa, n_m, n_l))
+        big = np.empty(n_l)
+        rz = np.empty(n_l)
+        qa = np.empty((n_a, n_l))
+        scale_bits = np.empty(n_l, dtype=np.int64)
+        pick = np.empty(n_l, dtype=np.int64)
+        for ix in range(c * per, min(nx, (c + 1) * per)):
+            _task_soft3(np.int64(ix), va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t, lv_j, lv_t,
+                        m_of, n_m, la_j, la_t, run_n, run_a0, run_len, run_s0, run_s1, run_t, beta, tie,
+                        va_out, vh_out, pol_a, pol_h, ua, uh, na, nh, ee, gh, big, rz, qa, scale_bits, pick)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import time
 
+import numba
 import numpy as np
 
 from ..config.strategic import TIE_TOL, StrategicConfig
@@ -166,7 +167,8 @@ def solve(config: StrategicConfig) -> ValueTable:
         if p["plane3"]:
             kernels._backup_soft3(va, vh, g.r_state_leader, g.r_state_follower, p["c_a"], p["cw0"], p["ca_h"], p["ea_h"],
                                   p["lx_j"], p["lx_t"], p["lv_j"], p["lv_t"], p["m_of"], p["n_m"],
-                                  p["la_j"], p["la_t"], *p["runs"], p["beta"], TIE_TOL, va_new, vh_new, pol_a, pol_h)
+                                  p["la_j"], p["la_t"], *p["runs"], p["beta"], TIE_TOL, va_new, vh_new, pol_a, pol_h,
+                                  numba.get_num_threads())
         elif p["det"]:
             kernels._backup_det(va, vh, g.r_state_leader, g.r_state_follower, p["c_a"], p["cw_h"], p["ca_h"],
                                 p["lx_j"], p["lx_t"], p["lv_j"], p["lv_t"], p["m_of"], p["n_m"], p["vblock"],

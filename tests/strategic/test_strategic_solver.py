@@ -97,10 +97,14 @@ def test_decoupled_game_equals_two_single_player_dps(small_4d):
     np.testing.assert_allclose(t.follower, np.broadcast_to(vh[None, None, :, None], t.follower.shape), atol=1e-9)
 
 
-def test_large_beta_equals_deterministic_follower(small_4d):
-    det = solve(small_4d(beta="inf"))
-    big = solve(small_4d(beta=1e7))
-    soft = solve(small_4d(beta=0.05))
+@pytest.mark.parametrize("dim", [3, 4])
+def test_large_beta_equals_deterministic_follower(small_3d, small_4d, dim):
+    # beta = 1e7 underflows the shared-maximum normaliser almost everywhere: the kernels' exact
+    # per-action path (the 3D plane kernel's and the general one's) carries the result
+    make = small_3d if dim == 3 else small_4d
+    det = solve(make(beta="inf"))
+    big = solve(make(beta=1e7))
+    soft = solve(make(beta=0.05))
     assert np.abs(big.leader - det.leader).max() < 1e-6
     assert np.abs(big.follower - det.follower).max() < 1e-6
     np.testing.assert_array_equal(big.leader_policy, det.leader_policy)
