@@ -51,7 +51,7 @@ from pydantic import Field, field_validator, model_validator
 from .base import PresetConfig, Seq, Strict, stable_hash
 
 #: Bumped whenever the solver's numerics change, so that cached tables of older solvers miss.
-SOLVER_VERSION = 2  # 2: the kernel rewrites of this session (FMA, reordered sums) change the last bits
+SOLVER_VERSION = 3  # 3: the 3D plane kernel (a different summation order in the last bits of 3D tables)
 
 #: Tolerance of the one tie-breaking rule used everywhere: the first action within this of the best.
 TIE_TOL = 1e-9
