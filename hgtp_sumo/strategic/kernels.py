@@ -127,19 +127,36 @@ def _longitudinal(va_next, vh_next, lx_j, lx_t, lv_j, lv_t, ix, iv0, nb, h_src0,
 
 
 @njit(cache=True, fastmath=_FM)
-def _lateral_a(ta, th, a_src0, a_src1, a_t, wa, nb, nya, nyh, na, nh):
-    """Step 3 for one w_A: next values ``na``, ``nh`` (n_m, n_wh, n_l) after the d_A interpolation."""
+def _lateral_a(ta, th, run_n, run_a0, run_len, run_s0, run_s1, a_t, wa, nb, nya, nyh, na, nh):
+    """Step 3 for one w_A: next values ``na``, ``nh`` (n_m, n_wh, n_l) after the d_A interpolation.
+
+    Block index li = b * nyA * nyH + iyA * nyH + iyH: a run of d_A nodes with the same source
+    shift (see :func:`hgtp_sumo.strategic.solve.d_runs`) is one contiguous stretch of each v_rel
+    node's lateral slice, so the loads are contiguous, not gathers (which LLVM does not vectorise
+    here). Indices are cast to unsigned: numba's negative-index wrap-around would turn the
+    contiguous loads back into gathers.
+    """
     n_m, n_wh, n_l = ta.shape
-    # (a gather per element; a variant over contiguous d_H rows measured no faster and compiles
-    # slower)
+    n_lat = nya * nyh
+    tw = a_t[wa]
     for m in range(n_m):
         for wh in range(n_wh):
-            for li in range(n_l):
-                t = a_t[wa, li]
-                na[m, wh, li] = (1.0 - t) * ta[m, wh, a_src0[wa, li]] + t * ta[m, wh, a_src1[wa, li]]
-            for li in range(n_l):
-                t = a_t[wa, li]
-                nh[m, wh, li] = (1.0 - t) * th[m, wh, a_src0[wa, li]] + t * th[m, wh, a_src1[wa, li]]
+            tam = ta[m, wh]
+            thm = th[m, wh]
+            nam = na[m, wh]
+            nhm = nh[m, wh]
+            for b in range(nb):
+                for r in range(run_n[wa]):
+                    d0 = b * n_lat + run_a0[wa, r] * nyh
+                    n = run_len[wa, r] * nyh
+                    b0 = b * n_lat + run_s0[wa, r] * nyh
+                    b1 = b * n_lat + run_s1[wa, r] * nyh
+                    for i in range(n):
+                        t = tw[np.uint64(d0 + i)]
+                        nam[np.uint64(d0 + i)] = (1.0 - t) * tam[np.uint64(b0 + i)] + t * tam[np.uint64(b1 + i)]
+                    for i in range(n):
+                        t = tw[np.uint64(d0 + i)]
+                        nhm[np.uint64(d0 + i)] = (1.0 - t) * thm[np.uint64(b0 + i)] + t * thm[np.uint64(b1 + i)]
 
 
 @njit(cache=True, fastmath=_FM)
@@ -213,6 +230,7 @@ def _exact_softmax(nh, na, cw_h, ca_h, m_of, aa, li, beta):
 @njit(cache=True, fastmath=_FM)
 def _task_soft(task, n_vb, vblock, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h, ew_h, ea_h,
                lx_j, lx_t, lv_j, lv_t, m_of, n_m, a_src0, a_src1, a_t, h_src0, h_src1, h_t,
+               run_n, run_a0, run_len, run_s0, run_s1,
                beta, tie, va_out, vh_out, pol_a, pol_h):
     """One task (x_rel node, block of v_rel nodes) of the Boltzmann-follower backup."""
     nx, nya, nyh, nv = va_next.shape
@@ -239,7 +257,7 @@ def _task_soft(task, n_vb, vblock, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h, 
     scale_bits = np.empty(n_l, dtype=np.int64)
     scale = scale_bits.view(np.float64)
     for wa in range(n_wa):
-        _lateral_a(ta, th, a_src0, a_src1, a_t, wa, nb, nya, nyh, na, nh)
+        _lateral_a(ta, th, run_n, run_a0, run_len, run_s0, run_s1, a_t, wa, nb, nya, nyh, na, nh)
         for li in range(n_l):
             big[li] = -np.inf
         for m in range(n_m):
@@ -301,6 +319,7 @@ def _task_soft(task, n_vb, vblock, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h, 
 @njit(cache=True, fastmath=_FM)
 def _task_det(task, n_vb, vblock, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h,
               lx_j, lx_t, lv_j, lv_t, m_of, n_m, a_src0, a_src1, a_t, h_src0, h_src1, h_t,
+              run_n, run_a0, run_len, run_s0, run_s1,
               tie, va_out, vh_out, pol_a, pol_h):
     """One task of the deterministic-follower (beta = inf) backup: the follower's best response is
     the first action (index order) within tie of the best q_H."""
@@ -321,7 +340,7 @@ def _task_det(task, n_vb, vblock, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h,
     qa = np.empty((n_wa * n_aa, n_l))
     qh = np.empty((n_wa * n_aa, n_l))
     for wa in range(n_wa):
-        _lateral_a(ta, th, a_src0, a_src1, a_t, wa, nb, nya, nyh, na, nh)
+        _lateral_a(ta, th, run_n, run_a0, run_len, run_s0, run_s1, a_t, wa, nb, nya, nyh, na, nh)
         for aa in range(n_aa):
             i_a = wa * n_aa + aa
             for li in range(n_l):
@@ -353,7 +372,7 @@ def _task_det(task, n_vb, vblock, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h,
 @njit(cache=True, parallel=True)
 def _backup_soft(va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h, ew_h, ea_h,
                  lx_j, lx_t, lv_j, lv_t, m_of, n_m, vblock,
-                 a_src0, a_src1, a_t, h_src0, h_src1, h_t,
+                 a_src0, a_src1, a_t, h_src0, h_src1, h_t, run_n, run_a0, run_len, run_s0, run_s1,
                  beta, tie, va_out, vh_out, pol_a, pol_h):
     """One DP step over the whole grid, Boltzmann follower; value arrays (nx, nyA, nyH, nv), C order.
 
@@ -363,7 +382,8 @@ def _backup_soft(va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h, ew_h, ea_h,
     da; m_of (n_aa, n_ah): da index of (leader accel, follower accel). vblock: v_rel nodes per task.
     Block index li = b * (nyA * nyH) + iyA * nyH + iyH (b: v_rel node within the block):
     a_src0/a_src1/a_t (n_wa, vblock * nyA * nyH) give the source block indices and fraction of the
-    d_A interpolation, h_src0/h_src1/h_t (n_wh, ...) those of d_H. Outputs va_out, vh_out, pol_a,
+    d_A interpolation, h_src0/h_src1/h_t (n_wh, ...) those of d_H; run_n .. run_s1 the runs of
+    :func:`hgtp_sumo.strategic.solve.d_runs` of the d_A cells (for the contiguous d_A step). Outputs va_out, vh_out, pol_a,
     pol_h (int16: leader action, follower's most likely action).
     """
     nx = va_next.shape[0]
@@ -373,13 +393,13 @@ def _backup_soft(va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h, ew_h, ea_h,
         # (prange's index is unsigned inside the gufunc: cast, or the task compiles twice)
         _task_soft(np.int64(task), n_vb, vblock, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h, ew_h, ea_h,
                    lx_j, lx_t, lv_j, lv_t, m_of, n_m, a_src0, a_src1, a_t, h_src0, h_src1, h_t,
-                   beta, tie, va_out, vh_out, pol_a, pol_h)
+                   run_n, run_a0, run_len, run_s0, run_s1, beta, tie, va_out, vh_out, pol_a, pol_h)
 
 
 @njit(cache=True, parallel=True)
 def _backup_det(va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h,
                 lx_j, lx_t, lv_j, lv_t, m_of, n_m, vblock,
-                a_src0, a_src1, a_t, h_src0, h_src1, h_t,
+                a_src0, a_src1, a_t, h_src0, h_src1, h_t, run_n, run_a0, run_len, run_s0, run_s1,
                 tie, va_out, vh_out, pol_a, pol_h):
     """As :func:`_backup_soft` for the deterministic follower (beta = inf)."""
     nx = va_next.shape[0]
@@ -388,7 +408,7 @@ def _backup_det(va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h,
     for task in prange(nx * n_vb):
         _task_det(np.int64(task), n_vb, vblock, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h,
                   lx_j, lx_t, lv_j, lv_t, m_of, n_m, a_src0, a_src1, a_t, h_src0, h_src1, h_t,
-                  tie, va_out, vh_out, pol_a, pol_h)
+                  run_n, run_a0, run_len, run_s0, run_s1, tie, va_out, vh_out, pol_a, pol_h)
 
 
 # ---------------------------------------------------------------------------------------------

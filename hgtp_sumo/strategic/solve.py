@@ -172,13 +172,13 @@ def solve(config: StrategicConfig) -> ValueTable:
         elif p["det"]:
             kernels._backup_det(va, vh, g.r_state_leader, g.r_state_follower, p["c_a"], p["cw_h"], p["ca_h"],
                                 p["lx_j"], p["lx_t"], p["lv_j"], p["lv_t"], p["m_of"], p["n_m"], p["vblock"],
-                                p["a_src0"], p["a_src1"], p["a_t"], p["h_src0"], p["h_src1"], p["h_t"],
+                                p["a_src0"], p["a_src1"], p["a_t"], p["h_src0"], p["h_src1"], p["h_t"], *p["runs"][:5],
                                 TIE_TOL, va_new, vh_new, pol_a, pol_h)
         else:
             kernels._backup_soft(va, vh, g.r_state_leader, g.r_state_follower,
                                  p["c_a"], p["cw_h"], p["ca_h"], p["ew_h"], p["ea_h"],
                                  p["lx_j"], p["lx_t"], p["lv_j"], p["lv_t"], p["m_of"], p["n_m"], p["vblock"],
-                                 p["a_src0"], p["a_src1"], p["a_t"], p["h_src0"], p["h_src1"], p["h_t"],
+                                 p["a_src0"], p["a_src1"], p["a_t"], p["h_src0"], p["h_src1"], p["h_t"], *p["runs"][:5],
                                  p["beta"], TIE_TOL, va_new, vh_new, pol_a, pol_h)
         va, va_new = va_new, va
         vh, vh_new = vh_new, vh
