@@ -32,7 +32,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 #: If the shared-maximum normaliser of a leader action is below this, recompute it exactly.
 _Z_MIN = 1e-250
@@ -369,12 +369,15 @@ def _task_det(task, n_vb, vblock, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h,
             va_out, vh_out, pol_a, pol_h)
 
 
-@njit(cache=True, parallel=True)
-def _backup_soft(va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h, ew_h, ea_h,
+@njit(cache=True, nogil=True)
+def _backup_soft(t0, t1, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h, ew_h, ea_h,
                  lx_j, lx_t, lv_j, lv_t, m_of, n_m, vblock,
                  a_src0, a_src1, a_t, h_src0, h_src1, h_t, run_n, run_a0, run_len, run_s0, run_s1,
                  beta, tie, va_out, vh_out, pol_a, pol_h):
-    """One DP step over the whole grid, Boltzmann follower; value arrays (nx, nyA, nyH, nv), C order.
+    """One DP step of the tasks t0 <= task < t1, Boltzmann follower; value arrays (nx, nyA, nyH, nv),
+    C order. A task is one x_rel node with a block of ``vblock`` v_rel nodes (task = ix * n_vb +
+    block); tasks are independent, so a thread can take any share of them (the result does not
+    depend on the split).
 
     c_a (nA,): leader control rewards (index i_lat * n_acc + i_acc); the follower's control reward
     is ``cw_h[w_H] + ca_h[a_H]`` with ``ew_h = exp(beta (cw_h - max))``, ``ea_h`` likewise.
@@ -386,27 +389,24 @@ def _backup_soft(va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h, ew_h, ea_h,
     :func:`hgtp_sumo.strategic.solve.d_runs` of the d_A cells (for the contiguous d_A step). Outputs va_out, vh_out, pol_a,
     pol_h (int16: leader action, follower's most likely action).
     """
-    nx = va_next.shape[0]
     nv = va_next.shape[3]
     n_vb = (nv + vblock - 1) // vblock
-    for task in prange(nx * n_vb):
-        # (prange's index is unsigned inside the gufunc: cast, or the task compiles twice)
-        _task_soft(np.int64(task), n_vb, vblock, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h, ew_h, ea_h,
+    for task in range(t0, t1):
+        _task_soft(task, n_vb, vblock, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h, ew_h, ea_h,
                    lx_j, lx_t, lv_j, lv_t, m_of, n_m, a_src0, a_src1, a_t, h_src0, h_src1, h_t,
                    run_n, run_a0, run_len, run_s0, run_s1, beta, tie, va_out, vh_out, pol_a, pol_h)
 
 
-@njit(cache=True, parallel=True)
-def _backup_det(va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h,
+@njit(cache=True, nogil=True)
+def _backup_det(t0, t1, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h,
                 lx_j, lx_t, lv_j, lv_t, m_of, n_m, vblock,
                 a_src0, a_src1, a_t, h_src0, h_src1, h_t, run_n, run_a0, run_len, run_s0, run_s1,
                 tie, va_out, vh_out, pol_a, pol_h):
-    """As :func:`_backup_soft` for the deterministic follower (beta = inf)."""
-    nx = va_next.shape[0]
+    """As :func:`_backup_soft` (tasks t0 <= task < t1) for the deterministic follower (beta = inf)."""
     nv = va_next.shape[3]
     n_vb = (nv + vblock - 1) // vblock
-    for task in prange(nx * n_vb):
-        _task_det(np.int64(task), n_vb, vblock, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h,
+    for task in range(t0, t1):
+        _task_det(task, n_vb, vblock, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h,
                   lx_j, lx_t, lv_j, lv_t, m_of, n_m, a_src0, a_src1, a_t, h_src0, h_src1, h_t,
                   run_n, run_a0, run_len, run_s0, run_s1, tie, va_out, vh_out, pol_a, pol_h)
 
@@ -422,203 +422,183 @@ def _backup_det(va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h,
 # rules) as the general kernel.
 
 
-@njit(cache=True, fastmath=_FM, error_model="numpy")
-def _task_soft3(ix, va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t, lv_j, lv_t, m_of, n_m,
-                la_j, la_t, run_n, run_a0, run_len, run_s0, run_s1, run_t, beta, tie,
-                va_out, vh_out, pol_a, pol_h, ua, uh, na, nh, ee, gh, big, rz, qa, scale_bits, pick):
-    """One x_rel node of the Boltzmann-follower backup on a 3D game (see above).
-
-    ua, uh (n_m, n_l); na (n_m, n_l); nh, ee, gh (n_wa, n_m, n_l); big, rz (n_l,); qa (n_a, n_l);
-    scale_bits, pick (n_l,) int64: the calling thread's scratch arrays, n_l = nyA * nv.
-    """
-    nx, nya, nyh, nv = va_next.shape
-    n_l = nya * nv
-    n_wa = la_j.shape[1]
-    n_aa, n_ah = m_of.shape  # n_ah == 5 (the dispatcher's condition)
-    vaf = va_next.reshape(-1)
-    vhf = vh_next.reshape(-1)
-    scale = scale_bits.view(np.float64)
-    e0, e1, e2, e3, e4 = ea_h[0], ea_h[1], ea_h[2], ea_h[3], ea_h[4]
-    # step 1: V^{k+1} along (x_rel, v_rel) per distinct da (inner loop over d_A, stride nv)
-    for m in range(n_m):
-        for iv in range(nv):
-            jx = lx_j[ix, iv, m]
-            tx = lx_t[ix, iv, m]
-            jv = lv_j[ix, iv, m]
-            tv = lv_t[ix, iv, m]
-            jx1 = min(jx + 1, nx - 1)
-            dv = min(jv + 1, nv - 1) - jv
-            w00 = (1.0 - tx) * (1.0 - tv)
-            w01 = (1.0 - tx) * tv
-            w10 = tx * (1.0 - tv)
-            w11 = tx * tv
-            o0 = jx * n_l + jv
-            o1 = jx1 * n_l + jv
-            for a in range(nya):
-                k0 = o0 + a * nv
-                k1 = o1 + a * nv
-                ua[m, a * nv + iv] = w00 * vaf[k0] + w01 * vaf[k0 + dv] + w10 * vaf[k1] + w11 * vaf[k1 + dv]
-            for a in range(nya):
-                k0 = o0 + a * nv
-                k1 = o1 + a * nv
-                uh[m, a * nv + iv] = w00 * vhf[k0] + w01 * vhf[k0 + dv] + w10 * vhf[k1] + w11 * vhf[k1 + dv]
-    for wa in range(n_wa):
-        # step 2: along d_A. A run of d_A nodes with the same source shift (all but the clamped
-        # edge nodes) is one contiguous stretch of the plane: no index gathers.
-        # (indices cast to unsigned: numba's negative-index wrap-around would turn the contiguous
-        # loads into gathers, which are not vectorised)
-        tw = run_t[wa]
-        for m in range(n_m):
-            uam = ua[m]
-            uhm = uh[m]
-            nam = na[m]
-            nhm = nh[wa, m]
-            for r in range(run_n[wa]):
-                d0 = run_a0[wa, r] * nv
-                n = run_len[wa, r] * nv
-                b0 = run_s0[wa, r] * nv
-                b1 = run_s1[wa, r] * nv
-                for i in range(n):
-                    t = tw[np.uint64(d0 + i)]
-                    nam[np.uint64(d0 + i)] = (1.0 - t) * uam[np.uint64(b0 + i)] + t * uam[np.uint64(b1 + i)]
-                for i in range(n):
-                    t = tw[np.uint64(d0 + i)]
-                    nhm[np.uint64(d0 + i)] = (1.0 - t) * uhm[np.uint64(b0 + i)] + t * uhm[np.uint64(b1 + i)]
-        # step 3: factored softmax (one follower lateral rate: ew = 1); ee holds the weights with
-        # the shared maximum subtracted, na is overwritten by ee * na (the leader's weighted terms)
-        nhw = nh[wa]
-        eew = ee[wa]
-        ghw = gh[wa]
-        for li in range(n_l):
-            big[li] = -np.inf
-        for m in range(n_m):
-            for li in range(n_l):
-                big[li] = max(big[li], nhw[m, li])
-        for m in range(n_m):
-            for li in range(n_l):
-                eew[m, li] = _exp_poly(beta * (nhw[m, li] - big[li]), scale_bits, li)
-            for li in range(n_l):
-                eew[m, li] *= scale[li]
-            for li in range(n_l):
-                na[m, li] = eew[m, li] * na[m, li]
-            for li in range(n_l):
-                ghw[m, li] = eew[m, li] * (cw0 + nhw[m, li])
-        for aa in range(n_aa):
-            i_a = wa * n_aa + aa
-            ci = c_a[i_a]
-            qai = qa[i_a]
-            # the five follower accelerations in one pass (one load/store of the sums)
-            m0, m1, m2, m3, m4 = m_of[aa, 0], m_of[aa, 1], m_of[aa, 2], m_of[aa, 3], m_of[aa, 4]
-            # (one division per pair: the reciprocal of the normaliser; z < _Z_MIN <=> rz > 1 / _Z_MIN)
-            for li in range(n_l):
-                rz[li] = 1.0 / (e0 * eew[m0, li] + e1 * eew[m1, li] + e2 * eew[m2, li] + e3 * eew[m3, li]
-                                + e4 * eew[m4, li])
-            for li in range(n_l):
-                qai[li] = ci + (e0 * na[m0, li] + e1 * na[m1, li] + e2 * na[m2, li] + e3 * na[m3, li]
-                                + e4 * na[m4, li]) * rz[li]
-            n_small = 0
-            for li in range(n_l):
-                n_small += rz[li] > _RZ_MAX
-            for li in range(n_l if n_small > 0 else 0):
-                if rz[li] > _RZ_MAX:
-                    # exact path with this leader action's own maximum (rare; large beta only):
-                    # recompute the leader's interpolated values of this pair
-                    t = run_t[wa, li]
-                    a = li // nv
-                    s0 = la_j[a, wa] * nv + li - a * nv
-                    s1 = min(la_j[a, wa] + 1, nya - 1) * nv + li - a * nv
-                    qmax = -np.inf
-                    for ah in range(n_ah):
-                        qmax = max(qmax, cw0 + ca_h[ah] + nhw[m_of[aa, ah], li])
-                    zz = 0.0
-                    s_a = 0.0
-                    for ah in range(n_ah):
-                        m = m_of[aa, ah]
-                        p = math.exp(beta * (cw0 + ca_h[ah] + nhw[m, li] - qmax))
-                        zz += p
-                        s_a += p * ((1.0 - t) * ua[m, s0] + t * ua[m, s1])
-                    qai[li] = ci + s_a / zz
-    # step 4: the leader's choice (first action within tie of the best), vectorised over the plane
-    n_a = n_wa * n_aa
-    for li in range(n_l):
-        big[li] = -np.inf
-    for i_a in range(n_a):
-        for li in range(n_l):
-            big[li] = max(big[li], qa[i_a, li])
-    for li in range(n_l):
-        pick[li] = -1
-    for i_a in range(n_a):
-        for li in range(n_l):
-            if pick[li] < 0 and qa[i_a, li] >= big[li] - tie:
-                pick[li] = i_a
-    # step 5: the follower's expected value and most likely action under the chosen leader action
-    for a in range(nya):
-        for iv in range(nv):
-            li = a * nv + iv
-            i_a = pick[li]
-            wa = i_a // n_aa
-            aa = i_a - wa * n_aa
-            z = 0.0
-            s_h = 0.0
-            qmax = -np.inf
-            for ah in range(n_ah):
-                m = m_of[aa, ah]
-                z += ea_h[ah] * ee[wa, m, li]
-                s_h += ea_h[ah] * (gh[wa, m, li] + ca_h[ah] * ee[wa, m, li])
-                qmax = max(qmax, cw0 + ca_h[ah] + nh[wa, m, li])
-            if 1.0 / z > _RZ_MAX:
-                z = 0.0
-                s_h = 0.0
-                for ah in range(n_ah):
-                    q = cw0 + ca_h[ah] + nh[wa, m_of[aa, ah], li]
-                    p = math.exp(beta * (q - qmax))
-                    z += p
-                    s_h += p * q
-            ph = -1
-            for ah in range(n_ah):
-                if ph < 0 and cw0 + ca_h[ah] + nh[wa, m_of[aa, ah], li] >= qmax - tie:
-                    ph = ah
-            va_out[ix, a, 0, iv] = r_a[ix, a, 0, iv] + qa[i_a, li]
-            vh_out[ix, a, 0, iv] = r_h[ix, a, 0, iv] + s_h / z
-            pol_a[ix, a, 0, iv] = i_a
-            pol_h[ix, a, 0, iv] = ph
-
-
-@njit(cache=True, parallel=True)
-def _backup_soft3(va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t, lv_j, lv_t, m_of, n_m,
+@njit(cache=True, nogil=True, fastmath=_FM, error_model="numpy")
+def _backup_soft3(x0, x1, va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t, lv_j, lv_t, m_of, n_m,
                   la_j, la_t, run_n, run_a0, run_len, run_s0, run_s1, run_t, beta, tie,
-                  va_out, vh_out, pol_a, pol_h, n_chunk):
+                  va_out, vh_out, pol_a, pol_h):
     """One DP step of a 3D game (nyH = 1, one follower lateral rate, five follower accelerations),
-    Boltzmann follower.
+    Boltzmann follower, for the x_rel nodes x0 <= ix < x1 (see above; a thread calls it for its
+    share of the nodes, which are independent: the result does not depend on the split).
 
     As :func:`_backup_soft` with ``cw0`` the follower's lateral control reward and la_j/la_t
     (nyA, n_wa) the cell index and fraction of d_A+ per (d_A node, leader lateral rate); run_*
     (n_wa, R): for each leader lateral rate, ``run_n[wa]`` runs of consecutive d_A nodes starting at
     ``run_a0`` (``run_len`` nodes) whose two interpolation sources are the nodes ``run_s0 + i`` and
     ``run_s1 + i`` (see :func:`hgtp_sumo.strategic.solve.d_runs`); run_t (n_wa, nyA * nv): the
-    fraction ``la_t`` of each plane index. n_chunk: the number of threads; each takes one run of
-    consecutive x_rel nodes with its scratch arrays allocated once (the result does not depend on
-    it: the nodes are independent).
+    fraction ``la_t`` of each plane index.
     """
-    nx, nya, _, nv = va_next.shape
+    nx, nya, nyh, nv = va_next.shape
     n_l = nya * nv
     n_wa = la_j.shape[1]
-    n_a = n_wa * m_of.shape[0]
-    n_chunk = max(1, min(n_chunk, nx))
-    per = (nx + n_chunk - 1) // n_chunk
-    for c in prange(n_chunk):
-        ua = np.empty((n_m, n_l))
-        uh = np.empty((n_m, n_l))
-        na = np.empty((n_m, n_l))
-        nh = np.empty((n_wa, n_m, n_l))
-        ee = np.empty((n_wa, n_m, n_l))
-        gh = np.empty((n_wa, n_m, n_l))
-        big = np.empty(n_l)
-        rz = np.empty(n_l)
-        qa = np.empty((n_a, n_l))
-        scale_bits = np.empty(n_l, dtype=np.int64)
-        pick = np.empty(n_l, dtype=np.int64)
-        for ix in range(c * per, min(nx, (c + 1) * per)):
-            _task_soft3(np.int64(ix), va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t, lv_j, lv_t,
-                        m_of, n_m, la_j, la_t, run_n, run_a0, run_len, run_s0, run_s1, run_t, beta, tie,
-                        va_out, vh_out, pol_a, pol_h, ua, uh, na, nh, ee, gh, big, rz, qa, scale_bits, pick)
+    n_aa, n_ah = m_of.shape  # n_ah == 5 (the dispatcher's condition)
+    n_a = n_wa * n_aa
+    vaf = va_next.reshape(-1)
+    vhf = vh_next.reshape(-1)
+    e0, e1, e2, e3, e4 = ea_h[0], ea_h[1], ea_h[2], ea_h[3], ea_h[4]
+    # scratch, allocated once per call: ua, uh, na (n_m, n_l); nh, ee, gh (n_wa, n_m, n_l);
+    # qa (n_a, n_l); big, rz, scale_bits, pick (n_l,), with the plane index li = iyA * nv + iv
+    ua = np.empty((n_m, n_l))
+    uh = np.empty((n_m, n_l))
+    na = np.empty((n_m, n_l))
+    nh = np.empty((n_wa, n_m, n_l))
+    ee = np.empty((n_wa, n_m, n_l))
+    gh = np.empty((n_wa, n_m, n_l))
+    big = np.empty(n_l)
+    rz = np.empty(n_l)
+    qa = np.empty((n_a, n_l))
+    scale_bits = np.empty(n_l, dtype=np.int64)
+    scale = scale_bits.view(np.float64)
+    pick = np.empty(n_l, dtype=np.int64)
+    for ix in range(x0, x1):
+        # step 1: V^{k+1} along (x_rel, v_rel) per distinct da (inner loop over d_A, stride nv)
+        for m in range(n_m):
+            for iv in range(nv):
+                jx = lx_j[ix, iv, m]
+                tx = lx_t[ix, iv, m]
+                jv = lv_j[ix, iv, m]
+                tv = lv_t[ix, iv, m]
+                jx1 = min(jx + 1, nx - 1)
+                dv = min(jv + 1, nv - 1) - jv
+                w00 = (1.0 - tx) * (1.0 - tv)
+                w01 = (1.0 - tx) * tv
+                w10 = tx * (1.0 - tv)
+                w11 = tx * tv
+                o0 = jx * n_l + jv
+                o1 = jx1 * n_l + jv
+                for a in range(nya):
+                    k0 = o0 + a * nv
+                    k1 = o1 + a * nv
+                    ua[m, a * nv + iv] = w00 * vaf[k0] + w01 * vaf[k0 + dv] + w10 * vaf[k1] + w11 * vaf[k1 + dv]
+                for a in range(nya):
+                    k0 = o0 + a * nv
+                    k1 = o1 + a * nv
+                    uh[m, a * nv + iv] = w00 * vhf[k0] + w01 * vhf[k0 + dv] + w10 * vhf[k1] + w11 * vhf[k1 + dv]
+        for wa in range(n_wa):
+            # step 2: along d_A. A run of d_A nodes with the same source shift (all but the clamped
+            # edge nodes) is one contiguous stretch of the plane: no index gathers.
+            # (indices cast to unsigned: numba's negative-index wrap-around would turn the contiguous
+            # loads into gathers, which are not vectorised)
+            tw = run_t[wa]
+            for m in range(n_m):
+                uam = ua[m]
+                uhm = uh[m]
+                nam = na[m]
+                nhm = nh[wa, m]
+                for r in range(run_n[wa]):
+                    d0 = run_a0[wa, r] * nv
+                    n = run_len[wa, r] * nv
+                    b0 = run_s0[wa, r] * nv
+                    b1 = run_s1[wa, r] * nv
+                    for i in range(n):
+                        t = tw[np.uint64(d0 + i)]
+                        nam[np.uint64(d0 + i)] = (1.0 - t) * uam[np.uint64(b0 + i)] + t * uam[np.uint64(b1 + i)]
+                    for i in range(n):
+                        t = tw[np.uint64(d0 + i)]
+                        nhm[np.uint64(d0 + i)] = (1.0 - t) * uhm[np.uint64(b0 + i)] + t * uhm[np.uint64(b1 + i)]
+            # step 3: factored softmax (one follower lateral rate: ew = 1); ee holds the weights with
+            # the shared maximum subtracted, na is overwritten by ee * na (the leader's weighted terms)
+            nhw = nh[wa]
+            eew = ee[wa]
+            ghw = gh[wa]
+            for li in range(n_l):
+                big[li] = -np.inf
+            for m in range(n_m):
+                for li in range(n_l):
+                    big[li] = max(big[li], nhw[m, li])
+            for m in range(n_m):
+                for li in range(n_l):
+                    eew[m, li] = _exp_poly(beta * (nhw[m, li] - big[li]), scale_bits, li)
+                for li in range(n_l):
+                    eew[m, li] *= scale[li]
+                for li in range(n_l):
+                    na[m, li] = eew[m, li] * na[m, li]
+                for li in range(n_l):
+                    ghw[m, li] = eew[m, li] * (cw0 + nhw[m, li])
+            for aa in range(n_aa):
+                i_a = wa * n_aa + aa
+                ci = c_a[i_a]
+                qai = qa[i_a]
+                # the five follower accelerations in one pass (one load/store of the sums)
+                m0, m1, m2, m3, m4 = m_of[aa, 0], m_of[aa, 1], m_of[aa, 2], m_of[aa, 3], m_of[aa, 4]
+                # (one division per pair: the reciprocal of the normaliser; z < _Z_MIN <=> rz > 1 / _Z_MIN)
+                for li in range(n_l):
+                    rz[li] = 1.0 / (e0 * eew[m0, li] + e1 * eew[m1, li] + e2 * eew[m2, li] + e3 * eew[m3, li]
+                                    + e4 * eew[m4, li])
+                for li in range(n_l):
+                    qai[li] = ci + (e0 * na[m0, li] + e1 * na[m1, li] + e2 * na[m2, li] + e3 * na[m3, li]
+                                    + e4 * na[m4, li]) * rz[li]
+                n_small = 0
+                for li in range(n_l):
+                    n_small += rz[li] > _RZ_MAX
+                for li in range(n_l if n_small > 0 else 0):
+                    if rz[li] > _RZ_MAX:
+                        # exact path with this leader action's own maximum (rare; large beta only):
+                        # recompute the leader's interpolated values of this pair
+                        t = run_t[wa, li]
+                        a = li // nv
+                        s0 = la_j[a, wa] * nv + li - a * nv
+                        s1 = min(la_j[a, wa] + 1, nya - 1) * nv + li - a * nv
+                        qmax = -np.inf
+                        for ah in range(n_ah):
+                            qmax = max(qmax, cw0 + ca_h[ah] + nhw[m_of[aa, ah], li])
+                        zz = 0.0
+                        s_a = 0.0
+                        for ah in range(n_ah):
+                            m = m_of[aa, ah]
+                            p = math.exp(beta * (cw0 + ca_h[ah] + nhw[m, li] - qmax))
+                            zz += p
+                            s_a += p * ((1.0 - t) * ua[m, s0] + t * ua[m, s1])
+                        qai[li] = ci + s_a / zz
+        # step 4: the leader's choice (first action within tie of the best), vectorised over the plane
+        for li in range(n_l):
+            big[li] = -np.inf
+        for i_a in range(n_a):
+            for li in range(n_l):
+                big[li] = max(big[li], qa[i_a, li])
+        for li in range(n_l):
+            pick[li] = -1
+        for i_a in range(n_a):
+            for li in range(n_l):
+                if pick[li] < 0 and qa[i_a, li] >= big[li] - tie:
+                    pick[li] = i_a
+        # step 5: the follower's expected value and most likely action under the chosen leader action
+        for a in range(nya):
+            for iv in range(nv):
+                li = a * nv + iv
+                i_a = pick[li]
+                wa = i_a // n_aa
+                aa = i_a - wa * n_aa
+                z = 0.0
+                s_h = 0.0
+                qmax = -np.inf
+                for ah in range(n_ah):
+                    m = m_of[aa, ah]
+                    z += ea_h[ah] * ee[wa, m, li]
+                    s_h += ea_h[ah] * (gh[wa, m, li] + ca_h[ah] * ee[wa, m, li])
+                    qmax = max(qmax, cw0 + ca_h[ah] + nh[wa, m, li])
+                if 1.0 / z > _RZ_MAX:
+                    z = 0.0
+                    s_h = 0.0
+                    for ah in range(n_ah):
+                        q = cw0 + ca_h[ah] + nh[wa, m_of[aa, ah], li]
+                        p = math.exp(beta * (q - qmax))
+                        z += p
+                        s_h += p * q
+                ph = -1
+                for ah in range(n_ah):
+                    if ph < 0 and cw0 + ca_h[ah] + nh[wa, m_of[aa, ah], li] >= qmax - tie:
+                        ph = ah
+                va_out[ix, a, 0, iv] = r_a[ix, a, 0, iv] + qa[i_a, li]
+                vh_out[ix, a, 0, iv] = r_h[ix, a, 0, iv] + s_h / z
+                pol_a[ix, a, 0, iv] = i_a
+                pol_h[ix, a, 0, iv] = ph

@@ -8,6 +8,7 @@ step of :mod:`hgtp_sumo.strategic.kernels`. Next states that leave the grid are 
 from __future__ import annotations
 
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import numba
 import numpy as np
@@ -132,7 +133,7 @@ def _prepare(g: GameArrays, cfg: StrategicConfig) -> dict:
     c = np.ascontiguousarray
     return dict(
         c_a=c(g.c_leader), cw_h=c(cw), ca_h=c(ca), ew_h=c(ew), ea_h=c(ea),
-        vblock=int(vblock),
+        vblock=int(vblock), n_tasks=int(nx * ((nv + vblock - 1) // vblock)),
         lx_j=c(lx_j), lx_t=c(lx_t), lv_j=c(lv_j), lv_t=c(lv_t), m_of=c(m_of), n_m=int(da.size),
         a_src0=c(a_src0), a_src1=c(a_src1), a_t=c(a_t), h_src0=c(h_src0), h_src1=c(h_src1), h_t=c(h_t),
         beta=0.0 if det else float(beta), det=det,
@@ -142,6 +143,30 @@ def _prepare(g: GameArrays, cfg: StrategicConfig) -> dict:
         la_j=c(la_j.astype(np.int64)), la_t=c(la_t),
         runs=tuple(c(r) for r in d_runs(la_j)) + (c(np.repeat(la_t.T, nv, axis=1)),),
     )
+
+
+_POOL: ThreadPoolExecutor | None = None
+
+
+def _run_split(kernel, n_items: int, *args) -> None:
+    """Run ``kernel(i0, i1, *args)`` over ``[0, n_items)`` split into one contiguous share per
+    thread (``NUMBA_NUM_THREADS``, default the CPU count).
+
+    The kernels are ``nogil`` and their items (grid tasks) independent and written to disjoint
+    outputs, so the result does not depend on the split or the thread count. (Python threads over
+    ``nogil`` kernels rather than ``prange``: the same speed here, and half the cold compile time.)
+    """
+    global _POOL
+    n = max(1, min(int(numba.config.NUMBA_NUM_THREADS), n_items))
+    if n == 1:
+        kernel(0, n_items, *args)
+        return
+    if _POOL is None or _POOL._max_workers < n:
+        _POOL = ThreadPoolExecutor(max_workers=n, thread_name_prefix="hgtp-dp")
+    per = (n_items + n - 1) // n
+    futures = [_POOL.submit(kernel, c * per, min(n_items, (c + 1) * per), *args) for c in range(n)]
+    for f in futures:
+        f.result()
 
 
 def solve(config: StrategicConfig) -> ValueTable:
@@ -165,21 +190,19 @@ def solve(config: StrategicConfig) -> ValueTable:
     c0 = time.process_time()
     for k in range(g.horizon - 1, -1, -1):
         if p["plane3"]:
-            kernels._backup_soft3(va, vh, g.r_state_leader, g.r_state_follower, p["c_a"], p["cw0"], p["ca_h"], p["ea_h"],
-                                  p["lx_j"], p["lx_t"], p["lv_j"], p["lv_t"], p["m_of"], p["n_m"],
-                                  p["la_j"], p["la_t"], *p["runs"], p["beta"], TIE_TOL, va_new, vh_new, pol_a, pol_h,
-                                  numba.get_num_threads())
+            _run_split(kernels._backup_soft3, shape4[0], va, vh, g.r_state_leader, g.r_state_follower, p["c_a"],
+                       p["cw0"], p["ca_h"], p["ea_h"], p["lx_j"], p["lx_t"], p["lv_j"], p["lv_t"], p["m_of"],
+                       p["n_m"], p["la_j"], p["la_t"], *p["runs"], p["beta"], TIE_TOL, va_new, vh_new, pol_a, pol_h)
         elif p["det"]:
-            kernels._backup_det(va, vh, g.r_state_leader, g.r_state_follower, p["c_a"], p["cw_h"], p["ca_h"],
-                                p["lx_j"], p["lx_t"], p["lv_j"], p["lv_t"], p["m_of"], p["n_m"], p["vblock"],
-                                p["a_src0"], p["a_src1"], p["a_t"], p["h_src0"], p["h_src1"], p["h_t"], *p["runs"][:5],
-                                TIE_TOL, va_new, vh_new, pol_a, pol_h)
+            _run_split(kernels._backup_det, p["n_tasks"], va, vh, g.r_state_leader, g.r_state_follower, p["c_a"],
+                       p["cw_h"], p["ca_h"], p["lx_j"], p["lx_t"], p["lv_j"], p["lv_t"], p["m_of"], p["n_m"],
+                       p["vblock"], p["a_src0"], p["a_src1"], p["a_t"], p["h_src0"], p["h_src1"], p["h_t"],
+                       *p["runs"][:5], TIE_TOL, va_new, vh_new, pol_a, pol_h)
         else:
-            kernels._backup_soft(va, vh, g.r_state_leader, g.r_state_follower,
-                                 p["c_a"], p["cw_h"], p["ca_h"], p["ew_h"], p["ea_h"],
-                                 p["lx_j"], p["lx_t"], p["lv_j"], p["lv_t"], p["m_of"], p["n_m"], p["vblock"],
-                                 p["a_src0"], p["a_src1"], p["a_t"], p["h_src0"], p["h_src1"], p["h_t"], *p["runs"][:5],
-                                 p["beta"], TIE_TOL, va_new, vh_new, pol_a, pol_h)
+            _run_split(kernels._backup_soft, p["n_tasks"], va, vh, g.r_state_leader, g.r_state_follower, p["c_a"],
+                       p["cw_h"], p["ca_h"], p["ew_h"], p["ea_h"], p["lx_j"], p["lx_t"], p["lv_j"], p["lv_t"],
+                       p["m_of"], p["n_m"], p["vblock"], p["a_src0"], p["a_src1"], p["a_t"], p["h_src0"],
+                       p["h_src1"], p["h_t"], *p["runs"][:5], p["beta"], TIE_TOL, va_new, vh_new, pol_a, pol_h)
         va, va_new = va_new, va
         vh, vh_new = vh_new, vh
         if k == 1:

@@ -51,6 +51,23 @@ def test_kernel_equals_reference_euler_no_terminal(small_4d):
     np.testing.assert_array_equal(fast.leader_policy, ref.leader_policy)
 
 
+@pytest.mark.parametrize("dim", [3, 4])
+def test_result_does_not_depend_on_the_thread_split(small_3d, small_4d, dim, monkeypatch):
+    # the backward step runs as one share of the grid tasks per thread (NUMBA_NUM_THREADS)
+    import numba
+
+    cfg = (small_3d if dim == 3 else small_4d)(beta=1.0)
+    tables = []
+    for n in (1, 2, 5):
+        monkeypatch.setattr(numba.config, "NUMBA_NUM_THREADS", n)
+        tables.append(solve(cfg))
+    for t in tables[1:]:
+        np.testing.assert_array_equal(t.leader, tables[0].leader)
+        np.testing.assert_array_equal(t.follower, tables[0].follower)
+        np.testing.assert_array_equal(t.leader_policy, tables[0].leader_policy)
+        np.testing.assert_array_equal(t.follower_policy, tables[0].follower_policy)
+
+
 def test_zero_rewards_give_zero_values(small_4d):
     cfg = small_4d(leader_weights=RewardWeights().model_dump(), follower_weights=RewardWeights().model_dump())
     t = solve(cfg)
