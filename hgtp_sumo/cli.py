@@ -132,6 +132,17 @@ def _cmd_table_plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_table_rollout(args: argparse.Namespace) -> int:
+    from .strategic.commands import load_table, parse_state
+    from .strategic.rollout import policy_rollout
+
+    table = load_table(args.path)
+    if args.steps < 1:
+        raise UserError(f"--steps: expected >= 1, got {args.steps}")
+    print(policy_rollout(table, parse_state(args.state, table.dim), args.steps, args.human).text())
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="hgtp-sumo",
@@ -167,7 +178,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_set(p)
     p.set_defaults(func=_cmd_batch)
 
-    p = sub.add_parser("table", help="strategic value tables: build, show, plot")
+    p = sub.add_parser("table", help="strategic value tables: build, show, plot, rollout")
     tsub = p.add_subparsers(dest="table_command", required=True)
     t = tsub.add_parser("build", help="get or build the table of the paper preset (prints its path)")
     t.add_argument("--dim", type=int, choices=[3, 4], default=3)
@@ -183,6 +194,13 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--slice", default="v_rel=0", help="v_rel=V[,d_human=D] (SI; default v_rel=0, d_human=3.7)")
     t.add_argument("--out", default=None, help="PNG path (default: the table path with .png)")
     t.set_defaults(func=_cmd_table_plot)
+    t = tsub.add_parser("rollout", help="the strategic policy rolled out on the table from a state (no SUMO)")
+    t.add_argument("path")
+    t.add_argument("--state", required=True, help="x_rel=X,d_ego=D,[d_human=D,]v_rel=V (SI)")
+    t.add_argument("--steps", type=int, default=30, help="strategic steps (default 30)")
+    t.add_argument("--human", choices=["keep", "likely"], default="keep",
+                   help="she keeps lane and speed (default) or takes her most likely response")
+    t.set_defaults(func=_cmd_table_rollout)
 
     p = sub.add_parser("reproduce", help="reproduce the paper's case studies; writes report.md")
     p.add_argument("--quick", action="store_true", help="fewer beta values, no GIFs (<= 10 min on 2 cores)")

@@ -77,3 +77,29 @@ def parse_slice(text: str, dim: int) -> dict[str, float]:
     elif "d_follower_m" in out:
         raise ConfigError("--slice", "d_human", "a 3D table has no human lateral axis")
     return out
+
+
+def parse_state(text: str, dim: int) -> list[float]:
+    """``"x_rel=-15,d_ego=3.7,d_human=3.7,v_rel=0"`` -> the strategic state in the table's axis
+    order (SI); every axis is required (``d_human`` only in 4D)."""
+    names = {"x_rel": 0, "x_rel_m": 0, "d_ego": 1, "d_leader": 1, "d_leader_m": 1,
+             "d_human": 2, "d_follower": 2, "d_follower_m": 2, "v_rel": 3, "v_rel_mps": 3}
+    want = (0, 1, 3) if dim == 3 else (0, 1, 2, 3)
+    got: dict[int, float] = {}
+    for part in filter(None, (p.strip() for p in text.split(","))):
+        if "=" not in part:
+            raise ConfigError("--state", part, "expected NAME=VALUE (x_rel=-15,d_ego=3.7,d_human=3.7,v_rel=0)")
+        key, val = (s.strip() for s in part.split("=", 1))
+        if key not in names:
+            raise ConfigError("--state", key, f"unknown axis; expected one of {sorted(names)}")
+        if names[key] not in want:
+            raise ConfigError("--state", key, "a 3D table has no human lateral axis")
+        try:
+            got[names[key]] = float(val)
+        except ValueError:
+            raise ConfigError("--state", key, f"expected a number, got {val!r}") from None
+    needed = [n for n, i in (("x_rel", 0), ("d_ego", 1), ("d_human", 2), ("v_rel", 3)) if i in want]
+    for name, i in zip(needed, want):
+        if i not in got:
+            raise ConfigError("--state", name, f"missing; a {dim}D state needs {', '.join(needed)}")
+    return [got[i] for i in want]
