@@ -459,7 +459,21 @@ def _backup_soft3(x0, x1, va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j
     scale_bits = np.empty(n_l, dtype=np.int64)
     scale = scale_bits.view(np.float64)
     pick = np.empty(n_l, dtype=np.int64)
+    eef = ee.reshape(-1)
+    ghf = gh.reshape(-1)
+    nhf = nh.reshape(-1)
+    row_off = np.empty((n_a, n_ah), dtype=np.uint64)  # flat offset of row (w_A, da) of each action pair
+    for i_a in range(n_a):
+        wa = i_a // n_aa
+        for ah in range(n_ah):
+            row_off[i_a, ah] = (wa * n_m + m_of[i_a - wa * n_aa, ah]) * n_l
     for ix in range(x0, x1):
+        rao = r_a[ix].reshape(-1)  # (plane index li)
+        rho = r_h[ix].reshape(-1)
+        vao = va_out[ix].reshape(-1)
+        vho = vh_out[ix].reshape(-1)
+        pao = pol_a[ix].reshape(-1)
+        pho = pol_h[ix].reshape(-1)
         # step 1: V^{k+1} along (x_rel, v_rel) per distinct da (inner loop over d_A, stride nv)
         for m in range(n_m):
             for iv in range(nv):
@@ -473,16 +487,24 @@ def _backup_soft3(x0, x1, va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j
                 w01 = (1.0 - tx) * tv
                 w10 = tx * (1.0 - tv)
                 w11 = tx * tv
-                o0 = jx * n_l + jv
-                o1 = jx1 * n_l + jv
+                # (unsigned indices: no negative-index wrap-around selects in this strided loop)
+                o0 = np.uint64(jx * n_l + jv)
+                o1 = np.uint64(jx1 * n_l + jv)
+                udv = np.uint64(dv)
+                uam = ua[m]
+                uhm = uh[m]
                 for a in range(nya):
-                    k0 = o0 + a * nv
-                    k1 = o1 + a * nv
-                    ua[m, a * nv + iv] = w00 * vaf[k0] + w01 * vaf[k0 + dv] + w10 * vaf[k1] + w11 * vaf[k1 + dv]
+                    st = np.uint64(a * nv)
+                    k0 = o0 + st
+                    k1 = o1 + st
+                    uam[st + np.uint64(iv)] = (w00 * vaf[k0] + w01 * vaf[k0 + udv] + w10 * vaf[k1]
+                                               + w11 * vaf[k1 + udv])
                 for a in range(nya):
-                    k0 = o0 + a * nv
-                    k1 = o1 + a * nv
-                    uh[m, a * nv + iv] = w00 * vhf[k0] + w01 * vhf[k0 + dv] + w10 * vhf[k1] + w11 * vhf[k1 + dv]
+                    st = np.uint64(a * nv)
+                    k0 = o0 + st
+                    k1 = o1 + st
+                    uhm[st + np.uint64(iv)] = (w00 * vhf[k0] + w01 * vhf[k0 + udv] + w10 * vhf[k1]
+                                               + w11 * vhf[k1 + udv])
         for wa in range(n_wa):
             # step 2: along d_A. A run of d_A nodes with the same source shift (all but the clamped
             # edge nodes) is one contiguous stretch of the plane: no index gathers.
@@ -572,33 +594,32 @@ def _backup_soft3(x0, x1, va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j
                 if pick[li] < 0 and qa[i_a, li] >= big[li] - tie:
                     pick[li] = i_a
         # step 5: the follower's expected value and most likely action under the chosen leader action
-        for a in range(nya):
-            for iv in range(nv):
-                li = a * nv + iv
-                i_a = pick[li]
-                wa = i_a // n_aa
-                aa = i_a - wa * n_aa
+        # (flat row offsets per (leader action, follower accel) and unsigned indices: no integer
+        # divisions or wrap-around selects in this scalar loop)
+        for li in range(n_l):
+            i_a = pick[li]
+            uli = np.uint64(li)
+            z = 0.0
+            s_h = 0.0
+            qmax = -np.inf
+            for ah in range(n_ah):
+                o = row_off[i_a, ah] + uli
+                z += ea_h[ah] * eef[o]
+                s_h += ea_h[ah] * (ghf[o] + ca_h[ah] * eef[o])
+                qmax = max(qmax, cw0 + ca_h[ah] + nhf[o])
+            if 1.0 / z > _RZ_MAX:
                 z = 0.0
                 s_h = 0.0
-                qmax = -np.inf
                 for ah in range(n_ah):
-                    m = m_of[aa, ah]
-                    z += ea_h[ah] * ee[wa, m, li]
-                    s_h += ea_h[ah] * (gh[wa, m, li] + ca_h[ah] * ee[wa, m, li])
-                    qmax = max(qmax, cw0 + ca_h[ah] + nh[wa, m, li])
-                if 1.0 / z > _RZ_MAX:
-                    z = 0.0
-                    s_h = 0.0
-                    for ah in range(n_ah):
-                        q = cw0 + ca_h[ah] + nh[wa, m_of[aa, ah], li]
-                        p = math.exp(beta * (q - qmax))
-                        z += p
-                        s_h += p * q
-                ph = -1
-                for ah in range(n_ah):
-                    if ph < 0 and cw0 + ca_h[ah] + nh[wa, m_of[aa, ah], li] >= qmax - tie:
-                        ph = ah
-                va_out[ix, a, 0, iv] = r_a[ix, a, 0, iv] + qa[i_a, li]
-                vh_out[ix, a, 0, iv] = r_h[ix, a, 0, iv] + s_h / z
-                pol_a[ix, a, 0, iv] = i_a
-                pol_h[ix, a, 0, iv] = ph
+                    q = cw0 + ca_h[ah] + nhf[row_off[i_a, ah] + uli]
+                    p = math.exp(beta * (q - qmax))
+                    z += p
+                    s_h += p * q
+            ph = -1
+            for ah in range(n_ah):
+                if ph < 0 and cw0 + ca_h[ah] + nhf[row_off[i_a, ah] + uli] >= qmax - tie:
+                    ph = ah
+            vao[uli] = rao[uli] + qa[i_a, li]
+            vho[uli] = rho[uli] + s_h / z
+            pao[uli] = i_a
+            pho[uli] = ph
