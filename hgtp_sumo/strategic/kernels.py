@@ -24,7 +24,12 @@ so there is one ``exp`` per ``(state, da, w_A, w_H)`` rather than per action pai
 over ``w_H`` are shared by the leader accelerations with the same ``da``. The maximum subtracted
 is shared by the leader actions with the same ``w_A``; a leader action whose normaliser underflows
 is recomputed exactly with its own maximum. Each inner loop writes one array (so LLVM vectorises it
-without giving up on runtime alias checks).
+without giving up on runtime alias checks). 3D games with five follower accelerations have their
+own kernel, :func:`_backup_soft3` (one x_rel node's whole plane per task; see its section).
+
+The backups take a range of tasks and release the GIL: :func:`hgtp_sumo.strategic.solve.solve`
+runs one contiguous share of the tasks per thread (tasks are independent, so the result does not
+depend on the split).
 """
 
 from __future__ import annotations
@@ -424,14 +429,14 @@ def _backup_det(t0, t1, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h,
 
 @njit(cache=True, nogil=True, fastmath=_FM, error_model="numpy")
 def _backup_soft3(x0, x1, va_next, vh_next, r_a, r_h, c_a, cw0, ca_h, ea_h, lx_j, lx_t, lv_j, lv_t, m_of, n_m,
-                  la_j, la_t, run_n, run_a0, run_len, run_s0, run_s1, run_t, beta, tie,
+                  la_j, run_n, run_a0, run_len, run_s0, run_s1, run_t, beta, tie,
                   va_out, vh_out, pol_a, pol_h):
     """One DP step of a 3D game (nyH = 1, one follower lateral rate, five follower accelerations),
     Boltzmann follower, for the x_rel nodes x0 <= ix < x1 (see above; a thread calls it for its
     share of the nodes, which are independent: the result does not depend on the split).
 
-    As :func:`_backup_soft` with ``cw0`` the follower's lateral control reward and la_j/la_t
-    (nyA, n_wa) the cell index and fraction of d_A+ per (d_A node, leader lateral rate); run_*
+    As :func:`_backup_soft` with ``cw0`` the follower's lateral control reward and la_j
+    (nyA, n_wa) the cell index of d_A+ per (d_A node, leader lateral rate); run_*
     (n_wa, R): for each leader lateral rate, ``run_n[wa]`` runs of consecutive d_A nodes starting at
     ``run_a0`` (``run_len`` nodes) whose two interpolation sources are the nodes ``run_s0 + i`` and
     ``run_s1 + i`` (see :func:`hgtp_sumo.strategic.solve.d_runs`); run_t (n_wa, nyA * nv): the

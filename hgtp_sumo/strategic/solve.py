@@ -140,12 +140,14 @@ def _prepare(g: GameArrays, cfg: StrategicConfig) -> dict:
         # 3D games (single-node d_H axis, one follower lateral rate, five follower accelerations):
         # the plane kernel
         plane3=bool(nyh == 1 and lat_h.size == 1 and acc_h.size == 5 and not det), cw0=float(cw[0]),
-        la_j=c(la_j.astype(np.int64)), la_t=c(la_t),
-        runs=tuple(c(r) for r in d_runs(la_j)) + (c(np.repeat(la_t.T, nv, axis=1)),),
+        la_j=c(la_j.astype(np.int64)),
+        # runs of the d_A interpolation (all kernels) and its fraction per plane index (3D kernel)
+        runs=tuple(c(r) for r in d_runs(la_j)), run_t=c(np.repeat(la_t.T, nv, axis=1)),
     )
 
 
 _POOL: ThreadPoolExecutor | None = None
+_POOL_SIZE = 0
 
 
 def _run_split(kernel, n_items: int, *args) -> None:
@@ -156,13 +158,16 @@ def _run_split(kernel, n_items: int, *args) -> None:
     outputs, so the result does not depend on the split or the thread count. (Python threads over
     ``nogil`` kernels rather than ``prange``: the same speed here, and half the cold compile time.)
     """
-    global _POOL
+    global _POOL, _POOL_SIZE
     n = max(1, min(int(numba.config.NUMBA_NUM_THREADS), n_items))
     if n == 1:
         kernel(0, n_items, *args)
         return
-    if _POOL is None or _POOL._max_workers < n:
+    if _POOL is None or _POOL_SIZE < n:
+        if _POOL is not None:
+            _POOL.shutdown(wait=False)
         _POOL = ThreadPoolExecutor(max_workers=n, thread_name_prefix="hgtp-dp")
+        _POOL_SIZE = n
     per = (n_items + n - 1) // n
     futures = [_POOL.submit(kernel, c * per, min(n_items, (c + 1) * per), *args) for c in range(n)]
     for f in futures:
@@ -192,17 +197,17 @@ def solve(config: StrategicConfig) -> ValueTable:
         if p["plane3"]:
             _run_split(kernels._backup_soft3, shape4[0], va, vh, g.r_state_leader, g.r_state_follower, p["c_a"],
                        p["cw0"], p["ca_h"], p["ea_h"], p["lx_j"], p["lx_t"], p["lv_j"], p["lv_t"], p["m_of"],
-                       p["n_m"], p["la_j"], p["la_t"], *p["runs"], p["beta"], TIE_TOL, va_new, vh_new, pol_a, pol_h)
+                       p["n_m"], p["la_j"], *p["runs"], p["run_t"], p["beta"], TIE_TOL, va_new, vh_new, pol_a, pol_h)
         elif p["det"]:
             _run_split(kernels._backup_det, p["n_tasks"], va, vh, g.r_state_leader, g.r_state_follower, p["c_a"],
                        p["cw_h"], p["ca_h"], p["lx_j"], p["lx_t"], p["lv_j"], p["lv_t"], p["m_of"], p["n_m"],
                        p["vblock"], p["a_src0"], p["a_src1"], p["a_t"], p["h_src0"], p["h_src1"], p["h_t"],
-                       *p["runs"][:5], TIE_TOL, va_new, vh_new, pol_a, pol_h)
+                       *p["runs"], TIE_TOL, va_new, vh_new, pol_a, pol_h)
         else:
             _run_split(kernels._backup_soft, p["n_tasks"], va, vh, g.r_state_leader, g.r_state_follower, p["c_a"],
                        p["cw_h"], p["ca_h"], p["ew_h"], p["ea_h"], p["lx_j"], p["lx_t"], p["lv_j"], p["lv_t"],
                        p["m_of"], p["n_m"], p["vblock"], p["a_src0"], p["a_src1"], p["a_t"], p["h_src0"],
-                       p["h_src1"], p["h_t"], *p["runs"][:5], p["beta"], TIE_TOL, va_new, vh_new, pol_a, pol_h)
+                       p["h_src1"], p["h_t"], *p["runs"], p["beta"], TIE_TOL, va_new, vh_new, pol_a, pol_h)
         va, va_new = va_new, va
         vh, vh_new = vh_new, vh
         if k == 1:
