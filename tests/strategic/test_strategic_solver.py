@@ -18,8 +18,11 @@ def _sq(cfg, a):
 
 
 @pytest.mark.parametrize("beta", [1.0, 40.0, "inf"])
-def test_kernel_equals_reference_3d(small_3d, beta):
-    cfg = small_3d(beta=beta)
+@pytest.mark.parametrize("leader", ["paper", "3x3"])
+def test_kernel_equals_reference_3d(small_3d, beta, leader):
+    # 3D games with five follower accelerations use the plane kernel for any leader action set
+    extra = {} if leader == "paper" else dict(leader_lat_rate_mps=[-2.0, 0.0, 1.0], leader_accel_mps2=[-2.5, 0.0, 2.5])
+    cfg = small_3d(beta=beta, **extra)
     fast = solve(cfg)
     ref = solve_reference(cfg)
     assert np.abs(fast.leader - _sq(cfg, ref.leader)).max() <= 1e-9
