@@ -232,7 +232,7 @@ def _exact_softmax(nh, na, cw_h, ca_h, m_of, aa, li, beta):
     return zz, s_a, s_h
 
 
-@njit(cache=True, fastmath=_FM)
+@njit(cache=True, fastmath=_FM, error_model="numpy")
 def _task_soft(task, n_vb, vblock, va_next, vh_next, r_a, r_h, c_a, cw_h, ca_h, ew_h, ea_h,
                lx_j, lx_t, lv_j, lv_t, m_of, n_m, a_src0, a_src1, a_t, h_src0, h_src1, h_t,
                run_n, run_a0, run_len, run_s0, run_s1,
