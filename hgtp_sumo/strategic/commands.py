@@ -56,21 +56,28 @@ def describe_table(path: str | Path) -> str:
     return json.dumps(load_table(path).summary(), indent=2)
 
 
+def _parse_pairs(text: str, option: str, names: dict[str, str], example: str, what: str) -> dict[str, float]:
+    """``"a=1,b=2"`` -> ``{names[a]: 1.0, names[b]: 2.0}`` (names maps accepted spellings to
+    canonical keys); a bad part raises a one-line :class:`ConfigError` naming ``option`` and the key."""
+    out: dict[str, float] = {}
+    for part in filter(None, (p.strip() for p in text.split(","))):
+        if "=" not in part:
+            raise ConfigError(option, part, f"expected NAME=VALUE ({example})")
+        key, val = (s.strip() for s in part.split("=", 1))
+        if key not in names:
+            raise ConfigError(option, key, f"unknown {what}; expected one of {sorted(set(names))}")
+        try:
+            out[names[key]] = float(val)
+        except ValueError:
+            raise ConfigError(option, key, f"expected a number, got {val!r}") from None
+    return out
+
+
 def parse_slice(text: str, dim: int) -> dict[str, float]:
     """``"v_rel=0,d_human=3.7"`` -> ``{"v_rel_mps": 0.0, "d_follower_m": 3.7}`` (4D needs d_human)."""
     names = {"v_rel": "v_rel_mps", "v_rel_mps": "v_rel_mps", "d_human": "d_follower_m",
              "d_follower": "d_follower_m", "d_follower_m": "d_follower_m", "d_human_m": "d_follower_m"}
-    out: dict[str, float] = {}
-    for part in filter(None, (p.strip() for p in text.split(","))):
-        if "=" not in part:
-            raise ConfigError("--slice", part, "expected NAME=VALUE (v_rel=0,d_human=3.7)")
-        key, val = (s.strip() for s in part.split("=", 1))
-        if key not in names:
-            raise ConfigError("--slice", key, f"unknown slice name; expected one of {sorted(set(names))}")
-        try:
-            out[names[key]] = float(val)
-        except ValueError:
-            raise ConfigError("--slice", key, f"expected a number, got {val!r}") from None
+    out = _parse_pairs(text, "--slice", names, "v_rel=0,d_human=3.7", "slice name")
     out.setdefault("v_rel_mps", 0.0)
     if dim == 4:
         out.setdefault("d_follower_m", 3.7)
@@ -82,24 +89,14 @@ def parse_slice(text: str, dim: int) -> dict[str, float]:
 def parse_state(text: str, dim: int) -> list[float]:
     """``"x_rel=-15,d_ego=3.7,d_human=3.7,v_rel=0"`` -> the strategic state in the table's axis
     order (SI); every axis is required (``d_human`` only in 4D)."""
-    names = {"x_rel": 0, "x_rel_m": 0, "d_ego": 1, "d_leader": 1, "d_leader_m": 1,
-             "d_human": 2, "d_follower": 2, "d_follower_m": 2, "v_rel": 3, "v_rel_mps": 3}
-    want = (0, 1, 3) if dim == 3 else (0, 1, 2, 3)
-    got: dict[int, float] = {}
-    for part in filter(None, (p.strip() for p in text.split(","))):
-        if "=" not in part:
-            raise ConfigError("--state", part, "expected NAME=VALUE (x_rel=-15,d_ego=3.7,d_human=3.7,v_rel=0)")
-        key, val = (s.strip() for s in part.split("=", 1))
-        if key not in names:
-            raise ConfigError("--state", key, f"unknown axis; expected one of {sorted(names)}")
-        if names[key] not in want:
-            raise ConfigError("--state", key, "a 3D table has no human lateral axis")
-        try:
-            got[names[key]] = float(val)
-        except ValueError:
-            raise ConfigError("--state", key, f"expected a number, got {val!r}") from None
-    needed = [n for n, i in (("x_rel", 0), ("d_ego", 1), ("d_human", 2), ("v_rel", 3)) if i in want]
-    for name, i in zip(needed, want):
-        if i not in got:
+    names = {"x_rel": "x_rel", "x_rel_m": "x_rel", "d_ego": "d_ego", "d_leader": "d_ego", "d_leader_m": "d_ego",
+             "d_human": "d_human", "d_follower": "d_human", "d_follower_m": "d_human",
+             "v_rel": "v_rel", "v_rel_mps": "v_rel"}
+    needed = ["x_rel", "d_ego", "v_rel"] if dim == 3 else ["x_rel", "d_ego", "d_human", "v_rel"]
+    got = _parse_pairs(text, "--state", names, "x_rel=-15,d_ego=3.7,d_human=3.7,v_rel=0", "axis")
+    if dim == 3 and "d_human" in got:
+        raise ConfigError("--state", "d_human", "a 3D table has no human lateral axis")
+    for name in needed:
+        if name not in got:
             raise ConfigError("--state", name, f"missing; a {dim}D state needs {', '.join(needed)}")
-    return [got[i] for i in want]
+    return [got[n] for n in needed]
