@@ -26,7 +26,7 @@ from .types import EpisodeLog, Event
 #: Columns of ``trajectory.csv``, in order.
 CSV_COLUMNS: tuple[str, ...] = (
     "time_s", "vehicle_id", "s_m", "d_m", "heading_rad", "speed_mps",
-    "accel_mps2", "steer_rad", "replan_ms", "fallback",
+    "accel_mps2", "steer_rad", "replan_ms", "fallback", "shield",
 )
 
 
@@ -85,6 +85,7 @@ def trajectory_csv(log: EpisodeLog) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(CSV_COLUMNS)
+    shield = log.interventions()
     for t, time in enumerate(log.time_s):
         for i, vid in enumerate(log.vehicle_ids):
             if not log.present[t, i]:
@@ -93,12 +94,13 @@ def trajectory_csv(log: EpisodeLog) -> str:
             w.writerow([
                 f"{time:.3f}", vid, repr(float(s)), repr(float(d)), repr(float(psi)), repr(float(v)),
                 repr(float(log.accel_mps2[t, i])), repr(float(log.steer_rad[t, i])),
-                repr(float(log.replan_ms[t, i])), int(bool(log.fallback[t, i])),
+                repr(float(log.replan_ms[t, i])), int(bool(log.fallback[t, i])), str(shield[t, i]),
             ])
     return buf.getvalue()
 
 
-_ARRAY_FIELDS = ("lengths_m", "widths_m", "time_s", "states", "present", "accel_mps2", "steer_rad", "replan_ms", "fallback")
+_ARRAY_FIELDS = ("lengths_m", "widths_m", "time_s", "states", "present", "accel_mps2", "steer_rad", "replan_ms", "fallback",
+                 "shield")
 
 
 def save_episode(log: EpisodeLog, path: Path) -> None:
@@ -108,7 +110,8 @@ def save_episode(log: EpisodeLog, path: Path) -> None:
     meta["sumo_collisions"] = [list(c) for c in log.sumo_collisions]
     buf = io.BytesIO()
     np.savez_compressed(buf, meta=np.array(json.dumps(meta, default=_json_default)),
-                        **{name: getattr(log, name) for name in _ARRAY_FIELDS})
+                        **{name: getattr(log, name) for name in _ARRAY_FIELDS if name != "shield"},
+                        shield=np.asarray(log.interventions(), dtype=str))
     write_bytes_atomic(path, buf.getvalue())
 
 
@@ -116,7 +119,8 @@ def load_episode(path: Path) -> EpisodeLog:
     """Inverse of :func:`save_episode`."""
     with np.load(path, allow_pickle=False) as z:
         meta = json.loads(str(z["meta"]))
-        arrays = {name: z[name] for name in _ARRAY_FIELDS}
+        # archives written before the safety envelope existed have no shield column
+        arrays = {name: z[name] for name in _ARRAY_FIELDS if name in z.files}
     meta["vehicle_ids"] = tuple(meta["vehicle_ids"])
     meta["lane_centers_m"] = tuple(meta["lane_centers_m"])
     meta["lane_widths_m"] = tuple(meta["lane_widths_m"])

@@ -19,6 +19,11 @@ the authors' starts are never changed):
     beta        overtaking × hierarchical_4d × beta in BETAS_QUICK / BETAS_FULL
 
 Where our outcome disagrees with the paper the report says so, with the note in :data:`NOTES`.
+
+The paper's outcomes are those of the *raw* planners: every case runs with the safety envelope
+off (``safety.enabled=false``), and once more with it on (the default of every scenario) so that
+each row also says how often the envelope intervened and what the outcome became with it
+(:class:`EnvelopeRun`); the two runs are identical where it never intervened.
 """
 
 from __future__ import annotations
@@ -28,7 +33,7 @@ import math
 import os
 import subprocess
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -164,8 +169,31 @@ def cases(quick: bool = False) -> tuple[Case, ...]:
 
 
 @dataclass(frozen=True)
+class EnvelopeRun:
+    """The same case with the safety envelope on: its interventions and its outcome."""
+
+    run_dir: Path
+    status: str
+    interventions: int
+    first_time_s: float | None
+    by_stage: dict[str, int]
+    outcome: Outcome | None
+
+    def text(self) -> str:
+        """One report cell: ``none`` or ``N steps from t s (stages); outcome``."""
+        if self.status != "ok":
+            return f"run {self.status}"
+        if not self.interventions:
+            return "none"
+        stages = ", ".join(f"{k} {v}" for k, v in self.by_stage.items())
+        label = describe(self.outcome) if self.outcome is not None else "—"
+        return f"{self.interventions} steps from {self.first_time_s:.1f} s ({stages}); with it: {label}"
+
+
+@dataclass(frozen=True)
 class CaseResult:
-    """A case, its run (folder, status) and, when it ran, its outcome and verdict."""
+    """A case, its raw run (folder, status) and, when it ran, its outcome and verdict; ``envelope``
+    the same case with the safety envelope on."""
 
     case: Case
     run_name: str
@@ -175,6 +203,7 @@ class CaseResult:
     outcome: Outcome | None
     verdict: Verdict | None
     metrics: dict[str, Any]
+    envelope: EnvelopeRun | None = None
 
 
 @dataclass(frozen=True)
@@ -204,23 +233,26 @@ def _sweep(case_list: tuple[Case, ...], out_dir: Path, quick: bool):
 
     runs: list[RunSpec] = []
     names: dict[str, str] = {}
+    env_names: dict[str, str] = {}
     seen: set[str] = set()
     for c in case_list:
         path = SCENARIO_DIR / f"{c.scenario}.yaml"
-        ov = c.overrides + ("outputs.plot=true", "outputs.fcd=false")
-        sc = load_scenario(path, ov)
-        names[c.key] = sc.run_name
-        if sc.run_name in seen:  # an identical run serves several cases
-            continue
-        seen.add(sc.run_name)
-        runs.append(RunSpec(len(runs), sc, path, ov, sc.config.simulation.seed))
+        # the raw planner (the paper's outcome) and the same case behind the safety envelope
+        for target, ov in ((names, c.overrides + ("safety.enabled=false", "outputs.plot=true", "outputs.fcd=false")),
+                           (env_names, c.overrides + ("safety.enabled=true", "outputs.plot=false", "outputs.fcd=false"))):
+            sc = load_scenario(path, ov)
+            target[c.key] = sc.run_name
+            if sc.run_name in seen:  # an identical run serves several cases
+                continue
+            seen.add(sc.run_name)
+            runs.append(RunSpec(len(runs), sc, path, ov, sc.config.simulation.seed))
     cfg = SweepConfig(name="reproduce-quick" if quick else "reproduce",
                       scenarios=tuple(sorted({str(r.scenario_file) for r in runs})), plots=True, timeout_s=900.0)
     from .config.base import stable_hash
 
     sweep = Sweep(config=cfg, source=out_dir / "reproduce", runs=tuple(runs),
                   sweep_hash=stable_hash({"runs": [r.scenario.config_hash for r in runs]}))
-    return sweep, names
+    return sweep, names, env_names
 
 
 def _evaluate(c: Case, run_dir: Path, row: dict[str, Any], reference: dict[str, CaseResult]) -> CaseResult:
@@ -239,6 +271,19 @@ def _evaluate(c: Case, run_dir: Path, row: dict[str, Any], reference: dict[str, 
             verdict = check(outcome, exp)
             verdict = _extra_checks(c, outcome, verdict, reference)
     return CaseResult(c, row["run_name"], run_dir, status, reason, outcome, verdict, metrics)
+
+
+def _envelope_run(run_dir: Path, row: dict[str, Any]) -> EnvelopeRun:
+    from .outputs import load_episode
+
+    mfile = run_dir / "metrics.json"
+    if row["status"] != "ok" or not mfile.is_file():
+        return EnvelopeRun(run_dir, row["status"], 0, None, {}, None)
+    metrics = json.loads(mfile.read_text())
+    sd = metrics.get("safety") or {}
+    outcome = classify(metrics, track_from_log(load_episode(run_dir / "episode.npz")))
+    return EnvelopeRun(run_dir, "ok", int(sd.get("intervention_steps", 0)), sd.get("first_intervention_time_s"),
+                       dict(sd.get("by_stage", {})), outcome)
 
 
 def _extra_checks(c: Case, o: Outcome, v: Verdict, reference: dict[str, CaseResult]) -> Verdict:
@@ -317,7 +362,7 @@ def run_cases(case_list: tuple[Case, ...], out_dir: Path | str, *, workers: int 
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    sweep, names = _sweep(case_list, out, quick)
+    sweep, names, env_names = _sweep(case_list, out, quick)
     if progress:
         print(f"reproduce: {len(case_list)} cases, {len(sweep.runs)} runs, {workers} workers -> {out}", flush=True)
     batch = run_batch(sweep, out, workers=workers, progress=progress, resume=resume)
@@ -325,8 +370,9 @@ def run_cases(case_list: tuple[Case, ...], out_dir: Path | str, *, workers: int 
     results: dict[str, CaseResult] = {}
     # Tactical first: the easy-merge "sooner than tactical" check needs its merge time.
     for c in sorted(case_list, key=lambda c: c.ego != "tactical"):
-        rn = names[c.key]
-        results[c.key] = _evaluate(c, out / "runs" / rn, rows[rn], results)
+        rn, en = names[c.key], env_names[c.key]
+        res = _evaluate(c, out / "runs" / rn, rows[rn], results)
+        results[c.key] = replace(res, envelope=_envelope_run(out / "runs" / en, rows[en]))
     return CaseRuns(results, batch.wall_s, batch.skipped)
 
 
@@ -391,6 +437,10 @@ def _json_row(r: CaseResult) -> dict[str, Any]:
         "expected": r.verdict.expected if r.verdict else None,
         "agrees": r.verdict.agrees if r.verdict else None,
         "failed": list(r.verdict.failed) if r.verdict else [],
+        "envelope": None if r.envelope is None else {
+            "status": r.envelope.status, "interventions": r.envelope.interventions,
+            "first_time_s": r.envelope.first_time_s, "by_stage": r.envelope.by_stage,
+            "outcome": asdict(r.envelope.outcome) if r.envelope.outcome else None},
     }
 
 
@@ -413,7 +463,7 @@ def _row(r: CaseResult, rel: Path) -> str:
     if o is None:
         exp = c.expectation.text if c.expectation else "—"
         return (f"| {c.scenario} | {c.ego} | {c.human}{' ' + c.variant if c.variant else ''} | run {r.status}: "
-                f"{r.reason} | {exp} | ✘ |" + " |" * 10)
+                f"{r.reason} | {exp} | ✘ |" + " |" * 11)
     lc = ", ".join(f"{t:.1f}" for t in o.lane_change_times_s) or "none"
     if o.out_time_s is not None:
         lc += _paper_fig(r, "out_time_s").replace("paper", "paper out")
@@ -429,12 +479,12 @@ def _row(r: CaseResult, rel: Path) -> str:
     return (f"| {c.scenario} | {c.ego} | {human} | {describe(o)} | {exp} | {mark} | {'yes' if o.success else 'no'} | "
             f"{lc} | {succ} | {_f(o.final_gap_m)} | {_f(o.max_speed_mps)}{_paper_fig(r, 'max_speed_mps')} | "
             f"{_f(o.min_gap_m, '.2f')} | {_f(o.min_ttc_s, '.2f')} | {'**yes**' if o.collision else 'no'} | "
-            f"{_f(o.replan_p95_ms)} | {o.fallback_count} | {picture} |")
+            f"{_f(o.replan_p95_ms)} | {o.fallback_count} | {r.envelope.text() if r.envelope else '—'} | {picture} |")
 
 
 _HEADER = ("| scenario | AV | human | outcome (ours) | paper expects | ✔/✘ | success | lane changes [s] | "
            "success at [s] | final gap [m] | max speed [m/s] | min gap [m] | min TTC [s] | collision | "
-           "replan p95 [ms] | fallbacks | trajectory |\n|" + "---|" * 17)
+           "replan p95 [ms] | fallbacks | safety envelope on | trajectory |\n|" + "---|" * 18)
 
 
 def _beta_summary(rows: list[CaseResult], sw: BetaSwitch) -> str:
@@ -490,6 +540,10 @@ def render_report(results: tuple[CaseResult, ...], snapshots: dict[str, Path], g
              f"{HARD_BRAKE_MPS2:g} m/s²; accelerate-then-brake = +{ACCEL_MIN_MPS:g} m/s then −"
              f"{BRAKE_AFTER_PEAK_MPS:g} m/s. Final gap = bumper to bumper, + = ego ahead. "
              "Fallbacks = replans that missed their deadline or failed (a fallback can change a trajectory).\n")
+    L.append("Every outcome is the *raw* planner's (safety envelope off), as in the paper. Each case also ran "
+             "with the envelope on (the default of every scenario): the column *safety envelope on* gives the "
+             "ego steps at which it replaced the command, from when, per stage, and the outcome it led to; "
+             "*none* = it never intervened, so that run is identical to the raw one.\n")
 
     sections = [
         ("matrix", "optimizer", "Case studies vs the paper's simulated human (`optimizer`: her own tactical "

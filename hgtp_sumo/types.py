@@ -79,6 +79,22 @@ class ReplanInfo:
 
 
 @dataclass(frozen=True, slots=True)
+class ShieldInfo:
+    """An intervention of the safety envelope (:mod:`hgtp_sumo.safety`) on one command.
+
+    ``kind``: '+'-joined stages (``cap_accel``, ``brake_comfort``, ``brake_emergency``,
+    ``abort_lane_change``, ``unknown_state``); ``vehicle_id``: the car that bound the decision;
+    ``planned_accel_mps2``/``accel_mps2``: the planner's and the executed net acceleration [m/s^2].
+    """
+
+    kind: str
+    reason: str
+    vehicle_id: str = ""
+    planned_accel_mps2: float = math.nan
+    accel_mps2: float = math.nan
+
+
+@dataclass(frozen=True, slots=True)
 class Command:
     """What a driver wants its vehicle to be at the *next* simulation step (t + dt).
 
@@ -97,6 +113,7 @@ class Command:
     plan: Plan | None = None
     predictions: Mapping[str, Plan] = field(default_factory=dict)
     replan: ReplanInfo | None = None
+    shield: ShieldInfo | None = None
 
     def as_array(self) -> np.ndarray:
         """Target state ``[s, d, heading, speed]``, shape (4,)."""
@@ -146,6 +163,9 @@ class EpisodeLog:
     - ``accel_mps2``, ``steer_rad`` (T, N): the controls each driver reported (NaN when unknown)
     - ``replan_ms`` (T, N): wall time of the driver's decision (NaN for non-planning drivers)
     - ``fallback`` (T, N) bool: the driver's safe fallback was used at that step
+    - ``shield`` (T, N) str: the safety envelope's intervention on that vehicle's command at that
+      step (:attr:`ShieldInfo.kind`; '' when it let the command through or is not active);
+      ``safety_enabled`` says whether the envelope was on for the ego
     - ``lengths_m``, ``widths_m`` (N,)
 
     ``sumo_collisions`` holds SUMO's own collision reports ``(time_s, collider, victim)`` as a
@@ -174,6 +194,14 @@ class EpisodeLog:
     sumo_collisions: tuple[tuple[float, str, str], ...] = ()
     status: str = "ok"
     reason: str = ""
+    shield: np.ndarray | None = None
+    safety_enabled: bool = False
+
+    def interventions(self) -> np.ndarray:
+        """``shield`` as a (T, N) str array ('' everywhere when it was not recorded)."""
+        if self.shield is None:
+            return np.full(np.shape(self.present), "", dtype="<U1")
+        return self.shield
 
     def index(self, vehicle_id: str) -> int:
         """Column of ``vehicle_id`` in the per-vehicle arrays."""

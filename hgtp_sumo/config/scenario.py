@@ -22,6 +22,7 @@ from ..geometry import rectangles_overlap
 from ..road import NetError, Road, load_road
 from .base import ConfigError, Seq, Strict, apply_overrides, file_sha256, read_yaml, stable_hash, validation_error
 from .drivers import DRIVER_TAGS, DriverConfig, ScriptedDriver, SumoDriver
+from .safety import SafetyConfig
 
 _ID_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_.-]{0,63}$")
 
@@ -117,6 +118,8 @@ class ScenarioConfig(Strict):
     humans: Seq[VehicleConfig] = Field(min_length=1)
     success: SuccessConfig = SuccessConfig()
     outputs: OutputsConfig = OutputsConfig()
+    #: The safety envelope between the ego's driver and SUMO (on by default; config/safety.py).
+    safety: SafetyConfig = SafetyConfig()
     #: Injected faults, for reliability tests; empty in normal scenarios.
     faults: Seq[FaultConfig] = ()
 

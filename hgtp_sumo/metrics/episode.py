@@ -47,6 +47,7 @@ import numpy as np
 from ..config.scenario import SuccessConfig
 from ..geometry import rectangles_overlap
 from ..types import D, HEADING, S, SPEED, EpisodeLog
+from .safety import SafetyMetrics, compute_safety
 
 # --------------------------------------------------------------------------------- results
 
@@ -159,6 +160,8 @@ class EpisodeMetrics:
     # planners
     replan: tuple[ReplanStats, ...]
     fallback_count: int
+    # the safety envelope and who caused each collision (metrics/safety.py)
+    safety: SafetyMetrics | None = None
 
     @property
     def collision(self) -> bool:
@@ -252,6 +255,11 @@ class EpisodeMetrics:
         out["ego_replan_p50_ms"] = _j(ego_rp.p50_ms) if ego_rp else None
         out["ego_replan_p95_ms"] = _j(ego_rp.p95_ms) if ego_rp else None
         out["ego_replan_max_ms"] = _j(ego_rp.max_ms) if ego_rp else None
+        if self.safety is not None:
+            sd = self.safety.to_dict()
+            out["safety"] = sd
+            out["shield_interventions"] = sd["intervention_steps"]
+            out["ego_caused_collisions"] = sd["ego_caused_collisions"]
         return out
 
     def _main_human(self) -> EgoHumanMetrics | None:
@@ -559,6 +567,7 @@ def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0
         max_abs_accel_mps2=_nanmax_abs(acc), max_abs_jerk_mps3=_nanmax_abs(jerk),
         max_abs_lat_accel_mps2=_nanmax_abs(lat_acc),
         replan=tuple(replan), fallback_count=int(fallback.sum()),
+        safety=compute_safety(log, collisions),
     )
 
 

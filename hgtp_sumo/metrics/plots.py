@@ -175,6 +175,12 @@ def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, 
     for c in m.collisions:
         for ax in (ax_v, ax_d):
             ax.axvline(c.first_time_s, color="red", lw=1.0, alpha=0.6)
+    # safety-envelope interventions on the ego: crosses on its speed and lateral traces
+    sh = log.interventions()[:, 0] != ""
+    if sh.any():
+        ax_v.plot(t[sh], x[sh, 0, SPEED], "x", color="black", ms=4, mew=0.9, zorder=4,
+                  label=f"envelope ({int(sh.sum())} steps)")
+        ax_d.plot(t[sh], x[sh, 0, D], "x", color="black", ms=4, mew=0.9, zorder=4)
     _draw_lanes(ax_d, log, float(t[0]), float(t[-1]) if t[-1] > t[0] else float(t[0]) + 1.0)
     for cy in log.lane_centers_m:
         ax_d.axhline(cy, color="0.7", lw=0.6, ls=":", zorder=1)
@@ -186,7 +192,7 @@ def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, 
     ax_d.set_xlabel("time [s]")
     ax_d.set_ylabel("d [m]")
     ax_v.set_title("speed", fontsize=9)
-    ax_d.set_title("lateral position (lane lines dashed, lane changes dotted)", fontsize=9)
+    ax_d.set_title("lateral position (lane lines dashed, lane changes dotted, envelope x)", fontsize=9)
     return _write_atomic(fig, Path(path), dpi=dpi)
 
 

@@ -105,6 +105,13 @@ class PlannerPolicy:
             raise RuntimeError("inject_fault before reset")
         self.planner.inject_fault(PLANNER_FAULT[kind])
 
+    def executed(self, cmd: Command) -> None:
+        """Hook of the safety envelope: ``cmd`` replaced this planner's last command. The next
+        replan warm-starts from the envelope's response plan (shifted by the elapsed steps as
+        usual), not from the plan that was not executed."""
+        if self.planner is not None and cmd.plan is not None and cmd.plan.controls.shape[0] > 0:
+            self.planner.set_leader_warm_start(cmd.plan.controls)
+
     def act(self, obs: Observation) -> Command:
         if self.planner is None:
             raise RuntimeError(f"policy of '{self.vehicle_id}' used before reset")

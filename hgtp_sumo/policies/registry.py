@@ -47,11 +47,18 @@ def factory(driver_type: str) -> PolicyFactory:
 
 
 def build(vehicle_cfg: VehicleConfig, scenario: Scenario) -> DriverPolicy:
-    """Policy driving ``vehicle_cfg`` in ``scenario`` (not yet reset)."""
+    """Policy driving ``vehicle_cfg`` in ``scenario`` (not yet reset); the ego's is wrapped by the
+    safety envelope (:mod:`hgtp_sumo.safety`) unless ``safety.enabled`` is false."""
     policy = factory(vehicle_cfg.driver.type)(vehicle_cfg, scenario)
     if not isinstance(policy, DriverPolicy) or policy.vehicle_id != vehicle_cfg.id:
         raise TypeError(f"factory for driver type '{vehicle_cfg.driver.type}' did not build a DriverPolicy for '{vehicle_cfg.id}'")
-    return with_faults(policy, scenario)
+    policy = with_faults(policy, scenario)
+    if vehicle_cfg.id == scenario.config.ego.id:
+        # The safety envelope sits between the ego's driver (faults included) and SUMO.
+        from ..safety.shield import with_safety
+
+        policy = with_safety(policy, scenario.config.safety, vehicle_cfg.length_m, vehicle_cfg.width_m)
+    return policy
 
 
 def build_all(scenario: Scenario) -> dict[str, DriverPolicy]:

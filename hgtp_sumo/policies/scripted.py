@@ -142,6 +142,11 @@ class ScriptedPolicy:
                 d, vd, ad = self._lat.at(t)
                 self._lat = _quintic(t, self.lane_change_duration_s, d, vd, ad, road.lane_centers_m[lane])
 
+    def executed(self, cmd: Command) -> None:
+        """Hook of the safety envelope: ``cmd`` replaced this driver's last command; the speed
+        profile continues from the executed speed (the lateral script goes on unchanged)."""
+        self._v = float(cmd.speed_mps)
+
     def act(self, obs: Observation) -> Command:
         """Target pose and speed at ``obs.time_s + dt``."""
         if self._road is None:

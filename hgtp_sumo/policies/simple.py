@@ -3,7 +3,8 @@ vehicles.
 
 ``constant`` integrates ``s(t + dt) = s(t) + v0 * dt`` at its initial lateral position ``d0`` (the
 lane centre when the scenario gives a lane) with heading 0 and speed ``v0``: the baseline ego that
-neither plans nor reacts. ``sumo`` is only a marker: SUMO's car-following and LC2013 models move
+neither plans nor reacts (as an ego behind the safety envelope, ``v0`` becomes the speed the
+envelope left it at after an intervention). ``sumo`` is only a marker: SUMO's car-following and LC2013 models move
 that vehicle with the vType built from its :class:`~hgtp_sumo.config.drivers.SumoDriver`
 (``sim/vtypes.py``), and the episode loop never asks it to act.
 """
@@ -38,6 +39,11 @@ class ConstantPolicy:
 
     def reset(self, road: Road, dt_s: float, seed: int) -> None:
         self._dt = float(dt_s)
+
+    def executed(self, cmd: Command) -> None:
+        """Hook of the safety envelope: ``cmd`` replaced this driver's last command; from now on it
+        keeps the speed it was left at (it never accelerates on its own)."""
+        self.speed_mps = float(cmd.speed_mps)
 
     def act(self, obs: Observation) -> Command:
         """Target at t + dt: ``[s + v0 dt, d0, 0, v0]``."""

@@ -90,6 +90,7 @@ def run_episode(
     steer = np.full((rows, n), np.nan)
     replan_ms = np.full((rows, n), np.nan)
     fallback = np.zeros((rows, n), dtype=bool)
+    shield = np.full((rows, n), "", dtype="<U64")
     events: list[Event] = []
     collisions: list[tuple[float, str, str]] = []
     status, reason = "ok", ""
@@ -109,10 +110,10 @@ def run_episode(
         sess.start()
     except _PolicyFault as exc:
         fail("policy_error", 0.0, exc.vehicle_id, str(exc))
-        return _log(scenario, ids, lengths, widths, 0, time_s, states, present, accel, steer, replan_ms, fallback, events, collisions, status, reason)
+        return _log(scenario, ids, lengths, widths, 0, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason)
     except SimError as exc:
         fail(exc.kind, 0.0, exc.vehicle_id, str(exc))
-        return _log(scenario, ids, lengths, widths, 0, time_s, states, present, accel, steer, replan_ms, fallback, events, collisions, status, reason)
+        return _log(scenario, ids, lengths, widths, 0, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason)
 
     try:
         read = sess.read
@@ -178,6 +179,12 @@ def run_episode(
                     if info.fallback:
                         fallback[k, j] = True
                         events.append(Event(t, "fallback", vid, info.reason))
+                si = cmd.shield
+                if si is not None:
+                    shield[k, j] = si.kind
+                    # one event per onset (or change) of an intervention, not one per step
+                    if k == 0 or shield[k - 1, j] != si.kind:
+                        events.append(Event(t, "shield", vid, f"{si.kind}: {si.reason}"))
             if status != "ok":
                 break
             for j, vid, _ in external:
@@ -215,7 +222,7 @@ def run_episode(
         fail("invalid_command", exc.time_s, exc.vehicle_id, str(exc))
     finally:
         sess.close()
-    return _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, events, collisions, status, reason)
+    return _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason)
 
 
 class _PolicyFault(Exception):
@@ -224,7 +231,7 @@ class _PolicyFault(Exception):
         super().__init__(message)
 
 
-def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, events, collisions, status, reason) -> EpisodeLog:
+def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason) -> EpisodeLog:
     cfg = scenario.config
     road = scenario.road
     return EpisodeLog(
@@ -249,4 +256,6 @@ def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, s
         sumo_collisions=tuple(collisions),
         status=status,
         reason=reason,
+        shield=shield[:used].copy(),
+        safety_enabled=bool(cfg.safety.enabled) and cfg.ego.driver.type != "sumo",
     )

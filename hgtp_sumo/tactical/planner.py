@@ -130,6 +130,17 @@ class TacticalPlanner:
         self._prev_L = None
         self._prev_F = None
 
+    def set_leader_warm_start(self, controls: np.ndarray) -> None:
+        """Replace the leader's warm start by ``controls`` (K, 2) ``[steer, accel]`` -- padded with
+        the last row or cut to M and clipped to the model's bounds -- e.g. the response plan that
+        the safety envelope executed instead of this planner's last plan."""
+        U = np.asarray(controls, dtype=np.float64)
+        if U.ndim != 2 or U.shape[1] != 2 or U.shape[0] == 0 or not np.all(np.isfinite(U)):
+            raise ValueError(f"controls: expected a finite (K, 2) array, got shape {U.shape}")
+        if U.shape[0] < self.M:
+            U = np.vstack([U, np.repeat(U[-1:], self.M - U.shape[0], axis=0)])
+        self._prev_L = np.ascontiguousarray(np.clip(U[: self.M], self.model.control_lo, self.model.control_hi))
+
     @property
     def previous_plans(self) -> tuple[np.ndarray | None, np.ndarray | None]:
         """The warm starts ``(leader (M, 2), follower (M, 2))`` kept from the last replan."""

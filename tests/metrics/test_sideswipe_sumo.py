@@ -24,6 +24,9 @@ def _scenario(make_scenario, ego_start, human_start, human_driver, duration_s):
         "ego": {"id": "ego", "start": ego_start, "driver": {"type": "constant"}},
         "humans": [{"id": "human", "start": human_start, "driver": human_driver}],
         "success": {"kind": "no_collision"},
+        # these tests measure the collision metric on collisions made on purpose; the safety
+        # envelope would prevent them
+        "safety": {"enabled": False},
     })
 
 

@@ -78,8 +78,13 @@ def test_other_planners_run_and_do_not_collide(planner):
     assert not log.fallback[:, 0].any()
 
 
+def _raw(data):
+    """The planner without the safety envelope (these tests look at the planner itself)."""
+    return {**data, "safety": {"enabled": False}}
+
+
 def test_planner_commands_carry_plan_prediction_and_replan_info():
-    sc = parse_scenario(_data({"type": "tactical_long"}), NET.parent / "t.yaml")
+    sc = parse_scenario(_raw(_data({"type": "tactical_long"})), NET.parent / "t.yaml")
     pol = build_all(sc)["ego"]
     assert isinstance(pol, PlannerPolicy) and pol.tactical.horizon_steps == 20
     pol.reset(sc.road, 0.1, 0)
@@ -95,7 +100,7 @@ def test_planner_commands_carry_plan_prediction_and_replan_info():
 
 
 def test_follower_and_optimizer_humans_read_the_egos_command():
-    sc = parse_scenario(_data({"type": "hierarchical_3d"}), NET.parent / "t.yaml")
+    sc = parse_scenario(_raw(_data({"type": "hierarchical_3d"})), NET.parent / "t.yaml")
     ego = build_all(sc)["ego"]
     ego.reset(sc.road, 0.1, 0)
     vs = {"ego": VehicleState(100.0, 3.7, 0.0, 30.0, 4.5, 1.8), "human": VehicleState(112.0, 3.7, 0.0, 28.0, 4.5, 1.8)}

@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pytest
 
+from hgtp_sumo.safety import ShieldedPolicy
 from hgtp_sumo.policies import FACTORIES, DriverPolicy, build, build_all
 from hgtp_sumo.policies.registry import factory
 from hgtp_sumo.policies.scripted import ScriptedPolicy, _quintic
@@ -46,7 +47,9 @@ def _drive(policy, scenario, steps: int):
 def test_registry_builds_each_type(make_scenario):
     sc = make_scenario(_data({"type": "sumo"}))
     pols = build_all(sc)
-    assert isinstance(pols["ego"], ConstantPolicy) and isinstance(pols["human"], SumoDrivenPolicy)
+    # the ego's driver sits behind the safety envelope (on by default); humans are not wrapped
+    assert isinstance(pols["ego"], ShieldedPolicy) and isinstance(pols["ego"].inner, ConstantPolicy)
+    assert isinstance(pols["human"], SumoDrivenPolicy)
     assert not pols["ego"].driven_by_sumo and pols["human"].driven_by_sumo
     assert all(isinstance(p, DriverPolicy) for p in pols.values())
     sc2 = make_scenario(_data({"type": "scripted", "speed_mps": 25.0}))

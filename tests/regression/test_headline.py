@@ -9,6 +9,9 @@ in parallel by the batch runner exactly as ``hgtp-sumo reproduce`` runs them
 - overtaking: ``tactical`` stays behind, ``hierarchical_3d`` ends ahead of her in her lane;
 - no collisions anywhere.
 
+The runs are the *raw* planners (safety envelope off), as in the paper; each case also runs with
+the envelope on, which must keep the headline outcome and have no collision.
+
 These assert what the paper says *where ours agrees with it* (see ``report.md`` of
 ``hgtp-sumo reproduce`` for the rows where it does not). Beside the headline outcomes, each run's
 metrics are compared with ``golden.json`` within the tolerances of :data:`TOLERANCES`.
@@ -108,6 +111,20 @@ def test_headline_outcome(results, scenario, ego):
         f"final gap {o.final_gap_m:.1f} m) {_context(r)}")
     if ego == "tactical" and scenario == "hard_merge":
         assert not o.success and o.final_lane == 0, f"tactical merged in the hard merge {_context(r)}"
+
+
+@pytest.mark.parametrize("scenario,ego", list(HEADLINE))
+def test_headline_outcome_holds_behind_the_safety_envelope(results, scenario, ego):
+    """Each case also ran with the safety envelope on (the default): no collision, the same headline
+    outcome, and its interventions are recorded (the raw runs above are the paper's numbers)."""
+    r = results[_key(scenario, ego)]
+    env = r.envelope
+    assert env is not None and env.status == "ok" and env.outcome is not None, f"envelope run {env} {_context(r)}"
+    assert not env.outcome.collision, f"collision with the envelope on {_context(r)}"
+    assert env.outcome.kind in HEADLINE[(scenario, ego)], f"with the envelope: {env.outcome.kind} {_context(r)}"
+    assert (env.interventions == 0) == (env.first_time_s is None)
+    # the raw run never records an intervention
+    assert r.metrics["safety"]["enabled"] is False and r.metrics["safety"]["intervention_steps"] == 0
 
 
 @pytest.mark.parametrize("scenario,ego", list(HEADLINE))

@@ -163,10 +163,12 @@ def test_vehicle_removed_mid_run_fails_with_reason(make_scenario, scenario_data)
 
 def test_sumo_collisions_are_logged(make_scenario, scenario_data):
     # A constant 30 m/s human right behind a 20 m/s scripted ego in the same lane rams it.
-    sc = make_scenario(scenario_data(
+    data = scenario_data(
         ego_start={"s_m": 120.0, "lane": 0, "speed_mps": 20.0}, ego_driver={"type": "scripted"},
         human_start={"s_m": 100.0, "lane": 0, "speed_mps": 30.0}, human_driver={"type": "constant"},
-    ))
+    )
+    # a collision made on purpose (the safety envelope would brake the ego once she is through it)
+    sc = make_scenario({**data, "safety": {"enabled": False}})
     log = _run(sc)
     assert log.status == "ok"  # a collision is a result for the metrics, not a simulator fault
     assert log.sumo_collisions and set(log.sumo_collisions[0][1:]) == {"ego", "human"}

@@ -1,0 +1,376 @@
+"""The safety envelope: situation -> check -> proper response, independent of any human model.
+
+Every step, before a command reaches SUMO, the ego's command is checked against every car within
+``range_m`` under *non-cooperative* predictions (never the planner's prediction of them), in the
+three steps of Intel's ad-rss-lib (DESIGN.md, example 7):
+
+1. **Situation** (:meth:`SafetyEnvelope.decide`): for each other car, its bumper gap to the ego
+   along ``s`` and whether the two *share a lane* -- now (ego state ``x0``) and after the command
+   (``x1``). Lateral extents come from the oriented footprints (``h_d = (L|sin psi| + W|cos psi|)/2``);
+   the ego's extent is widened toward where it moves by its lateral stopping distance
+   ``v_lat rho + v_lat^2 / (2 b_lat)``, the other's by ``|v_lat| rho`` toward where it moves, and
+   they share a lane when those extents come closer than ``lateral_margin_m``.
+2. **Check** (kernel ``_assess``): with the exact minimum gap of :mod:`hgtp_sumo.safety.rss`,
+
+   - a car *ahead* in a shared lane: the ego keeps the candidate acceleration ``a`` for
+     ``response_time_s`` and then brakes at ``ego_emergency_decel_mps2``, the car brakes at up to
+     ``other_max_decel_mps2`` from now (RSS's rear-car rule): safe iff the gap stays >= ``min_gap_m``.
+     This bounds ``a`` from above: ``a_hi`` is the largest safe acceleration (bisection, the min gap
+     is monotone in ``a``);
+   - a car *behind* that the command makes the ego share a lane with (a lane change in front of
+     it): the car keeps accelerating at ``other_accel_mps2`` for ``other_response_time_s`` and then
+     brakes at ``other_min_decel_mps2``, the ego brakes at ``comfort_decel_mps2`` after its
+     response: safe iff the gap stays >= ``min_gap_m``. A car behind in the lane the ego already
+     holds is that car's responsibility (RSS) and is not checked.
+
+3. **Response** (least intrusive first): a lane change (a car *newly* shared) may go on only when
+   every newly shared car passes at the commanded acceleration; otherwise it is *aborted*: the
+   ego steers back toward the centre of the lane its centre is in (the origin lane before its
+   centre crosses the line; past the line this completes the change). Then the acceleration is
+   capped at ``a_hi``: ``cap_accel`` (still >= 0), ``brake_comfort`` (down to -comfort),
+   ``brake_emergency`` (down to -emergency; also when no acceleration is safe). A non-finite state
+   of a car in range cannot be checked: the ego brakes at the comfort limit and keeps its lane
+   (``unknown_state``).
+
+The replaced command is the first step of a response plan over the planner's horizon (held
+acceleration, heading toward the lane centre or the planner's heading), so later drivers in the
+same step (the ``optimizer`` human reads the ego's plan) see what the ego will actually do.
+Kinematics of the response: net acceleration ``a`` (speed floored at 0),
+``psi_{k+1} = psi_k + clip(psi_ref - psi_k, +-(b_lat / v) dt)``, ``s`` and ``d`` advanced with the mean
+speed and heading of the step.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+from numba import njit
+
+from ..config.safety import SafetyConfig
+from ..road import Road
+from ..types import Command, Observation, Plan, ShieldInfo
+from .rss import _min_gap
+
+# parameter vector layout of the kernels
+(_RHO, _B_E, _B_C, _B_O, _RHO_O, _A_O, _B_OMIN, _GAP, _LAT_M, _B_LAT, _RANGE) = range(11)
+_N_PARAMS = 11
+_BISECT = 22  # (a_cmd + b_e) / 2^22 < 1e-5 m/s^2
+
+#: Kinds of intervention, in increasing order of intrusiveness (``shield`` column values are
+#: '+'-joined subsets, e.g. ``abort_lane_change+brake_comfort``).
+KINDS = ("cap_accel", "brake_comfort", "brake_emergency", "abort_lane_change", "unknown_state")
+
+# kernel outcome codes of _assess
+_OK, _NEW_UNSAFE = 0, 1
+
+
+def _params(cfg: SafetyConfig) -> np.ndarray:
+    p = np.empty(_N_PARAMS)
+    p[_RHO] = cfg.response_time_s
+    p[_B_E] = cfg.ego_emergency_decel_mps2
+    p[_B_C] = cfg.comfort_decel_mps2
+    p[_B_O] = cfg.other_max_decel_mps2
+    p[_RHO_O] = cfg.other_response_time_s
+    p[_A_O] = cfg.other_accel_mps2
+    p[_B_OMIN] = cfg.other_min_decel_mps2
+    p[_GAP] = cfg.min_gap_m
+    p[_LAT_M] = cfg.lateral_margin_m
+    p[_B_LAT] = cfg.lateral_decel_mps2
+    p[_RANGE] = cfg.range_m
+    return p
+
+
+@njit(cache=True, nogil=True)
+def _extents(psi, length, width):
+    c = abs(math.cos(psi))
+    s = abs(math.sin(psi))
+    return 0.5 * (length * c + width * s), 0.5 * (length * s + width * c)
+
+
+@njit(cache=True, nogil=True)
+def _ego_band(d, psi, v, hd, p):
+    """Lateral extent of the ego widened by its lateral stopping distance toward its motion."""
+    vl = v * math.sin(psi)
+    ext = abs(vl) * p[_RHO] + vl * vl / (2.0 * p[_B_LAT])
+    lo = d - hd
+    hi = d + hd
+    if vl > 0.0:
+        hi += ext
+    elif vl < 0.0:
+        lo -= ext
+    return lo, hi
+
+
+@njit(cache=True, nogil=True)
+def _shares(lo, hi, d_o, psi_o, v_o, hd_o, p):
+    vl = v_o * math.sin(psi_o)
+    olo = d_o - hd_o - p[_LAT_M]
+    ohi = d_o + hd_o + p[_LAT_M]
+    if vl > 0.0:
+        ohi += vl * p[_RHO]
+    else:
+        olo += vl * p[_RHO]
+    return lo < ohi and olo < hi
+
+
+@njit(cache=True, nogil=True)
+def _ahead_ok(gap, v_e, a, v_o, p):
+    """Ego behind a car: ego keeps ``a`` for rho then brakes at b_e; the car brakes at b_o now."""
+    return _min_gap(gap, v_e, a, p[_RHO], -p[_B_E], v_o, -p[_B_O], 0.0, -p[_B_O]) >= p[_GAP]
+
+
+@njit(cache=True, nogil=True)
+def _behind_ok(gap, v_e, a, v_o, p):
+    """Ego entering in front of a car: the car accelerates for rho_o then brakes at b_omin; the
+    ego keeps ``a`` for rho then brakes at the comfort limit."""
+    return _min_gap(gap, v_o, p[_A_O], p[_RHO_O], -p[_B_OMIN], v_e, a, p[_RHO], -p[_B_C]) >= p[_GAP]
+
+
+@njit(cache=True, nogil=True)
+def _assess(ego0, ego1, ego_l, ego_w, a_cmd, others, p, out_idx):
+    """Check a candidate command (see the module docstring).
+
+    ``ego0``/``ego1``: (4,) ego state now / after the command ``[s, d, psi, v]``; ``others`` (K, 6)
+    ``[s, d, psi, v, L, W]`` (finite rows only). Returns ``(code, a_hi)``: code ``_NEW_UNSAFE`` if a
+    car the command newly shares a lane with fails at ``a_cmd`` (its row in ``out_idx[0]``), else
+    ``_OK``; ``a_hi`` the largest safe acceleration in ``[-b_e, a_cmd]`` against the shared cars
+    ahead (``-inf`` if none is safe; binding row in ``out_idx[1]``, -1 if none binds).
+    """
+    out_idx[0] = -1
+    out_idx[1] = -1
+    s0, d0, psi0, v0 = ego0[0], ego0[1], ego0[2], ego0[3]
+    hs_e, hd_e = _extents(psi0, ego_l, ego_w)
+    hs_e1, hd_e1 = _extents(ego1[2], ego_l, ego_w)
+    lo0, hi0 = _ego_band(d0, psi0, v0, hd_e, p)
+    lo1, hi1 = _ego_band(ego1[1], ego1[2], ego1[3], hd_e1, p)
+    v_e = v0 * math.cos(psi0)
+    if v_e < 0.0:
+        v_e = 0.0
+    b_e = p[_B_E]
+    a_hi = a_cmd
+    code = _OK
+    for k in range(others.shape[0]):
+        so, do, psio, vo, lo_, wo = others[k, 0], others[k, 1], others[k, 2], others[k, 3], others[k, 4], others[k, 5]
+        if abs(so - s0) > p[_RANGE]:
+            continue
+        hs_o, hd_o = _extents(psio, lo_, wo)
+        now = _shares(lo0, hi0, do, psio, vo, hd_o, p)
+        nxt = _shares(lo1, hi1, do, psio, vo, hd_o, p)
+        if not (now or nxt):
+            continue
+        v_o = vo * math.cos(psio)
+        if v_o < 0.0:
+            v_o = 0.0
+        if so >= s0:
+            gap = (so - hs_o) - (s0 + hs_e)
+            if nxt and not now and code == _OK and not _ahead_ok(gap, v_e, a_cmd, v_o, p):
+                code = _NEW_UNSAFE
+                out_idx[0] = k
+            if not _ahead_ok(gap, v_e, a_hi, v_o, p):
+                if not _ahead_ok(gap, v_e, -b_e, v_o, p):
+                    a_hi = -math.inf
+                    out_idx[1] = k
+                    continue
+                lo, hi = -b_e, a_hi
+                for _ in range(_BISECT):
+                    mid = 0.5 * (lo + hi)
+                    if _ahead_ok(gap, v_e, mid, v_o, p):
+                        lo = mid
+                    else:
+                        hi = mid
+                if lo < a_hi:
+                    a_hi = lo
+                    out_idx[1] = k
+        elif nxt and not now and code == _OK:
+            gap = (s0 - hs_e) - (so + hs_o)
+            if not _behind_ok(gap, v_e, a_cmd, v_o, p):
+                code = _NEW_UNSAFE
+                out_idx[0] = k
+    return code, a_hi
+
+
+@njit(cache=True, nogil=True)
+def _respond(x0, a, psi_ref_mode, c_lane, plan_psi, n_steps, dt, gain, psi_max, lat_acc, out):
+    """Response states ``out`` (n_steps + 1, 4) from ``x0`` with net acceleration ``a``; lateral:
+    mode 0 follows ``plan_psi`` (n_steps,) headings, mode 1 steers toward ``d = c_lane``."""
+    out[0, 0] = x0[0]
+    out[0, 1] = x0[1]
+    out[0, 2] = x0[2]
+    out[0, 3] = x0[3]
+    for k in range(n_steps):
+        s, d, psi, v = out[k, 0], out[k, 1], out[k, 2], out[k, 3]
+        if psi_ref_mode == 1:
+            e = gain * (d - c_lane)
+            psi_ref = -min(max(e, -psi_max), psi_max)
+            rate = lat_acc / max(v, 1.0)
+            dpsi = min(max(psi_ref - psi, -rate * dt), rate * dt)
+            psi1 = psi + dpsi
+        else:
+            psi1 = plan_psi[k]
+        v1 = v + a * dt
+        if v1 < 0.0:
+            dist = 0.5 * v * v / (-a) if a < 0.0 else 0.0
+            v1 = 0.0
+        else:
+            dist = 0.5 * (v + v1) * dt
+        ph = 0.5 * (psi + psi1)
+        out[k + 1, 0] = s + dist * math.cos(ph)
+        out[k + 1, 1] = d + dist * math.sin(ph)
+        out[k + 1, 2] = psi1
+        out[k + 1, 3] = v1
+
+
+@dataclass(frozen=True, slots=True)
+class Decision:
+    """What the envelope did with one command: ``info`` is None when it let it through."""
+
+    command: Command
+    info: ShieldInfo | None
+
+
+class SafetyEnvelope:
+    """Checker and proper response for one ego (module docstring).
+
+    ``road`` gives the lanes (the abort target is the centre of the lane holding the ego's centre);
+    ``dt_s`` is the simulation step; ``ego_length_m``/``ego_width_m`` the ego's footprint.
+    """
+
+    def __init__(self, cfg: SafetyConfig, road: Road, dt_s: float, ego_length_m: float, ego_width_m: float,
+                 wheelbase_m: float = 3.0, drag_per_m: float = 5.884e-4):
+        self.cfg = cfg
+        self.road = road
+        self.dt_s = float(dt_s)
+        self.ego_length_m = float(ego_length_m)
+        self.ego_width_m = float(ego_width_m)
+        self.wheelbase_m = float(wheelbase_m)
+        self.drag_per_m = float(drag_per_m)
+        self.params = _params(cfg)
+        self._idx = np.zeros(2, dtype=np.int64)
+        self._others = np.zeros((0, 6))
+        self._x0 = np.zeros(4)
+        self._x1 = np.zeros(4)
+
+    def warm_up(self) -> None:
+        """Compile (or load) the kernels outside any deadline."""
+        x = np.array([0.0, 0.0, 0.0, 20.0])
+        oth = np.array([[30.0, 0.0, 0.0, 20.0, 4.5, 1.8], [-30.0, 0.0, 0.0, 20.0, 4.5, 1.8]])
+        _assess(x, x, 4.5, 1.8, 0.0, oth, self.params, self._idx)
+        out = np.empty((2, 4))
+        _respond(x, -1.0, 1, 0.0, np.zeros(1), 1, 0.1, 0.1, 0.1, 0.1, out)
+        _respond(x, -1.0, 0, 0.0, np.zeros(1), 1, 0.1, 0.1, 0.1, 0.1, out)
+
+    # ------------------------------------------------------------------ situation extraction
+    def _situation(self, obs: Observation, ego_id: str) -> tuple[np.ndarray, list[str], list[str]]:
+        """Others in range as (K, 6) rows ``[s, d, psi, v, L, W]``, their ids, and the ids of cars in
+        range whose state is not finite."""
+        me = obs.vehicles[ego_id]
+        rows, ids, bad = [], [], []
+        rng = self.cfg.range_m
+        for vid, st in obs.vehicles.items():
+            if vid == ego_id:
+                continue
+            vals = (st.s_m, st.d_m, st.heading_rad, st.speed_mps)
+            if not all(math.isfinite(x) for x in vals):
+                bad.append(vid)
+                continue
+            if abs(st.s_m - me.s_m) > rng:
+                continue
+            rows.append((*vals, st.length_m, st.width_m))
+            ids.append(vid)
+        arr = np.array(rows, dtype=np.float64).reshape(len(rows), 6)
+        return arr, ids, bad
+
+    # ------------------------------------------------------------------------------- decide
+    def decide(self, obs: Observation, ego_id: str, cmd: Command) -> Decision:
+        """Check ``cmd`` of ``ego_id`` at ``obs`` and return it or its replacement."""
+        me = obs.vehicles[ego_id]
+        dt = self.dt_s
+        x0 = self._x0
+        x0[0], x0[1], x0[2], x0[3] = me.s_m, me.d_m, me.heading_rad, me.speed_mps
+        if not np.all(np.isfinite(x0)):
+            return Decision(cmd, None)  # nothing to reason from; the loop rejects what follows
+        a_cmd = (cmd.speed_mps - me.speed_mps) / dt
+        others, ids, bad = self._situation(obs, ego_id)
+        if bad:
+            return self._replace(cmd, x0, -self.cfg.comfort_decel_mps2, True, ("unknown_state",), bad[0],
+                                 f"state of '{bad[0]}' is not finite: braking, keeping the lane", a_cmd)
+        x1 = self._x1
+        x1[0], x1[1], x1[2], x1[3] = cmd.s_m, cmd.d_m, cmd.heading_rad, cmd.speed_mps
+        p = self.params
+        code, a_hi = _assess(x0, x1, self.ego_length_m, self.ego_width_m, a_cmd, others, p, self._idx)
+        if code == _OK and a_hi >= a_cmd:
+            return Decision(cmd, None)
+        parts: list[str] = []
+        reasons: list[str] = []
+        who = ""
+        abort = code == _NEW_UNSAFE
+        if abort:
+            who = ids[int(self._idx[0])]
+            behind = others[int(self._idx[0]), 0] < me.s_m
+            parts.append("abort_lane_change")
+            reasons.append(f"lane change unsafe to '{who}' ({'behind' if behind else 'ahead'} in the target lane)")
+            # re-check with the ego steering back toward the centre of the lane it is in
+            resp = self._rollout(x0, a_cmd, True, cmd, 1)
+            _, a_hi = _assess(x0, resp[1], self.ego_length_m, self.ego_width_m, a_cmd, others, p, self._idx)
+        a_exec = a_cmd
+        if a_hi < a_cmd:
+            b = int(self._idx[1])
+            bound = ids[b] if b >= 0 else ""
+            who = who or bound
+            if math.isinf(a_hi):
+                a_exec = -self.cfg.ego_emergency_decel_mps2
+                reasons.append(f"no safe acceleration behind '{bound}': emergency braking")
+            else:
+                a_exec = a_hi
+                reasons.append(f"RSS distance to '{bound}' ahead: acceleration {a_cmd:+.2f} -> {a_hi:+.2f} m/s^2")
+            parts.append(_stage(a_exec, self.cfg))
+        return self._replace(cmd, x0, a_exec, abort, tuple(parts), who, "; ".join(reasons), a_cmd)
+
+    # ----------------------------------------------------------------------------- response
+    def _rollout(self, x0: np.ndarray, a: float, steer_back: bool, cmd: Command, n_steps: int) -> np.ndarray:
+        cfg = self.cfg
+        plan = cmd.plan
+        if plan is not None and plan.states.shape[0] >= n_steps + 1 and abs(plan.dt_s - self.dt_s) < 1e-12:
+            plan_psi = np.ascontiguousarray(plan.states[1:n_steps + 1, 2], dtype=np.float64)
+        else:
+            plan_psi = np.full(n_steps, cmd.heading_rad)
+        lane = self.road.lane_of(float(x0[1]))
+        if lane < 0:
+            lane = int(np.argmin(np.abs(np.asarray(self.road.lane_centers_m) - x0[1])))
+        out = np.empty((n_steps + 1, 4))
+        _respond(x0, float(a), 1 if steer_back else 0, float(self.road.lane_centers_m[lane]), plan_psi, n_steps,
+                 self.dt_s, cfg.abort_lateral_gain_rad_per_m, cfg.abort_max_heading_rad, cfg.lateral_decel_mps2, out)
+        return out
+
+    def _replace(self, cmd: Command, x0: np.ndarray, a: float, steer_back: bool, parts: tuple[str, ...], who: str,
+                 reason: str, a_cmd: float) -> Decision:
+        plan = cmd.plan
+        n = max(plan.controls.shape[0] if plan is not None else 0, 1)
+        if plan is not None and abs(plan.dt_s - self.dt_s) > 1e-12:
+            n = 1
+        X = self._rollout(x0, a, steer_back, cmd, n)
+        # controls of the kinematic bicycle with drag that reproduce the response (for drivers
+        # that read the ego's plan): steer from the heading rate, accel = net accel + drag
+        v = np.maximum(X[:-1, 3], 1.0)
+        steer = np.arctan(self.wheelbase_m * np.diff(X[:, 2]) / self.dt_s / v)
+        acc = np.diff(X[:, 3]) / self.dt_s + self.drag_per_m * X[:-1, 3] ** 2
+        U = np.column_stack([steer, acc])
+        t0 = plan.t0_s if plan is not None else math.nan
+        new_plan = Plan(cmd.plan.vehicle_id if plan is not None else "", t0, self.dt_s, X, U)
+        info = ShieldInfo(kind="+".join(parts), reason=reason, vehicle_id=who, planned_accel_mps2=float(a_cmd),
+                          accel_mps2=float(a))
+        nx = X[1]
+        new = Command(float(nx[0]), float(nx[1]), float(nx[2]), float(nx[3]), float(a), float(steer[0]), new_plan,
+                      cmd.predictions if cmd.predictions is not None else MappingProxyType({}), cmd.replan, info)
+        return Decision(new, info)
+
+
+def _stage(a: float, cfg: SafetyConfig) -> str:
+    if a >= 0.0:
+        return "cap_accel"
+    if a >= -cfg.comfort_decel_mps2 - 1e-9:
+        return "brake_comfort"
+    return "brake_emergency"
