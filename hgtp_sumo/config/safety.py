@@ -30,8 +30,9 @@ Defaults, and why a highway engineer would defend them:
   the cars it would share a lane with. 4 m/s^2 (0.4 g) is a firm but controlled evasive
   manoeuvre; an aborted lane change steers back with at most this lateral acceleration, so the
   gate and the abort agree.
-- ``range_m = 150``: cars further away along the road are not checked (they cannot matter within
-  the stopping distance of the ego at highway speeds: 48 m at 40 m/s).
+- ``range_m = 250``: cars further away along the road are not checked. It covers the comfort
+  tier's stopping distance (``v^2 / (2 comfort)``: 245 m at 35 m/s), so a stopped car is braked
+  for gently; the emergency stopping distance at 40 m/s is only 100 m.
 """
 
 from __future__ import annotations
@@ -64,7 +65,7 @@ class SafetyConfig(Strict):
     #: change is aborted (its heading rate is bounded by ``lateral_decel_mps2 / v``).
     abort_lateral_gain_rad_per_m: float = Field(default=0.08, gt=0.0, le=1.0)
     abort_max_heading_rad: float = Field(default=0.08, gt=0.0, le=0.5)
-    range_m: float = Field(default=150.0, gt=0.0, le=1000.0)
+    range_m: float = Field(default=250.0, gt=0.0, le=2000.0)
 
     @model_validator(mode="after")
     def _ordered(self) -> "SafetyConfig":

@@ -5,8 +5,8 @@ Every step, before a command reaches SUMO, the ego's command is checked against 
 three steps of Intel's ad-rss-lib (DESIGN.md, example 7):
 
 1. **Situation** (:meth:`SafetyEnvelope.decide`): for each other car, its bumper gap to the ego
-   along ``s`` and whether the two *share a lane* -- now (ego state ``x0``) and after the command
-   (``x1``). Lateral extents come from the oriented footprints (``h_d = (L|sin psi| + W|cos psi|)/2``);
+   along ``s`` and whether the two *share a lane* -- now (the ego's body at ``x0``) and after the
+   command (its widened extent at ``x1``); a car shared after but not now is *newly* shared. Lateral extents come from the oriented footprints (``h_d = (L|sin psi| + W|cos psi|)/2``);
    the ego's extent is widened toward where it moves by its lateral stopping distance
    ``v_lat rho + v_lat^2 / (2 b_lat)``, the other's by ``|v_lat| rho`` toward where it moves, and
    they share a lane when those extents come closer than ``lateral_margin_m``.
@@ -16,7 +16,10 @@ three steps of Intel's ad-rss-lib (DESIGN.md, example 7):
      ``response_time_s`` and then brakes at ``ego_emergency_decel_mps2``, the car brakes at up to
      ``other_max_decel_mps2`` from now (RSS's rear-car rule): safe iff the gap stays >= ``min_gap_m``.
      This bounds ``a`` from above: ``a_hi`` is the largest safe acceleration (bisection, the min gap
-     is monotone in ``a``);
+     is monotone in ``a``). A *comfort tier* comes first, for accelerations above ``-comfort``:
+     the ego braking at ``comfort_decel_mps2`` after its response stops behind the car *if the car
+     keeps its speed*. It never binds behind cars at the ego's speed, but makes the ego brake
+     gently and early for slow or stopped cars, before the RSS tier needs emergency braking;
    - a car *behind* that the command makes the ego share a lane with (a lane change in front of
      it): the car keeps accelerating at ``other_accel_mps2`` for ``other_response_time_s`` and then
      brakes at ``other_min_decel_mps2``, the ego brakes at ``comfort_decel_mps2`` after its
@@ -130,26 +133,48 @@ def _behind_ok(gap, v_e, a, v_o, p):
 
 
 @njit(cache=True, nogil=True)
+def _comfort_ok(gap, v_e, a, v_o, p):
+    """The comfort tier: ego keeps ``a`` for rho then brakes at the comfort limit; the car keeps its
+    speed. Fails first for slow or stopped cars ahead, so the ego starts braking gently early."""
+    return _min_gap(gap, v_e, a, p[_RHO], -p[_B_C], v_o, 0.0, 0.0, 0.0) >= p[_GAP]
+
+
+@njit(cache=True, nogil=True)
+def _largest(ok_kind, gap, v_e, lo, hi, v_o, p):
+    """Largest ``a`` in ``[lo, hi]`` passing the check ``ok_kind`` (0 RSS, 1 comfort), assuming
+    ``hi`` fails and ``lo`` passes (monotone in ``a``)."""
+    for _ in range(_BISECT):
+        mid = 0.5 * (lo + hi)
+        ok = _ahead_ok(gap, v_e, mid, v_o, p) if ok_kind == 0 else _comfort_ok(gap, v_e, mid, v_o, p)
+        if ok:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+@njit(cache=True, nogil=True)
 def _assess(ego0, ego1, ego_l, ego_w, a_cmd, others, p, out_idx):
     """Check a candidate command (see the module docstring).
 
     ``ego0``/``ego1``: (4,) ego state now / after the command ``[s, d, psi, v]``; ``others`` (K, 6)
     ``[s, d, psi, v, L, W]`` (finite rows only). Returns ``(code, a_hi)``: code ``_NEW_UNSAFE`` if a
     car the command newly shares a lane with fails at ``a_cmd`` (its row in ``out_idx[0]``), else
-    ``_OK``; ``a_hi`` the largest safe acceleration in ``[-b_e, a_cmd]`` against the shared cars
-    ahead (``-inf`` if none is safe; binding row in ``out_idx[1]``, -1 if none binds).
+    ``_OK``; ``a_hi`` the largest acceleration in ``[-b_e, a_cmd]`` that is RSS-safe against the
+    shared cars ahead and, down to ``-comfort``, also passes the comfort tier (``-inf`` if no
+    acceleration is RSS-safe; binding row in ``out_idx[1]``, -1 if none binds).
     """
     out_idx[0] = -1
     out_idx[1] = -1
     s0, d0, psi0, v0 = ego0[0], ego0[1], ego0[2], ego0[3]
     hs_e, hd_e = _extents(psi0, ego_l, ego_w)
     hs_e1, hd_e1 = _extents(ego1[2], ego_l, ego_w)
-    lo0, hi0 = _ego_band(d0, psi0, v0, hd_e, p)
     lo1, hi1 = _ego_band(ego1[1], ego1[2], ego1[3], hd_e1, p)
     v_e = v0 * math.cos(psi0)
     if v_e < 0.0:
         v_e = 0.0
     b_e = p[_B_E]
+    b_c = p[_B_C]
     a_hi = a_cmd
     code = _OK
     for k in range(others.shape[0]):
@@ -157,7 +182,9 @@ def _assess(ego0, ego1, ego_l, ego_w, a_cmd, others, p, out_idx):
         if abs(so - s0) > p[_RANGE]:
             continue
         hs_o, hd_o = _extents(psio, lo_, wo)
-        now = _shares(lo0, hi0, do, psio, vo, hd_o, p)
+        # ``now``: the ego's body (not its widened extent) already shares the car's lane;
+        # ``nxt``: its widened extent after the command does
+        now = _shares(d0 - hd_e, d0 + hd_e, do, psio, vo, hd_o, p)
         nxt = _shares(lo1, hi1, do, psio, vo, hd_o, p)
         if not (now or nxt):
             continue
@@ -169,21 +196,19 @@ def _assess(ego0, ego1, ego_l, ego_w, a_cmd, others, p, out_idx):
             if nxt and not now and code == _OK and not _ahead_ok(gap, v_e, a_cmd, v_o, p):
                 code = _NEW_UNSAFE
                 out_idx[0] = k
-            if not _ahead_ok(gap, v_e, a_hi, v_o, p):
+            a_k = a_hi
+            # comfort tier, only above -comfort: brake gently early for slow or stopped cars
+            if a_k > -b_c and not _comfort_ok(gap, v_e, a_k, v_o, p):
+                a_k = -b_c if not _comfort_ok(gap, v_e, -b_c, v_o, p) else _largest(1, gap, v_e, -b_c, a_k, v_o, p)
+            # RSS tier, down to emergency braking
+            if not _ahead_ok(gap, v_e, a_k, v_o, p):
                 if not _ahead_ok(gap, v_e, -b_e, v_o, p):
-                    a_hi = -math.inf
-                    out_idx[1] = k
-                    continue
-                lo, hi = -b_e, a_hi
-                for _ in range(_BISECT):
-                    mid = 0.5 * (lo + hi)
-                    if _ahead_ok(gap, v_e, mid, v_o, p):
-                        lo = mid
-                    else:
-                        hi = mid
-                if lo < a_hi:
-                    a_hi = lo
-                    out_idx[1] = k
+                    a_k = -math.inf
+                else:
+                    a_k = _largest(0, gap, v_e, -b_e, a_k, v_o, p)
+            if a_k < a_hi:
+                a_hi = a_k
+                out_idx[1] = k
         elif nxt and not now and code == _OK:
             gap = (s0 - hs_e) - (so + hs_o)
             if not _behind_ok(gap, v_e, a_cmd, v_o, p):
