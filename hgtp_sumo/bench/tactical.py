@@ -11,10 +11,19 @@ best). Figures per planner ``P``:
   (the planner's own ``ReplanInfo.wall_ms``: multi-start IBR solves + result assembly);
 - ``P_realtime_factor``: 15 s of simulated time / wall time of ``run_episode`` (SUMO start,
   all steps, close; policy construction and table loading excluded);
-- ``P_fallbacks``: replans that ended in the safe fallback (0 expected).
+- ``P_fallbacks``: replans that ended in the safe fallback (0 expected);
+- ``P_decision_p95_ms`` and ``P_decision_p95_ms_safety_off``: wall time of the ego's whole
+  decision (its policy's ``act``: the replan plus, when on, the safety envelope's check and
+  response), with the envelope on (the default) and off, same episode otherwise.
+
+The safety envelope's own cost, outside any episode (:mod:`hgtp_sumo.safety.envelope`):
+``safety_check_us`` is one ``decide`` with 8 cars in range whose command it lets through (the
+common case), ``safety_intervene_us`` one where it replaces the command (abort + braking),
+best of 5 repeats of 2000 calls.
 
 Targets (2 cores): hierarchical p95 <= 10 ms (stretch 1 ms), tactical_long p95 <= 100 ms, a
-hierarchical episode >= 10x faster than real time.
+hierarchical episode >= 10x faster than real time; ``safety_check_us`` <= 50 us with 8 cars and the
+decision p95 with the envelope within 10 % of without.
 """
 
 from __future__ import annotations
@@ -43,39 +52,96 @@ def scenario_data(planner: str, duration_s: float = 15.0) -> dict:
     }
 
 
-def _episode(planner: str, duration_s: float):
+class _Timed:
+    """Times ``act`` of the policy it wraps (the ego's whole decision)."""
+
+    def __init__(self, inner):
+        self.inner = inner
+        self.vehicle_id = inner.vehicle_id
+        self.driven_by_sumo = inner.driven_by_sumo
+        self.ms: list[float] = []
+
+    def reset(self, road, dt_s, seed):
+        self.inner.reset(road, dt_s, seed)
+
+    def act(self, obs):
+        t0 = time.perf_counter()
+        cmd = self.inner.act(obs)
+        self.ms.append(1e3 * (time.perf_counter() - t0))
+        return cmd
+
+
+def _episode(planner: str, duration_s: float, safety: bool = True):
     from ..config.scenario import parse_scenario
     from ..policies import build_all
     from ..sim.loop import run_episode
 
-    scenario = parse_scenario(scenario_data(planner, duration_s), _NET.parent / "bench.yaml")
+    data = {**scenario_data(planner, duration_s), "safety": {"enabled": safety}}
+    scenario = parse_scenario(data, _NET.parent / "bench.yaml")
     policies = build_all(scenario)  # loads (or once builds) the value tables
+    timed = policies["ego"] = _Timed(policies["ego"])
     t0 = time.perf_counter()
     log = run_episode(scenario, policies)
     wall = time.perf_counter() - t0
     if log.status != "ok":
         raise RuntimeError(f"benchmark episode of {planner} failed: {log.reason}")
-    return log, wall
+    return log, wall, np.asarray(timed.ms)
+
+
+def _safety_check_us(intervene: bool) -> float:
+    """Microseconds per ``SafetyEnvelope.decide`` with 8 cars in range (module docstring)."""
+    from ..config.safety import SafetyConfig
+    from ..road import load_road
+    from ..safety.envelope import SafetyEnvelope
+    from ..types import Command, Observation, VehicleState
+
+    env = SafetyEnvelope(SafetyConfig(), load_road(_NET), 0.1, 4.5, 1.8)
+    env.warm_up()
+    ego = VehicleState(500.0, 0.0, 0.02, 32.0, 4.5, 1.8)
+    cars = {f"c{i}": VehicleState(500.0 + ds, d, 0.0, 31.0, 4.5, 1.8) for i, (ds, d) in enumerate(
+        [(40.0, 0.0), (90.0, 0.0), (-40.0, 0.0), (30.0, 3.7), (-60.0, 3.7), (120.0, 3.7), (-120.0, 0.0), (200.0, 3.7)])}
+    if intervene:  # a slow car close ahead in the target lane of a move to the left
+        cars["c3"] = VehicleState(512.0, 3.7, 0.0, 25.0, 4.5, 1.8)
+        ego = VehicleState(500.0, 1.2, 0.05, 32.0, 4.5, 1.8)
+    obs = Observation(0.0, 0, 0.1, "ego", {"ego": ego, **cars})
+    cmd = Command(ego.s_m + 3.2, ego.d_m + 3.2 * np.sin(ego.heading_rad), ego.heading_rad, ego.speed_mps + 0.1, 1.0, 0.0)
+    if (env.decide(obs, "ego", cmd).info is not None) != intervene:
+        raise RuntimeError("safety benchmark: the envelope did not do what the case expects")
+    best = np.inf
+    n = 2000
+    for _ in range(5):
+        t0 = time.perf_counter()
+        for _ in range(n):
+            env.decide(obs, "ego", cmd)
+        best = min(best, (time.perf_counter() - t0) / n)
+    return 1e6 * best
 
 
 def run(args) -> list[Figure]:
     """Measure and return the figures (see the module docstring)."""
     repeats = int(getattr(args, "repeats", None) or 3)
-    figures: list[Figure] = []
+    figures: list[Figure] = [Figure("safety_check_us", _safety_check_us(False), "us"),
+                             Figure("safety_intervene_us", _safety_check_us(True), "us")]
     for planner in PLANNERS:
         _episode(planner, 1.0)  # warm-up: table cache, numba cache, imports
-        runs = []
+        best: dict[bool, tuple] = {}
+        # envelope on and off interleaved, so that a disturbance hits both alike
         for _ in range(repeats):
-            log, wall = _episode(planner, 15.0)
-            ms = log.replan_ms[:, 0]
-            ms = ms[np.isfinite(ms)]
-            runs.append((float(np.percentile(ms, 95)), ms, log, wall))
-        _, ms, log, wall = min(runs, key=lambda r: r[0])  # the least disturbed repeat
+            for safety in (True, False):
+                log, wall, dec = _episode(planner, 15.0, safety)
+                ms = log.replan_ms[:, 0]
+                ms = ms[np.isfinite(ms)]
+                run = (float(np.percentile(ms, 95)), ms, log, wall, dec)
+                if safety not in best or run[0] < best[safety][0]:
+                    best[safety] = run  # the least disturbed repeat
+        _, ms, log, wall, dec = best[True]
         figures += [
             Figure(f"{planner}_replan_p50_ms", float(np.percentile(ms, 50)), "ms"),
             Figure(f"{planner}_replan_p95_ms", float(np.percentile(ms, 95)), "ms"),
             Figure(f"{planner}_replan_max_ms", float(ms.max()), "ms"),
             Figure(f"{planner}_realtime_factor", float((log.time_s[-1] - log.time_s[0]) / wall), "x"),
             Figure(f"{planner}_fallbacks", float(log.fallback[:, 0].sum()), "replans"),
+            Figure(f"{planner}_decision_p95_ms", float(np.percentile(dec, 95)), "ms"),
+            Figure(f"{planner}_decision_p95_ms_safety_off", float(np.percentile(best[False][4], 95)), "ms"),
         ]
     return figures

@@ -154,10 +154,10 @@ def _largest(ok_kind, gap, v_e, lo, hi, v_o, p):
 
 
 @njit(cache=True, nogil=True)
-def _assess(ego0, ego1, ego_l, ego_w, a_cmd, others, p, out_idx):
+def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, p, out_idx):
     """Check a candidate command (see the module docstring).
 
-    ``ego0``/``ego1``: (4,) ego state now / after the command ``[s, d, psi, v]``; ``others`` (K, 6)
+    ``s0, d0, psi0, v0``: the ego now; ``d1, psi1, v1``: after the command; ``others`` (K, 6)
     ``[s, d, psi, v, L, W]`` (finite rows only). Returns ``(code, a_hi)``: code ``_NEW_UNSAFE`` if a
     car the command newly shares a lane with fails at ``a_cmd`` (its row in ``out_idx[0]``), else
     ``_OK``; ``a_hi`` the largest acceleration in ``[-b_e, a_cmd]`` that is RSS-safe against the
@@ -166,10 +166,9 @@ def _assess(ego0, ego1, ego_l, ego_w, a_cmd, others, p, out_idx):
     """
     out_idx[0] = -1
     out_idx[1] = -1
-    s0, d0, psi0, v0 = ego0[0], ego0[1], ego0[2], ego0[3]
     hs_e, hd_e = _extents(psi0, ego_l, ego_w)
-    hs_e1, hd_e1 = _extents(ego1[2], ego_l, ego_w)
-    lo1, hi1 = _ego_band(ego1[1], ego1[2], ego1[3], hd_e1, p)
+    hs_e1, hd_e1 = _extents(psi1, ego_l, ego_w)
+    lo1, hi1 = _ego_band(d1, psi1, v1, hd_e1, p)
     v_e = v0 * math.cos(psi0)
     if v_e < 0.0:
         v_e = 0.0
@@ -274,15 +273,12 @@ class SafetyEnvelope:
         self.drag_per_m = float(drag_per_m)
         self.params = _params(cfg)
         self._idx = np.zeros(2, dtype=np.int64)
-        self._others = np.zeros((0, 6))
-        self._x0 = np.zeros(4)
-        self._x1 = np.zeros(4)
 
     def warm_up(self) -> None:
         """Compile (or load) the kernels outside any deadline."""
         x = np.array([0.0, 0.0, 0.0, 20.0])
         oth = np.array([[30.0, 0.0, 0.0, 20.0, 4.5, 1.8], [-30.0, 0.0, 0.0, 20.0, 4.5, 1.8]])
-        _assess(x, x, 4.5, 1.8, 0.0, oth, self.params, self._idx)
+        _assess(0.0, 0.0, 0.0, 20.0, 0.0, 0.0, 20.0, 4.5, 1.8, 0.0, oth, self.params, self._idx)
         out = np.empty((2, 4))
         _respond(x, -1.0, 1, 0.0, np.zeros(1), 1, 0.1, 0.1, 0.1, 0.1, out)
         _respond(x, -1.0, 0, 0.0, np.zeros(1), 1, 0.1, 0.1, 0.1, 0.1, out)
@@ -292,40 +288,43 @@ class SafetyEnvelope:
         """Others in range as (K, 6) rows ``[s, d, psi, v, L, W]``, their ids, and the ids of cars in
         range whose state is not finite."""
         me = obs.vehicles[ego_id]
-        rows, ids, bad = [], [], []
+        s_e = me.s_m
+        vals: list[float] = []
+        ids: list[str] = []
+        bad: list[str] = []
         rng = self.cfg.range_m
+        isfinite = math.isfinite
         for vid, st in obs.vehicles.items():
             if vid == ego_id:
                 continue
-            vals = (st.s_m, st.d_m, st.heading_rad, st.speed_mps)
-            if not all(math.isfinite(x) for x in vals):
+            s = st.s_m
+            if not isfinite(s + st.d_m + st.heading_rad + st.speed_mps):  # any NaN or inf
                 bad.append(vid)
                 continue
-            if abs(st.s_m - me.s_m) > rng:
+            if abs(s - s_e) > rng:
                 continue
-            rows.append((*vals, st.length_m, st.width_m))
+            vals += (s, st.d_m, st.heading_rad, st.speed_mps, st.length_m, st.width_m)
             ids.append(vid)
-        arr = np.array(rows, dtype=np.float64).reshape(len(rows), 6)
-        return arr, ids, bad
+        return np.array(vals, dtype=np.float64).reshape(len(ids), 6), ids, bad
 
     # ------------------------------------------------------------------------------- decide
     def decide(self, obs: Observation, ego_id: str, cmd: Command) -> Decision:
         """Check ``cmd`` of ``ego_id`` at ``obs`` and return it or its replacement."""
         me = obs.vehicles[ego_id]
         dt = self.dt_s
-        x0 = self._x0
-        x0[0], x0[1], x0[2], x0[3] = me.s_m, me.d_m, me.heading_rad, me.speed_mps
-        if not np.all(np.isfinite(x0)):
+        s0, d0, psi0, v0 = me.s_m, me.d_m, me.heading_rad, me.speed_mps
+        if not math.isfinite(s0 + d0 + psi0 + v0):
             return Decision(cmd, None)  # nothing to reason from; the loop rejects what follows
-        a_cmd = (cmd.speed_mps - me.speed_mps) / dt
+        a_cmd = (cmd.speed_mps - v0) / dt
         others, ids, bad = self._situation(obs, ego_id)
+        x0 = np.array([s0, d0, psi0, v0])
         if bad:
             return self._replace(cmd, x0, -self.cfg.comfort_decel_mps2, True, ("unknown_state",), bad[0],
                                  f"state of '{bad[0]}' is not finite: braking, keeping the lane", a_cmd)
-        x1 = self._x1
-        x1[0], x1[1], x1[2], x1[3] = cmd.s_m, cmd.d_m, cmd.heading_rad, cmd.speed_mps
         p = self.params
-        code, a_hi = _assess(x0, x1, self.ego_length_m, self.ego_width_m, a_cmd, others, p, self._idx)
+        idx = self._idx
+        code, a_hi = _assess(s0, d0, psi0, v0, cmd.d_m, cmd.heading_rad, cmd.speed_mps, self.ego_length_m,
+                             self.ego_width_m, a_cmd, others, p, idx)
         if code == _OK and a_hi >= a_cmd:
             return Decision(cmd, None)
         parts: list[str] = []
@@ -338,8 +337,9 @@ class SafetyEnvelope:
             parts.append("abort_lane_change")
             reasons.append(f"lane change unsafe to '{who}' ({'behind' if behind else 'ahead'} in the target lane)")
             # re-check with the ego steering back toward the centre of the lane it is in
-            resp = self._rollout(x0, a_cmd, True, cmd, 1)
-            _, a_hi = _assess(x0, resp[1], self.ego_length_m, self.ego_width_m, a_cmd, others, p, self._idx)
+            r1 = self._rollout(x0, a_cmd, True, cmd, 1)[1]
+            _, a_hi = _assess(s0, d0, psi0, v0, r1[1], r1[2], r1[3], self.ego_length_m, self.ego_width_m, a_cmd,
+                              others, p, idx)
         a_exec = a_cmd
         if a_hi < a_cmd:
             b = int(self._idx[1])
