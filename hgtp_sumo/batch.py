@@ -46,7 +46,7 @@ _KEEP_ON_RESUME = ("ok", "failed")
 RESULT_COLUMNS: tuple[str, ...] = (
     "index", "run_name", "scenario", "ego_driver", "human_driver", "seed", "overrides", "status", "reason",
     "success", "collision", "min_gap_m", "min_ttc_s", "final_lead_m", "ego_replan_p95_ms",
-    "fallback_count", "trajectory_hash", "wall_s",
+    "fallback_count", "shield_interventions", "ego_caused_collisions", "trajectory_hash", "wall_s",
 )
 
 
@@ -224,8 +224,9 @@ def _percentile(values: list[float], q: float) -> float:
 
 
 def summarise(rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
-    """Per (ego driver × human driver): runs, status counts, success rate, collisions,
-    min-TTC percentiles (finite values only) and the worst replan p95."""
+    """Per (ego driver × human driver): runs, status counts, success rate, collisions (all, and
+    those the ego caused), min-TTC percentiles (finite values only), the worst replan p95 and the
+    safety envelope's activity (runs in which it intervened, intervention steps in all)."""
     groups: dict[str, list[dict[str, Any]]] = defaultdict(list)
     for r in rows:
         groups[f"{r['ego_driver']} vs {r['human_driver']}"].append(r)
@@ -243,8 +244,16 @@ def summarise(rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
             "min_ttc_s_p5": _percentile(ttc, 5),
             "min_ttc_s_p50": _percentile(ttc, 50),
             "replan_p95_ms_max": max([v for v in p95 if math.isfinite(v)], default=math.nan),
+            "ego_caused_collisions": sum(_int(r.get("ego_caused_collisions")) for r in done),
+            "runs_with_interventions": sum(_int(r.get("shield_interventions")) > 0 for r in done),
+            "intervention_steps": sum(_int(r.get("shield_interventions")) for r in done),
         }
     return out
+
+
+def _int(x: Any) -> int:
+    """A count from a results row ('' or None when the run did not record it)."""
+    return int(x) if isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) else 0
 
 
 def _csv_text(rows: list[dict[str, Any]]) -> str:

@@ -75,8 +75,9 @@ def _cmd_batch(args: argparse.Namespace) -> int:
     print(f"ran: {result.ran}, kept from before: {result.skipped}, wall: {result.wall_s:.1f} s")
     print("status: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
     for group, s in result.summary.items():
-        print(f"{group}: success {s['success_rate']:.0%} of {s['ok']} ok runs, collisions {s['collisions']}, "
-              f"min TTC p5 {s['min_ttc_s_p5']:.2f} s, replan p95 max {s['replan_p95_ms_max']:.1f} ms")
+        print(f"{group}: success {s['success_rate']:.0%} of {s['ok']} ok runs, collisions {s['collisions']} "
+              f"(ego-caused {s['ego_caused_collisions']}), min TTC p5 {s['min_ttc_s_p5']:.2f} s, replan p95 max "
+              f"{s['replan_p95_ms_max']:.1f} ms, envelope intervened in {s['runs_with_interventions']} runs")
     print(f"results: {out / 'results.csv'}")
     return 0 if counts["crashed"] == counts["timeout"] == counts["failed"] == 0 else 1
 
