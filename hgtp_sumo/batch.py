@@ -46,7 +46,7 @@ _KEEP_ON_RESUME = ("ok", "failed")
 RESULT_COLUMNS: tuple[str, ...] = (
     "index", "run_name", "scenario", "ego_driver", "human_driver", "seed", "overrides", "status", "reason",
     "success", "collision", "min_gap_m", "min_ttc_s", "final_lead_m", "ego_replan_p95_ms",
-    "fallback_count", "shield_interventions", "ego_caused_collisions", "trajectory_hash", "wall_s",
+    "fallback_count", "n_steps", "shield_interventions", "ego_caused_collisions", "trajectory_hash", "wall_s",
 )
 
 
@@ -247,6 +247,9 @@ def summarise(rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
             "ego_caused_collisions": sum(_int(r.get("ego_caused_collisions")) for r in done),
             "runs_with_interventions": sum(_int(r.get("shield_interventions")) > 0 for r in done),
             "intervention_steps": sum(_int(r.get("shield_interventions")) for r in done),
+            # share of the ego's decisions (steps minus the final observation) the envelope replaced
+            "intervention_rate": _ratio(sum(_int(r.get("shield_interventions")) for r in done),
+                                        sum(max(_int(r.get("n_steps")) - 1, 0) for r in done)),
         }
     return out
 
@@ -254,6 +257,10 @@ def summarise(rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
 def _int(x: Any) -> int:
     """A count from a results row ('' or None when the run did not record it)."""
     return int(x) if isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) else 0
+
+
+def _ratio(a: int, b: int) -> float:
+    return a / b if b else math.nan
 
 
 def _csv_text(rows: list[dict[str, Any]]) -> str:
