@@ -319,8 +319,8 @@ class SafetyEnvelope:
         others, ids, bad = self._situation(obs, ego_id)
         x0 = np.array([s0, d0, psi0, v0])
         if bad:
-            return self._replace(cmd, x0, -self.cfg.comfort_decel_mps2, True, ("unknown_state",), bad[0],
-                                 f"state of '{bad[0]}' is not finite: braking, keeping the lane", a_cmd)
+            return self._replace(obs, ego_id, cmd, x0, min(-self.cfg.comfort_decel_mps2, a_cmd), True, ("unknown_state",),
+                                 bad[0], f"state of '{bad[0]}' is not finite: braking, keeping the lane", a_cmd)
         p = self.params
         idx = self._idx
         code, a_hi = _assess(s0, d0, psi0, v0, cmd.d_m, cmd.heading_rad, cmd.speed_mps, self.ego_length_m,
@@ -351,8 +351,9 @@ class SafetyEnvelope:
             else:
                 a_exec = a_hi
                 reasons.append(f"RSS distance to '{bound}' ahead: acceleration {a_cmd:+.2f} -> {a_hi:+.2f} m/s^2")
+            a_exec = min(a_exec, a_cmd)  # never less braking than the driver's own command
             parts.append(_stage(a_exec, self.cfg))
-        return self._replace(cmd, x0, a_exec, abort, tuple(parts), who, "; ".join(reasons), a_cmd)
+        return self._replace(obs, ego_id, cmd, x0, a_exec, abort, tuple(parts), who, "; ".join(reasons), a_cmd)
 
     # ----------------------------------------------------------------------------- response
     def _rollout(self, x0: np.ndarray, a: float, steer_back: bool, cmd: Command, n_steps: int) -> np.ndarray:
@@ -370,8 +371,8 @@ class SafetyEnvelope:
                  self.dt_s, cfg.abort_lateral_gain_rad_per_m, cfg.abort_max_heading_rad, cfg.lateral_decel_mps2, out)
         return out
 
-    def _replace(self, cmd: Command, x0: np.ndarray, a: float, steer_back: bool, parts: tuple[str, ...], who: str,
-                 reason: str, a_cmd: float) -> Decision:
+    def _replace(self, obs: Observation, ego_id: str, cmd: Command, x0: np.ndarray, a: float, steer_back: bool,
+                 parts: tuple[str, ...], who: str, reason: str, a_cmd: float) -> Decision:
         plan = cmd.plan
         n = max(plan.controls.shape[0] if plan is not None else 0, 1)
         if plan is not None and abs(plan.dt_s - self.dt_s) > 1e-12:
@@ -383,8 +384,7 @@ class SafetyEnvelope:
         steer = np.arctan(self.wheelbase_m * np.diff(X[:, 2]) / self.dt_s / v)
         acc = np.diff(X[:, 3]) / self.dt_s + self.drag_per_m * X[:-1, 3] ** 2
         U = np.column_stack([steer, acc])
-        t0 = plan.t0_s if plan is not None else math.nan
-        new_plan = Plan(cmd.plan.vehicle_id if plan is not None else "", t0, self.dt_s, X, U)
+        new_plan = Plan(ego_id, obs.time_s, self.dt_s, X, U)
         info = ShieldInfo(kind="+".join(parts), reason=reason, vehicle_id=who, planned_accel_mps2=float(a_cmd),
                           accel_mps2=float(a))
         nx = X[1]
