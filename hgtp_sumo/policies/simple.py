@@ -4,9 +4,10 @@ vehicles.
 ``constant`` integrates ``s(t + dt) = s(t) + v0 * dt`` at its initial lateral position ``d0`` (the
 lane centre when the scenario gives a lane) with heading 0 and speed ``v0``: the baseline ego that
 neither plans nor reacts (as an ego behind the safety envelope, ``v0`` becomes the speed the
-envelope left it at after an intervention). ``sumo`` is only a marker: SUMO's car-following and LC2013 models move
-that vehicle with the vType built from its :class:`~hgtp_sumo.config.drivers.SumoDriver`
-(``sim/vtypes.py``), and the episode loop never asks it to act.
+envelope left it at after an intervention). ``sumo`` is only a marker: SUMO's car-following and
+LC2013 models move that vehicle with the vType built from its
+:class:`~hgtp_sumo.config.drivers.SumoDriver` (``sim/vtypes.py``), and the episode loop never asks
+it to act.
 """
 
 from __future__ import annotations

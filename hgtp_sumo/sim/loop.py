@@ -8,9 +8,10 @@ the ego first, for its command (each sees the commands issued before it in ``obs
 validates all of them, and only then sends them and steps SUMO. SUMO-driven vehicles are never
 asked. The ego's policy arrives here already wrapped by the safety envelope
 (:mod:`hgtp_sumo.safety`, built by the registry); the loop only logs its interventions
-(``Command.shield`` -> the ``shield`` column, an event at each onset). Faults -- SUMO raising, a vehicle vanishing or teleporting, a policy raising or returning an
-invalid command -- end the episode with ``status="failed"``, a ``reason`` and an
-:class:`~hgtp_sumo.types.Event`; nothing invalid is ever sent to SUMO.
+(``Command.shield`` -> the ``shield`` column, an event at each onset). Faults -- SUMO raising, a
+vehicle vanishing or teleporting, a policy raising or returning an invalid command -- end the
+episode with ``status="failed"``, a ``reason`` and an :class:`~hgtp_sumo.types.Event`; nothing
+invalid is ever sent to SUMO.
 """
 
 from __future__ import annotations
