@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Regenerate every ``<name>.net.xml`` in this folder from its ``<name>.nod.xml`` + ``<name>.edg.xml``.
+"""Regenerate every ``<name>.net.xml`` in this folder from its ``<name>.nod.xml`` + ``<name>.edg.xml``
+(+ ``<name>.con.xml`` when present: explicit lane connections, e.g. the on-ramp's ending lane).
 
 Needs ``netconvert``, which ships only with the ``eclipse-sumo`` wheel
 (``pip install eclipse-sumo==1.28.0``); the runtime and the tests need libsumo alone, so the
@@ -41,6 +42,7 @@ def main() -> None:
             exe,
             "--node-files", nod.name,
             "--edge-files", edg.name,
+            *(["--connection-files", con.name] if (con := HERE / f"{name}.con.xml").is_file() else []),
             "--output-file", out.name,
             "--offset.disable-normalization", "true",
             "--no-turnarounds", "true",

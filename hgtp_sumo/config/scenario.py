@@ -44,21 +44,51 @@ class SimulationConfig(Strict):
 
 
 class RoadConfig(Strict):
+    """The road: a SUMO net and, on it, one straight ``edge`` (the default: the net's only edge)
+    or a ``route`` (edge ids in driving order) or ``from_edge`` + ``to_edge`` (sumolib's shortest
+    path); see :mod:`hgtp_sumo.road`."""
+
     net: str = Field(min_length=1)
     edge: str | None = None
+    route: Seq[str] | None = None
+    from_edge: str | None = None
+    to_edge: str | None = None
+
+    @model_validator(mode="after")
+    def _one_kind(self) -> "RoadConfig":
+        if self.edge is not None and (self.route is not None or self.from_edge is not None or self.to_edge is not None):
+            raise ValueError("give edge, or route, or from_edge and to_edge")
+        if self.route is not None and (self.from_edge is not None or self.to_edge is not None):
+            raise ValueError("give route or from_edge and to_edge, not both")
+        if (self.from_edge is None) != (self.to_edge is None):
+            raise ValueError("give both from_edge and to_edge")
+        return self
 
 
 class StartState(Strict):
-    """Initial state: ``s_m`` of the vehicle centre, lateral position by ``lane`` or ``d_m``."""
+    """Initial state: ``s_m`` of the vehicle centre along the road, lateral position by ``lane``
+    (index at ``s`` counted from the rightmost lane present) or ``d_m``; or, in SUMO's terms,
+    ``{edge, lane, pos_m}`` (the lane index on that edge, the centre's position along the lane),
+    which the loader turns into ``s_m`` and ``d_m`` (the resolved config holds those)."""
 
-    s_m: float = Field(ge=0.0)
+    s_m: float | None = Field(default=None, ge=0.0)
     lane: int | None = Field(default=None, ge=0)
     d_m: float | None = None
+    edge: str | None = None
+    pos_m: float | None = Field(default=None, ge=0.0)
     speed_mps: float = Field(ge=0.0, le=70.0)
     heading_rad: float = Field(default=0.0, ge=-0.5, le=0.5)
 
     @model_validator(mode="after")
     def _one_lateral(self) -> "StartState":
+        if self.edge is not None or self.pos_m is not None:
+            if self.edge is None or self.pos_m is None or self.lane is None:
+                raise ValueError("a start in SUMO's terms needs edge, lane and pos_m")
+            if self.s_m is not None or self.d_m is not None:
+                raise ValueError("give s_m (with lane or d_m) or edge/lane/pos_m, not both")
+            return self
+        if self.s_m is None:
+            raise ValueError("give s_m (with lane or d_m) or edge/lane/pos_m")
         if (self.lane is None) == (self.d_m is None):
             raise ValueError("give exactly one of lane or d_m")
         return self
@@ -143,9 +173,13 @@ class Scenario:
         return f"{self.config.name}-{self.config_hash}"
 
     def start_d(self, vehicle: VehicleConfig) -> float:
-        """Initial lateral position of ``vehicle`` [m]."""
+        """Initial lateral position of ``vehicle`` [m] (a lane's centre at its ``s``)."""
         st = vehicle.start
-        return self.road.lane_centers_m[st.lane] if st.lane is not None else float(st.d_m)
+        if st.lane is None:
+            return float(st.d_m)
+        if self.road.is_straight:
+            return self.road.lane_centers_m[st.lane]
+        return self.road.lanes_at(st.s_m).centers_m[st.lane]
 
     def resolved_yaml(self) -> str:
         """The resolved config as YAML (what ``config.resolved.yaml`` holds; loadable again)."""
@@ -165,14 +199,18 @@ def _check_against_road(cfg: ScenarioConfig, road: Road, source: Path) -> None:
     for i, v in enumerate(cfg.vehicles):
         key = "ego" if i == 0 else f"humans.{i - 1}"
         st = v.start
-        if st.lane is not None and st.lane >= road.n_lanes:
-            raise ConfigError(source, f"{key}.start.lane", f"lane {st.lane} does not exist; the road has lanes 0..{road.n_lanes - 1}")
-        d = road.lane_centers_m[st.lane] if st.lane is not None else float(st.d_m)
-        if d - 0.5 * v.width_m < road.edge_lo_m or d + 0.5 * v.width_m > road.edge_hi_m:
+        if st.s_m > road.length_m:
+            raise ConfigError(source, f"{key}.start.s_m", f"s_m={st.s_m:g} is beyond the end of the road ({road.length_m:.1f} m)")
+        here = road.lanes_at(st.s_m)
+        if st.lane is not None and st.lane >= here.n_lanes:
+            where = "the road has" if road.is_straight else f"at s={st.s_m:g} m the road has"
+            raise ConfigError(source, f"{key}.start.lane", f"lane {st.lane} does not exist; {where} lanes 0..{here.n_lanes - 1}")
+        d = here.centers_m[st.lane] if st.lane is not None else float(st.d_m)
+        if d - 0.5 * v.width_m < here.edge_lo_m or d + 0.5 * v.width_m > here.edge_hi_m:
             raise ConfigError(
                 source, f"{key}.start.{'lane' if st.lane is not None else 'd_m'}",
                 f"vehicle off the road: its lateral extent [{d - 0.5 * v.width_m:.2f}, {d + 0.5 * v.width_m:.2f}] m "
-                f"must lie within the road edges [{road.edge_lo_m:.2f}, {road.edge_hi_m:.2f}] m",
+                f"must lie within the road edges [{here.edge_lo_m:.2f}, {here.edge_hi_m:.2f}] m",
             )
         if st.s_m - 0.5 * v.length_m < 0.0 or st.s_m + 0.5 * v.length_m > road.length_m - cfg.simulation.end_margin_m:
             raise ConfigError(
@@ -186,8 +224,8 @@ def _check_against_road(cfg: ScenarioConfig, road: Road, source: Path) -> None:
             # min(maxSpeed, speedFactor * lane limit), speedFactor = desired / lane-0 limit.
             top, what = drv.max_speed_mps, "driver.max_speed_mps"
             if drv.desired_speed_mps is not None:
-                lane_i = max(road.lane_of(d), 0)
-                desired = drv.desired_speed_mps * road.speed_limits_mps[lane_i] / road.speed_limits_mps[0]
+                lane_i = max(here.lane_of(d), 0)
+                desired = drv.desired_speed_mps * here.speed_limits_mps[lane_i] / road.speed_limits_mps[0]
                 if desired < top:
                     top, what = desired, "driver.desired_speed_mps"
             if st.speed_mps > top + 1e-9:
@@ -196,8 +234,8 @@ def _check_against_road(cfg: ScenarioConfig, road: Road, source: Path) -> None:
         if isinstance(drv, ScriptedDriver):
             lanes = [("lane", drv.lane)] + [(f"profile.{j}.lane", p.lane) for j, p in enumerate(drv.profile)]
             for sub, lane in lanes:
-                if lane is not None and lane >= road.n_lanes:
-                    raise ConfigError(source, f"{key}.driver.{sub}", f"lane {lane} does not exist; the road has lanes 0..{road.n_lanes - 1}")
+                if lane is not None and lane >= road.max_lanes:
+                    raise ConfigError(source, f"{key}.driver.{sub}", f"lane {lane} does not exist; the road has lanes 0..{road.max_lanes - 1}")
         footprints.append((key, (st.s_m, d, st.heading_rad, v.length_m, v.width_m)))
 
     for (ka, fa), (kb, fb) in itertools.combinations(footprints, 2):
@@ -214,8 +252,92 @@ def _check_against_road(cfg: ScenarioConfig, road: Road, source: Path) -> None:
         human_ids = [h.id for h in cfg.humans]
         if succ.other is not None and succ.other not in human_ids:
             raise ConfigError(source, "success.other", f"'{succ.other}' is not a human id ({', '.join(human_ids)})")
-        if succ.lane is not None and succ.lane >= road.n_lanes:
-            raise ConfigError(source, "success.lane", f"lane {succ.lane} does not exist; the road has lanes 0..{road.n_lanes - 1}")
+        if succ.lane is not None and succ.lane >= road.max_lanes:
+            raise ConfigError(source, "success.lane", f"lane {succ.lane} does not exist; the road has lanes 0..{road.max_lanes - 1}")
+    _check_planners(cfg, road, source)
+
+
+def _check_planners(cfg: ScenarioConfig, road: Road, source: Path) -> None:
+    """Planner settings against the road, at load time (not at the first replan): one tactical
+    ``lane_gains`` entry per lane of the road's widest cross-section."""
+    from .tactical import TacticalConfig
+
+    import numpy as np
+
+    from .strategic import StrategicConfig
+
+    if road.lanes is not None:
+        w = road.lanes.widths[np.isfinite(road.lanes.widths)]
+        w_lo, w_hi = float(w.min()), float(w.max())
+    else:
+        w_lo, w_hi = min(road.lane_widths_m), max(road.lane_widths_m)
+    for i, v in enumerate(cfg.vehicles):
+        key = "ego" if i == 0 else f"humans.{i - 1}"
+        drv = v.driver
+        if drv.type in ("hierarchical_3d", "hierarchical_4d", "boltzmann"):
+            scfg = drv.strategic or StrategicConfig.preset("paper_4d" if drv.type == "hierarchical_4d" else "paper_3d")
+            c = scfg.lane_centres_m
+            if len(c) != 2 or abs((c[1] - c[0]) - w_lo) > 0.05 or abs((c[1] - c[0]) - w_hi) > 0.05:
+                raise ConfigError(
+                    source, f"{key}.driver.strategic.lane_centres_m",
+                    f"the value table's lanes {list(c)} m do not match the road's {w_lo:g}-{w_hi:g} m lanes "
+                    "(the game is played on two adjacent lanes; build the table for this road's lane width)",
+                )
+        if not hasattr(drv, "tactical"):
+            continue
+        tcfg = drv.tactical or TacticalConfig.preset("paper_long" if drv.type == "tactical_long" else "paper")
+        for who in ("leader", "follower"):
+            gains = getattr(tcfg, who).lane_gains
+            if len(gains) != road.max_lanes:
+                raise ConfigError(
+                    source, f"{key}.driver.tactical.{who}.lane_gains",
+                    f"expected {road.max_lanes} entries (one per lane of the road's widest cross-section, right first), "
+                    f"got {len(gains)}" + ("" if drv.tactical else f" from the preset; set {key}.driver.tactical.{who}.lane_gains"),
+                )
+
+
+def _resolve_sumo_starts(data: dict[str, Any], road: Road, source: Path) -> dict[str, Any]:
+    """Starts given as ``{edge, lane, pos_m}`` -> ``{s_m, d_m}`` on ``road`` (plain data)."""
+    out = dict(data)
+    for key in ("ego", "humans"):
+        group = out.get(key)
+        items = group if key == "humans" else [group]
+        if not isinstance(items, list):
+            continue
+        new = []
+        for j, veh in enumerate(items):
+            st = veh.get("start") if isinstance(veh, dict) else None
+            if isinstance(st, dict) and "edge" in st:
+                k = "ego.start" if key == "ego" else f"humans.{j}.start"
+                s, d = _sumo_start(road, st, source, k)
+                st = {kk: vv for kk, vv in st.items() if kk not in ("edge", "pos_m", "lane")}
+                veh = {**veh, "start": {**st, "s_m": s, "d_m": d}}
+            new.append(veh)
+        out[key] = new if key == "humans" else new[0]
+    return out
+
+
+def _sumo_start(road: Road, st: dict, source: Path, key: str) -> tuple[float, float]:
+    import numpy as np
+
+    edge, lane, pos = st.get("edge"), st.get("lane"), st.get("pos_m")
+    if edge not in road.edges:
+        raise ConfigError(source, f"{key}.edge", f"edge '{edge}' is not on the road's route ({', '.join(road.edges)})")
+    if not isinstance(lane, int) or isinstance(lane, bool) or not isinstance(pos, (int, float)) or isinstance(pos, bool):
+        raise ConfigError(source, f"{key}", "a start in SUMO's terms needs an integer lane and a number pos_m")
+    lid = f"{edge}_{lane}"
+    shape = road.lane_shapes.get(lid)
+    if shape is None:
+        n = sum(1 for x in road.lane_shapes if x.rsplit("_", 1)[0] == edge)
+        raise ConfigError(source, f"{key}.lane", f"lane {lane} does not exist on edge '{edge}' (lanes 0..{n - 1})")
+    seg = np.hypot(*np.diff(shape, axis=0).T)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    if not 0.0 <= pos <= cum[-1]:
+        raise ConfigError(source, f"{key}.pos_m", f"pos_m={pos:g} is beyond lane '{lid}' (length {cum[-1]:.1f} m)")
+    x, y = np.interp(pos, cum, shape[:, 0]), np.interp(pos, cum, shape[:, 1])
+    k = road.edges.index(edge)
+    s, d = road.to_road(float(x), float(y), road.edge_starts_m[k] + pos if road.edge_starts_m else float("nan"))
+    return float(s), float(d)
 
 
 def parse_scenario(data: dict[str, Any], source: str | Path) -> Scenario:
@@ -230,10 +352,19 @@ def parse_scenario(data: dict[str, Any], source: str | Path) -> Scenario:
         cfg = ScenarioConfig.model_validate(data)
     except ValidationError as exc:
         raise validation_error(source, exc, {"driver": DRIVER_TAGS}) from None
+    rc = cfg.road
     try:
-        road = load_road(cfg.road.net, cfg.road.edge)
+        road = load_road(rc.net, rc.edge, route=rc.route, from_edge=rc.from_edge, to_edge=rc.to_edge)
     except NetError as exc:
-        raise ConfigError(source, "road.net" if cfg.road.edge is None or "edge" not in str(exc) else "road.edge", str(exc)) from None
+        raise ConfigError(source, f"road.{exc.key}", str(exc)) from None
+    if any(isinstance(v.start.edge, str) for v in cfg.vehicles):
+        data = _resolve_sumo_starts(data, road, source)
+        try:
+            cfg = ScenarioConfig.model_validate(data)
+        except ValidationError as exc:  # pragma: no cover - the resolved starts are plain numbers
+            raise validation_error(source, exc, {"driver": DRIVER_TAGS}) from None
+    if road.min_lanes < 2:
+        raise ConfigError(source, "road.route", f"the route has only {road.min_lanes} lane(s) somewhere; expected at least 2 everywhere")
     _check_against_road(cfg, road, source)
     payload = cfg.model_dump(mode="json")
     payload["road"]["net"] = file_sha256(road.net_path)  # content, not machine path, names the run

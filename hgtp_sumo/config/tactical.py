@@ -95,6 +95,9 @@ class CarRewardConfig(Strict):
     control_ref_accel_mps2: float = Field(default=2.5, gt=0.0)
     #: Multiplies the strategic value of the predicted final state (0: no terminal term).
     terminal_scale: float = Field(default=5.0, ge=0.0)
+    #: On roads whose lanes change along s: a lane that is gone this much travel time ahead (a
+    #: lane that ends) has lane gain 0 (``tactical.terms.lanes_for_car``); unused on straight roads.
+    lane_end_lookahead_s: float = Field(default=3.0, ge=0.0, le=60.0)
 
 
 class SolverConfig(Strict):

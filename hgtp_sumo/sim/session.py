@@ -40,11 +40,12 @@ import traci.exceptions
 from ..config.base import ConfigError
 from ..config.drivers import SumoDriver
 from ..config.scenario import Scenario
-from ..road import NetError, load_road
+from ..road import NetError
+from ..road.net import check_net_file
 from ..types import Command, VehicleState
 from .commands import DEFAULT_LIMITS, CommandChecker, CommandLimits, InvalidCommandError
 from .frames import wrap_angle
-from .vtypes import ROUTE_ID, additional_xml, vtype_id
+from .vtypes import ROUTE_ID, additional_xml, route_id_from, start_edge, vtype_id
 
 #: Everything libsumo or traci may raise; libsumo's classes do not derive from traci's.
 SUMO_ERRORS: tuple[type[BaseException], ...] = (
@@ -155,6 +156,9 @@ class SumoSession:
         self._ox, self._oy = self.road.origin_xy
         self._tx, self._ty = self.road.direction_xy
         self._theta = self.road.heading_rad
+        #: Route roads: the curvilinear frame (scalar numba calls); None on the straight road.
+        self._line = self.road.line
+        self._hint: dict[str, float] = {}
 
     # ------------------------------------------------------------------------------ lifecycle
     def __enter__(self) -> "SumoSession":
@@ -267,7 +271,7 @@ class SumoSession:
             )
         # Never let libsumo see an unvalidated net (a truncated file is a SIGSEGV, not an error).
         try:
-            load_road(self.road.net_path, self.road.edge_id)
+            check_net_file(self.road.net_path)
         except NetError as exc:
             raise ConfigError(self.scenario.source, "road.net", str(exc)) from None
         self._tmp = Path(tempfile.mkdtemp(prefix="hgtp_sumo_"))
@@ -292,11 +296,18 @@ class SumoSession:
         sc = self.scenario
         for v in sc.config.vehicles:
             s, d, psi, speed = v.start.s_m, sc.start_d(v), v.start.heading_rad, v.start.speed_mps
-            lane = max(self.road.lane_of(d), 0)
             front_s = min(max(s + self._half[v.id] * math.cos(psi), 0.0), self.road.length_m)
+            if self._line is None:
+                route_id, lane, pos = ROUTE_ID, max(self.road.lane_of(d), 0), front_s
+            else:
+                # the route from the edge the vehicle starts on (SUMO departs on a route's first edge)
+                k, lane = start_edge(self.road, s, d)
+                route_id = route_id_from(k)
+                pos = max(front_s - self.road.edge_starts_m[k], 0.0)
+                self._hint[v.id] = s
             _vehicle.add(
-                v.id, ROUTE_ID, typeID=vtype_id(v.id), depart="now",
-                departLane=str(lane), departPos=repr(front_s), departSpeed=repr(float(speed)),
+                v.id, route_id, typeID=vtype_id(v.id), depart="now",
+                departLane=str(lane), departPos=repr(pos), departSpeed=repr(float(speed)),
             )
             x, y, angle = self._to_sumo(v.id, s, d, psi)
             _vehicle.moveToXY(v.id, "", -1, x, y, angle, _KEEP_ROUTE_FREE)
@@ -335,6 +346,12 @@ class SumoSession:
 
     # ------------------------------------------------------------------------------ frames
     def _to_sumo(self, vid: str, s: float, d: float, psi: float) -> tuple[float, float, float]:
+        if self._line is not None:
+            xc, yc, th = self._line.xy1(s, d)
+            phi = th + psi
+            half = self._half[vid]
+            angle = math.fmod(90.0 - math.degrees(phi), 360.0)
+            return xc + half * math.cos(phi), yc + half * math.sin(phi), angle + 360.0 if angle < 0.0 else angle
         # frames.road_to_sumo, inlined with cached constants (hot path)
         phi = self._theta + psi
         c, si = math.cos(phi), math.sin(phi)
@@ -393,9 +410,18 @@ class SumoSession:
             speed = _get_speed(vid)
         except SUMO_ERRORS as exc:
             raise self._fault(vid, exc) from None
-        # frames.sumo_to_road, inlined with cached constants (hot path)
         phi = math.radians(90.0 - angle)
         half = self._half[vid]
+        if self._line is not None:
+            s, d, th = self._line.frame1(x - half * math.cos(phi), y - half * math.sin(phi), self._hint.get(vid, math.nan))
+            self._hint[vid] = s
+            psi = phi - th
+            if not -math.pi < psi <= math.pi:
+                psi = wrap_angle(psi)
+            out = (s, d, psi, speed)
+            self._last[vid] = out
+            return out
+        # frames.sumo_to_road, inlined with cached constants (hot path)
         dx = x - half * math.cos(phi) - self._ox
         dy = y - half * math.sin(phi) - self._oy
         tx, ty = self._tx, self._ty
@@ -430,8 +456,14 @@ class SumoSession:
         if not checked:
             self.check(vid, cmd)
         x, y, angle = self._to_sumo(vid, cmd.s_m, cmd.d_m, cmd.heading_rad)
+        edge, lane = "", -1
+        if self._line is not None:
+            # the edge/lane hints of the lane the car is in (internal junction lanes: no hint)
+            e, i, lid = self.road.sumo_lane(cmd.s_m, cmd.d_m)
+            if not lid.startswith(":"):
+                edge, lane = e, i
         try:
-            _move_to_xy(vid, "", -1, x, y, angle, _KEEP_ROUTE_FREE)
+            _move_to_xy(vid, edge, lane, x, y, angle, _KEEP_ROUTE_FREE)
             _set_speed(vid, cmd.speed_mps)
         except SUMO_ERRORS as exc:
             raise self._fault(vid, exc) from None

@@ -13,6 +13,7 @@ from xml.sax.saxutils import quoteattr
 
 from ..config.drivers import SumoDriver
 from ..config.scenario import Scenario, VehicleConfig
+from ..road import Road
 
 ROUTE_ID = "hgtp_route"
 
@@ -60,12 +61,33 @@ def vtype_attributes(vehicle: VehicleConfig, scenario: Scenario) -> dict[str, st
     return {k: (repr(float(v)) if isinstance(v, float) else str(v)) for k, v in attrs.items()}
 
 
+def route_id_from(k: int) -> str:
+    """Id of the route made of the road's edges from edge ``k`` on (``ROUTE_ID`` for k = 0)."""
+    return ROUTE_ID if k == 0 else f"{ROUTE_ID}_from{k}"
+
+
+def start_edge(road: Road, s_m: float, d_m: float) -> tuple[int, int]:
+    """``(index of the route edge, lane index on it)`` where a vehicle at ``(s, d)`` departs: the
+    SUMO lane there, or on a junction the next edge's nearest lane."""
+    edge, lane, lid = road.sumo_lane(s_m, d_m)
+    if lid.startswith(":"):
+        k = max(i for i, s0 in enumerate(road.edge_starts_m) if s0 <= s_m)
+        k = min(k + 1, len(road.edges) - 1)
+        edge, lane, _ = road.sumo_lane(road.edge_starts_m[k] + 1.0, d_m)
+    return road.edges.index(edge), lane
+
+
 def additional_xml(scenario: Scenario) -> str:
-    """Text of the additional (route) file: all vTypes and the single-edge route."""
+    """Text of the additional (route) file: all vTypes and the road's route (one edge on the
+    straight road), plus the route's tails for vehicles that start on a later edge."""
     lines = ['<?xml version="1.0" encoding="UTF-8"?>', "<routes>"]
     for v in scenario.config.vehicles:
         attrs = " ".join(f"{k}={quoteattr(val)}" for k, val in vtype_attributes(v, scenario).items())
         lines.append(f"    <vType {attrs}/>")
-    lines.append(f"    <route id={quoteattr(ROUTE_ID)} edges={quoteattr(scenario.road.edge_id)}/>")
+    road = scenario.road
+    lines.append(f"    <route id={quoteattr(ROUTE_ID)} edges={quoteattr(' '.join(road.edges))}/>")
+    if not road.is_straight:
+        for k in sorted({start_edge(road, v.start.s_m, scenario.start_d(v))[0] for v in scenario.config.vehicles} - {0}):
+            lines.append(f"    <route id={quoteattr(route_id_from(k))} edges={quoteattr(' '.join(road.edges[k:]))}/>")
     lines.append("</routes>")
     return "\n".join(lines) + "\n"

@@ -27,6 +27,7 @@ from ..types import ReplanInfo
 from .fallback import fallback_plan
 from .inits import initial_plan
 from .problem import FOLLOWER, LEADER, TacticalProblem, TerminalValue
+from .terms import lanes_for_car
 from .solve import DeadlineExceeded, GameSolution, best_response, iterated_best_response, nested_best_response
 
 
@@ -156,6 +157,7 @@ class TacticalPlanner:
         sc = self.cfg.solver
         deadline = t0 + sc.deadline_s
         xL, xF = self._states(x_leader, x_follower)
+        self._lanes_here(xL, xF)
         it = ne = 0
         infl = 0.0
         best: GameSolution | None = None
@@ -214,6 +216,7 @@ class TacticalPlanner:
         sc = self.cfg.solver
         deadline = t0 + sc.deadline_s
         xL, xF = self._states(x_follower=x_follower, x_leader=x_leader)
+        self._lanes_here(xL, xF)
         UL = np.ascontiguousarray(leader_controls, dtype=np.float64)
         if UL.shape != (self.M, 2):
             raise ValueError(f"leader_controls: expected shape ({self.M}, 2), got {UL.shape}")
@@ -244,6 +247,23 @@ class TacticalPlanner:
         return self._result(FOLLOWER, xL, xF, UL, br.controls, it, 1, br.converged, t0, init="shifted", n_evals=ne)
 
     # ---------------------------------------------------------------------------- helpers
+    def _lanes_here(self, xL: np.ndarray, xF: np.ndarray) -> None:
+        """On a road whose lanes change along s: each car's lane and edge terms use the lanes at
+        its own s, the fallback the lanes at the planning car's s, and the value table's lateral
+        axes are mapped onto the pair of adjacent lanes the game is played on (:func:`game_pair`).
+        Nothing changes on the straight road (its lanes are the same everywhere)."""
+        road = self.road
+        if road.is_straight or not (np.isfinite(xL[0]) and np.isfinite(xF[0])):
+            return
+        for who, x, car in ((LEADER, xL, self.cfg.leader), (FOLLOWER, xF, self.cfg.follower)):
+            c, g, lo, hi = lanes_for_car(road, car, float(x[0]), float(x[3]))
+            self.problem.set_lanes(who, c, g, lo, hi)
+        here = road.lanes_at(float(xL[0]))
+        self.lane_centers = np.asarray(here.centers_m, dtype=np.float64)
+        if self.problem.terminal is not None:
+            right = game_pair(here, float(xL[1]), float(xF[1]), self.problem.terminal.dim)
+            self.problem.set_lateral_offset(here.centers_m[right])
+
     def _states(self, x_leader, x_follower) -> tuple[np.ndarray, np.ndarray]:
         xL = lift_state(self.model, np.asarray(x_leader, dtype=np.float64))
         xF = lift_state(self.model, np.asarray(x_follower, dtype=np.float64))
@@ -291,12 +311,27 @@ class TacticalPlanner:
         )
 
 
+def game_pair(lanes, d_leader_m: float, d_follower_m: float, dim: int) -> int:
+    """Index of the right lane of the pair of adjacent lanes the strategic game is played on.
+
+    The paper's table describes two lanes with the human's lane the left one (3D: she stays in
+    it). Rule: the pair is (human's lane - 1, human's lane); in 4D, when the ego is one lane left
+    of her, (human's lane, ego's lane). When the human is in the rightmost lane the pair is
+    (0, 1) (3D: she is then in the table's right lane, which the 3D game does not describe).
+    Cars further apart than adjacent lanes still play on the pair next to the human.
+    """
+    k_h = lanes.nearest(d_follower_m)
+    if dim == 4 and lanes.nearest(d_leader_m) == k_h + 1:
+        return min(k_h, max(lanes.n_lanes - 2, 0))
+    return min(max(k_h - 1, 0), max(lanes.n_lanes - 2, 0))
+
+
 def terminal_from_table(table) -> TerminalValue:
     """Shorthand for :meth:`TerminalValue.from_table` (a strategic ``ValueTable``)."""
     return TerminalValue.from_table(table)
 
 
-__all__ = ["PlanResult", "TacticalPlanner", "terminal_from_table"]
+__all__ = ["PlanResult", "TacticalPlanner", "game_pair", "terminal_from_table"]
 
 
 def _overrun(t0: float, deadline_s: float) -> str:

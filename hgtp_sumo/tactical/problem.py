@@ -22,7 +22,7 @@ from numba import njit
 from ..config.tactical import TacticalConfig
 from ..dynamics import VehicleModel, _rollout_ws, _vjp
 from ..road import Road
-from .terms import N_TERMS, RP_W_TERMINAL, TERM_NAMES, _control_reward, _state_reward, _terminal_reward, pack_reward
+from .terms import N_TERMS, RP_EDGE_HI, RP_EDGE_LO, RP_LAT_OFFSET, RP_W_TERMINAL, TERM_NAMES, _control_reward, _state_reward, _terminal_reward, pack_reward
 
 LEADER, FOLLOWER = 0, 1
 
@@ -72,7 +72,7 @@ def _objective_ws(who, x0L, UL, x0F, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_
             total += _state_reward(XF, XL, k, rp, lane_c, lane_g, gXF, gXL, terms)
     if tv_flat.shape[0] > 0 and rp[RP_W_TERMINAL] != 0.0:
         total += _terminal_reward(XL, XF, M, rp[RP_W_TERMINAL], tv_flat, tv_lo, tv_step, tv_shape,
-                                  gXL, gXF, terms)
+                                  gXL, gXF, terms, rp[RP_LAT_OFFSET])
     gc[:, :] = 0.0
     Uself = UL if who == 0 else UF
     for k in range(M):
@@ -162,7 +162,9 @@ class TacticalProblem:
         self.M = int(horizon_steps)
         self.rp = (rp_leader, rp_follower)
         self.lane_c = lane_c
-        self.gains = (gains_leader, gains_follower)
+        #: Per car (leader, follower): lane centres and gains (``set_lanes`` on route roads).
+        self.lane_cs = [lane_c, lane_c]
+        self.gains = [gains_leader, gains_follower]
         self.terminal = terminal
         if terminal is None:
             self._tv = ((_EMPTY_F, _EMPTY_F, _EMPTY_F, _EMPTY_I),) * 2
@@ -195,12 +197,25 @@ class TacticalProblem:
     def nx(self) -> int:
         return self.model.nx
 
+    def set_lanes(self, who: int, centers: np.ndarray, gains: np.ndarray, edge_lo_m: float, edge_hi_m: float) -> None:
+        """Use these lanes (right to left) and road edges in car ``who``'s lane and edge terms
+        (the lanes at the car's ``s`` on a road whose lanes change)."""
+        self.lane_cs[who] = np.ascontiguousarray(centers, dtype=np.float64)
+        self.gains[who] = np.ascontiguousarray(gains, dtype=np.float64)
+        self.rp[who][RP_EDGE_LO] = edge_lo_m
+        self.rp[who][RP_EDGE_HI] = edge_hi_m
+
+    def set_lateral_offset(self, off_m: float) -> None:
+        """Map road ``d`` onto the value table's lateral axes: ``d_table = d - off_m``."""
+        self.rp[0][RP_LAT_OFFSET] = off_m
+        self.rp[1][RP_LAT_OFFSET] = off_m
+
     def reward_grad(self, who: int, x0L, UL, x0F, UF, gUL, gUF, want_grad: bool = True) -> float:
         """Hot path: reward of ``who``; gradients into gUL, gUF (M, 2). Inputs must be contiguous
         float64 of the right shapes (the solvers guarantee it)."""
         self.n_evals += 1
         tv = self._tv[who]
-        return _objective(who, x0L, UL, x0F, UF, self.dt_s, self.params, self.rp[who], self.lane_c, self.gains[who],
+        return _objective(who, x0L, UL, x0F, UF, self.dt_s, self.params, self.rp[who], self.lane_cs[who], self.gains[who],
                           tv[0], tv[1], tv[2], tv[3], self._XL, self._XF, self._AL, self._BL, self._AF, self._BF,
                           self._gXL, self._gXF, gUL, gUF, self._terms, want_grad)
 

@@ -169,7 +169,7 @@ def best_response(problem: TacticalProblem, who: int, x0L: np.ndarray, x0F: np.n
         U_out = np.empty((M, 2))
         info = np.empty(4)
         _lbfgs_best_response(who, x0L, x0F, U_init, U_other, J, UL_ref, UF_ref, problem.dt_s, problem.params,
-                             problem.rp[who], problem.lane_c, problem.gains[who], tv[0], tv[1], tv[2], tv[3],
+                             problem.rp[who], problem.lane_cs[who], problem.gains[who], tv[0], tv[1], tv[2], tv[3],
                              problem.lo, problem.hi, int(max_iter), int(memory), float(ftol), float(gtol), U_out, info)
         problem.n_evals += int(info[2])
         return BestResponse(controls=U_out, value=float(info[0]), iterations=int(info[1]), n_evals=int(info[2]),
@@ -197,7 +197,7 @@ def response_jacobian(problem: TacticalProblem, x0L: np.ndarray, x0F: np.ndarray
     tv = problem._tv[FOLLOWER]
     _lbfgs_response_jacobian(np.ascontiguousarray(x0L, dtype=np.float64), np.ascontiguousarray(x0F, dtype=np.float64),
                              np.ascontiguousarray(UL, dtype=np.float64), np.ascontiguousarray(UF, dtype=np.float64),
-                             problem.dt_s, problem.params, problem.rp[FOLLOWER], problem.lane_c, problem.gains[FOLLOWER],
+                             problem.dt_s, problem.params, problem.rp[FOLLOWER], problem.lane_cs[FOLLOWER], problem.gains[FOLLOWER],
                              tv[0], tv[1], tv[2], tv[3], problem.lo, problem.hi, float(h), J)
     problem.n_evals += 4 * n
     return J

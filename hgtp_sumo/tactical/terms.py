@@ -40,8 +40,8 @@ N_TERMS = 7
 
 (RP_W_LANE, RP_W_EDGE, RP_W_SPEED, RP_W_OTHER, RP_W_BEHIND, RP_W_CONTROL, RP_W_TERMINAL,
  RP_LANE_SIGMA, RP_EDGE_LO, RP_EDGE_HI, RP_EDGE_K, RP_V_GOAL, RP_OTHER_SL, RP_OTHER_SW,
- RP_BEHIND_SLOPE, RP_BEHIND_HW, RP_STEER_REF, RP_ACCEL_REF) = range(18)
-N_RP = 18
+ RP_BEHIND_SLOPE, RP_BEHIND_HW, RP_STEER_REF, RP_ACCEL_REF, RP_LAT_OFFSET) = range(19)
+N_RP = 19
 
 
 def pack_reward(cfg: CarRewardConfig, road: Road) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -50,7 +50,7 @@ def pack_reward(cfg: CarRewardConfig, road: Road) -> tuple[np.ndarray, np.ndarra
     Lane geometry comes from ``road``; shapes given in lane widths use the mean lane width.
     Raises ``ValueError`` when ``lane_gains`` does not have one entry per lane.
     """
-    n = road.n_lanes
+    n = road.max_lanes
     if len(cfg.lane_gains) != n:
         raise ValueError(f"lane_gains: expected {n} entries (one per lane of road '{road.edge_id}'), got {len(cfg.lane_gains)}")
     w = float(np.mean(road.lane_widths_m))
@@ -184,15 +184,17 @@ def _control_reward(U, k, rp, gU, terms):
 
 
 @njit(cache=True)
-def _terminal_reward(XL, XF, k, scale, tv_flat, tv_lo, tv_step, tv_shape, gL, gF, terms):
-    """``scale * V(g(XL[k], XF[k]))`` (module docstring); adds gradients into gL[k], gF[k]."""
+def _terminal_reward(XL, XF, k, scale, tv_flat, tv_lo, tv_step, tv_shape, gL, gF, terms, off=0.0):
+    """``scale * V(g(XL[k], XF[k]))`` (module docstring); adds gradients into gL[k], gF[k].
+    ``off`` [m] maps road ``d`` onto the table's lateral axes (``d_table = d - off``: the pair
+    of lanes the game is played on, 0 when the road's lane 0 is the table's right lane)."""
     dim = tv_shape.shape[0]
     g = np.empty(dim)
     gg = np.empty(dim)
     g[0] = XL[k, S] - XF[k, S]
-    g[1] = XL[k, D]
+    g[1] = XL[k, D] - off
     if dim == 4:
-        g[2] = XF[k, D]
+        g[2] = XF[k, D] - off
     g[dim - 1] = XL[k, SPEED] - XF[k, SPEED]
     val = scale * interp_value_grad(tv_flat, tv_lo, tv_step, tv_shape, g, gg)
     terms[6] += val
@@ -204,6 +206,28 @@ def _terminal_reward(XL, XF, k, scale, tv_flat, tv_lo, tv_step, tv_shape, gL, gF
     gL[k, SPEED] += scale * gg[dim - 1]
     gF[k, SPEED] -= scale * gg[dim - 1]
     return val
+
+
+def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """The lane terms' geometry for a car at ``s_m``: ``(centres (n,), gains (n,), edge_lo, edge_hi)``.
+
+    The lanes present at ``s_m`` (right to left) with the road edges there. Gains: ``lane_gains``
+    has one entry per lane of the road's widest cross-section (right first); where fewer lanes are
+    present the leftmost entries apply (lanes are added and dropped on the right). A lane that is
+    gone ``lane_end_lookahead_s`` of travel ahead (a lane that ends) gets gain 0: nothing holds
+    the car in a lane that ends.
+    """
+    here = road.lanes_at(s_m)
+    ahead = road.lanes_at(s_m + max(speed_mps, 0.0) * cfg.lane_end_lookahead_s)
+    n = here.n_lanes
+    g_all = cfg.lane_gains
+    gains = np.empty(n)
+    for k in range(n):
+        g = g_all[len(g_all) - n + k] if len(g_all) >= n else g_all[min(k, len(g_all) - 1)]
+        c, w = here.centers_m[k], here.widths_m[k]
+        continues = any(abs(c - ca) < 0.5 * w for ca in ahead.centers_m)
+        gains[k] = g if continues else 0.0
+    return np.asarray(here.centers_m, dtype=np.float64), gains, here.edge_lo_m, here.edge_hi_m
 
 
 def strategic_state(xL: np.ndarray, xF: np.ndarray, dim: int) -> np.ndarray:

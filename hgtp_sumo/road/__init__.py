@@ -1,0 +1,14 @@
+"""Roads read from SUMO nets and the road frame (DESIGN.md's ``road/`` room).
+
+- :mod:`.model`: :class:`Road` -- a straight single edge (exact affine frame) or a route
+- :mod:`.frame`: :class:`ReferenceLine`, the curvilinear frame along a route (numba kernels)
+- :mod:`.lanes`: :class:`LaneTable` / :class:`LaneSet`, the lanes present at each ``s``
+- :mod:`.net`: :func:`load_road`, reading and validating nets and routes with sumolib
+"""
+
+from .frame import ReferenceLine, build_reference_line
+from .lanes import LaneSet, LaneTable
+from .model import Road
+from .net import NetError, load_road
+
+__all__ = ["LaneSet", "LaneTable", "NetError", "ReferenceLine", "Road", "build_reference_line", "load_road"]

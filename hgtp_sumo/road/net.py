@@ -1,0 +1,236 @@
+"""Reading a road from a SUMO ``.net.xml`` with sumolib: one straight edge, or a route.
+
+The file is validated with Python parsers before SUMO ever sees it (an empty or truncated net
+crashes ``libsumo.start`` with SIGSEGV, SUMO_NOTES.md). Errors are :class:`NetError` naming the
+file and the problem, never a crash.
+
+A route is a list of edge ids, each connected to the next (``Edge.getConnections``), or
+``from_edge``/``to_edge`` resolved by ``net.getShortestPath``. Its reference line follows the
+*through chain*: starting from the rightmost lane of the first edge from which every later edge of
+the route can be reached, and at each junction the rightmost target lane from which the rest of
+the route can still be reached, joined through the connections' internal (``via``) lanes. The
+lanes of every route edge and of the internal lanes between consecutive route edges are then
+projected into that frame (:mod:`hgtp_sumo.road.lanes`).
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from .frame import build_reference_line
+from .lanes import build_lane_table
+from .model import Road
+
+
+class NetError(ValueError):
+    """The net file cannot be used: missing, unreadable, malformed, or not a supported road.
+    ``key`` names the road setting at fault (``net``, ``edge``, ``route``, ``from_edge``, ``to_edge``)."""
+
+    def __init__(self, message: str, key: str = "net"):
+        self.key = key
+        super().__init__(message)
+
+
+def _parse_error(path: Path, why: str, key: str = "net") -> NetError:
+    return NetError(f"{path}: {why}", key)
+
+
+def _read_net(path: Path, with_internal: bool):
+    if not path.is_file():
+        raise _parse_error(path, "net file not found")
+    if path.stat().st_size == 0:
+        raise _parse_error(path, "net file is empty")
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise _parse_error(path, f"not well-formed XML ({exc}); truncated?") from None
+    except OSError as exc:
+        raise _parse_error(path, f"cannot read net file ({exc})") from None
+    if root.tag != "net":
+        raise _parse_error(path, f"not a SUMO net (root element <{root.tag}>, expected <net>)")
+
+    import sumolib  # local: sumolib's import is slow-ish and only needed here
+
+    try:
+        return sumolib.net.readNet(str(path), withInternal=with_internal)
+    except Exception as exc:  # sumolib raises assorted errors on malformed nets
+        raise _parse_error(path, f"sumolib cannot read the net ({type(exc).__name__}: {exc})") from None
+
+
+def check_net_file(net_path: str | Path) -> None:
+    """Re-check that a net file is still a readable net (before libsumo sees it: a file truncated
+    after validation would SIGSEGV). Raises :class:`NetError`."""
+    _read_net(Path(net_path), with_internal=False)
+
+
+def load_road(net_path: str | Path, edge_id: str | None = None, *, route: Sequence[str] | None = None,
+              from_edge: str | None = None, to_edge: str | None = None) -> Road:
+    """Read and validate a road from a SUMO ``.net.xml``.
+
+    Without ``route``/``from_edge``: one straight edge (``edge_id``, or the net's only edge), the
+    exact affine frame of :mod:`hgtp_sumo.road.model`. With ``route`` (edge ids in driving order)
+    or ``from_edge`` + ``to_edge``: a route road (curved, several edges, lanes varying with ``s``).
+    Raises :class:`NetError` naming the file and the problem.
+    """
+    path = Path(net_path)
+    if route is not None or from_edge is not None or to_edge is not None:
+        return _load_route(path, route, from_edge, to_edge)
+    net = _read_net(path, with_internal=False)
+    edges = [e for e in net.getEdges() if e.getFunction() != "internal"]
+    if edge_id is None:
+        if len(edges) != 1:
+            ids = ", ".join(e.getID() for e in edges[:5])
+            raise _parse_error(path, f"net has {len(edges)} edges ({ids}); set road.edge to pick one, or road.route")
+        edge = edges[0]
+    else:
+        if not net.hasEdge(edge_id):
+            raise _parse_error(path, f"edge '{edge_id}' not in net", "edge")
+        edge = net.getEdge(edge_id)
+
+    lanes = edge.getLanes()
+    if len(lanes) < 2:
+        raise _parse_error(path, f"edge '{edge.getID()}' has {len(lanes)} lane(s), expected at least 2")
+    shape0 = np.asarray(lanes[0].getShape(), dtype=float)
+    if shape0.shape[0] < 2:
+        raise _parse_error(path, f"lane '{lanes[0].getID()}' has a degenerate shape")
+    chord = shape0[-1] - shape0[0]
+    length = float(np.hypot(*chord))
+    if length <= 0.0:
+        raise _parse_error(path, f"edge '{edge.getID()}' has zero length")
+    t = chord / length
+    n = np.array([-t[1], t[0]])
+    # Straightness: every shape point of every lane must lie on a line parallel to lane 0.
+    centers, widths, speeds = [], [], []
+    for lane in lanes:
+        pts = np.asarray(lane.getShape(), dtype=float) - shape0[0]
+        offs = pts @ n
+        if np.ptp(offs) > 1e-3:
+            raise _parse_error(path, f"lane '{lane.getID()}' is not straight; give road.route for curved roads")
+        centers.append(float(np.mean(offs)))
+        widths.append(float(lane.getWidth()))
+        speeds.append(float(lane.getSpeed()))
+    if np.any(np.diff(centers) <= 0):
+        raise _parse_error(path, "lane centres are not ordered right to left")
+    return Road(
+        net_path=path.resolve(),
+        edge_id=edge.getID(),
+        length_m=length,
+        origin_xy=(float(shape0[0][0]), float(shape0[0][1])),
+        direction_xy=(float(t[0]), float(t[1])),
+        lane_centers_m=tuple(centers),
+        lane_widths_m=tuple(widths),
+        speed_limits_mps=tuple(speeds),
+        route_edges=(edge.getID(),),
+        edge_starts_m=(0.0,),
+        lane_shapes={ln.getID(): np.asarray(ln.getShape(), dtype=float) for ln in lanes},
+    )
+
+
+def resolve_route(net, path: Path, route: Sequence[str] | None, from_edge: str | None, to_edge: str | None) -> list:
+    """The route's sumolib edges, checked: known, not internal, each connected to the next."""
+    if route is not None:
+        if from_edge is not None or to_edge is not None:
+            raise _parse_error(path, "give road.route or road.from_edge/to_edge, not both", "route")
+        if len(route) == 0:
+            raise _parse_error(path, "route is empty", "route")
+        for e in route:
+            if not net.hasEdge(e) or net.getEdge(e).getFunction() == "internal":
+                raise _parse_error(path, f"route edge '{e}' not in net", "route")
+        edges = [net.getEdge(e) for e in route]
+        for a, b in zip(edges, edges[1:]):
+            if b not in a.getOutgoing():
+                raise _parse_error(path, f"route edges '{a.getID()}' and '{b.getID()}' are not connected "
+                                   "(the route leaves the net)", "route")
+        return edges
+    if from_edge is None or to_edge is None:
+        raise _parse_error(path, "give both road.from_edge and road.to_edge", "from_edge" if from_edge is None else "to_edge")
+    for key, e in (("from_edge", from_edge), ("to_edge", to_edge)):
+        if not net.hasEdge(e) or net.getEdge(e).getFunction() == "internal":
+            raise _parse_error(path, f"edge '{e}' not in net", key)
+    edges, _ = net.getShortestPath(net.getEdge(from_edge), net.getEdge(to_edge))
+    if not edges:
+        raise _parse_error(path, f"no route from edge '{from_edge}' to edge '{to_edge}'", "to_edge")
+    return list(edges)
+
+
+def _via_chain(net, conn) -> list:
+    """Internal lanes of one connection, in driving order (a via lane may continue in another)."""
+    out = []
+    vid = conn.getViaLaneID()
+    seen = set()
+    while vid and vid not in seen:
+        seen.add(vid)
+        try:
+            lane = net.getLane(vid)
+        except Exception:  # noqa: BLE001 - sumolib raises KeyError-like errors for unknown lanes
+            break
+        out.append(lane)
+        nxt = [c for c in lane.getOutgoing() if c.getViaLaneID() and c.getViaLaneID().startswith(":")]
+        vid = nxt[0].getViaLaneID() if nxt else ""
+    return out
+
+
+def _load_route(path: Path, route, from_edge, to_edge) -> Road:
+    net = _read_net(path, with_internal=True)
+    edges = resolve_route(net, path, route, from_edge, to_edge)
+    m = len(edges)
+    # reach[k] = lanes of edge k from which the rest of the route is reachable
+    reach: list[set[int]] = [set() for _ in range(m)]
+    reach[-1] = set(range(len(edges[-1].getLanes())))
+    conns: list[list] = [[] for _ in range(m - 1)]
+    for k in range(m - 2, -1, -1):
+        conns[k] = list(edges[k].getConnections(edges[k + 1]))
+        reach[k] = {c.getFromLane().getIndex() for c in conns[k] if c.getToLane().getIndex() in reach[k + 1]}
+        if not reach[k]:
+            raise _parse_error(path, f"no lane of edge '{edges[k].getID()}' leads on to '{edges[k + 1].getID()}'", "route")
+    lane_idx = min(reach[0])
+    pts: list[np.ndarray] = []
+    starts: list[float] = []
+    for k, e in enumerate(edges):
+        lane = e.getLanes()[lane_idx]
+        starts.append(float(sum(np.hypot(*np.diff(p, axis=0).T).sum() for p in pts)) if pts else 0.0)
+        pts.append(np.asarray(lane.getShape(), dtype=float))
+        if k < m - 1:
+            cands = [c for c in conns[k] if c.getFromLane().getIndex() == lane_idx and c.getToLane().getIndex() in reach[k + 1]]
+            c = min(cands, key=lambda c: c.getToLane().getIndex())
+            for via in _via_chain(net, c):
+                pts.append(np.asarray(via.getShape(), dtype=float))
+            lane_idx = c.getToLane().getIndex()
+    raw = np.concatenate(pts)
+    try:
+        line = build_reference_line(raw)
+    except ValueError as exc:
+        raise _parse_error(path, f"route: {exc}", "route") from None
+    lanes_in: list = []
+    for k, e in enumerate(edges):
+        for ln in e.getLanes():
+            lanes_in.append((ln.getID(), e.getID(), ln.getIndex(), ln.getShape(), ln.getWidth(), ln.getSpeed(), False))
+        if k < m - 1:
+            for c in conns[k]:
+                for via in _via_chain(net, c):
+                    lanes_in.append((via.getID(), via.getEdge().getID(), via.getIndex(), via.getShape(), via.getWidth(),
+                                     via.getSpeed(), True))
+    table = build_lane_table(line, lanes_in)
+    if table.min_lanes < 1:
+        i = int(np.argmin(table.count))
+        raise _parse_error(path, f"route has no lane at s={i * table.ds_m:.0f} m (a gap in the lane geometry)", "route")
+    # where each edge starts along s: the projection of its through lane's first point
+    edge_starts = []
+    for e in edges:
+        first = np.asarray(e.getLanes()[0].getShape()[0], dtype=float)
+        s0, _, _ = line.frame1(first[0], first[1], edge_starts[-1] if edge_starts else np.nan)
+        edge_starts.append(max(float(s0), 0.0))
+    edge_starts[0] = 0.0
+    L0 = table.at(0.0)
+    th0 = float(line.theta[0])
+    return Road(
+        net_path=path.resolve(), edge_id=edges[0].getID(), length_m=float(line.length_m),
+        origin_xy=(float(line.x[0]), float(line.y[0])), direction_xy=(float(np.cos(th0)), float(np.sin(th0))),
+        lane_centers_m=L0.centers_m, lane_widths_m=L0.widths_m, speed_limits_mps=L0.speed_limits_mps,
+        route_edges=tuple(e.getID() for e in edges), line=line, lanes=table, edge_starts_m=tuple(edge_starts),
+        lane_shapes={ln.getID(): np.asarray(ln.getShape(), dtype=float) for e in edges for ln in e.getLanes()},
+    )

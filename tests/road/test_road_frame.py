@@ -1,0 +1,135 @@
+"""The road frame along a route on the shipped nets (real nets, sumolib; no SUMO run here)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hgtp_sumo.road import NetError, build_reference_line, load_road
+
+NETS = Path(__file__).resolve().parents[2] / "sumo_nets"
+ROUTES = {
+    "curved2": ["s0", "c1", "c2", "c3", "s4"],
+    "highway3": ["h3a", "h3b"],
+    "onramp": ["in", "merge", "out"],
+}
+
+
+@pytest.fixture(scope="module", params=sorted(ROUTES))
+def route_road(request):
+    return load_road(NETS / f"{request.param}.net.xml", route=ROUTES[request.param])
+
+
+def test_round_trip_within_1cm_everywhere_including_junctions(route_road):
+    rng = np.random.default_rng(3)
+    s = np.linspace(0.0, route_road.length_m, 4001)  # every 0.5 m: junctions included
+    d = rng.uniform(-6.0, 8.0, s.shape)
+    x, y = route_road.to_xy(s, d)
+    s2, d2 = route_road.to_frame(x, y, s + rng.uniform(-5.0, 5.0, s.shape))
+    x2, y2 = route_road.to_xy(s2, d2)
+    assert np.max(np.hypot(x2 - x, y2 - y)) < 0.01
+    assert np.max(np.abs(s2 - s)) < 0.01 and np.max(np.abs(d2 - d)) < 0.01
+
+
+def test_s_continuous_and_increasing_along_every_lane_of_the_route(route_road):
+    # every lane centre line of every route edge, projected point by point, gives increasing s,
+    # and consecutive edges' lanes join without a gap in s (junction lanes fill it)
+    for k, edge in enumerate(route_road.edges):
+        ids = [lid for lid in route_road.lane_shapes if lid.rsplit("_", 1)[0] == edge]
+        for lid in ids:
+            shape = route_road.lane_shapes[lid]
+            seg = np.hypot(*np.diff(shape, axis=0).T)
+            cum = np.concatenate([[0.0], np.cumsum(seg)])
+            t = np.linspace(0.0, cum[-1], int(cum[-1]) + 2)
+            px, py = np.interp(t, cum, shape[:, 0]), np.interp(t, cum, shape[:, 1])
+            s, _ = route_road.to_frame(px, py)
+            assert np.all(np.diff(s) > 0), lid
+    lo, hi = route_road.lanes.edges_lo_hi()
+    assert route_road.lanes.min_lanes >= 2
+    assert np.all(hi - lo > 7.0)
+
+
+def test_heading_and_curvature_continuous_on_the_s_bend():
+    road = load_road(NETS / "curved2.net.xml", route=ROUTES["curved2"])
+    s = np.linspace(0.0, road.length_m, 20001)
+    k = road.curvature_at(s)
+    h = road.heading_at(s)
+    assert np.max(np.abs(np.diff(k))) < 1e-4  # no jumps: a ramp over metres (0.1 m steps; 1/R = 3.3e-3)
+    assert np.max(np.abs(np.diff(h))) < 1e-3
+    # the arcs have radius 300 m: left, right, left
+    assert k[np.searchsorted(s, 250.0)] == pytest.approx(1 / 300, rel=0.05)
+    assert k[np.searchsorted(s, 570.0)] == pytest.approx(-1 / 300, rel=0.05)
+    assert k[np.searchsorted(s, 880.0)] == pytest.approx(1 / 300, rel=0.05)
+    assert abs(k[np.searchsorted(s, 1500.0)]) < 1e-6
+    # lane centres are parallel to the reference line within 2 cm
+    for si in range(0, int(road.length_m), 25):
+        c = road.lanes_at(si).centers_m
+        assert c[0] == pytest.approx(0.0, abs=0.02) and c[1] == pytest.approx(3.7, abs=0.02)
+
+
+def test_on_ramp_lanes_as_functions_of_s():
+    road = load_road(NETS / "onramp.net.xml", route=ROUTES["onramp"])
+    before, merge, after = road.lanes_at(300.0), road.lanes_at(750.0), road.lanes_at(1200.0)
+    assert before.lane_ids == ("in_0", "in_1") and after.lane_ids == ("out_0", "out_1")
+    assert merge.lane_ids == ("merge_0", "merge_1", "merge_2")  # lane 0 = the lane that ends
+    assert merge.centers_m == pytest.approx((-3.7, 0.0, 3.7), abs=1e-6)
+    assert before.centers_m == pytest.approx((0.0, 3.7), abs=1e-6)
+    assert merge.lane_of(-3.0) == 0 and merge.lane_of(0.5) == 1 and before.lane_of(0.5) == 0
+    assert road.sumo_lane(750.0, -3.7) == ("merge", 0, "merge_0")
+    assert (road.min_lanes, road.max_lanes) == (2, 3)
+    # the acceleration lane ends where the next edge starts (within the junction's length)
+    s_end = max(i * road.lanes.ds_m for i in range(road.lanes.n_nodes) if "merge_0" in
+                [road.lanes.lane_ids[r] for r in road.lanes.lane_ref[i, : road.lanes.count[i]]])
+    assert 895.0 < s_end < 905.0
+    assert s_end < road.edge_starts_m[2] < s_end + 10.0  # the junction in between
+
+
+def test_from_to_edges_give_the_shortest_path():
+    road = load_road(NETS / "onramp.net.xml", from_edge="in", to_edge="out")
+    assert road.edges == ("in", "merge", "out")
+    # ramp -> merge -> out is the shortest path, but no lane of it leads through: the ramp's
+    # lane feeds the acceleration lane, which ends
+    with pytest.raises(NetError, match="no lane of edge 'ramp' leads on to 'merge'"):
+        load_road(NETS / "onramp.net.xml", from_edge="ramp", to_edge="out")
+
+
+@pytest.mark.parametrize("kwargs, key, msg", [
+    ({"route": ["in", "nope"]}, "route", "route edge 'nope' not in net"),
+    ({"route": ["in", "out"]}, "route", "are not connected"),
+    ({"from_edge": "out", "to_edge": "in"}, "to_edge", "no route from edge 'out' to edge 'in'"),
+    ({"from_edge": "in"}, "to_edge", "give both"),
+])
+def test_bad_routes_name_the_problem(kwargs, key, msg):
+    with pytest.raises(NetError, match=msg) as ei:
+        load_road(NETS / "onramp.net.xml", **kwargs)
+    assert ei.value.key == key
+
+
+def test_straight_net_keeps_the_exact_affine_frame():
+    road = load_road(NETS / "highway2.net.xml")
+    assert road.is_straight and road.lane_centers_m == (0.0, 3.7) and road.length_m == 2000.0
+    rng = np.random.default_rng(0)
+    x, y = rng.uniform(0, 2000, 50), rng.uniform(-5, 5, 50)
+    s, d = road.to_frame(x, y)
+    (ox, oy), (tx, ty) = road.origin_xy, road.direction_xy
+    for i in range(50):  # bit for bit the formulas of the single-edge road
+        dx, dy = float(x[i]) - ox, float(y[i]) - oy
+        assert (s[i], d[i]) == (dx * tx + dy * ty, -dx * ty + dy * tx)
+        assert road.to_road(float(x[i]), float(y[i])) == (s[i], d[i])
+
+
+def test_projection_is_local_near_the_hint_on_a_hairpin():
+    # a hairpin of radius 15 m: a point between the two branches is nearest to the other
+    # branch; searched near the hint it stays on the hint's branch
+    th = np.linspace(-math.pi / 2, math.pi / 2, 200)
+    pts = np.concatenate([np.column_stack([np.linspace(-200, 0, 201), np.full(201, -15.0)]),
+                          np.column_stack([15 * np.cos(th), 15 * np.sin(th)])[1:],
+                          np.column_stack([np.linspace(0, -200, 201), np.full(201, 15.0)])[1:]])
+    line = build_reference_line(pts, smooth_m=2.0)
+    s_a, d_a, _ = line.frame1(-150.0, 4.0, 50.0)      # first branch, 19 m to its left
+    s_b, d_b, _ = line.frame1(-150.0, 4.0, line.length_m - 50.0)
+    assert s_a == pytest.approx(50.0, abs=0.5) and d_a == pytest.approx(19.0, abs=0.2)
+    assert s_b == pytest.approx(line.length_m - 50.0, abs=0.5) and d_b == pytest.approx(11.0, abs=0.2)
