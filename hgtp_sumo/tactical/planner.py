@@ -261,8 +261,7 @@ class TacticalPlanner:
         here = road.lanes_at(float(xL[0]))
         self.lane_centers = np.asarray(here.centers_m, dtype=np.float64)
         if self.problem.terminal is not None:
-            right = game_pair(here, float(xL[1]), float(xF[1]), self.problem.terminal.dim)
-            self.problem.set_lateral_offset(here.centers_m[right])
+            self.problem.set_lateral_offset(table_offset(here, float(xL[1]), float(xF[1]), self.problem.terminal.dim))
 
     def _states(self, x_leader, x_follower) -> tuple[np.ndarray, np.ndarray]:
         xL = lift_state(self.model, np.asarray(x_leader, dtype=np.float64))
@@ -326,12 +325,26 @@ def game_pair(lanes, d_leader_m: float, d_follower_m: float, dim: int) -> int:
     return min(max(k_h - 1, 0), max(lanes.n_lanes - 2, 0))
 
 
+def table_offset(lanes, d_leader_m: float, d_follower_m: float, dim: int) -> float:
+    """``off`` [m] with ``d_table = d - off``: the value table's two lanes (centres 0 and one lane
+    width, the human's lane the left one) mapped onto the road's lanes at the ego's ``s``.
+
+    3D (the human stays in her lane): her lane is the table's left lane, whatever lies to its
+    right (no lane there: the table's right lane is off the road, and the game is "get into her
+    lane ahead of her"). 4D: the pair of adjacent lanes :func:`game_pair`.
+    """
+    if dim == 3:
+        k = lanes.nearest(d_follower_m)
+        return lanes.centers_m[k] - lanes.widths_m[k]
+    return lanes.centers_m[game_pair(lanes, d_leader_m, d_follower_m, dim)]
+
+
 def terminal_from_table(table) -> TerminalValue:
     """Shorthand for :meth:`TerminalValue.from_table` (a strategic ``ValueTable``)."""
     return TerminalValue.from_table(table)
 
 
-__all__ = ["PlanResult", "TacticalPlanner", "game_pair", "terminal_from_table"]
+__all__ = ["PlanResult", "TacticalPlanner", "game_pair", "table_offset", "terminal_from_table"]
 
 
 def _overrun(t0: float, deadline_s: float) -> str:
