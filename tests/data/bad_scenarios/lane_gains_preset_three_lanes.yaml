@@ -1,0 +1,5 @@
+# expect: ego.driver.tactical.leader.lane_gains: expected 3 entries
+name: bad
+road: {net: ../../../sumo_nets/highway3.net.xml, route: [h3a, h3b]}
+ego: {id: ego, start: {s_m: 100.0, lane: 1, speed_mps: 30.0}, driver: {type: hierarchical_3d}}
+humans: [{id: human, start: {s_m: 130.0, lane: 1, speed_mps: 30.0}, driver: {type: constant}}]

@@ -1,0 +1,5 @@
+# expect: are not connected (the route leaves the net)
+name: bad
+road: {net: ../../../sumo_nets/onramp.net.xml, route: [in, out]}
+ego: {id: ego, start: {s_m: 50.0, lane: 1, speed_mps: 30.0}, driver: {type: constant}}
+humans: [{id: human, start: {s_m: 80.0, lane: 0, speed_mps: 30.0}, driver: {type: constant}}]

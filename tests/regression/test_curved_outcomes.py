@@ -1,0 +1,54 @@
+"""The paper's outcomes on real roads: the S-bend (radius 300 m, five edges) and the on-ramp.
+
+On the curved net the hard merge and the overtaking reach the straight net's outcomes: the
+hierarchical 3D AV merges ahead / overtakes and ends ahead in her lane, the tactical AV does not,
+no collisions. On the on-ramp the hierarchical AV leaves the ending acceleration lane ahead of the
+human before the lane ends, from seeded perturbed starts (a small subset here; the 20-start sweep
+is ``hgtp-sumo batch scenarios/sweeps/onramp.yaml``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hgtp_sumo.config import load_scenario
+from hgtp_sumo.metrics import compute
+from hgtp_sumo.policies.registry import build_all
+from hgtp_sumo.sim import run_episode
+
+SCEN = Path(__file__).resolve().parents[2] / "scenarios"
+
+
+def _run(name: str, *overrides: str):
+    sc = load_scenario(SCEN / f"{name}.yaml", list(overrides))
+    log = run_episode(sc, build_all(sc))
+    return sc, log, compute(log, sc.config.success)
+
+
+@pytest.mark.parametrize("name", ["curved_hard_merge", "curved_overtaking"])
+@pytest.mark.parametrize("ego", ["hierarchical_3d", "tactical"])
+def test_curved_net_reaches_the_straight_nets_outcomes(name, ego):
+    _, log, m = _run(name, f"ego.driver={{type: {ego}}}")
+    assert log.status == "ok" and not m.collisions and not log.sumo_collisions
+    assert m.success is (ego == "hierarchical_3d"), m.success_reason
+    lane_changes = [lc for lc in m.lane_changes if lc.vehicle_id == "ego"]
+    if ego == "hierarchical_3d":
+        assert len(lane_changes) == (1 if name == "curved_hard_merge" else 2)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_onramp_hierarchical_merges_before_the_lane_ends(seed):
+    rng = np.random.default_rng(seed)
+    ds, dv = rng.uniform(-3.0, 3.0), rng.uniform(-2.0, 2.0)
+    sc, log, m = _run("onramp_merge", f"ego.start.pos_m={30.0 + ds}", f"ego.start.speed_mps={32.0 + dv}")
+    assert log.status == "ok" and not m.collisions
+    assert m.success, m.success_reason
+    # out of the acceleration lane (d < -1.85 m) before it ends
+    ego = log.states[:, 0]
+    s_end = max(i * sc.road.lanes.ds_m for i in range(sc.road.lanes.n_nodes)
+                if "merge_0" in {sc.road.lanes.lane_ids[r] for r in sc.road.lanes.lane_ref[i, : sc.road.lanes.count[i]]})
+    past = ego[:, 0] + 2.25 >= s_end
+    assert np.all(ego[past, 1] > -1.85 + 0.9)
