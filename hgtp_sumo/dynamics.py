@@ -30,6 +30,20 @@ The first four state entries mean the same in both models (:data:`hgtp_sumo.type
 reward terms and the strategic projection read only those; :func:`lift_state` pads an observed
 ``[s, d, psi, v]`` with ``v_y = r = 0``.
 
+**On a curved road** (Frenet kinematics; ``kappa(s)`` the curvature of the reference line, + to
+the left, ``psi`` the heading relative to the road): the along-road rate is divided by
+``1 - kappa d`` and the road's own turning is subtracted from the heading rate::
+
+    s'   = v cos(psi) / (1 - kappa(s) d)                         (kinematic)
+    s'   = (v cos(psi) - v_y sin(psi)) / (1 - kappa(s) d)        (dynamic)
+    psi' = v tan(delta) / L - kappa(s) s'    /   psi' = r - kappa(s) s'
+
+``kappa(s)`` is piecewise linear on a uniform grid (``ds``, samples ``kappa_i``; the road's
+:class:`~hgtp_sumo.road.frame.ReferenceLine`), appended to the kernel parameter vector
+(:func:`with_curvature`); its slope enters the Jacobians. Without the appendix (straight roads)
+the kernels run the equations above with ``kappa = 0`` literally, i.e. the straight-road code,
+bit for bit.
+
 **Integration**: explicit (forward) Euler with ``substeps`` equal sub-steps per step ``dt``
 (``x <- x + (dt/n) f(x, u)``, controls held constant over the step). One sub-step at 0.1 s is
 what the authors used for the kinematic model; the dynamic model's tyre modes have time constants
@@ -61,14 +75,16 @@ VY, YAW_RATE = 4, 5
 
 KINEMATIC, DYNAMIC = 0, 1
 
-# Layout of the kernel parameter vector (VehicleModel.params).
+# Layout of the kernel parameter vector (VehicleModel.params); a curved road appends
+# [ds, n, kappa_0 .. kappa_{n-1}] (with_curvature).
 _P_KIND, _P_L, _P_ALPHA, _P_M, _P_IZ, _P_LF, _P_CF, _P_CR, _P_VMIN, _P_NSUB = range(10)
 _N_PARAMS = 10
+_P_KDS, _P_KN = 10, 11
 
 __all__ = [
     "ACCEL", "CONTROL_FIELDS", "D", "DYNAMIC", "HEADING", "KINEMATIC", "S", "SPEED", "STEER",
     "VY", "YAW_RATE", "RolloutJacobian", "VehicleModel", "lift_state", "rollout",
-    "rollout_jacobian", "rollout_vjp", "step", "step_jacobian",
+    "rollout_jacobian", "rollout_vjp", "step", "step_jacobian", "with_curvature",
 ]
 
 
@@ -143,10 +159,36 @@ class VehicleModel:
         return np.array([self.steer_max_rad, self.accel_max_mps2])
 
 
+def with_curvature(params: np.ndarray, ds_m: float, kappa: np.ndarray) -> np.ndarray:
+    """Kernel parameters ``params`` (10,) plus a road curvature ``kappa`` (n,) [1/m] sampled every
+    ``ds_m`` [m] from s = 0 (module docstring)."""
+    kappa = np.asarray(kappa, dtype=np.float64)
+    if kappa.ndim != 1 or kappa.shape[0] < 2 or not ds_m > 0.0:
+        raise ValueError("kappa: expected (n >= 2,) samples and ds_m > 0")
+    return np.concatenate([np.asarray(params, dtype=np.float64)[:_N_PARAMS], [float(ds_m), float(kappa.shape[0])], kappa])
+
+
 # ------------------------------------------------------------------------------------ kernels
 @njit(cache=True)
 def _nx(P):
     return 4 if P[_P_KIND] == KINEMATIC else 6
+
+
+@njit(cache=True)
+def _kappa(P, s):
+    """``(kappa(s), dkappa/ds)`` of the appended curvature grid (linear between samples,
+    extrapolated linearly beyond the ends)."""
+    ds = P[_P_KDS]
+    n = int(P[_P_KN])
+    i = int(math.floor(s / ds))
+    if i < 0:
+        i = 0
+    elif i > n - 2:
+        i = n - 2
+    k0 = P[_P_KN + 1 + i]
+    k1 = P[_P_KN + 2 + i]
+    slope = (k1 - k0) / ds
+    return k0 + (s - i * ds) * slope, slope
 
 
 @njit(cache=True)
@@ -159,6 +201,9 @@ def _deriv_jac(x, u, P, f, Fx, Fu, want_jac):
     delta = u[STEER]
     a = u[ACCEL]
     alpha = P[_P_ALPHA]
+    if P.shape[0] > _N_PARAMS:
+        _deriv_jac_curved(x, u, P, f, Fx, Fu, want_jac)
+        return
     if P[_P_KIND] == KINEMATIC:
         L = P[_P_L]
         td = math.tan(delta)
@@ -226,6 +271,103 @@ def _deriv_jac(x, u, P, f, Fx, Fu, want_jac):
         Fx[5, 4] = (lf * dff_dvy * cd - lr * dfr_dvy) / iz
         Fx[5, 5] = (lf * dff_dr * cd - lr * dfr_dr) / iz
         dfd = cf * cd - ff * sd  # d(F_f cos delta)/d delta
+        Fu[3, 1] = 1.0
+        Fu[4, 0] = dfd / m
+        Fu[5, 0] = lf * dfd / iz
+
+
+@njit(cache=True)
+def _deriv_jac_curved(x, u, P, f, Fx, Fu, want_jac):
+    """:func:`_deriv_jac` on a curved road (module docstring): the straight-road derivatives with
+    ``s'`` divided by ``1 - kappa d`` and ``kappa s'`` taken off the heading rate."""
+    s = x[S]
+    d = x[D]
+    psi = x[HEADING]
+    v = x[SPEED]
+    c = math.cos(psi)
+    sn = math.sin(psi)
+    delta = u[STEER]
+    a = u[ACCEL]
+    alpha = P[_P_ALPHA]
+    k, kp = _kappa(P, s)
+    inv = 1.0 / (1.0 - k * d)
+    if want_jac:
+        Fx[:, :] = 0.0
+        Fu[:, :] = 0.0
+    if P[_P_KIND] == KINEMATIC:
+        L = P[_P_L]
+        td = math.tan(delta)
+        g0 = v * c
+        f[0] = g0 * inv
+        f[1] = v * sn
+        f[2] = v * td / L - k * f[0]
+        f[3] = a - alpha * v * v
+        if want_jac:
+            Fx[0, 0] = g0 * inv * inv * kp * d
+            Fx[0, 1] = g0 * inv * inv * k
+            Fx[0, 2] = -v * sn * inv
+            Fx[0, 3] = c * inv
+            Fx[1, 2] = v * c
+            Fx[1, 3] = sn
+            Fx[2, 0] = -kp * f[0] - k * Fx[0, 0]
+            Fx[2, 1] = -k * Fx[0, 1]
+            Fx[2, 2] = -k * Fx[0, 2]
+            Fx[2, 3] = td / L - k * Fx[0, 3]
+            Fx[3, 3] = -2.0 * alpha * v
+            Fu[2, 0] = v * (1.0 + td * td) / L
+            Fu[3, 1] = 1.0
+        return
+    vy = x[VY]
+    r = x[YAW_RATE]
+    m = P[_P_M]
+    iz = P[_P_IZ]
+    lf = P[_P_LF]
+    lr = P[_P_L] - lf
+    cf = P[_P_CF]
+    cr = P[_P_CR]
+    vmin = P[_P_VMIN]
+    floored = v < vmin
+    vv = vmin if floored else v
+    cd = math.cos(delta)
+    sd = math.sin(delta)
+    ff = cf * (delta - (vy + lf * r) / vv)
+    fr = cr * (lr * r - vy) / vv
+    g0 = v * c - vy * sn
+    f[0] = g0 * inv
+    f[1] = v * sn + vy * c
+    f[2] = r - k * f[0]
+    f[3] = a - alpha * v * v + r * vy
+    f[4] = (ff * cd + fr) / m - r * v
+    f[5] = (lf * ff * cd - lr * fr) / iz
+    if want_jac:
+        Fx[0, 0] = g0 * inv * inv * kp * d
+        Fx[0, 1] = g0 * inv * inv * k
+        Fx[0, 2] = (-v * sn - vy * c) * inv
+        Fx[0, 3] = c * inv
+        Fx[0, 4] = -sn * inv
+        Fx[1, 2] = v * c - vy * sn
+        Fx[1, 3] = sn
+        Fx[1, 4] = c
+        Fx[2, 0] = -kp * f[0] - k * Fx[0, 0]
+        for j in range(1, 5):
+            Fx[2, j] = -k * Fx[0, j]
+        Fx[2, 5] = 1.0
+        Fx[3, 3] = -2.0 * alpha * v
+        Fx[3, 4] = r
+        Fx[3, 5] = vy
+        dff_dvy = -cf / vv
+        dff_dr = -cf * lf / vv
+        dfr_dvy = -cr / vv
+        dfr_dr = cr * lr / vv
+        dff_dv = 0.0 if floored else cf * (vy + lf * r) / (vv * vv)
+        dfr_dv = 0.0 if floored else -cr * (lr * r - vy) / (vv * vv)
+        Fx[4, 3] = (dff_dv * cd + dfr_dv) / m - r
+        Fx[4, 4] = (dff_dvy * cd + dfr_dvy) / m
+        Fx[4, 5] = (dff_dr * cd + dfr_dr) / m - v
+        Fx[5, 3] = (lf * dff_dv * cd - lr * dfr_dv) / iz
+        Fx[5, 4] = (lf * dff_dvy * cd - lr * dfr_dvy) / iz
+        Fx[5, 5] = (lf * dff_dr * cd - lr * dfr_dr) / iz
+        dfd = cf * cd - ff * sd
         Fu[3, 1] = 1.0
         Fu[4, 0] = dfd / m
         Fu[5, 0] = lf * dfd / iz
@@ -301,7 +443,10 @@ def _rollout_ws(x0, U, dt, P, X, As, Bs, want_jac, f, Fx, Fu, T):
     (the solvers' inner loop allocates nothing)."""
     nx = x0.shape[0]
     if P[_P_KIND] == KINEMATIC and P[_P_NSUB] == 1:
-        _rollout_kinematic(x0, U, dt, P[_P_L], P[_P_ALPHA], X, As, Bs, want_jac)
+        if P.shape[0] > _N_PARAMS:
+            _rollout_kinematic_curved(x0, U, dt, P, X, As, Bs, want_jac)
+        else:
+            _rollout_kinematic(x0, U, dt, P[_P_L], P[_P_ALPHA], X, As, Bs, want_jac)
         return
     for i in range(nx):
         X[0, i] = x0[i]
@@ -338,6 +483,56 @@ def _rollout_kinematic(x0, U, dt, L, alpha, X, As, Bs, want_jac):
             As[k, 1, 2] = dt * v * c
             As[k, 1, 3] = dt * sn
             As[k, 2, 3] = dt * td / L
+            As[k, 3, 3] = 1.0 - 2.0 * dt * alpha * v
+            Bs[k, 2, 0] = dt * v * (1.0 + td * td) / L
+            Bs[k, 3, 1] = dt
+
+
+@njit(cache=True)
+def _rollout_kinematic_curved(x0, U, dt, P, X, As, Bs, want_jac):
+    """:func:`_rollout_kinematic` on a curved road (the Frenet equations of the module
+    docstring), scalar-indexed like it."""
+    L = P[_P_L]
+    alpha = P[_P_ALPHA]
+    for i in range(4):
+        X[0, i] = x0[i]
+    for k in range(U.shape[0]):
+        s = X[k, 0]
+        d = X[k, 1]
+        psi = X[k, 2]
+        v = X[k, 3]
+        delta = U[k, 0]
+        c = math.cos(psi)
+        sn = math.sin(psi)
+        td = math.tan(delta)
+        kap, kp = _kappa(P, s)
+        inv = 1.0 / (1.0 - kap * d)
+        f0 = v * c * inv
+        X[k + 1, 0] = s + dt * f0
+        X[k + 1, 1] = d + dt * v * sn
+        X[k + 1, 2] = psi + dt * (v * td / L - kap * f0)
+        X[k + 1, 3] = v + dt * (U[k, 1] - alpha * v * v)
+        if want_jac:
+            for i in range(4):
+                for j in range(4):
+                    As[k, i, j] = 0.0
+                Bs[k, i, 0] = 0.0
+                Bs[k, i, 1] = 0.0
+                As[k, i, i] = 1.0
+            f0s = f0 * inv * kp * d
+            f0d = f0 * inv * kap
+            f0p = -v * sn * inv
+            f0v = c * inv
+            As[k, 0, 0] += dt * f0s
+            As[k, 0, 1] = dt * f0d
+            As[k, 0, 2] = dt * f0p
+            As[k, 0, 3] = dt * f0v
+            As[k, 1, 2] = dt * v * c
+            As[k, 1, 3] = dt * sn
+            As[k, 2, 0] = -dt * (kp * f0 + kap * f0s)
+            As[k, 2, 1] = -dt * kap * f0d
+            As[k, 2, 2] += -dt * kap * f0p
+            As[k, 2, 3] = dt * (td / L - kap * f0v)
             As[k, 3, 3] = 1.0 - 2.0 * dt * alpha * v
             Bs[k, 2, 0] = dt * v * (1.0 + td * td) / L
             Bs[k, 3, 1] = dt
@@ -395,26 +590,34 @@ def lift_state(model: VehicleModel, x4: np.ndarray) -> np.ndarray:
     return out
 
 
-def step(model: VehicleModel, x: np.ndarray, u: np.ndarray, dt_s: float) -> np.ndarray:
-    """State after one step of ``dt_s`` [s] from ``x`` (nx,) with controls ``u`` (2,)."""
-    return rollout(model, x, np.asarray(u, dtype=np.float64).reshape(1, 2), dt_s)[1]
+def _params(model: VehicleModel, curvature) -> np.ndarray:
+    """Kernel parameters of ``model``, with the road's ``curvature = (ds_m, kappa (n,))`` if given."""
+    return model.params if curvature is None else with_curvature(model.params, curvature[0], curvature[1])
 
 
-def step_jacobian(model: VehicleModel, x: np.ndarray, u: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def step(model: VehicleModel, x: np.ndarray, u: np.ndarray, dt_s: float, curvature=None) -> np.ndarray:
+    """State after one step of ``dt_s`` [s] from ``x`` (nx,) with controls ``u`` (2,).
+    ``curvature``: ``(ds_m, kappa (n,))`` of a curved road (module docstring); None: straight."""
+    return rollout(model, x, np.asarray(u, dtype=np.float64).reshape(1, 2), dt_s, curvature)[1]
+
+
+def step_jacobian(model: VehicleModel, x: np.ndarray, u: np.ndarray, dt_s: float,
+                  curvature=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(x_next (nx,), A = dx_next/dx (nx, nx), B = dx_next/du (nx, 2))`` of one step."""
-    jac = rollout_jacobian(model, x, np.asarray(u, dtype=np.float64).reshape(1, 2), dt_s)
+    jac = rollout_jacobian(model, x, np.asarray(u, dtype=np.float64).reshape(1, 2), dt_s, curvature)
     return jac.states[1], jac.A[0], jac.B[0]
 
 
-def rollout(model: VehicleModel, x0: np.ndarray, U: np.ndarray, dt_s: float) -> np.ndarray:
-    """States (M+1, nx) from ``x0`` (nx,) under controls ``U`` (M, 2), steps of ``dt_s`` [s]."""
+def rollout(model: VehicleModel, x0: np.ndarray, U: np.ndarray, dt_s: float, curvature=None) -> np.ndarray:
+    """States (M+1, nx) from ``x0`` (nx,) under controls ``U`` (M, 2), steps of ``dt_s`` [s]
+    (``curvature``: see :func:`step`)."""
     x0 = _check(model, x0, "x0")
     U = _check_controls(U)
     nx = model.nx
     X = np.empty((U.shape[0] + 1, nx))
     dummyA = np.empty((U.shape[0], nx, nx))
     dummyB = np.empty((U.shape[0], nx, 2))
-    _rollout(x0, U, float(dt_s), model.params, X, dummyA, dummyB, False)
+    _rollout(x0, U, float(dt_s), _params(model, curvature), X, dummyA, dummyB, False)
     return X
 
 
@@ -427,7 +630,7 @@ class RolloutJacobian:
     B: np.ndarray
 
 
-def rollout_jacobian(model: VehicleModel, x0: np.ndarray, U: np.ndarray, dt_s: float) -> RolloutJacobian:
+def rollout_jacobian(model: VehicleModel, x0: np.ndarray, U: np.ndarray, dt_s: float, curvature=None) -> RolloutJacobian:
     """Rollout plus the exact Jacobians of each discrete step (see module docstring)."""
     x0 = _check(model, x0, "x0")
     U = _check_controls(U)
@@ -436,16 +639,17 @@ def rollout_jacobian(model: VehicleModel, x0: np.ndarray, U: np.ndarray, dt_s: f
     X = np.empty((M + 1, nx))
     A = np.empty((M, nx, nx))
     B = np.empty((M, nx, 2))
-    _rollout(x0, U, float(dt_s), model.params, X, A, B, True)
+    _rollout(x0, U, float(dt_s), _params(model, curvature), X, A, B, True)
     return RolloutJacobian(X, A, B)
 
 
-def rollout_vjp(model: VehicleModel, x0: np.ndarray, U: np.ndarray, dt_s: float, gX: np.ndarray) -> np.ndarray:
+def rollout_vjp(model: VehicleModel, x0: np.ndarray, U: np.ndarray, dt_s: float, gX: np.ndarray,
+                curvature=None) -> np.ndarray:
     """Gradient (M, 2) w.r.t. ``U`` of ``sum_k gX[k] . x_k`` along the rollout (adjoint method).
 
     ``gX`` has shape (M+1, nx); row 0 does not matter (the initial state is fixed).
     """
-    jac = rollout_jacobian(model, x0, U, dt_s)
+    jac = rollout_jacobian(model, x0, U, dt_s, curvature)
     gX = np.ascontiguousarray(gX, dtype=np.float64)
     if gX.shape != jac.states.shape:
         raise ValueError(f"gX: expected shape {jac.states.shape}, got {gX.shape}")

@@ -10,6 +10,11 @@ does) and, with ``_median`` in the name, the median:
 - ``episode_20s_wall_s``: wall time of a whole 20 s episode after import: scenario validation,
   policy construction, SUMO start, insertion, 200 steps, close. Target <= 0.2 s.
 - ``sumo_bare_step_us``: libsumo's own ``simulation.step`` with the same two vehicles, for context.
+- ``curved_sim_step_overhead_us`` (and ``_median``): the same differential step cost on the S-bend
+  net (``curved2``, a five-edge route, radius 300 m): every read and command goes through the
+  curvilinear frame. Target <= 50 us.
+- ``frame_to_frame_us``: one point, SUMO x-y -> road frame near a hint (``Road.to_road`` on the
+  S-bend route, the scalar path the session uses), averaged over 20 000 points. Target <= 5 us.
 """
 
 from __future__ import annotations
@@ -21,13 +26,14 @@ from pathlib import Path
 from . import Figure
 
 _NET = Path(__file__).resolve().parents[2] / "sumo_nets" / "highway2.net.xml"
+_CURVED = {"net": str(_NET.with_name("curved2.net.xml")), "route": ["s0", "c1", "c2", "c3", "s4"]}
 
 
-def _data(duration_s: float) -> dict:
+def _data(duration_s: float, curved: bool = False) -> dict:
     return {
         "name": "bench-sim",
         "simulation": {"duration_s": duration_s, "seed": 0},
-        "road": {"net": str(_NET)},
+        "road": dict(_CURVED) if curved else {"net": str(_NET)},
         "ego": {"id": "ego", "start": {"s_m": 50.0, "lane": 0, "speed_mps": 25.0}, "driver": {"type": "constant"}},
         "humans": [{"id": "human", "start": {"s_m": 40.0, "lane": 1, "speed_mps": 24.0},
                     "driver": {"type": "scripted", "speed_mps": 24.0}}],
@@ -35,13 +41,13 @@ def _data(duration_s: float) -> dict:
     }
 
 
-def _episode(duration_s: float) -> float:
+def _episode(duration_s: float, curved: bool = False) -> float:
     from ..config.scenario import parse_scenario
     from ..policies import build_all
     from ..sim.loop import run_episode
 
     t0 = time.perf_counter()
-    scenario = parse_scenario(_data(duration_s), _NET.parent / "bench.yaml")
+    scenario = parse_scenario(_data(duration_s, curved), _NET.parent / "bench.yaml")
     log = run_episode(scenario, build_all(scenario))
     wall = time.perf_counter() - t0
     if log.status != "ok" or abs(log.time_s[-1] - duration_s) > 1e-6:
@@ -61,6 +67,27 @@ def _bare_step_us(n: int = 2000) -> float:
         return (time.perf_counter() - t0) / n * 1e6
 
 
+def _frame_us(n: int = 20000) -> float:
+    import numpy as np
+
+    from ..road import load_road
+
+    road = load_road(_CURVED["net"], route=_CURVED["route"])
+    rng = np.random.default_rng(0)
+    s = rng.uniform(10.0, road.length_m - 10.0, n)
+    x, y = road.to_xy(s, rng.uniform(-2.0, 6.0, n))
+    pts = list(zip(x.tolist(), y.tolist(), (s + rng.uniform(-3.0, 3.0, n)).tolist()))
+    to_road = road.to_road
+    to_road(*pts[0])
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for px, py, h in pts:
+            to_road(px, py, h)
+        best = min(best, (time.perf_counter() - t0) / n * 1e6)
+    return best
+
+
 def run(args) -> list[Figure]:
     """Measure and return the figures (see the module docstring)."""
     repeats = int(getattr(args, "repeats", None) or 7)
@@ -71,7 +98,16 @@ def run(args) -> list[Figure]:
         overhead.append((long_ - short) / (600 - 10) * 1e6)
         wall20.append(_episode(20.0))
     bare = [_bare_step_us() for _ in range(3)]
+    _episode(1.0, True)
+    curved = []
+    for _ in range(repeats):
+        long_, short = _episode(60.0, True), _episode(1.0, True)
+        curved.append((long_ - short) / (600 - 10) * 1e6)
+    frame = _frame_us()
     return [
+        Figure("curved_sim_step_overhead_us", min(curved), "us"),
+        Figure("curved_sim_step_overhead_median_us", statistics.median(curved), "us"),
+        Figure("frame_to_frame_us", frame, "us"),
         Figure("sim_step_overhead_us", min(overhead), "us"),
         Figure("sim_step_overhead_median_us", statistics.median(overhead), "us"),
         Figure("episode_20s_wall_s", min(wall20), "s"),

@@ -24,6 +24,11 @@ best of 5 repeats of 2000 calls.
 Targets (2 cores): hierarchical p95 <= 10 ms (stretch 1 ms), tactical_long p95 <= 100 ms, a
 hierarchical episode >= 10x faster than real time; ``safety_check_us`` <= 50 us with 8 cars and the
 decision p95 with the envelope within 10 % of without.
+
+The same episode of ``hierarchical_3d`` on the S-bend net (``curved2``, a five-edge route with
+radius-300 m arcs; lanes at each car's ``s``, Frenet dynamics with the route's curvature; envelope
+on) gives ``curved_hierarchical_3d_replan_p50_ms`` / ``_p95_ms`` / ``_max_ms`` /
+``_realtime_factor`` / ``_fallbacks``, and ``curved_vs_straight_p95_ratio`` (target <= 1.2).
 """
 
 from __future__ import annotations
@@ -39,12 +44,16 @@ _NET = Path(__file__).resolve().parents[2] / "sumo_nets" / "highway2.net.xml"
 PLANNERS = ("tactical", "tactical_long", "hierarchical_3d", "hierarchical_4d")
 
 
-def scenario_data(planner: str, duration_s: float = 15.0) -> dict:
-    """The benchmark's overtaking scenario (plain YAML-like data) for ``planner``."""
+_CURVED = {"net": str(_NET.with_name("curved2.net.xml")), "route": ["s0", "c1", "c2", "c3", "s4"]}
+
+
+def scenario_data(planner: str, duration_s: float = 15.0, curved: bool = False) -> dict:
+    """The benchmark's overtaking scenario (plain YAML-like data) for ``planner`` (on the S-bend
+    route with ``curved``)."""
     return {
         "name": f"bench-tactical-{planner}",
         "simulation": {"duration_s": duration_s, "seed": 0},
-        "road": {"net": str(_NET)},
+        "road": dict(_CURVED) if curved else {"net": str(_NET)},
         "ego": {"id": "ego", "start": {"s_m": 100.0, "lane": 1, "speed_mps": 30.0}, "driver": {"type": planner}},
         "humans": [{"id": "human", "start": {"s_m": 125.0, "lane": 1, "speed_mps": 28.0},
                     "driver": {"type": "scripted", "speed_mps": 28.0}}],
@@ -71,12 +80,12 @@ class _Timed:
         return cmd
 
 
-def _episode(planner: str, duration_s: float, safety: bool = True):
+def _episode(planner: str, duration_s: float, safety: bool = True, curved: bool = False):
     from ..config.scenario import parse_scenario
     from ..policies import build_all
     from ..sim.loop import run_episode
 
-    data = {**scenario_data(planner, duration_s), "safety": {"enabled": safety}}
+    data = {**scenario_data(planner, duration_s, curved), "safety": {"enabled": safety}}
     scenario = parse_scenario(data, _NET.parent / "bench.yaml")
     policies = build_all(scenario)  # loads (or once builds) the value tables
     timed = policies["ego"] = _Timed(policies["ego"])
@@ -144,4 +153,22 @@ def run(args) -> list[Figure]:
             Figure(f"{planner}_decision_p95_ms", float(np.percentile(dec, 95)), "ms"),
             Figure(f"{planner}_decision_p95_ms_safety_off", float(np.percentile(best[False][4], 95)), "ms"),
         ]
+    # the S-bend, hierarchical 3D, envelope on
+    _episode("hierarchical_3d", 1.0, True, True)
+    runs = []
+    for _ in range(repeats):
+        log, wall, _ = _episode("hierarchical_3d", 15.0, True, True)
+        ms = log.replan_ms[:, 0]
+        ms = ms[np.isfinite(ms)]
+        runs.append((float(np.percentile(ms, 95)), ms, log, wall))
+    p95, ms, log, wall = min(runs, key=lambda r: r[0])
+    straight = next(f.value for f in figures if f.name == "hierarchical_3d_replan_p95_ms")
+    figures += [
+        Figure("curved_hierarchical_3d_replan_p50_ms", float(np.percentile(ms, 50)), "ms"),
+        Figure("curved_hierarchical_3d_replan_p95_ms", p95, "ms"),
+        Figure("curved_hierarchical_3d_replan_max_ms", float(ms.max()), "ms"),
+        Figure("curved_hierarchical_3d_realtime_factor", float((log.time_s[-1] - log.time_s[0]) / wall), "x"),
+        Figure("curved_hierarchical_3d_fallbacks", float(log.fallback[:, 0].sum()), "replans"),
+        Figure("curved_vs_straight_p95_ratio", p95 / straight, "x"),
+    ]
     return figures

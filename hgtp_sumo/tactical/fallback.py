@@ -20,8 +20,9 @@ from ..dynamics import D, HEADING, SPEED, VehicleModel, step
 
 
 def fallback_plan(model: VehicleModel, x0: np.ndarray, horizon_steps: int, dt_s: float,
-                  lane_centers_m: np.ndarray, cfg: FallbackConfig) -> tuple[np.ndarray, np.ndarray]:
-    """``(controls (M, 2), states (M+1, nx))`` of the fallback from ``x0`` (nx,)."""
+                  lane_centers_m: np.ndarray, cfg: FallbackConfig, curvature=None) -> tuple[np.ndarray, np.ndarray]:
+    """``(controls (M, 2), states (M+1, nx))`` of the fallback from ``x0`` (nx,); ``lane_centers_m``
+    are the lanes at the car's ``s``, ``curvature`` the road's (``dynamics.step``; None: straight)."""
     x = np.asarray(x0, dtype=np.float64).copy()
     lanes = np.asarray(lane_centers_m, dtype=np.float64)
     if not np.all(np.isfinite(x)):
@@ -42,6 +43,6 @@ def fallback_plan(model: VehicleModel, x0: np.ndarray, horizon_steps: int, dt_s:
             a = model.drag_per_m * x[SPEED] ** 2
         a = float(np.clip(a, model.accel_min_mps2, model.accel_max_mps2))
         U[k] = (delta, a)
-        x = step(model, x, U[k], dt_s)
+        x = step(model, x, U[k], dt_s, curvature)
         X[k + 1] = x
     return U, X

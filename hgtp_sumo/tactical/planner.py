@@ -106,7 +106,7 @@ class TacticalPlanner:
         if sc.influence:
             iterated_best_response(self.problem, x, y, Z, Z, rounds=1, influence=True, max_iter=1, backend=sc.backend)
         self.problem.evaluate(LEADER, x, Z, y, Z)
-        fallback_plan(self.model, x, self.M, self.cfg.dt_s, self.lane_centers, self.cfg.fallback)
+        fallback_plan(self.model, x, self.M, self.cfg.dt_s, self.lane_centers, self.cfg.fallback, self.problem.curvature)
         self.problem.n_evals = 0
 
     def inject_fault(self, kind: str) -> None:
@@ -288,12 +288,13 @@ class TacticalPlanner:
         )
 
     def _fallback(self, who, x_self, x_other, reason, t0, it, ne, other_controls=None) -> PlanResult:
-        U, X = fallback_plan(self.model, x_self, self.M, self.cfg.dt_s, self.lane_centers, self.cfg.fallback)
+        U, X = fallback_plan(self.model, x_self, self.M, self.cfg.dt_s, self.lane_centers, self.cfg.fallback,
+                             self.problem.curvature)
         if other_controls is None:
             other_controls = initial_plan("keep_speed", self.model, self.M, x_other)
         other_controls = np.asarray(other_controls, dtype=np.float64)
         if np.all(np.isfinite(x_other)) and np.all(np.isfinite(other_controls)):
-            Xo = rollout(self.model, x_other, other_controls, self.cfg.dt_s)
+            Xo = rollout(self.model, x_other, other_controls, self.cfg.dt_s, self.problem.curvature)
         else:
             Xo = np.full_like(X, np.nan)
         if who == LEADER:

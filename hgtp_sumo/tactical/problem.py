@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit
 
 from ..config.tactical import TacticalConfig
-from ..dynamics import VehicleModel, _rollout_ws, _vjp
+from ..dynamics import VehicleModel, _rollout_ws, _vjp, with_curvature
 from ..road import Road
 from .terms import N_TERMS, RP_EDGE_HI, RP_EDGE_LO, RP_LAT_OFFSET, RP_W_TERMINAL, TERM_NAMES, _control_reward, _state_reward, _terminal_reward, pack_reward
 
@@ -158,6 +158,8 @@ class TacticalProblem:
                  gains_leader: np.ndarray, gains_follower: np.ndarray, terminal: TerminalValue | None):
         self.model = model
         self.params = model.params
+        #: ``(ds_m, kappa (n,))`` of a curved road (None: straight); ``params`` then carries it.
+        self.curvature = None
         self.dt_s = float(dt_s)
         self.M = int(horizon_steps)
         self.rp = (rp_leader, rp_follower)
@@ -191,7 +193,11 @@ class TacticalProblem:
         model = VehicleModel(**cfg.vehicle.model_dump())
         rpL, lane_c, gL = pack_reward(cfg.leader, road)
         rpF, _, gF = pack_reward(cfg.follower, road)
-        return cls(model, cfg.dt_s, cfg.horizon_steps, rpL, rpF, lane_c, gL, gF, terminal)
+        prob = cls(model, cfg.dt_s, cfg.horizon_steps, rpL, rpF, lane_c, gL, gF, terminal)
+        if not road.is_straight:  # Frenet kinematics with the route's curvature (dynamics.py)
+            prob.curvature = (road.line.ds_m, road.line.kappa)
+            prob.params = with_curvature(model.params, road.line.ds_m, road.line.kappa)
+        return prob
 
     @property
     def nx(self) -> int:
