@@ -258,7 +258,8 @@ class Decision:
 class SafetyEnvelope:
     """Checker and proper response for one ego (module docstring).
 
-    ``road`` gives the lanes (the abort target is the centre of the lane holding the ego's centre);
+    ``road`` gives the lanes (the abort target is the centre of the lane holding the ego's centre,
+    among the lanes present at the ego's ``s``);
     ``dt_s`` is the simulation step; ``ego_length_m``/``ego_width_m`` the ego's footprint.
     """
 
@@ -363,11 +364,13 @@ class SafetyEnvelope:
             plan_psi = np.ascontiguousarray(plan.states[1:n_steps + 1, 2], dtype=np.float64)
         else:
             plan_psi = np.full(n_steps, cmd.heading_rad)
-        lane = self.road.lane_of(float(x0[1]))
+        # the lanes at the ego's s (the same lanes everywhere on the straight road)
+        lanes = self.road.lanes_at(float(x0[0]))
+        lane = self.road.lane_of(float(x0[1])) if self.road.is_straight else lanes.lane_of(float(x0[1]))
         if lane < 0:
-            lane = int(np.argmin(np.abs(np.asarray(self.road.lane_centers_m) - x0[1])))
+            lane = lanes.nearest(float(x0[1]))
         out = np.empty((n_steps + 1, 4))
-        _respond(x0, float(a), 1 if steer_back else 0, float(self.road.lane_centers_m[lane]), plan_psi, n_steps,
+        _respond(x0, float(a), 1 if steer_back else 0, float(lanes.centers_m[lane]), plan_psi, n_steps,
                  self.dt_s, cfg.abort_lateral_gain_rad_per_m, cfg.abort_max_heading_rad, cfg.lateral_decel_mps2, out)
         return out
 

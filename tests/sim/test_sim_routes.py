@@ -17,9 +17,10 @@ NETS = Path(__file__).resolve().parents[2] / "sumo_nets"
 CURVED = {"net": str(NETS / "curved2.net.xml"), "route": ["s0", "c1", "c2", "c3", "s4"]}
 
 
-def _scenario(road, ego_start, ego_driver, human_start, human_driver, duration_s=10.0):
+def _scenario(road, ego_start, ego_driver, human_start, human_driver, duration_s=10.0, safety=True):
     data = {
         "name": "routes", "simulation": {"duration_s": duration_s, "seed": 1}, "road": road,
+        "safety": {"enabled": safety},
         "ego": {"id": "ego", "start": ego_start, "driver": ego_driver},
         "humans": [{"id": "human", "start": human_start, "driver": human_driver}],
         "success": {"kind": "no_collision"},
@@ -112,7 +113,7 @@ def _merge_after_junction(merge: bool) -> np.ndarray:
     sc = _scenario(CURVED, {"s_m": 355.0, "lane": 0, "speed_mps": 25.0}, {"type": "scripted", "profile": profile},
                    {"s_m": 318.0, "lane": 1, "speed_mps": 30.0},
                    {"type": "sumo", "car_following_model": "IDM", "desired_speed_mps": 30.0, "lane_changing": False},
-                   duration_s=8.0)
+                   duration_s=8.0, safety=False)  # the envelope would (rightly) abort this cut-in
     log = run_episode(sc, build_all(sc))
     assert log.status == "ok" and not log.sumo_collisions
     return log.states[:, 1, 3]
