@@ -91,6 +91,10 @@ def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None)
     write_json_atomic(run_dir / "metrics.json", metrics)
     if cfg.outputs.plot and len(log.time_s):
         plot_log(log, run_dir)
+        if not scenario.road.is_straight:  # a route road: also the run in SUMO's x-y plane
+            from .metrics.plots import plot_xy
+
+            plot_xy(log, scenario.road, run_dir / "trajectory_xy.png")
     return RunResult(
         run_dir=run_dir,
         run_name=scenario.run_name,

@@ -290,3 +290,53 @@ def plot_run(log: EpisodeLog, out_dir: str | Path, *, gif: bool = False) -> list
     if gif:
         paths.append(animate_run(log, out / "trajectory.gif"))
     return paths
+
+
+def plot_xy(log: EpisodeLog, road, path: Path) -> Path:
+    """The run in SUMO's x-y plane on a route road (``road``: a :class:`~hgtp_sumo.road.Road`):
+    the road's lane borders (from the lanes present at each ``s``), every vehicle's centre path
+    coloured by time, and its footprint every 2 s. Writes ``path`` (PNG) atomically."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    x = log.states
+    valid = _valid(log)
+    s_all = x[..., S][valid]
+    lo_s, hi_s = max(float(np.min(s_all)) - 60.0, 0.0), min(float(np.max(s_all)) + 60.0, road.length_m)
+    s = np.arange(lo_s, hi_s, 1.0)
+    fig, ax = plt.subplots(figsize=(11, 6.5))
+    borders: dict[float, list] = {}
+    for si in s:
+        L = road.lanes_at(float(si))
+        for c, w in zip(L.centers_m, L.widths_m):
+            for b in (round(c - 0.5 * w, 1), round(c + 0.5 * w, 1)):
+                borders.setdefault(b, []).append(si)
+    for b, ss in borders.items():
+        ss = np.asarray(ss)
+        breaks = np.where(np.diff(ss) > 1.5)[0]
+        for part in np.split(ss, breaks + 1):
+            bx, by = road.to_xy(part, np.full(part.shape, b))
+            ax.plot(bx, by, color="0.4", lw=0.8)
+    norm = plt.Normalize(float(log.time_s[0]), float(log.time_s[-1]))
+    for i, vid in enumerate(log.vehicle_ids):
+        v = valid[:, i]
+        px, py = road.to_xy(x[v, i, S], x[v, i, D])
+        col, mk = _vehicle_style(i)
+        ax.plot(px, py, color=col, lw=1.0, label=vid)
+        ax.scatter(px[::5], py[::5], c=log.time_s[v][::5], cmap=_CMAP, norm=norm, s=10, zorder=3)
+        for k in np.nonzero(v)[0][::20]:
+            cs = _corners(x[k, i, S], x[k, i, D], x[k, i, HEADING], log.lengths_m[i], log.widths_m[i])
+            cx, cy = road.to_xy(cs[:, 0], cs[:, 1])
+            ax.fill(cx, cy, color=col, alpha=0.6, zorder=4)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m] (SUMO)")
+    ax.set_ylabel("y [m]")
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(f"{log.scenario_name}: x-y (footprints every 2 s, dots every 0.5 s coloured by time)", fontsize=10)
+    fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=_CMAP), ax=ax, label="time [s]", shrink=0.6)
+    try:
+        return _write_atomic(fig, Path(path), dpi=110, bbox_inches="tight")
+    finally:
+        plt.close(fig)

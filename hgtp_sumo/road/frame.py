@@ -47,7 +47,12 @@ def _seg_index(s, ds, n):
 
 
 @njit(cache=True)
-def _to_xy1(s, d, X, Y, TH, ds):
+def _to_xy1(s, d, G, ds):
+    """``(x, y, theta(s))`` of frame point (s, d); ``G`` (3, n) = [x; y; theta] of the nodes (one
+    array: each array argument costs a numba dispatch ~1 us on the per-step path)."""
+    X = G[0]
+    Y = G[1]
+    TH = G[2]
     n = X.shape[0]
     i = _seg_index(s, ds, n)
     u = (s - i * ds) / ds
@@ -58,8 +63,12 @@ def _to_xy1(s, d, X, Y, TH, ds):
 
 
 @njit(cache=True)
-def _to_frame1(qx, qy, hint, X, Y, TH, ds, win):
-    """(s, d, theta(s), residual) of point q near ``hint`` (NaN: global search)."""
+def _to_frame1(qx, qy, hint, G, ds, win):
+    """(s, d, theta(s), residual) of point q near ``hint`` (NaN: global search); ``G`` as in
+    :func:`_to_xy1`."""
+    X = G[0]
+    Y = G[1]
+    TH = G[2]
     n = X.shape[0]
     if math.isnan(hint):
         lo, hi = 0, n - 2
@@ -130,23 +139,23 @@ def _to_frame1(qx, qy, hint, X, Y, TH, ds, win):
 
 
 @njit(cache=True)
-def _to_frame_many(qx, qy, hint, X, Y, TH, ds, win, S_out, D_out):
+def _to_frame_many(qx, qy, hint, G, ds, win, S_out, D_out):
     """Vectorised :func:`_to_frame1`; a NaN hint of point k > 0 uses point k-1's s (polylines)."""
     prev = math.nan
     for k in range(qx.shape[0]):
         h = hint[k]
         if math.isnan(h):
             h = prev
-        s, d, _, _ = _to_frame1(qx[k], qy[k], h, X, Y, TH, ds, win)
+        s, d, _, _ = _to_frame1(qx[k], qy[k], h, G, ds, win)
         S_out[k] = s
         D_out[k] = d
         prev = s
 
 
 @njit(cache=True)
-def _to_xy_many(s, d, X, Y, TH, ds, X_out, Y_out):
+def _to_xy_many(s, d, G, ds, X_out, Y_out):
     for k in range(s.shape[0]):
-        x, y, _ = _to_xy1(s[k], d[k], X, Y, TH, ds)
+        x, y, _ = _to_xy1(s[k], d[k], G, ds)
         X_out[k] = x
         Y_out[k] = y
 
@@ -162,23 +171,23 @@ class ReferenceLine:
     kappa: np.ndarray
     window_m: float = DEFAULT_WINDOW_M
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_G", np.ascontiguousarray(np.stack([self.x, self.y, self.theta]), dtype=np.float64))
+        object.__setattr__(self, "_w", max(int(math.ceil(self.window_m / self.ds_m)), 2))
+
     @property
     def length_m(self) -> float:
         return (self.x.shape[0] - 1) * self.ds_m
 
-    @property
-    def _win(self) -> int:
-        return max(int(math.ceil(self.window_m / self.ds_m)), 2)
-
     # --- scalar (hot path) -------------------------------------------------------------
     def frame1(self, x: float, y: float, hint_s: float = math.nan) -> tuple[float, float, float]:
         """One point -> ``(s, d, theta(s))`` [m, m, rad]."""
-        s, d, th, _ = _to_frame1(float(x), float(y), float(hint_s), self.x, self.y, self.theta, self.ds_m, self._win)
+        s, d, th, _ = _to_frame1(float(x), float(y), float(hint_s), self._G, self.ds_m, self._w)
         return s, d, th
 
     def xy1(self, s: float, d: float) -> tuple[float, float, float]:
         """One frame point -> ``(x, y, theta(s))`` [m, m, rad]."""
-        return _to_xy1(float(s), float(d), self.x, self.y, self.theta, self.ds_m)
+        return _to_xy1(float(s), float(d), self._G, self.ds_m)
 
     # --- vectorised ----------------------------------------------------------------------
     def to_frame(self, x, y, hint_s=None) -> tuple[np.ndarray, np.ndarray]:
@@ -190,7 +199,7 @@ class ReferenceLine:
             np.broadcast_to(np.asarray(hint_s, dtype=np.float64), qx.shape))
         S = np.empty_like(qx)
         D = np.empty_like(qx)
-        _to_frame_many(qx, qy, h, self.x, self.y, self.theta, self.ds_m, self._win, S, D)
+        _to_frame_many(qx, qy, h, self._G, self.ds_m, self._w, S, D)
         return S, D
 
     def to_xy(self, s, d) -> tuple[np.ndarray, np.ndarray]:
@@ -199,7 +208,7 @@ class ReferenceLine:
         d = np.ascontiguousarray(np.broadcast_to(np.asarray(d, dtype=np.float64), s.shape))
         X = np.empty_like(s)
         Y = np.empty_like(s)
-        _to_xy_many(s, d, self.x, self.y, self.theta, self.ds_m, X, Y)
+        _to_xy_many(s, d, self._G, self.ds_m, X, Y)
         return X, Y
 
     def heading_at(self, s) -> np.ndarray:

@@ -13,7 +13,7 @@ Built by projecting every lane's centre line into the road frame (:func:`build_l
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -71,6 +71,9 @@ class LaneTable:
     lane_ids: tuple[str, ...]
     edge_of: tuple[str, ...]
     index_on_edge: tuple[int, ...]
+    #: LaneSet per node, made on first use (the planners ask every replan).
+    _sets: dict = field(default_factory=dict, repr=False, compare=False)
+    _refs: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def n_nodes(self) -> int:
@@ -91,23 +94,33 @@ class LaneTable:
     def at(self, s_m: float) -> LaneSet:
         """The lanes present at ``s_m``."""
         i = self.node(s_m)
-        k = int(self.count[i])
-        refs = self.lane_ref[i, :k]
-        return LaneSet(
-            tuple(float(c) for c in self.centers[i, :k]), tuple(float(w) for w in self.widths[i, :k]),
-            tuple(float(v) for v in self.speeds[i, :k]), tuple(self.lane_ids[r] for r in refs),
-        )
+        got = self._sets.get(i)
+        if got is None:
+            k = int(self.count[i])
+            refs = self.lane_ref[i, :k]
+            got = self._sets[i] = LaneSet(
+                tuple(float(c) for c in self.centers[i, :k]), tuple(float(w) for w in self.widths[i, :k]),
+                tuple(float(v) for v in self.speeds[i, :k]), tuple(self.lane_ids[r] for r in refs),
+            )
+        return got
 
     def sumo_lane(self, s_m: float, d_m: float) -> tuple[str, int, str] | None:
         """``(edge id, lane index on the edge, lane id)`` of the lane containing ``(s, d)``; the
         nearest lane when off the paved road; None on an empty node."""
-        i = self.node(s_m)
-        k = int(self.count[i])
-        if k == 0:
+        ls = self.at(s_m)
+        if ls.n_lanes == 0:
             return None
-        j = int(np.argmin(np.abs(self.centers[i, :k] - d_m)))
-        r = int(self.lane_ref[i, j])
-        return self.edge_of[r], self.index_on_edge[r], self.lane_ids[r]
+        c = ls.centers_m
+        j, best = 0, abs(c[0] - d_m)
+        for k in range(1, len(c)):  # pure Python: a handful of lanes, called every step
+            e = abs(c[k] - d_m)
+            if e < best:
+                j, best = k, e
+        ref = self._refs.get(ls.lane_ids[j])
+        if ref is None:
+            r = self.lane_ids.index(ls.lane_ids[j])
+            ref = self._refs[ls.lane_ids[j]] = (self.edge_of[r], self.index_on_edge[r], self.lane_ids[r])
+        return ref
 
     def edges_lo_hi(self) -> tuple[np.ndarray, np.ndarray]:
         """Right and left road edge at every node, (n,) each."""
@@ -163,4 +176,7 @@ def build_lane_table(line: ReferenceLine, lanes: list[tuple[str, str, int, np.nd
         count[i] = len(kept)
         for j, e in enumerate(kept):
             C[i, j], W[i, j], V[i, j], R[i, j] = e[0], e[1], e[2], e[3]
-    return LaneTable(ds, count, C, W, V, R, tuple(ids), tuple(edges), tuple(idxs))
+    table = LaneTable(ds, count, C, W, V, R, tuple(ids), tuple(edges), tuple(idxs))
+    for i in range(n):  # every node's LaneSet up front: the per-step path only looks them up
+        table.at(i * ds)
+    return table

@@ -96,7 +96,7 @@ def test_car_following_the_s_bend_lane_at_30_mps_stays_within_20cm_of_the_lane_c
     assert worst < 0.2
 
 
-def test_episode_ends_at_the_routes_end_not_an_edges():
+def test_episode_ends_at_the_routes_end_not_an_edges(tmp_path):
     sc = _scenario(CURVED, {"s_m": 1900.0, "lane": 1, "speed_mps": 30.0}, {"type": "constant"},
                    {"s_m": 1880.0, "lane": 0, "speed_mps": 30.0}, {"type": "constant"}, duration_s=20.0)
     log = run_episode(sc, build_all(sc))
@@ -104,6 +104,10 @@ def test_episode_ends_at_the_routes_end_not_an_edges():
     assert any(e.kind == "road_end" for e in log.events)
     assert log.states[-1, 0, 0] + 2.25 >= sc.road.length_m - sc.config.simulation.end_margin_m
     assert log.time_s[-1] < 3.0
+    from hgtp_sumo.metrics.plots import plot_xy
+
+    png = plot_xy(log, sc.road, tmp_path / "xy.png")  # the run in SUMO's x-y plane
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def _merge_after_junction(merge: bool) -> np.ndarray:
