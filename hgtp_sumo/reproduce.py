@@ -319,15 +319,13 @@ def value_snapshots(run_dir: Path, outcome: Outcome, path: Path) -> Path:
     import numpy as np
 
     from .config import load_scenario
-    from .config.strategic import StrategicConfig
     from .metrics.value_snapshots import plot_value_snapshots
     from .outputs import load_episode
     from .strategic.cache import get_or_build
 
     sc = load_scenario(run_dir / "config.resolved.yaml")
     drv = sc.config.ego.driver
-    scfg = drv.strategic or StrategicConfig.preset("paper_3d" if drv.type == "hierarchical_3d" else "paper_4d")
-    table = get_or_build(scfg)
+    table = get_or_build(drv.strategic)
     log = load_episode(run_dir / "episode.npz")
     e, h = log.index(log.ego_id), 1 if log.index(log.ego_id) == 0 else 0
     times = _snapshot_times(outcome, float(log.time_s[-1]))

@@ -7,7 +7,7 @@ policy's parameters (SI units, suffixed). Adding a driver = one model here + one
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal, Union, get_args
+from typing import Annotated, Any, ClassVar, Literal, Union, get_args
 
 from pydantic import Field, field_validator, model_validator
 
@@ -92,18 +92,29 @@ def _from_preset_mapping(model: type[PresetConfig], value: Any) -> Any:
         raise ValueError(f"{exc.key}: {exc.message}") from None
 
 
-class _PlannerDriver(Strict):
-    """Common keys of the AV planners. ``tactical`` (None: the type's preset, ``paper`` or
-    ``paper_long``; a mapping may start from ``preset: NAME``); ``human``: the id of the car to
-    plan against (None: the nearest other vehicle along the road)."""
+def _resolve_section(model: type[PresetConfig], default_preset: str, value: Any) -> Any:
+    """A planner section as written -> the data to validate: None (absent or ``null``) is the
+    driver type's ``default_preset``; ``{preset: NAME, key: value}`` that preset with the keys
+    merged in; a full mapping unchanged. Presets are expanded here, when the scenario is loaded,
+    so the resolved config (and its hash) holds the settings actually used, never ``null``."""
+    return _from_preset_mapping(model, {"preset": default_preset} if value is None else value)
 
-    tactical: TacticalConfig | None = None
+
+class _PlannerDriver(Strict):
+    """Common keys of the AV planners. ``tactical``: absent or null is the type's preset (``paper``,
+    or ``paper_long`` for ``tactical_long``), expanded when the scenario is loaded; a mapping may
+    start from ``preset: NAME``. ``human``: the id of the car to plan against (None: the nearest
+    other vehicle along the road)."""
+
+    default_tactical_preset: ClassVar[str] = "paper"
+
+    tactical: TacticalConfig = Field(default=None, validate_default=True)  # type: ignore[assignment]
     human: str | None = None
 
     @field_validator("tactical", mode="before")
     @classmethod
     def _tactical_preset(cls, v: Any) -> Any:
-        return _from_preset_mapping(TacticalConfig, v)
+        return _resolve_section(TacticalConfig, cls.default_tactical_preset, v)
 
 
 class TacticalPlannerDriver(_PlannerDriver):
@@ -115,19 +126,22 @@ class TacticalPlannerDriver(_PlannerDriver):
 class TacticalLongPlannerDriver(_PlannerDriver):
     """Tactical planner with M = 20 and full-left / straight / full-right initialisations."""
 
+    default_tactical_preset: ClassVar[str] = "paper_long"
     type: Literal["tactical_long"]
 
 
 class _HierarchicalDriver(_PlannerDriver):
-    """Tactical planner (M = 5) plus the strategic terminal value of ``strategic`` (None: the
-    ``paper_3d`` / ``paper_4d`` preset; a mapping may start from ``preset: NAME``)."""
+    """Tactical planner (M = 5) plus the strategic terminal value of ``strategic`` (absent or null:
+    the ``paper_3d`` / ``paper_4d`` preset, expanded at load; a mapping may start from
+    ``preset: NAME``)."""
 
-    strategic: StrategicConfig | None = None
+    default_strategic_preset: ClassVar[str] = "paper_3d"
+    strategic: StrategicConfig = Field(default=None, validate_default=True)  # type: ignore[assignment]
 
     @field_validator("strategic", mode="before")
     @classmethod
     def _strategic_preset(cls, v: Any) -> Any:
-        return _from_preset_mapping(StrategicConfig, v)
+        return _resolve_section(StrategicConfig, cls.default_strategic_preset, v)
 
 
 class Hierarchical3DDriver(_HierarchicalDriver):
@@ -135,34 +149,36 @@ class Hierarchical3DDriver(_HierarchicalDriver):
 
     @field_validator("strategic", mode="after")
     @classmethod
-    def _dim(cls, v: StrategicConfig | None) -> StrategicConfig | None:
-        if v is not None and v.dim != 3:
+    def _dim(cls, v: StrategicConfig) -> StrategicConfig:
+        if v.dim != 3:
             raise ValueError("dim must be 3 for hierarchical_3d")
         return v
 
 
 class Hierarchical4DDriver(_HierarchicalDriver):
+    default_strategic_preset: ClassVar[str] = "paper_4d"
     type: Literal["hierarchical_4d"]
 
     @field_validator("strategic", mode="after")
     @classmethod
-    def _dim(cls, v: StrategicConfig | None) -> StrategicConfig | None:
-        if v is not None and v.dim != 4:
+    def _dim(cls, v: StrategicConfig) -> StrategicConfig:
+        if v.dim != 4:
             raise ValueError("dim must be 4 for hierarchical_4d")
         return v
 
 
 class OptimizerHumanDriver(Strict):
     """The paper's simulated human: her own tactical optimiser (the ``follower`` rewards of
-    ``tactical``, None: ``paper``) that knows the AV's actual plan for her horizon."""
+    ``tactical``, absent or null: ``paper``, expanded at load) that knows the AV's actual plan for
+    her horizon."""
 
     type: Literal["optimizer"]
-    tactical: TacticalConfig | None = None
+    tactical: TacticalConfig = Field(default=None, validate_default=True)  # type: ignore[assignment]
 
     @field_validator("tactical", mode="before")
     @classmethod
     def _tactical_preset(cls, v: Any) -> Any:
-        return _from_preset_mapping(TacticalConfig, v)
+        return _resolve_section(TacticalConfig, "paper", v)
 
 
 class FollowerHumanDriver(Strict):
@@ -173,11 +189,11 @@ class FollowerHumanDriver(Strict):
 
 class BoltzmannHumanDriver(Strict):
     """Every ``period_s`` samples her strategic action from ``P(a_H | s, a_A)`` of the table of
-    ``strategic`` (None: ``paper_3d``) for the AV's current action, and tracks it with first-order
-    lags; seeded per episode."""
+    ``strategic`` (absent or null: ``paper_3d``, expanded at load) for the AV's current action, and
+    tracks it with first-order lags; seeded per episode."""
 
     type: Literal["boltzmann"]
-    strategic: StrategicConfig | None = None
+    strategic: StrategicConfig = Field(default=None, validate_default=True)  # type: ignore[assignment]
     period_s: float = Field(default=0.5, gt=0.0, le=10.0)
     accel_time_constant_s: float = Field(default=0.3, gt=0.0, le=10.0)
     lateral_time_constant_s: float = Field(default=0.3, gt=0.0, le=10.0)
@@ -185,7 +201,7 @@ class BoltzmannHumanDriver(Strict):
     @field_validator("strategic", mode="before")
     @classmethod
     def _strategic_preset(cls, v: Any) -> Any:
-        return _from_preset_mapping(StrategicConfig, v)
+        return _resolve_section(StrategicConfig, "paper_3d", v)
 
 
 DriverConfig = Annotated[

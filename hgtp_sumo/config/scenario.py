@@ -23,6 +23,8 @@ from ..road import NetError, Road, load_road
 from .base import ConfigError, Seq, Strict, apply_overrides, file_sha256, read_yaml, stable_hash, validation_error
 from .drivers import DRIVER_TAGS, DriverConfig, ScriptedDriver, SumoDriver
 from .safety import SafetyConfig
+from .strategic import SOLVER_VERSION
+from .tactical import PLANNER_VERSION
 
 _ID_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_.-]{0,63}$")
 
@@ -368,6 +370,9 @@ def parse_scenario(data: dict[str, Any], source: str | Path) -> Scenario:
     _check_against_road(cfg, road, source)
     payload = cfg.model_dump(mode="json")
     payload["road"]["net"] = file_sha256(road.net_path)  # content, not machine path, names the run
+    # The settings are resolved (presets expanded by the driver models); the code versions make
+    # runs of other planner or solver code other runs.
+    payload["code_version"] = {"planner": PLANNER_VERSION, "strategic_solver": SOLVER_VERSION}
     return Scenario(config=cfg, road=road, source=source, config_hash=stable_hash(payload))
 
 

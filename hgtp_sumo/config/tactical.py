@@ -47,6 +47,13 @@ def _authors_to_si() -> dict[str, float]:
     )
 
 
+#: Bumped whenever a change to the planners' code (tactical, policies, inference) changes what a
+#: run with the same settings does; it is part of every scenario's hash, so ``batch --resume``
+#: and the run folders never mix runs of different planner code. 1: presets resolved at load,
+#: the adaptive planner (issue 12).
+PLANNER_VERSION = 1
+
+
 class VehicleModelConfig(Strict):
     """The bicycle model of both cars in the planner (see :mod:`hgtp_sumo.dynamics`)."""
 

@@ -29,7 +29,6 @@ import numpy as np
 
 from ..config.drivers import BoltzmannHumanDriver, FollowerHumanDriver, OptimizerHumanDriver
 from ..config.scenario import Scenario, VehicleConfig
-from ..config.strategic import StrategicConfig
 from ..config.tactical import TacticalConfig
 from ..road import Road
 from ..tactical.inits import initial_plan
@@ -72,7 +71,7 @@ class OptimizerHuman:
         drv = vehicle.driver
         if not isinstance(drv, OptimizerHumanDriver):
             raise TypeError(f"vehicle '{vehicle.id}': expected an optimizer driver, got {type(drv).__name__}")
-        return cls(vehicle.id, drv.tactical or TacticalConfig.preset("paper"))
+        return cls(vehicle.id, drv.tactical)
 
     def reset(self, road: Road, dt_s: float, seed: int) -> None:
         self.planner = TacticalPlanner(self.tactical, road, None)
@@ -156,7 +155,7 @@ class BoltzmannHuman:
             raise TypeError(f"vehicle '{vehicle.id}': expected a boltzmann driver, got {type(drv).__name__}")
         from ..strategic.cache import get_or_build
 
-        table = get_or_build(drv.strategic or StrategicConfig.preset("paper_3d"), cache_dir)
+        table = get_or_build(drv.strategic, cache_dir)
         return cls(vehicle.id, table, drv.period_s, drv.accel_time_constant_s, drv.lateral_time_constant_s)
 
     def reset(self, road: Road, dt_s: float, seed: int) -> None:

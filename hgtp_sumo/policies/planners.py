@@ -22,7 +22,6 @@ from ..config.drivers import (
     Hierarchical3DDriver, Hierarchical4DDriver, TacticalLongPlannerDriver, TacticalPlannerDriver,
 )
 from ..config.scenario import Scenario, VehicleConfig
-from ..config.strategic import StrategicConfig
 from ..config.tactical import TacticalConfig
 from ..road import Road
 from ..tactical.planner import PlanResult, TacticalPlanner
@@ -82,14 +81,12 @@ class PlannerPolicy:
         drv = vehicle.driver
         if not isinstance(drv, (TacticalPlannerDriver, TacticalLongPlannerDriver, Hierarchical3DDriver, Hierarchical4DDriver)):
             raise TypeError(f"vehicle '{vehicle.id}': expected a planner driver, got {type(drv).__name__}")
-        tcfg = drv.tactical or TacticalConfig.preset("paper_long" if drv.type == "tactical_long" else "paper")
         terminal = None
         if isinstance(drv, (Hierarchical3DDriver, Hierarchical4DDriver)):
             from ..strategic.cache import get_or_build
 
-            scfg = drv.strategic or StrategicConfig.preset("paper_3d" if drv.type == "hierarchical_3d" else "paper_4d")
-            terminal = TerminalValue.from_table(get_or_build(scfg, cache_dir))
-        return cls(vehicle.id, drv.type, tcfg, terminal, drv.human)
+            terminal = TerminalValue.from_table(get_or_build(drv.strategic, cache_dir))
+        return cls(vehicle.id, drv.type, drv.tactical, terminal, drv.human)
 
     def reset(self, road: Road, dt_s: float, seed: int) -> None:
         # Building the planner compiles/loads its kernels (warm-up) outside any replan deadline.

@@ -203,10 +203,12 @@ class TacticalPlanner:
             return nested_best_response(self.problem, xL, xF, UL0, UF0, influence=sc.influence,
                                         influence_h=sc.influence_fd_step, max_iter=sc.max_iter,
                                         inner_max_iter=sc.inner_max_iter, ftol=sc.ftol, gtol=sc.gtol, deadline=deadline,
+                                        memory=sc.memory,
                                         backend=sc.backend)
         return iterated_best_response(self.problem, xL, xF, UL0, UF0, rounds=sc.ibr_rounds, tol=sc.ibr_tol,
                                       influence=sc.influence, influence_h=sc.influence_fd_step, max_iter=sc.max_iter,
-                                      ftol=sc.ftol, gtol=sc.gtol, deadline=deadline, backend=sc.backend)
+                                      ftol=sc.ftol, gtol=sc.gtol, deadline=deadline, backend=sc.backend,
+                                      memory=sc.memory)
 
     # -------------------------------------------------------------------------- follower
     def respond(self, x_leader: np.ndarray, x_follower: np.ndarray, leader_controls: np.ndarray,
@@ -231,7 +233,7 @@ class TacticalPlanner:
                 if self._take_fault(deadline):
                     raise ArithmeticError("injected NaN")
                 br = best_response(self.problem, FOLLOWER, xL, xF, U0, UL, max_iter=sc.max_iter, ftol=sc.ftol,
-                                   gtol=sc.gtol, deadline=deadline, backend=sc.backend)
+                                   gtol=sc.gtol, deadline=deadline, backend=sc.backend, memory=sc.memory)
                 it, ne = br.iterations, br.n_evals
                 if not (math.isfinite(br.value) and np.all(np.isfinite(br.controls))):
                     reason = "non-finite objective or plan"

@@ -223,9 +223,10 @@ def influence_gradient(problem: TacticalProblem, x0L: np.ndarray, x0F: np.ndarra
 def iterated_best_response(problem: TacticalProblem, x0L: np.ndarray, x0F: np.ndarray, UL0: np.ndarray,
                            UF0: np.ndarray, *, rounds: int = 3, tol: float = 1e-3, influence: bool = False,
                            influence_h: float = 1e-6, max_iter: int = 30, ftol: float = 1e-9, gtol: float = 1e-6,
-                           deadline: float | None = None, backend: str = "numba") -> GameSolution:
-    """IBR between the leader's plan and the follower's (module docstring); starts from UL0, UF0."""
-    kw = dict(max_iter=max_iter, ftol=ftol, gtol=gtol, deadline=deadline, backend=backend)
+                           deadline: float | None = None, backend: str = "numba", memory: int = 8) -> GameSolution:
+    """IBR between the leader's plan and the follower's (module docstring); starts from UL0, UF0.
+    ``memory``: the numba L-BFGS's number of stored (s, y) pairs."""
+    kw = dict(max_iter=max_iter, ftol=ftol, gtol=gtol, deadline=deadline, backend=backend, memory=memory)
     UL = np.array(UL0, dtype=np.float64)
     UF = np.array(UF0, dtype=np.float64)
     it = ne = 0
@@ -281,7 +282,7 @@ def iterated_best_response(problem: TacticalProblem, x0L: np.ndarray, x0F: np.nd
 def nested_best_response(problem: TacticalProblem, x0L: np.ndarray, x0F: np.ndarray, UL0: np.ndarray,
                          UF0: np.ndarray, *, influence: bool = False, influence_h: float = 1e-6, max_iter: int = 30,
                          inner_max_iter: int = 20, ftol: float = 1e-9, gtol: float = 1e-6,
-                         deadline: float | None = None, backend: str = "numba") -> GameSolution:
+                         deadline: float | None = None, backend: str = "numba", memory: int = 8) -> GameSolution:
     """The authors' nested form: the follower's best response inside every leader evaluation.
 
     The outer maximisation is scipy L-BFGS-B (its objective is not a kernel); the inner best
@@ -293,7 +294,7 @@ def nested_best_response(problem: TacticalProblem, x0L: np.ndarray, x0F: np.ndar
 
     def fun(U: np.ndarray) -> tuple[float, np.ndarray]:
         br = best_response(problem, FOLLOWER, x0L, x0F, inner["UF"], U, max_iter=inner_max_iter,
-                           ftol=ftol, gtol=gtol, deadline=deadline, backend=backend)
+                           ftol=ftol, gtol=gtol, deadline=deadline, backend=backend, memory=memory)
         inner["UF"] = br.controls
         inner["it"] += br.iterations
         inner["ne"] += br.n_evals
