@@ -167,6 +167,121 @@ class Hierarchical4DDriver(_HierarchicalDriver):
         return v
 
 
+# --- the adaptive planner (issue 12): a belief over human-model hypotheses ---
+
+
+class HypothesisConfig(Strict):
+    """One human model: a strategic game (3D: she keeps her lane; 4D: she may move) at a beta.
+    ``strategic`` is a full strategic config or ``{preset: NAME, key: value}``, expanded at load."""
+
+    name: str = Field(pattern=r"^[A-Za-z0-9_.-]{1,40}$")
+    strategic: StrategicConfig
+
+    @field_validator("strategic", mode="before")
+    @classmethod
+    def _strategic_preset(cls, v: Any) -> Any:
+        return _from_preset_mapping(StrategicConfig, v)
+
+
+def hypothesis_name(dim: int, beta: float | str) -> str:
+    """``4d_b0.3``-style name of the hypothesis of a ``dim``-D game at ``beta``."""
+    return f"{dim}d_b{beta:g}" if not isinstance(beta, str) else f"{dim}d_b{beta}"
+
+
+class BeliefNoiseConfig(Strict):
+    """Observation noise of the belief update: standard deviations of the human's lateral position
+    [m] and speed [m/s] one strategic step (``dt_s`` of the tables, 0.5 s) after an observation,
+    around each discrete action's predicted next state. ``lateral_m`` is also the 3D model's
+    lane-keeping noise (its human has no lateral action), so it must cover a lane-keeping wiggle;
+    both must cover how far a smoothly tracking human falls short of a held action in 0.5 s."""
+
+    lateral_m: float = Field(default=0.25, gt=0.0, le=5.0)
+    speed_mps: float = Field(default=0.5, gt=0.0, le=10.0)
+
+
+#: The default hypotheses: the paper's 4D and 3D games, each at these betas.
+DEFAULT_HYPOTHESIS_PRESETS: tuple[str, ...] = ("paper_4d", "paper_3d")
+DEFAULT_HYPOTHESIS_BETAS: tuple[float, ...] = (0.1, 0.3, 1.0, 3.0)
+
+
+class AdaptiveConfig(Strict):
+    """Settings of ``hierarchical_adaptive`` (policies/adaptive.py, inference/belief.py).
+
+    ``hypotheses``: a list of :class:`HypothesisConfig`, or the product shorthand
+    ``{presets: [paper_4d, paper_3d], betas: [0.1, 0.3, 1.0, 3.0]}`` (the default), expanded at
+    load into one named hypothesis per (preset, beta). All must share the strategic ``dt_s``
+    (the belief updates once per such step). ``prior``: one weight per hypothesis (normalised;
+    absent: uniform, written out at load). Each update mixes the posterior with the uniform
+    distribution, ``b <- (1 - epsilon) b + epsilon / n``, then applies ``floor``:
+    ``b <- floor + (1 - n floor) b`` (so every hypothesis keeps at least ``floor`` and the belief
+    can recover when the human changes). ``outlier_sigma``: an observation farther than this many
+    standard deviations from every hypothesis' every prediction (a teleport) is not evidence and
+    is skipped. ``mode``: ``expectation`` plans with the belief-weighted leader value; ``map``
+    with the most probable hypothesis' value alone, switching only when another hypothesis'
+    belief exceeds the current one's by ``map_margin`` (hysteresis). Either way the tactical
+    prediction of the human uses the most probable hypothesis (with the same hysteresis)."""
+
+    hypotheses: Seq[HypothesisConfig] = Field(default=None, validate_default=True, min_length=1, max_length=32)  # type: ignore[assignment]
+    prior: Seq[float] | None = None
+    noise: BeliefNoiseConfig = BeliefNoiseConfig()
+    epsilon: float = Field(default=0.01, ge=0.0, lt=1.0)
+    floor: float = Field(default=1e-4, ge=0.0, le=0.01)
+    outlier_sigma: float = Field(default=8.0, gt=1.0)
+    mode: Literal["expectation", "map"] = "expectation"
+    map_margin: float = Field(default=0.1, ge=0.0, lt=1.0)
+
+    @field_validator("hypotheses", mode="before")
+    @classmethod
+    def _expand(cls, v: Any) -> Any:
+        if v is None:
+            v = {"presets": list(DEFAULT_HYPOTHESIS_PRESETS), "betas": list(DEFAULT_HYPOTHESIS_BETAS)}
+        if isinstance(v, dict):
+            extra = set(v) - {"presets", "betas"}
+            if extra:
+                raise ValueError(f"the product form takes 'presets' and 'betas' only (got {sorted(extra)})")
+            presets, betas = v.get("presets"), v.get("betas")
+            if not isinstance(presets, (list, tuple)) or not isinstance(betas, (list, tuple)) or not presets or not betas:
+                raise ValueError("the product form needs non-empty lists 'presets' and 'betas'")
+            out = []
+            for p in presets:
+                for b in betas:
+                    data = _from_preset_mapping(StrategicConfig, {"preset": p, "beta": b})
+                    out.append({"name": hypothesis_name(int(data["dim"]), b), "strategic": data})
+            return out
+        return v
+
+    @model_validator(mode="after")
+    def _consistent(self) -> "AdaptiveConfig":
+        names = [h.name for h in self.hypotheses]
+        if len(set(names)) != len(names):
+            raise ValueError(f"hypotheses: names must be distinct (got {names})")
+        dts = {h.strategic.dt_s for h in self.hypotheses}
+        if len(dts) != 1:
+            raise ValueError(f"hypotheses: all must share the strategic dt_s (got {sorted(dts)})")
+        if self.prior is None:
+            # absent prior: uniform, written out so the resolved config says what was used
+            object.__setattr__(self, "prior", tuple(1.0 / len(names) for _ in names))
+        if len(self.prior) != len(names):
+            raise ValueError(f"prior: expected {len(names)} weights (one per hypothesis), got {len(self.prior)}")
+        if any(not p >= 0.0 for p in self.prior) or not sum(self.prior) > 0.0:
+            raise ValueError("prior: weights must be >= 0 with a positive sum")
+        if len(names) * self.floor >= 1.0:
+            raise ValueError(f"floor: n * floor must be < 1 (n = {len(names)})")
+        return self
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(h.name for h in self.hypotheses)
+
+
+class HierarchicalAdaptiveDriver(_PlannerDriver):
+    """Tactical planner (M = 5) whose terminal value is the belief-weighted mixture of the
+    ``adaptive.hypotheses``' leader values, the belief updated online from the human's motion."""
+
+    type: Literal["hierarchical_adaptive"]
+    adaptive: AdaptiveConfig = Field(default_factory=AdaptiveConfig)
+
+
 class OptimizerHumanDriver(Strict):
     """The paper's simulated human: her own tactical optimiser (the ``follower`` rewards of
     ``tactical``, absent or null: ``paper``, expanded at load) that knows the AV's actual plan for
@@ -207,7 +322,7 @@ class BoltzmannHumanDriver(Strict):
 DriverConfig = Annotated[
     Union[ConstantDriver, ScriptedDriver, SumoDriver,
           TacticalPlannerDriver, TacticalLongPlannerDriver, Hierarchical3DDriver, Hierarchical4DDriver,
-          OptimizerHumanDriver, FollowerHumanDriver, BoltzmannHumanDriver],
+          HierarchicalAdaptiveDriver, OptimizerHumanDriver, FollowerHumanDriver, BoltzmannHumanDriver],
     Field(discriminator="type"),
 ]
 

@@ -22,6 +22,8 @@ its Cauchy-point subproblem):
 Optionally (``J.size > 0``, leader only) the other car's plan follows the first-order response
 ``U_F = U_F^ref + J (U_L - U_L^ref)`` and the gradient carries the influence term ``J^T dR/dU_F``
 (:mod:`hgtp_sumo.tactical.solve`).
+
+The terminal arrays ``tv_*`` are one table or a packed mixture (:mod:`hgtp_sumo.tactical.terms`).
 """
 
 from __future__ import annotations

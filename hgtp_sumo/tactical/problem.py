@@ -7,6 +7,9 @@ sequences ``U_L, U_F`` of shape (M, 2), rolled out from ``x0_L, x0_F`` by the bi
     R_i(U_L, U_F) = sum_{k=1..M} r_i(x_k^i, x_k^j) + sum_{k=0..M-1} c_i(u_k^i)
                     + [table given] scale_i * V_i(g(x_M^L, x_M^F))
 
+``V_i`` is one strategic table (:class:`TerminalValue`) or a weighted mixture of several, each on
+its own strategic-state projection (:class:`MixtureTerminalValue`: the adaptive planner's belief).
+
 (terms in :mod:`hgtp_sumo.tactical.terms`). Its gradients with respect to *both* plans come from
 one adjoint pass per car through the step Jacobians (``dynamics._vjp``): exact, so the solvers
 use them directly and the influence term differentiates them once more.
@@ -127,6 +130,85 @@ class TerminalValue:
             raise ValueError(f"table: value arrays must have prod(shape) = {n} entries")
         return tv
 
+    def kernel_args(self, who: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(flat, lo, step, shape)`` of car ``who``'s values, as the kernels read them."""
+        return (self.leader_flat if who == LEADER else self.follower_flat), self.lo, self.step, self.shape
+
+    def value(self, who: int, x_leader: np.ndarray, x_follower: np.ndarray) -> float:
+        """``V_who(g(x_L, x_F))`` from two vehicle states ``[s, d, heading, speed, ...]`` (reference
+        path for tests and diagnostics; the kernels do the same in the objective)."""
+        from ..strategic.interp import interp
+
+        from .terms import strategic_state
+
+        flat = self.leader_flat if who == LEADER else self.follower_flat
+        v, _ = interp(flat, self.lo, self.step, self.shape, strategic_state(np.asarray(x_leader), np.asarray(x_follower), self.dim))
+        return float(v)
+
+
+class MixtureTerminalValue:
+    """A weighted sum of strategic tables as one terminal value: for each car ``who``,
+    ``V_who(x_L, x_F) = sum_m w_who[m] V_m,who(g_m(x_L, x_F))``, every table on its own
+    projection ``g_m`` (3D or 4D, :func:`hgtp_sumo.tactical.terms.strategic_state`).
+
+    The weights live inside the packed kernel arrays (layout in :mod:`hgtp_sumo.tactical.terms`)
+    and are set in place with :meth:`set_weights`, so a planner built once sees every new belief
+    without rebuilding anything. The adaptive planner uses the belief for the leader (AV) and a
+    one-hot weight on the most probable hypothesis for the follower (its tactical model of the
+    human). Built from :class:`TerminalValue` parts; ``names`` label them.
+    """
+
+    def __init__(self, parts, names=None):
+        parts = tuple(parts)
+        if not parts:
+            raise ValueError("parts: expected at least one table")
+        H = len(parts)
+        self.parts = parts
+        self.names = tuple(names) if names is not None else tuple(f"h{i}" for i in range(H))
+        if len(self.names) != H:
+            raise ValueError(f"names: expected {H}, got {len(self.names)}")
+        shape = [-H]
+        lo = [0.0] * H
+        step: list[float] = []
+        off = 0
+        for tv in parts:
+            shape += [tv.dim, off, *(int(n) for n in tv.shape)]
+            lo += [float(v) for v in tv.lo]
+            step += [float(v) for v in tv.step]
+            off += int(np.prod(tv.shape))
+        self._shape = np.array(shape, dtype=np.int64)
+        self._step = np.array(step, dtype=np.float64)
+        self._lo = (np.array(lo, dtype=np.float64), np.array(lo, dtype=np.float64))  # per car: own weights
+        self._flat = (np.ascontiguousarray(np.concatenate([tv.leader_flat for tv in parts])),
+                      np.ascontiguousarray(np.concatenate([tv.follower_flat for tv in parts])))
+        uniform = np.full(H, 1.0 / H)
+        self.set_weights(uniform, uniform)
+
+    @property
+    def n(self) -> int:
+        return len(self.parts)
+
+    def weights(self, who: int) -> np.ndarray:
+        """A copy of car ``who``'s weights (H,)."""
+        return self._lo[who][: self.n].copy()
+
+    def set_weights(self, leader: np.ndarray, follower: np.ndarray) -> None:
+        """Set both cars' weights (H,) in place (finite, >= 0; not renormalised)."""
+        for who, w in ((LEADER, leader), (FOLLOWER, follower)):
+            w = np.asarray(w, dtype=np.float64)
+            if w.shape != (self.n,) or not np.all(np.isfinite(w)) or np.any(w < 0.0):
+                raise ValueError(f"weights: expected {self.n} finite non-negative values, got {w!r}")
+            self._lo[who][: self.n] = w
+
+    def kernel_args(self, who: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The packed ``(flat, lo, step, shape)`` of car ``who`` (the same arrays every call)."""
+        return self._flat[who], self._lo[who], self._step, self._shape
+
+    def value(self, who: int, x_leader: np.ndarray, x_follower: np.ndarray) -> float:
+        """``sum_m w_m V_m(g_m(x_L, x_F))`` computed table by table in Python (reference path)."""
+        w = self._lo[who]
+        return float(sum(w[m] * tv.value(who, x_leader, x_follower) for m, tv in enumerate(self.parts)))
+
 
 _EMPTY_F = np.zeros(0)
 _EMPTY_I = np.zeros(0, dtype=np.int64)
@@ -155,7 +237,8 @@ class TacticalProblem:
 
     def __init__(self, model: VehicleModel, dt_s: float, horizon_steps: int,
                  rp_leader: np.ndarray, rp_follower: np.ndarray, lane_c: np.ndarray,
-                 gains_leader: np.ndarray, gains_follower: np.ndarray, terminal: TerminalValue | None):
+                 gains_leader: np.ndarray, gains_follower: np.ndarray,
+                 terminal: "TerminalValue | MixtureTerminalValue | None"):
         self.model = model
         self.params = model.params
         #: ``(ds_m, kappa (n,))`` of a curved road (None: straight); ``params`` then carries it.
@@ -171,8 +254,7 @@ class TacticalProblem:
         if terminal is None:
             self._tv = ((_EMPTY_F, _EMPTY_F, _EMPTY_F, _EMPTY_I),) * 2
         else:
-            self._tv = tuple((flat, terminal.lo, terminal.step, terminal.shape)
-                             for flat in (terminal.leader_flat, terminal.follower_flat))
+            self._tv = tuple(terminal.kernel_args(who) for who in (LEADER, FOLLOWER))
         nx, M = model.nx, self.M
         self.lo = model.control_lo
         self.hi = model.control_hi
@@ -188,7 +270,8 @@ class TacticalProblem:
         self.n_evals = 0
 
     @classmethod
-    def from_config(cls, cfg: TacticalConfig, road: Road, terminal: TerminalValue | None = None) -> "TacticalProblem":
+    def from_config(cls, cfg: TacticalConfig, road: Road,
+                    terminal: "TerminalValue | MixtureTerminalValue | None" = None) -> "TacticalProblem":
         """The problem of ``cfg`` on ``road``; ``terminal`` adds the strategic term (scale from cfg)."""
         model = VehicleModel(**cfg.vehicle.model_dump())
         rpL, lane_c, gL = pack_reward(cfg.leader, road)

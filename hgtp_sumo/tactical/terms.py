@@ -15,6 +15,19 @@ from the road. Per step (Fisac et al. 2019, Sec. III-C, with the authors' featur
     control   = W_control * ((delta / delta_ref)^2 + (a / a_ref)^2)
     terminal  = W_terminal * V(g(x_M^leader, x_M^follower))
                 g = [s_L - s_F, d_L, v_L - v_F] (3D) or [s_L - s_F, d_L, d_F, v_L - v_F] (4D)
+                or, for a belief over hypotheses m (a *packed mixture*, see below),
+                W_terminal * sum_m w_m V_m(g_m(x_M^leader, x_M^follower)), each table on its own
+                projection g_m (3D or 4D); the gradient is the w-weighted sum of theirs.
+
+A terminal table reaches the kernels as four arrays ``(flat, lo, step, shape)``. One table: its
+values, lo, step and shape (length 3 or 4). A packed mixture of H tables (``shape[0] == -H``)::
+
+    shape = [-H, dim_0, offset_0, n_0 (dim_0 ints), dim_1, offset_1, n_1, ...]
+    lo    = [w_0 .. w_{H-1}, lo_0 (dim_0), lo_1 (dim_1), ...]     (the weights first)
+    step  = [step_0 (dim_0), step_1, ...]
+    flat  = the tables' C-order values concatenated; table m starts at offset_m
+
+A weight of exactly 0 skips its table (exact: 0 * V = 0 for the finite tables used).
 
 The reward parameters of one car are packed into one float64 vector (:func:`pack_reward`, named
 indices ``RP_*``); kernels add each term's value into ``terms`` (indices ``T_*``, names
@@ -184,10 +197,54 @@ def _control_reward(U, k, rp, gU, terms):
 
 
 @njit(cache=True)
+def _mixture_terminal_reward(XL, XF, k, scale, tv_flat, tv_lo, tv_step, tv_shape, gL, gF, terms, off=0.0):
+    """``scale * sum_m w_m V_m(g_m(XL[k], XF[k]))`` of a packed mixture (module docstring); adds
+    gradients into gL[k], gF[k]; ``off`` as in :func:`_terminal_reward`."""
+    H = -tv_shape[0]
+    g = np.empty(4)
+    gg = np.empty(4)
+    p = 1  # cursor in tv_shape
+    q = H  # cursor in tv_lo (after the weights)
+    r = 0  # cursor in tv_step
+    total = 0.0
+    for h in range(H):
+        dim = tv_shape[p]
+        start = tv_shape[p + 1]
+        size = 1
+        for i in range(dim):
+            size *= tv_shape[p + 2 + i]
+        w = tv_lo[h]
+        if w != 0.0:
+            g[0] = XL[k, S] - XF[k, S]
+            g[1] = XL[k, D] - off
+            if dim == 4:
+                g[2] = XF[k, D] - off
+            g[dim - 1] = XL[k, SPEED] - XF[k, SPEED]
+            ws = scale * w
+            val = interp_value_grad(tv_flat[start:start + size], tv_lo[q:q + dim], tv_step[r:r + dim],
+                                    tv_shape[p + 2:p + 2 + dim], g[:dim], gg[:dim])
+            total += ws * val
+            gL[k, S] += ws * gg[0]
+            gF[k, S] -= ws * gg[0]
+            gL[k, D] += ws * gg[1]
+            if dim == 4:
+                gF[k, D] += ws * gg[2]
+            gL[k, SPEED] += ws * gg[dim - 1]
+            gF[k, SPEED] -= ws * gg[dim - 1]
+        p += 2 + dim
+        q += dim
+        r += dim
+    terms[6] += total
+    return total
+
+
+@njit(cache=True)
 def _terminal_reward(XL, XF, k, scale, tv_flat, tv_lo, tv_step, tv_shape, gL, gF, terms, off=0.0):
     """``scale * V(g(XL[k], XF[k]))`` (module docstring); adds gradients into gL[k], gF[k].
     ``off`` [m] maps road ``d`` onto the table's lateral axes (``d_table = d - off``: the pair
     of lanes the game is played on, 0 when the road's lane 0 is the table's right lane)."""
+    if tv_shape[0] < 0:
+        return _mixture_terminal_reward(XL, XF, k, scale, tv_flat, tv_lo, tv_step, tv_shape, gL, gF, terms, off)
     dim = tv_shape.shape[0]
     g = np.empty(dim)
     gg = np.empty(dim)
