@@ -81,10 +81,13 @@ def write_json_atomic(path: Path, data: Any) -> None:
 
 
 def trajectory_csv(log: EpisodeLog) -> str:
-    """The episode as CSV text: one row per (step, present vehicle), columns :data:`CSV_COLUMNS`."""
+    """The episode as CSV text: one row per (step, present vehicle), columns :data:`CSV_COLUMNS`
+    and then one per named series of the log (e.g. ``belief_4d_b1``: the adaptive planner's
+    belief, on the ego's rows; ``nan`` elsewhere)."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(CSV_COLUMNS)
+    extra = list(log.series)
+    w.writerow(CSV_COLUMNS + tuple(extra))
     shield = log.interventions()
     for t, time in enumerate(log.time_s):
         for i, vid in enumerate(log.vehicle_ids):
@@ -95,6 +98,7 @@ def trajectory_csv(log: EpisodeLog) -> str:
                 f"{time:.3f}", vid, repr(float(s)), repr(float(d)), repr(float(psi)), repr(float(v)),
                 repr(float(log.accel_mps2[t, i])), repr(float(log.steer_rad[t, i])),
                 repr(float(log.replan_ms[t, i])), int(bool(log.fallback[t, i])), str(shield[t, i]),
+                *(repr(float(log.series[name][t, i])) for name in extra),
             ])
     return buf.getvalue()
 
@@ -105,13 +109,15 @@ _ARRAY_FIELDS = ("lengths_m", "widths_m", "time_s", "states", "present", "accel_
 
 def save_episode(log: EpisodeLog, path: Path) -> None:
     """Archive the complete log as ``.npz`` (arrays + JSON metadata), atomically."""
-    meta = {f.name: getattr(log, f.name) for f in fields(log) if f.name not in _ARRAY_FIELDS}
+    meta = {f.name: getattr(log, f.name) for f in fields(log) if f.name not in _ARRAY_FIELDS + ("series",)}
     meta["events"] = [asdict(e) for e in log.events]
     meta["sumo_collisions"] = [list(c) for c in log.sumo_collisions]
+    meta["series"] = list(log.series)
     buf = io.BytesIO()
     np.savez_compressed(buf, meta=np.array(json.dumps(meta, default=_json_default)),
                         **{name: getattr(log, name) for name in _ARRAY_FIELDS if name != "shield"},
-                        shield=np.asarray(log.interventions(), dtype=str))
+                        shield=np.asarray(log.interventions(), dtype=str),
+                        **{f"series_{i}": log.series[name] for i, name in enumerate(log.series)})
     write_bytes_atomic(path, buf.getvalue())
 
 
@@ -121,6 +127,8 @@ def load_episode(path: Path) -> EpisodeLog:
         meta = json.loads(str(z["meta"]))
         # archives written before the safety envelope existed have no shield column
         arrays = {name: z[name] for name in _ARRAY_FIELDS if name in z.files}
+        names = meta.pop("series", [])
+        arrays["series"] = {name: z[f"series_{i}"] for i, name in enumerate(names)}
     meta["vehicle_ids"] = tuple(meta["vehicle_ids"])
     meta["lane_centers_m"] = tuple(meta["lane_centers_m"])
     meta["lane_widths_m"] = tuple(meta["lane_widths_m"])

@@ -76,6 +76,9 @@ class ReplanInfo:
     fallback: bool = False
     reason: str = ""
     objective: float = math.nan
+    #: Named per-step diagnostics of the driver (e.g. the adaptive planner's ``belief_<name>``),
+    #: logged as columns of the episode (``EpisodeLog.series``).
+    series: Mapping[str, float] | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -167,6 +170,8 @@ class EpisodeLog:
       step (:attr:`ShieldInfo.kind`; '' when it let the command through or is not active);
       ``safety_enabled`` says whether the envelope was on for the ego
     - ``lengths_m``, ``widths_m`` (N,)
+    - ``series``: named per-step driver diagnostics (``ReplanInfo.series``), each (T, N), NaN
+      where a driver did not report it (e.g. ``belief_4d_b1`` of the adaptive planner)
 
     ``sumo_collisions`` holds SUMO's own collision reports ``(time_s, collider, victim)`` as a
     cross-check of our geometric metric; ``events`` everything else notable. ``status`` is ``"ok"``
@@ -194,6 +199,7 @@ class EpisodeLog:
     sumo_collisions: tuple[tuple[float, str, str], ...] = ()
     status: str = "ok"
     reason: str = ""
+    series: Mapping[str, np.ndarray] = field(default_factory=dict)
     shield: np.ndarray | None = None
     safety_enabled: bool = False
 

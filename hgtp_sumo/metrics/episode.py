@@ -162,6 +162,8 @@ class EpisodeMetrics:
     fallback_count: int
     # the safety envelope and who caused each collision (metrics/safety.py)
     safety: SafetyMetrics | None = None
+    # the adaptive planner's belief (None when the ego reports none), see belief_summary
+    belief: dict[str, Any] | None = None
 
     @property
     def collision(self) -> bool:
@@ -260,6 +262,8 @@ class EpisodeMetrics:
             out["safety"] = sd
             out["shield_interventions"] = sd["intervention_steps"]
             out["ego_caused_collisions"] = sd["ego_caused_collisions"]
+        if self.belief is not None:
+            out.update(self.belief)
         return out
 
     def _main_human(self) -> EgoHumanMetrics | None:
@@ -568,7 +572,41 @@ def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0
         max_abs_lat_accel_mps2=_nanmax_abs(lat_acc),
         replan=tuple(replan), fallback_count=int(fallback.sum()),
         safety=compute_safety(log, collisions),
+        belief=belief_summary(log),
     )
+
+
+BELIEF_PREFIX = "belief_"
+
+
+def belief_summary(log: EpisodeLog) -> dict[str, Any] | None:
+    """The ego's belief over human-model hypotheses (the adaptive planner's ``belief_<name>``
+    series, and ``belief_map``, the index of the hypothesis it planned with): ``belief_final``
+    (name -> belief at the last step that has one), ``belief_map_final`` and
+    ``belief_map_changes`` (the MAP hypothesis over time: ``[{time_s, hypothesis}]``, one entry
+    per change, the first at the first step with a belief). None when the ego logged no belief."""
+    names = [k[len(BELIEF_PREFIX):] for k in log.series if k.startswith(BELIEF_PREFIX) and k != "belief_map"]
+    if not names:
+        return None
+    B = np.column_stack([np.asarray(log.series[BELIEF_PREFIX + n])[:, 0] for n in names])
+    rows = np.flatnonzero(np.all(np.isfinite(B), axis=1))
+    if rows.size == 0:
+        return None
+    mp = np.asarray(log.series["belief_map"])[:, 0] if "belief_map" in log.series else np.argmax(B, axis=1).astype(float)
+    changes: list[dict[str, Any]] = []
+    last = None
+    for k in rows:
+        i = int(mp[k])
+        if i != last:
+            changes.append({"time_s": float(log.time_s[k]), "hypothesis": names[i]})
+            last = i
+    final = B[rows[-1]]
+    return {
+        "belief_hypotheses": names,
+        "belief_final": {n: float(v) for n, v in zip(names, final)},
+        "belief_map_final": names[int(mp[rows[-1]])],
+        "belief_map_changes": changes,
+    }
 
 
 def _success(

@@ -27,6 +27,8 @@ FACTORIES: Mapping[str, str] = {
     "tactical_long": "hgtp_sumo.policies.planners:PlannerPolicy.from_config",
     "hierarchical_3d": "hgtp_sumo.policies.planners:PlannerPolicy.from_config",
     "hierarchical_4d": "hgtp_sumo.policies.planners:PlannerPolicy.from_config",
+    # issue 12: the adaptive planner (belief over human-model hypotheses)
+    "hierarchical_adaptive": "hgtp_sumo.policies.adaptive:AdaptivePlannerPolicy.from_config",
     "optimizer": "hgtp_sumo.policies.humans:OptimizerHuman.from_config",
     "follower": "hgtp_sumo.policies.humans:FollowerHuman.from_config",
     "boltzmann": "hgtp_sumo.policies.humans:BoltzmannHuman.from_config",

@@ -94,6 +94,7 @@ def run_episode(
     replan_ms = np.full((rows, n), np.nan)
     fallback = np.zeros((rows, n), dtype=bool)
     shield = np.full((rows, n), "", dtype="<U64")
+    series: dict[str, np.ndarray] = {}  # named per-step diagnostics (ReplanInfo.series), (rows, n)
     events: list[Event] = []
     collisions: list[tuple[float, str, str]] = []
     status, reason = "ok", ""
@@ -113,10 +114,10 @@ def run_episode(
         sess.start()
     except _PolicyFault as exc:
         fail("policy_error", 0.0, exc.vehicle_id, str(exc))
-        return _log(scenario, ids, lengths, widths, 0, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason)
+        return _log(scenario, ids, lengths, widths, 0, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series)
     except SimError as exc:
         fail(exc.kind, 0.0, exc.vehicle_id, str(exc))
-        return _log(scenario, ids, lengths, widths, 0, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason)
+        return _log(scenario, ids, lengths, widths, 0, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series)
 
     try:
         read = sess.read
@@ -182,6 +183,12 @@ def run_episode(
                     if info.fallback:
                         fallback[k, j] = True
                         events.append(Event(t, "fallback", vid, info.reason))
+                    if info.series:
+                        for name, value in info.series.items():
+                            col = series.get(name)
+                            if col is None:
+                                col = series[name] = np.full((rows, n), np.nan)
+                            col[k, j] = value
                 si = cmd.shield
                 if si is not None:
                     shield[k, j] = si.kind
@@ -225,7 +232,7 @@ def run_episode(
         fail("invalid_command", exc.time_s, exc.vehicle_id, str(exc))
     finally:
         sess.close()
-    return _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason)
+    return _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series)
 
 
 class _PolicyFault(Exception):
@@ -234,7 +241,7 @@ class _PolicyFault(Exception):
         super().__init__(message)
 
 
-def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason) -> EpisodeLog:
+def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series=None) -> EpisodeLog:
     cfg = scenario.config
     road = scenario.road
     return EpisodeLog(
@@ -261,4 +268,5 @@ def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, s
         reason=reason,
         shield=shield[:used].copy(),
         safety_enabled=bool(cfg.safety.enabled) and cfg.ego.driver.type != "sumo",
+        series={name: col[:used].copy() for name, col in (series or {}).items()},
     )

@@ -71,3 +71,28 @@ def get_or_build(config: StrategicConfig, cache_dir: Path | None = None) -> Valu
     Rebuilds when the file is missing, corrupt, partial or made for other settings.
     """
     return lookup_or_build(config, cache_dir).table
+
+
+def get_or_build_many(configs, cache_dir: Path | None = None, workers: int | None = None) -> list[ValueTable]:
+    """The value tables of several ``configs`` (in their order), the missing ones solved in
+    parallel: ``workers`` Python threads (default: one per missing table, at most the CPU count)
+    each run :func:`lookup_or_build`. The solver's kernels release the GIL and already split each
+    backward step over every core, so on a small machine the gain is the overlap of one table's
+    set-up (numpy) with another's kernels; identical configs are built once."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    configs = list(configs)
+    unique: dict[str, StrategicConfig] = {}
+    for c in configs:
+        unique.setdefault(c.content_hash(), c)
+    missing = [c for c in unique.values() if not table_path(c, cache_dir).exists()]
+    n = workers if workers is not None else min(len(missing), os.cpu_count() or 1)
+    tables: dict[str, ValueTable] = {}
+    if missing and n > 1:
+        with ThreadPoolExecutor(max_workers=n, thread_name_prefix="hgtp-tables") as pool:
+            for c, res in zip(missing, pool.map(lambda c: lookup_or_build(c, cache_dir), missing)):
+                tables[c.content_hash()] = res.table
+    for h, c in unique.items():
+        if h not in tables:
+            tables[h] = lookup_or_build(c, cache_dir).table
+    return [tables[c.content_hash()] for c in configs]
