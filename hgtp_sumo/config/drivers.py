@@ -195,8 +195,12 @@ class BeliefNoiseConfig(Strict):
     lane-keeping noise (its human has no lateral action), so it must cover a lane-keeping wiggle;
     both must cover how far a smoothly tracking human falls short of a held action in 0.5 s."""
 
-    lateral_m: float = Field(default=0.25, gt=0.0, le=5.0)
+    lateral_m: float = Field(default=0.15, gt=0.0, le=5.0)
     speed_mps: float = Field(default=0.5, gt=0.0, le=10.0)
+    #: The human tracks her chosen action with a first-order lag of this time constant (0: the
+    #: action is held from the start of the step, the tables' own model). The default is the
+    #: ``boltzmann`` human's (a typical driver response time).
+    tracking_time_constant_s: float = Field(default=0.3, ge=0.0, le=5.0)
 
 
 #: The default hypotheses: the paper's 4D and 3D games, each at these betas.

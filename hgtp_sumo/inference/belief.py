@@ -13,8 +13,17 @@ step, ``e_1, h_1`` one ``dt`` later.
     a_A   = nearest leader action to ((d(e_1) - d(e_0)) / dt, (v(e_1) - v(e_0)) / dt)
             (the AV's realised motion, not its plan: what a safety shield or fallback executed)
             (what the AV actually did, columns scaled by their largest |value|)
-    d_j   = d(h_0) + dt w_j,   v_j = v(h_0) + dt acc_j          (action j held for dt)
+    d_j   = d(h_0) + k_a w_j + k_0 u_0,   v_j = v(h_0) + k_a acc_j + k_0 alpha_0
     L_m   = sum_j P_m(a_j | x_m, a_A) N(d(h_1); d_j, sigma_d^2) N(v(h_1); v_j, sigma_v^2)
+
+where the human tracks her chosen action with a first-order lag of time constant ``tau``
+(``noise.tracking_time_constant_s``): from her current lateral rate ``u_0`` (``v sin(heading)``)
+and acceleration ``alpha_0`` (the last control step's speed difference), her rate after ``t`` is
+``a + (r_0 - a) exp(-t / tau)``, so over ``dt`` she moves ``k_a a + k_0 r_0`` with
+``k_0 = tau (1 - exp(-dt / tau))`` and ``k_a = dt - k_0``. ``tau = 0`` is the table's own model,
+the action held for the whole step (``k_a = dt``, ``k_0 = 0``). Without the lag, a smoothly
+tracking human's moves look half as large as her actions and her steps after a move look like
+moves, which blurs exactly the evidence that separates the 4D from the 3D model.
 
 computed in logs (log-sum-exp). A 3D hypothesis has the single lateral action ``w = 0``, so
 ``sigma_d`` is also its lane-keeping noise: small lateral motion costs it little, a lane change a
@@ -34,11 +43,12 @@ belief exceeds its own by ``margin``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..types import D, S, SPEED
+from ..types import D, HEADING, S, SPEED
 
 @dataclass(frozen=True, eq=False)
 class HypothesisModel:
@@ -100,12 +110,24 @@ class StepLikelihood:
     min_sigma: np.ndarray
 
 
+def lag_gains(dt_s: float, tau_s: float) -> tuple[float, float]:
+    """``(k_a, k_0)`` of a first-order lag (module docstring): the weights of the new action and
+    of the current rate in the motion over ``dt_s``."""
+    if tau_s <= 0.0:
+        return float(dt_s), 0.0
+    k0 = tau_s * (1.0 - math.exp(-dt_s / tau_s))
+    return float(dt_s - k0), float(k0)
+
+
 def step_likelihood(models, ego0: np.ndarray, human0: np.ndarray, ego1: np.ndarray, human1: np.ndarray,
-                    sigma_d_m: float, sigma_v_mps: float) -> StepLikelihood:
+                    sigma_d_m: float, sigma_v_mps: float, tau_s: float = 0.0,
+                    rates0: tuple[float, float] = (0.0, 0.0)) -> StepLikelihood:
     """The likelihood of the human's motion ``human0 -> human1`` (states ``[s, d, heading,
     speed]`` (4,), one strategic step apart, the ego's ``ego0 -> ego1`` beside them) under each
     :class:`HypothesisModel` of ``models`` (module docstring; the kernel is
-    :func:`hgtp_sumo.inference.kernels._step_loglik`). Non-finite inputs give NaN entries."""
+    :func:`hgtp_sumo.inference.kernels._step_loglik`). ``tau_s``: her tracking lag, ``rates0``:
+    her lateral rate [m/s] and acceleration [m/s^2] at ``human0``. Non-finite inputs give NaN
+    entries."""
     from ..config.strategic import TIE_TOL
     from .kernels import _step_loglik
 
@@ -113,7 +135,7 @@ def step_likelihood(models, ego0: np.ndarray, human0: np.ndarray, ego1: np.ndarr
     ll = np.full(n, np.nan)
     ms = np.full(n, np.nan)
     e0, h0, e1, h1 = (np.asarray(a, dtype=np.float64) for a in (ego0, human0, ego1, human1))
-    if not all(np.all(np.isfinite(a)) for a in (e0, h0, e1, h1)):
+    if not all(np.all(np.isfinite(a)) for a in (e0, h0, e1, h1)) or not all(math.isfinite(r) for r in rates0):
         return StepLikelihood(ll, ms)
     if not (sigma_d_m > 0.0 and sigma_v_mps > 0.0):
         raise ValueError(f"noise: expected positive sigmas, got {sigma_d_m}, {sigma_v_mps}")
@@ -124,9 +146,11 @@ def step_likelihood(models, ego0: np.ndarray, human0: np.ndarray, ego1: np.ndarr
     for m, mod in enumerate(models):
         s4[2] = d0 if mod.dim == 4 else mod.follower_lane_d_m
         dt = mod.dt_s
+        k_a, k_0 = lag_gains(dt, tau_s)
         _step_loglik(mod.vh_flat, mod.lo, mod.step, mod.shape, s4, mod.leader_scaled, mod.leader_scale,
                      float((e1[D] - e0[D]) / dt), float((e1[SPEED] - e0[SPEED]) / dt), mod.follower_actions,
-                     mod.follower_control, mod.beta, TIE_TOL, dt, mod.alpha, mod.trapezoid, d0, v0, d1, v1, sd, sv, out)
+                     mod.follower_control, mod.beta, TIE_TOL, dt, mod.alpha, mod.trapezoid,
+                     d0 + k_0 * float(rates0[0]), v0 + k_0 * float(rates0[1]), k_a, d1, v1, sd, sv, out)
         ll[m] = out[0]
         ms[m] = out[1]
     return StepLikelihood(ll, ms)
@@ -215,29 +239,36 @@ class HumanTracker:
     once per strategic step ``dt_s`` from the states one ``dt_s`` apart (earlier snapshots that
     are not exactly one step old, e.g. after she was out of sight, restart the window)."""
 
-    def __init__(self, models, belief: Belief, margin: float, sigma_d_m: float, sigma_v_mps: float):
+    def __init__(self, models, belief: Belief, margin: float, sigma_d_m: float, sigma_v_mps: float,
+                 tau_s: float = 0.0):
         self.models = tuple(models)
+        self.tau_s = float(tau_s)
+        self._prev: tuple[float, np.ndarray] | None = None
         self.dt_s = float(self.models[0].dt_s)
         self.belief = belief
         self.map = MapTracker(belief.b, margin)
         self.sigma_d_m = float(sigma_d_m)
         self.sigma_v_mps = float(sigma_v_mps)
-        self._snap: tuple[float, np.ndarray, np.ndarray] | None = None
+        self._snap: tuple[float, np.ndarray, np.ndarray, tuple[float, float]] | None = None
         self.last: UpdateInfo | None = None
 
     def observe(self, t_s: float, ego: np.ndarray, human: np.ndarray) -> UpdateInfo | None:
         """Feed the states at ``t_s``; returns the update's info when one happened."""
+        human = np.array(human, dtype=np.float64)
+        prev, self._prev = self._prev, (t_s, human)
         snap = self._snap
-        if snap is None or t_s < snap[0] - 1e-9:
-            self._snap = (t_s, np.array(ego, dtype=np.float64), np.array(human, dtype=np.float64))
+        if snap is not None and snap[0] - 1e-9 <= t_s < snap[0] + self.dt_s - 1e-6:
             return None
-        age = t_s - snap[0]
-        if age < self.dt_s - 1e-6:
+        # her rates now (lateral from the heading; acceleration from the last control step)
+        accel = 0.0
+        if prev is not None and 1e-6 < t_s - prev[0] < 1.0:
+            accel = (human[SPEED] - prev[1][SPEED]) / (t_s - prev[0])
+        rates = (float(human[SPEED] * math.sin(human[HEADING])), float(accel))
+        self._snap = (t_s, np.array(ego, dtype=np.float64), human, rates)
+        if snap is None or abs(t_s - snap[0] - self.dt_s) > 1e-6:  # first look, or a gap: no evidence
             return None
-        self._snap = (t_s, np.array(ego, dtype=np.float64), np.array(human, dtype=np.float64))
-        if age > self.dt_s + 1e-6:  # a gap: no evidence of exactly one step
-            return None
-        lik = step_likelihood(self.models, snap[1], snap[2], ego, human, self.sigma_d_m, self.sigma_v_mps)
+        lik = step_likelihood(self.models, snap[1], snap[2], ego, human, self.sigma_d_m, self.sigma_v_mps,
+                              self.tau_s, snap[3])
         self.last = self.belief.update(lik)
         self.map.update(self.belief.b)
         return self.last

@@ -5,7 +5,7 @@ Implements, for one table (notation of :mod:`hgtp_sumo.inference.belief`)::
     q_j   = c_H(a_j) + V_H^1(phi(s, a_A, a_j))                  (the table's one-step backup)
     log P_j = beta (q_j - max q) - log sum_i exp(beta (q_i - max q))  (beta = inf: one-hot on the
                                                                    first q within tie_tol of max)
-    z_j^2 = ((d_obs - d_j) / sigma_d)^2 + ((v_obs - v_j) / sigma_v)^2
+    z_j^2 = ((d_obs - d_j) / sigma_d)^2 + ((v_obs - v_j) / sigma_v)^2   (d_j, v_j: see belief.py)
     log L = log sum_{j: P_j > 0} exp(log P_j - z_j^2 / 2) - log(2 pi sigma_d sigma_v)
 
 ``phi`` is the strategic step of :func:`hgtp_sumo.strategic.game.step_state` (action held for dt,
@@ -74,11 +74,13 @@ def _nearest_action(scaled, scale, w, a):
 
 @njit(cache=True)
 def _step_loglik(vh_flat, lo, step, shape, s4, la_scaled, la_scale, ego_w, ego_a, fa, c_f, beta, tie_tol, dt,
-                 alpha, trapezoid, d_pred0, v_pred0, d_obs, v_obs, sig_d, sig_v, out):
+                 alpha, trapezoid, d_pred0, v_pred0, k_act, d_obs, v_obs, sig_d, sig_v, out):
     """``out[0]`` = log L, ``out[1]`` = min_j sqrt(z_j^2) over actions with P_j > 0 (module
     docstring). The AV's action is the row of ``la_scaled * la_scale`` nearest to its realised
     ``(ego_w, ego_a)``. ``d_pred0``/``v_pred0``: the human's lateral position and speed at the
-    start of the step (her action j predicts ``d_pred0 + dt w_j``, ``v_pred0 + dt acc_j``)."""
+    step plus the part of the motion her current rates carry (her action j predicts
+    ``d_pred0 + k_act w_j``, ``v_pred0 + k_act acc_j``; ``k_act = dt`` for an action held from the
+    start)."""
     dim = shape.shape[0]
     nH = fa.shape[0]
     ia = _nearest_action(la_scaled, la_scale, ego_w, ego_a)
@@ -124,8 +126,8 @@ def _step_loglik(vh_flat, lo, step, shape, s4, la_scaled, la_scale, ego_w, ego_a
     zmin = math.inf
     terms = np.empty(nH)
     for j in range(nH):
-        zd = (d_obs - (d_pred0 + dt * fa[j, 0])) / sig_d
-        zv = (v_obs - (v_pred0 + dt * fa[j, 1])) / sig_v
+        zd = (d_obs - (d_pred0 + k_act * fa[j, 0])) / sig_d
+        zv = (v_obs - (v_pred0 + k_act * fa[j, 1])) / sig_v
         z2 = zd * zd + zv * zv
         terms[j] = logp[j] - 0.5 * z2
         if logp[j] > -math.inf:

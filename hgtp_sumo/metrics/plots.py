@@ -76,7 +76,9 @@ def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, 
     time [s] (vehicles told apart by marker shape and edge colour); (2) the frame moving with the
     first human, footprints to scale every ``every_s`` [s]; (3) speed [m/s] and (4) lateral
     position ``d`` [m] over time with lane lines, lane changes (dotted) and our geometric collisions
-    (red crosses). Works with absent vehicles (NaN rows) and single-vehicle logs.
+    (red crosses); (5, when the ego logged one) the adaptive planner's belief over its
+    hypotheses over time, stacked, with the hypothesis it planned with (MAP) marked. Works with
+    absent vehicles (NaN rows) and single-vehicle logs.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.cm import ScalarMappable
@@ -95,11 +97,13 @@ def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, 
     n = len(log.vehicle_ids)
     m = compute(log, SuccessConfig(kind="no_collision"))
     norm = Normalize(vmin=float(t[0]), vmax=float(t[-1]) if t[-1] > t[0] else float(t[0]) + 1.0)
-    fig = Figure(figsize=(12.0, 9.5))
+    belief = [k for k in log.series if k.startswith("belief_") and k != "belief_map"]
+    fig = Figure(figsize=(12.0, 12.5 if belief else 9.5))
     FigureCanvasAgg(fig)
     # Fixed margins instead of the constrained layout engine, which alone costs half the draw.
-    gs = fig.add_gridspec(3, 3, height_ratios=[1.0, 1.2, 1.3], width_ratios=[1.0, 1.0, 0.025],
-                          left=0.06, right=0.94, bottom=0.06, top=0.96, hspace=0.38, wspace=0.16)
+    rows = 4 if belief else 3
+    gs = fig.add_gridspec(rows, 3, height_ratios=[1.0, 1.2, 1.3, 1.1][:rows], width_ratios=[1.0, 1.0, 0.025],
+                          left=0.06, right=0.94, bottom=0.05 if belief else 0.06, top=0.96, hspace=0.38, wspace=0.16)
     ax_road = fig.add_subplot(gs[0, :2])
     ax_rel = fig.add_subplot(gs[1, :2])
     ax_v = fig.add_subplot(gs[2, 0])
@@ -193,7 +197,43 @@ def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, 
     ax_d.set_ylabel("d [m]")
     ax_v.set_title("speed", fontsize=9)
     ax_d.set_title("lateral position (lane lines dashed, lane changes dotted, envelope x)", fontsize=9)
+    if belief:
+        _plot_belief(fig.add_subplot(gs[3, :2]), log, belief, ax_d.get_xlim())
     return _write_atomic(fig, Path(path), dpi=dpi)
+
+
+def _plot_belief(ax, log: EpisodeLog, keys: list[str], xlim) -> None:
+    """The ego's belief over hypotheses over time (stacked; 4D greens/blues, 3D oranges/reds by
+    name) and its MAP hypothesis as black ticks at the top."""
+    from matplotlib import colormaps
+
+    t = np.asarray(log.time_s, dtype=float)
+    B = np.column_stack([np.asarray(log.series[k])[:, 0] for k in keys])
+    ok = np.all(np.isfinite(B), axis=1)
+    names = [k[len("belief_"):] for k in keys]
+    four = [n for n in names if n.startswith("4d")]
+    cols = []
+    blues, reds, greys = colormaps["Blues"], colormaps["Oranges"], colormaps["Greys"]
+    for n in names:
+        fam = four if n.startswith("4d") else [m for m in names if m.startswith("3d")]
+        cm = blues if n.startswith("4d") else reds if n.startswith("3d") else greys
+        i = fam.index(n) if n in fam else 0
+        cols.append(cm(0.35 + 0.6 * i / max(len(fam) - 1, 1)))
+    ax.stackplot(t[ok], B[ok].T, labels=names, colors=cols, alpha=0.9)
+    if "belief_map" in log.series:
+        mp = np.asarray(log.series["belief_map"])[:, 0]
+        for k in np.flatnonzero(ok):
+            if k == 0 or mp[k] != mp[k - 1]:
+                ax.annotate(names[int(mp[k])], (t[k], 1.0), xytext=(2, -2), textcoords="offset points", fontsize=7,
+                            ha="left", va="top", color="w")
+                ax.axvline(t[k], color="k", lw=0.6, ls="--", alpha=0.6)
+    ax.set_xlim(xlim)
+    ax.set_ylim(0.0, 1.0)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("belief")
+    ax.set_title("belief over human-model hypotheses (4D: she may move; 3D: she keeps her lane); dashed: MAP changes", fontsize=9)
+    ax.legend(fontsize=7, ncols=min(len(names), 8), loc="lower left", framealpha=0.8)
+
 
 
 def animate_run(

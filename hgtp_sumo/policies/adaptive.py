@@ -67,7 +67,7 @@ class AdaptivePlannerPolicy(PlannerPolicy):
         super().reset(road, dt_s, seed)
         # compile (or load) the likelihood kernel now, outside any replan deadline
         x = np.array([0.0, float(road.lane_centers_m[-1]), 0.0, 30.0])
-        step_likelihood(self.models, x, x + [20.0, 0, 0, 0], x + [15.0, 0, 0, 0], x + [35.0, 0, 0, 0], 0.25, 0.5)
+        step_likelihood(self.models, x, x + [20.0, 0, 0, 0], x + [15.0, 0, 0, 0], x + [35.0, 0, 0, 0], 0.15, 0.5, 0.3)
         self.trackers = {}
         self._apply(np.asarray(self.adaptive.prior, dtype=np.float64) / sum(self.adaptive.prior), None)
 
@@ -77,7 +77,7 @@ class AdaptivePlannerPolicy(PlannerPolicy):
         if tr is None:
             a = self.adaptive
             tr = HumanTracker(self.models, Belief(a.prior, a.epsilon, a.floor, a.outlier_sigma), a.map_margin,
-                              a.noise.lateral_m, a.noise.speed_mps)
+                              a.noise.lateral_m, a.noise.speed_mps, a.noise.tracking_time_constant_s)
             self.trackers[human_id] = tr
         return tr
 
