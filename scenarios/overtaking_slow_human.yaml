@@ -20,4 +20,5 @@ humans:
     start: {s_m: 200.0, lane: 1, speed_mps: 24.0}
     driver: {type: scripted, speed_mps: 24.0}
 success:
-  kind: ahead_in_lane   # ego ends ahead of the human, in her (final) lane, without collision
+  kind: ahead_in_lane   # the description: ego ends ahead of the human in the left lane (lane 1,
+  lane: 1               # whichever lane she ends in), without collision

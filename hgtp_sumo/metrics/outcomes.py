@@ -198,14 +198,16 @@ def classify(metrics: Mapping[str, Any], track: Track) -> Outcome:
 
     if collision:
         kind = "collision"
+    elif final_rel > 0.0 and final_lane == hum_lane0 and hum_lane_final != hum_lane0:
+        # She moved over and the ego took her lane ahead of her. The scenarios' success predicate
+        # counts this (it names the left lane, not her final lane); the outcome still says so.
+        kind = "displaced_human"
     elif success and scenario_kind == "merge":
         kind = "merged_ahead"
     elif success and lc:
         kind = "overtook_merged_back"
     elif success:
         kind = "ahead_in_lane"
-    elif final_rel > 0.0 and final_lane == hum_lane0 and hum_lane_final != hum_lane0:
-        kind = "displaced_human"
     elif final_rel > 0.0 and final_lane != hum_lane_final:
         kind = "passed_not_merged"
     elif final_rel <= 0.0:

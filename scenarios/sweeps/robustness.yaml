@@ -3,6 +3,7 @@
 # and both start speeds within +-2 m/s of the paper's, 20 seeds each, against the paper's simulated
 # human and against SUMO's own IDM driver (desired speed 34 m/s: SUMO refuses a departure above a
 # vehicle's top speed, and her start is up to 34 m/s). hgtp-sumo batch scenarios/sweeps/robustness.yaml
+# (320 runs: 4 planners x 2 humans x 2 scenarios x 20 seeds).
 name: robustness
 scenarios: [../hard_merge.yaml, ../overtaking.yaml]
 grid:
@@ -10,6 +11,7 @@ grid:
     - {type: tactical}
     - {type: hierarchical_3d}
     - {type: hierarchical_4d}
+    - {type: hierarchical_adaptive}
   humans.0.driver:
     - {type: optimizer}
     - {type: sumo, car_following_model: IDM, desired_speed_mps: 34.0, lane_changing: false}
