@@ -17,6 +17,9 @@ the authors' starts are never changed):
     influence   hard_merge × hierarchical_3d/4d with ``tactical.solver.influence: true``
                 (the "off" rows are the matrix runs: the paper preset has it off)
     beta        overtaking × hierarchical_4d × beta in BETAS_QUICK / BETAS_FULL
+    adaptive    the five scenarios × hierarchical_adaptive (issue 12, not in the paper: no
+                expectation, rows marked —) against the optimizer human (the scripted one in
+                overtaking_slow_human)
 
 Where our outcome disagrees with the paper the report says so, with the note in :data:`NOTES`.
 
@@ -161,6 +164,10 @@ def cases(quick: bool = False) -> tuple[Case, ...]:
         out.append(Case("diagnostic", scen, ego, "scripted" if scen == "overtaking_slow_human" else "optimizer", what,
                         overrides=(f"ego.driver={{type: {ego}, tactical: {tac}}}",)
                         + (() if scen == "overtaking_slow_human" else ("humans.0.driver={type: optimizer}",))))
+    for scen in MATRIX_SCENARIOS + ("overtaking_slow_human",):
+        human = "scripted" if scen == "overtaking_slow_human" else "optimizer"
+        out.append(Case("adaptive", scen, "hierarchical_adaptive", human, overrides=(
+            "ego.driver={type: hierarchical_adaptive}",) + (() if human == "scripted" else ("humans.0.driver={type: optimizer}",))))
     for beta in (BETAS_QUICK if quick else BETAS_FULL):
         out.append(Case("beta", "overtaking", "hierarchical_4d", "optimizer", f"beta={beta:g}", beta=beta, overrides=(
             f"ego.driver={{type: hierarchical_4d, strategic: {{preset: paper_4d, beta: {beta!r}}}}}",
@@ -393,7 +400,7 @@ def reproduce(out_dir: Path | str, *, quick: bool = False, workers: int = 2, pro
     fig_dir = out / "figures"
     snapshots: dict[str, Path] = {}
     for r in ordered:
-        if r.outcome is None or not r.case.ego.startswith("hierarchical"):
+        if r.outcome is None or r.case.ego not in ("hierarchical_3d", "hierarchical_4d"):
             continue
         if r.case.study == "beta" and r.case.beta not in (0.1, 0.3, 1.0):
             continue
@@ -551,6 +558,9 @@ def render_report(results: tuple[CaseResult, ...], snapshots: dict[str, Path], g
         ("slow_human", None, "Constant 24 m/s human (`overtaking_slow_human`)"),
         ("influence", None, "Influence term on / off (hard merge); *off* = the paper preset, the same runs as above"),
         ("beta", None, "Beta sweep (`hierarchical_4d`, overtaking)"),
+        ("adaptive", None, "The adaptive planner (`hierarchical_adaptive`, issue 12; not in the paper): a belief "
+         "over {4D, 3D} x beta {0.1, 0.3, 1, 3}, updated from her motion; see each run's `metrics.json` "
+         "(`belief_final`, `belief_map_changes`) and the belief panel of its `trajectory.png`"),
         ("diagnostic", None, "Diagnostics: one planner setting changed (human column says which); checked "
          "against the paper's statement for the unmodified planner"),
     ]

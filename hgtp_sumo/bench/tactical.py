@@ -21,9 +21,14 @@ The safety envelope's own cost, outside any episode (:mod:`hgtp_sumo.safety.enve
 common case), ``safety_intervene_us`` one where it replaces the command (abort + braking),
 best of 5 repeats of 2000 calls.
 
+``hierarchical_adaptive`` plans with the default 8 hypotheses ({4D, 3D} x beta {0.1, 0.3, 1,
+3}); its replan time includes the belief update (once per 0.5 s, so about every fifth replan).
+``hypotheses_build_s``: wall time to solve those 8 tables from an empty cache (a temporary
+folder), as :func:`hgtp_sumo.strategic.cache.get_or_build_many` does before an episode or batch.
+
 Targets (2 cores): hierarchical p95 <= 10 ms (stretch 1 ms), tactical_long p95 <= 100 ms, a
 hierarchical episode >= 10x faster than real time; ``safety_check_us`` <= 50 us with 8 cars and the
-decision p95 with the envelope within 10 % of without.
+decision p95 with the envelope within 10 % of without; hierarchical_adaptive p95 <= 2 ms.
 
 The same episode of ``hierarchical_3d`` on the S-bend net (``curved2``, a five-edge route with
 radius-300 m arcs; lanes at each car's ``s``, Frenet dynamics with the route's curvature; envelope
@@ -41,7 +46,7 @@ import numpy as np
 from . import Figure
 
 _NET = Path(__file__).resolve().parents[2] / "sumo_nets" / "highway2.net.xml"
-PLANNERS = ("tactical", "tactical_long", "hierarchical_3d", "hierarchical_4d")
+PLANNERS = ("tactical", "tactical_long", "hierarchical_3d", "hierarchical_4d", "hierarchical_adaptive")
 
 
 _CURVED = {"net": str(_NET.with_name("curved2.net.xml")), "route": ["s0", "c1", "c2", "c3", "s4"]}
@@ -126,6 +131,20 @@ def _safety_check_us(intervene: bool) -> float:
     return 1e6 * best
 
 
+def hypotheses_build_s() -> float:
+    """Seconds to solve the default hypothesis tables into an empty (temporary) cache."""
+    import tempfile
+
+    from ..config.drivers import AdaptiveConfig
+    from ..strategic.cache import get_or_build_many
+
+    configs = [h.strategic for h in AdaptiveConfig().hypotheses]
+    with tempfile.TemporaryDirectory(prefix="hgtp-bench-tables-") as tmp:
+        t0 = time.perf_counter()
+        get_or_build_many(configs, Path(tmp))
+        return time.perf_counter() - t0
+
+
 def run(args) -> list[Figure]:
     """Measure and return the figures (see the module docstring)."""
     repeats = int(getattr(args, "repeats", None) or 3)
@@ -171,4 +190,5 @@ def run(args) -> list[Figure]:
         Figure("curved_hierarchical_3d_fallbacks", float(log.fallback[:, 0].sum()), "replans"),
         Figure("curved_vs_straight_p95_ratio", p95 / straight, "x"),
     ]
+    figures.append(Figure("hypotheses_build_s", hypotheses_build_s(), "s"))
     return figures
