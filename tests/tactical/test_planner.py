@@ -151,3 +151,16 @@ def test_solver_options_plan_without_fallback(road, over):
     # a second replan warm-starts from the first and also succeeds
     r2 = pl.plan(r.leader_states[1], r.follower_states[1])
     assert not r2.fallback, r2.reason
+
+
+def test_solver_memory_setting_is_read(road):
+    """``solver.memory`` reaches the L-BFGS (it used to be a setting nothing read)."""
+    x = np.array([100.0, 0.2, 0.01, 30.0])
+    y = np.array([112.0, 3.5, -0.01, 28.0])
+    iters = {}
+    for mem in (1, 8):
+        cfg = TacticalConfig.preset("paper", solver={"memory": mem, "max_iter": 60, "ibr_rounds": 5})
+        r = TacticalPlanner(cfg, road, smooth_table(3)).plan(x, y)
+        assert not r.fallback
+        iters[mem] = (r.iterations, r.n_evals, r.objective)
+    assert iters[1] != iters[8]
