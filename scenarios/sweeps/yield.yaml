@@ -2,7 +2,7 @@
 # samples her actions from the paper's 4D game (she may move over when the AV closes in); the
 # hierarchical_4d planner expects exactly that human, the adaptive planner has to infer it.
 # Whether she yielded is read from each run's metrics.json (her lane changes).
-# hgtp-sumo batch scenarios/sweeps/yield.yaml   (80 runs)
+# hgtp-sumo batch scenarios/sweeps/yield.yaml   (40 runs)
 name: yield
 scenarios: [../hard_merge.yaml, ../overtaking.yaml]
 grid:
@@ -11,7 +11,7 @@ grid:
     - {type: hierarchical_adaptive}
   humans.0.driver:
     - {type: boltzmann, strategic: {preset: paper_4d}}
-seeds: {start: 0, count: 20}
+seeds: {start: 0, count: 10}
 perturb:
   ego.start.s_m: {uniform: [-3.0, 3.0]}
   ego.start.speed_mps: {uniform: [-2.0, 2.0]}
