@@ -88,6 +88,15 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
     if args.workers < 1:
         raise UserError("--workers must be >= 1")
+    if args.authors_runs:
+        from .reproduce_authors import reproduce_authors
+
+        out = Path(args.out) if args.out else Path("out") / "reproduce-authors"
+        res = reproduce_authors(out, workers=args.workers, resume=args.resume)
+        ok, n = res.agreement
+        print(f"report: {res.report}")
+        print(f"wall: {res.wall_s:.1f} s; outcome class agrees with the authors' log in {ok} of {n} runs")
+        return 0 if all(c.status == "ok" for c in res.comparisons) else 1
     out = Path(args.out) if args.out else Path("out") / ("reproduce-quick" if args.quick else "reproduce")
     result = reproduce(out, quick=args.quick, workers=args.workers, resume=args.resume)
     print(f"report: {result.report}")
@@ -208,6 +217,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="output folder (default: out/reproduce or out/reproduce-quick)")
     p.add_argument("--workers", type=int, default=2, help="parallel runs (default: 2)")
     p.add_argument("--resume", action="store_true", help="keep finished runs in --out, run the rest, rewrite the report")
+    p.add_argument("--authors-runs", action="store_true",
+                   help="instead: the authors' 112 logged runs one by one, with their settings (default --out "
+                        "out/reproduce-authors)")
     p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("bench", help="benchmarks; print 'name: value unit' lines")

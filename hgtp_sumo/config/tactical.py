@@ -31,8 +31,13 @@ from pydantic import Field, field_validator, model_validator
 
 from .base import PresetConfig, Seq, Strict
 
-#: Names of the plan initialisations (see ``hgtp_sumo.tactical.inits``).
-InitName = Literal["shifted", "straight", "left", "right", "keep_speed", "keep_speed_left", "keep_speed_right"]
+#: Names of the plan initialisations (see ``hgtp_sumo.tactical.inits``); the last six are the
+#: authors' ``INIT_PLAN_SCHEME`` options (``lsr`` and ``maintain_speed_lsr`` stand for three plans).
+InitName = Literal["shifted", "straight", "left", "right", "keep_speed", "keep_speed_left", "keep_speed_right",
+                   "prev_opt", "previous", "maintain_speed_prev_steer", "max_speed_prev_steer",
+                   "lsr", "maintain_speed_lsr"]
+#: Names that stand for several plans (``hgtp_sumo.tactical.inits.SCHEMES``; a leaf module keeps its own copy).
+_MULTI_PLAN = ("lsr", "maintain_speed_lsr")
 
 
 def _authors_to_si() -> dict[str, float]:
@@ -126,10 +131,14 @@ class SolverConfig(Strict):
     #: ... or the projected gradient (numba: in controls scaled by their bounds) below this.
     gtol: float = Field(default=1e-5, gt=0.0)
     inner_max_iter: int = Field(default=20, ge=1, le=10_000)
-    #: Initialisations of the AV's plan, each solved, the best objective kept.
+    #: Initialisations of the AV's plan, each solved, the best objective kept (``lsr`` and
+    #: ``maintain_speed_lsr`` expand to three plans each).
     inits: Seq[InitName] = ("shifted",)
-    #: Initialisation of the predicted human plan.
+    #: Initialisation of the predicted human plan (one plan).
     follower_init: InitName = "shifted"
+    #: Initialisations of the ``optimizer`` human's own best response (``TacticalPlanner.respond``),
+    #: each solved, the best kept (the authors' ``SimpleOptimizerCar``: ``previous``).
+    respond_inits: Seq[InitName] = ("shifted",)
     #: Add the influence term (gradient through the human's best response, Sadigh 2016).
     influence: bool = False
     #: Step of the central differences of analytic gradients that form the human's Hessians.
@@ -137,13 +146,20 @@ class SolverConfig(Strict):
     #: Wall-time budget of one replan; overrun -> the safe fallback.
     deadline_s: float = Field(default=0.1, gt=0.0, le=60.0)
 
-    @field_validator("inits")
+    @field_validator("inits", "respond_inits")
     @classmethod
     def _inits(cls, v: tuple[str, ...]) -> tuple[str, ...]:
         if not 1 <= len(v) <= 8:
             raise ValueError("expected 1 to 8 initialisation names")
         if len(set(v)) != len(v):
             raise ValueError("names must be distinct")
+        return v
+
+    @field_validator("follower_init")
+    @classmethod
+    def _one_plan(cls, v: str) -> str:
+        if v in _MULTI_PLAN:
+            raise ValueError(f"{v!r} stands for several plans; the predicted human plan has one initialisation")
         return v
 
 

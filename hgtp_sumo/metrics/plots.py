@@ -380,3 +380,38 @@ def plot_xy(log: EpisodeLog, road, path: Path) -> Path:
         return _write_atomic(fig, Path(path), dpi=110, bbox_inches="tight")
     finally:
         plt.close(fig)
+
+
+def plot_overlay(theirs: EpisodeLog, ours: EpisodeLog, path: str | Path, *, title: str = "", dpi: int = 90) -> Path:
+    """Two episodes of the same two cars over each other (``theirs`` dashed, ``ours`` solid; ego
+    red, human blue): lateral position over time, the gap ``s_ego - s_human`` over time and speed
+    over time. Both logs: ego at index 0, the human at index 1."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(11, 6.5))
+    FigureCanvasAgg(fig)
+    ax_d, ax_x, ax_v = fig.subplots(3, 1, sharex=True)
+    for log, ls, who in ((theirs, "--", "authors"), (ours, "-", "ours")):
+        t = np.asarray(log.time_s, dtype=float)
+        x = np.asarray(log.states, dtype=float)
+        for i in range(min(2, x.shape[1])):
+            col, _ = _vehicle_style(i)
+            name = "ego" if i == 0 else "human"
+            ax_d.plot(t, x[:, i, D], ls, color=col, lw=1.4, label=f"{name} ({who})")
+            ax_v.plot(t, x[:, i, SPEED], ls, color=col, lw=1.2)
+        ax_x.plot(t, x[:, 0, S] - x[:, 1, S], ls, color="k", lw=1.4, label=who)
+    c = np.asarray(theirs.lane_centers_m, dtype=float)
+    for y in c:
+        ax_d.axhline(y, color="0.7", lw=0.8, ls=":")
+    ax_x.axhline(0.0, color="0.7", lw=0.8, ls=":")
+    ax_d.set_ylabel("d [m]")
+    ax_x.set_ylabel("s_ego - s_human [m]")
+    ax_v.set_ylabel("speed [m/s]")
+    ax_v.set_xlabel("time [s]")
+    ax_d.legend(fontsize=7, ncol=4, loc="best")
+    ax_x.legend(fontsize=7, loc="best")
+    if title:
+        ax_d.set_title(title, fontsize=9)
+    fig.tight_layout()
+    return _write_atomic(fig, Path(path), dpi=dpi)

@@ -25,7 +25,7 @@ from ..dynamics import lift_state, rollout
 from ..road import Road
 from ..types import ReplanInfo
 from .fallback import fallback_plan
-from .inits import initial_plan
+from .inits import expand_inits, initial_plan
 from .problem import FOLLOWER, LEADER, TacticalProblem, TerminalValue
 from .terms import lanes_for_car
 from .solve import DeadlineExceeded, GameSolution, best_response, iterated_best_response, nested_best_response
@@ -170,7 +170,7 @@ class TacticalPlanner:
             try:
                 poisoned = self._take_fault(deadline)
                 UF0 = initial_plan(sc.follower_init, self.model, self.M, xF, self._prev_F, shift)
-                for name in sc.inits:
+                for name in expand_inits(sc.inits):
                     UL0 = initial_plan(name, self.model, self.M, xL, self._prev_L, shift)
                     sol = self._solve_game(xL, xF, UL0, UF0, deadline, poisoned)
                     it += sol.iterations
@@ -225,17 +225,22 @@ class TacticalPlanner:
         reason = ""
         it = ne = 0
         br = None
+        br_name = ""
         if not (np.all(np.isfinite(xL)) and np.all(np.isfinite(UL))):
             reason = "non-finite state or plan of the other car"
         else:
             try:
-                U0 = initial_plan("shifted", self.model, self.M, xF, self._prev_F, shift)
                 if self._take_fault(deadline):
                     raise ArithmeticError("injected NaN")
-                br = best_response(self.problem, FOLLOWER, xL, xF, U0, UL, max_iter=sc.max_iter, ftol=sc.ftol,
-                                   gtol=sc.gtol, deadline=deadline, backend=sc.backend, memory=sc.memory)
-                it, ne = br.iterations, br.n_evals
-                if not (math.isfinite(br.value) and np.all(np.isfinite(br.controls))):
+                for name in expand_inits(sc.respond_inits):
+                    U0 = initial_plan(name, self.model, self.M, xF, self._prev_F, shift)
+                    sol = best_response(self.problem, FOLLOWER, xL, xF, U0, UL, max_iter=sc.max_iter, ftol=sc.ftol,
+                                        gtol=sc.gtol, deadline=deadline, backend=sc.backend, memory=sc.memory)
+                    it, ne = it + sol.iterations, ne + sol.n_evals
+                    if (math.isfinite(sol.value) and np.all(np.isfinite(sol.controls))
+                            and (br is None or sol.value > br.value)):
+                        br, br_name = sol, name
+                if br is None:
                     reason = "non-finite objective or plan"
             except DeadlineExceeded:
                 reason = f"deadline of {1e3 * sc.deadline_s:.1f} ms passed during the solve"
@@ -246,7 +251,7 @@ class TacticalPlanner:
             return self._fallback(FOLLOWER, xF, xL, reason, t0, it, ne, other_controls=UL)
         assert br is not None
         self._prev_F = br.controls
-        return self._result(FOLLOWER, xL, xF, UL, br.controls, it, 1, br.converged, t0, init="shifted", n_evals=ne)
+        return self._result(FOLLOWER, xL, xF, UL, br.controls, it, 1, br.converged, t0, init=br_name, n_evals=ne)
 
     # ---------------------------------------------------------------------------- helpers
     def _lanes_here(self, xL: np.ndarray, xF: np.ndarray) -> None:

@@ -1,0 +1,203 @@
+"""The authors' own 112 logged case-study runs (``shermanluo/personalDriving``), as data.
+
+``tests/data/authors_runs/runs.json`` is written by ``tests/data/authors_runs/extract.py`` from a
+checkout of the authors' repository (the only place their pickles and vis units are read); this
+module reads it (:func:`load_authors_runs`), turns each run's settings into the ``--set``
+overrides of one of our scenario files (:func:`overrides_for`) and its logged trajectories into
+an :class:`~hgtp_sumo.types.EpisodeLog` (:func:`episode_log`), so that our metrics and outcome
+classifier measure their runs exactly as they measure ours. Pure functions and file reading;
+no SUMO.
+
+Settings mapping (ours <- theirs). Planner: ``HierarchicalCar`` with ``STRAT_DIM`` 3 / 4 ->
+``hierarchical_3d`` / ``hierarchical_4d`` (presets ``paper_3d``/``paper_4d``, their beta);
+``NestedCar`` -> ``tactical`` (M = 5) or ``tactical_long`` (M > 5), with their ``HORIZON``.
+Both solve the game in the nested form (``solver.method: nested``: their ``NestedMaximizer``),
+without the second-order (influence) term (``USE_SECOND_ORDER = False`` in every run), and their
+``OPT_TIMEOUT = inf`` becomes a 10 s replan deadline (never reached; ours falls back past it).
+Initialisations: the ego's ``INIT_PLAN_SCHEME`` -> ``solver.inits: [<scheme>]``, the human's
+(the ego's model of her) -> ``solver.follower_init``; the ``optimizer`` human (their
+``SimpleOptimizerCar``) starts her own solve from her previous plan (``respond_inits:
+[previous]``) over the same horizon. Human: ``SimpleOptimizerCar`` -> ``optimizer``,
+``FollowerCar`` -> ``follower``. Duration: their number of steps. Reward weights, goal speeds
+and control bounds are those of the ``paper`` preset already (checked by the tests against the
+extract); ``w_bounded_control`` (a soft penalty near the control bounds) has no counterpart --
+our bounds are hard box constraints. :data:`NOT_EXPRESSIBLE` lists what we cannot set.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+DATA_PATH = Path(__file__).resolve().parents[1] / "tests" / "data" / "authors_runs" / "runs.json"
+SCENARIO_DIR = Path(__file__).resolve().parents[1] / "scenarios"
+#: Their ``OPT_TIMEOUT = inf``: a replan deadline long enough never to be reached here.
+DEADLINE_S = 10.0
+
+#: Settings of the authors' runs that our planners cannot express (printed in the report).
+NOT_EXPRESSIBLE: tuple[str, ...] = (
+    "their nested maximiser returns the optimum of the *last* initialisation it tried (lsr: full left), "
+    "not the best one (`NestedMaximizer.maximize` returns the loop variable `opt_r`), while its prediction of "
+    "the human is her response to the best one; ours executes the best",
+    "`w_bounded_control = -50` (a soft penalty that grows near the control bounds); ours has hard box bounds "
+    "only",
+    "their model of the human inside the ego's game uses other bounds (`HIERARCHICAL_HUMAN_CONTROL_BOUNDS`: "
+    "steering +-0.104 rad, acceleration +-2.5 m/s^2) than the cars themselves (+-0.0867 rad, -5..+2.5 m/s^2); "
+    "ours uses one set of bounds for both",
+    "their value tables are interpolated by Theano on their own grids; ours are re-solved by our DP "
+    "(Spearman 0.999 / 0.99999 against theirs, `strategic/VALIDATION.md`)",
+    "their cars move in their own Euler integrator; ours are placed in SUMO each step (same bicycle model and "
+    "0.1 s step)",
+)
+
+
+@dataclass(frozen=True)
+class CarLog:
+    """One car's logged trajectory in SI and our road frame: arrays (T,)."""
+
+    s_m: np.ndarray
+    d_m: np.ndarray
+    heading_rad: np.ndarray
+    speed_mps: np.ndarray
+    steer_rad: np.ndarray
+    accel_mps2: np.ndarray
+
+    def states(self) -> np.ndarray:
+        """(T, 4) ``[s, d, heading, speed]``."""
+        return np.stack([self.s_m, self.d_m, self.heading_rad, self.speed_mps], axis=1)
+
+
+@dataclass(frozen=True)
+class AuthorsRun:
+    """One of the authors' runs: settings in our vocabulary and both cars' logs.
+
+    ``id`` = ``<study>/<folder>``; ``planner`` one of our ego driver types; ``horizon_steps`` their
+    ``HORIZON``; ``ego_init`` / ``human_init`` their ``INIT_PLAN_SCHEME`` of the robot and of the
+    robot's model of the human; ``human`` our human driver type; ``duration_s`` = (steps - 1) dt;
+    ``rewards`` per car (``ego``, ``ego_model_of_human``, ``human``) in ``CarRewardConfig`` names;
+    ``control_bounds`` per car; ``notes``: where the folder name and the logged config disagree.
+    """
+
+    id: str
+    study: str
+    scenario: str
+    planner: str
+    horizon_steps: int
+    ego_init: str
+    human_init: str
+    human: str
+    beta: float
+    strategic_dim: int | None
+    strategic_scale: float | None
+    second_order: bool
+    opt_timeout_s: float | None
+    dt_s: float
+    steps: int
+    duration_s: float
+    control_bounds: dict[str, dict[str, float]]
+    rewards: dict[str, dict[str, Any]]
+    notes: tuple[str, ...]
+    time_s: np.ndarray
+    ego: CarLog
+    human_log: CarLog
+
+    @property
+    def config_name(self) -> str:
+        """The planner configuration, e.g. ``hierarchical_4d/max_speed_prev_steer`` (M shown when
+        not the type's usual 5 / 20)."""
+        usual = 20 if self.planner == "tactical_long" else 5
+        m = "" if self.horizon_steps == usual else f" (M = {self.horizon_steps})"
+        return f"{self.planner}{m}/{self.ego_init}"
+
+    @property
+    def short_id(self) -> str:
+        """``<scenario>/<config>/<human>``, unique over the 112 runs."""
+        return f"{self.scenario}/{self.config_name}/{self.human}"
+
+
+def _car(d: dict) -> CarLog:
+    return CarLog(*(np.asarray(d[k], dtype=np.float64) for k in
+                    ("s_m", "d_m", "heading_rad", "speed_mps", "steer_rad", "accel_mps2")))
+
+
+def load_authors_runs(path: str | Path = DATA_PATH) -> tuple[AuthorsRun, ...]:
+    """Every run of the extract at ``path`` (default: the committed one), in file order."""
+    doc = json.loads(Path(path).read_text())
+    out = []
+    for r in doc["runs"]:
+        out.append(AuthorsRun(
+            id=r["id"], study=r["study"], scenario=r["scenario"], planner=r["planner"],
+            horizon_steps=int(r["horizon_steps"]), ego_init=r["ego_init"], human_init=r["human_init"],
+            human=r["human"], beta=float(r["beta"]), strategic_dim=r["strategic_dim"],
+            strategic_scale=r["strategic_scale"], second_order=bool(r["second_order"]),
+            opt_timeout_s=r["opt_timeout_s"], dt_s=float(r["dt_s"]), steps=int(r["steps"]),
+            duration_s=float(r["duration_s"]), control_bounds=r["control_bounds"], rewards=r["rewards"],
+            notes=tuple(r["notes"]), time_s=np.asarray(r["time_s"], dtype=np.float64),
+            ego=_car(r["trajectories"]["ego"]), human_log=_car(r["trajectories"]["human"])))
+    return tuple(out)
+
+
+def scenario_file(run: AuthorsRun) -> Path:
+    """Our scenario file with the same start (``scenarios/<scenario>.yaml``)."""
+    return SCENARIO_DIR / f"{run.scenario}.yaml"
+
+
+def overrides_for(run: AuthorsRun, extra: tuple[str, ...] = ()) -> tuple[str, ...]:
+    """``--set`` overrides that configure :func:`scenario_file` as the authors' run was (module
+    docstring); ``extra`` are appended (e.g. ``safety.enabled=false``)."""
+    preset = "paper_long" if run.planner == "tactical_long" else "paper"
+    solver = (f"{{method: nested, inits: [{run.ego_init}], follower_init: {run.human_init}, "
+              f"influence: {'true' if run.second_order else 'false'}, deadline_s: {DEADLINE_S}}}")
+    tac = f"{{preset: {preset}, horizon_steps: {run.horizon_steps}, solver: {solver}}}"
+    if run.planner.startswith("hierarchical"):
+        strat = f", strategic: {{preset: paper_{run.planner[-2:]}, beta: {run.beta!r}}}"
+    else:
+        strat = ""
+    ego = f"ego.driver={{type: {run.planner}, tactical: {tac}{strat}}}"
+    if run.human == "optimizer":
+        human = (f"humans.0.driver={{type: optimizer, tactical: {{preset: paper, horizon_steps: {run.horizon_steps}, "
+                 f"solver: {{respond_inits: [previous], deadline_s: {DEADLINE_S}}}}}}}")
+    else:
+        human = "humans.0.driver={type: follower}"
+    return (ego, human, f"simulation.duration_s={run.duration_s!r}") + tuple(extra)
+
+
+def episode_log(run: AuthorsRun, *, lengths_m=(4.5, 4.5), widths_m=(1.8, 1.8),
+                lane_centers_m=(0.0, 3.7), lane_widths_m=(3.7, 3.7)):
+    """The authors' run as an :class:`~hgtp_sumo.types.EpisodeLog` (ego ``ego``, human ``human``;
+    car sizes and lanes given, defaults those of our scenarios and net), for our metrics."""
+    from .types import EpisodeLog
+
+    T = run.time_s.size
+    states = np.stack([run.ego.states(), run.human_log.states()], axis=1)
+    return EpisodeLog(
+        scenario_name=f"authors:{run.id}", config_hash="authors", seed=0, dt_s=run.dt_s, ego_id="ego",
+        vehicle_ids=("ego", "human"), lengths_m=np.asarray(lengths_m, dtype=float),
+        widths_m=np.asarray(widths_m, dtype=float), lane_centers_m=tuple(lane_centers_m),
+        lane_widths_m=tuple(lane_widths_m), time_s=run.time_s.copy(), states=states,
+        present=np.ones((T, 2), dtype=bool),
+        accel_mps2=np.stack([run.ego.accel_mps2, run.human_log.accel_mps2], axis=1),
+        steer_rad=np.stack([run.ego.steer_rad, run.human_log.steer_rad], axis=1),
+        replan_ms=np.full((T, 2), math.nan), fallback=np.zeros((T, 2), dtype=bool))
+
+
+def rms_position_difference(t_a: np.ndarray, a: np.ndarray, t_b: np.ndarray, b: np.ndarray,
+                            dt_s: float = 0.1) -> float:
+    """RMS over the common steps of ``sqrt((s_a - s_b)^2 + (d_a - d_b)^2)`` [m]; ``a``, ``b`` are
+    (T, >=2) ``[s, d, ...]`` at times ``t_a``, ``t_b`` [s] (matched on the ``dt_s`` grid). NaN when
+    no step is common."""
+    ia = {int(round(t / dt_s)): i for i, t in enumerate(np.asarray(t_a))}
+    pairs = [(ia[k], j) for j, k in enumerate(int(round(t / dt_s)) for t in np.asarray(t_b)) if k in ia]
+    if not pairs:
+        return math.nan
+    i, j = map(np.asarray, zip(*pairs))
+    diff = np.asarray(a)[i, :2] - np.asarray(b)[j, :2]
+    ok = np.all(np.isfinite(diff), axis=1)
+    if not ok.any():
+        return math.nan
+    return float(np.sqrt(np.mean(np.sum(diff[ok] ** 2, axis=1))))

@@ -1,0 +1,335 @@
+"""Reproduce the authors' own 112 logged runs, one by one (``hgtp-sumo reproduce --authors-runs``).
+
+For every run of :mod:`hgtp_sumo.authors_runs` (their settings, their start): one run of our
+system through the batch runner (:func:`hgtp_sumo.batch.run_batch`: one process per run, value
+tables and numba warmed once, ``resume``), with the safety envelope off (raw planners, as theirs);
+then both their log and ours are measured by the same metrics and the same outcome classifier
+(:mod:`hgtp_sumo.metrics.outcomes`) and compared: outcome class (✔/✘), ego lane-change times,
+final gap, and the RMS difference of each car's ``(s, d)`` over the common 0.1 s steps. The
+report (``report.md``) has one row per run with an overlay plot of both trajectories, a summary
+per planner configuration (agreement, median RMS) and the paper's outcome statements re-derived
+on the authors' runs that bear on them (:func:`paper_rows`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import statistics
+import subprocess
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable
+
+from .authors_runs import NOT_EXPRESSIBLE, AuthorsRun, episode_log, load_authors_runs, overrides_for, \
+    rms_position_difference, scenario_file
+from .metrics.outcomes import LABELS, PAPER, Outcome, check, classify, describe, track_from_log
+
+#: Overrides added to every run: the raw planners are compared, so no safety envelope.
+EXTRA_OVERRIDES: tuple[str, ...] = ("outputs.plot=false", "outputs.fcd=false")
+
+#: The CI subset: one run per scenario, hierarchical 3D, against the authors' FollowerCar / their
+#: simulated human.
+CI_SUBSET: tuple[str, ...] = (
+    "follower_studies/3d_strat_val_prev_opt_no_hessian_easy_merging_vs_follower_car",
+    "all_case_studies/3d_strat_val_prev_opt_no_hessian_hard_merging_vs_simple_optimizer_car",
+    "all_case_studies/3d_strat_val_prev_opt_no_hessian_overtaking_vs_simple_optimizer_car",
+    "follower_studies/3d_strat_val_prev_opt_no_hessian_far_overtaking_vs_follower_car",
+)
+
+
+@dataclass(frozen=True)
+class RunComparison:
+    """One authors' run against ours: ``theirs`` / ``ours`` outcomes (``ours`` None when our run
+    did not finish), ``agrees`` (same outcome kind), RMS position differences [m] of the ego and
+    the human, the overlay plot (None when not drawn) and the run folder."""
+
+    run: AuthorsRun
+    run_name: str
+    run_dir: Path
+    status: str
+    reason: str
+    theirs: Outcome
+    ours: Outcome | None
+    rms_ego_m: float
+    rms_human_m: float
+    plot: Path | None
+    fallbacks: int
+
+    @property
+    def agrees(self) -> bool:
+        return self.ours is not None and self.ours.kind == self.theirs.kind
+
+
+@dataclass(frozen=True)
+class AuthorsResult:
+    out_dir: Path
+    report: Path
+    comparisons: tuple[RunComparison, ...]
+    wall_s: float
+    batch_wall_s: float
+    kept: int
+
+    @property
+    def agreement(self) -> tuple[int, int]:
+        return sum(c.agrees for c in self.comparisons), len(self.comparisons)
+
+
+def select_runs(ids: Iterable[str] | None = None) -> tuple[AuthorsRun, ...]:
+    """The authors' runs with these ``id`` s (None: all 112), in the order given."""
+    runs = load_authors_runs()
+    if ids is None:
+        return runs
+    by_id = {r.id: r for r in runs}
+    missing = [i for i in ids if i not in by_id]
+    if missing:
+        raise KeyError(f"no such authors' run: {missing}")
+    return tuple(by_id[i] for i in ids)
+
+
+def _sweep(runs: tuple[AuthorsRun, ...], out_dir: Path, extra: tuple[str, ...]):
+    from .config import load_scenario
+    from .config.base import stable_hash
+    from .config.sweep import RunSpec, Sweep, SweepConfig
+
+    specs: list[RunSpec] = []
+    names: dict[str, str] = {}
+    seen: set[str] = set()
+    for r in runs:
+        path = scenario_file(r)
+        ov = overrides_for(r, EXTRA_OVERRIDES + extra)
+        sc = load_scenario(path, ov)
+        names[r.id] = sc.run_name
+        if sc.run_name in seen:  # two of their runs with identical settings (a mislabelled folder)
+            continue
+        seen.add(sc.run_name)
+        specs.append(RunSpec(len(specs), sc, path, ov, sc.config.simulation.seed))
+    cfg = SweepConfig(name="reproduce-authors", scenarios=tuple(sorted({str(s.scenario_file) for s in specs})),
+                      plots=False, timeout_s=900.0)
+    sweep = Sweep(config=cfg, source=out_dir / "reproduce-authors", runs=tuple(specs),
+                  sweep_hash=stable_hash({"runs": [s.scenario.config_hash for s in specs]}))
+    return sweep, names
+
+
+def classify_authors(run: AuthorsRun, lengths_m=(4.5, 4.5), widths_m=(1.8, 1.8),
+                     lane_centers_m=(0.0, 3.7), lane_widths_m=(3.7, 3.7)) -> Outcome:
+    """The authors' logged run in the paper's words, by our metrics and classifier (the success
+    criterion of our scenario file of the same start)."""
+    from .config import load_scenario
+    from .metrics.episode import compute
+
+    log = episode_log(run, lengths_m=lengths_m, widths_m=widths_m, lane_centers_m=lane_centers_m,
+                      lane_widths_m=lane_widths_m)
+    success = load_scenario(scenario_file(run)).config.success
+    return classify(compute(log, success).to_dict(), track_from_log(log))
+
+
+def compare(run: AuthorsRun, run_dir: Path, row: dict[str, Any], plot_dir: Path | None) -> RunComparison:
+    """Measure our run folder ``run_dir`` (batch ``row``) against the authors' ``run``."""
+    from .metrics.plots import plot_overlay
+    from .outputs import load_episode
+
+    status, reason = row["status"], row.get("reason", "")
+    ours = None
+    rms_e = rms_h = math.nan
+    plot = None
+    fallbacks = 0
+    kw: dict[str, Any] = {}
+    if status == "ok" and (run_dir / "metrics.json").is_file():
+        metrics = json.loads((run_dir / "metrics.json").read_text())
+        log = load_episode(run_dir / "episode.npz")
+        ours = classify(metrics, track_from_log(log))
+        fallbacks = ours.fallback_count
+        kw = dict(lengths_m=tuple(float(x) for x in log.lengths_m[:2]), widths_m=tuple(float(x) for x in log.widths_m[:2]),
+                  lane_centers_m=log.lane_centers_m, lane_widths_m=log.lane_widths_m)
+        e, h = log.index(log.ego_id), 1 - log.index(log.ego_id)
+        rms_e = rms_position_difference(run.time_s, run.ego.states(), log.time_s, log.states[:, e], run.dt_s)
+        rms_h = rms_position_difference(run.time_s, run.human_log.states(), log.time_s, log.states[:, h], run.dt_s)
+        if plot_dir is not None:
+            theirs_log = episode_log(run, **kw)
+            plot = plot_overlay(theirs_log, log, plot_dir / (run.id.replace("/", "__") + ".png"),
+                                title=f"{run.id}: authors dashed, ours solid")
+    theirs = classify_authors(run, **kw)
+    return RunComparison(run, row["run_name"], run_dir, status, reason, theirs, ours, rms_e, rms_h, plot, fallbacks)
+
+
+def reproduce_authors(out_dir: Path | str, *, workers: int = 2, resume: bool = False, progress: bool = True,
+                      ids: Iterable[str] | None = None, plots: bool = True,
+                      extra_overrides: tuple[str, ...] = ()) -> AuthorsResult:
+    """Run the authors' runs ``ids`` (None: all 112) into ``out_dir/runs/``, compare each with the
+    authors' log and write ``out_dir/report.md`` and ``out_dir/authors_runs.json``."""
+    from .batch import run_batch
+    from .outputs import write_json_atomic, write_text_atomic
+
+    t0 = time.perf_counter()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    runs = select_runs(ids)
+    sweep, names = _sweep(runs, out, tuple(extra_overrides))
+    if progress:
+        print(f"reproduce --authors-runs: {len(runs)} authors' runs, {len(sweep.runs)} runs, {workers} workers -> {out}",
+              flush=True)
+    batch = run_batch(sweep, out, workers=workers, progress=progress, resume=resume)
+    rows = {r["run_name"]: r for r in batch.rows}
+    plot_dir = out / "overlays" if plots else None
+    comps = tuple(compare(r, out / "runs" / names[r.id], rows[names[r.id]], plot_dir) for r in runs)
+    wall = time.perf_counter() - t0
+    report = out / "report.md"
+    write_text_atomic(report, render_report(comps, out, wall_s=wall, batch_wall_s=batch.wall_s, workers=workers,
+                                            kept=batch.skipped))
+    write_json_atomic(out / "authors_runs.json", [_json_row(c) for c in comps])
+    return AuthorsResult(out, report, comps, wall, batch.wall_s, batch.skipped)
+
+
+# ------------------------------------------------------------------------------ paper rows
+@dataclass(frozen=True)
+class PaperRow:
+    """One of the paper's outcome statements and the authors' runs that bear on it (same scenario
+    and planner type, any initialisation, both human models): how many of their logs and of
+    ours satisfy the statement, and how often ours has their outcome class."""
+
+    scenario: str
+    planner: str
+    statement: str
+    runs: tuple[RunComparison, ...]
+    theirs_hold: int
+    ours_hold: int
+    same_class: int
+
+
+def paper_rows(comps: tuple[RunComparison, ...]) -> tuple[PaperRow, ...]:
+    """Every statement of :data:`hgtp_sumo.metrics.outcomes.PAPER` without a variant, re-derived."""
+    out = []
+    for (scen, ego, variant), exp in PAPER.items():
+        if variant:
+            continue
+        sup = tuple(c for c in comps if c.run.scenario == scen and c.run.planner == ego)
+        th = sum(check(c.theirs, exp).agrees for c in sup)
+        ou = sum(check(c.ours, exp).agrees for c in sup if c.ours is not None)
+        out.append(PaperRow(scen, ego, exp.text, sup, th, ou, sum(c.agrees for c in sup)))
+    return tuple(out)
+
+
+# ------------------------------------------------------------------------------ report
+def _f(x: float | None, fmt: str = ".1f") -> str:
+    if x is None or not math.isfinite(x):
+        return "—"
+    return format(x, fmt)
+
+
+def _lc(o: Outcome | None) -> str:
+    if o is None:
+        return "—"
+    return ", ".join(f"{t:.1f}" for t in o.lane_change_times_s) or "none"
+
+
+def _median(xs: list[float]) -> float:
+    xs = [x for x in xs if math.isfinite(x)]
+    return statistics.median(xs) if xs else math.nan
+
+
+def _json_row(c: RunComparison) -> dict[str, Any]:
+    from dataclasses import asdict
+
+    return {"id": c.run.id, "config": c.run.config_name, "scenario": c.run.scenario, "human": c.run.human,
+            "run_name": c.run_name, "status": c.status, "reason": c.reason, "agrees": c.agrees,
+            "theirs": asdict(c.theirs), "ours": asdict(c.ours) if c.ours else None,
+            "rms_ego_m": c.rms_ego_m, "rms_human_m": c.rms_human_m, "notes": list(c.run.notes)}
+
+
+def render_report(comps: tuple[RunComparison, ...], out: Path, *, wall_s: float, batch_wall_s: float,
+                  workers: int, kept: int = 0) -> str:
+    """The text of ``report.md`` (markdown, links relative to ``out``)."""
+    n_ok = sum(c.agrees for c in comps)
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=Path(__file__).resolve().parents[1],
+                                capture_output=True, text=True, timeout=5).stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        commit = "unknown"
+    load = os.getloadavg() if hasattr(os, "getloadavg") else (math.nan,) * 3
+    L: list[str] = ["# The authors' own runs, reproduced one by one\n"]
+    L.append(f"{len(comps)} of the authors' logged runs (`shermanluo/personalDriving`, "
+             "`assets/data/interaction_data/{all_case_studies,follower_studies}`), each run in SUMO from the same "
+             "start with the same settings (`hgtp_sumo/authors_runs.py`), safety envelope off. Wall time "
+             f"**{wall_s:.0f} s** (runs {batch_wall_s:.0f} s with {workers} workers"
+             + (f"; {kept} runs kept from an earlier run (--resume)" if kept else "")
+             + f"); commit `{commit}`; load average at the end {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f}.\n")
+    L.append(f"**Outcome class agrees in {n_ok} of {len(comps)} runs ({100.0 * n_ok / max(len(comps), 1):.0f} %).** "
+             "Both logs are classified by the same metrics and classifier (`hgtp_sumo/metrics/outcomes.py`; car "
+             "sizes and lanes of our scenario). RMS = root mean square over the common 0.1 s steps of the distance "
+             "between their and our position `(s, d)` of the same car.\n")
+
+    # per configuration
+    L.append("\n## Per planner configuration\n")
+    L.append("| configuration | runs | outcome agrees | theirs: classes | ours: classes | median RMS ego [m] | "
+             "median RMS human [m] |\n|---|---|---|---|---|---|---|")
+    configs: dict[str, list[RunComparison]] = {}
+    for c in comps:
+        configs.setdefault(c.run.config_name, []).append(c)
+    for name, cs in configs.items():
+        def classes(get) -> str:
+            cnt: dict[str, int] = {}
+            for c in cs:
+                o = get(c)
+                k = o.kind if o is not None else "not run"
+                cnt[k] = cnt.get(k, 0) + 1
+            return ", ".join(f"{k} {v}" for k, v in sorted(cnt.items()))
+        L.append(f"| {name} | {len(cs)} | {sum(c.agrees for c in cs)} | {classes(lambda c: c.theirs)} | "
+                 f"{classes(lambda c: c.ours)} | {_f(_median([c.rms_ego_m for c in cs]))} | "
+                 f"{_f(_median([c.rms_human_m for c in cs]))} |")
+
+    # paper rows
+    L.append("\n## The paper's statements, on the authors' runs that bear on them\n")
+    L.append("Runs = the authors' runs of that scenario and planner type (every initialisation, both human models; "
+             "the paper's own main case studies were run against `FollowerCar`). *Theirs hold* / *ours hold*: how "
+             "many of their logs / of our runs satisfy the paper's statement (`metrics/outcomes.py` `PAPER`); "
+             "*same class*: how many of ours have their outcome class.\n")
+    L.append("| scenario | planner | paper says | runs | theirs hold | ours hold | same class |\n|---|---|---|---|---|---|---|")
+    for p in paper_rows(comps):
+        n = len(p.runs)
+        L.append(f"| {p.scenario} | {p.planner} | {p.statement} | {n} | {p.theirs_hold}/{n} | {p.ours_hold}/{n} | "
+                 f"{p.same_class}/{n} |")
+    L.append("\nNo authors' run bears on the influence-term rows (`USE_SECOND_ORDER` is off in all 112) or on the "
+             "constant 24 m/s human.\n")
+
+    # every run
+    L.append("\n## Every run\n")
+    L.append("| authors' run | configuration | human | theirs | ours | ✔/✘ | lane changes theirs / ours [s] | "
+             "final gap theirs / ours [m] | RMS ego / human [m] | fallbacks | overlay |\n|" + "---|" * 11)
+    for c in comps:
+        ours = describe(c.ours) if c.ours is not None else f"run {c.status}: {c.reason}"
+        link = f"[png]({c.plot.relative_to(out)})" if c.plot is not None else "—"
+        note = f" ({'; '.join(c.run.notes)})" if c.run.notes else ""
+        L.append(f"| `{c.run.id.split('/')[-1]}`{note} | {c.run.config_name} | {c.run.human} | {describe(c.theirs)} | "
+                 f"{ours} | {'✔' if c.agrees else '✘'} | {_lc(c.theirs)} / {_lc(c.ours)} | "
+                 f"{_f(c.theirs.final_gap_m)} / {_f(c.ours.final_gap_m if c.ours else None)} | "
+                 f"{_f(c.rms_ego_m)} / {_f(c.rms_human_m)} | {c.fallbacks} | {link} |")
+
+    dis = [c for c in comps if not c.agrees]
+    L.append("\n## Disagreements and their likely causes\n")
+    if not dis:
+        L.append("None.\n")
+    for c in dis:
+        ours = c.ours.label if c.ours is not None else f"run {c.status}"
+        L.append(f"- `{c.run.id}`: theirs *{c.theirs.label}*, ours *{ours}*. {cause(c)}")
+    L.append("\n## Settings of theirs we cannot express\n")
+    for s in NOT_EXPRESSIBLE:
+        L.append(f"- {s}")
+    L.append("")
+    return "\n".join(L)
+
+
+def cause(c: RunComparison) -> str:
+    """The likely cause of a disagreement, from what differs between the two runs (plain words)."""
+    r, th, ou = c.run, c.theirs, c.ours
+    if ou is None:
+        return f"our run did not finish ({c.status}: {c.reason})."
+    parts = []
+    if r.ego_init in ("lsr", "maintain_speed_lsr"):
+        parts.append("their `lsr` ego executes the optimum of its last (full-left) initialisation, ours the best of "
+                     "the three (a setting we cannot express)")
+    if c.fallbacks:
+        parts.append(f"{c.fallbacks} of our replans fell back")
+    return ("; ".join(parts) + ".") if parts else ""
