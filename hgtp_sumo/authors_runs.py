@@ -12,7 +12,9 @@ Settings mapping (ours <- theirs). Planner: ``HierarchicalCar`` with ``STRAT_DIM
 ``hierarchical_3d`` / ``hierarchical_4d`` (presets ``paper_3d``/``paper_4d``, their beta);
 ``NestedCar`` -> ``tactical`` (M = 5) or ``tactical_long`` (M > 5), with their ``HORIZON``.
 Both solve the game in the nested form (``solver.method: nested``: their ``NestedMaximizer``),
-without the second-order (influence) term (``USE_SECOND_ORDER = False`` in every run), and their
+executing the optimum of the last initialisation tried (``solver.keep: last``: their
+``NestedMaximizer.maximize`` returns its loop variable ``opt_r``, not the best ``best_opt_r``; the
+prediction of the human is her response to the best), without the second-order (influence) term (``USE_SECOND_ORDER = False`` in every run), and their
 ``OPT_TIMEOUT = inf`` becomes a 10 s replan deadline (never reached; ours falls back past it).
 Initialisations: the ego's ``INIT_PLAN_SCHEME`` -> ``solver.inits: [<scheme>]``, the human's
 (the ego's model of her) -> ``solver.follower_init``; the ``optimizer`` human (their
@@ -38,12 +40,11 @@ DATA_PATH = Path(__file__).resolve().parents[1] / "tests" / "data" / "authors_ru
 SCENARIO_DIR = Path(__file__).resolve().parents[1] / "scenarios"
 #: Their ``OPT_TIMEOUT = inf``: a replan deadline long enough never to be reached here.
 DEADLINE_S = 10.0
+#: Our lowest allowed braking bound (``VehicleModelConfig.accel_min_mps2``); one run of theirs had -20.
+ACCEL_MIN_LIMIT_MPS2 = -15.0
 
 #: Settings of the authors' runs that our planners cannot express (printed in the report).
 NOT_EXPRESSIBLE: tuple[str, ...] = (
-    "their nested maximiser returns the optimum of the *last* initialisation it tried (lsr: full left), "
-    "not the best one (`NestedMaximizer.maximize` returns the loop variable `opt_r`), while its prediction of "
-    "the human is her response to the best one; ours executes the best",
     "`w_bounded_control = -50` (a soft penalty that grows near the control bounds); ours has hard box bounds "
     "only",
     "their model of the human inside the ego's game uses other bounds (`HIERARCHICAL_HUMAN_CONTROL_BOUNDS`: "
@@ -51,6 +52,8 @@ NOT_EXPRESSIBLE: tuple[str, ...] = (
     "ours uses one set of bounds for both",
     "their value tables are interpolated by Theano on their own grids; ours are re-solved by our DP "
     "(Spearman 0.999 / 0.99999 against theirs, `strategic/VALIDATION.md`)",
+    "one run (`all_case_studies/long_prev_opt_no_hessian_easy_merging_vs_simple_optimizer_car`, M = 5) had "
+    "bounds of +-0.173 rad and -20..+10 m/s^2; we set them, but braking is clipped to our limit of -15 m/s^2",
     "their cars move in their own Euler integrator; ours are placed in SUMO each step (same bicycle model and "
     "0.1 s step)",
 )
@@ -147,13 +150,27 @@ def scenario_file(run: AuthorsRun) -> Path:
     return SCENARIO_DIR / f"{run.scenario}.yaml"
 
 
+def _vehicle(b: dict[str, float]) -> str:
+    """Tactical ``vehicle`` / control-reference overrides for bounds ``b`` other than the preset's
+    ('' when they are the preset's). Their control reward is scaled by the bounds too
+    (``STEER_REWARD_SCALING = 1 / CAR_CONTROL_BOUNDS[0][1]``)."""
+    steer, lo, hi = b["steer_max_rad"], b["accel_min_mps2"], b["accel_max_mps2"]
+    if abs(steer - 0.0867) < 1e-3 and abs(lo + 5.0) < 0.01 and abs(hi - 2.5) < 0.01:
+        return ""
+    lo = max(lo, ACCEL_MIN_LIMIT_MPS2)
+    ref = f"control_ref_steer_rad: {steer!r}, control_ref_accel_mps2: {hi!r}"
+    return (f", vehicle: {{steer_max_rad: {steer!r}, accel_min_mps2: {lo!r}, accel_max_mps2: {hi!r}}}, "
+            f"leader: {{{ref}}}, follower: {{{ref}}}")
+
+
 def overrides_for(run: AuthorsRun, extra: tuple[str, ...] = ()) -> tuple[str, ...]:
     """``--set`` overrides that configure :func:`scenario_file` as the authors' run was (module
     docstring); ``extra`` are appended (e.g. ``safety.enabled=false``)."""
     preset = "paper_long" if run.planner == "tactical_long" else "paper"
-    solver = (f"{{method: nested, inits: [{run.ego_init}], follower_init: {run.human_init}, "
+    solver = (f"{{method: nested, inits: [{run.ego_init}], follower_init: {run.human_init}, keep: last, "
               f"influence: {'true' if run.second_order else 'false'}, deadline_s: {DEADLINE_S}}}")
-    tac = f"{{preset: {preset}, horizon_steps: {run.horizon_steps}, solver: {solver}}}"
+    veh = _vehicle(run.control_bounds["ego"])
+    tac = f"{{preset: {preset}, horizon_steps: {run.horizon_steps}, solver: {solver}{veh}}}"
     if run.planner.startswith("hierarchical"):
         strat = f", strategic: {{preset: paper_{run.planner[-2:]}, beta: {run.beta!r}}}"
     else:
@@ -161,7 +178,7 @@ def overrides_for(run: AuthorsRun, extra: tuple[str, ...] = ()) -> tuple[str, ..
     ego = f"ego.driver={{type: {run.planner}, tactical: {tac}{strat}}}"
     if run.human == "optimizer":
         human = (f"humans.0.driver={{type: optimizer, tactical: {{preset: paper, horizon_steps: {run.horizon_steps}, "
-                 f"solver: {{respond_inits: [previous], deadline_s: {DEADLINE_S}}}}}}}")
+                 f"solver: {{respond_inits: [previous], deadline_s: {DEADLINE_S}}}{_vehicle(run.control_bounds['human'])}}}}}")
     else:
         human = "humans.0.driver={type: follower}"
     return (ego, human, f"simulation.duration_s={run.duration_s!r}") + tuple(extra)

@@ -327,9 +327,6 @@ def cause(c: RunComparison) -> str:
     if ou is None:
         return f"our run did not finish ({c.status}: {c.reason})."
     parts = []
-    if r.ego_init in ("lsr", "maintain_speed_lsr"):
-        parts.append("their `lsr` ego executes the optimum of its last (full-left) initialisation, ours the best of "
-                     "the three (a setting we cannot express)")
     if c.fallbacks:
         parts.append(f"{c.fallbacks} of our replans fell back")
     return ("; ".join(parts) + ".") if parts else ""

@@ -134,6 +134,10 @@ class SolverConfig(Strict):
     #: Initialisations of the AV's plan, each solved, the best objective kept (``lsr`` and
     #: ``maintain_speed_lsr`` expand to three plans each).
     inits: Seq[InitName] = ("shifted",)
+    #: Which initialisation's solution is executed: ``best`` (highest AV reward) or ``last`` (the
+    #: authors' code: their ``NestedMaximizer.maximize`` returns the optimum of the last
+    #: initialisation it tried, while the prediction of the human is her response to the best).
+    keep: Literal["best", "last"] = "best"
     #: Initialisation of the predicted human plan (one plan).
     follower_init: InitName = "shifted"
     #: Initialisations of the ``optimizer`` human's own best response (``TacticalPlanner.respond``),

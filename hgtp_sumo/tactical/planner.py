@@ -161,7 +161,8 @@ class TacticalPlanner:
         it = ne = 0
         infl = 0.0
         best: GameSolution | None = None
-        best_name = ""
+        last: GameSolution | None = None
+        best_name = last_name = ""
         per_init: dict[str, float] = {}
         reason = ""
         if not np.all(np.isfinite(xF)):
@@ -181,6 +182,8 @@ class TacticalPlanner:
                         and np.all(np.isfinite(sol.follower_controls))
                     if ok and (best is None or sol.leader_value > best.leader_value):
                         best, best_name = sol, name
+                    if ok:
+                        last, last_name = sol, name
                 if best is None:
                     reason = "non-finite objective or plan from every initialisation"
             except DeadlineExceeded:
@@ -190,10 +193,13 @@ class TacticalPlanner:
         reason = reason or _overrun(t0, sc.deadline_s)
         if reason:
             return self._fallback(LEADER, xL, xF, reason, t0, it, ne)
-        assert best is not None
-        self._prev_L, self._prev_F = best.leader_controls, best.follower_controls
-        return self._result(LEADER, xL, xF, best.leader_controls, best.follower_controls, it, best.rounds,
-                            best.converged, t0, init=best_name, n_evals=ne, influence_s=infl, per_init=per_init)
+        assert best is not None and last is not None
+        # keep = "last" (the authors' code): the last initialisation's leader plan is executed, the
+        # prediction of the follower stays her response to the best one.
+        run, run_name = (last, last_name) if sc.keep == "last" else (best, best_name)
+        self._prev_L, self._prev_F = run.leader_controls, best.follower_controls
+        return self._result(LEADER, xL, xF, run.leader_controls, best.follower_controls, it, run.rounds,
+                            run.converged, t0, init=run_name, n_evals=ne, influence_s=infl, per_init=per_init)
 
     def _solve_game(self, xL, xF, UL0, UF0, deadline, poisoned=False) -> GameSolution:
         sc = self.cfg.solver

@@ -1,0 +1,149 @@
+"""The extract of the authors' 112 logged runs (``tests/data/authors_runs/runs.json``) against
+values read by hand from their raw pickles (vis units, their frame), their settings in our
+vocabulary, the overrides that configure our scenario files as their runs, and the classifier
+on their own logs."""
+
+import math
+
+import numpy as np
+import pytest
+
+from hgtp_sumo.authors_runs import episode_log, load_authors_runs, overrides_for, rms_position_difference, \
+    scenario_file
+from hgtp_sumo.config import load_scenario
+from hgtp_sumo.config.tactical import TacticalConfig, VehicleModelConfig
+from hgtp_sumo.reproduce_authors import classify_authors
+
+M = 3.7 / 0.13  # metres per vis unit (their constants.METERS_TO_VIS = 0.13 / 3.7)
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return {r.id: r for r in load_authors_runs()}
+
+
+def test_loader_against_hand_read_raw_values(runs):
+    # all_case_studies/3d_strat_val_lsr_no_hessian_overtaking_vs_simple_optimizer_car, raw pickle:
+    # robot step 1 (t = 0.1): x0 = [6.88e-18, 0.11243243243243245, 1.5549901708519842, 1.127849815684489],
+    #   plan[0] = [-0.009409969448983826, -0.0907562863799065]; human step 0: [0, 0.7, pi/2, 1.1243243243243244]
+    # robot step 60 (t = 6.0): x0 = [0.10655228241942218, 7.373364492715428, 1.6004717672405284, 1.3525212691172284]
+    # human step 60: [0.007172542424792574, 7.249691687833611, 1.5705156206466893, 1.07308624929001]
+    r = runs["all_case_studies/3d_strat_val_lsr_no_hessian_overtaking_vs_simple_optimizer_car"]
+    assert r.time_s[1] == pytest.approx(0.1) and r.time_s[60] == pytest.approx(6.0)
+    e, h = r.ego, r.human_log
+    assert h.s_m[0] == 200.0 and h.d_m[0] == pytest.approx(3.7) and h.speed_mps[0] == pytest.approx(32.0, abs=1e-3)
+    assert e.s_m[1] == pytest.approx(200.0 + M * (0.11243243243243245 - 0.7), abs=1e-3)
+    assert e.d_m[1] == pytest.approx(3.7, abs=1e-3)  # their lateral 0 = the left lane = our lane 1
+    assert e.heading_rad[1] == pytest.approx(1.5549901708519842 - math.pi / 2, abs=1e-4)  # turning right: < 0
+    assert e.speed_mps[1] == pytest.approx(M * 1.127849815684489, abs=1e-3)
+    assert e.steer_rad[1] == pytest.approx(-0.009409969448983826, abs=1e-5)
+    assert e.accel_mps2[1] == pytest.approx(M * -0.0907562863799065, abs=1e-3)
+    # At 6.0 s their AV is in the right lane (lateral +0.1066 units = 3.03 m to the right) and
+    # 3.5 m ahead of the human: d = 3.7 - 3.03 = 0.67 m > 0 (right-lane centre 0, + left).
+    assert e.d_m[60] == pytest.approx(3.7 - M * 0.10655228241942218, abs=1e-3)
+    assert 0.0 < e.d_m[60] < 1.85
+    assert e.s_m[60] - h.s_m[60] == pytest.approx(M * (7.373364492715428 - 7.249691687833611), abs=2e-3)
+    assert h.d_m[60] == pytest.approx(3.7 - M * 0.007172542424792574, abs=1e-3)
+    assert e.heading_rad[60] > 0.0  # steering back left
+
+
+def test_hard_merge_start_and_a_late_sample(runs):
+    # follower_studies/4d_strat_val_max_speed_prev_steer_no_hessian_hard_merging_vs_follower_car, raw:
+    # robot step 0 [0.13, 0.0, pi/2, 1.1243...]; human step 0 [0.0, 0.3, pi/2, 1.1243...];
+    # robot step 150 [0.010713712485029815, 19.109605677195614, ...], human [0.010759775390745085, 16.588620775773244, ...]
+    r = runs["follower_studies/4d_strat_val_max_speed_prev_steer_no_hessian_hard_merging_vs_follower_car"]
+    assert r.ego.d_m[0] == pytest.approx(0.0) and r.human_log.d_m[0] == pytest.approx(3.7)  # right / left lane
+    assert r.ego.s_m[0] == pytest.approx(200.0 - 0.3 * M, abs=1e-3)  # 8.54 m behind, as scenarios/hard_merge.yaml
+    assert r.ego.s_m[150] - r.human_log.s_m[150] == pytest.approx(M * (19.109605677195614 - 16.588620775773244), abs=2e-3)
+    assert r.ego.d_m[150] == pytest.approx(3.7 - M * 0.010713712485029815, abs=1e-3)
+
+
+def test_settings_in_our_vocabulary(runs):
+    rs = list(runs.values())
+    assert len(rs) == 112
+    assert sum(r.study == "all_case_studies" for r in rs) == 56 and sum(r.human == "follower" for r in rs) == 56
+    assert all(r.human == ("optimizer" if r.study == "all_case_studies" else "follower") for r in rs)
+    assert {r.scenario for r in rs} == {"easy_merge", "hard_merge", "overtaking", "far_overtaking"}
+    assert all(r.beta == 1.0 and not r.second_order and r.opt_timeout_s is None for r in rs)
+    assert sorted(r.duration_s for r in rs if r.steps != 151) == [29.9, 29.9]  # the two 300-step 4D runs
+    assert {r.config_name for r in rs if r.planner.startswith("hierarchical")} == {
+        "hierarchical_3d/lsr", "hierarchical_3d/prev_opt", "hierarchical_4d/lsr", "hierarchical_4d/prev_opt",
+        "hierarchical_4d/maintain_speed_prev_steer", "hierarchical_4d/max_speed_prev_steer"}
+    # Two folders are named otherwise than their logged config.
+    odd = {r.id: r.config_name for r in rs if r.notes}
+    assert odd == {"all_case_studies/long_prev_opt_no_hessian_easy_merging_vs_simple_optimizer_car": "tactical/prev_opt",
+                   "all_case_studies/short_prev_opt_no_hessian_hard_merging_vs_simple_optimizer_car":
+                       "tactical_long (M = 15)/prev_opt"}
+    # Their reward weights, goal speeds and control bounds are those of our `paper` preset.
+    paper = TacticalConfig.preset("paper")
+    veh = VehicleModelConfig()
+    for r in rs:
+        for who, ours in (("ego", paper.leader), ("ego_model_of_human", paper.follower), ("human", paper.follower)):
+            w = r.rewards[who]
+            for k in ("lane", "edge", "other_car", "behind", "control", "goal_speed_mps"):
+                assert w[k] == pytest.approx(getattr(ours, k)), (r.id, who, k)
+            assert tuple(w["lane_gains"]) == tuple(ours.lane_gains)
+            assert w["speed_per_mps2"] == pytest.approx(ours.speed_per_mps2, rel=1e-9)
+        if r.id == "all_case_studies/long_prev_opt_no_hessian_easy_merging_vs_simple_optimizer_car":
+            # the odd one: twice the steering, four times the acceleration bounds
+            assert r.control_bounds["ego"]["steer_max_rad"] == pytest.approx(2 * veh.steer_max_rad, abs=1e-3)
+            assert r.control_bounds["ego"]["accel_min_mps2"] == pytest.approx(-20.0, abs=0.01)
+            continue
+        for b in r.control_bounds.values():
+            assert b["steer_max_rad"] == pytest.approx(veh.steer_max_rad, abs=1e-4)
+            assert b["accel_min_mps2"] == pytest.approx(veh.accel_min_mps2, abs=0.01)
+            assert b["accel_max_mps2"] == pytest.approx(veh.accel_max_mps2, abs=0.01)
+
+
+def test_overrides_configure_our_scenario_as_their_run(runs):
+    seen = set()
+    for r in runs.values():
+        sc = load_scenario(scenario_file(r), overrides_for(r))  # validated, no SUMO
+        c = sc.config
+        drv = c.ego.driver
+        assert drv.type == r.planner and drv.tactical.horizon_steps == r.horizon_steps
+        assert tuple(drv.tactical.solver.inits) == (r.ego_init,) and drv.tactical.solver.follower_init == r.human_init
+        assert drv.tactical.solver.method == "nested" and drv.tactical.solver.influence is False
+        assert c.simulation.duration_s == pytest.approx(r.duration_s)
+        h = c.humans[0].driver
+        assert h.type == r.human
+        if r.human == "optimizer":
+            assert h.tactical.horizon_steps == r.horizon_steps and tuple(h.tactical.solver.respond_inits) == ("previous",)
+        if r.planner.startswith("hierarchical"):
+            assert drv.strategic.beta == r.beta
+        b = r.control_bounds["ego"]
+        assert drv.tactical.vehicle.steer_max_rad == pytest.approx(b["steer_max_rad"], abs=1e-3)
+        assert drv.tactical.vehicle.accel_max_mps2 == pytest.approx(b["accel_max_mps2"], abs=0.01)
+        assert drv.tactical.vehicle.accel_min_mps2 == pytest.approx(max(b["accel_min_mps2"], -15.0), abs=0.01)
+        # our scenario's start is theirs (to 2 cm)
+        assert c.ego.start.s_m == pytest.approx(r.ego.s_m[0], abs=0.05)
+        assert c.humans[0].start.s_m == pytest.approx(r.human_log.s_m[0], abs=0.05)
+        seen.add(sc.run_name)
+    assert len(seen) == 112
+
+
+def test_their_logs_in_the_paper_words(runs):
+    o = classify_authors(runs["all_case_studies/3d_strat_val_lsr_no_hessian_overtaking_vs_simple_optimizer_car"])
+    assert o.kind == "overtook_merged_back" and o.scenario_kind == "overtake"
+    assert o.out_time_s == pytest.approx(3.9, abs=0.3) and o.back_time_s == pytest.approx(6.6, abs=0.3)
+    o = classify_authors(runs["all_case_studies/short_lsr_no_hessian_hard_merging_vs_simple_optimizer_car"])
+    assert o.kind == "passed_not_merged" and o.final_gap_m > 10.0  # the paper: tactical passes, does not merge
+    o = classify_authors(runs["all_case_studies/short_prev_opt_no_hessian_overtaking_vs_simple_optimizer_car"])
+    assert o.kind == "stayed_behind" and not o.lane_change_times_s
+
+
+def test_episode_log_and_rms():
+    r = load_authors_runs()[0]
+    log = episode_log(r)
+    assert log.states.shape == (r.steps, 2, 4) and log.vehicle_ids == ("ego", "human")
+    t = np.arange(5) * 0.1
+    a = np.zeros((5, 4))
+    b = a.copy()
+    b[:, 0] = 3.0
+    b[:, 1] = 4.0
+    assert rms_position_difference(t, a, t, b) == pytest.approx(5.0)
+    # only the common steps count: b shifted by one step
+    assert rms_position_difference(t, a, t[1:], b[1:]) == pytest.approx(5.0)
+    b[0, :2] = 0.0
+    assert rms_position_difference(t, a, t, b) == pytest.approx(math.sqrt(4 * 25.0 / 5))
+    assert math.isnan(rms_position_difference(t, a, t + 10.0, b))
