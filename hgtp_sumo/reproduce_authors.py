@@ -71,6 +71,7 @@ class AuthorsResult:
     wall_s: float
     batch_wall_s: float
     kept: int
+    diagnostics: tuple[RunComparison, ...] = ()
 
     @property
     def agreement(self) -> tuple[int, int]:
@@ -89,7 +90,20 @@ def select_runs(ids: Iterable[str] | None = None) -> tuple[AuthorsRun, ...]:
     return tuple(by_id[i] for i in ids)
 
 
-def _sweep(runs: tuple[AuthorsRun, ...], out_dir: Path, extra: tuple[str, ...]):
+#: The diagnostic: the same runs executing the *best* initialisation's optimum (our default)
+#: instead of the last one (their code as read), for the schemes of several plans.
+DIAGNOSTIC_OVERRIDE = "ego.driver.tactical.solver.keep=best"
+
+
+def diagnostic_runs(runs: tuple[AuthorsRun, ...]) -> tuple[AuthorsRun, ...]:
+    """The runs whose ego starts from several plans (``lsr``, ``maintain_speed_lsr``): the ones
+    where ``solver.keep`` matters."""
+    return tuple(r for r in runs if r.ego_init in ("lsr", "maintain_speed_lsr"))
+
+
+def _sweep(runs: tuple[AuthorsRun, ...], out_dir: Path, extra: tuple[str, ...],
+           diagnostics: tuple[AuthorsRun, ...] = ()):
+    """The batch of ``runs`` (keyed by id) and of ``diagnostics`` (keyed ``diag:<id>``)."""
     from .config import load_scenario
     from .config.base import stable_hash
     from .config.sweep import RunSpec, Sweep, SweepConfig
@@ -97,11 +111,13 @@ def _sweep(runs: tuple[AuthorsRun, ...], out_dir: Path, extra: tuple[str, ...]):
     specs: list[RunSpec] = []
     names: dict[str, str] = {}
     seen: set[str] = set()
-    for r in runs:
+    items = [(r.id, r, EXTRA_OVERRIDES + extra) for r in runs]
+    items += [(f"diag:{r.id}", r, EXTRA_OVERRIDES + extra + (DIAGNOSTIC_OVERRIDE,)) for r in diagnostics]
+    for key, r, ex in items:
         path = scenario_file(r)
-        ov = overrides_for(r, EXTRA_OVERRIDES + extra)
+        ov = overrides_for(r, ex)
         sc = load_scenario(path, ov)
-        names[r.id] = sc.run_name
+        names[key] = sc.run_name
         if sc.run_name in seen:  # two of their runs with identical settings (a mislabelled folder)
             continue
         seen.add(sc.run_name)
@@ -156,10 +172,11 @@ def compare(run: AuthorsRun, run_dir: Path, row: dict[str, Any], plot_dir: Path 
 
 
 def reproduce_authors(out_dir: Path | str, *, workers: int = 2, resume: bool = False, progress: bool = True,
-                      ids: Iterable[str] | None = None, plots: bool = True,
+                      ids: Iterable[str] | None = None, plots: bool = True, diagnostics: bool = True,
                       extra_overrides: tuple[str, ...] = ()) -> AuthorsResult:
     """Run the authors' runs ``ids`` (None: all 112) into ``out_dir/runs/``, compare each with the
-    authors' log and write ``out_dir/report.md`` and ``out_dir/authors_runs.json``."""
+    authors' log and write ``out_dir/report.md`` and ``out_dir/authors_runs.json``.
+    ``diagnostics``: also run :func:`diagnostic_runs` with :data:`DIAGNOSTIC_OVERRIDE`."""
     from .batch import run_batch
     from .outputs import write_json_atomic, write_text_atomic
 
@@ -167,7 +184,8 @@ def reproduce_authors(out_dir: Path | str, *, workers: int = 2, resume: bool = F
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     runs = select_runs(ids)
-    sweep, names = _sweep(runs, out, tuple(extra_overrides))
+    diag = diagnostic_runs(runs) if diagnostics else ()
+    sweep, names = _sweep(runs, out, tuple(extra_overrides), diag)
     if progress:
         print(f"reproduce --authors-runs: {len(runs)} authors' runs, {len(sweep.runs)} runs, {workers} workers -> {out}",
               flush=True)
@@ -175,12 +193,14 @@ def reproduce_authors(out_dir: Path | str, *, workers: int = 2, resume: bool = F
     rows = {r["run_name"]: r for r in batch.rows}
     plot_dir = out / "overlays" if plots else None
     comps = tuple(compare(r, out / "runs" / names[r.id], rows[names[r.id]], plot_dir) for r in runs)
+    dcomps = tuple(compare(r, out / "runs" / names[f"diag:{r.id}"], rows[names[f"diag:{r.id}"]], None) for r in diag)
     wall = time.perf_counter() - t0
     report = out / "report.md"
     write_text_atomic(report, render_report(comps, out, wall_s=wall, batch_wall_s=batch.wall_s, workers=workers,
-                                            kept=batch.skipped))
-    write_json_atomic(out / "authors_runs.json", [_json_row(c) for c in comps])
-    return AuthorsResult(out, report, comps, wall, batch.wall_s, batch.skipped)
+                                            kept=batch.skipped, diagnostics=dcomps))
+    write_json_atomic(out / "authors_runs.json", [_json_row(c) for c in comps]
+                      + [dict(_json_row(c), diagnostic=DIAGNOSTIC_OVERRIDE) for c in dcomps])
+    return AuthorsResult(out, report, comps, wall, batch.wall_s, batch.skipped, dcomps)
 
 
 # ------------------------------------------------------------------------------ paper rows
@@ -240,7 +260,7 @@ def _json_row(c: RunComparison) -> dict[str, Any]:
 
 
 def render_report(comps: tuple[RunComparison, ...], out: Path, *, wall_s: float, batch_wall_s: float,
-                  workers: int, kept: int = 0) -> str:
+                  workers: int, kept: int = 0, diagnostics: tuple[RunComparison, ...] = ()) -> str:
     """The text of ``report.md`` (markdown, links relative to ``out``)."""
     n_ok = sum(c.agrees for c in comps)
     try:
@@ -287,12 +307,16 @@ def render_report(comps: tuple[RunComparison, ...], out: Path, *, wall_s: float,
              "many of their logs / of our runs satisfy the paper's statement (`metrics/outcomes.py` `PAPER`); "
              "*same class*: how many of ours have their outcome class.\n")
     L.append("| scenario | planner | paper says | runs | theirs hold | ours hold | same class |\n|---|---|---|---|---|---|---|")
+    none = []
     for p in paper_rows(comps):
         n = len(p.runs)
+        if not n:
+            none.append(f"{p.scenario} / {p.planner}")
+            continue
         L.append(f"| {p.scenario} | {p.planner} | {p.statement} | {n} | {p.theirs_hold}/{n} | {p.ours_hold}/{n} | "
                  f"{p.same_class}/{n} |")
-    L.append("\nNo authors' run bears on the influence-term rows (`USE_SECOND_ORDER` is off in all 112) or on the "
-             "constant 24 m/s human.\n")
+    L.append("\nNo authors' run bears on the influence-term rows (`USE_SECOND_ORDER` is off in all 112)"
+             + (f" or on {', '.join(none)}" if none else "") + ".\n")
 
     # every run
     L.append("\n## Every run\n")
@@ -306,6 +330,26 @@ def render_report(comps: tuple[RunComparison, ...], out: Path, *, wall_s: float,
                  f"{ours} | {'✔' if c.agrees else '✘'} | {_lc(c.theirs)} / {_lc(c.ours)} | "
                  f"{_f(c.theirs.final_gap_m)} / {_f(c.ours.final_gap_m if c.ours else None)} | "
                  f"{_f(c.rms_ego_m)} / {_f(c.rms_human_m)} | {c.fallbacks} | {link} |")
+
+    if diagnostics:
+        by_id = {c.run.id: c for c in comps}
+        n_d = sum(c.agrees for c in diagnostics)
+        n_m = sum(by_id[c.run.id].agrees for c in diagnostics)
+        L.append("\n## Diagnostic: execute the best initialisation (`solver.keep: best`)\n")
+        L.append("Read literally, their `NestedMaximizer.maximize` executes the optimum of the *last* initialisation "
+                 "it tried (`keep: last`, used above); here the same runs execute the best one (our default). "
+                 f"Outcome class agrees in **{n_m} of {len(diagnostics)}** runs with `keep: last` and "
+                 f"**{n_d} of {len(diagnostics)}** with `keep: best`; median RMS ego "
+                 f"{_f(_median([by_id[c.run.id].rms_ego_m for c in diagnostics]))} m vs "
+                 f"{_f(_median([c.rms_ego_m for c in diagnostics]))} m.\n")
+        L.append("| authors' run | configuration | human | theirs | ours, keep last | ours, keep best | RMS ego last / best [m] |"
+                 "\n|---|---|---|---|---|---|---|")
+        for c in diagnostics:
+            m = by_id[c.run.id]
+            L.append(f"| `{c.run.id.split('/')[-1]}` | {c.run.config_name} | {c.run.human} | {c.theirs.label} | "
+                     f"{m.ours.label if m.ours else m.status} {'✔' if m.agrees else '✘'} | "
+                     f"{c.ours.label if c.ours else c.status} {'✔' if c.agrees else '✘'} | "
+                     f"{_f(m.rms_ego_m)} / {_f(c.rms_ego_m)} |")
 
     dis = [c for c in comps if not c.agrees]
     L.append("\n## Disagreements and their likely causes\n")
