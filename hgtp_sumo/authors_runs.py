@@ -22,8 +22,10 @@ Initialisations: the ego's ``INIT_PLAN_SCHEME`` -> ``solver.inits: [<scheme>]``,
 [previous]``) over the same horizon. Human: ``SimpleOptimizerCar`` -> ``optimizer``,
 ``FollowerCar`` -> ``follower``. Duration: their number of steps. Reward weights, goal speeds
 and control bounds are those of the ``paper`` preset already (checked by the tests against the
-extract); ``w_bounded_control`` (a soft penalty near the control bounds) has no counterpart --
-our bounds are hard box constraints. :data:`NOT_EXPRESSIBLE` lists what we cannot set.
+extract) except their ``w_bounded_control = -50`` steering barrier, which we carry as a stiffer
+quadratic steering penalty (:func:`steer_reference_rad`; it makes their cars steer ~10x less
+than the ``paper`` preset's), and their control bounds are set per run (one run differs).
+:data:`NOT_EXPRESSIBLE` lists what we cannot set.
 """
 
 from __future__ import annotations
@@ -45,8 +47,8 @@ ACCEL_MIN_LIMIT_MPS2 = -15.0
 
 #: Settings of the authors' runs that our planners cannot express (printed in the report).
 NOT_EXPRESSIBLE: tuple[str, ...] = (
-    "`w_bounded_control = -50` (a soft penalty that grows near the control bounds); ours has hard box bounds "
-    "only",
+    "`w_bounded_control = -50` (their exponential steering barrier near the bounds): carried as its quadratic "
+    "part (`steer_reference_rad`), which under-states it by up to 14 % at the bound",
     "their model of the human inside the ego's game uses other bounds (`HIERARCHICAL_HUMAN_CONTROL_BOUNDS`: "
     "steering +-0.104 rad, acceleration +-2.5 m/s^2) than the cars themselves (+-0.0867 rad, -5..+2.5 m/s^2); "
     "ours uses one set of bounds for both",
@@ -150,17 +152,42 @@ def scenario_file(run: AuthorsRun) -> Path:
     return SCENARIO_DIR / f"{run.scenario}.yaml"
 
 
-def _vehicle(b: dict[str, float]) -> str:
-    """Tactical ``vehicle`` / control-reference overrides for bounds ``b`` other than the preset's
-    ('' when they are the preset's). Their control reward is scaled by the bounds too
-    (``STEER_REWARD_SCALING = 1 / CAR_CONTROL_BOUNDS[0][1]``)."""
-    steer, lo, hi = b["steer_max_rad"], b["accel_min_mps2"], b["accel_max_mps2"]
-    if abs(steer - 0.0867) < 1e-3 and abs(lo + 5.0) < 0.01 and abs(hi - 2.5) < 0.01:
-        return ""
-    lo = max(lo, ACCEL_MIN_LIMIT_MPS2)
-    ref = f"control_ref_steer_rad: {steer!r}, control_ref_accel_mps2: {hi!r}"
-    return (f", vehicle: {{steer_max_rad: {steer!r}, accel_min_mps2: {lo!r}, accel_max_mps2: {hi!r}}}, "
-            f"leader: {{{ref}}}, follower: {{{ref}}}")
+#: Width [rad] of their ``feature.bounded_control`` barrier.
+BOUNDED_CONTROL_WIDTH_RAD = 0.05
+
+
+def steer_reference_rad(w_control: float, w_bounded: float, steer_bound_rad: float,
+                        width_rad: float = BOUNDED_CONTROL_WIDTH_RAD) -> float:
+    """Our ``control_ref_steer_rad`` that carries their two steering penalties in one quadratic.
+
+    Theirs per step: ``w_control (delta / b)^2 + w_bounded (exp((delta - b)/w) + exp((-b - delta)/w))``
+    (``feature.control`` + ``feature.bounded_control``; the latter returns inside its loop over the
+    controls, so it penalises the steering only). The barrier is ``2 e^{-b/w} cosh(delta/w)``
+    = const + ``e^{-b/w} / w^2 delta^2`` + O(delta^4); with b = 0.0867 rad, w = 0.05 rad and
+    w_bounded = -50 that is -3534 delta^2, 266 times their -0.1 (delta/b)^2. Ours is
+    ``control (delta / ref)^2`` with ``control = w_control``, so
+    ``ref = sqrt(w_control / (w_control / b^2 + w_bounded e^{-b/w} / w^2))`` (the quadratic
+    under-states the barrier by 14 % at the bound, where cosh(1.73) = 2.92 vs 2.50)."""
+    k = w_bounded * math.exp(-steer_bound_rad / width_rad) / width_rad**2
+    return math.sqrt(w_control / (w_control / steer_bound_rad**2 + k))
+
+
+def _car_rewards(rewards: dict[str, Any], bounds: dict[str, float]) -> str:
+    """Reward overrides of one car of ours: the steering penalty (:func:`steer_reference_rad`)
+    and the acceleration scaling of their ``feature.control`` (``1 / CAR_CONTROL_BOUNDS[1][1]``)."""
+    ref = steer_reference_rad(rewards["control"], rewards["bounded_control"], bounds["steer_max_rad"])
+    return f"{{control_ref_steer_rad: {ref!r}, control_ref_accel_mps2: {bounds['accel_max_mps2']!r}}}"
+
+
+def _tactical(run: AuthorsRun, who: str, model_of_human: str, preset: str, solver: str) -> str:
+    """The ``tactical:`` mapping of the ego (``who = ego``) or of the optimizer human."""
+    b = run.control_bounds[who]
+    steer, lo, hi = b["steer_max_rad"], max(b["accel_min_mps2"], ACCEL_MIN_LIMIT_MPS2), b["accel_max_mps2"]
+    own = _car_rewards(run.rewards[who], b)
+    other = _car_rewards(run.rewards[model_of_human], b)
+    cars = f"leader: {own}, follower: {other}" if who == "ego" else f"follower: {own}"
+    return (f"{{preset: {preset}, horizon_steps: {run.horizon_steps}, solver: {solver}, "
+            f"vehicle: {{steer_max_rad: {steer!r}, accel_min_mps2: {lo!r}, accel_max_mps2: {hi!r}}}, {cars}}}")
 
 
 def overrides_for(run: AuthorsRun, extra: tuple[str, ...] = ()) -> tuple[str, ...]:
@@ -169,16 +196,15 @@ def overrides_for(run: AuthorsRun, extra: tuple[str, ...] = ()) -> tuple[str, ..
     preset = "paper_long" if run.planner == "tactical_long" else "paper"
     solver = (f"{{method: nested, inits: [{run.ego_init}], follower_init: {run.human_init}, keep: last, "
               f"influence: {'true' if run.second_order else 'false'}, deadline_s: {DEADLINE_S}}}")
-    veh = _vehicle(run.control_bounds["ego"])
-    tac = f"{{preset: {preset}, horizon_steps: {run.horizon_steps}, solver: {solver}{veh}}}"
+    tac = _tactical(run, "ego", "ego_model_of_human", preset, solver)
     if run.planner.startswith("hierarchical"):
         strat = f", strategic: {{preset: paper_{run.planner[-2:]}, beta: {run.beta!r}}}"
     else:
         strat = ""
     ego = f"ego.driver={{type: {run.planner}, tactical: {tac}{strat}}}"
     if run.human == "optimizer":
-        human = (f"humans.0.driver={{type: optimizer, tactical: {{preset: paper, horizon_steps: {run.horizon_steps}, "
-                 f"solver: {{respond_inits: [previous], deadline_s: {DEADLINE_S}}}{_vehicle(run.control_bounds['human'])}}}}}")
+        htac = _tactical(run, "human", "human", "paper", f"{{respond_inits: [previous], deadline_s: {DEADLINE_S}}}")
+        human = f"humans.0.driver={{type: optimizer, tactical: {htac}}}"
     else:
         human = "humans.0.driver={type: follower}"
     return (ego, human, f"simulation.duration_s={run.duration_s!r}") + tuple(extra)

@@ -147,3 +147,19 @@ def test_episode_log_and_rms():
     b[0, :2] = 0.0
     assert rms_position_difference(t, a, t, b) == pytest.approx(math.sqrt(4 * 25.0 / 5))
     assert math.isnan(rms_position_difference(t, a, t + 10.0, b))
+
+
+def test_steer_reference_carries_their_bounded_control_barrier():
+    from hgtp_sumo.authors_runs import steer_reference_rad
+
+    b, w, wc, wb = 0.26 / 3.0, 0.05, -0.1, -50.0
+
+    def theirs(u):  # feature.control (steering part) + feature.bounded_control (steering only)
+        return wc * (u / b) ** 2 + wb * (math.exp((u - b) / w) + math.exp((-b - u) / w))
+
+    ref = steer_reference_rad(wc, wb, b)
+    h = 1e-4
+    curvature = (theirs(h) - 2 * theirs(0.0) + theirs(-h)) / h**2  # their d2/du2 at 0
+    assert wc * 2.0 / ref**2 == pytest.approx(curvature, rel=1e-6)
+    assert ref == pytest.approx(0.00531, abs=1e-5)  # ~16x below the bound: steering ~266x dearer
+    assert steer_reference_rad(wc, 0.0, b) == pytest.approx(b)  # no barrier: their plain control term
