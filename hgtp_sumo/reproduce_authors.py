@@ -28,7 +28,7 @@ from .authors_runs import NOT_EXPRESSIBLE, AuthorsRun, episode_log, load_authors
 from .metrics.outcomes import LABELS, PAPER, Outcome, check, classify, describe, track_from_log
 
 #: Overrides added to every run: the raw planners are compared, so no safety envelope.
-EXTRA_OVERRIDES: tuple[str, ...] = ("outputs.plot=false", "outputs.fcd=false")
+EXTRA_OVERRIDES: tuple[str, ...] = ("safety.enabled=false", "outputs.plot=false", "outputs.fcd=false")
 
 #: The CI subset: one run per scenario, hierarchical 3D, against the authors' FollowerCar / their
 #: simulated human.
