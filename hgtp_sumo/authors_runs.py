@@ -12,9 +12,12 @@ Settings mapping (ours <- theirs). Planner: ``HierarchicalCar`` with ``STRAT_DIM
 ``hierarchical_3d`` / ``hierarchical_4d`` (presets ``paper_3d``/``paper_4d``, their beta);
 ``NestedCar`` -> ``tactical`` (M = 5) or ``tactical_long`` (M > 5), with their ``HORIZON``.
 Both solve the game in the nested form (``solver.method: nested``: their ``NestedMaximizer``),
-executing the optimum of the last initialisation tried (``solver.keep: last``: their
-``NestedMaximizer.maximize`` returns its loop variable ``opt_r``, not the best ``best_opt_r``; the
-prediction of the human is her response to the best), without the second-order (influence) term (``USE_SECOND_ORDER = False`` in every run), and their
+executing the best initialisation's optimum (``solver.keep: best``; read literally, their
+``NestedMaximizer.maximize`` returns its loop variable ``opt_r`` -- the *last* initialisation's
+optimum -- but their own logs are reproduced far better by the best one: on the 48 runs with
+several initialisations, outcome class 47 vs 41 of 48 and median RMS of the AV 3.5 vs 12.2 m;
+``reproduce --authors-runs`` re-runs them with ``keep: last`` as its diagnostic), without the
+second-order (influence) term (``USE_SECOND_ORDER = False`` in every run), and their
 ``OPT_TIMEOUT = inf`` becomes a 10 s replan deadline (never reached; ours falls back past it).
 Initialisations: the ego's ``INIT_PLAN_SCHEME`` -> ``solver.inits: [<scheme>]``, the human's
 (the ego's model of her) -> ``solver.follower_init``; the ``optimizer`` human (their
@@ -194,7 +197,7 @@ def overrides_for(run: AuthorsRun, extra: tuple[str, ...] = ()) -> tuple[str, ..
     """``--set`` overrides that configure :func:`scenario_file` as the authors' run was (module
     docstring); ``extra`` are appended (e.g. ``safety.enabled=false``)."""
     preset = "paper_long" if run.planner == "tactical_long" else "paper"
-    solver = (f"{{method: nested, inits: [{run.ego_init}], follower_init: {run.human_init}, keep: last, "
+    solver = (f"{{method: nested, inits: [{run.ego_init}], follower_init: {run.human_init}, keep: best, "
               f"influence: {'true' if run.second_order else 'false'}, deadline_s: {DEADLINE_S}}}")
     tac = _tactical(run, "ego", "ego_model_of_human", preset, solver)
     if run.planner.startswith("hierarchical"):

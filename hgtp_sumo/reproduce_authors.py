@@ -30,13 +30,13 @@ from .metrics.outcomes import LABELS, PAPER, Outcome, check, classify, describe,
 #: Overrides added to every run: the raw planners are compared, so no safety envelope.
 EXTRA_OVERRIDES: tuple[str, ...] = ("safety.enabled=false", "outputs.plot=false", "outputs.fcd=false")
 
-#: The CI subset: one run per scenario, hierarchical 3D, against the authors' FollowerCar / their
-#: simulated human.
+#: The CI subset: one run per scenario, hierarchical 3D (``lsr``), three against their simulated
+#: human, the overtaking against their FollowerCar.
 CI_SUBSET: tuple[str, ...] = (
-    "follower_studies/3d_strat_val_prev_opt_no_hessian_easy_merging_vs_follower_car",
-    "all_case_studies/3d_strat_val_prev_opt_no_hessian_hard_merging_vs_simple_optimizer_car",
-    "all_case_studies/3d_strat_val_prev_opt_no_hessian_overtaking_vs_simple_optimizer_car",
-    "follower_studies/3d_strat_val_prev_opt_no_hessian_far_overtaking_vs_follower_car",
+    "all_case_studies/3d_strat_val_lsr_no_hessian_easy_merging_vs_simple_optimizer_car",
+    "all_case_studies/3d_strat_val_lsr_no_hessian_hard_merging_vs_simple_optimizer_car",
+    "follower_studies/3d_strat_val_lsr_no_hessian_overtaking_vs_follower_car",
+    "all_case_studies/3d_strat_val_lsr_no_hessian_far_overtaking_vs_simple_optimizer_car",
 )
 
 
@@ -57,6 +57,8 @@ class RunComparison:
     rms_human_m: float
     plot: Path | None
     fallbacks: int
+    #: Whether the human ever left her start lane (theirs, ours; None: our run did not finish).
+    human_moved: tuple[bool, bool | None] = (False, None)
 
     @property
     def agrees(self) -> bool:
@@ -90,9 +92,10 @@ def select_runs(ids: Iterable[str] | None = None) -> tuple[AuthorsRun, ...]:
     return tuple(by_id[i] for i in ids)
 
 
-#: The diagnostic: the same runs executing the *best* initialisation's optimum (our default)
-#: instead of the last one (their code as read), for the schemes of several plans.
-DIAGNOSTIC_OVERRIDE = "ego.driver.tactical.solver.keep=best"
+#: The diagnostic: the same runs executing the *last* initialisation's optimum (their
+#: ``NestedMaximizer.maximize`` read literally) instead of the best one, for the schemes of
+#: several plans.
+DIAGNOSTIC_OVERRIDE = "ego.driver.tactical.solver.keep=last"
 
 
 def diagnostic_runs(runs: tuple[AuthorsRun, ...]) -> tuple[AuthorsRun, ...]:
@@ -168,7 +171,21 @@ def compare(run: AuthorsRun, run_dir: Path, row: dict[str, Any], plot_dir: Path 
             plot = plot_overlay(theirs_log, log, plot_dir / (run.id.replace("/", "__") + ".png"),
                                 title=f"{run.id}: authors dashed, ours solid")
     theirs = classify_authors(run, **kw)
-    return RunComparison(run, row["run_name"], run_dir, status, reason, theirs, ours, rms_e, rms_h, plot, fallbacks)
+    moved_ours = _human_moved(log.states[:, h, 1], log.lane_centers_m) if ours is not None else None
+    moved_theirs = _human_moved(run.human_log.d_m, kw.get("lane_centers_m", (0.0, 3.7)))
+    return RunComparison(run, row["run_name"], run_dir, status, reason, theirs, ours, rms_e, rms_h, plot, fallbacks,
+                         (moved_theirs, moved_ours))
+
+
+def _human_moved(d_m, lane_centers_m) -> bool:
+    """Whether a lateral trace ``d_m`` (T,) ever gets nearer another lane centre than its first one."""
+    import numpy as np
+
+    c = np.asarray(lane_centers_m, dtype=float)
+    d = np.asarray(d_m, dtype=float)
+    d = d[np.isfinite(d)]
+    lanes = np.argmin(np.abs(d[:, None] - c[None, :]), axis=1)
+    return bool(np.any(lanes != lanes[0]))
 
 
 def reproduce_authors(out_dir: Path | str, *, workers: int = 2, resume: bool = False, progress: bool = True,
@@ -189,7 +206,8 @@ def reproduce_authors(out_dir: Path | str, *, workers: int = 2, resume: bool = F
     if progress:
         print(f"reproduce --authors-runs: {len(runs)} authors' runs, {len(sweep.runs)} runs, {workers} workers -> {out}",
               flush=True)
-    batch = run_batch(sweep, out, workers=workers, progress=progress, resume=resume)
+    _warm(sweep, out, resume)
+    batch = run_batch(sweep, out, workers=workers, progress=progress, resume=resume, warm=False)
     rows = {r["run_name"]: r for r in batch.rows}
     plot_dir = out / "overlays" if plots else None
     comps = tuple(compare(r, out / "runs" / names[r.id], rows[names[r.id]], plot_dir) for r in runs)
@@ -201,6 +219,29 @@ def reproduce_authors(out_dir: Path | str, *, workers: int = 2, resume: bool = F
     write_json_atomic(out / "authors_runs.json", [_json_row(c) for c in comps]
                       + [dict(_json_row(c), diagnostic=DIAGNOSTIC_OVERRIDE) for c in dcomps])
     return AuthorsResult(out, report, comps, wall, batch.wall_s, batch.skipped, dcomps)
+
+
+def _warm(sweep, out: Path, resume: bool) -> None:
+    """Warm numba's cache and build the value tables once per (ego type, horizon, human type,
+    strategic settings) before fan-out -- the batch runner's own warm-up runs one episode per
+    distinct driver config (~45 here), and tables and compiled kernels depend on these only."""
+    import json as _json
+
+    from .batch import _finished, warm_up
+    from .config.sweep import Sweep
+
+    reps: dict[str, Any] = {}
+    for spec in sweep.runs:
+        if resume and _finished(out / "runs" / spec.run_name) is not None:
+            continue
+        c = spec.scenario.config
+        e = c.ego.driver
+        key = _json.dumps([e.type, e.tactical.horizon_steps if e.tactical else None,
+                           e.strategic.model_dump(mode="json") if getattr(e, "strategic", None) else None,
+                           [h.driver.type for h in c.humans]], sort_keys=True)
+        reps.setdefault(key, spec)
+    if reps:
+        warm_up(Sweep(sweep.config, sweep.source, tuple(reps.values()), sweep.sweep_hash), out)
 
 
 # ------------------------------------------------------------------------------ paper rows
@@ -335,14 +376,15 @@ def render_report(comps: tuple[RunComparison, ...], out: Path, *, wall_s: float,
         by_id = {c.run.id: c for c in comps}
         n_d = sum(c.agrees for c in diagnostics)
         n_m = sum(by_id[c.run.id].agrees for c in diagnostics)
-        L.append("\n## Diagnostic: execute the best initialisation (`solver.keep: best`)\n")
+        L.append("\n## Diagnostic: execute the last initialisation (`solver.keep: last`)\n")
         L.append("Read literally, their `NestedMaximizer.maximize` executes the optimum of the *last* initialisation "
-                 "it tried (`keep: last`, used above); here the same runs execute the best one (our default). "
-                 f"Outcome class agrees in **{n_m} of {len(diagnostics)}** runs with `keep: last` and "
-                 f"**{n_d} of {len(diagnostics)}** with `keep: best`; median RMS ego "
+                 "it tried (it returns its loop variable `opt_r`, not `best_opt_r`); the runs above execute the best "
+                 "one (`keep: best`), which their logs bear out. The runs with several initialisations, both ways: "
+                 f"outcome class agrees in **{n_m} of {len(diagnostics)}** with `keep: best` and "
+                 f"**{n_d} of {len(diagnostics)}** with `keep: last`; median RMS ego "
                  f"{_f(_median([by_id[c.run.id].rms_ego_m for c in diagnostics]))} m vs "
                  f"{_f(_median([c.rms_ego_m for c in diagnostics]))} m.\n")
-        L.append("| authors' run | configuration | human | theirs | ours, keep last | ours, keep best | RMS ego last / best [m] |"
+        L.append("| authors' run | configuration | human | theirs | ours, keep best | ours, keep last | RMS ego best / last [m] |"
                  "\n|---|---|---|---|---|---|---|")
         for c in diagnostics:
             m = by_id[c.run.id]
@@ -355,9 +397,18 @@ def render_report(comps: tuple[RunComparison, ...], out: Path, *, wall_s: float,
     L.append("\n## Disagreements and their likely causes\n")
     if not dis:
         L.append("None.\n")
+    diag_by_id = {d.run.id: d for d in diagnostics}
+    counts: dict[str, int] = {}
+    lines = []
     for c in dis:
         ours = c.ours.label if c.ours is not None else f"run {c.status}"
-        L.append(f"- `{c.run.id}`: theirs *{c.theirs.label}*, ours *{ours}*. {cause(c)}")
+        why = cause(c, diag_by_id.get(c.run.id))
+        key = why.split("**")[1] if "**" in why else "run failed"
+        counts[key] = counts.get(key, 0) + 1
+        lines.append(f"- `{c.run.id}` ({c.run.config_name}): theirs *{c.theirs.label}*, ours *{ours}*. {why}")
+    if dis:
+        L.append("By cause: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())) + ".\n")
+    L.extend(lines)
     L.append("\n## Settings of theirs we cannot express\n")
     for s in NOT_EXPRESSIBLE:
         L.append(f"- {s}")
@@ -365,12 +416,28 @@ def render_report(comps: tuple[RunComparison, ...], out: Path, *, wall_s: float,
     return "\n".join(L)
 
 
-def cause(c: RunComparison) -> str:
-    """The likely cause of a disagreement, from what differs between the two runs (plain words)."""
+def cause(c: RunComparison, diagnostic: RunComparison | None = None) -> str:
+    """The likely cause of a disagreement, from what differs between the two runs (plain words):
+    ``which initialisation`` when the diagnostic (``keep: last``) gives their class, ``her response`` when
+    the human changed lane in one run and not in the other, else ``the AV's decision``; with the
+    facts that show it."""
     r, th, ou = c.run, c.theirs, c.ours
     if ou is None:
         return f"our run did not finish ({c.status}: {c.reason})."
-    parts = []
-    if c.fallbacks:
-        parts.append(f"{c.fallbacks} of our replans fell back")
-    return ("; ".join(parts) + ".") if parts else ""
+    facts = []
+    side = lambda o: "ahead" if o.final_rel_s_m > 0 else "behind"  # noqa: E731
+    facts.append(f"theirs ends {side(th)} ({_f(th.final_gap_m)} m), ours {side(ou)} ({_f(ou.final_gap_m)} m)")
+    if ou.collision:
+        facts.append(f"ours collided (min gap {_f(ou.min_gap_m, '.2f')} m)")
+    moved_t, moved_o = c.human_moved
+    if diagnostic is not None and diagnostic.ours is not None and diagnostic.ours.kind == th.kind:
+        kind = ("**which initialisation**: executing the last instead of the best initialisation (`keep: last`) "
+                "gives their class")
+    elif moved_o is not None and moved_t != moved_o:
+        kind = ("**her response**: the human " + ("changed lane in theirs, not in ours" if moved_t else
+                                                   "changed lane in ours, not in theirs")
+                + (" (their FollowerCar executes the AV's prediction made with other bounds than ours)"
+                   if r.human == "follower" else " (her optimiser is theirs vs ours: same rewards, other solver)"))
+    else:
+        kind = "**the AV's decision**: same human behaviour class, the AV chose otherwise"
+    return kind + "; " + "; ".join(facts) + "."

@@ -11,8 +11,8 @@ from hgtp_sumo.reproduce_authors import CI_SUBSET, reproduce_authors
 #: What the authors' own logs of :data:`CI_SUBSET` show (our classifier on their trajectories).
 EXPECTED = {
     "easy_merge": "merged_ahead",
-    "hard_merge": "merged_ahead",
-    "overtaking": "overtook_merged_back",
+    "hard_merge": "merged_ahead",  # at 4.4 s in theirs
+    "overtaking": "stayed_behind",
     "far_overtaking": "stayed_behind",
 }
 
