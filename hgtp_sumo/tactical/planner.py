@@ -6,9 +6,9 @@ or the nested form, :mod:`hgtp_sumo.tactical.solve`) and keeps the solution with
 reward (``keep: last``: the last one's, as the authors' code did). Schemes of several plans
 (``lsr``, ``maintain_speed_lsr``) are expanded by :func:`~hgtp_sumo.tactical.inits.expand_inits`.
 The follower's start is ``follower_init`` (default: its previous prediction shifted by one step).
-Both solutions are kept as the next replan's warm start. :meth:`TacticalPlanner.respond` is the follower's side: a
-best response to a *known* leader plan (the ``optimizer`` human model), from each of
-``respond_inits``, the best kept.
+Both solutions are kept as the next replan's warm start. :meth:`TacticalPlanner.respond` is the
+follower's side: a best response to a *known* leader plan (the ``optimizer`` human model), from
+each of ``respond_inits``, the best kept.
 
 Every replan has a wall-time ``deadline_s``. When the solver raises, returns a non-finite
 objective or plan, or the deadline passes (inside the solve or by the end of it), the result is

@@ -163,3 +163,11 @@ def test_steer_reference_carries_their_bounded_control_barrier():
     assert wc * 2.0 / ref**2 == pytest.approx(curvature, rel=1e-6)
     assert ref == pytest.approx(0.00531, abs=1e-5)  # ~16x below the bound: steering ~266x dearer
     assert steer_reference_rad(wc, 0.0, b) == pytest.approx(b)  # no barrier: their plain control term
+
+
+def test_cli_has_the_authors_runs_flag():
+    from hgtp_sumo.cli import build_parser
+
+    a = build_parser().parse_args(["reproduce", "--authors-runs", "--workers", "2", "--resume"])
+    assert a.authors_runs and a.resume and a.workers == 2
+    assert not build_parser().parse_args(["reproduce"]).authors_runs
