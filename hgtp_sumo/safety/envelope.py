@@ -217,9 +217,12 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, p, out_
 
 
 @njit(cache=True, nogil=True)
-def _respond(x0, a, psi_ref_mode, c_lane, plan_psi, n_steps, dt, gain, psi_max, lat_acc, out):
+def _respond(x0, a, psi_ref_mode, c_lane, plan_psi, n_steps, dt, gain, psi_max, lat_acc, wheelbase, drag, out,
+             out_u):
     """Response states ``out`` (n_steps + 1, 4) from ``x0`` with net acceleration ``a``; lateral:
-    mode 0 follows ``plan_psi`` (n_steps,) headings, mode 1 steers toward ``d = c_lane``."""
+    mode 0 follows ``plan_psi`` (n_steps,) headings, mode 1 steers toward ``d = c_lane``.
+    ``out_u`` (n_steps, 2): the kinematic bicycle's ``[steer, accel]`` that reproduce it (steer
+    from the heading rate, accel = net acceleration + drag), for drivers that read the ego's plan."""
     out[0, 0] = x0[0]
     out[0, 1] = x0[1]
     out[0, 2] = x0[2]
@@ -245,6 +248,8 @@ def _respond(x0, a, psi_ref_mode, c_lane, plan_psi, n_steps, dt, gain, psi_max, 
         out[k + 1, 1] = d + dist * math.sin(ph)
         out[k + 1, 2] = psi1
         out[k + 1, 3] = v1
+        out_u[k, 0] = math.atan(wheelbase * (psi1 - psi) / dt / max(v, 1.0))
+        out_u[k, 1] = (v1 - v) / dt + drag * v * v
 
 
 @dataclass(frozen=True, slots=True)
@@ -280,9 +285,9 @@ class SafetyEnvelope:
         x = np.array([0.0, 0.0, 0.0, 20.0])
         oth = np.array([[30.0, 0.0, 0.0, 20.0, 4.5, 1.8], [-30.0, 0.0, 0.0, 20.0, 4.5, 1.8]])
         _assess(0.0, 0.0, 0.0, 20.0, 0.0, 0.0, 20.0, 4.5, 1.8, 0.0, oth, self.params, self._idx)
-        out = np.empty((2, 4))
-        _respond(x, -1.0, 1, 0.0, np.zeros(1), 1, 0.1, 0.1, 0.1, 0.1, out)
-        _respond(x, -1.0, 0, 0.0, np.zeros(1), 1, 0.1, 0.1, 0.1, 0.1, out)
+        out, out_u = np.empty((2, 4)), np.empty((1, 2))
+        for mode in (0, 1):
+            _respond(x, -1.0, mode, 0.0, np.zeros(1), 1, 0.1, 0.1, 0.1, 0.1, 3.0, 0.0, out, out_u)
 
     # ------------------------------------------------------------------ situation extraction
     def _situation(self, obs: Observation, ego_id: str) -> tuple[np.ndarray, list[str], list[str]]:
@@ -338,7 +343,7 @@ class SafetyEnvelope:
             parts.append("abort_lane_change")
             reasons.append(f"lane change unsafe to '{who}' ({'behind' if behind else 'ahead'} in the target lane)")
             # re-check with the ego steering back toward the centre of the lane it is in
-            r1 = self._rollout(x0, a_cmd, True, cmd, 1)[1]
+            r1 = self._rollout(x0, a_cmd, True, cmd, 1)[0][1]
             _, a_hi = _assess(s0, d0, psi0, v0, r1[1], r1[2], r1[3], self.ego_length_m, self.ego_width_m, a_cmd,
                               others, p, idx)
         a_exec = a_cmd
@@ -357,7 +362,9 @@ class SafetyEnvelope:
         return self._replace(obs, ego_id, cmd, x0, a_exec, abort, tuple(parts), who, "; ".join(reasons), a_cmd)
 
     # ----------------------------------------------------------------------------- response
-    def _rollout(self, x0: np.ndarray, a: float, steer_back: bool, cmd: Command, n_steps: int) -> np.ndarray:
+    def _rollout(self, x0: np.ndarray, a: float, steer_back: bool, cmd: Command,
+                 n_steps: int) -> tuple[np.ndarray, np.ndarray]:
+        """States (n_steps + 1, 4) and controls (n_steps, 2) of the response (see ``_respond``)."""
         cfg = self.cfg
         plan = cmd.plan
         if plan is not None and plan.states.shape[0] >= n_steps + 1 and abs(plan.dt_s - self.dt_s) < 1e-12:
@@ -370,9 +377,11 @@ class SafetyEnvelope:
         if lane < 0:
             lane = lanes.nearest(float(x0[1]))
         out = np.empty((n_steps + 1, 4))
+        out_u = np.empty((n_steps, 2))
         _respond(x0, float(a), 1 if steer_back else 0, float(lanes.centers_m[lane]), plan_psi, n_steps,
-                 self.dt_s, cfg.abort_lateral_gain_rad_per_m, cfg.abort_max_heading_rad, cfg.lateral_decel_mps2, out)
-        return out
+                 self.dt_s, cfg.abort_lateral_gain_rad_per_m, cfg.abort_max_heading_rad, cfg.lateral_decel_mps2,
+                 self.wheelbase_m, self.drag_per_m, out, out_u)
+        return out, out_u
 
     def _replace(self, obs: Observation, ego_id: str, cmd: Command, x0: np.ndarray, a: float, steer_back: bool,
                  parts: tuple[str, ...], who: str, reason: str, a_cmd: float) -> Decision:
@@ -380,18 +389,12 @@ class SafetyEnvelope:
         n = max(plan.controls.shape[0] if plan is not None else 0, 1)
         if plan is not None and abs(plan.dt_s - self.dt_s) > 1e-12:
             n = 1
-        X = self._rollout(x0, a, steer_back, cmd, n)
-        # controls of the kinematic bicycle with drag that reproduce the response (for drivers
-        # that read the ego's plan): steer from the heading rate, accel = net accel + drag
-        v = np.maximum(X[:-1, 3], 1.0)
-        steer = np.arctan(self.wheelbase_m * np.diff(X[:, 2]) / self.dt_s / v)
-        acc = np.diff(X[:, 3]) / self.dt_s + self.drag_per_m * X[:-1, 3] ** 2
-        U = np.column_stack([steer, acc])
+        X, U = self._rollout(x0, a, steer_back, cmd, n)
         new_plan = Plan(ego_id, obs.time_s, self.dt_s, X, U)
         info = ShieldInfo(kind="+".join(parts), reason=reason, vehicle_id=who, planned_accel_mps2=float(a_cmd),
                           accel_mps2=float(a))
         nx = X[1]
-        new = Command(float(nx[0]), float(nx[1]), float(nx[2]), float(nx[3]), float(a), float(steer[0]), new_plan,
+        new = Command(float(nx[0]), float(nx[1]), float(nx[2]), float(nx[3]), float(a), float(U[0, 0]), new_plan,
                       cmd.predictions if cmd.predictions is not None else MappingProxyType({}), cmd.replan, info)
         return Decision(new, info)
 
