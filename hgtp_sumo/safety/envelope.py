@@ -371,17 +371,27 @@ class SafetyEnvelope:
             plan_psi = np.ascontiguousarray(plan.states[1:n_steps + 1, 2], dtype=np.float64)
         else:
             plan_psi = np.full(n_steps, cmd.heading_rad)
-        # the lanes at the ego's s (the same lanes everywhere on the straight road)
-        lanes = self.road.lanes_at(float(x0[0]))
-        lane = self.road.lane_of(float(x0[1])) if self.road.is_straight else lanes.lane_of(float(x0[1]))
-        if lane < 0:
-            lane = lanes.nearest(float(x0[1]))
         out = np.empty((n_steps + 1, 4))
         out_u = np.empty((n_steps, 2))
-        _respond(x0, float(a), 1 if steer_back else 0, float(lanes.centers_m[lane]), plan_psi, n_steps,
+        _respond(x0, float(a), 1 if steer_back else 0, self._lane_centre(float(x0[0]), float(x0[1])), plan_psi, n_steps,
                  self.dt_s, cfg.abort_lateral_gain_rad_per_m, cfg.abort_max_heading_rad, cfg.lateral_decel_mps2,
                  self.wheelbase_m, self.drag_per_m, out, out_u)
         return out, out_u
+
+    def _lane_centre(self, s_m: float, d_m: float) -> float:
+        """Centre [m] of the lane holding ``d_m`` at ``s_m`` (the nearest lane when off the road)."""
+        road = self.road
+        if road.is_straight:  # the same lanes everywhere
+            lane = road.lane_of(d_m)
+            centres = road.lane_centers_m
+            if lane < 0:
+                lane = min(range(len(centres)), key=lambda i: abs(centres[i] - d_m))
+            return float(centres[lane])
+        lanes = road.lanes_at(s_m)
+        lane = lanes.lane_of(d_m)
+        if lane < 0:
+            lane = lanes.nearest(d_m)
+        return float(lanes.centers_m[lane])
 
     def _replace(self, obs: Observation, ego_id: str, cmd: Command, x0: np.ndarray, a: float, steer_back: bool,
                  parts: tuple[str, ...], who: str, reason: str, a_cmd: float) -> Decision:

@@ -90,14 +90,18 @@ def _min_gap(g0, vr, ar1, tr1, ar2, vf, af1, tf1, af2):
     sf = _stop_time(vf, af1, tf1, af2)
     if sr == math.inf:
         return -math.inf  # a rear car that never stops is never provably safe
-    # breakpoints in increasing order (at most 5 values)
-    bp = np.empty(5)
-    bp[0] = 0.0
-    bp[1] = tr1
-    bp[2] = sr
-    bp[3] = tf1
-    bp[4] = sf
-    bp.sort()
+    # the five breakpoints in increasing order (a compare-exchange network: no allocation)
+    b0, b1, b2, b3, b4 = 0.0, tr1, sr, tf1, sf
+    b0, b1 = min(b0, b1), max(b0, b1)
+    b3, b4 = min(b3, b4), max(b3, b4)
+    b2, b4 = min(b2, b4), max(b2, b4)
+    b2, b3 = min(b2, b3), max(b2, b3)
+    b1, b4 = min(b1, b4), max(b1, b4)
+    b0, b3 = min(b0, b3), max(b0, b3)
+    b0, b2 = min(b0, b2), max(b0, b2)
+    b1, b3 = min(b1, b3), max(b1, b3)
+    b1, b2 = min(b1, b2), max(b1, b2)
+    bp = (b0, b1, b2, b3, b4)
     t_end = sr  # after the rear car stops the gap can only grow
     best = g0
     prev = 0.0

@@ -94,6 +94,7 @@ class TacticalPlanner:
         self.inject_nan = False
         self._fault = ""
         self._g = (np.zeros((self.M, 2)), np.zeros((self.M, 2)))
+        self._bounds = (self.model.control_lo, self.model.control_hi)
         if warm_up:
             self.warm_up()
 
@@ -139,11 +140,12 @@ class TacticalPlanner:
         the last row or cut to M and clipped to the model's bounds -- e.g. the response plan that
         the safety envelope executed instead of this planner's last plan."""
         U = np.asarray(controls, dtype=np.float64)
-        if U.ndim != 2 or U.shape[1] != 2 or U.shape[0] == 0 or not np.all(np.isfinite(U)):
+        if U.ndim != 2 or U.shape[1] != 2 or U.shape[0] == 0 or not np.isfinite(U.sum()):
             raise ValueError(f"controls: expected a finite (K, 2) array, got shape {U.shape}")
         if U.shape[0] < self.M:
             U = np.vstack([U, np.repeat(U[-1:], self.M - U.shape[0], axis=0)])
-        self._prev_L = np.ascontiguousarray(np.clip(U[: self.M], self.model.control_lo, self.model.control_hi))
+        lo, hi = self._bounds
+        self._prev_L = np.minimum(np.maximum(U[: self.M], lo), hi)
 
     @property
     def previous_plans(self) -> tuple[np.ndarray | None, np.ndarray | None]:
