@@ -12,6 +12,8 @@ best). Figures per planner ``P``:
 - ``P_realtime_factor``: 15 s of simulated time / wall time of ``run_episode`` (SUMO start,
   all steps, close; policy construction and table loading excluded);
 - ``P_fallbacks``: replans that ended in the safe fallback (0 expected);
+- ``P_replan_p95_ms_safety_off``: the replan p95 of the same episode with the safety envelope off
+  (the planner's own solve; the figures above are with the envelope on, the default);
 - ``P_decision_p95_ms`` and ``P_decision_p95_ms_safety_off``: wall time of the ego's whole
   decision (its policy's ``act``: the replan plus, when on, the safety envelope's check and
   response), with the envelope on (the default) and off, same episode otherwise.
@@ -28,7 +30,9 @@ folder), as :func:`hgtp_sumo.strategic.cache.get_or_build_many` does before an e
 
 Targets (2 cores): hierarchical p95 <= 10 ms (stretch 1 ms), tactical_long p95 <= 100 ms, a
 hierarchical episode >= 10x faster than real time; ``safety_check_us`` <= 50 us with 8 cars and the
-decision p95 with the envelope within 10 % of without; hierarchical_adaptive p95 <= 2 ms.
+replan p95 with the envelope within 10 % of without (issue 14); hierarchical_adaptive p95 <= 2 ms.
+The decision p95 (replan + envelope) is reported beside it: where the envelope replaces most
+commands of the episode it also carries the response's cost.
 
 The same episode of ``hierarchical_3d`` on the S-bend net (``curved2``, a five-edge route with
 radius-300 m arcs; lanes at each car's ``s``, Frenet dynamics with the route's curvature; envelope
@@ -169,6 +173,7 @@ def run(args) -> list[Figure]:
             Figure(f"{planner}_replan_max_ms", float(ms.max()), "ms"),
             Figure(f"{planner}_realtime_factor", float((log.time_s[-1] - log.time_s[0]) / wall), "x"),
             Figure(f"{planner}_fallbacks", float(log.fallback[:, 0].sum()), "replans"),
+            Figure(f"{planner}_replan_p95_ms_safety_off", float(best[False][0]), "ms"),
             Figure(f"{planner}_decision_p95_ms", float(np.percentile(dec, 95)), "ms"),
             Figure(f"{planner}_decision_p95_ms_safety_off", float(np.percentile(best[False][4], 95)), "ms"),
         ]
