@@ -354,7 +354,7 @@ def value_snapshots(run_dir: Path, outcome: Outcome, path: Path) -> Path:
     return plot_value_snapshots(
         path, [float(log.time_s[i]) for i in steps], xs, ds, vals, log.states[steps, e], log.states[steps, h],
         (float(log.lengths_m[e]), float(log.lengths_m[h])), (float(log.widths_m[e]), float(log.widths_m[h])),
-        tuple(c), tuple(w), title=f"{sc.config.name}: {drv.type} (beta = {scfg.beta}) vs {sc.config.humans[0].driver.type}")
+        tuple(c), tuple(w), title=f"{sc.config.name}: {drv.type} (beta = {drv.strategic.beta}) vs {sc.config.humans[0].driver.type}")
 
 
 # ------------------------------------------------------------------------------ orchestration

@@ -25,7 +25,7 @@ from typing import Any, Iterable
 
 from .authors_runs import NOT_EXPRESSIBLE, AuthorsRun, episode_log, load_authors_runs, overrides_for, \
     rms_position_difference, scenario_file
-from .metrics.outcomes import LABELS, PAPER, Outcome, check, classify, describe, track_from_log
+from .metrics.outcomes import PAPER, Outcome, check, classify, describe, track_from_log
 
 #: Overrides added to every run: the raw planners are compared, so no safety envelope.
 EXTRA_OVERRIDES: tuple[str, ...] = ("safety.enabled=false", "outputs.plot=false", "outputs.fcd=false")

@@ -35,7 +35,7 @@ from ..config.tactical import TacticalConfig
 from ..inference.belief import Belief, HumanTracker, HypothesisModel, step_likelihood
 from ..road import Road
 from ..tactical.problem import MixtureTerminalValue, TerminalValue
-from ..types import Command, Observation, ReplanInfo
+from ..types import Command, Observation
 from .planners import PlannerPolicy, nearest_other, state_array
 
 

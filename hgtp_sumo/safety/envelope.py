@@ -53,9 +53,13 @@ import numpy as np
 from numba import njit
 
 from ..config.safety import SafetyConfig
+from ..dynamics import VehicleModel
 from ..road import Road
 from ..types import Command, Observation, Plan, ShieldInfo
 from .rss import _min_gap
+
+#: The kinematic bicycle whose controls the response plan is written in (the planners' default).
+_BICYCLE = VehicleModel()
 
 # parameter vector layout of the kernels
 (_RHO, _B_E, _B_C, _B_O, _RHO_O, _A_O, _B_OMIN, _GAP, _LAT_M, _B_LAT, _RANGE) = range(11)
@@ -269,7 +273,7 @@ class SafetyEnvelope:
     """
 
     def __init__(self, cfg: SafetyConfig, road: Road, dt_s: float, ego_length_m: float, ego_width_m: float,
-                 wheelbase_m: float = 3.0, drag_per_m: float = 5.884e-4):
+                 wheelbase_m: float = _BICYCLE.wheelbase_m, drag_per_m: float = _BICYCLE.drag_per_m):
         self.cfg = cfg
         self.road = road
         self.dt_s = float(dt_s)

@@ -159,3 +159,13 @@ def test_report_renders_the_regression_rows(results, tmp_path):
     for r, line in zip(rows, table):
         assert r.case.ego in line and r.verdict is not None
         assert r.verdict.expected in line and f"| {r.verdict.mark} |" in line
+
+
+def test_value_snapshots_of_a_hierarchical_run(results, tmp_path):
+    """The report's strategic-value figure is drawn from a run folder (its resolved config names
+    the table); a failure here would only be a warning inside ``reproduce``."""
+    from hgtp_sumo.reproduce import value_snapshots
+
+    r = results[_key("overtaking", "hierarchical_3d")]
+    out = value_snapshots(r.run_dir, r.outcome, tmp_path / "value.png")
+    assert out.is_file() and out.stat().st_size > 10_000
