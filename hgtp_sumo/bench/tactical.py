@@ -3,7 +3,7 @@
 One 15 s overtaking episode per planner on the repo net through the real co-simulation loop:
 ego at 30 m/s in the left lane 25 m behind a scripted human at a constant 28 m/s in the same
 lane. The planner's value tables are cached (built before timing) and its kernels warm (each
-planner runs a 1 s episode first). The episode is repeated 3 times and the figures come from the
+planner runs a 1 s episode first). The episode is repeated 5 times and the figures come from the
 repeat with the lowest p95 (the least disturbed one on a shared machine, as ``timeit`` takes the
 best). Figures per planner ``P``:
 
@@ -16,7 +16,15 @@ best). Figures per planner ``P``:
   (the planner's own solve; the figures above are with the envelope on, the default);
 - ``P_decision_p95_ms`` and ``P_decision_p95_ms_safety_off``: wall time of the ego's whole
   decision (its policy's ``act``: the replan plus, when on, the safety envelope's check and
-  response), with the envelope on (the default) and off, same episode otherwise.
+  response), with the envelope on (the default) and off, same episode otherwise;
+- ``P_replan_p95_pooled_ratio_safety``: the replan p95 over the replans of *all* repeats with the
+  envelope on, divided by the same with it off (pooling ~5 x 150 replans per side makes the p95
+  far less sensitive to one disturbed repeat than the least-disturbed-repeat figures above);
+- ``P_envelope_decision_p95_ratio``: in each envelope-on episode, the p95 of the whole decision
+  divided by the p95 of the planner's ``act`` under the envelope *at the same steps* (so the ratio
+  is the envelope's own share -- check, response, warm-start hook -- free of episode-to-episode
+  noise); the median over the repeats. The issue-14 target (within 10 %) is judged on this one and
+  on the pooled ratio.
 
 The safety envelope's own cost, outside any episode (:mod:`hgtp_sumo.safety.envelope`):
 ``safety_check_us`` is one ``decide`` with 8 cars in range whose command it lets through (the
@@ -98,12 +106,18 @@ def _episode(planner: str, duration_s: float, safety: bool = True, curved: bool 
     scenario = parse_scenario(data, _NET.parent / "bench.yaml")
     policies = build_all(scenario)  # loads (or once builds) the value tables
     timed = policies["ego"] = _Timed(policies["ego"])
+    # with the envelope on, also time the planner under it: the same steps with and without it
+    under = timed.inner
+    if hasattr(under, "envelope"):
+        under.inner = under = _Timed(under.inner)
+    else:
+        under = timed
     t0 = time.perf_counter()
     log = run_episode(scenario, policies)
     wall = time.perf_counter() - t0
     if log.status != "ok":
         raise RuntimeError(f"benchmark episode of {planner} failed: {log.reason}")
-    return log, wall, np.asarray(timed.ms)
+    return log, wall, np.asarray(timed.ms), np.asarray(under.ms)
 
 
 def _safety_check_us(intervene: bool) -> float:
@@ -151,22 +165,28 @@ def hypotheses_build_s() -> float:
 
 def run(args) -> list[Figure]:
     """Measure and return the figures (see the module docstring)."""
-    repeats = int(getattr(args, "repeats", None) or 3)
+    repeats = int(getattr(args, "repeats", None) or 5)
     figures: list[Figure] = [Figure("safety_check_us", _safety_check_us(False), "us"),
                              Figure("safety_intervene_us", _safety_check_us(True), "us")]
     for planner in PLANNERS:
         _episode(planner, 1.0)  # warm-up: table cache, numba cache, imports
         best: dict[bool, tuple] = {}
+        pooled: dict[bool, list[np.ndarray]] = {True: [], False: []}
+        same_steps: list[float] = []
         # envelope on and off interleaved, so that a disturbance hits both alike
         for _ in range(repeats):
             for safety in (True, False):
-                log, wall, dec = _episode(planner, 15.0, safety)
+                log, wall, dec, under = _episode(planner, 15.0, safety)
                 ms = log.replan_ms[:, 0]
                 ms = ms[np.isfinite(ms)]
+                pooled[safety].append(ms)
+                if safety:  # the same steps' decisions with and without the envelope's share
+                    same_steps.append(float(np.percentile(dec, 95) / np.percentile(under, 95)))
                 run = (float(np.percentile(ms, 95)), ms, log, wall, dec)
                 if safety not in best or run[0] < best[safety][0]:
                     best[safety] = run  # the least disturbed repeat
         _, ms, log, wall, dec = best[True]
+        p95_on, p95_off = (float(np.percentile(np.concatenate(pooled[s]), 95)) for s in (True, False))
         figures += [
             Figure(f"{planner}_replan_p50_ms", float(np.percentile(ms, 50)), "ms"),
             Figure(f"{planner}_replan_p95_ms", float(np.percentile(ms, 95)), "ms"),
@@ -176,12 +196,14 @@ def run(args) -> list[Figure]:
             Figure(f"{planner}_replan_p95_ms_safety_off", float(best[False][0]), "ms"),
             Figure(f"{planner}_decision_p95_ms", float(np.percentile(dec, 95)), "ms"),
             Figure(f"{planner}_decision_p95_ms_safety_off", float(np.percentile(best[False][4], 95)), "ms"),
+            Figure(f"{planner}_replan_p95_pooled_ratio_safety", p95_on / p95_off, "x"),
+            Figure(f"{planner}_envelope_decision_p95_ratio", float(np.median(same_steps)), "x"),
         ]
     # the S-bend, hierarchical 3D, envelope on
     _episode("hierarchical_3d", 1.0, True, True)
     runs = []
     for _ in range(repeats):
-        log, wall, _ = _episode("hierarchical_3d", 15.0, True, True)
+        log, wall, _, _ = _episode("hierarchical_3d", 15.0, True, True)
         ms = log.replan_ms[:, 0]
         ms = ms[np.isfinite(ms)]
         runs.append((float(np.percentile(ms, 95)), ms, log, wall))
