@@ -4,6 +4,12 @@ from __future__ import annotations
 
 import copy
 import os
+
+# One BLAS thread: scipy's L-BFGS-B calls BLAS on tiny vectors, and OpenBLAS worker threads
+# spinning on a loaded 2-core machine made a 0.1 s planner deadline miss (a scipy-backend test).
+# Set before numpy is first imported (by the package import below).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 from pathlib import Path
 from typing import Any, Callable
 
