@@ -4,6 +4,8 @@
              ─► policies.build (value tables from the cache, built once per configuration)
              ─► sim.loop.run_episode ─► metrics.compute
              ─► trajectory.csv, metrics.json, episode.npz, trajectory.png
+             ─► (outputs.tripinfo/statistics/ssm) SUMO's tripinfo.xml, statistics.xml, ssm.xml,
+                 read back into metrics.json's "sumo" section beside our figures
 
 Used by the CLI (``hgtp-sumo run``) and by batches. Faults inside the episode are recorded in the
 log and the metrics (``status: failed`` with a reason); they do not raise. Bad input has already
@@ -73,7 +75,8 @@ def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None)
     run_dir.mkdir(parents=True, exist_ok=True)
     write_text_atomic(run_dir / "config.resolved.yaml", scenario.resolved_yaml())
     want_fcd = cfg.outputs.fcd if fcd is None else fcd
-    log = run_episode(scenario, policies, fcd_path=(run_dir / "fcd.xml") if want_fcd else None)
+    log = run_episode(scenario, policies, fcd_path=(run_dir / "fcd.xml") if want_fcd else None,
+                      output_dir=run_dir if cfg.outputs.any_sumo else None)
     if len(log.time_s):
         metrics = compute(log, cfg.success).to_dict()
     else:  # failed before the first observation (e.g. SUMO refused an insertion): nothing to measure
@@ -83,6 +86,8 @@ def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None)
     wall = time.perf_counter() - t0
     metrics["wall_s"] = wall
     metrics["trajectory_hash"] = log.trajectory_hash()
+    if cfg.outputs.any_sumo:
+        metrics["sumo"] = sumo_metrics(cfg.outputs, run_dir, cfg.ego.id, metrics)
 
     if want_fcd:
         write_text_atomic(run_dir / "replay.sumocfg", replay_config(scenario))
@@ -105,6 +110,17 @@ def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None)
         wall_s=wall,
         metrics=metrics,
     )
+
+
+def sumo_metrics(outputs, run_dir: Path, ego_id: str, ours: dict[str, Any]) -> dict[str, Any]:
+    """SUMO's figures from the SUMO outputs in ``run_dir`` (``outputs`` says which were asked
+    for), with ours beside them under ``vs_ours`` (:mod:`hgtp_sumo.metrics.sumo_outputs`)."""
+    from .metrics.sumo_outputs import safety_side_by_side, sumo_summary
+    from .sim.outputs import output_files
+
+    sumo = sumo_summary(output_files(outputs, run_dir), ego_id)
+    sumo["vs_ours"] = safety_side_by_side(ours, sumo, ego_id, outputs.ssm_ttc_s)
+    return sumo
 
 
 def replay_config(scenario: Scenario) -> str:

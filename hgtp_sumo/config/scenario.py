@@ -22,6 +22,7 @@ from ..geometry import rectangles_overlap
 from ..road import NetError, Road, load_road
 from .base import ConfigError, Seq, Strict, apply_overrides, file_sha256, read_yaml, stable_hash, validation_error
 from .drivers import DRIVER_TAGS, DriverConfig, ScriptedDriver, SumoDriver
+from .outputs import OutputsConfig
 from .safety import SafetyConfig
 from .strategic import SOLVER_VERSION
 from .tactical import PLANNER_VERSION
@@ -134,11 +135,6 @@ class FaultConfig(Strict):
     kind: Literal["remove_vehicle", "teleport", "sumo_error", "planner_nan", "planner_raise", "planner_overrun", "kill_process"]
     at_s: float = Field(ge=0.0)
     vehicle: str | None = None
-
-
-class OutputsConfig(Strict):
-    plot: bool = True
-    fcd: bool = False
 
 
 class ScenarioConfig(Strict):

@@ -45,6 +45,7 @@ from ..road.net import check_net_file
 from ..types import Command, VehicleState
 from .commands import DEFAULT_LIMITS, CommandChecker, CommandLimits, InvalidCommandError
 from .frames import wrap_angle
+from .outputs import OUTPUT_OPTIONS, output_options
 from .vtypes import ROUTE_ID, additional_xml, route_id_from, start_edge, vtype_id
 
 #: Everything libsumo or traci may raise; libsumo's classes do not derive from traci's.
@@ -62,7 +63,7 @@ FIXED_OPTIONS: frozenset[str] = frozenset({
     "--collision.action", "--collision.mingap-factor", "--collision.check-junctions",
     "--time-to-teleport", "--time-to-teleport.highways", "--lanechange.duration",
     "--error-log", "--fcd-output", "--lateral-resolution",
-})
+}) | OUTPUT_OPTIONS
 
 _KEEP_ROUTE_FREE = 2  # moveToXY: place anywhere, keep the exact pose (SUMO_NOTES)
 
@@ -126,11 +127,14 @@ class SumoSession:
 
     ``with SumoSession(scenario, fcd_path=...) as sim:`` starts SUMO and inserts every vehicle at
     its initial state; then per step ``sim.read(vid)`` / ``sim.apply(vid, cmd)`` / ``sim.step()``.
-    ``fcd_path`` also writes SUMO's FCD output there (``.xml``, or ``.csv``/``.parquet``).
+    ``fcd_path`` also writes SUMO's FCD output there (``.xml``, or ``.csv``/``.parquet``);
+    ``output_dir`` receives the SUMO outputs the scenario's ``outputs`` asks for (tripinfo,
+    statistics, SSM: :mod:`hgtp_sumo.sim.outputs`), complete once the session is closed.
     """
 
     def __init__(
-        self, scenario: Scenario, *, fcd_path: str | Path | None = None, limits: CommandLimits = DEFAULT_LIMITS,
+        self, scenario: Scenario, *, fcd_path: str | Path | None = None, output_dir: str | Path | None = None,
+        limits: CommandLimits = DEFAULT_LIMITS,
     ):
         cfg = scenario.config
         self.scenario = scenario
@@ -139,6 +143,7 @@ class SumoSession:
         self.limits = limits
         self._checker = CommandChecker(self.road, self.dt_s, limits)
         self.fcd_path = Path(fcd_path) if fcd_path is not None else None
+        self.output_dir = Path(output_dir) if output_dir is not None else None
         vehicles = cfg.vehicles
         #: All vehicle ids, ego first.
         self.vehicle_ids: tuple[str, ...] = tuple(v.id for v in vehicles)
@@ -210,6 +215,9 @@ class SumoSession:
         if self.fcd_path is not None:
             self.fcd_path.parent.mkdir(parents=True, exist_ok=True)
             opts += ["--fcd-output", str(self.fcd_path)]
+        if self.output_dir is not None:
+            self.output_dir.mkdir(parents=True, exist_ok=True)
+            opts += output_options(self.scenario.config.outputs, self.output_dir, self.vehicle_ids[0])
         return opts + list(sim.sumo.extra_args)
 
     @staticmethod
