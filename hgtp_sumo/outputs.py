@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from .road.lanes import LaneGrid
 from .types import EpisodeLog, Event
 
 #: Columns of ``trajectory.csv``, in order.
@@ -109,15 +110,20 @@ _ARRAY_FIELDS = ("lengths_m", "widths_m", "time_s", "states", "present", "accel_
 
 def save_episode(log: EpisodeLog, path: Path) -> None:
     """Archive the complete log as ``.npz`` (arrays + JSON metadata), atomically."""
-    meta = {f.name: getattr(log, f.name) for f in fields(log) if f.name not in _ARRAY_FIELDS + ("series",)}
+    meta = {f.name: getattr(log, f.name) for f in fields(log) if f.name not in _ARRAY_FIELDS + ("series", "lane_grid")}
     meta["events"] = [asdict(e) for e in log.events]
     meta["sumo_collisions"] = [list(c) for c in log.sumo_collisions]
     meta["series"] = list(log.series)
+    grid = {}
+    if log.lane_grid is not None:
+        meta["lane_grid_ds_m"] = float(log.lane_grid.ds_m)
+        grid = {"lane_grid_count": log.lane_grid.count, "lane_grid_centers_m": log.lane_grid.centers_m,
+                "lane_grid_widths_m": log.lane_grid.widths_m}
     buf = io.BytesIO()
     np.savez_compressed(buf, meta=np.array(json.dumps(meta, default=_json_default)),
                         **{name: getattr(log, name) for name in _ARRAY_FIELDS if name != "shield"},
                         shield=np.asarray(log.interventions(), dtype=str),
-                        **{f"series_{i}": log.series[name] for i, name in enumerate(log.series)})
+                        **{f"series_{i}": log.series[name] for i, name in enumerate(log.series)}, **grid)
     write_bytes_atomic(path, buf.getvalue())
 
 
@@ -129,6 +135,9 @@ def load_episode(path: Path) -> EpisodeLog:
         arrays = {name: z[name] for name in _ARRAY_FIELDS if name in z.files}
         names = meta.pop("series", [])
         arrays["series"] = {name: z[f"series_{i}"] for i, name in enumerate(names)}
+        ds = meta.pop("lane_grid_ds_m", None)
+        if ds is not None:  # archives of the straight road before routes existed have none
+            arrays["lane_grid"] = LaneGrid(float(ds), z["lane_grid_count"], z["lane_grid_centers_m"], z["lane_grid_widths_m"])
     meta["vehicle_ids"] = tuple(meta["vehicle_ids"])
     meta["lane_centers_m"] = tuple(meta["lane_centers_m"])
     meta["lane_widths_m"] = tuple(meta["lane_widths_m"])

@@ -17,6 +17,8 @@ from typing import Mapping
 
 import numpy as np
 
+from .road.lanes import LaneGrid
+
 #: Column order of a vehicle state vector, shape (4,): s [m], d [m], heading [rad], speed [m/s].
 STATE_FIELDS: tuple[str, ...] = ("s_m", "d_m", "heading_rad", "speed_mps")
 S, D, HEADING, SPEED = range(4)
@@ -173,6 +175,8 @@ class EpisodeLog:
     - ``series``: named per-step driver diagnostics (``ReplanInfo.series``), each (T, N), NaN
       where a driver did not report it (e.g. ``belief_4d_b1`` of the adaptive planner)
 
+    ``lane_grid``: the lanes present at each ``s`` (:class:`~hgtp_sumo.road.lanes.LaneGrid`).
+
     ``sumo_collisions`` holds SUMO's own collision reports ``(time_s, collider, victim)`` as a
     cross-check of our geometric metric; ``events`` everything else notable. ``status`` is ``"ok"``
     when the episode ran to its end (or a planned early end), ``"failed"`` with ``reason`` otherwise.
@@ -202,6 +206,15 @@ class EpisodeLog:
     series: Mapping[str, np.ndarray] = field(default_factory=dict)
     shield: np.ndarray | None = None
     safety_enabled: bool = False
+    #: The lanes at every ``s`` of the road (None: ``lane_centers_m``/``lane_widths_m`` everywhere,
+    #: as in logs of the straight road and archives written before routes existed).
+    lane_grid: LaneGrid | None = None
+
+    def lanes(self) -> LaneGrid:
+        """The road's lanes as functions of ``s`` (what metrics take lane indices from)."""
+        if self.lane_grid is not None:
+            return self.lane_grid
+        return LaneGrid.single(self.lane_centers_m, self.lane_widths_m)
 
     def interventions(self) -> np.ndarray:
         """``shield`` as a (T, N) str array ('' everywhere when it was not recorded)."""

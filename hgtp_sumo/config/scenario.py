@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import itertools
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
@@ -19,7 +19,7 @@ import yaml
 from pydantic import Field, ValidationError, field_validator, model_validator
 
 from ..geometry import rectangles_overlap
-from ..road import NetError, Road, load_road
+from ..road import NetError, Road, VehicleRoute, load_road, load_vehicle_route
 from .base import ConfigError, Seq, Strict, apply_overrides, file_sha256, read_yaml, stable_hash, validation_error
 from .drivers import DRIVER_TAGS, DriverConfig, ScriptedDriver, SumoDriver
 from .outputs import OutputsConfig
@@ -98,8 +98,16 @@ class StartState(Strict):
 
 
 class VehicleConfig(Strict):
+    """One vehicle. ``route``: its own SUMO route (edge ids in driving order; default: the road's
+    route from the edge it starts on), for a car that comes onto the road from elsewhere, e.g. an
+    on-ramp: the edges before the first one on the road's route are its *approach*; from there on
+    the route must follow the road's route. A car starting on its approach gives its start in
+    SUMO's terms (``{edge, lane, pos_m}``; ``heading_rad`` then counts from that lane's direction);
+    it is observed in the road's frame (:class:`~hgtp_sumo.road.net.VehicleRoute`)."""
+
     id: str
     start: StartState
+    route: Seq[str] | None = None
     length_m: float = Field(default=4.5, ge=1.0, le=20.0)
     width_m: float = Field(default=1.8, ge=0.5, le=4.0)
     driver: DriverConfig
@@ -157,21 +165,52 @@ class ScenarioConfig(Strict):
         return (self.ego, *self.humans)
 
 
+@dataclass(frozen=True, slots=True)
+class ApproachStart:
+    """A start on a vehicle's approach (off the road's route), in SUMO's terms and in the road
+    frame: ``edge``, ``lane`` (index on the edge), ``pos_m`` (centre along the lane) and the
+    projection ``(s_m, d_m)`` of the centre with the heading ``heading_rad`` relative to the road."""
+
+    edge: str
+    lane: int
+    pos_m: float
+    s_m: float
+    d_m: float
+    heading_rad: float
+
+
 @dataclass(frozen=True)
 class Scenario:
-    """A fully validated scenario: the config (net path absolute), its road and its hash."""
+    """A fully validated scenario: the config (net path absolute), its road and its hash;
+    ``vehicle_routes``: the vehicles' own routes (:class:`~hgtp_sumo.road.net.VehicleRoute`, by
+    id; absent: the road's route); ``approach_starts``: starts off the road's route, by id."""
 
     config: ScenarioConfig
     road: Road
     source: Path
     config_hash: str
+    vehicle_routes: dict = field(default_factory=dict)
+    approach_starts: dict = field(default_factory=dict)
 
     @property
     def run_name(self) -> str:
         return f"{self.config.name}-{self.config_hash}"
 
+    def start_s(self, vehicle: VehicleConfig) -> float:
+        """Initial ``s`` of ``vehicle``'s centre [m] (the projection for a start off the road)."""
+        off = self.approach_starts.get(vehicle.id)
+        return off.s_m if off is not None else float(vehicle.start.s_m)
+
+    def start_heading(self, vehicle: VehicleConfig) -> float:
+        """Initial heading of ``vehicle`` relative to the road direction at its ``s`` [rad]."""
+        off = self.approach_starts.get(vehicle.id)
+        return off.heading_rad if off is not None else float(vehicle.start.heading_rad)
+
     def start_d(self, vehicle: VehicleConfig) -> float:
         """Initial lateral position of ``vehicle`` [m] (a lane's centre at its ``s``)."""
+        off = self.approach_starts.get(vehicle.id)
+        if off is not None:
+            return off.d_m
         st = vehicle.start
         if st.lane is None:
             return float(st.d_m)
@@ -186,7 +225,7 @@ class Scenario:
         return header + yaml.safe_dump(data, sort_keys=False)
 
 
-def _check_against_road(cfg: ScenarioConfig, road: Road, source: Path) -> None:
+def _check_against_road(cfg: ScenarioConfig, road: Road, source: Path, routes: dict, approach: dict) -> None:
     ids = [v.id for v in cfg.vehicles]
     for i, vid in enumerate(ids):
         if vid in ids[:i]:
@@ -197,6 +236,20 @@ def _check_against_road(cfg: ScenarioConfig, road: Road, source: Path) -> None:
     for i, v in enumerate(cfg.vehicles):
         key = "ego" if i == 0 else f"humans.{i - 1}"
         st = v.start
+        off = approach.get(v.id)
+        if off is not None:  # on its approach: checked against its own lane in _sumo_start
+            footprints.append((key, (off.s_m, off.d_m, off.heading_rad, v.length_m, v.width_m)))
+            continue
+        vr = routes.get(v.id)
+        if vr is not None:
+            s_join = road.edge_starts_m[vr.road_edge_index]
+            last = vr.road_edge_index + len(vr.edges) - vr.join_index
+            s_end = road.edge_starts_m[last] if last < len(road.edges) else road.length_m
+            if not s_join <= st.s_m <= s_end:
+                raise ConfigError(source, f"{key}.start.s_m",
+                                  f"s_m={st.s_m:g} is not on the vehicle's route (its part of the road is s in "
+                                  f"[{s_join:.1f}, {s_end:.1f}] m; start on its approach in SUMO's terms, "
+                                  "{edge, lane, pos_m})")
         if st.s_m > road.length_m:
             raise ConfigError(source, f"{key}.start.s_m", f"s_m={st.s_m:g} is beyond the end of the road ({road.length_m:.1f} m)")
         here = road.lanes_at(st.s_m)
@@ -294,8 +347,9 @@ def _check_planners(cfg: ScenarioConfig, road: Road, source: Path) -> None:
                 )
 
 
-def _resolve_sumo_starts(data: dict[str, Any], road: Road, source: Path) -> dict[str, Any]:
-    """Starts given as ``{edge, lane, pos_m}`` -> ``{s_m, d_m}`` on ``road`` (plain data)."""
+def _resolve_sumo_starts(data: dict[str, Any], road: Road, source: Path, routes: dict, approach: dict) -> dict[str, Any]:
+    """Starts given as ``{edge, lane, pos_m}`` on the road's route -> ``{s_m, d_m}`` on ``road``
+    (plain data); starts on a vehicle's approach stay in SUMO's terms and go to ``approach``."""
     out = dict(data)
     for key in ("ego", "humans"):
         group = out.get(key)
@@ -305,8 +359,15 @@ def _resolve_sumo_starts(data: dict[str, Any], road: Road, source: Path) -> dict
         new = []
         for j, veh in enumerate(items):
             st = veh.get("start") if isinstance(veh, dict) else None
-            if isinstance(st, dict) and "edge" in st:
+            if isinstance(st, dict) and st.get("edge") is not None:
                 k = "ego.start" if key == "ego" else f"humans.{j}.start"
+                vr = routes.get(veh.get("id"))
+                if vr is not None and st.get("edge") in vr.edges and st.get("edge") not in road.edges:
+                    approach[veh["id"]] = _approach_start(road, vr, st, source, k)
+                    new.append(veh)
+                    continue
+                if vr is not None and st.get("edge") not in vr.edges:
+                    raise ConfigError(source, f"{k}.edge", f"edge '{st.get('edge')}' is not on the vehicle's route ({', '.join(vr.edges)})")
                 s, d = _sumo_start(road, st, source, k)
                 st = {kk: vv for kk, vv in st.items() if kk not in ("edge", "pos_m", "lane")}
                 veh = {**veh, "start": {**st, "s_m": s, "d_m": d}}
@@ -338,6 +399,55 @@ def _sumo_start(road: Road, st: dict, source: Path, key: str) -> tuple[float, fl
     return float(s), float(d)
 
 
+def _lane_point(shape, pos: float, lid: str, source: Path, key: str) -> tuple[float, float, float]:
+    """``(x, y, heading CCW from +x)`` at ``pos`` [m] along a lane centre line ``shape`` (k, 2)."""
+    import numpy as np
+
+    seg = np.hypot(*np.diff(shape, axis=0).T)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    if not 0.0 <= pos <= cum[-1]:
+        raise ConfigError(source, f"{key}.pos_m", f"pos_m={pos:g} is beyond lane '{lid}' (length {cum[-1]:.1f} m)")
+    i = min(int(np.searchsorted(cum, pos, side="right")) - 1, len(seg) - 1)
+    th = float(np.arctan2(shape[i + 1, 1] - shape[i, 1], shape[i + 1, 0] - shape[i, 0]))
+    return float(np.interp(pos, cum, shape[:, 0])), float(np.interp(pos, cum, shape[:, 1])), th
+
+
+def _approach_start(road: Road, vr: VehicleRoute, st: dict, source: Path, key: str) -> ApproachStart:
+    """A start ``{edge, lane, pos_m}`` on a vehicle's approach: checked against that lane, then
+    projected into the road frame (global search: the first observation)."""
+    import math
+
+    edge, lane, pos = st.get("edge"), st.get("lane"), st.get("pos_m")
+    if not isinstance(lane, int) or isinstance(lane, bool) or not isinstance(pos, (int, float)) or isinstance(pos, bool):
+        raise ConfigError(source, f"{key}", "a start in SUMO's terms needs an integer lane and a number pos_m")
+    lid = f"{edge}_{lane}"
+    shape = vr.lane_shapes.get(lid)
+    if shape is None:
+        n = sum(1 for x in vr.lane_shapes if x.rsplit("_", 1)[0] == edge)
+        raise ConfigError(source, f"{key}.lane", f"lane {lane} does not exist on edge '{edge}' (lanes 0..{n - 1})")
+    x, y, th_lane = _lane_point(shape, float(pos), lid, source, key)
+    s, d = road.to_road(x, y)
+    psi = th_lane - float(road.heading_at(s)) + float(st.get("heading_rad", 0.0))
+    psi = math.atan2(math.sin(psi), math.cos(psi))
+    return ApproachStart(str(edge), int(lane), float(pos), float(s), float(d), psi)
+
+
+def _load_routes(data: dict[str, Any], road: Road, source: Path) -> dict:
+    """The vehicles' own routes, validated against the road (``{id: VehicleRoute}``)."""
+    routes: dict = {}
+    groups = [("ego", [data.get("ego")])] + [("humans", data.get("humans") or [])]
+    for group, items in groups:
+        for j, veh in enumerate(items):
+            if not isinstance(veh, dict) or veh.get("route") is None:
+                continue
+            key = "ego" if group == "ego" else f"humans.{j}"
+            try:
+                routes[veh["id"]] = load_vehicle_route(road, list(veh["route"]))
+            except NetError as exc:
+                raise ConfigError(source, f"{key}.route", str(exc)) from None
+    return routes
+
+
 def parse_scenario(data: dict[str, Any], source: str | Path) -> Scenario:
     """Validate plain YAML data (already overridden) as the scenario read from ``source``."""
     source = Path(source)
@@ -355,21 +465,35 @@ def parse_scenario(data: dict[str, Any], source: str | Path) -> Scenario:
         road = load_road(rc.net, rc.edge, route=rc.route, from_edge=rc.from_edge, to_edge=rc.to_edge)
     except NetError as exc:
         raise ConfigError(source, f"road.{exc.key}", str(exc)) from None
+    routes = _load_routes(cfg.model_dump(mode="python"), road, source)
+    approach: dict = {}
     if any(isinstance(v.start.edge, str) for v in cfg.vehicles):
-        data = _resolve_sumo_starts(data, road, source)
+        data = _resolve_sumo_starts(data, road, source, routes, approach)
         try:
             cfg = ScenarioConfig.model_validate(data)
         except ValidationError as exc:  # pragma: no cover - the resolved starts are plain numbers
             raise validation_error(source, exc, {"driver": DRIVER_TAGS}) from None
     if road.min_lanes < 2:
-        raise ConfigError(source, "road.route", f"the route has only {road.min_lanes} lane(s) somewhere; expected at least 2 everywhere")
-    _check_against_road(cfg, road, source)
+        import numpy as np
+
+        i = int(np.flatnonzero(road.lanes.count < 2)[0])
+        s_bad = i * road.lanes.ds_m
+        edge = road.sumo_lane(s_bad, 0.0)[0]
+        raise ConfigError(source, "road.route",
+                          f"the route has only {road.min_lanes} lane(s) from s={s_bad:.0f} m (edge '{edge}'); the game "
+                          "is played on two adjacent lanes, so at least 2 lanes are needed along the whole route "
+                          "(start the road where it has 2 lanes and give a car on a 1-lane approach its own route)")
+    _check_against_road(cfg, road, source, routes, approach)
     payload = cfg.model_dump(mode="json")
     payload["road"]["net"] = file_sha256(road.net_path)  # content, not machine path, names the run
+    for veh in [payload["ego"], *payload["humans"]]:
+        if veh.get("route") is None:  # the default keeps the hashes of scenarios written before routes
+            veh.pop("route", None)
     # The settings are resolved (presets expanded by the driver models); the code versions make
     # runs of other planner or solver code other runs.
     payload["code_version"] = {"planner": PLANNER_VERSION, "strategic_solver": SOLVER_VERSION}
-    return Scenario(config=cfg, road=road, source=source, config_hash=stable_hash(payload))
+    return Scenario(config=cfg, road=road, source=source, config_hash=stable_hash(payload),
+                    vehicle_routes=routes, approach_starts=approach)
 
 
 def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = (), seed: int | None = None) -> Scenario:

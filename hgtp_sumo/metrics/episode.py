@@ -24,11 +24,16 @@ For a pair ``(i, j)`` with ``j`` the one further along the road (``s_j >= s_i``)
 - *lead* of the ego over a human: ``(s_ego - h_s,ego) - (s_h + h_s,h)``, the ego's rear bumper
   ahead of the human's front bumper (the quantity of ``SuccessConfig.min_lead_m``).
 
-Lane of a vehicle: the lane whose extent contains its centre ``d`` (boundaries halfway between
-adjacent lane borders; off-road centres map to the outermost lane). A *lane change* happens at the
-time the centre crosses the boundary (linear interpolation between samples) into a lane that is
-then *held*: the vehicle stays in it for at least ``lane_hold_s``, or until the end of its record
-ending in the inner half of the lane. Shorter visits (a car straddling the line) are not changes.
+Lane of a vehicle: the road package's lane rule (:func:`hgtp_sumo.road.lanes.lane_rule`) applied
+to its centre ``d`` with the lanes present at its own ``s`` (``EpisodeLog.lanes()``; boundaries
+halfway between adjacent lane borders; off-road centres map to the outermost lane there). Where
+lanes are added or dropped the index of a lane changes along ``s`` (lane 0 is the rightmost lane
+present); a *lane change* is therefore a crossing of a lane border, found by comparing consecutive
+positions in one cross-section (the later sample's), so renumbering alone never counts. It happens
+at the time the centre crosses the border (linear interpolation between samples) into a lane that
+is then *held*: the vehicle stays in it for at least ``lane_hold_s``, or until the end of its
+record ending in the inner half of the lane. Shorter visits (a car straddling the line) are not
+changes. *Off-road*: the footprint's lateral extent leaves the road edges at the car's ``s``.
 
 Ego kinematics are *finite differences of the logged states* over the logged times, not the
 drivers' reported controls: ``a_k = (v_{k+1} - v_k) / (t_{k+1} - t_k)`` at the interval midpoints
@@ -46,6 +51,7 @@ import numpy as np
 
 from ..config.scenario import SuccessConfig
 from ..geometry import rectangles_overlap
+from ..road.lanes import LaneGrid
 from ..types import D, HEADING, S, SPEED, EpisodeLog
 from .safety import SafetyMetrics, compute_safety
 
@@ -327,52 +333,54 @@ def _pair_collision_steps(fp_i: np.ndarray, fp_j: np.ndarray, candidates: np.nda
 
 
 def lane_index(d_m: np.ndarray, lane_centers_m: tuple[float, ...], lane_widths_m: tuple[float, ...]) -> np.ndarray:
-    """Lane containing each lateral position ``d_m`` (any shape) [m] -> int array, same shape.
-
-    Boundaries lie halfway between the adjacent lane borders; centres off the paved road map to
-    the outermost lane (use the road edges to detect off-road). NaN maps to -1.
-    """
-    c = np.asarray(lane_centers_m, dtype=float)
-    w = np.asarray(lane_widths_m, dtype=float)
-    bounds = 0.5 * ((c[:-1] + 0.5 * w[:-1]) + (c[1:] - 0.5 * w[1:]))
+    """Lane containing each lateral position ``d_m`` (any shape) [m] with one cross-section of
+    lanes -> int array, same shape: the road package's lane rule, clamped (centres off the paved
+    road map to the outermost lane; use the road edges to detect off-road). NaN maps to -1."""
     d = np.asarray(d_m, dtype=float)
-    lane = np.searchsorted(bounds, np.where(np.isnan(d), 0.0, d), side="right").astype(int)
-    return np.where(np.isnan(d), -1, lane)
+    return LaneGrid.single(lane_centers_m, lane_widths_m).lane_index(np.zeros(d.shape), d)
 
 
 def _lane_changes(
-    vid: str, t: np.ndarray, d: np.ndarray, lanes: np.ndarray, bounds: np.ndarray,
-    centers: np.ndarray, widths: np.ndarray, hold_s: float,
+    vid: str, t: np.ndarray, s: np.ndarray, d: np.ndarray, lanes: np.ndarray, grid: LaneGrid, hold_s: float,
 ) -> list[LaneChange]:
-    """Held lane changes of one vehicle from its valid samples (t, d, lane), each shape (K,)."""
+    """Held lane changes of one vehicle from its valid samples (t, s, d, lane), each shape (K,).
+
+    ``cont`` numbers the lanes as the first sample's cross-section does (the index minus the
+    renumbering met along ``s``), so it changes only where the car crosses a border."""
     k = t.shape[0]
     if k < 2:
         return []
-    starts = np.concatenate(([0], np.flatnonzero(np.diff(lanes)) + 1))
+    prev_here = grid.lane_index(s[1:], d[:-1])  # the previous position's lane in the next cross-section
+    renumber = np.concatenate(([0], np.cumsum(prev_here - lanes[:-1])))
+    cont = lanes - renumber
+    starts = np.concatenate(([0], np.flatnonzero(np.diff(cont)) + 1))
     ends = np.concatenate((starts[1:], [k]))  # exclusive
     out: list[LaneChange] = []
-    committed = int(lanes[0])
+    committed = int(cont[0])
     eps = 1e-9
     for a, b in zip(starts[1:], ends[1:]):
-        lane = int(lanes[a])
+        lane_c = int(cont[a])
         last = b == k
         # Time in the lane: from entering (sample a) to leaving (sample b) or the end of the record.
         duration = (t[b] if not last else t[k - 1]) - t[a]
         held = duration >= hold_s - eps
         if not held and last:
-            held = abs(d[k - 1] - centers[lane]) <= 0.25 * widths[lane]
-        if not held or lane == committed:
+            c_end, w_end = grid.lane(s[k - 1], int(lanes[k - 1]))
+            held = abs(d[k - 1] - c_end) <= 0.25 * w_end
+        if not held or lane_c == committed:
             if held:
-                committed = lane
+                committed = lane_c
             continue
-        prev = int(lanes[a - 1])
-        # The boundary crossed last on the way from prev to lane (the one adjacent to the new lane).
-        bnd = bounds[lane - 1] if lane > prev else bounds[lane]
+        lane = int(lanes[a])
+        prev = int(prev_here[a - 1])
+        # The border crossed last on the way from prev to lane (the one adjacent to the new lane),
+        # in the cross-section at sample a.
+        bnd = grid.border(s[a], lane - 1 if lane > prev else lane)
         d0, d1 = d[a - 1], d[a]
         w = (bnd - d0) / (d1 - d0) if d1 != d0 else 1.0
         tc = float(t[a - 1] + min(max(w, 0.0), 1.0) * (t[a] - t[a - 1]))
-        out.append(LaneChange(vid, tc, committed, lane))
-        committed = lane
+        out.append(LaneChange(vid, tc, committed + int(lanes[a] - cont[a]), lane))
+        committed = lane_c
     return out
 
 
@@ -441,12 +449,9 @@ def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0
     ids = tuple(log.vehicle_ids)
     valid = np.asarray(log.present, dtype=bool) & np.all(np.isfinite(x), axis=-1)
     hs, hd = _extents(x, lengths, widths)
-    centers = np.asarray(log.lane_centers_m, dtype=float)
-    lwidths = np.asarray(log.lane_widths_m, dtype=float)
-    bounds = 0.5 * ((centers[:-1] + 0.5 * lwidths[:-1]) + (centers[1:] - 0.5 * lwidths[1:]))
-    edge_lo = centers[0] - 0.5 * lwidths[0]
-    edge_hi = centers[-1] + 0.5 * lwidths[-1]
-    lanes = np.where(valid, lane_index(x[..., D], log.lane_centers_m, log.lane_widths_m), -1)
+    grid = log.lanes()
+    lanes = np.where(valid, grid.lane_index(x[..., S], x[..., D]), -1)
+    edge_lo, edge_hi = grid.edges(x[..., S])  # (T, N): the road edges at each car's s
     vlong = x[..., SPEED] * np.cos(x[..., HEADING])
 
     # ---- pairwise: collisions, TTC; ego-human: gaps, clearance, lead
@@ -524,11 +529,11 @@ def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0
     final_lanes, offroad = [], []
     for i in range(n):
         v = valid[:, i]
-        lane_changes += _lane_changes(ids[i], t[v], x[v, i, D], lanes[v, i], bounds, centers, lwidths, lane_hold_s)
+        lane_changes += _lane_changes(ids[i], t[v], x[v, i, S], x[v, i, D], lanes[v, i], grid, lane_hold_s)
         kv = np.flatnonzero(v)
         final_lanes.append(int(lanes[kv[-1], i]) if kv.size else -1)
         with np.errstate(invalid="ignore"):
-            off = v & ((x[:, i, D] - hd[:, i] < edge_lo - 1e-9) | (x[:, i, D] + hd[:, i] > edge_hi + 1e-9))
+            off = v & ((x[:, i, D] - hd[:, i] < edge_lo[:, i] - 1e-9) | (x[:, i, D] + hd[:, i] > edge_hi[:, i] + 1e-9))
         offroad.append(int(off.sum()))
     lane_changes.sort(key=lambda lc: (lc.time_s, order[lc.vehicle_id]))
 
@@ -552,7 +557,7 @@ def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0
                                       float(r.max()), int(fallback[:, i].sum())))
 
     # ---- success predicate
-    ok, why, other_id, lane_target, t_succ = _success(log, success, t, valid, lanes, lead_of, collisions, ids)
+    ok, why, other_id, lane_target, t_succ = _success(log, success, t, valid, lanes, lead_of, collisions, ids, grid, x)
 
     return EpisodeMetrics(
         scenario_name=log.scenario_name, config_hash=log.config_hash, seed=int(log.seed),
@@ -611,10 +616,15 @@ def belief_summary(log: EpisodeLog) -> dict[str, Any] | None:
 
 def _success(
     log: EpisodeLog, success: SuccessConfig, t: np.ndarray, valid: np.ndarray, lanes: np.ndarray,
-    lead_of: dict[int, np.ndarray], collisions: list[Collision], ids: tuple[str, ...],
+    lead_of: dict[int, np.ndarray], collisions: list[Collision], ids: tuple[str, ...], grid: LaneGrid, x: np.ndarray,
 ) -> tuple[bool, str, str | None, int | None, float]:
     """The scenario's predicate: (holds, reason if not, other id, target lane, time from which it
-    holds until the end [s] or NaN)."""
+    holds until the end [s] or NaN).
+
+    Lanes are taken at the ego's ``s``: ``success.lane`` is an index in the cross-section where the
+    ego is; without it the target is the lane the other car ends in, seen at the ego's ``s`` (its
+    final ``d`` in the ego's cross-section), so that cars at different ``s`` across a lane drop
+    compare one lane, not two numbers."""
     reasons: list[str] = []
     if log.status != "ok":
         reasons.append(f"episode {log.status}" + (f": {log.reason}" if log.reason else ""))
@@ -632,10 +642,16 @@ def _success(
         raise ValueError(f"success.other '{other_id}' is not a human in the log ({', '.join(ids[1:])})")
     j = ids.index(other_id)
     end = t.shape[0] - 1
-    lane_target = success.lane
-    if lane_target is None:
+    if success.lane is not None:
+        target = np.full(t.shape[0], success.lane, dtype=np.int64)
+    else:
         kv = np.flatnonzero(valid[:, j])
-        lane_target = int(lanes[kv[-1], j]) if kv.size else None
+        d_final = float(x[kv[-1], j, D]) if kv.size else math.nan
+        target = np.where(valid[:, 0], grid.lane_index(x[:, 0, S], np.full(t.shape[0], d_final)), -1)
+        if not kv.size:
+            target = None
+    lane_target = None if target is None else (int(target[end]) if valid[end, 0] else
+                                               int(lanes[np.flatnonzero(valid[:, j])[-1], j]))
     lead = lead_of[j]
     if not valid[end, 0]:
         reasons.append(f"ego '{ids[0]}' not present at the end")
@@ -652,7 +668,7 @@ def _success(
     t_succ = math.nan
     if ok:
         with np.errstate(invalid="ignore"):
-            pred = valid[:, 0] & valid[:, j] & (lanes[:, 0] == lane_target) & (lead >= success.min_lead_m)
+            pred = valid[:, 0] & valid[:, j] & (lanes[:, 0] == target) & (lead >= success.min_lead_m)
         suffix = np.logical_and.accumulate(pred[::-1])[::-1]
         t_succ = float(t[int(np.argmax(suffix))])
     return ok, "; ".join(reasons), other_id, lane_target, t_succ

@@ -30,6 +30,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from ..road.lanes import LaneGrid
 from ..types import D, S, SPEED, EpisodeLog
 
 OUTCOME_KINDS: tuple[str, ...] = (
@@ -66,7 +67,9 @@ class Track:
 
     ``time_s`` (T,) [s]; ``ego``, ``human`` (T, 4) ``[s, d, heading, speed]`` (NaN when absent);
     ``ego_accel_mps2`` (T,) [m/s^2] (the controls the ego reported, NaN when unknown);
-    ``car_length_m`` [m]; ``lane_centers_m`` and ``lane_widths_m`` of the road, right lane first.
+    ``car_length_m`` [m]; ``lane_centers_m`` and ``lane_widths_m`` of the road, right lane first;
+    ``lane_grid``: the lanes at every ``s`` (None: those lanes everywhere). Lane indices come from
+    the road package's lane rule (clamped: off-road centres count as the outermost lane).
     """
 
     time_s: np.ndarray
@@ -76,6 +79,7 @@ class Track:
     car_length_m: float
     lane_centers_m: tuple[float, ...]
     lane_widths_m: tuple[float, ...]
+    lane_grid: LaneGrid | None = None
 
     def __post_init__(self) -> None:
         t = np.asarray(self.time_s)
@@ -90,11 +94,18 @@ class Track:
         if len(self.lane_centers_m) != len(self.lane_widths_m) or not self.lane_centers_m:
             raise ValueError("lane_centers_m and lane_widths_m must be non-empty and of equal length")
 
-    def lane_of(self, d_m: float) -> int:
-        """Index of the lane whose centre is nearest to ``d_m`` (NaN -> -1)."""
-        if not math.isfinite(d_m):
+    def lanes(self) -> LaneGrid:
+        return self.lane_grid if self.lane_grid is not None else LaneGrid.single(self.lane_centers_m, self.lane_widths_m)
+
+    def lane_of(self, d_m: float, s_m: float = 0.0) -> int:
+        """Index of the lane holding ``d_m`` at ``s_m`` by the lane rule, clamped (NaN -> -1)."""
+        if not (math.isfinite(d_m) and math.isfinite(s_m)):
             return -1
-        return int(np.argmin(np.abs(np.asarray(self.lane_centers_m) - d_m)))
+        return int(self.lanes().lane_index(s_m, d_m))
+
+    def lane_centre(self, j: int, s_m: float = 0.0) -> float:
+        """Centre of lane ``j`` at ``s_m`` [m]."""
+        return self.lanes().lane(s_m, j)[0]
 
 
 def track_from_log(log: EpisodeLog, human_id: str | None = None) -> Track:
@@ -110,6 +121,7 @@ def track_from_log(log: EpisodeLog, human_id: str | None = None) -> Track:
         car_length_m=float(0.5 * (log.lengths_m[e] + log.lengths_m[h])),
         lane_centers_m=tuple(float(c) for c in log.lane_centers_m),
         lane_widths_m=tuple(float(w) for w in log.lane_widths_m),
+        lane_grid=log.lane_grid,
     )
 
 
@@ -183,11 +195,15 @@ def classify(metrics: Mapping[str, Any], track: Track) -> Outcome:
     x_rel = ego[:, S] - hum[:, S]
     L = track.car_length_m
 
-    ego_lane0 = track.lane_of(float(ego[i0, D]))
-    hum_lane0 = track.lane_of(float(hum[i0, D]))
+    # Lanes compared in one cross-section, the ego's (so a lane drop between the cars does not
+    # make one lane two numbers): at the start, and at the end.
+    s0, s1 = float(ego[i0, S]), float(ego[i1, S])
+    ego_lane0 = track.lane_of(float(ego[i0, D]), s0)
+    hum_lane0 = track.lane_of(float(hum[i0, D]), s0)
     scenario_kind = "overtake" if ego_lane0 == hum_lane0 else "merge"
-    hum_lane_final = track.lane_of(float(hum[i1, D]))
-    final_lane = track.lane_of(float(ego[i1, D]))
+    hum_lane_final = track.lane_of(float(hum[i1, D]), s1)
+    final_lane = track.lane_of(float(ego[i1, D]), s1)
+    hum_lane0_at_end = track.lane_of(float(hum[i0, D]), s1)  # her starting lane where the ego ends
 
     lc = tuple(float(x) for x in (metrics.get("ego_lane_change_times_s") or ()))
     success = bool(metrics.get("success", False))
@@ -198,7 +214,7 @@ def classify(metrics: Mapping[str, Any], track: Track) -> Outcome:
 
     if collision:
         kind = "collision"
-    elif final_rel > 0.0 and final_lane == hum_lane0 and hum_lane_final != hum_lane0:
+    elif final_rel > 0.0 and final_lane == hum_lane0_at_end and hum_lane_final != hum_lane0_at_end:
         # She moved over and the ego took her lane ahead of her. The scenarios' success predicate
         # counts this (it names the left lane, not her final lane); the outcome still says so.
         kind = "displaced_human"
@@ -232,7 +248,7 @@ def classify(metrics: Mapping[str, Any], track: Track) -> Outcome:
     # Merge attempt before passing: lateral motion toward her lane while x_rel <= L.
     attempt_t = None
     if scenario_kind == "merge":
-        toward = np.sign(track.lane_centers_m[hum_lane0] - track.lane_centers_m[ego_lane0])
+        toward = np.sign(track.lane_centre(hum_lane0, s0) - track.lane_centre(ego_lane0, s0))
         moved = toward * (ego[:, D] - ego[i0, D])
         hits = np.flatnonzero(ok & (moved >= MERGE_ATTEMPT_LATERAL_M) & (x_rel <= L))
         attempt_t = float(t[hits[0]]) if hits.size else None

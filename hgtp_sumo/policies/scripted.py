@@ -112,7 +112,7 @@ class ScriptedPolicy:
                 schedule.append((p.t_s, p.speed_mps, p.lane))
         return cls(
             vehicle.id, start_d_m=scenario.start_d(vehicle), start_speed_mps=v0,
-            start_heading_rad=vehicle.start.heading_rad, schedule=tuple(schedule),
+            start_heading_rad=scenario.start_heading(vehicle), schedule=tuple(schedule),
             max_accel_mps2=drv.max_accel_mps2, lane_change_duration_s=drv.lane_change_duration_s,
         )
 

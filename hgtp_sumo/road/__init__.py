@@ -7,8 +7,8 @@
 """
 
 from .frame import ReferenceLine, build_reference_line
-from .lanes import LaneSet, LaneTable
+from .lanes import LaneGrid, LaneSet, LaneTable, lane_rule
 from .model import Road
-from .net import NetError, load_road
+from .net import NetError, VehicleRoute, load_road, load_vehicle_route
 
-__all__ = ["LaneSet", "LaneTable", "NetError", "ReferenceLine", "Road", "build_reference_line", "load_road"]
+__all__ = ["LaneGrid", "LaneSet", "LaneTable", "NetError", "ReferenceLine", "Road", "build_reference_line", "VehicleRoute", "lane_rule", "load_road", "load_vehicle_route"]

@@ -8,6 +8,15 @@ present there (DESIGN.md). Queries use the nearest node (``round(s / ds)``, clam
 the road edges at ``s`` are the outer borders of the outermost lanes present.
 
 Built by projecting every lane's centre line into the road frame (:func:`build_lane_table`).
+
+*The lane rule* (the one place every layer takes a lane index from, :func:`lane_rule`): with the
+``k`` lanes present at ``s`` (centres ``c_j``, widths ``w_j``, right to left), the border between
+lanes ``j`` and ``j + 1`` is halfway between their facing edges,
+``b_j = ((c_j + w_j / 2) + (c_{j+1} - w_{j+1} / 2)) / 2``, and a lateral position ``d`` is in lane
+``#{j : b_j <= d}`` (a position exactly on a border belongs to the lane on its left). Off the paved
+road (``d`` outside ``[c_0 - w_0/2, c_{k-1} + w_{k-1}/2]``) the rule gives -1, or the outermost
+lane when *clamped* (metrics count off-road separately); NaN gives -1. :class:`LaneGrid` applies
+the rule vectorised to points ``(s, d)``, with the lanes of the node nearest to each ``s``.
 """
 
 from __future__ import annotations
@@ -17,7 +26,101 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from numba import njit
+
 from .frame import ReferenceLine
+
+
+def lane_rule(d, C, W, k, clamp):
+    """The lane rule (module docstring): index of the lane holding lateral position ``d`` [m]
+    among the first ``k`` entries of ``C`` (centres) and ``W`` (widths) [m], right to left; -1
+    off the paved road (``clamp`` False) or the outermost lane (``clamp`` True); -1 for NaN or
+    ``k == 0``. Pure Python here; :func:`_lane_rule` is the same source compiled by numba."""
+    if k <= 0 or d != d:
+        return -1
+    if not clamp:
+        if d < C[0] - 0.5 * W[0] or d > C[k - 1] + 0.5 * W[k - 1]:
+            return -1
+    for j in range(k - 1):
+        if d < 0.5 * ((C[j] + 0.5 * W[j]) + (C[j + 1] - 0.5 * W[j + 1])):
+            return j
+    return k - 1
+
+
+#: :func:`lane_rule` compiled (one source, two callers: Python per step, numba over logs).
+_lane_rule = njit(cache=True)(lane_rule)
+
+
+@njit(cache=True)
+def _lane_index_grid(S, D, ds, count, C, W, clamp, out):
+    """``out[i]`` = :func:`lane_rule` of ``D[i]`` with the lanes of the node nearest ``S[i]``;
+    ``S``, ``D``, ``out`` (m,), ``count`` (n,), ``C``, ``W`` (n, K)."""
+    n = count.shape[0]
+    for i in range(S.shape[0]):
+        s = S[i]
+        if s != s:
+            out[i] = -1
+            continue
+        node = int(math.floor(s / ds + 0.5))
+        node = min(max(node, 0), n - 1)
+        out[i] = _lane_rule(D[i], C[node], W[node], count[node], clamp)
+
+
+@dataclass(frozen=True, eq=False)
+class LaneGrid:
+    """The lanes as functions of ``s`` as plain arrays (what an episode log keeps, so metrics use
+    the lanes at each car's ``s``): node ``i`` at ``s = i * ds_m`` holds ``count[i]`` lanes with
+    centres ``centers_m[i, :count[i]]`` and widths ``widths_m[i, :count[i]]`` [m], right to left
+    (NaN-padded, (n, K)). A straight road is one node (the same lanes everywhere)."""
+
+    ds_m: float
+    count: np.ndarray
+    centers_m: np.ndarray
+    widths_m: np.ndarray
+
+    @classmethod
+    def single(cls, centers_m, widths_m) -> "LaneGrid":
+        """One cross-section used at every ``s``."""
+        c = np.asarray(centers_m, dtype=np.float64).reshape(1, -1)
+        w = np.asarray(widths_m, dtype=np.float64).reshape(1, -1)
+        return cls(1.0, np.array([c.shape[1]], dtype=np.int64), c, w)
+
+    @property
+    def n_nodes(self) -> int:
+        return int(self.count.shape[0])
+
+    def node(self, s_m):
+        """Index of the node nearest to ``s_m`` (scalar or array; clamped)."""
+        i = np.floor(np.asarray(s_m, dtype=np.float64) / self.ds_m + 0.5)
+        return np.clip(np.nan_to_num(i), 0, self.n_nodes - 1).astype(np.int64)
+
+    def lane_index(self, s_m, d_m, *, clamp: bool = True) -> np.ndarray:
+        """:func:`lane_rule` at points ``(s_m, d_m)`` (broadcast, any shape) -> int array."""
+        s, d = np.broadcast_arrays(np.asarray(s_m, dtype=np.float64), np.asarray(d_m, dtype=np.float64))
+        out = np.empty(s.size, dtype=np.int64)
+        _lane_index_grid(np.ascontiguousarray(s).ravel(), np.ascontiguousarray(d).ravel(), float(self.ds_m),
+                         self.count, self.centers_m, self.widths_m, bool(clamp), out)
+        return out.reshape(s.shape)
+
+    def edges(self, s_m) -> tuple[np.ndarray, np.ndarray]:
+        """Right and left road edge [m] at ``s_m`` (array like ``s_m``)."""
+        i = self.node(s_m)
+        last = np.maximum(self.count[i] - 1, 0)
+        return (self.centers_m[i, 0] - 0.5 * self.widths_m[i, 0],
+                self.centers_m[i, last] + 0.5 * self.widths_m[i, last])
+
+    def border(self, s_m: float, j: int) -> float:
+        """The border [m] between lanes ``j`` and ``j + 1`` at ``s_m`` (the lane rule's ``b_j``)."""
+        i = int(self.node(s_m))
+        c, w = self.centers_m[i], self.widths_m[i]
+        return float(0.5 * ((c[j] + 0.5 * w[j]) + (c[j + 1] - 0.5 * w[j + 1])))
+
+    def lane(self, s_m: float, j: int) -> tuple[float, float]:
+        """``(centre, width)`` [m] of lane ``j`` at ``s_m`` (NaN when it is not there)."""
+        i = int(self.node(s_m))
+        if not 0 <= j < int(self.count[i]):
+            return math.nan, math.nan
+        return float(self.centers_m[i, j]), float(self.widths_m[i, j])
 
 
 @dataclass(frozen=True, slots=True)
@@ -41,16 +144,10 @@ class LaneSet:
     def edge_hi_m(self) -> float:
         return self.centers_m[-1] + 0.5 * self.widths_m[-1]
 
-    def lane_of(self, d_m: float) -> int:
-        """Index of the lane containing ``d_m`` (borders halfway between adjacent lanes' edges);
-        -1 off the paved road."""
-        if not (self.edge_lo_m <= d_m <= self.edge_hi_m):
-            return -1
-        for k in range(self.n_lanes - 1):
-            border = 0.5 * (self.centers_m[k] + 0.5 * self.widths_m[k] + self.centers_m[k + 1] - 0.5 * self.widths_m[k + 1])
-            if d_m < border:
-                return k
-        return self.n_lanes - 1
+    def lane_of(self, d_m: float, *, clamp: bool = False) -> int:
+        """Index of the lane containing ``d_m`` by :func:`lane_rule`; -1 off the paved road
+        (``clamp``: the outermost lane instead)."""
+        return lane_rule(d_m, self.centers_m, self.widths_m, len(self.centers_m), clamp)
 
     def nearest(self, d_m: float) -> int:
         """Index of the lane whose centre is nearest to ``d_m``."""
@@ -121,6 +218,10 @@ class LaneTable:
             r = self.lane_ids.index(ls.lane_ids[j])
             ref = self._refs[ls.lane_ids[j]] = (self.edge_of[r], self.index_on_edge[r], self.lane_ids[r])
         return ref
+
+    def grid(self) -> LaneGrid:
+        """The table's lane geometry as a :class:`LaneGrid`."""
+        return LaneGrid(float(self.ds_m), self.count.astype(np.int64), self.centers, self.widths)
 
     def edges_lo_hi(self) -> tuple[np.ndarray, np.ndarray]:
         """Right and left road edge at every node, (n,) each."""

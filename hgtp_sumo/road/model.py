@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from .frame import ReferenceLine
-from .lanes import LaneSet, LaneTable
+from .lanes import LaneGrid, LaneSet, LaneTable, lane_rule
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -98,14 +98,20 @@ class Road:
         return self.lanes.at(s_m)
 
     def lane_of(self, d_m: float, s_m: float | None = None) -> int:
-        """Index of the lane whose extent contains ``d_m`` (at ``s_m`` on a route; the start when
-        omitted); -1 if off the paved road."""
+        """Index of the lane holding ``d_m`` at ``s_m`` by the lane rule
+        (:func:`~hgtp_sumo.road.lanes.lane_rule`; on a route the start when ``s_m`` is omitted);
+        -1 if off the paved road."""
         if self.lanes is not None:
             return self.lanes.at(0.0 if s_m is None else s_m).lane_of(d_m)
-        for i, (c, w) in enumerate(zip(self.lane_centers_m, self.lane_widths_m)):
-            if c - 0.5 * w <= d_m < c + 0.5 * w or (i == self.n_lanes - 1 and d_m == c + 0.5 * w):
-                return i
-        return -1
+        return lane_rule(d_m, self.lane_centers_m, self.lane_widths_m, self.n_lanes, False)
+
+    @property
+    def lane_grid(self) -> LaneGrid:
+        """The lanes at every ``s`` as plain arrays (:class:`~hgtp_sumo.road.lanes.LaneGrid`; one
+        cross-section on a straight road), for code that must not hold the road (episode logs)."""
+        if self.lanes is None:
+            return LaneGrid.single(self.lane_centers_m, self.lane_widths_m)
+        return self.lanes.grid()
 
     def sumo_lane(self, s_m: float, d_m: float) -> tuple[str, int, str]:
         """``(edge id, lane index on that edge, lane id)`` of the SUMO lane at ``(s, d)`` (the

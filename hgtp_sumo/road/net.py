@@ -16,6 +16,7 @@ projected into that frame (:mod:`hgtp_sumo.road.lanes`).
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
@@ -234,3 +235,82 @@ def _load_route(path: Path, route, from_edge, to_edge) -> Road:
         route_edges=tuple(e.getID() for e in edges), line=line, lanes=table, edge_starts_m=tuple(edge_starts),
         lane_shapes={ln.getID(): np.asarray(ln.getShape(), dtype=float) for e in edges for ln in e.getLanes()},
     )
+
+
+@dataclass(frozen=True, eq=False)
+class VehicleRoute:
+    """A vehicle's own SUMO route on the net of a route road (scenario ``route`` of a vehicle).
+
+    ``edges``: the route, in driving order; its edges from ``join_index`` on follow the road's
+    route (``road_edge_index`` is where the first of them is on the road), those before it are the
+    *approach* (e.g. an on-ramp), off the road's route. ``lane_shapes``: centre lines (k, 2) of the
+    approach edges' lanes, by SUMO lane id. ``approach``: those lanes and the junction (via) lanes
+    from the last approach edge onto the road, projected into the road's frame
+    (:class:`~hgtp_sumo.road.lanes.LaneTable` on the road's grid; empty nodes where they do not
+    reach), so a position ``(s, d)`` off the road's lanes can be named as a SUMO lane.
+
+    *In the road frame*, a position on the approach is its projection onto the road's reference
+    line near the previous ``s`` (:meth:`ReferenceLine.frame1`): ``s`` is the arc length of the
+    nearest point of the line and ``d`` the signed distance (well defined while ``|d|`` stays
+    below the line's radius of curvature and the approach does not fold back on itself). It lies
+    outside the road edges there (lane rule: -1, off the road); planners and metrics see such a
+    car where it is, beside the road.
+    """
+
+    edges: tuple[str, ...]
+    join_index: int
+    road_edge_index: int
+    lane_shapes: dict
+    approach: "object | None"
+
+    @property
+    def approach_edges(self) -> tuple[str, ...]:
+        return self.edges[: self.join_index]
+
+    def tail_from(self, edge: str) -> tuple[str, ...]:
+        """The route from ``edge`` (one of its edges) on."""
+        return self.edges[self.edges.index(edge):]
+
+
+def load_vehicle_route(road: Road, route: Sequence[str]) -> VehicleRoute:
+    """Validate a vehicle's own route against ``road`` (a route road) and its net; raises
+    :class:`NetError` (``key`` ``route``) naming the problem: an edge not in the net, two
+    consecutive edges that are not connected (the route leaves the net), a route that never joins
+    the road's route, or one that leaves it again."""
+    path = Path(road.net_path)
+    if road.is_straight:
+        raise _parse_error(path, "a vehicle route needs a route road (road.route or road.from_edge/to_edge)", "route")
+    if len(route) == 0:
+        raise _parse_error(path, "route is empty", "route")
+    net = _read_net(path, with_internal=True)
+    for e in route:
+        if not net.hasEdge(e) or net.getEdge(e).getFunction() == "internal":
+            raise _parse_error(path, f"route edge '{e}' not in net", "route")
+    edges = [net.getEdge(e) for e in route]
+    for a, b in zip(edges, edges[1:]):
+        if b not in a.getOutgoing():
+            raise _parse_error(path, f"route edges '{a.getID()}' and '{b.getID()}' are not connected (the route leaves the net)", "route")
+    ids = list(route)
+    on = [i for i, e in enumerate(ids) if e in road.edges]
+    if not on:
+        raise _parse_error(path, f"route {ids} never joins the road's route ({', '.join(road.edges)})", "route")
+    j = on[0]
+    k = road.edges.index(ids[j])
+    for n, e in enumerate(ids[j:]):
+        if k + n >= len(road.edges) or road.edges[k + n] != e:
+            prev = ids[j + n - 1]
+            raise _parse_error(path, f"route leaves the road's route after edge '{prev}' (at '{e}'); a vehicle "
+                               "route may only approach the road and then follow it", "route")
+    shapes: dict = {}
+    lanes_in: list = []
+    for i, e in enumerate(edges[:j]):
+        for ln in e.getLanes():
+            shapes[ln.getID()] = np.asarray(ln.getShape(), dtype=float)
+            lanes_in.append((ln.getID(), e.getID(), ln.getIndex(), ln.getShape(), ln.getWidth(), ln.getSpeed(), False))
+        nxt = edges[i + 1]
+        for c in e.getConnections(nxt):
+            for via in _via_chain(net, c):
+                lanes_in.append((via.getID(), via.getEdge().getID(), via.getIndex(), via.getShape(), via.getWidth(),
+                                 via.getSpeed(), True))
+    approach = build_lane_table(road.line, lanes_in) if lanes_in else None
+    return VehicleRoute(tuple(ids), j, k, shapes, approach)

@@ -56,11 +56,12 @@ class CommandChecker:
 
     __slots__ = ("road", "dt_s", "limits", "_s_hi", "_d_lo", "_d_hi", "_psi", "_v", "_back", "_reach2", "_dv")
 
-    def __init__(self, road: Road, dt_s: float, limits: CommandLimits = DEFAULT_LIMITS):
+    def __init__(self, road: Road, dt_s: float, limits: CommandLimits = DEFAULT_LIMITS, approach=None):
+        """``approach``: the lanes of a vehicle's approach in the road frame (a
+        :class:`~hgtp_sumo.road.lanes.LaneTable`, e.g. an on-ramp), which widen its lateral bounds."""
         self.road, self.dt_s, self.limits = road, float(dt_s), limits
         self._s_hi = road.length_m
-        self._d_lo = road.edge_lo_m - limits.lateral_margin_m
-        self._d_hi = road.edge_hi_m + limits.lateral_margin_m
+        self._d_lo, self._d_hi = lateral_bounds(road, limits, approach)
         self._psi = limits.max_heading_rad
         self._v = limits.max_speed_mps
         self._back = -limits.backward_tol_m
@@ -82,7 +83,18 @@ class CommandChecker:
                     and -self._psi <= psi <= self._psi and ds >= self._back
                     and ds * ds + dd * dd <= self._reach2 and -self._dv <= dv <= self._dv):
                 return None
-        return _explain(cmd, s0_m, d0_m, speed0_mps, self.road, self.dt_s, self.limits)
+        return _explain(cmd, s0_m, d0_m, speed0_mps, self.road, self.dt_s, self.limits, (self._d_lo, self._d_hi))
+
+
+def lateral_bounds(road: Road, limits: CommandLimits, approach=None) -> tuple[float, float]:
+    """``(lo, hi)`` [m]: the route-wide road edges (and those of ``approach``) with the margin."""
+    lo, hi = road.edge_lo_m, road.edge_hi_m
+    if approach is not None:
+        a_lo, a_hi = approach.edges_lo_hi()
+        ok = approach.count > 0
+        if ok.any():
+            lo, hi = min(lo, float(a_lo[ok].min())), max(hi, float(a_hi[ok].max()))
+    return lo - limits.lateral_margin_m, hi + limits.lateral_margin_m
 
 
 def command_problem(
@@ -96,6 +108,7 @@ def command_problem(
 
 def _explain(
     cmd: Command, s0_m: float, d0_m: float, speed0_mps: float, road: Road, dt_s: float, limits: CommandLimits,
+    bounds: tuple[float, float] | None = None,
 ) -> str | None:
     s, d, psi, v = cmd.s_m, cmd.d_m, cmd.heading_rad, cmd.speed_mps
     for name, val in (("s_m", s), ("d_m", d), ("heading_rad", psi), ("speed_mps", v)):
@@ -105,7 +118,7 @@ def _explain(
         return f"speed_mps={v:.6g} outside [0, {limits.max_speed_mps:g}]"
     if not 0.0 <= s <= road.length_m:
         return f"s_m={s:.6g} off the road (0..{road.length_m:.6g} m)"
-    lo, hi = road.edge_lo_m - limits.lateral_margin_m, road.edge_hi_m + limits.lateral_margin_m
+    lo, hi = bounds if bounds is not None else lateral_bounds(road, limits)
     if not lo <= d <= hi:
         return f"d_m={d:.6g} off the road ([{lo:.3g}, {hi:.3g}] m incl. margin)"
     if abs(psi) > limits.max_heading_rad:

@@ -271,4 +271,5 @@ def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, s
         shield=shield[:used].copy(),
         safety_enabled=bool(cfg.safety.enabled) and cfg.ego.driver.type != "sumo",
         series={name: col[:used].copy() for name, col in (series or {}).items()},
+        lane_grid=road.lane_grid,
     )

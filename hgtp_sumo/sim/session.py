@@ -46,7 +46,7 @@ from ..types import Command, VehicleState
 from .commands import DEFAULT_LIMITS, CommandChecker, CommandLimits, InvalidCommandError
 from .frames import wrap_angle
 from .outputs import OUTPUT_OPTIONS, output_options
-from .vtypes import ROUTE_ID, additional_xml, route_id_from, start_edge, vtype_id
+from .vtypes import additional_xml, departure, vtype_id
 
 #: Everything libsumo or traci may raise; libsumo's classes do not derive from traci's.
 SUMO_ERRORS: tuple[type[BaseException], ...] = (
@@ -164,6 +164,9 @@ class SumoSession:
         #: Route roads: the curvilinear frame (scalar numba calls); None on the straight road.
         self._line = self.road.line
         self._hint: dict[str, float] = {}
+        #: Approach lanes (LaneTable in the road frame) of vehicles with their own route.
+        self._approach = {vid: vr.approach for vid, vr in scenario.vehicle_routes.items() if vr.approach is not None}
+        self._checkers = {vid: CommandChecker(self.road, self.dt_s, limits, a) for vid, a in self._approach.items()}
 
     # ------------------------------------------------------------------------------ lifecycle
     def __enter__(self) -> "SumoSession":
@@ -303,15 +306,10 @@ class SumoSession:
     def _insert(self) -> None:
         sc = self.scenario
         for v in sc.config.vehicles:
-            s, d, psi, speed = v.start.s_m, sc.start_d(v), v.start.heading_rad, v.start.speed_mps
-            front_s = min(max(s + self._half[v.id] * math.cos(psi), 0.0), self.road.length_m)
-            if self._line is None:
-                route_id, lane, pos = ROUTE_ID, max(self.road.lane_of(d), 0), front_s
-            else:
-                # the route from the edge the vehicle starts on (SUMO departs on a route's first edge)
-                k, lane = start_edge(self.road, s, d)
-                route_id = route_id_from(k)
-                pos = max(front_s - self.road.edge_starts_m[k], 0.0)
+            s, d, psi, speed = sc.start_s(v), sc.start_d(v), sc.start_heading(v), v.start.speed_mps
+            # the route from the edge the vehicle starts on (SUMO departs on a route's first edge)
+            route_id, _, lane, pos = departure(sc, v)
+            if self._line is not None:
                 self._hint[v.id] = s
             _vehicle.add(
                 v.id, route_id, typeID=vtype_id(v.id), depart="now",
@@ -369,6 +367,17 @@ class SumoSession:
         y = self._oy + s * ty + d * tx + half * si
         angle = math.fmod(90.0 - math.degrees(phi), 360.0)
         return x, y, angle + 360.0 if angle < 0.0 else angle
+
+    def sumo_lane(self, vid: str, s_m: float, d_m: float) -> tuple[str, int, str]:
+        """The SUMO lane ``(edge, index, id)`` at ``(s, d)`` for ``vid``: the road's lane there, or,
+        for a car with an approach (its own route, e.g. an on-ramp) that is off the road's lanes,
+        the nearest lane of its approach at that ``s`` (the road frame alone cannot name it)."""
+        approach = self._approach.get(vid)
+        if approach is not None and self.road.lanes_at(s_m).lane_of(d_m) < 0:
+            got = approach.sumo_lane(s_m, d_m)
+            if got is not None:
+                return got
+        return self.road.sumo_lane(s_m, d_m)
 
     def _fault(self, vid: str, exc: BaseException) -> SimError:
         if not self._running:
@@ -453,7 +462,7 @@ class SumoSession:
         last = self._last.get(vid)
         if last is None:
             raise InvalidCommandError(vid, self.time_s, "no observed state to command from (call read first)")
-        why = self._checker.problem(cmd, last[0], last[1], last[3])
+        why = self._checkers.get(vid, self._checker).problem(cmd, last[0], last[1], last[3])
         if why is not None:
             raise InvalidCommandError(vid, self.time_s, why)
 
@@ -467,7 +476,7 @@ class SumoSession:
         edge, lane = "", -1
         if self._line is not None:
             # the edge/lane hints of the lane the car is in (internal junction lanes: no hint)
-            e, i, lid = self.road.sumo_lane(cmd.s_m, cmd.d_m)
+            e, i, lid = self.sumo_lane(vid, cmd.s_m, cmd.d_m)
             if not lid.startswith(":"):
                 edge, lane = e, i
         try:

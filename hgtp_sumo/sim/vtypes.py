@@ -9,6 +9,7 @@ not apply them, and a low ``maxSpeed`` must never clip a commanded speed. Pure t
 
 from __future__ import annotations
 
+import math
 from xml.sax.saxutils import quoteattr
 
 from ..config.drivers import SumoDriver
@@ -77,6 +78,32 @@ def start_edge(road: Road, s_m: float, d_m: float) -> tuple[int, int]:
     return road.edges.index(edge), lane
 
 
+def vehicle_route_id(vehicle_id: str) -> str:
+    """Id of the route of a vehicle with its own ``route`` (from the edge it starts on)."""
+    return f"{ROUTE_ID}_v_{vehicle_id}"
+
+
+def departure(scenario: Scenario, vehicle: VehicleConfig) -> tuple[str, tuple[str, ...], int, float]:
+    """``(route id, route edges, lane index, departPos [m])`` of ``vehicle``: SUMO departs on the
+    first edge of the route, so the route runs from the edge the vehicle starts on; ``departPos`` is
+    its front bumper along that edge's lane (clamped to >= 0)."""
+    road = scenario.road
+    vr = scenario.vehicle_routes.get(vehicle.id)
+    off = scenario.approach_starts.get(vehicle.id)
+    half = 0.5 * float(vehicle.length_m)
+    if off is not None:
+        return vehicle_route_id(vehicle.id), vr.tail_from(off.edge), off.lane, off.pos_m + half
+    s, d = scenario.start_s(vehicle), scenario.start_d(vehicle)
+    front_s = min(max(s + half * math.cos(scenario.start_heading(vehicle)), 0.0), road.length_m)
+    if road.is_straight:
+        return ROUTE_ID, road.edges, max(road.lane_of(d), 0), front_s
+    k, lane = start_edge(road, s, d)
+    pos = max(front_s - road.edge_starts_m[k], 0.0)
+    if vr is not None:
+        return vehicle_route_id(vehicle.id), vr.tail_from(road.edges[k]), lane, pos
+    return route_id_from(k), road.edges[k:], lane, pos
+
+
 def additional_xml(scenario: Scenario) -> str:
     """Text of the additional (route) file: all vTypes and the road's route (one edge on the
     straight road), plus the route's tails for vehicles that start on a later edge."""
@@ -86,8 +113,11 @@ def additional_xml(scenario: Scenario) -> str:
         lines.append(f"    <vType {attrs}/>")
     road = scenario.road
     lines.append(f"    <route id={quoteattr(ROUTE_ID)} edges={quoteattr(' '.join(road.edges))}/>")
-    if not road.is_straight:
-        for k in sorted({start_edge(road, v.start.s_m, scenario.start_d(v))[0] for v in scenario.config.vehicles} - {0}):
-            lines.append(f"    <route id={quoteattr(route_id_from(k))} edges={quoteattr(' '.join(road.edges[k:]))}/>")
+    written = {ROUTE_ID}
+    for v in scenario.config.vehicles:
+        rid, edges, _, _ = departure(scenario, v)
+        if rid not in written:
+            written.add(rid)
+            lines.append(f"    <route id={quoteattr(rid)} edges={quoteattr(' '.join(edges))}/>")
     lines.append("</routes>")
     return "\n".join(lines) + "\n"
