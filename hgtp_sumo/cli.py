@@ -24,13 +24,32 @@ def _add_set(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_backend(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--gui", action="store_true", help="watch it in sumo-gui (TraCI; needs a display and the eclipse-sumo wheel)")
+    p.add_argument("--realtime", action="store_true", help="with --gui: one simulated second per second")
+    p.add_argument("--traci-port", type=int, default=None, metavar="PORT",
+                   help="drive the SUMO already listening on PORT (started with --remote-port PORT) over TraCI")
+    p.add_argument("--traci", action="store_true", help="TraCI with a headless sumo child process instead of libsumo")
+
+
+def _backend(args: argparse.Namespace, step_s: float):
+    """The backend the flags ask for, its gui needs (binary, display) checked before anything runs."""
+    from .sim.backend import BackendSpec, sumo_command
+
+    spec = BackendSpec.from_flags(gui=args.gui, traci_port=args.traci_port, realtime=args.realtime, traci=args.traci)
+    if spec.kind == "traci" and spec.port is None:
+        sumo_command(spec, [], step_s)  # raises BackendError: no binary / no display
+    return spec
+
+
 # ---------------------------------------------------------------------------------------- run
 def _cmd_run(args: argparse.Namespace) -> int:
     from .config import load_scenario
     from .run import run_scenario
 
     scenario = load_scenario(args.scenario, args.overrides, seed=args.seed)
-    result = run_scenario(scenario, Path(args.out), fcd=args.fcd)
+    backend = _backend(args, scenario.config.simulation.step_s)
+    result = run_scenario(scenario, Path(args.out), fcd=args.fcd, backend=backend)
     print(result.summary())
     if not result.ok:
         print(f"error: run failed: {result.reason}", file=sys.stderr)
@@ -165,6 +184,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="out", help="parent folder of the run folder (default: out)")
     p.add_argument("--seed", type=int, default=None, help="override simulation.seed")
     p.add_argument("--fcd", action="store_true", help="also write SUMO's FCD output (fcd.xml) for sumo-gui")
+    _add_backend(p)
     _add_set(p)
     p.set_defaults(func=_cmd_run)
 
@@ -239,12 +259,13 @@ def main(argv: list[str] | None = None) -> int:
     import signal
 
     from .config import ConfigError
+    from .sim.backend import BackendError
 
     args = build_parser().parse_args(argv)
     signal.signal(signal.SIGTERM, _sigterm)
     try:
         return int(args.func(args) or 0)
-    except (ConfigError, UserError) as exc:
+    except (ConfigError, UserError, BackendError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -56,10 +56,12 @@ class RunResult:
         return "\n".join(lines)
 
 
-def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None) -> RunResult:
+def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None, backend=None) -> RunResult:
     """Run ``scenario`` and write its run folder ``out_root/<name>-<hash>/``.
 
-    ``fcd`` (default: the scenario's ``outputs.fcd``) also writes SUMO's FCD output ``fcd.xml``.
+    ``fcd`` (default: the scenario's ``outputs.fcd``) also writes SUMO's FCD output ``fcd.xml``;
+    ``backend`` (a :class:`~hgtp_sumo.sim.backend.BackendSpec`, default libsumo) says which SUMO
+    runs it (TraCI for the gui or a SUMO already running).
     Returns the :class:`RunResult`; never raises for faults that happen during the episode.
     """
     from .metrics import compute
@@ -76,7 +78,8 @@ def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None)
     write_text_atomic(run_dir / "config.resolved.yaml", scenario.resolved_yaml())
     want_fcd = cfg.outputs.fcd if fcd is None else fcd
     log = run_episode(scenario, policies, fcd_path=(run_dir / "fcd.xml") if want_fcd else None,
-                      output_dir=run_dir if cfg.outputs.any_sumo else None)
+                      output_dir=run_dir if cfg.outputs.any_sumo else None,
+                      **({} if backend is None else {"backend": backend}))
     if len(log.time_s):
         metrics = compute(log, cfg.success).to_dict()
     else:  # failed before the first observation (e.g. SUMO refused an insertion): nothing to measure

@@ -24,6 +24,7 @@ import numpy as np
 from ..config.scenario import Scenario
 from ..policies.base import DriverPolicy
 from ..types import Command, EpisodeLog, Event, Observation, VehicleState
+from .backend import LIBSUMO, BackendSpec
 from .commands import InvalidCommandError
 from .session import SimError, SumoSession
 
@@ -52,14 +53,15 @@ def _check_policies(scenario: Scenario, policies: Mapping[str, DriverPolicy], su
 
 def run_episode(
     scenario: Scenario, policies: Mapping[str, DriverPolicy], *, fcd_path: str | Path | None = None,
-    output_dir: str | Path | None = None,
+    output_dir: str | Path | None = None, backend: BackendSpec = LIBSUMO,
 ) -> EpisodeLog:
     """Run one episode of ``scenario`` with one policy per vehicle id and return its log.
 
     ``policies`` maps every vehicle id (ego and humans) to its :class:`DriverPolicy`; a policy's
     ``driven_by_sumo`` must match its vehicle's driver type. ``fcd_path`` also writes SUMO's FCD
     output, ``output_dir`` the SUMO outputs of the scenario's ``outputs`` (tripinfo, statistics,
-    SSM; written when SUMO closes, before this returns). The log has ``T <= round(duration / dt) + 1`` rows (row 0: the initial state) for the
+    SSM; written when SUMO closes, before this returns); ``backend`` which SUMO to talk to
+    (libsumo by default; the trajectory does not depend on it). The log has ``T <= round(duration / dt) + 1`` rows (row 0: the initial state) for the
     ``N`` vehicles, ego first; see :class:`~hgtp_sumo.types.EpisodeLog`. Faults are returned as
     ``status="failed"`` logs, never raised; a mismatched ``policies`` mapping raises ``ValueError``
     before SUMO starts, and a second simulation in one process raises ``SessionActiveError``.
@@ -71,7 +73,7 @@ def run_episode(
     vehicles = cfg.vehicles
     ids = tuple(v.id for v in vehicles)
     n = len(ids)
-    sess = SumoSession(scenario, fcd_path=fcd_path, output_dir=output_dir)
+    sess = SumoSession(scenario, fcd_path=fcd_path, output_dir=output_dir, backend=backend)
     _check_policies(scenario, policies, sess.sumo_driven)
     ego_id = ids[0]
     external = tuple((j, vid, policies[vid]) for j, vid in enumerate(ids) if vid not in sess.sumo_driven)

@@ -1,7 +1,10 @@
-"""One SUMO simulation driven through libsumo: start, insert, read, command, step, close.
+"""One SUMO simulation: start, insert, read, command, step, close.
 
 This module (with the rest of ``sim/``) is the only code that imports ``libsumo``/``traci``. The
-rules it follows are the checked facts of SUMO_NOTES.md:
+session talks to SUMO through a :class:`~hgtp_sumo.sim.backend.Backend` -- libsumo in-process by
+default, or TraCI over a socket (``sumo``/``sumo-gui``, or a SUMO already running); the API is the
+same and nothing outside ``sim/`` knows which one is in use. The rules it follows are the checked
+facts of SUMO_NOTES.md:
 
 - The net is validated by Python parsers (``road.load_road``, already done by the scenario
   loader) and re-checked here before ``libsumo.start`` sees it: a truncated net crashes the process.
@@ -16,8 +19,9 @@ rules it follows are the checked facts of SUMO_NOTES.md:
 - Commands are validated before sending (SUMO silently accepts NaN and far-off poses).
 - Arrivals, starting teleports and vanished vehicles are checked after every step; SUMO's
   collision list is collected as a cross-check.
-- One simulation per process: a second ``libsumo.start`` silently closes the first, so a second
-  concurrent session raises :class:`SessionActiveError`. ``close`` always runs (context manager).
+- One libsumo simulation per process: a second ``libsumo.start`` silently closes the first, so a
+  second concurrent libsumo session raises :class:`SessionActiveError` (TraCI sessions are
+  separate processes and may run side by side). ``close`` always runs (context manager).
 
 Frames: see :mod:`hgtp_sumo.sim.frames`. Episode time is ``step_index * dt`` with step 0 the
 instant right after insertion (SUMO's clock then reads one step length).
@@ -43,6 +47,7 @@ from ..config.scenario import Scenario
 from ..road import NetError
 from ..road.net import check_net_file
 from ..types import Command, VehicleState
+from .backend import LIBSUMO, Backend, BackendError, BackendSpec
 from .commands import DEFAULT_LIMITS, CommandChecker, CommandLimits, InvalidCommandError
 from .frames import wrap_angle
 from .outputs import OUTPUT_OPTIONS, output_options
@@ -66,27 +71,6 @@ FIXED_OPTIONS: frozenset[str] = frozenset({
 }) | OUTPUT_OPTIONS
 
 _KEEP_ROUTE_FREE = 2  # moveToXY: place anywhere, keep the exact pose (SUMO_NOTES)
-
-_vehicle = libsumo.vehicle
-_simulation = libsumo.simulation
-
-
-def _raw(public, name: str):
-    """The SWIG function behind a libsumo wrapper (saves one Python call, ~0.15 us, on the
-    per-step path); the public function when this libsumo build has no such attribute."""
-    module = getattr(getattr(libsumo, "libsumo", None), "_libsumo", None)
-    return getattr(module, name, public) if module is not None else public
-
-
-_get_position = _raw(_vehicle.getPosition, "vehicle_getPosition")
-_get_angle = _raw(_vehicle.getAngle, "vehicle_getAngle")
-_get_speed = _raw(_vehicle.getSpeed, "vehicle_getSpeed")
-_move_to_xy = _raw(_vehicle.moveToXY, "vehicle_moveToXY")
-_set_speed = _raw(_vehicle.setSpeed, "vehicle_setSpeed")
-_id_count = _raw(_vehicle.getIDCount, "vehicle_getIDCount")
-_sim_step = _raw(_simulation.step, "simulation_step")
-_arrived_ids = _raw(_simulation.getArrivedIDList, "simulation_getArrivedIDList")
-_teleport_ids = _raw(_simulation.getStartingTeleportIDList, "simulation_getStartingTeleportIDList")
 
 # Process-wide guard (not configuration): libsumo holds exactly one simulation per process.
 _active: list["SumoSession"] = []
@@ -123,18 +107,20 @@ _QUIET = StepReport()
 
 
 class SumoSession:
-    """Context manager around one libsumo simulation of ``scenario``.
+    """Context manager around one SUMO simulation of ``scenario``.
 
     ``with SumoSession(scenario, fcd_path=...) as sim:`` starts SUMO and inserts every vehicle at
     its initial state; then per step ``sim.read(vid)`` / ``sim.apply(vid, cmd)`` / ``sim.step()``.
     ``fcd_path`` also writes SUMO's FCD output there (``.xml``, or ``.csv``/``.parquet``);
     ``output_dir`` receives the SUMO outputs the scenario's ``outputs`` asks for (tripinfo,
     statistics, SSM: :mod:`hgtp_sumo.sim.outputs`), complete once the session is closed.
+    ``backend`` says which SUMO to talk to (:class:`~hgtp_sumo.sim.backend.BackendSpec`; libsumo
+    by default).
     """
 
     def __init__(
         self, scenario: Scenario, *, fcd_path: str | Path | None = None, output_dir: str | Path | None = None,
-        limits: CommandLimits = DEFAULT_LIMITS,
+        limits: CommandLimits = DEFAULT_LIMITS, backend: BackendSpec = LIBSUMO,
     ):
         cfg = scenario.config
         self.scenario = scenario
@@ -144,6 +130,8 @@ class SumoSession:
         self._checker = CommandChecker(self.road, self.dt_s, limits)
         self.fcd_path = Path(fcd_path) if fcd_path is not None else None
         self.output_dir = Path(output_dir) if output_dir is not None else None
+        self.backend = backend
+        self._sumo = Backend(backend)
         vehicles = cfg.vehicles
         #: All vehicle ids, ego first.
         self.vehicle_ids: tuple[str, ...] = tuple(v.id for v in vehicles)
@@ -208,7 +196,7 @@ class SumoSession:
                     f"'{arg}' overrides an option the simulation sets itself ({', '.join(sorted(FIXED_OPTIONS))})",
                 )
         opts = [
-            "sumo", "-n", str(self.road.net_path), "-a", str(add_file),
+            "-n", str(self.road.net_path), "-a", str(add_file),
             "--step-length", repr(self.dt_s), "--seed", str(sim.seed), "--begin", "0",
             "--collision.action", "warn", "--collision.mingap-factor", "0", "--collision.check-junctions", "true",
             "--time-to-teleport", "-1", "--lanechange.duration", repr(float(sim.sumo.lanechange_duration_s)),
@@ -275,7 +263,7 @@ class SumoSession:
         """
         if self._running:
             raise SessionActiveError("this session is already running")
-        if _active or libsumo.isLoaded():
+        if self._sumo.is_libsumo and (any(a._sumo.is_libsumo for a in _active) or self._sumo.busy()):
             raise SessionActiveError(
                 "a SUMO simulation already runs in this process (libsumo allows one per process); "
                 "close it first or use a child process"
@@ -292,8 +280,12 @@ class SumoSession:
             opts = self._options(add_file, self._tmp / "sumo-errors.log")
             _active.append(self)
             self._running = True
-            with self._stderr_to(self._tmp / "sumo-start.log"):
-                libsumo.start(opts)
+            if self._sumo.is_libsumo:
+                with self._stderr_to(self._tmp / "sumo-start.log"):
+                    self._sumo.start(opts, self.dt_s)
+            else:
+                self._sumo.start(opts, self.dt_s, stderr_path=self._tmp / "sumo-start.log")
+            self._bind()
             self._insert()
         except SUMO_ERRORS as exc:
             why = self._error_log_tail() or str(exc)
@@ -303,7 +295,23 @@ class SumoSession:
             self.close()
             raise
 
+    def _bind(self) -> None:
+        """Per-session bindings of the backend's functions used every step (the hot path)."""
+        b = self._sumo
+        self._vehicle = b.api.vehicle
+        self._simulation = b.api.simulation
+        self._get_position = b.raw("vehicle", "getPosition")
+        self._get_angle = b.raw("vehicle", "getAngle")
+        self._get_speed = b.raw("vehicle", "getSpeed")
+        self._move_to_xy = b.raw("vehicle", "moveToXY")
+        self._set_speed = b.raw("vehicle", "setSpeed")
+        self._id_count = b.raw("vehicle", "getIDCount")
+        self._sim_step = b.raw("simulation", "step")
+        self._arrived_ids = b.raw("simulation", "getArrivedIDList")
+        self._teleport_ids = b.raw("simulation", "getStartingTeleportIDList")
+
     def _insert(self) -> None:
+        _vehicle, _simulation = self._vehicle, self._simulation
         sc = self.scenario
         for v in sc.config.vehicles:
             s, d, psi, speed = sc.start_s(v), sc.start_d(v), sc.start_heading(v), v.start.speed_mps
@@ -340,7 +348,7 @@ class SumoSession:
         """Close SUMO (idempotent; safe after failures) and remove the session's temp files."""
         if self._running:
             try:
-                libsumo.close()
+                self._sumo.close()
             except SUMO_ERRORS:
                 pass  # already closed or never fully started: nothing left to release
             self._running = False
@@ -383,7 +391,7 @@ class SumoSession:
         if not self._running:
             return SimError("closed", "the simulation is closed", vid)
         try:
-            known = vid in _vehicle.getIDList()
+            known = vid in self._vehicle.getIDList()
         except SUMO_ERRORS:
             known = True
         if not known:
@@ -405,13 +413,13 @@ class SumoSession:
         process (a crashed batch worker).
         """
         if kind == "remove_vehicle":
-            _vehicle.remove(vehicle_id)
+            self._vehicle.remove(vehicle_id)
         elif kind == "teleport":
             s, d, psi, _ = self._last[vehicle_id]
             x, y, angle = self._to_sumo(vehicle_id, s + 60.0, d, psi)
-            _vehicle.moveToXY(vehicle_id, "", -1, x, y, angle, _KEEP_ROUTE_FREE)
+            self._vehicle.moveToXY(vehicle_id, "", -1, x, y, angle, _KEEP_ROUTE_FREE)
         elif kind == "sumo_error":
-            libsumo.close()
+            self._sumo.api.close()
         elif kind == "kill_process":
             os.kill(os.getpid(), 9)
         else:
@@ -422,9 +430,9 @@ class SumoSession:
         """Observed ``(s, d, heading, speed)`` of ``vid`` [m, m, rad, m/s], road frame, centre of
         the vehicle. Raises :class:`SimError` (``vanished``/``sumo_error``)."""
         try:
-            x, y = _get_position(vid)
-            angle = _get_angle(vid)
-            speed = _get_speed(vid)
+            x, y = self._get_position(vid)
+            angle = self._get_angle(vid)
+            speed = self._get_speed(vid)
         except SUMO_ERRORS as exc:
             raise self._fault(vid, exc) from None
         phi = math.radians(90.0 - angle)
@@ -480,8 +488,8 @@ class SumoSession:
             if not lid.startswith(":"):
                 edge, lane = e, i
         try:
-            _move_to_xy(vid, edge, lane, x, y, angle, _KEEP_ROUTE_FREE)
-            _set_speed(vid, cmd.speed_mps)
+            self._move_to_xy(vid, edge, lane, x, y, angle, _KEEP_ROUTE_FREE)
+            self._set_speed(vid, cmd.speed_mps)
         except SUMO_ERRORS as exc:
             raise self._fault(vid, exc) from None
 
@@ -491,12 +499,12 @@ class SumoSession:
         if not self._running:
             raise SimError("closed", "the simulation is closed")
         try:
-            _sim_step()
+            self._sim_step()
             self._step += 1
-            arrived = _arrived_ids()
-            teleported = _teleport_ids()
-            collisions = _simulation.getCollisions()
-            count = _id_count()
+            arrived = self._arrived_ids()
+            teleported = self._teleport_ids()
+            collisions = self._simulation.getCollisions()
+            count = self._id_count()
         except SUMO_ERRORS as exc:
             why = self._error_log_tail(1)
             raise SimError("sumo_error", f"SUMO raised at t={self.time_s:.2f} s: {exc}" + (f" ({why})" if why else "")) from None
@@ -507,7 +515,7 @@ class SumoSession:
         if arrived:
             self._present.difference_update(arrived)
         if count != len(self._present):
-            known = set(_vehicle.getIDList())
+            known = set(self._vehicle.getIDList())
             gone = [vid for vid in self.vehicle_ids if vid in self._present and vid not in known]
             if gone:
                 self._present.difference_update(gone)
