@@ -13,6 +13,10 @@ does) and, with ``_median`` in the name, the median:
 - ``curved_sim_step_overhead_us`` (and ``_median``): the same differential step cost on the S-bend
   net (``curved2``, a five-edge route, radius 300 m): every read and command goes through the
   curvilinear frame. Target <= 50 us.
+- ``traci_step_overhead_us`` (and ``_median``): ``sim_step_overhead_us`` over TraCI (the
+  eclipse-sumo wheel's headless ``sumo`` as a child process, a local socket), differential over
+  ``(wall(20 s) - wall(1 s)) / 190`` steps; ``traci_libsumo_step_ratio``: the best TraCI figure
+  over the best libsumo one.
 - ``frame_to_frame_us``: one point, SUMO x-y -> road frame near a hint (``Road.to_road`` on the
   S-bend route, the scalar path the session uses), averaged over 20 000 points. Target <= 5 us.
 """
@@ -41,14 +45,14 @@ def _data(duration_s: float, curved: bool = False) -> dict:
     }
 
 
-def _episode(duration_s: float, curved: bool = False) -> float:
+def _episode(duration_s: float, curved: bool = False, backend=None) -> float:
     from ..config.scenario import parse_scenario
     from ..policies import build_all
     from ..sim.loop import run_episode
 
     t0 = time.perf_counter()
     scenario = parse_scenario(_data(duration_s, curved), _NET.parent / "bench.yaml")
-    log = run_episode(scenario, build_all(scenario))
+    log = run_episode(scenario, build_all(scenario), **({} if backend is None else {"backend": backend}))
     wall = time.perf_counter() - t0
     if log.status != "ok" or abs(log.time_s[-1] - duration_s) > 1e-6:
         raise RuntimeError(f"benchmark episode did not run to its end: {log.status} {log.reason}")
@@ -57,13 +61,14 @@ def _episode(duration_s: float, curved: bool = False) -> float:
 
 def _bare_step_us(n: int = 2000) -> float:
     from ..config.scenario import parse_scenario
-    from ..sim.session import SumoSession, _simulation
+    from ..sim.session import SumoSession
 
     scenario = parse_scenario(_data(60.0), _NET.parent / "bench.yaml")
-    with SumoSession(scenario):
+    with SumoSession(scenario) as sess:
+        step = sess._simulation.step
         t0 = time.perf_counter()
         for _ in range(n):
-            _simulation.step()
+            step()
         return (time.perf_counter() - t0) / n * 1e6
 
 
@@ -104,6 +109,14 @@ def run(args) -> list[Figure]:
         long_, short = _episode(60.0, True), _episode(1.0, True)
         curved.append((long_ - short) / (600 - 10) * 1e6)
     frame = _frame_us()
+    from ..sim.backend import BackendSpec
+
+    traci = BackendSpec("traci")
+    _episode(1.0, backend=traci)
+    remote = []
+    for _ in range(max(3, repeats // 2)):
+        long_, short = _episode(20.0, backend=traci), _episode(1.0, backend=traci)
+        remote.append((long_ - short) / (200 - 10) * 1e6)
     return [
         Figure("curved_sim_step_overhead_us", min(curved), "us"),
         Figure("curved_sim_step_overhead_median_us", statistics.median(curved), "us"),
@@ -113,4 +126,7 @@ def run(args) -> list[Figure]:
         Figure("episode_20s_wall_s", min(wall20), "s"),
         Figure("episode_20s_wall_median_s", statistics.median(wall20), "s"),
         Figure("sumo_bare_step_us", min(bare), "us"),
+        Figure("traci_step_overhead_us", min(remote), "us"),
+        Figure("traci_step_overhead_median_us", statistics.median(remote), "us"),
+        Figure("traci_libsumo_step_ratio", min(remote) / min(overhead), "x"),
     ]
