@@ -85,8 +85,10 @@ class AuthorsRun:
     """One of the authors' runs: settings in our vocabulary and both cars' logs.
 
     ``id`` = ``<study>/<folder>``; ``planner`` one of our ego driver types; ``horizon_steps`` their
-    ``HORIZON``; ``ego_init`` / ``human_init`` their ``INIT_PLAN_SCHEME`` of the robot and of the
-    robot's model of the human; ``human`` our human driver type; ``duration_s`` = (steps - 1) dt;
+    ``HORIZON``; ``ego_init`` / ``human_init`` their logged ``INIT_PLAN_SCHEME`` of the robot and of
+    the human car (the latter unused: their ``SimpleOptimizerCar`` starts from its plan, and the
+    robot's model of the human takes the robot's scheme, ``ego_model_of_human_init``); ``human``
+    our human driver type; ``duration_s`` = (steps - 1) dt;
     ``rewards`` per car (``ego``, ``ego_model_of_human``, ``human``) in ``CarRewardConfig`` names;
     ``control_bounds`` per car; ``notes``: where the folder name and the logged config disagree.
     """
@@ -99,6 +101,8 @@ class AuthorsRun:
     ego_init: str
     human_init: str
     human: str
+    #: The scheme of the robot's model of the human in its game (theirs: the robot's scheme).
+    ego_model_of_human_init: str
     beta: float
     strategic_dim: int | None
     strategic_scale: float | None
@@ -141,7 +145,7 @@ def load_authors_runs(path: str | Path = DATA_PATH) -> tuple[AuthorsRun, ...]:
         out.append(AuthorsRun(
             id=r["id"], study=r["study"], scenario=r["scenario"], planner=r["planner"],
             horizon_steps=int(r["horizon_steps"]), ego_init=r["ego_init"], human_init=r["human_init"],
-            human=r["human"], beta=float(r["beta"]), strategic_dim=r["strategic_dim"],
+            human=r["human"], ego_model_of_human_init=r["ego_model_of_human_init"], beta=float(r["beta"]), strategic_dim=r["strategic_dim"],
             strategic_scale=r["strategic_scale"], second_order=bool(r["second_order"]),
             opt_timeout_s=r["opt_timeout_s"], dt_s=float(r["dt_s"]), steps=int(r["steps"]),
             duration_s=float(r["duration_s"]), control_bounds=r["control_bounds"], rewards=r["rewards"],
@@ -182,31 +186,70 @@ def _car_rewards(rewards: dict[str, Any], bounds: dict[str, float]) -> str:
     return f"{{control_ref_steer_rad: {ref!r}, control_ref_accel_mps2: {bounds['accel_max_mps2']!r}}}"
 
 
-def _tactical(run: AuthorsRun, who: str, model_of_human: str, preset: str, solver: str) -> str:
+@dataclass(frozen=True)
+class Mapping:
+    """How the settings of theirs that come from their *code* (not their pickles) are carried;
+    the defaults are their code's, each field switches one back for a diagnostic run.
+
+    - ``model_of_human_init``: ``ego`` -- the ego's model of the human starts from the ego's
+      scheme (``solver.follower_init = ego_init``; their ``NestedMaximizer`` uses the robot's
+      ``INIT_PLAN_SCHEME`` for both plans, 3 x 3 solves for ``lsr``); ``logged`` -- their logged
+      ``INIT_PLAN_SCHEME["human"]`` (always ``prev_opt``; what the first extract used).
+    - ``model_of_human_bounds``: bound the model of the human by their
+      ``HIERARCHICAL_HUMAN_CONTROL_BOUNDS`` (``tactical.follower_bounds``); False: the car bounds.
+    - ``max_iter`` / ``inner_max_iter``: L-BFGS iterations of the outer (AV) and inner (human)
+      solves, and of the optimizer human's own solve (``max_iter``); None: our defaults (30 / 20).
+      Theirs run scipy's ``fmin_l_bfgs_b`` to its defaults (15000; converged long before).
+    """
+
+    model_of_human_init: str = "ego"
+    model_of_human_bounds: bool = True
+    max_iter: int | None = None
+    inner_max_iter: int | None = None
+
+
+#: The mapping of :func:`overrides_for` (their code's settings).
+THEIRS = Mapping()
+
+
+def _bounds_yaml(b: dict[str, float]) -> str:
+    return (f"{{steer_max_rad: {b['steer_max_rad']!r}, accel_min_mps2: {max(b['accel_min_mps2'], ACCEL_MIN_LIMIT_MPS2)!r}, "
+            f"accel_max_mps2: {b['accel_max_mps2']!r}}}")
+
+
+def _tactical(run: AuthorsRun, who: str, model_of_human: str, preset: str, solver: str,
+              follower_bounds: dict[str, float] | None = None) -> str:
     """The ``tactical:`` mapping of the ego (``who = ego``) or of the optimizer human."""
     b = run.control_bounds[who]
-    steer, lo, hi = b["steer_max_rad"], max(b["accel_min_mps2"], ACCEL_MIN_LIMIT_MPS2), b["accel_max_mps2"]
     own = _car_rewards(run.rewards[who], b)
     other = _car_rewards(run.rewards[model_of_human], b)
     cars = f"leader: {own}, follower: {other}" if who == "ego" else f"follower: {own}"
+    fb = f", follower_bounds: {_bounds_yaml(follower_bounds)}" if follower_bounds is not None else ""
     return (f"{{preset: {preset}, horizon_steps: {run.horizon_steps}, solver: {solver}, "
-            f"vehicle: {{steer_max_rad: {steer!r}, accel_min_mps2: {lo!r}, accel_max_mps2: {hi!r}}}, {cars}}}")
+            f"vehicle: {_bounds_yaml(b)}, {cars}{fb}}}")
 
 
-def overrides_for(run: AuthorsRun, extra: tuple[str, ...] = ()) -> tuple[str, ...]:
+def overrides_for(run: AuthorsRun, extra: tuple[str, ...] = (), mapping: Mapping = THEIRS) -> tuple[str, ...]:
     """``--set`` overrides that configure :func:`scenario_file` as the authors' run was (module
-    docstring); ``extra`` are appended (e.g. ``safety.enabled=false``)."""
+    docstring; ``mapping``: :class:`Mapping`); ``extra`` are appended (e.g. ``safety.enabled=false``)."""
+    if mapping.model_of_human_init not in ("ego", "logged"):
+        raise ValueError(f"model_of_human_init: expected 'ego' or 'logged', got {mapping.model_of_human_init!r}")
     preset = "paper_long" if run.planner == "tactical_long" else "paper"
-    solver = (f"{{method: nested, inits: [{run.ego_init}], follower_init: {run.human_init}, keep: best, "
-              f"influence: {'true' if run.second_order else 'false'}, deadline_s: {DEADLINE_S}}}")
-    tac = _tactical(run, "ego", "ego_model_of_human", preset, solver)
+    f_init = run.ego_model_of_human_init if mapping.model_of_human_init == "ego" else run.human_init
+    iters = "".join(f", {k}: {v}" for k, v in (("max_iter", mapping.max_iter), ("inner_max_iter", mapping.inner_max_iter))
+                    if v is not None)
+    solver = (f"{{method: nested, inits: [{run.ego_init}], follower_init: {f_init}, keep: best, "
+              f"influence: {'true' if run.second_order else 'false'}, deadline_s: {DEADLINE_S}{iters}}}")
+    fb = run.control_bounds["ego_model_of_human"] if mapping.model_of_human_bounds else None
+    tac = _tactical(run, "ego", "ego_model_of_human", preset, solver, fb)
     if run.planner.startswith("hierarchical"):
         strat = f", strategic: {{preset: paper_{run.planner[-2:]}, beta: {run.beta!r}}}"
     else:
         strat = ""
     ego = f"ego.driver={{type: {run.planner}, tactical: {tac}{strat}}}"
     if run.human == "optimizer":
-        htac = _tactical(run, "human", "human", "paper", f"{{respond_inits: [previous], deadline_s: {DEADLINE_S}}}")
+        h_it = f", max_iter: {mapping.max_iter}" if mapping.max_iter is not None else ""
+        htac = _tactical(run, "human", "human", "paper", f"{{respond_inits: [previous], deadline_s: {DEADLINE_S}{h_it}}}")
         human = f"humans.0.driver={{type: optimizer, tactical: {htac}}}"
     else:
         human = "humans.0.driver={type: follower}"

@@ -36,8 +36,6 @@ from .base import PresetConfig, Seq, Strict
 InitName = Literal["shifted", "straight", "left", "right", "keep_speed", "keep_speed_left", "keep_speed_right",
                    "prev_opt", "previous", "maintain_speed_prev_steer", "max_speed_prev_steer",
                    "lsr", "maintain_speed_lsr"]
-#: Names that stand for several plans (``hgtp_sumo.tactical.inits.SCHEMES``; a leaf module keeps its own copy).
-_MULTI_PLAN = ("lsr", "maintain_speed_lsr")
 
 
 def _authors_to_si() -> dict[str, float]:
@@ -81,6 +79,15 @@ class VehicleModelConfig(Strict):
         if not self.front_axle_m < self.wheelbase_m:
             raise ValueError("front_axle_m must be smaller than wheelbase_m")
         return self
+
+
+class ControlBoundsConfig(Strict):
+    """Box bounds of one car's controls in the planner's game: steering ``+-steer_max_rad``,
+    acceleration ``accel_min_mps2 .. accel_max_mps2`` (see ``TacticalConfig.follower_bounds``)."""
+
+    steer_max_rad: float = Field(gt=0.0, le=1.0)
+    accel_min_mps2: float = Field(lt=0.0, ge=-15.0)
+    accel_max_mps2: float = Field(gt=0.0, le=10.0)
 
 
 class CarRewardConfig(Strict):
@@ -138,7 +145,10 @@ class SolverConfig(Strict):
     #: authors' code: their ``NestedMaximizer.maximize`` returns the optimum of the last
     #: initialisation it tried, while the prediction of the human is her response to the best).
     keep: Literal["best", "last"] = "best"
-    #: Initialisation of the predicted human plan (one plan).
+    #: Initialisation of the predicted human plan. A scheme of several plans (``lsr``,
+    #: ``maintain_speed_lsr``) solves the game once per (AV initialisation, human initialisation)
+    #: pair, AV initialisation outer, and keeps the best (or, ``keep: last``, the last) of all --
+    #: the authors' ``NestedMaximizer`` (``num_optimizations_r x num_optimizations_h``).
     follower_init: InitName = "shifted"
     #: Initialisations of the ``optimizer`` human's own best response (``TacticalPlanner.respond``),
     #: each solved, the best kept (the authors' ``SimpleOptimizerCar``: ``previous``).
@@ -157,13 +167,6 @@ class SolverConfig(Strict):
             raise ValueError("expected 1 to 8 initialisation names")
         if len(set(v)) != len(v):
             raise ValueError("names must be distinct")
-        return v
-
-    @field_validator("follower_init")
-    @classmethod
-    def _one_plan(cls, v: str) -> str:
-        if v in _MULTI_PLAN:
-            raise ValueError(f"{v!r} stands for several plans; the predicted human plan has one initialisation")
         return v
 
 
@@ -192,6 +195,13 @@ class TacticalConfig(PresetConfig):
     follower: CarRewardConfig = CarRewardConfig(behind=0.0, goal_speed_mps=32.0)
     solver: SolverConfig = SolverConfig()
     fallback: FallbackConfig = FallbackConfig()
+    #: Control bounds of the follower (the AV's model of the human) in the game, when they differ
+    #: from the vehicle's (``None``: the ``vehicle`` bounds for both cars). The authors' nested
+    #: solve bounds its human model by ``HIERARCHICAL_HUMAN_CONTROL_BOUNDS`` (steering +-0.104 rad,
+    #: acceleration +-2.5 m/s^2), not by the cars' own bounds. Also the bounds of the
+    #: ``optimizer`` human's own best response (``TacticalPlanner.respond``), who is the follower
+    #: of her planner.
+    follower_bounds: ControlBoundsConfig | None = None
 
     @classmethod
     def presets(cls) -> Mapping[str, Any]:
@@ -216,6 +226,7 @@ def _paper() -> dict[str, Any]:
         follower=dict(car, behind=0.0, goal_speed_mps=32.0),
         solver=SolverConfig().model_dump(),
         fallback=FallbackConfig().model_dump(),
+        follower_bounds=None,
     )
 
 

@@ -5,7 +5,10 @@ initialisation of the leader's plan (``inits``) it solves the two-car game from 
 or the nested form, :mod:`hgtp_sumo.tactical.solve`) and keeps the solution with the best leader
 reward (``keep: last``: the last one's, as the authors' code did). Schemes of several plans
 (``lsr``, ``maintain_speed_lsr``) are expanded by :func:`~hgtp_sumo.tactical.inits.expand_inits`.
-The follower's start is ``follower_init`` (default: its previous prediction shifted by one step).
+The follower's start is ``follower_init`` (default: its previous prediction shifted by one step);
+a scheme of several plans there solves every (leader start, follower start) pair, leader outer
+(the authors' ``NestedMaximizer``). The follower's controls are bounded by
+``follower_bounds`` when given (else the vehicle's bounds).
 Both solutions are kept as the next replan's warm start. :meth:`TacticalPlanner.respond` is the
 follower's side: a best response to a *known* leader plan (the ``optimizer`` human model), from
 each of ``respond_inits``, the best kept.
@@ -175,10 +178,14 @@ class TacticalPlanner:
         else:
             try:
                 poisoned = self._take_fault(deadline)
-                UF0 = initial_plan(sc.follower_init, self.model, self.M, xF, self._prev_F, shift)
-                for name in expand_inits(sc.inits):
-                    UL0 = initial_plan(name, self.model, self.M, xL, self._prev_L, shift)
-                    sol = self._solve_game(xL, xF, UL0, UF0, deadline, poisoned)
+                f_names = expand_inits((sc.follower_init,))
+                UF0s = [initial_plan(f, self.model, self.M, xF, self._prev_F, shift) for f in f_names]
+                pairs = [(lname, j) for lname in expand_inits(sc.inits) for j in range(len(f_names))]
+                for lname, j in pairs:
+                    # One follower initialisation: the leader's name; several: "leader/follower".
+                    name = lname if len(f_names) == 1 else f"{lname}/{f_names[j]}"
+                    UL0 = initial_plan(lname, self.model, self.M, xL, self._prev_L, shift)
+                    sol = self._solve_game(xL, xF, UL0, UF0s[j], deadline, poisoned)
                     it += sol.iterations
                     ne += sol.n_evals
                     infl += sol.influence_s

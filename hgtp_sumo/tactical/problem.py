@@ -258,6 +258,9 @@ class TacticalProblem:
         nx, M = model.nx, self.M
         self.lo = model.control_lo
         self.hi = model.control_hi
+        #: Per car (leader, follower): control bounds ``(lo (2,), hi (2,))`` of its best responses;
+        #: both the model's unless :meth:`set_follower_bounds`.
+        self.bounds = ((self.lo, self.hi), (self.lo, self.hi))
         self._XL = np.empty((M + 1, nx))
         self._XF = np.empty((M + 1, nx))
         self._AL = np.empty((M, nx, nx))
@@ -277,6 +280,10 @@ class TacticalProblem:
         rpL, lane_c, gL = pack_reward(cfg.leader, road)
         rpF, _, gF = pack_reward(cfg.follower, road)
         prob = cls(model, cfg.dt_s, cfg.horizon_steps, rpL, rpF, lane_c, gL, gF, terminal)
+        if cfg.follower_bounds is not None:
+            b = cfg.follower_bounds
+            prob.set_follower_bounds(np.array([-b.steer_max_rad, b.accel_min_mps2]),
+                                     np.array([b.steer_max_rad, b.accel_max_mps2]))
         if not road.is_straight:  # Frenet kinematics with the route's curvature (dynamics.py)
             prob.curvature = (road.line.ds_m, road.line.kappa)
             prob.params = with_curvature(model.params, road.line.ds_m, road.line.kappa)
@@ -293,6 +300,15 @@ class TacticalProblem:
         self.gains[who] = np.ascontiguousarray(gains, dtype=np.float64)
         self.rp[who][RP_EDGE_LO] = edge_lo_m
         self.rp[who][RP_EDGE_HI] = edge_hi_m
+
+    def set_follower_bounds(self, lo: np.ndarray, hi: np.ndarray) -> None:
+        """Bound the follower's controls by ``lo``, ``hi`` (2,) ``[steer_rad, accel_mps2]`` instead
+        of the model's (``TacticalConfig.follower_bounds``); the leader keeps the model's."""
+        lo = np.ascontiguousarray(lo, dtype=np.float64)
+        hi = np.ascontiguousarray(hi, dtype=np.float64)
+        if lo.shape != (2,) or hi.shape != (2,) or not np.all(lo < hi):
+            raise ValueError(f"follower bounds: expected lo < hi, each of shape (2,), got {lo}, {hi}")
+        self.bounds = (self.bounds[LEADER], (lo, hi))
 
     def set_lateral_offset(self, off_m: float) -> None:
         """Map road ``d`` onto the value table's lateral axes: ``d_table = d - off_m``."""

@@ -166,11 +166,12 @@ def best_response(problem: TacticalProblem, who: int, x0L: np.ndarray, x0F: np.n
         else:
             J, UL_ref, UF_ref = (np.ascontiguousarray(a, dtype=np.float64) for a in response)
         tv = problem._tv[who]
+        lo, hi = problem.bounds[who]
         U_out = np.empty((M, 2))
         info = np.empty(4)
         _lbfgs_best_response(who, x0L, x0F, U_init, U_other, J, UL_ref, UF_ref, problem.dt_s, problem.params,
                              problem.rp[who], problem.lane_cs[who], problem.gains[who], tv[0], tv[1], tv[2], tv[3],
-                             problem.lo, problem.hi, int(max_iter), int(memory), float(ftol), float(gtol), U_out, info)
+                             lo, hi, int(max_iter), int(memory), float(ftol), float(gtol), U_out, info)
         problem.n_evals += int(info[2])
         return BestResponse(controls=U_out, value=float(info[0]), iterations=int(info[1]), n_evals=int(info[2]),
                             converged=bool(info[3] > 0.5), message="")
@@ -180,7 +181,8 @@ def best_response(problem: TacticalProblem, who: int, x0L: np.ndarray, x0F: np.n
         fun = reward_fn(problem, who, x0L, x0F, U_other)
     else:
         fun = _surrogate(problem, x0L, x0F, response[1], response[2], response[0])
-    return maximise(fun, U_init, problem.lo, problem.hi, max_iter=max_iter, ftol=ftol, gtol=gtol, deadline=deadline)
+    lo, hi = problem.bounds[who]
+    return maximise(fun, U_init, lo, hi, max_iter=max_iter, ftol=ftol, gtol=gtol, deadline=deadline)
 
 
 _EMPTY_J = np.zeros((0, 0))
@@ -198,7 +200,7 @@ def response_jacobian(problem: TacticalProblem, x0L: np.ndarray, x0F: np.ndarray
     _lbfgs_response_jacobian(np.ascontiguousarray(x0L, dtype=np.float64), np.ascontiguousarray(x0F, dtype=np.float64),
                              np.ascontiguousarray(UL, dtype=np.float64), np.ascontiguousarray(UF, dtype=np.float64),
                              problem.dt_s, problem.params, problem.rp[FOLLOWER], problem.lane_cs[FOLLOWER], problem.gains[FOLLOWER],
-                             tv[0], tv[1], tv[2], tv[3], problem.lo, problem.hi, float(h), J)
+                             tv[0], tv[1], tv[2], tv[3], *problem.bounds[FOLLOWER], float(h), J)
     problem.n_evals += 4 * n
     return J
 
@@ -307,7 +309,7 @@ def nested_best_response(problem: TacticalProblem, x0L: np.ndarray, x0F: np.ndar
             inner["infl"] += time.perf_counter() - t0
         return val, g
 
-    brL = maximise(fun, np.asarray(UL0, dtype=np.float64), problem.lo, problem.hi, max_iter=max_iter,
+    brL = maximise(fun, np.asarray(UL0, dtype=np.float64), *problem.bounds[LEADER], max_iter=max_iter,
                    ftol=ftol, gtol=gtol, deadline=deadline)
     brF = best_response(problem, FOLLOWER, x0L, x0F, inner["UF"], brL.controls, max_iter=inner_max_iter,
                         ftol=ftol, gtol=gtol, deadline=deadline, backend=backend)

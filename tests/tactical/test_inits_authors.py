@@ -73,8 +73,40 @@ def test_config_accepts_the_schemes_and_keeps_its_defaults():
     c = TacticalConfig.preset("paper", solver={"inits": ["maintain_speed_lsr"], "follower_init": "prev_opt",
                                                "respond_inits": ["previous"]})
     assert tuple(c.solver.inits) == ("maintain_speed_lsr",)
-    with pytest.raises(ConfigError, match="follower_init"):
-        TacticalConfig.from_mapping({"solver": {"follower_init": "lsr"}})
+    assert d.follower_bounds is None
+    with pytest.raises(ConfigError, match="follower_bounds.steer_max_rad"):
+        TacticalConfig.from_mapping({"follower_bounds": {"steer_max_rad": -0.1, "accel_min_mps2": -2.5,
+                                                         "accel_max_mps2": 2.5}})
+
+
+def test_a_follower_scheme_solves_every_pair_leader_outer(road):
+    """``follower_init: lsr`` with ``inits: [lsr]``: 3 x 3 games (their NestedMaximizer), the
+    best of all nine kept; ``keep: last`` executes the (left, left) one."""
+    xl, xf = np.array([100.0, 0.0, 0.0, 30.0]), np.array([110.0, 3.7, 0.0, 30.0])
+    cfg = TacticalConfig.preset("paper", solver={"inits": ["lsr"], "follower_init": "lsr", "deadline_s": 10.0})
+    r = TacticalPlanner(cfg, road).plan(xl, xf)
+    order = [f"{a}/{b}" for a in ("right", "straight", "left") for b in ("right", "straight", "left")]
+    assert not r.fallback and list(r.per_init) == order
+    assert r.per_init[r.init] == max(r.per_init.values())
+    last = TacticalPlanner(TacticalConfig.preset("paper", solver=dict(cfg.solver.model_dump(), keep="last")),
+                           road).plan(xl, xf)
+    assert last.init == "left/left"
+
+
+def test_follower_bounds_bound_the_follower_only(road):
+    """A follower that wants to speed up (20 m/s, goal 32) is held at its own acceleration bound,
+    while the leader keeps the vehicle's; without ``follower_bounds`` both have the vehicle's."""
+    xl, xf = np.array([100.0, 0.0, 0.0, 20.0]), np.array([60.0, 3.7, 0.0, 20.0])
+    fb = {"steer_max_rad": 0.104, "accel_min_mps2": -2.5, "accel_max_mps2": 0.5}
+    cfg = TacticalConfig.preset("paper", follower_bounds=fb, solver={"deadline_s": 10.0})
+    r = TacticalPlanner(cfg, road).plan(xl, xf)
+    assert not r.fallback
+    assert np.max(r.follower_controls[:, 1]) == pytest.approx(0.5)
+    assert np.max(r.leader_controls[:, 1]) > 1.0
+    free = TacticalPlanner(TacticalConfig.preset("paper", solver={"deadline_s": 10.0}), road).plan(xl, xf)
+    assert np.max(free.follower_controls[:, 1]) > 1.0
+    resp = TacticalPlanner(cfg, road).respond(xl, xf, r.leader_controls)
+    assert np.max(resp.follower_controls[:, 1]) <= 0.5 + 1e-12
 
 
 def test_planner_solves_from_each_plan_of_a_scheme(road):

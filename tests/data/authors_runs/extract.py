@@ -16,6 +16,12 @@ right-lane centre at +0.13; heading pi/2 along the road; lengths in vis units of
 s = 200 m, as in ``scenarios/*.yaml``), heading ``psi = theta - pi/2`` (CCW = left in both),
 speeds and accelerations x 28.46; steering angles are angles (unchanged).
 
+Two settings come from their code, not from the pickles (the same at every commit of theirs):
+the robot's model of the human is initialised with the robot's ``INIT_PLAN_SCHEME``
+(``ego_model_of_human_init``) and bounded by ``HIERARCHICAL_HUMAN_CONTROL_BOUNDS``
+(``control_bounds.ego_model_of_human``); both nested solves run scipy's ``fmin_l_bfgs_b`` with its
+defaults (the logged ``NESTEDMAX_MAXITER_INNER`` is never passed on).
+
 The pickles hold only builtins and numpy objects (the car objects appear as their ``repr``
 strings); they are read with an unpickler that refuses every other class.
 
@@ -40,6 +46,12 @@ SCENARIOS = {"easy_merging": "easy_merge", "hard_merging": "hard_merge", "overta
              "far_overtaking": "far_overtaking"}
 HUMANS = {"car.SimpleOptimizerCar": "optimizer", "car.FollowerCar": "follower"}
 SOURCE = "shermanluo/personalDriving@5e80bb7"
+
+
+#: Their ``constants.HIERARCHICAL_HUMAN_CONTROL_BOUNDS`` (vis units; the same at every commit): the
+#: bounds of the human model inside the robot's nested solve (``NestedMaximizer.maximize_inner``
+#: overrides its ``bounds`` argument with them), whatever the cars' own bounds.
+MODEL_OF_HUMAN_BOUNDS = [(-0.104, 0.104), (-0.0878, 0.0878)]
 
 
 class _SafeUnpickler(pickle.Unpickler):
@@ -145,6 +157,10 @@ def extract_run(folder: Path) -> dict:
         "horizon_steps": horizon,
         "ego_init": c["INIT_PLAN_SCHEME"]["robot"],
         "human_init": c["INIT_PLAN_SCHEME"]["human"],
+        # Their NestedMaximizer (create_get_init_plans_fn) initialises its model of the human with
+        # the robot's scheme (INIT_PLAN_SCHEME["human"] is the human car's own, unused by
+        # SimpleOptimizerCar); schemes of three plans give 3 x 3 solves.
+        "ego_model_of_human_init": c["INIT_PLAN_SCHEME"]["robot"],
         "beta": float(c["HUMAN_BETA"]),
         "strategic_dim": int(strat["dim"]) if (strat and planner.startswith("hierarchical")) else None,
         "strategic_scale": float(c["STRATEGIC_VALUE_SCALE"]) if planner.startswith("hierarchical") else None,
@@ -155,7 +171,8 @@ def extract_run(folder: Path) -> dict:
         "dt_s": float(rcar["dt"]),
         "steps": n,
         "duration_s": round(float(t[-1]), 6),
-        "control_bounds": {"ego": _bounds(rcar["bounds"]), "human": _bounds(hcar["bounds"])},
+        "control_bounds": {"ego": _bounds(rcar["bounds"]), "human": _bounds(hcar["bounds"]),
+                           "ego_model_of_human": _bounds(MODEL_OF_HUMAN_BOUNDS)},
         "rewards": {"ego": _car_rewards(rr["reward"]), "ego_model_of_human": _car_rewards(rr["reward_h"]),
                     "human": _car_rewards(hr["reward"])},
         "notes": notes,
