@@ -200,12 +200,18 @@ class Mapping:
     - ``max_iter`` / ``inner_max_iter``: L-BFGS iterations of the outer (AV) and inner (human)
       solves, and of the optimizer human's own solve (``max_iter``); None: our defaults (30 / 20).
       Theirs run scipy's ``fmin_l_bfgs_b`` to its defaults (15000; converged long before).
+    - ``ftol``: the relative-reduction stop of every L-BFGS solve (``solver.ftol``; None: ours,
+      1e-8). Theirs is ``factr = 1e7`` (2.2e-9) -- but in vis units, where an acceleration is a
+      28.46 times smaller number, so their solve takes other steps and runs on; the
+      hierarchical objective carries ~5 x 1100 of terminal value, against which our SI solve
+      meets a relative stop long before the optimum (see ``reproduce_authors``' diagnostics).
     """
 
     model_of_human_init: str = "ego"
     model_of_human_bounds: bool = True
     max_iter: int | None = None
     inner_max_iter: int | None = None
+    ftol: float | None = None
 
 
 #: The mapping of :func:`overrides_for` (their code's settings).
@@ -236,8 +242,8 @@ def overrides_for(run: AuthorsRun, extra: tuple[str, ...] = (), mapping: Mapping
         raise ValueError(f"model_of_human_init: expected 'ego' or 'logged', got {mapping.model_of_human_init!r}")
     preset = "paper_long" if run.planner == "tactical_long" else "paper"
     f_init = run.ego_model_of_human_init if mapping.model_of_human_init == "ego" else run.human_init
-    iters = "".join(f", {k}: {v}" for k, v in (("max_iter", mapping.max_iter), ("inner_max_iter", mapping.inner_max_iter))
-                    if v is not None)
+    iters = "".join(f", {k}: {v!r}" for k, v in (("max_iter", mapping.max_iter), ("inner_max_iter", mapping.inner_max_iter),
+                                                  ("ftol", mapping.ftol)) if v is not None)
     solver = (f"{{method: nested, inits: [{run.ego_init}], follower_init: {f_init}, keep: best, "
               f"influence: {'true' if run.second_order else 'false'}, deadline_s: {DEADLINE_S}{iters}}}")
     fb = run.control_bounds["ego_model_of_human"] if mapping.model_of_human_bounds else None
@@ -248,7 +254,8 @@ def overrides_for(run: AuthorsRun, extra: tuple[str, ...] = (), mapping: Mapping
         strat = ""
     ego = f"ego.driver={{type: {run.planner}, tactical: {tac}{strat}}}"
     if run.human == "optimizer":
-        h_it = f", max_iter: {mapping.max_iter}" if mapping.max_iter is not None else ""
+        h_it = "".join(f", {k}: {v!r}" for k, v in (("max_iter", mapping.max_iter), ("ftol", mapping.ftol))
+                       if v is not None)
         htac = _tactical(run, "human", "human", "paper", f"{{respond_inits: [previous], deadline_s: {DEADLINE_S}{h_it}}}")
         human = f"humans.0.driver={{type: optimizer, tactical: {htac}}}"
     else:
