@@ -218,6 +218,11 @@ class Mapping:
 THEIRS = Mapping()
 
 
+def _num(v: int | float) -> str:
+    """A number as YAML reads it back (PyYAML wants ``1.0e-10``, not ``1e-10``)."""
+    return str(v) if isinstance(v, int) else f"{float(v):.17e}"
+
+
 def _bounds_yaml(b: dict[str, float]) -> str:
     return (f"{{steer_max_rad: {b['steer_max_rad']!r}, accel_min_mps2: {max(b['accel_min_mps2'], ACCEL_MIN_LIMIT_MPS2)!r}, "
             f"accel_max_mps2: {b['accel_max_mps2']!r}}}")
@@ -242,8 +247,8 @@ def overrides_for(run: AuthorsRun, extra: tuple[str, ...] = (), mapping: Mapping
         raise ValueError(f"model_of_human_init: expected 'ego' or 'logged', got {mapping.model_of_human_init!r}")
     preset = "paper_long" if run.planner == "tactical_long" else "paper"
     f_init = run.ego_model_of_human_init if mapping.model_of_human_init == "ego" else run.human_init
-    iters = "".join(f", {k}: {v!r}" for k, v in (("max_iter", mapping.max_iter), ("inner_max_iter", mapping.inner_max_iter),
-                                                  ("ftol", mapping.ftol)) if v is not None)
+    iters = "".join(f", {k}: {_num(v)}" for k, v in (("max_iter", mapping.max_iter), ("inner_max_iter", mapping.inner_max_iter),
+                                                     ("ftol", mapping.ftol)) if v is not None)
     solver = (f"{{method: nested, inits: [{run.ego_init}], follower_init: {f_init}, keep: best, "
               f"influence: {'true' if run.second_order else 'false'}, deadline_s: {DEADLINE_S}{iters}}}")
     fb = run.control_bounds["ego_model_of_human"] if mapping.model_of_human_bounds else None
@@ -254,7 +259,7 @@ def overrides_for(run: AuthorsRun, extra: tuple[str, ...] = (), mapping: Mapping
         strat = ""
     ego = f"ego.driver={{type: {run.planner}, tactical: {tac}{strat}}}"
     if run.human == "optimizer":
-        h_it = "".join(f", {k}: {v!r}" for k, v in (("max_iter", mapping.max_iter), ("ftol", mapping.ftol))
+        h_it = "".join(f", {k}: {_num(v)}" for k, v in (("max_iter", mapping.max_iter), ("ftol", mapping.ftol))
                        if v is not None)
         htac = _tactical(run, "human", "human", "paper", f"{{respond_inits: [previous], deadline_s: {DEADLINE_S}{h_it}}}")
         human = f"humans.0.driver={{type: optimizer, tactical: {htac}}}"
