@@ -19,10 +19,15 @@ several initialisations, outcome class 47 vs 41 of 48 and median RMS of the AV 3
 ``reproduce --authors-runs`` re-runs them with ``keep: last`` as its diagnostic), without the
 second-order (influence) term (``USE_SECOND_ORDER = False`` in every run), and their
 ``OPT_TIMEOUT = inf`` becomes a 10 s replan deadline (never reached; ours falls back past it).
-Initialisations: the ego's ``INIT_PLAN_SCHEME`` -> ``solver.inits: [<scheme>]``, the human's
-(the ego's model of her) -> ``solver.follower_init``; the ``optimizer`` human (their
-``SimpleOptimizerCar``) starts her own solve from her previous plan (``respond_inits:
-[previous]``) over the same horizon. Human: ``SimpleOptimizerCar`` -> ``optimizer``,
+Initialisations: the ego's ``INIT_PLAN_SCHEME`` -> ``solver.inits: [<scheme>]`` and, as in
+their ``NestedMaximizer`` (which takes the robot's scheme for both plans), also
+``solver.follower_init: <scheme>`` for the ego's model of the human (``lsr``: 3 x 3 solves, the
+best kept); their logged ``INIT_PLAN_SCHEME["human"]`` is the human car's own and unused by
+their ``SimpleOptimizerCar``, which starts her own solve from her previous plan (ours:
+``respond_inits: [previous]``) over the same horizon. Their model of the human inside the game is
+bounded by ``HIERARCHICAL_HUMAN_CONTROL_BOUNDS`` (steering +-0.104 rad, acceleration +-2.5 m/s^2;
+``tactical.follower_bounds``), not by the cars' bounds. Solver stop: see :class:`Mapping`
+(``ftol``). Human: ``SimpleOptimizerCar`` -> ``optimizer``,
 ``FollowerCar`` -> ``follower``. Duration: their number of steps. Reward weights, goal speeds
 and control bounds are those of the ``paper`` preset already (checked by the tests against the
 extract) except their ``w_bounded_control = -50`` steering barrier, which we carry as a stiffer
@@ -52,9 +57,8 @@ ACCEL_MIN_LIMIT_MPS2 = -15.0
 NOT_EXPRESSIBLE: tuple[str, ...] = (
     "`w_bounded_control = -50` (their exponential steering barrier near the bounds): carried as its quadratic "
     "part (`steer_reference_rad`), which under-states it by up to 14 % at the bound",
-    "their model of the human inside the ego's game uses other bounds (`HIERARCHICAL_HUMAN_CONTROL_BOUNDS`: "
-    "steering +-0.104 rad, acceleration +-2.5 m/s^2) than the cars themselves (+-0.0867 rad, -5..+2.5 m/s^2); "
-    "ours uses one set of bounds for both",
+    "their solver runs in vis units (scipy `fmin_l_bfgs_b`, defaults, Theano gradients); ours in SI with its "
+    "own stop (`solver.ftol`, see `Mapping.ftol`): the same optimum is not reached along the same path",
     "their value tables are interpolated by Theano on their own grids; ours are re-solved by our DP "
     "(Spearman 0.999 / 0.99999 against theirs, `strategic/VALIDATION.md`)",
     "one run (`all_case_studies/long_prev_opt_no_hessian_easy_merging_vs_simple_optimizer_car`, M = 5) had "
@@ -164,7 +168,7 @@ BOUNDED_CONTROL_WIDTH_RAD = 0.05
 
 
 def steer_reference_rad(w_control: float, w_bounded: float, steer_bound_rad: float,
-                        width_rad: float = BOUNDED_CONTROL_WIDTH_RAD) -> float:
+                        width_rad: float = BOUNDED_CONTROL_WIDTH_RAD, match: str = "curvature") -> float:
     """Our ``control_ref_steer_rad`` that carries their two steering penalties in one quadratic.
 
     Theirs per step: ``w_control (delta / b)^2 + w_bounded (exp((delta - b)/w) + exp((-b - delta)/w))``
@@ -174,15 +178,25 @@ def steer_reference_rad(w_control: float, w_bounded: float, steer_bound_rad: flo
     w_bounded = -50 that is -3534 delta^2, 266 times their -0.1 (delta/b)^2. Ours is
     ``control (delta / ref)^2`` with ``control = w_control``, so
     ``ref = sqrt(w_control / (w_control / b^2 + w_bounded e^{-b/w} / w^2))`` (the quadratic
-    under-states the barrier by 14 % at the bound, where cosh(1.73) = 2.92 vs 2.50)."""
-    k = w_bounded * math.exp(-steer_bound_rad / width_rad) / width_rad**2
-    return math.sqrt(w_control / (w_control / steer_bound_rad**2 + k))
+    under-states the barrier by 14 % at the bound, where cosh(1.73) = 2.92 vs 2.50).
+
+    ``match = "bound"``: the quadratic through the barrier's value at the bound instead (secant,
+    ``k = 2 w_bounded e^{-b/w} (cosh(b/w) - 1) / b^2``; over-states it inside) -- the other end of
+    what a quadratic can carry, for a diagnostic."""
+    b, w = steer_bound_rad, width_rad
+    if match == "curvature":
+        k = w_bounded * math.exp(-b / w) / w**2
+    elif match == "bound":
+        k = 2.0 * w_bounded * math.exp(-b / w) * (math.cosh(b / w) - 1.0) / b**2
+    else:
+        raise ValueError(f"match: expected 'curvature' or 'bound', got {match!r}")
+    return math.sqrt(w_control / (w_control / b**2 + k))
 
 
-def _car_rewards(rewards: dict[str, Any], bounds: dict[str, float]) -> str:
+def _car_rewards(rewards: dict[str, Any], bounds: dict[str, float], match: str = "curvature") -> str:
     """Reward overrides of one car of ours: the steering penalty (:func:`steer_reference_rad`)
     and the acceleration scaling of their ``feature.control`` (``1 / CAR_CONTROL_BOUNDS[1][1]``)."""
-    ref = steer_reference_rad(rewards["control"], rewards["bounded_control"], bounds["steer_max_rad"])
+    ref = steer_reference_rad(rewards["control"], rewards["bounded_control"], bounds["steer_max_rad"], match=match)
     return f"{{control_ref_steer_rad: {ref!r}, control_ref_accel_mps2: {bounds['accel_max_mps2']!r}}}"
 
 
@@ -212,6 +226,8 @@ class Mapping:
     max_iter: int | None = None
     inner_max_iter: int | None = None
     ftol: float | None = None
+    #: How their steering barrier becomes our quadratic (:func:`steer_reference_rad` ``match``).
+    steer_barrier: str = "curvature"
 
 
 #: The mapping of :func:`overrides_for` (their code's settings).
@@ -229,11 +245,11 @@ def _bounds_yaml(b: dict[str, float]) -> str:
 
 
 def _tactical(run: AuthorsRun, who: str, model_of_human: str, preset: str, solver: str,
-              follower_bounds: dict[str, float] | None = None) -> str:
+              follower_bounds: dict[str, float] | None = None, match: str = "curvature") -> str:
     """The ``tactical:`` mapping of the ego (``who = ego``) or of the optimizer human."""
     b = run.control_bounds[who]
-    own = _car_rewards(run.rewards[who], b)
-    other = _car_rewards(run.rewards[model_of_human], b)
+    own = _car_rewards(run.rewards[who], b, match)
+    other = _car_rewards(run.rewards[model_of_human], b, match)
     cars = f"leader: {own}, follower: {other}" if who == "ego" else f"follower: {own}"
     fb = f", follower_bounds: {_bounds_yaml(follower_bounds)}" if follower_bounds is not None else ""
     return (f"{{preset: {preset}, horizon_steps: {run.horizon_steps}, solver: {solver}, "
@@ -252,7 +268,7 @@ def overrides_for(run: AuthorsRun, extra: tuple[str, ...] = (), mapping: Mapping
     solver = (f"{{method: nested, inits: [{run.ego_init}], follower_init: {f_init}, keep: best, "
               f"influence: {'true' if run.second_order else 'false'}, deadline_s: {DEADLINE_S}{iters}}}")
     fb = run.control_bounds["ego_model_of_human"] if mapping.model_of_human_bounds else None
-    tac = _tactical(run, "ego", "ego_model_of_human", preset, solver, fb)
+    tac = _tactical(run, "ego", "ego_model_of_human", preset, solver, fb, mapping.steer_barrier)
     if run.planner.startswith("hierarchical"):
         strat = f", strategic: {{preset: paper_{run.planner[-2:]}, beta: {run.beta!r}}}"
     else:
@@ -261,7 +277,8 @@ def overrides_for(run: AuthorsRun, extra: tuple[str, ...] = (), mapping: Mapping
     if run.human == "optimizer":
         h_it = "".join(f", {k}: {_num(v)}" for k, v in (("max_iter", mapping.max_iter), ("ftol", mapping.ftol))
                        if v is not None)
-        htac = _tactical(run, "human", "human", "paper", f"{{respond_inits: [previous], deadline_s: {DEADLINE_S}{h_it}}}")
+        htac = _tactical(run, "human", "human", "paper", f"{{respond_inits: [previous], deadline_s: {DEADLINE_S}{h_it}}}",
+                         match=mapping.steer_barrier)
         human = f"humans.0.driver={{type: optimizer, tactical: {htac}}}"
     else:
         human = "humans.0.driver={type: follower}"

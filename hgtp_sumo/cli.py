@@ -111,7 +111,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         from .reproduce_authors import reproduce_authors
 
         out = Path(args.out) if args.out else Path("out") / "reproduce-authors"
-        res = reproduce_authors(out, workers=args.workers, resume=args.resume)
+        res = reproduce_authors(out, workers=args.workers, resume=args.resume, keep_last=args.keep_last)
         ok, n = res.agreement
         print(f"report: {res.report}")
         print(f"wall: {res.wall_s:.1f} s; outcome class agrees with the authors' log in {ok} of {n} runs")
@@ -240,6 +240,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--authors-runs", action="store_true",
                    help="instead: the authors' 112 logged runs one by one, with their settings (default --out "
                         "out/reproduce-authors)")
+    p.add_argument("--keep-last", action="store_true",
+                   help="with --authors-runs: also re-run the 48 multi-initialisation runs executing the last "
+                        "initialisation's optimum (solver.keep: last), their code read literally")
     p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("bench", help="benchmarks; print 'name: value unit' lines")

@@ -19,12 +19,12 @@ import os
 import statistics
 import subprocess
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
-from .authors_runs import NOT_EXPRESSIBLE, AuthorsRun, episode_log, load_authors_runs, overrides_for, \
-    rms_position_difference, scenario_file
+from .authors_runs import NOT_EXPRESSIBLE, THEIRS, AuthorsRun, Mapping, episode_log, load_authors_runs, \
+    overrides_for, rms_position_difference, scenario_file
 from .metrics.outcomes import PAPER, Outcome, check, classify, describe, track_from_log
 
 #: Overrides added to every run: the raw planners are compared, so no safety envelope.
@@ -74,6 +74,8 @@ class AuthorsResult:
     batch_wall_s: float
     kept: int
     diagnostics: tuple[RunComparison, ...] = ()
+    #: Per disagreeing run id: variant name (:data:`VARIANTS`) -> its comparison.
+    variants: dict[str, dict[str, RunComparison]] = field(default_factory=dict)
 
     @property
     def agreement(self) -> tuple[int, int]:
@@ -104,9 +106,32 @@ def diagnostic_runs(runs: tuple[AuthorsRun, ...]) -> tuple[AuthorsRun, ...]:
     return tuple(r for r in runs if r.ego_init in ("lsr", "maintain_speed_lsr"))
 
 
-def _sweep(runs: tuple[AuthorsRun, ...], out_dir: Path, extra: tuple[str, ...],
-           diagnostics: tuple[AuthorsRun, ...] = ()):
-    """The batch of ``runs`` (keyed by id) and of ``diagnostics`` (keyed ``diag:<id>``)."""
+#: Per-disagreement diagnostics: each re-runs a run whose class disagrees with one thing changed
+#: (name -> (mapping, extra overrides) of the run). ``start +-1 cm``: the ego starts 1 cm further
+#: / nearer along the road (a knife-edge start flips); ``barrier at the bound``: their steering
+#: barrier carried by the quadratic through its value at the bound instead of its curvature at 0
+#: (the other end of what our quadratic penalty can express of it).
+KNIFE_EDGE_M = 0.01
+VARIANTS: tuple[str, ...] = ("start +1 cm", "start -1 cm", "barrier at the bound")
+
+
+def variant_overrides(run: AuthorsRun, name: str, mapping: Mapping = THEIRS) -> tuple[Mapping, tuple[str, ...]]:
+    """The mapping and extra overrides of diagnostic variant ``name`` (:data:`VARIANTS`) of ``run``."""
+    from dataclasses import replace
+
+    from .config import load_scenario
+
+    if name in ("start +1 cm", "start -1 cm"):
+        s0 = load_scenario(scenario_file(run)).config.ego.start.s_m
+        ds = KNIFE_EDGE_M if name.startswith("start +") else -KNIFE_EDGE_M
+        return mapping, (f"ego.start.s_m={round(s0 + ds, 6)!r}",)
+    if name == "barrier at the bound":
+        return replace(mapping, steer_barrier="bound"), ()
+    raise KeyError(f"no such diagnostic variant: {name!r}")
+
+
+def _sweep(items: list[tuple[str, AuthorsRun, Mapping, tuple[str, ...]]], out_dir: Path, name: str = "reproduce-authors"):
+    """The batch of ``items`` = (key, authors' run, mapping, extra overrides); ``names``: key -> run name."""
     from .config import load_scenario
     from .config.base import stable_hash
     from .config.sweep import RunSpec, Sweep, SweepConfig
@@ -114,20 +139,18 @@ def _sweep(runs: tuple[AuthorsRun, ...], out_dir: Path, extra: tuple[str, ...],
     specs: list[RunSpec] = []
     names: dict[str, str] = {}
     seen: set[str] = set()
-    items = [(r.id, r, EXTRA_OVERRIDES + extra) for r in runs]
-    items += [(f"diag:{r.id}", r, EXTRA_OVERRIDES + extra + (DIAGNOSTIC_OVERRIDE,)) for r in diagnostics]
-    for key, r, ex in items:
+    for key, r, mapping, ex in items:
         path = scenario_file(r)
-        ov = overrides_for(r, ex)
+        ov = overrides_for(r, EXTRA_OVERRIDES + ex, mapping)
         sc = load_scenario(path, ov)
         names[key] = sc.run_name
         if sc.run_name in seen:  # two of their runs with identical settings (a mislabelled folder)
             continue
         seen.add(sc.run_name)
         specs.append(RunSpec(len(specs), sc, path, ov, sc.config.simulation.seed))
-    cfg = SweepConfig(name="reproduce-authors", scenarios=tuple(sorted({str(s.scenario_file) for s in specs})),
+    cfg = SweepConfig(name=name, scenarios=tuple(sorted({str(s.scenario_file) for s in specs})),
                       plots=False, timeout_s=900.0)
-    sweep = Sweep(config=cfg, source=out_dir / "reproduce-authors", runs=tuple(specs),
+    sweep = Sweep(config=cfg, source=out_dir / name, runs=tuple(specs),
                   sweep_hash=stable_hash({"runs": [s.scenario.config_hash for s in specs]}))
     return sweep, names
 
@@ -190,10 +213,14 @@ def _human_moved(d_m, lane_centers_m) -> bool:
 
 def reproduce_authors(out_dir: Path | str, *, workers: int = 2, resume: bool = False, progress: bool = True,
                       ids: Iterable[str] | None = None, plots: bool = True, diagnostics: bool = True,
-                      extra_overrides: tuple[str, ...] = ()) -> AuthorsResult:
+                      keep_last: bool = False, extra_overrides: tuple[str, ...] = (),
+                      mapping: Mapping = THEIRS) -> AuthorsResult:
     """Run the authors' runs ``ids`` (None: all 112) into ``out_dir/runs/``, compare each with the
     authors' log and write ``out_dir/report.md`` and ``out_dir/authors_runs.json``.
-    ``diagnostics``: also run :func:`diagnostic_runs` with :data:`DIAGNOSTIC_OVERRIDE`."""
+    ``diagnostics``: then re-run every run whose class disagrees once per :data:`VARIANTS`
+    (into ``out_dir/diagnostics/``), which decides its stated cause (:func:`cause`);
+    ``keep_last``: also run :func:`diagnostic_runs` with :data:`DIAGNOSTIC_OVERRIDE` (48 runs).
+    ``mapping``: how their code's settings are carried (:class:`~hgtp_sumo.authors_runs.Mapping`)."""
     from .batch import run_batch
     from .outputs import write_json_atomic, write_text_atomic
 
@@ -201,8 +228,11 @@ def reproduce_authors(out_dir: Path | str, *, workers: int = 2, resume: bool = F
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     runs = select_runs(ids)
-    diag = diagnostic_runs(runs) if diagnostics else ()
-    sweep, names = _sweep(runs, out, tuple(extra_overrides), diag)
+    extra = tuple(extra_overrides)
+    diag = diagnostic_runs(runs) if keep_last else ()
+    items = [(r.id, r, mapping, extra) for r in runs]
+    items += [(f"diag:{r.id}", r, mapping, extra + (DIAGNOSTIC_OVERRIDE,)) for r in diag]
+    sweep, names = _sweep(items, out)
     if progress:
         print(f"reproduce --authors-runs: {len(runs)} authors' runs, {len(sweep.runs)} runs, {workers} workers -> {out}",
               flush=True)
@@ -212,13 +242,36 @@ def reproduce_authors(out_dir: Path | str, *, workers: int = 2, resume: bool = F
     plot_dir = out / "overlays" if plots else None
     comps = tuple(compare(r, out / "runs" / names[r.id], rows[names[r.id]], plot_dir) for r in runs)
     dcomps = tuple(compare(r, out / "runs" / names[f"diag:{r.id}"], rows[names[f"diag:{r.id}"]], None) for r in diag)
+    variants: dict[str, dict[str, RunComparison]] = {}
+    batch_wall = batch.wall_s
+    kept = batch.skipped
+    dis = [c.run for c in comps if not c.agrees and c.ours is not None]
+    if diagnostics and dis:
+        vitems = []
+        for r in dis:
+            for v in VARIANTS:
+                m, ex = variant_overrides(r, v, mapping)
+                vitems.append((f"{v}:{r.id}", r, m, extra + ex))
+        vdir = out / "diagnostics"
+        vsweep, vnames = _sweep(vitems, vdir, "reproduce-authors-diagnostics")
+        if progress:
+            print(f"diagnostics: {len(dis)} disagreements x {len(VARIANTS)} variants -> {vdir}", flush=True)
+        vbatch = run_batch(vsweep, vdir, workers=workers, progress=progress, resume=resume, warm=False)
+        vrows = {r["run_name"]: r for r in vbatch.rows}
+        batch_wall += vbatch.wall_s
+        kept += vbatch.skipped
+        for r in dis:
+            variants[r.id] = {v: compare(r, vdir / "runs" / vnames[f"{v}:{r.id}"], vrows[vnames[f"{v}:{r.id}"]], None)
+                              for v in VARIANTS}
     wall = time.perf_counter() - t0
     report = out / "report.md"
-    write_text_atomic(report, render_report(comps, out, wall_s=wall, batch_wall_s=batch.wall_s, workers=workers,
-                                            kept=batch.skipped, diagnostics=dcomps))
-    write_json_atomic(out / "authors_runs.json", [_json_row(c) for c in comps]
-                      + [dict(_json_row(c), diagnostic=DIAGNOSTIC_OVERRIDE) for c in dcomps])
-    return AuthorsResult(out, report, comps, wall, batch.wall_s, batch.skipped, dcomps)
+    write_text_atomic(report, render_report(comps, out, wall_s=wall, batch_wall_s=batch_wall, workers=workers,
+                                            kept=kept, diagnostics=dcomps, variants=variants))
+    write_json_atomic(out / "authors_runs.json", [dict(_json_row(c), cause=_cause_kind(c, variants.get(c.run.id)))
+                                                  for c in comps]
+                      + [dict(_json_row(c), diagnostic=DIAGNOSTIC_OVERRIDE) for c in dcomps]
+                      + [dict(_json_row(c), diagnostic=v) for vs in variants.values() for v, c in vs.items()])
+    return AuthorsResult(out, report, comps, wall, batch_wall, kept, dcomps, variants)
 
 
 def _warm(sweep, out: Path, resume: bool) -> None:
@@ -273,6 +326,52 @@ def paper_rows(comps: tuple[RunComparison, ...]) -> tuple[PaperRow, ...]:
     return tuple(out)
 
 
+@dataclass(frozen=True)
+class PaperTableRow:
+    """One row of ``hgtp-sumo reproduce``'s outcome matrix (scenario x planner x human) on the
+    authors' own settings for it: their run of that row with their default initialisation
+    ``prev_opt`` (``run.py``'s default, the scheme of their main case studies) and the planner
+    type's horizon; ``comparison`` None (with ``why``) when no logged run has those settings.
+    ``theirs_agrees`` / ``ours_agrees``: whether their log / our run satisfies the paper's
+    statement for the row (None: no statement or no run)."""
+
+    scenario: str
+    planner: str
+    human: str
+    statement: str
+    comparison: RunComparison | None
+    why: str
+    theirs_agrees: bool | None
+    ours_agrees: bool | None
+
+
+def paper_table(comps: tuple[RunComparison, ...]) -> tuple[PaperTableRow, ...]:
+    """The 32 rows of the ``reproduce`` matrix (:data:`hgtp_sumo.reproduce.MATRIX_SCENARIOS` x
+    ``PLANNERS`` x ``HUMANS``), each on the authors' run with their settings for it (:class:`PaperTableRow`)."""
+    from .reproduce import HUMANS, MATRIX_SCENARIOS, PLANNERS
+
+    out = []
+    for scen in MATRIX_SCENARIOS:
+        for planner in PLANNERS:
+            for human in HUMANS:
+                exp = PAPER.get((scen, planner, ""))
+                m = 20 if planner == "tactical_long" else 5
+                cands = [c for c in comps if (c.run.scenario, c.run.planner, c.run.human, c.run.ego_init,
+                                              c.run.horizon_steps) == (scen, planner, human, "prev_opt", m)]
+                cands.sort(key=lambda c: len(c.run.notes))  # a folder named as its config first
+                c = cands[0] if cands else None
+                why = ""
+                if c is None:
+                    odd = [x for x in comps if (x.run.scenario, x.run.human, x.run.ego_init) == (scen, human, "prev_opt")
+                           and x.run.notes and planner in x.run.notes[0]]
+                    why = (f"their folder for it ran {odd[0].run.config_name} (`{odd[0].run.id.split('/')[-1]}`)" if odd
+                           else "no logged run with these settings")
+                th = check(c.theirs, exp).agrees if (c is not None and exp is not None) else None
+                ou = check(c.ours, exp).agrees if (c is not None and exp is not None and c.ours is not None) else None
+                out.append(PaperTableRow(scen, planner, human, exp.text if exp else "—", c, why, th, ou))
+    return tuple(out)
+
+
 # ------------------------------------------------------------------------------ report
 def _f(x: float | None, fmt: str = ".1f") -> str:
     if x is None or not math.isfinite(x):
@@ -301,7 +400,8 @@ def _json_row(c: RunComparison) -> dict[str, Any]:
 
 
 def render_report(comps: tuple[RunComparison, ...], out: Path, *, wall_s: float, batch_wall_s: float,
-                  workers: int, kept: int = 0, diagnostics: tuple[RunComparison, ...] = ()) -> str:
+                  workers: int, kept: int = 0, diagnostics: tuple[RunComparison, ...] = (),
+                  variants: dict[str, dict[str, RunComparison]] | None = None) -> str:
     """The text of ``report.md`` (markdown, links relative to ``out``)."""
     n_ok = sum(c.agrees for c in comps)
     try:
@@ -359,6 +459,29 @@ def render_report(comps: tuple[RunComparison, ...], out: Path, *, wall_s: float,
     L.append("\nNo authors' run bears on the influence-term rows (`USE_SECOND_ORDER` is off in all 112)"
              + (f" or on {', '.join(none)}" if none else "") + ".\n")
 
+    # the reproduce matrix on the authors' settings
+    tab = paper_table(comps)
+    have = [t for t in tab if t.ours_agrees is not None]
+    L.append("\n## The paper's outcome table, each row on the authors' own settings\n")
+    L.append("The 32 rows of `hgtp-sumo reproduce`'s matrix (scenario x planner x human; there on our presets), "
+             "each here on the authors' logged run of that row with their settings: their default initialisation "
+             "`prev_opt` (`run.py`'s default and the scheme of their main case studies, which are not among the "
+             "logged runs), the planner type's horizon, their bounds, barrier and solver (this report's runs). "
+             f"**Ours satisfy the paper's statement in {sum(t.ours_agrees for t in have)} of {len(have)} rows with "
+             f"an authors' run; their own logs in {sum(t.theirs_agrees for t in have)} of {len(have)}**"
+             + (f"; {len(tab) - len(have)} rows have no run with their settings" if len(have) < len(tab) else "")
+             + ".\n")
+    L.append("| scenario | planner | human | paper says | authors' run | theirs | ✔/✘ | ours | ✔/✘ |\n|---|---|---|---|---|---|---|---|---|")
+    mark = lambda b: "—" if b is None else ("✔" if b else "✘")  # noqa: E731
+    for t in tab:
+        c = t.comparison
+        if c is None:
+            L.append(f"| {t.scenario} | {t.planner} | {t.human} | {t.statement} | none: {t.why} | — | — | — | — |")
+            continue
+        L.append(f"| {t.scenario} | {t.planner} | {t.human} | {t.statement} | `{c.run.id.split('/')[-1]}` | "
+                 f"{c.theirs.label} | {mark(t.theirs_agrees)} | {c.ours.label if c.ours else c.status} | "
+                 f"{mark(t.ours_agrees)} |")
+
     # every run
     L.append("\n## Every run\n")
     L.append("| authors' run | configuration | human | theirs | ours | ✔/✘ | lane changes theirs / ours [s] | "
@@ -394,18 +517,34 @@ def render_report(comps: tuple[RunComparison, ...], out: Path, *, wall_s: float,
                      f"{_f(m.rms_ego_m)} / {_f(c.rms_ego_m)} |")
 
     dis = [c for c in comps if not c.agrees]
-    L.append("\n## Disagreements and their likely causes\n")
+    variants = variants or {}
+    L.append("\n## Disagreements and their causes\n")
     if not dis:
         L.append("None.\n")
+    else:
+        L.append("Each disagreeing run was re-run once per diagnostic variant, one thing changed at a time: "
+                 + "; ".join(f"*{v}*" for v in VARIANTS) + f" (the ego's start moved by {100 * KNIFE_EDGE_M:.0f} cm "
+                 "along the road; their steering barrier carried by the quadratic through its value at the bound "
+                 "instead of its curvature at 0). The cause is derived from them in this order: a start variant "
+                 "gives their class -> **knife-edge start**; the barrier variant does -> **the steering barrier** (a "
+                 "setting we cannot express exactly); else the human changed lane in one run and not the other -> "
+                 "**her response**, or not -> **the AV's decision** (both: a difference of model -- simulator, "
+                 "solver, value tables).\n")
     diag_by_id = {d.run.id: d for d in diagnostics}
     counts: dict[str, int] = {}
     lines = []
     for c in dis:
         ours = c.ours.label if c.ours is not None else f"run {c.status}"
-        why = cause(c, diag_by_id.get(c.run.id))
-        key = why.split("**")[1] if "**" in why else "run failed"
+        vs = variants.get(c.run.id)
+        why = cause(c, diag_by_id.get(c.run.id), vs)
+        key = _cause_kind(c, vs, diag_by_id.get(c.run.id)) or "run failed"
         counts[key] = counts.get(key, 0) + 1
-        lines.append(f"- `{c.run.id}` ({c.run.config_name}): theirs *{c.theirs.label}*, ours *{ours}*. {why}")
+        tried = ""
+        if vs:
+            tried = " Variants: " + "; ".join(
+                f"{v}: {x.ours.kind if x.ours is not None else 'run ' + x.status}{' ✔' if x.agrees else ''}"
+                for v, x in vs.items()) + "."
+        lines.append(f"- `{c.run.id}` ({c.run.config_name}): theirs *{c.theirs.label}*, ours *{ours}*. {why}{tried}")
     if dis:
         L.append("By cause: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())) + ".\n")
     L.extend(lines)
@@ -416,11 +555,37 @@ def render_report(comps: tuple[RunComparison, ...], out: Path, *, wall_s: float,
     return "\n".join(L)
 
 
-def cause(c: RunComparison, diagnostic: RunComparison | None = None) -> str:
-    """The likely cause of a disagreement, from what differs between the two runs (plain words):
-    ``which initialisation`` when the diagnostic (``keep: last``) gives their class, ``her response`` when
-    the human changed lane in one run and not in the other, else ``the AV's decision``; with the
-    facts that show it."""
+def _cause_kind(c: RunComparison, variants: dict[str, RunComparison] | None = None,
+                diagnostic: RunComparison | None = None) -> str | None:
+    """The kind of cause of a disagreement (None when the run agrees): ``knife-edge start``,
+    ``the steering barrier``, ``which initialisation``, ``her response`` or ``the AV's decision``
+    (see :func:`cause`)."""
+    if c.agrees:
+        return None
+    if c.ours is None:
+        return "run failed"
+    vs = variants or {}
+    if any(vs.get(v) is not None and vs[v].agrees for v in ("start +1 cm", "start -1 cm")):
+        return "knife-edge start"
+    if vs.get("barrier at the bound") is not None and vs["barrier at the bound"].agrees:
+        return "the steering barrier"
+    if diagnostic is not None and diagnostic.ours is not None and diagnostic.ours.kind == c.theirs.kind:
+        return "which initialisation"
+    moved_t, moved_o = c.human_moved
+    if moved_o is not None and moved_t != moved_o:
+        return "her response"
+    return "the AV's decision"
+
+
+def cause(c: RunComparison, diagnostic: RunComparison | None = None,
+          variants: dict[str, RunComparison] | None = None) -> str:
+    """The cause of a disagreement, derived from the diagnostic variants (:data:`VARIANTS`) and
+    from what differs between the two runs, in plain words with the facts that show it:
+    ``knife-edge start`` when the ego starting 1 cm further or nearer gives their class, ``the
+    steering barrier`` when carrying their barrier by its value at the bound does (a setting we
+    cannot express exactly), ``which initialisation`` when the ``keep: last`` diagnostic does,
+    ``her response`` when the human changed lane in one run and not in the other, else ``the AV's
+    decision`` (the last two: a difference of model)."""
     r, th, ou = c.run, c.theirs, c.ours
     if ou is None:
         return f"our run did not finish ({c.status}: {c.reason})."
@@ -429,15 +594,22 @@ def cause(c: RunComparison, diagnostic: RunComparison | None = None) -> str:
     facts.append(f"theirs ends {side(th)} ({_f(th.final_gap_m)} m), ours {side(ou)} ({_f(ou.final_gap_m)} m)")
     if ou.collision:
         facts.append(f"ours collided (min gap {_f(ou.min_gap_m, '.2f')} m)")
+    kind = _cause_kind(c, variants, diagnostic)
     moved_t, moved_o = c.human_moved
-    if diagnostic is not None and diagnostic.ours is not None and diagnostic.ours.kind == th.kind:
-        kind = ("**which initialisation**: executing the last instead of the best initialisation (`keep: last`) "
+    if kind == "knife-edge start":
+        which = [v for v in ("start +1 cm", "start -1 cm") if variants[v].agrees]
+        text = f"**knife-edge start**: {' and '.join(which)} gives their class"
+    elif kind == "the steering barrier":
+        text = ("**the steering barrier**: their exponential barrier carried by its value at the bound instead of its "
+                "curvature gives their class (a setting we cannot express exactly)")
+    elif kind == "which initialisation":
+        text = ("**which initialisation**: executing the last instead of the best initialisation (`keep: last`) "
                 "gives their class")
-    elif moved_o is not None and moved_t != moved_o:
-        kind = ("**her response**: the human " + ("changed lane in theirs, not in ours" if moved_t else
+    elif kind == "her response":
+        text = ("**her response**: the human " + ("changed lane in theirs, not in ours" if moved_t else
                                                    "changed lane in ours, not in theirs")
-                + (" (their FollowerCar executes the AV's prediction made with other bounds than ours)"
+                + (" (their FollowerCar executes the AV's prediction of her)"
                    if r.human == "follower" else " (her optimiser is theirs vs ours: same rewards, other solver)"))
     else:
-        kind = "**the AV's decision**: same human behaviour class, the AV chose otherwise"
-    return kind + "; " + "; ".join(facts) + "."
+        text = "**the AV's decision**: same human behaviour class, the AV chose otherwise"
+    return text + "; " + "; ".join(facts) + "."

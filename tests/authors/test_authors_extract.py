@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from hgtp_sumo.authors_runs import episode_log, load_authors_runs, overrides_for, rms_position_difference, \
+from hgtp_sumo.authors_runs import THEIRS, episode_log, load_authors_runs, overrides_for, rms_position_difference, \
     scenario_file
 from hgtp_sumo.config import load_scenario
 from hgtp_sumo.config.tactical import TacticalConfig, VehicleModelConfig
@@ -89,7 +89,10 @@ def test_settings_in_our_vocabulary(runs):
             assert r.control_bounds["ego"]["steer_max_rad"] == pytest.approx(2 * veh.steer_max_rad, abs=1e-3)
             assert r.control_bounds["ego"]["accel_min_mps2"] == pytest.approx(-20.0, abs=0.01)
             continue
-        for b in r.control_bounds.values():
+        # their model of the human inside the robot's game: HIERARCHICAL_HUMAN_CONTROL_BOUNDS
+        assert r.control_bounds["ego_model_of_human"] == {"steer_min_rad": -0.104, "steer_max_rad": 0.104,
+                                                          "accel_min_mps2": -2.498923, "accel_max_mps2": 2.498923}
+        for b in (r.control_bounds["ego"], r.control_bounds["human"]):
             assert b["steer_max_rad"] == pytest.approx(veh.steer_max_rad, abs=1e-4)
             assert b["accel_min_mps2"] == pytest.approx(veh.accel_min_mps2, abs=0.01)
             assert b["accel_max_mps2"] == pytest.approx(veh.accel_max_mps2, abs=0.01)
@@ -102,13 +105,23 @@ def test_overrides_configure_our_scenario_as_their_run(runs):
         c = sc.config
         drv = c.ego.driver
         assert drv.type == r.planner and drv.tactical.horizon_steps == r.horizon_steps
-        assert tuple(drv.tactical.solver.inits) == (r.ego_init,) and drv.tactical.solver.follower_init == r.human_init
+        # their NestedMaximizer starts its model of the human from the robot's scheme, bounded
+        # by HIERARCHICAL_HUMAN_CONTROL_BOUNDS (steering 0.104 rad, +-0.0878 vis units/s^2)
+        assert r.ego_model_of_human_init == r.ego_init and r.human_init == "prev_opt"
+        assert tuple(drv.tactical.solver.inits) == (r.ego_init,) and drv.tactical.solver.follower_init == r.ego_init
+        fb = drv.tactical.follower_bounds
+        assert fb.steer_max_rad == 0.104 and fb.accel_max_mps2 == pytest.approx(2.4989, abs=1e-4)
+        assert fb.accel_min_mps2 == -fb.accel_max_mps2
         assert drv.tactical.solver.method == "nested" and drv.tactical.solver.influence is False
+        assert drv.tactical.solver.ftol == (THEIRS.ftol or 1e-8)
         assert c.simulation.duration_s == pytest.approx(r.duration_s)
         h = c.humans[0].driver
         assert h.type == r.human
         if r.human == "optimizer":
             assert h.tactical.horizon_steps == r.horizon_steps and tuple(h.tactical.solver.respond_inits) == ("previous",)
+            assert h.tactical.follower_bounds is None  # SimpleOptimizerCar: her own car's bounds
+            assert h.tactical.vehicle.accel_min_mps2 == pytest.approx(max(r.control_bounds["human"]["accel_min_mps2"],
+                                                                          -15.0), abs=0.01)
         if r.planner.startswith("hierarchical"):
             assert drv.strategic.beta == r.beta
         b = r.control_bounds["ego"]
@@ -163,11 +176,48 @@ def test_steer_reference_carries_their_bounded_control_barrier():
     assert wc * 2.0 / ref**2 == pytest.approx(curvature, rel=1e-6)
     assert ref == pytest.approx(0.00531, abs=1e-5)  # ~16x below the bound: steering ~266x dearer
     assert steer_reference_rad(wc, 0.0, b) == pytest.approx(b)  # no barrier: their plain control term
+    # the diagnostic's other end: the quadratic through their barrier's value at the bound
+    sec = steer_reference_rad(wc, wb, b, match="bound")
+    assert wc * (b / sec) ** 2 == pytest.approx(theirs(b) - theirs(0.0), rel=1e-9)
+    assert sec < ref
+    with pytest.raises(ValueError, match="match"):
+        steer_reference_rad(wc, wb, b, match="secant")
+
+
+def test_mapping_switches_one_setting_at_a_time(runs):
+    """Each field of the mapping turns one of their code's settings back to ours; the diagnostic
+    variants change the start by 1 cm or the barrier's quadratic and nothing else."""
+    from dataclasses import replace
+
+    from hgtp_sumo.authors_runs import Mapping
+    from hgtp_sumo.reproduce_authors import VARIANTS, variant_overrides
+
+    r = runs["all_case_studies/3d_strat_val_lsr_no_hessian_overtaking_vs_simple_optimizer_car"]
+    base = load_scenario(scenario_file(r), overrides_for(r)).config
+    old = load_scenario(scenario_file(r), overrides_for(r, mapping=Mapping(
+        model_of_human_init="logged", model_of_human_bounds=False, ftol=None))).config
+    assert old.ego.driver.tactical.solver.follower_init == "prev_opt" and old.ego.driver.tactical.follower_bounds is None
+    assert old.ego.driver.tactical.solver.ftol == 1e-8
+    assert base.ego.driver.tactical.solver.max_iter == old.ego.driver.tactical.solver.max_iter
+    with pytest.raises(ValueError, match="model_of_human_init"):
+        overrides_for(r, mapping=Mapping(model_of_human_init="human"))
+    for v in VARIANTS:
+        m, extra = variant_overrides(r, v)
+        c = load_scenario(scenario_file(r), overrides_for(r, extra, m)).config
+        if v.startswith("start"):
+            assert c.ego.start.s_m - base.ego.start.s_m == pytest.approx(0.01 if "+" in v else -0.01, abs=1e-9)
+            assert c.ego.driver == base.ego.driver
+        else:
+            assert c.ego.start == base.ego.start
+            assert c.ego.driver.tactical.leader.control_ref_steer_rad < base.ego.driver.tactical.leader.control_ref_steer_rad
+            assert c.ego.driver.tactical.solver == base.ego.driver.tactical.solver
+    assert replace(THEIRS, steer_barrier="curvature") == THEIRS
 
 
 def test_cli_has_the_authors_runs_flag():
     from hgtp_sumo.cli import build_parser
 
     a = build_parser().parse_args(["reproduce", "--authors-runs", "--workers", "2", "--resume"])
-    assert a.authors_runs and a.resume and a.workers == 2
+    assert a.authors_runs and a.resume and a.workers == 2 and not a.keep_last
+    assert build_parser().parse_args(["reproduce", "--authors-runs", "--keep-last"]).keep_last
     assert not build_parser().parse_args(["reproduce"]).authors_runs
