@@ -215,17 +215,21 @@ class Mapping:
       solves, and of the optimizer human's own solve (``max_iter``); None: our defaults (30 / 20).
       Theirs run scipy's ``fmin_l_bfgs_b`` to its defaults (15000; converged long before).
     - ``ftol``: the relative-reduction stop of every L-BFGS solve (``solver.ftol``; None: ours,
-      1e-8). Theirs is ``factr = 1e7`` (2.2e-9) -- but in vis units, where an acceleration is a
-      28.46 times smaller number, so their solve takes other steps and runs on; the
-      hierarchical objective carries ~5 x 1100 of terminal value, against which our SI solve
-      meets a relative stop long before the optimum (see ``reproduce_authors``' diagnostics).
+      1e-8; default 1e-10). Theirs is ``factr = 1e7`` (2.2e-9), but their solve runs in vis units
+      (an acceleration is a 28.46 times smaller number), so it takes other steps and runs on
+      toward the optimum. The hierarchical objective carries ~5 x 1100 of terminal value, so a
+      relative stop of 1e-8 is 5.5e-5 absolute: from the authors' 3D overtaking start our nested
+      solve stopped after 7 iterations at the zero-acceleration start (objective 5506.514)
+      while their executed plan (+1.16 m/s^2) scores 5506.586 in our own objective; with 1e-10
+      it runs 26 iterations to +1.43 m/s^2 (5506.589), and the run overtakes as theirs did
+      (RMS position difference of the AV 55 -> 3 m).
     """
 
     model_of_human_init: str = "ego"
     model_of_human_bounds: bool = True
     max_iter: int | None = None
     inner_max_iter: int | None = None
-    ftol: float | None = None
+    ftol: float | None = 1e-10
     #: How their steering barrier becomes our quadratic (:func:`steer_reference_rad` ``match``).
     steer_barrier: str = "curvature"
 

@@ -30,13 +30,15 @@ from .metrics.outcomes import PAPER, Outcome, check, classify, describe, track_f
 #: Overrides added to every run: the raw planners are compared, so no safety envelope.
 EXTRA_OVERRIDES: tuple[str, ...] = ("safety.enabled=false", "outputs.plot=false", "outputs.fcd=false")
 
-#: The CI subset: one run per scenario, hierarchical 3D (``lsr``), three against their simulated
-#: human, the overtaking against their FollowerCar.
+#: The CI subset: one run per scenario, hierarchical 3D with their default initialisation
+#: ``prev_opt`` (one game per replan, the cheapest), three against their simulated human and the
+#: easy merge against their FollowerCar. The two overtakes are the runs that our default solver
+#: stop (``solver.ftol`` 1e-8) turned into "stays behind" (``authors_runs.Mapping.ftol``).
 CI_SUBSET: tuple[str, ...] = (
-    "all_case_studies/3d_strat_val_lsr_no_hessian_easy_merging_vs_simple_optimizer_car",
-    "all_case_studies/3d_strat_val_lsr_no_hessian_hard_merging_vs_simple_optimizer_car",
-    "follower_studies/3d_strat_val_lsr_no_hessian_overtaking_vs_follower_car",
-    "all_case_studies/3d_strat_val_lsr_no_hessian_far_overtaking_vs_simple_optimizer_car",
+    "follower_studies/3d_strat_val_prev_opt_no_hessian_easy_merging_vs_follower_car",
+    "all_case_studies/3d_strat_val_prev_opt_no_hessian_hard_merging_vs_simple_optimizer_car",
+    "all_case_studies/3d_strat_val_prev_opt_no_hessian_overtaking_vs_simple_optimizer_car",
+    "all_case_studies/3d_strat_val_prev_opt_no_hessian_far_overtaking_vs_simple_optimizer_car",
 )
 
 

@@ -11,21 +11,24 @@ from hgtp_sumo.reproduce_authors import CI_SUBSET, reproduce_authors
 #: What the authors' own logs of :data:`CI_SUBSET` show (our classifier on their trajectories).
 EXPECTED = {
     "easy_merge": "merged_ahead",
-    "hard_merge": "merged_ahead",  # at 4.4 s in theirs
-    "overtaking": "stayed_behind",
-    "far_overtaking": "stayed_behind",
+    "hard_merge": "merged_ahead",
+    "overtaking": "overtook_merged_back",
+    "far_overtaking": "overtook_merged_back",
 }
 
 
 @pytest.fixture(scope="module")
 def result(tmp_path_factory):
-    return reproduce_authors(tmp_path_factory.mktemp("authors-ci"), ids=CI_SUBSET, workers=2, progress=False)
+    # diagnostics off: they re-run disagreements only, and every run here must agree
+    return reproduce_authors(tmp_path_factory.mktemp("authors-ci"), ids=CI_SUBSET, workers=2, progress=False,
+                             diagnostics=False)
 
 
 def test_one_run_per_scenario_hierarchical_3d(result):
     runs = [c.run for c in result.comparisons]
     assert sorted(r.scenario for r in runs) == sorted(EXPECTED)
     assert all(r.planner == "hierarchical_3d" for r in runs)
+    assert {r.human for r in runs} == {"optimizer", "follower"}
 
 
 def test_outcome_class_agrees_with_the_authors_log(result):
@@ -35,6 +38,9 @@ def test_outcome_class_agrees_with_the_authors_log(result):
         assert c.ours.kind == c.theirs.kind, (c.run.id, c.ours.kind, c.theirs.kind)
         assert not c.ours.collision
         assert math.isfinite(c.rms_ego_m) and math.isfinite(c.rms_human_m)
+        if c.theirs.kind == "overtook_merged_back":  # out and back within a second of theirs
+            assert c.ours.out_time_s == pytest.approx(c.theirs.out_time_s, abs=1.0), c.run.id
+            assert c.ours.back_time_s == pytest.approx(c.theirs.back_time_s, abs=1.0), c.run.id
 
 
 def test_report_rows_and_overlays(result):

@@ -113,7 +113,7 @@ def test_overrides_configure_our_scenario_as_their_run(runs):
         assert fb.steer_max_rad == 0.104 and fb.accel_max_mps2 == pytest.approx(2.4989, abs=1e-4)
         assert fb.accel_min_mps2 == -fb.accel_max_mps2
         assert drv.tactical.solver.method == "nested" and drv.tactical.solver.influence is False
-        assert drv.tactical.solver.ftol == (THEIRS.ftol or 1e-8)
+        assert drv.tactical.solver.ftol == THEIRS.ftol == 1e-10
         assert c.simulation.duration_s == pytest.approx(r.duration_s)
         h = c.humans[0].driver
         assert h.type == r.human
