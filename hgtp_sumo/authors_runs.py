@@ -212,8 +212,10 @@ class Mapping:
     - ``model_of_human_bounds``: bound the model of the human by their
       ``HIERARCHICAL_HUMAN_CONTROL_BOUNDS`` (``tactical.follower_bounds``); False: the car bounds.
     - ``max_iter`` / ``inner_max_iter``: L-BFGS iterations of the outer (AV) and inner (human)
-      solves, and of the optimizer human's own solve (``max_iter``); None: our defaults (30 / 20).
-      Theirs run scipy's ``fmin_l_bfgs_b`` to its defaults (15000; converged long before).
+      solves, and of the optimizer human's own solve (``max_iter``); None: our defaults (30 / 20);
+      default 200 / 200. Theirs run scipy's ``fmin_l_bfgs_b`` to its default caps (15000, i.e.
+      to convergence: the logged ``NESTEDMAX_MAXITER_INNER = 20`` is never passed on). On the 11
+      runs that still disagreed with ``ftol`` 1e-10 at 30 / 20, 200 / 200 gave their class in 4.
     - ``ftol``: the relative-reduction stop of every L-BFGS solve (``solver.ftol``; None: ours,
       1e-8; default 1e-10). Theirs is ``factr = 1e7`` (2.2e-9), but their solve runs in vis units
       (an acceleration is a 28.46 times smaller number), so it takes other steps and runs on
@@ -227,8 +229,8 @@ class Mapping:
 
     model_of_human_init: str = "ego"
     model_of_human_bounds: bool = True
-    max_iter: int | None = None
-    inner_max_iter: int | None = None
+    max_iter: int | None = 200
+    inner_max_iter: int | None = 200
     ftol: float | None = 1e-10
     #: How their steering barrier becomes our quadratic (:func:`steer_reference_rad` ``match``).
     steer_barrier: str = "curvature"

@@ -195,10 +195,12 @@ def test_mapping_switches_one_setting_at_a_time(runs):
     r = runs["all_case_studies/3d_strat_val_lsr_no_hessian_overtaking_vs_simple_optimizer_car"]
     base = load_scenario(scenario_file(r), overrides_for(r)).config
     old = load_scenario(scenario_file(r), overrides_for(r, mapping=Mapping(
-        model_of_human_init="logged", model_of_human_bounds=False, ftol=None))).config
+        model_of_human_init="logged", model_of_human_bounds=False, ftol=None, max_iter=None, inner_max_iter=None))).config
     assert old.ego.driver.tactical.solver.follower_init == "prev_opt" and old.ego.driver.tactical.follower_bounds is None
     assert old.ego.driver.tactical.solver.ftol == 1e-8
-    assert base.ego.driver.tactical.solver.max_iter == old.ego.driver.tactical.solver.max_iter
+    assert (old.ego.driver.tactical.solver.max_iter, old.ego.driver.tactical.solver.inner_max_iter) == (30, 20)
+    assert (base.ego.driver.tactical.solver.max_iter, base.ego.driver.tactical.solver.inner_max_iter) == (200, 200)
+    assert old.humans[0].driver.tactical.solver.max_iter == 30 and base.humans[0].driver.tactical.solver.max_iter == 200
     with pytest.raises(ValueError, match="model_of_human_init"):
         overrides_for(r, mapping=Mapping(model_of_human_init="human"))
     for v in VARIANTS:
