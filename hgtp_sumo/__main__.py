@@ -1,5 +1,11 @@
 """``python -m hgtp_sumo`` == ``hgtp-sumo``."""
 
-from .cli import main
+try:
+    from .cli import main
+except KeyboardInterrupt:  # Ctrl-C while the command line module itself is imported
+    import sys
+
+    print("interrupted", file=sys.stderr)
+    raise SystemExit(130) from None
 
 raise SystemExit(main())

@@ -43,10 +43,19 @@ STATUSES = ("ok", "failed", "crashed", "timeout")
 _KEEP_ON_RESUME = ("ok", "failed")
 
 #: Columns of ``results.csv``, in order.
+#: Traffic columns (metrics/traffic.py; empty for runs without a ``traffic:`` section):
+#: ``traffic_vph_per_lane`` is the flows' total rate per entry lane of the road.
+TRAFFIC_COLUMNS: tuple[str, ...] = (
+    "traffic_vph_per_lane", "traffic_ego_collision_count", "traffic_other_collision_count", "traffic_ego_min_ttc_s",
+    "traffic_ego_min_gap_m", "traffic_ego_travel_time_s", "traffic_ego_mean_speed_mps", "traffic_hard_braking_caused",
+    "traffic_insertion_backlog_final",
+)
+
 RESULT_COLUMNS: tuple[str, ...] = (
     "index", "run_name", "scenario", "ego_driver", "human_driver", "seed", "overrides", "status", "reason",
     "success", "collision", "min_gap_m", "min_ttc_s", "final_lead_m", "ego_replan_p95_ms",
     "fallback_count", "n_steps", "shield_interventions", "ego_caused_collisions", "trajectory_hash", "wall_s",
+    *TRAFFIC_COLUMNS,
 )
 
 
@@ -128,6 +137,12 @@ def execute_run(
         proc.communicate()
         return {"status": "timeout", "reason": f"exceeded timeout_s={timeout_s:g}", "metrics": {},
                 "wall_s": time.perf_counter() - t0}
+    except BaseException:
+        # Ctrl-C / SIGTERM while waiting (also in the warm-up, which has no ``live`` set): the
+        # child runs in a session of its own and would outlive the batch.
+        _kill_group(proc.pid)
+        proc.wait()
+        raise
     finally:
         if live is not None:
             live.discard(proc.pid)
@@ -159,7 +174,7 @@ def _row(spec: RunSpec, result: dict[str, Any]) -> dict[str, Any]:
         "run_name": spec.run_name,
         "scenario": cfg.name,
         "ego_driver": cfg.ego.driver.type,
-        "human_driver": cfg.humans[0].driver.type,
+        "human_driver": cfg.humans[0].driver.type if cfg.humans else ("traffic" if cfg.traffic is not None else ""),
         "seed": spec.seed,
         "overrides": " ".join(spec.overrides),
         "status": result["status"],
@@ -167,10 +182,20 @@ def _row(spec: RunSpec, result: dict[str, Any]) -> dict[str, Any]:
         "trajectory_hash": m.get("trajectory_hash", ""),
         "wall_s": result.get("wall_s", math.nan),
     }
+    if cfg.traffic is not None:
+        row["traffic_vph_per_lane"] = _vph_per_lane(spec.scenario)
     for key in RESULT_COLUMNS:
         if key not in row:
             row[key] = m.get(key, "")
     return row
+
+
+def _vph_per_lane(scenario) -> float:
+    """The background flows' rate per entry lane [veh/h/lane] (per-lane flows count once per
+    lane; a flow without lanes is spread over the road's lanes at s = 0)."""
+    lanes = scenario.road.lanes_at(0.0).n_lanes
+    total = sum(f.vehs_per_hour * (len(f.lanes) if f.lanes is not None else 1) for f in scenario.config.traffic.flows)
+    return total / lanes
 
 
 def _prepare(spec: RunSpec, runs_dir: Path) -> Path:
@@ -229,7 +254,9 @@ def summarise(rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
     safety envelope's activity (runs in which it intervened, intervention steps in all)."""
     groups: dict[str, list[dict[str, Any]]] = defaultdict(list)
     for r in rows:
-        groups[f"{r['ego_driver']} vs {r['human_driver']}"].append(r)
+        vph = r.get("traffic_vph_per_lane")
+        at = f" @ {vph:g} veh/h/lane" if isinstance(vph, (int, float)) and not isinstance(vph, bool) else ""
+        groups[f"{r['ego_driver']} vs {r['human_driver']}{at}"].append(r)
     out: dict[str, Any] = {}
     for key in sorted(groups):
         g = groups[key]
@@ -251,7 +278,38 @@ def summarise(rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
             "intervention_rate": _ratio(sum(_int(r.get("shield_interventions")) for r in done),
                                         sum(max(_int(r.get("n_steps")) - 1, 0) for r in done)),
         }
+        if any(r.get("traffic_vph_per_lane") not in ("", None) for r in g):
+            out[key].update(_traffic_summary(done))
     return out
+
+
+def _num(x: Any) -> float:
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        return math.nan if x != "inf" else math.inf
+    return float(x)
+
+
+def _traffic_summary(done: list[dict[str, Any]]) -> dict[str, Any]:
+    """Traffic aggregates of a group's ok runs: collisions the ego was part of and others
+    (attributed per run in its metrics.json), travel time over the target distance (runs that
+    reached it), the ego's min TTC to any car (percentiles over runs; runs without a finite TTC
+    count as +inf), hard-braking events caused, SUMO's insertion backlog."""
+    travel = [_num(r.get("traffic_ego_travel_time_s")) for r in done]
+    reached = [x for x in travel if math.isfinite(x)]
+    ttc = np.array([_num(r.get("traffic_ego_min_ttc_s")) for r in done], dtype=float)
+    ttc = ttc[~np.isnan(ttc)]
+    return {
+        "traffic_ego_collisions": sum(_int(r.get("traffic_ego_collision_count")) for r in done),
+        "traffic_runs_with_ego_collision": sum(_int(r.get("traffic_ego_collision_count")) > 0 for r in done),
+        "traffic_other_collisions": sum(_int(r.get("traffic_other_collision_count")) for r in done),
+        "traffic_reached": len(reached),
+        "traffic_travel_time_s_mean": float(np.mean(reached)) if reached else math.nan,
+        "traffic_travel_time_s_p50": _percentile(reached, 50),
+        "traffic_ego_min_ttc_s_p5": float(np.percentile(ttc, 5)) if ttc.size else math.nan,
+        "traffic_ego_min_ttc_s_p50": float(np.percentile(ttc, 50)) if ttc.size else math.nan,
+        "traffic_hard_braking_caused": sum(_int(r.get("traffic_hard_braking_caused")) for r in done),
+        "traffic_insertion_backlog_final_max": max((_int(r.get("traffic_insertion_backlog_final")) for r in done), default=0),
+    }
 
 
 def _int(x: Any) -> int:

@@ -261,16 +261,18 @@ def _sigterm(signum, frame) -> None:
 def main(argv: list[str] | None = None) -> int:
     import signal
 
-    from .config import ConfigError
-    from .sim.backend import BackendError
-
-    args = build_parser().parse_args(argv)
-    signal.signal(signal.SIGTERM, _sigterm)
+    # Ctrl-C at any moment -- even while the first imports run -- ends with one line, no traceback.
     try:
-        return int(args.func(args) or 0)
-    except (ConfigError, UserError, BackendError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+        signal.signal(signal.SIGTERM, _sigterm)
+        from .config import ConfigError
+        from .sim.backend import BackendError
+
+        args = build_parser().parse_args(argv)
+        try:
+            return int(args.func(args) or 0)
+        except (ConfigError, UserError, BackendError) as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from .road.lanes import LaneGrid
-from .types import EpisodeLog, Event
+from .types import EpisodeLog, Event, TrafficLog
 
 #: Columns of ``trajectory.csv``, in order.
 CSV_COLUMNS: tuple[str, ...] = (
@@ -108,9 +108,40 @@ _ARRAY_FIELDS = ("lengths_m", "widths_m", "time_s", "states", "present", "accel_
                  "shield")
 
 
+#: Columns of ``traffic.csv`` (long format: one row per step and background car within the ego's
+#: observation radius; the listed vehicles are in ``trajectory.csv``).
+TRAFFIC_CSV_COLUMNS: tuple[str, ...] = (
+    "time_s", "vehicle_id", "vtype", "s_m", "d_m", "heading_rad", "speed_mps", "accel_mps2", "length_m", "width_m",
+)
+_TRAFFIC_ARRAYS = ("lengths_m", "widths_m", "desired_speed_mps", "step", "vehicle", "states", "accel_mps2",
+                   "sample_time_s", "net_vehicles", "pending", "net_mean_speed_mps")
+_TRAFFIC_META = ("radius_m", "warmup_s", "cleared_at_insertion", "departed_by_flow", "pending_by_flow_final")
+
+
+def traffic_csv(log: EpisodeLog) -> str:
+    """The background cars near the ego as CSV text, columns :data:`TRAFFIC_CSV_COLUMNS`, in step
+    order (empty but for the header when the log has no traffic)."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(TRAFFIC_CSV_COLUMNS)
+    tr = log.traffic
+    if tr is None:
+        return buf.getvalue()
+    t = np.asarray(log.time_s)[tr.step]
+    ids, vtypes = tr.ids, tr.vtypes
+    for r in range(tr.step.shape[0]):
+        j = int(tr.vehicle[r])
+        s, d, psi, v = tr.states[r]
+        w.writerow([f"{t[r]:.3f}", ids[j], vtypes[j], repr(float(s)), repr(float(d)), repr(float(psi)), repr(float(v)),
+                    repr(float(tr.accel_mps2[r])), repr(float(tr.lengths_m[j])), repr(float(tr.widths_m[j]))])
+    return buf.getvalue()
+
+
 def save_episode(log: EpisodeLog, path: Path) -> None:
-    """Archive the complete log as ``.npz`` (arrays + JSON metadata), atomically."""
-    meta = {f.name: getattr(log, f.name) for f in fields(log) if f.name not in _ARRAY_FIELDS + ("series", "lane_grid")}
+    """Archive the complete log as ``.npz`` (arrays + JSON metadata), atomically. The background
+    traffic (if any) goes into ``traffic_<field>`` arrays (``traffic_ids``/``traffic_vtypes`` as
+    string arrays) and ``meta["traffic"]``."""
+    meta = {f.name: getattr(log, f.name) for f in fields(log) if f.name not in _ARRAY_FIELDS + ("series", "lane_grid", "traffic")}
     meta["events"] = [asdict(e) for e in log.events]
     meta["sumo_collisions"] = [list(c) for c in log.sumo_collisions]
     meta["series"] = list(log.series)
@@ -119,11 +150,18 @@ def save_episode(log: EpisodeLog, path: Path) -> None:
         meta["lane_grid_ds_m"] = float(log.lane_grid.ds_m)
         grid = {"lane_grid_count": log.lane_grid.count, "lane_grid_centers_m": log.lane_grid.centers_m,
                 "lane_grid_widths_m": log.lane_grid.widths_m}
+    extra: dict[str, np.ndarray] = {}
+    tr = log.traffic
+    if tr is not None:
+        meta["traffic"] = {k: getattr(tr, k) for k in _TRAFFIC_META}
+        extra = {f"traffic_{k}": np.asarray(getattr(tr, k)) for k in _TRAFFIC_ARRAYS}
+        extra["traffic_ids"] = np.asarray(tr.ids, dtype=str)
+        extra["traffic_vtypes"] = np.asarray(tr.vtypes, dtype=str)
     buf = io.BytesIO()
     np.savez_compressed(buf, meta=np.array(json.dumps(meta, default=_json_default)),
                         **{name: getattr(log, name) for name in _ARRAY_FIELDS if name != "shield"},
                         shield=np.asarray(log.interventions(), dtype=str),
-                        **{f"series_{i}": log.series[name] for i, name in enumerate(log.series)}, **grid)
+                        **{f"series_{i}": log.series[name] for i, name in enumerate(log.series)}, **grid, **extra)
     write_bytes_atomic(path, buf.getvalue())
 
 
@@ -138,6 +176,15 @@ def load_episode(path: Path) -> EpisodeLog:
         ds = meta.pop("lane_grid_ds_m", None)
         if ds is not None:  # archives of the straight road before routes existed have none
             arrays["lane_grid"] = LaneGrid(float(ds), z["lane_grid_count"], z["lane_grid_centers_m"], z["lane_grid_widths_m"])
+        tmeta = meta.pop("traffic", None)
+        if tmeta is not None:
+            arrays["traffic"] = TrafficLog(
+                ids=tuple(str(x) for x in z["traffic_ids"]), vtypes=tuple(str(x) for x in z["traffic_vtypes"]),
+                **{k: z[f"traffic_{k}"] for k in _TRAFFIC_ARRAYS},
+                radius_m=float(tmeta["radius_m"]), warmup_s=float(tmeta["warmup_s"]),
+                cleared_at_insertion=tuple(tmeta["cleared_at_insertion"]),
+                departed_by_flow=dict(tmeta["departed_by_flow"]), pending_by_flow_final=dict(tmeta["pending_by_flow_final"]),
+            )
     meta["vehicle_ids"] = tuple(meta["vehicle_ids"])
     meta["lane_centers_m"] = tuple(meta["lane_centers_m"])
     meta["lane_widths_m"] = tuple(meta["lane_widths_m"])

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from .config import Scenario
-from .outputs import load_episode, save_episode, trajectory_csv, write_json_atomic, write_text_atomic
+from .outputs import load_episode, save_episode, traffic_csv, trajectory_csv, write_json_atomic, write_text_atomic
 
 
 @dataclass(frozen=True)
@@ -96,6 +96,8 @@ def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None,
         write_text_atomic(run_dir / "replay.sumocfg", replay_config(scenario))
     save_episode(log, run_dir / "episode.npz")
     write_text_atomic(run_dir / "trajectory.csv", trajectory_csv(log))
+    if log.traffic is not None:
+        write_text_atomic(run_dir / "traffic.csv", traffic_csv(log))
     write_json_atomic(run_dir / "metrics.json", metrics)
     if cfg.outputs.plot and len(log.time_s):
         plot_log(log, run_dir)

@@ -154,6 +154,44 @@ class Event:
 
 
 @dataclass(frozen=True)
+class TrafficLog:
+    """The background cars the ego observed (``traffic:`` scenarios), in *long format*: one row
+    per (step, background car within the observation radius), because the set of cars varies.
+
+    Per car (``M`` cars, first-sight order): ``ids`` (SUMO ids), ``vtypes``, ``lengths_m``,
+    ``widths_m``, ``desired_speed_mps`` (SUMO's ``min(maxSpeed, speedFactor * limit)``), each (M,).
+    Per row (``R`` rows, step-major): ``step`` (R,) int32, the row of ``EpisodeLog.time_s``;
+    ``vehicle`` (R,) int32, the index into ``ids``; ``states`` (R, 4) ``[s, d, heading, speed]``
+    (road frame, centre of the car; m, m, rad, m/s); ``accel_mps2`` (R,) as SUMO reports it.
+    Net-wide samples (``S`` of them, every 1 s of episode time): ``sample_time_s``,
+    ``net_vehicles`` (vehicles in the net), ``pending`` (SUMO's insertion backlog: vehicles due that
+    could not depart yet), ``net_mean_speed_mps`` (vehicle-weighted over the route's edges).
+    ``departed_by_flow`` / ``pending_by_flow_final``: departures during the episode and the backlog
+    at its end, by flow id; ``cleared_at_insertion``: background cars removed to make room for the
+    listed vehicles after the warm-up of ``warmup_s``; ``radius_m``: the observation radius.
+    """
+
+    ids: tuple[str, ...]
+    vtypes: tuple[str, ...]
+    lengths_m: np.ndarray
+    widths_m: np.ndarray
+    desired_speed_mps: np.ndarray
+    step: np.ndarray
+    vehicle: np.ndarray
+    states: np.ndarray
+    accel_mps2: np.ndarray
+    sample_time_s: np.ndarray
+    net_vehicles: np.ndarray
+    pending: np.ndarray
+    net_mean_speed_mps: np.ndarray
+    radius_m: float
+    warmup_s: float
+    cleared_at_insertion: tuple[str, ...] = ()
+    departed_by_flow: Mapping[str, int] = field(default_factory=dict)
+    pending_by_flow_final: Mapping[str, int] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
 class EpisodeLog:
     """Columnar record of one episode; what ``sim.loop.run_episode`` returns and metrics consume.
 
@@ -176,6 +214,8 @@ class EpisodeLog:
       where a driver did not report it (e.g. ``belief_4d_b1`` of the adaptive planner)
 
     ``lane_grid``: the lanes present at each ``s`` (:class:`~hgtp_sumo.road.lanes.LaneGrid`).
+    ``traffic``: the background cars within the ego's observation radius (:class:`TrafficLog`,
+    long format), None without a ``traffic:`` section; the listed vehicles are never in it.
 
     ``sumo_collisions`` holds SUMO's own collision reports ``(time_s, collider, victim)`` as a
     cross-check of our geometric metric; ``events`` everything else notable. ``status`` is ``"ok"``
@@ -215,6 +255,8 @@ class EpisodeLog:
         if self.lane_grid is not None:
             return self.lane_grid
         return LaneGrid.single(self.lane_centers_m, self.lane_widths_m)
+    #: The background cars near the ego (``traffic:`` scenarios); None without traffic.
+    traffic: TrafficLog | None = None
 
     def interventions(self) -> np.ndarray:
         """``shield`` as a (T, N) str array ('' everywhere when it was not recorded)."""

@@ -26,6 +26,7 @@ from .outputs import OutputsConfig
 from .safety import SafetyConfig
 from .strategic import SOLVER_VERSION
 from .tactical import PLANNER_VERSION
+from .traffic import BACKGROUND_VTYPES, LISTED_VTYPE_PREFIX, TrafficConfig
 
 _ID_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_.-]{0,63}$")
 
@@ -123,12 +124,21 @@ class VehicleConfig(Strict):
 class SuccessConfig(Strict):
     """``ahead_in_lane``: at the end the ego is ahead of ``other`` (its rear at least
     ``min_lead_m`` ahead of the other's front), in ``lane`` (None: the other's final lane), and
-    nothing collided. ``no_collision``: nothing collided."""
+    nothing collided. ``no_collision``: nothing collided. ``distance``: the ego covered
+    ``distance_m`` along the road from its start and nothing the ego was part of collided (the
+    traffic scenarios: collisions among background cars are recorded, not the ego's failure)."""
 
-    kind: Literal["ahead_in_lane", "no_collision"] = "ahead_in_lane"
+    kind: Literal["ahead_in_lane", "no_collision", "distance"] = "ahead_in_lane"
     other: str | None = None
     lane: int | None = Field(default=None, ge=0)
     min_lead_m: float = Field(default=0.0, ge=0.0)
+    distance_m: float | None = Field(default=None, gt=0.0)
+
+    @model_validator(mode="after")
+    def _distance(self) -> "SuccessConfig":
+        if (self.kind == "distance") != (self.distance_m is not None):
+            raise ValueError("distance_m is given exactly when kind is 'distance'")
+        return self
 
 
 class FaultConfig(Strict):
@@ -137,12 +147,19 @@ class FaultConfig(Strict):
     ``remove_vehicle``/``teleport`` act on ``vehicle`` through SUMO; ``sumo_error`` makes the next
     SUMO call raise; ``planner_nan``/``planner_raise``/``planner_overrun`` make ``vehicle``'s driver
     return NaN, raise, or exceed its deadline at that step; ``kill_process`` SIGKILLs the process
-    running the episode (a crashed batch worker).
+    running the episode (a crashed batch worker). ``collide`` (traffic only) moves ``vehicle``
+    onto ``other`` (its centre 1 m behind the other's), so that the two footprints overlap: a
+    collision between background cars. With ``traffic``, ``vehicle``/``other`` of
+    ``remove_vehicle``/``teleport``/``collide`` may name background vehicles by their SUMO ids
+    (``<flow id>_l<lane>.<n>`` for per-lane flows, ``<flow id>.<n>`` otherwise); one that is not
+    in the simulation at ``at_s`` is recorded (``fault_target_missing``) and skipped.
     """
 
-    kind: Literal["remove_vehicle", "teleport", "sumo_error", "planner_nan", "planner_raise", "planner_overrun", "kill_process"]
+    kind: Literal["remove_vehicle", "teleport", "collide", "sumo_error", "planner_nan", "planner_raise", "planner_overrun",
+                  "kill_process"]
     at_s: float = Field(ge=0.0)
     vehicle: str | None = None
+    other: str | None = None
 
 
 class ScenarioConfig(Strict):
@@ -151,13 +168,16 @@ class ScenarioConfig(Strict):
     simulation: SimulationConfig = SimulationConfig()
     road: RoadConfig
     ego: VehicleConfig
-    humans: Seq[VehicleConfig] = Field(min_length=1)
+    #: The listed humans; may be empty only when ``traffic`` brings other cars.
+    humans: Seq[VehicleConfig] = ()
     success: SuccessConfig = SuccessConfig()
     outputs: OutputsConfig = OutputsConfig()
     #: The safety envelope between the ego's driver and SUMO (on by default; config/safety.py).
     safety: SafetyConfig = SafetyConfig()
     #: Injected faults, for reliability tests; empty in normal scenarios.
     faults: Seq[FaultConfig] = ()
+    #: Background traffic driven by SUMO (config/traffic.py); None: only the listed vehicles.
+    traffic: TrafficConfig | None = None
 
     @property
     def vehicles(self) -> tuple[VehicleConfig, ...]:
@@ -294,11 +314,27 @@ def _check_against_road(cfg: ScenarioConfig, road: Road, source: Path, routes: d
             raise ConfigError(source, f"{kb}.start", f"vehicle overlaps {ka} at the start (footprints intersect)")
 
     for j, fault in enumerate(cfg.faults):
-        needs = fault.kind in ("remove_vehicle", "teleport", "planner_nan", "planner_raise", "planner_overrun")
-        if needs and fault.vehicle not in ids:
+        needs = fault.kind in ("remove_vehicle", "teleport", "collide", "planner_nan", "planner_raise", "planner_overrun")
+        background_ok = cfg.traffic is not None and fault.kind in ("remove_vehicle", "teleport", "collide")
+        if needs and fault.vehicle not in ids and not (background_ok and fault.vehicle):
             raise ConfigError(source, f"faults.{j}.vehicle", f"must name a vehicle ({', '.join(ids)}) for a {fault.kind} fault")
+        if fault.kind == "collide":
+            if cfg.traffic is None:
+                raise ConfigError(source, f"faults.{j}.kind", "a collide fault needs background traffic (a traffic: section)")
+            if not fault.other or fault.other == fault.vehicle:
+                raise ConfigError(source, f"faults.{j}.other", "must name the other vehicle of a collide fault")
+    if not cfg.humans and cfg.traffic is None:
+        raise ConfigError(source, "humans", "Tuple should have at least 1 item (a scenario without listed humans needs a traffic: section)")
+    if cfg.traffic is not None:
+        _check_traffic(cfg, road, source)
 
     succ = cfg.success
+    if succ.kind == "distance":
+        end = road.length_m - cfg.simulation.end_margin_m - 0.5 * cfg.ego.length_m
+        if cfg.ego.start.s_m + succ.distance_m > end:
+            raise ConfigError(source, "success.distance_m",
+                              f"the ego cannot cover {succ.distance_m:g} m: from s={cfg.ego.start.s_m:g} m the road "
+                              f"(minus simulation.end_margin_m) ends after {end - cfg.ego.start.s_m:.1f} m")
     if succ.kind == "ahead_in_lane":
         human_ids = [h.id for h in cfg.humans]
         if succ.other is not None and succ.other not in human_ids:
@@ -306,6 +342,35 @@ def _check_against_road(cfg: ScenarioConfig, road: Road, source: Path, routes: d
         if succ.lane is not None and succ.lane >= road.max_lanes:
             raise ConfigError(source, "success.lane", f"lane {succ.lane} does not exist; the road has lanes 0..{road.max_lanes - 1}")
     _check_planners(cfg, road, source)
+
+
+def _check_traffic(cfg: ScenarioConfig, road: Road, source: Path) -> None:
+    """The traffic section against the road and the net: flow lanes and routes, the user's route
+    files (config/routefiles.py, file and line named), before SUMO starts."""
+    from ..road.net import _read_net, resolve_route
+    from .routefiles import check_route_files, net_edge_ids
+
+    tr = cfg.traffic
+    for j, fl in enumerate(tr.flows):
+        if fl.route is not None:
+            try:
+                edges = resolve_route(_read_net(road.net_path, False), road.net_path, fl.route, None, None)
+            except NetError as exc:
+                raise ConfigError(source, f"traffic.flows.{j}.route", exc.args[0].split(": ", 1)[-1]) from None
+            n_first = edges[0].getLaneNumber()
+        else:
+            n_first = road.lanes_at(0.0).n_lanes
+        for lane in fl.lanes or ():
+            if lane >= n_first:
+                raise ConfigError(source, f"traffic.flows.{j}.lanes",
+                                  f"lane {lane} does not exist where the flow enters (lanes 0..{n_first - 1})")
+    if tr.route_files:
+        check_route_files(
+            [Path(p) for p in tr.route_files], source=source, key="traffic.route_files",
+            net_edges=net_edge_ids(road.net_path),
+            known_vtypes=[*BACKGROUND_VTYPES, *(LISTED_VTYPE_PREFIX + v.id for v in cfg.vehicles)],
+            reserved_ids=[v.id for v in cfg.vehicles],
+        )
 
 
 def _check_planners(cfg: ScenarioConfig, road: Road, source: Path) -> None:
@@ -446,6 +511,29 @@ def _load_routes(data: dict[str, Any], road: Road, source: Path) -> dict:
             except NetError as exc:
                 raise ConfigError(source, f"{key}.route", str(exc)) from None
     return routes
+def _relative_to(source: Path, name: str) -> Path:
+    p = Path(name).expanduser()
+    return p if p.is_absolute() else (source.parent / p).resolve()
+
+
+#: Keys added after runs were already named by the hash, with the value that means "not used":
+#: left out of the hash payload when unset, so every earlier scenario keeps its run name.
+_NEW_KEYS_UNSET: tuple[tuple[tuple[str, ...], Any], ...] = (
+    (("traffic",), None),
+    (("success", "distance_m"), None),
+)
+
+
+def _drop_unset_new_keys(payload: dict[str, Any]) -> None:
+    for path, unset in _NEW_KEYS_UNSET:
+        node = payload
+        for k in path[:-1]:
+            node = node.get(k, {})
+        if path[-1] in node and node[path[-1]] == unset:
+            del node[path[-1]]
+    for f in payload.get("faults", []):
+        if f.get("other") is None:
+            f.pop("other", None)
 
 
 def parse_scenario(data: dict[str, Any], source: str | Path) -> Scenario:
@@ -456,6 +544,10 @@ def parse_scenario(data: dict[str, Any], source: str | Path) -> Scenario:
         if not net.is_absolute():
             net = (source.parent / net).resolve()
         data = {**data, "road": {**data["road"], "net": str(net)}}
+    tr = data.get("traffic")
+    if isinstance(tr, dict) and isinstance(tr.get("route_files"), list):
+        files = [str(_relative_to(source, f)) if isinstance(f, str) else f for f in tr["route_files"]]
+        data = {**data, "traffic": {**tr, "route_files": files}}
     try:
         cfg = ScenarioConfig.model_validate(data)
     except ValidationError as exc:
@@ -489,6 +581,9 @@ def parse_scenario(data: dict[str, Any], source: str | Path) -> Scenario:
     for veh in [payload["ego"], *payload["humans"]]:
         if veh.get("route") is None:  # the default keeps the hashes of scenarios written before routes
             veh.pop("route", None)
+    _drop_unset_new_keys(payload)
+    if cfg.traffic is not None:
+        payload["traffic"]["route_files"] = [file_sha256(p) for p in cfg.traffic.route_files]
     # The settings are resolved (presets expanded by the driver models); the code versions make
     # runs of other planner or solver code other runs.
     payload["code_version"] = {"planner": PLANNER_VERSION, "strategic_solver": SOLVER_VERSION}

@@ -170,6 +170,8 @@ class EpisodeMetrics:
     safety: SafetyMetrics | None = None
     # the adaptive planner's belief (None when the ego reports none), see belief_summary
     belief: dict[str, Any] | None = None
+    # background traffic around the ego (metrics/traffic.py); None without a traffic: section
+    traffic: Any = None
 
     @property
     def collision(self) -> bool:
@@ -270,6 +272,12 @@ class EpisodeMetrics:
             out["ego_caused_collisions"] = sd["ego_caused_collisions"]
         if self.belief is not None:
             out.update(self.belief)
+        if self.traffic is not None:
+            td = self.traffic.to_dict()
+            out["traffic"] = td
+            for key in ("ego_collision_count", "other_collision_count", "ego_min_ttc_s", "ego_min_gap_m",
+                        "ego_travel_time_s", "ego_mean_speed_mps", "hard_braking_caused", "insertion_backlog_final"):
+                out[f"traffic_{key}"] = td[key]
         return out
 
     def _main_human(self) -> EgoHumanMetrics | None:
@@ -556,8 +564,19 @@ def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0
             replan.append(ReplanStats(ids[i], int(r.size), float(np.percentile(r, 50)), float(np.percentile(r, 95)),
                                       float(r.max()), int(fallback[:, i].sum())))
 
+    # ---- background traffic (metrics/traffic.py): every car the ego observed
+    traffic = None
+    if log.traffic is not None:
+        from .traffic import compute_traffic
+
+        ego_lc = [(lc.time_s, lc.to_lane) for lc in lane_changes if lc.vehicle_id == ids[0]]
+        traffic = compute_traffic(
+            log, ego_lc, target_distance_m=success.distance_m if success.kind == "distance" else None,
+            lane_of=grid.lane_index,
+        )
+
     # ---- success predicate
-    ok, why, other_id, lane_target, t_succ = _success(log, success, t, valid, lanes, lead_of, collisions, ids, grid, x)
+    ok, why, other_id, lane_target, t_succ = _success(log, success, t, valid, lanes, lead_of, collisions, ids, grid, x, traffic)
 
     return EpisodeMetrics(
         scenario_name=log.scenario_name, config_hash=log.config_hash, seed=int(log.seed),
@@ -578,6 +597,7 @@ def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0
         replan=tuple(replan), fallback_count=int(fallback.sum()),
         safety=compute_safety(log, collisions),
         belief=belief_summary(log),
+        traffic=traffic,
     )
 
 
@@ -616,7 +636,7 @@ def belief_summary(log: EpisodeLog) -> dict[str, Any] | None:
 
 def _success(
     log: EpisodeLog, success: SuccessConfig, t: np.ndarray, valid: np.ndarray, lanes: np.ndarray,
-    lead_of: dict[int, np.ndarray], collisions: list[Collision], ids: tuple[str, ...], grid: LaneGrid, x: np.ndarray,
+    lead_of: dict[int, np.ndarray], collisions: list[Collision], ids: tuple[str, ...], grid: LaneGrid, x: np.ndarray, traffic=None,
 ) -> tuple[bool, str, str | None, int | None, float]:
     """The scenario's predicate: (holds, reason if not, other id, target lane, time from which it
     holds until the end [s] or NaN).
@@ -626,6 +646,25 @@ def _success(
     final ``d`` in the ego's cross-section), so that cars at different ``s`` across a lane drop
     compare one lane, not two numbers."""
     reasons: list[str] = []
+    if success.kind == "distance":
+        # the ego covered distance_m; only collisions the ego is part of fail it (traffic's
+        # collisions among background cars are recorded in the traffic metrics)
+        if log.status != "ok":
+            reasons.append(f"episode {log.status}" + (f": {log.reason}" if log.reason else ""))
+        ego_hits = [c.vehicles for c in collisions if ids[0] in c.vehicles]
+        if traffic is not None:
+            ego_hits += [c.vehicles for c in traffic.ego_collisions]
+        if ego_hits:
+            reasons.append(f"collision {ego_hits[0][0]}-{ego_hits[0][1]}")
+        ev = valid[:, 0]
+        s_e = log.states[ev, 0, S]
+        covered = s_e - s_e[0] if s_e.size else np.zeros(0)
+        reached = np.flatnonzero(covered >= success.distance_m)
+        if not reached.size:
+            reasons.append(f"ego covered {float(covered.max()) if covered.size else 0.0:.1f} m < {success.distance_m:g} m")
+        ok = not reasons
+        t_succ = float(t[ev][reached[0]]) if ok else math.nan
+        return ok, "; ".join(reasons), None, None, t_succ
     if log.status != "ok":
         reasons.append(f"episode {log.status}" + (f": {log.reason}" if log.reason else ""))
     if collisions:

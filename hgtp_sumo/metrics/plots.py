@@ -323,10 +323,15 @@ def animate_run(
 
 def plot_run(log: EpisodeLog, out_dir: str | Path, *, gif: bool = False) -> list[Path]:
     """Write the pictures of a run into ``out_dir``: ``trajectory.png`` (see
-    :func:`plot_trajectory`) and, with ``gif=True``, ``trajectory.gif`` (:func:`animate_run`).
+    :func:`plot_trajectory`), ``traffic.png`` for a run with background traffic
+    (:func:`hgtp_sumo.metrics.traffic_plot.plot_traffic`) and, with ``gif=True``, ``trajectory.gif`` (:func:`animate_run`).
     Returns the written paths."""
     out = Path(out_dir)
     paths = [plot_trajectory(log, out / "trajectory.png")]
+    if log.traffic is not None:  # the cars around the ego: space-time per lane
+        from .traffic_plot import plot_traffic
+
+        paths.append(plot_traffic(log, out / "traffic.png"))
     if gif:
         paths.append(animate_run(log, out / "trajectory.gif"))
     return paths

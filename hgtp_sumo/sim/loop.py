@@ -23,14 +23,14 @@ import numpy as np
 
 from ..config.scenario import Scenario
 from ..policies.base import DriverPolicy
-from ..types import Command, EpisodeLog, Event, Observation, VehicleState
+from ..types import Command, EpisodeLog, Event, Observation, TrafficLog, VehicleState
 from .backend import LIBSUMO, BackendSpec
 from .commands import InvalidCommandError
 from .session import SimError, SumoSession
 
 
 #: Fault kinds applied to the simulation itself (the planner kinds are the policies' business).
-SIM_FAULTS = frozenset({"remove_vehicle", "teleport", "sumo_error", "kill_process"})
+SIM_FAULTS = frozenset({"remove_vehicle", "teleport", "collide", "sumo_error", "kill_process"})
 # Observed motion beyond speed * dt * factor + slack in one step is a teleport.
 _JUMP_FACTOR = 1.5
 _JUMP_SLACK_M = 3.0
@@ -88,6 +88,8 @@ def run_episode(
     # Simulation-side injected faults (scenario ``faults``), applied in time order.
     sim_faults = sorted((f for f in cfg.faults if f.kind in SIM_FAULTS), key=lambda f: f.at_s)
     jump_limit = _JUMP_FACTOR * dt
+    # success kind ``distance``: the episode ends once the ego has covered that distance
+    target_m = cfg.success.distance_m if cfg.success.kind == "distance" else None
 
     rows = n_steps + 1
     time_s = np.arange(rows, dtype=float) * dt
@@ -123,6 +125,9 @@ def run_episode(
         fail(exc.kind, 0.0, exc.vehicle_id, str(exc))
         return _log(scenario, ids, lengths, widths, 0, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series)
 
+    traffic = sess.traffic  # background traffic: the ego's observer (sim/traffic.py), or None
+    for ev in sess.start_events:
+        events.append(Event(*ev))
     try:
         read = sess.read
         is_present = sess.is_present
@@ -153,6 +158,17 @@ def run_episode(
                 obs_vehicles[vid] = VehicleState(s, d, psi, v, len_f[j], wid_f[j])
                 if s + halves[j] >= end_front and not ended:
                     ended = vid
+            if traffic is not None:
+                ego_obs = obs_vehicles.get(ego_id)
+                if ego_obs is not None:
+                    for bid, s, d, psi, v, ln, wd in traffic.observe(k, ego_obs.s_m, sess.last_arrived, sess.last_teleported):
+                        obs_vehicles[bid] = VehicleState(s, d, psi, v, ln, wd)
+                    if traffic.events:
+                        events.extend(Event(*ev) for ev in traffic.events)
+                        traffic.events.clear()
+            if target_m is not None and prow[0] and row[0, 0] - states[0, 0, 0] >= target_m:
+                events.append(Event(t, "distance_reached", ego_id, f"the ego covered {target_m:g} m"))
+                break
             if ended:
                 events.append(Event(t, "road_end", ended, f"front of '{ended}' within {cfg.simulation.end_margin_m:g} m of the road end"))
                 break
@@ -208,8 +224,12 @@ def run_episode(
             # Injected faults go in after the commands, so that SUMO's next step carries them.
             while sim_faults and sim_faults[0].at_s <= t + 1e-9:
                 fault = sim_faults.pop(0)
-                events.append(Event(t, "fault_injected", fault.vehicle or "", fault.kind))
-                sess.inject(fault.kind, fault.vehicle)
+                if sess.inject(fault.kind, fault.vehicle, fault.other) is False:
+                    events.append(Event(t, "fault_target_missing", fault.vehicle or "",
+                                        f"{fault.kind}: '{fault.vehicle}'" + (f"/'{fault.other}'" if fault.other else "")
+                                        + " not in the simulation; skipped"))
+                else:
+                    events.append(Event(t, "fault_injected", fault.vehicle or "", fault.kind + (f" onto '{fault.other}'" if fault.other else "")))
             rep = sess.step()
             if not rep:
                 continue
@@ -235,8 +255,22 @@ def run_episode(
     except InvalidCommandError as exc:  # pragma: no cover - commands are checked before apply
         fail("invalid_command", exc.time_s, exc.vehicle_id, str(exc))
     finally:
+        tlog = _traffic_log(sess, used, collisions) if traffic is not None else None
         sess.close()
-    return _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series)
+    return _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series, tlog)
+
+
+def _traffic_log(sess: SumoSession, used: int, collisions) -> "TrafficLog":
+    """The background-traffic record of the episode (read before SUMO closes: the final backlog)."""
+    from collections import Counter
+
+    obs = sess.traffic
+    try:
+        pending = obs.pending_by_flow() if sess.running else Counter()
+    except Exception:  # SUMO already failed underneath: the backlog is unknown, not zero
+        pending = Counter({"unknown": -1})
+    return obs.rec.build(radius_m=obs.radius_m, warmup_s=sess.scenario.config.traffic.warmup_s, n_rows=used,
+                         cleared=sess.cleared, departed=obs.departed, pending_final=pending)
 
 
 class _PolicyFault(Exception):
@@ -245,7 +279,7 @@ class _PolicyFault(Exception):
         super().__init__(message)
 
 
-def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series=None) -> EpisodeLog:
+def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series=None, traffic=None) -> EpisodeLog:
     cfg = scenario.config
     road = scenario.road
     return EpisodeLog(
@@ -274,4 +308,5 @@ def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, s
         safety_enabled=bool(cfg.safety.enabled) and cfg.ego.driver.type != "sumo",
         series={name: col[:used].copy() for name, col in (series or {}).items()},
         lane_grid=road.lane_grid,
+        traffic=traffic,
     )

@@ -93,8 +93,9 @@ class SessionActiveError(RuntimeError):
 
 @dataclass(frozen=True, slots=True)
 class StepReport:
-    """What one ``step`` produced besides motion: vehicles that arrived (reached the end of their
-    route) and SUMO's collision reports ``(time_s, collider, victim)``. Falsy when empty."""
+    """What one ``step`` produced besides motion: listed vehicles that arrived (reached the end
+    of their route) and SUMO's collision reports ``(time_s, collider, victim)`` (any vehicles,
+    background ones included). Falsy when empty."""
 
     arrived: tuple[str, ...] = ()
     collisions: tuple[tuple[float, str, str], ...] = ()
@@ -155,6 +156,16 @@ class SumoSession:
         #: Approach lanes (LaneTable in the road frame) of vehicles with their own route.
         self._approach = {vid: vr.approach for vid, vr in scenario.vehicle_routes.items() if vr.approach is not None}
         self._checkers = {vid: CommandChecker(self.road, self.dt_s, limits, a) for vid, a in self._approach.items()}
+        #: Background traffic (``traffic:``): the ego's observer, built at start (sim/traffic.py).
+        self.traffic = None
+        self._traffic_cfg = cfg.traffic
+        #: Events of the start (e.g. background cars cleared for the insertion): (time, kind, vehicle, detail).
+        self.start_events: list[tuple[float, str, str, str]] = []
+        #: Background cars removed to make room for the listed vehicles at their insertion.
+        self.cleared: tuple[str, ...] = ()
+        #: SUMO's lists of the last step (background traffic only): arrived and teleported ids.
+        self.last_arrived: tuple[str, ...] = ()
+        self.last_teleported: tuple[str, ...] = ()
 
     # ------------------------------------------------------------------------------ lifecycle
     def __enter__(self) -> "SumoSession":
@@ -209,6 +220,9 @@ class SumoSession:
         if self.output_dir is not None:
             self.output_dir.mkdir(parents=True, exist_ok=True)
             opts += output_options(self.scenario.config.outputs, self.output_dir, self.vehicle_ids[0])
+        tr = self._traffic_cfg
+        if tr is not None and tr.route_files:
+            opts += ["-r", ",".join(str(p) for p in tr.route_files)]
         return opts + list(sim.sumo.extra_args)
 
     @staticmethod
@@ -286,7 +300,13 @@ class SumoSession:
             else:
                 self._sumo.start(opts, self.dt_s, stderr_path=self._tmp / "sumo-start.log")
             self._bind()
+            if self._traffic_cfg is not None:
+                self._warm_up()
             self._insert()
+            if self._traffic_cfg is not None:
+                from .traffic import TrafficObserver
+
+                self.traffic = TrafficObserver(self, self.vehicle_ids[0], self._traffic_cfg.observe_radius_m)
         except SUMO_ERRORS as exc:
             why = self._error_log_tail() or str(exc)
             self.close()
@@ -309,6 +329,51 @@ class SumoSession:
         self._sim_step = b.raw("simulation", "step")
         self._arrived_ids = b.raw("simulation", "getArrivedIDList")
         self._teleport_ids = b.raw("simulation", "getStartingTeleportIDList")
+    def _warm_up(self) -> None:
+        """Run the background traffic alone for ``traffic.warmup_s``, then remove the background
+        cars in the insertion zones of the listed vehicles (config/traffic.py), recorded."""
+        tr = self._traffic_cfg
+        for _ in range(int(round(tr.warmup_s / self.dt_s))):
+            self._sim_step()
+        if not self.vehicle_ids:
+            return
+        cleared = self._clear_insertion_zones()
+        if cleared:
+            self.start_events.append((0.0, "insertion_clear", ",".join(cleared),
+                                      f"removed {len(cleared)} background car(s) from the listed vehicles' insertion zones: "
+                                      + ", ".join(cleared)))
+        self.cleared = tuple(cleared)
+
+    def _clear_insertion_zones(self) -> list[str]:
+        """Background cars whose footprint reaches into a listed vehicle's insertion zone (its
+        footprint extended by ``max(min_gap_m, headway_s * start speed)`` ahead and behind, in its
+        lateral band) are removed; returns their ids. Reads every vehicle once (at insertion only)."""
+        sc = self.scenario
+        ins = self._traffic_cfg.insertion
+        zones = []
+        for v in sc.config.vehicles:
+            gap = max(ins.min_gap_m, ins.headway_s * v.start.speed_mps)
+            s, d = v.start.s_m, sc.start_d(v)
+            zones.append((s - 0.5 * v.length_m - gap, s + 0.5 * v.length_m + gap, d, 0.5 * v.width_m))
+        edges = self.road.edges
+        out = []
+        for vid in self._vehicle.getIDList():
+            road_id = self._vehicle.getRoadID(vid)
+            if road_id not in edges:
+                continue  # on a junction or off the scenario's road: cannot block a start on it
+            length, width = self._vehicle.getLength(vid), self._vehicle.getWidth(vid)
+            x, y = self._vehicle.getPosition(vid)
+            phi = math.radians(90.0 - self._vehicle.getAngle(vid))
+            xc, yc = x - 0.5 * length * math.cos(phi), y - 0.5 * length * math.sin(phi)
+            hint = (self.road.edge_starts_m[edges.index(road_id)] if self.road.edge_starts_m else 0.0) + self._vehicle.getLanePosition(vid)
+            s, d = self.road.to_road(xc, yc, hint) if self._line is not None else self.road.to_road(xc, yc)
+            for lo, hi, dz, hw in zones:
+                if s + 0.5 * length >= lo and s - 0.5 * length <= hi and abs(d - dz) < hw + 0.5 * width:
+                    out.append(vid)
+                    break
+        for vid in out:
+            self._vehicle.remove(vid)
+        return out
 
     def _insert(self) -> None:
         _vehicle, _simulation = self._vehicle, self._simulation
@@ -403,15 +468,22 @@ class SumoSession:
         return SimError("sumo_error", f"SUMO raised for vehicle '{vid}' at t={self.time_s:.2f} s: {exc}", vid)
 
     # ------------------------------------------------------------------------------ faults
-    def inject(self, kind: str, vehicle_id: str | None = None) -> None:
+    def inject(self, kind: str, vehicle_id: str | None = None, other: str | None = None) -> bool:
         """Inject a simulation fault (scenario ``faults``, for reliability tests).
 
         ``remove_vehicle``: SUMO removes the vehicle (it then never arrives: a vanished vehicle);
         ``teleport``: SUMO moves the vehicle 60 m ahead in one step (what a teleport looks like to
         the controller); ``sumo_error``: the simulation is closed underneath the session, so the
         next SUMO call raises as it would after a SUMO failure; ``kill_process``: SIGKILL to this
-        process (a crashed batch worker).
+        process (a crashed batch worker); ``collide``: ``vehicle_id`` is moved onto ``other`` (its
+        centre 1 m behind the other's centre, same heading). Background vehicles are moved in
+        SUMO's x-y plane. Returns False (nothing done) when a background target is not in the
+        simulation.
         """
+        if vehicle_id is not None and vehicle_id not in self._length and kind in ("remove_vehicle", "teleport", "collide"):
+            return self._inject_background(kind, vehicle_id, other)
+        if kind == "collide":
+            return self._inject_background(kind, vehicle_id, other)
         if kind == "remove_vehicle":
             self._vehicle.remove(vehicle_id)
         elif kind == "teleport":
@@ -424,6 +496,28 @@ class SumoSession:
             os.kill(os.getpid(), 9)
         else:
             raise ValueError(f"not a simulation fault: {kind!r}")
+        return True
+
+    def _inject_background(self, kind: str, vid: str, other: str | None) -> bool:
+        try:
+            if kind == "remove_vehicle":
+                self._vehicle.remove(vid)
+                return True
+            if kind == "teleport":
+                x, y = self._vehicle.getPosition(vid)
+                angle = self._vehicle.getAngle(vid)
+                phi = math.radians(90.0 - angle)
+                self._vehicle.moveToXY(vid, "", -1, x + 60.0 * math.cos(phi), y + 60.0 * math.sin(phi), angle, _KEEP_ROUTE_FREE)
+                return True
+            # collide: centre 1 m behind the other's centre
+            x, y = self._vehicle.getPosition(other)
+            angle = self._vehicle.getAngle(other)
+            phi = math.radians(90.0 - angle)
+            shift = 0.5 * self._vehicle.getLength(other) - 0.5 * self._vehicle.getLength(vid) + 1.0
+            self._vehicle.moveToXY(vid, "", -1, x - shift * math.cos(phi), y - shift * math.sin(phi), angle, _KEEP_ROUTE_FREE)
+            return True
+        except SUMO_ERRORS:
+            return False
 
     # ------------------------------------------------------------------------------ per step
     def read(self, vid: str) -> tuple[float, float, float, float]:
@@ -514,7 +608,13 @@ class SumoSession:
             raise SimError("teleport", f"SUMO teleported vehicle '{ours[0]}' at t={t:.2f} s", ours[0])
         if arrived:
             self._present.difference_update(arrived)
-        if count != len(self._present):
+        if self.traffic is not None:
+            # Background vehicles are in the count: a vanished listed vehicle shows at its next read.
+            self.last_arrived, self.last_teleported = arrived, teleported
+            self.traffic.note_departed(self._simulation.getDepartedIDList())
+            if not collisions:
+                return StepReport(tuple(a for a in arrived if a in self._length)) if arrived else _QUIET
+        elif count != len(self._present):
             known = set(self._vehicle.getIDList())
             gone = [vid for vid in self.vehicle_ids if vid in self._present and vid not in known]
             if gone:

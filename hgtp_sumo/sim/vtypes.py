@@ -14,6 +14,7 @@ from xml.sax.saxutils import quoteattr
 
 from ..config.drivers import SumoDriver
 from ..config.scenario import Scenario, VehicleConfig
+from ..config.traffic import BG_CAR, BG_DISTRIBUTION, BG_TRUCK, LISTED_VTYPE_PREFIX, BackgroundVType
 from ..road import Road
 
 ROUTE_ID = "hgtp_route"
@@ -24,7 +25,7 @@ _EXTERNAL_LIMITS = {"accel": 50.0, "decel": 50.0, "emergencyDecel": 50.0, "maxSp
 
 def vtype_id(vehicle_id: str) -> str:
     """Name of the vType of ``vehicle_id``."""
-    return f"vt_{vehicle_id}"
+    return LISTED_VTYPE_PREFIX + vehicle_id
 
 
 def vtype_attributes(vehicle: VehicleConfig, scenario: Scenario) -> dict[str, str]:
@@ -119,5 +120,66 @@ def additional_xml(scenario: Scenario) -> str:
         if rid not in written:
             written.add(rid)
             lines.append(f"    <route id={quoteattr(rid)} edges={quoteattr(' '.join(edges))}/>")
+    if scenario.config.traffic is not None:
+        lines += background_xml(scenario)
     lines.append("</routes>")
     return "\n".join(lines) + "\n"
+
+
+def background_vtype_attributes(vt: BackgroundVType, vtype: str, scenario: Scenario) -> dict[str, str]:
+    """vType attributes of a background vehicle class: SUMO's car-following and LC2013 parameters,
+    the desired speed as ``speedFactor="normc(mean, dev, lo, hi)"`` relative to lane 0's limit
+    (cut at +-2 deviations, SUMO draws it per vehicle with the scenario's seed)."""
+    limit = scenario.road.speed_limits_mps[0]
+    mean, dev = vt.desired_speed_mps / limit, vt.desired_speed_dev_mps / limit
+    lo, hi = max(mean - 2.0 * dev, 0.05), mean + 2.0 * dev
+    attrs: dict[str, object] = {
+        "id": vtype, "length": vt.length_m, "width": vt.width_m, "laneChangeModel": "LC2013",
+        "carFollowModel": vt.car_following_model, "accel": vt.accel_mps2, "decel": vt.decel_mps2,
+        "emergencyDecel": vt.emergency_decel_mps2, "tau": vt.tau_s, "minGap": vt.min_gap_m,
+        "maxSpeed": vt.max_speed_mps, "sigma": vt.sigma,
+        "speedFactor": f"normc({mean!r},{dev!r},{lo!r},{hi!r})" if dev > 0 else mean,
+        "lcStrategic": vt.lc_strategic, "lcCooperative": vt.lc_cooperative,
+        "lcSpeedGain": vt.lc_speed_gain, "lcKeepRight": vt.lc_keep_right,
+    }
+    return {k: (repr(float(v)) if isinstance(v, float) else str(v)) for k, v in attrs.items()}
+
+
+def flow_ids(scenario: Scenario) -> list[tuple[str, object, int | None]]:
+    """``(SUMO flow id, FlowConfig, lane or None)`` of every flow SUMO gets: one per listed lane
+    (``<id>_l<lane>``) or one per flow without lanes (``<id>``)."""
+    tr = scenario.config.traffic
+    out = []
+    for fl in tr.flows if tr is not None else ():
+        if fl.lanes is None:
+            out.append((fl.id, fl, None))
+        else:
+            out += [(f"{fl.id}_l{lane}", fl, lane) for lane in fl.lanes]
+    return out
+
+
+def background_xml(scenario: Scenario) -> list[str]:
+    """Lines of the background traffic: the car/truck vTypes in a distribution (probabilities
+    ``1 - truck_share`` / ``truck_share``), one route per flow and the flows themselves."""
+    tr = scenario.config.traffic
+    cfg = scenario.config
+    lines = [f"    <vTypeDistribution id={quoteattr(BG_DISTRIBUTION)}>"]
+    for vtype, vt, p in ((BG_CAR, tr.car, 1.0 - tr.truck_share), (BG_TRUCK, tr.truck, tr.truck_share)):
+        if p <= 0.0:
+            continue
+        attrs = " ".join(f"{k}={quoteattr(val)}" for k, val in background_vtype_attributes(vt, vtype, scenario).items())
+        lines.append(f"        <vType {attrs} probability={quoteattr(repr(float(p)))}/>")
+    lines.append("    </vTypeDistribution>")
+    end = tr.warmup_s + cfg.simulation.duration_s + 10.0
+    for fl in tr.flows:
+        edges = fl.route if fl.route is not None else scenario.road.edges
+        lines.append(f"    <route id={quoteattr('hgtp_bg_route_' + fl.id)} edges={quoteattr(' '.join(edges))}/>")
+    for fid, fl, lane in flow_ids(scenario):
+        rate = fl.vehs_per_hour / 3600.0
+        how = f'period="exp({rate!r})"' if tr.arrival == "poisson" else f'vehsPerHour="{fl.vehs_per_hour!r}"'
+        lines.append(
+            f"    <flow id={quoteattr(fid)} type={quoteattr(BG_DISTRIBUTION)} route={quoteattr('hgtp_bg_route_' + fl.id)} "
+            f'begin="{fl.begin_s!r}" end="{end!r}" {how} departLane="{"best" if lane is None else lane}" '
+            f'departSpeed="{tr.depart_speed}" departPos="base"/>'
+        )
+    return lines

@@ -1,4 +1,4 @@
-# expect: success.kind: Input should be 'ahead_in_lane' or 'no_collision'
+# expect: success.kind: Input should be 'ahead_in_lane', 'no_collision' or 'distance'
 name: bad
 simulation:
   duration_s: 2.0

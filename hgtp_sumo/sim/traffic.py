@@ -1,0 +1,244 @@
+"""Background traffic around the ego: observation at a cost independent of the net, and its record.
+
+The ego holds one SUMO *context subscription* (``vehicle.subscribeContext`` for position, angle,
+speed and acceleration of every vehicle within ``radius + margin`` of the ego's front bumper,
+SUMO_NOTES.md), so one call per step returns only the cars near the ego, whatever the number of
+vehicles in the net. Those are converted to the road frame (centre of the vehicle, the same
+equations as :meth:`SumoSession.read`) and kept when ``|s - s_ego| <= radius`` (the radius is
+along the road, not the 2-D distance SUMO filters with; the margin makes SUMO's circle contain
+the road-frame window on the repo's curves).
+
+Bookkeeping per step, all O(cars in range):
+
+- *enter / leave*: a car is logged while it is in range; leaving is classified as ``arrived``
+  (SUMO's arrival list: it left the net), ``vanished`` (no longer in the net without arriving:
+  removed) or out of range (nothing recorded beyond the log rows);
+- *teleports* of background cars (SUMO's teleport list, or a displacement no driving can produce
+  in one step): recorded as events, the car is observed where it is now; the episode goes on;
+- length, width and vType of each background car are read once, at first sight.
+
+Net-wide figures that cost O(route edges), not O(vehicles), are sampled every ``sample_every``
+steps: vehicles in the net, SUMO's insertion backlog (vehicles due to depart that could not yet:
+``simulation.getPendingVehicles``), the vehicle-weighted mean speed over the route's edges.
+
+:class:`TrafficRecorder` accumulates the long-format rows (one row per step and background car in
+range) that become :class:`~hgtp_sumo.types.TrafficLog`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import Counter
+
+import libsumo
+import numpy as np
+import traci.constants as tc
+
+from ..types import TrafficLog
+from .frames import wrap_angle
+
+_VARS = (tc.VAR_POSITION, tc.VAR_ANGLE, tc.VAR_SPEED, tc.VAR_ACCELERATION)
+_POS, _ANG, _SPD, _ACC = _VARS
+#: SUMO's circle is around the ego's front bumper and the other cars' front bumpers; this margin
+#: [m] covers a car length on both ends plus the chord-vs-arc difference on the repo's curves.
+SUBSCRIPTION_MARGIN_M = 30.0
+_JUMP_FACTOR = 1.5
+_JUMP_SLACK_M = 3.0
+
+_vehicle = libsumo.vehicle
+_simulation = libsumo.simulation
+_edge = libsumo.edge
+
+
+def flow_of(vehicle_id: str) -> str:
+    """The flow (or route-file vehicle) a SUMO vehicle id belongs to: ``main_l0.12`` -> ``main_l0``."""
+    head, sep, tail = vehicle_id.rpartition(".")
+    return head if sep and tail.isdigit() else vehicle_id
+
+
+class TrafficRecorder:
+    """Long-format record of the background cars in range (rows appended per step)."""
+
+    def __init__(self) -> None:
+        self.ids: list[str] = []
+        self.index: dict[str, int] = {}
+        self.vtypes: list[str] = []
+        self.lengths: list[float] = []
+        self.widths: list[float] = []
+        self.desired: list[float] = []
+        self.step: list[int] = []
+        self.vehicle: list[int] = []
+        self.rows: list[tuple[float, float, float, float, float]] = []
+        self.samples: list[tuple[float, int, int, float]] = []
+
+    def new_vehicle(self, vid: str, vtype: str, length: float, width: float, desired: float) -> int:
+        j = len(self.ids)
+        self.ids.append(vid)
+        self.index[vid] = j
+        self.vtypes.append(vtype)
+        self.lengths.append(length)
+        self.widths.append(width)
+        self.desired.append(desired)
+        return j
+
+    def build(self, *, radius_m: float, warmup_s: float, n_rows: int, cleared: tuple[str, ...],
+              departed: Counter, pending_final: Counter) -> TrafficLog:
+        """The :class:`TrafficLog`, keeping only rows of the first ``n_rows`` episode steps."""
+        step = np.asarray(self.step, dtype=np.int32)
+        keep = step < n_rows
+        rows = np.asarray(self.rows, dtype=float).reshape(-1, 5)[keep]
+        smp = np.asarray(self.samples, dtype=float).reshape(-1, 4)
+        # only the cars that have rows (a car is read at first sight inside SUMO's circle, which
+        # is wider than the road-frame window), renumbered in first-sight order
+        veh = np.asarray(self.vehicle, dtype=np.int64)[keep]
+        used = np.unique(veh)
+        remap = np.full(len(self.ids), -1, dtype=np.int32)
+        remap[used] = np.arange(used.size, dtype=np.int32)
+        pick = used.tolist()
+        return TrafficLog(
+            ids=tuple(self.ids[j] for j in pick), vtypes=tuple(self.vtypes[j] for j in pick),
+            lengths_m=np.asarray(self.lengths, dtype=float)[used], widths_m=np.asarray(self.widths, dtype=float)[used],
+            desired_speed_mps=np.asarray(self.desired, dtype=float)[used],
+            step=step[keep], vehicle=remap[veh],
+            states=rows[:, :4].copy(), accel_mps2=rows[:, 4].copy(),
+            sample_time_s=smp[:, 0].copy(), net_vehicles=smp[:, 1].astype(np.int32),
+            pending=smp[:, 2].astype(np.int32), net_mean_speed_mps=smp[:, 3].copy(),
+            radius_m=float(radius_m), warmup_s=float(warmup_s), cleared_at_insertion=tuple(cleared),
+            departed_by_flow=dict(sorted(departed.items())), pending_by_flow_final=dict(sorted(pending_final.items())),
+        )
+
+
+class TrafficObserver:
+    """The ego's view of the background traffic (module docstring). Built by the session after
+    the listed vehicles are inserted; ``observe`` once per step, after the listed vehicles were read."""
+
+    def __init__(self, session, ego_id: str, radius_m: float, *, sample_every: int = 10):
+        self.sess = session
+        self.ego_id = ego_id
+        self.radius_m = float(radius_m)
+        self.listed = frozenset(session.vehicle_ids)
+        self.rec = TrafficRecorder()
+        self.sample_every = int(sample_every)
+        self._last: dict[str, tuple[float, float, float, float]] = {}  # in range at the previous step
+        self._hint: dict[str, float] = {}
+        self._dt = session.dt_s
+        self._line = session._line
+        self._ox, self._oy = session._ox, session._oy
+        self._tx, self._ty = session._tx, session._ty
+        self._theta = session._theta
+        self._limit = float(session.road.speed_limits_mps[0])
+        self.events: list[tuple[float, str, str, str]] = []  # (time, kind, vehicle, detail), drained by the loop
+        self.departed: Counter = Counter()
+        self.wall_s = 0.0
+        self.calls = 0
+        self.max_in_range = 0
+        self._edges = tuple(session.road.edges)
+        self._results = _vehicle.getContextSubscriptionResults
+        _vehicle.subscribeContext(ego_id, tc.CMD_GET_VEHICLE_VARIABLE, self.radius_m + SUBSCRIPTION_MARGIN_M, list(_VARS))
+
+    # ------------------------------------------------------------------ per step
+    def observe(self, step: int, ego_s_m: float, arrived: frozenset[str] | tuple = (), teleported: tuple = ()) -> list:
+        """Background cars within the radius at this step: a list of
+        ``(id, s, d, heading, speed, length, width)`` (road frame, centre; m, rad, m/s). Also
+        appends their log rows and records enter/leave/teleport bookkeeping (module docstring).
+        ``arrived``/``teleported``: SUMO's lists from the step that led here."""
+        t0 = time.perf_counter()
+        t = step * self._dt
+        res = self._results(self.ego_id)
+        rec = self.rec
+        index = rec.index
+        last = self._last
+        now: dict[str, tuple[float, float, float, float]] = {}
+        out = []
+        radius = self.radius_m
+        line = self._line
+        hint = self._hint
+        jump = _JUMP_FACTOR * self._dt
+        for vid, r in res.items():
+            if vid in self.listed:
+                continue
+            j = index.get(vid)
+            if j is None:
+                j = self._first_sight(vid)
+            half = 0.5 * rec.lengths[j]
+            x, y = r[_POS]
+            phi = math.radians(90.0 - r[_ANG])
+            xc = x - half * math.cos(phi)
+            yc = y - half * math.sin(phi)
+            if line is None:
+                dx, dy = xc - self._ox, yc - self._oy
+                s = dx * self._tx + dy * self._ty
+                d = -dx * self._ty + dy * self._tx
+                psi = phi - self._theta
+            else:
+                s, d, th = line.frame1(xc, yc, hint.get(vid, ego_s_m))
+                hint[vid] = s
+                psi = phi - th
+            if not -math.pi < psi <= math.pi:
+                psi = wrap_angle(psi)
+            if abs(s - ego_s_m) > radius:
+                continue
+            v = r[_SPD]
+            prev = last.get(vid)
+            if prev is not None and abs(s - prev[0]) + abs(d - prev[1]) > max(prev[3], v) * jump + _JUMP_SLACK_M:
+                self.events.append((t, "bg_teleport", vid, f"background car '{vid}' jumped {s - prev[0]:+.1f} m along and "
+                                    f"{d - prev[1]:+.1f} m across the road in one step (a teleport); observed where it is now"))
+            now[vid] = (s, d, psi, v)
+            rec.step.append(step)
+            rec.vehicle.append(j)
+            rec.rows.append((s, d, psi, v, r[_ACC]))
+            out.append((vid, s, d, psi, v, rec.lengths[j], rec.widths[j]))
+        for vid in teleported:
+            if vid not in self.listed:
+                self.events.append((t, "bg_teleport", vid, f"SUMO teleported background car '{vid}'"))
+        if len(now) != len(last) or any(vid not in now for vid in last):
+            for vid, prev in last.items():
+                if vid in now:
+                    continue
+                if vid in arrived:
+                    self.events.append((t, "bg_arrived", vid, f"background car '{vid}' left the net (arrived) while in range"))
+                elif abs(prev[0] - ego_s_m) < radius - 2.0 * SUBSCRIPTION_MARGIN_M / 3.0 and not self._in_net(vid):
+                    self.events.append((t, "bg_vanished", vid, f"background car '{vid}' left the simulation while in range "
+                                        "(removed; it did not arrive)"))
+        self._last = now
+        if len(now) > self.max_in_range:
+            self.max_in_range = len(now)
+        if step % self.sample_every == 0:
+            self._sample(t)
+        self.wall_s += time.perf_counter() - t0
+        self.calls += 1
+        return out
+
+    def note_departed(self, departed: tuple[str, ...]) -> None:
+        for vid in departed:
+            if vid not in self.listed:
+                self.departed[flow_of(vid)] += 1
+
+    def pending_by_flow(self) -> Counter:
+        """SUMO's insertion backlog now, by flow."""
+        return Counter(flow_of(v) for v in _simulation.getPendingVehicles())
+
+    # ------------------------------------------------------------------ helpers
+    def _first_sight(self, vid: str) -> int:
+        vtype = _vehicle.getTypeID(vid)
+        desired = min(_vehicle.getMaxSpeed(vid), _vehicle.getSpeedFactor(vid) * self._limit)
+        return self.rec.new_vehicle(vid, vtype, float(_vehicle.getLength(vid)), float(_vehicle.getWidth(vid)), float(desired))
+
+    def _in_net(self, vid: str) -> bool:
+        try:
+            _vehicle.getRoadID(vid)
+            return True
+        except libsumo.TraCIException:
+            return False
+
+    def _sample(self, t: float) -> None:
+        n_veh = _vehicle.getIDCount()
+        pending = len(_simulation.getPendingVehicles())
+        num = den = 0.0
+        for e in self._edges:
+            n = _edge.getLastStepVehicleNumber(e)
+            if n:
+                num += n * _edge.getLastStepMeanSpeed(e)
+                den += n
+        self.rec.samples.append((t, n_veh, pending, num / den if den else math.nan))

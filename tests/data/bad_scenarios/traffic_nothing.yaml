@@ -1,0 +1,10 @@
+# expect: traffic: Value error, give flows and/or route_files
+name: bad
+simulation: {duration_s: 2.0, seed: 0}
+road: {net: ../../../sumo_nets/highway2long.net.xml}
+ego:
+  id: ego
+  start: {s_m: 300.0, lane: 0, speed_mps: 25.0}
+  driver: {type: constant}
+success: {kind: no_collision}
+traffic: {warmup_s: 10.0}

@@ -1,0 +1,10 @@
+# expect: traffic.route_files.0: not_well_formed.rou.xml line 6: not well-formed XML (mismatched tag)
+name: bad
+simulation: {duration_s: 2.0, seed: 0}
+road: {net: ../../../sumo_nets/highway2long.net.xml}
+ego:
+  id: ego
+  start: {s_m: 300.0, lane: 0, speed_mps: 25.0}
+  driver: {type: constant}
+success: {kind: no_collision}
+traffic: {route_files: [../bad_routes/not_well_formed.rou.xml]}
