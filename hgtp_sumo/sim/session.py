@@ -353,7 +353,7 @@ class SumoSession:
         zones = []
         for v in sc.config.vehicles:
             gap = max(ins.min_gap_m, ins.headway_s * v.start.speed_mps)
-            s, d = v.start.s_m, sc.start_d(v)
+            s, d = sc.start_s(v), sc.start_d(v)
             zones.append((s - 0.5 * v.length_m - gap, s + 0.5 * v.length_m + gap, d, 0.5 * v.width_m))
         edges = self.road.edges
         out = []

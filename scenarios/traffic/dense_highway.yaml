@@ -26,4 +26,4 @@ traffic:
   truck: {desired_speed_mps: 23.0, desired_speed_dev_mps: 1.0, length_m: 12.0, width_m: 2.5, max_speed_mps: 25.0,
           accel_mps2: 1.0, decel_mps2: 4.0, tau_s: 1.5}
 success: {kind: distance, distance_m: 2000.0}
-outputs: {plot: true}
+outputs: {plot: true, tripinfo: true, statistics: true}
