@@ -168,7 +168,8 @@ class TrafficLog:
     could not depart yet), ``net_mean_speed_mps`` (vehicle-weighted over the route's edges).
     ``departed_by_flow`` / ``pending_by_flow_final``: departures during the episode and the backlog
     at its end, by flow id; ``cleared_at_insertion``: background cars removed to make room for the
-    listed vehicles after the warm-up of ``warmup_s``; ``radius_m``: the observation radius.
+    listed vehicles after the warm-up of ``warmup_s``; ``radius_m``: the observation radius;
+    ``observe_wall_s``/``observe_calls``: what observing cost (wall time, not part of the trajectory).
     """
 
     ids: tuple[str, ...]
@@ -189,6 +190,10 @@ class TrafficLog:
     cleared_at_insertion: tuple[str, ...] = ()
     departed_by_flow: Mapping[str, int] = field(default_factory=dict)
     pending_by_flow_final: Mapping[str, int] = field(default_factory=dict)
+    #: Wall time of the observation (subscription read, frame conversion, bookkeeping) over the
+    #: episode [s] and the number of steps observed: the cost per step, for benchmarks.
+    observe_wall_s: float = math.nan
+    observe_calls: int = 0
 
 
 @dataclass(frozen=True)

@@ -270,7 +270,8 @@ def _traffic_log(sess: SumoSession, used: int, collisions) -> "TrafficLog":
     except Exception:  # SUMO already failed underneath: the backlog is unknown, not zero
         pending = Counter({"unknown": -1})
     return obs.rec.build(radius_m=obs.radius_m, warmup_s=sess.scenario.config.traffic.warmup_s, n_rows=used,
-                         cleared=sess.cleared, departed=obs.departed, pending_final=pending)
+                         cleared=sess.cleared, departed=obs.departed, pending_final=pending,
+                         observe_wall_s=obs.wall_s, observe_calls=obs.calls)
 
 
 class _PolicyFault(Exception):

@@ -41,8 +41,8 @@ from .frames import wrap_angle
 _VARS = (tc.VAR_POSITION, tc.VAR_ANGLE, tc.VAR_SPEED, tc.VAR_ACCELERATION)
 _POS, _ANG, _SPD, _ACC = _VARS
 #: SUMO's circle is around the ego's front bumper and the other cars' front bumpers; this margin
-#: [m] covers a car length on both ends plus the chord-vs-arc difference on the repo's curves.
-SUBSCRIPTION_MARGIN_M = 30.0
+#: [m] covers half a truck (6 m) plus half the ego (2.3 m) plus the chord-vs-arc difference (1.6 m at 150 m on a 300 m radius).
+SUBSCRIPTION_MARGIN_M = 15.0
 _JUMP_FACTOR = 1.5
 _JUMP_SLACK_M = 3.0
 
@@ -67,9 +67,9 @@ class TrafficRecorder:
         self.lengths: list[float] = []
         self.widths: list[float] = []
         self.desired: list[float] = []
-        self.step: list[int] = []
-        self.vehicle: list[int] = []
-        self.rows: list[tuple[float, float, float, float, float]] = []
+        self.halves: list[float] = []
+        #: (step, vehicle index, s, d, heading, speed, accel) per observed car and step
+        self.rows: list[tuple[int, int, float, float, float, float, float]] = []
         self.samples: list[tuple[float, int, int, float]] = []
 
     def new_vehicle(self, vid: str, vtype: str, length: float, width: float, desired: float) -> int:
@@ -80,18 +80,20 @@ class TrafficRecorder:
         self.lengths.append(length)
         self.widths.append(width)
         self.desired.append(desired)
+        self.halves.append(0.5 * length)
         return j
 
     def build(self, *, radius_m: float, warmup_s: float, n_rows: int, cleared: tuple[str, ...],
-              departed: Counter, pending_final: Counter) -> TrafficLog:
+              departed: Counter, pending_final: Counter, observe_wall_s: float = math.nan, observe_calls: int = 0) -> TrafficLog:
         """The :class:`TrafficLog`, keeping only rows of the first ``n_rows`` episode steps."""
-        step = np.asarray(self.step, dtype=np.int32)
+        all_rows = np.asarray(self.rows, dtype=float).reshape(-1, 7)
+        step = all_rows[:, 0].astype(np.int32)
         keep = step < n_rows
-        rows = np.asarray(self.rows, dtype=float).reshape(-1, 5)[keep]
+        rows = all_rows[keep, 2:]
         smp = np.asarray(self.samples, dtype=float).reshape(-1, 4)
         # only the cars that have rows (a car is read at first sight inside SUMO's circle, which
         # is wider than the road-frame window), renumbered in first-sight order
-        veh = np.asarray(self.vehicle, dtype=np.int64)[keep]
+        veh = all_rows[keep, 1].astype(np.int64)
         used = np.unique(veh)
         remap = np.full(len(self.ids), -1, dtype=np.int32)
         remap[used] = np.arange(used.size, dtype=np.int32)
@@ -106,6 +108,7 @@ class TrafficRecorder:
             pending=smp[:, 2].astype(np.int32), net_mean_speed_mps=smp[:, 3].copy(),
             radius_m=float(radius_m), warmup_s=float(warmup_s), cleared_at_insertion=tuple(cleared),
             departed_by_flow=dict(sorted(departed.items())), pending_by_flow_final=dict(sorted(pending_final.items())),
+            observe_wall_s=float(observe_wall_s), observe_calls=int(observe_calls),
         )
 
 
@@ -148,47 +151,54 @@ class TrafficObserver:
         res = self._results(self.ego_id)
         rec = self.rec
         index = rec.index
+        halves, lengths, widths = rec.halves, rec.lengths, rec.widths
+        rows_append = rec.rows.append
+        listed = self.listed
         last = self._last
         now: dict[str, tuple[float, float, float, float]] = {}
         out = []
+        out_append = out.append
         radius = self.radius_m
+        s_lo, s_hi = ego_s_m - radius, ego_s_m + radius
         line = self._line
         hint = self._hint
         jump = _JUMP_FACTOR * self._dt
+        ox, oy, tx, ty, theta = self._ox, self._oy, self._tx, self._ty, self._theta
+        cos, sin, radians = math.cos, math.sin, math.radians
         for vid, r in res.items():
-            if vid in self.listed:
+            if vid in listed:
                 continue
             j = index.get(vid)
             if j is None:
                 j = self._first_sight(vid)
-            half = 0.5 * rec.lengths[j]
+            half = halves[j]
             x, y = r[_POS]
-            phi = math.radians(90.0 - r[_ANG])
-            xc = x - half * math.cos(phi)
-            yc = y - half * math.sin(phi)
+            phi = radians(90.0 - r[_ANG])
+            xc = x - half * cos(phi)
+            yc = y - half * sin(phi)
             if line is None:
-                dx, dy = xc - self._ox, yc - self._oy
-                s = dx * self._tx + dy * self._ty
-                d = -dx * self._ty + dy * self._tx
-                psi = phi - self._theta
+                dx, dy = xc - ox, yc - oy
+                s = dx * tx + dy * ty
+                if s < s_lo or s > s_hi:
+                    continue
+                d = -dx * ty + dy * tx
+                psi = phi - theta
             else:
                 s, d, th = line.frame1(xc, yc, hint.get(vid, ego_s_m))
                 hint[vid] = s
+                if s < s_lo or s > s_hi:
+                    continue
                 psi = phi - th
             if not -math.pi < psi <= math.pi:
                 psi = wrap_angle(psi)
-            if abs(s - ego_s_m) > radius:
-                continue
             v = r[_SPD]
             prev = last.get(vid)
             if prev is not None and abs(s - prev[0]) + abs(d - prev[1]) > max(prev[3], v) * jump + _JUMP_SLACK_M:
                 self.events.append((t, "bg_teleport", vid, f"background car '{vid}' jumped {s - prev[0]:+.1f} m along and "
                                     f"{d - prev[1]:+.1f} m across the road in one step (a teleport); observed where it is now"))
             now[vid] = (s, d, psi, v)
-            rec.step.append(step)
-            rec.vehicle.append(j)
-            rec.rows.append((s, d, psi, v, r[_ACC]))
-            out.append((vid, s, d, psi, v, rec.lengths[j], rec.widths[j]))
+            rows_append((step, j, s, d, psi, v, r[_ACC]))
+            out_append((vid, s, d, psi, v, lengths[j], widths[j]))
         for vid in teleported:
             if vid not in self.listed:
                 self.events.append((t, "bg_teleport", vid, f"SUMO teleported background car '{vid}'"))

@@ -131,6 +131,8 @@ def test_traffic_archive_and_csv_round_trip(tmp_path):
         a, b = getattr(log.traffic, f.name), getattr(back.traffic, f.name)
         if isinstance(a, np.ndarray):
             assert np.array_equal(a, b), f.name
+        elif isinstance(a, float) and math.isnan(a):
+            assert math.isnan(b), f.name
         else:
             assert a == b, f.name
     lines = traffic_csv(log).splitlines()
