@@ -31,7 +31,6 @@ import math
 import time
 from collections import Counter
 
-import libsumo
 import numpy as np
 import traci.constants as tc
 
@@ -46,9 +45,13 @@ SUBSCRIPTION_MARGIN_M = 15.0
 _JUMP_FACTOR = 1.5
 _JUMP_SLACK_M = 3.0
 
-_vehicle = libsumo.vehicle
-_simulation = libsumo.simulation
-_edge = libsumo.edge
+
+
+def session_errors() -> tuple[type[BaseException], ...]:
+    """What SUMO may raise, either backend (the session's tuple)."""
+    from .session import SUMO_ERRORS
+
+    return SUMO_ERRORS
 
 
 def flow_of(vehicle_id: str) -> str:
@@ -137,8 +140,12 @@ class TrafficObserver:
         self.calls = 0
         self.max_in_range = 0
         self._edges = tuple(session.road.edges)
-        self._results = _vehicle.getContextSubscriptionResults
-        _vehicle.subscribeContext(ego_id, tc.CMD_GET_VEHICLE_VARIABLE, self.radius_m + SUBSCRIPTION_MARGIN_M, list(_VARS))
+        # the session's backend (libsumo or TraCI: the same API, sim/backend.py)
+        api = session._sumo.api
+        self._vehicle, self._simulation, self._edge = api.vehicle, api.simulation, api.edge
+        self._errors = session_errors()
+        self._results = session._sumo.raw("vehicle", "getContextSubscriptionResults")
+        self._vehicle.subscribeContext(ego_id, tc.CMD_GET_VEHICLE_VARIABLE, self.radius_m + SUBSCRIPTION_MARGIN_M, list(_VARS))
 
     # ------------------------------------------------------------------ per step
     def observe(self, step: int, ego_s_m: float, arrived: frozenset[str] | tuple = (), teleported: tuple = ()) -> list:
@@ -227,28 +234,30 @@ class TrafficObserver:
 
     def pending_by_flow(self) -> Counter:
         """SUMO's insertion backlog now, by flow."""
-        return Counter(flow_of(v) for v in _simulation.getPendingVehicles())
+        return Counter(flow_of(v) for v in self._simulation.getPendingVehicles())
 
     # ------------------------------------------------------------------ helpers
     def _first_sight(self, vid: str) -> int:
-        vtype = _vehicle.getTypeID(vid)
-        desired = min(_vehicle.getMaxSpeed(vid), _vehicle.getSpeedFactor(vid) * self._limit)
-        return self.rec.new_vehicle(vid, vtype, float(_vehicle.getLength(vid)), float(_vehicle.getWidth(vid)), float(desired))
+        veh = self._vehicle
+        vtype = veh.getTypeID(vid)
+        desired = min(veh.getMaxSpeed(vid), veh.getSpeedFactor(vid) * self._limit)
+        return self.rec.new_vehicle(vid, vtype, float(veh.getLength(vid)), float(veh.getWidth(vid)), float(desired))
 
     def _in_net(self, vid: str) -> bool:
         try:
-            _vehicle.getRoadID(vid)
+            self._vehicle.getRoadID(vid)
             return True
-        except libsumo.TraCIException:
+        except self._errors:
             return False
 
     def _sample(self, t: float) -> None:
-        n_veh = _vehicle.getIDCount()
-        pending = len(_simulation.getPendingVehicles())
+        n_veh = self._vehicle.getIDCount()
+        pending = len(self._simulation.getPendingVehicles())
         num = den = 0.0
+        edge = self._edge
         for e in self._edges:
-            n = _edge.getLastStepVehicleNumber(e)
+            n = edge.getLastStepVehicleNumber(e)
             if n:
-                num += n * _edge.getLastStepMeanSpeed(e)
+                num += n * edge.getLastStepMeanSpeed(e)
                 den += n
         self.rec.samples.append((t, n_veh, pending, num / den if den else math.nan))
