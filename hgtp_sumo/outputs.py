@@ -146,11 +146,13 @@ def save_episode(log: EpisodeLog, path: Path) -> None:
     meta["events"] = [asdict(e) for e in log.events]
     meta["sumo_collisions"] = [list(c) for c in log.sumo_collisions]
     meta["series"] = list(log.series)
+    meta.pop("approach_grid", None)
     grid = {}
-    if log.lane_grid is not None:
-        meta["lane_grid_ds_m"] = float(log.lane_grid.ds_m)
-        grid = {"lane_grid_count": log.lane_grid.count, "lane_grid_centers_m": log.lane_grid.centers_m,
-                "lane_grid_widths_m": log.lane_grid.widths_m}
+    for name in ("lane_grid", "approach_grid"):
+        g = getattr(log, name)
+        if g is not None:
+            meta[f"{name}_ds_m"] = float(g.ds_m)
+            grid.update({f"{name}_count": g.count, f"{name}_centers_m": g.centers_m, f"{name}_widths_m": g.widths_m})
     extra: dict[str, np.ndarray] = {}
     tr = log.traffic
     if tr is not None:
@@ -174,9 +176,10 @@ def load_episode(path: Path) -> EpisodeLog:
         arrays = {name: z[name] for name in _ARRAY_FIELDS if name in z.files}
         names = meta.pop("series", [])
         arrays["series"] = {name: z[f"series_{i}"] for i, name in enumerate(names)}
-        ds = meta.pop("lane_grid_ds_m", None)
-        if ds is not None:  # archives of the straight road before routes existed have none
-            arrays["lane_grid"] = LaneGrid(float(ds), z["lane_grid_count"], z["lane_grid_centers_m"], z["lane_grid_widths_m"])
+        for name in ("lane_grid", "approach_grid"):
+            ds = meta.pop(f"{name}_ds_m", None)
+            if ds is not None:  # archives of the straight road before routes existed have none
+                arrays[name] = LaneGrid(float(ds), z[f"{name}_count"], z[f"{name}_centers_m"], z[f"{name}_widths_m"])
         tmeta = meta.pop("traffic", None)
         if tmeta is not None:
             arrays["traffic"] = TrafficLog(

@@ -254,6 +254,8 @@ class EpisodeLog:
     #: The lanes at every ``s`` of the road (None: ``lane_centers_m``/``lane_widths_m`` everywhere,
     #: as in logs of the straight road and archives written before routes existed).
     lane_grid: LaneGrid | None = None
+    #: Lanes of the vehicles' approaches (on-ramps beside the road) in the road frame, or None.
+    approach_grid: LaneGrid | None = None
 
     def lanes(self) -> LaneGrid:
         """The road's lanes as functions of ``s`` (what metrics take lane indices from)."""

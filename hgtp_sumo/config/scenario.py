@@ -19,7 +19,7 @@ import yaml
 from pydantic import Field, ValidationError, field_validator, model_validator
 
 from ..geometry import rectangles_overlap
-from ..road import NetError, Road, VehicleRoute, load_road, load_vehicle_route
+from ..road import NetError, Road, VehicleRoute, load_road, load_vehicle_route, with_approaches
 from .base import ConfigError, Seq, Strict, apply_overrides, file_sha256, read_yaml, stable_hash, validation_error
 from .drivers import DRIVER_TAGS, DriverConfig, ScriptedDriver, SumoDriver
 from .outputs import OutputsConfig
@@ -491,6 +491,10 @@ def _approach_start(road: Road, vr: VehicleRoute, st: dict, source: Path, key: s
         n = sum(1 for x in vr.lane_shapes if x.rsplit("_", 1)[0] == edge)
         raise ConfigError(source, f"{key}.lane", f"lane {lane} does not exist on edge '{edge}' (lanes 0..{n - 1})")
     x, y, th_lane = _lane_point(shape, float(pos), lid, source, key)
+    limit = vr.lane_speeds[lid]
+    if float(st.get("speed_mps", 0.0)) > limit:  # SUMO refuses a departure above the lane's limit
+        raise ConfigError(source, f"{key}.speed_mps", f"speed_mps={st.get('speed_mps')} is above the speed limit "
+                          f"of lane '{lid}' ({limit:g} m/s); SUMO refuses such a departure")
     s, d = road.to_road(x, y)
     psi = th_lane - float(road.heading_at(s)) + float(st.get("heading_rad", 0.0))
     psi = math.atan2(math.sin(psi), math.cos(psi))
@@ -558,6 +562,7 @@ def parse_scenario(data: dict[str, Any], source: str | Path) -> Scenario:
     except NetError as exc:
         raise ConfigError(source, f"road.{exc.key}", str(exc)) from None
     routes = _load_routes(cfg.model_dump(mode="python"), road, source)
+    road = with_approaches(road, routes.values())
     approach: dict = {}
     if any(isinstance(v.start.edge, str) for v in cfg.vehicles):
         data = _resolve_sumo_starts(data, road, source, routes, approach)

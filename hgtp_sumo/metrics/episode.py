@@ -33,7 +33,8 @@ positions in one cross-section (the later sample's), so renumbering alone never 
 at the time the centre crosses the border (linear interpolation between samples) into a lane that
 is then *held*: the vehicle stays in it for at least ``lane_hold_s``, or until the end of its
 record ending in the inner half of the lane. Shorter visits (a car straddling the line) are not
-changes. *Off-road*: the footprint's lateral extent leaves the road edges at the car's ``s``.
+changes. *Off-road*: the footprint's lateral extent leaves the road edges at the car's ``s`` and
+is not inside a lane of a vehicle's approach there (``EpisodeLog.approach_grid``, an on-ramp).
 
 Ego kinematics are *finite differences of the logged states* over the logged times, not the
 drivers' reported controls: ``a_k = (v_{k+1} - v_k) / (t_{k+1} - t_k)`` at the interval midpoints
@@ -542,6 +543,8 @@ def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0
         final_lanes.append(int(lanes[kv[-1], i]) if kv.size else -1)
         with np.errstate(invalid="ignore"):
             off = v & ((x[:, i, D] - hd[:, i] < edge_lo[:, i] - 1e-9) | (x[:, i, D] + hd[:, i] > edge_hi[:, i] + 1e-9))
+        if log.approach_grid is not None and off.any():  # inside an on-ramp's lane is on the road
+            off &= ~log.approach_grid.contains(x[:, i, S], x[:, i, D] - hd[:, i], x[:, i, D] + hd[:, i])
         offroad.append(int(off.sum()))
     lane_changes.sort(key=lambda lc: (lc.time_s, order[lc.vehicle_id]))
 

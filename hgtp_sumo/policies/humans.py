@@ -15,7 +15,7 @@ All three act after the ego in each step and read its command from ``obs.command
   acceleration, or the table's Stackelberg action when the AV has no plan). The sampled lateral
   rate ``w`` and acceleration ``a`` are tracked by first-order lags
   (``d' <- d' + (w - d') dt / tau_lat``, ``a_cur <- a_cur + (a - a_cur) dt / tau_acc``), the
-  lateral position kept between the outer lane centres. Her generator is seeded per episode
+  lateral position kept between the outer lane centres at her s. Her generator is seeded per episode
   from the episode seed and her id, so a scenario and seed give one trajectory.
 """
 
@@ -165,6 +165,7 @@ class BoltzmannHuman:
         self._a = 0.0
         self._vd = 0.0
         self._acc = 0.0
+        self._road = road
         self._d_lo = float(road.lane_centers_m[0])
         self._d_hi = float(road.lane_centers_m[-1])
         self.actions = []
@@ -197,8 +198,12 @@ class BoltzmannHuman:
         self._acc += (self._a - self._acc) * min(dt / self.accel_tau_s, 1.0)
         v1 = max(me.speed_mps + self._acc * dt, 0.0)
         d1 = me.d_m + self._vd * dt
-        if d1 <= self._d_lo or d1 >= self._d_hi:
-            d1 = min(max(d1, self._d_lo), self._d_hi)
+        d_lo, d_hi = self._d_lo, self._d_hi
+        if not self._road.is_straight:  # between the outer lane centres at her s
+            here = self._road.lanes_at(me.s_m).centers_m
+            d_lo, d_hi = here[0], here[-1]
+        if d1 <= d_lo or d1 >= d_hi:
+            d1 = min(max(d1, d_lo), d_hi)
             self._vd = 0.0
         vd = (d1 - me.d_m) / dt
         vs = math.sqrt(max(me.speed_mps**2 - vd * vd, 0.0))

@@ -87,8 +87,10 @@ class ScriptedPolicy:
     def __init__(
         self, vehicle_id: str, *, start_d_m: float, start_speed_mps: float, start_heading_rad: float,
         schedule: tuple[tuple[float, float, int | None], ...], max_accel_mps2: float, lane_change_duration_s: float,
+        start_s_m: float = 0.0,
     ):
         self.vehicle_id = vehicle_id
+        self.start_s_m = float(start_s_m)
         self.start_d_m = float(start_d_m)
         self.start_speed_mps = float(start_speed_mps)
         self.start_heading_rad = float(start_heading_rad)
@@ -114,6 +116,7 @@ class ScriptedPolicy:
             vehicle.id, start_d_m=scenario.start_d(vehicle), start_speed_mps=v0,
             start_heading_rad=scenario.start_heading(vehicle), schedule=tuple(schedule),
             max_accel_mps2=drv.max_accel_mps2, lane_change_duration_s=drv.lane_change_duration_s,
+            start_s_m=scenario.start_s(vehicle),
         )
 
     def reset(self, road: Road, dt_s: float, seed: int) -> None:
@@ -122,7 +125,7 @@ class ScriptedPolicy:
         self._v = self.start_speed_mps
         self._next = 0  # index of the next schedule entry to apply
         self._target_v = self.start_speed_mps
-        lane = road.lane_of(self.start_d_m)
+        lane = road.lane_of(self.start_d_m, self.start_s_m)
         self._lane = lane
         d0 = self.start_d_m
         vd0 = self.start_speed_mps * math.sin(self.start_heading_rad)
@@ -131,16 +134,22 @@ class ScriptedPolicy:
         # back to 0 by a quintic that keeps d0 at rest at its end.
         self._lat = _quintic(0.0, self.lane_change_duration_s, d0, vd0, 0.0, d0) if vd0 != 0.0 else _Lateral(0.0, 0.0, (d0, 0, 0, 0, 0, 0), d0)
 
-    def _apply_schedule(self, t: float) -> None:
+    def _apply_schedule(self, t: float, s_m: float) -> None:
+        """Start the schedule entries due at ``t``; a lane index names a lane among those present
+        at the car's ``s_m`` (the leftmost when fewer are present there)."""
         road = self._road
         while self._next < len(self.schedule) and self.schedule[self._next][0] <= t + 1e-9:
             _, v, lane = self.schedule[self._next]
             self._next += 1
             self._target_v = v
-            if lane is not None and (lane != self._lane or self._lat.d1 != road.lane_centers_m[lane]):
+            if lane is None:
+                continue
+            centres = road.lane_centers_m if road.is_straight else road.lanes_at(s_m).centers_m
+            target = centres[min(lane, len(centres) - 1)]
+            if lane != self._lane or self._lat.d1 != target:
                 self._lane = lane
                 d, vd, ad = self._lat.at(t)
-                self._lat = _quintic(t, self.lane_change_duration_s, d, vd, ad, road.lane_centers_m[lane])
+                self._lat = _quintic(t, self.lane_change_duration_s, d, vd, ad, target)
 
     def executed(self, cmd: Command) -> None:
         """Hook of the safety envelope: ``cmd`` replaced this driver's last command; the speed
@@ -153,7 +162,7 @@ class ScriptedPolicy:
             raise RuntimeError("reset() must be called before act()")
         t, dt = obs.time_s, self._dt
         if self._next < len(self.schedule) and self.schedule[self._next][0] <= t + 1e-9:
-            self._apply_schedule(t)
+            self._apply_schedule(t, obs.vehicles[self.vehicle_id].s_m)
         s = obs.vehicles[self.vehicle_id].s_m
         v = self._v
         dv = self._target_v - v

@@ -9,6 +9,6 @@
 from .frame import ReferenceLine, build_reference_line
 from .lanes import LaneGrid, LaneSet, LaneTable, lane_rule
 from .model import Road
-from .net import NetError, VehicleRoute, load_road, load_vehicle_route
+from .net import NetError, VehicleRoute, load_road, load_vehicle_route, with_approaches
 
-__all__ = ["LaneGrid", "LaneSet", "LaneTable", "NetError", "ReferenceLine", "Road", "build_reference_line", "VehicleRoute", "lane_rule", "load_road", "load_vehicle_route"]
+__all__ = ["LaneGrid", "LaneSet", "LaneTable", "NetError", "ReferenceLine", "Road", "build_reference_line", "VehicleRoute", "lane_rule", "load_road", "load_vehicle_route", "with_approaches"]

@@ -109,6 +109,18 @@ class LaneGrid:
         return (self.centers_m[i, 0] - 0.5 * self.widths_m[i, 0],
                 self.centers_m[i, last] + 0.5 * self.widths_m[i, last])
 
+    def contains(self, s_m, d_lo_m, d_hi_m) -> np.ndarray:
+        """True where the lateral extent ``[d_lo, d_hi]`` [m] lies inside one lane present at
+        ``s_m`` (broadcast arrays; NaN: False)."""
+        s, lo, hi = np.broadcast_arrays(np.asarray(s_m, float), np.asarray(d_lo_m, float), np.asarray(d_hi_m, float))
+        mid = 0.5 * (lo + hi)
+        j = self.lane_index(s, mid, clamp=False)
+        i = self.node(s)
+        jj = np.maximum(j, 0)
+        c, w = self.centers_m[i, jj], self.widths_m[i, jj]
+        with np.errstate(invalid="ignore"):
+            return (j >= 0) & (lo >= c - 0.5 * w - 1e-9) & (hi <= c + 0.5 * w + 1e-9)
+
     def border(self, s_m: float, j: int) -> float:
         """The border [m] between lanes ``j`` and ``j + 1`` at ``s_m`` (the lane rule's ``b_j``)."""
         i = int(self.node(s_m))
@@ -168,6 +180,9 @@ class LaneTable:
     lane_ids: tuple[str, ...]
     edge_of: tuple[str, ...]
     index_on_edge: tuple[int, ...]
+    #: Per SUMO lane id: ``(s (m,), d (m,), pos (m,))``: where the lane's points project into the
+    #: frame and their position along the lane in SUMO's terms (``getLanePosition``) [m].
+    lane_arcs: dict = field(default_factory=dict, repr=False, compare=False)
     #: LaneSet per node, made on first use (the planners ask every replan).
     _sets: dict = field(default_factory=dict, repr=False, compare=False)
     _refs: dict = field(default_factory=dict, repr=False, compare=False)
@@ -223,6 +238,27 @@ class LaneTable:
         """The table's lane geometry as a :class:`LaneGrid`."""
         return LaneGrid(float(self.ds_m), self.count.astype(np.int64), self.centers, self.widths)
 
+    def lane_pos(self, lane_id: str, s_m: float, d_m: float | None = None) -> float:
+        """Our frame mapped onto SUMO lane ``lane_id``: the position along that lane [m] (SUMO's
+        lane position, in the lane's length units) of the lane point that projects to ``s_m``
+        (linear between the lane's resampled points, every ``ds / 2``; extrapolated past its
+        ends). With ``d_m``, the point ``(s, d)`` is projected onto the lane: for a lane at an angle
+        ``alpha`` to the reference line (an on-ramp), ``+ (d - d_lane(s)) sin(alpha)``."""
+        S, Dl, P = self.lane_arcs[lane_id]
+        if s_m <= S[0]:
+            pos, i = float(P[0] + (s_m - S[0])), 0
+        elif s_m >= S[-1]:
+            pos, i = float(P[-1] + (s_m - S[-1])), S.shape[0] - 2
+        else:
+            pos = float(np.interp(s_m, S, P))
+            i = min(int(np.searchsorted(S, s_m)) - 1, S.shape[0] - 2)
+        if d_m is not None and S.shape[0] >= 2:
+            i = max(i, 0)
+            slope = (Dl[i + 1] - Dl[i]) / max(S[i + 1] - S[i], 1e-9)
+            d_lane = Dl[i] + slope * (min(max(s_m, S[0]), S[-1]) - S[i])
+            pos += (d_m - d_lane) * slope / math.sqrt(1.0 + slope * slope)
+        return pos
+
     def edges_lo_hi(self) -> tuple[np.ndarray, np.ndarray]:
         """Right and left road edge at every node, (n,) each."""
         idx = np.arange(self.n_nodes)
@@ -232,15 +268,18 @@ class LaneTable:
         return lo, hi
 
 
-def build_lane_table(line: ReferenceLine, lanes: list[tuple[str, str, int, np.ndarray, float, float, bool]]) -> LaneTable:
+def build_lane_table(line: ReferenceLine, lanes: list[tuple]) -> LaneTable:
     """Project lanes into ``line``'s frame. ``lanes``: ``(lane id, edge id, index on edge,
-    shape (k, 2), width, speed, internal)``. Where two lanes cover the same place (junction
-    boundaries, lanes converging inside a junction) the normal-edge lane is kept."""
+    shape (k, 2), width, speed, internal[, length])`` (``length``: SUMO's lane length, which
+    scales positions along the shape; default the shape's length). Where two lanes cover the same
+    place (junction boundaries, lanes converging inside a junction) the normal-edge lane is kept."""
     n = line.x.shape[0]
     ds = line.ds_m
     per_node: list[list[tuple[float, float, float, int, bool]]] = [[] for _ in range(n)]
     ids, edges, idxs = [], [], []
-    for ref, (lid, eid, li, shape, width, speed, internal) in enumerate(lanes):
+    arcs: dict = {}
+    for ref, entry in enumerate(lanes):
+        lid, eid, li, shape, width, speed, internal = entry[:7]
         ids.append(lid)
         edges.append(eid)
         idxs.append(li)
@@ -254,9 +293,12 @@ def build_lane_table(line: ReferenceLine, lanes: list[tuple[str, str, int, np.nd
         # hint: the nearest node to the lane's first point (global), then polyline order
         s0, _, _ = line.frame1(px[0], py[0])
         S, Dd = line.to_frame(px, py, np.concatenate([[s0], np.full(px.shape[0] - 1, np.nan)]))
+        scale = (float(entry[7]) / cum[-1]) if len(entry) > 7 and entry[7] else 1.0
+        pos = t * scale
         if np.any(np.diff(S) <= 0):
             order = np.argsort(S)
-            S, Dd = S[order], Dd[order]
+            S, Dd, pos = S[order], Dd[order], pos[order]
+        arcs[lid] = (S, Dd, pos)
         i0 = max(int(math.ceil(S[0] / ds - 1e-9)), 0)
         i1 = min(int(math.floor(S[-1] / ds + 1e-9)), n - 1)
         for i in range(i0, i1 + 1):
@@ -277,7 +319,7 @@ def build_lane_table(line: ReferenceLine, lanes: list[tuple[str, str, int, np.nd
         count[i] = len(kept)
         for j, e in enumerate(kept):
             C[i, j], W[i, j], V[i, j], R[i, j] = e[0], e[1], e[2], e[3]
-    table = LaneTable(ds, count, C, W, V, R, tuple(ids), tuple(edges), tuple(idxs))
+    table = LaneTable(ds, count, C, W, V, R, tuple(ids), tuple(edges), tuple(idxs), arcs)
     for i in range(n):  # every node's LaneSet up front: the per-step path only looks them up
         table.at(i * ds)
     return table

@@ -47,6 +47,8 @@ class Road:
     edge_starts_m: tuple[float, ...] = field(default=())
     #: Centre line (k, 2) of every lane of the route's edges, by SUMO lane id.
     lane_shapes: dict = field(default_factory=dict)
+    #: Lanes of the vehicles' approaches (e.g. an on-ramp) projected into this frame; None if none.
+    approach: LaneTable | None = None
 
     # --------------------------------------------------------------------------- kind
     @property
@@ -96,6 +98,22 @@ class Road:
             return LaneSet(self.lane_centers_m, self.lane_widths_m, self.speed_limits_mps,
                            tuple(f"{self.edge_id}_{i}" for i in range(self.n_lanes)))
         return self.lanes.at(s_m)
+
+    def lanes_near(self, s_m: float, d_m: float) -> LaneSet:
+        """The lanes a car at ``(s, d)`` drives among: the road's lanes at ``s``, or, when ``d`` is
+        off them and inside a lane of a vehicle's approach there (:attr:`approach`, e.g. an
+        on-ramp beside the road), that approach lane alone (so a car on the ramp is held in the
+        ramp's lane until it joins, rather than drawn across the gore)."""
+        here = self.lanes_at(s_m)
+        if self.approach is None or here.lane_of(d_m) >= 0 or d_m != d_m:
+            return here
+        near = self.approach.at(s_m)
+        if near.n_lanes == 0:
+            return here
+        j = near.nearest(d_m)
+        if abs(d_m - near.centers_m[j]) > 0.5 * near.widths_m[j] + 0.5 * here.widths_m[0]:
+            return here
+        return LaneSet((near.centers_m[j],), (near.widths_m[j],), (near.speed_limits_mps[j],), (near.lane_ids[j],))
 
     def lane_of(self, d_m: float, s_m: float | None = None) -> int:
         """Index of the lane holding ``d_m`` at ``s_m`` by the lane rule

@@ -209,12 +209,12 @@ def _load_route(path: Path, route, from_edge, to_edge) -> Road:
     lanes_in: list = []
     for k, e in enumerate(edges):
         for ln in e.getLanes():
-            lanes_in.append((ln.getID(), e.getID(), ln.getIndex(), ln.getShape(), ln.getWidth(), ln.getSpeed(), False))
+            lanes_in.append((ln.getID(), e.getID(), ln.getIndex(), ln.getShape(), ln.getWidth(), ln.getSpeed(), False, ln.getLength()))
         if k < m - 1:
             for c in conns[k]:
                 for via in _via_chain(net, c):
                     lanes_in.append((via.getID(), via.getEdge().getID(), via.getIndex(), via.getShape(), via.getWidth(),
-                                     via.getSpeed(), True))
+                                     via.getSpeed(), True, via.getLength()))
     table = build_lane_table(line, lanes_in)
     if table.min_lanes < 1:
         i = int(np.argmin(table.count))
@@ -262,6 +262,10 @@ class VehicleRoute:
     road_edge_index: int
     lane_shapes: dict
     approach: "object | None"
+    #: Speed limit [m/s] of each approach lane, by SUMO lane id.
+    lane_speeds: dict = None
+    #: The approach's lanes as :func:`~hgtp_sumo.road.lanes.build_lane_table` takes them.
+    lanes_in: tuple = ()
 
     @property
     def approach_edges(self) -> tuple[str, ...]:
@@ -302,15 +306,32 @@ def load_vehicle_route(road: Road, route: Sequence[str]) -> VehicleRoute:
             raise _parse_error(path, f"route leaves the road's route after edge '{prev}' (at '{e}'); a vehicle "
                                "route may only approach the road and then follow it", "route")
     shapes: dict = {}
+    speeds: dict = {}
     lanes_in: list = []
     for i, e in enumerate(edges[:j]):
         for ln in e.getLanes():
             shapes[ln.getID()] = np.asarray(ln.getShape(), dtype=float)
-            lanes_in.append((ln.getID(), e.getID(), ln.getIndex(), ln.getShape(), ln.getWidth(), ln.getSpeed(), False))
+            speeds[ln.getID()] = float(ln.getSpeed())
+            lanes_in.append((ln.getID(), e.getID(), ln.getIndex(), ln.getShape(), ln.getWidth(), ln.getSpeed(), False, ln.getLength()))
         nxt = edges[i + 1]
         for c in e.getConnections(nxt):
             for via in _via_chain(net, c):
                 lanes_in.append((via.getID(), via.getEdge().getID(), via.getIndex(), via.getShape(), via.getWidth(),
-                                 via.getSpeed(), True))
+                                 via.getSpeed(), True, via.getLength()))
     approach = build_lane_table(road.line, lanes_in) if lanes_in else None
-    return VehicleRoute(tuple(ids), j, k, shapes, approach)
+    return VehicleRoute(tuple(ids), j, k, shapes, approach, speeds, tuple(lanes_in))
+
+
+def with_approaches(road: Road, routes) -> Road:
+    """``road`` with the lanes of the vehicles' approaches (:class:`VehicleRoute`) in its frame
+    (``Road.approach``), so planners can tell a car on an on-ramp where its lane is; ``road``
+    itself when no route has an approach."""
+    import dataclasses
+
+    seen: dict = {}
+    for vr in routes:
+        for entry in vr.lanes_in:
+            seen.setdefault(entry[0], entry)
+    if not seen:
+        return road
+    return dataclasses.replace(road, approach=build_lane_table(road.line, list(seen.values())))

@@ -391,7 +391,7 @@ class SafetyEnvelope:
             if lane < 0:
                 lane = min(range(len(centres)), key=lambda i: abs(centres[i] - d_m))
             return float(centres[lane])
-        lanes = road.lanes_at(s_m)
+        lanes = road.lanes_near(s_m, d_m)  # a car on an on-ramp: its ramp lane
         lane = lanes.lane_of(d_m)
         if lane < 0:
             lane = lanes.nearest(d_m)

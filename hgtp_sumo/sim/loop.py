@@ -310,4 +310,5 @@ def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, s
         series={name: col[:used].copy() for name, col in (series or {}).items()},
         lane_grid=road.lane_grid,
         traffic=traffic,
+        approach_grid=road.approach.grid() if road.approach is not None else None,
     )

@@ -281,10 +281,11 @@ class TacticalPlanner:
         if road.is_straight or not (np.isfinite(xL[0]) and np.isfinite(xF[0])):
             return
         for who, x, car in ((LEADER, xL, self.cfg.leader), (FOLLOWER, xF, self.cfg.follower)):
-            c, g, lo, hi = lanes_for_car(road, car, float(x[0]), float(x[3]))
+            c, g, lo, hi = lanes_for_car(road, car, float(x[0]), float(x[3]), float(x[1]), self.M * self.cfg.dt_s)
             self.problem.set_lanes(who, c, g, lo, hi)
         here = road.lanes_at(float(xL[0]))
-        self.lane_centers = np.asarray(here.centers_m, dtype=np.float64)
+        # the fallback keeps the ego among the lanes it drives in (its ramp lane while on one)
+        self.lane_centers = np.asarray(road.lanes_near(float(xL[0]), float(xL[1])).centers_m, dtype=np.float64)
         if self.problem.terminal is not None:
             self.problem.set_lateral_offset(table_offset(here, float(xL[1]), float(xF[1]), self.problem.terminal.dim))
 
@@ -345,8 +346,8 @@ def game_pair(lanes, d_leader_m: float, d_follower_m: float, dim: int) -> int:
     (0, 1) (3D: she is then in the table's right lane, which the 3D game does not describe).
     Cars further apart than adjacent lanes still play on the pair next to the human.
     """
-    k_h = lanes.nearest(d_follower_m)
-    if dim == 4 and lanes.nearest(d_leader_m) == k_h + 1:
+    k_h = lanes.lane_of(d_follower_m, clamp=True)  # the road package's lane rule
+    if dim == 4 and lanes.lane_of(d_leader_m, clamp=True) == k_h + 1:
         return min(k_h, max(lanes.n_lanes - 2, 0))
     return min(max(k_h - 1, 0), max(lanes.n_lanes - 2, 0))
 
@@ -360,7 +361,7 @@ def table_offset(lanes, d_leader_m: float, d_follower_m: float, dim: int) -> flo
     lane ahead of her"). 4D: the pair of adjacent lanes :func:`game_pair`.
     """
     if dim == 3:
-        k = lanes.nearest(d_follower_m)
+        k = lanes.lane_of(d_follower_m, clamp=True)
         return lanes.centers_m[k] - lanes.widths_m[k]
     return lanes.centers_m[game_pair(lanes, d_leader_m, d_follower_m, dim)]
 

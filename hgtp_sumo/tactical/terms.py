@@ -265,15 +265,26 @@ def _terminal_reward(XL, XF, k, scale, tv_flat, tv_lo, tv_step, tv_shape, gL, gF
     return val
 
 
-def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float) -> tuple[np.ndarray, np.ndarray, float, float]:
+def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float,
+                  d_m: float = math.nan, horizon_s: float = 0.0) -> tuple[np.ndarray, np.ndarray, float, float]:
     """The lane terms' geometry for a car at ``s_m``: ``(centres (n,), gains (n,), edge_lo, edge_hi)``.
 
     The lanes present at ``s_m`` (right to left) with the road edges there. Gains: ``lane_gains``
     has one entry per lane of the road's widest cross-section (right first); where fewer lanes are
     present the leftmost entries apply (lanes are added and dropped on the right). A lane that is
     gone ``lane_end_lookahead_s`` of travel ahead (a lane that ends) gets gain 0: nothing holds
-    the car in a lane that ends.
+    the car in a lane that ends. A car on its approach (``d_m`` in an on-ramp's lane beside the
+    road, :meth:`Road.lanes_near`) sees that lane alone, with the rightmost gain and its edges as
+    the road edges: it stays in the ramp until the ramp joins the road. A ramp converges on the
+    road, so its lane is taken where the car will be halfway through the plan (``horizon_s`` [s]
+    of travel; the terms hold one cross-section over the horizon).
     """
+    if d_m == d_m and road.approach is not None:
+        s_mid = s_m + 0.5 * max(speed_mps, 0.0) * horizon_s
+        near = road.lanes_near(s_mid, d_m)
+        if near.n_lanes == 1 and near.lane_ids[0] not in road.lanes_at(s_mid).lane_ids:
+            return (np.asarray(near.centers_m, dtype=np.float64), np.asarray(cfg.lane_gains[:1], dtype=np.float64),
+                    near.edge_lo_m, near.edge_hi_m)
     here = road.lanes_at(s_m)
     ahead = road.lanes_at(s_m + max(speed_mps, 0.0) * cfg.lane_end_lookahead_s)
     n = here.n_lanes

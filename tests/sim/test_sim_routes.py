@@ -42,6 +42,7 @@ def test_sumo_edge_and_lane_agree_with_our_frame_at_every_step_across_junctions(
     road = sc.road
     checked = junction_steps = boundary_steps = 0
     edges_seen = set()
+    worst_pos = [0.0, 0.0]  # lane position error [m] on normal lanes, on junction (internal) lanes
     with SumoSession(sc) as sim:
         for pol in pols.values():
             pol.reset(road, sim.dt_s, 1)
@@ -55,8 +56,13 @@ def test_sumo_edge_and_lane_agree_with_our_frame_at_every_step_across_junctions(
                 front_s = st.s_m + 0.5 * st.length_m * np.cos(st.heading_rad)
                 front_d = st.d_m + 0.5 * st.length_m * np.sin(st.heading_rad)
                 f_edge, f_lane, f_lid = road.sumo_lane(front_s, front_d)
-                if sumo_lane != f_lid:  # at an edge/junction boundary: the lane table's 1 m nodes
-                    near = {road.sumo_lane(front_s + ds, front_d)[2] for ds in (-1.0, 1.0)}
+                # SUMO's position along its lane = our s (of the front) mapped onto that lane
+                pos_err = abs(libsumo.vehicle.getLanePosition(vid) - road.lanes.lane_pos(sumo_lane, front_s, front_d))
+                worst_pos[sumo_lane.startswith(":")] = max(worst_pos[sumo_lane.startswith(":")], pos_err)
+                if sumo_lane != f_lid:
+                    # at an edge/junction boundary (the lane table's 1 m nodes), or straddling a
+                    # lane border mid lane change: SUMO keeps the hinted lane (the centre's)
+                    near = {road.sumo_lane(front_s + ds, front_d)[2] for ds in (-1.0, 1.0)} | {lid}
                     assert sumo_lane in near, (k, vid, sumo_lane, f_lid, near)
                     boundary_steps += 1
                     continue
@@ -71,6 +77,8 @@ def test_sumo_edge_and_lane_agree_with_our_frame_at_every_step_across_junctions(
             sim.step()
     assert checked + boundary_steps == 320 and boundary_steps < 20
     assert edges_seen >= {"s0", "c1", "c2"}  # two junctions crossed by both cars
+    print("worst lane position error [m] normal / junction:", worst_pos)
+    assert worst_pos[0] < 0.05 and worst_pos[1] < 0.05
 
 
 def test_car_following_the_s_bend_lane_at_30_mps_stays_within_20cm_of_the_lane_centre():

@@ -32,7 +32,7 @@ def _scenario():
              "driver": {"type": "sumo", "car_following_model": "IDM", "lane_changing": True}},
             {"id": "scripted", "route": RAMP, "start": {"edge": "ramp", "lane": 0, "pos_m": 270.0, "speed_mps": 25.0},
              "driver": {"type": "scripted", "profile": [{"t_s": 0.5, "speed_mps": 25.0, "lane": 0},
-                                                         {"t_s": 6.0, "speed_mps": 25.0, "lane": 1}]}},
+                                                         {"t_s": 6.0, "speed_mps": 25.0, "lane": 2}]}},
         ],
         "success": {"kind": "no_collision"},
     }
@@ -47,6 +47,7 @@ def test_cars_from_the_ramp_are_inserted_on_their_route_and_agree_with_sumo_at_e
     lanes_seen: dict[str, list[str]] = {"idm": [], "scripted": []}
     s_seen: dict[str, list[float]] = {"idm": [], "scripted": []}
     checked = boundary = 0
+    worst_pos = 0.0
     with SumoSession(sc) as sim:
         for pol in pols.values():
             pol.reset(road, sim.dt_s, 1)
@@ -64,6 +65,10 @@ def test_cars_from_the_ramp_are_inserted_on_their_route_and_agree_with_sumo_at_e
                 assert np.hypot(xr[0] - xc, yr[0] - yc) < 0.01
                 lid = libsumo.vehicle.getLaneID(vid)
                 front = (st.s_m + 2.25 * np.cos(st.heading_rad), st.d_m + 2.25 * np.sin(st.heading_rad))
+                # SUMO's lane position = our s of the front mapped onto SUMO's lane (the ramp too)
+                table = road.lanes if lid in road.lanes.lane_arcs else road.approach
+                pos_err = abs(libsumo.vehicle.getLanePosition(vid) - table.lane_pos(lid, front[0], front[1]))
+                worst_pos = max(worst_pos, pos_err)
                 ours = sim.sumo_lane(vid, *front)[2]
                 if lid != ours:
                     # within 1 m of an edge/junction boundary (the tables' nodes), or straddling a
@@ -84,11 +89,14 @@ def test_cars_from_the_ramp_are_inserted_on_their_route_and_agree_with_sumo_at_e
                     sim.apply(vid, pols[vid].act(obs))
             sim.step()
     assert boundary < 10 and checked + boundary == 260
+    print("worst lane position error [m]:", worst_pos)
+    assert worst_pos < 0.05
     for vid in ("idm", "scripted"):
         assert lanes_seen[vid][0] == "ramp_0"
         assert any(lid.startswith("merge_") for lid in lanes_seen[vid])  # it joined the ego's road
         assert np.all(np.diff(s_seen[vid]) > 0)  # s continuous and increasing from the ramp on
-    assert lanes_seen["scripted"][-1] == "merge_2"  # and changed into the road's left lane
+    # its lanes are counted at its s: lane 2 on "merge" is the left lane
+    assert lanes_seen["scripted"][-1] == "merge_2"
 
 
 def test_an_approach_start_is_projected_into_the_road_frame():

@@ -1,0 +1,64 @@
+"""The strategic game on a three-lane road (real net sumo_nets/highway3.net.xml): the 4D table's
+lateral axes are mapped onto the pair of adjacent lanes the game is played on (``game_pair``),
+checked through the planner's own replan for the cars in lanes 1 and 2 (both orders), further
+apart (lanes 0 and 2), and in one lane; the 3D mapping puts the human's lane on the table's left."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hgtp_sumo.config.tactical import TacticalConfig
+from hgtp_sumo.road import load_road
+from hgtp_sumo.tactical.planner import TacticalPlanner, game_pair
+from hgtp_sumo.tactical.terms import RP_LAT_OFFSET
+
+from tactical_helpers import smooth_table
+
+NET = Path(__file__).resolve().parents[2] / "sumo_nets" / "highway3.net.xml"
+
+
+@pytest.fixture(scope="module")
+def road3():
+    return load_road(NET, route=["h3a", "h3b"])
+
+
+def _cfg():
+    gains = {"lane_gains": [1.0, 1.0, 4.0]}
+    return TacticalConfig.preset("paper", leader=gains, follower=gains)
+
+
+# (ego lane, human lane) -> right lane of the pair the 4D game is played on
+CASES_4D = [
+    ((2, 1), 1),  # ego one lane left of her: (her lane, ego's lane)
+    ((1, 2), 1),  # ego one lane right of her: (ego's lane, her lane) = (her lane - 1, her lane)
+    ((0, 2), 1),  # further apart: the pair next to her, on her right
+    ((2, 0), 0),  # she is in the rightmost lane: (0, 1)
+    ((1, 1), 0),  # one lane: her lane and the one to its right
+]
+
+
+@pytest.mark.parametrize("lanes,right", CASES_4D, ids=[f"ego{a}-human{b}" for (a, b), _ in CASES_4D])
+def test_4d_game_pair_on_three_lanes_through_the_planners_replan(road3, lanes, right):
+    c = road3.lanes_at(900.0).centers_m
+    assert len(c) == 3 and np.allclose(np.diff(c), 3.7)
+    d_ego, d_hum = c[lanes[0]], c[lanes[1]]
+    assert game_pair(road3.lanes_at(900.0), d_ego, d_hum, 4) == right
+    pl = TacticalPlanner(_cfg(), road3, smooth_table(4), warm_up=False)
+    x_ego = np.array([900.0, d_ego, 0.0, 32.0])
+    x_hum = np.array([890.0, d_hum, 0.0, 30.0])
+    res = pl.plan(x_ego, x_hum)
+    assert np.all(np.isfinite(res.leader_controls))
+    # the table's right lane (d_table = 0) lies on the pair's right lane
+    assert pl.problem.rp[0][RP_LAT_OFFSET] == pytest.approx(c[right])
+    assert pl.problem.rp[1][RP_LAT_OFFSET] == pytest.approx(c[right])
+
+
+@pytest.mark.parametrize("hum_lane", [0, 1, 2])
+def test_3d_table_puts_the_humans_lane_on_its_left_lane(road3, hum_lane):
+    c = road3.lanes_at(1500.0).centers_m
+    pl = TacticalPlanner(_cfg(), road3, smooth_table(3), warm_up=False)
+    pl.plan(np.array([1500.0, c[0], 0.0, 32.0]), np.array([1510.0, c[hum_lane], 0.0, 32.0]))
+    assert pl.problem.rp[0][RP_LAT_OFFSET] == pytest.approx(c[hum_lane] - 3.7)
