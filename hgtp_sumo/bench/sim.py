@@ -17,6 +17,12 @@ does) and, with ``_median`` in the name, the median:
   eclipse-sumo wheel's headless ``sumo`` as a child process, a local socket), differential over
   ``(wall(20 s) - wall(1 s)) / 190`` steps; ``traci_libsumo_step_ratio``: the best TraCI figure
   over the best libsumo one.
+- ``sim_step_overhead_cpu_us``, ``curved_sim_step_overhead_cpu_us``: the same differentials in
+  this process's CPU time (``time.process_time``), which the other jobs of a shared machine do not
+  inflate the way they inflate wall time (the figure to compare across loads; best of the repeats).
+- ``curved_movetoxy_us``: CPU time of one ``moveToXY`` on the S-bend as the session sends it
+  (hints + 10 m match radius; best of 5 x 400 calls), the largest part of the curved step; SUMO's
+  cost grows with the shape points of the lanes within the match radius.
 - ``frame_to_frame_us``: one point, SUMO x-y -> road frame near a hint (``Road.to_road`` on the
   S-bend route, the scalar path the session uses), averaged over 20 000 points. Target <= 5 us.
 """
@@ -45,18 +51,45 @@ def _data(duration_s: float, curved: bool = False) -> dict:
     }
 
 
-def _episode(duration_s: float, curved: bool = False, backend=None) -> float:
+def _episode(duration_s: float, curved: bool = False, backend=None) -> tuple[float, float]:
     from ..config.scenario import parse_scenario
     from ..policies import build_all
     from ..sim.loop import run_episode
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     scenario = parse_scenario(_data(duration_s, curved), _NET.parent / "bench.yaml")
     log = run_episode(scenario, build_all(scenario), **({} if backend is None else {"backend": backend}))
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     if log.status != "ok" or abs(log.time_s[-1] - duration_s) > 1e-6:
         raise RuntimeError(f"benchmark episode did not run to its end: {log.status} {log.reason}")
-    return wall
+    return wall, cpu
+
+
+def _movetoxy_us(n_rep: int = 5) -> float:
+    import math
+
+    from ..config.scenario import parse_scenario
+    from ..sim import session as ses
+
+    scenario = parse_scenario(_data(60.0, True), _NET.parent / "bench.yaml")
+    road = scenario.road
+    pts = []
+    for k in range(400):  # along the arcs, s = 200 .. 1000 m
+        s = 200.0 + 2.0 * k
+        x, y = road.to_world(s, 0.0)
+        e, i, lid = road.sumo_lane(s, 0.0)
+        if lid.startswith(":"):
+            e, i = "", -1
+        pts.append((e, i, x, y, (90.0 - math.degrees(road.heading_at(s))) % 360.0))
+    best = math.inf
+    with ses.SumoSession(scenario) as sim:
+        move = sim._move_to_xy  # the session's own binding (libsumo)
+        for _ in range(n_rep):
+            c0 = time.process_time()
+            for e, i, x, y, a in pts:
+                move("ego", e, i, x, y, a, ses._KEEP_ROUTE_FREE, ses._MATCH_THRESHOLD_M)
+            best = min(best, (time.process_time() - c0) / len(pts) * 1e6)
+    return best
 
 
 def _bare_step_us(n: int = 2000) -> float:
@@ -97,17 +130,19 @@ def run(args) -> list[Figure]:
     """Measure and return the figures (see the module docstring)."""
     repeats = int(getattr(args, "repeats", None) or 7)
     _episode(1.0)  # warm-up: first-call imports and caches
-    overhead, wall20 = [], []
+    overhead, wall20, cpu = [], [], []
     for _ in range(repeats):
         long_, short = _episode(60.0), _episode(1.0)
-        overhead.append((long_ - short) / (600 - 10) * 1e6)
-        wall20.append(_episode(20.0))
+        overhead.append((long_[0] - short[0]) / (600 - 10) * 1e6)
+        cpu.append((long_[1] - short[1]) / (600 - 10) * 1e6)
+        wall20.append(_episode(20.0)[0])
     bare = [_bare_step_us() for _ in range(3)]
     _episode(1.0, True)
-    curved = []
+    curved, curved_cpu = [], []
     for _ in range(repeats):
         long_, short = _episode(60.0, True), _episode(1.0, True)
-        curved.append((long_ - short) / (600 - 10) * 1e6)
+        curved.append((long_[0] - short[0]) / (600 - 10) * 1e6)
+        curved_cpu.append((long_[1] - short[1]) / (600 - 10) * 1e6)
     frame = _frame_us()
     from ..sim.backend import BackendSpec
 
@@ -116,10 +151,13 @@ def run(args) -> list[Figure]:
     remote = []
     for _ in range(max(3, repeats // 2)):
         long_, short = _episode(20.0, backend=traci), _episode(1.0, backend=traci)
-        remote.append((long_ - short) / (200 - 10) * 1e6)
+        remote.append((long_[0] - short[0]) / (200 - 10) * 1e6)
     return [
         Figure("curved_sim_step_overhead_us", min(curved), "us"),
         Figure("curved_sim_step_overhead_median_us", statistics.median(curved), "us"),
+        Figure("curved_sim_step_overhead_cpu_us", min(curved_cpu), "us"),
+        Figure("curved_movetoxy_us", _movetoxy_us(), "us"),
+        Figure("sim_step_overhead_cpu_us", min(cpu), "us"),
         Figure("frame_to_frame_us", frame, "us"),
         Figure("sim_step_overhead_us", min(overhead), "us"),
         Figure("sim_step_overhead_median_us", statistics.median(overhead), "us"),

@@ -15,7 +15,9 @@ projected into that frame (:mod:`hgtp_sumo.road.lanes`).
 
 from __future__ import annotations
 
+import hashlib
 import xml.etree.ElementTree as ET
+from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
@@ -79,7 +81,7 @@ def load_road(net_path: str | Path, edge_id: str | None = None, *, route: Sequen
     """
     path = Path(net_path)
     if route is not None or from_edge is not None or to_edge is not None:
-        return _load_route(path, route, from_edge, to_edge)
+        return _load_route_cached(path, route, from_edge, to_edge)
     net = _read_net(path, with_internal=False)
     edges = [e for e in net.getEdges() if e.getFunction() != "internal"]
     if edge_id is None:
@@ -173,6 +175,30 @@ def _via_chain(net, conn) -> list:
         nxt = [c for c in lane.getOutgoing() if c.getViaLaneID() and c.getViaLaneID().startswith(":")]
         vid = nxt[0].getViaLaneID() if nxt else ""
     return out
+
+
+#: Route roads already built in this process, by (net file content hash, route request): building
+#: one costs ~0.2-0.6 s (smoothing spline + lane table) and every scenario of a sweep on one net
+#: asks for the same road. Roads are immutable values, so sharing one is safe; keyed by content,
+#: so an edited net is read again. A few entries: a process plays a handful of nets.
+_ROUTE_CACHE: "OrderedDict[tuple, Road]" = OrderedDict()
+_ROUTE_CACHE_SIZE = 8
+
+
+def _load_route_cached(path: Path, route, from_edge, to_edge) -> Road:
+    try:
+        digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError:
+        return _load_route(path, route, from_edge, to_edge)  # reports the missing file
+    key = (str(path.resolve()), digest, None if route is None else tuple(route), from_edge, to_edge)
+    road = _ROUTE_CACHE.get(key)
+    if road is None:
+        road = _ROUTE_CACHE[key] = _load_route(path, route, from_edge, to_edge)
+        while len(_ROUTE_CACHE) > _ROUTE_CACHE_SIZE:
+            _ROUTE_CACHE.popitem(last=False)
+    else:
+        _ROUTE_CACHE.move_to_end(key)
+    return road
 
 
 def _load_route(path: Path, route, from_edge, to_edge) -> Road:

@@ -71,6 +71,13 @@ FIXED_OPTIONS: frozenset[str] = frozenset({
 }) | OUTPUT_OPTIONS
 
 _KEEP_ROUTE_FREE = 2  # moveToXY: place anywhere, keep the exact pose (SUMO_NOTES)
+#: moveToXY's lane search radius on route roads [m] (SUMO's default: 100 m). Its cost grows with
+#: the shape points of every lane whose box lies within the radius (long curved edges have many,
+#: measured: 40 -> 32 us per call on the S-bend, 15 -> 6 us with 50 m edges). A commanded front
+#: bumper is never more than half a lane + the command checker's 1 m margin + the front's lateral
+#: swing (< 3 m in all) from a lane centre of its route, so 10 m keeps the same match. SUMO accepts
+#: a point with no lane in reach and reports lane "" (as far off the road with the default).
+_MATCH_THRESHOLD_M = 10.0
 
 # Process-wide guard (not configuration): libsumo holds exactly one simulation per process.
 _active: list["SumoSession"] = []
@@ -575,14 +582,15 @@ class SumoSession:
         if not checked:
             self.check(vid, cmd)
         x, y, angle = self._to_sumo(vid, cmd.s_m, cmd.d_m, cmd.heading_rad)
-        edge, lane = "", -1
-        if self._line is not None:
-            # the edge/lane hints of the lane the car is in (internal junction lanes: no hint)
-            e, i, lid = self.sumo_lane(vid, cmd.s_m, cmd.d_m)
-            if not lid.startswith(":"):
-                edge, lane = e, i
         try:
-            self._move_to_xy(vid, edge, lane, x, y, angle, _KEEP_ROUTE_FREE)
+            if self._line is None:
+                self._move_to_xy(vid, "", -1, x, y, angle, _KEEP_ROUTE_FREE)
+            else:
+                # the edge/lane hints of the lane the car is in (internal junction lanes: no hint)
+                e, i, lid = self.sumo_lane(vid, cmd.s_m, cmd.d_m)
+                if lid.startswith(":"):
+                    e, i = "", -1
+                self._move_to_xy(vid, e, i, x, y, angle, _KEEP_ROUTE_FREE, _MATCH_THRESHOLD_M)
             self._set_speed(vid, cmd.speed_mps)
         except SUMO_ERRORS as exc:
             raise self._fault(vid, exc) from None
