@@ -162,3 +162,26 @@ def test_planner_config_errors_name_the_key():
     with pytest.raises(ConfigError, match="ego.driver.tactical.solver.ibr_rounds"):
         parse_scenario(_data({"type": "tactical", "tactical": {"preset": "paper", "solver": {"ibr_rounds": 0}}}),
                        NET.parent / "t.yaml")
+
+
+def test_boltzmann_human_keeps_between_the_outer_lanes_at_her_s():
+    # on the on-ramp road (in -> merge -> out) the rightmost lane centre is d = 0 on 'in' and the
+    # acceleration lane's d = -3.7 on 'merge': her lateral clamp follows the lanes at her own s
+    from hgtp_sumo.config.strategic import StrategicConfig
+    from hgtp_sumo.road import load_road
+    from hgtp_sumo.strategic.solve import solve
+
+    table = solve(StrategicConfig.preset("paper_3d", x_rel_axis={"n": 7}, d_leader_axis={"n": 5},
+                                         v_rel_axis={"n": 4}, horizon_steps=3))
+    road = load_road(Path(__file__).resolve().parents[2] / "sumo_nets" / "onramp.net.xml", route=["in", "merge", "out"])
+    for s, d_lo in ((400.0, 0.0), (700.0, -3.7)):
+        h = BoltzmannHuman("human", table, period_s=100.0, accel_tau_s=0.3, lateral_tau_s=0.1)
+        h.reset(road, 0.1, 0)
+        h._next_t = 1e9  # no sampling: drive her to the right at 3 m/s
+        h._w = -3.0
+        d = d_lo + 0.2
+        for k in range(10):
+            cmd = h.act(Observation(0.1 * k, k, 0.1, "ego", {"human": VehicleState(s, d, 0.0, 30.0, 4.5, 1.8)}, {}))
+            d = cmd.d_m
+        assert d == pytest.approx(road.lanes_at(s).centers_m[0])
+        assert d == pytest.approx(d_lo, abs=0.02)
