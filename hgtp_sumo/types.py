@@ -81,6 +81,9 @@ class ReplanInfo:
     #: Named per-step diagnostics of the driver (e.g. the adaptive planner's ``belief_<name>``),
     #: logged as columns of the episode (``EpisodeLog.series``).
     series: Mapping[str, float] | None = None
+    #: The vehicle id of the partner the planner played the game with ('' : none, it drove alone,
+    #: or the driver has no partner); logged as the ``partner`` column of the episode.
+    partner: str = ""
 
 
 @dataclass(frozen=True, slots=True)

@@ -100,21 +100,76 @@ def _resolve_section(model: type[PresetConfig], default_preset: str, value: Any)
     return _from_preset_mapping(model, {"preset": default_preset} if value is None else value)
 
 
+#: The x_rel window [m] of planners without a strategic table: the paper's 3D table's x_rel axis
+#: (+-2 vis units = +-56.92 m).
+DEFAULT_PARTNER_WINDOW_M: tuple[float, float] = (-2.0 * 3.7 / 0.13, 2.0 * 3.7 / 0.13)
+
+
+class PartnerConfig(Strict):
+    """How a planner picks the partner -- the car it plays the game with -- at each replan
+    (:mod:`hgtp_sumo.scene.partner` has the rule in full).
+
+    Candidates: other vehicles with ``x_rel = s_ego - s_car`` inside ``window_m`` whose centre is
+    within ``lateral_lane_widths`` lane widths of the ego's (its lane and the adjacent ones).
+    Preferred: the nearest candidate ahead in the ego's lane; else the nearest (|x_rel|) in an
+    adjacent lane. Hysteresis: the partner stays while it is observed and within ``window_m``
+    widened by ``release_margin_m`` on each side; another candidate takes over only when it is
+    preferred by class (ahead in the ego's lane over adjacent), or of the same class and nearer by
+    ``switch_margin_m``, at every replan for ``switch_hold_s``. No candidate and no kept partner:
+    the ego drives alone. ``window_m`` absent: the strategic table's x_rel axis (for the tactical
+    planners, and the union of the adaptive planner's tables, :data:`DEFAULT_PARTNER_WINDOW_M` /
+    the tables' axes), written out at load."""
+
+    window_m: Seq[float] | None = None
+    lateral_lane_widths: float = Field(default=1.5, gt=0.0, le=10.0)
+    release_margin_m: float = Field(default=10.0, ge=0.0, le=500.0)
+    switch_margin_m: float = Field(default=5.0, ge=0.0, le=500.0)
+    switch_hold_s: float = Field(default=0.5, ge=0.0, le=60.0)
+
+    @field_validator("window_m")
+    @classmethod
+    def _window(cls, v: tuple[float, ...] | None) -> tuple[float, ...] | None:
+        if v is not None and (len(v) != 2 or not v[0] < v[1]):
+            raise ValueError("expected [lo, hi] with lo < hi (x_rel = s_ego - s_other, m)")
+        return v
+
+    def with_window(self, lo_m: float, hi_m: float) -> "PartnerConfig":
+        """This config with ``window_m`` filled in when it was absent."""
+        if self.window_m is not None:
+            return self
+        return self.model_copy(update={"window_m": (float(lo_m), float(hi_m))})
+
+
+def _axis_window(strategic: StrategicConfig) -> tuple[float, float]:
+    ax = strategic.x_rel_axis
+    return float(ax.lo), float(ax.hi)
+
+
 class _PlannerDriver(Strict):
     """Common keys of the AV planners. ``tactical``: absent or null is the type's preset (``paper``,
     or ``paper_long`` for ``tactical_long``), expanded when the scenario is loaded; a mapping may
-    start from ``preset: NAME``. ``human``: the id of the car to plan against (None: the nearest
-    other vehicle along the road)."""
+    start from ``preset: NAME``. ``human``: the id of the car to play the game with, always (None:
+    chosen at each replan by the ``partner`` rule)."""
 
     default_tactical_preset: ClassVar[str] = "paper"
 
     tactical: TacticalConfig = Field(default=None, validate_default=True)  # type: ignore[assignment]
     human: str | None = None
+    partner: PartnerConfig = PartnerConfig()
 
     @field_validator("tactical", mode="before")
     @classmethod
     def _tactical_preset(cls, v: Any) -> Any:
         return _resolve_section(TacticalConfig, cls.default_tactical_preset, v)
+
+    def _partner_window(self) -> tuple[float, float]:
+        return DEFAULT_PARTNER_WINDOW_M
+
+    @model_validator(mode="after")
+    def _resolve_partner(self) -> "_PlannerDriver":
+        # written out at load, so the resolved config (and its hash) says which window was used
+        object.__setattr__(self, "partner", self.partner.with_window(*self._partner_window()))
+        return self
 
 
 class TacticalPlannerDriver(_PlannerDriver):
@@ -142,6 +197,9 @@ class _HierarchicalDriver(_PlannerDriver):
     @classmethod
     def _strategic_preset(cls, v: Any) -> Any:
         return _resolve_section(StrategicConfig, cls.default_strategic_preset, v)
+
+    def _partner_window(self) -> tuple[float, float]:
+        return _axis_window(self.strategic)
 
 
 class Hierarchical3DDriver(_HierarchicalDriver):
@@ -284,6 +342,10 @@ class HierarchicalAdaptiveDriver(_PlannerDriver):
 
     type: Literal["hierarchical_adaptive"]
     adaptive: AdaptiveConfig = Field(default_factory=AdaptiveConfig)
+
+    def _partner_window(self) -> tuple[float, float]:
+        wins = [_axis_window(h.strategic) for h in self.adaptive.hypotheses]
+        return min(w[0] for w in wins), max(w[1] for w in wins)
 
 
 class OptimizerHumanDriver(Strict):

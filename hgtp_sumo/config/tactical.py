@@ -53,8 +53,9 @@ def _authors_to_si() -> dict[str, float]:
 #: Bumped whenever a change to the planners' code (tactical, policies, inference) changes what a
 #: run with the same settings does; it is part of every scenario's hash, so ``batch --resume``
 #: and the run folders never mix runs of different planner code. 1: presets resolved at load,
-#: the adaptive planner (issue 12).
-PLANNER_VERSION = 1
+#: the adaptive planner (issue 12). 2: the scene (issue 11): a partner chosen by a rule with
+#: hysteresis, the K nearest other cars in both cars' rewards, model humans that avoid them.
+PLANNER_VERSION = 2
 
 
 class VehicleModelConfig(Strict):
@@ -185,6 +186,40 @@ class FallbackConfig(Strict):
     min_speed_mps: float = Field(default=0.0, ge=0.0, le=70.0)
 
 
+class IdmPredictionConfig(Strict):
+    """The IDM car-following prediction of the scene's other cars (``others.prediction: idm``,
+    :mod:`hgtp_sumo.scene.predict`): each car keeps its lane and follows the nearest predicted
+    car ahead in it (the ego and the partner at constant velocity), Treiber's IDM::
+
+        a = a_max [1 - (v / v0)^delta - (s* / gap)^2],  s* = s0 + v T + v (v - v_lead) / (2 sqrt(a_max b))
+
+    Defaults: SUMO's IDM vType defaults (accel 2.6, decel 4.5, tau 1 s, minGap 2.5 m, delta 4).
+    ``desired_speed_mps`` None: each car's current speed (on a free road it keeps its speed)."""
+
+    accel_mps2: float = Field(default=2.6, gt=0.0, le=10.0)
+    decel_mps2: float = Field(default=4.5, gt=0.0, le=15.0)
+    time_headway_s: float = Field(default=1.0, gt=0.0, le=5.0)
+    min_gap_m: float = Field(default=2.5, ge=0.0, le=20.0)
+    delta: float = Field(default=4.0, gt=0.0, le=10.0)
+    desired_speed_mps: float | None = Field(default=None, gt=0.0, le=70.0)
+    #: The hardest braking the prediction allows [m/s^2] (IDM alone is unbounded near a collision).
+    max_decel_mps2: float = Field(default=9.0, gt=0.0, le=20.0)
+
+
+class OthersConfig(Strict):
+    """The scene's other cars in the tactical problem (:mod:`hgtp_sumo.scene`): besides the partner
+    (the car the game is played with), the ``max_cars`` nearest other vehicles within ``range_m``
+    (road-frame distance from the planning car's centre) enter both cars' rewards through the
+    ``other_car`` and ``behind`` terms, each moving along a fixed prediction: ``constant_velocity``
+    (its current speed and heading) or ``idm`` (keeps its lane, IDM car-following, ``idm``).
+    ``max_cars: 0`` is the paper's two-car problem."""
+
+    max_cars: int = Field(default=8, ge=0, le=32)
+    range_m: float = Field(default=150.0, gt=0.0, le=1000.0)
+    prediction: Literal["constant_velocity", "idm"] = "constant_velocity"
+    idm: IdmPredictionConfig = IdmPredictionConfig()
+
+
 class TacticalConfig(PresetConfig):
     """Everything the tactical planner uses (see the module docstring)."""
 
@@ -202,6 +237,7 @@ class TacticalConfig(PresetConfig):
     #: ``optimizer`` human's own best response (``TacticalPlanner.respond``), who is the follower
     #: of her planner.
     follower_bounds: ControlBoundsConfig | None = None
+    others: OthersConfig = OthersConfig()
 
     @classmethod
     def presets(cls) -> Mapping[str, Any]:
@@ -227,6 +263,7 @@ def _paper() -> dict[str, Any]:
         solver=SolverConfig().model_dump(),
         fallback=FallbackConfig().model_dump(),
         follower_bounds=None,
+        others=OthersConfig().model_dump(),
     )
 
 

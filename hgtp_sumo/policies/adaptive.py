@@ -17,7 +17,9 @@ she is first planned against), which updates the belief once per strategic step 
   tactical rewards are the ``tactical.follower`` rewards, as for every planner.
 
 The belief enters the episode log through the replan record's ``series``: ``belief_<name>`` per
-hypothesis and ``belief_map`` (the MAP index) at every step, for the planned-against human. The
+hypothesis and ``belief_map`` (the MAP index) at every step, for the partner (chosen by the rule
+of :mod:`hgtp_sumo.scene.partner`; one tracker per vehicle id, so a partner switch resumes that
+car's own belief; no partner: no belief columns that step). The
 replan time it reports includes the belief update.
 """
 
@@ -36,20 +38,20 @@ from ..inference.belief import Belief, HumanTracker, HypothesisModel, step_likel
 from ..road import Road
 from ..tactical.problem import MixtureTerminalValue, TerminalValue
 from ..types import Command, Observation
-from .planners import PlannerPolicy, nearest_other, state_array
+from .planners import PlannerPolicy, state_array
 
 
 class AdaptivePlannerPolicy(PlannerPolicy):
     """``hierarchical_adaptive`` (module docstring); built by the registry with :meth:`from_config`."""
 
     def __init__(self, vehicle_id: str, tactical: TacticalConfig, adaptive: AdaptiveConfig, tables,
-                 human_id: str | None = None):
+                 human_id: str | None = None, partner=None):
         self.adaptive = adaptive
         self.tables = tuple(tables)
         self.models = tuple(HypothesisModel.from_table(t) for t in self.tables)
         self.names = adaptive.names
         self.mixture = MixtureTerminalValue([TerminalValue.from_table(t) for t in self.tables], self.names)
-        super().__init__(vehicle_id, "hierarchical_adaptive", tactical, self.mixture, human_id)
+        super().__init__(vehicle_id, "hierarchical_adaptive", tactical, self.mixture, human_id, partner)
         self.trackers: dict[str, HumanTracker] = {}
 
     @classmethod
@@ -61,7 +63,7 @@ class AdaptivePlannerPolicy(PlannerPolicy):
         from ..strategic.cache import get_or_build_many
 
         tables = get_or_build_many([h.strategic for h in drv.adaptive.hypotheses], cache_dir)
-        return cls(vehicle.id, drv.tactical, drv.adaptive, tables, drv.human)
+        return cls(vehicle.id, drv.tactical, drv.adaptive, tables, drv.human, drv.partner)
 
     def reset(self, road: Road, dt_s: float, seed: int) -> None:
         super().reset(road, dt_s, seed)
@@ -89,7 +91,7 @@ class AdaptivePlannerPolicy(PlannerPolicy):
 
     def act(self, obs: Observation) -> Command:
         t0 = time.perf_counter()
-        hid = nearest_other(obs, self.vehicle_id, self.human_id)
+        hid = self.choose_partner(obs)
         series: dict[str, float] = {}
         if hid is not None:
             tr = self.tracker(hid)
@@ -98,7 +100,7 @@ class AdaptivePlannerPolicy(PlannerPolicy):
             series = {f"belief_{n}": float(v) for n, v in zip(self.names, tr.belief.b)}
             series["belief_map"] = float(tr.map.index)
         infer_ms = 1e3 * (time.perf_counter() - t0)
-        cmd = super().act(obs)
+        cmd = self.act_with_partner(obs, hid)
         info = cmd.replan
         if info is not None:
             info = dataclasses.replace(info, wall_ms=info.wall_ms + infer_ms, series=MappingProxyType(series))

@@ -1,47 +1,43 @@
 """The AV planners as driver policies: ``tactical``, ``tactical_long``, ``hierarchical_3d/4d``.
 
 Each step the ego replans receding-horizon with :class:`~hgtp_sumo.tactical.planner.TacticalPlanner`
-against one human (the driver's ``human`` id, else the nearest other vehicle along the road), with
-the ego as the tactical ``leader`` and the human as the ``follower``. The command is the first
-step of the plan; it carries the plan, the prediction of the human (``predictions[human_id]``,
-what the ``follower`` human executes and the ``optimizer`` human is *not* told) and the replan
-diagnostics. Hierarchical planners add the strategic terminal value of a table from
-:func:`hgtp_sumo.strategic.cache.get_or_build`, loaded once when the policy is built (never per
-step). With no other vehicle present the planner plans against a phantom car 1 km ahead, which
-none of the terms can feel.
+in its scene (:mod:`hgtp_sumo.scene`): the *partner* it plays the game with -- the driver's
+``human`` id when given, else chosen by the rule of :mod:`hgtp_sumo.scene.partner` (with
+hysteresis; settings ``partner:``) -- and the K nearest other cars (``tactical.others``) with
+their predictions, in both cars' rewards. The ego is the tactical ``leader``, the partner the
+``follower``. The command is the first step of the plan; it carries the plan, the prediction of
+the partner (``predictions[partner_id]``, what the ``follower`` human executes and the
+``optimizer`` human is *not* told), the replan diagnostics and the partner's id
+(``ReplanInfo.partner``, the episode's ``partner`` column). Hierarchical planners add the
+strategic terminal value of a table from :func:`hgtp_sumo.strategic.cache.get_or_build`, loaded
+once when the policy is built (never per step). With no partner the ego drives alone: no pair
+terms, no terminal value, the others still in its reward (no phantom car).
 """
 
 from __future__ import annotations
 
-import math
 from types import MappingProxyType
 
 import numpy as np
 
 from ..config.drivers import (
-    Hierarchical3DDriver, Hierarchical4DDriver, TacticalLongPlannerDriver, TacticalPlannerDriver,
+    DEFAULT_PARTNER_WINDOW_M, Hierarchical3DDriver, Hierarchical4DDriver, PartnerConfig, TacticalLongPlannerDriver,
+    TacticalPlannerDriver,
 )
 from ..config.scenario import Scenario, VehicleConfig
 from ..config.tactical import TacticalConfig
 from ..road import Road
+from ..scene.model import Scene, build_scene
+from ..scene.partner import PartnerSelector
 from ..tactical.planner import PlanResult, TacticalPlanner
 from ..tactical.problem import TerminalValue
 from ..types import Command, Observation, Plan, VehicleState
 from .faults import PLANNER_FAULT
 
-_PHANTOM_AHEAD_M = 1000.0
 
-
-def nearest_other(obs: Observation, self_id: str, wanted: str | None) -> str | None:
-    """The id of the vehicle to plan against: ``wanted`` if present, else the nearest along s."""
-    if wanted is not None:
-        return wanted if wanted in obs.vehicles else None
-    me = obs.vehicles[self_id]
-    best, best_ds = None, math.inf
-    for vid, st in obs.vehicles.items():
-        if vid != self_id and abs(st.s_m - me.s_m) < best_ds:
-            best, best_ds = vid, abs(st.s_m - me.s_m)
-    return best
+def half_lane_m(road: Road) -> float:
+    """Half the mean lane width of ``road`` [m] (the scene's "same lane" distance)."""
+    return 0.5 * float(np.mean(road.lane_widths_m))
 
 
 def state_array(st: VehicleState) -> np.ndarray:
@@ -64,14 +60,17 @@ class PlannerPolicy:
     driven_by_sumo = False
 
     def __init__(self, vehicle_id: str, kind: str, tactical: TacticalConfig, terminal: TerminalValue | None = None,
-                 human_id: str | None = None):
+                 human_id: str | None = None, partner: PartnerConfig | None = None):
         self.vehicle_id = vehicle_id
         self.kind = kind
         self.tactical = tactical
         self.terminal = terminal
         self.human_id = human_id
+        self.partner_cfg = (partner or PartnerConfig()).with_window(*DEFAULT_PARTNER_WINDOW_M)
         self.planner: TacticalPlanner | None = None
+        self.selector: PartnerSelector | None = None
         self.last: PlanResult | None = None
+        self.scene: Scene | None = None
         self._last_t: float | None = None
         self._dt = 0.1
 
@@ -86,15 +85,17 @@ class PlannerPolicy:
             from ..strategic.cache import get_or_build
 
             terminal = TerminalValue.from_table(get_or_build(drv.strategic, cache_dir))
-        return cls(vehicle.id, drv.type, drv.tactical, terminal, drv.human)
+        return cls(vehicle.id, drv.type, drv.tactical, terminal, drv.human, drv.partner)
 
     def reset(self, road: Road, dt_s: float, seed: int) -> None:
         # Building the planner compiles/loads its kernels (warm-up) outside any replan deadline.
         self.planner = TacticalPlanner(self.tactical, road, self.terminal)
+        self.selector = PartnerSelector(self.partner_cfg, road, self.human_id)
+        self._half_lane = half_lane_m(road)
         self._dt = float(dt_s)
         self._last_t = None
         self.last = None
-        self._phantom_lane = float(road.lane_centers_m[-1])
+        self.scene = None
 
     def inject_fault(self, kind: str) -> None:
         """Scenario fault hook: the next replan's optimiser returns NaN, raises or overruns."""
@@ -109,24 +110,31 @@ class PlannerPolicy:
         if self.planner is not None and cmd.plan is not None and cmd.plan.controls.shape[0] > 0:
             self.planner.set_leader_warm_start(cmd.plan.controls)
 
+    def choose_partner(self, obs: Observation) -> str | None:
+        """The partner for this replan (the ``human`` id, else the rule of :mod:`hgtp_sumo.scene.partner`)."""
+        if self.selector is None:
+            raise RuntimeError(f"policy of '{self.vehicle_id}' used before reset")
+        return self.selector.choose(obs, self.vehicle_id)
+
     def act(self, obs: Observation) -> Command:
+        return self.act_with_partner(obs, self.choose_partner(obs))
+
+    def act_with_partner(self, obs: Observation, partner_id: str | None) -> Command:
+        """One replan in the scene of ``obs`` with ``partner_id`` (None: alone)."""
         if self.planner is None:
             raise RuntimeError(f"policy of '{self.vehicle_id}' used before reset")
-        me = obs.vehicles[self.vehicle_id]
-        x = state_array(me)
-        hid = nearest_other(obs, self.vehicle_id, self.human_id)
-        if hid is None:
-            y = np.array([me.s_m + _PHANTOM_AHEAD_M, self._phantom_lane, 0.0, me.speed_mps])
-        else:
-            y = state_array(obs.vehicles[hid])
         pdt = self.tactical.dt_s
+        scene = build_scene(obs, self.vehicle_id, partner_id, self.tactical.others, self.tactical.horizon_steps, pdt,
+                            self._half_lane)
+        self.scene = scene
         shift = 1 if self._last_t is None else max(int(round((obs.time_s - self._last_t) / pdt)), 0)
-        r = self.planner.plan(x, y, shift=shift)
+        r = self.planner.plan_scene(scene, shift=shift)
         self._last_t = obs.time_s
         self.last = r
         preds: dict[str, Plan] = {}
-        if hid is not None:
-            preds[hid] = Plan(hid, obs.time_s, pdt, np.ascontiguousarray(r.follower_states[:, :4]),
+        pid = scene.partner_id
+        if pid is not None:
+            preds[pid] = Plan(pid, obs.time_s, pdt, np.ascontiguousarray(r.follower_states[:, :4]),
                               np.ascontiguousarray(r.follower_controls))
         return command_from_plan(self.vehicle_id, obs.time_s, obs.dt_s, pdt, r.leader_controls, r.leader_states,
                                  preds, r.replan_info())

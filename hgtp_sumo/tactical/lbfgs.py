@@ -23,7 +23,7 @@ Optionally (``J.size > 0``, leader only) the other car's plan follows the first-
 ``U_F = U_F^ref + J (U_L - U_L^ref)`` and the gradient carries the influence term ``J^T dR/dU_F``
 (:mod:`hgtp_sumo.tactical.solve`).
 
-The terminal arrays ``tv_*`` are one table or a packed mixture (:mod:`hgtp_sumo.tactical.terms`).
+The terminal arrays ``tv`` are one table or a packed mixture (:mod:`hgtp_sumo.tactical.terms`).
 """
 
 from __future__ import annotations
@@ -31,16 +31,17 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .problem import _objective_ws, _workspace
+from .problem import _objective_ws, _work
 
 
 @njit(cache=True)
-def _eval(who, z, scale, x0L, x0F, U_other, J, UL_ref, UF_ref, dt, P, rp, lane_c, lane_g,
-          tv_flat, tv_lo, tv_step, tv_shape, B, g_out, first):
-    """F(z) = -R and dF/dz into g_out (n,). ``B`` is a tuple of scratch buffers; after the
-    ``first`` call the other car's rollout in B is reused (its plan is fixed) unless it follows
-    the response model J."""
-    UL, UF, XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms, ws = B
+def _eval(who, z, scale, x0L, x0F, U_other, resp, dyn, car, tv, scene, B, g_out, first):
+    """F(z) = -R and dF/dz into g_out (n,). ``B = (UL, UF, gUL, gUF, work)`` are scratch
+    buffers; after the ``first`` call the other car's rollout in ``work`` is reused (its plan is
+    fixed) unless it follows the response model ``resp = (J, UL_ref, UF_ref)``. ``dyn``, ``car``,
+    ``tv``, ``scene``: the bundles of :func:`hgtp_sumo.tactical.problem._objective_ws`."""
+    UL, UF, gUL, gUF, work = B
+    J, UL_ref, UF_ref = resp
     M = UL.shape[0]
     n = 2 * M
     if who == 0:
@@ -64,8 +65,7 @@ def _eval(who, z, scale, x0L, x0F, U_other, J, UL_ref, UF_ref, dt, P, rp, lane_c
             UL[k, 0] = U_other[k, 0]
             UL[k, 1] = U_other[k, 1]
     fixed = (not first) and J.shape[0] == 0
-    r = _objective_ws(who, x0L, UL, x0F, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo, tv_step, tv_shape,
-                      XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms, True, fixed, ws)
+    r = _objective_ws(who, x0L, UL, x0F, UF, dyn, car, tv, scene, work, gUL, gUF, True, fixed)
     gs = gUL if who == 0 else gUF
     for k in range(M):
         g_out[2 * k] = -gs[k, 0] * scale[0]
@@ -91,19 +91,21 @@ def _project(z, zlo, zhi, out):
 
 
 @njit(cache=True)
-def _best_response(who, x0L, x0F, U_init, U_other, J, UL_ref, UF_ref, dt, P, rp, lane_c, lane_g,
-                   tv_flat, tv_lo, tv_step, tv_shape, lo, hi, max_iter, mem, ftol, gtol, U_out, info):
-    """Best response of car ``who`` (0 leader, 1 follower); the plan into U_out (M, 2).
+def _best_response(who, x0L, x0F, U_init, U_other, resp, dyn, car, tv, scene, bounds, opts, U_out, info):
+    """Best response of car ``who`` (0 leader, 1 follower) to ``U_other`` (M, 2) from ``U_init``
+    (M, 2); the plan into U_out (M, 2).
 
-    ``info`` (4,) receives [reward, iterations, evaluations, converged (1/0)]. Returns the reward.
+    ``resp = (J, UL_ref, UF_ref)`` (J empty: none) the follower's response model; ``dyn``,
+    ``car``, ``tv``, ``scene`` the bundles of :func:`~hgtp_sumo.tactical.problem._objective_ws`;
+    ``bounds = (lo, hi)`` (2,) control bounds; ``opts = (max_iter, mem, ftol, gtol)``. ``info``
+    (4,) receives [reward, iterations, evaluations, converged (1/0)]. Returns the reward.
     """
+    lo, hi = bounds
+    max_iter, mem, ftol, gtol = opts
     M = U_init.shape[0]
     n = 2 * M
     nx = x0L.shape[0]
-    B = (np.empty((M, 2)), np.empty((M, 2)), np.empty((M + 1, nx)), np.empty((M + 1, nx)),
-         np.empty((M, nx, nx)), np.empty((M, nx, 2)), np.empty((M, nx, nx)), np.empty((M, nx, 2)),
-         np.empty((M + 1, nx)), np.empty((M + 1, nx)), np.empty((M, 2)), np.empty((M, 2)), np.empty(7),
-         _workspace(M, nx))
+    B = (np.empty((M, 2)), np.empty((M, 2)), np.empty((M, 2)), np.empty((M, 2)), _work(M, nx))
     scale = np.empty(2)
     scale[0] = max(abs(lo[0]), abs(hi[0]))
     scale[1] = max(abs(lo[1]), abs(hi[1]))
@@ -117,8 +119,7 @@ def _best_response(who, x0L, x0F, U_init, U_other, J, UL_ref, UF_ref, dt, P, rp,
             z[2 * k + j] = U_init[k, j] / scale[j]
     _project(z, zlo, zhi, z)
     g = np.empty(n)
-    f = _eval(who, z, scale, x0L, x0F, U_other, J, UL_ref, UF_ref, dt, P, rp, lane_c, lane_g,
-              tv_flat, tv_lo, tv_step, tv_shape, B, g, True)
+    f = _eval(who, z, scale, x0L, x0F, U_other, resp, dyn, car, tv, scene, B, g, True)
     n_eval = 1
     S = np.zeros((mem, n))
     Y = np.zeros((mem, n))
@@ -207,8 +208,7 @@ def _best_response(who, x0L, x0F, U_init, U_other, J, UL_ref, UF_ref, dt, P, rp,
             dec = 0.0
             for i in range(n):
                 dec += g[i] * (zt[i] - z[i])
-            ft = _eval(who, zt, scale, x0L, x0F, U_other, J, UL_ref, UF_ref, dt, P, rp, lane_c, lane_g,
-                       tv_flat, tv_lo, tv_step, tv_shape, B, gt, False)
+            ft = _eval(who, zt, scale, x0L, x0F, U_other, resp, dyn, car, tv, scene, B, gt, False)
             n_eval += 1
             if np.isfinite(ft) and ft <= f + 1e-4 * dec:
                 accepted = True
@@ -263,27 +263,19 @@ def _best_response(who, x0L, x0F, U_init, U_other, J, UL_ref, UF_ref, dt, P, rp,
 
 
 @njit(cache=True)
-def _response_jacobian(x0L, x0F, UL, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo, tv_step, tv_shape,
-                       lo, hi, h, J):
+def _response_jacobian(x0L, x0F, UL, UF, dyn, car, tv, scene, bounds, h, J):
     """``J = dU_F*/dU_L`` (2M, 2M) into ``J`` at a follower optimum UF (see ``solve``): central
     differences (step h) of the follower's analytic gradient form d2R_F/dU_F2 and d2R_F/dU_F dU_L;
     controls at a bound are held fixed (zero rows); the reduced system is solved by least squares
-    (robust to a singular Hessian)."""
+    (robust to a singular Hessian). Bundles as in :func:`_best_response` (``car``, ``tv``: the
+    follower's)."""
+    lo, hi = bounds
     M = UL.shape[0]
     n = 2 * M
     nx = x0L.shape[0]
-    XL = np.empty((M + 1, nx))
-    XF = np.empty((M + 1, nx))
-    AL = np.empty((M, nx, nx))
-    BL = np.empty((M, nx, 2))
-    AF = np.empty((M, nx, nx))
-    BF = np.empty((M, nx, 2))
-    gXL = np.empty((M + 1, nx))
-    gXF = np.empty((M + 1, nx))
     gUL = np.empty((M, 2))
     gUF = np.empty((M, 2))
-    terms = np.empty(7)
-    ws = _workspace(M, nx)
+    work = _work(M, nx)
     ULp = UL.copy()
     UFp = UF.copy()
     HFF = np.empty((n, n))
@@ -299,8 +291,7 @@ def _response_jacobian(x0L, x0F, UL, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_
                     UFp[k, c] = UF[k, c] + step
                 else:
                     ULp[k, c] = UL[k, c] + step
-                _objective_ws(1, x0L, ULp, x0F, UFp, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo, tv_step, tv_shape,
-                              XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms, True, False, ws)
+                _objective_ws(1, x0L, ULp, x0F, UFp, dyn, car, tv, scene, work, gUL, gUF, True, False)
                 if sgn == 0:
                     for i in range(n):
                         gp[i] = gUF[i // 2, i % 2]

@@ -9,7 +9,14 @@ The follower's start is ``follower_init`` (default: its previous prediction shif
 a scheme of several plans there solves every (leader start, follower start) pair, leader outer
 (the authors' ``NestedMaximizer``). The follower's controls are bounded by
 ``follower_bounds`` when given (else the vehicle's bounds).
-Both solutions are kept as the next replan's warm start. :meth:`TacticalPlanner.respond` is the
+Both solutions are kept as the next replan's warm start; the follower's is keyed by the partner's
+vehicle id, so a partner switch never seeds one car's plan with another's.
+
+The problem is a scene (:mod:`hgtp_sumo.scene`): ego + partner + K others. The others' predicted
+states enter both cars' rewards (:meth:`TacticalProblem.set_others`); without a partner
+(:meth:`TacticalPlanner.plan_scene` of a scene without one, or ``plan(x, None)``) the leader
+drives alone: one best response per initialisation with no pair terms and no terminal value, and
+the result's follower plan is NaN (there is no phantom car). :meth:`TacticalPlanner.respond` is the
 follower's side: a best response to a *known* leader plan (the ``optimizer`` human model), from
 each of ``respond_inits``, the best kept.
 
@@ -22,7 +29,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -69,11 +76,18 @@ class PlanResult:
     n_evals: int = 0
     influence_s: float = 0.0
     per_init: dict[str, float] = field(default_factory=dict)
+    #: The partner's vehicle id (None: no id given, or no partner -- see ``alone``).
+    partner: str | None = None
+    #: True: there was no partner; the follower plan and states are NaN.
+    alone: bool = False
+    #: How many predicted other cars were in the rewards.
+    n_others: int = 0
 
     def replan_info(self) -> ReplanInfo:
         """The diagnostics record of :mod:`hgtp_sumo.types` for the episode log."""
         return ReplanInfo(wall_ms=1e3 * self.wall_s, iterations=self.iterations, converged=self.converged,
-                          fallback=self.fallback, reason=self.reason, objective=self.objective)
+                          fallback=self.fallback, reason=self.reason, objective=self.objective,
+                          partner=self.partner or "")
 
 
 class TacticalPlanner:
@@ -94,6 +108,7 @@ class TacticalPlanner:
         self.lane_centers = np.asarray(road.lane_centers_m, dtype=np.float64)
         self._prev_L: np.ndarray | None = None
         self._prev_F: np.ndarray | None = None
+        self._prev_F_id: str | None = None  # whose plan _prev_F is (the partner's id)
         self.inject_nan = False
         self._fault = ""
         self._g = (np.zeros((self.M, 2)), np.zeros((self.M, 2)))
@@ -113,6 +128,12 @@ class TacticalPlanner:
         if sc.influence:
             iterated_best_response(self.problem, x, y, Z, Z, rounds=1, influence=True, max_iter=1, backend=sc.backend)
         self.problem.evaluate(LEADER, x, Z, y, Z)
+        if self.problem.others.shape[0] > 0:  # the scene's others and the no-partner game
+            self.problem.set_others(np.repeat(rollout(self.model, y, Z, self.cfg.dt_s)[None, :, :4], 1, axis=0))
+            self.problem.set_pair(False)
+            best_response(self.problem, LEADER, x, x, Z, Z, max_iter=1, backend=sc.backend)
+            self.problem.set_pair(True)
+            self.problem.set_others(None)
         fallback_plan(self.model, x, self.M, self.cfg.dt_s, self.lane_centers, self.cfg.fallback, self.problem.curvature)
         self.problem.n_evals = 0
 
@@ -137,6 +158,7 @@ class TacticalPlanner:
         """Forget the warm starts (start of an episode)."""
         self._prev_L = None
         self._prev_F = None
+        self._prev_F_id = None
 
     def set_leader_warm_start(self, controls: np.ndarray) -> None:
         """Replace the leader's warm start by ``controls`` (K, 2) ``[steer, accel]`` -- padded with
@@ -156,16 +178,30 @@ class TacticalPlanner:
         return self._prev_L, self._prev_F
 
     # ---------------------------------------------------------------------------- leader
-    def plan(self, x_leader: np.ndarray, x_follower: np.ndarray, shift: int = 1) -> PlanResult:
+    def plan_scene(self, scene, shift: int = 1) -> PlanResult:
+        """One replan of the leader in a :class:`~hgtp_sumo.scene.model.Scene` (its ``self`` is
+        the leader): the game with its partner (or alone without one) and its others'
+        predictions in both cars' rewards."""
+        return self.plan(scene.self_state, scene.partner_state, shift, partner_id=scene.partner_id,
+                         others=scene.predictions)
+
+    def plan(self, x_leader: np.ndarray, x_follower: np.ndarray | None, shift: int = 1, *,
+             partner_id: str | None = None, others: np.ndarray | None = None) -> PlanResult:
         """One replan of the leader from states ``[s, d, psi, v]`` (4,) (or the model's nx).
 
-        ``shift``: steps elapsed since the previous replan (for the shifted warm start).
+        ``x_follower`` None: no partner, the leader drives alone. ``shift``: steps elapsed since
+        the previous replan (for the shifted warm start). ``partner_id`` keys the follower's warm
+        start. ``others`` (K, M+1, 4): predicted states of other cars (None: none).
         """
         t0 = time.perf_counter()
+        self.problem.set_others(others)
+        if x_follower is None:
+            return self._plan_alone(x_leader, shift, t0)
         sc = self.cfg.solver
         deadline = t0 + sc.deadline_s
         xL, xF = self._states(x_leader, x_follower)
         self._lanes_here(xL, xF)
+        prev_F = self._prev_F if self._prev_F_id == partner_id else None
         it = ne = 0
         infl = 0.0
         best: GameSolution | None = None
@@ -179,7 +215,7 @@ class TacticalPlanner:
             try:
                 poisoned = self._take_fault(deadline)
                 f_names = expand_inits((sc.follower_init,))
-                UF0s = [initial_plan(f, self.model, self.M, xF, self._prev_F, shift) for f in f_names]
+                UF0s = [initial_plan(f, self.model, self.M, xF, prev_F, shift) for f in f_names]
                 pairs = [(lname, j) for lname in expand_inits(sc.inits) for j in range(len(f_names))]
                 for lname, j in pairs:
                     # One follower initialisation: the leader's name; several: "leader/follower".
@@ -204,14 +240,77 @@ class TacticalPlanner:
                 reason = f"solver error: {type(exc).__name__}: {exc}"
         reason = reason or _overrun(t0, sc.deadline_s)
         if reason:
-            return self._fallback(LEADER, xL, xF, reason, t0, it, ne)
+            return self._fallback(LEADER, xL, xF, reason, t0, it, ne, partner_id=partner_id)
         assert best is not None and last is not None
         # keep = "last" (the authors' code): the last initialisation's leader plan is executed, the
         # prediction of the follower stays her response to the best one.
         run, run_name = (last, last_name) if sc.keep == "last" else (best, best_name)
-        self._prev_L, self._prev_F = run.leader_controls, best.follower_controls
+        self._prev_L, self._prev_F, self._prev_F_id = run.leader_controls, best.follower_controls, partner_id
         return self._result(LEADER, xL, xF, run.leader_controls, best.follower_controls, it, run.rounds,
-                            run.converged, t0, init=run_name, n_evals=ne, influence_s=infl, per_init=per_init)
+                            run.converged, t0, init=run_name, n_evals=ne, influence_s=infl, per_init=per_init,
+                            partner=partner_id, n_others=self.problem.n_others)
+
+    def _plan_alone(self, x_leader: np.ndarray, shift: int, t0: float) -> PlanResult:
+        """No partner: the leader's best response from each initialisation, no pair terms, no
+        terminal value (the best reward kept; ``keep: last`` as in :meth:`plan`)."""
+        sc = self.cfg.solver
+        deadline = t0 + sc.deadline_s
+        xL, _ = self._states(x_leader, x_leader)
+        self._lanes_here(xL, None)
+        Z = np.zeros((self.M, 2))
+        self._prev_F, self._prev_F_id = None, None
+        it = ne = 0
+        best = last = None
+        best_name = last_name = ""
+        per_init: dict[str, float] = {}
+        reason = ""
+        prob = self.problem
+        prob.set_pair(False)
+        try:
+            poisoned = self._take_fault(deadline)
+            for name in expand_inits(sc.inits):
+                UL0 = initial_plan(name, self.model, self.M, xL, self._prev_L, shift)
+                br = best_response(prob, LEADER, xL, xL, UL0, Z, max_iter=sc.max_iter, ftol=sc.ftol, gtol=sc.gtol,
+                                   deadline=deadline, backend=sc.backend, memory=sc.memory)
+                it, ne = it + br.iterations, ne + br.n_evals
+                v = math.nan if poisoned else br.value
+                per_init[name] = v
+                if math.isfinite(v) and np.all(np.isfinite(br.controls)):
+                    if best is None or v > best.value:
+                        best, best_name = br, name
+                    last, last_name = br, name
+            if best is None:
+                reason = "non-finite objective or plan from every initialisation"
+        except DeadlineExceeded:
+            reason = f"deadline of {1e3 * sc.deadline_s:.1f} ms passed during the solve"
+        except Exception as exc:  # any solver failure -> the safe fallback, with its reason
+            reason = f"solver error: {type(exc).__name__}: {exc}"
+        finally:
+            prob.set_pair(True)
+        reason = reason or _overrun(t0, sc.deadline_s)
+        if reason:
+            r = self._fallback(LEADER, xL, xL, reason, t0, it, ne)
+            self._prev_F, self._prev_F_id = None, None
+            return replace(r, follower_controls=np.full_like(r.follower_controls, np.nan),
+                           follower_states=np.full_like(r.follower_states, np.nan), alone=True, n_others=prob.n_others)
+        assert best is not None and last is not None
+        run, run_name = (last, last_name) if sc.keep == "last" else (best, best_name)
+        self._prev_L = run.controls
+        UL = np.ascontiguousarray(run.controls)
+        g1, g2 = self._g
+        prob.set_pair(False)
+        try:
+            v = prob.reward_grad(LEADER, xL, UL, xL, Z, g1, g2, False)
+            terms = prob.terms_dict()
+            XL = prob._XL.copy()
+        finally:
+            prob.set_pair(True)
+        return PlanResult(
+            who=LEADER, leader_controls=UL.copy(), leader_states=XL, follower_controls=np.full((self.M, 2), np.nan),
+            follower_states=np.full_like(XL, np.nan), objective=float(v), terms=terms, other_objective=math.nan,
+            other_terms={}, iterations=it, rounds=1, converged=run.converged, wall_s=time.perf_counter() - t0,
+            init=run_name, n_evals=ne, per_init=per_init, alone=True, n_others=prob.n_others,
+        )
 
     def _solve_game(self, xL, xF, UL0, UF0, deadline, poisoned=False) -> GameSolution:
         sc = self.cfg.solver
@@ -230,9 +329,11 @@ class TacticalPlanner:
 
     # -------------------------------------------------------------------------- follower
     def respond(self, x_leader: np.ndarray, x_follower: np.ndarray, leader_controls: np.ndarray,
-                shift: int = 1) -> PlanResult:
-        """Best response of the follower to the leader's known plan ``leader_controls`` (M, 2)."""
+                shift: int = 1, *, others: np.ndarray | None = None) -> PlanResult:
+        """Best response of the follower to the leader's known plan ``leader_controls`` (M, 2);
+        ``others`` (K, M+1, 4): predicted states of other cars in her reward (None: none)."""
         t0 = time.perf_counter()
+        self.problem.set_others(others)
         sc = self.cfg.solver
         deadline = t0 + sc.deadline_s
         xL, xF = self._states(x_follower=x_follower, x_leader=x_leader)
@@ -269,24 +370,27 @@ class TacticalPlanner:
             return self._fallback(FOLLOWER, xF, xL, reason, t0, it, ne, other_controls=UL)
         assert br is not None
         self._prev_F = br.controls
-        return self._result(FOLLOWER, xL, xF, UL, br.controls, it, 1, br.converged, t0, init=br_name, n_evals=ne)
+        return self._result(FOLLOWER, xL, xF, UL, br.controls, it, 1, br.converged, t0, init=br_name, n_evals=ne,
+                            n_others=self.problem.n_others)
 
     # ---------------------------------------------------------------------------- helpers
-    def _lanes_here(self, xL: np.ndarray, xF: np.ndarray) -> None:
+    def _lanes_here(self, xL: np.ndarray, xF: np.ndarray | None) -> None:
         """On a road whose lanes change along s: each car's lane and edge terms use the lanes at
         its own s, the fallback the lanes at the planning car's s, and the value table's lateral
         axes are mapped onto the pair of adjacent lanes the game is played on (:func:`game_pair`).
-        Nothing changes on the straight road (its lanes are the same everywhere)."""
+        Nothing changes on the straight road (its lanes are the same everywhere). ``xF`` None:
+        no partner (the leader's lanes only)."""
         road = self.road
-        if road.is_straight or not (np.isfinite(xL[0]) and np.isfinite(xF[0])):
+        if road.is_straight or not (np.isfinite(xL[0]) and (xF is None or np.isfinite(xF[0]))):
             return
-        for who, x, car in ((LEADER, xL, self.cfg.leader), (FOLLOWER, xF, self.cfg.follower)):
+        cars = ((LEADER, xL, self.cfg.leader),) + (((FOLLOWER, xF, self.cfg.follower),) if xF is not None else ())
+        for who, x, car in cars:
             c, g, lo, hi = lanes_for_car(road, car, float(x[0]), float(x[3]), float(x[1]), self.M * self.cfg.dt_s)
             self.problem.set_lanes(who, c, g, lo, hi)
         here = road.lanes_at(float(xL[0]))
         # the fallback keeps the ego among the lanes it drives in (its ramp lane while on one)
         self.lane_centers = np.asarray(road.lanes_near(float(xL[0]), float(xL[1])).centers_m, dtype=np.float64)
-        if self.problem.terminal is not None:
+        if self.problem.terminal is not None and xF is not None:
             self.problem.set_lateral_offset(table_offset(here, float(xL[1]), float(xF[1]), self.problem.terminal.dim))
 
     def _states(self, x_leader, x_follower) -> tuple[np.ndarray, np.ndarray]:
@@ -313,7 +417,7 @@ class TacticalPlanner:
             converged=converged, wall_s=time.perf_counter() - t0, **extra,
         )
 
-    def _fallback(self, who, x_self, x_other, reason, t0, it, ne, other_controls=None) -> PlanResult:
+    def _fallback(self, who, x_self, x_other, reason, t0, it, ne, other_controls=None, partner_id=None) -> PlanResult:
         U, X = fallback_plan(self.model, x_self, self.M, self.cfg.dt_s, self.lane_centers, self.cfg.fallback,
                              self.problem.curvature)
         if other_controls is None:
@@ -325,7 +429,7 @@ class TacticalPlanner:
             Xo = np.full_like(X, np.nan)
         if who == LEADER:
             UL, XL, UF, XF = U, X, other_controls, Xo
-            self._prev_L, self._prev_F = U, None
+            self._prev_L, self._prev_F, self._prev_F_id = U, None, None
         else:
             UL, XL, UF, XF = other_controls, Xo, U, X
             self._prev_F = U
@@ -333,7 +437,7 @@ class TacticalPlanner:
             who=who, leader_controls=UL, leader_states=XL, follower_controls=UF, follower_states=XF,
             objective=math.nan, terms={}, other_objective=math.nan, other_terms={}, iterations=it, rounds=0,
             converged=False, wall_s=time.perf_counter() - t0, fallback=True, reason=reason, init="fallback",
-            n_evals=ne,
+            n_evals=ne, partner=partner_id if who == LEADER else None,
         )
 
 

@@ -25,39 +25,51 @@ from numba import njit
 from ..config.tactical import TacticalConfig
 from ..dynamics import VehicleModel, _rollout_ws, _vjp, with_curvature
 from ..road import Road
-from .terms import N_TERMS, RP_EDGE_HI, RP_EDGE_LO, RP_LAT_OFFSET, RP_W_TERMINAL, TERM_NAMES, _control_reward, _state_reward, _terminal_reward, pack_reward
+from .terms import (
+    N_TERMS, RP_EDGE_HI, RP_EDGE_LO, RP_LAT_OFFSET, RP_W_TERMINAL, TERM_NAMES, _control_reward, _others_reward,
+    _state_reward, _terminal_reward, pack_reward,
+)
 
 LEADER, FOLLOWER = 0, 1
 
 
 @njit(cache=True)
-def _workspace(M, nx):
-    """Scratch of :func:`_objective_ws`: (f, Fx, Fu, T, gc, lam, tmp)."""
-    return (np.empty(nx), np.empty((nx, nx)), np.empty((nx, 2)), np.empty((nx, nx)), np.empty((M, 2)),
-            np.empty(nx), np.empty(nx))
+def _work(M, nx):
+    """Scratch of :func:`_objective_ws` for horizon M and state size nx, one tuple::
+
+        (XL, XF (M+1, nx) rollouts, AL, BL, AF, BF (M, nx, nx) / (M, nx, 2) step Jacobians,
+         gXL, gXF (M+1, nx) state gradients, terms (N_TERMS,),
+         f (nx,), Fx (nx, nx), Fu (nx, 2), T (nx, nx), gc (M, 2), lam (nx,), tmp (nx,))
+    """
+    return (np.empty((M + 1, nx)), np.empty((M + 1, nx)), np.empty((M, nx, nx)), np.empty((M, nx, 2)),
+            np.empty((M, nx, nx)), np.empty((M, nx, 2)), np.empty((M + 1, nx)), np.empty((M + 1, nx)),
+            np.zeros(N_TERMS), np.empty(nx), np.empty((nx, nx)), np.empty((nx, 2)), np.empty((nx, nx)),
+            np.empty((M, 2)), np.empty(nx), np.empty(nx))
 
 
 @njit(cache=True)
-def _objective(who, x0L, UL, x0F, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo, tv_step, tv_shape,
-               XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms, want_grad, other_fixed=False):
-    """:func:`_objective_ws` with its own scratch."""
-    return _objective_ws(who, x0L, UL, x0F, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo, tv_step, tv_shape,
-                         XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms, want_grad, other_fixed,
-                         _workspace(UL.shape[0], x0L.shape[0]))
+def _objective_ws(who, x0L, UL, x0F, UF, dyn, car, tv, scene, work, gUL, gUF, want_grad, other_fixed):
+    """Reward of car ``who`` (0 leader, 1 follower) for the plans (UL, UF) (M, 2) from x0L, x0F
+    (nx,); with ``want_grad``, dR/dUL and dR/dUF into gUL, gUF (M, 2). The bundles:
 
-
-@njit(cache=True)
-def _objective_ws(who, x0L, UL, x0F, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_lo, tv_step, tv_shape,
-                  XL, XF, AL, BL, AF, BF, gXL, gXF, gUL, gUF, terms, want_grad, other_fixed, ws):
-    """Reward of car ``who`` (0 leader, 1 follower) for the plans (UL, UF); fills the rollouts XL,
-    XF (M+1, nx), per-term values ``terms`` (N_TERMS,) and, with ``want_grad``, dR/dUL and dR/dUF
-    into gUL, gUF (M, 2). AL..BF, gXL, gXF are scratch of the rollout shapes.
+    - ``dyn = (dt_s, P)``: step [s] and the packed model parameters (:mod:`hgtp_sumo.dynamics`);
+    - ``car = (rp (N_RP,), lane_c (n,), lane_g (n,))``: car ``who``'s reward parameters and lanes;
+    - ``tv = (flat, lo, step, shape)``: car ``who``'s terminal table (empty arrays: none);
+    - ``scene = (others (K, M+1, >=3), n_others, pair)``: the predicted states of the first
+      ``n_others`` other cars (no gradient: they do not depend on the plans) and whether there
+      is a partner at all (False: the car drives alone; no pair or terminal terms);
+    - ``work``: scratch of :func:`_work`; on return it holds the rollouts XL, XF and the per-term
+      values ``terms`` (N_TERMS,).
 
     ``other_fixed``: the other car's rollout is already in its buffer (its plan did not change
     since the last call) and the gradient with respect to its plan is not needed -- the inner
     loop of a best response."""
     M = UL.shape[0]
-    f, Fx, Fu, T, gc, lam, tmp = ws
+    XL, XF, AL, BL, AF, BF, gXL, gXF, terms, f, Fx, Fu, T, gc, lam, tmp = work
+    dt, P = dyn
+    rp, lane_c, lane_g = car
+    tv_flat, tv_lo, tv_step, tv_shape = tv
+    others, n_others, pair = scene
     if not (other_fixed and who == 1):
         _rollout_ws(x0L, UL, dt, P, XL, AL, BL, want_grad, f, Fx, Fu, T)
     if not (other_fixed and who == 0):
@@ -69,11 +81,15 @@ def _objective_ws(who, x0L, UL, x0F, UF, dt, P, rp, lane_c, lane_g, tv_flat, tv_
     total = 0.0
     if who == 0:
         for k in range(1, M + 1):
-            total += _state_reward(XL, XF, k, rp, lane_c, lane_g, gXL, gXF, terms)
+            total += _state_reward(XL, XF, k, rp, lane_c, lane_g, gXL, gXF, terms, pair)
+            if n_others > 0:
+                total += _others_reward(XL, k, others, n_others, rp, gXL, terms)
     else:
         for k in range(1, M + 1):
-            total += _state_reward(XF, XL, k, rp, lane_c, lane_g, gXF, gXL, terms)
-    if tv_flat.shape[0] > 0 and rp[RP_W_TERMINAL] != 0.0:
+            total += _state_reward(XF, XL, k, rp, lane_c, lane_g, gXF, gXL, terms, pair)
+            if n_others > 0:
+                total += _others_reward(XF, k, others, n_others, rp, gXF, terms)
+    if pair and tv_flat.shape[0] > 0 and rp[RP_W_TERMINAL] != 0.0:
         total += _terminal_reward(XL, XF, M, rp[RP_W_TERMINAL], tv_flat, tv_lo, tv_step, tv_shape,
                                   gXL, gXF, terms, rp[RP_LAT_OFFSET])
     gc[:, :] = 0.0
@@ -238,7 +254,7 @@ class TacticalProblem:
     def __init__(self, model: VehicleModel, dt_s: float, horizon_steps: int,
                  rp_leader: np.ndarray, rp_follower: np.ndarray, lane_c: np.ndarray,
                  gains_leader: np.ndarray, gains_follower: np.ndarray,
-                 terminal: "TerminalValue | MixtureTerminalValue | None"):
+                 terminal: "TerminalValue | MixtureTerminalValue | None", max_others: int = 0):
         self.model = model
         self.params = model.params
         #: ``(ds_m, kappa (n,))`` of a curved road (None: straight); ``params`` then carries it.
@@ -261,16 +277,43 @@ class TacticalProblem:
         #: Per car (leader, follower): control bounds ``(lo (2,), hi (2,))`` of its best responses;
         #: both the model's unless :meth:`set_follower_bounds`.
         self.bounds = ((self.lo, self.hi), (self.lo, self.hi))
-        self._XL = np.empty((M + 1, nx))
-        self._XF = np.empty((M + 1, nx))
-        self._AL = np.empty((M, nx, nx))
-        self._BL = np.empty((M, nx, 2))
-        self._AF = np.empty((M, nx, nx))
-        self._BF = np.empty((M, nx, 2))
-        self._gXL = np.empty((M + 1, nx))
-        self._gXF = np.empty((M + 1, nx))
-        self._terms = np.zeros(N_TERMS)
+        self._work = _work(M, nx)
+        self._XL, self._XF = self._work[0], self._work[1]
+        self._terms = self._work[8]
+        #: The scene's other cars as the kernels read them: predicted states (K_max, M+1, 4)
+        #: ``[s, d, heading, speed]`` of which the first ``n_others`` are used (:meth:`set_others`).
+        self.others = np.zeros((max(int(max_others), 0), M + 1, 4))
+        self.n_others = 0
+        #: False: no partner -- the planning car drives alone (no pair terms, no terminal value).
+        self.pair = True
         self.n_evals = 0
+
+    # kernel bundles (see _objective_ws); tuples of the same arrays, rebuilt when a part changes
+    def dyn(self) -> tuple:
+        return (self.dt_s, self.params)
+
+    def car(self, who: int) -> tuple:
+        return (self.rp[who], self.lane_cs[who], self.gains[who])
+
+    def scene(self) -> tuple:
+        return (self.others, self.n_others, self.pair)
+
+    def set_others(self, predictions: np.ndarray | None) -> None:
+        """Use these predicted other cars (n, M+1, >=4) (``None``/empty: none) in both cars'
+        rewards; at most ``max_others`` of them (the first ones)."""
+        if predictions is None or len(predictions) == 0:
+            self.n_others = 0
+            return
+        P = np.asarray(predictions, dtype=np.float64)
+        if P.ndim != 3 or P.shape[1] != self.M + 1 or P.shape[2] < 4:
+            raise ValueError(f"predictions: expected shape (n, {self.M + 1}, 4), got {P.shape}")
+        n = min(P.shape[0], self.others.shape[0])
+        self.others[:n] = P[:n, :, :4]
+        self.n_others = n
+
+    def set_pair(self, on: bool) -> None:
+        """Whether there is a partner (False: the planning car drives alone)."""
+        self.pair = bool(on)
 
     @classmethod
     def from_config(cls, cfg: TacticalConfig, road: Road,
@@ -279,7 +322,7 @@ class TacticalProblem:
         model = VehicleModel(**cfg.vehicle.model_dump())
         rpL, lane_c, gL = pack_reward(cfg.leader, road)
         rpF, _, gF = pack_reward(cfg.follower, road)
-        prob = cls(model, cfg.dt_s, cfg.horizon_steps, rpL, rpF, lane_c, gL, gF, terminal)
+        prob = cls(model, cfg.dt_s, cfg.horizon_steps, rpL, rpF, lane_c, gL, gF, terminal, cfg.others.max_cars)
         if cfg.follower_bounds is not None:
             b = cfg.follower_bounds
             prob.set_follower_bounds(np.array([-b.steer_max_rad, b.accel_min_mps2]),
@@ -319,10 +362,8 @@ class TacticalProblem:
         """Hot path: reward of ``who``; gradients into gUL, gUF (M, 2). Inputs must be contiguous
         float64 of the right shapes (the solvers guarantee it)."""
         self.n_evals += 1
-        tv = self._tv[who]
-        return _objective(who, x0L, UL, x0F, UF, self.dt_s, self.params, self.rp[who], self.lane_cs[who], self.gains[who],
-                          tv[0], tv[1], tv[2], tv[3], self._XL, self._XF, self._AL, self._BL, self._AF, self._BF,
-                          self._gXL, self._gXF, gUL, gUF, self._terms, want_grad)
+        return _objective_ws(who, x0L, UL, x0F, UF, (self.dt_s, self.params), (self.rp[who], self.lane_cs[who], self.gains[who]),
+                             self._tv[who], (self.others, self.n_others, self.pair), self._work, gUL, gUF, want_grad, False)
 
     def evaluate(self, who: int, x0L: np.ndarray, UL: np.ndarray, x0F: np.ndarray, UF: np.ndarray,
                  want_grad: bool = True) -> Evaluation:

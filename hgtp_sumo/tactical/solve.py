@@ -165,13 +165,11 @@ def best_response(problem: TacticalProblem, who: int, x0L: np.ndarray, x0F: np.n
             J, UL_ref, UF_ref = _EMPTY_J, _EMPTY_U, _EMPTY_U
         else:
             J, UL_ref, UF_ref = (np.ascontiguousarray(a, dtype=np.float64) for a in response)
-        tv = problem._tv[who]
-        lo, hi = problem.bounds[who]
         U_out = np.empty((M, 2))
         info = np.empty(4)
-        _lbfgs_best_response(who, x0L, x0F, U_init, U_other, J, UL_ref, UF_ref, problem.dt_s, problem.params,
-                             problem.rp[who], problem.lane_cs[who], problem.gains[who], tv[0], tv[1], tv[2], tv[3],
-                             lo, hi, int(max_iter), int(memory), float(ftol), float(gtol), U_out, info)
+        _lbfgs_best_response(who, x0L, x0F, U_init, U_other, (J, UL_ref, UF_ref), problem.dyn(), problem.car(who),
+                             problem._tv[who], problem.scene(), problem.bounds[who],
+                             (int(max_iter), int(memory), float(ftol), float(gtol)), U_out, info)
         problem.n_evals += int(info[2])
         return BestResponse(controls=U_out, value=float(info[0]), iterations=int(info[1]), n_evals=int(info[2]),
                             converged=bool(info[3] > 0.5), message="")
@@ -196,11 +194,10 @@ def response_jacobian(problem: TacticalProblem, x0L: np.ndarray, x0F: np.ndarray
     call (:func:`hgtp_sumo.tactical.lbfgs._response_jacobian`, 4 * 2M gradient evaluations)."""
     n = 2 * problem.M
     J = np.empty((n, n))
-    tv = problem._tv[FOLLOWER]
     _lbfgs_response_jacobian(np.ascontiguousarray(x0L, dtype=np.float64), np.ascontiguousarray(x0F, dtype=np.float64),
                              np.ascontiguousarray(UL, dtype=np.float64), np.ascontiguousarray(UF, dtype=np.float64),
-                             problem.dt_s, problem.params, problem.rp[FOLLOWER], problem.lane_cs[FOLLOWER], problem.gains[FOLLOWER],
-                             tv[0], tv[1], tv[2], tv[3], *problem.bounds[FOLLOWER], float(h), J)
+                             problem.dyn(), problem.car(FOLLOWER), problem._tv[FOLLOWER], problem.scene(),
+                             problem.bounds[FOLLOWER], float(h), J)
     problem.n_evals += 4 * n
     return J
 

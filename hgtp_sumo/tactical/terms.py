@@ -19,6 +19,12 @@ from the road. Per step (Fisac et al. 2019, Sec. III-C, with the authors' featur
                 W_terminal * sum_m w_m V_m(g_m(x_M^leader, x_M^follower)), each table on its own
                 projection g_m (3D or 4D); the gradient is the w-weighted sum of theirs.
 
+Other cars (the scene's K others, :mod:`hgtp_sumo.scene`): each predicted car ``o`` adds the
+same ``other_car`` and ``behind`` terms with its predicted state ``y_o(k)`` in place of ``y`` (into
+the same term slots), to both cars' rewards. Predictions do not depend on the plans, so they carry
+no gradient. The terminal term is the partner's only. Without a partner (``pair`` off) the car
+drives alone: no ``y`` terms, no terminal term.
+
 A terminal table reaches the kernels as four arrays ``(flat, lo, step, shape)``. One table: its
 values, lo, step and shape (length 3 or 4). A packed mixture of H tables (``shape[0] == -H``)::
 
@@ -99,10 +105,12 @@ def _sig(z):
 
 
 @njit(cache=True)
-def _state_reward(X, Y, k, rp, lane_c, lane_g, gX, gY, terms):
-    """State reward of self at ``X[k]`` with the other car at ``Y[k]`` (rollouts (M+1, nx)); adds
+def _state_reward(X, Y, k, rp, lane_c, lane_g, gX, gY, terms, pair=True):
+    """State reward of self at ``X[k]`` with the partner at ``Y[k]`` (rollouts (M+1, nx)); adds
     d/dX[k] into ``gX[k]`` and d/dY[k] into ``gY[k]``, each term's value into ``terms``. Returns
-    the sum. Rows are indexed, not sliced: per-step array views cost more than the maths."""
+    the sum. ``pair`` False (no partner: the car drives alone) leaves out the other-car and
+    behind terms of ``Y``. Rows are indexed, not sliced: per-step array views cost more than the
+    maths."""
     total = 0.0
     d = X[k, D]
     # lane keeping
@@ -135,12 +143,24 @@ def _state_reward(X, Y, k, rp, lane_c, lane_g, gX, gY, terms):
         terms[2] += w * ev * ev
         total += w * ev * ev
         gX[k, SPEED] += 2.0 * w * ev
+    if pair:
+        total = _pair_reward(X, k, Y[k, S], Y[k, D], Y[k, HEADING], rp, gX, gY, True, terms, total)
+    return total
+
+
+@njit(cache=True)
+def _pair_reward(X, k, ys, yd, yth, rp, gX, gY, grad_y, terms, total):
+    """The other-car and behind terms of self at ``X[k]`` with another car at ``(ys, yd, yth)``
+    (s [m], d [m], heading [rad]); adds d/dX[k] into ``gX[k]`` and, with ``grad_y``, d/dY[k] into
+    ``gY[k]``; the terms' values into ``terms``. Returns ``total`` plus the two terms (added in
+    this order, so the partner's sum is the same float sum as before the scene existed)."""
+    d = X[k, D]
     # the other car: Gaussian in the other car's body frame
     w = rp[RP_W_OTHER]
-    ds = X[k, S] - Y[k, S]
-    dd = d - Y[k, D]
+    ds = X[k, S] - ys
+    dd = d - yd
     if w != 0.0:
-        th = Y[k, HEADING]
+        th = yth
         c = math.cos(th)
         sn = math.sin(th)
         l = c * ds + sn * dd
@@ -156,9 +176,10 @@ def _state_reward(X, Y, k, rp, lane_c, lane_g, gX, gY, terms):
         g_dd = dl * sn + dq * c
         gX[k, S] += g_ds
         gX[k, D] += g_dd
-        gY[k, S] -= g_ds
-        gY[k, D] -= g_dd
-        gY[k, HEADING] += dl * q - dq * l  # d l/d th = q, d q/d th = -l
+        if grad_y:
+            gY[k, S] -= g_ds
+            gY[k, D] -= g_dd
+            gY[k, HEADING] += dl * q - dq * l  # d l/d th = q, d q/d th = -l
     # behind the other car in its lane
     w = rp[RP_W_BEHIND]
     if w != 0.0:
@@ -174,8 +195,21 @@ def _state_reward(X, Y, k, rp, lane_c, lane_g, gX, gY, terms):
         g_ds = -w * a1 * a2 * b * a3 * (1.0 - a3)
         gX[k, S] += g_ds
         gX[k, D] += g_dd
-        gY[k, S] -= g_ds
-        gY[k, D] -= g_dd
+        if grad_y:
+            gY[k, S] -= g_ds
+            gY[k, D] -= g_dd
+    return total
+
+
+@njit(cache=True)
+def _others_reward(X, k, others, n_others, rp, gX, terms):
+    """The other-car and behind terms of self at ``X[k]`` with each of the first ``n_others``
+    predicted cars ``others[o, k]`` (``others`` (K, M+1, >=3) rows ``[s, d, heading, ...]``).
+    The predictions do not depend on the plans, so only d/dX[k] is added (into ``gX[k]``)."""
+    total = 0.0
+    for o in range(n_others):
+        total = _pair_reward(X, k, others[o, k, S], others[o, k, D], others[o, k, HEADING], rp, gX, gX, False,
+                             terms, total)
     return total
 
 
