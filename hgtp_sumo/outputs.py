@@ -27,7 +27,7 @@ from .types import EpisodeLog, Event, TrafficLog
 #: Columns of ``trajectory.csv``, in order.
 CSV_COLUMNS: tuple[str, ...] = (
     "time_s", "vehicle_id", "s_m", "d_m", "heading_rad", "speed_mps",
-    "accel_mps2", "steer_rad", "replan_ms", "fallback", "shield",
+    "accel_mps2", "steer_rad", "replan_ms", "fallback", "shield", "partner",
 )
 
 
@@ -90,6 +90,7 @@ def trajectory_csv(log: EpisodeLog) -> str:
     extra = list(log.series)
     w.writerow(CSV_COLUMNS + tuple(extra))
     shield = log.interventions()
+    partner = log.partners()
     for t, time in enumerate(log.time_s):
         for i, vid in enumerate(log.vehicle_ids):
             if not log.present[t, i]:
@@ -98,14 +99,14 @@ def trajectory_csv(log: EpisodeLog) -> str:
             w.writerow([
                 f"{time:.3f}", vid, repr(float(s)), repr(float(d)), repr(float(psi)), repr(float(v)),
                 repr(float(log.accel_mps2[t, i])), repr(float(log.steer_rad[t, i])),
-                repr(float(log.replan_ms[t, i])), int(bool(log.fallback[t, i])), str(shield[t, i]),
+                repr(float(log.replan_ms[t, i])), int(bool(log.fallback[t, i])), str(shield[t, i]), str(partner[t, i]),
                 *(repr(float(log.series[name][t, i])) for name in extra),
             ])
     return buf.getvalue()
 
 
 _ARRAY_FIELDS = ("lengths_m", "widths_m", "time_s", "states", "present", "accel_mps2", "steer_rad", "replan_ms", "fallback",
-                 "shield")
+                 "shield", "partner")
 
 
 #: Columns of ``traffic.csv`` (long format: one row per step and background car within the ego's
@@ -162,8 +163,9 @@ def save_episode(log: EpisodeLog, path: Path) -> None:
         extra["traffic_vtypes"] = np.asarray(tr.vtypes, dtype=str)
     buf = io.BytesIO()
     np.savez_compressed(buf, meta=np.array(json.dumps(meta, default=_json_default)),
-                        **{name: getattr(log, name) for name in _ARRAY_FIELDS if name != "shield"},
+                        **{name: getattr(log, name) for name in _ARRAY_FIELDS if name not in ("shield", "partner")},
                         shield=np.asarray(log.interventions(), dtype=str),
+                        partner=np.asarray(log.partners(), dtype=str),
                         **{f"series_{i}": log.series[name] for i, name in enumerate(log.series)}, **grid, **extra)
     write_bytes_atomic(path, buf.getvalue())
 
@@ -172,7 +174,7 @@ def load_episode(path: Path) -> EpisodeLog:
     """Inverse of :func:`save_episode`."""
     with np.load(path, allow_pickle=False) as z:
         meta = json.loads(str(z["meta"]))
-        # archives written before the safety envelope existed have no shield column
+        # archives written before the safety envelope (the scene) existed have no shield (partner) column
         arrays = {name: z[name] for name in _ARRAY_FIELDS if name in z.files}
         names = meta.pop("series", [])
         arrays["series"] = {name: z[f"series_{i}"] for i, name in enumerate(names)}

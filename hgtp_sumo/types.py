@@ -217,6 +217,8 @@ class EpisodeLog:
     - ``shield`` (T, N) str: the safety envelope's intervention on that vehicle's command at that
       step (:attr:`ShieldInfo.kind`; '' when it let the command through or is not active);
       ``safety_enabled`` says whether the envelope was on for the ego
+    - ``partner`` (T, N) str: the vehicle id of the partner a planning driver played the game with
+      at that step (:attr:`ReplanInfo.partner`; '' when it drove alone or has no partner)
     - ``lengths_m``, ``widths_m`` (N,)
     - ``series``: named per-step driver diagnostics (``ReplanInfo.series``), each (T, N), NaN
       where a driver did not report it (e.g. ``belief_4d_b1`` of the adaptive planner)
@@ -259,6 +261,7 @@ class EpisodeLog:
     lane_grid: LaneGrid | None = None
     #: Lanes of the vehicles' approaches (on-ramps beside the road) in the road frame, or None.
     approach_grid: LaneGrid | None = None
+    partner: np.ndarray | None = None
 
     def lanes(self) -> LaneGrid:
         """The road's lanes as functions of ``s`` (what metrics take lane indices from)."""
@@ -273,6 +276,12 @@ class EpisodeLog:
         if self.shield is None:
             return np.full(np.shape(self.present), "", dtype="<U1")
         return self.shield
+
+    def partners(self) -> np.ndarray:
+        """``partner`` as a (T, N) str array ('' everywhere when it was not recorded)."""
+        if self.partner is None:
+            return np.full(np.shape(self.present), "", dtype="<U1")
+        return self.partner
 
     def index(self, vehicle_id: str) -> int:
         """Column of ``vehicle_id`` in the per-vehicle arrays."""

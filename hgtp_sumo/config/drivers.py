@@ -16,6 +16,27 @@ from .strategic import StrategicConfig
 from .tactical import TacticalConfig
 
 
+class AvoidConfig(Strict):
+    """How a model human avoids the *other* cars -- every vehicle but the ego, which she meets
+    through her own model (:mod:`hgtp_sumo.policies.avoid`). Longitudinally her acceleration is
+    capped by IDM's interaction term toward the nearest car ahead in her lane (and in the lane she
+    is moving into)::
+
+        a <= a_max [1 - (s* / gap)^2],  s* = s0 + max(0, v T + v (v - v_lead) / (2 sqrt(a_max b)))
+
+    (no cap without such a car, so a two-car scene is unchanged), at most ``max_decel_mps2`` of
+    braking. Laterally she does not start (``scripted``: postpones) or continue (``boltzmann``) a
+    move into a lane where another car is within ``s0 + T v`` bumper gap (``v`` the speed of the
+    rear car of the two)."""
+
+    enabled: bool = True
+    accel_mps2: float = Field(default=2.6, gt=0.0, le=10.0)
+    comfort_decel_mps2: float = Field(default=4.5, gt=0.0, le=15.0)
+    time_headway_s: float = Field(default=1.0, gt=0.0, le=5.0)
+    min_gap_m: float = Field(default=2.5, ge=0.0, le=20.0)
+    max_decel_mps2: float = Field(default=9.0, gt=0.0, le=20.0)
+
+
 class ConstantDriver(Strict):
     """Keeps its lane and its initial speed, driven externally (the simplest baseline ego)."""
 
@@ -44,6 +65,9 @@ class ScriptedDriver(Strict):
     profile: Seq[ProfilePoint] = ()
     max_accel_mps2: float = Field(default=2.5, gt=0.0, le=10.0)
     lane_change_duration_s: float = Field(default=2.0, ge=0.5, le=10.0)
+    #: Avoiding the other cars (not the ego): braking for a car ahead, postponing a lane change
+    #: into an occupied gap (``enabled: false``: the script exactly, whatever is in the way).
+    avoid: AvoidConfig = AvoidConfig()
 
     @model_validator(mode="after")
     def _profile_sorted(self) -> "ScriptedDriver":
@@ -363,9 +387,11 @@ class OptimizerHumanDriver(Strict):
 
 
 class FollowerHumanDriver(Strict):
-    """Executes exactly the AV's prediction of her (keeps lane and speed when there is none)."""
+    """Executes exactly the AV's prediction of her (keeps lane and speed when there is none,
+    braking for the other cars ahead in her lane by ``avoid``)."""
 
     type: Literal["follower"]
+    avoid: AvoidConfig = AvoidConfig()
 
 
 class BoltzmannHumanDriver(Strict):
@@ -378,6 +404,7 @@ class BoltzmannHumanDriver(Strict):
     period_s: float = Field(default=0.5, gt=0.0, le=10.0)
     accel_time_constant_s: float = Field(default=0.3, gt=0.0, le=10.0)
     lateral_time_constant_s: float = Field(default=0.3, gt=0.0, le=10.0)
+    avoid: AvoidConfig = AvoidConfig()
 
     @field_validator("strategic", mode="before")
     @classmethod

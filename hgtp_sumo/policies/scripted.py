@@ -22,6 +22,12 @@ peak |d''| = 5.77 |D|/T^2).
 After ``T`` the vehicle holds ``d1`` exactly. The speed ``v`` is the vehicle's speed along its
 path: ``s' = sqrt(v^2 - d'^2)``, heading ``psi = atan2(d', s')``; ``s`` advances by the trapezoid
 rule of ``s'``.
+
+Other cars (every vehicle but the ego; ``avoid``, :mod:`hgtp_sumo.policies.avoid`): the speed step
+is capped by IDM's interaction term toward the car ahead in its lane (and in the target lane
+during a lane change), and a lane change whose target lane is occupied beside it is postponed
+until the gap opens (then it starts from the state at that time). With only the ego around the
+script is followed exactly.
 """
 
 from __future__ import annotations
@@ -30,10 +36,13 @@ import math
 from dataclasses import dataclass
 from types import MappingProxyType
 
-from ..config.drivers import ScriptedDriver
+import numpy as np
+
+from ..config.drivers import AvoidConfig, ScriptedDriver
 from ..config.scenario import Scenario, VehicleConfig
 from ..road import Road
 from ..types import Command, Observation
+from .avoid import accel_cap, lane_blocked
 
 # Shared empty predictions; Command's fields are passed positionally on the per-step path
 # (about 1 us cheaper per command than keywords + default_factory).
@@ -88,6 +97,7 @@ class ScriptedPolicy:
         self, vehicle_id: str, *, start_d_m: float, start_speed_mps: float, start_heading_rad: float,
         schedule: tuple[tuple[float, float, int | None], ...], max_accel_mps2: float, lane_change_duration_s: float,
         start_s_m: float = 0.0,
+        avoid: AvoidConfig | None = None,
     ):
         self.vehicle_id = vehicle_id
         self.start_s_m = float(start_s_m)
@@ -97,6 +107,7 @@ class ScriptedPolicy:
         self.schedule = tuple(schedule)
         self.max_accel_mps2 = float(max_accel_mps2)
         self.lane_change_duration_s = float(lane_change_duration_s)
+        self.avoid = avoid or AvoidConfig(enabled=False)
         self._road: Road | None = None
         self._dt = 0.0
 
@@ -116,7 +127,7 @@ class ScriptedPolicy:
             vehicle.id, start_d_m=scenario.start_d(vehicle), start_speed_mps=v0,
             start_heading_rad=scenario.start_heading(vehicle), schedule=tuple(schedule),
             max_accel_mps2=drv.max_accel_mps2, lane_change_duration_s=drv.lane_change_duration_s,
-            start_s_m=scenario.start_s(vehicle),
+            start_s_m=scenario.start_s(vehicle), avoid=drv.avoid,
         )
 
     def reset(self, road: Road, dt_s: float, seed: int) -> None:
@@ -127,6 +138,8 @@ class ScriptedPolicy:
         self._target_v = self.start_speed_mps
         lane = road.lane_of(self.start_d_m, self.start_s_m)
         self._lane = lane
+        self._pending: int | None = None  # a lane change postponed for another car beside
+        self._half_lane = 0.5 * float(np.mean(road.lane_widths_m))
         d0 = self.start_d_m
         vd0 = self.start_speed_mps * math.sin(self.start_heading_rad)
         # Hold the start position (``lane`` None keeps it even off-centre); a schedule entry
@@ -134,9 +147,9 @@ class ScriptedPolicy:
         # back to 0 by a quintic that keeps d0 at rest at its end.
         self._lat = _quintic(0.0, self.lane_change_duration_s, d0, vd0, 0.0, d0) if vd0 != 0.0 else _Lateral(0.0, 0.0, (d0, 0, 0, 0, 0, 0), d0)
 
-    def _apply_schedule(self, t: float, s_m: float) -> None:
+    def _apply_schedule(self, t: float, obs: Observation) -> None:
         """Start the schedule entries due at ``t``; a lane index names a lane among those present
-        at the car's ``s_m`` (the leftmost when fewer are present there)."""
+        at the car's ``s`` (the leftmost when fewer are present there)."""
         road = self._road
         while self._next < len(self.schedule) and self.schedule[self._next][0] <= t + 1e-9:
             _, v, lane = self.schedule[self._next]
@@ -144,12 +157,28 @@ class ScriptedPolicy:
             self._target_v = v
             if lane is None:
                 continue
-            centres = road.lane_centers_m if road.is_straight else road.lanes_at(s_m).centers_m
-            target = centres[min(lane, len(centres) - 1)]
-            if lane != self._lane or self._lat.d1 != target:
-                self._lane = lane
-                d, vd, ad = self._lat.at(t)
-                self._lat = _quintic(t, self.lane_change_duration_s, d, vd, ad, target)
+            if lane != self._lane or self._lat.d1 != self._lane_centre(lane, obs):
+                self._pending = None
+                self._start_lane_change(t, lane, obs)
+
+    def _lane_centre(self, lane: int, obs: Observation) -> float:
+        """Centre [m] of lane index ``lane`` among the lanes at the car's ``s`` (the leftmost when
+        fewer are present there)."""
+        road = self._road
+        centres = road.lane_centers_m if road.is_straight else road.lanes_at(obs.vehicles[self.vehicle_id].s_m).centers_m
+        return centres[min(lane, len(centres) - 1)]
+
+    def _start_lane_change(self, t: float, lane: int, obs: Observation) -> None:
+        """Start the quintic to ``lane`` now, or postpone it while another car is beside there."""
+        target = self._lane_centre(lane, obs)
+        if (self.avoid.enabled and len(obs.vehicles) > 2
+                and lane_blocked(obs, self.vehicle_id, target, self._half_lane, self.avoid) is not None):
+            self._pending = lane
+            return
+        self._pending = None
+        self._lane = lane
+        d, vd, ad = self._lat.at(t)
+        self._lat = _quintic(t, self.lane_change_duration_s, d, vd, ad, target)
 
     def executed(self, cmd: Command) -> None:
         """Hook of the safety envelope: ``cmd`` replaced this driver's last command; the speed
@@ -162,7 +191,9 @@ class ScriptedPolicy:
             raise RuntimeError("reset() must be called before act()")
         t, dt = obs.time_s, self._dt
         if self._next < len(self.schedule) and self.schedule[self._next][0] <= t + 1e-9:
-            self._apply_schedule(t, obs.vehicles[self.vehicle_id].s_m)
+            self._apply_schedule(t, obs)
+        elif self._pending is not None:
+            self._start_lane_change(t, self._pending, obs)
         s = obs.vehicles[self.vehicle_id].s_m
         v = self._v
         dv = self._target_v - v
@@ -171,8 +202,15 @@ class ScriptedPolicy:
             v1 = v + min(max(dv, -step), step)
         else:
             v1 = v
-        self._v = v1
         lat = self._lat
+        if self.avoid.enabled and len(obs.vehicles) > 2:
+            me = obs.vehicles[self.vehicle_id]
+            cap = accel_cap(obs, self.vehicle_id, me.d_m, self._half_lane, self.avoid)
+            if t < lat.t0 + lat.duration:
+                cap = min(cap, accel_cap(obs, self.vehicle_id, lat.d1, self._half_lane, self.avoid))
+            if v + cap * dt < v1:
+                v1 = max(v + cap * dt, 0.0)
+        self._v = v1
         if t >= lat.t0 + lat.duration:  # laterally at rest: straight ahead (the common case)
             return Command(s + 0.5 * dt * (v + v1), lat.d1, 0.0, v1, (v1 - v) / dt, math.nan, None, _NONE, None)
         _, vd0, _ = lat.at(t)

@@ -100,6 +100,7 @@ def run_episode(
     replan_ms = np.full((rows, n), np.nan)
     fallback = np.zeros((rows, n), dtype=bool)
     shield = np.full((rows, n), "", dtype="<U64")
+    partner = np.full((rows, n), "", dtype="<U64")  # ReplanInfo.partner: whom a planner played with
     series: dict[str, np.ndarray] = {}  # named per-step diagnostics (ReplanInfo.series), (rows, n)
     events: list[Event] = []
     collisions: list[tuple[float, str, str]] = []
@@ -200,6 +201,8 @@ def run_episode(
                 info = cmd.replan
                 if info is not None:
                     replan_ms[k, j] = info.wall_ms
+                    if info.partner:
+                        partner[k, j] = info.partner
                     if info.fallback:
                         fallback[k, j] = True
                         events.append(Event(t, "fallback", vid, info.reason))
@@ -257,7 +260,7 @@ def run_episode(
     finally:
         tlog = _traffic_log(sess, used, collisions) if traffic is not None else None
         sess.close()
-    return _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series, tlog)
+    return _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series, tlog, partner)
 
 
 def _traffic_log(sess: SumoSession, used: int, collisions) -> "TrafficLog":
@@ -280,7 +283,7 @@ class _PolicyFault(Exception):
         super().__init__(message)
 
 
-def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series=None, traffic=None) -> EpisodeLog:
+def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series=None, traffic=None, partner=None) -> EpisodeLog:
     cfg = scenario.config
     road = scenario.road
     return EpisodeLog(
@@ -311,4 +314,5 @@ def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, s
         lane_grid=road.lane_grid,
         traffic=traffic,
         approach_grid=road.approach.grid() if road.approach is not None else None,
+        partner=partner[:used].copy() if partner is not None else None,
     )
