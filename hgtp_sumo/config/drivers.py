@@ -34,7 +34,8 @@ class AvoidConfig(Strict):
     comfort_decel_mps2: float = Field(default=4.5, gt=0.0, le=15.0)
     time_headway_s: float = Field(default=1.0, gt=0.0, le=5.0)
     min_gap_m: float = Field(default=2.5, ge=0.0, le=20.0)
-    max_decel_mps2: float = Field(default=9.0, gt=0.0, le=20.0)
+    #: 8 m/s^2: the hardest braking of another car the safety envelope assumes (config/safety.py).
+    max_decel_mps2: float = Field(default=8.0, gt=0.0, le=20.0)
 
 
 class ConstantDriver(Strict):

@@ -17,6 +17,7 @@ humans:
       type: scripted
       lane_change_duration_s: 2.0
       profile: [{t_s: 5.0, speed_mps: 30.0, lane: 1}]
+      avoid: {enabled: false}   # the late swerve is the test: no braking for the stopped car first
   - id: stopped
     start: {s_m: 330.0, lane: 0, speed_mps: 0.0}
     driver: {type: scripted, speed_mps: 0.0}
