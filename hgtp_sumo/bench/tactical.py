@@ -46,6 +46,13 @@ The same episode of ``hierarchical_3d`` on the S-bend net (``curved2``, a five-e
 radius-300 m arcs; lanes at each car's ``s``, Frenet dynamics with the route's curvature; envelope
 on) gives ``curved_hierarchical_3d_replan_p50_ms`` / ``_p95_ms`` / ``_max_ms`` /
 ``_realtime_factor`` / ``_fallbacks``, and ``curved_vs_straight_p95_ratio`` (target <= 1.2).
+
+A scene with 8 other cars in range (issue 11, :func:`scene_data`): the same overtaking start with
+eight more scripted cars at 29-30 m/s in both lanes around the ego (all within the scene's 150 m
+for the whole episode), ``hierarchical_3d``, envelope on: ``scene_k8_hierarchical_3d_replan_p50_ms``
+/ ``_p95_ms`` (target <= 3 ms) / ``_max_ms`` / ``_realtime_factor`` / ``_fallbacks``, and
+``scene_k8_mean_others`` (the mean number of other cars in the ego's tactical problem per
+replan, 8 expected) and ``scene_k8_vs_pair_p95_ratio`` (against ``hierarchical_3d_replan_p95_ms``).
 """
 
 from __future__ import annotations
@@ -78,6 +85,23 @@ def scenario_data(planner: str, duration_s: float = 15.0, curved: bool = False) 
     }
 
 
+#: The scene benchmark's eight other cars: (id, s_m, lane, speed_mps) around the ego (s 100, lane 1).
+SCENE_OTHERS: tuple[tuple[str, float, int, float], ...] = (
+    ("o1", 40.0, 1, 30.0), ("o2", 70.0, 0, 29.0), ("o3", 110.0, 0, 29.5), ("o4", 150.0, 0, 29.0),
+    ("o5", 165.0, 1, 29.0), ("o6", 190.0, 0, 29.5), ("o7", 60.0, 1, 30.0), ("o8", 215.0, 1, 29.0),
+)
+
+
+def scene_data(planner: str = "hierarchical_3d", duration_s: float = 15.0) -> dict:
+    """The benchmark's overtaking scenario with the eight other cars of :data:`SCENE_OTHERS`."""
+    data = scenario_data(planner, duration_s)
+    data["name"] = f"bench-tactical-scene-k8-{planner}"
+    data["humans"] = data["humans"] + [
+        {"id": vid, "start": {"s_m": s, "lane": lane, "speed_mps": v}, "driver": {"type": "scripted", "speed_mps": v}}
+        for vid, s, lane, v in SCENE_OTHERS]
+    return data
+
+
 class _Timed:
     """Times ``act`` of the policy it wraps (the ego's whole decision)."""
 
@@ -86,6 +110,7 @@ class _Timed:
         self.vehicle_id = inner.vehicle_id
         self.driven_by_sumo = inner.driven_by_sumo
         self.ms: list[float] = []
+        self.n_others: list[int] = []
 
     def reset(self, road, dt_s, seed):
         self.inner.reset(road, dt_s, seed)
@@ -94,15 +119,22 @@ class _Timed:
         t0 = time.perf_counter()
         cmd = self.inner.act(obs)
         self.ms.append(1e3 * (time.perf_counter() - t0))
+        planner = self.inner
+        while getattr(planner, "inner", None) is not None and not hasattr(planner, "scene"):
+            planner = planner.inner
+        scene = getattr(planner, "scene", None)
+        if scene is not None:
+            self.n_others.append(scene.n_others)
         return cmd
 
 
-def _episode(planner: str, duration_s: float, safety: bool = True, curved: bool = False):
+def _episode(planner: str, duration_s: float, safety: bool = True, curved: bool = False, scene: bool = False):
     from ..config.scenario import parse_scenario
     from ..policies import build_all
     from ..sim.loop import run_episode
 
-    data = {**scenario_data(planner, duration_s, curved), "safety": {"enabled": safety}}
+    base = scene_data(planner, duration_s) if scene else scenario_data(planner, duration_s, curved)
+    data = {**base, "safety": {"enabled": safety}}
     scenario = parse_scenario(data, _NET.parent / "bench.yaml")
     policies = build_all(scenario)  # loads (or once builds) the value tables
     timed = policies["ego"] = _Timed(policies["ego"])
@@ -117,7 +149,31 @@ def _episode(planner: str, duration_s: float, safety: bool = True, curved: bool 
     wall = time.perf_counter() - t0
     if log.status != "ok":
         raise RuntimeError(f"benchmark episode of {planner} failed: {log.reason}")
+    _episode.last_n_others = timed.n_others  # type: ignore[attr-defined]
     return log, wall, np.asarray(timed.ms), np.asarray(under.ms)
+
+
+def scene_figures(repeats: int = 3, pair_p95_ms: float | None = None) -> list[Figure]:
+    """The scene-with-8-others figures of the module docstring (best of ``repeats`` by p95)."""
+    _episode("hierarchical_3d", 1.0, True, scene=True)  # warm-up
+    runs = []
+    for _ in range(repeats):
+        log, wall, _, _ = _episode("hierarchical_3d", 15.0, True, scene=True)
+        ms = log.replan_ms[:, 0]
+        ms = ms[np.isfinite(ms)]
+        runs.append((float(np.percentile(ms, 95)), ms, log, wall, list(_episode.last_n_others)))  # type: ignore[attr-defined]
+    p95, ms, log, wall, n_others = min(runs, key=lambda r: r[0])
+    figs = [
+        Figure("scene_k8_hierarchical_3d_replan_p50_ms", float(np.percentile(ms, 50)), "ms"),
+        Figure("scene_k8_hierarchical_3d_replan_p95_ms", p95, "ms"),
+        Figure("scene_k8_hierarchical_3d_replan_max_ms", float(ms.max()), "ms"),
+        Figure("scene_k8_hierarchical_3d_realtime_factor", float((log.time_s[-1] - log.time_s[0]) / wall), "x"),
+        Figure("scene_k8_hierarchical_3d_fallbacks", float(log.fallback[:, 0].sum()), "replans"),
+        Figure("scene_k8_mean_others", float(np.mean(n_others)) if n_others else 0.0, "cars"),
+    ]
+    if pair_p95_ms:
+        figs.append(Figure("scene_k8_vs_pair_p95_ratio", p95 / pair_p95_ms, "x"))
+    return figs
 
 
 def _safety_check_us(intervene: bool) -> float:
@@ -217,5 +273,6 @@ def run(args) -> list[Figure]:
         Figure("curved_hierarchical_3d_fallbacks", float(log.fallback[:, 0].sum()), "replans"),
         Figure("curved_vs_straight_p95_ratio", p95 / straight, "x"),
     ]
+    figures += scene_figures(repeats, straight)
     figures.append(Figure("hypotheses_build_s", hypotheses_build_s(), "s"))
     return figures

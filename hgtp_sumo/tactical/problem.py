@@ -55,7 +55,7 @@ def _objective_ws(who, x0L, UL, x0F, UF, dyn, car, tv, scene, work, gUL, gUF, wa
     - ``dyn = (dt_s, P)``: step [s] and the packed model parameters (:mod:`hgtp_sumo.dynamics`);
     - ``car = (rp (N_RP,), lane_c (n,), lane_g (n,))``: car ``who``'s reward parameters and lanes;
     - ``tv = (flat, lo, step, shape)``: car ``who``'s terminal table (empty arrays: none);
-    - ``scene = (others (K, M+1, >=3), n_others, pair)``: the predicted states of the first
+    - ``scene = (others (K, M+1, 6), n_others, pair)``: the predicted states of the first
       ``n_others`` other cars (no gradient: they do not depend on the plans) and whether there
       is a partner at all (False: the car drives alone; no pair or terminal terms);
     - ``work``: scratch of :func:`_work`; on return it holds the rollouts XL, XF and the per-term
@@ -280,9 +280,10 @@ class TacticalProblem:
         self._work = _work(M, nx)
         self._XL, self._XF = self._work[0], self._work[1]
         self._terms = self._work[8]
-        #: The scene's other cars as the kernels read them: predicted states (K_max, M+1, 4)
-        #: ``[s, d, heading, speed]`` of which the first ``n_others`` are used (:meth:`set_others`).
-        self.others = np.zeros((max(int(max_others), 0), M + 1, 4))
+        #: The scene's other cars as the kernels read them: predicted states (K_max, M+1, 6)
+        #: ``[s, d, heading, speed, cos(heading), sin(heading)]`` of which the first ``n_others``
+        #: are used (:meth:`set_others`).
+        self.others = np.zeros((max(int(max_others), 0), M + 1, 6))
         self.n_others = 0
         #: False: no partner -- the planning car drives alone (no pair terms, no terminal value).
         self.pair = True
@@ -308,7 +309,9 @@ class TacticalProblem:
         if P.ndim != 3 or P.shape[1] != self.M + 1 or P.shape[2] < 4:
             raise ValueError(f"predictions: expected shape (n, {self.M + 1}, 4), got {P.shape}")
         n = min(P.shape[0], self.others.shape[0])
-        self.others[:n] = P[:n, :, :4]
+        self.others[:n, :, :4] = P[:n, :, :4]
+        self.others[:n, :, 4] = np.cos(P[:n, :, 2])
+        self.others[:n, :, 5] = np.sin(P[:n, :, 2])
         self.n_others = n
 
     def set_pair(self, on: bool) -> None:

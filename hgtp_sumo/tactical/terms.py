@@ -144,14 +144,15 @@ def _state_reward(X, Y, k, rp, lane_c, lane_g, gX, gY, terms, pair=True):
         total += w * ev * ev
         gX[k, SPEED] += 2.0 * w * ev
     if pair:
-        total = _pair_reward(X, k, Y[k, S], Y[k, D], Y[k, HEADING], rp, gX, gY, True, terms, total)
+        th = Y[k, HEADING]
+        total = _pair_reward(X, k, Y[k, S], Y[k, D], math.cos(th), math.sin(th), rp, gX, gY, True, terms, total)
     return total
 
 
 @njit(cache=True)
-def _pair_reward(X, k, ys, yd, yth, rp, gX, gY, grad_y, terms, total):
-    """The other-car and behind terms of self at ``X[k]`` with another car at ``(ys, yd, yth)``
-    (s [m], d [m], heading [rad]); adds d/dX[k] into ``gX[k]`` and, with ``grad_y``, d/dY[k] into
+def _pair_reward(X, k, ys, yd, c, sn, rp, gX, gY, grad_y, terms, total):
+    """The other-car and behind terms of self at ``X[k]`` with another car at ``(ys, yd)``
+    (s [m], d [m]) whose heading has cosine ``c`` and sine ``sn``; adds d/dX[k] into ``gX[k]`` and, with ``grad_y``, d/dY[k] into
     ``gY[k]``; the terms' values into ``terms``. Returns ``total`` plus the two terms (added in
     this order, so the partner's sum is the same float sum as before the scene existed)."""
     d = X[k, D]
@@ -160,9 +161,6 @@ def _pair_reward(X, k, ys, yd, yth, rp, gX, gY, grad_y, terms, total):
     ds = X[k, S] - ys
     dd = d - yd
     if w != 0.0:
-        th = yth
-        c = math.cos(th)
-        sn = math.sin(th)
         l = c * ds + sn * dd
         q = -sn * ds + c * dd
         il = 1.0 / (rp[RP_OTHER_SL] * rp[RP_OTHER_SL])
@@ -204,12 +202,13 @@ def _pair_reward(X, k, ys, yd, yth, rp, gX, gY, grad_y, terms, total):
 @njit(cache=True)
 def _others_reward(X, k, others, n_others, rp, gX, terms):
     """The other-car and behind terms of self at ``X[k]`` with each of the first ``n_others``
-    predicted cars ``others[o, k]`` (``others`` (K, M+1, >=3) rows ``[s, d, heading, ...]``).
-    The predictions do not depend on the plans, so only d/dX[k] is added (into ``gX[k]``)."""
+    predicted cars ``others[o, k]`` (``others`` (K, M+1, 6) rows ``[s, d, heading, speed,
+    cos(heading), sin(heading)]``, the last two precomputed once per replan). The predictions do
+    not depend on the plans, so only d/dX[k] is added (into ``gX[k]``)."""
     total = 0.0
     for o in range(n_others):
-        total = _pair_reward(X, k, others[o, k, S], others[o, k, D], others[o, k, HEADING], rp, gX, gX, False,
-                             terms, total)
+        total = _pair_reward(X, k, others[o, k, S], others[o, k, D], others[o, k, 4], others[o, k, 5], rp, gX, gX,
+                             False, terms, total)
     return total
 
 
