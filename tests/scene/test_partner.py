@@ -118,3 +118,19 @@ def test_the_scene_has_the_k_nearest_others_without_the_partner(road):
 def test_a_window_must_be_lo_hi(bad):
     with pytest.raises(ValueError, match="lo < hi"):
         PartnerConfig(window_m=bad)
+
+
+def test_the_window_is_resolved_at_load_from_the_planners_table(make_scenario):
+    def window(driver):
+        sc = make_scenario({
+            "name": "w", "simulation": {"duration_s": 1.0, "seed": 0},
+            "ego": {"id": "ego", "start": {"s_m": 100.0, "lane": 0, "speed_mps": 30.0}, "driver": driver},
+            "humans": [{"id": "h", "start": {"s_m": 120.0, "lane": 1, "speed_mps": 30.0}, "driver": {"type": "optimizer"}}],
+            "success": {"kind": "no_collision"}})
+        return tuple(sc.config.ego.driver.partner.window_m)
+
+    w3, w4 = window({"type": "hierarchical_3d"}), window({"type": "hierarchical_4d"})
+    assert w3 == pytest.approx((-56.92, 56.92), abs=0.01) and w4 == pytest.approx((-42.69, 42.69), abs=0.01)
+    assert window({"type": "tactical"}) == DEFAULT_PARTNER_WINDOW_M
+    assert window({"type": "hierarchical_adaptive"}) == pytest.approx(w3)  # the union of 3D and 4D tables
+    assert window({"type": "hierarchical_3d", "partner": {"window_m": [-30.0, 20.0]}}) == (-30.0, 20.0)

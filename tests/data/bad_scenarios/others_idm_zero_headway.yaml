@@ -1,0 +1,21 @@
+# expect: humans.0.driver.tactical.others.idm.time_headway_s: Input should be greater than 0
+name: bad
+simulation:
+  duration_s: 2.0
+  seed: 0
+road:
+  net: ../../../sumo_nets/highway2.net.xml
+ego:
+  id: ego
+  start:
+    s_m: 100.0
+    lane: 0
+    speed_mps: 30.0
+  driver: {type: constant}
+humans:
+- id: human
+  start:
+    s_m: 110.0
+    lane: 1
+    speed_mps: 28.0
+  driver: {type: optimizer, tactical: {preset: paper, others: {prediction: idm, idm: {time_headway_s: 0.0}}}}
