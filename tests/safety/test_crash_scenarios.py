@@ -2,8 +2,10 @@
 
 Every scenario of ``scenarios/safety/`` with every ego planner behind the envelope (the default):
 no collision at all, the episode runs to its end. Without the envelope, three of them do crash
-(the planners model one car, and the 4D game expects the IDM human to yield): that is what makes
-them tests of the envelope rather than of the planners.
+(the 0.5 s tactical horizon sees a cut-in or a revealed stopped car too late, and the 4D game
+expects the IDM human to yield): that is what makes them tests of the envelope rather than of the
+planners. (Since the scene, issue 11, the raw 3D ego in ``stopped_car`` sees the stopped car too;
+it swerves after the lead instead and hits her in its lane change.)
 """
 
 from __future__ import annotations
@@ -42,17 +44,17 @@ def test_no_planner_crashes_behind_the_envelope(name, planner):
     assert m.safety.ego_caused_collisions == 0
 
 
-@pytest.mark.parametrize("name,planner,other", [
-    ("cut_in", "hierarchical_3d", "cutter"),
-    ("stopped_car", "hierarchical_3d", "stopped"),
-    ("idm_no_yield", "hierarchical_4d", "human"),  # the case reported in issue 14
+@pytest.mark.parametrize("name,planner,other,cause", [
+    ("cut_in", "hierarchical_3d", "cutter", "ego_rear_end"),
+    ("stopped_car", "hierarchical_3d", "lead", "ego_lane_change"),
+    ("idm_no_yield", "hierarchical_4d", "human", "ego_rear_end"),  # the case reported in issue 14
 ])
-def test_without_the_envelope_these_starts_crash(name, planner, other):
+def test_without_the_envelope_these_starts_crash(name, planner, other, cause):
     log, m = _run(name, f"ego.driver.type={planner}", "safety.enabled=false")
     assert not log.safety_enabled and m.safety.intervention_steps == 0
     ego_caused = [c for c in m.safety.causes if c.ego_caused]
     assert ego_caused and any(other in c.vehicles for c in ego_caused), m.safety.causes
-    assert any(c.cause == "ego_rear_end" for c in ego_caused)
+    assert any(c.cause == cause for c in ego_caused)
 
 
 def test_interventions_are_recorded_in_the_run_folder(tmp_path):
