@@ -246,8 +246,8 @@ class BoltzmannHuman:
         """The other cars (not the ego): no lateral move into an occupied lane, the acceleration
         capped for the car ahead in her lane and in the lane she is moving into."""
         lanes = self._road.lanes_at(me.s_m)
-        here = lanes.nearest(me.d_m)
-        target = lanes.nearest(me.d_m + 2.0 * self._vd)  # where her lateral motion takes her in 2 s
+        here = lanes.lane_of(me.d_m, clamp=True)
+        target = lanes.lane_of(me.d_m + 2.0 * self._vd, clamp=True)  # where her lateral motion takes her in 2 s
         d_target = float(lanes.centers_m[target])
         if target != here and lane_blocked(obs, self.vehicle_id, d_target, self._half_lane, self.avoid) is not None:
             self._w = 0.0

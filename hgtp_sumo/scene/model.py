@@ -69,11 +69,13 @@ def nearest_others(obs: Observation, self_id: str, exclude: tuple[str, ...], max
     if max_cars <= 0:
         return []
     me = obs.vehicles[self_id]
+    s0, d0 = me.s_m, me.d_m
     cand: list[tuple[float, str]] = []
     for vid, st in obs.vehicles.items():
-        if vid == self_id or vid in exclude:
+        ds = st.s_m - s0
+        if not -range_m <= ds <= range_m or vid == self_id or vid in exclude:  # (NaN fails the test too)
             continue
-        dist = math.hypot(st.s_m - me.s_m, st.d_m - me.d_m)
+        dist = math.hypot(ds, st.d_m - d0)
         if dist <= range_m and math.isfinite(dist + st.heading_rad + st.speed_mps):
             cand.append((dist, vid))
     cand.sort()

@@ -1,8 +1,9 @@
 """The partner rule: which car the ego plays the tactical game with, chosen at every replan.
 
 Notation: ``x_rel = s_ego - s_car`` (the strategic table's first axis), ``dd = d_car - d_ego``,
-``w`` the width of the ego's lane (at the ego's ``s``), the ego's lane the lane whose centre is
-nearest to its ``d`` (:meth:`hgtp_sumo.road.lanes.LaneSet.nearest`). Settings:
+``w`` the width of the ego's lane (at the ego's ``s``); a car's lane is given by the one lane rule
+(:func:`hgtp_sumo.road.lanes.lane_rule`, clamped to the outermost lanes) with the lanes at the
+ego's ``s``. Settings:
 :class:`~hgtp_sumo.config.drivers.PartnerConfig` (``window_m = [lo, hi]``,
 ``lateral_lane_widths``, ``release_margin_m``, ``switch_margin_m``, ``switch_hold_s``).
 
@@ -46,6 +47,8 @@ class PartnerSelector:
         self.road = road
         self.pinned = pinned
         self.lo, self.hi = float(cfg.window_m[0]), float(cfg.window_m[1])
+        # the straight road's lanes are the same at every s: look them up once
+        self._lanes = road.lanes_at(0.0) if road.is_straight else None
         self.reset()
 
     def reset(self) -> None:
@@ -58,8 +61,8 @@ class PartnerSelector:
         """``id -> (class, |x_rel|, kept-ok)`` of every other finite car: class 0/1 for candidates,
         2 otherwise; ``kept-ok`` whether it is inside the widened (release) window."""
         me = obs.vehicles[ego_id]
-        lanes = self.road.lanes_at(me.s_m)
-        k_ego = lanes.nearest(me.d_m)
+        lanes = self._lanes if self._lanes is not None else self.road.lanes_at(me.s_m)
+        k_ego = lanes.lane_of(me.d_m, clamp=True)
         w = float(lanes.widths_m[k_ego])
         lat = self.cfg.lateral_lane_widths * w
         lat_keep = lat + 0.5 * w
@@ -72,7 +75,7 @@ class PartnerSelector:
             dd = abs(st.d_m - me.d_m)
             keep = self.lo - m <= x_rel <= self.hi + m and dd <= lat_keep
             if self.lo <= x_rel <= self.hi and dd <= lat:
-                cls = 0 if (x_rel < 0.0 and lanes.nearest(st.d_m) == k_ego) else 1
+                cls = 0 if (x_rel < 0.0 and lanes.lane_of(st.d_m, clamp=True) == k_ego) else 1
             else:
                 cls = _NOT_A_CANDIDATE
             out[vid] = (cls, abs(x_rel), keep)
