@@ -135,7 +135,8 @@ class PartnerConfig(Strict):
     (:mod:`hgtp_sumo.scene.partner` has the rule in full).
 
     Candidates: other vehicles with ``x_rel = s_ego - s_car`` inside ``window_m`` whose centre is
-    within ``lateral_lane_widths`` lane widths of the ego's (its lane and the adjacent ones).
+    at most ``adjacent_lanes`` lanes from the ego's (its lane and the next ones; lanes by the one
+    lane rule at the ego's ``s``, clamped, so a car on an on-ramp counts as in the outer lane).
     Preferred: the nearest candidate ahead in the ego's lane; else the nearest (|x_rel|) in an
     adjacent lane. Hysteresis: the partner stays while it is observed and within ``window_m``
     widened by ``release_margin_m`` on each side; another candidate takes over only when it is
@@ -146,7 +147,7 @@ class PartnerConfig(Strict):
     the tables' axes), written out at load."""
 
     window_m: Seq[float] | None = None
-    lateral_lane_widths: float = Field(default=1.5, gt=0.0, le=10.0)
+    adjacent_lanes: int = Field(default=1, ge=0, le=10)
     release_margin_m: float = Field(default=10.0, ge=0.0, le=500.0)
     switch_margin_m: float = Field(default=5.0, ge=0.0, le=500.0)
     switch_hold_s: float = Field(default=0.5, ge=0.0, le=60.0)

@@ -1,19 +1,19 @@
 """The partner rule: which car the ego plays the tactical game with, chosen at every replan.
 
-Notation: ``x_rel = s_ego - s_car`` (the strategic table's first axis), ``dd = d_car - d_ego``,
-``w`` the width of the ego's lane (at the ego's ``s``); a car's lane is given by the one lane rule
-(:func:`hgtp_sumo.road.lanes.lane_rule`, clamped to the outermost lanes) with the lanes at the
-ego's ``s``. Settings:
-:class:`~hgtp_sumo.config.drivers.PartnerConfig` (``window_m = [lo, hi]``,
-``lateral_lane_widths``, ``release_margin_m``, ``switch_margin_m``, ``switch_hold_s``).
+Notation: ``x_rel = s_ego - s_car`` (the strategic table's first axis); ``k(d)`` the lane index
+of lateral position ``d`` by the one lane rule (:func:`hgtp_sumo.road.lanes.lane_rule`) with the
+lanes of the road at the ego's ``s``, *clamped* to the outermost lanes (so a car on an on-ramp
+beside the road counts as in the road's outer lane, the lane it merges into). Settings:
+:class:`~hgtp_sumo.config.drivers.PartnerConfig` (``window_m = [lo, hi]``, ``adjacent_lanes``,
+``release_margin_m``, ``switch_margin_m``, ``switch_hold_s``).
 
 1. **Candidates**: observed cars (finite state) with ``lo <= x_rel <= hi`` and
-   ``|dd| <= lateral_lane_widths * w`` -- the ego's lane and the lanes next to it.
+   ``|k(d_car) - k(d_ego)| <= adjacent_lanes`` -- the ego's lane and the lanes next to it.
 2. **Preference**: class 0 -- ahead in the ego's lane (``x_rel < 0``, same lane); class 1 --
    every other candidate (the target lane around the ego, or behind it in its lane). The
    preferred candidate is the one of the lowest class, then the smallest ``|x_rel|`` (then id).
 3. **Hysteresis**: the current partner is *kept* while it is observed and within the window
-   widened by ``release_margin_m`` on both sides (and laterally by half a lane). A different
+   widened by ``release_margin_m`` on both sides (and laterally by one more lane). A different
    candidate replaces it only if it is better -- a lower class than the partner's now (a partner
    that is no longer a candidate has class 2), or the same class and nearer by more than
    ``switch_margin_m`` -- at every replan for at least ``switch_hold_s`` (the same challenger).
@@ -63,19 +63,19 @@ class PartnerSelector:
         me = obs.vehicles[ego_id]
         lanes = self._lanes if self._lanes is not None else self.road.lanes_at(me.s_m)
         k_ego = lanes.lane_of(me.d_m, clamp=True)
-        w = float(lanes.widths_m[k_ego])
-        lat = self.cfg.lateral_lane_widths * w
-        lat_keep = lat + 0.5 * w
+        lat = self.cfg.adjacent_lanes
+        lat_keep = lat + 1
         m = self.cfg.release_margin_m
         out: dict[str, tuple[int, float, bool]] = {}
         for vid, st in obs.vehicles.items():
             if vid == ego_id or not math.isfinite(st.s_m + st.d_m + st.heading_rad + st.speed_mps):
                 continue
             x_rel = me.s_m - st.s_m
-            dd = abs(st.d_m - me.d_m)
-            keep = self.lo - m <= x_rel <= self.hi + m and dd <= lat_keep
-            if self.lo <= x_rel <= self.hi and dd <= lat:
-                cls = 0 if (x_rel < 0.0 and lanes.lane_of(st.d_m, clamp=True) == k_ego) else 1
+            k = lanes.lane_of(st.d_m, clamp=True)
+            dk = abs(k - k_ego)
+            keep = self.lo - m <= x_rel <= self.hi + m and dk <= lat_keep
+            if self.lo <= x_rel <= self.hi and dk <= lat:
+                cls = 0 if (x_rel < 0.0 and k == k_ego) else 1
             else:
                 cls = _NOT_A_CANDIDATE
             out[vid] = (cls, abs(x_rel), keep)
