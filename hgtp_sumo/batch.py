@@ -48,7 +48,7 @@ _KEEP_ON_RESUME = ("ok", "failed")
 TRAFFIC_COLUMNS: tuple[str, ...] = (
     "traffic_vph_per_lane", "traffic_ego_collision_count", "traffic_other_collision_count", "traffic_ego_min_ttc_s",
     "traffic_ego_min_gap_m", "traffic_ego_travel_time_s", "traffic_ego_mean_speed_mps", "traffic_hard_braking_caused",
-    "traffic_insertion_backlog_final",
+    "traffic_insertion_backlog_final", "traffic_sumo_mean_time_loss_s",
 )
 
 RESULT_COLUMNS: tuple[str, ...] = (
@@ -184,6 +184,9 @@ def _row(spec: RunSpec, result: dict[str, Any]) -> dict[str, Any]:
     }
     if cfg.traffic is not None:
         row["traffic_vph_per_lane"] = _vph_per_lane(spec.scenario)
+        # SUMO's own statistics output (outputs.statistics): mean time loss of the net's trips
+        st = (m.get("sumo") or {}).get("statistics") or {}
+        row["traffic_sumo_mean_time_loss_s"] = st.get("mean_time_loss_s", "")
     for key in RESULT_COLUMNS:
         if key not in row:
             row[key] = m.get(key, "")
@@ -305,11 +308,19 @@ def _traffic_summary(done: list[dict[str, Any]]) -> dict[str, Any]:
         "traffic_reached": len(reached),
         "traffic_travel_time_s_mean": float(np.mean(reached)) if reached else math.nan,
         "traffic_travel_time_s_p50": _percentile(reached, 50),
-        "traffic_ego_min_ttc_s_p5": float(np.percentile(ttc, 5)) if ttc.size else math.nan,
-        "traffic_ego_min_ttc_s_p50": float(np.percentile(ttc, 50)) if ttc.size else math.nan,
+        # "lower": an order statistic, never an interpolation with a run's +inf (no TTC at all)
+        "traffic_ego_min_ttc_s_p5": float(np.percentile(ttc, 5, method="lower")) if ttc.size else math.nan,
+        "traffic_ego_min_ttc_s_p50": float(np.percentile(ttc, 50, method="lower")) if ttc.size else math.nan,
         "traffic_hard_braking_caused": sum(_int(r.get("traffic_hard_braking_caused")) for r in done),
         "traffic_insertion_backlog_final_max": max((_int(r.get("traffic_insertion_backlog_final")) for r in done), default=0),
+        "traffic_sumo_mean_time_loss_s_mean": _mean_finite(r.get("traffic_sumo_mean_time_loss_s") for r in done),
     }
+
+
+def _mean_finite(values) -> float:
+    xs = [_num(v) for v in values]
+    xs = [x for x in xs if math.isfinite(x)]
+    return float(np.mean(xs)) if xs else math.nan
 
 
 def _int(x: Any) -> int:
