@@ -97,6 +97,10 @@ def _cmd_batch(args: argparse.Namespace) -> int:
         print(f"{group}: success {s['success_rate']:.0%} of {s['ok']} ok runs, collisions {s['collisions']} "
               f"(ego-caused {s['ego_caused_collisions']}), min TTC p5 {s['min_ttc_s_p5']:.2f} s, replan p95 max "
               f"{s['replan_p95_ms_max']:.1f} ms, envelope intervened in {s['runs_with_interventions']} runs")
+        if "traffic_ego_collisions" in s:  # background traffic: the ego against every car
+            print(f"  traffic: collisions with the ego {s['traffic_ego_collisions']}, others {s['traffic_other_collisions']}, "
+                  f"reached {s['traffic_reached']}, travel time mean {s['traffic_travel_time_s_mean']:.1f} s, ego min TTC "
+                  f"p5 {s['traffic_ego_min_ttc_s_p5']:.2f} s, hard braking caused {s['traffic_hard_braking_caused']}")
     print(f"results: {out / 'results.csv'}")
     return 0 if counts["crashed"] == counts["timeout"] == counts["failed"] == 0 else 1
 

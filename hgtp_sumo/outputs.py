@@ -117,7 +117,7 @@ TRAFFIC_CSV_COLUMNS: tuple[str, ...] = (
 _TRAFFIC_ARRAYS = ("lengths_m", "widths_m", "desired_speed_mps", "step", "vehicle", "states", "accel_mps2",
                    "sample_time_s", "net_vehicles", "pending", "net_mean_speed_mps")
 _TRAFFIC_META = ("radius_m", "warmup_s", "cleared_at_insertion", "departed_by_flow", "pending_by_flow_final",
-                 "observe_wall_s", "observe_calls")
+                 "observe_wall_s", "observe_calls", "observe_cpu_s")
 
 
 def traffic_csv(log: EpisodeLog) -> str:
@@ -192,6 +192,7 @@ def load_episode(path: Path) -> EpisodeLog:
                 departed_by_flow=dict(tmeta["departed_by_flow"]), pending_by_flow_final=dict(tmeta["pending_by_flow_final"]),
                 observe_wall_s=float(tmeta.get("observe_wall_s") if tmeta.get("observe_wall_s") is not None else math.nan),
                 observe_calls=int(tmeta.get("observe_calls", 0)),
+                observe_cpu_s=float(tmeta.get("observe_cpu_s") if tmeta.get("observe_cpu_s") is not None else math.nan),
             )
     meta["vehicle_ids"] = tuple(meta["vehicle_ids"])
     meta["lane_centers_m"] = tuple(meta["lane_centers_m"])

@@ -172,7 +172,8 @@ class TrafficLog:
     ``departed_by_flow`` / ``pending_by_flow_final``: departures during the episode and the backlog
     at its end, by flow id; ``cleared_at_insertion``: background cars removed to make room for the
     listed vehicles after the warm-up of ``warmup_s``; ``radius_m``: the observation radius;
-    ``observe_wall_s``/``observe_calls``: what observing cost (wall time, not part of the trajectory).
+    ``observe_wall_s``/``observe_cpu_s``/``observe_calls``: what observing cost (wall and thread CPU
+    time, not part of the trajectory).
     """
 
     ids: tuple[str, ...]
@@ -197,6 +198,7 @@ class TrafficLog:
     #: episode [s] and the number of steps observed: the cost per step, for benchmarks.
     observe_wall_s: float = math.nan
     observe_calls: int = 0
+    observe_cpu_s: float = math.nan
 
 
 @dataclass(frozen=True)

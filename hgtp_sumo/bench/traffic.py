@@ -14,6 +14,10 @@ cache, value table):
   Target <= 200 us with >= 150 vehicles in the net.
 - ``realtime_factor``: simulated episode time / wall time of the whole episode (SUMO start, the
   warm-up of the traffic, insertion, every step, close; not the file writing). Target >= 10.
+
+On a machine shared with other work the wall figures grow with the load; the ``_cpu_`` figures
+(this thread's / this process's CPU time, ``time.thread_time`` / ``time.process_time``) do not,
+and are printed beside them.
 """
 
 from __future__ import annotations
@@ -40,18 +44,18 @@ def _episode(overrides: list[str]):
 
     sc = load_scenario(_SCENARIO, overrides)
     policies = build_all(sc)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     log = run_episode(sc, policies)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     if log.status != "ok":
         raise RuntimeError(f"benchmark episode failed: {log.reason}")
-    return log, wall
+    return log, wall, cpu
 
 
 def run(args) -> list[Figure]:
     """Measure and return the figures (see the module docstring)."""
     _episode(["simulation.duration_s=1.0", "traffic.warmup_s=10.0"])  # warm-up: imports, caches, table
-    log, wall = _episode([])
+    log, wall, cpu = _episode([])
     tr = log.traffic
     n_rows = log.time_s.shape[0]
     in_range = np.bincount(tr.step, minlength=n_rows)[:n_rows]
@@ -59,19 +63,23 @@ def run(args) -> list[Figure]:
     busy = np.isfinite(replan) & (in_range >= 8)
     allr = replan[np.isfinite(replan)]
     sim_s = float(log.time_s[-1])
-    dense, _ = _episode(_DENSE_NET)
+    dense, _, _ = _episode(_DENSE_NET)
     dt = dense.traffic
+    per = lambda tl, x: x / max(tl.observe_calls, 1) * 1e6  # noqa: E731
     return [
         Figure("replan_p95_ms", float(np.percentile(replan[busy], 95)) if busy.any() else float("nan"), "ms"),
         Figure("replan_p95_all_ms", float(np.percentile(allr, 95)) if allr.size else float("nan"), "ms"),
         Figure("replan_steps_8_cars", int(busy.sum()), "steps"),
         Figure("cars_in_range_mean", float(in_range.mean()), "cars"),
-        Figure("observe_us_per_step", dt.observe_wall_s / max(dt.observe_calls, 1) * 1e6, "us"),
+        Figure("observe_us_per_step", per(dt, dt.observe_wall_s), "us"),
+        Figure("observe_cpu_us_per_step", per(dt, dt.observe_cpu_s), "us"),
         Figure("observe_net_vehicles_mean", float(np.mean(dt.net_vehicles)), "vehicles"),
         Figure("observe_cars_in_range_mean", float(np.bincount(dt.step).mean()), "cars"),
-        Figure("observe_us_per_step_dense_scenario", tr.observe_wall_s / max(tr.observe_calls, 1) * 1e6, "us"),
+        Figure("observe_us_per_step_dense_scenario", per(tr, tr.observe_wall_s), "us"),
+        Figure("observe_cpu_us_per_step_dense_scenario", per(tr, tr.observe_cpu_s), "us"),
         Figure("dense_scenario_net_vehicles_mean", float(np.mean(tr.net_vehicles)), "vehicles"),
         Figure("realtime_factor", sim_s / wall, "x"),
+        Figure("realtime_factor_cpu", sim_s / cpu, "x"),
         Figure("episode_sim_s", sim_s, "s"),
         Figure("episode_wall_s", wall, "s"),
     ]

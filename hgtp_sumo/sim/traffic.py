@@ -87,7 +87,8 @@ class TrafficRecorder:
         return j
 
     def build(self, *, radius_m: float, warmup_s: float, n_rows: int, cleared: tuple[str, ...],
-              departed: Counter, pending_final: Counter, observe_wall_s: float = math.nan, observe_calls: int = 0) -> TrafficLog:
+              departed: Counter, pending_final: Counter, observe_wall_s: float = math.nan, observe_calls: int = 0,
+              observe_cpu_s: float = math.nan) -> TrafficLog:
         """The :class:`TrafficLog`, keeping only rows of the first ``n_rows`` episode steps."""
         all_rows = np.asarray(self.rows, dtype=float).reshape(-1, 7)
         step = all_rows[:, 0].astype(np.int32)
@@ -111,7 +112,7 @@ class TrafficRecorder:
             pending=smp[:, 2].astype(np.int32), net_mean_speed_mps=smp[:, 3].copy(),
             radius_m=float(radius_m), warmup_s=float(warmup_s), cleared_at_insertion=tuple(cleared),
             departed_by_flow=dict(sorted(departed.items())), pending_by_flow_final=dict(sorted(pending_final.items())),
-            observe_wall_s=float(observe_wall_s), observe_calls=int(observe_calls),
+            observe_wall_s=float(observe_wall_s), observe_calls=int(observe_calls), observe_cpu_s=float(observe_cpu_s),
         )
 
 
@@ -137,6 +138,7 @@ class TrafficObserver:
         self.events: list[tuple[float, str, str, str]] = []  # (time, kind, vehicle, detail), drained by the loop
         self.departed: Counter = Counter()
         self.wall_s = 0.0
+        self.cpu_s = 0.0  # this thread's CPU time: a figure a loaded machine does not inflate
         self.calls = 0
         self.max_in_range = 0
         self._edges = tuple(session.road.edges)
@@ -154,6 +156,7 @@ class TrafficObserver:
         appends their log rows and records enter/leave/teleport bookkeeping (module docstring).
         ``arrived``/``teleported``: SUMO's lists from the step that led here."""
         t0 = time.perf_counter()
+        c0 = time.thread_time()
         t = step * self._dt
         res = self._results(self.ego_id)
         rec = self.rec
@@ -223,6 +226,7 @@ class TrafficObserver:
             self.max_in_range = len(now)
         if step % self.sample_every == 0:
             self._sample(t)
+        self.cpu_s += time.thread_time() - c0
         self.wall_s += time.perf_counter() - t0
         self.calls += 1
         return out
