@@ -53,6 +53,10 @@ for the whole episode), ``hierarchical_3d``, envelope on: ``scene_k8_hierarchica
 / ``_p95_ms`` (target <= 3 ms) / ``_max_ms`` / ``_realtime_factor`` / ``_fallbacks``, and
 ``scene_k8_mean_others`` (the mean number of other cars in the ego's tactical problem per
 replan, 8 expected) and ``scene_k8_vs_pair_p95_ratio`` (against ``hierarchical_3d_replan_p95_ms``).
+On a shared machine the wall-time p95 is set by preemption, so the same two episodes are also
+timed in the replanning thread's CPU time (``time.thread_time`` around ``plan_scene``):
+``hierarchical_3d_replan_cpu_p95_ms``, ``scene_k8_hierarchical_3d_replan_cpu_p95_ms`` and
+``scene_k8_vs_pair_cpu_p95_ratio`` (best of the repeats).
 """
 
 from __future__ import annotations
@@ -153,6 +157,41 @@ def _episode(planner: str, duration_s: float, safety: bool = True, curved: bool 
     return log, wall, np.asarray(timed.ms), np.asarray(under.ms)
 
 
+def _replan_cpu_ms(scene: bool) -> np.ndarray:
+    """CPU time [ms] of the ego's replans (``plan_scene``, its own thread) over one 15 s episode of
+    the pair benchmark (``scene`` False) or the scene with 8 others, envelope on."""
+    from ..config.scenario import parse_scenario
+    from ..policies import build_all
+    from ..sim.loop import run_episode
+
+    data = scene_data() if scene else scenario_data("hierarchical_3d")
+    scenario = parse_scenario({**data, "safety": {"enabled": True}}, _NET.parent / "bench.yaml")
+    policies = build_all(scenario)
+    planner = policies["ego"]
+    while not hasattr(planner, "planner") and getattr(planner, "inner", None) is not None:
+        planner = planner.inner
+    cpu: list[float] = []
+    reset = planner.reset
+
+    def timed_reset(road, dt_s, seed):
+        reset(road, dt_s, seed)
+        plan = planner.planner.plan_scene
+
+        def plan_scene(sc, shift=1):
+            c0 = time.thread_time()
+            r = plan(sc, shift)
+            cpu.append(1e3 * (time.thread_time() - c0))
+            return r
+
+        planner.planner.plan_scene = plan_scene
+
+    planner.reset = timed_reset
+    log = run_episode(scenario, policies)
+    if log.status != "ok":
+        raise RuntimeError(f"benchmark episode failed: {log.reason}")
+    return np.asarray(cpu)
+
+
 def scene_figures(repeats: int = 3, pair_p95_ms: float | None = None) -> list[Figure]:
     """The scene-with-8-others figures of the module docstring (best of ``repeats`` by p95)."""
     _episode("hierarchical_3d", 1.0, True, scene=True)  # warm-up
@@ -173,6 +212,12 @@ def scene_figures(repeats: int = 3, pair_p95_ms: float | None = None) -> list[Fi
     ]
     if pair_p95_ms:
         figs.append(Figure("scene_k8_vs_pair_p95_ratio", p95 / pair_p95_ms, "x"))
+    cpu = {sc: min(float(np.percentile(_replan_cpu_ms(sc), 95)) for _ in range(repeats)) for sc in (False, True)}
+    figs += [
+        Figure("hierarchical_3d_replan_cpu_p95_ms", cpu[False], "ms"),
+        Figure("scene_k8_hierarchical_3d_replan_cpu_p95_ms", cpu[True], "ms"),
+        Figure("scene_k8_vs_pair_cpu_p95_ratio", cpu[True] / cpu[False], "x"),
+    ]
     return figs
 
 
