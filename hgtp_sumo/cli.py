@@ -57,6 +57,37 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_export(args: argparse.Namespace) -> int:
+    from .config import load_scenario
+    from .export import export_scenario
+
+    scenario = load_scenario(args.scenario, args.overrides)
+    ex = export_scenario(scenario, Path(args.dir))
+    for p in (ex.sumocfg, ex.routes, ex.net, ex.controller):
+        print(p)
+    for note in ex.notes:
+        print(f"note: {note}")
+    print(f"attach it: hgtp-sumo attach {ex.sumocfg} --ego {scenario.config.ego.id} --config {ex.controller}")
+    return 0
+
+
+def _cmd_attach(args: argparse.Namespace) -> int:
+    from .attach import attach_run, plan_attach
+    from .config.controller import load_controller
+
+    if (args.ego is None) == (args.ego_type is None):
+        raise UserError("give exactly one of --ego VEH_ID or --ego-type VTYPE")
+    ctl = load_controller(args.config, args.overrides, driver=args.driver)
+    plan = plan_attach(args.sumocfg, ctl, ego_id=args.ego, ego_type=args.ego_type)
+    backend = _backend(args, plan.sumocfg.step_s)
+    result = attach_run(plan, Path(args.out), backend=backend)
+    print(result.summary())
+    if not result.ok:
+        print(f"error: run failed: {result.reason}", file=sys.stderr)
+        return 1
+    return 0
+
+
 def _cmd_validate(args: argparse.Namespace) -> int:
     from .config import ConfigError, load_scenario
 
@@ -191,6 +222,23 @@ def build_parser() -> argparse.ArgumentParser:
     _add_backend(p)
     _add_set(p)
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("export", help="write a scenario as plain SUMO files (.sumocfg + routes + net) into DIR")
+    p.add_argument("scenario", help="scenario YAML file")
+    p.add_argument("dir", help="output folder")
+    _add_set(p)
+    p.set_defaults(func=_cmd_export)
+
+    p = sub.add_parser("attach", help="drive one vehicle of your own .sumocfg with the planner; SUMO drives the rest")
+    p.add_argument("sumocfg", help="the SUMO configuration, run unchanged (step length 0.1 s)")
+    p.add_argument("--ego", default=None, metavar="VEH_ID", help="the vehicle to take over when it departs")
+    p.add_argument("--ego-type", default=None, metavar="VTYPE", help="take over the first vehicle of this vType")
+    p.add_argument("--driver", default=None, help="the ego's driver type (default hierarchical_3d)")
+    p.add_argument("--config", default=None, metavar="YAML", help="controller settings (driver, safety, outputs, ...)")
+    p.add_argument("--out", default="out", help="parent folder of the run folder (default: out)")
+    _add_backend(p)
+    _add_set(p)
+    p.set_defaults(func=_cmd_attach)
 
     p = sub.add_parser("validate", help="check scenario files without running them")
     p.add_argument("files", nargs="+")

@@ -1,0 +1,283 @@
+"""``hgtp-sumo attach SUMOCFG --ego ID``: drive one vehicle of the user's own SUMO configuration.
+
+    .sumocfg ─► config.sumocfg.load_sumocfg (files, options, step 0.1 s, the ego in the routes)
+             ─► Controller (driver + safety envelope; value tables built before SUMO starts)
+             ─► SUMO (libsumo or TraCI) with the user's configuration unchanged, plus the safety
+                options below and our outputs; the user's own outputs redirected into the run folder
+             ─► step until the ego departs; from then on Controller.step every 0.1 s; at the
+                handback (route end) SUMO drives the ego on to its arrival, unlogged
+             ─► run folder: config.resolved.yaml, trajectory.csv, metrics.json, episode.npz,
+                plots, SUMO's outputs (ours under their names, the user's under sumo/)
+
+Options applied over the user's configuration (README "attach"): ``--collision.action warn``
+(a teleported or removed collider would hide the collision from the record),
+``--collision.mingap-factor 0`` (a gap under minGap is not a collision),
+``--collision.check-junctions true``, ``--time-to-teleport -1`` (SUMO must never teleport the
+ego; SUMO has no per-vehicle switch, so nobody is teleported). The step length is not overridden:
+anything but 0.1 s is refused before SUMO starts.
+
+Faults during the run (SUMO raising, the ego teleported or vanished, an invalid command, the ego
+never departing) end it with ``status: failed`` and a reason, recorded in the run folder.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .config.base import file_sha256, stable_hash
+from .config.controller import ControllerConfig
+from .config.sumocfg import SumoConfig
+from .outputs import save_episode, trajectory_csv, write_json_atomic, write_text_atomic
+from .run import RunResult, sumo_metrics
+from .types import EpisodeLog, Event
+
+#: Options attach sets over the user's configuration (see the module docstring).
+SAFETY_OPTIONS: tuple[str, ...] = (
+    "--collision.action", "warn", "--collision.mingap-factor", "0", "--collision.check-junctions", "true",
+    "--time-to-teleport", "-1",
+)
+_QUIET = ("--no-step-log", "true", "--duration-log.disable", "true")
+
+
+@dataclass(frozen=True)
+class AttachPlan:
+    """Everything ``attach`` will do, resolved before SUMO starts."""
+
+    sumocfg: SumoConfig
+    controller: ControllerConfig
+    ego_id: str | None
+    ego_type: str | None
+    run_name: str
+
+    def resolved(self) -> dict[str, Any]:
+        c = self.sumocfg
+        return {
+            "attach": {"sumocfg": str(c.path), "ego": self.ego_id, "ego_type": self.ego_type,
+                       "net": str(c.net), "route_files": [str(p) for p in c.route_files],
+                       "additional_files": [str(p) for p in c.additional_files],
+                       "begin_s": c.begin_s, "end_s": c.end_s if np.isfinite(c.end_s) else None,
+                       "step_s": c.step_s, "seed": c.seed, "overridden_options": list(SAFETY_OPTIONS)},
+            "controller": self.controller.model_dump(mode="json"),
+        }
+
+
+def plan_attach(sumocfg: str | Path, controller: ControllerConfig, *, ego_id: str | None = None,
+                ego_type: str | None = None) -> AttachPlan:
+    """Check the user's configuration and the ego (``ConfigError`` naming the file) and name the run."""
+    from .config.sumocfg import load_sumocfg
+
+    cfg = load_sumocfg(sumocfg, ego_id=ego_id, ego_type=ego_type)
+    files = [cfg.path, cfg.net, *cfg.route_files, *cfg.additional_files]
+    payload = {"files": [file_sha256(p) for p in files], "controller": controller.config_hash(),
+               "ego": ego_id, "ego_type": ego_type}
+    return AttachPlan(cfg, controller, ego_id, ego_type, f"attach-{cfg.path.stem}-{stable_hash(payload)}")
+
+
+def _user_outputs(cfg: SumoConfig, dest: Path, ours: set[str]) -> list[str]:
+    """``--<option> dest/<file>`` for every output file the user's configuration writes (options
+    named ``*-output`` or ``*.file``), so they land in the run folder; ours take precedence."""
+    opts: list[str] = []
+    for name, value in cfg.options.items():
+        if not (name.endswith("-output") or name.endswith("output-file") or (name.startswith("device.") and name.endswith(".file"))):
+            continue
+        if f"--{name}" in ours or not value.strip():
+            continue
+        opts += [f"--{name}", str(dest / Path(value.strip()).name)]
+    return opts
+
+
+def sumo_options(plan: AttachPlan, run_dir: Path, ego_for_ssm: str) -> list[str]:
+    """The options SUMO starts with: the user's configuration, our safety options, our outputs
+    and the user's outputs redirected into ``run_dir/sumo/``."""
+    from .sim.outputs import output_options
+
+    ours = output_options(plan.controller.outputs, run_dir, ego_for_ssm)
+    user_dir = run_dir / "sumo"
+    redirected = _user_outputs(plan.sumocfg, user_dir, set(ours[::2]))
+    if redirected:
+        user_dir.mkdir(parents=True, exist_ok=True)
+    return ["-c", str(plan.sumocfg.path), *SAFETY_OPTIONS, *_QUIET, *ours, *redirected]
+
+
+def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunResult:
+    """Run ``plan`` (see the module docstring) into ``out_root/<run name>/``."""
+    from .controller import Controller, ControllerError
+    from .metrics import compute
+    from .config.scenario import SuccessConfig
+    from .sim.backend import LIBSUMO, Backend
+    from .sim.session import SUMO_ERRORS
+
+    t_wall = time.perf_counter()
+    ctl = Controller(plan.controller, ego_id=plan.ego_id, ego_type=plan.ego_type, net=plan.sumocfg.net,
+                     source=plan.sumocfg.path)
+    run_dir = Path(out_root) / plan.run_name
+    run_dir.mkdir(parents=True, exist_ok=True)
+    import yaml
+
+    write_text_atomic(run_dir / "config.resolved.yaml", f"# attach {plan.sumocfg.path}\n" + yaml.safe_dump(plan.resolved(), sort_keys=False))
+    spec = backend or LIBSUMO
+    sumo = Backend(spec)
+    end_s = plan.sumocfg.end_s
+    ids: list[str] = []
+    rows: list[dict[str, tuple[float, float, float, float]]] = []
+    dims: dict[str, tuple[float, float]] = {}
+    ego_ctrl: list[tuple[float, float, float, bool, str]] = []
+    series: dict[str, list[float]] = {}
+    events: list[Event] = []
+    collisions: list[tuple[float, str, str]] = []
+    status, reason = "ok", ""
+
+    def fail(kind: str, t: float, vid: str, why: str) -> None:
+        nonlocal status, reason
+        status, reason = "failed", why
+        events.append(Event(t, kind, vid, why))
+
+    ego_label = plan.ego_id or f"first vehicle of vType '{plan.ego_type}'"
+    try:
+        if spec.port is not None:
+            sumo.attach()
+        else:
+            sumo.start(sumo_options(plan, run_dir, plan.ego_id or ""), plan.sumocfg.step_s,
+                       stderr_path=run_dir / "sumo-stderr.log" if spec.kind == "traci" else None)
+        api = sumo.api
+        sim = api.simulation
+        while True:
+            try:
+                out = ctl.step(api)
+            except ControllerError as exc:
+                fail("controller_error", len(rows) * 0.1, ctl.ego_id or "", str(exc))
+                break
+            if out.states:
+                rows.append({vid: (st.s_m, st.d_m, st.heading_rad, st.speed_mps) for vid, st in out.states.items()})
+                for vid, st in out.states.items():
+                    if vid not in dims:
+                        dims[vid] = (st.length_m, st.width_m)
+                        ids.append(vid)
+                cmd = out.command
+                rp = out.replan
+                ego_ctrl.append((cmd.accel_mps2 if cmd else np.nan, cmd.steer_rad if cmd else np.nan,
+                                 rp.wall_ms if rp else np.nan, bool(rp.fallback) if rp else False,
+                                 out.shield.kind if out.shield else ""))
+                if rp is not None and rp.fallback:
+                    events.append(Event(out.time_s, "fallback", ctl.ego_id, rp.reason))
+                if rp is not None and rp.series:
+                    for name, value in rp.series.items():
+                        series.setdefault(name, [np.nan] * (len(rows) - 1)).append(value)
+                for col in series.values():
+                    if len(col) < len(rows):
+                        col.append(np.nan)
+                if out.shield is not None and (len(ego_ctrl) < 2 or ego_ctrl[-2][4] != out.shield.kind):
+                    events.append(Event(out.time_s, "shield", ctl.ego_id, f"{out.shield.kind}: {out.shield.reason}"))
+            if out.done:
+                events.append(Event(out.time_s, "road_end", ctl.ego_id or "", out.reason))
+                _finish(api, ctl.ego_id, end_s)
+                break
+            now = float(sim.getTime())
+            if now >= end_s - 1e-9:
+                if not rows:
+                    fail("never_departed", 0.0, plan.ego_id or "", f"{ego_label} did not depart before the "
+                         f"configuration's end ({end_s:g} s)")
+                break
+            if not ctl.active and sim.getMinExpectedNumber() == 0:
+                fail("never_departed", 0.0, plan.ego_id or "", f"{ego_label} never departed (the simulation ran "
+                     f"out of vehicles at {now:g} s)")
+                break
+            api.simulationStep()
+            if ctl.active:
+                t = float(sim.getTime()) - ctl._t0
+                for c in sim.getCollisions():
+                    collisions.append((t, c.collider, c.victim))
+                    events.append(Event(t, "sumo_collision", c.collider, f"SUMO reports '{c.collider}' colliding with '{c.victim}'"))
+                if ctl.ego_id in sim.getStartingTeleportIDList():
+                    fail("teleport", t, ctl.ego_id, f"SUMO teleported the ego '{ctl.ego_id}' at t={t:.2f} s")
+                    break
+                if ctl.ego_id in sim.getArrivedIDList():
+                    events.append(Event(t, "arrived", ctl.ego_id, "reached the end of its route"))
+                    break
+    except SUMO_ERRORS as exc:
+        fail("sumo_error", len(rows) * 0.1, ctl.ego_id or "", f"SUMO raised: {exc}")
+    finally:
+        try:
+            sumo.close()
+        except SUMO_ERRORS:
+            pass
+
+    log = _log(plan, ctl, ids, dims, rows, ego_ctrl, series, events, collisions, status, reason)
+    if len(log.time_s):
+        metrics = compute(log, SuccessConfig(kind="no_collision")).to_dict()
+    else:
+        metrics = {"scenario_name": plan.run_name, "status": log.status, "reason": log.reason, "n_steps": 0,
+                   "success": False, "success_reason": "the ego was never taken over"}
+    metrics["wall_s"] = time.perf_counter() - t_wall
+    metrics["trajectory_hash"] = log.trajectory_hash()
+    metrics["ego_id"] = ctl.ego_id
+    metrics["takeover_time_s"] = ctl._t0 if ctl.link is not None else None
+    metrics["backend"] = spec.name
+    if plan.controller.outputs.any_sumo:
+        metrics["sumo"] = sumo_metrics(plan.controller.outputs, run_dir, ctl.ego_id or "", metrics)
+    save_episode(log, run_dir / "episode.npz")
+    write_text_atomic(run_dir / "trajectory.csv", trajectory_csv(log))
+    write_json_atomic(run_dir / "metrics.json", metrics)
+    if plan.controller.outputs.plot and len(log.time_s):
+        from .run import plot_log
+
+        plot_log(log, run_dir)
+        if ctl.road is not None and not ctl.road.is_straight:
+            from .metrics.plots import plot_xy
+
+            plot_xy(log, ctl.road, run_dir / "trajectory_xy.png")
+    return RunResult(run_dir=run_dir, run_name=plan.run_name, status=log.status, reason=log.reason,
+                     success=bool(metrics.get("success", False)), trajectory_hash=log.trajectory_hash(),
+                     wall_s=metrics["wall_s"], metrics=metrics)
+
+
+def _finish(api, ego_id: str | None, end_s: float) -> None:
+    """After the handback: let SUMO drive the ego to its arrival (or to the configuration's end),
+    so its trip is complete in SUMO's outputs; nothing is logged any more."""
+    sim = api.simulation
+    while float(sim.getTime()) < end_s - 1e-9 and sim.getMinExpectedNumber() > 0:
+        api.simulationStep()
+        if ego_id in sim.getArrivedIDList():
+            return
+
+
+def _log(plan, ctl, ids, dims, rows, ego_ctrl, series, events, collisions, status, reason) -> EpisodeLog:
+    n_t, n = len(rows), max(len(ids), 1)
+    ids = ids or [ctl.ego_id or plan.ego_id or "ego"]
+    states = np.full((n_t, n, 4), np.nan)
+    present = np.zeros((n_t, n), dtype=bool)
+    col = {vid: j for j, vid in enumerate(ids)}
+    for k, row in enumerate(rows):
+        for vid, st in row.items():
+            j = col[vid]
+            states[k, j] = st
+            present[k, j] = True
+    accel = np.full((n_t, n), np.nan)
+    steer = np.full((n_t, n), np.nan)
+    replan = np.full((n_t, n), np.nan)
+    fallback = np.zeros((n_t, n), dtype=bool)
+    shield = np.full((n_t, n), "", dtype="<U64")
+    for k, (a, s, w, f, sh) in enumerate(ego_ctrl):
+        accel[k, 0], steer[k, 0], replan[k, 0], fallback[k, 0], shield[k, 0] = a, s, w, f, sh
+    ser = {}
+    for name, vals in series.items():
+        arr = np.full((n_t, n), np.nan)
+        arr[: len(vals), 0] = vals[:n_t]
+        ser[name] = arr
+    road = ctl.road
+    return EpisodeLog(
+        scenario_name=plan.run_name, config_hash=plan.run_name.rsplit("-", 1)[-1], seed=int(plan.sumocfg.seed),
+        dt_s=float(plan.sumocfg.step_s), ego_id=ids[0], vehicle_ids=tuple(ids),
+        lengths_m=np.array([dims.get(v, (4.5, 1.8))[0] for v in ids]), widths_m=np.array([dims.get(v, (4.5, 1.8))[1] for v in ids]),
+        lane_centers_m=tuple(road.lane_centers_m) if road is not None else (0.0,),
+        lane_widths_m=tuple(road.lane_widths_m) if road is not None else (3.2,),
+        time_s=np.arange(n_t, dtype=float) * float(plan.sumocfg.step_s), states=states, present=present,
+        accel_mps2=accel, steer_rad=steer, replan_ms=replan, fallback=fallback, events=tuple(events),
+        sumo_collisions=tuple(collisions), status=status, reason=reason, series=ser, shield=shield,
+        safety_enabled=bool(plan.controller.safety.enabled),
+    )

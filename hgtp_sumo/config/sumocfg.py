@@ -1,0 +1,245 @@
+"""A user's SUMO configuration (``.sumocfg``) read and checked before SUMO starts (``attach``).
+
+What is checked, each failure one :class:`~hgtp_sumo.config.base.ConfigError` naming the file
+(the ``.sumocfg`` or the route file) and the key:
+
+- the file is a well-formed ``<configuration>``; every option is one SUMO 1.28 knows
+  (``sumo_options.txt``, from ``sumo --save-template``) -- SUMO itself would refuse it later;
+- ``net-file``, ``route-files`` and ``additional-files`` exist (paths relative to the
+  ``.sumocfg``, lists separated by commas or spaces) and the net is a readable SUMO net;
+- ``step-length`` is 0.1 s (SUMO's default is 1 s; the planners decide every 0.1 s);
+- the ego (``--ego ID``) is a ``<vehicle>`` or ``<trip>`` of the route files (or ``<flow>`` id +
+  ``.N``), or ``--ego-type`` names a vType that some vehicle, trip or flow uses; it departs before
+  the configuration's ``end``; a ``<vehicle>``'s route edges are in the net and connected (the
+  road frame is built from them at the takeover).
+
+Pure XML reading and sumolib, no SUMO simulation.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+from .base import ConfigError
+
+#: The one step length the planners use [s].
+STEP_S = 0.1
+_OPTIONS_FILE = Path(__file__).with_name("sumo_options.txt")
+_SPLIT = re.compile(r"[,\s]+")
+
+
+@lru_cache(maxsize=1)
+def sumo_option_names() -> frozenset[str]:
+    """Every option name SUMO 1.28 accepts in a configuration file."""
+    lines = _OPTIONS_FILE.read_text(encoding="utf-8").splitlines()
+    return frozenset(ln.strip() for ln in lines if ln.strip() and not ln.startswith("#"))
+
+
+@dataclass(frozen=True)
+class EgoSpec:
+    """The ego as the route files give it: ``vehicle_id`` (None with ``vtype`` alone), its vType,
+    depart time [s] (NaN when not a number, e.g. ``triggered``) and route edges (empty when SUMO
+    computes the route, e.g. a ``<trip>``)."""
+
+    vehicle_id: str | None
+    vtype: str | None
+    depart_s: float
+    route_edges: tuple[str, ...]
+    source: Path
+
+
+@dataclass(frozen=True)
+class SumoConfig:
+    """A checked ``.sumocfg``: absolute paths, times [s], its options as given (name -> value)."""
+
+    path: Path
+    net: Path
+    route_files: tuple[Path, ...]
+    additional_files: tuple[Path, ...]
+    begin_s: float
+    end_s: float
+    step_s: float
+    seed: int
+    options: dict[str, str] = field(default_factory=dict)
+    ego: EgoSpec | None = None
+
+
+def _parse_xml(path: Path, key: str = "") -> ET.Element:
+    if not path.is_file():
+        raise ConfigError(path, key, "file not found")
+    try:
+        return ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise ConfigError(path, key, f"not well-formed XML ({exc})") from None
+    except OSError as exc:
+        raise ConfigError(path, key, f"cannot read file ({exc})") from None
+
+
+def _options(root: ET.Element, path: Path) -> dict[str, str]:
+    known = sumo_option_names()
+    out: dict[str, str] = {}
+    for section in root:
+        if not isinstance(section.tag, str):
+            continue
+        items = list(section) if len(section) or "value" not in section.attrib else [section]
+        for opt in items:
+            if not isinstance(opt.tag, str):
+                continue
+            if opt.tag not in known:
+                raise ConfigError(path, f"{section.tag}.{opt.tag}", "unknown SUMO option (SUMO 1.28 has no such option)")
+            if "value" not in opt.attrib:
+                raise ConfigError(path, f"{section.tag}.{opt.tag}", "expected a value attribute")
+            out[opt.tag] = opt.attrib["value"]
+        for name, value in section.attrib.items():  # the short form <input net-file="..."/>
+            if name == "value":
+                continue
+            if name not in known:
+                raise ConfigError(path, f"{section.tag}.{name}", "unknown SUMO option (SUMO 1.28 has no such option)")
+            out[name] = value
+    return out
+
+
+def _files(opts: dict[str, str], names: tuple[str, ...], base: Path, path: Path) -> tuple[Path, ...]:
+    for name in names:
+        if name in opts:
+            out = []
+            for item in _SPLIT.split(opts[name].strip()):
+                if not item:
+                    continue
+                p = Path(item).expanduser()
+                p = p if p.is_absolute() else (base / p)
+                if not p.is_file():
+                    raise ConfigError(path, name, f"file not found: {p}")
+                out.append(p.resolve())
+            return tuple(out)
+    return ()
+
+
+def _time(opts: dict[str, str], names: tuple[str, ...], default: float, path: Path) -> float:
+    for name in names:
+        if name in opts:
+            raw = opts[name].strip()
+            try:
+                if ":" in raw:  # SUMO also reads [[[d:]h:]m:]s
+                    parts = [float(p) for p in raw.split(":")]
+                    value = sum(p * f for p, f in zip(reversed(parts), (1, 60, 3600, 86400)))
+                else:
+                    value = float(raw)
+            except ValueError:
+                raise ConfigError(path, name, f"expected a time in seconds (got {raw!r})") from None
+            return value
+    return default
+
+
+def _find_ego(route_files: tuple[Path, ...], ego_id: str | None, ego_type: str | None, cfg_path: Path) -> EgoSpec:
+    routes: dict[str, tuple[str, ...]] = {}
+    found: EgoSpec | None = None
+    vtypes: set[str] = set()
+    users: dict[str, Path] = {}
+    ids: list[str] = []
+    flows: list[str] = []
+    for rf in route_files:
+        root = _parse_xml(rf)
+        for e in root.iter():
+            tag = e.tag
+            if tag == "vType" and "id" in e.attrib:
+                vtypes.add(e.attrib["id"])
+            elif tag == "route" and "id" in e.attrib:
+                routes[e.attrib["id"]] = tuple(e.attrib.get("edges", "").split())
+            if tag in ("vehicle", "trip", "flow"):
+                vid = e.attrib.get("id", "")
+                (flows if tag == "flow" else ids).append(vid)
+                t = e.attrib.get("type")
+                if t is not None:
+                    users.setdefault(t, rf)
+                if ego_id is not None and found is None and (vid == ego_id or (tag == "flow" and ego_id.startswith(vid + "."))):
+                    child = e.find("route")
+                    edges: tuple[str, ...] = ()
+                    if child is not None:
+                        edges = tuple(child.attrib.get("edges", "").split())
+                    elif "route" in e.attrib:
+                        edges = ("@" + e.attrib["route"],)  # resolved below (routes may come later)
+                    depart = e.attrib.get("depart" if tag != "flow" else "begin", "0")
+                    try:
+                        dep = float(depart)
+                    except ValueError:
+                        dep = 0.0 if depart in ("now", "begin") else math.nan
+                    found = EgoSpec(ego_id, t, dep, edges, rf)
+    if ego_type is not None and ego_id is None:
+        if ego_type not in users:
+            known = sorted(users)
+            raise ConfigError(cfg_path, "--ego-type",
+                              f"no vehicle, trip or flow of vType '{ego_type}' in the route files"
+                              + (f" (vTypes used: {', '.join(known[:8])})" if known else ""))
+        return EgoSpec(None, ego_type, math.nan, (), users[ego_type])
+    if found is None:
+        names = ", ".join(ids[:6]) + (" ..." if len(ids) > 6 else "")
+        raise ConfigError(route_files[0] if route_files else cfg_path, "--ego",
+                          f"vehicle '{ego_id}' is not in the route files ({', '.join(p.name for p in route_files) or 'none'}; "
+                          f"vehicles: {names or 'none'})")
+    if found.route_edges and found.route_edges[0].startswith("@"):
+        rid = found.route_edges[0][1:]
+        if rid not in routes:
+            raise ConfigError(found.source, f"vehicle '{ego_id}'.route", f"route '{rid}' is not defined in the route files")
+        found = EgoSpec(found.vehicle_id, found.vtype, found.depart_s, routes[rid], found.source)
+    return found
+
+
+def load_sumocfg(path: str | Path, *, ego_id: str | None = None, ego_type: str | None = None) -> SumoConfig:
+    """Read and check the ``.sumocfg`` at ``path`` and find the ego in its route files (see the
+    module docstring). Raises :class:`ConfigError` naming the file and key; never starts SUMO."""
+    p = Path(path).expanduser().resolve()
+    root = _parse_xml(p)
+    if root.tag != "configuration" and not root.tag.endswith("Configuration"):
+        raise ConfigError(p, "", f"not a SUMO configuration (root element <{root.tag}>, expected <configuration>)")
+    opts = _options(root, p)
+    base = p.parent
+    nets = _files(opts, ("net-file", "n"), base, p)
+    if not nets:
+        raise ConfigError(p, "net-file", "required key is missing (the net the ego drives on)")
+    routes = _files(opts, ("route-files", "r"), base, p)
+    adds = _files(opts, ("additional-files", "a"), base, p)
+    step = _time(opts, ("step-length",), 1.0, p)
+    if abs(step - STEP_S) > 1e-9:
+        got = f"{step:g} s" + ("" if "step-length" in opts else ", SUMO's default")
+        raise ConfigError(p, "step-length", f"expected 0.1 (the planners decide every 0.1 s), got {got}")
+    begin = _time(opts, ("begin", "b"), 0.0, p)
+    end = _time(opts, ("end", "e"), math.inf, p)
+    if end < 0:
+        end = math.inf
+    try:
+        seed = int(opts.get("seed", "0"))
+    except ValueError:
+        raise ConfigError(p, "seed", f"expected an integer (got {opts['seed']!r})") from None
+    from ..road.net import check_net_file
+    from ..road import NetError
+
+    try:
+        check_net_file(nets[0])
+    except NetError as exc:
+        raise ConfigError(p, "net-file", str(exc)) from None
+    ego = None
+    if ego_id is not None or ego_type is not None:
+        if not routes and ego_id is not None:
+            raise ConfigError(p, "route-files", f"no route files: vehicle '{ego_id}' cannot be in them")
+        ego = _find_ego(routes, ego_id, ego_type, p)
+        if math.isfinite(ego.depart_s) and ego.depart_s >= end:
+            raise ConfigError(ego.source, "--ego", f"vehicle '{ego_id}' departs at {ego.depart_s:g} s, at or after the "
+                              f"configuration's end ({end:g} s): it never departs")
+        if ego.depart_s < begin:
+            raise ConfigError(ego.source, "--ego", f"vehicle '{ego_id}' departs at {ego.depart_s:g} s, before the "
+                              f"configuration's begin ({begin:g} s): SUMO never inserts it")
+        if ego.route_edges:
+            from ..road import load_road
+
+            try:
+                load_road(nets[0], route=list(ego.route_edges))
+            except NetError as exc:
+                raise ConfigError(ego.source, f"vehicle '{ego_id}'.route", str(exc)) from None
+    return SumoConfig(path=p, net=nets[0], route_files=routes, additional_files=adds, begin_s=begin, end_s=end,
+                      step_s=step, seed=seed, options=opts, ego=ego)

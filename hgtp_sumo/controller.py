@@ -1,0 +1,243 @@
+"""The controller as a library: drop the ego's planner into your own SUMO loop.
+
+    import libsumo                                   # or: import traci / a traci connection
+    from hgtp_sumo import Controller
+
+    ctl = Controller.from_yaml("controller.yaml", ego_id="ego")   # or Controller.from_config({...})
+    libsumo.start(["sumo", "-c", "my.sumocfg"])
+    while libsumo.simulation.getMinExpectedNumber() > 0:
+        out = ctl.step(libsumo)                      # observe, plan, shield, apply the ego's command
+        libsumo.simulationStep()                     # you keep stepping
+
+Per ``step(sumo)``: before the ego departs nothing happens (``out.active`` False); at its first
+step in the simulation the controller takes it over -- the road frame of *its own SUMO route*
+(:mod:`hgtp_sumo.road`), its dimensions from its vType, speed mode 0 and lane-change mode 0 -- and
+from then on observes it and the cars near it (:mod:`hgtp_sumo.sim.takeover`), asks the driver
+(the safety envelope of :mod:`hgtp_sumo.safety` in between, on by default) for a command, checks
+it, and sends it. ``step`` returns a :class:`ControlStep`: the command, the replan and shield
+diagnostics, the car the planner played against, what was observed. A command that fails the
+checks is never sent: :class:`ControllerError` is raised instead. Within ``end_margin_m`` of its
+route's end the ego is handed back to SUMO (``out.done``), which then drives it to its arrival.
+The simulation's step length must be 0.1 s.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+from .config.controller import ControllerConfig, load_controller, parse_controller
+from .types import Command, Observation, ReplanInfo, ShieldInfo, VehicleState
+
+
+class ControllerError(RuntimeError):
+    """The controller cannot go on (bad step length, invalid command, the ego vanished)."""
+
+
+@dataclass(frozen=True)
+class ControlStep:
+    """What one :meth:`Controller.step` did.
+
+    ``active``: the controller drove the ego this step; ``done``: it has handed the ego back
+    (route end, or the ego left the simulation) and does nothing any more; ``time_s``: episode
+    time since the takeover [s]; ``states``: the ego and the observed cars (road frame, ego
+    first); ``partner``: the car the planner played against (None: none near).
+    """
+
+    active: bool
+    done: bool = False
+    time_s: float = math.nan
+    command: Command | None = None
+    states: Mapping[str, VehicleState] = field(default_factory=dict)
+    partner: str | None = None
+    replan: ReplanInfo | None = None
+    shield: ShieldInfo | None = None
+    reason: str = ""
+
+
+_IDLE = ControlStep(active=False)
+
+
+def road_for_route(net: str | Path, edges: list[str] | tuple[str, ...]):
+    """The road frame of a SUMO route: one straight edge -> the exact affine frame; otherwise the
+    route-following frame (:func:`hgtp_sumo.road.load_road`)."""
+    from .road import NetError, load_road
+
+    if len(edges) == 1:
+        try:
+            return load_road(net, edges[0])
+        except NetError:
+            pass
+    return load_road(net, route=list(edges))
+
+
+class Controller:
+    """The ego's planner inside the user's own loop (see the module docstring)."""
+
+    def __init__(self, config: ControllerConfig, *, ego_id: str | None = None, ego_type: str | None = None,
+                 net: str | Path | None = None, source: str | Path | None = None):
+        if (ego_id is None) == (ego_type is None):
+            raise ValueError("give exactly one of ego_id or ego_type")
+        self.config = config
+        self.ego_id = ego_id
+        self.ego_type = ego_type
+        self.net = Path(net) if net is not None else None
+        self.source = source
+        self.road = None
+        self.policy = None
+        self.link = None
+        self._checker = None
+        self._k = 0
+        self._t0 = math.nan
+        self._done = False
+        self._dt = 0.1
+        self._inner = self._build_driver()
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_config(cls, config: ControllerConfig | Mapping[str, Any] | None = None, *, ego_id: str | None = None,
+                    ego_type: str | None = None, net: str | Path | None = None) -> "Controller":
+        """From settings (a :class:`ControllerConfig` or plain data with its keys; None: the
+        defaults, ``hierarchical_3d`` behind the safety envelope)."""
+        if config is None:
+            config = load_controller()
+        elif not isinstance(config, ControllerConfig):
+            config = parse_controller(dict(config), "Controller.from_config")
+        return cls(config, ego_id=ego_id, ego_type=ego_type, net=net)
+
+    @classmethod
+    def from_yaml(cls, path: str | Path, *, ego_id: str | None = None, ego_type: str | None = None,
+                  overrides: list[str] | tuple[str, ...] = (), net: str | Path | None = None) -> "Controller":
+        """From a controller YAML file (:mod:`hgtp_sumo.config.controller`) and ``--set``-style overrides."""
+        return cls(load_controller(path, overrides), ego_id=ego_id, ego_type=ego_type, net=net, source=path)
+
+    def _vehicle_config(self, length_m: float = 4.5, width_m: float = 1.8):
+        from .config.scenario import StartState, VehicleConfig
+
+        return VehicleConfig.model_construct(
+            id=self.ego_id or "ego", start=StartState.model_construct(s_m=0.0, lane=0, speed_mps=0.0, heading_rad=0.0),
+            length_m=length_m, width_m=width_m, driver=self.config.driver)
+
+    def _build_driver(self):
+        """The driver policy (value tables loaded or built now, not at the takeover)."""
+        from .policies.registry import factory
+
+        return factory(self.config.driver.type)(self._vehicle_config(), None)
+
+    # ------------------------------------------------------------------ the loop
+    @property
+    def active(self) -> bool:
+        """True between the takeover and the handback."""
+        return self.link is not None and not self._done
+
+    def _find_ego(self, api) -> str | None:
+        if self.ego_id is not None:
+            return self.ego_id if self.ego_id in api.vehicle.getIDList() else None
+        for vid in api.simulation.getDepartedIDList():
+            if api.vehicle.getTypeID(vid) == self.ego_type:
+                return vid
+        return None
+
+    def _net_path(self, api) -> Path:
+        if self.net is not None:
+            return self.net
+        net = api.simulation.getOption("net-file")
+        p = Path(net)
+        if not p.is_absolute():
+            cfg = api.simulation.getOption("configuration-file")
+            p = (Path(cfg).parent if cfg else Path(os.getcwd())) / p
+        return p
+
+    def take_over(self, api) -> None:
+        """Take the ego over now (``step`` calls this at the ego's first step)."""
+        from .safety.shield import with_safety
+        from .sim.commands import CommandChecker
+        from .sim.takeover import EgoLink
+
+        dt = float(api.simulation.getDeltaT())
+        if abs(dt - 0.1) > 1e-9:
+            raise ControllerError(f"the simulation's step length is {dt:g} s; the controller needs 0.1 s")
+        vid = self.ego_id
+        edges = list(api.vehicle.getRoute(vid))
+        try:
+            self.road = road_for_route(self._net_path(api), edges)
+        except Exception as exc:  # NetError and sumolib's own: one line naming the route
+            raise ControllerError(f"cannot build the road of '{vid}''s route {edges}: {exc}") from None
+        self._check_lane_gains()
+        link = EgoLink(api, vid, self.road, self.config.observe_radius_m)
+        self.policy = with_safety(self._inner, self.config.safety, link.length_m, link.width_m)
+        if hasattr(self._inner, "vehicle_id"):
+            self._inner.vehicle_id = vid
+        seed = self.config.seed
+        if seed is None:
+            try:
+                seed = int(api.simulation.getOption("seed"))
+            except Exception:
+                seed = 0
+        self.policy.reset(self.road, dt, seed)
+        self._checker = CommandChecker(self.road, dt)
+        link.take_over()
+        self.link = link
+        self._dt = dt
+        self._t0 = float(api.simulation.getTime())
+        self._k = 0
+
+    def _check_lane_gains(self) -> None:
+        from types import SimpleNamespace
+
+        from .config.scenario import _check_planners
+
+        cfg = SimpleNamespace(vehicles=(self._vehicle_config(),))
+        _check_planners(cfg, self.road, Path(str(self.source or "controller settings")))
+
+    def release(self, reason: str = "") -> None:
+        """Hand the ego back to SUMO (idempotent)."""
+        if self.link is not None and not self._done:
+            self._done = True
+            try:
+                self.link.release()
+            except Exception:  # the ego may have left the simulation already
+                pass
+        self._reason = reason
+
+    def step(self, sumo) -> ControlStep:
+        """One decision for the ego in the simulation behind ``sumo`` (the libsumo module, the
+        traci module or a TraCI connection); call it once per simulation step, before stepping."""
+        if self._done:
+            return ControlStep(active=False, done=True, reason=getattr(self, "_reason", ""))
+        if self.link is None:
+            if self.ego_id is None:
+                found = self._find_ego(sumo)
+                if found is None:
+                    return _IDLE
+                self.ego_id = found
+            elif self.ego_id not in sumo.vehicle.getIDList():
+                return _IDLE
+            self.take_over(sumo)
+        link = self.link
+        t = self._k * self._dt
+        try:
+            vehicles = link.observe()
+        except Exception as exc:
+            self.release(f"the ego could not be observed: {exc}")
+            return ControlStep(active=False, done=True, time_s=t, reason=self._reason)
+        ego = vehicles[self.ego_id]
+        if ego.s_m + 0.5 * ego.length_m >= self.road.length_m - self.config.end_margin_m:
+            self.release(f"front of '{self.ego_id}' within {self.config.end_margin_m:g} m of its route's end")
+            return ControlStep(active=False, done=True, time_s=t, states=vehicles, reason=self._reason)
+        obs = Observation(t, self._k, self._dt, self.ego_id, vehicles, {})
+        cmd = self.policy.act(obs)
+        if not isinstance(cmd, Command):
+            raise ControllerError(f"the driver returned {type(cmd).__name__}, not a Command, at t={t:.2f} s")
+        why = self._checker.problem(cmd, ego.s_m, ego.d_m, ego.speed_mps)
+        if why is not None:
+            raise ControllerError(f"invalid command for '{self.ego_id}' at t={t:.2f} s (not sent): {why}")
+        link.apply(cmd)
+        self._k += 1
+        partner = next(iter(cmd.predictions), None) if cmd.predictions else None
+        return ControlStep(active=True, time_s=t, command=cmd, states=vehicles, partner=partner,
+                           replan=cmd.replan, shield=cmd.shield)
+

@@ -1,0 +1,177 @@
+"""Driving one vehicle of a simulation someone else runs: the SUMO side of a takeover.
+
+``api`` is whatever the user steps -- the ``libsumo`` module, the ``traci`` module or a TraCI
+connection (the same functions, SUMO_NOTES.md). :class:`EgoLink` takes the ego over (speed mode 0,
+lane-change mode 0: SUMO no longer moves it, SUMO_NOTES "Driving a vehicle from outside"),
+observes it and the cars near it in the road frame of its own route, sends its commands
+(``moveToXY`` keepRoute 2 with the edge/lane hint of the lane it is in, + ``setSpeed``, exactly
+as :class:`~hgtp_sumo.sim.session.SumoSession` does) and hands it back to SUMO at the end.
+
+Observation: one context subscription on the ego (position, angle, speed, length, width of every
+vehicle within ``radius_m``; one call per step on either backend). A car counts as near when its
+centre projects onto the ego's route (``0 <= s <= length``) within the road's edges plus one
+metre; cars on other roads around a junction are left out. Frames as in the session: SUMO gives
+the front bumper and navigational degrees; the road frame the centre and a heading relative to
+the road (:mod:`hgtp_sumo.sim.frames`).
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..road import Road
+from ..types import Command, VehicleState
+from .frames import wrap_angle
+
+_KEEP_ROUTE_FREE = 2
+# traci.constants, repeated so that this module imports neither SUMO library.
+_VAR_SPEED, _VAR_POSITION, _VAR_ANGLE, _VAR_LENGTH, _VAR_WIDTH = 0x40, 0x42, 0x43, 0x44, 0x4D
+_CMD_GET_VEHICLE_VARIABLE = 0xA4
+_VARS = (_VAR_POSITION, _VAR_ANGLE, _VAR_SPEED, _VAR_LENGTH, _VAR_WIDTH)
+#: SUMO's default speed mode and lane-change mode, restored when the ego is handed back.
+_SUMO_SPEED_MODE = 31
+_SUMO_LANE_CHANGE_MODE = 1621
+_OFFROAD_MARGIN_M = 1.0
+
+
+class EgoLink:
+    """The ego ``ego_id`` of the simulation behind ``api``, on ``road`` (its own route)."""
+
+    def __init__(self, api, ego_id: str, road: Road, radius_m: float):
+        self.api = api
+        self.ego_id = ego_id
+        self.road = road
+        self.radius_m = float(radius_m)
+        self._v = api.vehicle
+        self._line = road.line
+        self._ox, self._oy = road.origin_xy
+        self._tx, self._ty = road.direction_xy
+        self._theta = road.heading_rad
+        self._hint: dict[str, float] = {}
+        self._dims: dict[str, tuple[float, float]] = {}
+        self.length_m = float(self._v.getLength(ego_id))
+        self.width_m = float(self._v.getWidth(ego_id))
+        self._dims[ego_id] = (self.length_m, self.width_m)
+        self._subscribed = False
+        self._fresh = True
+
+    # ------------------------------------------------------------------ takeover and release
+    def take_over(self, s_hint_m: float | None = None) -> None:
+        """SUMO stops moving the ego (speed mode 0, lane-change mode 0); subscribe to the cars near it."""
+        v = self._v
+        v.setSpeedMode(self.ego_id, 0)
+        v.setLaneChangeMode(self.ego_id, 0)
+        if s_hint_m is not None:
+            self._hint[self.ego_id] = float(s_hint_m)
+        v.subscribeContext(self.ego_id, _CMD_GET_VEHICLE_VARIABLE, self.radius_m, list(_VARS))
+        self._subscribed = True
+        self._fresh = True  # SUMO fills the subscription at its next step: poll until then
+
+    def _poll(self) -> dict[str, dict[int, object]]:
+        """What the context subscription holds, read call by call (the takeover step)."""
+        v = self._v
+        ex, ey = v.getPosition(self.ego_id)
+        r2 = self.radius_m * self.radius_m
+        out: dict[str, dict[int, object]] = {}
+        for vid in v.getIDList():
+            x, y = v.getPosition(vid)
+            if (x - ex) ** 2 + (y - ey) ** 2 <= r2:
+                out[vid] = {_VAR_POSITION: (x, y), _VAR_ANGLE: v.getAngle(vid), _VAR_SPEED: v.getSpeed(vid),
+                            _VAR_LENGTH: v.getLength(vid), _VAR_WIDTH: v.getWidth(vid)}
+        return out
+
+    def release(self) -> None:
+        """Hand the ego back to SUMO's own driver (its default modes); end the subscription."""
+        v = self._v
+        if self._subscribed:
+            v.unsubscribeContext(self.ego_id, _CMD_GET_VEHICLE_VARIABLE, self.radius_m)
+            self._subscribed = False
+        v.setSpeedMode(self.ego_id, _SUMO_SPEED_MODE)
+        v.setLaneChangeMode(self.ego_id, _SUMO_LANE_CHANGE_MODE)
+
+    # ------------------------------------------------------------------ frames
+    def _from_sumo(self, vid: str, x: float, y: float, angle: float, speed: float, hint: float) -> tuple[float, float, float, float]:
+        phi = math.radians(90.0 - angle)
+        half = 0.5 * self._dims[vid][0]
+        xc, yc = x - half * math.cos(phi), y - half * math.sin(phi)
+        if self._line is not None:
+            s, d, th = self._line.frame1(xc, yc, hint)
+            psi = phi - th
+        else:
+            dx, dy = xc - self._ox, yc - self._oy
+            s, d = dx * self._tx + dy * self._ty, -dx * self._ty + dy * self._tx
+            psi = phi - self._theta
+        if not -math.pi < psi <= math.pi:
+            psi = wrap_angle(psi)
+        return s, d, psi, speed
+
+    def to_sumo(self, s: float, d: float, psi: float, half: float) -> tuple[float, float, float]:
+        """SUMO ``(x, y, angle)`` of the front bumper of a car with centre ``(s, d)``, heading ``psi``."""
+        if self._line is not None:
+            xc, yc, th = self._line.xy1(s, d)
+            phi = th + psi
+        else:
+            phi = self._theta + psi
+            xc = self._ox + s * self._tx - d * self._ty
+            yc = self._oy + s * self._ty + d * self._tx
+        angle = math.fmod(90.0 - math.degrees(phi), 360.0)
+        return xc + half * math.cos(phi), yc + half * math.sin(phi), angle + 360.0 if angle < 0.0 else angle
+
+    # ------------------------------------------------------------------ per step
+    def observe(self) -> dict[str, VehicleState]:
+        """The ego and the cars near it (see the module docstring), ego first, road frame."""
+        if self._fresh or not self._subscribed:
+            res = self._poll()
+            self._fresh = False
+        else:
+            res = self._v.getContextSubscriptionResults(self.ego_id)
+            if self.ego_id not in res:
+                res = self._poll()
+        ego_vals = res[self.ego_id]
+        ex, ey = ego_vals[_VAR_POSITION]
+        hint = self._hint.get(self.ego_id, math.nan)
+        s, d, psi, sp = self._from_sumo(self.ego_id, ex, ey, ego_vals[_VAR_ANGLE], ego_vals[_VAR_SPEED], hint)
+        self._hint[self.ego_id] = s
+        out = {self.ego_id: VehicleState(s, d, psi, sp, self.length_m, self.width_m)}
+        # along-road direction at the ego, for the other cars' projection hints
+        if self._line is not None:
+            th = self._line.xy1(s, 0.0)[2]
+        else:
+            th = self._theta
+        c, si = math.cos(th), math.sin(th)
+        road = self.road
+        for vid, vals in res.items():
+            if vid == self.ego_id:
+                continue
+            if vid not in self._dims:
+                self._dims[vid] = (float(vals[_VAR_LENGTH]), float(vals[_VAR_WIDTH]))
+            x, y = vals[_VAR_POSITION]
+            h = self._hint.get(vid)
+            if h is None:
+                h = s + (x - ex) * c + (y - ey) * si
+            try:
+                st = self._from_sumo(vid, x, y, vals[_VAR_ANGLE], vals[_VAR_SPEED], h)
+            except (ValueError, IndexError):
+                continue
+            if not 0.0 <= st[0] <= road.length_m:
+                continue
+            here = road.lanes_at(st[0])
+            if not here.edge_lo_m - _OFFROAD_MARGIN_M <= st[1] <= here.edge_hi_m + _OFFROAD_MARGIN_M:
+                self._hint.pop(vid, None)
+                continue
+            self._hint[vid] = st[0]
+            length, width = self._dims[vid]
+            out[vid] = VehicleState(st[0], st[1], st[2], st[3], length, width)
+        return out
+
+    def apply(self, cmd: Command) -> None:
+        """Send ``cmd`` (the ego's pose and speed at t + dt): ``moveToXY`` keepRoute 2 with the
+        edge/lane hint of the lane it is in (none on junction lanes), then ``setSpeed``."""
+        x, y, angle = self.to_sumo(cmd.s_m, cmd.d_m, cmd.heading_rad, 0.5 * self.length_m)
+        edge, lane = "", -1
+        if self._line is not None:
+            e, i, lid = self.road.sumo_lane(cmd.s_m, cmd.d_m)
+            if not lid.startswith(":"):
+                edge, lane = e, i
+        self._v.moveToXY(self.ego_id, edge, lane, x, y, angle, _KEEP_ROUTE_FREE)
+        self._v.setSpeed(self.ego_id, cmd.speed_mps)

@@ -1,0 +1,135 @@
+"""``hgtp-sumo attach``/``export`` with real SUMO: a user's configuration on the S-bend net with
+flows and a named ego on its own multi-edge route; an exported scenario gives the run's
+trajectory; bad configurations are rejected before SUMO starts, naming the file."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from hgtp_sumo.attach import attach_run, plan_attach
+from hgtp_sumo.bench.traffic_cfg import write_traffic_sumocfg
+from hgtp_sumo.config import load_scenario
+from hgtp_sumo.config.controller import load_controller
+from hgtp_sumo.export import export_scenario
+from hgtp_sumo.outputs import load_episode
+from hgtp_sumo.run import run_scenario
+from hgtp_sumo.sim.backend import BackendSpec
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_ego_taken_over_at_departure_follows_its_route_to_the_end(tmp_path):
+    cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=1500.0, ego_depart_s=8.0, end_s=120.0,
+                                ego_route="c2 c3")
+    ctl = load_controller(None, ["outputs.tripinfo=true", "outputs.statistics=true", "outputs.ssm=true"])
+    res = attach_run(plan_attach(cfg, ctl, ego_id="ego"), tmp_path / "out")
+    assert res.ok, res.reason
+    d = res.run_dir
+    for f in ("config.resolved.yaml", "trajectory.csv", "metrics.json", "episode.npz", "trajectory.png",
+              "trajectory_xy.png", "tripinfo.xml", "statistics.xml", "ssm.xml", "sumo/summary.xml"):
+        assert (d / f).is_file(), f
+    m = json.loads((d / "metrics.json").read_text())
+    # taken over in the step SUMO inserted it (its tripinfo depart), at 0.1 s steps
+    assert m["sumo"]["ego_trip"]["depart_s"] == pytest.approx(8.0)
+    assert m["takeover_time_s"] == pytest.approx(8.1)
+    log = load_episode(d / "episode.npz")
+    assert log.vehicle_ids[0] == "ego" and len(log.vehicle_ids) >= 2  # background cars were near it
+    ego = log.states[:, 0]
+    assert ego[0, 0] < 5.0  # at the start of its route (c2)
+    # to its route's end: c2 + c3 = 627.7 m, handed back 20 m before it; SUMO then finished the trip
+    assert ego[-1, 0] + 2.25 >= 627.7 - 20.0 - 3.5
+    assert log.events[-1].kind == "road_end"
+    assert m["sumo"]["ego_trip"]["arrival_s"] is not None
+    assert not m["collision"] and m["sumo"]["statistics"]["teleports"] == 0
+    assert (log.replan_ms[:-1, 0] > 0).all()  # the planner decided every step
+
+
+def _equivalence_scenario(tmp_path):
+    data = (REPO / "scenarios" / "overtaking.yaml").read_text()
+    src = tmp_path / "eq.yaml"
+    src.write_text(data)
+    sets = ["simulation.duration_s=3.0", "ego.driver.type=tactical", "outputs.plot=false",
+            f"road.net={REPO / 'sumo_nets' / 'highway2.net.xml'}",
+            "humans.0.start={s_m: 205.0, lane: 1, speed_mps: 28.0}",
+            "humans.0.driver={type: sumo, car_following_model: IDM}"]
+    return load_scenario(src, sets)
+
+
+def test_attach_on_an_exported_scenario_gives_the_run_trajectory(tmp_path):
+    sc = _equivalence_scenario(tmp_path)
+    ref = run_scenario(sc, tmp_path / "runs")
+    assert ref.ok, ref.reason
+    ex = export_scenario(sc, tmp_path / "exported")
+    assert ex.notes == ()
+    ctl = load_controller(ex.controller)
+    plan = plan_attach(ex.sumocfg, ctl, ego_id="ego")
+    a = attach_run(plan, tmp_path / "attached")
+    b = attach_run(plan, tmp_path / "attached-traci", backend=BackendSpec("traci"))
+    assert a.ok and b.ok, (a.reason, b.reason)
+    assert a.metrics["n_steps"] == ref.metrics["n_steps"] == 31
+    assert a.trajectory_hash == ref.trajectory_hash == b.trajectory_hash
+
+
+_CHILD = r"""
+import json, sys
+from hgtp_sumo.attach import plan_attach
+from hgtp_sumo.config import ConfigError
+from hgtp_sumo.config.controller import load_controller
+out = {}
+for arg in sys.argv[1:]:
+    path, ego = arg.split("::")
+    kw = {"ego_type": ego[5:]} if ego.startswith("type:") else {"ego_id": ego}
+    try:
+        plan_attach(path, load_controller(), **kw)
+    except ConfigError as exc:
+        out[arg] = str(exc)
+    else:
+        out[arg] = None
+out["__sumo__"] = "libsumo" in sys.modules or "traci" in sys.modules
+print(json.dumps(out))
+"""
+
+
+def test_bad_configurations_rejected_before_sumo_starts_naming_the_file(tmp_path):
+    def make(name, **kw):
+        return write_traffic_sumocfg(tmp_path / name, **kw)
+
+    ok = make("ok")
+    late = make("late", ego_depart_s=500.0, end_s=100.0)
+    step = make("step", step_s=0.5)
+    unknown = make("unknown")
+    unknown.write_text(unknown.read_text().replace("<random_number>", '<processing>\n        <no-such-option value="1"/>\n    </processing>\n    <random_number>'))
+    nostep = make("nostep")
+    nostep.write_text(nostep.read_text().replace('        <step-length value="0.1"/>\n', ""))
+    missing = make("missing")
+    (missing.parent / "traffic.rou.xml").unlink()
+    badroute = make("badroute", ego_route="c1 c3")
+    cases = {
+        f"{late}::ego": (str(late.with_name("traffic.rou.xml")), "departs at 500 s, at or after the configuration's end (100 s): it never departs"),
+        f"{step}::ego": (str(step), "step-length: expected 0.1 (the planners decide every 0.1 s), got 0.5 s"),
+        f"{nostep}::ego": (str(nostep), "step-length: expected 0.1 (the planners decide every 0.1 s), got 1 s, SUMO's default"),
+        f"{unknown}::ego": (str(unknown), "processing.no-such-option: unknown SUMO option"),
+        f"{missing}::ego": (str(missing), "route-files: file not found"),
+        f"{ok}::nobody": (str(ok.with_name("traffic.rou.xml")), "--ego: vehicle 'nobody' is not in the route files"),
+        f"{ok}::type:truck": (str(ok), "--ego-type: no vehicle, trip or flow of vType 'truck'"),
+        f"{badroute}::ego": (str(badroute.with_name("traffic.rou.xml")), "are not connected"),
+        f"{tmp_path / 'none.sumocfg'}::ego": (str(tmp_path / "none.sumocfg"), "file not found"),
+    }
+    proc = subprocess.run([sys.executable, "-c", _CHILD, f"{ok}::ego", f"{ok}::type:av", *cases],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    got = json.loads(proc.stdout)
+    assert got.pop("__sumo__") is False  # nothing started SUMO, nothing imported it
+    assert got.pop(f"{ok}::ego") is None and got.pop(f"{ok}::type:av") is None
+    for arg, (file, expect) in cases.items():
+        assert got[arg] is not None, f"{arg} accepted"
+        assert got[arg].startswith(file) and expect in got[arg], (arg, got[arg])
+    # the command line: one line, exit 2
+    cli = subprocess.run([sys.executable, "-m", "hgtp_sumo", "attach", str(step), "--ego", "ego"],
+                         capture_output=True, text=True, timeout=120)
+    assert cli.returncode == 2 and cli.stderr.count("\n") == 1 and "step-length" in cli.stderr
