@@ -146,12 +146,19 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
                        stderr_path=run_dir / "sumo-stderr.log" if spec.kind == "traci" else None)
         api = sumo.api
         sim = api.simulation
+        overlay = None
         while True:
             try:
                 out = ctl.step(api)
             except ControllerError as exc:
                 fail("controller_error", len(rows) * 0.1, ctl.ego_id or "", str(exc))
                 break
+            if spec.gui and out.active:
+                if overlay is None:
+                    from .sim.gui import GuiOverlay
+
+                    overlay = GuiOverlay(api, ctl.road, ctl.ego_id)
+                overlay.update(out.command, ctl.link.width_m)
             if out.states:
                 rows.append({vid: (st.s_m, st.d_m, st.heading_rad, st.speed_mps) for vid, st in out.states.items()})
                 for vid, st in out.states.items():

@@ -140,6 +140,8 @@ class SumoSession:
         self.output_dir = Path(output_dir) if output_dir is not None else None
         self.backend = backend
         self._sumo = Backend(backend)
+        #: sumo-gui's drawing of the ego's plan and prediction (:mod:`hgtp_sumo.sim.gui`); with --gui.
+        self.overlay = None
         vehicles = cfg.vehicles
         #: All vehicle ids, ego first.
         self.vehicle_ids: tuple[str, ...] = tuple(v.id for v in vehicles)
@@ -314,6 +316,10 @@ class SumoSession:
                 from .traffic import TrafficObserver
 
                 self.traffic = TrafficObserver(self, self.vehicle_ids[0], self._traffic_cfg.observe_radius_m)
+            if self.backend.gui:
+                from .gui import GuiOverlay
+
+                self.overlay = GuiOverlay(self._sumo.api, self.road, self.vehicle_ids[0])
         except SUMO_ERRORS as exc:
             why = self._error_log_tail() or str(exc)
             self.close()
@@ -592,6 +598,8 @@ class SumoSession:
                     e, i = "", -1
                 self._move_to_xy(vid, e, i, x, y, angle, _KEEP_ROUTE_FREE, _MATCH_THRESHOLD_M)
             self._set_speed(vid, cmd.speed_mps)
+            if self.overlay is not None and vid == self.vehicle_ids[0]:
+                self.overlay.update(cmd, self._width[vid])
         except SUMO_ERRORS as exc:
             raise self._fault(vid, exc) from None
 

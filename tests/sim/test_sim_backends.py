@@ -126,3 +126,34 @@ def test_gui_command_line_built_and_validated_without_a_display():
         BackendSpec("traci", realtime=True)
     with pytest.raises(BackendError, match="not found"):
         find_binary(BackendSpec("traci", binary="no-such-sumo-binary"))
+
+
+def test_gui_overlay_draws_plan_prediction_and_partner_headless(make_scenario, scenario_data):
+    # What --gui draws, on a headless sumo over TraCI (polygons and colours need no window; the
+    # view calls are skipped without a gui): the ego's plan and its prediction of the human as
+    # polygons that move with them every step, the partner car coloured.
+    from hgtp_sumo.sim.gui import PARTNER_RGBA, PLAN_ID, PREDICTION_ID, GuiOverlay, plan_outline
+
+    sc = make_scenario(scenario_data(ego_driver={"type": "tactical"}, human_driver={"type": "sumo"},
+                                     human_start={"s_m": 120.0, "lane": 0, "speed_mps": 26.0}))
+    pols = build_all(sc)
+    for vid, p in pols.items():
+        p.reset(sc.road, 0.1, 0)
+    with SumoSession(sc, backend=BackendSpec("traci")) as sim:
+        api = sim._sumo.api
+        sim.overlay = GuiOverlay(api, sc.road, "ego")
+        assert sim.overlay.has_gui is False
+        shapes = []
+        for k in range(3):
+            from hgtp_sumo.types import Observation
+
+            obs = Observation(k * 0.1, k, 0.1, "ego", {"ego": sim.state("ego"), "human": sim.state("human")})
+            cmd = pols["ego"].act(obs)
+            sim.apply("ego", cmd)
+            plan, pred = api.polygon.getShape(PLAN_ID), api.polygon.getShape(PREDICTION_ID)
+            assert plan == pytest.approx(plan_outline(sc.road, cmd.plan.states, 1.8))
+            assert pred == pytest.approx(plan_outline(sc.road, cmd.predictions["human"].states, 1.8))
+            shapes.append(plan[0][0])
+            assert api.vehicle.getColor("human") == PARTNER_RGBA
+            sim.step()
+        assert shapes[0] < shapes[1] < shapes[2]  # updated every step, moving with the ego
