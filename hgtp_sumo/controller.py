@@ -168,9 +168,8 @@ class Controller:
             raise ControllerError(f"cannot build the road of '{vid}''s route {edges}: {exc}") from None
         self._check_lane_gains()
         link = EgoLink(api, vid, self.road, self.config.observe_radius_m)
+        self._inner.vehicle_id = vid  # (found by vType: known only now)
         self.policy = with_safety(self._inner, self.config.safety, link.length_m, link.width_m)
-        if hasattr(self._inner, "vehicle_id"):
-            self._inner.vehicle_id = vid
         seed = self.config.seed
         if seed is None:
             try:

@@ -13,10 +13,12 @@ does) and, with ``_median`` in the name, the median:
 - ``curved_sim_step_overhead_us`` (and ``_median``): the same differential step cost on the S-bend
   net (``curved2``, a five-edge route, radius 300 m): every read and command goes through the
   curvilinear frame. Target <= 50 us.
-- ``traci_step_overhead_us`` (and ``_median``): ``sim_step_overhead_us`` over TraCI (the
-  eclipse-sumo wheel's headless ``sumo`` as a child process, a local socket), differential over
-  ``(wall(20 s) - wall(1 s)) / 190`` steps; ``traci_libsumo_step_ratio``: the best TraCI figure
-  over the best libsumo one.
+- ``traci_step_overhead_us`` (and ``_median``): one session step over TraCI (the eclipse-sumo
+  wheel's headless ``sumo`` as a child process, a local socket): read both cars, command both,
+  step SUMO -- the session calls of a two-car step, timed inside one session over 500 steps (a
+  whole-episode differential drowns in the child process's start-up jitter);
+  ``libsumo_session_step_us`` the same loop on libsumo; ``traci_libsumo_step_ratio`` their ratio
+  (best figures).
 - ``sim_step_overhead_cpu_us``, ``curved_sim_step_overhead_cpu_us``: the same differentials in
   this process's CPU time (``time.process_time``), which the other jobs of a shared machine do not
   inflate the way they inflate wall time (the figure to compare across loads; best of the repeats).
@@ -105,6 +107,27 @@ def _bare_step_us(n: int = 2000) -> float:
         return (time.perf_counter() - t0) / n * 1e6
 
 
+def _session_step_us(backend, n: int = 500) -> float:
+    """Wall time [us] of one two-car session step (read, command, step) on ``backend``."""
+    from ..config.scenario import parse_scenario
+    from ..sim.session import SumoSession
+    from ..types import Command
+
+    scenario = parse_scenario(_data(60.0), _NET.parent / "bench.yaml")
+    with SumoSession(scenario, backend=backend) as sess:
+        read, apply, step = sess.read, sess.apply, sess.step
+        t0 = 0.0
+        for k in range(n + 10):
+            if k == 10:
+                t0 = time.perf_counter()
+            s, d, _, v = read("ego")
+            apply("ego", Command(s + v * 0.1, d, 0.0, v), checked=True)
+            s, d, _, v = read("human")
+            apply("human", Command(s + v * 0.1, d, 0.0, v), checked=True)
+            step()
+        return (time.perf_counter() - t0) / n * 1e6
+
+
 def _frame_us(n: int = 20000) -> float:
     import numpy as np
 
@@ -146,12 +169,8 @@ def run(args) -> list[Figure]:
     frame = _frame_us()
     from ..sim.backend import BackendSpec
 
-    traci = BackendSpec("traci")
-    _episode(1.0, backend=traci)
-    remote = []
-    for _ in range(max(3, repeats // 2)):
-        long_, short = _episode(20.0, backend=traci), _episode(1.0, backend=traci)
-        remote.append((long_[0] - short[0]) / (200 - 10) * 1e6)
+    remote = [_session_step_us(BackendSpec("traci")) for _ in range(max(3, repeats // 2))]
+    local = [_session_step_us(BackendSpec("libsumo")) for _ in range(max(3, repeats // 2))]
     return [
         Figure("curved_sim_step_overhead_us", min(curved), "us"),
         Figure("curved_sim_step_overhead_median_us", statistics.median(curved), "us"),
@@ -166,5 +185,6 @@ def run(args) -> list[Figure]:
         Figure("sumo_bare_step_us", min(bare), "us"),
         Figure("traci_step_overhead_us", min(remote), "us"),
         Figure("traci_step_overhead_median_us", statistics.median(remote), "us"),
-        Figure("traci_libsumo_step_ratio", min(remote) / min(overhead), "x"),
+        Figure("libsumo_session_step_us", min(local), "us"),
+        Figure("traci_libsumo_step_ratio", min(remote) / min(local), "x"),
     ]

@@ -41,6 +41,8 @@ def test_controller_with_a_users_traci_connection_and_an_ego_vtype(tmp_path):
     from hgtp_sumo.sim.backend import BackendSpec, find_binary
 
     cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=900.0, ego_depart_s=3.0, end_s=60.0, ego_route="c3")
+    routes = cfg.with_name("traffic.rou.xml")
+    routes.write_text(routes.read_text().replace('id="ego"', 'id="veh7"'))
     ctl = Controller.from_config({"driver": {"type": "tactical"}}, ego_type="av")
     traci.start([find_binary(BackendSpec("traci")), "-c", str(cfg), "--no-step-log", "true"], label="user-loop")
     conn = traci.getConnection("user-loop")
@@ -51,13 +53,13 @@ def test_controller_with_a_users_traci_connection_and_an_ego_vtype(tmp_path):
             if out.active:
                 active += 1
                 first = first if first is not None else conn.simulation.getTime()
-                assert out.command is not None and out.replan is not None and out.states and "ego" in out.states
-                assert conn.vehicle.getSpeedMode("ego") == 0  # ours, not SUMO's
+                assert out.command is not None and out.replan is not None and "veh7" in out.states
+                assert conn.vehicle.getSpeedMode("veh7") == 0  # ours, not SUMO's
             if out.done:
                 break
             conn.simulationStep()
-        assert ctl.ego_id == "ego" and out.done and active > 40
+        assert ctl.ego_id == "veh7" and ctl.policy.vehicle_id == "veh7" and out.done and active > 40
         assert abs(first - 3.1) < 1e-9  # taken over in the step after its departure at 3 s
-        assert conn.vehicle.getSpeedMode("ego") == 31  # handed back to SUMO's driver
+        assert conn.vehicle.getSpeedMode("veh7") == 31  # handed back to SUMO's driver
     finally:
         conn.close()
