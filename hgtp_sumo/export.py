@@ -99,6 +99,8 @@ def routes_xml(scenario: Scenario) -> tuple[str, list[str]]:
         notes.append("initial headings are not carried over (SUMO departs along the lane)")
     if any(abs(scenario.start_d(v) - _lane_centre(scenario, v)) > 1e-6 for v in cfg.vehicles):
         notes.append("starts off a lane centre are not carried over (SUMO departs on the lane centre)")
+    if getattr(cfg, "traffic", None) is not None:
+        notes.append("the traffic: section (background flows) is not written; add your own flows to the route file")
     if cfg.simulation.sumo.extra_args:
         notes.append(f"simulation.sumo.extra_args {list(cfg.simulation.sumo.extra_args)} are not written")
     return "\n".join(lines) + "\n", notes

@@ -8,7 +8,10 @@ has filled the road (a faster flow saturates it: SUMO then finds no gap to inser
 controlled phase is timed from the takeover to the handback 20 m before its route's end, with
 exactly the calls ``attach`` makes per step (``Controller.step`` + ``simulationStep``).
 
-- ``attach_realtime_factor``: simulated seconds per wall second of the controlled phase (target >= 5).
+- ``attach_realtime_factor``: simulated seconds per wall second of the controlled phase after the
+  takeover step (target >= 5).
+- ``attach_takeover_s``: the takeover step (the ego's road frame built from its route, the
+  planner reset, its kernels loaded -- compiled when the numba cache is cold).
 - ``attach_step_ms`` / ``attach_step_p95_ms``: wall time per controlled step, mean and p95.
 - ``attach_background_vehicles``: vehicles in the simulation during the controlled phase, mean.
 - ``attach_observed_vehicles``: cars the controller observed near the ego per step, mean.
@@ -44,6 +47,7 @@ def run(args) -> list[Figure]:
         sumo.start(sumo_options(plan, Path(tmp) / "run", "ego"), 0.1)
         api = sumo.api
         steps, counts, observed, replans = [], [], [], []
+        takeover_s = None
         try:
             while True:
                 t0 = time.perf_counter()
@@ -51,7 +55,9 @@ def run(args) -> list[Figure]:
                 if out.done or api.simulation.getTime() >= plan.sumocfg.end_s:
                     break
                 api.simulationStep()
-                if out.active:
+                if out.active and takeover_s is None:  # the takeover: road, planner reset, kernels loaded
+                    takeover_s = time.perf_counter() - t0
+                elif out.active:
                     steps.append(time.perf_counter() - t0)
                     counts.append(api.vehicle.getIDCount())
                     observed.append(len(out.states) - 1)
@@ -64,6 +70,7 @@ def run(args) -> list[Figure]:
     st = np.asarray(steps)
     return [
         Figure("attach_realtime_factor", 0.1 * len(st) / float(st.sum()), "x"),
+        Figure("attach_takeover_s", float(takeover_s), "s"),
         Figure("attach_step_ms", 1e3 * float(st.mean()), "ms"),
         Figure("attach_step_p95_ms", 1e3 * float(np.percentile(st, 95)), "ms"),
         Figure("attach_controlled_steps", len(st), "steps"),
