@@ -32,6 +32,8 @@ _VARS = (_VAR_POSITION, _VAR_ANGLE, _VAR_SPEED, _VAR_LENGTH, _VAR_WIDTH)
 _SUMO_SPEED_MODE = 31
 _SUMO_LANE_CHANGE_MODE = 1621
 _OFFROAD_MARGIN_M = 1.0
+#: moveToXY's lane search radius on route roads [m], as the session sends it (sim/session.py says why).
+_MATCH_THRESHOLD_M = 10.0
 
 
 class EgoLink:
@@ -166,12 +168,14 @@ class EgoLink:
 
     def apply(self, cmd: Command) -> None:
         """Send ``cmd`` (the ego's pose and speed at t + dt): ``moveToXY`` keepRoute 2 with the
-        edge/lane hint of the lane it is in (none on junction lanes), then ``setSpeed``."""
+        edge/lane hint of the lane it is in (none on junction lanes) and a 10 m match radius on
+        route roads, then ``setSpeed``."""
         x, y, angle = self.to_sumo(cmd.s_m, cmd.d_m, cmd.heading_rad, 0.5 * self.length_m)
-        edge, lane = "", -1
-        if self._line is not None:
+        if self._line is None:
+            self._v.moveToXY(self.ego_id, "", -1, x, y, angle, _KEEP_ROUTE_FREE)
+        else:
             e, i, lid = self.road.sumo_lane(cmd.s_m, cmd.d_m)
-            if not lid.startswith(":"):
-                edge, lane = e, i
-        self._v.moveToXY(self.ego_id, edge, lane, x, y, angle, _KEEP_ROUTE_FREE)
+            if lid.startswith(":"):
+                e, i = "", -1
+            self._v.moveToXY(self.ego_id, e, i, x, y, angle, _KEEP_ROUTE_FREE, _MATCH_THRESHOLD_M)
         self._v.setSpeed(self.ego_id, cmd.speed_mps)
