@@ -169,7 +169,7 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
                 rp = out.replan
                 ego_ctrl.append((cmd.accel_mps2 if cmd else np.nan, cmd.steer_rad if cmd else np.nan,
                                  rp.wall_ms if rp else np.nan, bool(rp.fallback) if rp else False,
-                                 out.shield.kind if out.shield else ""))
+                                 out.shield.kind if out.shield else "", out.partner or ""))
                 if rp is not None and rp.fallback:
                     events.append(Event(out.time_s, "fallback", ctl.ego_id, rp.reason))
                 if rp is not None and rp.series:
@@ -269,8 +269,9 @@ def _log(plan, ctl, ids, dims, rows, ego_ctrl, series, events, collisions, statu
     replan = np.full((n_t, n), np.nan)
     fallback = np.zeros((n_t, n), dtype=bool)
     shield = np.full((n_t, n), "", dtype="<U64")
-    for k, (a, s, w, f, sh) in enumerate(ego_ctrl):
-        accel[k, 0], steer[k, 0], replan[k, 0], fallback[k, 0], shield[k, 0] = a, s, w, f, sh
+    partner = np.full((n_t, n), "", dtype="<U64")
+    for k, (a, s, w, f, sh, pa) in enumerate(ego_ctrl):
+        accel[k, 0], steer[k, 0], replan[k, 0], fallback[k, 0], shield[k, 0], partner[k, 0] = a, s, w, f, sh, pa
     ser = {}
     for name, vals in series.items():
         arr = np.full((n_t, n), np.nan)
@@ -285,6 +286,6 @@ def _log(plan, ctl, ids, dims, rows, ego_ctrl, series, events, collisions, statu
         lane_widths_m=tuple(road.lane_widths_m) if road is not None else (3.2,),
         time_s=np.arange(n_t, dtype=float) * float(plan.sumocfg.step_s), states=states, present=present,
         accel_mps2=accel, steer_rad=steer, replan_ms=replan, fallback=fallback, events=tuple(events),
-        sumo_collisions=tuple(collisions), status=status, reason=reason, series=ser, shield=shield,
+        sumo_collisions=tuple(collisions), status=status, reason=reason, series=ser, shield=shield, partner=partner,
         safety_enabled=bool(plan.controller.safety.enabled),
     )

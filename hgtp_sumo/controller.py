@@ -236,7 +236,8 @@ class Controller:
             raise ControllerError(f"invalid command for '{self.ego_id}' at t={t:.2f} s (not sent): {why}")
         link.apply(cmd)
         self._k += 1
-        partner = next(iter(cmd.predictions), None) if cmd.predictions else None
+        rp = cmd.replan
+        partner = (rp.partner or None) if rp is not None else None
         return ControlStep(active=True, time_s=t, command=cmd, states=vehicles, partner=partner,
                            replan=cmd.replan, shield=cmd.shield)
 

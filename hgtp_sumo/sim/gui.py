@@ -69,7 +69,9 @@ class GuiOverlay:
         """Redraw for the ego's command of this step (its plan and its predictions)."""
         if cmd.plan is not None and cmd.plan.states.shape[0] >= 1:
             self._draw(PLAN_ID, plan_outline(self.road, cmd.plan.states, width_m), PLAN_RGBA)
-        partner = next(iter(cmd.predictions), None) if cmd.predictions else None
+        partner = (cmd.replan.partner or None) if cmd.replan is not None else None
+        if partner is None or partner not in cmd.predictions:
+            partner = next(iter(cmd.predictions), None) if cmd.predictions else None
         if partner is not None:
             pred = cmd.predictions[partner]
             self._draw(PREDICTION_ID, plan_outline(self.road, pred.states, width_m), PREDICTION_RGBA)
