@@ -214,6 +214,11 @@ def test_mapping_switches_one_setting_at_a_time(runs):
             assert c.ego.driver.tactical.leader.control_ref_steer_rad < base.ego.driver.tactical.leader.control_ref_steer_rad
             assert c.ego.driver.tactical.solver == base.ego.driver.tactical.solver
     assert replace(THEIRS, steer_barrier="curvature") == THEIRS
+    # the authors had no safety envelope: every run of reproduce --authors-runs is raw
+    from hgtp_sumo.reproduce_authors import EXTRA_OVERRIDES
+
+    assert load_scenario(scenario_file(r), overrides_for(r, EXTRA_OVERRIDES)).config.safety.enabled is False
+    assert base.safety.enabled is True  # our scenario's default, which the extra overrides turn off
 
 
 def test_cli_has_the_authors_runs_flag():
