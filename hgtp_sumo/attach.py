@@ -69,9 +69,15 @@ class AttachPlan:
 def plan_attach(sumocfg: str | Path, controller: ControllerConfig, *, ego_id: str | None = None,
                 ego_type: str | None = None) -> AttachPlan:
     """Check the user's configuration and the ego (``ConfigError`` naming the file) and name the run."""
+    from .config.base import ConfigError
     from .config.sumocfg import load_sumocfg
 
     cfg = load_sumocfg(sumocfg, ego_id=ego_id, ego_type=ego_type)
+    if ego_id is None and controller.outputs.ssm:
+        # SUMO's SSM device is put on the ego by id when SUMO starts, before a vType's first vehicle
+        # is known: with --ego-type it would measure nobody
+        raise ConfigError(cfg.path, "outputs.ssm", "the SSM output needs the ego's id: give --ego VEH_ID, "
+                          "or turn outputs.ssm off with --ego-type")
     files = [cfg.path, cfg.net, *cfg.route_files, *cfg.additional_files]
     payload = {"files": [file_sha256(p) for p in files], "controller": controller.config_hash(),
                "ego": ego_id, "ego_type": ego_type}
@@ -181,6 +187,9 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
                 if out.shield is not None and (len(ego_ctrl) < 2 or ego_ctrl[-2][4] != out.shield.kind):
                     events.append(Event(out.time_s, "shield", ctl.ego_id, f"{out.shield.kind}: {out.shield.reason}"))
             if out.done:
+                if out.failed:  # the ego vanished or SUMO raised: the run failed, recorded
+                    fail("vanished", out.time_s, ctl.ego_id or "", out.reason)
+                    break
                 events.append(Event(out.time_s, "road_end", ctl.ego_id or "", out.reason))
                 _finish(api, ctl.ego_id, end_s)
                 break

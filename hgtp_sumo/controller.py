@@ -42,13 +42,16 @@ class ControlStep:
     """What one :meth:`Controller.step` did.
 
     ``active``: the controller drove the ego this step; ``done``: it has handed the ego back
-    (route end, or the ego left the simulation) and does nothing any more; ``time_s``: episode
+    (route end, or the ego left the simulation) and does nothing any more; ``failed``: that
+    handback was a fault (the ego could not be observed: it vanished or SUMO raised), with the
+    ``reason``; ``time_s``: episode
     time since the takeover [s]; ``states``: the ego and the observed cars (road frame, ego
     first); ``partner``: the car the planner played against (None: none near).
     """
 
     active: bool
     done: bool = False
+    failed: bool = False
     time_s: float = math.nan
     command: Command | None = None
     states: Mapping[str, VehicleState] = field(default_factory=dict)
@@ -218,22 +221,32 @@ class Controller:
             self.take_over(sumo)
         link = self.link
         t = self._k * self._dt
+        from .sim.session import SUMO_ERRORS
+
         try:
             vehicles = link.observe()
-        except Exception as exc:
+        except SUMO_ERRORS as exc:  # the ego left the simulation, or SUMO failed: a fault, not a handback
             self.release(f"the ego could not be observed: {exc}")
-            return ControlStep(active=False, done=True, time_s=t, reason=self._reason)
+            return ControlStep(active=False, done=True, failed=True, time_s=t, reason=self._reason)
         ego = vehicles[self.ego_id]
         if ego.s_m + 0.5 * ego.length_m >= self.road.length_m - self.config.end_margin_m:
             self.release(f"front of '{self.ego_id}' within {self.config.end_margin_m:g} m of its route's end")
             return ControlStep(active=False, done=True, time_s=t, states=vehicles, reason=self._reason)
         obs = Observation(t, self._k, self._dt, self.ego_id, vehicles, {})
-        cmd = self.policy.act(obs)
+        try:
+            cmd = self.policy.act(obs)
+        except BaseException:
+            self.release("the driver raised")  # hand the ego back to SUMO before the error propagates
+            raise
         if not isinstance(cmd, Command):
-            raise ControllerError(f"the driver returned {type(cmd).__name__}, not a Command, at t={t:.2f} s")
+            msg = f"the driver returned {type(cmd).__name__}, not a Command, at t={t:.2f} s"
+            self.release(msg)
+            raise ControllerError(msg)
         why = self._checker.problem(cmd, ego.s_m, ego.d_m, ego.speed_mps)
         if why is not None:
-            raise ControllerError(f"invalid command for '{self.ego_id}' at t={t:.2f} s (not sent): {why}")
+            msg = f"invalid command for '{self.ego_id}' at t={t:.2f} s (not sent): {why}"
+            self.release(msg)
+            raise ControllerError(msg)
         link.apply(cmd)
         self._k += 1
         rp = cmd.replan

@@ -145,8 +145,24 @@ def controller_yaml(scenario: Scenario) -> str:
         yaml.safe_dump(data, sort_keys=False)
 
 
+def _check_exportable(scenario: Scenario) -> None:
+    """Refuse, before anything is written, what the export cannot write faithfully: a vehicle on
+    its own route (an on-ramp car) or started in SUMO's terms off the road's route."""
+    from .config.base import ConfigError
+
+    for i, v in enumerate(scenario.config.vehicles):
+        key = "ego" if v.id == scenario.config.ego.id else f"humans.{i - 1}"
+        if v.id in scenario.vehicle_routes or v.id in scenario.approach_starts or v.start.s_m is None:
+            raise ConfigError(scenario.source, f"{key}.route",
+                              f"export writes every car on the road's route from a start at s_m; '{v.id}' has "
+                              "its own route or a start in SUMO's terms, which export does not support yet")
+
+
 def export_scenario(scenario: Scenario, out_dir: str | Path) -> Export:
-    """Write the scenario's SUMO files into ``out_dir`` (see the module docstring)."""
+    """Write the scenario's SUMO files into ``out_dir`` (see the module docstring); a
+    :class:`~hgtp_sumo.config.base.ConfigError` before anything is written when a vehicle has its
+    own route or a start in SUMO's terms."""
+    _check_exportable(scenario)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     name = scenario.config.name

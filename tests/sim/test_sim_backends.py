@@ -12,6 +12,7 @@ import socket
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from hgtp_sumo.config import load_scenario
@@ -151,8 +152,12 @@ def test_gui_overlay_draws_plan_prediction_and_partner_headless(make_scenario, s
             cmd = pols["ego"].act(obs)
             sim.apply("ego", cmd)
             plan, pred = api.polygon.getShape(PLAN_ID), api.polygon.getShape(PREDICTION_ID)
-            assert plan == pytest.approx(plan_outline(sc.road, cmd.plan.states, 1.8))
-            assert pred == pytest.approx(plan_outline(sc.road, cmd.predictions["human"].states, 1.8))
+            # (arrays: pytest >= 9.2's approx refuses nested sequences of points)
+            np.testing.assert_allclose(np.asarray(plan), np.asarray(plan_outline(sc.road, cmd.plan.states, 1.8)),
+                                       rtol=1e-6, atol=1e-9)
+            np.testing.assert_allclose(np.asarray(pred),
+                                       np.asarray(plan_outline(sc.road, cmd.predictions["human"].states, 1.8)),
+                                       rtol=1e-6, atol=1e-9)
             shapes.append(plan[0][0])
             assert api.vehicle.getColor("human") == PARTNER_RGBA
             sim.step()

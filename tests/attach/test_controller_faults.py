@@ -1,0 +1,112 @@
+"""Faults on the controller's and attach's paths: an ego that vanishes mid-run ends the takeover
+as a *failure* (not a handback at the route's end), a driver error hands the ego back to SUMO
+before it propagates, and what cannot be exported or measured is refused before anything runs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from hgtp_sumo.bench.traffic_cfg import write_traffic_sumocfg
+from hgtp_sumo.config import load_scenario
+from hgtp_sumo.config.base import ConfigError
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_an_ego_removed_mid_run_is_a_failure_not_a_handback(tmp_path):
+    import libsumo
+
+    from hgtp_sumo import Controller
+
+    cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=600.0, ego_depart_s=1.0, end_s=40.0, ego_route="c3")
+    ctl = Controller.from_config({"driver": {"type": "tactical"}}, ego_id="ego")
+    libsumo.start(["sumo", "-c", str(cfg), "--no-step-log", "true"])
+    try:
+        outs, active = [], 0
+        for _ in range(300):
+            out = ctl.step(libsumo)
+            outs.append(out)
+            if out.done:
+                break
+            active += out.active
+            libsumo.simulationStep()
+            if active == 10:
+                libsumo.vehicle.remove("ego")  # by another client, between two of our steps
+                try:
+                    libsumo.simulationStep()
+                except libsumo.TraCIException:  # SUMO 1.28 names the ego's context subscription
+                    pass
+        last = outs[-1]
+        assert active == 10 and last.done and last.failed, last
+        assert "could not be observed" in last.reason
+        assert not any(o.failed for o in outs[:-1])
+    finally:
+        libsumo.close()
+
+
+def test_a_driver_error_hands_the_ego_back_before_it_propagates(tmp_path):
+    import libsumo
+
+    from hgtp_sumo import Controller
+
+    cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=600.0, ego_depart_s=1.0, end_s=40.0, ego_route="c3")
+    ctl = Controller.from_config({"driver": {"type": "tactical"}}, ego_id="ego")
+    libsumo.start(["sumo", "-c", str(cfg), "--no-step-log", "true"])
+    try:
+        for _ in range(100):
+            if ctl.step(libsumo).active:
+                break
+            libsumo.simulationStep()
+        assert libsumo.vehicle.getSpeedMode("ego") == 0  # ours while we drive it
+        libsumo.simulationStep()
+
+        def act(obs):
+            raise RuntimeError("driver bug")
+
+        ctl.policy.act = act
+        with pytest.raises(RuntimeError, match="driver bug"):
+            ctl.step(libsumo)
+        assert libsumo.vehicle.getSpeedMode("ego") == 31  # SUMO's driver has it back
+        assert ctl.step(libsumo).done  # and the controller will not drive it again
+    finally:
+        libsumo.close()
+
+
+def test_export_refuses_a_vehicle_on_its_own_route_before_writing(tmp_path):
+    from hgtp_sumo.export import export_scenario
+
+    sc = load_scenario(REPO / "scenarios" / "onramp_from_ramp.yaml")
+    out = tmp_path / "exp"
+    with pytest.raises(ConfigError, match=r"onramp_from_ramp\.yaml: ego\.route: .*does not support"):
+        export_scenario(sc, out)
+    assert not out.exists()
+
+
+def test_every_other_shipped_scenario_exports(tmp_path):
+    from hgtp_sumo.export import export_scenario
+
+    done = 0
+    for path in sorted((REPO / "scenarios").rglob("*.yaml")):
+        if "sweeps" in path.parts:
+            continue
+        sc = load_scenario(path)
+        if sc.vehicle_routes or sc.approach_starts:
+            continue
+        ex = export_scenario(sc, tmp_path / path.stem)
+        assert ex.sumocfg.is_file() and ex.routes.is_file() and ex.net.is_file() and ex.controller.is_file()
+        assert f'id="{sc.config.ego.id}"' in ex.routes.read_text()
+        done += 1
+    assert done >= 15
+
+
+def test_ssm_with_an_ego_vtype_is_refused(tmp_path):
+    from hgtp_sumo.attach import plan_attach
+    from hgtp_sumo.config.controller import ControllerConfig
+
+    cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=600.0, ego_depart_s=1.0, end_s=40.0, ego_route="c3")
+    ctl = ControllerConfig.model_validate({"outputs": {"ssm": True}})
+    with pytest.raises(ConfigError, match=r"outputs\.ssm: the SSM output needs the ego's id"):
+        plan_attach(cfg, ctl, ego_type="av")
+    plan_attach(cfg, ctl, ego_id="ego")  # by id it is fine
