@@ -112,7 +112,8 @@ class TrafficMetrics:
     ego_lane_changes: int
     net_vehicles_max: int
     pending_max: int
-    pending_final: int
+    #: cars still waiting to be inserted at the end; None when unknown (SUMO failed before the end)
+    pending_final: int | None
     pending_by_flow_final: dict
     departed_by_flow: dict
     cleared_at_insertion: tuple[str, ...]
@@ -413,7 +414,7 @@ def compute_traffic(
         hard_braking=tuple(hard), ego_lane_changes=len(ego_lane_changes),
         net_vehicles_max=int(tr.net_vehicles.max()) if tr is not None and tr.net_vehicles.size else 0,
         pending_max=int(pend.max()) if pend.size else 0,
-        pending_final=int(sum(v for v in pend_final.values() if v > 0)),
+        pending_final=None if "unknown" in pend_final else int(sum(v for v in pend_final.values() if v > 0)),
         pending_by_flow_final=pend_final,
         departed_by_flow=dict(tr.departed_by_flow) if tr is not None else {},
         cleared_at_insertion=tuple(tr.cleared_at_insertion) if tr is not None else (),

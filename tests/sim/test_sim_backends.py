@@ -97,8 +97,11 @@ def test_connect_to_a_running_sumo_on_a_port(make_scenario, scenario_data):
                              "--no-step-log", "true"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         log = run_episode(sc, build_all(sc), backend=BackendSpec("traci", port=port))
-    finally:
         proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:  # never leave a SUMO behind, whatever failed
+            proc.kill()
+            proc.wait()
     assert log.status == "ok" and log.trajectory_hash() == ref.trajectory_hash()
     assert proc.returncode == 0
 

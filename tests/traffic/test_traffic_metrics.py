@@ -138,3 +138,13 @@ def test_traffic_archive_and_csv_round_trip(tmp_path):
     lines = traffic_csv(log).splitlines()
     assert lines[0].split(",") == list(TRAFFIC_CSV_COLUMNS) and len(lines) == 1 + 5
     assert lines[2].split(",")[:3] == ["0.100", "c1", "car"]
+
+
+def test_an_unknown_final_backlog_is_not_reported_as_zero():
+    # SUMO failed before the end: the loop records the backlog as unknown ({"unknown": -1})
+    import dataclasses
+
+    log = make_log(cruise(11, 0.0, 0.0, 20.0), [(0, "a", 50.0, 0.0, 0.0, 20.0, 0.0)])
+    log = dataclasses.replace(log, traffic=dataclasses.replace(log.traffic, pending_by_flow_final={"unknown": -1}))
+    m = compute_traffic(log, [], target_distance_m=150.0, lane_of=lambda s, d: lane_index(d, LANES, LANE_W))
+    assert m.pending_final is None and m.to_dict()["insertion_backlog_final"] is None
