@@ -187,8 +187,8 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
                 if out.shield is not None and (len(ego_ctrl) < 2 or ego_ctrl[-2][4] != out.shield.kind):
                     events.append(Event(out.time_s, "shield", ctl.ego_id, f"{out.shield.kind}: {out.shield.reason}"))
             if out.done:
-                if out.failed:  # the ego vanished or SUMO raised: the run failed, recorded
-                    fail("vanished", out.time_s, ctl.ego_id or "", out.reason)
+                if out.failed:  # the ego vanished, SUMO raised or did not honour a command: failed
+                    fail(out.fault, out.time_s, ctl.ego_id or "", out.reason)
                     break
                 events.append(Event(out.time_s, "road_end", ctl.ego_id or "", out.reason))
                 _finish(api, ctl.ego_id, end_s)

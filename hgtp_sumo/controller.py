@@ -42,16 +42,17 @@ class ControlStep:
     """What one :meth:`Controller.step` did.
 
     ``active``: the controller drove the ego this step; ``done``: it has handed the ego back
-    (route end, or the ego left the simulation) and does nothing any more; ``failed``: that
-    handback was a fault (the ego could not be observed: it vanished or SUMO raised), with the
-    ``reason``; ``time_s``: episode
+    (route end, or the ego left the simulation) and does nothing any more; ``fault``: why that
+    handback was a fault, '' when it was not: ``vanished`` (the ego could not be observed: it left
+    the simulation or SUMO raised) or ``command_not_honoured`` (SUMO did not put it where it was
+    commanded), with the ``reason``; ``time_s``: episode
     time since the takeover [s]; ``states``: the ego and the observed cars (road frame, ego
     first); ``partner``: the car the planner played against (None: none near).
     """
 
     active: bool
     done: bool = False
-    failed: bool = False
+    fault: str = ""
     time_s: float = math.nan
     command: Command | None = None
     states: Mapping[str, VehicleState] = field(default_factory=dict)
@@ -59,6 +60,11 @@ class ControlStep:
     replan: ReplanInfo | None = None
     shield: ShieldInfo | None = None
     reason: str = ""
+
+    @property
+    def failed(self) -> bool:
+        """The handback was a fault (``fault``)."""
+        return bool(self.fault)
 
 
 _IDLE = ControlStep(active=False)
@@ -94,6 +100,7 @@ class Controller:
         self.link = None
         self._checker = None
         self._k = 0
+        self._sent: Command | None = None  # the command applied at the previous step
         self._t0 = math.nan
         self._done = False
         self._dt = 0.1
@@ -186,6 +193,7 @@ class Controller:
         self._dt = dt
         self._t0 = float(api.simulation.getTime())
         self._k = 0
+        self._sent = None
 
     def _check_lane_gains(self) -> None:
         from types import SimpleNamespace
@@ -227,8 +235,16 @@ class Controller:
             vehicles = link.observe()
         except SUMO_ERRORS as exc:  # the ego left the simulation, or SUMO failed: a fault, not a handback
             self.release(f"the ego could not be observed: {exc}")
-            return ControlStep(active=False, done=True, failed=True, time_s=t, reason=self._reason)
+            return ControlStep(active=False, done=True, fault="vanished", time_s=t, reason=self._reason)
         ego = vehicles[self.ego_id]
+        if self._sent is not None:
+            from .sim.commands import not_honoured
+
+            why = not_honoured(self.ego_id, t, ego.s_m, ego.d_m, ego.speed_mps, self._sent)
+            if why is not None:
+                self.release(why)
+                return ControlStep(active=False, done=True, fault="command_not_honoured", time_s=t,
+                                   states=vehicles, reason=self._reason)
         if ego.s_m + 0.5 * ego.length_m >= self.road.length_m - self.config.end_margin_m:
             self.release(f"front of '{self.ego_id}' within {self.config.end_margin_m:g} m of its route's end")
             return ControlStep(active=False, done=True, time_s=t, states=vehicles, reason=self._reason)
@@ -248,6 +264,7 @@ class Controller:
             self.release(msg)
             raise ControllerError(msg)
         link.apply(cmd)
+        self._sent = cmd
         self._k += 1
         rp = cmd.replan
         partner = (rp.partner or None) if rp is not None else None

@@ -133,3 +133,21 @@ def _explain(
     if abs(v - speed0_mps) > dv:
         return f"speed jumps by {v - speed0_mps:+.6g} m/s in one step (max {dv:.6g} m/s)"
     return None
+
+
+#: SUMO reports an externally moved car exactly where it was commanded (``moveToXY`` keepRoute 2 +
+#: ``setSpeed``, sim/session.py); beyond these it did not honour the command (e.g. it froze a car
+#: at a lane's dead end, 38.8 -> 0 m/s in one step), and a log must not carry that as driving.
+HONOUR_POS_M = 0.5
+HONOUR_SPEED_MPS = 0.5
+
+
+def not_honoured(vehicle_id: str, t_s: float, s_m: float, d_m: float, speed_mps: float, cmd: Command) -> str | None:
+    """Why the observed state ``(s, d, speed)`` [m, m, m/s] at ``t_s`` is not the one ``cmd`` asked
+    for at the previous step (|ds| + |dd| > :data:`HONOUR_POS_M` or |dv| > :data:`HONOUR_SPEED_MPS`),
+    or None when SUMO honoured it."""
+    if abs(s_m - cmd.s_m) + abs(d_m - cmd.d_m) <= HONOUR_POS_M and abs(speed_mps - cmd.speed_mps) <= HONOUR_SPEED_MPS:
+        return None
+    return (f"SUMO did not put '{vehicle_id}' where it was commanded at t={t_s:.2f} s: s {s_m - cmd.s_m:+.2f} m, "
+            f"d {d_m - cmd.d_m:+.2f} m, speed {speed_mps - cmd.speed_mps:+.2f} m/s off "
+            f"(speed {cmd.speed_mps:.1f} -> {speed_mps:.1f} m/s)")

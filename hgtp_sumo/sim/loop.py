@@ -25,7 +25,7 @@ from ..config.scenario import Scenario
 from ..policies.base import DriverPolicy
 from ..types import Command, EpisodeLog, Event, Observation, TrafficLog, VehicleState
 from .backend import LIBSUMO, BackendSpec
-from .commands import InvalidCommandError
+from .commands import InvalidCommandError, not_honoured
 from .session import SimError, SumoSession
 
 
@@ -34,11 +34,6 @@ SIM_FAULTS = frozenset({"remove_vehicle", "teleport", "collide", "sumo_error", "
 # Observed motion beyond speed * dt * factor + slack in one step is a teleport.
 _JUMP_FACTOR = 1.5
 _JUMP_SLACK_M = 3.0
-# SUMO reports an externally moved car exactly where it was commanded (moveToXY keepRoute 2 +
-# setSpeed, sim/session.py); beyond these it did not honour the command (e.g. it froze a car at a
-# lane's dead end: 38.7 -> 0 m/s in one step), and the log must not carry that as driving.
-_HONOUR_POS_M = 0.5
-_HONOUR_SPEED_MPS = 0.5
 
 
 def _check_policies(scenario: Scenario, policies: Mapping[str, DriverPolicy], sumo_ids: frozenset[str]) -> None:
@@ -157,11 +152,10 @@ def run_episode(
                         raise SimError("teleport", f"vehicle '{vid}' jumped {s - prev[0]:+.1f} m along and "
                                        f"{d - prev[1]:+.1f} m across the road in one step at t={t:.2f} s (a teleport)", vid)
                 c = sent.get(j)
-                if c is not None and (abs(s - c.s_m) + abs(d - c.d_m) > _HONOUR_POS_M
-                                      or abs(v - c.speed_mps) > _HONOUR_SPEED_MPS):
-                    raise SimError("command_not_honoured", f"SUMO did not put '{vid}' where it was commanded at "
-                                   f"t={t:.2f} s: s {s - c.s_m:+.2f} m, d {d - c.d_m:+.2f} m, speed "
-                                   f"{v - c.speed_mps:+.2f} m/s off (speed {c.speed_mps:.1f} -> {v:.1f} m/s)", vid)
+                if c is not None:
+                    why = not_honoured(vid, t, s, d, v, c)
+                    if why is not None:
+                        raise SimError("command_not_honoured", why, vid)
                 r = row[j]
                 r[0] = s
                 r[1] = d

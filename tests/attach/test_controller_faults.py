@@ -39,9 +39,36 @@ def test_an_ego_removed_mid_run_is_a_failure_not_a_handback(tmp_path):
                 except libsumo.TraCIException:  # SUMO 1.28 names the ego's context subscription
                     pass
         last = outs[-1]
-        assert active == 10 and last.done and last.failed, last
+        assert active == 10 and last.done and last.fault == "vanished", last
         assert "could not be observed" in last.reason
         assert not any(o.failed for o in outs[:-1])
+    finally:
+        libsumo.close()
+
+
+def test_an_ego_sumo_did_not_put_where_commanded_is_a_failure(tmp_path):
+    import libsumo
+
+    from hgtp_sumo import Controller
+
+    cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=600.0, ego_depart_s=1.0, end_s=40.0, ego_route="c3")
+    ctl = Controller.from_config({"driver": {"type": "tactical"}}, ego_id="ego")
+    libsumo.start(["sumo", "-c", str(cfg), "--no-step-log", "true"])
+    try:
+        outs, active = [], 0
+        for _ in range(300):
+            out = ctl.step(libsumo)
+            outs.append(out)
+            if out.done:
+                break
+            active += out.active
+            if active == 10:  # another client overrides our command for this step
+                libsumo.vehicle.setSpeed("ego", 5.0)
+            libsumo.simulationStep()
+        last = outs[-1]
+        assert active == 10 and last.done and last.fault == "command_not_honoured", last
+        assert "SUMO did not put 'ego' where it was commanded" in last.reason
+        assert libsumo.vehicle.getSpeedMode("ego") == 31  # handed back to SUMO
     finally:
         libsumo.close()
 
