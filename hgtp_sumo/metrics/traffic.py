@@ -42,6 +42,7 @@ import numpy as np
 
 from ..geometry import rectangles_overlap
 from ..types import D, HEADING, S, SPEED, EpisodeLog
+from .episode import _j
 
 HARD_DECEL_MPS2 = 3.0
 HARD_BRAKING_WINDOW_S = 3.0
@@ -172,15 +173,6 @@ class TrafficMetrics:
         }
 
 
-def _j(x) -> float | str | None:
-    x = float(x)
-    if math.isnan(x):
-        return None
-    if math.isinf(x):
-        return "inf" if x > 0 else "-inf"
-    return x
-
-
 # ------------------------------------------------------------------------------ the joined table
 
 
@@ -276,7 +268,6 @@ def compute_traffic(
     tr = log.traffic
     t = np.asarray(log.time_s, dtype=float)
     dt = float(log.dt_s)
-    n = len(log.vehicle_ids)
     rows = joined_rows(log)
     names = rows.names
     hs, hd = _half_extents(rows)

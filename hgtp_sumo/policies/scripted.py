@@ -150,7 +150,6 @@ class ScriptedPolicy:
     def _apply_schedule(self, t: float, obs: Observation) -> None:
         """Start the schedule entries due at ``t``; a lane index names a lane among those present
         at the car's ``s`` (the leftmost when fewer are present there)."""
-        road = self._road
         while self._next < len(self.schedule) and self.schedule[self._next][0] <= t + 1e-9:
             _, v, lane = self.schedule[self._next]
             self._next += 1

@@ -133,22 +133,29 @@ def load_road(net_path: str | Path, edge_id: str | None = None, *, route: Sequen
     )
 
 
+def _route_edges(net, path: Path, route: Sequence[str]) -> list:
+    """The sumolib edges of ``route`` (edge ids), checked: not empty, every edge a normal edge of
+    the net, each one leading into the next (else a :class:`NetError` naming ``path`` and key
+    ``route``)."""
+    if len(route) == 0:
+        raise _parse_error(path, "route is empty", "route")
+    for e in route:
+        if not net.hasEdge(e) or net.getEdge(e).getFunction() == "internal":
+            raise _parse_error(path, f"route edge '{e}' not in net", "route")
+    edges = [net.getEdge(e) for e in route]
+    for a, b in zip(edges, edges[1:]):
+        if b not in a.getOutgoing():
+            raise _parse_error(path, f"route edges '{a.getID()}' and '{b.getID()}' are not connected "
+                               "(the route leaves the net)", "route")
+    return edges
+
+
 def resolve_route(net, path: Path, route: Sequence[str] | None, from_edge: str | None, to_edge: str | None) -> list:
     """The route's sumolib edges, checked: known, not internal, each connected to the next."""
     if route is not None:
         if from_edge is not None or to_edge is not None:
             raise _parse_error(path, "give road.route or road.from_edge/to_edge, not both", "route")
-        if len(route) == 0:
-            raise _parse_error(path, "route is empty", "route")
-        for e in route:
-            if not net.hasEdge(e) or net.getEdge(e).getFunction() == "internal":
-                raise _parse_error(path, f"route edge '{e}' not in net", "route")
-        edges = [net.getEdge(e) for e in route]
-        for a, b in zip(edges, edges[1:]):
-            if b not in a.getOutgoing():
-                raise _parse_error(path, f"route edges '{a.getID()}' and '{b.getID()}' are not connected "
-                                   "(the route leaves the net)", "route")
-        return edges
+        return _route_edges(net, path, route)
     if from_edge is None or to_edge is None:
         raise _parse_error(path, "give both road.from_edge and road.to_edge", "from_edge" if from_edge is None else "to_edge")
     for key, e in (("from_edge", from_edge), ("to_edge", to_edge)):
@@ -310,16 +317,8 @@ def load_vehicle_route(road: Road, route: Sequence[str]) -> VehicleRoute:
     path = Path(road.net_path)
     if road.is_straight:
         raise _parse_error(path, "a vehicle route needs a route road (road.route or road.from_edge/to_edge)", "route")
-    if len(route) == 0:
-        raise _parse_error(path, "route is empty", "route")
     net = _read_net(path, with_internal=True)
-    for e in route:
-        if not net.hasEdge(e) or net.getEdge(e).getFunction() == "internal":
-            raise _parse_error(path, f"route edge '{e}' not in net", "route")
-    edges = [net.getEdge(e) for e in route]
-    for a, b in zip(edges, edges[1:]):
-        if b not in a.getOutgoing():
-            raise _parse_error(path, f"route edges '{a.getID()}' and '{b.getID()}' are not connected (the route leaves the net)", "route")
+    edges = _route_edges(net, path, route)
     ids = list(route)
     on = [i for i, e in enumerate(ids) if e in road.edges]
     if not on:

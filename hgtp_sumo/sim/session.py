@@ -47,7 +47,7 @@ from ..config.scenario import Scenario
 from ..road import NetError
 from ..road.net import check_net_file
 from ..types import Command, VehicleState
-from .backend import LIBSUMO, Backend, BackendError, BackendSpec
+from .backend import LIBSUMO, Backend, BackendSpec
 from .commands import DEFAULT_LIMITS, CommandChecker, CommandLimits, InvalidCommandError
 from .frames import wrap_angle
 from .outputs import OUTPUT_OPTIONS, output_options
