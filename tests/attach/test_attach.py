@@ -9,6 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from hgtp_sumo.attach import attach_run, plan_attach
@@ -74,6 +75,35 @@ def test_attach_on_an_exported_scenario_gives_the_run_trajectory(tmp_path):
     assert a.metrics["n_steps"] == ref.metrics["n_steps"] == 31
     assert a.trajectory_hash == ref.trajectory_hash == b.trajectory_hash
 
+
+
+def test_attach_on_an_exported_curved_scenario_gives_the_run_trajectory_to_a_millimetre(tmp_path):
+    """On the S-bend the export departs each car with its front bumper where the run puts it
+    (export.py): the humans then follow the run's trajectory exactly from the first step SUMO
+    drives them; what remains is SUMO's departure heading (its lane's chord, the run's our
+    line's tangent), < 4e-4 rad, ~1 mm across at the centre, in the first row, which the planner
+    carries on as a few micrometres. Before the export wrote the projected front bumper, the ego
+    started 0.15 m and the human 0.35 m behind the run's."""
+    sets = ["simulation.duration_s=3.0", "ego.driver.type=tactical", "outputs.plot=false",
+            "humans.0.start={s_m: 205.0, lane: 0, speed_mps: 28.0}",
+            "humans.0.driver={type: sumo, car_following_model: IDM}"]
+    sc = load_scenario(REPO / "scenarios" / "curved_overtaking.yaml", sets)
+    assert not sc.road.is_straight and len(sc.road.edges) >= 3
+    ref = run_scenario(sc, tmp_path / "runs")
+    ex = export_scenario(sc, tmp_path / "exported")
+    assert ex.notes == ()
+    plan = plan_attach(ex.sumocfg, load_controller(ex.controller), ego_id="ego")
+    a = attach_run(plan, tmp_path / "attached")
+    b = attach_run(plan, tmp_path / "attached-traci", backend=BackendSpec("traci"))
+    assert ref.ok and a.ok and b.ok, (ref.reason, a.reason, b.reason)
+    assert a.trajectory_hash == b.trajectory_hash  # libsumo and TraCI: bit for bit
+    run_log, att = load_episode(ref.run_dir / "episode.npz"), load_episode(a.run_dir / "episode.npz")
+    assert att.vehicle_ids == run_log.vehicle_ids == ("ego", "human") and att.states.shape == run_log.states.shape
+    diff = np.abs(att.states - run_log.states)  # (T, 2, [s, d, psi, v])
+    assert diff[:, :, :2].max() < 1e-3 and diff[:, :, 2].max() < 4e-4 and diff[:, :, 3].max() < 1e-4
+    assert diff[1:, 1].max() < 1e-9  # the human: SUMO's own motion from the same lane position
+    assert diff[-1, 0, :2].max() < 1e-4  # the ego at the end: within 0.1 mm of the run
+    assert run_log.states[-1, 0, 0] - run_log.states[0, 0, 0] > 80.0  # it drove along the bend
 
 _CHILD = r"""
 import json, sys

@@ -1,18 +1,13 @@
 """Faults on the controller's and attach's paths: an ego that vanishes mid-run ends the takeover
 as a *failure* (not a handback at the route's end), a driver error hands the ego back to SUMO
-before it propagates, and what cannot be exported or measured is refused before anything runs."""
+before it propagates, and what cannot be measured is refused before anything runs."""
 
 from __future__ import annotations
-
-from pathlib import Path
 
 import pytest
 
 from hgtp_sumo.bench.traffic_cfg import write_traffic_sumocfg
-from hgtp_sumo.config import load_scenario
 from hgtp_sumo.config.base import ConfigError
-
-REPO = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture
@@ -98,33 +93,6 @@ def test_a_driver_error_hands_the_ego_back_before_it_propagates(user_sim):
         ctl.step(sumo)
     assert sumo.vehicle.getSpeedMode("ego") == 31  # SUMO's driver has it back
     assert ctl.step(sumo).done  # and the controller will not drive it again
-
-
-def test_export_refuses_a_vehicle_on_its_own_route_before_writing(tmp_path):
-    from hgtp_sumo.export import export_scenario
-
-    sc = load_scenario(REPO / "scenarios" / "onramp_from_ramp.yaml")
-    out = tmp_path / "exp"
-    with pytest.raises(ConfigError, match=r"onramp_from_ramp\.yaml: ego\.route: .*does not support"):
-        export_scenario(sc, out)
-    assert not out.exists()
-
-
-def test_every_other_shipped_scenario_exports(tmp_path):
-    from hgtp_sumo.export import export_scenario
-
-    done = 0
-    for path in sorted((REPO / "scenarios").rglob("*.yaml")):
-        if "sweeps" in path.parts:
-            continue
-        sc = load_scenario(path)
-        if sc.vehicle_routes or sc.approach_starts:
-            continue
-        ex = export_scenario(sc, tmp_path / path.stem)
-        assert ex.sumocfg.is_file() and ex.routes.is_file() and ex.net.is_file() and ex.controller.is_file()
-        assert f'id="{sc.config.ego.id}"' in ex.routes.read_text()
-        done += 1
-    assert done >= 15
 
 
 def test_ssm_with_an_ego_vtype_is_refused(tmp_path):

@@ -1,0 +1,74 @@
+"""``hgtp-sumo export`` writes what a run simulates: for every shipped scenario (own routes,
+on-ramp starts, ``traffic:`` flows) SUMO loading the exported ``.sumocfg`` puts every listed car
+where the run inserts it, at the run's insertion time; the background traffic is the run's."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import libsumo
+
+from hgtp_sumo.config import load_scenario
+from hgtp_sumo.export import export_scenario, insertion_time_s
+from hgtp_sumo.sim.session import SumoSession
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _poses(api, ids):
+    return {vid: (*api.vehicle.getPosition(vid), api.vehicle.getAngle(vid), api.vehicle.getSpeed(vid),
+                  api.vehicle.getRoadID(vid)) for vid in ids}
+
+
+def _exported_start(ex, sc):
+    """SUMO on the exported files, stepped to the step where the run's rows begin."""
+    libsumo.start(["sumo", "-c", str(ex.sumocfg), "--no-step-log", "true", "--no-warnings", "true"])
+    try:
+        t_row0 = insertion_time_s(sc) + sc.config.simulation.step_s
+        while libsumo.simulation.getTime() < t_row0 - 1e-9:
+            libsumo.simulationStep()
+        ids = [v.id for v in sc.config.vehicles]
+        return _poses(libsumo, ids), set(libsumo.vehicle.getIDList()) - set(ids)
+    finally:
+        libsumo.close()
+
+
+def _run_start(sc):
+    with SumoSession(sc) as sim:
+        api = sim._sumo.api
+        ids = list(sim.vehicle_ids)
+        return _poses(api, ids), set(api.vehicle.getIDList()) - set(ids), set(sim.cleared)
+
+
+def test_every_shipped_scenario_exports_what_the_run_inserts(tmp_path):
+    paths = sorted(p for p in (REPO / "scenarios").rglob("*.yaml") if "sweeps" not in p.parts)
+    kinds = set()
+    for path in paths:
+        sc = load_scenario(path)
+        if sc.config.traffic is not None and path.stem != "dense_curved":
+            continue  # one traffic scenario (the warm-up costs a second each)
+        ex = export_scenario(sc, tmp_path / path.stem)
+        assert ex.sumocfg.is_file() and ex.routes.is_file() and ex.net.is_file() and ex.controller.is_file()
+        ref, ref_bg, cleared = _run_start(sc)
+        got, got_bg = _exported_start(ex, sc)
+        for v in sc.config.vehicles:
+            (x0, y0, a0, v0, e0), (x1, y1, a1, v1, e1) = ref[v.id], got[v.id]
+            where = f"{path.stem}/{v.id}"
+            # the front bumper exactly where the run puts it, on the same edge, at the start speed
+            assert math.hypot(x1 - x0, y1 - y0) < 1e-6, (where, x0, y0, x1, y1)
+            assert e1 == e0 and v1 == v0, where
+            if sc.start_heading(v) == 0.0 or v.id in sc.approach_starts:
+                # SUMO heads a departing car along its lane's chord, a run along our smoothed
+                # line's tangent: the same to 0.03 deg (exactly on straight edges)
+                assert abs((a1 - a0 + 180.0) % 360.0 - 180.0) < 0.03, (where, a0, a1)
+        kinds |= {"own_route"} if sc.vehicle_routes else set()
+        kinds |= {"ramp_start"} if sc.approach_starts else set()
+        if sc.config.traffic is not None:
+            kinds.add("traffic")
+            assert ex.notes and "insertion zones" in ex.notes[-1]
+            # the same background cars (SUMO's flows, same seed), but for those the run removed
+            assert len(ref_bg) > 20 and got_bg == ref_bg | cleared, (sorted(ref_bg ^ got_bg), cleared)
+        if not sc.road.is_straight and any(v.id not in sc.approach_starts for v in sc.config.vehicles):
+            kinds.add("route_road")
+    assert kinds == {"own_route", "ramp_start", "traffic", "route_road"}, kinds
