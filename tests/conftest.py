@@ -52,3 +52,59 @@ def make_scenario() -> Callable[..., Scenario]:
         return parse_scenario(data, source)
 
     return make
+
+
+# ------------------------------------------------------------------ libsumo / TraCI parity
+#: The integration tests that run on both SUMO backends (issue 13: libsumo and TraCI "pass the
+#: same integration tests where a binary is available"): by module, the tests left on libsumo
+#: alone and why. Every other test of these modules runs twice, ``[libsumo]`` and ``[traci]``
+#: (TraCI: the eclipse-sumo wheel's headless ``sumo`` over a local socket), through the
+#: ``sumo_backend`` fixture, which makes TraCI the default backend of ``SumoSession`` and
+#: ``run_episode`` (and so of ``run_scenario``) for the test. tests/sim/test_sim_backends.py
+#: and tests/attach hold the checks written for both backends explicitly.
+BOTH_BACKENDS: dict[str, dict[str, str]] = {
+    "tests/sim/test_sim_session.py": {
+        "test_one_session_per_process": "libsumo's one-simulation-per-process guard (TraCI sessions are separate processes)",
+    },
+    "tests/sim/test_sim_loop.py": {},
+    "tests/sim/test_sim_routes.py": {},
+    "tests/sim/test_sim_vehicle_routes.py": {},
+    "tests/sim/test_command_honoured.py": {},
+    "tests/reliability/test_faults.py": {
+        "test_kill_process_fault_really_kills_the_process": "kills the test's own child process; the backend plays no part",
+        "test_net_truncated_after_validation_is_caught_before_libsumo": "checked before any SUMO starts",
+        "test_fault_on_unknown_vehicle_is_rejected_up_front": "rejected at load, before any SUMO starts",
+        "test_overrun_fault_needs_a_planner": "rejected at load, before any SUMO starts",
+    },
+    "tests/metrics/test_sumo_outputs.py": {},
+    "tests/metrics/test_sideswipe_sumo.py": {},
+    "tests/traffic/test_traffic_sim.py": {},
+}
+
+
+def pytest_generate_tests(metafunc):
+    path = Path(str(metafunc.definition.path)).resolve()
+    try:
+        rel = path.relative_to(REPO_ROOT).as_posix()
+    except ValueError:
+        return
+    left_out = BOTH_BACKENDS.get(rel)
+    if left_out is None or metafunc.function.__name__ in left_out:
+        return
+    metafunc.fixturenames.append("sumo_backend")
+    metafunc.parametrize("sumo_backend", ["libsumo", "traci"], indirect=True)
+
+
+@pytest.fixture
+def sumo_backend(request, monkeypatch):
+    """The SUMO backend of a :data:`BOTH_BACKENDS` test (its name); TraCI is made the default
+    of ``SumoSession`` and ``run_episode`` while it runs."""
+    name = request.param
+    if name != "libsumo":
+        from hgtp_sumo.sim import loop, session
+        from hgtp_sumo.sim.backend import BackendSpec
+
+        spec = BackendSpec(name)
+        monkeypatch.setitem(session.SumoSession.__init__.__kwdefaults__, "backend", spec)
+        monkeypatch.setitem(loop.run_episode.__kwdefaults__, "backend", spec)
+    return name
