@@ -13,7 +13,10 @@ Options applied over the user's configuration (README "attach"): ``--collision.a
 (a teleported or removed collider would hide the collision from the record),
 ``--collision.mingap-factor 0`` (a gap under minGap is not a collision),
 ``--collision.check-junctions true``, ``--time-to-teleport -1`` (SUMO must never teleport the
-ego; SUMO has no per-vehicle switch, so nobody is teleported). The step length is not overridden:
+ego; SUMO has no per-vehicle switch, so nobody is teleported). Every output file the user's
+configuration names -- by option (``*-output``, ``device.*.file``) or inside its additional files
+(detectors, mean data, ...: redirected copies of those files are loaded instead) -- is written
+under ``sumo/`` of the run folder, and a user's ``output-prefix`` is cleared. The step length is not overridden:
 anything but 0.1 s is refused before SUMO starts.
 
 Faults during the run (SUMO raising, the ego teleported or vanished, an invalid command, the ego
@@ -84,29 +87,41 @@ def plan_attach(sumocfg: str | Path, controller: ControllerConfig, *, ego_id: st
     return AttachPlan(cfg, controller, ego_id, ego_type, f"attach-{cfg.path.stem}-{stable_hash(payload)}")
 
 
-def _user_outputs(cfg: SumoConfig, dest: Path, ours: set[str]) -> list[str]:
-    """``--<option> dest/<file>`` for every output file the user's configuration writes (options
-    named ``*-output`` or ``*.file``), so they land in the run folder; ours take precedence."""
+def _user_outputs(cfg: SumoConfig, names, ours: set[str]) -> list[str]:
+    """``--<option> <run folder>/sumo/<file>`` for every output file the user's configuration
+    writes by option (named ``*-output`` or ``*.file``), so they land in the run folder; ours take
+    precedence."""
     opts: list[str] = []
     for name, value in cfg.options.items():
         if not (name.endswith("-output") or name.endswith("output-file") or (name.startswith("device.") and name.endswith(".file"))):
             continue
         if f"--{name}" in ours or not value.strip():
             continue
-        opts += [f"--{name}", str(dest / Path(value.strip()).name)]
+        src = Path(value.strip())
+        opts += [f"--{name}", str(names(str(src if src.is_absolute() else cfg.path.parent / src)))]
     return opts
 
 
 def sumo_options(plan: AttachPlan, run_dir: Path, ego_for_ssm: str) -> list[str]:
     """The options SUMO starts with: the user's configuration, our safety options, our outputs
-    and the user's outputs redirected into ``run_dir/sumo/``."""
-    from .sim.outputs import output_options
+    and the user's outputs redirected into ``run_dir/sumo/``: those its options name, and those
+    its additional files name (detectors, mean data, ...: the additional files are then given
+    as redirected copies, :func:`hgtp_sumo.sim.outputs.redirect_additional_outputs`)."""
+    from .sim.outputs import OutputNames, output_options, redirect_additional_outputs
 
     ours = output_options(plan.controller.outputs, run_dir, ego_for_ssm)
-    user_dir = run_dir / "sumo"
-    redirected = _user_outputs(plan.sumocfg, user_dir, set(ours[::2]))
-    if redirected:
-        user_dir.mkdir(parents=True, exist_ok=True)
+    names = OutputNames(run_dir / "sumo")
+    redirected = _user_outputs(plan.sumocfg, names, set(ours[::2]))
+    adds = list(plan.sumocfg.additional_files)
+    new_adds = redirect_additional_outputs(adds, names)
+    if new_adds != adds:
+        redirected += ["--additional-files", ",".join(str(p) for p in new_adds)]
+    if names.redirected:
+        names.dest.mkdir(parents=True, exist_ok=True)
+    if plan.sumocfg.options.get("output-prefix", "").strip():
+        # SUMO would prepend it to the last component of every output path (ours included: the
+        # metrics would not find them)
+        redirected += ["--output-prefix", ""]
     return ["-c", str(plan.sumocfg.path), *SAFETY_OPTIONS, *_QUIET, *ours, *redirected]
 
 

@@ -10,8 +10,11 @@ What is checked, each failure one :class:`~hgtp_sumo.config.base.ConfigError` na
 - ``step-length`` is 0.1 s (SUMO's default is 1 s; the planners decide every 0.1 s);
 - the ego (``--ego ID``) is a ``<vehicle>`` or ``<trip>`` of the route files (or ``<flow>`` id +
   ``.N``), or ``--ego-type`` names a vType that some vehicle, trip or flow uses; it departs before
-  the configuration's ``end``; a ``<vehicle>``'s route edges are in the net and connected (the
-  road frame is built from them at the takeover).
+  the configuration's ``end``; a ``<vehicle>``'s (or the ego's flow's) route edges are in the net
+  and connected (the road frame is built from them at the takeover); a trip's (or flow's)
+  ``from``/``to`` edges are in the net with a path between them; a flow vehicle ``<flow>.N``
+  is one the flow makes (``N`` below its ``number``; with equal headways, departing before the
+  flow's ``end``: ``begin + N * period``, which is then its depart time).
 
 Pure XML reading and sumolib, no SUMO simulation.
 """
@@ -136,6 +139,50 @@ def _time(opts: dict[str, str], names: tuple[str, ...], default: float, path: Pa
     return default
 
 
+def _flow_index(tag: str, flow_id: str, ego_id: str) -> int | None:
+    """``N`` when ``ego_id`` is the ``N``-th vehicle ``<flow id>.N`` of a flow (SUMO's naming)."""
+    if tag != "flow" or not ego_id.startswith(flow_id + "."):
+        return None
+    n = ego_id[len(flow_id) + 1:]
+    return int(n) if n.isdigit() else None
+
+
+def _flow_depart(e: ET.Element, n: int, rf: Path, ego_id: str) -> float:
+    """When SUMO departs the ``n``-th vehicle of the flow ``e`` [s]: ``begin + n * period`` for
+    flows with equal headways (``period``, ``vehsPerHour``, ``number`` over ``begin``-``end``); NaN
+    for random ones (``probability``, ``period="exp(...)"``). :class:`ConfigError` when the flow
+    never makes that vehicle (``n >= number``, or its departure at or after the flow's ``end``)."""
+    fid = e.attrib.get("id", "")
+
+    def num(key: str) -> float | None:
+        raw = e.attrib.get(key)
+        if raw is None:
+            return None
+        try:
+            return float(raw)
+        except ValueError:
+            return None
+
+    begin = num("begin") or 0.0
+    end = num("end")
+    number = num("number")
+    if number is not None and n >= number:
+        raise ConfigError(rf, "--ego", f"vehicle '{ego_id}': flow '{fid}' makes {number:g} vehicles "
+                          f"({fid}.0 to {fid}.{int(number) - 1}): it never departs")
+    period = num("period")
+    if period is None and num("vehsPerHour"):
+        period = 3600.0 / num("vehsPerHour")
+    if period is None and number and end is not None:
+        period = (end - begin) / number
+    if period is None:
+        return math.nan
+    dep = begin + n * period
+    if end is not None and dep >= end - 1e-9:
+        raise ConfigError(rf, "--ego", f"vehicle '{ego_id}': flow '{fid}' (one vehicle every {period:g} s from "
+                          f"{begin:g} s) ends at {end:g} s, before its vehicle {n} would depart ({dep:g} s): it never departs")
+    return dep
+
+
 def _find_ego(route_files: tuple[Path, ...], ego_id: str | None, ego_type: str | None, cfg_path: Path) -> EgoSpec:
     routes: dict[str, tuple[str, ...]] = {}
     found: EgoSpec | None = None
@@ -157,18 +204,23 @@ def _find_ego(route_files: tuple[Path, ...], ego_id: str | None, ego_type: str |
                 t = e.attrib.get("type")
                 if t is not None:
                     users.setdefault(t, rf)
-                if ego_id is not None and found is None and (vid == ego_id or (tag == "flow" and ego_id.startswith(vid + "."))):
+                if ego_id is not None and found is None and (vid == ego_id or _flow_index(tag, vid, ego_id) is not None):
                     child = e.find("route")
                     edges: tuple[str, ...] = ()
                     if child is not None:
                         edges = tuple(child.attrib.get("edges", "").split())
                     elif "route" in e.attrib:
                         edges = ("@" + e.attrib["route"],)  # resolved below (routes may come later)
-                    depart = e.attrib.get("depart" if tag != "flow" else "begin", "0")
-                    try:
-                        dep = float(depart)
-                    except ValueError:
-                        dep = 0.0 if depart in ("now", "begin") else math.nan
+                    elif "from" in e.attrib or "to" in e.attrib:
+                        edges = ("?" + e.attrib.get("from", "") + " " + e.attrib.get("to", ""),)  # SUMO routes it
+                    if tag == "flow" and vid != ego_id:
+                        dep = _flow_depart(e, _flow_index(tag, vid, ego_id), rf, ego_id)
+                    else:
+                        depart = e.attrib.get("depart" if tag != "flow" else "begin", "0")
+                        try:
+                            dep = float(depart)
+                        except ValueError:
+                            dep = 0.0 if depart in ("now", "begin") else math.nan
                     found = EgoSpec(ego_id, t, dep, edges, rf)
     if ego_type is not None and ego_id is None:
         if ego_type not in users:
@@ -188,6 +240,26 @@ def _find_ego(route_files: tuple[Path, ...], ego_id: str | None, ego_type: str |
             raise ConfigError(found.source, f"vehicle '{ego_id}'.route", f"route '{rid}' is not defined in the route files")
         found = EgoSpec(found.vehicle_id, found.vtype, found.depart_s, routes[rid], found.source)
     return found
+
+
+def _trip_route(net: Path, ego: EgoSpec) -> EgoSpec:
+    """A trip or flow given by ``from``/``to`` edges: both must be in the net with a path between
+    them (SUMO routes it when it departs, on the fastest path; the ego's road is built from the
+    route SUMO gives it, so only reachability is checked here)."""
+    import sumolib  # (the net was checked readable by check_net_file)
+
+    frm, _, to = ego.route_edges[0][1:].partition(" ")
+    key = f"vehicle '{ego.vehicle_id}'"
+    netobj = sumolib.net.readNet(str(net))
+    for name, edge in (("from", frm), ("to", to)):
+        if not edge:
+            raise ConfigError(ego.source, f"{key}.{name}", "expected an edge id (a trip needs from and to)")
+        if not netobj.hasEdge(edge):
+            raise ConfigError(ego.source, f"{key}.{name}", f"edge '{edge}' is not in the net {net.name}")
+    path, _ = netobj.getShortestPath(netobj.getEdge(frm), netobj.getEdge(to))
+    if path is None:
+        raise ConfigError(ego.source, f"{key}.to", f"no path from edge '{frm}' to edge '{to}' in the net {net.name}")
+    return EgoSpec(ego.vehicle_id, ego.vtype, ego.depart_s, (), ego.source)
 
 
 def load_sumocfg(path: str | Path, *, ego_id: str | None = None, ego_type: str | None = None) -> SumoConfig:
@@ -234,6 +306,8 @@ def load_sumocfg(path: str | Path, *, ego_id: str | None = None, ego_type: str |
         if ego.depart_s < begin:
             raise ConfigError(ego.source, "--ego", f"vehicle '{ego_id}' departs at {ego.depart_s:g} s, before the "
                               f"configuration's begin ({begin:g} s): SUMO never inserts it")
+        if ego.route_edges and ego.route_edges[0].startswith("?"):
+            ego = _trip_route(nets[0], ego)
         if ego.route_edges:
             from ..road import load_road
 

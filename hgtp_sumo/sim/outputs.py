@@ -55,3 +55,90 @@ def output_options(cfg: OutputsConfig, run_dir: str | Path, ego_id: str) -> list
             "--device.ssm.range", repr(float(cfg.ssm_range_m)), "--device.ssm.trajectories", "false",
         ]
     return opts
+
+
+# ------------------------------------------------------------------ a user's own outputs (attach)
+#: Elements of SUMO additional files that write an output file, and the attribute naming it
+#: (SUMO 1.28: detectors, mean data, probes, calibrators, TLS switch events).
+ADDITIONAL_OUTPUTS: dict[str, str] = {
+    "inductionLoop": "file", "e1Detector": "file", "instantInductionLoop": "file",
+    "laneAreaDetector": "file", "e2Detector": "file", "multiLaneAreaDetector": "file",
+    "entryExitDetector": "file", "e3Detector": "file", "edgeData": "file", "laneData": "file",
+    "edgeRelations": "file", "routeProbe": "file", "vTypeProbe": "file", "calibrator": "output",
+    "timedEvent": "dest",
+}
+#: Attributes naming *input* files in additional files, made absolute in a redirected copy so they
+#: still resolve from the original's folder (SUMO reads them relative to the file that names them).
+_INPUT_FILE_ATTRS = ("href", "file", "imgFile")
+_NO_FILE = {"", "nul", "NUL", "/dev/null"}
+
+
+class OutputNames:
+    """Unique file names in one folder for a user's outputs: the same source path always gets
+    the same name (SUMO lets several detectors share one file), two sources with the same base
+    name get ``name``, ``name_1``, ..."""
+
+    def __init__(self, dest: Path):
+        self.dest = Path(dest)
+        self._by_src: dict[str, Path] = {}
+        self._taken: set[str] = set()
+
+    def __call__(self, src: str) -> Path:
+        if src in self._by_src:
+            return self._by_src[src]
+        p = Path(src)
+        name, k = p.name, 0
+        while name in self._taken:
+            k += 1
+            name = f"{p.stem}_{k}{p.suffix}"
+        self._taken.add(name)
+        self._by_src[src] = self.dest / name
+        return self._by_src[src]
+
+    @property
+    def redirected(self) -> dict[str, Path]:
+        """``{source path as SUMO would have written it: new path}``."""
+        return dict(self._by_src)
+
+
+def redirect_additional_outputs(files, names: OutputNames) -> list[Path]:
+    """The additional files to give SUMO instead of ``files`` so that every output file they
+    name (:data:`ADDITIONAL_OUTPUTS`) is written at ``names(...)``: a file that names outputs is
+    replaced by a copy in ``names.dest`` with those attributes rewritten (absolute) and its input
+    file references made absolute; the others are kept. SUMO's ``--output-prefix`` cannot do this:
+    it is prepended to the last path component of each output's path *after* SUMO made it
+    absolute from the file's folder (checked with SUMO 1.28: an absolute prefix gives
+    ``user//abs/prefix/x.xml``, a relative one fails for outputs in other folders). Plain XML."""
+    import xml.etree.ElementTree as ET
+
+    out: list[Path] = []
+    for f in files:
+        f = Path(f)
+        tree = ET.parse(f)
+        base = f.parent
+        changed = False
+        for el in tree.getroot().iter():
+            attr = ADDITIONAL_OUTPUTS.get(el.tag)
+            if attr is not None and el.get(attr, "").strip() not in _NO_FILE:
+                src = el.get(attr).strip()
+                el.set(attr, str(names(str((base / src) if not Path(src).is_absolute() else Path(src)))))
+                changed = True
+        if not changed:
+            out.append(f)
+            continue
+        for el in tree.getroot().iter():
+            for a in _INPUT_FILE_ATTRS:
+                if a == ADDITIONAL_OUTPUTS.get(el.tag):
+                    continue
+                v = el.get(a)
+                if v and v.strip() not in _NO_FILE and not Path(v.strip()).is_absolute():
+                    el.set(a, str(base / v.strip()))
+        names.dest.mkdir(parents=True, exist_ok=True)
+        copy = names.dest / f"redirected.{f.name}"
+        k = 0
+        while copy in out:
+            k += 1
+            copy = names.dest / f"redirected{k}.{f.name}"
+        tree.write(copy, encoding="utf-8", xml_declaration=True)
+        out.append(copy)
+    return out

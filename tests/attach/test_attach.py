@@ -13,11 +13,12 @@ import numpy as np
 import pytest
 
 from hgtp_sumo.attach import attach_run, plan_attach
-from hgtp_sumo.bench.traffic_cfg import write_traffic_sumocfg
+from hgtp_sumo.bench.traffic_cfg import NET, write_traffic_sumocfg
 from hgtp_sumo.config import load_scenario
 from hgtp_sumo.config.controller import load_controller
 from hgtp_sumo.export import export_scenario
 from hgtp_sumo.outputs import load_episode
+from hgtp_sumo.road import load_road
 from hgtp_sumo.run import run_scenario
 from hgtp_sumo.sim.backend import BackendSpec
 
@@ -27,13 +28,33 @@ REPO = Path(__file__).resolve().parents[2]
 def test_ego_taken_over_at_departure_follows_its_route_to_the_end(tmp_path):
     cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=1500.0, ego_depart_s=8.0, end_s=120.0,
                                 ego_route="c2 c3")
+    # the user's detectors and mean data, writing beside the file, into a subfolder and to an
+    # absolute path elsewhere (two detectors share one file, as SUMO allows)
+    (cfg.parent / "out").mkdir()
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (cfg.parent / "det.add.xml").write_text(f"""<additional>
+    <inductionLoop id="d1" lane="c2_0" pos="10" period="10" file="det.xml"/>
+    <inductionLoop id="d2" lane="c2_1" pos="10" period="10" file="det.xml"/>
+    <laneAreaDetector id="a1" lane="c3_0" pos="5" length="50" period="10" file="out/area.xml"/>
+    <edgeData id="ed" period="30" file="{elsewhere / 'edges.xml'}"/>
+</additional>
+""")
+    cfg.write_text(cfg.read_text().replace(
+        '<route-files value="traffic.rou.xml"/>', '<route-files value="traffic.rou.xml"/>\n        <additional-files value="det.add.xml"/>'))
     ctl = load_controller(None, ["outputs.tripinfo=true", "outputs.statistics=true", "outputs.ssm=true"])
     res = attach_run(plan_attach(cfg, ctl, ego_id="ego"), tmp_path / "out")
     assert res.ok, res.reason
     d = res.run_dir
     for f in ("config.resolved.yaml", "trajectory.csv", "metrics.json", "episode.npz", "trajectory.png",
-              "trajectory_xy.png", "tripinfo.xml", "statistics.xml", "ssm.xml", "sumo/summary.xml"):
+              "trajectory_xy.png", "tripinfo.xml", "statistics.xml", "ssm.xml", "sumo/summary.xml",
+              "sumo/det.xml", "sumo/area.xml", "sumo/edges.xml"):
         assert (d / f).is_file(), f
+    # every output of the user's files is in the run folder, none where the files named them
+    assert sorted(p.name for p in cfg.parent.rglob("*.xml")) == ["det.add.xml", "traffic.rou.xml"]
+    assert not any(elsewhere.iterdir())
+    det = (d / "sumo" / "det.xml").read_text()
+    assert 'id="d1"' in det and 'id="d2"' in det and 'nVehContrib="' in det
     m = json.loads((d / "metrics.json").read_text())
     # taken over in the step SUMO inserted it (its tripinfo depart), at 0.1 s steps
     assert m["sumo"]["ego_trip"]["depart_s"] == pytest.approx(8.0)
@@ -105,6 +126,31 @@ def test_attach_on_an_exported_curved_scenario_gives_the_run_trajectory_to_a_mil
     assert diff[-1, 0, :2].max() < 1e-4  # the ego at the end: within 0.1 mm of the run
     assert run_log.states[-1, 0, 0] - run_log.states[0, 0, 0] > 80.0  # it drove along the bend
 
+
+def test_attach_in_traffic_plays_the_game_with_a_partner_among_others(tmp_path):
+    """The multi-car planner (hierarchical 3D, the scene's partner rule) on a user's sumocfg with
+    a flow: the ego departs among 15 m/s traffic (2400 veh/h) on its route c1 c2, plays the game
+    with a partner while other cars are near, and drives to its route's end without a collision."""
+    cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=2400.0, ego_depart_s=40.0, end_s=120.0,
+                                ego_route="c1 c2", ego_depart='departLane="free" departSpeed="avg"',
+                                bg_max_speed_mps=15.0)
+    ctl = load_controller(None, ["outputs.plot=false", "outputs.statistics=true"])
+    assert ctl.driver.type == "hierarchical_3d"
+    res = attach_run(plan_attach(cfg, ctl, ego_id="ego"), tmp_path / "out")
+    assert res.ok, res.reason
+    log = load_episode(res.run_dir / "episode.npz")
+    partner = log.partner[:, 0]
+    played = partner != ""
+    assert played.mean() > 0.9 and len(set(partner[played])) >= 2  # a partner nearly always, several in turn
+    col = {vid: j for j, vid in enumerate(log.vehicle_ids)}
+    assert all(log.present[k, col[p]] for k, p in enumerate(partner) if p)  # one of the cars observed then
+    assert (log.present.sum(axis=1)[played] >= 3).mean() > 0.9  # ego + partner + others
+    m = res.metrics
+    assert not m["collision"] and m["sumo"]["statistics"]["collisions"] == 0
+    # to its route's end: handed back when its front came within 20 m of it (one step: < 3.5 m)
+    length = load_road(NET, route=["c1", "c2"]).length_m
+    assert log.events[-1].kind == "road_end" and log.states[-1, 0, 0] + 2.25 >= length - 20.0 - 3.5
+
 _CHILD = r"""
 import json, sys
 from hgtp_sumo.attach import plan_attach
@@ -139,6 +185,11 @@ def test_bad_configurations_rejected_before_sumo_starts_naming_the_file(tmp_path
     missing = make("missing")
     (missing.parent / "traffic.rou.xml").unlink()
     badroute = make("badroute", ego_route="c1 c3")
+    trip = make("trip")
+    rou = trip.with_name("traffic.rou.xml")
+    text = rou.read_text()
+    start, stop = text.index('<vehicle id="ego"'), text.index("</vehicle>") + len("</vehicle>")
+    rou.write_text(text[:start] + '<trip id="ego" type="av" depart="10" from="c1" to="nowhere"/>' + text[stop:])
     cases = {
         f"{late}::ego": (str(late.with_name("traffic.rou.xml")), "departs at 500 s, at or after the configuration's end (100 s): it never departs"),
         f"{step}::ego": (str(step), "step-length: expected 0.1 (the planners decide every 0.1 s), got 0.5 s"),
@@ -149,13 +200,16 @@ def test_bad_configurations_rejected_before_sumo_starts_naming_the_file(tmp_path
         f"{ok}::type:truck": (str(ok), "--ego-type: no vehicle, trip or flow of vType 'truck'"),
         f"{badroute}::ego": (str(badroute.with_name("traffic.rou.xml")), "are not connected"),
         f"{tmp_path / 'none.sumocfg'}::ego": (str(tmp_path / "none.sumocfg"), "file not found"),
+        # a flow's vehicle N departs at begin + N * 3 s (1200 veh/h): the 99999th never, before 200 s
+        f"{ok}::bg.99999": (str(ok.with_name("traffic.rou.xml")), "flow 'bg' (one vehicle every 3 s from 0 s) ends at 200 s"),
+        f"{trip}::ego": (str(rou), "vehicle 'ego'.to: edge 'nowhere' is not in the net"),
     }
-    proc = subprocess.run([sys.executable, "-c", _CHILD, f"{ok}::ego", f"{ok}::type:av", *cases],
+    proc = subprocess.run([sys.executable, "-c", _CHILD, f"{ok}::ego", f"{ok}::type:av", f"{ok}::bg.3", *cases],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     got = json.loads(proc.stdout)
     assert got.pop("__sumo__") is False  # nothing started SUMO, nothing imported it
-    assert got.pop(f"{ok}::ego") is None and got.pop(f"{ok}::type:av") is None
+    assert got.pop(f"{ok}::ego") is None and got.pop(f"{ok}::type:av") is None and got.pop(f"{ok}::bg.3") is None
     for arg, (file, expect) in cases.items():
         assert got[arg] is not None, f"{arg} accepted"
         assert got[arg].startswith(file) and expect in got[arg], (arg, got[arg])
