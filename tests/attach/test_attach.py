@@ -127,12 +127,29 @@ def test_attach_on_an_exported_curved_scenario_gives_the_run_trajectory_to_a_mil
     assert run_log.states[-1, 0, 0] - run_log.states[0, 0, 0] > 80.0  # it drove along the bend
 
 
+def _s_bend_edges(min_length_m: float) -> list[str]:
+    """The S-bend's edges after its first straight, whatever the net cuts its arcs into, until
+    they are ``min_length_m`` long."""
+    import sumolib
+
+    net = sumolib.net.readNet(str(NET))
+    path, _ = net.getShortestPath(net.getEdge("s0"), net.getEdge("s4"))
+    out, total = [], 0.0
+    for e in path[1:-1]:
+        out.append(e.getID())
+        total += e.getLength()
+        if total >= min_length_m:
+            break
+    return out
+
+
 def test_attach_in_traffic_plays_the_game_with_a_partner_among_others(tmp_path):
     """The multi-car planner (hierarchical 3D, the scene's partner rule) on a user's sumocfg with
-    a flow: the ego departs among 15 m/s traffic (2400 veh/h) on its route c1 c2, plays the game
+    a flow: the ego departs among 15 m/s traffic (2400 veh/h) on its ~600 m route, plays the game
     with a partner while other cars are near, and drives to its route's end without a collision."""
+    route = _s_bend_edges(600.0)  # old ids: c1 c2
     cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=2400.0, ego_depart_s=40.0, end_s=120.0,
-                                ego_route="c1 c2", ego_depart='departLane="free" departSpeed="avg"',
+                                ego_route=" ".join(route), ego_depart='departLane="free" departSpeed="avg"',
                                 bg_max_speed_mps=15.0)
     ctl = load_controller(None, ["outputs.plot=false", "outputs.statistics=true"])
     assert ctl.driver.type == "hierarchical_3d"
@@ -148,7 +165,7 @@ def test_attach_in_traffic_plays_the_game_with_a_partner_among_others(tmp_path):
     m = res.metrics
     assert not m["collision"] and m["sumo"]["statistics"]["collisions"] == 0
     # to its route's end: handed back when its front came within 20 m of it (one step: < 3.5 m)
-    length = load_road(NET, route=["c1", "c2"]).length_m
+    length = load_road(NET, route=route).length_m
     assert log.events[-1].kind == "road_end" and log.states[-1, 0, 0] + 2.25 >= length - 20.0 - 3.5
 
 _CHILD = r"""
