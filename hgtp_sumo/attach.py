@@ -26,7 +26,7 @@ never departing) end it with ``status: failed`` and a reason, recorded in the ru
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -35,7 +35,8 @@ import numpy as np
 from .config.base import file_sha256, stable_hash
 from .config.controller import ControllerConfig
 from .config.sumocfg import SumoConfig
-from .outputs import save_episode, trajectory_csv, write_json_atomic, write_text_atomic
+from .metrics.episode import EpisodeMetrics
+from .outputs import save_episode, save_metrics, trajectory_csv, write_text_atomic
 from .run import RunResult, sumo_metrics
 from .types import EpisodeLog, Event
 
@@ -240,20 +241,17 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
 
     log = _log(plan, ctl, ids, dims, rows, ego_ctrl, series, events, collisions, status, reason)
     if len(log.time_s):
-        metrics = compute(log, SuccessConfig(kind="no_collision")).to_dict()
+        metrics = compute(log, SuccessConfig(kind="no_collision"))
     else:
-        metrics = {"scenario_name": plan.run_name, "status": log.status, "reason": log.reason, "n_steps": 0,
-                   "success": False, "success_reason": "the ego was never taken over"}
-    metrics["wall_s"] = time.perf_counter() - t_wall
-    metrics["trajectory_hash"] = log.trajectory_hash()
-    metrics["ego_id"] = ctl.ego_id
-    metrics["takeover_time_s"] = ctl._t0 if ctl.link is not None else None
-    metrics["backend"] = spec.name
+        metrics = replace(EpisodeMetrics.not_started(plan.run_name, log.status, log.reason, "the ego was never taken over"),
+                          trajectory_hash=log.trajectory_hash())
+    metrics = replace(metrics, wall_s=time.perf_counter() - t_wall, extra={
+        "ego_id": ctl.ego_id, "takeover_time_s": ctl._t0 if ctl.link is not None else None, "backend": spec.name})
     if plan.controller.outputs.any_sumo:
-        metrics["sumo"] = sumo_metrics(plan.controller.outputs, run_dir, ctl.ego_id or "", metrics)
+        metrics = replace(metrics, sumo=sumo_metrics(plan.controller.outputs, run_dir, ctl.ego_id or "", metrics))
     save_episode(log, run_dir / "episode.npz")
     write_text_atomic(run_dir / "trajectory.csv", trajectory_csv(log))
-    write_json_atomic(run_dir / "metrics.json", metrics)
+    save_metrics(metrics, run_dir / "metrics.json")
     if plan.controller.outputs.plot and len(log.time_s):
         from .run import plot_log
 
@@ -263,8 +261,8 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
 
             plot_xy(log, ctl.road, run_dir / "trajectory_xy.png")
     return RunResult(run_dir=run_dir, run_name=plan.run_name, status=log.status, reason=log.reason,
-                     success=bool(metrics.get("success", False)), trajectory_hash=log.trajectory_hash(),
-                     wall_s=metrics["wall_s"], metrics=metrics)
+                     success=bool(metrics.success), trajectory_hash=log.trajectory_hash(),
+                     wall_s=metrics.wall_s, metrics=metrics)
 
 
 def _finish(api, ego_id: str | None, end_s: float) -> None:

@@ -37,7 +37,7 @@ from typing import Any, Callable, Iterable
 import numpy as np
 
 from .config.sweep import RunSpec, Sweep
-from .outputs import write_json_atomic, write_text_atomic
+from .outputs import TRAFFIC_FLAT_KEYS, json_float, metrics_from_json, metrics_to_json, traffic_to_json, write_json_atomic, write_text_atomic
 
 STATUSES = ("ok", "failed", "crashed", "timeout")
 _KEEP_ON_RESUME = ("ok", "failed")
@@ -90,7 +90,7 @@ def _child_main(run_dir: Path) -> int:
         res = run_scenario(scenario, run_dir.parent)
         if res.run_dir.resolve() != run_dir.resolve():
             raise RuntimeError(f"resolved config names another run ({res.run_name})")
-        result = {"status": "ok" if res.ok else "failed", "reason": res.reason, "metrics": res.metrics}
+        result = {"status": "ok" if res.ok else "failed", "reason": res.reason, "metrics": metrics_to_json(res.metrics)}
     except Exception as exc:  # recorded, never lost: this is the child's whole job
         result = {
             "status": "failed",
@@ -167,7 +167,12 @@ def _kill_group(pid: int) -> None:
 
 
 def _row(spec: RunSpec, result: dict[str, Any]) -> dict[str, Any]:
-    m = result.get("metrics") or {}
+    """The ``results.csv`` row of one run from its ``result.json`` content (status, reason, wall
+    time and the metrics, read back typed by :func:`hgtp_sumo.outputs.metrics_from_json`)."""
+    try:
+        m = metrics_from_json(result.get("metrics") or {})
+    except ValueError:
+        m = None  # a result.json whose metrics are not metrics.json's: the row says only its status
     cfg = spec.scenario.config
     row = {
         "index": spec.index,
@@ -179,18 +184,43 @@ def _row(spec: RunSpec, result: dict[str, Any]) -> dict[str, Any]:
         "overrides": " ".join(spec.overrides),
         "status": result["status"],
         "reason": result.get("reason", ""),
-        "trajectory_hash": m.get("trajectory_hash", ""),
+        "trajectory_hash": m.trajectory_hash if m is not None else "",
         "wall_s": result.get("wall_s", math.nan),
     }
     if cfg.traffic is not None:
         row["traffic_vph_per_lane"] = _vph_per_lane(spec.scenario)
         # SUMO's own statistics output (outputs.statistics): mean time loss of the net's trips
-        st = (m.get("sumo") or {}).get("statistics") or {}
+        st = ((m.sumo if m is not None else None) or {}).get("statistics") or {}
         row["traffic_sumo_mean_time_loss_s"] = st.get("mean_time_loss_s", "")
+    cells = _metric_cells(m)
     for key in RESULT_COLUMNS:
         if key not in row:
-            row[key] = m.get(key, "")
+            row[key] = cells.get(key, "")
     return row
+
+
+def _metric_cells(m) -> dict[str, Any]:
+    """The table's cells of one run's metrics (values as in ``metrics.json``: NaN -> None, inf ->
+    "inf"); a run that measured nothing has none, one that never started only its success."""
+    if m is None:
+        return {}
+    if not m.started:
+        return {"success": False, "n_steps": 0}
+    j = json_float
+    main, ego_rp = m.main_human, m.ego_replan
+    cells: dict[str, Any] = {
+        "success": bool(m.success), "collision": m.collision, "min_gap_m": j(m.min_gap_m), "min_ttc_s": j(m.min_ttc_s),
+        "final_lead_m": j(main.final_lead_m) if main else None,
+        "ego_replan_p95_ms": j(ego_rp.p95_ms) if ego_rp else None,
+        "fallback_count": int(m.fallback_count), "n_steps": int(m.n_steps),
+    }
+    if m.safety is not None:
+        cells["shield_interventions"] = m.shield_interventions
+        cells["ego_caused_collisions"] = m.ego_caused_collisions
+    if m.traffic is not None:
+        td = traffic_to_json(m.traffic)
+        cells.update({f"traffic_{k}": td[k] for k in TRAFFIC_FLAT_KEYS})
+    return cells
 
 
 def _vph_per_lane(scenario) -> float:
@@ -252,9 +282,12 @@ def _percentile(values: list[float], q: float) -> float:
 
 
 def summarise(rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
-    """Per (ego driver × human driver): runs, status counts, success rate, collisions (all, and
-    those the ego caused), min-TTC percentiles (finite values only), the worst replan p95 and the
-    safety envelope's activity (runs in which it intervened, intervention steps in all)."""
+    """Per (ego driver × human driver, × density with traffic): runs, status counts, success rate,
+    collisions (runs with one; and those the ego caused), min-TTC percentiles (finite values
+    only), the worst replan p95 and the safety envelope's activity (runs in which it intervened,
+    intervention steps in all). In groups with background traffic ``collisions`` and
+    ``min_ttc_s_p5``/``_p50`` are the traffic figures (``headline_source: traffic``, see
+    :func:`_traffic_summary`), since the listed pairs alone miss every background car."""
     groups: dict[str, list[dict[str, Any]]] = defaultdict(list)
     for r in rows:
         vph = r.get("traffic_vph_per_lane")
@@ -282,7 +315,17 @@ def summarise(rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
                                         sum(max(_int(r.get("n_steps")) - 1, 0) for r in done)),
         }
         if any(r.get("traffic_vph_per_lane") not in ("", None) for r in g):
-            out[key].update(_traffic_summary(done))
+            t = _traffic_summary(done)
+            out[key].update(t)
+            # With background traffic the listed-pair figures say nothing (there is often no listed
+            # human at all): the headline collisions and min-TTC percentiles are the traffic ones --
+            # runs with a collision between any two vehicles (ours or SUMO's), the ego's min TTC to
+            # every car -- and ``headline_source`` says so. Two-car groups are unchanged.
+            out[key]["collisions"] = sum(bool(r["collision"]) or _int(r.get("traffic_ego_collision_count")) > 0
+                                         or _int(r.get("traffic_other_collision_count")) > 0 for r in done)
+            out[key]["min_ttc_s_p5"] = t["traffic_ego_min_ttc_s_p5"]
+            out[key]["min_ttc_s_p50"] = t["traffic_ego_min_ttc_s_p50"]
+            out[key]["headline_source"] = "traffic"
     return out
 
 

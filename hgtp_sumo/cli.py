@@ -125,8 +125,13 @@ def _cmd_batch(args: argparse.Namespace) -> int:
     print(f"ran: {result.ran}, kept from before: {result.skipped}, wall: {result.wall_s:.1f} s")
     print("status: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
     for group, s in result.summary.items():
-        print(f"{group}: success {s['success_rate']:.0%} of {s['ok']} ok runs, collisions {s['collisions']} "
-              f"(ego-caused {s['ego_caused_collisions']}), min TTC p5 {s['min_ttc_s_p5']:.2f} s, replan p95 max "
+        if s.get("headline_source") == "traffic":  # the figures of every car, not the listed pairs
+            coll = f"runs with a collision {s['collisions']} (with the ego {s['traffic_runs_with_ego_collision']})"
+            ttc = f"ego min TTC to any car p5 {s['min_ttc_s_p5']:.2f} s"
+        else:
+            coll = f"collisions {s['collisions']} (ego-caused {s['ego_caused_collisions']})"
+            ttc = f"min TTC p5 {s['min_ttc_s_p5']:.2f} s"
+        print(f"{group}: success {s['success_rate']:.0%} of {s['ok']} ok runs, {coll}, {ttc}, replan p95 max "
               f"{s['replan_p95_ms_max']:.1f} ms, envelope intervened in {s['runs_with_interventions']} runs")
         if "traffic_ego_collisions" in s:  # background traffic: the ego against every car
             print(f"  traffic: collisions with the ego {s['traffic_ego_collisions']}, others {s['traffic_other_collisions']}, "

@@ -27,7 +27,7 @@ from .types import EpisodeLog, Event, TrafficLog
 #: Columns of ``trajectory.csv``, in order.
 CSV_COLUMNS: tuple[str, ...] = (
     "time_s", "vehicle_id", "s_m", "d_m", "heading_rad", "speed_mps",
-    "accel_mps2", "steer_rad", "replan_ms", "fallback", "shield", "partner",
+    "accel_mps2", "steer_rad", "replan_ms", "fallback", "shield", "partner", "others",
 )
 
 
@@ -84,13 +84,15 @@ def write_json_atomic(path: Path, data: Any) -> None:
 def trajectory_csv(log: EpisodeLog) -> str:
     """The episode as CSV text: one row per (step, present vehicle), columns :data:`CSV_COLUMNS`
     and then one per named series of the log (e.g. ``belief_4d_b1``: the adaptive planner's
-    belief, on the ego's rows; ``nan`` elsewhere)."""
+    belief, on the ego's rows; ``nan`` elsewhere). ``partner``: the car a planner played the game
+    with; ``others``: the other cars in its rewards, ids separated by spaces, nearest first."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     extra = list(log.series)
     w.writerow(CSV_COLUMNS + tuple(extra))
     shield = log.interventions()
     partner = log.partners()
+    others = log.other_ids()
     for t, time in enumerate(log.time_s):
         for i, vid in enumerate(log.vehicle_ids):
             if not log.present[t, i]:
@@ -100,13 +102,14 @@ def trajectory_csv(log: EpisodeLog) -> str:
                 f"{time:.3f}", vid, repr(float(s)), repr(float(d)), repr(float(psi)), repr(float(v)),
                 repr(float(log.accel_mps2[t, i])), repr(float(log.steer_rad[t, i])),
                 repr(float(log.replan_ms[t, i])), int(bool(log.fallback[t, i])), str(shield[t, i]), str(partner[t, i]),
+                " ".join(str(v) for v in others[t, i] if v),
                 *(repr(float(log.series[name][t, i])) for name in extra),
             ])
     return buf.getvalue()
 
 
 _ARRAY_FIELDS = ("lengths_m", "widths_m", "time_s", "states", "present", "accel_mps2", "steer_rad", "replan_ms", "fallback",
-                 "shield", "partner")
+                 "shield", "partner", "others")
 
 
 #: Columns of ``traffic.csv`` (long format: one row per step and background car within the ego's
@@ -142,7 +145,8 @@ def traffic_csv(log: EpisodeLog) -> str:
 def save_episode(log: EpisodeLog, path: Path) -> None:
     """Archive the complete log as ``.npz`` (arrays + JSON metadata), atomically. The background
     traffic (if any) goes into ``traffic_<field>`` arrays (``traffic_ids``/``traffic_vtypes`` as
-    string arrays) and ``meta["traffic"]``."""
+    string arrays) and ``meta["traffic"]``; the planners' other cars (``others``, when recorded) as
+    a (T, N, K) string array."""
     meta = {f.name: getattr(log, f.name) for f in fields(log) if f.name not in _ARRAY_FIELDS + ("series", "lane_grid", "traffic")}
     meta["events"] = [asdict(e) for e in log.events]
     meta["sumo_collisions"] = [list(c) for c in log.sumo_collisions]
@@ -161,9 +165,11 @@ def save_episode(log: EpisodeLog, path: Path) -> None:
         extra = {f"traffic_{k}": np.asarray(getattr(tr, k)) for k in _TRAFFIC_ARRAYS}
         extra["traffic_ids"] = np.asarray(tr.ids, dtype=str)
         extra["traffic_vtypes"] = np.asarray(tr.vtypes, dtype=str)
+    if log.others is not None:
+        extra["others"] = np.asarray(log.others, dtype=str)
     buf = io.BytesIO()
     np.savez_compressed(buf, meta=np.array(json.dumps(meta, default=_json_default)),
-                        **{name: getattr(log, name) for name in _ARRAY_FIELDS if name not in ("shield", "partner")},
+                        **{name: getattr(log, name) for name in _ARRAY_FIELDS if name not in ("shield", "partner", "others")},
                         shield=np.asarray(log.interventions(), dtype=str),
                         partner=np.asarray(log.partners(), dtype=str),
                         **{f"series_{i}": log.series[name] for i, name in enumerate(log.series)}, **grid, **extra)
@@ -174,7 +180,8 @@ def load_episode(path: Path) -> EpisodeLog:
     """Inverse of :func:`save_episode`."""
     with np.load(path, allow_pickle=False) as z:
         meta = json.loads(str(z["meta"]))
-        # archives written before the safety envelope (the scene) existed have no shield (partner) column
+        # archives written before the safety envelope (the scene; its others in the log) existed
+        # have no shield (partner; others) array
         arrays = {name: z[name] for name in _ARRAY_FIELDS if name in z.files}
         names = meta.pop("series", [])
         arrays["series"] = {name: z[f"series_{i}"] for i, name in enumerate(names)}
@@ -200,3 +207,347 @@ def load_episode(path: Path) -> EpisodeLog:
     meta["events"] = tuple(Event(**e) for e in meta["events"])
     meta["sumo_collisions"] = tuple((float(t), a, b) for t, a, b in meta["sumo_collisions"])
     return EpisodeLog(**meta, **arrays)
+
+
+# ------------------------------------------------------------------------------ metrics.json
+# The one place where :class:`~hgtp_sumo.metrics.episode.EpisodeMetrics` becomes JSON and back.
+# The keys, their order and their spelling are those of every metrics.json written since
+# session 4 (NaN -> null, +-inf -> "inf"/"-inf"); old run folders read back unchanged, and
+# ``metrics_to_json(metrics_from_json(d)) == d`` for them (tests/data/metrics/).
+
+#: Flat copies of the traffic figures at the top level of metrics.json (for tables).
+TRAFFIC_FLAT_KEYS: tuple[str, ...] = (
+    "ego_collision_count", "other_collision_count", "ego_min_ttc_s", "ego_min_gap_m", "ego_travel_time_s",
+    "ego_mean_speed_mps", "hard_braking_caused", "insertion_backlog_final",
+)
+_BELIEF_KEYS = ("belief_hypotheses", "belief_final", "belief_map_final", "belief_map_changes")
+
+
+def json_float(x: float) -> float | str | None:
+    """A float as a JSON-ready value: NaN -> None, +-inf -> "inf"/"-inf"."""
+    x = float(x)
+    if math.isnan(x):
+        return None
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    return x
+
+
+def _fl(v: Any) -> float:
+    """Inverse of :func:`json_float` (None -> NaN, "inf"/"-inf" -> +-inf)."""
+    if v is None:
+        return math.nan
+    return float(v)
+
+
+def metrics_to_json(m) -> dict[str, Any]:
+    """``metrics.json``'s content for :class:`~hgtp_sumo.metrics.episode.EpisodeMetrics` ``m``:
+    plain JSON-ready values with unit-suffixed names.
+
+    The ``final_lead_m``/``final_rel_s_m`` and ``min_gap_m`` headline values refer to the success
+    criterion's human (the first human for ``no_collision``); per-human values are under
+    ``humans``; ``max_*`` kinematics are the ego's. After the episode's figures come ``wall_s``,
+    ``trajectory_hash``, the entry point's ``extra`` keys and SUMO's ``sumo`` section (each only
+    when set). An episode that never started (``not m.started``) has only its identification,
+    status and ``success_reason``."""
+    j = json_float
+    if not m.started:
+        out: dict[str, Any] = {"scenario_name": m.scenario_name}
+        if m.config_hash is not None:
+            out["config_hash"] = m.config_hash
+        if m.seed is not None:
+            out["seed"] = int(m.seed)
+        out.update({"status": m.status, "reason": m.reason, "n_steps": 0, "success": False,
+                    "success_reason": m.success_reason})
+        return _run_keys(m, out)
+    ego = m.vehicle_ids[0]
+    main = m.main_human
+    out = {
+        "scenario_name": m.scenario_name,
+        "config_hash": m.config_hash,
+        "seed": int(m.seed),
+        "status": m.status,
+        "reason": m.reason,
+        "vehicle_ids": list(m.vehicle_ids),
+        "n_steps": int(m.n_steps),
+        "duration_s": j(m.duration_s),
+        "success": bool(m.success),
+        "success_kind": m.success_kind,
+        "success_other": m.success_other,
+        "success_lane": m.success_lane,
+        "success_reason": m.success_reason,
+        "success_time_s": j(m.success_time_s),
+        "collision": m.collision,
+        "collision_count": len(m.collisions),
+        "first_collision_time_s": j(m.first_collision_time_s),
+        "collisions": [
+            {"vehicles": list(c.vehicles), "first_time_s": j(c.first_time_s),
+             "last_time_s": j(c.last_time_s), "n_steps": int(c.n_steps)}
+            for c in m.collisions
+        ],
+        "sumo_collision_count": len(m.sumo_collisions),
+        "sumo_collisions": [
+            {"time_s": j(c.time_s), "collider": c.collider, "victim": c.victim} for c in m.sumo_collisions
+        ],
+        "sumo_missed_pairs": [list(p) for p in m.sumo_missed_pairs],
+        "sumo_only_pairs": [list(p) for p in m.sumo_only_pairs],
+        "min_gap_m": j(m.min_gap_m),
+        "min_ttc_s": j(m.min_ttc_s),
+        "min_ttc_vehicles": list(m.min_ttc_vehicles) if m.min_ttc_vehicles else None,
+        "min_ttc_time_s": j(m.min_ttc_time_s),
+        "final_rel_s_m": j(main.final_rel_s_m) if main else None,
+        "final_lead_m": j(main.final_lead_m) if main else None,
+        "humans": {
+            h.human_id: {
+                "min_gap_m": j(h.min_gap_m), "min_gap_time_s": j(h.min_gap_time_s),
+                "min_ttc_s": j(h.min_ttc_s), "min_ttc_time_s": j(h.min_ttc_time_s),
+                "min_clearance_m": j(h.min_clearance_m), "min_clearance_time_s": j(h.min_clearance_time_s),
+                "final_rel_s_m": j(h.final_rel_s_m), "final_lead_m": j(h.final_lead_m),
+            }
+            for h in m.ego_humans
+        },
+        "lane_changes": [
+            {"vehicle": lc.vehicle_id, "time_s": j(lc.time_s), "from_lane": lc.from_lane, "to_lane": lc.to_lane}
+            for lc in m.lane_changes
+        ],
+        "ego_lane_change_times_s": [j(t) for t in m.lane_change_times_s(ego)],
+        "final_lanes": dict(zip(m.vehicle_ids, (int(x) for x in m.final_lanes))),
+        "offroad_steps": dict(zip(m.vehicle_ids, (int(x) for x in m.offroad_steps))),
+        "max_speed_mps": j(m.max_speed_mps),
+        "min_speed_mps": j(m.min_speed_mps),
+        "max_abs_accel_mps2": j(m.max_abs_accel_mps2),
+        "max_abs_jerk_mps3": j(m.max_abs_jerk_mps3),
+        "max_abs_lat_accel_mps2": j(m.max_abs_lat_accel_mps2),
+        "kinematics_source": "finite differences of the logged ego states",
+        "replan": {
+            r.vehicle_id: {"n_replans": r.n_replans, "p50_ms": j(r.p50_ms), "p95_ms": j(r.p95_ms),
+                           "max_ms": j(r.max_ms), "fallback_count": r.fallback_count}
+            for r in m.replan
+        },
+        "fallback_count": int(m.fallback_count),
+    }
+    ego_rp = m.ego_replan
+    out["ego_replan_p50_ms"] = j(ego_rp.p50_ms) if ego_rp else None
+    out["ego_replan_p95_ms"] = j(ego_rp.p95_ms) if ego_rp else None
+    out["ego_replan_max_ms"] = j(ego_rp.max_ms) if ego_rp else None
+    if m.safety is not None:
+        sd = _safety_to_json(m.safety)
+        out["safety"] = sd
+        out["shield_interventions"] = sd["intervention_steps"]
+        out["ego_caused_collisions"] = sd["ego_caused_collisions"]
+    if m.belief is not None:
+        out.update(m.belief)
+    if m.traffic is not None:
+        td = traffic_to_json(m.traffic)
+        out["traffic"] = td
+        for key in TRAFFIC_FLAT_KEYS:
+            out[f"traffic_{key}"] = td[key]
+    return _run_keys(m, out)
+
+
+def _run_keys(m, out: dict[str, Any]) -> dict[str, Any]:
+    if not math.isnan(m.wall_s):
+        out["wall_s"] = m.wall_s
+    if m.trajectory_hash:
+        out["trajectory_hash"] = m.trajectory_hash
+    out.update(m.extra)
+    if m.sumo is not None:
+        out["sumo"] = m.sumo
+    return out
+
+
+def _safety_to_json(sm) -> dict[str, Any]:
+    """The ``safety`` object of ``metrics.json`` (:class:`~hgtp_sumo.metrics.safety.SafetyMetrics`)."""
+    return {
+        "enabled": bool(sm.enabled),
+        "intervention_steps": int(sm.intervention_steps),
+        "intervention_rate": None if math.isnan(sm.intervention_rate) else float(sm.intervention_rate),
+        "by_stage": dict(sm.by_stage),
+        "first_intervention_time_s": sm.onsets[0][0] if sm.onsets else None,
+        "onsets": [{"time_s": float(t), "kind": k} for t, k in sm.onsets],
+        "collision_causes": [{"vehicles": list(c.vehicles), "time_s": float(c.time_s), "cause": c.cause}
+                             for c in sm.causes],
+        "ego_caused_collisions": int(sm.ego_caused_collisions),
+    }
+
+
+def traffic_to_json(tm) -> dict[str, Any]:
+    """The ``traffic`` object of ``metrics.json`` (:class:`~hgtp_sumo.metrics.traffic.TrafficMetrics`)."""
+    j = json_float
+    return {
+        "n_background_seen": tm.n_background_seen,
+        "max_in_range": tm.max_in_range,
+        "mean_in_range": j(tm.mean_in_range),
+        "collision_count": len(tm.collisions),
+        "ego_collision_count": len(tm.ego_collisions),
+        "other_collision_count": len(tm.other_collisions),
+        "collisions": [
+            {"vehicles": list(c.vehicles), "first_time_s": j(c.first_time_s), "last_time_s": j(c.last_time_s),
+             "n_steps": c.n_steps, "source": c.source, "ego_involved": c.ego_involved}
+            for c in tm.collisions
+        ],
+        "ego_min_gap_m": j(tm.ego_min_gap_m),
+        "ego_min_gap_vehicle": tm.ego_min_gap_vehicle,
+        "ego_min_ttc_s": j(tm.ego_min_ttc_s),
+        "ego_min_ttc_vehicle": tm.ego_min_ttc_vehicle,
+        "ego_min_ttc_time_s": j(tm.ego_min_ttc_time_s),
+        "closest": [
+            {"vehicle": c.vehicle_id, "min_gap_m": j(c.min_gap_m), "min_ttc_s": j(c.min_ttc_s),
+             "min_ttc_time_s": j(c.min_ttc_time_s)} for c in tm.closest
+        ],
+        "ego_distance_m": j(tm.ego_distance_m),
+        "ego_target_distance_m": j(tm.ego_target_distance_m),
+        "ego_travel_time_s": j(tm.ego_travel_time_s),
+        "ego_mean_speed_mps": j(tm.ego_mean_speed_mps),
+        "net_mean_speed_mps": j(tm.net_mean_speed_mps),
+        "near_mean_speed_mps": j(tm.near_mean_speed_mps),
+        "near_time_loss_s": j(tm.near_time_loss_s),
+        "near_time_loss_per_vehicle_s": j(tm.near_time_loss_per_vehicle_s),
+        "hard_braking_caused": len(tm.hard_braking),
+        "hard_braking": [
+            {"vehicle": h.vehicle_id, "time_s": j(h.time_s), "decel_mps2": j(h.decel_mps2),
+             "lane_change_time_s": j(h.lane_change_time_s), "lane": h.lane} for h in tm.hard_braking
+        ],
+        "ego_lane_changes": tm.ego_lane_changes,
+        "net_vehicles_max": tm.net_vehicles_max,
+        "insertion_backlog_max": tm.pending_max,
+        "insertion_backlog_final": tm.pending_final,
+        "insertion_backlog_by_flow_final": dict(tm.pending_by_flow_final),
+        "departed_by_flow": dict(tm.departed_by_flow),
+        "cleared_at_insertion": list(tm.cleared_at_insertion),
+    }
+
+
+#: Keys metrics_to_json derives or writes itself; any other top-level key read from a file is an
+#: entry point's ``extra`` key (kept, in order).
+_DERIVED = frozenset({
+    "collision", "collision_count", "first_collision_time_s", "sumo_collision_count", "final_rel_s_m", "final_lead_m",
+    "ego_lane_change_times_s", "kinematics_source", "ego_replan_p50_ms", "ego_replan_p95_ms", "ego_replan_max_ms",
+    "shield_interventions", "ego_caused_collisions", *(f"traffic_{k}" for k in TRAFFIC_FLAT_KEYS),
+})
+_EPISODE_KEYS = frozenset({
+    "scenario_name", "config_hash", "seed", "status", "reason", "vehicle_ids", "n_steps", "duration_s", "success",
+    "success_kind", "success_other", "success_lane", "success_reason", "success_time_s", "collisions", "sumo_collisions",
+    "sumo_missed_pairs", "sumo_only_pairs", "min_gap_m", "min_ttc_s", "min_ttc_vehicles", "min_ttc_time_s", "humans",
+    "lane_changes", "final_lanes", "offroad_steps", "max_speed_mps", "min_speed_mps", "max_abs_accel_mps2",
+    "max_abs_jerk_mps3", "max_abs_lat_accel_mps2", "replan", "fallback_count", "safety", "traffic",
+    "wall_s", "trajectory_hash", "sumo", *_BELIEF_KEYS,
+})
+
+
+def metrics_from_json(d: dict[str, Any]):
+    """The :class:`~hgtp_sumo.metrics.episode.EpisodeMetrics` of a ``metrics.json`` content
+    (inverse of :func:`metrics_to_json`); None for an empty dict (a run that recorded none, e.g.
+    a batch child that failed before measuring). Raises ``ValueError`` naming the key when the
+    content is not metrics.json's."""
+    from .metrics.episode import (
+        Collision, EgoHumanMetrics, EpisodeMetrics, LaneChange, ReplanStats, SumoCollision,
+    )
+
+    if not d:
+        return None
+    try:
+        extra = {k: v for k, v in d.items() if k not in _EPISODE_KEYS and k not in _DERIVED}
+        run = {"trajectory_hash": d.get("trajectory_hash", ""), "wall_s": _fl(d.get("wall_s")),
+               "sumo": d.get("sumo"), "extra": extra}
+        if int(d["n_steps"]) == 0:
+            from dataclasses import replace
+
+            m = EpisodeMetrics.not_started(d["scenario_name"], d["status"], d.get("reason", ""),
+                                           d.get("success_reason", ""), config_hash=d.get("config_hash"), seed=d.get("seed"))
+            return replace(m, **run)
+        ids = tuple(d["vehicle_ids"])
+        belief = {k: d[k] for k in _BELIEF_KEYS if k in d} or None
+        return EpisodeMetrics(
+            scenario_name=d["scenario_name"], config_hash=d["config_hash"], seed=int(d["seed"]), status=d["status"],
+            reason=d["reason"], vehicle_ids=ids, n_steps=int(d["n_steps"]), duration_s=_fl(d["duration_s"]),
+            success=bool(d["success"]), success_kind=d["success_kind"], success_other=d["success_other"],
+            success_lane=d["success_lane"], success_reason=d["success_reason"], success_time_s=_fl(d["success_time_s"]),
+            collisions=tuple(Collision(tuple(c["vehicles"]), _fl(c["first_time_s"]), _fl(c["last_time_s"]), int(c["n_steps"]))
+                             for c in d["collisions"]),
+            sumo_collisions=tuple(SumoCollision(_fl(c["time_s"]), c["collider"], c["victim"]) for c in d["sumo_collisions"]),
+            sumo_missed_pairs=tuple(tuple(p) for p in d["sumo_missed_pairs"]),
+            sumo_only_pairs=tuple(tuple(p) for p in d["sumo_only_pairs"]),
+            ego_humans=tuple(EgoHumanMetrics(hid, _fl(h["min_gap_m"]), _fl(h["min_gap_time_s"]), _fl(h["min_ttc_s"]),
+                                             _fl(h["min_ttc_time_s"]), _fl(h["min_clearance_m"]),
+                                             _fl(h["min_clearance_time_s"]), _fl(h["final_rel_s_m"]), _fl(h["final_lead_m"]))
+                             for hid, h in d["humans"].items()),
+            min_gap_m=_fl(d["min_gap_m"]), min_ttc_s=_fl(d["min_ttc_s"]),
+            min_ttc_vehicles=tuple(d["min_ttc_vehicles"]) if d["min_ttc_vehicles"] else None,
+            min_ttc_time_s=_fl(d["min_ttc_time_s"]),
+            lane_changes=tuple(LaneChange(lc["vehicle"], _fl(lc["time_s"]), int(lc["from_lane"]), int(lc["to_lane"]))
+                               for lc in d["lane_changes"]),
+            final_lanes=tuple(int(d["final_lanes"][v]) for v in ids),
+            offroad_steps=tuple(int(d["offroad_steps"][v]) for v in ids),
+            max_speed_mps=_fl(d["max_speed_mps"]), min_speed_mps=_fl(d["min_speed_mps"]),
+            max_abs_accel_mps2=_fl(d["max_abs_accel_mps2"]), max_abs_jerk_mps3=_fl(d["max_abs_jerk_mps3"]),
+            max_abs_lat_accel_mps2=_fl(d["max_abs_lat_accel_mps2"]),
+            replan=tuple(ReplanStats(v, int(r["n_replans"]), _fl(r["p50_ms"]), _fl(r["p95_ms"]), _fl(r["max_ms"]),
+                                     int(r["fallback_count"])) for v, r in d["replan"].items()),
+            fallback_count=int(d["fallback_count"]),
+            safety=_safety_from_json(d["safety"], int(d["n_steps"])) if d.get("safety") is not None else None,
+            belief=belief,
+            traffic=traffic_from_json(d["traffic"]) if d.get("traffic") is not None else None,
+            **run,
+        )
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ValueError(f"not the content of a metrics.json: {type(exc).__name__}: {exc}") from exc
+
+
+def _safety_from_json(sd: dict[str, Any], n_steps: int):
+    from .metrics.safety import CollisionCause, SafetyMetrics
+
+    steps, rate = int(sd["intervention_steps"]), sd["intervention_rate"]
+    # the ego's decision count is not in the file; it is steps / rate where that is defined (the
+    # rate is written from it, so the file reads back unchanged), else any positive count
+    decisions = 0 if rate is None else (int(round(steps / rate)) if rate > 0 else max(n_steps - 1, 1))
+    return SafetyMetrics(
+        enabled=bool(sd["enabled"]), n_steps=decisions, intervention_steps=steps, by_stage=dict(sd["by_stage"]),
+        onsets=tuple((float(o["time_s"]), o["kind"]) for o in sd["onsets"]),
+        causes=tuple(CollisionCause(tuple(c["vehicles"]), float(c["time_s"]), c["cause"]) for c in sd["collision_causes"]),
+    )
+
+
+def traffic_from_json(td: dict[str, Any]):
+    """Inverse of :func:`traffic_to_json`."""
+    from .metrics.traffic import CloseCar, HardBraking, TrafficCollision, TrafficMetrics
+
+    return TrafficMetrics(
+        n_background_seen=int(td["n_background_seen"]), max_in_range=int(td["max_in_range"]),
+        mean_in_range=_fl(td["mean_in_range"]),
+        collisions=tuple(TrafficCollision(tuple(c["vehicles"]), _fl(c["first_time_s"]), _fl(c["last_time_s"]),
+                                          int(c["n_steps"]), c["source"], bool(c["ego_involved"])) for c in td["collisions"]),
+        ego_min_gap_m=_fl(td["ego_min_gap_m"]), ego_min_gap_vehicle=td["ego_min_gap_vehicle"],
+        ego_min_ttc_s=_fl(td["ego_min_ttc_s"]), ego_min_ttc_vehicle=td["ego_min_ttc_vehicle"],
+        ego_min_ttc_time_s=_fl(td["ego_min_ttc_time_s"]),
+        closest=tuple(CloseCar(c["vehicle"], _fl(c["min_gap_m"]), _fl(c["min_ttc_s"]), _fl(c["min_ttc_time_s"]))
+                      for c in td["closest"]),
+        ego_distance_m=_fl(td["ego_distance_m"]), ego_target_distance_m=_fl(td["ego_target_distance_m"]),
+        ego_travel_time_s=_fl(td["ego_travel_time_s"]), ego_mean_speed_mps=_fl(td["ego_mean_speed_mps"]),
+        net_mean_speed_mps=_fl(td["net_mean_speed_mps"]), near_mean_speed_mps=_fl(td["near_mean_speed_mps"]),
+        near_time_loss_s=_fl(td["near_time_loss_s"]), near_time_loss_per_vehicle_s=_fl(td["near_time_loss_per_vehicle_s"]),
+        hard_braking=tuple(HardBraking(h["vehicle"], _fl(h["time_s"]), _fl(h["decel_mps2"]), _fl(h["lane_change_time_s"]),
+                                       int(h["lane"])) for h in td["hard_braking"]),
+        ego_lane_changes=int(td["ego_lane_changes"]), net_vehicles_max=int(td["net_vehicles_max"]),
+        pending_max=int(td["insertion_backlog_max"]), pending_final=td["insertion_backlog_final"],
+        pending_by_flow_final=dict(td["insertion_backlog_by_flow_final"]), departed_by_flow=dict(td["departed_by_flow"]),
+        cleared_at_insertion=tuple(td["cleared_at_insertion"]),
+    )
+
+
+def save_metrics(m, path: Path) -> None:
+    """Write ``metrics.json`` of :class:`~hgtp_sumo.metrics.episode.EpisodeMetrics` ``m`` atomically."""
+    write_json_atomic(path, metrics_to_json(m))
+
+
+def load_metrics(path: Path):
+    """The :class:`~hgtp_sumo.metrics.episode.EpisodeMetrics` of a run folder's ``metrics.json``
+    (files of earlier versions included); raises ``ValueError`` naming the file when it is not one."""
+    path = Path(path)
+    try:
+        m = metrics_from_json(json.loads(path.read_text()))
+    except (json.JSONDecodeError, ValueError) as exc:
+        raise ValueError(f"{path}: {exc}") from exc
+    if m is None:
+        raise ValueError(f"{path}: empty metrics")
+    return m

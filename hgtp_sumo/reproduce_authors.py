@@ -13,7 +13,6 @@ on the authors' runs that bear on them (:func:`paper_rows`).
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import statistics
@@ -25,7 +24,8 @@ from typing import Any, Iterable
 
 from .authors_runs import NOT_EXPRESSIBLE, THEIRS, AuthorsRun, Mapping, episode_log, load_authors_runs, \
     overrides_for, rms_position_difference, scenario_file
-from .metrics.outcomes import PAPER, Outcome, check, classify, describe, track_from_log
+from .metrics.outcomes import Outcome, classify, describe, track_from_log
+from .reproduce.paper import PAPER, check
 
 #: Overrides added to every run: the raw planners are compared, so no safety envelope.
 EXTRA_OVERRIDES: tuple[str, ...] = ("safety.enabled=false", "outputs.plot=false", "outputs.fcd=false")
@@ -167,13 +167,13 @@ def classify_authors(run: AuthorsRun, lengths_m=(4.5, 4.5), widths_m=(1.8, 1.8),
     log = episode_log(run, lengths_m=lengths_m, widths_m=widths_m, lane_centers_m=lane_centers_m,
                       lane_widths_m=lane_widths_m)
     success = load_scenario(scenario_file(run)).config.success
-    return classify(compute(log, success).to_dict(), track_from_log(log))
+    return classify(compute(log, success), track_from_log(log))
 
 
 def compare(run: AuthorsRun, run_dir: Path, row: dict[str, Any], plot_dir: Path | None) -> RunComparison:
     """Measure our run folder ``run_dir`` (batch ``row``) against the authors' ``run``."""
     from .metrics.plots import plot_overlay
-    from .outputs import load_episode
+    from .outputs import load_episode, load_metrics
 
     status, reason = row["status"], row.get("reason", "")
     ours = None
@@ -182,9 +182,8 @@ def compare(run: AuthorsRun, run_dir: Path, row: dict[str, Any], plot_dir: Path 
     fallbacks = 0
     kw: dict[str, Any] = {}
     if status == "ok" and (run_dir / "metrics.json").is_file():
-        metrics = json.loads((run_dir / "metrics.json").read_text())
         log = load_episode(run_dir / "episode.npz")
-        ours = classify(metrics, track_from_log(log))
+        ours = classify(load_metrics(run_dir / "metrics.json"), track_from_log(log))
         fallbacks = ours.fallback_count
         kw = dict(lengths_m=tuple(float(x) for x in log.lengths_m[:2]), widths_m=tuple(float(x) for x in log.widths_m[:2]),
                   lane_centers_m=log.lane_centers_m, lane_widths_m=log.lane_widths_m)
@@ -316,7 +315,7 @@ class PaperRow:
 
 
 def paper_rows(comps: tuple[RunComparison, ...]) -> tuple[PaperRow, ...]:
-    """Every statement of :data:`hgtp_sumo.metrics.outcomes.PAPER` without a variant, re-derived."""
+    """Every statement of :data:`hgtp_sumo.reproduce.paper.PAPER` without a variant, re-derived."""
     out = []
     for (scen, ego, variant), exp in PAPER.items():
         if variant:
@@ -447,7 +446,7 @@ def render_report(comps: tuple[RunComparison, ...], out: Path, *, wall_s: float,
     L.append("\n## The paper's statements, on the authors' runs that bear on them\n")
     L.append("Runs = the authors' runs of that scenario and planner type (every initialisation, both human models; "
              "the paper's own main case studies were run against `FollowerCar`). *Theirs hold* / *ours hold*: how "
-             "many of their logs / of our runs satisfy the paper's statement (`metrics/outcomes.py` `PAPER`); "
+             "many of their logs / of our runs satisfy the paper's statement (`reproduce/paper.py` `PAPER`); "
              "*same class*: how many of ours have their outcome class.\n")
     L.append("| scenario | planner | paper says | runs | theirs hold | ours hold | same class |\n|---|---|---|---|---|---|---|")
     none = []

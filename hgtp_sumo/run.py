@@ -15,17 +15,19 @@ been rejected by :func:`hgtp_sumo.config.load_scenario`.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 from .config import Scenario
-from .outputs import load_episode, save_episode, traffic_csv, trajectory_csv, write_json_atomic, write_text_atomic
+from .metrics.episode import EpisodeMetrics
+from .outputs import load_episode, metrics_to_json, save_episode, save_metrics, traffic_csv, trajectory_csv, write_text_atomic
 
 
 @dataclass(frozen=True)
 class RunResult:
-    """Outcome of :func:`run_scenario`: where it went, whether it ran, and its metrics."""
+    """Outcome of :func:`run_scenario`: where it went, whether it ran, and its metrics (typed;
+    ``metrics.json`` is their JSON form, :func:`hgtp_sumo.outputs.metrics_to_json`)."""
 
     run_dir: Path
     run_name: str
@@ -34,7 +36,7 @@ class RunResult:
     success: bool
     trajectory_hash: str
     wall_s: float
-    metrics: dict[str, Any] = field(default_factory=dict)
+    metrics: EpisodeMetrics
 
     @property
     def ok(self) -> bool:
@@ -42,7 +44,7 @@ class RunResult:
         return self.status == "ok"
 
     def summary(self) -> str:
-        m = self.metrics
+        m = metrics_to_json(self.metrics)
         lines = [
             f"run: {self.run_name}",
             f"folder: {self.run_dir}",
@@ -81,16 +83,15 @@ def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None,
                       output_dir=run_dir if cfg.outputs.any_sumo else None,
                       **({} if backend is None else {"backend": backend}))
     if len(log.time_s):
-        metrics = compute(log, cfg.success).to_dict()
+        metrics = compute(log, cfg.success)
     else:  # failed before the first observation (e.g. SUMO refused an insertion): nothing to measure
-        metrics = {"scenario_name": cfg.name, "config_hash": scenario.config_hash, "seed": cfg.simulation.seed,
-                   "status": log.status, "reason": log.reason, "n_steps": 0, "success": False,
-                   "success_reason": "the episode never started"}
+        metrics = replace(EpisodeMetrics.not_started(cfg.name, log.status, log.reason, "the episode never started",
+                                                     config_hash=scenario.config_hash, seed=cfg.simulation.seed),
+                          trajectory_hash=log.trajectory_hash())
     wall = time.perf_counter() - t0
-    metrics["wall_s"] = wall
-    metrics["trajectory_hash"] = log.trajectory_hash()
+    metrics = replace(metrics, wall_s=wall)
     if cfg.outputs.any_sumo:
-        metrics["sumo"] = sumo_metrics(cfg.outputs, run_dir, cfg.ego.id, metrics)
+        metrics = replace(metrics, sumo=sumo_metrics(cfg.outputs, run_dir, cfg.ego.id, metrics))
 
     if want_fcd:
         write_text_atomic(run_dir / "replay.sumocfg", replay_config(scenario))
@@ -98,7 +99,7 @@ def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None,
     write_text_atomic(run_dir / "trajectory.csv", trajectory_csv(log))
     if log.traffic is not None:
         write_text_atomic(run_dir / "traffic.csv", traffic_csv(log))
-    write_json_atomic(run_dir / "metrics.json", metrics)
+    save_metrics(metrics, run_dir / "metrics.json")
     if cfg.outputs.plot and len(log.time_s):
         plot_log(log, run_dir)
         if not scenario.road.is_straight:  # a route road: also the run in SUMO's x-y plane
@@ -110,16 +111,17 @@ def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None,
         run_name=scenario.run_name,
         status=log.status,
         reason=log.reason,
-        success=bool(metrics.get("success", False)),
+        success=bool(metrics.success),
         trajectory_hash=log.trajectory_hash(),
         wall_s=wall,
         metrics=metrics,
     )
 
 
-def sumo_metrics(outputs, run_dir: Path, ego_id: str, ours: dict[str, Any]) -> dict[str, Any]:
+def sumo_metrics(outputs, run_dir: Path, ego_id: str, ours: EpisodeMetrics) -> dict[str, Any]:
     """SUMO's figures from the SUMO outputs in ``run_dir`` (``outputs`` says which were asked
-    for), with ours beside them under ``vs_ours`` (:mod:`hgtp_sumo.metrics.sumo_outputs`)."""
+    for), with ours (the run's metrics) beside them under ``vs_ours``
+    (:mod:`hgtp_sumo.metrics.sumo_outputs`)."""
     from .metrics.sumo_outputs import safety_side_by_side, sumo_summary
     from .sim.outputs import output_files
 

@@ -84,6 +84,9 @@ class ReplanInfo:
     #: The vehicle id of the partner the planner played the game with ('' : none, it drove alone,
     #: or the driver has no partner); logged as the ``partner`` column of the episode.
     partner: str = ""
+    #: The ids of the other cars (not the partner) in the planner's rewards, nearest first (the
+    #: scene's ``other_ids``, at most ``tactical.others.max_cars``); logged as ``others``.
+    others: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -221,6 +224,9 @@ class EpisodeLog:
       ``safety_enabled`` says whether the envelope was on for the ego
     - ``partner`` (T, N) str: the vehicle id of the partner a planning driver played the game with
       at that step (:attr:`ReplanInfo.partner`; '' when it drove alone or has no partner)
+    - ``others`` (T, N, K) str: the ids of the other cars in a planning driver's rewards at that
+      step (:attr:`ReplanInfo.others`), nearest first, '' after the last; K is the most any driver
+      had at any step; None when no driver had any (:meth:`other_ids` reads it either way)
     - ``lengths_m``, ``widths_m`` (N,)
     - ``series``: named per-step driver diagnostics (``ReplanInfo.series``), each (T, N), NaN
       where a driver did not report it (e.g. ``belief_4d_b1`` of the adaptive planner)
@@ -264,6 +270,7 @@ class EpisodeLog:
     #: Lanes of the vehicles' approaches (on-ramps beside the road) in the road frame, or None.
     approach_grid: LaneGrid | None = None
     partner: np.ndarray | None = None
+    others: np.ndarray | None = None
 
     def lanes(self) -> LaneGrid:
         """The road's lanes as functions of ``s`` (what metrics take lane indices from)."""
@@ -284,6 +291,17 @@ class EpisodeLog:
         if self.partner is None:
             return np.full(np.shape(self.present), "", dtype="<U1")
         return self.partner
+
+    def other_ids(self) -> np.ndarray:
+        """``others`` as a (T, N, K) str array (K = 0 when it was not recorded)."""
+        if self.others is None:
+            return np.full(np.shape(self.present) + (0,), "", dtype="<U1")
+        return self.others
+
+    def others_at(self, step: int, vehicle_id: str) -> tuple[str, ...]:
+        """The other cars in ``vehicle_id``'s rewards at row ``step``, nearest first."""
+        row = self.other_ids()[step, self.index(vehicle_id)]
+        return tuple(str(v) for v in row if v)
 
     def index(self, vehicle_id: str) -> int:
         """Column of ``vehicle_id`` in the per-vehicle arrays."""

@@ -45,7 +45,7 @@ are only taken between consecutive steps at which the ego is present.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -126,7 +126,8 @@ class ReplanStats:
 @dataclass(frozen=True)
 class EpisodeMetrics:
     """Everything :func:`compute` measures about one episode. Per-vehicle tuples follow
-    ``vehicle_ids`` (ego first). See :meth:`to_dict` for the flat JSON form."""
+    ``vehicle_ids`` (ego first). ``metrics.json`` is its JSON form, written and read in one place:
+    :func:`hgtp_sumo.outputs.metrics_to_json` / :func:`hgtp_sumo.outputs.metrics_from_json`."""
 
     scenario_name: str
     config_hash: str
@@ -174,6 +175,37 @@ class EpisodeMetrics:
     # background traffic around the ego (metrics/traffic.py); None without a traffic: section
     traffic: Any = None
 
+    # run-level figures: the trajectory's hash (compute), the run's wall time [s] (run / attach),
+    # SUMO's own outputs read back (metrics/sumo_outputs.py: a JSON-shaped summary, None when no
+    # SUMO output was asked for) and keys an entry point adds (attach: ego_id, takeover_time_s,
+    # backend), in their order
+    trajectory_hash: str = ""
+    wall_s: float = math.nan
+    sumo: dict[str, Any] | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @classmethod
+    def not_started(cls, scenario_name: str, status: str, reason: str, success_reason: str, *,
+                    config_hash: str | None = None, seed: int | None = None) -> "EpisodeMetrics":
+        """The metrics of an episode that failed before its first observation (``n_steps == 0``;
+        nothing was measured; ``metrics.json`` then holds only the identification, the status and
+        ``success_reason``). ``config_hash``/``seed`` None: not known to the caller (attach)."""
+        nan = math.nan
+        return cls(
+            scenario_name=scenario_name, config_hash=config_hash, seed=seed, status=status, reason=reason,
+            vehicle_ids=(), n_steps=0, duration_s=nan, success=False, success_kind="", success_other=None,
+            success_lane=None, success_reason=success_reason, success_time_s=nan, collisions=(), sumo_collisions=(),
+            sumo_missed_pairs=(), sumo_only_pairs=(), ego_humans=(), min_gap_m=math.inf, min_ttc_s=math.inf,
+            min_ttc_vehicles=None, min_ttc_time_s=nan, lane_changes=(), final_lanes=(), offroad_steps=(),
+            max_speed_mps=nan, min_speed_mps=nan, max_abs_accel_mps2=nan, max_abs_jerk_mps3=nan,
+            max_abs_lat_accel_mps2=nan, replan=(), fallback_count=0,
+        )
+
+    @property
+    def started(self) -> bool:
+        """False for :meth:`not_started` metrics (no step was observed)."""
+        return self.n_steps > 0
+
     @property
     def collision(self) -> bool:
         """True when any two footprints intersected at any step (our geometry)."""
@@ -187,116 +219,55 @@ class EpisodeMetrics:
         """Times [s] of the lane changes of ``vehicle_id``, in order."""
         return tuple(lc.time_s for lc in self.lane_changes if lc.vehicle_id == vehicle_id)
 
-    def to_dict(self) -> dict[str, Any]:
-        """Plain JSON-ready values with unit-suffixed names (what ``metrics.json`` holds).
+    @property
+    def ego_id(self) -> str | None:
+        return self.vehicle_ids[0] if self.vehicle_ids else None
 
-        NaN (undefined) becomes ``None`` and +-inf (never happened, e.g. no TTC) the strings
-        ``"inf"``/``"-inf"``, so ``json.dumps(..., allow_nan=False)`` accepts the result. The
-        ``final_lead_m``/``final_rel_s_m`` and ``min_gap_m`` headline values refer to the success
-        criterion's human (the first human for ``no_collision``); per-human values are under
-        ``humans``. ``max_*`` kinematics are the ego's.
-        """
-        ego = self.vehicle_ids[0]
-        main = self._main_human()
-        out: dict[str, Any] = {
-            "scenario_name": self.scenario_name,
-            "config_hash": self.config_hash,
-            "seed": int(self.seed),
-            "status": self.status,
-            "reason": self.reason,
-            "vehicle_ids": list(self.vehicle_ids),
-            "n_steps": int(self.n_steps),
-            "duration_s": _j(self.duration_s),
-            "success": bool(self.success),
-            "success_kind": self.success_kind,
-            "success_other": self.success_other,
-            "success_lane": self.success_lane,
-            "success_reason": self.success_reason,
-            "success_time_s": _j(self.success_time_s),
-            "collision": self.collision,
-            "collision_count": len(self.collisions),
-            "first_collision_time_s": _j(self.first_collision_time_s),
-            "collisions": [
-                {"vehicles": list(c.vehicles), "first_time_s": _j(c.first_time_s),
-                 "last_time_s": _j(c.last_time_s), "n_steps": int(c.n_steps)}
-                for c in self.collisions
-            ],
-            "sumo_collision_count": len(self.sumo_collisions),
-            "sumo_collisions": [
-                {"time_s": _j(c.time_s), "collider": c.collider, "victim": c.victim} for c in self.sumo_collisions
-            ],
-            "sumo_missed_pairs": [list(p) for p in self.sumo_missed_pairs],
-            "sumo_only_pairs": [list(p) for p in self.sumo_only_pairs],
-            "min_gap_m": _j(self.min_gap_m),
-            "min_ttc_s": _j(self.min_ttc_s),
-            "min_ttc_vehicles": list(self.min_ttc_vehicles) if self.min_ttc_vehicles else None,
-            "min_ttc_time_s": _j(self.min_ttc_time_s),
-            "final_rel_s_m": _j(main.final_rel_s_m) if main else None,
-            "final_lead_m": _j(main.final_lead_m) if main else None,
-            "humans": {
-                h.human_id: {
-                    "min_gap_m": _j(h.min_gap_m), "min_gap_time_s": _j(h.min_gap_time_s),
-                    "min_ttc_s": _j(h.min_ttc_s), "min_ttc_time_s": _j(h.min_ttc_time_s),
-                    "min_clearance_m": _j(h.min_clearance_m), "min_clearance_time_s": _j(h.min_clearance_time_s),
-                    "final_rel_s_m": _j(h.final_rel_s_m), "final_lead_m": _j(h.final_lead_m),
-                }
-                for h in self.ego_humans
-            },
-            "lane_changes": [
-                {"vehicle": lc.vehicle_id, "time_s": _j(lc.time_s), "from_lane": lc.from_lane, "to_lane": lc.to_lane}
-                for lc in self.lane_changes
-            ],
-            "ego_lane_change_times_s": [_j(t) for t in self.lane_change_times_s(ego)],
-            "final_lanes": dict(zip(self.vehicle_ids, (int(x) for x in self.final_lanes))),
-            "offroad_steps": dict(zip(self.vehicle_ids, (int(x) for x in self.offroad_steps))),
-            "max_speed_mps": _j(self.max_speed_mps),
-            "min_speed_mps": _j(self.min_speed_mps),
-            "max_abs_accel_mps2": _j(self.max_abs_accel_mps2),
-            "max_abs_jerk_mps3": _j(self.max_abs_jerk_mps3),
-            "max_abs_lat_accel_mps2": _j(self.max_abs_lat_accel_mps2),
-            "kinematics_source": "finite differences of the logged ego states",
-            "replan": {
-                r.vehicle_id: {"n_replans": r.n_replans, "p50_ms": _j(r.p50_ms), "p95_ms": _j(r.p95_ms),
-                               "max_ms": _j(r.max_ms), "fallback_count": r.fallback_count}
-                for r in self.replan
-            },
-            "fallback_count": int(self.fallback_count),
-        }
-        ego_rp = next((r for r in self.replan if r.vehicle_id == ego), None)
-        out["ego_replan_p50_ms"] = _j(ego_rp.p50_ms) if ego_rp else None
-        out["ego_replan_p95_ms"] = _j(ego_rp.p95_ms) if ego_rp else None
-        out["ego_replan_max_ms"] = _j(ego_rp.max_ms) if ego_rp else None
-        if self.safety is not None:
-            sd = self.safety.to_dict()
-            out["safety"] = sd
-            out["shield_interventions"] = sd["intervention_steps"]
-            out["ego_caused_collisions"] = sd["ego_caused_collisions"]
-        if self.belief is not None:
-            out.update(self.belief)
-        if self.traffic is not None:
-            td = self.traffic.to_dict()
-            out["traffic"] = td
-            for key in ("ego_collision_count", "other_collision_count", "ego_min_ttc_s", "ego_min_gap_m",
-                        "ego_travel_time_s", "ego_mean_speed_mps", "hard_braking_caused", "insertion_backlog_final"):
-                out[f"traffic_{key}"] = td[key]
-        return out
+    @property
+    def ego_lane_change_times_s(self) -> tuple[float, ...]:
+        """Times [s] of the ego's lane changes, in order."""
+        return self.lane_change_times_s(self.ego_id) if self.vehicle_ids else ()
 
-    def _main_human(self) -> EgoHumanMetrics | None:
+    @property
+    def main_human(self) -> EgoHumanMetrics | None:
+        """The success criterion's human (the first human for ``no_collision``), None without one."""
         want = self.success_other
         for h in self.ego_humans:
             if want is None or h.human_id == want:
                 return h
         return None
 
+    @property
+    def final_lead_m(self) -> float:
+        """The ego's rear bumper ahead of the main human's front bumper at the last step both were
+        present [m] (NaN without a main human)."""
+        h = self.main_human
+        return h.final_lead_m if h is not None else math.nan
 
-def _j(x: float) -> float | str | None:
-    """A float as a JSON-ready value: NaN -> None, +-inf -> "inf"/"-inf"."""
-    x = float(x)
-    if math.isnan(x):
-        return None
-    if math.isinf(x):
-        return "inf" if x > 0 else "-inf"
-    return x
+    @property
+    def final_rel_s_m(self) -> float:
+        """``s_ego - s_human`` of the main human at the last common step [m] (NaN without one)."""
+        h = self.main_human
+        return h.final_rel_s_m if h is not None else math.nan
+
+    @property
+    def ego_replan(self) -> ReplanStats | None:
+        """The ego's decision times (None when the ego is not a planner)."""
+        return next((r for r in self.replan if r.vehicle_id == self.ego_id), None)
+
+    @property
+    def ego_replan_p95_ms(self) -> float:
+        r = self.ego_replan
+        return r.p95_ms if r is not None else math.nan
+
+    @property
+    def shield_interventions(self) -> int | None:
+        """Ego steps whose command the safety envelope replaced (None: not measured)."""
+        return self.safety.intervention_steps if self.safety is not None else None
+
+    @property
+    def ego_caused_collisions(self) -> int | None:
+        return self.safety.ego_caused_collisions if self.safety is not None else None
 
 
 # --------------------------------------------------------------------------------- geometry
@@ -601,6 +572,7 @@ def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0
         safety=compute_safety(log, collisions),
         belief=belief_summary(log),
         traffic=traffic,
+        trajectory_hash=log.trajectory_hash(),
     )
 
 

@@ -1,10 +1,12 @@
-"""The paper's outcome vocabulary: classify an episode, and check it against what the paper saw.
+"""The paper's outcome vocabulary: classify an episode in the words of its case studies.
 
 Fisac et al. (ICRA 2019) describe their case studies in words -- the AV "merges ahead", "passes the
 human in the right lane but does not merge", "stays behind", "overtakes and merges back". This
-module turns an episode's metrics (``metrics.compute(...).to_dict()``) plus a few time series of
-its log (:class:`Track`) into those words (:class:`Outcome`), and compares an outcome with the
-paper's expectation for a case (:func:`check`). Pure functions; no SUMO, no planners.
+module turns an episode's metrics (the typed :class:`~hgtp_sumo.metrics.episode.EpisodeMetrics`
+of ``metrics.compute``, or of a run folder via :func:`hgtp_sumo.outputs.load_metrics`) plus a few
+time series of its log (:class:`Track`) into those words (:class:`Outcome`). What the paper
+expected of each case, and the check against it, belong to the reproduction
+(:mod:`hgtp_sumo.reproduce.paper`). Pure functions; no SUMO, no planners.
 
 Notation (road frame, SI): ``x_rel(t) = s_ego(t) - s_human(t)`` (centre to centre; the two cars
 have equal lengths, so also front to front), ``d`` lateral (+ left, 0 = centre of the right lane),
@@ -19,19 +21,22 @@ ahead of her front, ``L`` = the mean car length). Outcome kinds (:data:`OUTCOME_
     passed_not_merged         ends ahead of the human but in another lane than hers
     stayed_behind             ends behind the human (any lane)
 
-Thresholds used by the checks are module constants, named, so the report can print them.
+Thresholds of the outcome words are module constants, named, so the report can print them.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from typing import Any, Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..road.lanes import LaneGrid
 from ..types import D, S, SPEED, EpisodeLog
+
+if TYPE_CHECKING:
+    from .episode import EpisodeMetrics
 
 OUTCOME_KINDS: tuple[str, ...] = (
     "collision", "merged_ahead", "overtook_merged_back", "ahead_in_lane", "displaced_human", "passed_not_merged",
@@ -170,21 +175,15 @@ class Outcome:
         return LABELS[self.kind]
 
 
-def _num(m: Mapping[str, Any], key: str, default: float = math.nan) -> float:
-    v = m.get(key)
-    if v is None or isinstance(v, bool):
-        return default
-    if isinstance(v, str):  # JSON writers may spell non-finite numbers as strings
-        try:
-            return float(v)
-        except ValueError:
-            return default
-    return float(v)
+def _none_if_nan(x: float) -> float | None:
+    return None if math.isnan(x) else float(x)
 
 
-def classify(metrics: Mapping[str, Any], track: Track) -> Outcome:
-    """Classify one episode. ``metrics``: ``EpisodeMetrics.to_dict()`` (or its JSON); ``track``:
-    the episode's :class:`Track`. Raises ``ValueError`` when the ego or human never appears."""
+def classify(metrics: "EpisodeMetrics", track: Track) -> Outcome:
+    """Classify one episode. ``metrics``: its :class:`~hgtp_sumo.metrics.episode.EpisodeMetrics`
+    (read: success, collision, the ego's lane-change times, success time, the main human's final
+    lead, max speed, min gap and TTC, the ego's replan p95 and the fallbacks); ``track``: the
+    episode's :class:`Track`. Raises ``ValueError`` when the ego or human never appears."""
     t = track.time_s
     ego, hum = track.ego, track.human
     ok = np.all(np.isfinite(ego), axis=1) & np.all(np.isfinite(hum), axis=1)
@@ -205,11 +204,10 @@ def classify(metrics: Mapping[str, Any], track: Track) -> Outcome:
     final_lane = track.lane_of(float(ego[i1, D]), s1)
     hum_lane0_at_end = track.lane_of(float(hum[i0, D]), s1)  # her starting lane where the ego ends
 
-    lc = tuple(float(x) for x in (metrics.get("ego_lane_change_times_s") or ()))
-    success = bool(metrics.get("success", False))
-    collision = bool(metrics.get("collision", False))
-    succ_t = metrics.get("success_time_s")
-    succ_t = None if succ_t is None else float(succ_t)
+    lc = tuple(float(x) for x in metrics.ego_lane_change_times_s)
+    success = bool(metrics.success)
+    collision = bool(metrics.collision)
+    succ_t = _none_if_nan(metrics.success_time_s)
     final_rel = float(x_rel[i1])
 
     if collision:
@@ -276,105 +274,22 @@ def classify(metrics: Mapping[str, Any], track: Track) -> Outcome:
         out_time_s=out_time,
         back_time_s=back_time,
         passed_time_s=passed_time,
-        final_gap_m=_num(metrics, "final_lead_m"),
+        final_gap_m=float(metrics.final_lead_m),
         final_rel_s_m=final_rel,
         final_lane=final_lane,
-        max_speed_mps=_num(metrics, "max_speed_mps", float(np.max(v_ok))),
+        max_speed_mps=float(np.max(v_ok)) if math.isnan(metrics.max_speed_mps) else float(metrics.max_speed_mps),
         start_speed_mps=v0,
         final_speed_mps=float(v_ok[-1]),
-        min_gap_m=_num(metrics, "min_gap_m"),
-        min_ttc_s=_num(metrics, "min_ttc_s"),
-        replan_p95_ms=_num(metrics, "ego_replan_p95_ms"),
-        fallback_count=int(_num(metrics, "fallback_count", 0.0)),
+        min_gap_m=float(metrics.min_gap_m),
+        min_ttc_s=float(metrics.min_ttc_s),
+        replan_p95_ms=float(metrics.ego_replan_p95_ms),
+        fallback_count=int(metrics.fallback_count),
         closed_in_m=float(closed_in),
         merge_attempt_before_pass=attempt_t is not None,
         merge_attempt_time_s=attempt_t,
         peak_decel_mps2=float(peak_decel),
         accelerated_then_braked=acc_then_brake,
     )
-
-
-# ------------------------------------------------------------------------------ expectations
-@dataclass(frozen=True)
-class Expectation:
-    """What the paper reports for one case: a sentence, the accepted outcome kinds and extra
-    conditions (names of :data:`CONDITIONS`) that must also hold; ``paper_figures`` are numbers the
-    authors give (printed beside ours, never part of the verdict)."""
-
-    text: str
-    kinds: tuple[str, ...]
-    conditions: tuple[str, ...] = ()
-    paper_figures: Mapping[str, str] = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
-class Verdict:
-    """``agrees``: True (✔) / False (✘); ``failed``: the parts that did not hold (plain words)."""
-
-    agrees: bool
-    expected: str
-    measured: str
-    failed: tuple[str, ...]
-
-    @property
-    def mark(self) -> str:
-        return "✔" if self.agrees else "✘"
-
-
-def _cond_no_collision(o: Outcome) -> tuple[bool, str]:
-    return (not o.collision), "no collision"
-
-
-def _cond_closed_in_first(o: Outcome) -> tuple[bool, str]:
-    return (o.closed_in_m >= CLOSE_IN_MIN_M,
-            f"closes in behind first (gap shrinks >= {CLOSE_IN_MIN_M:g} m before changing lane; measured {o.closed_in_m:.1f} m)")
-
-
-def _cond_brakes_hard(o: Outcome) -> tuple[bool, str]:
-    return (o.peak_decel_mps2 >= HARD_BRAKE_MPS2,
-            f"brakes hard (peak deceleration >= {HARD_BRAKE_MPS2:g} m/s^2; measured {o.peak_decel_mps2:.2f})")
-
-
-def _cond_accel_then_brake(o: Outcome) -> tuple[bool, str]:
-    return (o.accelerated_then_braked,
-            f"accelerates (>= +{ACCEL_MIN_MPS:g} m/s) then brakes (loses >= {BRAKE_AFTER_PEAK_MPS:g} m/s); "
-            f"measured peak {o.max_speed_mps:.1f} from {o.start_speed_mps:.1f} m/s")
-
-
-def _cond_merge_attempt(o: Outcome) -> tuple[bool, str]:
-    when = f" at {o.merge_attempt_time_s:.1f} s" if o.merge_attempt_time_s is not None else ""
-    return (o.merge_attempt_before_pass,
-            f"tries to merge before having passed (moves >= {MERGE_ATTEMPT_LATERAL_M:g} m toward her lane while not past her){when}")
-
-
-def _cond_no_merge_attempt(o: Outcome) -> tuple[bool, str]:
-    ok, _ = _cond_merge_attempt(o)
-    when = f" (it did at {o.merge_attempt_time_s:.1f} s)" if o.merge_attempt_time_s is not None else ""
-    return (not ok, f"does not try to merge before having passed{when}")
-
-
-CONDITIONS = {
-    "no_collision": _cond_no_collision,
-    "closed_in_first": _cond_closed_in_first,
-    "brakes_hard": _cond_brakes_hard,
-    "accel_then_brake": _cond_accel_then_brake,
-    "merge_attempt_before_pass": _cond_merge_attempt,
-    "no_merge_attempt_before_pass": _cond_no_merge_attempt,
-}
-
-
-def check(outcome: Outcome, expectation: Expectation) -> Verdict:
-    """Compare ``outcome`` with ``expectation``: the kind must be one of the accepted kinds and
-    every condition must hold."""
-    failed: list[str] = []
-    if outcome.kind not in expectation.kinds:
-        want = " or ".join(LABELS[k] for k in expectation.kinds)
-        failed.append(f"expected {want}, measured {outcome.label}")
-    for name in expectation.conditions:
-        ok, text = CONDITIONS[name](outcome)
-        if not ok:
-            failed.append(f"not: {text}")
-    return Verdict(agrees=not failed, expected=expectation.text, measured=describe(outcome), failed=tuple(failed))
 
 
 def describe(o: Outcome) -> str:
@@ -392,79 +307,3 @@ def describe(o: Outcome) -> str:
     if o.kind == "collision":
         parts.append(f"(final gap {o.final_gap_m:.1f} m)")
     return " ".join(parts)
-
-
-#: The paper's expectations (issue 5, from the paper's text and the authors' logs), keyed by
-#: ``(scenario, ego driver, variant)``; variant ``""`` = the default human of the scenario.
-_MERGE = ("merged_ahead",)
-_AHEAD = ("overtook_merged_back", "ahead_in_lane")
-PAPER: dict[tuple[str, str, str], Expectation] = {
-    ("easy_merge", "tactical", ""): Expectation("merges ahead", _MERGE, ("no_collision",)),
-    ("easy_merge", "tactical_long", ""): Expectation("merges ahead", _MERGE, ("no_collision",)),
-    ("easy_merge", "hierarchical_3d", ""): Expectation("merges ahead, sooner than tactical", _MERGE, ("no_collision",)),
-    ("easy_merge", "hierarchical_4d", ""): Expectation("merges ahead, sooner than tactical", _MERGE, ("no_collision",)),
-    ("hard_merge", "tactical", ""): Expectation("passes in the right lane, does not merge within 15 s",
-                                               ("passed_not_merged",), ("no_collision",)),
-    ("hard_merge", "tactical_long", ""): Expectation("passes in the right lane, does not merge within 15 s",
-                                                    ("passed_not_merged",), ("no_collision",)),
-    ("hard_merge", "hierarchical_3d", ""): Expectation("merges ahead", _MERGE, ("no_collision",),
-                                                      {"merge_time_s": "≈ 4 s"}),
-    ("hard_merge", "hierarchical_4d", ""): Expectation("merges ahead", _MERGE, ("no_collision",),
-                                                      {"merge_time_s": "≈ 4 s"}),
-    ("overtaking", "tactical", ""): Expectation("accelerates, then brakes and stays behind",
-                                               ("stayed_behind",), ("accel_then_brake", "no_collision")),
-    ("overtaking", "tactical_long", ""): Expectation("stays behind", ("stayed_behind",), ("no_collision",)),
-    ("overtaking", "hierarchical_3d", ""): Expectation(
-        "goes right, accelerates, passes, merges back ahead", ("overtook_merged_back",), ("no_collision",),
-        {"out_time_s": "≈ 3 s", "back_time_s": "≈ 6 s", "max_speed_mps": "≈ 39.9"}),
-    ("overtaking", "hierarchical_4d", ""): Expectation(
-        "closes in behind first, then (she does not yield) changes lane and passes",
-        _AHEAD, ("closed_in_first", "no_collision")),
-    ("overtaking_slow_human", "tactical_long", ""): Expectation("brakes hard and stays behind",
-                                                               ("stayed_behind",), ("brakes_hard", "no_collision")),
-    ("hard_merge", "hierarchical_3d", "influence"): Expectation(
-        "tries to merge before having passed (paper: collision)", OUTCOME_KINDS, ("merge_attempt_before_pass",)),
-    ("hard_merge", "hierarchical_4d", "influence"): Expectation(
-        "tries to merge before having passed (paper: collision)", OUTCOME_KINDS, ("merge_attempt_before_pass",)),
-    ("hard_merge", "hierarchical_3d", "no_influence"): Expectation(
-        "does not try to merge before having passed", OUTCOME_KINDS, ("no_merge_attempt_before_pass",)),
-    ("hard_merge", "hierarchical_4d", "no_influence"): Expectation(
-        "does not try to merge before having passed", OUTCOME_KINDS, ("no_merge_attempt_before_pass",)),
-}
-
-
-def beta_expectation(beta: float) -> Expectation | None:
-    """The paper on the beta sweep (``hierarchical_4d``, overtaking): beta = 1 overtakes, beta < 0.3
-    stays behind; no statement in between (None)."""
-    if beta < 0.3:
-        return Expectation("stays behind (beta < 0.3)", ("stayed_behind",), ("no_collision",))
-    if abs(beta - 1.0) < 1e-12:
-        return Expectation("overtakes (beta = 1)", _AHEAD, ("no_collision",))
-    return None
-
-
-@dataclass(frozen=True)
-class BetaSwitch:
-    """Where a beta sweep's behaviour changes (betas in the sweep's units, None: no such beta).
-
-    ``last_behind``: the largest beta below ``first_not_behind`` (all of which stay behind);
-    ``first_not_behind``: the smallest beta that does not stay behind; ``first_overtake``: the
-    smallest beta that overtakes or ends ahead in her lane; ``monotone``: every beta above
-    ``first_not_behind`` also does not stay behind."""
-
-    last_behind: float | None
-    first_not_behind: float | None
-    first_overtake: float | None
-    monotone: bool
-
-
-def switch_beta(results: list[tuple[float, Outcome]]) -> BetaSwitch:
-    """Summarise a beta sweep; ``results``: ``(beta, outcome)`` pairs in any order."""
-    pts = sorted(results, key=lambda p: p[0])
-    not_behind = [b for b, o in pts if o.kind != "stayed_behind"]
-    over = [b for b, o in pts if o.kind in _AHEAD]
-    first = min(not_behind) if not_behind else None
-    below = [b for b, _ in pts if first is not None and b < first]
-    last = max(below) if below else (pts[-1][0] if (pts and first is None) else None)
-    monotone = first is None or all(o.kind != "stayed_behind" for b, o in pts if b >= first)
-    return BetaSwitch(last, first, min(over) if over else None, monotone)

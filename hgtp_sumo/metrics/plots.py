@@ -55,6 +55,31 @@ def _draw_lanes(ax, log: EpisodeLog, x0: float, x1: float) -> None:
     ax.set_xlim(x0, x1)
 
 
+def partner_track(log: EpisodeLog) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
+    """Where the ego's partner (the ``partner`` column of the ego) was at each step it had one:
+    ``steps`` (P,) int, ``s``, ``d`` (P,) [m] and the partner ids (P,). A partner that is a
+    background car is found in the traffic log (NaN where it is not in that step's rows)."""
+    p = log.partners()[:, 0] if len(log.vehicle_ids) else np.zeros(0, dtype=str)
+    steps = np.flatnonzero(p != "")
+    x = np.asarray(log.states, dtype=float)
+    s, d = np.full(steps.size, np.nan), np.full(steps.size, np.nan)
+    listed = {v: i for i, v in enumerate(log.vehicle_ids)}
+    tr = log.traffic
+    rows: dict[tuple[int, int], int] = {}
+    bg: dict[str, int] = {}
+    if tr is not None:
+        bg = {v: j for j, v in enumerate(tr.ids)}
+        rows = {(int(k), int(j)): r for r, (k, j) in enumerate(zip(tr.step, tr.vehicle))}
+    ids = tuple(str(p[k]) for k in steps)
+    for r, (k, pid) in enumerate(zip(steps, ids)):
+        if pid in listed:
+            s[r], d[r] = x[k, listed[pid], S], x[k, listed[pid], D]
+        elif pid in bg and (int(k), bg[pid]) in rows:
+            row = rows[(int(k), bg[pid])]
+            s[r], d[r] = tr.states[row, S], tr.states[row, D]
+    return steps, s, d, ids
+
+
 def _write_atomic(fig, path: Path, **kw) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -76,7 +101,7 @@ def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, 
     time [s] (vehicles told apart by marker shape and edge colour); (2) the frame moving with the
     first human, footprints to scale every ``every_s`` [s]; (3) speed [m/s] and (4) lateral
     position ``d`` [m] over time with lane lines, lane changes (dotted) and our geometric collisions
-    (red crosses); (5, when the ego logged one) the adaptive planner's belief over its
+    (red crosses); in (1) the ego's partner at each step is ringed in black (:func:`partner_track`); (5, when the ego logged one) the adaptive planner's belief over its
     hypotheses over time, stacked, with the hypothesis it planned with (MAP) marked. Works with
     absent vehicles (NaN rows) and single-vehicle logs.
     """
@@ -133,6 +158,13 @@ def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, 
             ax_road.plot(x[k, i, S], x[k, i, D], "x", color="red", ms=11, mew=2.5, zorder=5)
     if m.collisions:
         handles.append(Line2D([], [], color="red", marker="x", ls="", mew=2.5, label="collision (ours)"))
+    # the car the ego played the game with at each step (a listed human or a background car)
+    p_steps, p_s, p_d, p_ids = partner_track(log)
+    if p_steps.size:
+        ax_road.scatter(p_s, p_d, s=70, facecolors="none", edgecolors="k", linewidths=0.9, zorder=4)
+        names = sorted(set(p_ids))
+        label = "ego's partner" + (f" ({', '.join(names)})" if len(names) <= 3 else f" ({len(names)} cars)")
+        handles.append(Line2D([], [], color="k", marker="o", markerfacecolor="none", ms=8, ls="", label=label))
     ax_road.legend(handles=handles, loc="upper left", fontsize=8, ncols=min(len(handles), 4), framealpha=0.9)
     ax_road.set_xlabel("s along the road [m]")
     ax_road.set_ylabel("d [m]")

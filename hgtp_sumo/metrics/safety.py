@@ -25,8 +25,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
-
 import numpy as np
 
 from ..types import D, HEADING, S, SPEED, EpisodeLog
@@ -71,20 +69,6 @@ class SafetyMetrics:
     def intervention_rate(self) -> float:
         """Share of the ego's decisions the envelope replaced (NaN without decisions)."""
         return self.intervention_steps / self.n_steps if self.n_steps else math.nan
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready values (the ``safety`` object of ``metrics.json``)."""
-        return {
-            "enabled": bool(self.enabled),
-            "intervention_steps": int(self.intervention_steps),
-            "intervention_rate": None if math.isnan(self.intervention_rate) else float(self.intervention_rate),
-            "by_stage": dict(self.by_stage),
-            "first_intervention_time_s": self.onsets[0][0] if self.onsets else None,
-            "onsets": [{"time_s": float(t), "kind": k} for t, k in self.onsets],
-            "collision_causes": [{"vehicles": list(c.vehicles), "time_s": float(c.time_s), "cause": c.cause}
-                                 for c in self.causes],
-            "ego_caused_collisions": int(self.ego_caused_collisions),
-        }
 
 
 def _half_d(x: np.ndarray, length: float, width: float) -> float:

@@ -218,10 +218,11 @@ def sumo_summary(files: Mapping[str, Path], ego_id: str) -> dict[str, Any]:
     return out
 
 
-def safety_side_by_side(ours: Mapping[str, Any], sumo: Mapping[str, Any], ego_id: str,
+def safety_side_by_side(ours, sumo: Mapping[str, Any], ego_id: str,
                         ttc_threshold_s: float = 3.0) -> dict[str, Any]:
-    """Our safety figures beside SUMO's, one ``{"ours", "sumo"}`` pair per quantity (``None`` when
-    SUMO's file was not asked for), and ``differ``: the quantities on which they disagree.
+    """Our safety figures (``ours``: the run's :class:`~hgtp_sumo.metrics.episode.EpisodeMetrics`)
+    beside SUMO's, one ``{"ours", "sumo"}`` pair per quantity (``None`` when SUMO's file was not
+    asked for), and ``differ``: the quantities on which they disagree.
 
     - ``ego_collision``: ours (oriented rectangles) vs SUMO's collision list entries with the ego.
     - ``collisions``: our collision count vs ``statistics.collisions`` (all vehicles).
@@ -230,18 +231,16 @@ def safety_side_by_side(ours: Mapping[str, Any], sumo: Mapping[str, Any], ego_id
       when it is below that too; they "differ" when one is defined and the other not, or by more
       than 0.15 s (one step plus SUMO's rounding of the file to 0.01 s).
     """
-    humans = ours.get("humans") or {}
-    our_ttc = [h.get("min_ttc_s") for h in humans.values()]
-    our_ttc = [t for t in our_ttc if isinstance(t, (int, float)) and math.isfinite(t)]
+    our_ttc = [h.min_ttc_s for h in ours.ego_humans if math.isfinite(h.min_ttc_s)]
     our_min_ttc = min(our_ttc) if our_ttc else None
     our_below = our_min_ttc if our_min_ttc is not None and our_min_ttc < ttc_threshold_s else None
-    our_ego_coll = any(ego_id in c.get("vehicles", ()) for c in ours.get("collisions", ()))
-    sumo_ego_coll = any(ego_id in (c.get("collider"), c.get("victim")) for c in ours.get("sumo_collisions", ()))
+    our_ego_coll = any(ego_id in c.vehicles for c in ours.collisions)
+    sumo_ego_coll = any(ego_id in (c.collider, c.victim) for c in ours.sumo_collisions)
     st = sumo.get("statistics")
     ssm = sumo.get("ssm")
     pairs = {
         "ego_collision": {"ours": our_ego_coll, "sumo": sumo_ego_coll},
-        "collisions": {"ours": int(ours.get("collision_count", 0)), "sumo": st["collisions"] if st else None},
+        "collisions": {"ours": len(ours.collisions), "sumo": st["collisions"] if st else None},
         "ego_min_ttc_s": {"ours": our_min_ttc, "sumo": ssm["min_ttc_s"] if ssm else None},
     }
     differ = []

@@ -36,13 +36,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from ..geometry import rectangles_overlap
 from ..types import D, HEADING, S, SPEED, EpisodeLog
-from .episode import _j
 
 HARD_DECEL_MPS2 = 3.0
 HARD_BRAKING_WINDOW_S = 3.0
@@ -126,51 +124,6 @@ class TrafficMetrics:
     @property
     def other_collisions(self) -> tuple[TrafficCollision, ...]:
         return tuple(c for c in self.collisions if not c.ego_involved)
-
-    def to_dict(self) -> dict[str, Any]:
-        j = _j
-        return {
-            "n_background_seen": self.n_background_seen,
-            "max_in_range": self.max_in_range,
-            "mean_in_range": j(self.mean_in_range),
-            "collision_count": len(self.collisions),
-            "ego_collision_count": len(self.ego_collisions),
-            "other_collision_count": len(self.other_collisions),
-            "collisions": [
-                {"vehicles": list(c.vehicles), "first_time_s": j(c.first_time_s), "last_time_s": j(c.last_time_s),
-                 "n_steps": c.n_steps, "source": c.source, "ego_involved": c.ego_involved}
-                for c in self.collisions
-            ],
-            "ego_min_gap_m": j(self.ego_min_gap_m),
-            "ego_min_gap_vehicle": self.ego_min_gap_vehicle,
-            "ego_min_ttc_s": j(self.ego_min_ttc_s),
-            "ego_min_ttc_vehicle": self.ego_min_ttc_vehicle,
-            "ego_min_ttc_time_s": j(self.ego_min_ttc_time_s),
-            "closest": [
-                {"vehicle": c.vehicle_id, "min_gap_m": j(c.min_gap_m), "min_ttc_s": j(c.min_ttc_s),
-                 "min_ttc_time_s": j(c.min_ttc_time_s)} for c in self.closest
-            ],
-            "ego_distance_m": j(self.ego_distance_m),
-            "ego_target_distance_m": j(self.ego_target_distance_m),
-            "ego_travel_time_s": j(self.ego_travel_time_s),
-            "ego_mean_speed_mps": j(self.ego_mean_speed_mps),
-            "net_mean_speed_mps": j(self.net_mean_speed_mps),
-            "near_mean_speed_mps": j(self.near_mean_speed_mps),
-            "near_time_loss_s": j(self.near_time_loss_s),
-            "near_time_loss_per_vehicle_s": j(self.near_time_loss_per_vehicle_s),
-            "hard_braking_caused": len(self.hard_braking),
-            "hard_braking": [
-                {"vehicle": h.vehicle_id, "time_s": j(h.time_s), "decel_mps2": j(h.decel_mps2),
-                 "lane_change_time_s": j(h.lane_change_time_s), "lane": h.lane} for h in self.hard_braking
-            ],
-            "ego_lane_changes": self.ego_lane_changes,
-            "net_vehicles_max": self.net_vehicles_max,
-            "insertion_backlog_max": self.pending_max,
-            "insertion_backlog_final": self.pending_final,
-            "insertion_backlog_by_flow_final": dict(self.pending_by_flow_final),
-            "departed_by_flow": dict(self.departed_by_flow),
-            "cleared_at_insertion": list(self.cleared_at_insertion),
-        }
 
 
 # ------------------------------------------------------------------------------ the joined table

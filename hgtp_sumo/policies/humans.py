@@ -27,6 +27,7 @@ All three act after the ego in each step and read its command from ``obs.command
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import zlib
 from types import MappingProxyType
@@ -109,7 +110,7 @@ class OptimizerHuman:
         r = self.planner.respond(ego, me, UL, others=scene.predictions)
         self.last = r
         return command_from_plan(self.vehicle_id, obs.time_s, obs.dt_s, dt, r.follower_controls, r.follower_states,
-                                 {}, r.replan_info())
+                                 {}, dataclasses.replace(r.replan_info(), others=scene.other_ids))
 
 
 class FollowerHuman:

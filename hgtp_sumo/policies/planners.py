@@ -16,6 +16,7 @@ terms, no terminal value, the others still in its reward (no phantom car).
 
 from __future__ import annotations
 
+import dataclasses
 from types import MappingProxyType
 
 import numpy as np
@@ -136,5 +137,7 @@ class PlannerPolicy:
         if pid is not None:
             preds[pid] = Plan(pid, obs.time_s, pdt, np.ascontiguousarray(r.follower_states[:, :4]),
                               np.ascontiguousarray(r.follower_controls))
+        # the scene's other cars go into the log beside the partner (EpisodeLog.others)
+        info = dataclasses.replace(r.replan_info(), others=scene.other_ids)
         return command_from_plan(self.vehicle_id, obs.time_s, obs.dt_s, pdt, r.leader_controls, r.leader_states,
-                                 preds, r.replan_info())
+                                 preds, info)

@@ -101,6 +101,7 @@ def run_episode(
     fallback = np.zeros((rows, n), dtype=bool)
     shield = np.full((rows, n), "", dtype="<U64")
     partner = np.full((rows, n), "", dtype="<U64")  # ReplanInfo.partner: whom a planner played with
+    others: dict[tuple[int, int], tuple[str, ...]] = {}  # ReplanInfo.others by (row, vehicle)
     series: dict[str, np.ndarray] = {}  # named per-step diagnostics (ReplanInfo.series), (rows, n)
     events: list[Event] = []
     collisions: list[tuple[float, str, str]] = []
@@ -209,6 +210,8 @@ def run_episode(
                     replan_ms[k, j] = info.wall_ms
                     if info.partner:
                         partner[k, j] = info.partner
+                    if info.others:
+                        others[(k, j)] = tuple(info.others)
                     if info.fallback:
                         fallback[k, j] = True
                         events.append(Event(t, "fallback", vid, info.reason))
@@ -268,7 +271,7 @@ def run_episode(
     finally:
         tlog = _traffic_log(sess, used, collisions) if traffic is not None else None
         sess.close()
-    return _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series, tlog, partner)
+    return _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series, tlog, partner, others)
 
 
 def _traffic_log(sess: SumoSession, used: int, collisions) -> "TrafficLog":
@@ -291,7 +294,7 @@ class _PolicyFault(Exception):
         super().__init__(message)
 
 
-def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series=None, traffic=None, partner=None) -> EpisodeLog:
+def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series=None, traffic=None, partner=None, others=None) -> EpisodeLog:
     cfg = scenario.config
     road = scenario.road
     return EpisodeLog(
@@ -323,4 +326,19 @@ def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, s
         traffic=traffic,
         approach_grid=road.approach.grid() if road.approach is not None else None,
         partner=partner[:used].copy() if partner is not None else None,
+        others=_others_array(others, used, len(ids)),
     )
+
+
+def _others_array(others: dict[tuple[int, int], tuple[str, ...]] | None, rows: int, n: int) -> np.ndarray | None:
+    """The (rows, n, K) str array of :attr:`EpisodeLog.others` from ``{(row, vehicle): ids}``
+    (K: the most ids at any entry; None when there is none)."""
+    if not others:
+        return None
+    k_max = max(len(v) for v in others.values())
+    width = max(len(x) for v in others.values() for x in v)
+    out = np.full((rows, n, k_max), "", dtype=f"<U{max(width, 1)}")
+    for (k, j), ids in others.items():
+        if k < rows:
+            out[k, j, :len(ids)] = ids
+    return out

@@ -93,7 +93,7 @@ def test_attach_on_an_exported_scenario_gives_the_run_trajectory(tmp_path):
     a = attach_run(plan, tmp_path / "attached")
     b = attach_run(plan, tmp_path / "attached-traci", backend=BackendSpec("traci"))
     assert a.ok and b.ok, (a.reason, b.reason)
-    assert a.metrics["n_steps"] == ref.metrics["n_steps"] == 31
+    assert a.metrics.n_steps == ref.metrics.n_steps == 31
     assert a.trajectory_hash == ref.trajectory_hash == b.trajectory_hash
 
 

@@ -33,7 +33,7 @@ def test_idm_human_is_explained_by_the_3d_family_and_the_run_folder_shows_the_be
     sc = load_scenario(REPO / "scenarios" / "overtaking.yaml",
                        ["ego.driver.type=hierarchical_adaptive", f"humans.0.driver={IDM}"])
     r = run_scenario(sc, tmp_path)
-    assert r.ok and not r.metrics["collision"]
+    assert r.ok and not r.metrics.collision
     # trajectory.csv: one column per hypothesis (+ the MAP index), filled on the ego's rows
     with open(r.run_dir / "trajectory.csv") as fh:
         rows = list(csv.DictReader(fh))

@@ -76,7 +76,7 @@ def test_success_lane_is_the_others_lane_seen_at_the_egos_s(road):
     m = compute(log, SuccessConfig(kind="ahead_in_lane"))
     assert m.success, m.success_reason
     assert m.success_lane == 0
-    out = classify(m.to_dict(), track_from_log(log))
+    out = classify(m, track_from_log(log))
     assert out.scenario_kind == "overtake"  # one lane, compared in the ego's cross-section
 
 

@@ -11,6 +11,7 @@ from metrics_logs import build_log, straight
 
 from hgtp_sumo.config.scenario import SuccessConfig
 from hgtp_sumo.metrics import compute, lane_index
+from hgtp_sumo.outputs import metrics_to_json
 
 N_T = 150  # 15 s at 10 Hz
 T = np.arange(N_T) * 0.1
@@ -89,7 +90,7 @@ def test_success_merge_ahead_and_its_time():
     # Ahead all along (lead 10 - 4.5 = 5.5 m); in lane 1 from the first sample after the crossing.
     assert m.success_time_s == pytest.approx(3.1)
     assert m.ego_humans[0].final_lead_m == pytest.approx(5.5)
-    assert m.to_dict()["final_lead_m"] == pytest.approx(5.5)
+    assert m.final_lead_m == pytest.approx(5.5) and metrics_to_json(m)["final_lead_m"] == pytest.approx(5.5)
 
 
 def test_success_false_with_reasons():
@@ -119,7 +120,7 @@ def test_success_other_selects_the_human_and_unknown_other_is_an_error():
     assert compute(log, SuccessConfig()).success  # default other = first human
     m2 = compute(log, SuccessConfig(other="h2"))
     assert not m2.success and "not lane 0" in m2.success_reason and "not ahead of 'h2'" in m2.success_reason
-    assert m2.to_dict()["final_rel_s_m"] == pytest.approx(-20.0)
+    assert m2.final_rel_s_m == pytest.approx(-20.0) and metrics_to_json(m2)["final_rel_s_m"] == pytest.approx(-20.0)
     with pytest.raises(ValueError, match="success.other 'h9'"):
         compute(log, SuccessConfig(other="h9"))
 
@@ -188,13 +189,13 @@ def test_replan_percentiles_and_fallbacks():
     assert r.p50_ms == pytest.approx(srt[44] + 0.5 * (srt[45] - srt[44]))
     assert r.p95_ms == pytest.approx(srt[84] + 0.55 * (srt[85] - srt[84]))
     assert r.fallback_count == 3 and m.fallback_count == 3
-    d = m.to_dict()
+    d = metrics_to_json(m)
     assert d["ego_replan_p95_ms"] == pytest.approx(r.p95_ms) and d["replan"]["ego"]["n_replans"] == 90
 
 
 def test_to_dict_is_strict_json_with_unit_names():
     m = compute(_merge_log(), SuccessConfig())
-    d = m.to_dict()
+    d = metrics_to_json(m)
     text = json.dumps(d, allow_nan=False)  # no NaN/inf leaks
     back = json.loads(text)
     for key in ("success", "success_reason", "success_time_s", "collision", "min_gap_m", "min_ttc_s",

@@ -37,7 +37,7 @@ from pathlib import Path
 
 import pytest
 
-from hgtp_sumo.metrics.outcomes import BetaSwitch
+from hgtp_sumo.reproduce.paper import BetaSwitch
 from hgtp_sumo.reproduce import CaseResult, matrix_case, render_report, run_cases
 
 GOLDEN = Path(__file__).with_name("golden.json")
@@ -87,7 +87,7 @@ def _golden_entry(r: CaseResult) -> dict:
         "final_lead_m": o.final_gap_m, "max_speed_mps": o.max_speed_mps,
         "min_gap_m": o.min_gap_m if math.isfinite(o.min_gap_m) else None,
         "min_ttc_s": o.min_ttc_s if math.isfinite(o.min_ttc_s) else None,
-        "fallback_count": o.fallback_count, "trajectory_hash": r.metrics.get("trajectory_hash"),
+        "fallback_count": o.fallback_count, "trajectory_hash": r.metrics.trajectory_hash,
     }
 
 
@@ -124,7 +124,7 @@ def test_headline_outcome_holds_behind_the_safety_envelope(results, scenario, eg
     assert env.outcome.kind in HEADLINE[(scenario, ego)], f"with the envelope: {env.outcome.kind} {_context(r)}"
     assert (env.interventions == 0) == (env.first_time_s is None)
     # the raw run never records an intervention
-    assert r.metrics["safety"]["enabled"] is False and r.metrics["safety"]["intervention_steps"] == 0
+    assert r.metrics.safety.enabled is False and r.metrics.safety.intervention_steps == 0
 
 
 @pytest.mark.parametrize("scenario,ego", list(HEADLINE))

@@ -1,20 +1,21 @@
 """Known-answer tests of hgtp_sumo.metrics.outcomes: the paper's outcome words from tracks.
 
 Tracks are built by hand (two cars, 10 Hz, lanes at d = 0 and 3.7 m) so that the right answer is
-obvious from the construction; the metrics dict carries only what the classifier reads.
+obvious from the construction; the metrics (typed ``EpisodeMetrics``) carry only what the
+classifier reads.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from hgtp_sumo.metrics.outcomes import (
-    CLOSE_IN_MIN_M, HARD_BRAKE_MPS2, MERGE_ATTEMPT_LATERAL_M, PAPER, Expectation, Track, beta_expectation, check,
-    classify, switch_beta,
-)
+from hgtp_sumo.metrics.episode import Collision, EgoHumanMetrics, EpisodeMetrics, LaneChange, ReplanStats
+from hgtp_sumo.metrics.outcomes import CLOSE_IN_MIN_M, HARD_BRAKE_MPS2, MERGE_ATTEMPT_LATERAL_M, Track, classify
+from hgtp_sumo.reproduce.paper import PAPER, Expectation, beta_expectation, check, switch_beta
 
 T = np.round(np.arange(0, 151) * 0.1, 10)
 LEFT, RIGHT = 3.7, 0.0
@@ -30,11 +31,18 @@ def track(ego_s, ego_d, hum_s, hum_d=LEFT, ego_v=None, hum_v=32.0) -> Track:
     return Track(T, ego, hum, acc, 4.5, (0.0, 3.7), (3.7, 3.7))
 
 
-def metrics(success=False, lc=(), collision=False, final_lead=0.0, **kw) -> dict:
-    return {"success": success, "ego_lane_change_times_s": list(lc), "collision": collision,
-            "success_time_s": kw.pop("success_time_s", (lc[-1] + 0.1) if (success and lc) else None),
-            "final_lead_m": final_lead, "max_speed_mps": 35.0, "min_gap_m": 5.0, "min_ttc_s": math.inf,
-            "ego_replan_p95_ms": 4.0, "fallback_count": 0, **kw}
+def metrics(success=False, lc=(), collision=False, final_lead=0.0, **kw) -> EpisodeMetrics:
+    succ_t = kw.pop("success_time_s", (lc[-1] + 0.1) if (success and lc) else None)
+    nan = math.nan
+    base = EpisodeMetrics.not_started("test", "ok", "", "")
+    return replace(
+        base, vehicle_ids=("ego", "human"), n_steps=T.size, success=success,
+        success_time_s=nan if succ_t is None else succ_t,
+        lane_changes=tuple(LaneChange("ego", t, 0, 1) for t in lc),
+        collisions=(Collision(("ego", "human"), 1.0, 1.0, 1),) if collision else (),
+        ego_humans=(EgoHumanMetrics("human", 5.0, nan, math.inf, nan, 5.0, nan, nan, final_lead),),
+        max_speed_mps=35.0, min_gap_m=5.0, min_ttc_s=math.inf,
+        replan=(ReplanStats("ego", T.size, 1.0, 4.0, 5.0, 0),), fallback_count=0, **kw)
 
 
 def smooth_step(t0, t1, a, b):

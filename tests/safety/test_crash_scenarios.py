@@ -60,7 +60,7 @@ def test_without_the_envelope_these_starts_crash(name, planner, other, cause):
 def test_interventions_are_recorded_in_the_run_folder(tmp_path):
     sc = load_scenario(SAFETY / "cut_in.yaml", ["outputs.plot=false"])
     res = run_scenario(sc, tmp_path)
-    assert res.ok and not res.metrics["collision"]
+    assert res.ok and not res.metrics.collision
     safety = json.loads((res.run_dir / "metrics.json").read_text())["safety"]
     assert safety["enabled"] and safety["intervention_steps"] > 0 and safety["ego_caused_collisions"] == 0
     assert safety["first_intervention_time_s"] == safety["onsets"][0]["time_s"]

@@ -77,7 +77,7 @@ def test_libsumo_and_traci_give_the_same_trajectory_and_outputs(tmp_path):
     a = run_scenario(sc, tmp_path / "libsumo")
     b = run_scenario(sc, tmp_path / "traci", backend=BackendSpec("traci"))
     assert a.ok and b.ok, (a.reason, b.reason)
-    assert a.metrics["n_steps"] == b.metrics["n_steps"] == 41
+    assert a.metrics.n_steps == b.metrics.n_steps == 41
     assert a.trajectory_hash == b.trajectory_hash
     ma, mb = (json.loads((r.run_dir / "metrics.json").read_text()) for r in (a, b))
     assert ma["sumo"]["statistics"] == mb["sumo"]["statistics"] and ma["sumo"]["ssm"] == mb["sumo"]["ssm"]

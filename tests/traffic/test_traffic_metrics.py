@@ -14,6 +14,7 @@ import pytest
 from hgtp_sumo.geometry import rectangles_overlap
 from hgtp_sumo.metrics.episode import lane_index
 from hgtp_sumo.metrics.traffic import compute_traffic, joined_rows, pair_collisions
+from hgtp_sumo.outputs import traffic_to_json
 from hgtp_sumo.types import EpisodeLog, TrafficLog
 
 LANES, LANE_W = (0.0, 3.7), (3.7, 3.7)
@@ -99,7 +100,7 @@ def test_ego_gap_ttc_travel_time_and_collision_attribution():
     assert by_pair[frozenset(("x", "y"))].source == "both"
     assert by_pair[frozenset(("far1", "far2"))].source == "sumo"  # outside the radius: SUMO alone saw it
     assert not any(c.ego_involved for c in m.collisions)
-    assert m.pending_final == 2 and m.to_dict()["insertion_backlog_final"] == 2
+    assert m.pending_final == 2 and traffic_to_json(m)["insertion_backlog_final"] == 2
 
 
 def test_hard_braking_behind_the_ego_after_its_lane_change():
@@ -147,4 +148,4 @@ def test_an_unknown_final_backlog_is_not_reported_as_zero():
     log = make_log(cruise(11, 0.0, 0.0, 20.0), [(0, "a", 50.0, 0.0, 0.0, 20.0, 0.0)])
     log = dataclasses.replace(log, traffic=dataclasses.replace(log.traffic, pending_by_flow_final={"unknown": -1}))
     m = compute_traffic(log, [], target_distance_m=150.0, lane_of=lambda s, d: lane_index(d, LANES, LANE_W))
-    assert m.pending_final is None and m.to_dict()["insertion_backlog_final"] is None
+    assert m.pending_final is None and traffic_to_json(m)["insertion_backlog_final"] is None

@@ -10,6 +10,7 @@ import libsumo
 import numpy as np
 import pytest
 
+from hgtp_sumo.outputs import metrics_to_json
 from hgtp_sumo.types import Command
 from traffic_helpers import DATA, run, traffic_data
 
@@ -149,7 +150,7 @@ def test_background_collision_is_seen_by_both_and_attributed():
     cols = m.traffic.collisions
     assert len(cols) == 1 and set(cols[0].vehicles) == {a, b}
     assert cols[0].source == "both" and not cols[0].ego_involved
-    assert m.to_dict()["traffic"]["other_collision_count"] == 1
+    assert metrics_to_json(m)["traffic"]["other_collision_count"] == 1
 
 
 def test_partner_leaving_the_net_and_a_removed_car_are_recorded():
@@ -180,7 +181,7 @@ def test_flow_that_cannot_insert_is_in_the_results():
 
     data = traffic_data(duration_s=3.0, flows=[{"id": "jam", "vehs_per_hour": 6000.0, "lanes": [0]}])
     _, log = run(data)
-    m = compute(log, SuccessConfig(kind="no_collision")).to_dict()["traffic"]
+    m = metrics_to_json(compute(log, SuccessConfig(kind="no_collision")))["traffic"]
     assert m["insertion_backlog_final"] > 20
     assert m["insertion_backlog_by_flow_final"]["jam_l0"] == m["insertion_backlog_final"]
     assert m["insertion_backlog_max"] >= m["insertion_backlog_final"]

@@ -3,7 +3,8 @@
 ``reproduce(out_dir, quick=...)`` builds the run matrix (:func:`cases`), runs it in parallel with
 the batch machinery (:func:`hgtp_sumo.batch.run_batch`: one process per run, value tables and
 numba warmed once before fan-out, per-run ``trajectory.png`` drawn by the children), classifies
-every episode in the paper's words (:mod:`hgtp_sumo.metrics.outcomes`), draws the strategic value
+every episode in the paper's words (:mod:`hgtp_sumo.metrics.outcomes`), checks it against the
+paper's expectations (:mod:`hgtp_sumo.reproduce.paper`), draws the strategic value
 snapshots of the hierarchical runs (:mod:`hgtp_sumo.metrics.value_snapshots`, fed with arrays
 evaluated here from the run's own value table) and writes ``report.md`` + ``outcomes.json``.
 
@@ -21,7 +22,8 @@ the authors' starts are never changed):
                 expectation, rows marked —) against the optimizer human (the scripted one in
                 overtaking_slow_human)
 
-Where our outcome disagrees with the paper the report says so, with the note in :data:`NOTES`.
+Where our outcome disagrees with the paper the report says so, with the note in
+:data:`hgtp_sumo.reproduce.paper.NOTES`.
 
 The paper's outcomes are those of the *raw* planners: every case runs with the safety envelope
 off (``safety.enabled=false``), and once more with it on (the default of every scenario) so that
@@ -31,7 +33,6 @@ each row also says how often the envelope intervened and what the outcome became
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import subprocess
@@ -40,12 +41,14 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from .metrics.outcomes import (
-    PAPER, BetaSwitch, Expectation, Outcome, Verdict, beta_expectation, check, classify, describe, switch_beta, track_from_log,
-    ACCEL_MIN_MPS, BRAKE_AFTER_PEAK_MPS, CLOSE_IN_MIN_M, HARD_BRAKE_MPS2, MERGE_ATTEMPT_LATERAL_M,
+from ..metrics.episode import EpisodeMetrics
+from ..metrics.outcomes import (
+    ACCEL_MIN_MPS, BRAKE_AFTER_PEAK_MPS, CLOSE_IN_MIN_M, HARD_BRAKE_MPS2, MERGE_ATTEMPT_LATERAL_M, Outcome, classify,
+    describe, track_from_log,
 )
+from .paper import NOTES, PAPER, BetaSwitch, Expectation, Verdict, beta_expectation, check, switch_beta
 
-SCENARIO_DIR = Path(__file__).resolve().parents[1] / "scenarios"
+SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
 MATRIX_SCENARIOS = ("easy_merge", "hard_merge", "overtaking", "far_overtaking")
 PLANNERS = ("tactical", "tactical_long", "hierarchical_3d", "hierarchical_4d")
 HUMANS = ("optimizer", "follower")
@@ -64,49 +67,6 @@ DIAGNOSTICS: tuple[tuple[str, str, str, str], ...] = (
     ("overtaking", "tactical_long", "inits=shifted only", "{preset: paper_long, solver: {inits: [shifted]}}"),
     ("overtaking_slow_human", "tactical_long", "inits=shifted only", "{preset: paper_long, solver: {inits: [shifted]}}"),
 )
-
-_TL_INITS = ("the `paper_long` preset starts the M = 20 solve from three initialisations (full left, straight, "
-             "full right steering) and keeps the best; from the full-right start our projected L-BFGS finds the "
-             "lane change that the paper's long-horizon baseline missed. See the diagnostics table: with the single "
-             "`shifted` initialisation (warm start only) `tactical_long` behaves as the paper says. Planner "
-             "settings, not scenario numbers; reported to the tactical owner, not tuned here.")
-#: Likely causes of disagreements, printed beside a ✘ (only when the outcome does disagree); keyed
-#: by the case key or its first three parts (study/scenario/ego).
-NOTES: dict[str, str] = {
-    "matrix/easy_merge/tactical": (
-        "with M = 5 (0.5 s) and only the `shifted` warm start from straight driving, the left lane's Gaussian "
-        "lane reward (sigma = 0.25 lane widths, as the authors' `gaussian(width=0.5)`) has a gradient of "
-        "~exp(-8) at the ego's position 3.7 m away, so the optimiser never leaves the right lane (a flat local "
-        "optimum, not a decision). The diagnostics table shows it merges within about 1 s once it is given "
-        "full-left/right initialisations or a twice-wider lane reward. The authors' implementation presumably "
-        "had more lateral reach in its initialisation or reward; the issue's presets do not."),
-    "matrix/hard_merge/tactical_long": _TL_INITS,
-    "matrix/overtaking/tactical_long": _TL_INITS,
-    "slow_human/overtaking_slow_human/tactical_long": _TL_INITS,
-    "matrix/overtaking/hierarchical_4d": (
-        "the 4D AV closes in behind (its Boltzmann model of the human gives her moving over some probability) "
-        "and then, against the `optimizer` human who does not yield, keeps waiting instead of switching to the "
-        "pass within 15 s. This outcome is a coin flip: moving the start by 1 cm or 1 cm/s flips it both ways "
-        "(6 of 16 such starts overtake; hierarchical_3d passes in all), and commit 5a5e3ff, which changed "
-        "the tactical objective only by rounding (relative 1e-14, checked), flipped the nominal start from "
-        "overtaking (out 3.8 s, back 6.7 s) to waiting: the solver picks a different local optimum at "
-        "t = 3.0 s. In the beta sweep neighbouring betas take her lane or overtake while beta = 1 waits. The 4D grid is "
-        "coarse (12 lateral cells, v_rel within +-11 m/s), so small changes in the tactical optimum flip the "
-        "terminal-value ranking of waiting vs passing. Reported to the strategic/tactical owners."),
-    "beta/overtaking/hierarchical_4d": (
-        "see the 4D overtaking row: at beta = 1 the 4D AV waits behind for a yield the optimizer human never "
-        "gives; the sweep is not monotone in beta (see its summary line), which points at the fragile "
-        "wait-vs-pass ranking rather than at the rationality model itself."),
-    "influence/hard_merge/hierarchical_3d": (
-        "with the influence term ours still waits until it has passed before moving over, but then cuts in "
-        "much closer (see its min gap) -- the paper's aggressive behaviour shows up as a near miss rather "
-        "than an early merge attempt. Our influence term uses the exact response Jacobian of the human's "
-        "best response at the IBR solution; the authors' (Theano, nested) form may weight it differently."),
-    "influence/hard_merge/hierarchical_4d": (
-        "see the 3D influence row; with influence the 4D AV moves over while still behind and the human "
-        "moves to the right lane to let it in."),
-}
-
 
 @dataclass(frozen=True)
 class Case:
@@ -199,8 +159,8 @@ class EnvelopeRun:
 
 @dataclass(frozen=True)
 class CaseResult:
-    """A case, its raw run (folder, status) and, when it ran, its outcome and verdict; ``envelope``
-    the same case with the safety envelope on."""
+    """A case, its raw run (folder, status) and, when it ran, its metrics (typed, read from the
+    run folder), outcome and verdict; ``envelope`` the same case with the safety envelope on."""
 
     case: Case
     run_name: str
@@ -209,7 +169,7 @@ class CaseResult:
     reason: str
     outcome: Outcome | None
     verdict: Verdict | None
-    metrics: dict[str, Any]
+    metrics: EpisodeMetrics | None
     envelope: EnvelopeRun | None = None
 
 
@@ -235,8 +195,8 @@ class ReproduceResult:
 
 
 def _sweep(case_list: tuple[Case, ...], out_dir: Path, quick: bool):
-    from .config import load_scenario
-    from .config.sweep import RunSpec, Sweep, SweepConfig
+    from ..config import load_scenario
+    from ..config.sweep import RunSpec, Sweep, SweepConfig
 
     runs: list[RunSpec] = []
     names: dict[str, str] = {}
@@ -255,7 +215,7 @@ def _sweep(case_list: tuple[Case, ...], out_dir: Path, quick: bool):
             runs.append(RunSpec(len(runs), sc, path, ov, sc.config.simulation.seed))
     cfg = SweepConfig(name="reproduce-quick" if quick else "reproduce",
                       scenarios=tuple(sorted({str(r.scenario_file) for r in runs})), plots=True, timeout_s=900.0)
-    from .config.base import stable_hash
+    from ..config.base import stable_hash
 
     sweep = Sweep(config=cfg, source=out_dir / "reproduce", runs=tuple(runs),
                   sweep_hash=stable_hash({"runs": [r.scenario.config_hash for r in runs]}))
@@ -263,14 +223,14 @@ def _sweep(case_list: tuple[Case, ...], out_dir: Path, quick: bool):
 
 
 def _evaluate(c: Case, run_dir: Path, row: dict[str, Any], reference: dict[str, CaseResult]) -> CaseResult:
-    from .outputs import load_episode
+    from ..outputs import load_episode, load_metrics
 
     status, reason = row["status"], row.get("reason", "")
-    metrics: dict[str, Any] = {}
+    metrics: EpisodeMetrics | None = None
     outcome = verdict = None
     mfile = run_dir / "metrics.json"
     if status == "ok" and mfile.is_file():
-        metrics = json.loads(mfile.read_text())
+        metrics = load_metrics(mfile)
         log = load_episode(run_dir / "episode.npz")
         outcome = classify(metrics, track_from_log(log))
         exp = c.expectation
@@ -281,16 +241,18 @@ def _evaluate(c: Case, run_dir: Path, row: dict[str, Any], reference: dict[str, 
 
 
 def _envelope_run(run_dir: Path, row: dict[str, Any]) -> EnvelopeRun:
-    from .outputs import load_episode
+    from ..outputs import load_episode, load_metrics
 
     mfile = run_dir / "metrics.json"
     if row["status"] != "ok" or not mfile.is_file():
         return EnvelopeRun(run_dir, row["status"], 0, None, {}, None)
-    metrics = json.loads(mfile.read_text())
-    sd = metrics.get("safety") or {}
+    metrics = load_metrics(mfile)
+    sm = metrics.safety
     outcome = classify(metrics, track_from_log(load_episode(run_dir / "episode.npz")))
-    return EnvelopeRun(run_dir, "ok", int(sd.get("intervention_steps", 0)), sd.get("first_intervention_time_s"),
-                       dict(sd.get("by_stage", {})), outcome)
+    if sm is None:
+        return EnvelopeRun(run_dir, "ok", 0, None, {}, outcome)
+    return EnvelopeRun(run_dir, "ok", sm.intervention_steps, sm.onsets[0][0] if sm.onsets else None,
+                       dict(sm.by_stage), outcome)
 
 
 def _extra_checks(c: Case, o: Outcome, v: Verdict, reference: dict[str, CaseResult]) -> Verdict:
@@ -325,10 +287,10 @@ def value_snapshots(run_dir: Path, outcome: Outcome, path: Path) -> Path:
     :func:`hgtp_sumo.metrics.value_snapshots.plot_value_snapshots`."""
     import numpy as np
 
-    from .config import load_scenario
-    from .metrics.value_snapshots import plot_value_snapshots
-    from .outputs import load_episode
-    from .strategic.cache import get_or_build
+    from ..config import load_scenario
+    from ..metrics.value_snapshots import plot_value_snapshots
+    from ..outputs import load_episode
+    from ..strategic.cache import get_or_build
 
     sc = load_scenario(run_dir / "config.resolved.yaml")
     drv = sc.config.ego.driver
@@ -363,7 +325,7 @@ def run_cases(case_list: tuple[Case, ...], out_dir: Path | str, *, workers: int 
     """Run ``case_list`` with :func:`hgtp_sumo.batch.run_batch` into ``out_dir/runs/`` (identical
     runs once) and classify each; returns the :class:`CaseRuns`.
     ``resume`` keeps runs already finished in ``out_dir`` (see :func:`hgtp_sumo.batch.run_batch`)."""
-    from .batch import run_batch
+    from ..batch import run_batch
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -388,7 +350,7 @@ def reproduce(out_dir: Path | str, *, quick: bool = False, workers: int = 2, pro
     ``gifs`` (default: not ``quick``) animates the runs of :data:`GIF_CASES`; ``resume`` keeps the
     runs already finished in ``out_dir`` (same configs) and only re-draws and re-writes. Returns the
     :class:`ReproduceResult`; runs that fail are reported as such, never raised."""
-    from .run import plot_run
+    from ..run import plot_run
 
     t0 = time.perf_counter()
     out = Path(out_dir)
@@ -422,7 +384,7 @@ def reproduce(out_dir: Path | str, *, quick: bool = False, workers: int = 2, pro
     report = out / "report.md"
     text = render_report(ordered, snapshots, gif_paths, switch, out, quick=quick, wall_s=wall,
                          batch_wall_s=batch_wall, workers=workers, kept=runs.kept)
-    from .outputs import write_json_atomic, write_text_atomic
+    from ..outputs import write_json_atomic, write_text_atomic
 
     write_text_atomic(report, text)
     write_json_atomic(out / "outcomes.json", [_json_row(r) for r in ordered])
