@@ -352,11 +352,25 @@ def _check_traffic(cfg: ScenarioConfig, road: Road, source: Path) -> None:
 
     tr = cfg.traffic
     for j, fl in enumerate(tr.flows):
-        if fl.route is not None:
+        key = f"traffic.flows.{j}"
+        if fl.route is not None and (fl.from_edge is not None or fl.to_edge is not None):
+            raise ConfigError(source, f"{key}.from_edge" if fl.from_edge is not None else f"{key}.to_edge",
+                              "give route or from_edge/to_edge, not both")
+        if (fl.from_edge is None) != (fl.to_edge is None):
+            missing = "to_edge" if fl.to_edge is None else "from_edge"
+            raise ConfigError(source, f"{key}.{missing}",
+                              f"missing: a flow with {'from_edge' if missing == 'to_edge' else 'to_edge'} needs "
+                              f"{missing} too (an edge id of the net; the flow is routed from one to the other)")
+        if fl.route is not None or fl.from_edge is not None:
             try:
-                edges = resolve_route(_read_net(road.net_path, False), road.net_path, fl.route, None, None)
+                edges = resolve_route(_read_net(road.net_path, False), road.net_path, fl.route, fl.from_edge, fl.to_edge)
             except NetError as exc:
-                raise ConfigError(source, f"traffic.flows.{j}.route", exc.args[0].split(": ", 1)[-1]) from None
+                sub = "route" if fl.route is not None else exc.key
+                why = exc.args[0].split(": ", 1)[-1]
+                if fl.route is None and why.endswith("not in net"):
+                    known = sorted(net_edge_ids(road.net_path))
+                    why += f" (expected one of {', '.join(known[:12])}{', ...' if len(known) > 12 else ''})"
+                raise ConfigError(source, f"{key}.{sub}", why) from None
             n_first = edges[0].getLaneNumber()
         else:
             n_first = road.lanes_at(0.0).n_lanes
@@ -538,6 +552,10 @@ def _drop_unset_new_keys(payload: dict[str, Any]) -> None:
     for f in payload.get("faults", []):
         if f.get("other") is None:
             f.pop("other", None)
+    for fl in (payload.get("traffic") or {}).get("flows", []):  # flow keys added in session 5
+        for k in ("from_edge", "to_edge", "car", "truck", "truck_share"):
+            if fl.get(k) is None:
+                fl.pop(k, None)
 
 
 def parse_scenario(data: dict[str, Any], source: str | Path) -> Scenario:

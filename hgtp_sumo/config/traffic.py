@@ -12,6 +12,9 @@ traffic:
   observe_radius_m: 150         # the ego observes every vehicle within this distance along the road
   flows:
     - {id: main, vehs_per_hour: 1500, lanes: [0, 1]}   # per lane when lanes are listed
+    - {id: slow, vehs_per_hour: 300, lanes: [0], truck_share: 0.5,
+       car: {desired_speed_mps: 25.0}}                  # this flow's own classes (over the section's)
+    - {id: ramp, vehs_per_hour: 400, from_edge: ramp, to_edge: main2}   # routed from/to edges
   arrival: poisson              # or regular (equal headways)
   truck_share: 0.2              # fraction of trucks among the flows' vehicles
   car: {desired_speed_mps: 30.0, desired_speed_dev_mps: 2.0}          # + any SUMO vType key below
@@ -28,6 +31,13 @@ every background vehicle whose footprint comes within the *insertion zone* of a 
 removed (``insertion.headway_s`` of its start speed, at least ``insertion.min_gap_m``, ahead of its
 front and behind its rear, in the lateral band it occupies), and the listed vehicles are placed
 exactly at their starts. The removed ids are recorded (an ``insertion_clear`` event).
+
+Each flow enters at the start of its ``route`` (edge ids), or of the shortest path
+``from_edge`` -> ``to_edge`` (resolved and checked at load, as ``road.from_edge``/``to_edge``), or
+of the scenario's road. A flow may bring its own ``car``/``truck`` parameters and
+``truck_share``: its keys override the section's ``car``/``truck`` (resolved at load, so the
+resolved config lists every parameter of each flow's classes) and SUMO gets a vType distribution
+for that flow; flows without them share the section's.
 
 Distances are SI; the vType parameters map one-to-one onto SUMO's (``accel_mps2`` -> ``accel``,
 ``tau_s`` -> ``tau``, ``lc_speed_gain`` -> ``lcSpeedGain``, ...).
@@ -80,15 +90,27 @@ def _default_truck() -> BackgroundVType:
 
 
 class FlowConfig(Strict):
-    """A stream of background vehicles entering at the start of ``route`` (default: the scenario's
-    road). ``lanes``: one SUMO flow per listed lane, each with ``vehs_per_hour``; absent: one flow
-    of ``vehs_per_hour`` in total, SUMO picking the lane (``departLane="best"``)."""
+    """A stream of background vehicles entering at the start of ``route`` or of the shortest path
+    ``from_edge`` -> ``to_edge`` (default: the scenario's road). ``lanes``: one SUMO flow per
+    listed lane, each with ``vehs_per_hour``; absent: one flow of ``vehs_per_hour`` in total, SUMO
+    picking the lane (``departLane="best"``). ``car``/``truck``/``truck_share``: this flow's own
+    classes (None: the section's; given, resolved at load over the section's, key by key)."""
 
     id: str
     vehs_per_hour: float = Field(gt=0.0, le=10000.0)
     lanes: Seq[int] | None = None
     route: Seq[str] | None = None
+    from_edge: str | None = None
+    to_edge: str | None = None
     begin_s: float = Field(default=0.0, ge=0.0)
+    car: BackgroundVType | None = None
+    truck: BackgroundVType | None = None
+    truck_share: float | None = Field(default=None, ge=0.0, le=1.0)
+
+    @property
+    def own_vtypes(self) -> bool:
+        """True when this flow has classes of its own (a vType distribution of its own in SUMO)."""
+        return self.car is not None or self.truck is not None or self.truck_share is not None
 
     @field_validator("id")
     @classmethod
@@ -129,6 +151,24 @@ class TrafficConfig(Strict):
     depart_speed: Literal["desired", "max", "avg", "last"] = "desired"
     route_files: Seq[str] = ()
     insertion: InsertionConfig = InsertionConfig()
+
+    @model_validator(mode="before")
+    @classmethod
+    def _resolve_flow_classes(cls, data):
+        """A flow's ``car``/``truck`` keys over the section's (over the defaults), before
+        validation, so errors name the flow's key and the resolved config is complete."""
+        if not isinstance(data, dict) or not isinstance(data.get("flows"), (list, tuple)):
+            return data
+        base = {"car": BackgroundVType().model_dump(), "truck": _default_truck().model_dump()}
+        for name in base:
+            if isinstance(data.get(name), dict):
+                base[name] = {**base[name], **data[name]}
+        flows = []
+        for fl in data["flows"]:
+            if isinstance(fl, dict):
+                fl = {**fl, **{n: {**base[n], **fl[n]} for n in base if isinstance(fl.get(n), dict)}}
+            flows.append(fl)
+        return {**data, "flows": flows}
 
     @model_validator(mode="after")
     def _something(self) -> "TrafficConfig":

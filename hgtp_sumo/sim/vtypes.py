@@ -129,7 +129,8 @@ def additional_xml(scenario: Scenario) -> str:
 def background_vtype_attributes(vt: BackgroundVType, vtype: str, scenario: Scenario) -> dict[str, str]:
     """vType attributes of a background vehicle class: SUMO's car-following and LC2013 parameters,
     the desired speed as ``speedFactor="normc(mean, dev, lo, hi)"`` relative to lane 0's limit
-    (cut at +-2 deviations, SUMO draws it per vehicle with the scenario's seed)."""
+    (cut at +-2 deviations, SUMO draws it per vehicle with the scenario's seed); a deviation of 0
+    gives every vehicle exactly the mean (``speedDev="0"``)."""
     limit = scenario.road.speed_limits_mps[0]
     mean, dev = vt.desired_speed_mps / limit, vt.desired_speed_dev_mps / limit
     lo, hi = max(mean - 2.0 * dev, 0.05), mean + 2.0 * dev
@@ -142,6 +143,8 @@ def background_vtype_attributes(vt: BackgroundVType, vtype: str, scenario: Scena
         "lcStrategic": vt.lc_strategic, "lcCooperative": vt.lc_cooperative,
         "lcSpeedGain": vt.lc_speed_gain, "lcKeepRight": vt.lc_keep_right,
     }
+    if dev <= 0:  # one desired speed: a plain speedFactor alone would get SUMO's default speedDev (0.1)
+        attrs["speedDev"] = 0.0
     return {k: (repr(float(v)) if isinstance(v, float) else str(v)) for k, v in attrs.items()}
 
 
@@ -158,27 +161,50 @@ def flow_ids(scenario: Scenario) -> list[tuple[str, object, int | None]]:
     return out
 
 
-def background_xml(scenario: Scenario) -> list[str]:
-    """Lines of the background traffic: the car/truck vTypes in a distribution (probabilities
-    ``1 - truck_share`` / ``truck_share``), one route per flow and the flows themselves."""
-    tr = scenario.config.traffic
-    cfg = scenario.config
-    lines = [f"    <vTypeDistribution id={quoteattr(BG_DISTRIBUTION)}>"]
-    for vtype, vt, p in ((BG_CAR, tr.car, 1.0 - tr.truck_share), (BG_TRUCK, tr.truck, tr.truck_share)):
+def flow_vtype_distribution(flow_id: str) -> str:
+    """The SUMO vTypeDistribution of a flow with classes of its own (``FlowConfig.own_vtypes``);
+    ``.`` cannot be in a flow id, so these never clash with each other or the shared ones."""
+    return f"{BG_DISTRIBUTION}.{flow_id}"
+
+
+def _distribution(dist: str, car, truck, share: float, scenario: Scenario) -> list[str]:
+    lines = [f"    <vTypeDistribution id={quoteattr(dist)}>"]
+    shared = dist == BG_DISTRIBUTION
+    for vtype, vt, p in ((BG_CAR if shared else f"{dist}.car", car, 1.0 - share),
+                         (BG_TRUCK if shared else f"{dist}.truck", truck, share)):
         if p <= 0.0:
             continue
         attrs = " ".join(f"{k}={quoteattr(val)}" for k, val in background_vtype_attributes(vt, vtype, scenario).items())
         lines.append(f"        <vType {attrs} probability={quoteattr(repr(float(p)))}/>")
     lines.append("    </vTypeDistribution>")
+    return lines
+
+
+def background_xml(scenario: Scenario) -> list[str]:
+    """Lines of the background traffic: the car/truck vTypes in a distribution (probabilities
+    ``1 - truck_share`` / ``truck_share``), one per flow with classes of its own, one route per
+    flow on a route (flows given by ``from_edge``/``to_edge`` are routed by SUMO, checked at load)
+    and the flows themselves."""
+    tr = scenario.config.traffic
+    cfg = scenario.config
+    lines = _distribution(BG_DISTRIBUTION, tr.car, tr.truck, tr.truck_share, scenario)
+    for fl in tr.flows:
+        if fl.own_vtypes:
+            lines += _distribution(flow_vtype_distribution(fl.id), fl.car or tr.car, fl.truck or tr.truck,
+                                   tr.truck_share if fl.truck_share is None else fl.truck_share, scenario)
     end = tr.warmup_s + cfg.simulation.duration_s + 10.0
     for fl in tr.flows:
-        edges = fl.route if fl.route is not None else scenario.road.edges
-        lines.append(f"    <route id={quoteattr('hgtp_bg_route_' + fl.id)} edges={quoteattr(' '.join(edges))}/>")
+        if fl.from_edge is None:
+            edges = fl.route if fl.route is not None else scenario.road.edges
+            lines.append(f"    <route id={quoteattr('hgtp_bg_route_' + fl.id)} edges={quoteattr(' '.join(edges))}/>")
     for fid, fl, lane in flow_ids(scenario):
         rate = fl.vehs_per_hour / 3600.0
         how = f'period="exp({rate!r})"' if tr.arrival == "poisson" else f'vehsPerHour="{fl.vehs_per_hour!r}"'
+        way = (f"from={quoteattr(fl.from_edge)} to={quoteattr(fl.to_edge)}" if fl.from_edge is not None
+               else f"route={quoteattr('hgtp_bg_route_' + fl.id)}")
+        vtype = flow_vtype_distribution(fl.id) if fl.own_vtypes else BG_DISTRIBUTION
         lines.append(
-            f"    <flow id={quoteattr(fid)} type={quoteattr(BG_DISTRIBUTION)} route={quoteattr('hgtp_bg_route_' + fl.id)} "
+            f"    <flow id={quoteattr(fid)} type={quoteattr(vtype)} {way} "
             f'begin="{fl.begin_s!r}" end="{end!r}" {how} departLane="{"best" if lane is None else lane}" '
             f'departSpeed="{tr.depart_speed}" departPos="base"/>'
         )

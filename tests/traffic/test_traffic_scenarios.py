@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -34,10 +35,17 @@ def test_traffic_sweep_is_at_least_60_runs_over_four_ego_drivers():
 def test_batch_rows_and_summary_carry_the_traffic_metrics():
     sweep = load_sweep(ROOT / "scenarios" / "sweeps" / "traffic.yaml")
     spec = sweep.runs[0]
-    metrics = {"success": True, "collision": False, "traffic_ego_collision_count": 1, "traffic_other_collision_count": 2,
-               "traffic_ego_min_ttc_s": 1.5, "traffic_ego_travel_time_s": 90.0, "traffic_hard_braking_caused": 3,
-               "traffic_insertion_backlog_final": 7, "n_steps": 901}
+    # a real metrics.json (session 4's, tests/data/metrics) with its traffic figures changed
+    metrics = json.loads((ROOT / "tests" / "data" / "metrics" / "traffic.json").read_text())
+    tr = metrics["traffic"]
+    col = {"vehicles": ["ego", "x"], "first_time_s": 1.0, "last_time_s": 1.0, "n_steps": 1, "source": "both"}
+    tr["collisions"] = [dict(col, ego_involved=True)] + [dict(col, vehicles=["a", f"b{i}"], ego_involved=False) for i in range(2)]
+    tr.update(ego_min_ttc_s=1.5, ego_travel_time_s=90.0, insertion_backlog_final=7,
+              hard_braking=[{"vehicle": f"c{i}", "time_s": 2.0, "decel_mps2": 4.0, "lane_change_time_s": 1.0, "lane": 1}
+                            for i in range(3)])
     row = _row(spec, {"status": "ok", "metrics": metrics})
+    assert (row["traffic_ego_collision_count"], row["traffic_other_collision_count"], row["traffic_hard_braking_caused"],
+            row["traffic_insertion_backlog_final"], row["traffic_ego_min_ttc_s"]) == (1, 2, 3, 7, 1.5)
     assert set(TRAFFIC_COLUMNS) <= set(RESULT_COLUMNS)
     assert row["human_driver"] == "traffic" and row["traffic_vph_per_lane"] == spec.scenario.config.traffic.flows[0].vehs_per_hour
     other = dict(row, traffic_ego_collision_count=0, traffic_other_collision_count=0, traffic_ego_min_ttc_s="inf", traffic_ego_travel_time_s=None,

@@ -84,15 +84,35 @@ def test_warmup_fills_the_road_and_the_ego_starts_exactly_at_its_start():
 
 
 def test_insertion_into_a_car_clears_it_and_records_it():
-    # seed 3 puts a car on the ego's start at s = 700 after 30 s (checked once; the test asserts it)
-    hits = []
-    for ego_s in (500.0, 600.0, 700.0, 800.0):
-        sc, log = run(traffic_data(ego_s=ego_s, duration_s=0.5))
-        assert log.status == "ok", log.reason
-        hits.append(log.traffic.cleared_at_insertion)
-    assert any(hits), "no start hit a background car; the test must cover a clearing"
-    for c in hits:
-        assert all(v.startswith("main_l") for v in c)
+    """Start the ego exactly on a background car (found in a first run of the same seeded
+    traffic, whose warm-up is identical): that car and every car reaching into the zone
+    (``max(5 m, 1 s x 25 m/s)`` beyond the ego's bumpers, in its lane band) is removed, recorded and
+    never seen again; the cars outside the zone are kept."""
+    _, ref = run(traffic_data(ego_s=400.0, duration_s=0.3, radius_m=1500.0))
+    assert ref.status == "ok", ref.reason
+    tr = ref.traffic
+    at0 = tr.step == 0
+    ids = np.array(tr.ids)[tr.vehicle[at0]]
+    s0, d0, L, W = tr.states[at0, 0], tr.states[at0, 1], tr.lengths_m[tr.vehicle[at0]], tr.widths_m[tr.vehicle[at0]]
+    lane0 = np.abs(d0) < 1.0
+    far = lane0 & (s0 > 700.0) & (s0 < 1500.0)
+    assert far.any(), "the seeded traffic must have a car in lane 0 between 700 and 1500 m"
+    k = int(np.flatnonzero(far)[0])
+    target, s_t = str(ids[k]), float(s0[k])
+    _, log = run(traffic_data(ego_s=s_t, duration_s=0.3, radius_m=1500.0))
+    assert log.status == "ok", log.reason
+    cleared = set(log.traffic.cleared_at_insertion)
+    assert target in cleared
+    ev = [e for e in log.events if e.kind == "insertion_clear"]
+    assert len(ev) == 1 and set(ev[0].vehicle_id.split(",")) == cleared
+    assert not cleared & set(log.traffic.ids)  # removed: never observed
+    # the zone (ego 4.5 m long, 1.8 m wide): cars there in the reference are the cleared ones;
+    # 3 m of slack for the one step the reference's cars moved after the warm-up
+    reach = np.abs(s0 - s_t) - 0.5 * (4.5 + L)
+    band = np.abs(d0) < 0.5 * (1.8 + W)
+    inside, outside = band & (reach < 25.0 - 3.0), ~band | (reach > 25.0 + 3.0)
+    assert set(ids[inside]) <= cleared and not set(ids[outside]) & cleared
+    assert set(ids[outside & (np.abs(s0 - 400.0) > 60.0)]) <= set(np.array(log.traffic.ids)[log.traffic.vehicle[log.traffic.step == 0]])
 
 
 def test_cars_enter_and_leave_the_radius():
@@ -197,7 +217,32 @@ def test_users_route_file_drives_its_vehicles():
 
 
 def test_sumo_driven_ego_in_traffic():
-    _, log = run(traffic_data(duration_s=3.0, ego_driver={"type": "sumo", "desired_speed_mps": 30.0}))
+    """SUMO drives the ego with the driver's own car-following model and parameters (IDM, accel
+    2.6, decel 4.5 m/s^2, desired 30 m/s): started at 30 m/s behind slower traffic it closes in,
+    brakes at its comfortable deceleration (never beyond) to its leader's speed and follows at a
+    safe gap; its acceleration never exceeds IDM's free-road value ``a (1 - (v / v0)^4)``, which
+    it follows exactly (SUMO's Euler step) on an empty road."""
+    from hgtp_sumo.config.scenario import SuccessConfig
+    from hgtp_sumo.metrics import compute
+
+    drv = {"type": "sumo", "desired_speed_mps": 30.0}
+    _, free = run(traffic_data(duration_s=2.0, vph=50.0, ego_driver=drv))
+    assert free.status == "ok" and free.traffic.step.size == 0  # nobody within the radius
+    vf = free.states[:, 0, 3]
+    np.testing.assert_allclose(np.diff(vf) / np.diff(free.time_s), 2.6 * (1.0 - (vf[:-1] / 30.0) ** 4), atol=1e-6)
+    _, log = run(traffic_data(duration_s=6.0, ego_speed=30.0, ego_driver=drv))
     assert log.status == "ok", log.reason
-    assert log.traffic.step.size > 0
-    assert np.all(np.isfinite(log.states[:, 0]))
+    assert np.all(np.isfinite(log.states[:, 0])) and log.traffic.step.size > 0
+    v = log.states[:, 0, 3]
+    acc = np.diff(v) / np.diff(log.time_s)
+    assert v.max() <= 30.0 + 1e-9  # its desired speed (not the 50 m/s limit, not maxSpeed 40)
+    assert acc.min() >= -4.5 - 1e-6 and acc.min() <= -4.0  # braked, at its decel, not an emergency
+    assert np.all(acc <= 2.6 * (1.0 - (v[:-1] / 30.0) ** 4) + 1e-6)
+    m = compute(log, SuccessConfig(kind="no_collision")).traffic
+    assert not m.ego_collisions and not log.sumo_collisions
+    assert m.ego_min_gap_m > 2.5  # its minGap
+    # it follows: at the end its speed is its leader's (the car it came closest to) within 0.5 m/s
+    tr = log.traffic
+    last = np.flatnonzero((tr.step == tr.step.max()) & (np.array(tr.ids)[tr.vehicle] == m.ego_min_gap_vehicle))
+    assert last.size == 1 and tr.states[last[0], 0] > log.states[-1, 0, 0]
+    assert abs(v[-1] - tr.states[last[0], 3]) < 0.5
