@@ -336,7 +336,10 @@ def metrics_to_json(m) -> dict[str, Any]:
         out["shield_interventions"] = sd["intervention_steps"]
         out["ego_caused_collisions"] = sd["ego_caused_collisions"]
     if m.belief is not None:
-        out.update(m.belief)
+        b = m.belief
+        out.update({"belief_hypotheses": list(b.hypotheses), "belief_final": dict(b.final),
+                    "belief_map_final": b.map_final,
+                    "belief_map_changes": [{"time_s": c.time_s, "hypothesis": c.hypothesis} for c in b.map_changes]})
     if m.traffic is not None:
         td = traffic_to_json(m.traffic)
         out["traffic"] = td
@@ -441,7 +444,7 @@ def metrics_from_json(d: dict[str, Any]):
     a batch child that failed before measuring). Raises ``ValueError`` naming the key when the
     content is not metrics.json's."""
     from .metrics.episode import (
-        Collision, EgoHumanMetrics, EpisodeMetrics, LaneChange, ReplanStats, SumoCollision,
+        BeliefChange, BeliefSummary, Collision, EgoHumanMetrics, EpisodeMetrics, LaneChange, ReplanStats, SumoCollision,
     )
 
     if not d:
@@ -457,7 +460,11 @@ def metrics_from_json(d: dict[str, Any]):
                                            d.get("success_reason", ""), config_hash=d.get("config_hash"), seed=d.get("seed"))
             return replace(m, **run)
         ids = tuple(d["vehicle_ids"])
-        belief = {k: d[k] for k in _BELIEF_KEYS if k in d} or None
+        belief = None
+        if "belief_hypotheses" in d:
+            belief = BeliefSummary(tuple(d["belief_hypotheses"]), {k: float(v) for k, v in d["belief_final"].items()},
+                                   d["belief_map_final"],
+                                   tuple(BeliefChange(float(c["time_s"]), c["hypothesis"]) for c in d["belief_map_changes"]))
         return EpisodeMetrics(
             scenario_name=d["scenario_name"], config_hash=d["config_hash"], seed=int(d["seed"]), status=d["status"],
             reason=d["reason"], vehicle_ids=ids, n_steps=int(d["n_steps"]), duration_s=_fl(d["duration_s"]),

@@ -55,6 +55,7 @@ from ..geometry import rectangles_overlap
 from ..road.lanes import LaneGrid
 from ..types import D, HEADING, S, SPEED, EpisodeLog
 from .safety import SafetyMetrics, compute_safety
+from .traffic import TrafficMetrics
 
 # --------------------------------------------------------------------------------- results
 
@@ -124,6 +125,27 @@ class ReplanStats:
 
 
 @dataclass(frozen=True)
+class BeliefChange:
+    """The ego's MAP hypothesis became ``hypothesis`` at ``time_s`` [s]."""
+
+    time_s: float
+    hypothesis: str
+
+
+@dataclass(frozen=True)
+class BeliefSummary:
+    """The adaptive planner's belief over human-model hypotheses (:func:`belief_summary`):
+    ``hypotheses`` (names, in the series' order), ``final`` (name -> belief at the last step that
+    has one), ``map_final`` and ``map_changes`` (one entry per change of the MAP hypothesis, the
+    first at the first step with a belief)."""
+
+    hypotheses: tuple[str, ...]
+    final: dict[str, float]
+    map_final: str
+    map_changes: tuple[BeliefChange, ...]
+
+
+@dataclass(frozen=True)
 class EpisodeMetrics:
     """Everything :func:`compute` measures about one episode. Per-vehicle tuples follow
     ``vehicle_ids`` (ego first). ``metrics.json`` is its JSON form, written and read in one place:
@@ -171,9 +193,9 @@ class EpisodeMetrics:
     # the safety envelope and who caused each collision (metrics/safety.py)
     safety: SafetyMetrics | None = None
     # the adaptive planner's belief (None when the ego reports none), see belief_summary
-    belief: dict[str, Any] | None = None
+    belief: BeliefSummary | None = None
     # background traffic around the ego (metrics/traffic.py); None without a traffic: section
-    traffic: Any = None
+    traffic: TrafficMetrics | None = None
 
     # run-level figures: the trajectory's hash (compute), the run's wall time [s] (run / attach),
     # SUMO's own outputs read back (metrics/sumo_outputs.py: a JSON-shaped summary, None when no
@@ -579,12 +601,11 @@ def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0
 BELIEF_PREFIX = "belief_"
 
 
-def belief_summary(log: EpisodeLog) -> dict[str, Any] | None:
+def belief_summary(log: EpisodeLog) -> BeliefSummary | None:
     """The ego's belief over human-model hypotheses (the adaptive planner's ``belief_<name>``
-    series, and ``belief_map``, the index of the hypothesis it planned with): ``belief_final``
-    (name -> belief at the last step that has one), ``belief_map_final`` and
-    ``belief_map_changes`` (the MAP hypothesis over time: ``[{time_s, hypothesis}]``, one entry
-    per change, the first at the first step with a belief). None when the ego logged no belief."""
+    series, and ``belief_map``, the index of the hypothesis it planned with) as a
+    :class:`BeliefSummary` (in ``metrics.json``: ``belief_hypotheses``, ``belief_final``,
+    ``belief_map_final``, ``belief_map_changes``). None when the ego logged no belief."""
     names = [k[len(BELIEF_PREFIX):] for k in log.series if k.startswith(BELIEF_PREFIX) and k != "belief_map"]
     if not names:
         return None
@@ -593,20 +614,16 @@ def belief_summary(log: EpisodeLog) -> dict[str, Any] | None:
     if rows.size == 0:
         return None
     mp = np.asarray(log.series["belief_map"])[:, 0] if "belief_map" in log.series else np.argmax(B, axis=1).astype(float)
-    changes: list[dict[str, Any]] = []
+    changes: list[BeliefChange] = []
     last = None
     for k in rows:
         i = int(mp[k])
         if i != last:
-            changes.append({"time_s": float(log.time_s[k]), "hypothesis": names[i]})
+            changes.append(BeliefChange(float(log.time_s[k]), names[i]))
             last = i
     final = B[rows[-1]]
-    return {
-        "belief_hypotheses": names,
-        "belief_final": {n: float(v) for n, v in zip(names, final)},
-        "belief_map_final": names[int(mp[rows[-1]])],
-        "belief_map_changes": changes,
-    }
+    return BeliefSummary(tuple(names), {n: float(v) for n, v in zip(names, final)}, names[int(mp[rows[-1]])],
+                         tuple(changes))
 
 
 def _success(

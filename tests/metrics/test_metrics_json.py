@@ -42,7 +42,7 @@ def test_old_metrics_files_read_back_typed_and_write_the_same_bytes(name, tmp_pa
     if name == "crash":
         assert m.safety.causes[0].cause == "ego_rear_end" and m.ego_caused_collisions == 1
     if name == "adaptive":
-        assert m.belief["belief_map_final"] == d["belief_map_final"]
+        assert m.belief.map_final == d["belief_map_final"] and m.belief.hypotheses == tuple(d["belief_hypotheses"])
 
 
 def test_a_computed_episode_round_trips_and_the_short_forms_keep_their_keys():
