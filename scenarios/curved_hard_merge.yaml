@@ -5,7 +5,8 @@ description: >
 simulation: {step_s: 0.1, duration_s: 15.0, seed: 0}
 road:
   net: ../sumo_nets/curved2.net.xml
-  route: [s0, c1, c2, c3, s4]
+  from_edge: s0
+  to_edge: s4
 ego:
   id: ego
   start: {s_m: 191.5, lane: 0, speed_mps: 32.0}

@@ -3,7 +3,7 @@ about 100 background vehicles (the ``attach`` tests' S-bend configuration,
 :mod:`hgtp_sumo.bench.traffic_cfg`, at 3000 veh/h of 15 m/s cars: ~110 on the 2 km road),
 headless, libsumo.
 
-The ego (route ``s0 c1 c2 c3``, 985 m; SUMO picks its free lane) departs at 130 s, when the flow
+The ego (route ``s0`` + the three arcs ``c1a``..``c3d``, 985 m; SUMO picks its free lane) departs at 130 s, when the flow
 has filled the road (a faster flow saturates it: SUMO then finds no gap to insert the ego); the
 controlled phase is timed from the takeover to the handback 20 m before its route's end, with
 exactly the calls ``attach`` makes per step (``Controller.step`` + ``simulationStep``).
@@ -39,7 +39,7 @@ def run(args) -> list[Figure]:
 
     with tempfile.TemporaryDirectory(prefix="hgtp_bench_attach_") as tmp:
         cfg = write_traffic_sumocfg(Path(tmp) / "user", vehs_per_hour=3000.0, ego_depart_s=130.0, end_s=400.0,
-                                    ego_route="s0 c1 c2 c3", ego_depart='departLane="free" departSpeed="avg"',
+                                    ego_route="s0 c1a c1b c1c c1d c2a c2b c2c c2d c2e c2f c2g c2h c3a c3b c3c c3d", ego_depart='departLane="free" departSpeed="avg"',
                                     bg_max_speed_mps=15.0)
         plan = plan_attach(cfg, load_controller(None, ["outputs.plot=false"]), ego_id="ego")
         ctl = Controller(plan.controller, ego_id="ego", net=plan.sumocfg.net)

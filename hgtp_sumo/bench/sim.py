@@ -11,7 +11,7 @@ does) and, with ``_median`` in the name, the median:
   policy construction, SUMO start, insertion, 200 steps, close. Target <= 0.2 s.
 - ``sumo_bare_step_us``: libsumo's own ``simulation.step`` with the same two vehicles, for context.
 - ``curved_sim_step_overhead_us`` (and ``_median``): the same differential step cost on the S-bend
-  net (``curved2``, a five-edge route, radius 300 m): every read and command goes through the
+  net (``curved2``, an 18-edge route, radius-300 m arcs cut into ~50 m edges): every read and command goes through the
   curvilinear frame. Target <= 50 us.
 - ``traci_step_overhead_us`` (and ``_median``): one session step over TraCI (the eclipse-sumo
   wheel's headless ``sumo`` as a child process, a local socket): read both cars, command both,
@@ -38,7 +38,7 @@ from pathlib import Path
 from . import Figure
 
 _NET = Path(__file__).resolve().parents[2] / "sumo_nets" / "highway2.net.xml"
-_CURVED = {"net": str(_NET.with_name("curved2.net.xml")), "route": ["s0", "c1", "c2", "c3", "s4"]}
+_CURVED = {"net": str(_NET.with_name("curved2.net.xml")), "from_edge": "s0", "to_edge": "s4"}
 
 
 def _data(duration_s: float, curved: bool = False) -> dict:
@@ -133,7 +133,7 @@ def _frame_us(n: int = 20000) -> float:
 
     from ..road import load_road
 
-    road = load_road(_CURVED["net"], route=_CURVED["route"])
+    road = load_road(_CURVED["net"], from_edge=_CURVED["from_edge"], to_edge=_CURVED["to_edge"])
     rng = np.random.default_rng(0)
     s = rng.uniform(10.0, road.length_m - 10.0, n)
     x, y = road.to_xy(s, rng.uniform(-2.0, 6.0, n))

@@ -42,7 +42,7 @@ replan p95 with the envelope within 10 % of without (issue 14); hierarchical_ada
 The decision p95 (replan + envelope) is reported beside it: where the envelope replaces most
 commands of the episode it also carries the response's cost.
 
-The same episode of ``hierarchical_3d`` on the S-bend net (``curved2``, a five-edge route with
+The same episode of ``hierarchical_3d`` on the S-bend net (``curved2``, an 18-edge route with
 radius-300 m arcs; lanes at each car's ``s``, Frenet dynamics with the route's curvature; envelope
 on) gives ``curved_hierarchical_3d_replan_p50_ms`` / ``_p95_ms`` / ``_max_ms`` /
 ``_realtime_factor`` / ``_fallbacks``, and ``curved_vs_straight_p95_ratio`` (target <= 1.2).
@@ -72,7 +72,7 @@ _NET = Path(__file__).resolve().parents[2] / "sumo_nets" / "highway2.net.xml"
 PLANNERS = ("tactical", "tactical_long", "hierarchical_3d", "hierarchical_4d", "hierarchical_adaptive")
 
 
-_CURVED = {"net": str(_NET.with_name("curved2.net.xml")), "route": ["s0", "c1", "c2", "c3", "s4"]}
+_CURVED = {"net": str(_NET.with_name("curved2.net.xml")), "from_edge": "s0", "to_edge": "s4"}
 
 
 def scenario_data(planner: str, duration_s: float = 15.0, curved: bool = False) -> dict:

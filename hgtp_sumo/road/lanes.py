@@ -185,7 +185,8 @@ class LaneTable:
     lane_arcs: dict = field(default_factory=dict, repr=False, compare=False)
     #: LaneSet per node, made on first use (the planners ask every replan).
     _sets: dict = field(default_factory=dict, repr=False, compare=False)
-    _refs: dict = field(default_factory=dict, repr=False, compare=False)
+    #: Per-node SUMO lanes for :meth:`sumo_lane`, made on first use (key None).
+    _per_node: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def n_nodes(self) -> int:
@@ -217,22 +218,32 @@ class LaneTable:
         return got
 
     def sumo_lane(self, s_m: float, d_m: float) -> tuple[str, int, str] | None:
-        """``(edge id, lane index on the edge, lane id)`` of the lane containing ``(s, d)``; the
-        nearest lane when off the paved road; None on an empty node."""
-        ls = self.at(s_m)
-        if ls.n_lanes == 0:
+        """``(edge id, lane index on the edge, lane id)`` of the lane whose centre is nearest to
+        ``d`` at ``s`` (the lane containing ``(s, d)``, or the nearest one off the paved road);
+        None on an empty node. The per-step path (two calls a step): one lookup of the node's
+        precomputed ``(centres, lanes)`` and a loop over its handful of lanes."""
+        nodes = self._per_node.get(None)
+        if nodes is None:
+            nodes = self._per_node[None] = self._sumo_nodes()
+        i = int(math.floor(s_m / self.ds_m + 0.5))
+        c, refs = nodes[0 if i < 0 else (i if i < len(nodes) else len(nodes) - 1)]
+        if not c:
             return None
-        c = ls.centers_m
         j, best = 0, abs(c[0] - d_m)
-        for k in range(1, len(c)):  # pure Python: a handful of lanes, called every step
+        for k in range(1, len(c)):
             e = abs(c[k] - d_m)
             if e < best:
                 j, best = k, e
-        ref = self._refs.get(ls.lane_ids[j])
-        if ref is None:
-            r = self.lane_ids.index(ls.lane_ids[j])
-            ref = self._refs[ls.lane_ids[j]] = (self.edge_of[r], self.index_on_edge[r], self.lane_ids[r])
-        return ref
+        return refs[j]
+
+    def _sumo_nodes(self) -> list[tuple[tuple[float, ...], tuple[tuple[str, int, str], ...]]]:
+        """Per node: the lane centres [m] and ``(edge, index on edge, lane id)`` of its lanes."""
+        out = []
+        for i in range(self.n_nodes):
+            k = int(self.count[i])
+            refs = tuple((self.edge_of[r], self.index_on_edge[r], self.lane_ids[r]) for r in self.lane_ref[i, :k])
+            out.append((tuple(float(c) for c in self.centers[i, :k]), refs))
+        return out
 
     def grid(self) -> LaneGrid:
         """The table's lane geometry as a :class:`LaneGrid`."""

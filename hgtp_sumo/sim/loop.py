@@ -108,6 +108,9 @@ def run_episode(
     status, reason = "ok", ""
     used = 0
     sent: dict[int, Command] = {}  # the commands applied at the previous step, by vehicle index
+    # each vehicle's state at the previous row as Python floats (None: not present there), so the
+    # per-step checks do not read numpy scalars back
+    prev_state: list[tuple[float, float, float, float] | None] = [None] * n
 
     def fail(kind: str, t: float, vid: str, why: str) -> None:
         nonlocal status, reason
@@ -143,10 +146,11 @@ def run_episode(
             ended = ""
             for j, vid in enumerate(ids):
                 if not is_present(vid):
+                    prev_state[j] = None
                     continue
                 s, d, psi, v = read(vid)
-                if k and present[k - 1, j]:
-                    prev = states[k - 1, j]
+                prev = prev_state[j]
+                if prev is not None:
                     # A displacement no driving can produce in one step is a teleport, whatever
                     # SUMO's teleport list says (e.g. a moveTo by another client).
                     if abs(s - prev[0]) + abs(d - prev[1]) > max(prev[3], v) * jump_limit + _JUMP_SLACK_M:
@@ -157,11 +161,7 @@ def run_episode(
                     why = not_honoured(vid, t, s, d, v, c)
                     if why is not None:
                         raise SimError("command_not_honoured", why, vid)
-                r = row[j]
-                r[0] = s
-                r[1] = d
-                r[2] = psi
-                r[3] = v
+                row[j] = prev_state[j] = (s, d, psi, v)
                 prow[j] = True
                 obs_vehicles[vid] = VehicleState(s, d, psi, v, len_f[j], wid_f[j])
                 if s + halves[j] >= end_front and not ended:

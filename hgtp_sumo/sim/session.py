@@ -161,6 +161,7 @@ class SumoSession:
         self._theta = self.road.heading_rad
         #: Route roads: the curvilinear frame (scalar numba calls); None on the straight road.
         self._line = self.road.line
+        self._lanes = self.road.lanes
         self._hint: dict[str, float] = {}
         #: Approach lanes (LaneTable in the road frame) of vehicles with their own route.
         self._approach = {vid: vr.approach for vid, vr in scenario.vehicle_routes.items() if vr.approach is not None}
@@ -593,7 +594,13 @@ class SumoSession:
                 self._move_to_xy(vid, "", -1, x, y, angle, _KEEP_ROUTE_FREE)
             else:
                 # the edge/lane hints of the lane the car is in (internal junction lanes: no hint)
-                e, i, lid = self.sumo_lane(vid, cmd.s_m, cmd.d_m)
+                if vid in self._approach:
+                    e, i, lid = self.sumo_lane(vid, cmd.s_m, cmd.d_m)
+                else:  # Road.sumo_lane's route case, without its layers (the per-step path)
+                    got = self._lanes.sumo_lane(cmd.s_m, cmd.d_m)
+                    if got is None:
+                        raise ValueError(f"no lane at s={cmd.s_m:.1f} m")
+                    e, i, lid = got
                 if lid.startswith(":"):
                     e, i = "", -1
                 self._move_to_xy(vid, e, i, x, y, angle, _KEEP_ROUTE_FREE, _MATCH_THRESHOLD_M)

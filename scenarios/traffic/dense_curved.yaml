@@ -6,7 +6,8 @@ description: Ego covers 1.5 km of dense traffic on the S-bend (1500 veh/h/lane, 
 simulation: {step_s: 0.1, duration_s: 120.0, seed: 0}
 road:
   net: ../../sumo_nets/curved2.net.xml
-  route: [s0, c1, c2, c3, s4]
+  from_edge: s0
+  to_edge: s4
 ego:
   id: ego
   start: {s_m: 200.0, lane: 0, speed_mps: 25.0}

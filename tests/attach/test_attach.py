@@ -27,16 +27,16 @@ REPO = Path(__file__).resolve().parents[2]
 
 def test_ego_taken_over_at_departure_follows_its_route_to_the_end(tmp_path):
     cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=1500.0, ego_depart_s=8.0, end_s=120.0,
-                                ego_route="c2 c3")
+                                ego_route="c2a c2b c2c c2d c2e c2f c2g c2h c3a c3b c3c c3d")
     # the user's detectors and mean data, writing beside the file, into a subfolder and to an
     # absolute path elsewhere (two detectors share one file, as SUMO allows)
     (cfg.parent / "out").mkdir()
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
     (cfg.parent / "det.add.xml").write_text(f"""<additional>
-    <inductionLoop id="d1" lane="c2_0" pos="10" period="10" file="det.xml"/>
-    <inductionLoop id="d2" lane="c2_1" pos="10" period="10" file="det.xml"/>
-    <laneAreaDetector id="a1" lane="c3_0" pos="5" length="50" period="10" file="out/area.xml"/>
+    <inductionLoop id="d1" lane="c2a_0" pos="10" period="10" file="det.xml"/>
+    <inductionLoop id="d2" lane="c2a_1" pos="10" period="10" file="det.xml"/>
+    <laneAreaDetector id="a1" lane="c3b_0" pos="2" length="50" period="10" file="out/area.xml"/>
     <edgeData id="ed" period="30" file="{elsewhere / 'edges.xml'}"/>
 </additional>
 """)
@@ -62,8 +62,8 @@ def test_ego_taken_over_at_departure_follows_its_route_to_the_end(tmp_path):
     log = load_episode(d / "episode.npz")
     assert log.vehicle_ids[0] == "ego" and len(log.vehicle_ids) >= 2  # background cars were near it
     ego = log.states[:, 0]
-    assert ego[0, 0] < 5.0  # at the start of its route (c2)
-    # to its route's end: c2 + c3 = 627.7 m, handed back 20 m before it; SUMO then finished the trip
+    assert ego[0, 0] < 5.0  # at the start of its route (c2a)
+    # to its route's end: the arcs c2 + c3 (c2a..c3d) = 627.7 m, handed back 20 m before it; SUMO then finished the trip
     assert ego[-1, 0] + 2.25 >= 627.7 - 20.0 - 3.5
     assert log.events[-1].kind == "road_end"
     assert m["sumo"]["ego_trip"]["arrival_s"] is not None
@@ -201,12 +201,12 @@ def test_bad_configurations_rejected_before_sumo_starts_naming_the_file(tmp_path
     nostep.write_text(nostep.read_text().replace('        <step-length value="0.1"/>\n', ""))
     missing = make("missing")
     (missing.parent / "traffic.rou.xml").unlink()
-    badroute = make("badroute", ego_route="c1 c3")
+    badroute = make("badroute", ego_route="c1a c3a")
     trip = make("trip")
     rou = trip.with_name("traffic.rou.xml")
     text = rou.read_text()
     start, stop = text.index('<vehicle id="ego"'), text.index("</vehicle>") + len("</vehicle>")
-    rou.write_text(text[:start] + '<trip id="ego" type="av" depart="10" from="c1" to="nowhere"/>' + text[stop:])
+    rou.write_text(text[:start] + '<trip id="ego" type="av" depart="10" from="c1a" to="nowhere"/>' + text[stop:])
     cases = {
         f"{late}::ego": (str(late.with_name("traffic.rou.xml")), "departs at 500 s, at or after the configuration's end (100 s): it never departs"),
         f"{step}::ego": (str(step), "step-length: expected 0.1 (the planners decide every 0.1 s), got 0.5 s"),

@@ -23,14 +23,14 @@ def _readme_example() -> str:
 def test_readme_example_runs(tmp_path):
     code = _readme_example()
     assert 15 <= len(code.strip().splitlines()) <= 25
-    cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=900.0, ego_depart_s=3.0, end_s=60.0, ego_route="c3")
+    cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=900.0, ego_depart_s=3.0, end_s=60.0, ego_route="c3a c3b c3c c3d")
     script = tmp_path / "example.py"
     script.write_text(code)
     proc = subprocess.run([sys.executable, str(script), str(cfg)], capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-2000:]
     last = proc.stdout.strip().splitlines()[-1]
     steps = int(re.match(r"controlled (\d+) steps", last).group(1))
-    # c3 is 209.1 m; departing at ~30 m/s and handed back 20 m before its end: ~6 s of control
+    # the arc c3 (c3a..c3d) is 209.1 m; departing at ~30 m/s and handed back 20 m before its end: ~6 s of control
     assert 40 <= steps <= 90, last
 
 
@@ -40,7 +40,7 @@ def test_controller_with_a_users_traci_connection_and_an_ego_vtype(tmp_path):
     from hgtp_sumo import Controller
     from hgtp_sumo.sim.backend import BackendSpec, find_binary
 
-    cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=900.0, ego_depart_s=3.0, end_s=60.0, ego_route="c3")
+    cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=900.0, ego_depart_s=3.0, end_s=60.0, ego_route="c3a c3b c3c c3d")
     routes = cfg.with_name("traffic.rou.xml")
     routes.write_text(routes.read_text().replace('id="ego"', 'id="veh7"'))
     ctl = Controller.from_config({"driver": {"type": "tactical"}}, ego_type="av")

@@ -18,7 +18,7 @@ def user_sim(tmp_path):
 
     from hgtp_sumo import Controller
 
-    cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=600.0, ego_depart_s=1.0, end_s=40.0, ego_route="c3")
+    cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=600.0, ego_depart_s=1.0, end_s=40.0, ego_route="c3a c3b c3c c3d")
     ctl = Controller.from_config({"driver": {"type": "tactical"}}, ego_id="ego")
     libsumo.start(["sumo", "-c", str(cfg), "--no-step-log", "true"])
     try:
@@ -99,7 +99,7 @@ def test_ssm_with_an_ego_vtype_is_refused(tmp_path):
     from hgtp_sumo.attach import plan_attach
     from hgtp_sumo.config.controller import ControllerConfig
 
-    cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=600.0, ego_depart_s=1.0, end_s=40.0, ego_route="c3")
+    cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=600.0, ego_depart_s=1.0, end_s=40.0, ego_route="c3a c3b c3c c3d")
     ctl = ControllerConfig.model_validate({"outputs": {"ssm": True}})
     with pytest.raises(ConfigError, match=r"outputs\.ssm: the SSM output needs the ego's id"):
         plan_attach(cfg, ctl, ego_type="av")

@@ -12,7 +12,7 @@ from hgtp_sumo.road import NetError, build_reference_line, load_road
 
 NETS = Path(__file__).resolve().parents[2] / "sumo_nets"
 ROUTES = {
-    "curved2": ["s0", "c1", "c2", "c3", "s4"],
+    "curved2": "s0 c1a c1b c1c c1d c2a c2b c2c c2d c2e c2f c2g c2h c3a c3b c3c c3d s4".split(),
     "highway3": ["h3a", "h3b"],
     "onramp": ["in", "merge", "out"],
 }

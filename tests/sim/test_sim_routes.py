@@ -14,7 +14,7 @@ from hgtp_sumo.policies.registry import build_all
 from hgtp_sumo.sim import SumoSession, run_episode
 
 NETS = Path(__file__).resolve().parents[2] / "sumo_nets"
-CURVED = {"net": str(NETS / "curved2.net.xml"), "route": ["s0", "c1", "c2", "c3", "s4"]}
+CURVED = {"net": str(NETS / "curved2.net.xml"), "from_edge": "s0", "to_edge": "s4"}
 
 
 def _scenario(road, ego_start, ego_driver, human_start, human_driver, duration_s=10.0, safety=True):
@@ -63,6 +63,12 @@ def test_sumo_edge_and_lane_agree_with_our_frame_at_every_step_across_junctions(
                     # at an edge/junction boundary (the lane table's 1 m nodes), or straddling a
                     # lane border mid lane change: SUMO keeps the hinted lane (the centre's)
                     near = {road.sumo_lane(front_s + ds, front_d)[2] for ds in (-1.0, 1.0)} | {lid}
+                    if sumo_lane.startswith(":"):
+                        # a junction lane shorter than the table's 1 m nodes (curved2's: 0.28 m) is
+                        # in no node: SUMO's is right where its own arc covers the front laterally
+                        S, Dl, _ = road.lanes.lane_arcs[sumo_lane]
+                        if S[0] - 1.0 <= front_s <= S[-1] + 1.0 and abs(np.interp(front_s, S, Dl) - front_d) < 1.85:
+                            near.add(sumo_lane)
                     assert sumo_lane in near, (k, vid, sumo_lane, f_lid, near)
                     boundary_steps += 1
                     continue
@@ -76,7 +82,7 @@ def test_sumo_edge_and_lane_agree_with_our_frame_at_every_step_across_junctions(
             sim.apply("ego", pols["ego"].act(obs))
             sim.step()
     assert checked + boundary_steps == 320 and boundary_steps < 20
-    assert edges_seen >= {"s0", "c1", "c2"}  # two junctions crossed by both cars
+    assert edges_seen >= {"s0", "c1a", "c1b", "c1c"}  # three junctions crossed by both cars
     print("worst lane position error [m] normal / junction:", worst_pos)
     assert worst_pos[0] < 0.05 and worst_pos[1] < 0.05
 
@@ -119,7 +125,7 @@ def test_episode_ends_at_the_routes_end_not_an_edges(tmp_path):
 
 
 def _merge_after_junction(merge: bool) -> np.ndarray:
-    # curved2's junction c1 -> c2 is at s = 361 m. The SUMO IDM human drives lane 1 at 30 m/s;
+    # curved2's junction c1d -> c2a (the end of the first arc) is at s = 361 m. The SUMO IDM human drives lane 1 at 30 m/s;
     # the ego, 25 m/s in lane 0 ahead of her, changes into her lane right after the junction.
     profile = [{"t_s": 1.0, "speed_mps": 25.0, "lane": 1}] if merge else []
     sc = _scenario(CURVED, {"s_m": 355.0, "lane": 0, "speed_mps": 25.0}, {"type": "scripted", "profile": profile},
