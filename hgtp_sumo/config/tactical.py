@@ -118,6 +118,11 @@ class CarRewardConfig(Strict):
     #: On roads whose lanes change along s: a lane that is gone this much travel time ahead (a
     #: lane that ends) has lane gain 0 (``tactical.terms.lanes_for_car``); unused on straight roads.
     lane_end_lookahead_s: float = Field(default=3.0, ge=0.0, le=60.0)
+    #: On such roads: a lane the car is *not* in that ends within this much travel time ahead is
+    #: not offered at all (it lies outside the road edges the car's edge term sees): the car would
+    #: have to leave it again before its end (a lane change in and one out, ~2-3 s each), and SUMO
+    #: stops a car at a dead end. 0 turns this off.
+    lane_entry_lookahead_s: float = Field(default=8.0, ge=0.0, le=60.0)
 
 
 class SolverConfig(Strict):

@@ -311,6 +311,12 @@ def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float
     the road edges: it stays in the ramp until the ramp joins the road. A ramp converges on the
     road, so its lane is taken where the car will be halfway through the plan (``horizon_s`` [s]
     of travel; the terms hold one cross-section over the horizon).
+
+    A lane that ends within ``lane_entry_lookahead_s`` of travel and is not the car's own lane at
+    ``s`` (:func:`~hgtp_sumo.road.lanes.lane_rule`, clamped: a car beside the road on the right is
+    in the rightmost lane) is left out when it is an outer lane (or next to one left out): the road
+    edge the car sees is then the border of the lanes that remain, so the car is fenced out of an
+    ending acceleration lane it has already left (without ``d_m`` nothing is left out).
     """
     if d_m == d_m and road.approach is not None:
         s_mid = s_m + 0.5 * max(speed_mps, 0.0) * horizon_s
@@ -319,7 +325,8 @@ def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float
             return (np.asarray(near.centers_m, dtype=np.float64), np.asarray(cfg.lane_gains[:1], dtype=np.float64),
                     near.edge_lo_m, near.edge_hi_m)
     here = road.lanes_at(s_m)
-    ahead = road.lanes_at(s_m + max(speed_mps, 0.0) * cfg.lane_end_lookahead_s)
+    v = max(speed_mps, 0.0)
+    ahead = road.lanes_at(s_m + v * cfg.lane_end_lookahead_s)
     n = here.n_lanes
     g_all = cfg.lane_gains
     gains = np.empty(n)
@@ -328,7 +335,23 @@ def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float
         c, w = here.centers_m[k], here.widths_m[k]
         continues = any(abs(c - ca) < 0.5 * w for ca in ahead.centers_m)
         gains[k] = g if continues else 0.0
-    return np.asarray(here.centers_m, dtype=np.float64), gains, here.edge_lo_m, here.edge_hi_m
+    lo, hi = 0, n  # the lanes offered: here[lo:hi]
+    if d_m == d_m and cfg.lane_entry_lookahead_s > 0.0 and n > 1:
+        reach = road.lanes_at(s_m + v * cfg.lane_entry_lookahead_s)
+        mine = here.lane_of(d_m, clamp=True)
+
+        def ends(k: int) -> bool:
+            c, w = here.centers_m[k], here.widths_m[k]
+            return not any(abs(c - ca) < 0.5 * w for ca in reach.centers_m)
+
+        while lo < mine and ends(lo):
+            lo += 1
+        while hi - 1 > mine and ends(hi - 1):
+            hi -= 1
+    if lo == 0 and hi == n:
+        return np.asarray(here.centers_m, dtype=np.float64), gains, here.edge_lo_m, here.edge_hi_m
+    return (np.asarray(here.centers_m[lo:hi], dtype=np.float64), gains[lo:hi],
+            here.centers_m[lo] - 0.5 * here.widths_m[lo], here.centers_m[hi - 1] + 0.5 * here.widths_m[hi - 1])
 
 
 def strategic_state(xL: np.ndarray, xF: np.ndarray, dim: int) -> np.ndarray:
