@@ -159,4 +159,16 @@ def plot_run(run_dir: Path, *, gif: bool = False) -> list[Path]:
     archive = Path(run_dir) / "episode.npz"
     if not archive.is_file():
         raise ConfigError(run_dir, "", "not a run folder (no episode.npz)")
-    return plot_log(load_episode(archive), Path(run_dir), gif=gif)
+    log = load_episode(archive)
+    paths = plot_log(log, Path(run_dir), gif=gif)
+    # a route road: the run in SUMO's x-y plane needs the road, from the run's resolved scenario
+    # (an attach folder's resolved file describes the attachment, not a scenario: no x-y picture)
+    resolved = Path(run_dir) / "config.resolved.yaml"
+    if len(log.time_s) and resolved.is_file() and not resolved.read_text(encoding="utf-8").startswith("# attach"):
+        from .config import load_scenario
+        from .metrics.plots import plot_xy
+
+        scenario = load_scenario(resolved)
+        if not scenario.road.is_straight:
+            paths = list(paths) + [plot_xy(log, scenario.road, Path(run_dir) / "trajectory_xy.png")]
+    return paths

@@ -369,10 +369,38 @@ def plot_run(log: EpisodeLog, out_dir: str | Path, *, gif: bool = False) -> list
     return paths
 
 
+def _approach_borders(road, lo_s: float, hi_s: float) -> list[tuple[np.ndarray, np.ndarray]]:
+    """x-y polylines of both borders of every approach lane of ``road`` (its centre line, from
+    where its points project into the road's frame, offset by half its width normal to itself)
+    within ``lo_s <= s <= hi_s`` [m]."""
+    table = getattr(road, "approach", None)
+    if table is None:
+        return []
+    out = []
+    for r, lid in enumerate(table.lane_ids):
+        arc = table.lane_arcs.get(lid)
+        held = table.lane_ref == r
+        if arc is None or not held.any():
+            continue
+        S, Dl, _ = arc
+        keep = (S >= lo_s) & (S <= hi_s)
+        if keep.sum() < 2:
+            continue
+        cx, cy = road.to_xy(S[keep], Dl[keep])
+        tx, ty = np.gradient(cx), np.gradient(cy)
+        norm = np.hypot(tx, ty)
+        norm[norm == 0.0] = 1.0
+        half = 0.5 * float(table.widths[held][0])
+        for side in (-1.0, 1.0):
+            out.append((cx - side * half * ty / norm, cy + side * half * tx / norm))
+    return out
+
+
 def plot_xy(log: EpisodeLog, road, path: Path) -> Path:
     """The run in SUMO's x-y plane on a route road (``road``: a :class:`~hgtp_sumo.road.Road`):
-    the road's lane borders (from the lanes present at each ``s``), every vehicle's centre path
-    coloured by time, and its footprint every 2 s. Writes ``path`` (PNG) atomically."""
+    the road's lane borders (from the lanes present at each ``s``), the lanes of the vehicles'
+    approaches (``road.approach``, e.g. an on-ramp; dashed), every vehicle's centre path coloured
+    by time, and its footprint every 2 s. Writes ``path`` (PNG) atomically."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -396,6 +424,8 @@ def plot_xy(log: EpisodeLog, road, path: Path) -> Path:
         for part in np.split(ss, breaks + 1):
             bx, by = road.to_xy(part, np.full(part.shape, b))
             ax.plot(bx, by, color="0.4", lw=0.8)
+    for bx, by in _approach_borders(road, lo_s, hi_s):
+        ax.plot(bx, by, color="0.4", lw=0.8, ls="--")
     norm = plt.Normalize(float(log.time_s[0]), float(log.time_s[-1]))
     for i, vid in enumerate(log.vehicle_ids):
         v = valid[:, i]

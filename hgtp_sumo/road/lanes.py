@@ -135,6 +135,18 @@ class LaneGrid:
         return float(self.centers_m[i, j]), float(self.widths_m[i, j])
 
 
+def _nearest(centres: tuple[float, ...], d_m: float) -> int:
+    """Index of the centre nearest to ``d_m`` (the first on ties); -1 for none."""
+    if not centres:
+        return -1
+    j, best = 0, abs(centres[0] - d_m)
+    for k in range(1, len(centres)):
+        e = abs(centres[k] - d_m)
+        if e < best:
+            j, best = k, e
+    return j
+
+
 @dataclass(frozen=True, slots=True)
 class LaneSet:
     """Lanes present at one ``s``, right to left: tuples of equal length."""
@@ -220,29 +232,43 @@ class LaneTable:
     def sumo_lane(self, s_m: float, d_m: float) -> tuple[str, int, str] | None:
         """``(edge id, lane index on the edge, lane id)`` of the lane whose centre is nearest to
         ``d`` at ``s`` (the lane containing ``(s, d)``, or the nearest one off the paved road);
-        None on an empty node. The per-step path (two calls a step): one lookup of the node's
-        precomputed ``(centres, lanes)`` and a loop over its handful of lanes."""
+        None on an empty node. The node nearest to ``s`` is ``ds / 2`` away at most; where ``s``
+        lies beyond the end (or before the start) of the lane found there, e.g. on a junction
+        lane just past a node, the lane is taken from the next (previous) node, so the answer is
+        exact up to the lanes' own ends. The per-step path (two calls a step): precomputed
+        per-node ``(centres, lanes, spans)`` and a loop over a handful of lanes."""
         nodes = self._per_node.get(None)
         if nodes is None:
             nodes = self._per_node[None] = self._sumo_nodes()
+        n = len(nodes)
         i = int(math.floor(s_m / self.ds_m + 0.5))
-        c, refs = nodes[0 if i < 0 else (i if i < len(nodes) else len(nodes) - 1)]
-        if not c:
+        i = 0 if i < 0 else (i if i < n else n - 1)
+        j = _nearest(nodes[i][0], d_m)
+        if j < 0:
             return None
-        j, best = 0, abs(c[0] - d_m)
-        for k in range(1, len(c)):
-            e = abs(c[k] - d_m)
-            if e < best:
-                j, best = k, e
-        return refs[j]
+        lo, hi = nodes[i][2][j]
+        if s_m > hi and i + 1 < n:
+            k = _nearest(nodes[i + 1][0], d_m)
+            if k >= 0:
+                return nodes[i + 1][1][k]
+        elif s_m < lo and i > 0:
+            k = _nearest(nodes[i - 1][0], d_m)
+            if k >= 0:
+                return nodes[i - 1][1][k]
+        return nodes[i][1][j]
 
-    def _sumo_nodes(self) -> list[tuple[tuple[float, ...], tuple[tuple[str, int, str], ...]]]:
-        """Per node: the lane centres [m] and ``(edge, index on edge, lane id)`` of its lanes."""
+    def _sumo_nodes(self) -> list[tuple[tuple[float, ...], tuple[tuple[str, int, str], ...], tuple[tuple[float, float], ...]]]:
+        """Per node: its lanes' centres [m], ``(edge, index on edge, lane id)`` and ``s`` spans [m]."""
         out = []
         for i in range(self.n_nodes):
             k = int(self.count[i])
-            refs = tuple((self.edge_of[r], self.index_on_edge[r], self.lane_ids[r]) for r in self.lane_ref[i, :k])
-            out.append((tuple(float(c) for c in self.centers[i, :k]), refs))
+            rs = [int(r) for r in self.lane_ref[i, :k]]
+            refs = tuple((self.edge_of[r], self.index_on_edge[r], self.lane_ids[r]) for r in rs)
+            spans = []
+            for r in rs:
+                arc = self.lane_arcs.get(self.lane_ids[r])
+                spans.append((float(arc[0][0]), float(arc[0][-1])) if arc is not None else (-math.inf, math.inf))
+            out.append((tuple(float(c) for c in self.centers[i, :k]), refs, tuple(spans)))
         return out
 
     def grid(self) -> LaneGrid:

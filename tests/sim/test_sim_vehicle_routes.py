@@ -112,3 +112,36 @@ def test_an_approach_start_is_projected_into_the_road_frame():
 
     again = parse_scenario(yaml.safe_load(sc.resolved_yaml()), NETS / "ramp_routes_test.yaml")
     assert again.config_hash == sc.config_hash and again.approach_starts["idm"] == off
+
+
+def test_replot_remakes_the_xy_picture_with_the_ramp_lane(tmp_path):
+    # `hgtp-sumo plot RUN_DIR` (run.plot_run) remakes trajectory_xy.png from the run's resolved
+    # scenario, and plot_xy draws the ramp (the ego's approach): both borders of ramp_0 lie half
+    # its width from SUMO's own lane shape
+    import sumolib
+
+    from hgtp_sumo.metrics.plots import _approach_borders
+    from hgtp_sumo.run import plot_run, run_scenario
+
+    data = {
+        "name": "ramp_xy", "simulation": {"duration_s": 2.0, "seed": 1},
+        "road": {"net": str(NETS / "onramp.net.xml"), "route": ["in", "merge", "out"]},
+        "outputs": {"plot": False},
+        "ego": {"id": "ego", "route": RAMP, "start": {"edge": "ramp", "lane": 0, "pos_m": 200.0, "speed_mps": 25.0},
+                "driver": {"type": "constant"}},
+        "humans": [{"id": "human", "start": {"s_m": 560.0, "lane": 1, "speed_mps": 25.0}, "driver": {"type": "constant"}}],
+        "success": {"kind": "no_collision"},
+    }
+    sc = parse_scenario(data, NETS / "ramp_xy_test.yaml")
+    res = run_scenario(sc, tmp_path)
+    assert not (res.run_dir / "trajectory_xy.png").exists()
+    paths = plot_run(res.run_dir)
+    assert res.run_dir / "trajectory_xy.png" in paths
+    assert (res.run_dir / "trajectory_xy.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    lane = sumolib.net.readNet(str(NETS / "onramp.net.xml")).getLane("ramp_0")
+    borders = _approach_borders(sc.road, 0.0, sc.road.length_m)
+    assert len(borders) >= 2
+    for bx, by in borders[:2]:
+        mid = slice(len(bx) // 4, 3 * len(bx) // 4)  # away from the lane's ends
+        dist = [sumolib.geomhelper.distancePointToPolygon(tuple(p), lane.getShape()) for p in np.column_stack([bx[mid], by[mid]])]
+        assert np.allclose(dist, 0.5 * lane.getWidth(), atol=0.05), (min(dist), max(dist))
