@@ -121,8 +121,10 @@ class CarRewardConfig(Strict):
     #: On such roads: a lane the car is *not* in that ends within this much travel time ahead is
     #: not offered at all (it lies outside the road edges the car's edge term sees): the car would
     #: have to leave it again before its end (a lane change in and one out, ~2-3 s each), and SUMO
-    #: stops a car at a dead end. 0 turns this off.
-    lane_entry_lookahead_s: float = Field(default=8.0, ge=0.0, le=60.0)
+    #: stops a car at a dead end. Longer keeps a merging car out of the acceleration lane it could
+    #: still use to pass (8 s: the on-ramp sweep fell from 19 to 8 of 20 merges ahead); 4 s let the
+    #: car back in too late (a dead end in the sweep). 0 turns this off.
+    lane_entry_lookahead_s: float = Field(default=5.0, ge=0.0, le=60.0)
 
 
 class SolverConfig(Strict):

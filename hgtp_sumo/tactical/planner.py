@@ -40,7 +40,7 @@ from ..types import ReplanInfo
 from .fallback import fallback_plan
 from .inits import expand_inits, initial_plan
 from .problem import FOLLOWER, LEADER, TacticalProblem, TerminalValue
-from .terms import lanes_for_car
+from .terms import lanes_along
 from .solve import DeadlineExceeded, GameSolution, best_response, iterated_best_response, nested_best_response
 
 
@@ -376,7 +376,8 @@ class TacticalPlanner:
     # ---------------------------------------------------------------------------- helpers
     def _lanes_here(self, xL: np.ndarray, xF: np.ndarray | None) -> None:
         """On a road whose lanes change along s: each car's lane and edge terms use the lanes at
-        its own s, the fallback the lanes at the planning car's s, and the value table's lateral
+        its own predicted s at each step of the plan (:func:`~hgtp_sumo.tactical.terms.lanes_along`),
+        the fallback the lanes at the planning car's s, and the value table's lateral
         axes are mapped onto the pair of adjacent lanes the game is played on (:func:`game_pair`).
         Nothing changes on the straight road (its lanes are the same everywhere). ``xF`` None:
         no partner (the leader's lanes only)."""
@@ -385,7 +386,7 @@ class TacticalPlanner:
             return
         cars = ((LEADER, xL, self.cfg.leader),) + (((FOLLOWER, xF, self.cfg.follower),) if xF is not None else ())
         for who, x, car in cars:
-            c, g, lo, hi = lanes_for_car(road, car, float(x[0]), float(x[3]), float(x[1]), self.M * self.cfg.dt_s)
+            c, g, lo, hi = lanes_along(road, car, float(x[0]), float(x[3]), float(x[1]), self.M, self.cfg.dt_s)
             self.problem.set_lanes(who, c, g, lo, hi)
         here = road.lanes_at(float(xL[0]))
         # the fallback keeps the ego among the lanes it drives in (its ramp lane while on one)

@@ -47,13 +47,20 @@ def _work(M, nx):
             np.empty((M, 2)), np.empty(nx), np.empty(nx))
 
 
+def _rows(a) -> np.ndarray:
+    """``a`` (n,) or (R, n) as a C-contiguous float64 (R, n) array."""
+    a = np.asarray(a, dtype=np.float64)
+    return np.ascontiguousarray(a.reshape(1, -1) if a.ndim == 1 else a)
+
+
 @njit(cache=True)
 def _objective_ws(who, x0L, UL, x0F, UF, dyn, car, tv, scene, work, gUL, gUF, want_grad, other_fixed):
     """Reward of car ``who`` (0 leader, 1 follower) for the plans (UL, UF) (M, 2) from x0L, x0F
     (nx,); with ``want_grad``, dR/dUL and dR/dUF into gUL, gUF (M, 2). The bundles:
 
     - ``dyn = (dt_s, P)``: step [s] and the packed model parameters (:mod:`hgtp_sumo.dynamics`);
-    - ``car = (rp (N_RP,), lane_c (n,), lane_g (n,))``: car ``who``'s reward parameters and lanes;
+    - ``car = (rp (N_RP,), lane_c (R, n), lane_g (R, n), lane_e (R, 2))``: car ``who``'s reward
+      parameters and lanes (centres, gains, road edges; one row, or one per step: ``_state_reward``);
     - ``tv = (flat, lo, step, shape)``: car ``who``'s terminal table (empty arrays: none);
     - ``scene = (others (K, M+1, 6), n_others, pair)``: the predicted states of the first
       ``n_others`` other cars (no gradient: they do not depend on the plans) and whether there
@@ -67,7 +74,7 @@ def _objective_ws(who, x0L, UL, x0F, UF, dyn, car, tv, scene, work, gUL, gUF, wa
     M = UL.shape[0]
     XL, XF, AL, BL, AF, BF, gXL, gXF, terms, f, Fx, Fu, T, gc, lam, tmp = work
     dt, P = dyn
-    rp, lane_c, lane_g = car
+    rp, lane_c, lane_g, lane_e = car
     tv_flat, tv_lo, tv_step, tv_shape = tv
     others, n_others, pair = scene
     if not (other_fixed and who == 1):
@@ -81,12 +88,12 @@ def _objective_ws(who, x0L, UL, x0F, UF, dyn, car, tv, scene, work, gUL, gUF, wa
     total = 0.0
     if who == 0:
         for k in range(1, M + 1):
-            total += _state_reward(XL, XF, k, rp, lane_c, lane_g, gXL, gXF, terms, pair)
+            total += _state_reward(XL, XF, k, rp, lane_c, lane_g, lane_e, gXL, gXF, terms, pair)
             if n_others > 0:
                 total += _others_reward(XL, k, others, n_others, rp, gXL, terms)
     else:
         for k in range(1, M + 1):
-            total += _state_reward(XF, XL, k, rp, lane_c, lane_g, gXF, gXL, terms, pair)
+            total += _state_reward(XF, XL, k, rp, lane_c, lane_g, lane_e, gXF, gXL, terms, pair)
             if n_others > 0:
                 total += _others_reward(XF, k, others, n_others, rp, gXF, terms)
     if pair and tv_flat.shape[0] > 0 and rp[RP_W_TERMINAL] != 0.0:
@@ -263,9 +270,11 @@ class TacticalProblem:
         self.M = int(horizon_steps)
         self.rp = (rp_leader, rp_follower)
         self.lane_c = lane_c
-        #: Per car (leader, follower): lane centres and gains (``set_lanes`` on route roads).
-        self.lane_cs = [lane_c, lane_c]
-        self.gains = [gains_leader, gains_follower]
+        #: Per car (leader, follower): lane centres and gains (R, n) and road edges (R, 2), one
+        #: row for the whole horizon or one per step (``set_lanes`` on route roads).
+        self.lane_cs = [_rows(lane_c), _rows(lane_c)]
+        self.gains = [_rows(gains_leader), _rows(gains_follower)]
+        self.edges = [np.array([[rp[RP_EDGE_LO], rp[RP_EDGE_HI]]]) for rp in self.rp]
         self.terminal = terminal
         if terminal is None:
             self._tv = ((_EMPTY_F, _EMPTY_F, _EMPTY_F, _EMPTY_I),) * 2
@@ -294,7 +303,7 @@ class TacticalProblem:
         return (self.dt_s, self.params)
 
     def car(self, who: int) -> tuple:
-        return (self.rp[who], self.lane_cs[who], self.gains[who])
+        return (self.rp[who], self.lane_cs[who], self.gains[who], self.edges[who])
 
     def scene(self) -> tuple:
         return (self.others, self.n_others, self.pair)
@@ -339,13 +348,18 @@ class TacticalProblem:
     def nx(self) -> int:
         return self.model.nx
 
-    def set_lanes(self, who: int, centers: np.ndarray, gains: np.ndarray, edge_lo_m: float, edge_hi_m: float) -> None:
+    def set_lanes(self, who: int, centers: np.ndarray, gains: np.ndarray, edge_lo_m, edge_hi_m) -> None:
         """Use these lanes (right to left) and road edges in car ``who``'s lane and edge terms
-        (the lanes at the car's ``s`` on a road whose lanes change)."""
-        self.lane_cs[who] = np.ascontiguousarray(centers, dtype=np.float64)
-        self.gains[who] = np.ascontiguousarray(gains, dtype=np.float64)
-        self.rp[who][RP_EDGE_LO] = edge_lo_m
-        self.rp[who][RP_EDGE_HI] = edge_hi_m
+        (the lanes at the car's ``s`` on a road whose lanes change): ``centers``, ``gains`` (n,)
+        with scalar edges [m] for the whole horizon, or (R, n) with edges (R,) for steps
+        ``0 .. R - 1`` (the lanes at each step's predicted ``s``; see ``_state_reward``)."""
+        self.lane_cs[who] = _rows(centers)
+        self.gains[who] = _rows(gains)
+        lo = np.atleast_1d(np.asarray(edge_lo_m, dtype=np.float64))
+        hi = np.atleast_1d(np.asarray(edge_hi_m, dtype=np.float64))
+        self.edges[who] = np.ascontiguousarray(np.stack([lo, hi], axis=1))
+        self.rp[who][RP_EDGE_LO] = lo[0]
+        self.rp[who][RP_EDGE_HI] = hi[0]
 
     def set_follower_bounds(self, lo: np.ndarray, hi: np.ndarray) -> None:
         """Bound the follower's controls by ``lo``, ``hi`` (2,) ``[steer_rad, accel_mps2]`` instead
@@ -365,7 +379,7 @@ class TacticalProblem:
         """Hot path: reward of ``who``; gradients into gUL, gUF (M, 2). Inputs must be contiguous
         float64 of the right shapes (the solvers guarantee it)."""
         self.n_evals += 1
-        return _objective_ws(who, x0L, UL, x0F, UF, (self.dt_s, self.params), (self.rp[who], self.lane_cs[who], self.gains[who]),
+        return _objective_ws(who, x0L, UL, x0F, UF, (self.dt_s, self.params), self.car(who),
                              self._tv[who], (self.others, self.n_others, self.pair), self._work, gUL, gUF, want_grad, False)
 
     def evaluate(self, who: int, x0L: np.ndarray, UL: np.ndarray, x0F: np.ndarray, UF: np.ndarray,

@@ -105,23 +105,29 @@ def _sig(z):
 
 
 @njit(cache=True)
-def _state_reward(X, Y, k, rp, lane_c, lane_g, gX, gY, terms, pair=True):
+def _state_reward(X, Y, k, rp, lane_c, lane_g, lane_e, gX, gY, terms, pair=True):
     """State reward of self at ``X[k]`` with the partner at ``Y[k]`` (rollouts (M+1, nx)); adds
     d/dX[k] into ``gX[k]`` and d/dY[k] into ``gY[k]``, each term's value into ``terms``. Returns
     the sum. ``pair`` False (no partner: the car drives alone) leaves out the other-car and
     behind terms of ``Y``. Rows are indexed, not sliced: per-step array views cost more than the
-    maths."""
+    maths.
+
+    The lanes: ``lane_c``, ``lane_g`` (R, K) centres [m] and gains, ``lane_e`` (R, 2) the road's
+    right and left edge [m], row ``min(k, R - 1)`` at step ``k`` (R = 1: one cross-section for the
+    whole horizon; R = M + 1: the lanes at each step's predicted ``s``). Rows with fewer lanes are
+    padded with gain 0 (which adds exact zeros)."""
     total = 0.0
     d = X[k, D]
+    row = k if k < lane_c.shape[0] else lane_c.shape[0] - 1
     # lane keeping
     w = rp[RP_W_LANE]
     if w != 0.0:
         inv = 1.0 / (rp[RP_LANE_SIGMA] * rp[RP_LANE_SIGMA])
         r = 0.0
         g = 0.0
-        for i in range(lane_c.shape[0]):
-            e = d - lane_c[i]
-            val = lane_g[i] * math.exp(-0.5 * e * e * inv)
+        for i in range(lane_c.shape[1]):
+            e = d - lane_c[row, i]
+            val = lane_g[row, i] * math.exp(-0.5 * e * e * inv)
             r += val
             g -= val * e * inv
         terms[0] += w * r
@@ -131,8 +137,8 @@ def _state_reward(X, Y, k, rp, lane_c, lane_g, gX, gY, terms, pair=True):
     w = rp[RP_W_EDGE]
     if w != 0.0:
         ke = rp[RP_EDGE_K]
-        s1 = _sig(ke * (d - rp[RP_EDGE_HI]))
-        s2 = _sig(ke * (rp[RP_EDGE_LO] - d))
+        s1 = _sig(ke * (d - lane_e[row, 1]))
+        s2 = _sig(ke * (lane_e[row, 0] - d))
         terms[1] += w * (s1 + s2)
         total += w * (s1 + s2)
         gX[k, D] += w * ke * (s1 * (1.0 - s1) - s2 * (1.0 - s2))
@@ -308,9 +314,9 @@ def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float
     gone ``lane_end_lookahead_s`` of travel ahead (a lane that ends) gets gain 0: nothing holds
     the car in a lane that ends. A car on its approach (``d_m`` in an on-ramp's lane beside the
     road, :meth:`Road.lanes_near`) sees that lane alone, with the rightmost gain and its edges as
-    the road edges: it stays in the ramp until the ramp joins the road. A ramp converges on the
-    road, so its lane is taken where the car will be halfway through the plan (``horizon_s`` [s]
-    of travel; the terms hold one cross-section over the horizon).
+    the road edges: it stays in the ramp until the ramp joins the road. The ramp lane is taken
+    ``horizon_s / 2`` [s] of travel ahead (0 from :func:`lanes_along`, which asks at each step's
+    predicted ``s``; a ramp converges on the road).
 
     A lane that ends within ``lane_entry_lookahead_s`` of travel and is not the car's own lane at
     ``s`` (:func:`~hgtp_sumo.road.lanes.lane_rule`, clamped: a car beside the road on the right is
@@ -352,6 +358,33 @@ def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float
         return np.asarray(here.centers_m, dtype=np.float64), gains, here.edge_lo_m, here.edge_hi_m
     return (np.asarray(here.centers_m[lo:hi], dtype=np.float64), gains[lo:hi],
             here.centers_m[lo] - 0.5 * here.widths_m[lo], here.centers_m[hi - 1] + 0.5 * here.widths_m[hi - 1])
+
+
+def lanes_along(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float, d_m: float,
+                steps: int, dt_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The lane terms' geometry at each step of a plan: :func:`lanes_for_car` at the predicted
+    ``s_k = s + v k dt`` (k = 0 .. ``steps``; constant speed, the car's ``d_m`` now), as
+    ``(centres (R, K), gains (R, K), edge_lo (R,), edge_hi (R,))``. ``R = 1`` (the first step's)
+    when the lanes at the plan's first and last step are the same (almost everywhere: one
+    cross-section, as on a road whose lanes do not change), else ``R = steps + 1``; rows with fewer lanes are padded with
+    centre 0 and gain 0."""
+    v = max(speed_mps, 0.0)
+    first = lanes_for_car(road, cfg, s_m, speed_mps, d_m)
+    last = lanes_for_car(road, cfg, s_m + v * steps * dt_s, speed_mps, d_m)
+    # "the same": the same gains, centres and edges within 1 um (projected lane centres carry
+    # ~1e-13 m of rounding that differs from node to node)
+    if (first[0].shape == last[0].shape and np.array_equal(first[1], last[1])
+            and np.allclose(first[0], last[0], rtol=0.0, atol=1e-6)
+            and abs(first[2] - last[2]) <= 1e-6 and abs(first[3] - last[3]) <= 1e-6):
+        return first[0].reshape(1, -1), first[1].reshape(1, -1), np.array([first[2]]), np.array([first[3]])
+    rows = [first] + [lanes_for_car(road, cfg, s_m + v * k * dt_s, speed_mps, d_m) for k in range(1, steps)] + [last]
+    K = max(r[0].shape[0] for r in rows)
+    C = np.zeros((len(rows), K))
+    G = np.zeros((len(rows), K))
+    for i, r in enumerate(rows):
+        C[i, : r[0].shape[0]] = r[0]
+        G[i, : r[1].shape[0]] = r[1]
+    return C, G, np.array([r[2] for r in rows]), np.array([r[3] for r in rows])
 
 
 def strategic_state(xL: np.ndarray, xF: np.ndarray, dim: int) -> np.ndarray:
