@@ -133,7 +133,9 @@ def departure(scenario: Scenario, v, shapes: _LaneShapes) -> Departure:
     if off is not None:  # a start in SUMO's terms: on that lane of its approach
         edge, lane = off.edge, off.lane
     else:
-        k, lane = start_edge(road, s, d)
+        # the edge of the front bumper (SUMO departs a car by its front), which lies on the next
+        # edge when the centre is within half a length of an edge's end (curved2's 50 m edges)
+        k, lane = start_edge(road, s + half * math.cos(psi), d + half * math.sin(psi))
         edge = road.edges[k]
     # the front bumper where the run's moveToXY puts it (SumoSession._to_sumo), onto the lane
     xc, yc, th = road.line.xy1(s, d)

@@ -116,7 +116,9 @@ class CarRewardConfig(Strict):
     #: Multiplies the strategic value of the predicted final state (0: no terminal term).
     terminal_scale: float = Field(default=5.0, ge=0.0)
     #: On roads whose lanes change along s: a lane that is gone this much travel time ahead (a
-    #: lane that ends) has lane gain 0 (``tactical.terms.lanes_for_car``); unused on straight roads.
+    #: lane that ends) has lane gain 0 and, when it is an outer lane, is not offered at all (its
+    #: road edge moves inward, so even a car in it is pushed out before the dead end;
+    #: ``tactical.terms.lanes_for_car``); unused on straight roads.
     lane_end_lookahead_s: float = Field(default=3.0, ge=0.0, le=60.0)
     #: On such roads: a lane the car is *not* in that ends within this much travel time ahead is
     #: not offered at all (it lies outside the road edges the car's edge term sees): the car would

@@ -318,11 +318,13 @@ def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float
     ``horizon_s / 2`` [s] of travel ahead (0 from :func:`lanes_along`, which asks at each step's
     predicted ``s``; a ramp converges on the road).
 
-    A lane that ends within ``lane_entry_lookahead_s`` of travel and is not the car's own lane at
-    ``s`` (:func:`~hgtp_sumo.road.lanes.lane_rule`, clamped: a car beside the road on the right is
-    in the rightmost lane) is left out when it is an outer lane (or next to one left out): the road
-    edge the car sees is then the border of the lanes that remain, so the car is fenced out of an
-    ending acceleration lane it has already left (without ``d_m`` nothing is left out).
+    Outer lanes (and those next to ones left out) are not offered at all -- the road edge the car
+    sees is then the border of the lanes that remain -- when they end within
+    ``lane_end_lookahead_s`` (for every car, the one in it too: its edge term pushes it out before
+    the dead end), or within ``lane_entry_lookahead_s`` and are not the car's own lane at ``s``
+    (:func:`~hgtp_sumo.road.lanes.lane_rule`, clamped: a car beside the road on the right is in
+    the rightmost lane), so the car is fenced out of an ending acceleration lane it has left.
+    Without ``d_m`` nothing is left out.
     """
     if d_m == d_m and road.approach is not None:
         s_mid = s_m + 0.5 * max(speed_mps, 0.0) * horizon_s
@@ -342,17 +344,19 @@ def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float
         continues = any(abs(c - ca) < 0.5 * w for ca in ahead.centers_m)
         gains[k] = g if continues else 0.0
     lo, hi = 0, n  # the lanes offered: here[lo:hi]
-    if d_m == d_m and cfg.lane_entry_lookahead_s > 0.0 and n > 1:
-        reach = road.lanes_at(s_m + v * cfg.lane_entry_lookahead_s)
+    if d_m == d_m and n > 1:
+        reach = road.lanes_at(s_m + v * cfg.lane_entry_lookahead_s) if cfg.lane_entry_lookahead_s > 0.0 else here
         mine = here.lane_of(d_m, clamp=True)
 
-        def ends(k: int) -> bool:
+        def gone(k: int) -> bool:  # an outer lane not offered (docstring)
             c, w = here.centers_m[k], here.widths_m[k]
-            return not any(abs(c - ca) < 0.5 * w for ca in reach.centers_m)
+            if gains[k] == 0.0 and not any(abs(c - ca) < 0.5 * w for ca in ahead.centers_m):
+                return True  # it ends within lane_end_lookahead_s: for every car, its own too
+            return k != mine and not any(abs(c - ca) < 0.5 * w for ca in reach.centers_m)
 
-        while lo < mine and ends(lo):
+        while hi - lo > 1 and gone(lo):
             lo += 1
-        while hi - 1 > mine and ends(hi - 1):
+        while hi - lo > 1 and gone(hi - 1):
             hi -= 1
     if lo == 0 and hi == n:
         return np.asarray(here.centers_m, dtype=np.float64), gains, here.edge_lo_m, here.edge_hi_m

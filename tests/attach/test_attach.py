@@ -106,7 +106,8 @@ def test_attach_on_an_exported_curved_scenario_gives_the_run_trajectory_to_a_mil
     carries on as a few micrometres. Before the export wrote the projected front bumper, the ego
     started 0.15 m and the human 0.35 m behind the run's."""
     sets = ["simulation.duration_s=3.0", "ego.driver.type=tactical", "outputs.plot=false",
-            "humans.0.start={s_m: 205.0, lane: 0, speed_mps: 28.0}",
+            # her front bumper mid-chord of c1b_0 (SUMO departs along the lane's 5 m chord)
+            "humans.0.start={s_m: 203.0, lane: 0, speed_mps: 28.0}",
             "humans.0.driver={type: sumo, car_following_model: IDM}"]
     sc = load_scenario(REPO / "scenarios" / "curved_overtaking.yaml", sets)
     assert not sc.road.is_straight and len(sc.road.edges) >= 3

@@ -1,4 +1,4 @@
-"""The paper's outcomes on real roads: the S-bend (radius 300 m, five edges) and the on-ramp.
+"""The paper's outcomes on real roads: the S-bend (radius 300 m, 18 edges) and the on-ramp.
 
 On the curved net the hard merge and the overtaking reach the straight net's outcomes: the
 hierarchical 3D AV merges ahead / overtakes and ends ahead in her lane, the tactical AV does not,
@@ -7,7 +7,9 @@ human before the lane ends, from seeded perturbed starts (a small subset here; t
 is ``hgtp-sumo batch scenarios/sweeps/onramp.yaml``). Starting ON the ramp (the ego on its own
 route ramp -> merge -> out), it keeps to the ramp until it joins, then merges ahead. On the
 three-lane highway the hard merge (middle -> left lane, across a junction) reaches the paper's
-outcome for both planners.
+outcome for both planners, and for the 4D hierarchical planner (the pair rule on three lanes in
+closed loop; its paper-size table is the one the policy tests already build in the session's
+table cache).
 """
 
 from __future__ import annotations
@@ -76,13 +78,16 @@ def test_onramp_from_the_ramp_edge_stays_in_the_ramp_then_merges_ahead():
     assert changes[0].time_s > log.time_s[k_join]
 
 
-@pytest.mark.parametrize("ego", ["hierarchical_3d", "tactical"])
+@pytest.mark.parametrize("ego", ["hierarchical_3d", "hierarchical_4d", "tactical"])
 def test_three_lane_highway_merge_reaches_the_papers_outcome(ego):
     # the hard merge one lane to the left on highway3, across the junction at s = 1000 m: the
-    # hierarchical AV merges from the middle into the left lane ahead of her, the tactical does not
+    # hierarchical AV (3D and 4D) merges from the middle into the left lane ahead of her, the
+    # tactical does not
     sc, log, m = _run("highway3_merge", f"ego.driver.type={ego}")
     assert log.status == "ok" and not m.collisions and not log.sumo_collisions
-    assert m.success is (ego == "hierarchical_3d"), m.success_reason
+    assert m.success is (ego != "tactical"), m.success_reason
     changes = [(lc.from_lane, lc.to_lane) for lc in m.lane_changes if lc.vehicle_id == "ego"]
-    assert changes == ([(1, 2)] if ego == "hierarchical_3d" else [])
+    assert changes == ([(1, 2)] if ego != "tactical" else [])
+    if ego == "hierarchical_4d":
+        assert not log.fallback[:, 0].any()
     assert m.offroad_steps == (0, 0)

@@ -33,6 +33,11 @@ def test_an_ending_lane_the_car_has_left_is_outside_its_road_edges(ramp_road):
         np.testing.assert_allclose(c, [-3.7, 0.0, 3.7], atol=1e-9)
         assert lo == pytest.approx(-5.55)
         np.testing.assert_allclose(g, [1.0, 4.0, 1.0])  # it continues beyond 3 s: its gain holds
+    # within lane_end_lookahead_s (3 s) of its end it is offered to nobody, the car in it included
+    for d in (-3.7, 0.0):
+        c, g, lo, hi = lanes_for_car(ramp_road, CAR, 836.0, 30.0, d)
+        np.testing.assert_allclose(c, [0.0, 3.7], atol=1e-9)
+        assert lo == pytest.approx(-1.85)
     # further back (beyond 5 s of travel) the car in merge_1 may still go there
     c, _, lo, _ = lanes_for_car(ramp_road, CAR, 700.0, 30.0, 0.0)
     assert len(c) == 3 and lo == pytest.approx(-5.55)
@@ -41,18 +46,19 @@ def test_an_ending_lane_the_car_has_left_is_outside_its_road_edges(ramp_road):
 
 
 def test_lanes_at_each_predicted_s_where_the_layout_changes_within_the_horizon(ramp_road):
-    # in merge_0 at 30 m/s, 8 m before its end: the 0.5 s horizon crosses into the junction
-    s0, v, M, dt = 888.0, 30.0, 5, 0.1
-    C, G, lo, hi = lanes_along(ramp_road, CAR, s0, v, -3.7, M, dt)
+    # in in_0 at 30 m/s, 8 m before the acceleration lane begins (s = 601.7 m): it appears
+    # within the 0.5 s horizon
+    s0, v, M, dt = 594.0, 30.0, 5, 0.1
+    C, G, lo, hi = lanes_along(ramp_road, CAR, s0, v, 0.0, M, dt)
     assert C.shape[0] == M + 1
     for k in range(M + 1):
-        c, g, l, h = lanes_for_car(ramp_road, CAR, s0 + v * k * dt, v, -3.7)
+        c, g, l, h = lanes_for_car(ramp_road, CAR, s0 + v * k * dt, v, 0.0)
         n = len(c)
         np.testing.assert_array_equal(C[k, :n], c)
         np.testing.assert_array_equal(G[k, :n], g)
         assert np.all(G[k, n:] == 0.0)
         assert (lo[k], hi[k]) == (l, h)
-    assert lo[0] == pytest.approx(-5.55) and lo[-1] == pytest.approx(-1.85)  # the lane has ended
+    assert lo[0] == pytest.approx(-1.85) and lo[-1] == pytest.approx(-5.55)  # the lane has begun
     # where nothing changes within the horizon: one cross-section
     C, G, lo, hi = lanes_along(ramp_road, CAR, 700.0, v, 0.0, M, dt)
     assert C.shape[0] == 1
