@@ -25,8 +25,29 @@ S, D, HEADING, SPEED = range(4)
 
 
 @dataclass(frozen=True, slots=True)
+class CarFollowing:
+    """The car-following model of a SUMO-driven vehicle, as its vType declares it (read once per
+    vehicle by the traffic observer). ``model``: SUMO's ``carFollowModel`` (``IDM``, ``EIDM``,
+    ``Krauss``, ...); accelerations [m/s^2] are magnitudes; ``tau_s`` the desired time headway,
+    ``min_gap_m`` the standstill gap, ``desired_speed_mps`` = min(maxSpeed, speedFactor x the speed
+    limit), ``delta`` IDM's acceleration exponent."""
+
+    model: str
+    accel_mps2: float
+    decel_mps2: float
+    emergency_decel_mps2: float
+    tau_s: float
+    min_gap_m: float
+    desired_speed_mps: float
+    delta: float = 4.0
+
+
+@dataclass(frozen=True, slots=True)
 class VehicleState:
-    """Observed state of one vehicle in the road frame (centre of the bounding box)."""
+    """Observed state of one vehicle in the road frame (centre of the bounding box).
+
+    ``car_following``: the car's own car-following model when SUMO drives it and the observation
+    knows its vType (background traffic), else None; not part of equality (a state is its pose)."""
 
     s_m: float
     d_m: float
@@ -34,6 +55,7 @@ class VehicleState:
     speed_mps: float
     length_m: float
     width_m: float
+    car_following: CarFollowing | None = field(default=None, compare=False)
 
     def as_array(self) -> np.ndarray:
         """State vector ``[s, d, heading, speed]``, shape (4,), float64."""

@@ -30,6 +30,9 @@ Defaults, and why a highway engineer would defend them:
   the cars it would share a lane with. 4 m/s^2 (0.4 g) is a firm but controlled evasive
   manoeuvre; an aborted lane change steers back with at most this lateral acceleration, so the
   gate and the abort agree.
+- ``courtesy``: a second criterion of the lane-change gate, MOBIL's safe deceleration of the
+  new follower under its own car-following model (:class:`CourtesyConfig`); it is comfort for
+  others, not safety, and applies only where the car's model is known (background traffic).
 - ``range_m = 250``: cars further away along the road are not checked. It covers the comfort
   tier's stopping distance (``v^2 / (2 comfort)``: 245 m at 35 m/s), so a stopped car is braked
   for gently; the emergency stopping distance at 40 m/s is only 100 m.
@@ -40,6 +43,27 @@ from __future__ import annotations
 from pydantic import Field, model_validator
 
 from .base import Strict
+
+
+class CourtesyConfig(Strict):
+    """The lane-change gate's courtesy criterion (:mod:`hgtp_sumo.safety.courtesy`): MOBIL's safe
+    deceleration under the new follower's *own* car-following model, for the cars whose model the
+    observation carries (SUMO-driven background traffic; listed humans, model or SUMO-driven, are
+    not checked, so scenes without ``traffic:`` are unchanged).
+
+    - ``safe_decel_mps2 = 2.0``: MOBIL's ``b_safe``; below the 3 m/s^2 that counts as hard braking
+      caused (issue 11), with 1 m/s^2 for what the prediction misses (SUMO's step, the exact
+      moment it sees the ego).
+    - ``reaction_window_s = 2.0``: reaction times up to the predicted crossing of the lane line,
+      at most this, are checked (a lane change takes 0.5-2 s).
+    - ``horizon_s = 3.0``: the follower's model is rolled out this long after it reacts (the
+      hard-braking window of issue 11).
+    """
+
+    enabled: bool = True
+    safe_decel_mps2: float = Field(default=2.0, gt=0.0, le=12.0)
+    reaction_window_s: float = Field(default=2.0, ge=0.0, le=5.0)
+    horizon_s: float = Field(default=3.0, gt=0.0, le=10.0)
 
 
 class SafetyConfig(Strict):
@@ -66,6 +90,8 @@ class SafetyConfig(Strict):
     abort_lateral_gain_rad_per_m: float = Field(default=0.08, gt=0.0, le=1.0)
     abort_max_heading_rad: float = Field(default=0.08, gt=0.0, le=0.5)
     range_m: float = Field(default=250.0, gt=0.0, le=2000.0)
+    #: The courtesy criterion of the lane-change gate (see :class:`CourtesyConfig`).
+    courtesy: CourtesyConfig = CourtesyConfig()
 
     @model_validator(mode="after")
     def _ordered(self) -> "SafetyConfig":

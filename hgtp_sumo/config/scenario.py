@@ -23,9 +23,9 @@ from ..road import NetError, Road, VehicleRoute, load_road, load_vehicle_route, 
 from .base import ConfigError, Seq, Strict, apply_overrides, file_sha256, read_yaml, stable_hash, validation_error
 from .drivers import DRIVER_TAGS, DriverConfig, ScriptedDriver, SumoDriver
 from .outputs import OutputsConfig
-from .safety import SafetyConfig
+from .safety import CourtesyConfig, SafetyConfig
 from .strategic import SOLVER_VERSION
-from .tactical import PLANNER_VERSION
+from .tactical import PLANNER_VERSION, OthersConfig
 from .traffic import BACKGROUND_VTYPES, LISTED_VTYPE_PREFIX, TrafficConfig
 
 _ID_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_.-]{0,63}$")
@@ -556,6 +556,38 @@ def _drop_unset_new_keys(payload: dict[str, Any]) -> None:
         for k in ("from_edge", "to_edge", "car", "truck", "truck_share"):
             if fl.get(k) is None:
                 fl.pop(k, None)
+    _drop_ineffective_defaults(payload)
+
+
+#: Keys added after runs were named, left out of the hash at their defaults where they cannot act:
+#: the courtesy criterion acts only on background traffic (cars with a known car-following
+#: model); the others' behind fade only where a planning car has others (traffic, or more than
+#: two listed vehicles). So the two-car scenarios keep their run names.
+_COURTESY_DEFAULT = CourtesyConfig().model_dump(mode="json")
+_BEHIND_FADE_DEFAULT = {k: OthersConfig.model_fields[k].default for k in ("behind_range_m", "behind_fade_per_m")}
+
+
+def _drop_ineffective_defaults(payload: dict[str, Any]) -> None:
+    no_traffic = payload.get("traffic") is None
+    if no_traffic and payload.get("safety", {}).get("courtesy") == _COURTESY_DEFAULT:
+        del payload["safety"]["courtesy"]
+    if not (no_traffic and len(payload.get("humans", [])) <= 1):
+        return
+
+    def walk(node: Any) -> None:
+        if isinstance(node, dict):
+            oth = node.get("others")
+            if isinstance(oth, dict) and all(oth.get(k) == v for k, v in _BEHIND_FADE_DEFAULT.items()):
+                for k in _BEHIND_FADE_DEFAULT:
+                    oth.pop(k, None)
+            for v in node.values():
+                walk(v)
+        elif isinstance(node, list):
+            for v in node:
+                walk(v)
+
+    walk(payload.get("ego"))
+    walk(payload.get("humans"))
 
 
 def parse_scenario(data: dict[str, Any], source: str | Path) -> Scenario:

@@ -227,6 +227,12 @@ class OthersConfig(Strict):
     range_m: float = Field(default=150.0, gt=0.0, le=1000.0)
     prediction: Literal["constant_velocity", "idm"] = "constant_velocity"
     idm: IdmPredictionConfig = IdmPredictionConfig()
+    #: The others' ``behind`` term fades with the distance behind the car (``tactical.terms``): it
+    #: has half its weight ``behind_range_m`` behind it (30 m: about a second of headway at highway
+    #: speed), with slope ``behind_fade_per_m`` (0.2/m: 88 % at 20 m, 12 % at 40 m). The partner's
+    #: ``behind`` term is the paper's (it does not fade).
+    behind_range_m: float = Field(default=30.0, gt=0.0, le=500.0)
+    behind_fade_per_m: float = Field(default=0.2, gt=0.0, le=10.0)
 
 
 class TacticalConfig(PresetConfig):

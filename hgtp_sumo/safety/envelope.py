@@ -24,10 +24,17 @@ three steps of Intel's ad-rss-lib (DESIGN.md, example 7):
      it): the car keeps accelerating at ``other_accel_mps2`` for ``other_response_time_s`` and then
      brakes at ``other_min_decel_mps2``, the ego brakes at ``comfort_decel_mps2`` after its
      response: safe iff the gap stays >= ``min_gap_m``. A car behind in the lane the ego already
-     holds is that car's responsibility (RSS) and is not checked.
+     holds is that car's responsibility (RSS) and is not checked;
+   - *courtesy* (``courtesy``, :mod:`hgtp_sumo.safety.courtesy`), for such a car behind when the
+     ego moves toward it and its own car-following model is known (``VehicleState.car_following``:
+     SUMO-driven background traffic): MOBIL's safe-deceleration criterion -- under that model the
+     car must not need to brake harder than ``courtesy.safe_decel_mps2`` once the ego is in its
+     lane. Not a safety criterion (the RSS check above is): a lane change that passes RSS but
+     fails it is *yielded* (``yield_lane_change``), with the same response as an abort.
 
 3. **Response** (least intrusive first): a lane change (a car *newly* shared) may go on only when
-   every newly shared car passes at the commanded acceleration; otherwise it is *aborted*: the
+   every newly shared car passes at the commanded acceleration (and the courtesy criterion);
+   otherwise it is *aborted* (``yield_lane_change`` when only courtesy failed): the
    ego steers back toward the centre of the lane its centre is in (the origin lane before its
    centre crosses the line; past the line this completes the change). Then the acceleration is
    capped at ``a_hi``: ``cap_accel`` (still >= 0), ``brake_comfort`` (down to -comfort),
@@ -56,26 +63,37 @@ from ..config.safety import SafetyConfig
 from ..dynamics import VehicleModel
 from ..road import Road
 from ..types import Command, Observation, Plan, ShieldInfo
+from .courtesy import N_CF, _crossing_time, _least_accel, cf_row
 from .rss import _min_gap
 
 #: The kinematic bicycle whose controls the response plan is written in (the planners' default).
 _BICYCLE = VehicleModel()
 
 # parameter vector layout of the kernels
-(_RHO, _B_E, _B_C, _B_O, _RHO_O, _A_O, _B_OMIN, _GAP, _LAT_M, _B_LAT, _RANGE) = range(11)
-_N_PARAMS = 11
+(_RHO, _B_E, _B_C, _B_O, _RHO_O, _A_O, _B_OMIN, _GAP, _LAT_M, _B_LAT, _RANGE,
+ _C_ON, _C_BSAFE, _C_WIN, _C_HOR, _DT_CMD, _HALF_LANE) = range(17)
+_N_PARAMS = 17
 _BISECT = 22  # (a_cmd + b_e) / 2^22 < 1e-5 m/s^2
 
 #: Kinds of intervention, in increasing order of intrusiveness (``shield`` column values are
 #: '+'-joined subsets, e.g. ``abort_lane_change+brake_comfort``).
-KINDS = ("cap_accel", "brake_comfort", "brake_emergency", "abort_lane_change", "unknown_state")
+KINDS = ("cap_accel", "brake_comfort", "brake_emergency", "yield_lane_change", "abort_lane_change", "unknown_state")
+
+_ZERO_CF = (0.0,) * N_CF  # the row of a car whose model is unknown
 
 # kernel outcome codes of _assess
-_OK, _NEW_UNSAFE = 0, 1
+_OK, _NEW_UNSAFE, _NEW_DISCOURTEOUS = 0, 1, 2
 
 
-def _params(cfg: SafetyConfig) -> np.ndarray:
+def _params(cfg: SafetyConfig, dt_s: float = 0.1, half_lane_m: float = 1.75) -> np.ndarray:
     p = np.empty(_N_PARAMS)
+    c = cfg.courtesy
+    p[_C_ON] = 1.0 if c.enabled else 0.0
+    p[_C_BSAFE] = c.safe_decel_mps2
+    p[_C_WIN] = c.reaction_window_s
+    p[_C_HOR] = c.horizon_s
+    p[_DT_CMD] = dt_s
+    p[_HALF_LANE] = half_lane_m
     p[_RHO] = cfg.response_time_s
     p[_B_E] = cfg.ego_emergency_decel_mps2
     p[_B_C] = cfg.comfort_decel_mps2
@@ -158,13 +176,15 @@ def _largest(ok_kind, gap, v_e, lo, hi, v_o, p):
 
 
 @njit(cache=True, nogil=True)
-def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, p, out_idx):
+def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, p, out_idx):
     """Check a candidate command (see the module docstring).
 
     ``s0, d0, psi0, v0``: the ego now; ``d1, psi1, v1``: after the command; ``others`` (K, 6)
-    ``[s, d, psi, v, L, W]`` (finite rows only). Returns ``(code, a_hi)``: code ``_NEW_UNSAFE`` if a
-    car the command newly shares a lane with fails at ``a_cmd`` (its row in ``out_idx[0]``), else
-    ``_OK``; ``a_hi`` the largest acceleration in ``[-b_e, a_cmd]`` that is RSS-safe against the
+    ``[s, d, psi, v, L, W]`` (finite rows only); ``cf`` (K, N_CF) their car-following models
+    (:mod:`hgtp_sumo.safety.courtesy` rows, model code 0 = unknown). Returns ``(code, a_hi)``: code
+    ``_NEW_UNSAFE`` if a car the command newly shares a lane with fails at ``a_cmd`` (its row in
+    ``out_idx[0]``), else ``_NEW_DISCOURTEOUS`` if one behind fails only the courtesy criterion,
+    else ``_OK``; ``a_hi`` the largest acceleration in ``[-b_e, a_cmd]`` that is RSS-safe against the
     shared cars ahead and, down to ``-comfort``, also passes the comfort tier (``-inf`` if no
     acceleration is RSS-safe; binding row in ``out_idx[1]``, -1 if none binds).
     """
@@ -196,7 +216,7 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, p, out_
             v_o = 0.0
         if so >= s0:
             gap = (so - hs_o) - (s0 + hs_e)
-            if nxt and not now and code == _OK and not _ahead_ok(gap, v_e, a_cmd, v_o, p):
+            if nxt and not now and code != _NEW_UNSAFE and not _ahead_ok(gap, v_e, a_cmd, v_o, p):
                 code = _NEW_UNSAFE
                 out_idx[0] = k
             a_k = a_hi
@@ -212,11 +232,17 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, p, out_
             if a_k < a_hi:
                 a_hi = a_k
                 out_idx[1] = k
-        elif nxt and not now and code == _OK:
+        elif nxt and not now and code != _NEW_UNSAFE:
             gap = (s0 - hs_e) - (so + hs_o)
             if not _behind_ok(gap, v_e, a_cmd, v_o, p):
                 code = _NEW_UNSAFE
                 out_idx[0] = k
+            elif code == _OK and p[_C_ON] != 0.0 and cf[k, 0] != 0.0 and (do - d0) * (d1 - d0) > 0.0:
+                # courtesy (MOBIL's b_safe under the car's own model), the ego moving toward it
+                t_x = _crossing_time(d0, d1, p[_DT_CMD], do, p[_HALF_LANE], p[_C_WIN])
+                if _least_accel(gap, v_e, a_cmd, p[_RHO], v_o, cf[k], t_x, p[_C_HOR]) < -p[_C_BSAFE]:
+                    code = _NEW_DISCOURTEOUS
+                    out_idx[0] = k
     return code, a_hi
 
 
@@ -281,27 +307,37 @@ class SafetyEnvelope:
         self.ego_width_m = float(ego_width_m)
         self.wheelbase_m = float(wheelbase_m)
         self.drag_per_m = float(drag_per_m)
-        self.params = _params(cfg)
+        self.params = _params(cfg, self.dt_s, 0.5 * float(np.mean(road.lane_widths_m)))
         self._idx = np.zeros(2, dtype=np.int64)
+        self._cf_rows: dict = {}  # CarFollowing -> its kernel row (tuple), built once per model
 
     def warm_up(self) -> None:
         """Compile (or load) the kernels outside any deadline."""
         x = np.array([0.0, 0.0, 0.0, 20.0])
         oth = np.array([[30.0, 0.0, 0.0, 20.0, 4.5, 1.8], [-30.0, 0.0, 0.0, 20.0, 4.5, 1.8]])
-        _assess(0.0, 0.0, 0.0, 20.0, 0.0, 0.0, 20.0, 4.5, 1.8, 0.0, oth, self.params, self._idx)
+        cf = np.zeros((2, N_CF))
+        _assess(0.0, 0.0, 0.0, 20.0, 0.0, 0.0, 20.0, 4.5, 1.8, 0.0, oth, cf, self.params, self._idx)
+        cf[1] = (1.0, 2.6, 4.5, 9.0, 1.0, 2.5, 30.0, 4.0)  # the courtesy kernels too
+        _assess(0.0, 0.0, 0.0, 20.0, 1.0, 0.1, 20.0, 4.5, 1.8, 0.0, oth + [[0, 3.5, 0, 0, 0, 0]], cf, self.params,
+                self._idx)
         out, out_u = np.empty((2, 4)), np.empty((1, 2))
         for mode in (0, 1):
             _respond(x, -1.0, mode, 0.0, np.zeros(1), 1, 0.1, 0.1, 0.1, 0.1, 3.0, 0.0, out, out_u)
 
     # ------------------------------------------------------------------ situation extraction
-    def _situation(self, obs: Observation, ego_id: str) -> tuple[np.ndarray, list[str], list[str]]:
-        """Others in range as (K, 6) rows ``[s, d, psi, v, L, W]``, their ids, and the ids of cars in
-        range whose state is not finite."""
+    def _situation(self, obs: Observation, ego_id: str) -> tuple[np.ndarray, np.ndarray, list[str], list[str]]:
+        """Others in range as (K, 6) rows ``[s, d, psi, v, L, W]``, their car-following models
+        (K, N_CF) (:func:`~hgtp_sumo.safety.courtesy.cf_row`; zeros where unknown), their ids, and
+        the ids of cars in range whose state is not finite."""
         me = obs.vehicles[ego_id]
         s_e = me.s_m
         vals: list[float] = []
         ids: list[str] = []
         bad: list[str] = []
+        cfs: list[tuple] = []
+        known = False
+        rows = self._cf_rows
+        zero = _ZERO_CF
         rng = self.cfg.range_m
         isfinite = math.isfinite
         for vid, st in obs.vehicles.items():
@@ -315,7 +351,20 @@ class SafetyEnvelope:
                 continue
             vals += (s, st.d_m, st.heading_rad, st.speed_mps, st.length_m, st.width_m)
             ids.append(vid)
-        return np.array(vals, dtype=np.float64).reshape(len(ids), 6), ids, bad
+            cf = st.car_following
+            if cf is None:
+                cfs.append(zero)
+            else:
+                known = True
+                row = rows.get(cf)
+                if row is None:
+                    buf = np.empty(N_CF)
+                    cf_row(cf, buf)
+                    row = rows[cf] = tuple(buf.tolist())
+                cfs.append(row)
+        n = len(ids)
+        cf_arr = np.array(cfs, dtype=np.float64) if known else np.zeros((n, N_CF))
+        return np.array(vals, dtype=np.float64).reshape(n, 6), cf_arr, ids, bad
 
     # ------------------------------------------------------------------------------- decide
     def decide(self, obs: Observation, ego_id: str, cmd: Command) -> Decision:
@@ -326,7 +375,7 @@ class SafetyEnvelope:
         if not math.isfinite(s0 + d0 + psi0 + v0):
             return Decision(cmd, None)  # nothing to reason from; the loop rejects what follows
         a_cmd = (cmd.speed_mps - v0) / dt
-        others, ids, bad = self._situation(obs, ego_id)
+        others, cf, ids, bad = self._situation(obs, ego_id)
         x0 = np.array([s0, d0, psi0, v0])
         if bad:
             return self._replace(obs, ego_id, cmd, x0, min(-self.cfg.comfort_decel_mps2, a_cmd), True, ("unknown_state",),
@@ -334,22 +383,27 @@ class SafetyEnvelope:
         p = self.params
         idx = self._idx
         code, a_hi = _assess(s0, d0, psi0, v0, cmd.d_m, cmd.heading_rad, cmd.speed_mps, self.ego_length_m,
-                             self.ego_width_m, a_cmd, others, p, idx)
+                             self.ego_width_m, a_cmd, others, cf, p, idx)
         if code == _OK and a_hi >= a_cmd:
             return Decision(cmd, None)
         parts: list[str] = []
         reasons: list[str] = []
         who = ""
-        abort = code == _NEW_UNSAFE
+        abort = code != _OK
         if abort:
             who = ids[int(self._idx[0])]
             behind = others[int(self._idx[0]), 0] < me.s_m
-            parts.append("abort_lane_change")
-            reasons.append(f"lane change unsafe to '{who}' ({'behind' if behind else 'ahead'} in the target lane)")
+            if code == _NEW_UNSAFE:
+                parts.append("abort_lane_change")
+                reasons.append(f"lane change unsafe to '{who}' ({'behind' if behind else 'ahead'} in the target lane)")
+            else:
+                parts.append("yield_lane_change")
+                reasons.append(f"lane change yields to '{who}' (behind in the target lane): its car-following model "
+                               f"would brake harder than {self.cfg.courtesy.safe_decel_mps2:g} m/s^2 (courtesy)")
             # re-check with the ego steering back toward the centre of the lane it is in
             r1 = self._rollout(x0, a_cmd, True, cmd, 1)[0][1]
             _, a_hi = _assess(s0, d0, psi0, v0, r1[1], r1[2], r1[3], self.ego_length_m, self.ego_width_m, a_cmd,
-                              others, p, idx)
+                              others, cf, p, idx)
         a_exec = a_cmd
         if a_hi < a_cmd:
             b = int(self._idx[1])

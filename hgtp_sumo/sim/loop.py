@@ -169,8 +169,8 @@ def run_episode(
             if traffic is not None:
                 ego_obs = obs_vehicles.get(ego_id)
                 if ego_obs is not None:
-                    for bid, s, d, psi, v, ln, wd in traffic.observe(k, ego_obs.s_m, sess.last_arrived, sess.last_teleported):
-                        obs_vehicles[bid] = VehicleState(s, d, psi, v, ln, wd)
+                    for bid, s, d, psi, v, ln, wd, cf in traffic.observe(k, ego_obs.s_m, sess.last_arrived, sess.last_teleported):
+                        obs_vehicles[bid] = VehicleState(s, d, psi, v, ln, wd, cf)
                     if traffic.events:
                         events.extend(Event(*ev) for ev in traffic.events)
                         traffic.events.clear()

@@ -15,7 +15,9 @@ Bookkeeping per step, all O(cars in range):
   removed) or out of range (nothing recorded beyond the log rows);
 - *teleports* of background cars (SUMO's teleport list, or a displacement no driving can produce
   in one step): recorded as events, the car is observed where it is now; the episode goes on;
-- length, width and vType of each background car are read once, at first sight.
+- length, width, vType and car-following model (:class:`~hgtp_sumo.types.CarFollowing`: SUMO's
+  getters, the model's name from the vType map of ``sim/vtypes.py``) of each background car are
+  read once, at first sight.
 
 Net-wide figures that cost O(route edges), not O(vehicles), are sampled every ``sample_every``
 steps: vehicles in the net, SUMO's insertion backlog (vehicles due to depart that could not yet:
@@ -34,7 +36,7 @@ from collections import Counter
 import numpy as np
 import traci.constants as tc
 
-from ..types import TrafficLog
+from ..types import CarFollowing, TrafficLog
 from .frames import wrap_angle
 
 _VARS = (tc.VAR_POSITION, tc.VAR_ANGLE, tc.VAR_SPEED, tc.VAR_ACCELERATION)
@@ -142,6 +144,10 @@ class TrafficObserver:
         self.calls = 0
         self.max_in_range = 0
         self._edges = tuple(session.road.edges)
+        from .vtypes import car_following_models
+
+        self._cf_models = car_following_models(session.scenario)
+        self._cf: list[CarFollowing | None] = []  # per recorder index
         # the session's backend (libsumo or TraCI: the same API, sim/backend.py)
         api = session._sumo.api
         self._vehicle, self._simulation, self._edge = api.vehicle, api.simulation, api.edge
@@ -152,7 +158,8 @@ class TrafficObserver:
     # ------------------------------------------------------------------ per step
     def observe(self, step: int, ego_s_m: float, arrived: frozenset[str] | tuple = (), teleported: tuple = ()) -> list:
         """Background cars within the radius at this step: a list of
-        ``(id, s, d, heading, speed, length, width)`` (road frame, centre; m, rad, m/s). Also
+        ``(id, s, d, heading, speed, length, width, car_following)`` (road frame, centre; m, rad,
+        m/s; :class:`~hgtp_sumo.types.CarFollowing` or None for a vType of unknown model). Also
         appends their log rows and records enter/leave/teleport bookkeeping (module docstring).
         ``arrived``/``teleported``: SUMO's lists from the step that led here."""
         t0 = time.perf_counter()
@@ -162,6 +169,7 @@ class TrafficObserver:
         rec = self.rec
         index = rec.index
         halves, lengths, widths = rec.halves, rec.lengths, rec.widths
+        cfs = self._cf
         rows_append = rec.rows.append
         listed = self.listed
         last = self._last
@@ -208,7 +216,7 @@ class TrafficObserver:
                                     f"{d - prev[1]:+.1f} m across the road in one step (a teleport); observed where it is now"))
             now[vid] = (s, d, psi, v)
             rows_append((step, j, s, d, psi, v, r[_ACC]))
-            out_append((vid, s, d, psi, v, lengths[j], widths[j]))
+            out_append((vid, s, d, psi, v, lengths[j], widths[j], cfs[j]))
         for vid in teleported:
             if vid not in self.listed:
                 self.events.append((t, "bg_teleport", vid, f"SUMO teleported background car '{vid}'"))
@@ -245,7 +253,19 @@ class TrafficObserver:
         veh = self._vehicle
         vtype = veh.getTypeID(vid)
         desired = min(veh.getMaxSpeed(vid), veh.getSpeedFactor(vid) * self._limit)
-        return self.rec.new_vehicle(vid, vtype, float(veh.getLength(vid)), float(veh.getWidth(vid)), float(desired))
+        j = self.rec.new_vehicle(vid, vtype, float(veh.getLength(vid)), float(veh.getWidth(vid)), float(desired))
+        model = self._cf_models.get(vtype)
+        if model is None:  # a vType cloned by SUMO for one vehicle ('<type>@<vehicle>') keeps its model
+            model = self._cf_models.get(vtype.split("@", 1)[0])
+        cf = None
+        if model is not None:
+            cf = CarFollowing(model[0], float(veh.getAccel(vid)), float(veh.getDecel(vid)),
+                              float(veh.getEmergencyDecel(vid)), float(veh.getTau(vid)), float(veh.getMinGap(vid)),
+                              float(desired), float(model[1]))
+        while len(self._cf) <= j:
+            self._cf.append(None)
+        self._cf[j] = cf
+        return j
 
     def _in_net(self, vid: str) -> bool:
         try:

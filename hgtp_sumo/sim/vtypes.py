@@ -209,3 +209,30 @@ def background_xml(scenario: Scenario) -> list[str]:
             f'departSpeed="{tr.depart_speed}" departPos="base"/>'
         )
     return lines
+
+
+#: SUMO's default ``carFollowModel`` and IDM ``delta`` (vType attributes left unset).
+SUMO_DEFAULT_CF_MODEL = "Krauss"
+SUMO_DEFAULT_IDM_DELTA = 4.0
+
+
+def car_following_models(scenario: Scenario) -> dict[str, tuple[str, float]]:
+    """``vType id -> (carFollowModel, delta)`` of the background vTypes: ours (``traffic.car`` /
+    ``traffic.truck``) and the ``<vType>`` elements of the user's route files (attribute form;
+    unset attributes take SUMO's defaults, SUMO's own ``DEFAULT_VEHTYPE`` is Krauss). The other
+    parameters are read from SUMO per vehicle (``sim/traffic.py``); SUMO has no getter for the
+    model's name, hence this map. Pure parsing, no SUMO."""
+    import xml.etree.ElementTree as ET
+
+    tr = scenario.config.traffic
+    out: dict[str, tuple[str, float]] = {"DEFAULT_VEHTYPE": (SUMO_DEFAULT_CF_MODEL, SUMO_DEFAULT_IDM_DELTA)}
+    if tr is None:
+        return out
+    out[BG_CAR] = (tr.car.car_following_model, SUMO_DEFAULT_IDM_DELTA)
+    out[BG_TRUCK] = (tr.truck.car_following_model, SUMO_DEFAULT_IDM_DELTA)
+    for path in tr.route_files:
+        for el in ET.parse(path).getroot().iter("vType"):  # checked well-formed at load (config/routefiles.py)
+            vid = el.get("id")
+            if vid:
+                out[vid] = (el.get("carFollowModel", SUMO_DEFAULT_CF_MODEL), float(el.get("delta", SUMO_DEFAULT_IDM_DELTA)))
+    return out

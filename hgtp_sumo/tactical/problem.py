@@ -332,8 +332,8 @@ class TacticalProblem:
                     terminal: "TerminalValue | MixtureTerminalValue | None" = None) -> "TacticalProblem":
         """The problem of ``cfg`` on ``road``; ``terminal`` adds the strategic term (scale from cfg)."""
         model = VehicleModel(**cfg.vehicle.model_dump())
-        rpL, lane_c, gL = pack_reward(cfg.leader, road)
-        rpF, _, gF = pack_reward(cfg.follower, road)
+        rpL, lane_c, gL = pack_reward(cfg.leader, road, cfg.others)
+        rpF, _, gF = pack_reward(cfg.follower, road, cfg.others)
         prob = cls(model, cfg.dt_s, cfg.horizon_steps, rpL, rpF, lane_c, gL, gF, terminal, cfg.others.max_cars)
         if cfg.follower_bounds is not None:
             b = cfg.follower_bounds

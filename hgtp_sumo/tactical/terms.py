@@ -20,9 +20,15 @@ from the road. Per step (Fisac et al. 2019, Sec. III-C, with the authors' featur
                 projection g_m (3D or 4D); the gradient is the w-weighted sum of theirs.
 
 Other cars (the scene's K others, :mod:`hgtp_sumo.scene`): each predicted car ``o`` adds the
-same ``other_car`` and ``behind`` terms with its predicted state ``y_o(k)`` in place of ``y`` (into
-the same term slots), to both cars' rewards. Predictions do not depend on the plans, so they carry
-no gradient. The terminal term is the partner's only. Without a partner (``pair`` off) the car
+same ``other_car`` term with its predicted state ``y_o(k)`` in place of ``y`` (into the same term
+slots), to both cars' rewards, and a ``behind`` term that *fades with distance*::
+
+    behind_o  = behind(y_o) * sig(c (s - s_o + R)),   R = others.behind_range_m, c = others.behind_fade_per_m
+
+(half its weight ``R`` behind the car, ~0 far behind it): the paper's ``behind`` saturates with
+distance, which made every car ahead in the lane among the K cost the same however far. The
+partner's ``behind`` is the paper's (two-car results unchanged). Predictions do not depend on the
+plans, so they carry no gradient. The terminal term is the partner's only. Without a partner (``pair`` off) the car
 drives alone: no ``y`` terms, no terminal term.
 
 A terminal table reaches the kernels as four arrays ``(flat, lo, step, shape)``. One table: its
@@ -47,7 +53,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..config.tactical import CarRewardConfig
+from ..config.tactical import CarRewardConfig, OthersConfig
 from ..road import Road
 from ..types import D, HEADING, S, SPEED
 
@@ -59,14 +65,16 @@ N_TERMS = 7
 
 (RP_W_LANE, RP_W_EDGE, RP_W_SPEED, RP_W_OTHER, RP_W_BEHIND, RP_W_CONTROL, RP_W_TERMINAL,
  RP_LANE_SIGMA, RP_EDGE_LO, RP_EDGE_HI, RP_EDGE_K, RP_V_GOAL, RP_OTHER_SL, RP_OTHER_SW,
- RP_BEHIND_SLOPE, RP_BEHIND_HW, RP_STEER_REF, RP_ACCEL_REF, RP_LAT_OFFSET) = range(19)
-N_RP = 19
+ RP_BEHIND_SLOPE, RP_BEHIND_HW, RP_STEER_REF, RP_ACCEL_REF, RP_LAT_OFFSET, RP_OTHERS_BEHIND_RANGE,
+ RP_OTHERS_BEHIND_FADE) = range(21)
+N_RP = 21
 
 
-def pack_reward(cfg: CarRewardConfig, road: Road) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def pack_reward(cfg: CarRewardConfig, road: Road, others: OthersConfig | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One car's reward parameters for the kernels: ``(rp (N_RP,), lane_centres (n,), lane_gains (n,))``.
 
-    Lane geometry comes from ``road``; shapes given in lane widths use the mean lane width.
+    Lane geometry comes from ``road``; shapes given in lane widths use the mean lane width;
+    ``others`` the fade of the others' ``behind`` term (default :class:`OthersConfig`).
     Raises ``ValueError`` when ``lane_gains`` does not have one entry per lane.
     """
     n = road.max_lanes
@@ -92,6 +100,9 @@ def pack_reward(cfg: CarRewardConfig, road: Road) -> tuple[np.ndarray, np.ndarra
     rp[RP_BEHIND_HW] = cfg.behind_halfwidth_lane_widths * w
     rp[RP_STEER_REF] = cfg.control_ref_steer_rad
     rp[RP_ACCEL_REF] = cfg.control_ref_accel_mps2
+    oc = others if others is not None else OthersConfig()
+    rp[RP_OTHERS_BEHIND_RANGE] = oc.behind_range_m
+    rp[RP_OTHERS_BEHIND_FADE] = oc.behind_fade_per_m
     return rp, np.asarray(road.lane_centers_m, dtype=np.float64), np.asarray(cfg.lane_gains, dtype=np.float64)
 
 
@@ -151,16 +162,18 @@ def _state_reward(X, Y, k, rp, lane_c, lane_g, lane_e, gX, gY, terms, pair=True)
         gX[k, SPEED] += 2.0 * w * ev
     if pair:
         th = Y[k, HEADING]
-        total = _pair_reward(X, k, Y[k, S], Y[k, D], math.cos(th), math.sin(th), rp, gX, gY, True, terms, total)
+        total = _pair_reward(X, k, Y[k, S], Y[k, D], math.cos(th), math.sin(th), rp, gX, gY, True, terms, total, 0.0)
     return total
 
 
 @njit(cache=True)
-def _pair_reward(X, k, ys, yd, c, sn, rp, gX, gY, grad_y, terms, total):
+def _pair_reward(X, k, ys, yd, c, sn, rp, gX, gY, grad_y, terms, total, fade):
     """The other-car and behind terms of self at ``X[k]`` with another car at ``(ys, yd)``
     (s [m], d [m]) whose heading has cosine ``c`` and sine ``sn``; adds d/dX[k] into ``gX[k]`` and, with ``grad_y``, d/dY[k] into
     ``gY[k]``; the terms' values into ``terms``. Returns ``total`` plus the two terms (added in
-    this order, so the partner's sum is the same float sum as before the scene existed)."""
+    this order, so the partner's sum is the same float sum as before the scene existed).
+    ``fade`` [1/m] > 0: the behind term fades with distance behind the car (module docstring,
+    range ``rp[RP_OTHERS_BEHIND_RANGE]``); 0: the paper's term (the partner's)."""
     d = X[k, D]
     # the other car: Gaussian in the other car's body frame
     w = rp[RP_W_OTHER]
@@ -192,11 +205,17 @@ def _pair_reward(X, k, ys, yd, c, sn, rp, gX, gY, grad_y, terms, total):
         a1 = _sig(b * (dd + h))
         a2 = _sig(-b * (dd - h))
         a3 = _sig(-b * ds)
-        val = w * a1 * a2 * a3
+        if fade > 0.0:
+            a4 = _sig(fade * (ds + rp[RP_OTHERS_BEHIND_RANGE]))
+            val = w * a1 * a2 * a3 * a4
+            g_dd = w * a3 * a4 * b * (a1 * (1.0 - a1) * a2 - a1 * a2 * (1.0 - a2))
+            g_ds = w * a1 * a2 * (a3 * fade * a4 * (1.0 - a4) - b * a3 * (1.0 - a3) * a4)
+        else:
+            val = w * a1 * a2 * a3
+            g_dd = w * a3 * b * (a1 * (1.0 - a1) * a2 - a1 * a2 * (1.0 - a2))
+            g_ds = -w * a1 * a2 * b * a3 * (1.0 - a3)
         terms[4] += val
         total += val
-        g_dd = w * a3 * b * (a1 * (1.0 - a1) * a2 - a1 * a2 * (1.0 - a2))
-        g_ds = -w * a1 * a2 * b * a3 * (1.0 - a3)
         gX[k, S] += g_ds
         gX[k, D] += g_dd
         if grad_y:
@@ -209,12 +228,14 @@ def _pair_reward(X, k, ys, yd, c, sn, rp, gX, gY, grad_y, terms, total):
 def _others_reward(X, k, others, n_others, rp, gX, terms):
     """The other-car and behind terms of self at ``X[k]`` with each of the first ``n_others``
     predicted cars ``others[o, k]`` (``others`` (K, M+1, 6) rows ``[s, d, heading, speed,
-    cos(heading), sin(heading)]``, the last two precomputed once per replan). The predictions do
-    not depend on the plans, so only d/dX[k] is added (into ``gX[k]``)."""
+    cos(heading), sin(heading)]``, the last two precomputed once per replan), their behind terms
+    fading with distance (``rp[RP_OTHERS_BEHIND_FADE]``). The predictions do not depend on the
+    plans, so only d/dX[k] is added (into ``gX[k]``)."""
     total = 0.0
+    fade = rp[RP_OTHERS_BEHIND_FADE]
     for o in range(n_others):
         total = _pair_reward(X, k, others[o, k, S], others[o, k, D], others[o, k, 4], others[o, k, 5], rp, gX, gX,
-                             False, terms, total)
+                             False, terms, total, fade)
     return total
 
 

@@ -11,6 +11,7 @@ from hgtp_sumo.config.tactical import TacticalConfig
 from hgtp_sumo.scene.predict import constant_velocity
 from hgtp_sumo.tactical.planner import TacticalPlanner
 from hgtp_sumo.tactical.problem import FOLLOWER, LEADER, TacticalProblem
+from hgtp_sumo.tactical.terms import RP_BEHIND_HW, RP_BEHIND_SLOPE, RP_W_BEHIND
 from tactical_helpers import smooth_table
 from test_terms import _fd, _scene
 
@@ -49,8 +50,9 @@ def test_gradients_with_eight_others_match_finite_differences(road, who, pair):
 
 def test_an_other_car_adds_exactly_the_pair_terms_of_a_car_on_that_path(road):
     """A predicted other on the partner's own rollout adds the partner's other-car and behind
-    terms once more: the same formulas, no gradient through the prediction."""
-    prob = _problem(road)
+    terms once more: the same formulas, no gradient through the prediction (the others' behind
+    fade set so far out that it is exactly 1 in float64)."""
+    prob = _problem(road, others={"behind_range_m": 500.0})
     xL, UL, xF, UF = _scene(prob, np.random.default_rng(2))
     base = prob.evaluate(LEADER, xL, UL, xF, UF)
     prob.set_others(base.states_follower[None, :, :4])
@@ -60,6 +62,41 @@ def test_an_other_car_adds_exactly_the_pair_terms_of_a_car_on_that_path(road):
     for term in ("lane", "edge", "speed", "control"):
         assert both.terms[term] == base.terms[term]
     np.testing.assert_array_equal(both.grad_follower, base.grad_follower)  # the prediction is fixed
+
+
+def test_the_others_behind_term_fades_with_distance_the_partners_does_not(road):
+    """Behind an other car in its lane: about the full weight 10 m behind it, half at
+    ``behind_range_m`` (30 m), nothing 100 m behind; the partner's behind term is the paper's at
+    any distance."""
+    prob = _problem(road)
+    xL, UL, xF, UF = _scene(prob, np.random.default_rng(2))
+    rp = prob.rp[LEADER]
+    w, b, h = rp[RP_W_BEHIND], rp[RP_BEHIND_SLOPE], rp[RP_BEHIND_HW]
+
+    def sig(z):
+        return 1.0 / (1.0 + np.exp(-z))
+
+    def expected(gap_m):  # in the lane (dd = 0), gap_m behind, the fade at 30 m with 0.2/m
+        return sig(b * h) ** 2 * sig(b * gap_m) * sig(0.2 * (30.0 - gap_m))
+
+    def behind_of_other(gap_m):
+        ev0 = prob.evaluate(LEADER, xL, UL, xF, UF)
+        car = ev0.states_leader[:, :4].copy()
+        car[:, 0] += gap_m  # the same lane, gap_m ahead of the ego all along the horizon
+        prob.set_others(car[None])
+        ev = prob.evaluate(LEADER, xL, UL, xF, UF)
+        prob.set_others(None)
+        return (ev.terms["behind"] - ev0.terms["behind"]) / (w * prob.M)
+
+    near, half, far = behind_of_other(10.0), behind_of_other(30.0), behind_of_other(100.0)
+    assert near == pytest.approx(expected(10.0), rel=1e-9) and near > 0.97
+    assert half == pytest.approx(expected(30.0), rel=1e-9) and half == pytest.approx(0.5, rel=1e-2)
+    assert far == pytest.approx(expected(100.0), rel=1e-9) and abs(far) < 1e-5
+    # the partner 100 m ahead in the ego's lane: the paper's saturated term, full weight
+    xF2 = np.array(xL, dtype=float)
+    xF2[0] += 100.0
+    ev = prob.evaluate(LEADER, xL, UL, xF2, np.zeros_like(UF))
+    assert ev.terms["behind"] == pytest.approx(w * prob.M, rel=1e-2)
 
 
 def test_no_others_is_bit_identical_to_the_pair(road):

@@ -1,0 +1,157 @@
+"""Courtesy to the new follower: MOBIL's safe-deceleration criterion, under the follower's own model.
+
+MOBIL (Kesting, Treiber and Helbing 2007, "General lane-changing model MOBIL for car-following
+models", Eq. 2) lets a car change lanes only if the car that becomes its follower in the target
+lane need not brake harder than ``b_safe``::
+
+    a_new_follower(after the change) >= -b_safe
+
+with the acceleration given by *that follower's* car-following model. The envelope's RSS gate
+(:mod:`hgtp_sumo.safety.envelope`) asks a different question -- can the follower avoid a
+collision if it brakes at least ``other_min_decel_mps2`` after a reaction time -- which passes
+cut-ins that make a SUMO IDM follower brake at its emergency deceleration (issue 11's sweep: the
+follower 4-14 m behind at a similar speed, 6-9 m/s^2). This module is the second criterion of the
+gate, for cars whose model is known (:class:`~hgtp_sumo.types.CarFollowing`, SUMO-driven
+background traffic).
+
+Notation: the new follower at speed ``v_f`` with bumper gap ``g`` to the ego at speed ``v_e``;
+its vType's ``a`` (accel), ``b`` (decel), ``b_e`` (emergency decel), ``T`` (tau), ``s0`` (minGap),
+``v0`` (desired speed), ``delta``. Accelerations of the models (SUMO's definitions):
+
+- IDM (and EIDM, approximated by the IDM it extends)::
+
+      s* = s0 + max(0, v_f T + v_f (v_f - v_e) / (2 sqrt(a b)))
+      acc = a (1 - (v_f / v0)^delta - (s* / g)^2)
+
+- Krauss: the safe speed ``v_s = -T b + sqrt((T b)^2 + v_e^2 + 2 b (g - s0))`` is reached in one
+  step ``dt``: ``acc = (min(v_f + a dt, v_s, v0) - v_f) / dt``.
+
+Both are bounded below by ``-b_e`` (SUMO's emergency deceleration).
+
+*When the follower reacts*: SUMO's followers see an externally moved car only once its centre is
+in their lane (SUMO_NOTES.md), so the follower keeps its speed until the ego's centre crosses
+the line, predicted from the command's lateral speed (``t_x``, at most ``reaction_window_s``;
+the whole window when the ego is not moving toward the lane). The ego keeps the commanded
+acceleration for ``rho`` and then its speed. Since the crossing may come earlier or later than
+predicted, the criterion is required for every reaction time ``t_r`` in ``0, dt_r, ..., t_x``
+(``dt_r = 0.25 s``), each followed by ``horizon_s`` of the follower's model in closed loop
+(Euler, 0.1 s, the ego at constant speed): the least acceleration over all of them must be
+``>= -b_safe``, and the gap must stay positive.
+
+Kernels are ``@njit`` scalar functions without allocation; the car-following row layout is
+:data:`CF_FIELDS` (``cf_row``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..types import CarFollowing
+
+#: Row layout of a car-following model for the kernels, shape (8,).
+CF_FIELDS: tuple[str, ...] = ("model", "accel", "decel", "emergency_decel", "tau", "min_gap", "desired_speed", "delta")
+(_CF_MODEL, _CF_A, _CF_B, _CF_BE, _CF_TAU, _CF_S0, _CF_V0, _CF_DELTA) = range(8)
+N_CF = 8
+#: Model codes: 0 unknown (no courtesy check), 1 IDM (also EIDM), 2 Krauss.
+CF_UNKNOWN, CF_IDM, CF_KRAUSS = 0.0, 1.0, 2.0
+_MODEL_CODES = {"IDM": CF_IDM, "EIDM": CF_IDM, "Krauss": CF_KRAUSS}
+_DT = 0.1       # the rollout's step [s]
+_DT_REACT = 0.25  # spacing of the reaction times checked [s]
+
+
+def cf_row(cf: CarFollowing | None, out: np.ndarray) -> None:
+    """Fill ``out`` (N_CF,) with the kernel row of ``cf`` (model code 0 when None or another model)."""
+    if cf is None:
+        out[:] = 0.0
+        return
+    out[_CF_MODEL] = _MODEL_CODES.get(cf.model, CF_UNKNOWN)
+    out[_CF_A] = cf.accel_mps2
+    out[_CF_B] = cf.decel_mps2
+    out[_CF_BE] = cf.emergency_decel_mps2
+    out[_CF_TAU] = cf.tau_s
+    out[_CF_S0] = cf.min_gap_m
+    out[_CF_V0] = cf.desired_speed_mps
+    out[_CF_DELTA] = cf.delta
+
+
+@njit(cache=True, nogil=True)
+def _cf_accel(row, v, gap, v_lead):
+    """Acceleration [m/s^2] of a car at speed ``v`` behind a leader at ``v_lead`` with bumper gap
+    ``gap`` under the model of ``row`` (module docstring), bounded below by its emergency decel."""
+    a = row[_CF_A]
+    b = row[_CF_B]
+    v0 = max(row[_CF_V0], 0.1)
+    if row[_CF_MODEL] == CF_KRAUSS:
+        tb = row[_CF_TAU] * b
+        g = max(gap - row[_CF_S0], 0.0)
+        vs = -tb + math.sqrt(tb * tb + v_lead * v_lead + 2.0 * b * g)
+        vn = min(v + a * _DT, vs, v0)
+        acc = (max(vn, 0.0) - v) / _DT
+    else:
+        s_star = row[_CF_S0] + max(0.0, v * row[_CF_TAU] + v * (v - v_lead) / (2.0 * math.sqrt(a * b)))
+        g = max(gap, 1e-3)
+        acc = a * (1.0 - (v / v0) ** row[_CF_DELTA] - (s_star / g) ** 2)
+    return max(acc, -row[_CF_BE])
+
+
+@njit(cache=True, nogil=True)
+def _least_accel(gap0, v_e, a_e, rho, v_f, row, t_x, horizon_s):
+    """The least acceleration the follower's model asks for over every reaction time in
+    ``[0, t_x]`` and the ``horizon_s`` after it (module docstring); ``-inf`` if the gap closes."""
+    worst = math.inf
+    n_r = int(t_x / _DT_REACT + 1e-9) + 1
+    n_h = int(horizon_s / _DT + 0.5)
+    for i in range(n_r):
+        tr = i * _DT_REACT
+        t1 = min(tr, rho)
+        ve = max(v_e + a_e * t1, 0.0)
+        xe = v_e * t1 + 0.5 * (ve - v_e) * t1 + ve * (tr - t1)
+        g = gap0 + xe - v_f * tr
+        vf = v_f
+        for _ in range(n_h):
+            if g <= 0.0:
+                return -math.inf
+            acc = _cf_accel(row, vf, g, ve)
+            if acc < worst:
+                worst = acc
+            vn = max(vf + acc * _DT, 0.0)
+            g += (ve - 0.5 * (vf + vn)) * _DT
+            vf = vn
+    return worst
+
+
+@njit(cache=True, nogil=True)
+def _crossing_time(d0, d1, dt, d_other, half_lane, window):
+    """Seconds until the ego's centre (at ``d0``, commanded to ``d1`` after ``dt``) crosses into the
+    lane of a car at ``d_other`` (its centre +- ``half_lane``), at most ``window``; 0 if already in."""
+    if d_other > d0:
+        dist = (d_other - half_lane) - d0
+        v_lat = (d1 - d0) / dt
+    else:
+        dist = d0 - (d_other + half_lane)
+        v_lat = (d0 - d1) / dt
+    if dist <= 0.0:
+        return 0.0
+    if v_lat <= 1e-6:
+        return window
+    return min(dist / v_lat, window)
+
+
+def least_follower_accel(gap_m: float, ego_speed_mps: float, ego_accel_mps2: float, response_time_s: float,
+                         follower_speed_mps: float, follower: CarFollowing, crossing_s: float,
+                         horizon_s: float = 3.0) -> float:
+    """The least acceleration [m/s^2] ``follower`` (its own model) needs behind the ego over every
+    reaction time in ``[0, crossing_s]`` and ``horizon_s`` after it (module docstring); ``-inf``
+    when the gap closes. Raises ``ValueError`` for a model the kernels do not know."""
+    if follower.model not in _MODEL_CODES:
+        raise ValueError(f"follower.model: expected one of {sorted(_MODEL_CODES)}, got {follower.model!r}")
+    vals = (gap_m, ego_speed_mps, ego_accel_mps2, response_time_s, follower_speed_mps, crossing_s, horizon_s)
+    if not all(math.isfinite(x) for x in vals) or crossing_s < 0 or horizon_s <= 0:
+        raise ValueError(f"least_follower_accel: finite arguments with crossing_s >= 0, horizon_s > 0, got {vals}")
+    row = np.empty(N_CF)
+    cf_row(follower, row)
+    return float(_least_accel(float(gap_m), float(ego_speed_mps), float(ego_accel_mps2), float(response_time_s),
+                              float(follower_speed_mps), row, float(crossing_s), float(horizon_s)))

@@ -1,0 +1,125 @@
+"""The courtesy criterion of the lane-change gate (MOBIL's b_safe under the new follower's own model).
+
+- the IDM acceleration of the kernels equals SUMO's own (``vehicle.getFollowSpeed`` of a real IDM
+  vType, libsumo), and the Krauss one is never gentler than SUMO's;
+- the envelope yields a lane change that passes RSS but would make an IDM follower brake hard,
+  lets it go with a long gap, and is unchanged for cars whose model is unknown (listed humans);
+- closed loop in real traffic (the dense highway, a cut-in the sweep recorded: 9 m/s^2 braking of
+  the car behind): with courtesy no hard braking is caused, without it the same start causes it.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hgtp_sumo.config.safety import CourtesyConfig, SafetyConfig
+from hgtp_sumo.road import load_road
+from hgtp_sumo.safety.courtesy import N_CF, _cf_accel, cf_row, least_follower_accel
+from hgtp_sumo.safety.envelope import SafetyEnvelope
+from hgtp_sumo.types import CarFollowing, Command, Observation, Plan, VehicleState
+
+REPO = Path(__file__).resolve().parents[2]
+ROAD = load_road(REPO / "sumo_nets" / "highway2.net.xml")
+DT = 0.1
+L, W = 4.5, 1.8
+IDM_CAR = CarFollowing("IDM", 2.6, 4.5, 9.0, 1.0, 2.5, 31.8)
+
+
+def test_idm_is_sumos_and_krauss_never_gentler():
+    import libsumo as ls
+
+    d = tempfile.mkdtemp()
+    rou = Path(d) / "r.rou.xml"
+    rou.write_text(
+        '<routes><vType id="i" carFollowModel="IDM" accel="2.6" decel="4.5" emergencyDecel="9" tau="1.0" minGap="2.5" '
+        'maxSpeed="31.8"/><vType id="k" carFollowModel="Krauss" accel="2.6" decel="4.5" emergencyDecel="9" tau="1.0" '
+        'minGap="2.5" sigma="0" maxSpeed="31.8"/><route id="r" edges="highway"/>'
+        '<vehicle id="i" type="i" route="r" depart="0"/><vehicle id="k" type="k" route="r" depart="0" departLane="1"/>'
+        '</routes>')
+    ls.start(["sumo", "-n", str(REPO / "sumo_nets" / "highway2long.net.xml"), "-r", str(rou), "--no-step-log",
+              "--step-length", "0.1"])
+    try:
+        ls.simulationStep()
+        rng = np.random.default_rng(11)
+        row = np.empty(N_CF)
+        for vid, model in (("i", "IDM"), ("k", "Krauss")):
+            cf_row(CarFollowing(model, 2.6, 4.5, 9.0, 1.0, 2.5, ls.vehicle.getMaxSpeed(vid)), row)
+            for _ in range(60):
+                v, gap, vl = rng.uniform(10, 32), rng.uniform(4, 80), rng.uniform(10, 32)
+                # SUMO's gap argument is the bumper gap less minGap; its follow speed is uncapped
+                sumo = (ls.vehicle.getFollowSpeed(vid, v, gap - 2.5, vl, 4.5) - v) / DT
+                ours = _cf_accel(row, v, gap, vl)
+                if model == "IDM":
+                    assert ours == pytest.approx(max(sumo, -9.0), abs=1e-6)
+                else:
+                    assert ours <= max(sumo, -9.0) + 1e-9
+    finally:
+        ls.close()
+
+
+def test_least_accel_is_the_follower_reacting_when_the_ego_crosses():
+    # at equal speeds the IDM car needs about 33 m; closer, or a later crossing while it closes, is harder
+    assert least_follower_accel(40.0, 30.0, 0.0, 0.2, 30.0, IDM_CAR, 1.0) > -2.0
+    assert least_follower_accel(25.0, 30.0, 0.0, 0.2, 30.0, IDM_CAR, 1.0) < -2.0
+    early = least_follower_accel(40.0, 28.0, 0.0, 0.2, 31.0, IDM_CAR, 0.0)
+    late = least_follower_accel(40.0, 28.0, 0.0, 0.2, 31.0, IDM_CAR, 2.0)
+    assert late < early < 0.0
+    assert least_follower_accel(1.0, 20.0, 0.0, 0.2, 30.0, IDM_CAR, 2.0) == -math.inf  # the gap closes
+    with pytest.raises(ValueError, match="follower.model"):
+        least_follower_accel(40.0, 30.0, 0.0, 0.2, 30.0, CarFollowing("Wiedemann", 1, 1, 1, 1, 1, 1), 1.0)
+
+
+def _cmd(ego: VehicleState, heading: float, n: int = 5) -> Command:
+    X = np.empty((n + 1, 4))
+    X[0] = (ego.s_m, ego.d_m, ego.heading_rad, ego.speed_mps)
+    for k in range(n):
+        s, d, _, v = X[k]
+        X[k + 1] = (s + v * DT * math.cos(heading), d + v * DT * math.sin(heading), heading, v)
+    return Command(*map(float, X[1]), 0.0, 0.0, Plan("ego", 0.0, DT, X, np.zeros((n, 2))))
+
+
+def _decide(cfg: SafetyConfig, gap: float, v_rear: float, cf: CarFollowing | None):
+    env = SafetyEnvelope(cfg, ROAD, DT, L, W)
+    env.warm_up()
+    ego = VehicleState(100.0, 1.2, 0.05, 25.0, L, W)  # centre in lane 0, moving left
+    rear = VehicleState(100.0 - L - gap, 3.7, 0.0, v_rear, L, W, cf)
+    return env.decide(Observation(0.0, 0, DT, "ego", {"ego": ego, "rear": rear}), "ego", _cmd(ego, 0.06))
+
+
+def test_gate_yields_to_a_follower_that_would_brake_hard():
+    on = SafetyConfig()
+    # 12 m ahead of an IDM car at a similar speed (the sweep's cut-ins): RSS-safe, but it would brake hard
+    dec = _decide(on, 12.0, 25.8, IDM_CAR)
+    assert dec.info is not None and dec.info.kind.startswith("yield_lane_change") and dec.info.vehicle_id == "rear"
+    assert "courtesy" in dec.info.reason and dec.command.heading_rad < 0.05  # steering back
+    # the same car without a known model (a listed human), or with courtesy off: the old gate, which lets it go
+    assert _decide(on, 12.0, 25.8, None).info is None
+    assert _decide(SafetyConfig(courtesy=CourtesyConfig(enabled=False)), 12.0, 25.8, IDM_CAR).info is None
+    # a long gap: the lane change goes on
+    assert _decide(on, 45.0, 25.8, IDM_CAR).info is None
+    # unsafe by RSS stays an abort (not a yield)
+    assert _decide(on, 5.0, 36.0, IDM_CAR).info.kind.startswith("abort_lane_change")
+
+
+def test_closed_loop_cut_in_causes_no_hard_braking_with_courtesy(tmp_path):
+    from hgtp_sumo.config.scenario import load_scenario
+    from hgtp_sumo.run import run_scenario
+
+    # seed 3 at 1200 veh/h/lane: the hierarchical ego's first lane change cut in 12 m ahead of an
+    # IDM car, which braked at 9 m/s^2 (issue 11's sweep)
+    sets = ["traffic.flows.0.vehs_per_hour=1200", "simulation.duration_s=8.0", "outputs.plot=false",
+            "outputs.tripinfo=false", "outputs.statistics=false"]
+    caused = {}
+    for on in (True, False):
+        sc = load_scenario(REPO / "scenarios" / "traffic" / "dense_highway.yaml",
+                           sets + [f"safety.courtesy.enabled={str(on).lower()}"], seed=3)
+        r = run_scenario(sc, tmp_path / str(on))
+        m = r.metrics
+        assert m["status"] == "ok" and m["traffic"]["ego_collision_count"] == 0
+        caused[on] = m["traffic"]["hard_braking_caused"]
+    assert caused[False] >= 1 and caused[True] == 0
