@@ -25,11 +25,12 @@ three steps of Intel's ad-rss-lib (DESIGN.md, example 7):
      brakes at ``other_min_decel_mps2``, the ego brakes at ``comfort_decel_mps2`` after its
      response: safe iff the gap stays >= ``min_gap_m``. A car behind in the lane the ego already
      holds is that car's responsibility (RSS) and is not checked;
-   - *courtesy* (``courtesy``, :mod:`hgtp_sumo.safety.courtesy`), for such a car behind when the
-     ego moves toward it and its own car-following model is known (``VehicleState.car_following``:
-     SUMO-driven background traffic): MOBIL's safe-deceleration criterion -- under that model the
-     car must not need to brake harder than ``courtesy.safe_decel_mps2`` once the ego is in its
-     lane. Not a safety criterion (the RSS check above is): a lane change that passes RSS but
+   - *courtesy* (``courtesy``, :mod:`hgtp_sumo.safety.courtesy`), for a car behind in the lane the
+     ego moves toward, from when its widened extent reaches the lane until its *centre* is in it
+     (SUMO's followers see it from then on; the body may already overlap the lane), when the car's
+     own car-following model is known (``VehicleState.car_following``: SUMO-driven background
+     traffic): MOBIL's safe-deceleration criterion -- under that model the car must not need to
+     brake harder than ``courtesy.safe_decel_mps2`` once the ego is in its lane. Not a safety criterion (the RSS check above is): a lane change that passes RSS but
      fails it is *yielded* (``yield_lane_change``), with the same response as an abort.
 
 3. **Response** (least intrusive first): a lane change (a car *newly* shared) may go on only when
@@ -232,15 +233,18 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, p, 
             if a_k < a_hi:
                 a_hi = a_k
                 out_idx[1] = k
-        elif nxt and not now and code != _NEW_UNSAFE:
+        else:
             gap = (s0 - hs_e) - (so + hs_o)
-            if not _behind_ok(gap, v_e, a_cmd, v_o, p):
+            if nxt and not now and code != _NEW_UNSAFE and not _behind_ok(gap, v_e, a_cmd, v_o, p):
                 code = _NEW_UNSAFE
                 out_idx[0] = k
-            elif code == _OK and p[_C_ON] != 0.0 and cf[k, 0] != 0.0 and (do - d0) * (d1 - d0) > 0.0:
-                # courtesy (MOBIL's b_safe under the car's own model), the ego moving toward it
+            elif nxt and code == _OK and p[_C_ON] != 0.0 and cf[k, 0] != 0.0 and (do - d0) * (d1 - d0) > 0.0:
+                # courtesy (MOBIL's b_safe under the car's own model), the ego moving toward it: until
+                # the ego's centre is in its lane (SUMO's followers see it from then on), even once
+                # the ego's body overlaps the lane
                 t_x = _crossing_time(d0, d1, p[_DT_CMD], do, p[_HALF_LANE], p[_C_WIN])
-                if _least_accel(gap, v_e, a_cmd, p[_RHO], v_o, cf[k], t_x, p[_C_HOR]) < -p[_C_BSAFE]:
+                if (abs(d0 - do) > p[_HALF_LANE]
+                        and _least_accel(gap, v_e, a_cmd, p[_RHO], v_o, cf[k], t_x, p[_C_HOR]) < -p[_C_BSAFE]):
                     code = _NEW_DISCOURTEOUS
                     out_idx[0] = k
     return code, a_hi
