@@ -32,7 +32,8 @@ Both are bounded below by ``-b_e`` (SUMO's emergency deceleration).
 in their lane (SUMO_NOTES.md), so the follower keeps its speed until the ego's centre crosses
 the line, predicted from the command's lateral speed (``t_x``, at most ``reaction_window_s``;
 the whole window when the ego is not moving toward the lane). The ego keeps the commanded
-acceleration for ``rho`` and then its speed. Since the crossing may come earlier or later than
+acceleration for ``rho`` and then its speed; the envelope passes the commanded braking but not
+an acceleration (a car ahead may cap it: counting on it passed cut-ins that then braked a car). Since the crossing may come earlier or later than
 predicted, the criterion is required for every reaction time ``t_r`` in ``0, dt_r, ..., t_x``
 (``dt_r = 0.25 s``), each followed by ``horizon_s`` of the follower's model in closed loop
 (Euler, 0.1 s, the ego at constant speed): the least acceleration over all of them must be

@@ -238,13 +238,17 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, p, 
             if nxt and not now and code != _NEW_UNSAFE and not _behind_ok(gap, v_e, a_cmd, v_o, p):
                 code = _NEW_UNSAFE
                 out_idx[0] = k
-            elif nxt and code == _OK and p[_C_ON] != 0.0 and cf[k, 0] != 0.0 and (do - d0) * (d1 - d0) > 0.0:
-                # courtesy (MOBIL's b_safe under the car's own model), the ego moving toward it: until
+            elif (nxt and code == _OK and p[_C_ON] != 0.0 and cf[k, 0] != 0.0
+                  and ((do - d0) * (d1 - d0) > 0.0 or (do - d0) * math.sin(psi1) > 0.0)):
+                # courtesy (MOBIL's b_safe under the car's own model), the ego moving or heading
+                # toward it (a heading turned toward the lane may not move the ego yet): until
                 # the ego's centre is in its lane (SUMO's followers see it from then on), even once
                 # the ego's body overlaps the lane
                 t_x = _crossing_time(d0, d1, p[_DT_CMD], do, p[_HALF_LANE], p[_C_WIN])
+                # the ego's commanded braking counts, not its acceleration (a car ahead may cap it)
+                a_e = a_cmd if a_cmd < 0.0 else 0.0
                 if (abs(d0 - do) > p[_HALF_LANE]
-                        and _least_accel(gap, v_e, a_cmd, p[_RHO], v_o, cf[k], t_x, p[_C_HOR]) < -p[_C_BSAFE]):
+                        and _least_accel(gap, v_e, a_e, p[_RHO], v_o, cf[k], t_x, p[_C_HOR]) < -p[_C_BSAFE]):
                     code = _NEW_DISCOURTEOUS
                     out_idx[0] = k
     return code, a_hi

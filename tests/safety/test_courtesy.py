@@ -106,6 +106,24 @@ def test_gate_yields_to_a_follower_that_would_brake_hard():
     assert _decide(on, 5.0, 36.0, IDM_CAR).info.kind.startswith("abort_lane_change")
 
 
+def test_courtesy_holds_until_the_centre_is_in_the_lane_and_sees_a_heading_turned_toward_it():
+    """Two ways a sweep's ego crept past the gate: its rotated body already overlapping the target
+    lane (centre still outside), and a command that turns the heading toward the lane without
+    moving the ego yet (the next step then crossed faster than a steer-back can undo)."""
+    env = SafetyEnvelope(SafetyConfig(), ROAD, DT, L, W)
+    env.warm_up()
+    rear = VehicleState(100.0 - L - 38.0, 3.7, 0.0, 28.0, L, W, IDM_CAR)  # the sweep case: RSS-safe
+    for d0, psi0, psi1, d1 in ((1.66, 0.065, 0.13, 1.81), (1.59, -0.002, 0.065, 1.59)):
+        ego = VehicleState(100.0, d0, psi0, 23.0, L, W)
+        cmd = Command(100.0 + 2.3, d1, psi1, 23.0)
+        dec = env.decide(Observation(0.0, 0, DT, "ego", {"ego": ego, "rear": rear}), "ego", cmd)
+        assert dec.info is not None and dec.info.kind.startswith("yield_lane_change"), (d0, psi1)
+    # the centre already in the lane: the change is the follower's to live with (not yielded)
+    ego = VehicleState(100.0, 1.95, 0.1, 23.0, L, W)
+    dec = env.decide(Observation(0.0, 0, DT, "ego", {"ego": ego, "rear": rear}), "ego", Command(102.3, 2.2, 0.12, 23.0))
+    assert dec.info is None or "yield" not in dec.info.kind
+
+
 def test_closed_loop_cut_in_causes_no_hard_braking_with_courtesy(tmp_path):
     from hgtp_sumo.config.scenario import load_scenario
     from hgtp_sumo.run import run_scenario
