@@ -5,7 +5,9 @@ no collision at all, the episode runs to its end. Without the envelope, three of
 (the 0.5 s tactical horizon sees a cut-in or a revealed stopped car too late, and the 4D game
 expects the IDM human to yield): that is what makes them tests of the envelope rather than of the
 planners. (Since the scene, issue 11, the raw 3D ego in ``stopped_car`` sees the stopped car too;
-it swerves after the lead instead and hits her in its lane change.)
+with the others' ``behind`` term saturated it swerved after the lead and hit her in its lane
+change; since that term fades with distance (session 5) the stopped car 200 m ahead no longer
+pushes it out of its lane and it rear-ends the lead as she swerves, at the same 5.6 s.)
 """
 
 from __future__ import annotations
@@ -46,7 +48,7 @@ def test_no_planner_crashes_behind_the_envelope(name, planner):
 
 @pytest.mark.parametrize("name,planner,other,cause", [
     ("cut_in", "hierarchical_3d", "cutter", "ego_rear_end"),
-    ("stopped_car", "hierarchical_3d", "lead", "ego_lane_change"),
+    ("stopped_car", "hierarchical_3d", "lead", "ego_rear_end"),
     ("idm_no_yield", "hierarchical_4d", "human", "ego_rear_end"),  # the case reported in issue 14
 ])
 def test_without_the_envelope_these_starts_crash(name, planner, other, cause):
