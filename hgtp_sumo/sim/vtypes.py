@@ -218,7 +218,7 @@ SUMO_DEFAULT_IDM_DELTA = 4.0
 
 def car_following_models(scenario: Scenario) -> dict[str, tuple[str, float]]:
     """``vType id -> (carFollowModel, delta)`` of the background vTypes: ours (``traffic.car`` /
-    ``traffic.truck``) and the ``<vType>`` elements of the user's route files (attribute form;
+    ``traffic.truck``, and a flow's own ``car``/``truck``) and the ``<vType>`` elements of the user's route files (attribute form;
     unset attributes take SUMO's defaults, SUMO's own ``DEFAULT_VEHTYPE`` is Krauss). The other
     parameters are read from SUMO per vehicle (``sim/traffic.py``); SUMO has no getter for the
     model's name, hence this map. Pure parsing, no SUMO."""
@@ -230,6 +230,11 @@ def car_following_models(scenario: Scenario) -> dict[str, tuple[str, float]]:
         return out
     out[BG_CAR] = (tr.car.car_following_model, SUMO_DEFAULT_IDM_DELTA)
     out[BG_TRUCK] = (tr.truck.car_following_model, SUMO_DEFAULT_IDM_DELTA)
+    for fl in tr.flows:  # flows with classes of their own (the ids of _distribution)
+        if fl.own_vtypes:
+            dist = flow_vtype_distribution(fl.id)
+            out[f"{dist}.car"] = ((fl.car or tr.car).car_following_model, SUMO_DEFAULT_IDM_DELTA)
+            out[f"{dist}.truck"] = ((fl.truck or tr.truck).car_following_model, SUMO_DEFAULT_IDM_DELTA)
     for path in tr.route_files:
         for el in ET.parse(path).getroot().iter("vType"):  # checked well-formed at load (config/routefiles.py)
             vid = el.get("id")

@@ -138,6 +138,20 @@ def test_closed_loop_cut_in_causes_no_hard_braking_with_courtesy(tmp_path):
                            sets + [f"safety.courtesy.enabled={str(on).lower()}"], seed=3)
         r = run_scenario(sc, tmp_path / str(on))
         m = r.metrics
-        assert m["status"] == "ok" and m["traffic"]["ego_collision_count"] == 0
-        caused[on] = m["traffic"]["hard_braking_caused"]
+        assert m.status == "ok" and not m.traffic.ego_collisions
+        caused[on] = len(m.traffic.hard_braking)
     assert caused[False] >= 1 and caused[True] == 0
+
+
+def test_the_model_names_come_from_our_vtypes_a_flows_own_and_route_files(tmp_path):
+    from hgtp_sumo.config.scenario import load_scenario
+    from hgtp_sumo.sim.vtypes import car_following_models
+
+    rou = tmp_path / "mine.rou.xml"
+    rou.write_text('<routes><vType id="lorry" carFollowModel="IDM" delta="3"/><vType id="plain"/></routes>')
+    sc = load_scenario(REPO / "scenarios" / "traffic" / "dense_highway.yaml",
+                       ["traffic.flows.0.car={car_following_model: Krauss, desired_speed_mps: 28.0}",
+                        f"traffic.route_files=[{rou}]"])
+    m = car_following_models(sc)
+    assert m["hgtp_bg_car"] == ("IDM", 4.0) and m["hgtp_bg.main.car"] == ("Krauss", 4.0)
+    assert m["lorry"] == ("IDM", 3.0) and m["plain"] == ("Krauss", 4.0) and m["DEFAULT_VEHTYPE"][0] == "Krauss"
