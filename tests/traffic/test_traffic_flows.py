@@ -51,7 +51,11 @@ def test_a_flow_from_the_ramp_with_its_own_car_class():
 
 
 def test_shipped_traffic_scenarios_keep_their_run_names():
-    # the new flow keys are left out of the hash when unset (runs of earlier sessions keep names)
+    # the new flow keys are left out of the hash when unset (runs of earlier sessions keep names).
+    # Session 5 changed these names once on purpose: the courtesy criterion (safety.courtesy) and
+    # the others' behind fade (tactical.others.behind_*) act in traffic, so they are in the hash of
+    # traffic scenarios (left out where they cannot act: the two-car scenarios keep their names);
+    # dense_curved's road became from_edge/to_edge.
     names = {p.stem: load_scenario(p).run_name for p in sorted((ROOT / "scenarios" / "traffic").glob("*.yaml"))}
-    assert names == {"dense_curved": "dense_curved-957c3edef684", "dense_highway": "dense_highway-e59f16785859",
-                     "dense_highway3": "dense_highway3-d4cc7963a993"}
+    assert names == {"dense_curved": "dense_curved-cbf8f37ce9cd", "dense_highway": "dense_highway-f79f224bb84a",
+                     "dense_highway3": "dense_highway3-49a3aa061a58"}
