@@ -57,5 +57,5 @@ def test_shipped_traffic_scenarios_keep_their_run_names():
     # traffic scenarios (left out where they cannot act: the two-car scenarios keep their names);
     # dense_curved's road became from_edge/to_edge.
     names = {p.stem: load_scenario(p).run_name for p in sorted((ROOT / "scenarios" / "traffic").glob("*.yaml"))}
-    assert names == {"dense_curved": "dense_curved-cbf8f37ce9cd", "dense_highway": "dense_highway-f79f224bb84a",
-                     "dense_highway3": "dense_highway3-49a3aa061a58"}
+    assert names == {"dense_curved": "dense_curved-37a9e37288f5", "dense_highway": "dense_highway-eb10db9782be",
+                     "dense_highway3": "dense_highway3-914453260feb"}
