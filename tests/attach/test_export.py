@@ -73,3 +73,16 @@ def test_every_shipped_scenario_exports_what_the_run_inserts(tmp_path):
         if not sc.road.is_straight and any(v.id not in sc.approach_starts for v in sc.config.vehicles):
             kinds.add("route_road")
     assert kinds == {"own_route", "ramp_start", "traffic", "route_road"}, kinds
+
+
+def test_the_users_route_files_of_a_traffic_scenario_are_exported(tmp_path):
+    own = REPO / "tests" / "traffic" / "data" / "own_traffic.rou.xml"
+    sc = load_scenario(REPO / "scenarios" / "traffic" / "dense_highway.yaml",
+                       ["traffic.flows=[]", f"traffic.route_files=[{own}]", "traffic.warmup_s=20.0"])
+    ex = export_scenario(sc, tmp_path / "exp")
+    assert [p.read_text() for p in ex.route_files] == [own.read_text()]
+    assert f'value="{ex.routes.name},{ex.route_files[0].name}"' in ex.sumocfg.read_text()
+    ref, ref_bg, cleared = _run_start(sc)
+    got, got_bg = _exported_start(ex, sc)
+    assert any(v.startswith("own.") for v in ref_bg) and got_bg == ref_bg | cleared
+    assert math.hypot(got["ego"][0] - ref["ego"][0], got["ego"][1] - ref["ego"][1]) < 1e-6
