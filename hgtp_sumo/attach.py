@@ -19,6 +19,9 @@ configuration names -- by option (``*-output``, ``device.*.file``) or inside its
 under ``sumo/`` of the run folder, and a user's ``output-prefix`` is cleared. The step length is not overridden:
 anything but 0.1 s is refused before SUMO starts.
 
+With ``--traci-port`` the running SUMO keeps its own options: those of the above it has
+otherwise are recorded (``sumo_option`` events, ``running_sumo_unsafe_options`` in the metrics).
+
 Faults during the run (SUMO raising, the ego teleported or vanished, an invalid command, the ego
 never departing) end it with ``status: failed`` and a reason, recorded in the run folder.
 """
@@ -46,6 +49,27 @@ SAFETY_OPTIONS: tuple[str, ...] = (
     "--time-to-teleport", "-1",
 )
 _QUIET = ("--no-step-log", "true", "--duration-log.disable", "true")
+_WHY = {
+    "collision.action": "a teleported or removed collider hides the collision from the record",
+    "collision.mingap-factor": "a gap under minGap counts as a collision",
+    "collision.check-junctions": "collisions on junctions are not seen",
+    "time-to-teleport": "SUMO may teleport the ego",
+}
+
+
+def unsafe_running_options(api) -> dict[str, str]:
+    """The safety options (:data:`SAFETY_OPTIONS`) a SUMO attach did not start (``--traci-port``)
+    has other values of, ``{option: its value}``; read with ``simulation.getOption``."""
+    out: dict[str, str] = {}
+    for name, want in zip(SAFETY_OPTIONS[::2], SAFETY_OPTIONS[1::2]):
+        got = str(api.simulation.getOption(name[2:])).strip()
+        try:
+            same = float(got) == float(want)
+        except ValueError:
+            same = got.lower() == want.lower()
+        if not same:
+            out[name[2:]] = got
+    return out
 
 
 @dataclass(frozen=True)
@@ -160,9 +184,16 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
         events.append(Event(t, kind, vid, why))
 
     ego_label = plan.ego_id or f"first vehicle of vType '{plan.ego_type}'"
+    running: dict[str, str] = {}
     try:
         if spec.port is not None:
             sumo.attach()
+            # a SUMO someone else started keeps its options: record those that weaken the record
+            running = unsafe_running_options(sumo.api)
+            for name, value in running.items():
+                want = SAFETY_OPTIONS[SAFETY_OPTIONS.index(f"--{name}") + 1]
+                events.append(Event(0.0, "sumo_option", "", f"the running SUMO has --{name} {value} (attach sets {want} "
+                                    f"when it starts SUMO): {_WHY[name]}"))
         else:
             sumo.start(sumo_options(plan, run_dir, plan.ego_id or ""), plan.sumocfg.step_s,
                        stderr_path=run_dir / "sumo-stderr.log" if spec.kind == "traci" else None)
@@ -245,8 +276,10 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
     else:
         metrics = replace(EpisodeMetrics.not_started(plan.run_name, log.status, log.reason, "the ego was never taken over"),
                           trajectory_hash=log.trajectory_hash())
-    metrics = replace(metrics, wall_s=time.perf_counter() - t_wall, extra={
-        "ego_id": ctl.ego_id, "takeover_time_s": ctl._t0 if ctl.link is not None else None, "backend": spec.name})
+    extra = {"ego_id": ctl.ego_id, "takeover_time_s": ctl._t0 if ctl.link is not None else None, "backend": spec.name}
+    if spec.port is not None:
+        extra["running_sumo_unsafe_options"] = running
+    metrics = replace(metrics, wall_s=time.perf_counter() - t_wall, extra=extra)
     if plan.controller.outputs.any_sumo:
         metrics = replace(metrics, sumo=sumo_metrics(plan.controller.outputs, run_dir, ctl.ego_id or "", metrics))
     save_episode(log, run_dir / "episode.npz")

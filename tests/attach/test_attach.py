@@ -95,6 +95,37 @@ def test_attach_on_an_exported_scenario_gives_the_run_trajectory(tmp_path):
     assert a.ok and b.ok, (a.reason, b.reason)
     assert a.metrics.n_steps == ref.metrics.n_steps == 31
     assert a.trajectory_hash == ref.trajectory_hash == b.trajectory_hash
+    # a SUMO someone else started on the exported files (--traci-port): the same trajectory; its
+    # own options are kept, and those weaker than attach's are recorded
+    for extra, unsafe in (([], []), (["--collision.action", "teleport", "--time-to-teleport", "300"],
+                                     ["collision.action", "time-to-teleport"])):
+        c = _attach_on_a_port(plan, ex.sumocfg, extra, tmp_path / f"port{len(extra)}")
+        assert c.ok and c.trajectory_hash == ref.trajectory_hash, c.reason
+        got = c.metrics.extra["running_sumo_unsafe_options"]
+        assert sorted(got) == unsafe and (not got or (got["collision.action"] == "teleport"
+                                                      and float(got["time-to-teleport"]) == 300.0))
+        kinds = [e.kind for e in load_episode(c.run_dir / "episode.npz").events]
+        assert kinds.count("sumo_option") == len(unsafe)
+
+
+def _attach_on_a_port(plan, sumocfg, extra, out):
+    import socket
+
+    from hgtp_sumo.sim.backend import find_binary
+
+    with socket.socket() as s:
+        s.bind(("localhost", 0))
+        port = s.getsockname()[1]
+    proc = subprocess.Popen([find_binary(BackendSpec("traci")), "-c", str(sumocfg), "--remote-port", str(port),
+                             "--no-step-log", "true", *extra], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        res = attach_run(plan, out, backend=BackendSpec("traci", port=port))
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:  # never leave a SUMO behind, whatever failed
+            proc.kill()
+            proc.wait()
+    return res
 
 
 
