@@ -183,8 +183,17 @@ def _flow_depart(e: ET.Element, n: int, rf: Path, ego_id: str) -> float:
     return dep
 
 
-def _find_ego(route_files: tuple[Path, ...], ego_id: str | None, ego_type: str | None, cfg_path: Path) -> EgoSpec:
+def _find_ego(route_files: tuple[Path, ...], ego_id: str | None, ego_type: str | None, cfg_path: Path,
+              additional_files: tuple[Path, ...] = ()) -> EgoSpec:
     routes: dict[str, tuple[str, ...]] = {}
+    # routes may also be defined in additional files; a routeDistribution's route is drawn at
+    # departure (its edges are known only then: not checked here)
+    for af in additional_files:
+        for e in _parse_xml(af).iter():
+            if e.tag == "route" and "id" in e.attrib:
+                routes[e.attrib["id"]] = tuple(e.attrib.get("edges", "").split())
+            elif e.tag == "routeDistribution" and "id" in e.attrib:
+                routes[e.attrib["id"]] = ()
     found: EgoSpec | None = None
     vtypes: set[str] = set()
     users: dict[str, Path] = {}
@@ -198,6 +207,8 @@ def _find_ego(route_files: tuple[Path, ...], ego_id: str | None, ego_type: str |
                 vtypes.add(e.attrib["id"])
             elif tag == "route" and "id" in e.attrib:
                 routes[e.attrib["id"]] = tuple(e.attrib.get("edges", "").split())
+            elif tag == "routeDistribution" and "id" in e.attrib:
+                routes[e.attrib["id"]] = ()
             if tag in ("vehicle", "trip", "flow"):
                 vid = e.attrib.get("id", "")
                 (flows if tag == "flow" else ids).append(vid)
@@ -237,7 +248,7 @@ def _find_ego(route_files: tuple[Path, ...], ego_id: str | None, ego_type: str |
     if found.route_edges and found.route_edges[0].startswith("@"):
         rid = found.route_edges[0][1:]
         if rid not in routes:
-            raise ConfigError(found.source, f"vehicle '{ego_id}'.route", f"route '{rid}' is not defined in the route files")
+            raise ConfigError(found.source, f"vehicle '{ego_id}'.route", f"route '{rid}' is not defined in the route or additional files")
         found = EgoSpec(found.vehicle_id, found.vtype, found.depart_s, routes[rid], found.source)
     return found
 
@@ -299,7 +310,7 @@ def load_sumocfg(path: str | Path, *, ego_id: str | None = None, ego_type: str |
     if ego_id is not None or ego_type is not None:
         if not routes and ego_id is not None:
             raise ConfigError(p, "route-files", f"no route files: vehicle '{ego_id}' cannot be in them")
-        ego = _find_ego(routes, ego_id, ego_type, p)
+        ego = _find_ego(routes, ego_id, ego_type, p, adds)
         if math.isfinite(ego.depart_s) and ego.depart_s >= end:
             raise ConfigError(ego.source, "--ego", f"vehicle '{ego_id}' departs at {ego.depart_s:g} s, at or after the "
                               f"configuration's end ({end:g} s): it never departs")

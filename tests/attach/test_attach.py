@@ -239,6 +239,17 @@ def test_bad_configurations_rejected_before_sumo_starts_naming_the_file(tmp_path
     text = rou.read_text()
     start, stop = text.index('<vehicle id="ego"'), text.index("</vehicle>") + len("</vehicle>")
     rou.write_text(text[:start] + '<trip id="ego" type="av" depart="10" from="c1a" to="nowhere"/>' + text[stop:])
+    # accepted: the ego's route defined in an additional file, or drawn from a routeDistribution
+    elsewhere = make("elsewhere")
+    rou2 = elsewhere.with_name("traffic.rou.xml")
+    text = rou2.read_text()
+    start, stop = text.index('<vehicle id="ego"'), text.index("</vehicle>") + len("</vehicle>")
+    rou2.write_text(text[:start] + '<vehicle id="ego" type="av" depart="10" route="egos"/>\n'
+                    '    <vehicle id="ego2" type="av" depart="11" route="mix"/>' + text[stop:])
+    (elsewhere.parent / "r.add.xml").write_text('<additional><route id="egos" edges="c1 c2"/><routeDistribution id="mix">'
+                                                '<route id="m1" edges="c1 c2" probability="1"/></routeDistribution></additional>')
+    elsewhere.write_text(elsewhere.read_text().replace(
+        '<route-files value="traffic.rou.xml"/>', '<route-files value="traffic.rou.xml"/>\n        <additional-files value="r.add.xml"/>'))
     cases = {
         f"{late}::ego": (str(late.with_name("traffic.rou.xml")), "departs at 500 s, at or after the configuration's end (100 s): it never departs"),
         f"{step}::ego": (str(step), "step-length: expected 0.1 (the planners decide every 0.1 s), got 0.5 s"),
@@ -253,12 +264,13 @@ def test_bad_configurations_rejected_before_sumo_starts_naming_the_file(tmp_path
         f"{ok}::bg.99999": (str(ok.with_name("traffic.rou.xml")), "flow 'bg' (one vehicle every 3 s from 0 s) ends at 200 s"),
         f"{trip}::ego": (str(rou), "vehicle 'ego'.to: edge 'nowhere' is not in the net"),
     }
-    proc = subprocess.run([sys.executable, "-c", _CHILD, f"{ok}::ego", f"{ok}::type:av", f"{ok}::bg.3", *cases],
+    proc = subprocess.run([sys.executable, "-c", _CHILD, f"{ok}::ego", f"{ok}::type:av", f"{ok}::bg.3", f"{elsewhere}::ego", f"{elsewhere}::ego2", *cases],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     got = json.loads(proc.stdout)
     assert got.pop("__sumo__") is False  # nothing started SUMO, nothing imported it
     assert got.pop(f"{ok}::ego") is None and got.pop(f"{ok}::type:av") is None and got.pop(f"{ok}::bg.3") is None
+    assert got.pop(f"{elsewhere}::ego") is None and got.pop(f"{elsewhere}::ego2") is None
     for arg, (file, expect) in cases.items():
         assert got[arg] is not None, f"{arg} accepted"
         assert got[arg].startswith(file) and expect in got[arg], (arg, got[arg])
