@@ -34,7 +34,7 @@ vType; one driven by a model of ours (``optimizer``, ``scripted``, ...) cannot b
 files and gets a plain deterministic Krauss vType of its size (listed in :attr:`Export.notes`). A
 ``sumo`` driver with ``lane_changing: false`` gets ``lcStrategic=-1 lcSpeedGain=0 lcKeepRight=0``
 (a run sets TraCI's lane-change mode 0 instead). Also noted: initial headings, the run's clearing
-of background cars from the listed cars' insertion zones, ``extra_args``. Pure text and file
+of background cars from the listed cars' insertion zones, ``faults``, ``extra_args``. Pure text and file
 copies (sumolib reads the net's lane shapes), no SUMO.
 """
 
@@ -201,6 +201,8 @@ def routes_xml(scenario: Scenario, shapes: _LaneShapes | None = None) -> tuple[s
     if tr is not None and tr.warmup_s > 0.0:
         notes.append(f"a run removes background cars from the listed cars' insertion zones at {tr.warmup_s:g} s; "
                      "the export inserts them regardless (insertionChecks none)")
+    if cfg.faults:
+        notes.append(f"faults ({', '.join(f.kind for f in cfg.faults)}) are not written (they are injected by a run)")
     if cfg.simulation.sumo.extra_args:
         notes.append(f"simulation.sumo.extra_args {list(cfg.simulation.sumo.extra_args)} are not written")
     return "\n".join(lines) + "\n", notes
