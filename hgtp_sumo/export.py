@@ -26,8 +26,8 @@ chord of its lane from its back to its front, our frame along the smoothed refer
 tangent -- up to ~4e-4 rad apart on the S-bend (``curved2``), which moves the centre by ~1 mm. So
 ``attach`` on an exported curved scenario gives the run's trajectory to within millimetres, not bit
 for bit (the ego's first observed pose is SUMO's departure; the humans' first row too); on the
-straight net it is bit-identical. A start in SUMO's terms (``{edge, lane, pos_m}``) is written as
-it is.
+straight net it is bit-identical. A start in SUMO's terms (``{edge, lane, pos_m}``, an on-ramp)
+is projected the same way onto its lane (a run places it through the road frame too).
 
 In the exported simulation every car but the ego is SUMO's: a human with a ``sumo`` driver keeps its
 vType; one driven by a model of ours (``optimizer``, ``scripted``, ...) cannot be written as SUMO
@@ -128,7 +128,7 @@ def departure(scenario: Scenario, v, shapes: _LaneShapes) -> Departure:
     if road.line is None:
         lane = max(road.lane_of(d), 0)
         front_s = min(max(s + half * math.cos(psi), 0.0), road.length_m)
-        return Departure(ROUTE_ID, 0, lane, front_s, d - road.lane_centers_m[lane])
+        return Departure(ROUTE_ID, 0, lane, front_s, d + half * math.sin(psi) - road.lane_centers_m[lane])
     off = scenario.approach_starts.get(v.id)
     if off is not None:  # a start in SUMO's terms: on that lane of its approach
         edge, lane = off.edge, off.lane
