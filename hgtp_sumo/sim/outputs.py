@@ -114,7 +114,11 @@ def redirect_additional_outputs(files, names: OutputNames) -> list[Path]:
     out: list[Path] = []
     for f in files:
         f = Path(f)
-        tree = ET.parse(f)
+        try:
+            tree = ET.parse(f)
+        except (ET.ParseError, OSError):  # e.g. gzipped: given to SUMO as it is (its outputs stay put)
+            out.append(f)
+            continue
         base = f.parent
         changed = False
         for el in tree.getroot().iter():
