@@ -246,8 +246,9 @@ def test_bad_configurations_rejected_before_sumo_starts_naming_the_file(tmp_path
     start, stop = text.index('<vehicle id="ego"'), text.index("</vehicle>") + len("</vehicle>")
     rou2.write_text(text[:start] + '<vehicle id="ego" type="av" depart="10" route="egos"/>\n'
                     '    <vehicle id="ego2" type="av" depart="11" route="mix"/>' + text[stop:])
-    (elsewhere.parent / "r.add.xml").write_text('<additional><route id="egos" edges="c1 c2"/><routeDistribution id="mix">'
-                                                '<route id="m1" edges="c1 c2" probability="1"/></routeDistribution></additional>')
+    edges = " ".join(_s_bend_edges(300.0))
+    (elsewhere.parent / "r.add.xml").write_text(f'<additional><route id="egos" edges="{edges}"/><routeDistribution id="mix">'
+                                                f'<route id="m1" edges="{edges}" probability="1"/></routeDistribution></additional>')
     elsewhere.write_text(elsewhere.read_text().replace(
         '<route-files value="traffic.rou.xml"/>', '<route-files value="traffic.rou.xml"/>\n        <additional-files value="r.add.xml"/>'))
     cases = {
