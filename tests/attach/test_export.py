@@ -86,3 +86,44 @@ def test_the_users_route_files_of_a_traffic_scenario_are_exported(tmp_path):
     got, got_bg = _exported_start(ex, sc)
     assert any(v.startswith("own.") for v in ref_bg) and got_bg == ref_bg | cleared
     assert math.hypot(got["ego"][0] - ref["ego"][0], got["ego"][1] - ref["ego"][1]) < 1e-6
+
+
+def test_sumo_departs_a_car_by_its_front_at_departpos_and_poslat_heading_along_its_lanes_chord(tmp_path):
+    """The SUMO facts the export relies on (and why export -> attach is not bit for bit on
+    curves): with the plain lane-change model SUMO puts a departing car's front bumper at
+    ``departPos`` (lane-length units) and ``departPosLat`` exactly, and heads it along the chord of
+    its lane polyline from its back to its front -- not along the lane's tangent at the car."""
+    import sumolib
+    from sumolib import geomhelper as g
+
+    net_path = REPO / "sumo_nets" / "curved2.net.xml"
+    net = sumolib.net.readNet(str(net_path))
+    path, _ = net.getShortestPath(net.getEdge("s0"), net.getEdge("s4"))
+    lane = path[2].getLanes()[1]  # a lane on an arc (whatever the net cuts the arcs into)
+    shape, length = lane.getShape(), lane.getLength()
+    scale = g.polyLength(shape) / length
+    pos, lat = 0.5 * length + 1.3, 0.4  # front bumper off a shape point, 0.4 m left of the centre
+    (tmp_path / "r.rou.xml").write_text(
+        '<routes><vType id="t" length="4.5" sigma="0"/>'
+        f'<route id="r" edges="{" ".join(e.getID() for e in path)}"/>'
+        f'<vehicle id="v" type="t" route="r" departEdge="2" depart="0" departLane="1" departPos="{pos!r}" '
+        f'departPosLat="{lat!r}" departSpeed="0"/></routes>')
+    libsumo.start(["sumo", "-n", str(net_path), "-r", str(tmp_path / "r.rou.xml"), "--step-length", "0.1",
+                   "--no-step-log", "true"])
+    try:
+        libsumo.simulationStep()
+        x, y = libsumo.vehicle.getPosition("v")
+        angle = libsumo.vehicle.getAngle("v")
+    finally:
+        libsumo.close()
+    fx, fy = g.positionAtShapeOffset(shape, pos * scale)
+    rot = g.rotationAtShapeOffset(shape, pos * scale)  # CCW from +x
+    assert math.hypot(x - (fx - lat * math.sin(rot)), y - (fy + lat * math.cos(rot))) < 1e-9
+    bx, by = g.positionAtShapeOffset(shape, (pos - 4.5) * scale)
+    brot = g.rotationAtShapeOffset(shape, (pos - 4.5) * scale)
+    # the chord between the back and the front, both lat beside the lane
+    dx = fx - lat * math.sin(rot) - (bx - lat * math.sin(brot))
+    dy = fy + lat * math.cos(rot) - (by + lat * math.cos(brot))
+    chord = (90.0 - math.degrees(math.atan2(dy, dx))) % 360.0
+    tangent = (90.0 - math.degrees(rot)) % 360.0
+    assert abs(angle - chord) < 1e-9 and abs(angle - tangent) > 1e-3
