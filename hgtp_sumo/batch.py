@@ -190,8 +190,9 @@ def _row(spec: RunSpec, result: dict[str, Any]) -> dict[str, Any]:
     if cfg.traffic is not None:
         row["traffic_vph_per_lane"] = _vph_per_lane(spec.scenario)
         # SUMO's own statistics output (outputs.statistics): mean time loss of the net's trips
-        st = ((m.sumo if m is not None else None) or {}).get("statistics") or {}
-        row["traffic_sumo_mean_time_loss_s"] = st.get("mean_time_loss_s", "")
+        st = m.sumo.statistics if m is not None and m.sumo is not None else None
+        row["traffic_sumo_mean_time_loss_s"] = (
+            "" if st is None else (st.mean_time_loss_s if math.isfinite(st.mean_time_loss_s) else None))
     cells = _metric_cells(m)
     for key in RESULT_COLUMNS:
         if key not in row:

@@ -355,8 +355,80 @@ def _run_keys(m, out: dict[str, Any]) -> dict[str, Any]:
         out["trajectory_hash"] = m.trajectory_hash
     out.update(m.extra)
     if m.sumo is not None:
-        out["sumo"] = m.sumo
+        out["sumo"] = sumo_to_json(m.sumo)
     return out
+
+
+def _fin(x: float | None) -> float | None:
+    """SUMO's figures in JSON: a finite float, else None (SUMO's files say NA)."""
+    return None if x is None or not math.isfinite(x) else float(x)
+
+
+def sumo_to_json(su) -> dict[str, Any]:
+    """The ``sumo`` object of ``metrics.json`` (:class:`~hgtp_sumo.metrics.sumo_outputs.SumoSummary`):
+    ``files``, ``missing``, then the sections of the files SUMO wrote, in the order of their
+    kinds (``ssm``, ``statistics``, ``trips`` + ``ego_trip``), then ``vs_ours``."""
+    out: dict[str, Any] = {"files": list(su.files), "missing": list(su.missing)}
+    if su.ssm is not None:
+        c = su.ssm
+        out["ssm"] = {"conflicts": c.conflicts, "foes": list(c.foes), "min_ttc_s": _fin(c.min_ttc_s),
+                      "min_ttc_foe": c.min_ttc_foe, "min_ttc_time_s": _fin(c.min_ttc_time_s),
+                      "max_drac_mps2": _fin(c.max_drac_mps2), "min_pet_s": _fin(c.min_pet_s)}
+    if su.statistics is not None:
+        st = su.statistics
+        out["statistics"] = {
+            "collisions": st.collisions, "emergency_stops": st.emergency_stops,
+            "emergency_braking": st.emergency_braking, "teleports": st.teleports,
+            "vehicles_loaded": st.loaded, "vehicles_inserted": st.inserted, "vehicles_waiting": st.waiting,
+            "mean_time_loss_s": _fin(st.mean_time_loss_s), "mean_depart_delay_s": _fin(st.mean_depart_delay_s),
+            "total_depart_delay_s": _fin(st.total_depart_delay_s),
+        }
+    if su.trips is not None:
+        tt, e = su.trips, su.ego_trip
+        out["trips"] = {"count": tt.count, "finished": tt.finished, "total_depart_delay_s": tt.total_depart_delay_s,
+                        "max_depart_delay_s": _fin(tt.max_depart_delay_s)}
+        out["ego_trip"] = None if e is None else {
+            "depart_s": _fin(e.depart_s), "arrival_s": _fin(e.arrival_s), "duration_s": _fin(e.duration_s),
+            "route_length_m": _fin(e.route_length_m), "time_loss_s": _fin(e.time_loss_s),
+            "depart_delay_s": _fin(e.depart_delay_s),
+        }
+    if su.vs_ours is not None:
+        v = su.vs_ours
+        out["vs_ours"] = {name: {"ours": pair[0], "sumo": pair[1]} for name, pair in
+                          (("ego_collision", v.ego_collision), ("collisions", v.collisions),
+                           ("ego_min_ttc_s", v.ego_min_ttc_s))}
+        out["vs_ours"]["differ"] = list(v.differ)
+    return out
+
+
+def sumo_from_json(d: dict[str, Any]):
+    """Inverse of :func:`sumo_to_json`."""
+    from .metrics.sumo_outputs import EgoTrip, OursBesideSumo, SsmSummary, SumoStatistics, SumoSummary, TripTotals
+
+    parts: dict[str, Any] = {}
+    if "ssm" in d:
+        c = d["ssm"]
+        parts["ssm"] = SsmSummary(int(c["conflicts"]), tuple(c["foes"]), _fl(c["min_ttc_s"]), c["min_ttc_foe"],
+                                  _fl(c["min_ttc_time_s"]), _fl(c["max_drac_mps2"]), _fl(c["min_pet_s"]))
+    if "statistics" in d:
+        st = d["statistics"]
+        parts["statistics"] = SumoStatistics(
+            int(st["collisions"]), int(st["emergency_stops"]), int(st["emergency_braking"]), int(st["teleports"]),
+            int(st["vehicles_loaded"]), int(st["vehicles_inserted"]), int(st["vehicles_waiting"]),
+            _fl(st["mean_time_loss_s"]), _fl(st["mean_depart_delay_s"]), _fl(st["total_depart_delay_s"]))
+    if "trips" in d:
+        tt, e = d["trips"], d["ego_trip"]
+        parts["trips"] = TripTotals(int(tt["count"]), int(tt["finished"]), tt["total_depart_delay_s"],
+                                    _fl(tt["max_depart_delay_s"]))
+        parts["ego_trip"] = None if e is None else EgoTrip(
+            _fl(e["depart_s"]), _fl(e["arrival_s"]), _fl(e["duration_s"]), _fl(e["route_length_m"]),
+            _fl(e["time_loss_s"]), _fl(e["depart_delay_s"]))
+    if "vs_ours" in d:
+        v = d["vs_ours"]
+        parts["vs_ours"] = OursBesideSumo(
+            (v["ego_collision"]["ours"], v["ego_collision"]["sumo"]), (v["collisions"]["ours"], v["collisions"]["sumo"]),
+            (v["ego_min_ttc_s"]["ours"], v["ego_min_ttc_s"]["sumo"]), tuple(v["differ"]))
+    return SumoSummary(files=tuple(d["files"]), missing=tuple(d["missing"]), **parts)
 
 
 def _safety_to_json(sm) -> dict[str, Any]:
@@ -452,7 +524,7 @@ def metrics_from_json(d: dict[str, Any]):
     try:
         extra = {k: v for k, v in d.items() if k not in _EPISODE_KEYS and k not in _DERIVED}
         run = {"trajectory_hash": d.get("trajectory_hash", ""), "wall_s": _fl(d.get("wall_s")),
-               "sumo": d.get("sumo"), "extra": extra}
+               "sumo": sumo_from_json(d["sumo"]) if d.get("sumo") is not None else None, "extra": extra}
         if int(d["n_steps"]) == 0:
             from dataclasses import replace
 

@@ -17,10 +17,10 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
 
 from .config import Scenario
 from .metrics.episode import EpisodeMetrics
+from .metrics.sumo_outputs import SumoSummary
 from .outputs import load_episode, metrics_to_json, save_episode, save_metrics, traffic_csv, trajectory_csv, write_text_atomic
 
 
@@ -118,7 +118,7 @@ def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None,
     )
 
 
-def sumo_metrics(outputs, run_dir: Path, ego_id: str, ours: EpisodeMetrics) -> dict[str, Any]:
+def sumo_metrics(outputs, run_dir: Path, ego_id: str, ours: EpisodeMetrics) -> SumoSummary:
     """SUMO's figures from the SUMO outputs in ``run_dir`` (``outputs`` says which were asked
     for), with ours (the run's metrics) beside them under ``vs_ours``
     (:mod:`hgtp_sumo.metrics.sumo_outputs`)."""
@@ -126,8 +126,7 @@ def sumo_metrics(outputs, run_dir: Path, ego_id: str, ours: EpisodeMetrics) -> d
     from .sim.outputs import output_files
 
     sumo = sumo_summary(output_files(outputs, run_dir), ego_id)
-    sumo["vs_ours"] = safety_side_by_side(ours, sumo, ego_id, outputs.ssm_ttc_s)
-    return sumo
+    return replace(sumo, vs_ours=safety_side_by_side(ours, sumo, ego_id, outputs.ssm_ttc_s))
 
 
 def replay_config(scenario: Scenario) -> str:

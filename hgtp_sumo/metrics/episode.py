@@ -55,6 +55,7 @@ from ..geometry import rectangles_overlap
 from ..road.lanes import LaneGrid
 from ..types import D, HEADING, S, SPEED, EpisodeLog
 from .safety import SafetyMetrics, compute_safety
+from .sumo_outputs import SumoSummary
 from .traffic import TrafficMetrics
 
 # --------------------------------------------------------------------------------- results
@@ -198,12 +199,12 @@ class EpisodeMetrics:
     traffic: TrafficMetrics | None = None
 
     # run-level figures: the trajectory's hash (compute), the run's wall time [s] (run / attach),
-    # SUMO's own outputs read back (metrics/sumo_outputs.py: a JSON-shaped summary, None when no
-    # SUMO output was asked for) and keys an entry point adds (attach: ego_id, takeover_time_s,
+    # SUMO's own outputs read back (metrics/sumo_outputs.py, None when no SUMO output was asked
+    # for) and keys an entry point adds (attach: ego_id, takeover_time_s,
     # backend), in their order
     trajectory_hash: str = ""
     wall_s: float = math.nan
-    sumo: dict[str, Any] | None = None
+    sumo: SumoSummary | None = None
     extra: dict[str, Any] = field(default_factory=dict)
 
     @classmethod

@@ -15,7 +15,8 @@ Definitions used here (SUMO 1.28's file formats):
 - ``ssm.xml``: one ``<conflict ego foe begin end>`` per conflict episode, with its ``minTTC``,
   ``maxDRAC`` and ``PET`` children (``value="NA"`` when that measure never crossed its threshold).
 
-Pure functions of files, no SUMO. Results are dataclasses; ``summary`` gives the JSON form.
+Pure functions of files, no SUMO. Results are dataclasses (:class:`SumoSummary`); their JSON form
+(the ``sumo`` section of ``metrics.json``) is written and read in :mod:`hgtp_sumo.outputs`.
 """
 
 from __future__ import annotations
@@ -38,10 +39,6 @@ def _num(value: str | None) -> float:
         return float(value)
     except ValueError:
         return math.nan
-
-
-def _j(x: float) -> float | None:
-    return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else x
 
 
 def _root(path: Path, tag: str) -> ET.Element:
@@ -170,59 +167,107 @@ def _nanmax(xs) -> float:
     return max(xs) if xs else math.nan
 
 
-def sumo_summary(files: Mapping[str, Path], ego_id: str) -> dict[str, Any]:
-    """SUMO's figures for ``metrics.json`` from the outputs present in ``files``
-    (``{"tripinfo"|"statistics"|"ssm": path}``): ``statistics`` (its safety counts and totals),
-    ``ego_trip`` and trip totals, ``ssm`` (the ego's conflicts: count, min TTC, max DRAC, min PET).
-    A file SUMO did not write (e.g. the run failed before SUMO started) is listed under ``missing``."""
-    out: dict[str, Any] = {"files": sorted(p.name for p in files.values()), "missing": []}
+@dataclass(frozen=True, slots=True)
+class TripTotals:
+    """Totals of SUMO's trips (``tripinfo.xml``): how many, finished, depart delays [s]."""
+
+    count: int
+    finished: int
+    total_depart_delay_s: float
+    max_depart_delay_s: float
+
+
+@dataclass(frozen=True, slots=True)
+class EgoTrip:
+    """The ego's own ``<tripinfo>`` (times [s], length [m]; NaN where SUMO has none)."""
+
+    depart_s: float
+    arrival_s: float
+    duration_s: float
+    route_length_m: float
+    time_loss_s: float
+    depart_delay_s: float
+
+
+@dataclass(frozen=True, slots=True)
+class SsmSummary:
+    """The ego's SSM conflicts: count, foes, the smallest TTC (with its foe and time), the largest
+    DRAC [m/s^2] and the smallest PET [s] (NaN / None: never crossed its threshold)."""
+
+    conflicts: int
+    foes: tuple[str, ...]
+    min_ttc_s: float
+    min_ttc_foe: str | None
+    min_ttc_time_s: float
+    max_drac_mps2: float
+    min_pet_s: float
+
+
+@dataclass(frozen=True, slots=True)
+class OursBesideSumo:
+    """Our safety figures beside SUMO's (:func:`safety_side_by_side`): ``(ours, sumo)`` per
+    quantity (``sumo`` None when its file was not asked for) and the quantities that differ."""
+
+    ego_collision: tuple[bool, bool]
+    collisions: tuple[int, int | None]
+    ego_min_ttc_s: tuple[float | None, float | None]
+    differ: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class SumoSummary:
+    """SUMO's figures of a run (:func:`sumo_summary`): the output files asked for (``files``),
+    those SUMO did not write (``missing``), and from those it did: ``statistics``, ``trips``
+    with the ``ego_trip`` (None when the ego has no trip in the file), ``ssm``; ``vs_ours`` our
+    figures beside them. In ``metrics.json`` under ``sumo`` (:mod:`hgtp_sumo.outputs`)."""
+
+    files: tuple[str, ...]
+    missing: tuple[str, ...]
+    statistics: SumoStatistics | None = None
+    trips: TripTotals | None = None
+    ego_trip: EgoTrip | None = None
+    ssm: SsmSummary | None = None
+    vs_ours: OursBesideSumo | None = None
+
+
+def sumo_summary(files: Mapping[str, Path], ego_id: str) -> SumoSummary:
+    """SUMO's figures from the outputs present in ``files`` (``{"tripinfo"|"statistics"|"ssm":
+    path}``): ``statistics`` (its safety counts and totals), ``ego_trip`` and trip totals,
+    ``ssm`` (the ego's conflicts: count, min TTC, max DRAC, min PET). A file SUMO did not write
+    (e.g. the run failed before SUMO started) is listed under ``missing``."""
+    missing: list[str] = []
+    parts: dict[str, Any] = {}
     for kind, path in sorted(files.items()):
         if not Path(path).is_file():
-            out["missing"].append(Path(path).name)
+            missing.append(Path(path).name)
             continue
         if kind == "statistics":
-            st = read_statistics(path)
-            out["statistics"] = {
-                "collisions": st.collisions, "emergency_stops": st.emergency_stops,
-                "emergency_braking": st.emergency_braking, "teleports": st.teleports,
-                "vehicles_loaded": st.loaded, "vehicles_inserted": st.inserted, "vehicles_waiting": st.waiting,
-                "mean_time_loss_s": _j(st.mean_time_loss_s), "mean_depart_delay_s": _j(st.mean_depart_delay_s),
-                "total_depart_delay_s": _j(st.total_depart_delay_s),
-            }
+            parts["statistics"] = read_statistics(path)
         elif kind == "tripinfo":
             trips = read_tripinfo(path)
             ego = next((t for t in trips if t.vehicle_id == ego_id), None)
-            out["trips"] = {
-                "count": len(trips), "finished": sum(t.finished for t in trips),
-                "total_depart_delay_s": sum(t.depart_delay_s for t in trips if math.isfinite(t.depart_delay_s)),
-                "max_depart_delay_s": _j(_nanmax(t.depart_delay_s for t in trips)),
-            }
-            out["ego_trip"] = None if ego is None else {
-                "depart_s": _j(ego.depart_s), "arrival_s": _j(ego.arrival_s), "duration_s": _j(ego.duration_s),
-                "route_length_m": _j(ego.route_length_m), "time_loss_s": _j(ego.time_loss_s),
-                "depart_delay_s": _j(ego.depart_delay_s),
-            }
+            parts["trips"] = TripTotals(
+                len(trips), sum(t.finished for t in trips),
+                sum(t.depart_delay_s for t in trips if math.isfinite(t.depart_delay_s)),
+                _nanmax(t.depart_delay_s for t in trips))
+            parts["ego_trip"] = None if ego is None else EgoTrip(
+                ego.depart_s, ego.arrival_s, ego.duration_s, ego.route_length_m, ego.time_loss_s, ego.depart_delay_s)
         elif kind == "ssm":
             conflicts = [c for c in read_ssm(path) if c.ego == ego_id]
             ttc = [c for c in conflicts if math.isfinite(c.min_ttc_s)]
             worst = min(ttc, key=lambda c: c.min_ttc_s) if ttc else None
-            out["ssm"] = {
-                "conflicts": len(conflicts),
-                "foes": sorted({c.foe for c in conflicts}),
-                "min_ttc_s": _j(worst.min_ttc_s) if worst else None,
-                "min_ttc_foe": worst.foe if worst else None,
-                "min_ttc_time_s": _j(worst.min_ttc_time_s) if worst else None,
-                "max_drac_mps2": _j(_nanmax(c.max_drac_mps2 for c in conflicts)),
-                "min_pet_s": _j(_nanmin(c.pet_s for c in conflicts)),
-            }
-    return out
+            parts["ssm"] = SsmSummary(
+                len(conflicts), tuple(sorted({c.foe for c in conflicts})),
+                worst.min_ttc_s if worst else math.nan, worst.foe if worst else None,
+                worst.min_ttc_time_s if worst else math.nan,
+                _nanmax(c.max_drac_mps2 for c in conflicts), _nanmin(c.pet_s for c in conflicts))
+    return SumoSummary(files=tuple(sorted(p.name for p in files.values())), missing=tuple(missing), **parts)
 
 
-def safety_side_by_side(ours, sumo: Mapping[str, Any], ego_id: str,
-                        ttc_threshold_s: float = 3.0) -> dict[str, Any]:
+def safety_side_by_side(ours, sumo: SumoSummary, ego_id: str, ttc_threshold_s: float = 3.0) -> OursBesideSumo:
     """Our safety figures (``ours``: the run's :class:`~hgtp_sumo.metrics.episode.EpisodeMetrics`)
-    beside SUMO's, one ``{"ours", "sumo"}`` pair per quantity (``None`` when SUMO's file was not
-    asked for), and ``differ``: the quantities on which they disagree.
+    beside SUMO's (``sumo``), one ``(ours, sumo)`` pair per quantity (``sumo`` None when SUMO's
+    file was not asked for), and ``differ``: the quantities on which they disagree.
 
     - ``ego_collision``: ours (oriented rectangles) vs SUMO's collision list entries with the ego.
     - ``collisions``: our collision count vs ``statistics.collisions`` (all vehicles).
@@ -236,23 +281,15 @@ def safety_side_by_side(ours, sumo: Mapping[str, Any], ego_id: str,
     our_below = our_min_ttc if our_min_ttc is not None and our_min_ttc < ttc_threshold_s else None
     our_ego_coll = any(ego_id in c.vehicles for c in ours.collisions)
     sumo_ego_coll = any(ego_id in (c.collider, c.victim) for c in ours.sumo_collisions)
-    st = sumo.get("statistics")
-    ssm = sumo.get("ssm")
-    pairs = {
-        "ego_collision": {"ours": our_ego_coll, "sumo": sumo_ego_coll},
-        "collisions": {"ours": len(ours.collisions), "sumo": st["collisions"] if st else None},
-        "ego_min_ttc_s": {"ours": our_min_ttc, "sumo": ssm["min_ttc_s"] if ssm else None},
-    }
+    st, ssm = sumo.statistics, sumo.ssm
+    ssm_ttc = None if ssm is None or not math.isfinite(ssm.min_ttc_s) else ssm.min_ttc_s
     differ = []
-    for name, p in pairs.items():
-        a, b = p["ours"], p["sumo"]
-        if name == "collisions" and b is None:
-            continue
-        if name == "ego_min_ttc_s":
-            if ssm is None:
-                continue
-            if (our_below is None) != (b is None) or (b is not None and abs(our_below - b) > 0.15):
-                differ.append(name)
-        elif a != b:
-            differ.append(name)
-    return {**pairs, "differ": differ}
+    if our_ego_coll != sumo_ego_coll:
+        differ.append("ego_collision")
+    if st is not None and len(ours.collisions) != st.collisions:
+        differ.append("collisions")
+    if ssm is not None and ((our_below is None) != (ssm_ttc is None)
+                            or (ssm_ttc is not None and abs(our_below - ssm_ttc) > 0.15)):
+        differ.append("ego_min_ttc_s")
+    return OursBesideSumo((our_ego_coll, sumo_ego_coll), (len(ours.collisions), st.collisions if st else None),
+                          (our_min_ttc, ssm_ttc), tuple(differ))

@@ -195,7 +195,7 @@ def test_attach_in_traffic_plays_the_game_with_a_partner_among_others(tmp_path):
     assert all(log.present[k, col[p]] for k, p in enumerate(partner) if p)  # one of the cars observed then
     assert (log.present.sum(axis=1)[played] >= 3).mean() > 0.9  # ego + partner + others
     m = res.metrics
-    assert not m.collision and m.sumo["statistics"]["collisions"] == 0
+    assert not m.collision and m.sumo.statistics.collisions == 0
     # to its route's end: handed back when its front came within 20 m of it (one step: < 3.5 m)
     length = load_road(NET, route=route).length_m
     assert log.events[-1].kind == "road_end" and log.states[-1, 0, 0] + 2.25 >= length - 20.0 - 3.5

@@ -37,10 +37,12 @@ def test_old_metrics_files_read_back_typed_and_write_the_same_bytes(name, tmp_pa
     assert m.shield_interventions == d["shield_interventions"]
     assert m.safety.intervention_rate == d["safety"]["intervention_rate"]
     if name == "traffic":
-        assert m.traffic is not None and m.sumo["statistics"] == d["sumo"]["statistics"]
+        assert m.traffic is not None and m.sumo.statistics.collisions == d["sumo"]["statistics"]["collisions"]
+        assert m.sumo.trips.count == d["sumo"]["trips"]["count"] and m.sumo.ego_trip is not None
         assert len(m.traffic.hard_braking) == d["traffic_hard_braking_caused"]
     if name == "crash":
         assert m.safety.causes[0].cause == "ego_rear_end" and m.ego_caused_collisions == 1
+        assert m.sumo.ssm.min_ttc_foe == "cutter" and m.sumo.vs_ours.differ == () and m.sumo.statistics is None
     if name == "adaptive":
         assert m.belief.map_final == d["belief_map_final"] and m.belief.hypotheses == tuple(d["belief_hypotheses"])
 
