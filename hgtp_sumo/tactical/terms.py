@@ -385,6 +385,10 @@ def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float
             here.centers_m[lo] - 0.5 * here.widths_m[lo], here.centers_m[hi - 1] + 0.5 * here.widths_m[hi - 1])
 
 
+#: Lane rows closer than this [m] are one cross-section (:func:`lanes_along`).
+_SAME_LANES_M = 0.25
+
+
 def lanes_along(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float, d_m: float,
                 steps: int, dt_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The lane terms' geometry at each step of a plan: :func:`lanes_for_car` at the predicted
@@ -396,11 +400,14 @@ def lanes_along(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float, 
     v = max(speed_mps, 0.0)
     first = lanes_for_car(road, cfg, s_m, speed_mps, d_m)
     last = lanes_for_car(road, cfg, s_m + v * steps * dt_s, speed_mps, d_m)
-    # "the same": the same gains, centres and edges within 1 um (projected lane centres carry
-    # ~1e-13 m of rounding that differs from node to node)
+    # "the same": the same lanes with the same gains, centres and edges within 25 cm (a layout
+    # change moves an edge by a lane width; the lane centres projected onto the smoothed line of
+    # the S-bend wander by up to 5.4 cm along s, near its curvature reversal, which is no change);
+    # exactly (1 um) on a road with approaches, whose ramp lanes converge on the road
+    tol = _SAME_LANES_M if road.approach is None else 1e-6
     if (first[0].shape == last[0].shape and np.array_equal(first[1], last[1])
-            and np.allclose(first[0], last[0], rtol=0.0, atol=1e-6)
-            and abs(first[2] - last[2]) <= 1e-6 and abs(first[3] - last[3]) <= 1e-6):
+            and np.allclose(first[0], last[0], rtol=0.0, atol=tol)
+            and abs(first[2] - last[2]) <= tol and abs(first[3] - last[3]) <= tol):
         return first[0].reshape(1, -1), first[1].reshape(1, -1), np.array([first[2]]), np.array([first[3]])
     rows = [first] + [lanes_for_car(road, cfg, s_m + v * k * dt_s, speed_mps, d_m) for k in range(1, steps)] + [last]
     K = max(r[0].shape[0] for r in rows)

@@ -59,9 +59,16 @@ def test_lanes_at_each_predicted_s_where_the_layout_changes_within_the_horizon(r
         assert np.all(G[k, n:] == 0.0)
         assert (lo[k], hi[k]) == (l, h)
     assert lo[0] == pytest.approx(-1.85) and lo[-1] == pytest.approx(-5.55)  # the lane has begun
-    # where nothing changes within the horizon: one cross-section
+    # where nothing changes within the horizon: one cross-section, that of the first step (on the
+    # S-bend too, whose projected lane centres wander by up to 5.4 cm along s)
     C, G, lo, hi = lanes_along(ramp_road, CAR, 700.0, v, 0.0, M, dt)
     assert C.shape[0] == 1
+    bend = load_road(NET.with_name("curved2.net.xml"), from_edge="s0", to_edge="s4")
+    two = CarRewardConfig(lane_gains=[1.0, 4.0])
+    for s in np.arange(100.0, 1700.0, 7.3):
+        C, G, lo, hi = lanes_along(bend, two, s, v, 1.0, M, dt)
+        c, g, l, h = lanes_for_car(bend, two, s, v, 1.0)
+        assert C.shape[0] == 1 and np.array_equal(C[0], c) and (lo[0], hi[0]) == (l, h), s
 
 
 def _problem():
