@@ -49,6 +49,7 @@ indices ``RP_*``); kernels add each term's value into ``terms`` (indices ``T_*``
 from __future__ import annotations
 
 import math
+import weakref
 
 import numpy as np
 from numba import njit
@@ -387,6 +388,23 @@ def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float
 
 #: Lane rows closer than this [m] are one cross-section (:func:`lanes_along`).
 _SAME_LANES_M = 0.25
+_UNIFORM: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _uniform(road: Road) -> bool:
+    """True when every cross-section of ``road`` has the same lanes, centres within
+    :data:`_SAME_LANES_M` (no lane added or ending anywhere; cached per lane table)."""
+    table = road.lanes
+    if table is None:
+        return True
+    got = _UNIFORM.get(table)
+    if got is None:
+        got = table.min_lanes == table.max_lanes
+        if got:
+            C = table.centers[:, : int(table.count[0])]
+            got = bool(np.all(np.abs(C - C[0]) <= _SAME_LANES_M))
+        _UNIFORM[table] = got
+    return got
 
 
 def lanes_along(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float, d_m: float,
@@ -399,6 +417,8 @@ def lanes_along(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float, 
     centre 0 and gain 0."""
     v = max(speed_mps, 0.0)
     first = lanes_for_car(road, cfg, s_m, speed_mps, d_m)
+    if road.approach is None and _uniform(road):  # the same lanes everywhere (the S-bend, highway3)
+        return first[0].reshape(1, -1), first[1].reshape(1, -1), np.array([first[2]]), np.array([first[3]])
     last = lanes_for_car(road, cfg, s_m + v * steps * dt_s, speed_mps, d_m)
     # "the same": the same lanes with the same gains, centres and edges within 25 cm (a layout
     # change moves an edge by a lane width; the lane centres projected onto the smoothed line of
