@@ -22,11 +22,12 @@ heading along the lane. On a route road the export therefore writes the point wh
 the front bumper, projected onto the SUMO lane (offset along the lane's shape, scaled to its length
 as SUMO does, and the signed lateral offset): SUMO then puts the front bumper exactly there
 (checked: 1e-15 m). What cannot be written is the heading: SUMO heads a departing car along the
-chord of its lane from its back to its front, our frame along the smoothed reference line's
-tangent -- up to ~4e-4 rad apart on the S-bend (``curved2``), which moves the centre by ~1 mm. So
-``attach`` on an exported curved scenario gives the run's trajectory to within millimetres, not bit
-for bit (the ego's first observed pose is SUMO's departure; the humans' first row too); on the
-straight net it is bit-identical. A start in SUMO's terms (``{edge, lane, pos_m}``, an on-ramp)
+chord of its lane's polyline from its back to its front, a run along the smoothed reference
+line's tangent -- on the S-bend (``curved2``) 3.5e-4 rad at some starts, at most 7.6e-3 rad
+(0.44 deg, 1.7 cm across at the centre) near the inflection. So ``attach`` on an exported curved
+scenario differs from the run in the first row (the ego's first observed pose is SUMO's
+departure; the humans' first row too) and by what the planner makes of it after, not bit for
+bit; on the straight net it is bit-identical. A start in SUMO's terms (``{edge, lane, pos_m}``, an on-ramp)
 is projected the same way onto its lane (a run places it through the road frame too).
 
 In the exported simulation every car but the ego is SUMO's: a human with a ``sumo`` driver keeps its

@@ -128,13 +128,12 @@ def _attach_on_a_port(plan, sumocfg, extra, out):
     return res
 
 
-
 def test_attach_on_an_exported_curved_scenario_gives_the_run_trajectory_to_a_millimetre(tmp_path):
     """On the S-bend the export departs each car with its front bumper where the run puts it
     (export.py): the humans then follow the run's trajectory exactly from the first step SUMO
     drives them; what remains is SUMO's departure heading (its lane's chord, the run's our
-    line's tangent), < 4e-4 rad, ~1 mm across at the centre, in the first row, which the planner
-    carries on as a few micrometres. Before the export wrote the projected front bumper, the ego
+    line's tangent), < 4e-4 rad, ~1 mm across at the centre at these starts (up to 0.44 deg near
+    the inflection), in the first row, which the planner carries on as a few micrometres. Before the export wrote the projected front bumper, the ego
     started 0.15 m and the human 0.35 m behind the run's."""
     sets = ["simulation.duration_s=3.0", "ego.driver.type=tactical", "outputs.plot=false",
             # her front bumper mid-chord of c1b_0 (SUMO departs along the lane's 5 m chord)
