@@ -171,8 +171,11 @@ def _row(spec: RunSpec, result: dict[str, Any]) -> dict[str, Any]:
     time and the metrics, read back typed by :func:`hgtp_sumo.outputs.metrics_from_json`)."""
     try:
         m = metrics_from_json(result.get("metrics") or {})
-    except ValueError:
-        m = None  # a result.json whose metrics are not metrics.json's: the row says only its status
+    except ValueError as exc:
+        # metrics that cannot be read must not pass for a collision-free run: the row is crashed
+        m = None
+        result = {**result, "status": "crashed",
+                  "reason": f"{spec.run_name}/result.json: metrics unreadable ({exc})"[:500]}
     cfg = spec.scenario.config
     row = {
         "index": spec.index,
@@ -245,7 +248,8 @@ def _finished(run_dir: Path) -> dict[str, Any] | None:
         return None
     try:
         result = json.loads(path.read_text())
-    except (json.JSONDecodeError, OSError):
+        metrics_from_json(result.get("metrics") or {})  # kept only if its metrics read back
+    except (json.JSONDecodeError, OSError, ValueError, AttributeError):
         return None
     return result if result.get("status") in _KEEP_ON_RESUME else None
 

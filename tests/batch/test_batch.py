@@ -92,6 +92,35 @@ def test_resume_reruns_only_unfinished_runs_and_matches(one_worker, tmp_path: Pa
     assert _table(out) == _table(out1)
 
 
+def test_resume_reruns_a_result_whose_metrics_do_not_read_back(one_worker, tmp_path: Path):
+    """A result.json that says ok but whose metrics lost a key (hand-edited, or written by other
+    code) is run again on resume -- it must not enter the table as a collision-free run."""
+    sweep, out1 = one_worker
+    out = tmp_path / "out"
+    run_batch(load_sweep(sweep), out, workers=1, progress=False)
+    rows = _table(out)
+    broken = out / "runs" / rows[0]["run_name"] / "result.json"
+    result = json.loads(broken.read_text())
+    del result["metrics"]["n_steps"]
+    broken.write_text(json.dumps(result))
+    res = run_batch(load_sweep(sweep), out, workers=1, resume=True, progress=False)
+    assert (res.ran, res.skipped) == (1, 2)
+    assert "n_steps" in json.loads(broken.read_text())["metrics"]
+    assert _table(out) == _table(out1)
+
+
+def test_a_row_whose_metrics_do_not_read_is_crashed_with_its_reason(one_worker):
+    from hgtp_sumo.batch import _row
+
+    sweep, out = one_worker
+    spec = load_sweep(sweep).runs[0]
+    result = json.loads((out / "runs" / spec.run_name / "result.json").read_text())
+    del result["metrics"]["n_steps"]
+    row = _row(spec, result)
+    assert row["status"] == "crashed"
+    assert "metrics unreadable" in row["reason"] and "n_steps" in row["reason"]
+
+
 def test_timeout_is_recorded_and_the_batch_goes_on(tmp_path: Path):
     # 0.05 s cannot even start Python + libsumo: every run times out, none hangs the batch.
     sweep = _sweep(tmp_path, "t", timeout_s=0.05)
