@@ -167,7 +167,13 @@ def plot_run(run_dir: Path, *, gif: bool = False) -> list[Path]:
         from .config import load_scenario
         from .metrics.plots import plot_xy
 
-        scenario = load_scenario(resolved)
+        try:
+            scenario = load_scenario(resolved)
+        except ConfigError as exc:  # e.g. a folder from before its net changed: the other pictures stand
+            import sys
+
+            print(f"note: trajectory_xy.png not remade: {exc}", file=sys.stderr)
+            return paths
         if not scenario.road.is_straight:
             paths = list(paths) + [plot_xy(log, scenario.road, Path(run_dir) / "trajectory_xy.png")]
     return paths

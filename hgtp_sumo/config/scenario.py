@@ -367,7 +367,7 @@ def _check_traffic(cfg: ScenarioConfig, road: Road, source: Path) -> None:
             except NetError as exc:
                 sub = "route" if fl.route is not None else exc.key
                 why = exc.args[0].split(": ", 1)[-1]
-                if fl.route is None and why.endswith("not in net"):
+                if fl.route is None and why.endswith("not in net"):  # no close id named: list some
                     known = sorted(net_edge_ids(road.net_path))
                     why += f" (expected one of {', '.join(known[:12])}{', ...' if len(known) > 12 else ''})"
                 raise ConfigError(source, f"{key}.{sub}", why) from None

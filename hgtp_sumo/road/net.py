@@ -91,7 +91,7 @@ def load_road(net_path: str | Path, edge_id: str | None = None, *, route: Sequen
         edge = edges[0]
     else:
         if not net.hasEdge(edge_id):
-            raise _parse_error(path, f"edge '{edge_id}' not in net", "edge")
+            raise _parse_error(path, _not_in_net(net, edge_id), "edge")
         edge = net.getEdge(edge_id)
 
     lanes = edge.getLanes()
@@ -133,6 +133,18 @@ def load_road(net_path: str | Path, edge_id: str | None = None, *, route: Sequen
     )
 
 
+def _not_in_net(net, edge_id: str, what: str = "edge") -> str:
+    """The message for an edge id the net does not have, with the net's edges that continue it
+    (``c1`` -> ``c1a, c1b, ...``: curved2's arcs were cut into ~50 m edges in session 5) or the
+    closest ids, so an old scenario says what to write instead."""
+    import difflib
+
+    ids = [e.getID() for e in net.getEdges() if e.getFunction() != "internal"]
+    near = sorted(i for i in ids if i.startswith(edge_id)) or difflib.get_close_matches(edge_id, ids, n=4)
+    hint = f" (the net has {', '.join(near)}; a route may also be given as from_edge/to_edge)" if near else ""
+    return f"{what} '{edge_id}' not in net{hint}"
+
+
 def _route_edges(net, path: Path, route: Sequence[str]) -> list:
     """The sumolib edges of ``route`` (edge ids), checked: not empty, every edge a normal edge of
     the net, each one leading into the next (else a :class:`NetError` naming ``path`` and key
@@ -141,7 +153,7 @@ def _route_edges(net, path: Path, route: Sequence[str]) -> list:
         raise _parse_error(path, "route is empty", "route")
     for e in route:
         if not net.hasEdge(e) or net.getEdge(e).getFunction() == "internal":
-            raise _parse_error(path, f"route edge '{e}' not in net", "route")
+            raise _parse_error(path, _not_in_net(net, e, "route edge"), "route")
     edges = [net.getEdge(e) for e in route]
     for a, b in zip(edges, edges[1:]):
         if b not in a.getOutgoing():
@@ -160,7 +172,7 @@ def resolve_route(net, path: Path, route: Sequence[str] | None, from_edge: str |
         raise _parse_error(path, "give both road.from_edge and road.to_edge", "from_edge" if from_edge is None else "to_edge")
     for key, e in (("from_edge", from_edge), ("to_edge", to_edge)):
         if not net.hasEdge(e) or net.getEdge(e).getFunction() == "internal":
-            raise _parse_error(path, f"edge '{e}' not in net", key)
+            raise _parse_error(path, _not_in_net(net, e), key)
     edges, _ = net.getShortestPath(net.getEdge(from_edge), net.getEdge(to_edge))
     if not edges:
         raise _parse_error(path, f"no route from edge '{from_edge}' to edge '{to_edge}'", "to_edge")

@@ -108,6 +108,16 @@ def test_bad_routes_name_the_problem(kwargs, key, msg):
     assert ei.value.key == key
 
 
+def test_an_old_curved2_route_is_told_the_edges_that_replaced_its_arcs():
+    # curved2's arcs c1, c2, c3 were cut into ~50 m edges (session 5): a scenario written before
+    # names edges the net no longer has, and the message lists what to write instead
+    with pytest.raises(NetError, match=r"route edge 'c1' not in net \(the net has c1a, c1b, c1c, c1d;") as ei:
+        load_road(NETS / "curved2.net.xml", route=["s0", "c1", "c2", "c3", "s4"])
+    assert ei.value.key == "route"
+    with pytest.raises(NetError, match=r"edge 'c9' not in net( \(the net has .*\))?$"):
+        load_road(NETS / "curved2.net.xml", from_edge="c9", to_edge="s4")
+
+
 def test_straight_net_keeps_the_exact_affine_frame():
     road = load_road(NETS / "highway2.net.xml")
     assert road.is_straight and road.lane_centers_m == (0.0, 3.7) and road.length_m == 2000.0

@@ -145,3 +145,28 @@ def test_replot_remakes_the_xy_picture_with_the_ramp_lane(tmp_path):
         mid = slice(len(bx) // 4, 3 * len(bx) // 4)  # away from the lane's ends
         dist = [sumolib.geomhelper.distancePointToPolygon(tuple(p), lane.getShape()) for p in np.column_stack([bx[mid], by[mid]])]
         assert np.allclose(dist, 0.5 * lane.getWidth(), atol=0.05), (min(dist), max(dist))
+
+
+def test_replot_of_a_folder_whose_scenario_no_longer_loads_keeps_the_other_pictures(tmp_path, capsys):
+    # a run folder from before its net changed (curved2's edge ids did): the x-y picture is skipped
+    # with a note naming why, the time-domain pictures are still remade
+    from hgtp_sumo.run import plot_run, run_scenario
+
+    data = {
+        "name": "replot_old", "simulation": {"duration_s": 1.0, "seed": 1},
+        "road": {"net": str(NETS / "onramp.net.xml"), "route": ["in", "merge", "out"]},
+        "outputs": {"plot": False},
+        "ego": {"id": "ego", "start": {"s_m": 100.0, "lane": 0, "speed_mps": 25.0}, "driver": {"type": "constant"}},
+        "humans": [{"id": "human", "start": {"s_m": 160.0, "lane": 1, "speed_mps": 25.0}, "driver": {"type": "constant"}}],
+        "success": {"kind": "no_collision"},
+    }
+    res = run_scenario(parse_scenario(data, NETS / "replot_old_test.yaml"), tmp_path)
+    resolved = res.run_dir / "config.resolved.yaml"
+    text = resolved.read_text()
+    assert "- merge" in text
+    resolved.write_text(text.replace("- merge", "- merge_old"))
+    paths = plot_run(res.run_dir)
+    assert paths and all(p.exists() for p in paths)
+    assert not (res.run_dir / "trajectory_xy.png").exists()
+    err = capsys.readouterr().err
+    assert "note: trajectory_xy.png not remade" in err and "merge_old" in err
