@@ -72,11 +72,27 @@ class SumoConfig:
     ego: EgoSpec | None = None
 
 
+def read_xml_tree(path: Path) -> ET.ElementTree:
+    """The XML tree of a SUMO input file, plain or gzipped (SUMO reads both; told apart by the
+    gzip magic bytes, as SUMO does, not by the name). Raises ``ET.ParseError`` / ``OSError``."""
+    import gzip
+
+    with open(path, "rb") as fh:
+        gz = fh.read(2) == b"\x1f\x8b"
+    if not gz:
+        return ET.parse(path)
+    with gzip.open(path, "rb") as fh:
+        try:
+            return ET.parse(fh)
+        except (EOFError, gzip.BadGzipFile) as exc:
+            raise OSError(f"broken gzip file: {exc}") from None
+
+
 def _parse_xml(path: Path, key: str = "") -> ET.Element:
     if not path.is_file():
         raise ConfigError(path, key, "file not found")
     try:
-        return ET.parse(path).getroot()
+        return read_xml_tree(path).getroot()
     except ET.ParseError as exc:
         raise ConfigError(path, key, f"not well-formed XML ({exc})") from None
     except OSError as exc:

@@ -111,12 +111,14 @@ def redirect_additional_outputs(files, names: OutputNames) -> list[Path]:
     ``user//abs/prefix/x.xml``, a relative one fails for outputs in other folders). Plain XML."""
     import xml.etree.ElementTree as ET
 
+    from ..config.sumocfg import read_xml_tree
+
     out: list[Path] = []
     for f in files:
         f = Path(f)
         try:
-            tree = ET.parse(f)
-        except (ET.ParseError, OSError):  # e.g. gzipped: given to SUMO as it is (its outputs stay put)
+            tree = read_xml_tree(f)  # plain or gzipped; a redirected copy is written as plain XML
+        except (ET.ParseError, OSError):  # unreadable: SUMO itself reports it
             out.append(f)
             continue
         base = f.parent
@@ -138,11 +140,12 @@ def redirect_additional_outputs(files, names: OutputNames) -> list[Path]:
                 if v and v.strip() not in _NO_FILE and not Path(v.strip()).is_absolute():
                     el.set(a, str(base / v.strip()))
         names.dest.mkdir(parents=True, exist_ok=True)
-        copy = names.dest / f"redirected.{f.name}"
+        plain = f.name[:-3] if f.name.endswith(".gz") else f.name
+        copy = names.dest / f"redirected.{plain}"
         k = 0
         while copy in out:
             k += 1
-            copy = names.dest / f"redirected{k}.{f.name}"
+            copy = names.dest / f"redirected{k}.{plain}"
         tree.write(copy, encoding="utf-8", xml_declaration=True)
         out.append(copy)
     return out

@@ -4,6 +4,7 @@ trajectory; bad configurations are rejected before SUMO starts, naming the file.
 
 from __future__ import annotations
 
+import gzip
 import json
 import subprocess
 import sys
@@ -33,15 +34,16 @@ def test_ego_taken_over_at_departure_follows_its_route_to_the_end(tmp_path):
     (cfg.parent / "out").mkdir()
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
-    (cfg.parent / "det.add.xml").write_text(f"""<additional>
+    # gzipped, as SUMO reads it too: the redirected copy is plain XML
+    (cfg.parent / "det.add.xml.gz").write_bytes(gzip.compress(f"""<additional>
     <inductionLoop id="d1" lane="c2a_0" pos="10" period="10" file="det.xml"/>
     <inductionLoop id="d2" lane="c2a_1" pos="10" period="10" file="det.xml"/>
     <laneAreaDetector id="a1" lane="c3b_0" pos="2" length="50" period="10" file="out/area.xml"/>
     <edgeData id="ed" period="30" file="{elsewhere / 'edges.xml'}"/>
 </additional>
-""")
+""".encode()))
     cfg.write_text(cfg.read_text().replace(
-        '<route-files value="traffic.rou.xml"/>', '<route-files value="traffic.rou.xml"/>\n        <additional-files value="det.add.xml"/>'))
+        '<route-files value="traffic.rou.xml"/>', '<route-files value="traffic.rou.xml"/>\n        <additional-files value="det.add.xml.gz"/>'))
     ctl = load_controller(None, ["outputs.tripinfo=true", "outputs.statistics=true", "outputs.ssm=true"])
     res = attach_run(plan_attach(cfg, ctl, ego_id="ego"), tmp_path / "out")
     assert res.ok, res.reason
@@ -51,7 +53,7 @@ def test_ego_taken_over_at_departure_follows_its_route_to_the_end(tmp_path):
               "sumo/det.xml", "sumo/area.xml", "sumo/edges.xml"):
         assert (d / f).is_file(), f
     # every output of the user's files is in the run folder, none where the files named them
-    assert sorted(p.name for p in cfg.parent.rglob("*.xml")) == ["det.add.xml", "traffic.rou.xml"]
+    assert sorted(p.name for p in cfg.parent.rglob("*.xml*")) == ["det.add.xml.gz", "traffic.rou.xml"]
     assert not any(elsewhere.iterdir())
     det = (d / "sumo" / "det.xml").read_text()
     assert 'id="d1"' in det and 'id="d2"' in det and 'nVehContrib="' in det
