@@ -58,12 +58,17 @@ class CourtesyConfig(Strict):
       at most this, are checked (a lane change takes 0.5-2 s).
     - ``horizon_s = 3.0``: the follower's model is rolled out this long after it reacts (the
       hard-braking window of issue 11).
+    - ``lane_end_lookahead_s = 3.0``: the criterion is waived while the ego's own lane ends within
+      this much travel (an on-ramp's acceleration lane; the tactical layer's
+      ``lane_end_lookahead_s`` default): in dense traffic it would yield until SUMO freezes the
+      ego at the dead end. The RSS gate still applies. 0 never waives.
     """
 
     enabled: bool = True
     safe_decel_mps2: float = Field(default=2.0, gt=0.0, le=12.0)
     reaction_window_s: float = Field(default=2.0, ge=0.0, le=5.0)
     horizon_s: float = Field(default=3.0, gt=0.0, le=10.0)
+    lane_end_lookahead_s: float = Field(default=3.0, ge=0.0, le=60.0)
 
 
 class SafetyConfig(Strict):

@@ -569,7 +569,10 @@ _BEHIND_FADE_DEFAULT = {k: OthersConfig.model_fields[k].default for k in ("behin
 
 def _drop_ineffective_defaults(payload: dict[str, Any]) -> None:
     no_traffic = payload.get("traffic") is None
-    if no_traffic and payload.get("safety", {}).get("courtesy") == _COURTESY_DEFAULT:
+    court = payload.get("safety", {}).get("courtesy")
+    if isinstance(court, dict) and court.get("lane_end_lookahead_s") == _COURTESY_DEFAULT["lane_end_lookahead_s"]:
+        del court["lane_end_lookahead_s"]  # added after the traffic runs were named (session 5 review)
+    if no_traffic and court == {k: v for k, v in _COURTESY_DEFAULT.items() if k != "lane_end_lookahead_s"}:
         del payload["safety"]["courtesy"]
     if not (no_traffic and len(payload.get("humans", [])) <= 1):
         return

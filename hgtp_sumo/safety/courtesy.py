@@ -36,7 +36,8 @@ acceleration for ``rho`` and then its speed; the envelope passes the commanded b
 an acceleration (a car ahead may cap it: counting on it passed cut-ins that then braked a car). Since the crossing may come earlier or later than
 predicted, the criterion is required for every reaction time ``t_r`` in ``0, dt_r, ..., t_x``
 (``dt_r = 0.25 s``), each followed by ``horizon_s`` of the follower's model in closed loop
-(Euler, 0.1 s, the ego at constant speed): the least acceleration over all of them must be
+(Euler, 0.1 s; the ego brakes at its commanded deceleration until ``rho`` -- also inside the
+rollout when ``t_r < rho`` -- and keeps its speed after): the least acceleration over all of them must be
 ``>= -b_safe``, and the gap must stay positive.
 
 Kernels are ``@njit`` scalar functions without allocation; the car-following row layout is
@@ -99,6 +100,16 @@ def _cf_accel(row, v, gap, v_lead):
 
 
 @njit(cache=True, nogil=True)
+def _ego_advance(v, a, t):
+    """Distance [m] the ego covers in ``t`` [s] from speed ``v`` at acceleration ``a`` (speed floored at 0)."""
+    if t <= 0.0:
+        return 0.0
+    if a < 0.0 and v + a * t < 0.0:
+        return 0.5 * v * v / (-a)
+    return v * t + 0.5 * a * t * t
+
+
+@njit(cache=True, nogil=True)
 def _least_accel(gap0, v_e, a_e, rho, v_f, row, t_x, horizon_s):
     """The least acceleration the follower's model asks for over every reaction time in
     ``[0, t_x]`` and the ``horizon_s`` after it (module docstring); ``-inf`` if the gap closes."""
@@ -109,9 +120,10 @@ def _least_accel(gap0, v_e, a_e, rho, v_f, row, t_x, horizon_s):
         tr = i * _DT_REACT
         t1 = min(tr, rho)
         ve = max(v_e + a_e * t1, 0.0)
-        xe = v_e * t1 + 0.5 * (ve - v_e) * t1 + ve * (tr - t1)
+        xe = _ego_advance(v_e, a_e, t1) + ve * (tr - t1)
         g = gap0 + xe - v_f * tr
         vf = v_f
+        t = tr
         for _ in range(n_h):
             if g <= 0.0:
                 return -math.inf
@@ -119,20 +131,27 @@ def _least_accel(gap0, v_e, a_e, rho, v_f, row, t_x, horizon_s):
             if acc < worst:
                 worst = acc
             vn = max(vf + acc * _DT, 0.0)
-            g += (ve - 0.5 * (vf + vn)) * _DT
+            # the ego keeps braking until its response time ``rho`` (also when ``t_r < rho``)
+            b = min(max(rho - t, 0.0), _DT)
+            ve_b = max(ve + a_e * b, 0.0)
+            dx_e = _ego_advance(ve, a_e, b) + ve_b * (_DT - b)
+            g += dx_e - 0.5 * (vf + vn) * _DT
             vf = vn
+            ve = ve_b
+            t += _DT
     return worst
 
 
 @njit(cache=True, nogil=True)
-def _crossing_time(d0, d1, dt, d_other, half_lane, window):
+def _crossing_time(d0, d1, dt, d_other, lo, hi, window):
     """Seconds until the ego's centre (at ``d0``, commanded to ``d1`` after ``dt``) crosses into the
-    lane of a car at ``d_other`` (its centre +- ``half_lane``), at most ``window``; 0 if already in."""
+    lane of a car at ``d_other``, the band ``[lo, hi]`` [m] of that lane by the lane rule
+    (:func:`~hgtp_sumo.road.lanes.lane_rule`), at most ``window``; 0 if already in."""
     if d_other > d0:
-        dist = (d_other - half_lane) - d0
+        dist = lo - d0
         v_lat = (d1 - d0) / dt
     else:
-        dist = d0 - (d_other + half_lane)
+        dist = d0 - hi
         v_lat = (d0 - d1) / dt
     if dist <= 0.0:
         return 0.0

@@ -30,7 +30,11 @@ three steps of Intel's ad-rss-lib (DESIGN.md, example 7):
      (SUMO's followers see it from then on; the body may already overlap the lane), when the car's
      own car-following model is known (``VehicleState.car_following``: SUMO-driven background
      traffic): MOBIL's safe-deceleration criterion -- under that model the car must not need to
-     brake harder than ``courtesy.safe_decel_mps2`` once the ego is in its lane. Not a safety criterion (the RSS check above is): a lane change that passes RSS but
+     brake harder than ``courtesy.safe_decel_mps2`` once the ego is in its lane. Lanes by the
+     project's lane rule (:func:`~hgtp_sumo.road.lanes.lane_rule`, :meth:`Road.lanes_near`): the
+     follower's lane at its own ``s``, the ego's at its own. Waived while the ego's own lane ends
+     within ``courtesy.lane_end_lookahead_s`` (an acceleration lane: yielding there ends at the
+     dead end). Not a safety criterion (the RSS check above is): a lane change that passes RSS but
      fails it is *yielded* (``yield_lane_change``), with the same response as an abort.
 
 3. **Response** (least intrusive first): a lane change (a car *newly* shared) may go on only when
@@ -72,8 +76,8 @@ _BICYCLE = VehicleModel()
 
 # parameter vector layout of the kernels
 (_RHO, _B_E, _B_C, _B_O, _RHO_O, _A_O, _B_OMIN, _GAP, _LAT_M, _B_LAT, _RANGE,
- _C_ON, _C_BSAFE, _C_WIN, _C_HOR, _DT_CMD, _HALF_LANE) = range(17)
-_N_PARAMS = 17
+ _C_ON, _C_BSAFE, _C_WIN, _C_HOR, _DT_CMD) = range(16)
+_N_PARAMS = 16
 _BISECT = 22  # (a_cmd + b_e) / 2^22 < 1e-5 m/s^2
 
 #: Kinds of intervention, in increasing order of intrusiveness (``shield`` column values are
@@ -86,7 +90,7 @@ _ZERO_CF = (0.0,) * N_CF  # the row of a car whose model is unknown
 _OK, _NEW_UNSAFE, _NEW_DISCOURTEOUS = 0, 1, 2
 
 
-def _params(cfg: SafetyConfig, dt_s: float = 0.1, half_lane_m: float = 1.75) -> np.ndarray:
+def _params(cfg: SafetyConfig, dt_s: float = 0.1) -> np.ndarray:
     p = np.empty(_N_PARAMS)
     c = cfg.courtesy
     p[_C_ON] = 1.0 if c.enabled else 0.0
@@ -94,7 +98,6 @@ def _params(cfg: SafetyConfig, dt_s: float = 0.1, half_lane_m: float = 1.75) -> 
     p[_C_WIN] = c.reaction_window_s
     p[_C_HOR] = c.horizon_s
     p[_DT_CMD] = dt_s
-    p[_HALF_LANE] = half_lane_m
     p[_RHO] = cfg.response_time_s
     p[_B_E] = cfg.ego_emergency_decel_mps2
     p[_B_C] = cfg.comfort_decel_mps2
@@ -177,12 +180,15 @@ def _largest(ok_kind, gap, v_e, lo, hi, v_o, p):
 
 
 @njit(cache=True, nogil=True)
-def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, p, out_idx):
+def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, band, p, out_idx):
     """Check a candidate command (see the module docstring).
 
     ``s0, d0, psi0, v0``: the ego now; ``d1, psi1, v1``: after the command; ``others`` (K, 6)
     ``[s, d, psi, v, L, W]`` (finite rows only); ``cf`` (K, N_CF) their car-following models
-    (:mod:`hgtp_sumo.safety.courtesy` rows, model code 0 = unknown). Returns ``(code, a_hi)``: code
+    (:mod:`hgtp_sumo.safety.courtesy` rows, model code 0 = unknown); ``band`` (K, 3) ``[lo, hi,
+    ego_in]``: the lateral band [m] of each car's lane by the lane rule at its own ``s`` and 1.0
+    when the ego's centre is in that lane by the lane rule at the ego's ``s`` (courtesy only;
+    filled for the cars behind with a known model). Returns ``(code, a_hi)``: code
     ``_NEW_UNSAFE`` if a car the command newly shares a lane with fails at ``a_cmd`` (its row in
     ``out_idx[0]``), else ``_NEW_DISCOURTEOUS`` if one behind fails only the courtesy criterion,
     else ``_OK``; ``a_hi`` the largest acceleration in ``[-b_e, a_cmd]`` that is RSS-safe against the
@@ -244,10 +250,10 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, p, 
                 # toward it (a heading turned toward the lane may not move the ego yet): until
                 # the ego's centre is in its lane (SUMO's followers see it from then on), even once
                 # the ego's body overlaps the lane
-                t_x = _crossing_time(d0, d1, p[_DT_CMD], do, p[_HALF_LANE], p[_C_WIN])
+                t_x = _crossing_time(d0, d1, p[_DT_CMD], do, band[k, 0], band[k, 1], p[_C_WIN])
                 # the ego's commanded braking counts, not its acceleration (a car ahead may cap it)
                 a_e = a_cmd if a_cmd < 0.0 else 0.0
-                if (abs(d0 - do) > p[_HALF_LANE]
+                if (band[k, 2] == 0.0
                         and _least_accel(gap, v_e, a_e, p[_RHO], v_o, cf[k], t_x, p[_C_HOR]) < -p[_C_BSAFE]):
                     code = _NEW_DISCOURTEOUS
                     out_idx[0] = k
@@ -315,7 +321,10 @@ class SafetyEnvelope:
         self.ego_width_m = float(ego_width_m)
         self.wheelbase_m = float(wheelbase_m)
         self.drag_per_m = float(drag_per_m)
-        self.params = _params(cfg, self.dt_s, 0.5 * float(np.mean(road.lane_widths_m)))
+        self.params = _params(cfg, self.dt_s)
+        # the same with courtesy waived: the ego's own lane ends within courtesy.lane_end_lookahead_s
+        self._params_waived = self.params.copy()
+        self._params_waived[_C_ON] = 0.0
         self._idx = np.zeros(2, dtype=np.int64)
         self._cf_rows: dict = {}  # CarFollowing -> its kernel row (tuple), built once per model
 
@@ -324,19 +333,23 @@ class SafetyEnvelope:
         x = np.array([0.0, 0.0, 0.0, 20.0])
         oth = np.array([[30.0, 0.0, 0.0, 20.0, 4.5, 1.8], [-30.0, 0.0, 0.0, 20.0, 4.5, 1.8]])
         cf = np.zeros((2, N_CF))
-        _assess(0.0, 0.0, 0.0, 20.0, 0.0, 0.0, 20.0, 4.5, 1.8, 0.0, oth, cf, self.params, self._idx)
+        band = np.zeros((2, 3))
+        _assess(0.0, 0.0, 0.0, 20.0, 0.0, 0.0, 20.0, 4.5, 1.8, 0.0, oth, cf, band, self.params, self._idx)
         cf[1] = (1.0, 2.6, 4.5, 9.0, 1.0, 2.5, 30.0, 4.0)  # the courtesy kernels too
-        _assess(0.0, 0.0, 0.0, 20.0, 1.0, 0.1, 20.0, 4.5, 1.8, 0.0, oth + [[0, 3.5, 0, 0, 0, 0]], cf, self.params,
-                self._idx)
+        band[1] = (1.75, 5.25, 0.0)
+        _assess(0.0, 0.0, 0.0, 20.0, 1.0, 0.1, 20.0, 4.5, 1.8, 0.0, oth + [[0, 3.5, 0, 0, 0, 0]], cf, band,
+                self.params, self._idx)
         out, out_u = np.empty((2, 4)), np.empty((1, 2))
         for mode in (0, 1):
             _respond(x, -1.0, mode, 0.0, np.zeros(1), 1, 0.1, 0.1, 0.1, 0.1, 3.0, 0.0, out, out_u)
 
     # ------------------------------------------------------------------ situation extraction
-    def _situation(self, obs: Observation, ego_id: str) -> tuple[np.ndarray, np.ndarray, list[str], list[str]]:
+    def _situation(self, obs: Observation, ego_id: str
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str], list[str]]:
         """Others in range as (K, 6) rows ``[s, d, psi, v, L, W]``, their car-following models
-        (K, N_CF) (:func:`~hgtp_sumo.safety.courtesy.cf_row`; zeros where unknown), their ids, and
-        the ids of cars in range whose state is not finite."""
+        (K, N_CF) (:func:`~hgtp_sumo.safety.courtesy.cf_row`; zeros where unknown), their lane
+        bands (K, 3) ``[lo, hi, ego_in]`` (:meth:`_band`; for the cars behind with a known model,
+        zeros elsewhere), their ids, and the ids of cars in range whose state is not finite."""
         me = obs.vehicles[ego_id]
         s_e = me.s_m
         vals: list[float] = []
@@ -372,7 +385,47 @@ class SafetyEnvelope:
                 cfs.append(row)
         n = len(ids)
         cf_arr = np.array(cfs, dtype=np.float64) if known else np.zeros((n, N_CF))
-        return np.array(vals, dtype=np.float64).reshape(n, 6), cf_arr, ids, bad
+        band = np.zeros((n, 3))
+        if known and self.cfg.courtesy.enabled:
+            ego_lane = None
+            for k, vid in enumerate(ids):
+                st = obs.vehicles[vid]
+                if cf_arr[k, 0] != 0.0 and st.s_m < s_e:
+                    if ego_lane is None:
+                        ego_lane = self._ego_lane(me.s_m, me.d_m)
+                    band[k] = self._band(st.s_m, st.d_m, ego_lane[0])
+        return np.array(vals, dtype=np.float64).reshape(n, 6), cf_arr, band, ids, bad
+
+    def _ego_lane(self, s_m: float, d_m: float) -> tuple[float, float]:
+        """``(centre, width)`` [m] of the lane holding the ego's centre by the lane rule at its own
+        ``s`` (:meth:`Road.lanes_near`, so an ego on an on-ramp's approach is in the ramp's lane)."""
+        here = self.road.lanes_near(s_m, d_m)
+        j = here.lane_of(d_m, clamp=True)
+        return here.centers_m[j], here.widths_m[j]
+
+    def _band(self, s_m: float, d_m: float, ego_centre_m: float) -> tuple[float, float, float]:
+        """The lateral band ``[lo, hi]`` [m] of the lane holding a car at ``(s, d)`` by the lane
+        rule at its own ``s`` (:func:`~hgtp_sumo.road.lanes.lane_rule`: borders halfway between
+        facing lane edges, the outer lanes to their edge), and 1.0 when ``ego_centre_m`` (the
+        centre of the ego's lane at the ego's ``s``, :meth:`_ego_lane`) is in it."""
+        ls = self.road.lanes_near(s_m, d_m)
+        c, w = ls.centers_m, ls.widths_m
+        j = ls.lane_of(d_m, clamp=True)
+        lo = c[j] - 0.5 * w[j] if j == 0 else 0.5 * ((c[j - 1] + 0.5 * w[j - 1]) + (c[j] - 0.5 * w[j]))
+        hi = c[j] + 0.5 * w[j] if j == len(c) - 1 else 0.5 * ((c[j] + 0.5 * w[j]) + (c[j + 1] - 0.5 * w[j + 1]))
+        return lo, hi, 1.0 if lo <= ego_centre_m < hi else 0.0
+
+    def own_lane_ends(self, s_m: float, d_m: float, speed_mps: float) -> bool:
+        """True when the lane holding the ego (:meth:`_ego_lane`) is gone
+        ``courtesy.lane_end_lookahead_s`` of travel ahead (an acceleration lane that ends; the
+        tactical layer's test, ``tactical/terms.py``): the courtesy criterion is waived then, so
+        the ego is not made to yield until SUMO freezes it at the dead end (RSS still gates)."""
+        la = self.cfg.courtesy.lane_end_lookahead_s
+        if la <= 0.0:
+            return False
+        c, w = self._ego_lane(s_m, d_m)
+        ahead = self.road.lanes_near(s_m + max(speed_mps, 0.0) * la, c)
+        return not any(abs(c - ca) < 0.5 * w for ca in ahead.centers_m)
 
     # ------------------------------------------------------------------------------- decide
     def decide(self, obs: Observation, ego_id: str, cmd: Command) -> Decision:
@@ -383,15 +436,17 @@ class SafetyEnvelope:
         if not math.isfinite(s0 + d0 + psi0 + v0):
             return Decision(cmd, None)  # nothing to reason from; the loop rejects what follows
         a_cmd = (cmd.speed_mps - v0) / dt
-        others, cf, ids, bad = self._situation(obs, ego_id)
+        others, cf, band, ids, bad = self._situation(obs, ego_id)
         x0 = np.array([s0, d0, psi0, v0])
         if bad:
             return self._replace(obs, ego_id, cmd, x0, min(-self.cfg.comfort_decel_mps2, a_cmd), True, ("unknown_state",),
                                  bad[0], f"state of '{bad[0]}' is not finite: braking, keeping the lane", a_cmd)
         p = self.params
+        if band.any() and self.own_lane_ends(s0, d0, v0):
+            p = self._params_waived
         idx = self._idx
         code, a_hi = _assess(s0, d0, psi0, v0, cmd.d_m, cmd.heading_rad, cmd.speed_mps, self.ego_length_m,
-                             self.ego_width_m, a_cmd, others, cf, p, idx)
+                             self.ego_width_m, a_cmd, others, cf, band, p, idx)
         if code == _OK and a_hi >= a_cmd:
             return Decision(cmd, None)
         parts: list[str] = []
@@ -411,7 +466,7 @@ class SafetyEnvelope:
             # re-check with the ego steering back toward the centre of the lane it is in
             r1 = self._rollout(x0, a_cmd, True, cmd, 1)[0][1]
             _, a_hi = _assess(s0, d0, psi0, v0, r1[1], r1[2], r1[3], self.ego_length_m, self.ego_width_m, a_cmd,
-                              others, cf, p, idx)
+                              others, cf, band, p, idx)
         a_exec = a_cmd
         if a_hi < a_cmd:
             b = int(self._idx[1])

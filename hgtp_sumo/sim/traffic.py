@@ -144,10 +144,14 @@ class TrafficObserver:
         self.calls = 0
         self.max_in_range = 0
         self._edges = tuple(session.road.edges)
-        from .vtypes import car_following_models
+        from .vtypes import COURTESY_MODELS, car_following_models
 
         self._cf_models = car_following_models(session.scenario)
+        self._known_models = COURTESY_MODELS
         self._cf: list[CarFollowing | None] = []  # per recorder index
+        #: background cars seen whose model the courtesy kernels do not know, by model (not checked)
+        self.unchecked_models: Counter = Counter()
+        self._t_first_sight = 0.0
         # the session's backend (libsumo or TraCI: the same API, sim/backend.py)
         api = session._sumo.api
         self._vehicle, self._simulation, self._edge = api.vehicle, api.simulation, api.edge
@@ -165,6 +169,7 @@ class TrafficObserver:
         t0 = time.perf_counter()
         c0 = time.thread_time()
         t = step * self._dt
+        self._t_first_sight = t
         res = self._results(self.ego_id)
         rec = self.rec
         index = rec.index
@@ -258,7 +263,14 @@ class TrafficObserver:
         if model is None:  # a vType cloned by SUMO for one vehicle ('<type>@<vehicle>') keeps its model
             model = self._cf_models.get(vtype.split("@", 1)[0])
         cf = None
-        if model is not None:
+        if model is not None and model[0] not in self._known_models:
+            # a model the courtesy kernels do not know (W99, ACC, CACC, ...): counted and said, not checked
+            self.unchecked_models[model[0]] += 1
+            self.events.append((self._t_first_sight, "bg_model_unchecked", vid,
+                                f"background car '{vid}' (vType '{vtype}') follows SUMO's {model[0]} model, which the "
+                                f"courtesy criterion does not know: lane changes in front of it are checked by RSS "
+                                f"only ({self.unchecked_models[model[0]]} such {model[0]} car(s) so far)"))
+        elif model is not None:
             cf = CarFollowing(model[0], float(veh.getAccel(vid)), float(veh.getDecel(vid)),
                               float(veh.getEmergencyDecel(vid)), float(veh.getTau(vid)), float(veh.getMinGap(vid)),
                               float(desired), float(model[1]))

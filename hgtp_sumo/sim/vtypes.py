@@ -216,18 +216,65 @@ SUMO_DEFAULT_CF_MODEL = "Krauss"
 SUMO_DEFAULT_IDM_DELTA = 4.0
 
 
+#: Car-following models the courtesy kernels know (:mod:`hgtp_sumo.safety.courtesy`); a background
+#: car of another model (W99, ACC, CACC, ...) is not checked, and the traffic observer says so.
+COURTESY_MODELS = frozenset({"IDM", "EIDM", "Krauss"})
+
+
+def vtype_car_following(el) -> tuple[str, float]:
+    """``(carFollowModel, delta)`` of one ``<vType>`` element (``xml.etree`` element) in either of
+    SUMO's forms: the ``carFollowModel="..."`` attribute, or a nested ``<carFollowing-<Model> .../>``
+    element (which wins, as in SUMO; its parameters, e.g. ``delta``, override the vType's own).
+    Unset: SUMO's defaults (Krauss, delta 4)."""
+    model = el.get("carFollowModel", SUMO_DEFAULT_CF_MODEL)
+    delta = el.get("delta")
+    for child in el:
+        tag = child.tag if isinstance(child.tag, str) else ""
+        if tag.startswith("carFollowing-"):
+            model = tag[len("carFollowing-"):]
+            delta = child.get("delta", delta)
+    return model, float(SUMO_DEFAULT_IDM_DELTA if delta is None else delta)
+
+
 def car_following_models(scenario: Scenario) -> dict[str, tuple[str, float]]:
     """``vType id -> (carFollowModel, delta)`` of the background vTypes: ours (``traffic.car`` /
-    ``traffic.truck``, and a flow's own ``car``/``truck``) and the ``<vType>`` elements of the user's route files (attribute form;
+    ``traffic.truck``, and a flow's own ``car``/``truck``) and the ``<vType>`` elements of the user's
+    route files (attribute or nested ``<carFollowing-...>`` form, :func:`vtype_car_following`;
     unset attributes take SUMO's defaults, SUMO's own ``DEFAULT_VEHTYPE`` is Krauss). The other
     parameters are read from SUMO per vehicle (``sim/traffic.py``); SUMO has no getter for the
     model's name, hence this map. Pure parsing, no SUMO."""
-    import xml.etree.ElementTree as ET
-
     tr = scenario.config.traffic
     out: dict[str, tuple[str, float]] = {"DEFAULT_VEHTYPE": (SUMO_DEFAULT_CF_MODEL, SUMO_DEFAULT_IDM_DELTA)}
     if tr is None:
         return out
+    out[BG_CAR] = (tr.car.car_following_model, SUMO_DEFAULT_IDM_DELTA)
+    out[BG_TRUCK] = (tr.truck.car_following_model, SUMO_DEFAULT_IDM_DELTA)
+    for fl in tr.flows:  # flows with classes of their own (the ids of _distribution)
+        if fl.own_vtypes:
+            dist = flow_vtype_distribution(fl.id)
+            out[f"{dist}.car"] = ((fl.car or tr.car).car_following_model, SUMO_DEFAULT_IDM_DELTA)
+            out[f"{dist}.truck"] = ((fl.truck or tr.truck).car_following_model, SUMO_DEFAULT_IDM_DELTA)
+    out.update(route_file_car_following(tr.route_files))
+    return out
+
+
+def route_file_car_following(paths) -> dict[str, tuple[str, float]]:
+    """``vType id -> (carFollowModel, delta)`` of every ``<vType>`` in the route/additional files
+    ``paths`` (:func:`vtype_car_following`); files that do not parse are skipped (the caller
+    checks them). Pure parsing, no SUMO."""
+    import xml.etree.ElementTree as ET
+
+    out: dict[str, tuple[str, float]] = {}
+    for path in paths:
+        try:
+            root = ET.parse(path).getroot()
+        except (OSError, ET.ParseError):
+            continue
+        for el in root.iter("vType"):
+            vid = el.get("id")
+            if vid:
+                out[vid] = vtype_car_following(el)
+    return out
     out[BG_CAR] = (tr.car.car_following_model, SUMO_DEFAULT_IDM_DELTA)
     out[BG_TRUCK] = (tr.truck.car_following_model, SUMO_DEFAULT_IDM_DELTA)
     for fl in tr.flows:  # flows with classes of their own (the ids of _distribution)

@@ -1,0 +1,140 @@
+"""The courtesy gate after the session-5 review (issue 11):
+
+1. lanes by the project's lane rule (the follower's lane at its own ``s``, the ego's at its own),
+   not the follower's centre +- half a mean lane width: a follower drifting in her lane;
+2. vTypes in SUMO's nested ``<carFollowing-IDM .../>`` form are read (with their parameters), and
+   background cars of a model the kernels do not know are counted and recorded (real SUMO run);
+3. the ego keeps braking until its response time inside the rollout when the follower reacts
+   earlier (against a hand integration);
+4. the criterion is waived while the ego's own lane ends within ``lane_end_lookahead_s``
+   (the on-ramp's acceleration lane of ``sumo_nets/onramp.net.xml``).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+import xml.etree.ElementTree as ET
+
+from hgtp_sumo.config.safety import CourtesyConfig, SafetyConfig
+from hgtp_sumo.road import load_road
+from hgtp_sumo.safety.courtesy import least_follower_accel
+from hgtp_sumo.safety.envelope import SafetyEnvelope
+from hgtp_sumo.types import CarFollowing, Command, Observation, VehicleState
+
+REPO = Path(__file__).resolve().parents[2]
+HIGHWAY = load_road(REPO / "sumo_nets" / "highway2.net.xml")  # lanes at d = 0 and 3.7 (3.7 m wide)
+ONRAMP = load_road(REPO / "sumo_nets" / "onramp.net.xml", route=["merge", "out"])  # merge_0 ends at s ~ 300 m
+DT = 0.1
+L, W = 4.5, 1.8
+IDM_CAR = CarFollowing("IDM", 2.6, 4.5, 9.0, 1.0, 2.5, 31.8)
+
+
+def _decide(road, cfg, ego: VehicleState, rear: VehicleState, heading: float):
+    env = SafetyEnvelope(cfg, road, DT, L, W)
+    env.warm_up()
+    v = ego.speed_mps
+    cmd = Command(ego.s_m + v * DT, ego.d_m + v * DT * math.sin(heading), heading, v)
+    return env.decide(Observation(0.0, 0, DT, "ego", {"ego": ego, "rear": rear}), "ego", cmd)
+
+
+def _yields(dec) -> bool:
+    return dec.info is not None and "yield_lane_change" in dec.info.kind
+
+
+def test_the_lanes_are_the_lane_rules_for_a_follower_drifting_in_her_lane():
+    cfg = SafetyConfig()
+    # the follower drifted right in lane 1 (d = 2.3, border at 1.85); the ego's centre (1.6) is still
+    # in lane 0, moving left: a cut-in 12 m ahead of her (RSS-safe, she would brake hard) is yielded.
+    # (centre +- half a lane said the ego was already in her lane: not checked)
+    ego = VehicleState(100.0, 1.6, 0.05, 25.0, L, W)
+    rear = VehicleState(100.0 - L - 12.0, 2.3, 0.0, 25.8, L, W, IDM_CAR)
+    assert _yields(_decide(HIGHWAY, cfg, ego, rear, 0.06))
+    # she drifted left (d = 5.0); the ego's centre (1.95) is past the border, in her lane by the lane
+    # rule: the change is hers to live with, not yielded (centre +- half a lane yielded it)
+    ego = VehicleState(100.0, 1.95, 0.05, 25.0, L, W)
+    rear = VehicleState(100.0 - L - 12.0, 5.0, 0.0, 25.8, L, W, IDM_CAR)
+    dec = _decide(HIGHWAY, cfg, ego, rear, 0.06)
+    assert not _yields(dec)
+
+
+def test_nested_car_following_elements_are_read_with_their_parameters():
+    from hgtp_sumo.sim.vtypes import vtype_car_following
+
+    el = ET.fromstring('<vType id="a" delta="3"><carFollowing-IDM accel="2.0" delta="2.5"/></vType>')
+    assert vtype_car_following(el) == ("IDM", 2.5)
+    el = ET.fromstring('<vType id="b" carFollowModel="Krauss"><carFollowing-EIDM accel="2.0"/></vType>')
+    assert vtype_car_following(el) == ("EIDM", 4.0)  # the nested element wins, as in SUMO
+    assert vtype_car_following(ET.fromstring('<vType id="c" carFollowModel="W99"/>')) == ("W99", 4.0)
+    assert vtype_car_following(ET.fromstring('<vType id="d"/>')) == ("Krauss", 4.0)
+
+
+def test_cars_of_a_model_the_kernels_do_not_know_are_counted_in_a_real_run(tmp_path):
+    from hgtp_sumo.config.scenario import load_scenario
+    from hgtp_sumo.outputs import load_episode
+    from hgtp_sumo.run import run_scenario
+    from hgtp_sumo.sim.vtypes import car_following_models
+
+    rou = tmp_path / "mixed.rou.xml"
+    rou.write_text(
+        '<routes><vType id="nested_idm" maxSpeed="30"><carFollowing-IDM accel="2.6" decel="4.5" delta="3"/></vType>'
+        '<vType id="w99" carFollowModel="W99" maxSpeed="30"/><route id="r" edges="highway"/>'
+        '<flow id="i" type="nested_idm" route="r" begin="0" end="30" period="3" departLane="0" departSpeed="max"/>'
+        '<flow id="w" type="w99" route="r" begin="0" end="30" period="3" departLane="1" departSpeed="max"/>'
+        '</routes>')
+    sets = ["traffic.flows=[]", f"traffic.route_files=[{rou}]", "traffic.warmup_s=20.0", "simulation.duration_s=1.0",
+            "ego.start={s_m: 150.0, lane: 0, speed_mps: 25.0}", "ego.driver={type: constant}",
+            "outputs.plot=false", "outputs.tripinfo=false", "outputs.statistics=false"]
+    sc = load_scenario(REPO / "scenarios" / "traffic" / "dense_highway.yaml", sets, seed=0)
+    models = car_following_models(sc)
+    assert models["nested_idm"] == ("IDM", 3.0) and models["w99"] == ("W99", 4.0)
+    r = run_scenario(sc, tmp_path / "out")
+    assert r.ok, r.reason
+    ev = [e for e in load_episode(r.run_dir / "episode.npz").events if e.kind == "bg_model_unchecked"]
+    assert ev and all(e.vehicle_id.startswith("w.") for e in ev), ev
+    assert "W99" in ev[0].detail and f"{len(ev)} such W99" in ev[-1].detail
+
+
+def test_the_ego_keeps_braking_until_its_response_time_when_the_follower_reacts_first():
+    gap0, v_e, a_e, rho, v_f, horizon = 30.0, 26.0, -4.0, 0.2, 27.0, 3.0
+    got = least_follower_accel(gap0, v_e, a_e, rho, v_f, IDM_CAR, 0.0, horizon)  # she reacts at t = 0
+
+    def idm(v, g, vl):
+        a, b, s0, T, v0, delta, be = 2.6, 4.5, 2.5, 1.0, 31.8, 4.0, 9.0
+        s_star = s0 + max(0.0, v * T + v * (v - vl) / (2.0 * math.sqrt(a * b)))
+        return max(a * (1.0 - (v / v0) ** delta - (s_star / g) ** 2), -be)
+
+    def hand(brake_steps):  # by hand: the ego brakes for brake_steps x 0.1 s, then holds its speed
+        g, vf, ve, worst = gap0, v_f, v_e, math.inf
+        for k in range(int(horizon / DT + 0.5)):
+            acc = idm(vf, g, ve)
+            worst = min(worst, acc)
+            vn = max(vf + acc * DT, 0.0)
+            ve1 = ve + a_e * DT if k < brake_steps else ve
+            g += 0.5 * (ve + ve1) * DT - 0.5 * (vf + vn) * DT
+            vf, ve = vn, ve1
+        return worst
+
+    assert abs(got - hand(2)) < 1e-9
+    # holding the ego's speed from t = 0 (the old rollout) was optimistic: it passed b_safe = 2 here
+    assert hand(0) > -2.0 > got
+
+
+def test_the_criterion_is_waived_while_the_egos_own_lane_ends_on_the_onramp():
+    # the ego in the acceleration lane (merge_0, d = -3.7, it ends at s ~ 300 m) moving left in front
+    # of an IDM car 12 m behind in merge_1 (RSS-safe; she would brake hard)
+    rear_cf = IDM_CAR
+
+    def case(s_m, cfg):
+        ego = VehicleState(s_m, -2.3, 0.05, 25.0, L, W)
+        rear = VehicleState(s_m - L - 12.0, 0.0, 0.0, 25.8, L, W, rear_cf)
+        return _decide(ONRAMP, cfg, ego, rear, 0.06)
+
+    on = SafetyConfig()
+    assert _yields(case(100.0, on))           # the lane goes on past 3 s of travel: yielded
+    dec = case(250.0, on)                     # it ends within 3 s (75 m): waived, RSS still gates
+    assert not _yields(dec) and (dec.info is None or "abort" not in dec.info.kind)
+    never = SafetyConfig(courtesy=CourtesyConfig(lane_end_lookahead_s=0.0))
+    assert _yields(case(250.0, never))        # 0 never waives
+    env = SafetyEnvelope(on, ONRAMP, DT, L, W)
+    assert env.own_lane_ends(250.0, -3.7, 25.0) and not env.own_lane_ends(250.0, 0.0, 25.0)
