@@ -161,6 +161,38 @@ class Controller:
             p = (Path(cfg).parent if cfg else Path(os.getcwd())) / p
         return p
 
+    def _sim_files(self, api, option: str) -> list[Path]:
+        """The files of SUMO option ``option`` (comma-separated; relative to the configuration file,
+        as SUMO reads them); [] when the option is unset or unreadable."""
+        try:
+            value = api.simulation.getOption(option)
+        except Exception:
+            return []
+        cfg = ""
+        try:
+            cfg = api.simulation.getOption("configuration-file")
+        except Exception:
+            pass
+        base = Path(cfg).parent if cfg else Path(os.getcwd())
+        out = []
+        for part in str(value or "").split(","):
+            part = part.strip()
+            if part:
+                p = Path(part)
+                out.append(p if p.is_absolute() else base / p)
+        return out
+
+    def _car_following_models(self, api) -> dict[str, tuple[str, float]]:
+        """``vType id -> (model, delta)`` of the simulation's route and additional files (the same
+        parser as the scenario runner's, :func:`hgtp_sumo.sim.vtypes.route_file_car_following`), so
+        the envelope's courtesy criterion sees the other cars' models; SUMO's ``DEFAULT_VEHTYPE``
+        is Krauss."""
+        from .sim.vtypes import SUMO_DEFAULT_CF_MODEL, SUMO_DEFAULT_IDM_DELTA, route_file_car_following
+
+        out = {"DEFAULT_VEHTYPE": (SUMO_DEFAULT_CF_MODEL, SUMO_DEFAULT_IDM_DELTA)}
+        out.update(route_file_car_following(self._sim_files(api, "route-files") + self._sim_files(api, "additional-files")))
+        return out
+
     def take_over(self, api) -> None:
         """Take the ego over now (``step`` calls this at the ego's first step)."""
         from .safety.shield import with_safety
@@ -177,7 +209,7 @@ class Controller:
         except Exception as exc:  # NetError and sumolib's own: one line naming the route
             raise ControllerError(f"cannot build the road of '{vid}''s route {edges}: {exc}") from None
         self._check_lane_gains()
-        link = EgoLink(api, vid, self.road, self.config.observe_radius_m)
+        link = EgoLink(api, vid, self.road, self.config.observe_radius_m, self._car_following_models(api))
         self._inner.vehicle_id = vid  # (found by vType: known only now)
         self.policy = with_safety(self._inner, self.config.safety, link.length_m, link.width_m)
         seed = self.config.seed

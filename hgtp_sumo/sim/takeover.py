@@ -39,8 +39,19 @@ _MATCH_THRESHOLD_M = 10.0
 class EgoLink:
     """The ego ``ego_id`` of the simulation behind ``api``, on ``road`` (its own route)."""
 
-    def __init__(self, api, ego_id: str, road: Road, radius_m: float):
+    def __init__(self, api, ego_id: str, road: Road, radius_m: float,
+                 car_following_models: dict[str, tuple[str, float]] | None = None):
         self.api = api
+        #: ``vType id -> (model, delta)`` of the simulation's vTypes (``sim/vtypes.route_file_car_following``
+        #: of its route/additional files); the other cars' :class:`~hgtp_sumo.types.CarFollowing` is
+        #: filled from it (the envelope's courtesy criterion). None: not filled.
+        self._cf_models = car_following_models
+        self._cf: dict[str, object] = {}
+        #: cars seen whose model the courtesy kernels do not know, by model (not checked)
+        from collections import Counter
+
+        self.unchecked_models: Counter = Counter()
+        self._limit = float(road.speed_limits_mps[0])
         self.ego_id = ego_id
         self.road = road
         self.radius_m = float(radius_m)
@@ -147,6 +158,8 @@ class EgoLink:
                 continue
             if vid not in self._dims:
                 self._dims[vid] = (float(vals[_VAR_LENGTH]), float(vals[_VAR_WIDTH]))
+                if self._cf_models is not None:
+                    self._first_sight(vid)
             x, y = vals[_VAR_POSITION]
             h = self._hint.get(vid)
             if h is None:
@@ -163,8 +176,19 @@ class EgoLink:
                 continue
             self._hint[vid] = st[0]
             length, width = self._dims[vid]
-            out[vid] = VehicleState(st[0], st[1], st[2], st[3], length, width)
+            out[vid] = VehicleState(st[0], st[1], st[2], st[3], length, width, self._cf.get(vid))
         return out
+
+    def _first_sight(self, vid: str) -> None:
+        from .vtypes import car_following_of
+
+        try:
+            cf, model = car_following_of(self._v, vid, self._cf_models, self._limit)
+        except Exception:  # the user's SUMO: a getter failing leaves the car unchecked, not the step
+            cf, model = None, None
+        self._cf[vid] = cf
+        if cf is None and model is not None:
+            self.unchecked_models[model] += 1
 
     def apply(self, cmd: Command) -> None:
         """Send ``cmd`` (the ego's pose and speed at t + dt): ``moveToXY`` keepRoute 2 with the

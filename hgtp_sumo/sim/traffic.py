@@ -144,10 +144,10 @@ class TrafficObserver:
         self.calls = 0
         self.max_in_range = 0
         self._edges = tuple(session.road.edges)
-        from .vtypes import COURTESY_MODELS, car_following_models
+        from .vtypes import car_following_models, car_following_of
 
         self._cf_models = car_following_models(session.scenario)
-        self._known_models = COURTESY_MODELS
+        self._cf_of = car_following_of
         self._cf: list[CarFollowing | None] = []  # per recorder index
         #: background cars seen whose model the courtesy kernels do not know, by model (not checked)
         self.unchecked_models: Counter = Counter()
@@ -259,21 +259,14 @@ class TrafficObserver:
         vtype = veh.getTypeID(vid)
         desired = min(veh.getMaxSpeed(vid), veh.getSpeedFactor(vid) * self._limit)
         j = self.rec.new_vehicle(vid, vtype, float(veh.getLength(vid)), float(veh.getWidth(vid)), float(desired))
-        model = self._cf_models.get(vtype)
-        if model is None:  # a vType cloned by SUMO for one vehicle ('<type>@<vehicle>') keeps its model
-            model = self._cf_models.get(vtype.split("@", 1)[0])
-        cf = None
-        if model is not None and model[0] not in self._known_models:
+        cf, model = self._cf_of(veh, vid, self._cf_models, self._limit)
+        if cf is None and model is not None:
             # a model the courtesy kernels do not know (W99, ACC, CACC, ...): counted and said, not checked
-            self.unchecked_models[model[0]] += 1
+            self.unchecked_models[model] += 1
             self.events.append((self._t_first_sight, "bg_model_unchecked", vid,
-                                f"background car '{vid}' (vType '{vtype}') follows SUMO's {model[0]} model, which the "
+                                f"background car '{vid}' (vType '{vtype}') follows SUMO's {model} model, which the "
                                 f"courtesy criterion does not know: lane changes in front of it are checked by RSS "
-                                f"only ({self.unchecked_models[model[0]]} such {model[0]} car(s) so far)"))
-        elif model is not None:
-            cf = CarFollowing(model[0], float(veh.getAccel(vid)), float(veh.getDecel(vid)),
-                              float(veh.getEmergencyDecel(vid)), float(veh.getTau(vid)), float(veh.getMinGap(vid)),
-                              float(desired), float(model[1]))
+                                f"only ({self.unchecked_models[model]} such {model} car(s) so far)"))
         while len(self._cf) <= j:
             self._cf.append(None)
         self._cf[j] = cf

@@ -258,6 +258,29 @@ def car_following_models(scenario: Scenario) -> dict[str, tuple[str, float]]:
     return out
 
 
+def car_following_of(vehicle_api, vid: str, models: dict[str, tuple[str, float]], speed_limit_mps: float):
+    """``(CarFollowing or None, model name or None)`` of the SUMO vehicle ``vid``: its vType's model
+    from ``models`` (:func:`car_following_models` / :func:`route_file_car_following`; a vType SUMO
+    cloned for one vehicle, ``<type>@<vehicle>``, keeps its model), the parameters from SUMO's
+    getters (``vehicle_api``: libsumo's or TraCI's ``vehicle``). None when the vType is not in
+    ``models`` or its model is not one of :data:`COURTESY_MODELS` (the name is returned then, for
+    the caller to count)."""
+    from ..types import CarFollowing
+
+    vtype = vehicle_api.getTypeID(vid)
+    model = models.get(vtype)
+    if model is None:
+        model = models.get(vtype.split("@", 1)[0])
+    if model is None:
+        return None, None
+    if model[0] not in COURTESY_MODELS:
+        return None, model[0]
+    desired = min(vehicle_api.getMaxSpeed(vid), vehicle_api.getSpeedFactor(vid) * speed_limit_mps)
+    return CarFollowing(model[0], float(vehicle_api.getAccel(vid)), float(vehicle_api.getDecel(vid)),
+                        float(vehicle_api.getEmergencyDecel(vid)), float(vehicle_api.getTau(vid)),
+                        float(vehicle_api.getMinGap(vid)), float(desired), float(model[1])), model[0]
+
+
 def route_file_car_following(paths) -> dict[str, tuple[str, float]]:
     """``vType id -> (carFollowModel, delta)`` of every ``<vType>`` in the route/additional files
     ``paths`` (:func:`vtype_car_following`); files that do not parse are skipped (the caller

@@ -138,3 +138,35 @@ def test_the_criterion_is_waived_while_the_egos_own_lane_ends_on_the_onramp():
     assert _yields(case(250.0, never))        # 0 never waives
     env = SafetyEnvelope(on, ONRAMP, DT, L, W)
     assert env.own_lane_ends(250.0, -3.7, 25.0) and not env.own_lane_ends(250.0, 0.0, 25.0)
+
+
+def test_the_controller_fills_the_other_cars_models_from_the_users_route_files(tmp_path):
+    """Item 5: ``attach`` / the library Controller: the other cars' car-following models come from
+    the user's route files (the same parser), so the envelope's courtesy criterion acts there."""
+    import libsumo
+
+    from hgtp_sumo import Controller
+    from hgtp_sumo.bench.traffic_cfg import write_traffic_sumocfg
+
+    cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=1200.0, ego_depart_s=10.0, end_s=40.0)
+    ctl = Controller.from_config({"driver": {"type": "tactical"}}, ego_id="ego")
+    libsumo.start(["sumo", "-c", str(cfg), "--no-step-log", "true"])
+    try:
+        seen = {}
+        for _ in range(200):
+            out = ctl.step(libsumo)
+            if out.done:
+                break
+            if ctl.active:
+                for vid, st in ctl.link.observe().items():
+                    if vid != "ego":
+                        seen[vid] = st.car_following
+            libsumo.simulationStep()
+            if len(seen) >= 3:
+                break
+    finally:
+        libsumo.close()
+    assert seen, "no other car was observed"
+    # the file's background vType 'car' is Krauss with accel 2.6, decel 4.5 (bench/traffic_cfg.py)
+    assert all(cf is not None and cf.model == "Krauss" and abs(cf.accel_mps2 - 2.6) < 1e-9
+               and abs(cf.decel_mps2 - 4.5) < 1e-9 for cf in seen.values()), seen
