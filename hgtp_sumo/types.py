@@ -27,7 +27,7 @@ S, D, HEADING, SPEED = range(4)
 @dataclass(frozen=True, slots=True)
 class CarFollowing:
     """The car-following model of a SUMO-driven vehicle, as its vType declares it (read once per
-    vehicle by the traffic observer). ``model``: SUMO's ``carFollowModel`` (``IDM``, ``EIDM``,
+    vehicle by the traffic observer, or by the takeover link of ``attach`` / the Controller). ``model``: SUMO's ``carFollowModel`` (``IDM``, ``EIDM``,
     ``Krauss``, ...); accelerations [m/s^2] are magnitudes; ``tau_s`` the desired time headway,
     ``min_gap_m`` the standstill gap, ``desired_speed_mps`` = min(maxSpeed, speedFactor x the speed
     limit), ``delta`` IDM's acceleration exponent."""
