@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from xml.sax.saxutils import quoteattr
+from pathlib import Path
 
 from ..config.drivers import SumoDriver
 from ..config.scenario import Scenario, VehicleConfig
@@ -283,14 +284,16 @@ def car_following_of(vehicle_api, vid: str, models: dict[str, tuple[str, float]]
 
 def route_file_car_following(paths) -> dict[str, tuple[str, float]]:
     """``vType id -> (carFollowModel, delta)`` of every ``<vType>`` in the route/additional files
-    ``paths`` (:func:`vtype_car_following`); files that do not parse are skipped (the caller
-    checks them). Pure parsing, no SUMO."""
+    ``paths`` (:func:`vtype_car_following`; plain or gzipped); files that do not parse are skipped
+    (the caller checks them). Pure parsing, no SUMO."""
     import xml.etree.ElementTree as ET
+
+    from ..config.sumocfg import read_xml_tree
 
     out: dict[str, tuple[str, float]] = {}
     for path in paths:
         try:
-            root = ET.parse(path).getroot()
+            root = read_xml_tree(Path(path)).getroot()  # plain or gzipped, as SUMO reads them
         except (OSError, ET.ParseError):
             continue
         for el in root.iter("vType"):

@@ -69,6 +69,17 @@ def test_nested_car_following_elements_are_read_with_their_parameters():
     assert vtype_car_following(ET.fromstring('<vType id="d"/>')) == ("Krauss", 4.0)
 
 
+def test_a_gzipped_route_file_is_read_too(tmp_path):
+    import gzip
+
+    from hgtp_sumo.sim.vtypes import route_file_car_following
+
+    p = tmp_path / "r.rou.xml.gz"
+    with gzip.open(p, "wb") as fh:
+        fh.write(b'<routes><vType id="g"><carFollowing-IDM delta="2"/></vType></routes>')
+    assert route_file_car_following([p]) == {"g": ("IDM", 2.0)}
+
+
 def test_cars_of_a_model_the_kernels_do_not_know_are_counted_in_a_real_run(tmp_path):
     from hgtp_sumo.config.scenario import load_scenario
     from hgtp_sumo.outputs import load_episode
