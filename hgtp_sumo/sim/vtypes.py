@@ -10,8 +10,8 @@ not apply them, and a low ``maxSpeed`` must never clip a commanded speed. Pure t
 from __future__ import annotations
 
 import math
-from xml.sax.saxutils import quoteattr
 from pathlib import Path
+from xml.sax.saxutils import quoteattr
 
 from ..config.drivers import SumoDriver
 from ..config.scenario import Scenario, VehicleConfig
@@ -225,7 +225,8 @@ COURTESY_MODELS = frozenset({"IDM", "EIDM", "Krauss"})
 def vtype_car_following(el) -> tuple[str, float]:
     """``(carFollowModel, delta)`` of one ``<vType>`` element (``xml.etree`` element) in either of
     SUMO's forms: the ``carFollowModel="..."`` attribute, or a nested ``<carFollowing-<Model> .../>``
-    element (which wins, as in SUMO; its parameters, e.g. ``delta``, override the vType's own).
+    element (taken when both are given -- not checked against SUMO's own precedence; its
+    parameters, e.g. ``delta``, override the vType's own).
     Unset: SUMO's defaults (Krauss, delta 4)."""
     model = el.get("carFollowModel", SUMO_DEFAULT_CF_MODEL)
     delta = el.get("delta")
@@ -300,17 +301,4 @@ def route_file_car_following(paths) -> dict[str, tuple[str, float]]:
             vid = el.get("id")
             if vid:
                 out[vid] = vtype_car_following(el)
-    return out
-    out[BG_CAR] = (tr.car.car_following_model, SUMO_DEFAULT_IDM_DELTA)
-    out[BG_TRUCK] = (tr.truck.car_following_model, SUMO_DEFAULT_IDM_DELTA)
-    for fl in tr.flows:  # flows with classes of their own (the ids of _distribution)
-        if fl.own_vtypes:
-            dist = flow_vtype_distribution(fl.id)
-            out[f"{dist}.car"] = ((fl.car or tr.car).car_following_model, SUMO_DEFAULT_IDM_DELTA)
-            out[f"{dist}.truck"] = ((fl.truck or tr.truck).car_following_model, SUMO_DEFAULT_IDM_DELTA)
-    for path in tr.route_files:
-        for el in ET.parse(path).getroot().iter("vType"):  # checked well-formed at load (config/routefiles.py)
-            vid = el.get("id")
-            if vid:
-                out[vid] = (el.get("carFollowModel", SUMO_DEFAULT_CF_MODEL), float(el.get("delta", SUMO_DEFAULT_IDM_DELTA)))
     return out

@@ -64,7 +64,7 @@ def test_nested_car_following_elements_are_read_with_their_parameters():
     el = ET.fromstring('<vType id="a" delta="3"><carFollowing-IDM accel="2.0" delta="2.5"/></vType>')
     assert vtype_car_following(el) == ("IDM", 2.5)
     el = ET.fromstring('<vType id="b" carFollowModel="Krauss"><carFollowing-EIDM accel="2.0"/></vType>')
-    assert vtype_car_following(el) == ("EIDM", 4.0)  # the nested element wins, as in SUMO
+    assert vtype_car_following(el) == ("EIDM", 4.0)  # both given: the nested element is taken
     assert vtype_car_following(ET.fromstring('<vType id="c" carFollowModel="W99"/>')) == ("W99", 4.0)
     assert vtype_car_following(ET.fromstring('<vType id="d"/>')) == ("Krauss", 4.0)
 
