@@ -151,36 +151,35 @@ class Controller:
                 return vid
         return None
 
-    def _net_path(self, api) -> Path:
-        if self.net is not None:
-            return self.net
-        net = api.simulation.getOption("net-file")
-        p = Path(net)
-        if not p.is_absolute():
-            cfg = api.simulation.getOption("configuration-file")
-            p = (Path(cfg).parent if cfg else Path(os.getcwd())) / p
-        return p
-
-    def _sim_files(self, api, option: str) -> list[Path]:
-        """The files of SUMO option ``option`` (comma-separated; relative to the configuration file,
-        as SUMO reads them); [] when the option is unset or unreadable."""
-        try:
-            value = api.simulation.getOption(option)
-        except Exception:
-            return []
+    @staticmethod
+    def _sim_path(api, part: str) -> Path:
+        """A file path as SUMO reports it (``simulation.getOption``). SUMO has already resolved a
+        configuration's relative paths against the working directory (``-c user/x.sumocfg`` gives
+        ``user/x.rou.xml``), and a command-line path is relative to it: the path as given when it
+        exists, else joined to the configuration file's folder (a SUMO started elsewhere)."""
+        p = Path(part)
+        if p.is_absolute() or p.exists():
+            return p
         cfg = ""
         try:
             cfg = api.simulation.getOption("configuration-file")
         except Exception:
             pass
-        base = Path(cfg).parent if cfg else Path(os.getcwd())
-        out = []
-        for part in str(value or "").split(","):
-            part = part.strip()
-            if part:
-                p = Path(part)
-                out.append(p if p.is_absolute() else base / p)
-        return out
+        return (Path(cfg).parent if cfg else Path(os.getcwd())) / p
+
+    def _net_path(self, api) -> Path:
+        if self.net is not None:
+            return self.net
+        return self._sim_path(api, api.simulation.getOption("net-file"))
+
+    def _sim_files(self, api, option: str) -> list[Path]:
+        """The files of SUMO option ``option`` (comma-separated, :meth:`_sim_path`); [] when the
+        option is unset or unreadable."""
+        try:
+            value = api.simulation.getOption(option)
+        except Exception:
+            return []
+        return [self._sim_path(api, part.strip()) for part in str(value or "").split(",") if part.strip()]
 
     def _car_following_models(self, api) -> dict[str, tuple[str, float]]:
         """``vType id -> (model, delta)`` of the simulation's route and additional files (the same

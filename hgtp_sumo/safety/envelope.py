@@ -322,9 +322,6 @@ class SafetyEnvelope:
         self.wheelbase_m = float(wheelbase_m)
         self.drag_per_m = float(drag_per_m)
         self.params = _params(cfg, self.dt_s)
-        # the same with courtesy waived: the ego's own lane ends within courtesy.lane_end_lookahead_s
-        self._params_waived = self.params.copy()
-        self._params_waived[_C_ON] = 0.0
         self._idx = np.zeros(2, dtype=np.int64)
         self._cf_rows: dict = {}  # CarFollowing -> its kernel row (tuple), built once per model
 
@@ -442,11 +439,13 @@ class SafetyEnvelope:
             return self._replace(obs, ego_id, cmd, x0, min(-self.cfg.comfort_decel_mps2, a_cmd), True, ("unknown_state",),
                                  bad[0], f"state of '{bad[0]}' is not finite: braking, keeping the lane", a_cmd)
         p = self.params
-        if band.any() and self.own_lane_ends(s0, d0, v0):
-            p = self._params_waived
         idx = self._idx
         code, a_hi = _assess(s0, d0, psi0, v0, cmd.d_m, cmd.heading_rad, cmd.speed_mps, self.ego_length_m,
                              self.ego_width_m, a_cmd, others, cf, band, p, idx)
+        # courtesy waived while the ego's own lane ends: tested only when it is what failed (the
+        # same decision as waiving it in the kernel: a_hi and the RSS codes do not depend on it)
+        if code == _NEW_DISCOURTEOUS and self.own_lane_ends(s0, d0, v0):
+            code = _OK
         if code == _OK and a_hi >= a_cmd:
             return Decision(cmd, None)
         parts: list[str] = []

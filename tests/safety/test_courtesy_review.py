@@ -16,6 +16,8 @@ import math
 from pathlib import Path
 import xml.etree.ElementTree as ET
 
+import pytest
+
 from hgtp_sumo.config.safety import CourtesyConfig, SafetyConfig
 from hgtp_sumo.road import load_road
 from hgtp_sumo.safety.courtesy import least_follower_accel
@@ -151,9 +153,12 @@ def test_the_criterion_is_waived_while_the_egos_own_lane_ends_on_the_onramp():
     assert env.own_lane_ends(250.0, -3.7, 25.0) and not env.own_lane_ends(250.0, 0.0, 25.0)
 
 
-def test_the_controller_fills_the_other_cars_models_from_the_users_route_files(tmp_path):
+@pytest.mark.parametrize("relative", [False, True])
+def test_the_controller_fills_the_other_cars_models_from_the_users_route_files(tmp_path, monkeypatch, relative):
     """Item 5: ``attach`` / the library Controller: the other cars' car-following models come from
-    the user's route files (the same parser), so the envelope's courtesy criterion acts there."""
+    the user's route files (the same parser), so the envelope's courtesy criterion acts there --
+    also when the user started SUMO with a relative ``-c`` (SUMO then reports its files already
+    resolved against the working directory: joining the configuration's folder again found none)."""
     import libsumo
 
     from hgtp_sumo import Controller
@@ -161,7 +166,9 @@ def test_the_controller_fills_the_other_cars_models_from_the_users_route_files(t
 
     cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=1200.0, ego_depart_s=10.0, end_s=40.0)
     ctl = Controller.from_config({"driver": {"type": "tactical"}}, ego_id="ego")
-    libsumo.start(["sumo", "-c", str(cfg), "--no-step-log", "true"])
+    if relative:
+        monkeypatch.chdir(tmp_path)
+    libsumo.start(["sumo", "-c", str(cfg.relative_to(tmp_path)) if relative else str(cfg), "--no-step-log", "true"])
     try:
         seen = {}
         for _ in range(200):
