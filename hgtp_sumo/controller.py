@@ -210,7 +210,8 @@ class Controller:
         self._check_lane_gains()
         link = EgoLink(api, vid, self.road, self.config.observe_radius_m, self._car_following_models(api))
         self._inner.vehicle_id = vid  # (found by vType: known only now)
-        self.policy = with_safety(self._inner, self.config.safety, link.length_m, link.width_m)
+        self.policy = with_safety(self._inner, self.config.safety, link.length_m, link.width_m,
+                                  link.apparent_decel_mps2)
         seed = self.config.seed
         if seed is None:
             try:

@@ -23,8 +23,14 @@ its vType's ``a`` (accel), ``b`` (decel), ``b_e`` (emergency decel), ``T`` (tau)
       s* = s0 + max(0, v_f T + v_f (v_f - v_e) / (2 sqrt(a b)))
       acc = a (1 - (v_f / v0)^delta - (s* / g)^2)
 
-- Krauss: the safe speed ``v_s = -T b + sqrt((T b)^2 + v_e^2 + 2 b (g - s0))`` is reached in one
-  step ``dt``: ``acc = (min(v_f + a dt, v_s, v0) - v_f) / dt``.
+- Krauss: SUMO's own safe speed (``MSCFModel::maximumSafeFollowSpeed``, Euler update, as SUMO 1.28
+  computes it; :func:`_krauss_safe_speed`): the speed from which the follower, after its reaction
+  time ``T`` and braking at ``b`` in steps of ``dt``, stops within ``g - s0`` plus the ego's own
+  braking distance at ``max(b, b_lead)``, where ``b_lead`` is the deceleration SUMO's cars assume
+  of the ego (its vType's ``apparentDecel``: :data:`SUMO_PASSENGER_DECEL_MPS2` for the cars this
+  project drives, the user's vType in ``attach``); a safe speed below ``v_f - b dt`` is SUMO's
+  emergency braking, at 1.2 times the deceleration that just avoids a collision (at least ``b``).
+  ``acc = (min(v_s, v_f + a dt, max(v0, v_f - b dt)) - v_f) / dt``.
 
 Both are bounded below by ``-b_e`` (SUMO's emergency deceleration).
 
@@ -60,7 +66,12 @@ N_CF = 8
 #: Model codes: 0 unknown (no courtesy check), 1 IDM (also EIDM), 2 Krauss.
 CF_UNKNOWN, CF_IDM, CF_KRAUSS = 0.0, 1.0, 2.0
 _MODEL_CODES = {"IDM": CF_IDM, "EIDM": CF_IDM, "Krauss": CF_KRAUSS}
-_DT = 0.1       # the rollout's step [s]
+_DT = 0.1       # the rollout's step [s] (SUMO's step in every scenario)
+#: SUMO's passenger-car ``decel`` [m/s^2]: what SUMO's cars assume of a car this project drives
+#: (``sim/vtypes.py`` gives the externally driven vehicles this ``decel`` and ``apparentDecel``).
+SUMO_PASSENGER_DECEL_MPS2 = 4.5
+_NUMERICAL_EPS = 0.001        # SUMO's NUMERICAL_EPS (StdDefs.h)
+_EMERGENCY_AMPLIFIER = 1.2    # SUMO's EMERGENCY_DECEL_AMPLIFIER (MSCFModel.h)
 _DT_REACT = 0.25  # spacing of the reaction times checked [s]
 
 
@@ -80,17 +91,59 @@ def cf_row(cf: CarFollowing | None, out: np.ndarray) -> None:
 
 
 @njit(cache=True, nogil=True)
-def _cf_accel(row, v, gap, v_lead):
+def _brake_gap_euler(v, b):
+    """Distance [m] SUMO's Euler update covers braking from ``v`` at ``b`` in steps of ``_DT``
+    (``MSCFModel::brakeGapEuler`` without headway)."""
+    dv = b * _DT
+    n = int(v / dv)
+    return _DT * (n * v - dv * n * (n + 1) / 2.0)
+
+
+@njit(cache=True, nogil=True)
+def _safe_stop_speed_euler(gap, b, tau):
+    """The largest speed [m/s] from which braking at ``b`` in steps of ``_DT`` after ``tau`` stops
+    within ``gap`` (``MSCFModel::maximumSafeStopSpeedEuler``)."""
+    g = gap - _NUMERICAL_EPS
+    if g < 0.0:
+        return 0.0
+    bb = b * _DT
+    n = math.floor(0.5 - ((tau + (math.sqrt(_DT * _DT + 4.0 * (_DT * (2.0 * g / bb - tau) + tau * tau)) * -0.5)) / _DT))
+    h = 0.5 * n * (n - 1.0) * bb * _DT + n * bb * tau
+    r = (g - h) / (n * _DT + tau)
+    return n * bb + r
+
+
+@njit(cache=True, nogil=True)
+def _krauss_safe_speed(gap, v, v_lead, b_lead, b, b_e, tau):
+    """SUMO's ``MSCFModel::maximumSafeFollowSpeed`` (Euler update) [m/s]: ``gap`` is the bumper gap
+    less the follower's minGap [m]; ``b_lead`` the leader's apparent deceleration (module docstring)."""
+    if gap >= 0.0:
+        x = _safe_stop_speed_euler(gap + _brake_gap_euler(v_lead, max(b, b_lead)), b, tau)
+    else:
+        x = max(v - b_e * _DT, 0.0)
+    if b != b_e and (v - x) / _DT > b + _NUMERICAL_EPS:
+        # SUMO's emergency deceleration (MSCFModel::calculateEmergencyDeceleration), amplified
+        if gap <= 0.0:
+            need = b_e
+        else:
+            b1 = 0.5 * v * v / (gap + 0.5 * v_lead * v_lead / b_lead)
+            need = b1 if b1 <= b_lead else 0.5 * (v * v - v_lead * v_lead) / gap
+        safe = min(max(_EMERGENCY_AMPLIFIER * need, b), (v - x) / _DT)
+        x = max(v - safe * _DT, 0.0)
+    return x
+
+
+@njit(cache=True, nogil=True)
+def _cf_accel(row, v, gap, v_lead, b_lead):
     """Acceleration [m/s^2] of a car at speed ``v`` behind a leader at ``v_lead`` with bumper gap
-    ``gap`` under the model of ``row`` (module docstring), bounded below by its emergency decel."""
+    ``gap`` under the model of ``row`` (module docstring), bounded below by its emergency decel;
+    ``b_lead`` [m/s^2] is the leader's deceleration as the car assumes it (Krauss only)."""
     a = row[_CF_A]
     b = row[_CF_B]
     v0 = max(row[_CF_V0], 0.1)
     if row[_CF_MODEL] == CF_KRAUSS:
-        tb = row[_CF_TAU] * b
-        g = max(gap - row[_CF_S0], 0.0)
-        vs = -tb + math.sqrt(tb * tb + v_lead * v_lead + 2.0 * b * g)
-        vn = min(v + a * _DT, vs, v0)
+        vs = _krauss_safe_speed(gap - row[_CF_S0], v, v_lead, b_lead, b, row[_CF_BE], row[_CF_TAU])
+        vn = min(vs, v + a * _DT, max(v0, v - b * _DT))
         acc = (max(vn, 0.0) - v) / _DT
     else:
         s_star = row[_CF_S0] + max(0.0, v * row[_CF_TAU] + v * (v - v_lead) / (2.0 * math.sqrt(a * b)))
@@ -110,7 +163,7 @@ def _ego_advance(v, a, t):
 
 
 @njit(cache=True, nogil=True)
-def _least_accel(gap0, v_e, a_e, rho, v_f, row, t_x, horizon_s):
+def _least_accel(gap0, v_e, a_e, rho, v_f, row, t_x, horizon_s, b_lead):
     """The least acceleration the follower's model asks for over every reaction time in
     ``[0, t_x]`` and the ``horizon_s`` after it (module docstring); ``-inf`` if the gap closes."""
     worst = math.inf
@@ -127,7 +180,7 @@ def _least_accel(gap0, v_e, a_e, rho, v_f, row, t_x, horizon_s):
         for _ in range(n_h):
             if g <= 0.0:
                 return -math.inf
-            acc = _cf_accel(row, vf, g, ve)
+            acc = _cf_accel(row, vf, g, ve, b_lead)
             if acc < worst:
                 worst = acc
             vn = max(vf + acc * _DT, 0.0)
@@ -162,16 +215,20 @@ def _crossing_time(d0, d1, dt, d_other, lo, hi, window):
 
 def least_follower_accel(gap_m: float, ego_speed_mps: float, ego_accel_mps2: float, response_time_s: float,
                          follower_speed_mps: float, follower: CarFollowing, crossing_s: float,
-                         horizon_s: float = 3.0) -> float:
+                         horizon_s: float = 3.0, ego_apparent_decel_mps2: float = SUMO_PASSENGER_DECEL_MPS2) -> float:
     """The least acceleration [m/s^2] ``follower`` (its own model) needs behind the ego over every
     reaction time in ``[0, crossing_s]`` and ``horizon_s`` after it (module docstring); ``-inf``
-    when the gap closes. Raises ``ValueError`` for a model the kernels do not know."""
+    when the gap closes. ``ego_apparent_decel_mps2``: the ego's deceleration as SUMO's cars assume
+    it. Raises ``ValueError`` for a model the kernels do not know."""
     if follower.model not in _MODEL_CODES:
         raise ValueError(f"follower.model: expected one of {sorted(_MODEL_CODES)}, got {follower.model!r}")
-    vals = (gap_m, ego_speed_mps, ego_accel_mps2, response_time_s, follower_speed_mps, crossing_s, horizon_s)
-    if not all(math.isfinite(x) for x in vals) or crossing_s < 0 or horizon_s <= 0:
-        raise ValueError(f"least_follower_accel: finite arguments with crossing_s >= 0, horizon_s > 0, got {vals}")
+    vals = (gap_m, ego_speed_mps, ego_accel_mps2, response_time_s, follower_speed_mps, crossing_s, horizon_s,
+            ego_apparent_decel_mps2)
+    if not all(math.isfinite(x) for x in vals) or crossing_s < 0 or horizon_s <= 0 or ego_apparent_decel_mps2 <= 0:
+        raise ValueError("least_follower_accel: finite arguments with crossing_s >= 0, horizon_s > 0, "
+                         f"ego_apparent_decel_mps2 > 0, got {vals}")
     row = np.empty(N_CF)
     cf_row(follower, row)
     return float(_least_accel(float(gap_m), float(ego_speed_mps), float(ego_accel_mps2), float(response_time_s),
-                              float(follower_speed_mps), row, float(crossing_s), float(horizon_s)))
+                              float(follower_speed_mps), row, float(crossing_s), float(horizon_s),
+                              float(ego_apparent_decel_mps2)))

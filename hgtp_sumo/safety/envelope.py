@@ -68,7 +68,7 @@ from ..config.safety import SafetyConfig
 from ..dynamics import VehicleModel
 from ..road import Road
 from ..types import Command, Observation, Plan, ShieldInfo
-from .courtesy import N_CF, _crossing_time, _least_accel, cf_row
+from .courtesy import N_CF, SUMO_PASSENGER_DECEL_MPS2, _crossing_time, _least_accel, cf_row
 from .rss import _min_gap
 
 #: The kinematic bicycle whose controls the response plan is written in (the planners' default).
@@ -76,8 +76,8 @@ _BICYCLE = VehicleModel()
 
 # parameter vector layout of the kernels
 (_RHO, _B_E, _B_C, _B_O, _RHO_O, _A_O, _B_OMIN, _GAP, _LAT_M, _B_LAT, _RANGE,
- _C_ON, _C_BSAFE, _C_WIN, _C_HOR, _DT_CMD) = range(16)
-_N_PARAMS = 16
+ _C_ON, _C_BSAFE, _C_WIN, _C_HOR, _DT_CMD, _C_LEAD_B) = range(17)
+_N_PARAMS = 17
 _BISECT = 22  # (a_cmd + b_e) / 2^22 < 1e-5 m/s^2
 
 #: Kinds of intervention, in increasing order of intrusiveness (``shield`` column values are
@@ -90,8 +90,9 @@ _ZERO_CF = (0.0,) * N_CF  # the row of a car whose model is unknown
 _OK, _NEW_UNSAFE, _NEW_DISCOURTEOUS = 0, 1, 2
 
 
-def _params(cfg: SafetyConfig, dt_s: float = 0.1) -> np.ndarray:
+def _params(cfg: SafetyConfig, dt_s: float = 0.1, apparent_decel_mps2: float = SUMO_PASSENGER_DECEL_MPS2) -> np.ndarray:
     p = np.empty(_N_PARAMS)
+    p[_C_LEAD_B] = apparent_decel_mps2
     c = cfg.courtesy
     p[_C_ON] = 1.0 if c.enabled else 0.0
     p[_C_BSAFE] = c.safe_decel_mps2
@@ -254,7 +255,7 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, ban
                 # the ego's commanded braking counts, not its acceleration (a car ahead may cap it)
                 a_e = a_cmd if a_cmd < 0.0 else 0.0
                 if (band[k, 2] == 0.0
-                        and _least_accel(gap, v_e, a_e, p[_RHO], v_o, cf[k], t_x, p[_C_HOR]) < -p[_C_BSAFE]):
+                        and _least_accel(gap, v_e, a_e, p[_RHO], v_o, cf[k], t_x, p[_C_HOR], p[_C_LEAD_B]) < -p[_C_BSAFE]):
                     code = _NEW_DISCOURTEOUS
                     out_idx[0] = k
     return code, a_hi
@@ -309,11 +310,14 @@ class SafetyEnvelope:
 
     ``road`` gives the lanes (the abort target is the centre of the lane holding the ego's centre,
     among the lanes present at the ego's ``s``);
-    ``dt_s`` is the simulation step; ``ego_length_m``/``ego_width_m`` the ego's footprint.
+    ``dt_s`` is the simulation step; ``ego_length_m``/``ego_width_m`` the ego's footprint;
+    ``apparent_decel_mps2`` the ego's deceleration as SUMO's cars assume it (its vType's
+    ``apparentDecel``; the courtesy criterion's Krauss followers keep their gap by it).
     """
 
     def __init__(self, cfg: SafetyConfig, road: Road, dt_s: float, ego_length_m: float, ego_width_m: float,
-                 wheelbase_m: float = _BICYCLE.wheelbase_m, drag_per_m: float = _BICYCLE.drag_per_m):
+                 wheelbase_m: float = _BICYCLE.wheelbase_m, drag_per_m: float = _BICYCLE.drag_per_m,
+                 apparent_decel_mps2: float = SUMO_PASSENGER_DECEL_MPS2):
         self.cfg = cfg
         self.road = road
         self.dt_s = float(dt_s)
@@ -321,7 +325,9 @@ class SafetyEnvelope:
         self.ego_width_m = float(ego_width_m)
         self.wheelbase_m = float(wheelbase_m)
         self.drag_per_m = float(drag_per_m)
-        self.params = _params(cfg, self.dt_s)
+        if not (math.isfinite(apparent_decel_mps2) and apparent_decel_mps2 > 0.0):
+            raise ValueError(f"apparent_decel_mps2: expected a finite value > 0, got {apparent_decel_mps2!r}")
+        self.params = _params(cfg, self.dt_s, float(apparent_decel_mps2))
         self._idx = np.zeros(2, dtype=np.int64)
         self._cf_rows: dict = {}  # CarFollowing -> its kernel row (tuple), built once per model
 

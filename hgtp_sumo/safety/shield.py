@@ -17,25 +17,29 @@ from ..config.safety import SafetyConfig
 from ..policies.base import DriverPolicy
 from ..road import Road
 from ..types import Command, Observation
+from .courtesy import SUMO_PASSENGER_DECEL_MPS2
 from .envelope import SafetyEnvelope
 
 
 class ShieldedPolicy:
     """``inner`` with its commands filtered by a :class:`SafetyEnvelope` of ``cfg``."""
 
-    def __init__(self, inner: DriverPolicy, cfg: SafetyConfig, length_m: float, width_m: float):
+    def __init__(self, inner: DriverPolicy, cfg: SafetyConfig, length_m: float, width_m: float,
+                 apparent_decel_mps2: float = SUMO_PASSENGER_DECEL_MPS2):
         self.inner = inner
         self.vehicle_id = inner.vehicle_id
         self.driven_by_sumo = inner.driven_by_sumo
         self.cfg = cfg
         self.length_m = float(length_m)
         self.width_m = float(width_m)
+        self.apparent_decel_mps2 = float(apparent_decel_mps2)
         self.envelope: SafetyEnvelope | None = None
         self._notify = _hook(inner)
 
     def reset(self, road: Road, dt_s: float, seed: int) -> None:
         self.inner.reset(road, dt_s, seed)
-        self.envelope = SafetyEnvelope(self.cfg, road, dt_s, self.length_m, self.width_m)
+        self.envelope = SafetyEnvelope(self.cfg, road, dt_s, self.length_m, self.width_m,
+                                       apparent_decel_mps2=self.apparent_decel_mps2)
         self.envelope.warm_up()
 
     def act(self, obs: Observation) -> Command:
@@ -69,8 +73,11 @@ def _hook(policy):
     return found
 
 
-def with_safety(policy: DriverPolicy, cfg: SafetyConfig, length_m: float, width_m: float) -> DriverPolicy:
-    """``policy`` behind the envelope when ``cfg.enabled`` and the vehicle is driven externally."""
+def with_safety(policy: DriverPolicy, cfg: SafetyConfig, length_m: float, width_m: float,
+                apparent_decel_mps2: float = SUMO_PASSENGER_DECEL_MPS2) -> DriverPolicy:
+    """``policy`` behind the envelope when ``cfg.enabled`` and the vehicle is driven externally;
+    ``apparent_decel_mps2`` is its deceleration as SUMO's cars assume it (the vType's
+    ``apparentDecel``: SUMO's passenger car for the vehicles a scenario lists)."""
     if not cfg.enabled or policy.driven_by_sumo:
         return policy
-    return ShieldedPolicy(policy, cfg, length_m, width_m)
+    return ShieldedPolicy(policy, cfg, length_m, width_m, apparent_decel_mps2)

@@ -64,6 +64,8 @@ class EgoLink:
         self._dims: dict[str, tuple[float, float]] = {}
         self.length_m = float(self._v.getLength(ego_id))
         self.width_m = float(self._v.getWidth(ego_id))
+        #: the ego's deceleration as SUMO's cars assume it [m/s^2] (its vType's apparentDecel)
+        self.apparent_decel_mps2 = float(self._v.getApparentDecel(ego_id))
         self._dims[ego_id] = (self.length_m, self.width_m)
         self._subscribed = False
         self._fresh = True

@@ -3,8 +3,10 @@
 Every vType is deterministic (``sigma`` as configured, 0 by default; ``speedDev = 0``), carries the
 vehicle's length and width, and for SUMO-driven vehicles the car-following model and LC2013
 parameters of their :class:`~hgtp_sumo.config.drivers.SumoDriver` (one-to-one onto vType
-attributes). Externally driven vehicles get generous dynamic limits: with speed mode 0 SUMO does
-not apply them, and a low ``maxSpeed`` must never clip a commanded speed. Pure text, no SUMO.
+attributes). Externally driven vehicles get generous acceleration and speed limits (with speed mode
+0 SUMO does not apply them, and a low ``maxSpeed`` must never clip a commanded speed) but the
+``decel`` of SUMO's passenger car, which is what SUMO's other cars assume of them
+(:data:`EXTERNAL_DECEL_MPS2`). Pure text, no SUMO.
 """
 
 from __future__ import annotations
@@ -17,11 +19,20 @@ from ..config.drivers import SumoDriver
 from ..config.scenario import Scenario, VehicleConfig
 from ..config.traffic import BG_CAR, BG_DISTRIBUTION, BG_TRUCK, LISTED_VTYPE_PREFIX, BackgroundVType
 from ..road import Road
+from ..safety.courtesy import SUMO_PASSENGER_DECEL_MPS2
 
 ROUTE_ID = "hgtp_route"
 
+#: The deceleration [m/s^2] SUMO's cars assume of an externally driven vehicle: SUMO's passenger-car
+#: default ``decel`` (the envelope's courtesy criterion assumes the same). SUMO's Krauss followers keep a gap to stop behind a leader braking at
+#: ``max(their decel, the leader's apparentDecel)``, and LC2013 sizes the gap it needs in front of
+#: or behind a car from that car's ``decel``; a limit of 50 m/s^2 (it is not applied in speed mode 0)
+#: made Krauss cars behind the ego brake at their emergency deceleration whenever it entered their
+#: lane (issue 11), and let SUMO's cars cut in front of it as if it could stop at once.
+EXTERNAL_DECEL_MPS2 = SUMO_PASSENGER_DECEL_MPS2
 #: vType limits of externally driven vehicles (not applied in speed mode 0; see module docstring).
-_EXTERNAL_LIMITS = {"accel": 50.0, "decel": 50.0, "emergencyDecel": 50.0, "maxSpeed": 100.0}
+_EXTERNAL_LIMITS = {"accel": 50.0, "decel": EXTERNAL_DECEL_MPS2, "apparentDecel": EXTERNAL_DECEL_MPS2,
+                    "emergencyDecel": 50.0, "maxSpeed": 100.0}
 
 
 def vtype_id(vehicle_id: str) -> str:

@@ -1,7 +1,7 @@
 """The courtesy criterion of the lane-change gate (MOBIL's b_safe under the new follower's own model).
 
-- the IDM acceleration of the kernels equals SUMO's own (``vehicle.getFollowSpeed`` of a real IDM
-  vType, libsumo), and the Krauss one is never gentler than SUMO's;
+- the IDM and Krauss accelerations of the kernels equal SUMO's own (``vehicle.getFollowSpeed`` of
+  real vTypes, libsumo, leaders of several apparent decelerations), emergency braking included;
 - the envelope yields a lane change that passes RSS but would make an IDM follower brake hard,
   lets it go with a long gap, and is unchanged for cars whose model is unknown (listed humans);
 - closed loop in real traffic (the dense highway, a cut-in the sweep recorded: 9 m/s^2 braking of
@@ -30,7 +30,7 @@ L, W = 4.5, 1.8
 IDM_CAR = CarFollowing("IDM", 2.6, 4.5, 9.0, 1.0, 2.5, 31.8)
 
 
-def test_idm_is_sumos_and_krauss_never_gentler():
+def test_idm_and_krauss_are_sumos():
     import libsumo as ls
 
     d = tempfile.mkdtemp()
@@ -38,28 +38,47 @@ def test_idm_is_sumos_and_krauss_never_gentler():
     rou.write_text(
         '<routes><vType id="i" carFollowModel="IDM" accel="2.6" decel="4.5" emergencyDecel="9" tau="1.0" minGap="2.5" '
         'maxSpeed="31.8"/><vType id="k" carFollowModel="Krauss" accel="2.6" decel="4.5" emergencyDecel="9" tau="1.0" '
-        'minGap="2.5" sigma="0" maxSpeed="31.8"/><route id="r" edges="highway"/>'
+        'minGap="2.5" sigma="0" maxSpeed="31.8"/><vType id="t" carFollowModel="Krauss" accel="1.0" decel="4.0" '
+        'emergencyDecel="7" tau="1.5" minGap="2.5" sigma="0" maxSpeed="25"/><route id="r" edges="highway"/>'
         '<vehicle id="i" type="i" route="r" depart="0"/><vehicle id="k" type="k" route="r" depart="0" departLane="1"/>'
-        '</routes>')
+        '<vehicle id="t" type="t" route="r" depart="1"/></routes>')
     ls.start(["sumo", "-n", str(REPO / "sumo_nets" / "highway2long.net.xml"), "-r", str(rou), "--no-step-log",
               "--step-length", "0.1"])
     try:
-        ls.simulationStep()
+        for _ in range(11):
+            ls.simulationStep()
         rng = np.random.default_rng(11)
         row = np.empty(N_CF)
-        for vid, model in (("i", "IDM"), ("k", "Krauss")):
-            cf_row(CarFollowing(model, 2.6, 4.5, 9.0, 1.0, 2.5, ls.vehicle.getMaxSpeed(vid)), row)
-            for _ in range(60):
-                v, gap, vl = rng.uniform(10, 32), rng.uniform(4, 80), rng.uniform(10, 32)
+        hard = 0
+        for vid, model, a, b, be, tau in (("i", "IDM", 2.6, 4.5, 9.0, 1.0), ("k", "Krauss", 2.6, 4.5, 9.0, 1.0),
+                                          ("t", "Krauss", 1.0, 4.0, 7.0, 1.5)):
+            v_max = ls.vehicle.getMaxSpeed(vid)
+            cf_row(CarFollowing(model, a, b, be, tau, 2.5, v_max), row)
+            for _ in range(200):  # (a car never drives above its vType's maxSpeed)
+                v, gap, vl = rng.uniform(5, v_max), rng.uniform(2, 80), rng.uniform(5, 32)
+                b_lead = float(rng.choice([2.0, 4.5, 8.0, 50.0]))  # the leader's apparent decel
                 # SUMO's gap argument is the bumper gap less minGap; its follow speed is uncapped
-                sumo = (ls.vehicle.getFollowSpeed(vid, v, gap - 2.5, vl, 4.5) - v) / DT
-                ours = _cf_accel(row, v, gap, vl)
-                if model == "IDM":
-                    assert ours == pytest.approx(max(sumo, -9.0), abs=1e-6)
-                else:
-                    assert ours <= max(sumo, -9.0) + 1e-9
+                sumo = (ls.vehicle.getFollowSpeed(vid, v, gap - 2.5, vl, b_lead) - v) / DT
+                ours = _cf_accel(row, v, gap, vl, b_lead)
+                np.testing.assert_allclose(ours, max(sumo, -be), atol=1e-6, err_msg=f"{vid} {v} {gap} {vl} {b_lead}")
+                hard += ours < -b
+        assert hard > 20  # the emergency branch of SUMO's Krauss was exercised
     finally:
         ls.close()
+
+
+def test_krauss_follower_keeps_its_gap_by_the_leaders_apparent_decel():
+    # the session-5 sweep's Krauss events: a leader declared able to brake at 50 m/s^2 made the car
+    # 10 m behind a faster ego brake at its emergency deceleration; at SUMO's passenger 4.5 it does not
+    krauss = CarFollowing("Krauss", 2.6, 4.5, 9.0, 1.0, 2.5, 31.0)
+    row = np.empty(N_CF)
+    cf_row(krauss, row)
+    assert _cf_accel(row, 22.74, 12.33, 25.28, 50.0) == -9.0
+    assert _cf_accel(row, 22.74, 12.33, 25.28, 4.5) > -0.5
+    assert least_follower_accel(12.33, 25.28, 0.0, 0.2, 22.74, krauss, 0.0, ego_apparent_decel_mps2=50.0) < -2.0
+    assert least_follower_accel(12.33, 25.28, 0.0, 0.2, 22.74, krauss, 0.0) > -2.0
+    with pytest.raises(ValueError, match="ego_apparent_decel_mps2"):
+        least_follower_accel(12.33, 25.28, 0.0, 0.2, 22.74, krauss, 0.0, ego_apparent_decel_mps2=0.0)
 
 
 def test_least_accel_is_the_follower_reacting_when_the_ego_crosses():
