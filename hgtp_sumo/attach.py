@@ -22,6 +22,10 @@ anything but 0.1 s is refused before SUMO starts.
 With ``--traci-port`` the running SUMO keeps its own options: those of the above it has
 otherwise are recorded (``sumo_option`` events, ``running_sumo_unsafe_options`` in the metrics).
 
+Other cars of a car-following model the envelope's courtesy criterion does not know (W99, ACC,
+...; checked by RSS only) are said once per vType (``bg_model_unchecked`` event at its first car)
+and counted by model in ``metrics.json`` (``bg_models_unchecked``).
+
 Faults during the run (SUMO raising, the ego teleported or vanished, an invalid command, the ego
 never departing) end it with ``status: failed`` and a reason, recorded in the run folder.
 """
@@ -185,6 +189,7 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
 
     ego_label = plan.ego_id or f"first vehicle of vType '{plan.ego_type}'"
     running: dict[str, str] = {}
+    said = 0  # the link's unchecked vTypes already said as events
     try:
         if spec.port is not None:
             sumo.attach()
@@ -206,6 +211,14 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
             except ControllerError as exc:
                 fail("controller_error", len(rows) * 0.1, ctl.ego_id or "", str(exc))
                 break
+            if ctl.link is not None and len(ctl.link.unchecked_first) > said:
+                # other cars of a model the courtesy criterion does not know: once per vType
+                for vid, vtype, model in ctl.link.unchecked_first[said:]:
+                    events.append(Event(out.time_s, "bg_model_unchecked", vid,
+                                        f"cars of vType '{vtype}' (first: '{vid}') follow SUMO's {model} model, which "
+                                        f"the courtesy criterion does not know: lane changes in front of them are "
+                                        f"checked by RSS only (counted by model in bg_models_unchecked)"))
+                said = len(ctl.link.unchecked_first)
             if spec.gui and out.active:
                 if overlay is None:
                     from .sim.gui import GuiOverlay
@@ -279,6 +292,8 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
     extra = {"ego_id": ctl.ego_id, "takeover_time_s": ctl._t0 if ctl.link is not None else None, "backend": spec.name}
     if spec.port is not None:
         extra["running_sumo_unsafe_options"] = running
+    if ctl.link is not None:  # cars seen whose model the courtesy criterion does not know, by model
+        extra["bg_models_unchecked"] = ctl.unchecked_models
     metrics = replace(metrics, wall_s=time.perf_counter() - t_wall, extra=extra)
     if plan.controller.outputs.any_sumo:
         metrics = replace(metrics, sumo=sumo_metrics(plan.controller.outputs, run_dir, ctl.ego_id or "", metrics))

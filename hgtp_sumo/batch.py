@@ -50,6 +50,11 @@ TRAFFIC_COLUMNS: tuple[str, ...] = (
     "traffic_ego_min_gap_m", "traffic_ego_travel_time_s", "traffic_ego_mean_speed_mps", "traffic_hard_braking_caused",
     "traffic_insertion_backlog_final", "traffic_sumo_mean_time_loss_s",
 )
+#: Traffic columns added after the table's columns were fixed, written at its end and only when the
+#: batch has runs with a ``traffic:`` section, so that two-car tables keep their bytes:
+#: ``traffic_hard_braking_via_ego``, the hard-braking events whose chain of braking goes back to
+#: the ego (metrics/traffic.py; empty for results written before the attribution existed).
+TRAFFIC_LATE_COLUMNS: tuple[str, ...] = ("traffic_hard_braking_via_ego",)
 
 RESULT_COLUMNS: tuple[str, ...] = (
     "index", "run_name", "scenario", "ego_driver", "human_driver", "seed", "overrides", "status", "reason",
@@ -197,7 +202,7 @@ def _row(spec: RunSpec, result: dict[str, Any]) -> dict[str, Any]:
         row["traffic_sumo_mean_time_loss_s"] = (
             "" if st is None else (st.mean_time_loss_s if math.isfinite(st.mean_time_loss_s) else None))
     cells = _metric_cells(m)
-    for key in RESULT_COLUMNS:
+    for key in RESULT_COLUMNS + (TRAFFIC_LATE_COLUMNS if cfg.traffic is not None else ()):
         if key not in row:
             row[key] = cells.get(key, "")
     return row
@@ -223,7 +228,7 @@ def _metric_cells(m) -> dict[str, Any]:
         cells["ego_caused_collisions"] = m.ego_caused_collisions
     if m.traffic is not None:
         td = traffic_to_json(m.traffic)
-        cells.update({f"traffic_{k}": td[k] for k in TRAFFIC_FLAT_KEYS})
+        cells.update({f"traffic_{k}": td[k] for k in TRAFFIC_FLAT_KEYS if k in td})
     return cells
 
 
@@ -360,6 +365,11 @@ def _traffic_summary(done: list[dict[str, Any]]) -> dict[str, Any]:
         "traffic_ego_min_ttc_s_p5": float(np.percentile(ttc, 5, method="lower")) if ttc.size else math.nan,
         "traffic_ego_min_ttc_s_p50": float(np.percentile(ttc, 50, method="lower")) if ttc.size else math.nan,
         "traffic_hard_braking_caused": sum(_int(r.get("traffic_hard_braking_caused")) for r in done),
+        # of them, those whose chain of braking goes back to the ego; None when a run's results
+        # predate the attribution (unknown there, so unknown in sum)
+        "traffic_hard_braking_via_ego": (
+            sum(_int(r.get("traffic_hard_braking_via_ego")) for r in done)
+            if all(_is_count(r.get("traffic_hard_braking_via_ego")) for r in done) else None),
         "traffic_insertion_backlog_final_max": max((_int(r.get("traffic_insertion_backlog_final")) for r in done), default=0),
         "traffic_sumo_mean_time_loss_s_mean": _mean_finite(r.get("traffic_sumo_mean_time_loss_s") for r in done),
     }
@@ -371,6 +381,10 @@ def _mean_finite(values) -> float:
     return float(np.mean(xs)) if xs else math.nan
 
 
+def _is_count(x: Any) -> bool:
+    return isinstance(x, int) and not isinstance(x, bool)
+
+
 def _int(x: Any) -> int:
     """A count from a results row ('' or None when the run did not record it)."""
     return int(x) if isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) else 0
@@ -380,12 +394,20 @@ def _ratio(a: int, b: int) -> float:
     return a / b if b else math.nan
 
 
+def table_columns(rows: Iterable[dict[str, Any]]) -> tuple[str, ...]:
+    """The columns of ``results.csv`` for ``rows``: :data:`RESULT_COLUMNS`, then
+    :data:`TRAFFIC_LATE_COLUMNS` when a row is of a run with background traffic."""
+    traffic = any(r.get("traffic_vph_per_lane") not in ("", None) for r in rows)
+    return RESULT_COLUMNS + (TRAFFIC_LATE_COLUMNS if traffic else ())
+
+
 def _csv_text(rows: list[dict[str, Any]]) -> str:
     buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=RESULT_COLUMNS, extrasaction="ignore", lineterminator="\n")
+    cols = table_columns(rows)
+    w = csv.DictWriter(buf, fieldnames=cols, extrasaction="ignore", lineterminator="\n")
     w.writeheader()
     for r in rows:
-        w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in RESULT_COLUMNS})
+        w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in cols})
     return buf.getvalue()
 
 

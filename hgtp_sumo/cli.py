@@ -136,9 +136,14 @@ def _cmd_batch(args: argparse.Namespace) -> int:
         if "traffic_ego_collisions" in s:  # background traffic: the ego against every car
             print(f"  traffic: collisions with the ego {s['traffic_ego_collisions']}, others {s['traffic_other_collisions']}, "
                   f"reached {s['traffic_reached']}, travel time mean {s['traffic_travel_time_s_mean']:.1f} s, ego min TTC "
-                  f"p5 {s['traffic_ego_min_ttc_s_p5']:.2f} s, hard braking caused {s['traffic_hard_braking_caused']}")
+                  f"p5 {s['traffic_ego_min_ttc_s_p5']:.2f} s, hard braking caused {s['traffic_hard_braking_caused']} "
+                  f"(via the ego {_or_unknown(s.get('traffic_hard_braking_via_ego'))})")
     print(f"results: {out / 'results.csv'}")
     return 0 if counts["crashed"] == counts["timeout"] == counts["failed"] == 0 else 1
+
+
+def _or_unknown(x) -> str:
+    return "unknown" if x is None else str(x)
 
 
 # ---------------------------------------------------------------------------------- reproduce

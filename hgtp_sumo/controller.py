@@ -143,6 +143,12 @@ class Controller:
         """True between the takeover and the handback."""
         return self.link is not None and not self._done
 
+    @property
+    def unchecked_models(self) -> dict[str, int] | None:
+        """The other cars seen so far whose car-following model the envelope's courtesy criterion
+        does not know (W99, ACC, ...; checked by RSS only), by model; None before the takeover."""
+        return None if self.link is None else dict(sorted(self.link.unchecked_models.items()))
+
     def _find_ego(self, api) -> str | None:
         if self.ego_id is not None:
             return self.ego_id if self.ego_id in api.vehicle.getIDList() else None

@@ -120,7 +120,7 @@ TRAFFIC_CSV_COLUMNS: tuple[str, ...] = (
 _TRAFFIC_ARRAYS = ("lengths_m", "widths_m", "desired_speed_mps", "step", "vehicle", "states", "accel_mps2",
                    "sample_time_s", "net_vehicles", "pending", "net_mean_speed_mps")
 _TRAFFIC_META = ("radius_m", "warmup_s", "cleared_at_insertion", "departed_by_flow", "pending_by_flow_final",
-                 "observe_wall_s", "observe_calls", "observe_cpu_s")
+                 "observe_wall_s", "observe_calls", "observe_cpu_s", "unchecked_models")
 
 
 def traffic_csv(log: EpisodeLog) -> str:
@@ -200,6 +200,9 @@ def load_episode(path: Path) -> EpisodeLog:
                 observe_wall_s=float(tmeta.get("observe_wall_s") if tmeta.get("observe_wall_s") is not None else math.nan),
                 observe_calls=int(tmeta.get("observe_calls", 0)),
                 observe_cpu_s=float(tmeta.get("observe_cpu_s") if tmeta.get("observe_cpu_s") is not None else math.nan),
+                # archives written before the count was recorded: unknown, not none
+                unchecked_models=(None if tmeta.get("unchecked_models") is None
+                                  else {str(k): int(v) for k, v in tmeta["unchecked_models"].items()}),
             )
     meta["vehicle_ids"] = tuple(meta["vehicle_ids"])
     meta["lane_centers_m"] = tuple(meta["lane_centers_m"])
@@ -218,7 +221,7 @@ def load_episode(path: Path) -> EpisodeLog:
 #: Flat copies of the traffic figures at the top level of metrics.json (for tables).
 TRAFFIC_FLAT_KEYS: tuple[str, ...] = (
     "ego_collision_count", "other_collision_count", "ego_min_ttc_s", "ego_min_gap_m", "ego_travel_time_s",
-    "ego_mean_speed_mps", "hard_braking_caused", "insertion_backlog_final",
+    "ego_mean_speed_mps", "hard_braking_caused", "hard_braking_via_ego", "insertion_backlog_final",
 )
 _BELIEF_KEYS = ("belief_hypotheses", "belief_final", "belief_map_final", "belief_map_changes")
 
@@ -344,7 +347,8 @@ def metrics_to_json(m) -> dict[str, Any]:
         td = traffic_to_json(m.traffic)
         out["traffic"] = td
         for key in TRAFFIC_FLAT_KEYS:
-            out[f"traffic_{key}"] = td[key]
+            if key in td:  # hard_braking_via_ego: not in files written before the attribution
+                out[f"traffic_{key}"] = td[key]
     return _run_keys(m, out)
 
 
@@ -479,10 +483,10 @@ def traffic_to_json(tm) -> dict[str, Any]:
         "near_time_loss_s": j(tm.near_time_loss_s),
         "near_time_loss_per_vehicle_s": j(tm.near_time_loss_per_vehicle_s),
         "hard_braking_caused": len(tm.hard_braking),
-        "hard_braking": [
-            {"vehicle": h.vehicle_id, "time_s": j(h.time_s), "decel_mps2": j(h.decel_mps2),
-             "lane_change_time_s": j(h.lane_change_time_s), "lane": h.lane} for h in tm.hard_braking
-        ],
+        # the attribution (metrics/traffic.py) is written only where it is known: files written
+        # before it existed read back with None and write back the same bytes
+        **({} if tm.hard_braking_via_ego is None else {"hard_braking_via_ego": tm.hard_braking_via_ego}),
+        "hard_braking": [_hard_braking_to_json(h) for h in tm.hard_braking],
         "ego_lane_changes": tm.ego_lane_changes,
         "net_vehicles_max": tm.net_vehicles_max,
         "insertion_backlog_max": tm.pending_max,
@@ -490,7 +494,17 @@ def traffic_to_json(tm) -> dict[str, Any]:
         "insertion_backlog_by_flow_final": dict(tm.pending_by_flow_final),
         "departed_by_flow": dict(tm.departed_by_flow),
         "cleared_at_insertion": list(tm.cleared_at_insertion),
+        **({} if tm.bg_models_unchecked is None else {"bg_models_unchecked": dict(tm.bg_models_unchecked)}),
     }
+
+
+def _hard_braking_to_json(h) -> dict[str, Any]:
+    out = {"vehicle": h.vehicle_id, "time_s": json_float(h.time_s), "decel_mps2": json_float(h.decel_mps2),
+           "lane_change_time_s": json_float(h.lane_change_time_s), "lane": h.lane}
+    if h.via_ego is not None:
+        out.update({"leader": h.leader, "leader_gap_m": None if h.leader_gap_m is None else json_float(h.leader_gap_m),
+                    "via_ego": bool(h.via_ego)})
+    return out
 
 
 #: Keys metrics_to_json derives or writes itself; any other top-level key read from a file is an
@@ -606,7 +620,12 @@ def traffic_from_json(td: dict[str, Any]):
         net_mean_speed_mps=_fl(td["net_mean_speed_mps"]), near_mean_speed_mps=_fl(td["near_mean_speed_mps"]),
         near_time_loss_s=_fl(td["near_time_loss_s"]), near_time_loss_per_vehicle_s=_fl(td["near_time_loss_per_vehicle_s"]),
         hard_braking=tuple(HardBraking(h["vehicle"], _fl(h["time_s"]), _fl(h["decel_mps2"]), _fl(h["lane_change_time_s"]),
-                                       int(h["lane"])) for h in td["hard_braking"]),
+                                       int(h["lane"]), leader=h.get("leader"),
+                                       leader_gap_m=None if h.get("leader_gap_m") is None else _fl(h["leader_gap_m"]),
+                                       via_ego=None if h.get("via_ego") is None else bool(h["via_ego"]))
+                           for h in td["hard_braking"]),
+        hard_braking_via_ego=None if td.get("hard_braking_via_ego") is None else int(td["hard_braking_via_ego"]),
+        bg_models_unchecked=None if td.get("bg_models_unchecked") is None else dict(td["bg_models_unchecked"]),
         ego_lane_changes=int(td["ego_lane_changes"]), net_vehicles_max=int(td["net_vehicles_max"]),
         pending_max=int(td["insertion_backlog_max"]), pending_final=td["insertion_backlog_final"],
         pending_by_flow_final=dict(td["insertion_backlog_by_flow_final"]), departed_by_flow=dict(td["departed_by_flow"]),

@@ -198,7 +198,9 @@ class TrafficLog:
     at its end, by flow id; ``cleared_at_insertion``: background cars removed to make room for the
     listed vehicles after the warm-up of ``warmup_s``; ``radius_m``: the observation radius;
     ``observe_wall_s``/``observe_cpu_s``/``observe_calls``: what observing cost (wall and thread CPU
-    time, not part of the trajectory).
+    time, not part of the trajectory); ``unchecked_models``: the background cars seen whose
+    car-following model the courtesy kernels do not know, by model (``{"W99": 12}``; None: not
+    recorded, archives written before it was).
     """
 
     ids: tuple[str, ...]
@@ -224,6 +226,7 @@ class TrafficLog:
     observe_wall_s: float = math.nan
     observe_calls: int = 0
     observe_cpu_s: float = math.nan
+    unchecked_models: Mapping[str, int] | None = None
 
 
 @dataclass(frozen=True)

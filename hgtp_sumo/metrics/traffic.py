@@ -25,11 +25,32 @@ table of *rows* ``r``: step ``k_r``, vehicle ``i_r``, centre ``(s, d)``, heading
 - *Traffic*: the net-wide mean speed (SUMO's per-edge means, vehicle-weighted, sampled every 1 s),
   the background cars' mean speed near the ego, and their *time loss* near the ego
   ``sum_r max(0, 1 - v_r / v_des,r) dt`` (SUMO's definition of timeLoss, over the logged rows).
-- *Hard braking caused* (the AV's cost to others): within ``window_s`` (3 s) after each ego lane
-  change (the held changes of ``metrics.episode``), every car behind the ego in the lane the ego
-  entered whose acceleration (SUMO's) is ``<= -hard_decel_mps2`` (3 m/s^2); counted once per
-  (car, lane change).
+- *Hard braking caused* (the AV's cost to others, the issue's metric): within ``window_s`` (3 s)
+  after each ego lane change (the held changes of ``metrics.episode``), every car behind the ego in
+  the lane the ego entered whose acceleration (SUMO's) is ``<= -hard_decel_mps2`` (3 m/s^2);
+  counted once per (car, lane change), at its first such step. This counts braking the ego did not
+  cause too (a car far behind braking for a slow car that changed lanes in front of it), and a
+  cut-in once per car of the queue that brakes behind it. So each event is *attributed*:
+
+  - its **leader**: at the event's step, the nearest logged vehicle ahead of the braking car (larger
+    ``s`` of the centre) in the car's own lane, by the one lane rule (``lane_of`` at each car's own
+    ``(s, d)``). The logged rows of a step are the ego, the listed humans and the background cars
+    within the observation radius; a car behind the ego has its true leader between itself and the
+    ego, so inside the radius. ``leader_gap_m``: the bumper gap to it along the road
+    (``s_l - s_c - h_s,l - h_s,c``). No vehicle ahead: leader None.
+  - **via_ego**: the leader is the ego, or the leader is itself a car with an event of the *same*
+    lane change at an earlier or the same step that is ``via_ego`` (a chain of braking the ego
+    started: the follower it cut in front of, the car behind her, ...). Resolved to a fixed point
+    over the lane change's events; anything else (a leader that is a listed human or a background
+    car that did not brake hard after this lane change, no leader) is not via the ego.
+
+  ``hard_braking_via_ego`` is the number of events with ``via_ego`` (None for results written
+  before the attribution existed, whose events have ``leader``/``via_ego`` None: unknown, not
+  False). Cost: per event, the rows of its step only (events are few).
 - *Insertion*: SUMO's backlog (vehicles due that could not depart), sampled, and at the end by flow.
+- *Models not checked*: ``bg_models_unchecked``, the background cars seen whose car-following model
+  the courtesy kernels do not know (W99, ACC, ...), by model (``TrafficLog.unchecked_models``; None
+  for logs written before it was recorded).
 """
 
 from __future__ import annotations
@@ -75,13 +96,20 @@ class CloseCar:
 @dataclass(frozen=True, slots=True)
 class HardBraking:
     """Car ``vehicle_id`` behind the ego braked at ``decel_mps2`` (>0) at ``time_s``, within the
-    window after the ego's lane change at ``lane_change_time_s`` into ``lane``."""
+    window after the ego's lane change at ``lane_change_time_s`` into ``lane``. Attribution
+    (module docstring): ``leader`` the nearest logged vehicle ahead of it in its lane at that step
+    (None: none ahead), ``leader_gap_m`` the bumper gap to it [m], ``via_ego`` whether the braking
+    goes back to the ego (its leader is the ego or a car braking via the ego after the same lane
+    change). All three None in results written before the attribution existed (unknown)."""
 
     vehicle_id: str
     time_s: float
     decel_mps2: float
     lane_change_time_s: float
     lane: int
+    leader: str | None = None
+    leader_gap_m: float | None = None
+    via_ego: bool | None = None
 
 
 @dataclass(frozen=True)
@@ -116,6 +144,12 @@ class TrafficMetrics:
     pending_by_flow_final: dict
     departed_by_flow: dict
     cleared_at_insertion: tuple[str, ...]
+    #: events of ``hard_braking`` with ``via_ego`` (module docstring); None: results written before
+    #: the attribution existed (unknown)
+    hard_braking_via_ego: int | None = None
+    #: background cars seen whose car-following model the courtesy kernels do not know, by model
+    #: (``{"W99": 12}``); None: unknown (a log written before it was recorded)
+    bg_models_unchecked: dict | None = None
 
     @property
     def ego_collisions(self) -> tuple[TrafficCollision, ...]:
@@ -336,15 +370,21 @@ def compute_traffic(
         ego_s_at = np.full(t.shape[0], np.nan)
         ego_s_at[rows.step[ego_rows]] = rows.s[ego_rows]
         behind = bs < ego_s_at[bstep]
+        leaders = _LeaderFinder(rows, hs, lane_of, len(log.vehicle_ids))
         for tc, lane in ego_lane_changes:
             sel = np.flatnonzero((bt >= tc) & (bt <= tc + window_s) & behind & (blane == lane) & (acc <= -hard_decel_mps2))
             seen: set[int] = set()
+            evs: list[tuple[int, int, int | None, float | None]] = []  # (bg vehicle, row, leader global index, gap)
             for r in sel:
                 vi = int(tr.vehicle[r])
                 if vi in seen:
                     continue
                 seen.add(vi)
-                hard.append(HardBraking(tr.ids[vi], float(bt[r]), float(-acc[r]), float(tc), int(lane)))
+                evs.append((vi, int(r), *leaders.leader(int(bstep[r]), vi, float(bs[r]), int(blane[r]))))
+            via = _via_ego(evs, bstep, len(log.vehicle_ids))
+            for (vi, r, li, gap), v_e in zip(evs, via):
+                hard.append(HardBraking(tr.ids[vi], float(bt[r]), float(-acc[r]), float(tc), int(lane),
+                                        leader=names[li] if li is not None else None, leader_gap_m=gap, via_ego=v_e))
 
     pend = np.asarray(tr.pending, dtype=int) if tr is not None else np.zeros(0, dtype=int)
     pend_final = dict(tr.pending_by_flow_final) if tr is not None else {}
@@ -362,4 +402,59 @@ def compute_traffic(
         pending_by_flow_final=pend_final,
         departed_by_flow=dict(tr.departed_by_flow) if tr is not None else {},
         cleared_at_insertion=tuple(tr.cleared_at_insertion) if tr is not None else (),
+        hard_braking_via_ego=sum(bool(h.via_ego) for h in hard),
+        bg_models_unchecked=(dict(tr.unchecked_models) if tr is not None and tr.unchecked_models is not None
+                             else None),
     )
+
+
+class _LeaderFinder:
+    """The nearest logged vehicle ahead of a car in its lane at one step (module docstring), on that
+    step's rows of the joined table only; the lanes of a step's rows are computed once."""
+
+    def __init__(self, rows: _Rows, hs: np.ndarray, lane_of, n_listed: int):
+        self.rows, self.hs, self.lane_of, self.n_listed = rows, hs, lane_of, n_listed
+        self.order = np.argsort(rows.step, kind="stable")
+        self.sorted_step = rows.step[self.order]
+        self._lanes: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+    def _step(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        got = self._lanes.get(k)
+        if got is None:
+            lo, hi = np.searchsorted(self.sorted_step, [k, k + 1])
+            idx = self.order[lo:hi]
+            got = (idx, np.asarray(self.lane_of(self.rows.s[idx], self.rows.d[idx])))
+            self._lanes[k] = got
+        return got
+
+    def leader(self, k: int, bg_vehicle: int, s_m: float, lane: int) -> tuple[int | None, float | None]:
+        """``(global vehicle index, bumper gap [m])`` of the leader of background car ``bg_vehicle``
+        (centre at ``s_m``, in ``lane``) at step ``k``; ``(None, None)`` when no vehicle is ahead."""
+        idx, lanes = self._step(k)
+        rows = self.rows
+        me = self.n_listed + bg_vehicle
+        ahead = idx[(lanes == lane) & (rows.s[idx] > s_m) & (rows.veh[idx] != me)]
+        if not ahead.size:
+            return None, None
+        j = int(ahead[np.argmin(rows.s[ahead])])
+        mine = idx[rows.veh[idx] == me]
+        h_me = float(self.hs[mine[0]]) if mine.size else 0.0
+        return int(rows.veh[j]), float(rows.s[j] - s_m - self.hs[j] - h_me)
+
+
+def _via_ego(evs: list[tuple[int, int, int | None, float | None]], bstep: np.ndarray, n_listed: int) -> list[bool]:
+    """``via_ego`` of one lane change's events ``(bg vehicle, row, leader global index, gap)``: the
+    leader is the ego (global index 0), or a car with an event of these at an earlier or the same
+    step that is via the ego; iterated to a fixed point (a chain of any length, in any order)."""
+    via = [li == 0 for _, _, li, _ in evs]
+    at = {n_listed + vi: (int(bstep[r]), i) for i, (vi, r, _, _) in enumerate(evs)}
+    changed = True
+    while changed:
+        changed = False
+        for i, (_, r, li, _) in enumerate(evs):
+            if via[i] or li is None or li not in at:
+                continue
+            k_l, j = at[li]
+            if via[j] and k_l <= int(bstep[r]):
+                via[i] = changed = True
+    return via

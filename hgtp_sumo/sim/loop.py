@@ -285,7 +285,8 @@ def _traffic_log(sess: SumoSession, used: int, collisions) -> "TrafficLog":
         pending = Counter({"unknown": -1})
     return obs.rec.build(radius_m=obs.radius_m, warmup_s=sess.scenario.config.traffic.warmup_s, n_rows=used,
                          cleared=sess.cleared, departed=obs.departed, pending_final=pending,
-                         observe_wall_s=obs.wall_s, observe_calls=obs.calls, observe_cpu_s=obs.cpu_s)
+                         observe_wall_s=obs.wall_s, observe_calls=obs.calls, observe_cpu_s=obs.cpu_s,
+                         unchecked_models=obs.unchecked_models)
 
 
 class _PolicyFault(Exception):

@@ -51,6 +51,10 @@ class EgoLink:
         from collections import Counter
 
         self.unchecked_models: Counter = Counter()
+        #: ``(vehicle, vType, model)`` of the first car of each vType whose model is not known, in
+        #: sighting order (attach says each once, as a ``bg_model_unchecked`` event)
+        self.unchecked_first: list[tuple[str, str, str]] = []
+        self._unchecked_vtypes: set[str] = set()
         self._limit = float(road.speed_limits_mps[0])
         self.ego_id = ego_id
         self.road = road
@@ -191,6 +195,13 @@ class EgoLink:
         self._cf[vid] = cf
         if cf is None and model is not None:
             self.unchecked_models[model] += 1
+            try:
+                vtype = str(self._v.getTypeID(vid))
+            except Exception:
+                vtype = "?"
+            if vtype not in self._unchecked_vtypes:
+                self._unchecked_vtypes.add(vtype)
+                self.unchecked_first.append((vid, vtype, model))
 
     def apply(self, cmd: Command) -> None:
         """Send ``cmd`` (the ego's pose and speed at t + dt): ``moveToXY`` keepRoute 2 with the

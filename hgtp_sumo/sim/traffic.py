@@ -17,7 +17,10 @@ Bookkeeping per step, all O(cars in range):
   in one step): recorded as events, the car is observed where it is now; the episode goes on;
 - length, width, vType and car-following model (:class:`~hgtp_sumo.types.CarFollowing`: SUMO's
   getters, the model's name from the vType map of ``sim/vtypes.py``) of each background car are
-  read once, at first sight.
+  read once, at first sight. A car whose model the courtesy kernels do not know (W99, ACC, ...) is
+  counted by model (``TrafficLog.unchecked_models``, the metrics' ``bg_models_unchecked``) and
+  said by one ``bg_model_unchecked`` event per vType, at its first car (not one per car: a long
+  dense run would hold thousands).
 
 Net-wide figures that cost O(route edges), not O(vehicles), are sampled every ``sample_every``
 steps: vehicles in the net, SUMO's insertion backlog (vehicles due to depart that could not yet:
@@ -90,7 +93,7 @@ class TrafficRecorder:
 
     def build(self, *, radius_m: float, warmup_s: float, n_rows: int, cleared: tuple[str, ...],
               departed: Counter, pending_final: Counter, observe_wall_s: float = math.nan, observe_calls: int = 0,
-              observe_cpu_s: float = math.nan) -> TrafficLog:
+              observe_cpu_s: float = math.nan, unchecked_models: Counter | None = None) -> TrafficLog:
         """The :class:`TrafficLog`, keeping only rows of the first ``n_rows`` episode steps."""
         all_rows = np.asarray(self.rows, dtype=float).reshape(-1, 7)
         step = all_rows[:, 0].astype(np.int32)
@@ -115,6 +118,7 @@ class TrafficRecorder:
             radius_m=float(radius_m), warmup_s=float(warmup_s), cleared_at_insertion=tuple(cleared),
             departed_by_flow=dict(sorted(departed.items())), pending_by_flow_final=dict(sorted(pending_final.items())),
             observe_wall_s=float(observe_wall_s), observe_calls=int(observe_calls), observe_cpu_s=float(observe_cpu_s),
+            unchecked_models=None if unchecked_models is None else dict(sorted(unchecked_models.items())),
         )
 
 
@@ -151,6 +155,7 @@ class TrafficObserver:
         self._cf: list[CarFollowing | None] = []  # per recorder index
         #: background cars seen whose model the courtesy kernels do not know, by model (not checked)
         self.unchecked_models: Counter = Counter()
+        self._unchecked_vtypes: set[str] = set()  # vTypes already said (one bg_model_unchecked event each)
         self._t_first_sight = 0.0
         # the session's backend (libsumo or TraCI: the same API, sim/backend.py)
         api = session._sumo.api
@@ -261,12 +266,16 @@ class TrafficObserver:
         j = self.rec.new_vehicle(vid, vtype, float(veh.getLength(vid)), float(veh.getWidth(vid)), float(desired))
         cf, model = self._cf_of(veh, vid, self._cf_models, self._limit)
         if cf is None and model is not None:
-            # a model the courtesy kernels do not know (W99, ACC, CACC, ...): counted and said, not checked
+            # a model the courtesy kernels do not know (W99, ACC, CACC, ...): counted per model (the
+            # traffic metrics' bg_models_unchecked) and said once per vType, at its first car
             self.unchecked_models[model] += 1
-            self.events.append((self._t_first_sight, "bg_model_unchecked", vid,
-                                f"background car '{vid}' (vType '{vtype}') follows SUMO's {model} model, which the "
-                                f"courtesy criterion does not know: lane changes in front of it are checked by RSS "
-                                f"only ({self.unchecked_models[model]} such {model} car(s) so far)"))
+            if vtype not in self._unchecked_vtypes:
+                self._unchecked_vtypes.add(vtype)
+                self.events.append((self._t_first_sight, "bg_model_unchecked", vid,
+                                    f"background cars of vType '{vtype}' (first: '{vid}') follow SUMO's {model} model, "
+                                    f"which the courtesy criterion does not know: lane changes in front of them are "
+                                    f"checked by RSS only (said once per vType; the cars are counted by model in the "
+                                    f"traffic metrics, bg_models_unchecked)"))
         while len(self._cf) <= j:
             self._cf.append(None)
         self._cf[j] = cf

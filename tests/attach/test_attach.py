@@ -280,3 +280,36 @@ def test_bad_configurations_rejected_before_sumo_starts_naming_the_file(tmp_path
     cli = subprocess.run([sys.executable, "-m", "hgtp_sumo", "attach", str(step), "--ego", "ego"],
                          capture_output=True, text=True, timeout=120)
     assert cli.returncode == 2 and cli.stderr.count("\n") == 1 and "step-length" in cli.stderr
+
+
+def test_attach_reports_the_other_cars_of_a_model_courtesy_does_not_know(tmp_path):
+    """The user's background cars follow W99 and ACC (models the courtesy kernels do not know):
+    attach says so once per vType (a ``bg_model_unchecked`` event at its first car) and reports
+    the cars by model in its results (``bg_models_unchecked`` in metrics.json)."""
+    # to its route's end (~200 m), where attach hands it back and SUMO finishes its trip (a run that
+    # ends at the configuration's end with the ego still taken over leaves libsumo in a state
+    # in which a later simulation of this process crashes when a vehicle 'ego' is removed)
+    cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=1800.0, ego_depart_s=50.0, end_s=100.0,
+                                ego_route="c3a c3b c3c c3d")
+    rou = cfg.with_name("traffic.rou.xml")
+    text = rou.read_text().replace('carFollowModel="Krauss"', 'carFollowModel="W99"').replace(
+        '<vType id="av"', '<vType id="acc" length="4.5" width="1.8" maxSpeed="28" carFollowModel="ACC"/>\n    <vType id="av"')
+    text = text.replace('<vehicle id="ego"', '<flow id="acc" type="acc" route="through" begin="1" end="100" '
+                        'vehsPerHour="1200" departLane="best" departSpeed="max"/>\n    <vehicle id="ego"')
+    rou.write_text(text)
+    ctl = load_controller(None, ["driver={type: tactical}", "outputs.plot=false"])
+    res = attach_run(plan_attach(cfg, ctl, ego_id="ego"), tmp_path / "out")
+    assert res.ok, res.reason
+    log = load_episode(res.run_dir / "episode.npz")
+    assert log.events[-1].kind == "road_end"
+    ev = [e for e in log.events if e.kind == "bg_model_unchecked"]
+    assert sorted(e.detail.split("'")[1] for e in ev) == ["acc", "car"], [e.detail for e in ev]
+    first = {e.detail.split("'")[1]: e for e in ev}
+    assert first["car"].vehicle_id.startswith("bg.") and "W99" in first["car"].detail
+    assert first["acc"].vehicle_id.startswith("acc.") and "ACC" in first["acc"].detail
+    counts = json.loads((res.run_dir / "metrics.json").read_text())["bg_models_unchecked"]
+    seen = {f: sum(v.startswith(f + ".") for v in log.vehicle_ids) for f in ("bg", "acc")}
+    assert seen["bg"] >= 2 and seen["acc"] >= 1, log.vehicle_ids
+    assert set(counts) == {"W99", "ACC"} and counts["W99"] >= seen["bg"] and counts["ACC"] >= seen["acc"]
+    assert counts["W99"] > 1  # several cars, one event
+    assert res.metrics.extra["bg_models_unchecked"] == counts

@@ -159,6 +159,15 @@ def test_closed_loop_cut_in_causes_no_hard_braking_with_courtesy(tmp_path):
         m = r.metrics
         assert m.status == "ok" and not m.traffic.ego_collisions
         caused[on] = len(m.traffic.hard_braking)
+        # the attribution (metrics/traffic.py): the new follower's leader at its event is the ego,
+        # a bumper gap of a cut-in; its braking is via the ego, and so is every event whose leader
+        # is the ego; the count is the events marked so
+        hb = m.traffic.hard_braking
+        assert all(h.via_ego for h in hb if h.leader == "ego")
+        assert m.traffic.hard_braking_via_ego == sum(bool(h.via_ego) for h in hb)
+        if not on:
+            cut = [h for h in hb if h.leader == "ego"]
+            assert cut and all(0.0 < h.leader_gap_m < 30.0 for h in cut), hb
     assert caused[False] >= 1 and caused[True] == 0
 
 

@@ -83,29 +83,49 @@ def test_a_gzipped_route_file_is_read_too(tmp_path):
 
 
 def test_cars_of_a_model_the_kernels_do_not_know_are_counted_in_a_real_run(tmp_path):
+    """One ``bg_model_unchecked`` event per vType (at its first car), not one per car; the cars
+    counted by model in the traffic log, the typed metrics and metrics.json."""
+    import numpy as np
+
     from hgtp_sumo.config.scenario import load_scenario
-    from hgtp_sumo.outputs import load_episode
+    from hgtp_sumo.outputs import load_episode, load_metrics
     from hgtp_sumo.run import run_scenario
     from hgtp_sumo.sim.vtypes import car_following_models
 
     rou = tmp_path / "mixed.rou.xml"
     rou.write_text(
         '<routes><vType id="nested_idm" maxSpeed="30"><carFollowing-IDM accel="2.6" decel="4.5" delta="3"/></vType>'
-        '<vType id="w99" carFollowModel="W99" maxSpeed="30"/><route id="r" edges="highway"/>'
+        '<vType id="w99" carFollowModel="W99" maxSpeed="30"/><vType id="w99b" carFollowModel="W99" maxSpeed="29"/>'
+        '<vType id="acc" carFollowModel="ACC" maxSpeed="30"/><route id="r" edges="highway"/>'
         '<flow id="i" type="nested_idm" route="r" begin="0" end="30" period="3" departLane="0" departSpeed="max"/>'
         '<flow id="w" type="w99" route="r" begin="0" end="30" period="3" departLane="1" departSpeed="max"/>'
+        '<flow id="v" type="w99b" route="r" begin="1.5" end="30" period="3" departLane="1" departSpeed="max"/>'
+        '<flow id="a" type="acc" route="r" begin="1.5" end="30" period="3" departLane="0" departSpeed="max"/>'
         '</routes>')
     sets = ["traffic.flows=[]", f"traffic.route_files=[{rou}]", "traffic.warmup_s=20.0", "simulation.duration_s=1.0",
             "ego.start={s_m: 150.0, lane: 0, speed_mps: 25.0}", "ego.driver={type: constant}",
             "outputs.plot=false", "outputs.tripinfo=false", "outputs.statistics=false"]
     sc = load_scenario(REPO / "scenarios" / "traffic" / "dense_highway.yaml", sets, seed=0)
     models = car_following_models(sc)
-    assert models["nested_idm"] == ("IDM", 3.0) and models["w99"] == ("W99", 4.0)
+    assert models["nested_idm"] == ("IDM", 3.0) and models["w99"] == ("W99", 4.0) and models["acc"][0] == "ACC"
     r = run_scenario(sc, tmp_path / "out")
     assert r.ok, r.reason
-    ev = [e for e in load_episode(r.run_dir / "episode.npz").events if e.kind == "bg_model_unchecked"]
-    assert ev and all(e.vehicle_id.startswith("w.") for e in ev), ev
-    assert "W99" in ev[0].detail and f"{len(ev)} such W99" in ev[-1].detail
+    log = load_episode(r.run_dir / "episode.npz")
+    ev = [e for e in log.events if e.kind == "bg_model_unchecked"]
+    # one event per vType of an unknown model, naming it and its first car
+    first = {e.detail.split("'")[1]: e.vehicle_id for e in ev}
+    assert len(ev) == 3 and sorted(first) == ["acc", "w99", "w99b"], [e.detail for e in ev]
+    assert first["w99"].startswith("w.") and first["w99b"].startswith("v.") and first["acc"].startswith("a.")
+    assert "W99" in ev[[e.vehicle_id for e in ev].index(first["w99"])].detail
+    # the counts by model: every car of those flows the observer read (at least those logged)
+    counts = log.traffic.unchecked_models
+    logged = np.array([v.split(".")[0] for v in log.traffic.ids])
+    n_w, n_v, n_a = (int((logged == f).sum()) for f in ("w", "v", "a"))
+    assert n_w >= 2 and n_v >= 2 and n_a >= 2
+    assert set(counts) == {"W99", "ACC"} and counts["W99"] >= n_w + n_v and counts["ACC"] >= n_a
+    assert counts["W99"] + counts["ACC"] > len(ev)  # more cars than events: the point of the change
+    m = load_metrics(r.run_dir / "metrics.json")
+    assert m.traffic.bg_models_unchecked == counts == r.metrics.traffic.bg_models_unchecked
 
 
 def test_the_ego_keeps_braking_until_its_response_time_when_the_follower_reacts_first():
