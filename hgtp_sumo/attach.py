@@ -176,7 +176,7 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
     ids: list[str] = []
     rows: list[dict[str, tuple[float, float, float, float]]] = []
     dims: dict[str, tuple[float, float]] = {}
-    ego_ctrl: list[tuple[float, float, float, bool, str]] = []
+    ego_ctrl: list[tuple[float, float, float, bool, str, str, tuple[str, ...]]] = []
     series: dict[str, list[float]] = {}
     events: list[Event] = []
     collisions: list[tuple[float, str, str]] = []
@@ -235,7 +235,8 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
                 rp = out.replan
                 ego_ctrl.append((cmd.accel_mps2 if cmd else np.nan, cmd.steer_rad if cmd else np.nan,
                                  rp.wall_ms if rp else np.nan, bool(rp.fallback) if rp else False,
-                                 out.shield.kind if out.shield else "", out.partner or ""))
+                                 out.shield.kind if out.shield else "", out.partner or "",
+                                 tuple(rp.others) if rp is not None else ()))
                 if rp is not None and rp.fallback:
                     events.append(Event(out.time_s, "fallback", ctl.ego_id, rp.reason))
                 if rp is not None and rp.series:
@@ -340,8 +341,15 @@ def _log(plan, ctl, ids, dims, rows, ego_ctrl, series, events, collisions, statu
     fallback = np.zeros((n_t, n), dtype=bool)
     shield = np.full((n_t, n), "", dtype="<U64")
     partner = np.full((n_t, n), "", dtype="<U64")
-    for k, (a, s, w, f, sh, pa) in enumerate(ego_ctrl):
+    for k, (a, s, w, f, sh, pa, _) in enumerate(ego_ctrl):
         accel[k, 0], steer[k, 0], replan[k, 0], fallback[k, 0], shield[k, 0], partner[k, 0] = a, s, w, f, sh, pa
+    # the other cars of the ego's scene (EpisodeLog.others; None when it never had any)
+    k_max = max((len(c[6]) for c in ego_ctrl), default=0)
+    others = None
+    if k_max:
+        others = np.full((n_t, n, k_max), "", dtype=f"<U{max(len(v) for c in ego_ctrl for v in c[6])}")
+        for k, c in enumerate(ego_ctrl[:n_t]):
+            others[k, 0, :len(c[6])] = c[6]
     ser = {}
     for name, vals in series.items():
         arr = np.full((n_t, n), np.nan)
@@ -357,5 +365,6 @@ def _log(plan, ctl, ids, dims, rows, ego_ctrl, series, events, collisions, statu
         time_s=np.arange(n_t, dtype=float) * float(plan.sumocfg.step_s), states=states, present=present,
         accel_mps2=accel, steer_rad=steer, replan_ms=replan, fallback=fallback, events=tuple(events),
         sumo_collisions=tuple(collisions), status=status, reason=reason, series=ser, shield=shield, partner=partner,
+        others=others,
         safety_enabled=bool(plan.controller.safety.enabled),
     )

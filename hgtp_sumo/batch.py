@@ -54,7 +54,13 @@ TRAFFIC_COLUMNS: tuple[str, ...] = (
 #: batch has runs with a ``traffic:`` section, so that two-car tables keep their bytes:
 #: ``traffic_hard_braking_via_ego``, the hard-braking events whose chain of braking goes back to
 #: the ego (metrics/traffic.py; empty for results written before the attribution existed).
-TRAFFIC_LATE_COLUMNS: tuple[str, ...] = ("traffic_hard_braking_via_ego",)
+#: Then the ego's scene (metrics/scene.py, :data:`SCENE_COLUMNS`; empty when the ego did not plan,
+#: e.g. SUMO's own driver, or for results written before the scene metrics existed).
+SCENE_COLUMNS: tuple[str, ...] = (
+    "scene_ego_partner_share", "scene_ego_partner_switches", "scene_ego_partner_acquired", "scene_ego_partner_lost",
+    "scene_ego_longest_partner_s", "scene_ego_others_mean", "scene_ego_others_max",
+)
+TRAFFIC_LATE_COLUMNS: tuple[str, ...] = ("traffic_hard_braking_via_ego", *SCENE_COLUMNS)
 
 RESULT_COLUMNS: tuple[str, ...] = (
     "index", "run_name", "scenario", "ego_driver", "human_driver", "seed", "overrides", "status", "reason",
@@ -229,7 +235,21 @@ def _metric_cells(m) -> dict[str, Any]:
     if m.traffic is not None:
         td = traffic_to_json(m.traffic)
         cells.update({f"traffic_{k}": td[k] for k in TRAFFIC_FLAT_KEYS if k in td})
+    cells.update(_scene_cells(m))
     return cells
+
+
+def _scene_cells(m) -> dict[str, Any]:
+    """The ego's :data:`SCENE_COLUMNS` cells (none when the ego did not plan; values as in
+    ``metrics.json``'s ``scene`` section). Only traffic tables have these columns."""
+    c = m.scene.of(m.ego_id) if m.scene is not None else None
+    if c is None:
+        return {}
+    j = json_float
+    return {"scene_ego_partner_share": j(c.partner_share), "scene_ego_partner_switches": c.partner_switches,
+            "scene_ego_partner_acquired": c.partner_acquired, "scene_ego_partner_lost": c.partner_lost,
+            "scene_ego_longest_partner_s": j(c.longest_partner_s), "scene_ego_others_mean": j(c.others_mean),
+            "scene_ego_others_max": c.others_max}
 
 
 def _vph_per_lane(scenario) -> float:
@@ -336,6 +356,7 @@ def summarise(rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
             out[key]["min_ttc_s_p5"] = t["traffic_ego_min_ttc_s_p5"]
             out[key]["min_ttc_s_p50"] = t["traffic_ego_min_ttc_s_p50"]
             out[key]["headline_source"] = "traffic"
+            out[key].update(_scene_summary(done))
     return out
 
 
@@ -372,6 +393,20 @@ def _traffic_summary(done: list[dict[str, Any]]) -> dict[str, Any]:
             if all(_is_count(r.get("traffic_hard_braking_via_ego")) for r in done) else None),
         "traffic_insertion_backlog_final_max": max((_int(r.get("traffic_insertion_backlog_final")) for r in done), default=0),
         "traffic_sumo_mean_time_loss_s_mean": _mean_finite(r.get("traffic_sumo_mean_time_loss_s") for r in done),
+    }
+
+
+def _scene_summary(done: list[dict[str, Any]]) -> dict[str, Any]:
+    """The ego's partner choice over a traffic group's ok runs (the :data:`SCENE_COLUMNS` cells;
+    runs without them, e.g. SUMO's ego, are left out): mean share of decisions with a partner,
+    partner switches in all and at most in one run, the most others in any scene."""
+    have = [r for r in done if r.get("scene_ego_partner_switches") not in ("", None)]
+    return {
+        "scene_ego_runs": len(have),
+        "scene_ego_partner_share_mean": _mean_finite(r.get("scene_ego_partner_share") for r in have),
+        "scene_ego_partner_switches": sum(_int(r.get("scene_ego_partner_switches")) for r in have),
+        "scene_ego_partner_switches_max": max((_int(r.get("scene_ego_partner_switches")) for r in have), default=0),
+        "scene_ego_others_max": max((_int(r.get("scene_ego_others_max")) for r in have), default=0),
     }
 
 

@@ -343,6 +343,8 @@ def metrics_to_json(m) -> dict[str, Any]:
         out.update({"belief_hypotheses": list(b.hypotheses), "belief_final": dict(b.final),
                     "belief_map_final": b.map_final,
                     "belief_map_changes": [{"time_s": c.time_s, "hypothesis": c.hypothesis} for c in b.map_changes]})
+    if m.scene is not None:
+        out["scene"] = scene_to_json(m.scene)
     if m.traffic is not None:
         td = traffic_to_json(m.traffic)
         out["traffic"] = td
@@ -519,7 +521,7 @@ _EPISODE_KEYS = frozenset({
     "success_kind", "success_other", "success_lane", "success_reason", "success_time_s", "collisions", "sumo_collisions",
     "sumo_missed_pairs", "sumo_only_pairs", "min_gap_m", "min_ttc_s", "min_ttc_vehicles", "min_ttc_time_s", "humans",
     "lane_changes", "final_lanes", "offroad_steps", "max_speed_mps", "min_speed_mps", "max_abs_accel_mps2",
-    "max_abs_jerk_mps3", "max_abs_lat_accel_mps2", "replan", "fallback_count", "safety", "traffic",
+    "max_abs_jerk_mps3", "max_abs_lat_accel_mps2", "replan", "fallback_count", "safety", "traffic", "scene",
     "wall_s", "trajectory_hash", "sumo", *_BELIEF_KEYS,
 })
 
@@ -580,6 +582,7 @@ def metrics_from_json(d: dict[str, Any]):
             fallback_count=int(d["fallback_count"]),
             safety=_safety_from_json(d["safety"], int(d["n_steps"])) if d.get("safety") is not None else None,
             belief=belief,
+            scene=scene_from_json(d["scene"]) if d.get("scene") is not None else None,
             traffic=traffic_from_json(d["traffic"]) if d.get("traffic") is not None else None,
             **run,
         )
@@ -631,6 +634,38 @@ def traffic_from_json(td: dict[str, Any]):
         pending_by_flow_final=dict(td["insertion_backlog_by_flow_final"]), departed_by_flow=dict(td["departed_by_flow"]),
         cleared_at_insertion=tuple(td["cleared_at_insertion"]),
     )
+
+
+#: Keys of each planning car's object in metrics.json's ``scene`` section, in order
+#: (:class:`~hgtp_sumo.metrics.scene.PartnerStats`'s fields after ``vehicle_id``).
+SCENE_KEYS: tuple[str, ...] = (
+    "n_decisions", "partner_share", "partner_switches", "partner_acquired", "partner_lost", "longest_partner_s",
+    "longest_partner", "n_partners", "others_mean", "others_max",
+)
+
+
+def scene_to_json(sm) -> dict[str, Any]:
+    """The ``scene`` object of ``metrics.json`` (:class:`~hgtp_sumo.metrics.scene.SceneMetrics`):
+    ``{vehicle_id: {key: value}}`` per planning car, keys :data:`SCENE_KEYS`. Written only when the
+    metrics have one, so files written before it existed read back and write back unchanged."""
+    j = json_float
+    return {c.vehicle_id: {"n_decisions": c.n_decisions, "partner_share": j(c.partner_share),
+                           "partner_switches": c.partner_switches, "partner_acquired": c.partner_acquired,
+                           "partner_lost": c.partner_lost, "longest_partner_s": j(c.longest_partner_s),
+                           "longest_partner": c.longest_partner, "n_partners": c.n_partners,
+                           "others_mean": j(c.others_mean), "others_max": c.others_max}
+            for c in sm.cars}
+
+
+def scene_from_json(d: dict[str, Any]):
+    """Inverse of :func:`scene_to_json`."""
+    from .metrics.scene import PartnerStats, SceneMetrics
+
+    return SceneMetrics(tuple(
+        PartnerStats(vid, int(c["n_decisions"]), _fl(c["partner_share"]), int(c["partner_switches"]),
+                     int(c["partner_acquired"]), int(c["partner_lost"]), _fl(c["longest_partner_s"]),
+                     c["longest_partner"], int(c["n_partners"]), _fl(c["others_mean"]), int(c["others_max"]))
+        for vid, c in d.items()))
 
 
 def save_metrics(m, path: Path) -> None:

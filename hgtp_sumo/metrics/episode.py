@@ -55,6 +55,7 @@ from ..geometry import rectangles_overlap
 from ..road.lanes import LaneGrid
 from ..types import D, HEADING, S, SPEED, EpisodeLog
 from .safety import SafetyMetrics, compute_safety
+from .scene import SceneMetrics, compute_scene
 from .sumo_outputs import SumoSummary
 from .traffic import TrafficMetrics
 
@@ -197,6 +198,9 @@ class EpisodeMetrics:
     belief: BeliefSummary | None = None
     # background traffic around the ego (metrics/traffic.py); None without a traffic: section
     traffic: TrafficMetrics | None = None
+    # each planning car's scene: its partner choice and its others (metrics/scene.py); None when
+    # no vehicle planned or the log has no partner column
+    scene: SceneMetrics | None = None
 
     # run-level figures: the trajectory's hash (compute), the run's wall time [s] (run / attach),
     # SUMO's own outputs read back (metrics/sumo_outputs.py, None when no SUMO output was asked
@@ -595,6 +599,7 @@ def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0
         safety=compute_safety(log, collisions),
         belief=belief_summary(log),
         traffic=traffic,
+        scene=compute_scene(log),
         trajectory_hash=log.trajectory_hash(),
     )
 

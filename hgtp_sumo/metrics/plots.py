@@ -56,28 +56,28 @@ def _draw_lanes(ax, log: EpisodeLog, x0: float, x1: float) -> None:
 
 
 def partner_track(log: EpisodeLog) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
-    """Where the ego's partner (the ``partner`` column of the ego) was at each step it had one:
-    ``steps`` (P,) int, ``s``, ``d`` (P,) [m] and the partner ids (P,). A partner that is a
-    background car is found in the traffic log (NaN where it is not in that step's rows)."""
-    p = log.partners()[:, 0] if len(log.vehicle_ids) else np.zeros(0, dtype=str)
-    steps = np.flatnonzero(p != "")
-    x = np.asarray(log.states, dtype=float)
-    s, d = np.full(steps.size, np.nan), np.full(steps.size, np.nan)
-    listed = {v: i for i, v in enumerate(log.vehicle_ids)}
-    tr = log.traffic
-    rows: dict[tuple[int, int], int] = {}
-    bg: dict[str, int] = {}
-    if tr is not None:
-        bg = {v: j for j, v in enumerate(tr.ids)}
-        rows = {(int(k), int(j)): r for r, (k, j) in enumerate(zip(tr.step, tr.vehicle))}
-    ids = tuple(str(p[k]) for k in steps)
-    for r, (k, pid) in enumerate(zip(steps, ids)):
-        if pid in listed:
-            s[r], d[r] = x[k, listed[pid], S], x[k, listed[pid], D]
-        elif pid in bg and (int(k), bg[pid]) in rows:
-            row = rows[(int(k), bg[pid])]
-            s[r], d[r] = tr.states[row, S], tr.states[row, D]
-    return steps, s, d, ids
+    """Where the ego's partner was at each decision it had one, read through the logged scene
+    (:func:`hgtp_sumo.scene.log.partner_states`; a listed car or a background car of the traffic
+    log): ``steps`` (P,) int, ``s``, ``d`` (P,) [m] and the partner ids (P,); NaN where the
+    partner has no logged state at that step."""
+    from ..scene.log import partner_states
+
+    if not len(log.vehicle_ids):
+        return np.zeros(0, dtype=int), np.zeros(0), np.zeros(0), ()
+    steps, ids, X = partner_states(log, log.vehicle_ids[0])
+    return steps, X[:, S], X[:, D], tuple(str(v) for v in ids)
+
+
+def others_track(log: EpisodeLog) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
+    """The other cars of the ego's scene at each decision (not the partner), long format through
+    the logged scene (:func:`hgtp_sumo.scene.log.others_states`): ``steps`` (R,), ``s``, ``d``
+    (R,) [m] and ids (R,)."""
+    from ..scene.log import others_states
+
+    if not len(log.vehicle_ids):
+        return np.zeros(0, dtype=int), np.zeros(0), np.zeros(0), ()
+    steps, ids, X = others_states(log, log.vehicle_ids[0])
+    return steps, X[:, S], X[:, D], tuple(str(v) for v in ids)
 
 
 def _write_atomic(fig, path: Path, **kw) -> Path:

@@ -2,8 +2,10 @@
 
 Positions are drawn relative to the ego's (the frame moving with it), so gaps, queues and cars
 closing in are readable over a 2 km run. Each background car within the observation radius is a thin grey trace in the lane its centre is
-in (trucks darker), the listed vehicles are coloured lines (the ego red), the ego's partner at each step a black ring, so queues, gaps the ego
-used and shock waves behind its lane changes are visible. Lanes by the one lane rule at each
+in (trucks darker), the listed vehicles are coloured lines (the ego red), the ego's partner at each step a black ring and the
+other cars of its scene small orange rings (both read through the logged scene,
+:mod:`hgtp_sumo.scene.log`), so queues, gaps the ego used and shock waves behind its lane changes
+are visible. Lanes by the one lane rule at each
 car's ``s`` (``EpisodeLog.lanes().lane_index``). matplotlib through ``Figure`` + Agg, imported
 inside the function.
 """
@@ -15,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..types import D, S, EpisodeLog
-from .plots import _vehicle_style, _write_atomic, partner_track
+from .plots import _vehicle_style, _write_atomic, others_track, partner_track
 
 
 def plot_traffic(log: EpisodeLog, path: str | Path, *, dpi: int = 110) -> Path:
@@ -39,6 +41,8 @@ def plot_traffic(log: EpisodeLog, path: str | Path, *, dpi: int = 110) -> Path:
     rel = tr.states[:, S] - ego_s[tr.step]
     p_steps, p_s, p_d, _ = partner_track(log)
     p_lane = grid.lane_index(p_s, p_d) if p_steps.size else np.zeros(0, dtype=int)
+    o_steps, o_s, o_d, _ = others_track(log)
+    o_lane = grid.lane_index(o_s, o_d) if o_steps.size else np.zeros(0, dtype=int)
     for k, ax in enumerate(axes):
         for is_truck, colour, lab in ((False, "0.6", "car"), (True, "0.15", "truck")):
             sel = (bl == k) & (truck == is_truck)
@@ -47,6 +51,10 @@ def plot_traffic(log: EpisodeLog, path: str | Path, *, dpi: int = 110) -> Path:
             colour, _ = _vehicle_style(i)
             s_i = np.where(listed_lane[:, i] == k, x[:, i, S] - ego_s, np.nan)
             ax.plot(t, s_i, color=colour, lw=1.6, label=vid)
+        sel = o_lane == k
+        if sel.any():
+            ax.scatter(t[o_steps[sel]], o_s[sel] - ego_s[o_steps[sel]], s=4, facecolors="none", edgecolors="tab:orange",
+                       linewidths=0.4, label="in the ego's scene")
         sel = p_lane == k
         if sel.any():
             ax.scatter(t[p_steps[sel]], p_s[sel] - ego_s[p_steps[sel]], s=9, facecolors="none", edgecolors="k",

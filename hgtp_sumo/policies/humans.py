@@ -8,7 +8,8 @@ All three act after the ego in each step and read its command from ``obs.command
   AV's plan controls are used for her M steps (padded with the last control; when the AV has no
   plan, e.g. a scripted ego, it is assumed to keep its speed). The other cars of her scene (the
   ``tactical.others`` nearest to her, with their predictions, :mod:`hgtp_sumo.scene`) are in her
-  reward too, so she avoids them as the AV does.
+  reward too, so she avoids them as the AV does. The ego is the partner of her scene, logged as
+  her ``partner`` (logs written before session 6 have '' there).
 - ``follower`` -- executes exactly the AV's prediction of her (``predictions[her id]``): the human
   who adapts to the AV's plan (the AV's game puts the other cars in her reward too). Without a
   prediction (she is not the AV's partner) she keeps her lane and speed, braking for the other
@@ -110,7 +111,8 @@ class OptimizerHuman:
         r = self.planner.respond(ego, me, UL, others=scene.predictions)
         self.last = r
         return command_from_plan(self.vehicle_id, obs.time_s, obs.dt_s, dt, r.follower_controls, r.follower_states,
-                                 {}, dataclasses.replace(r.replan_info(), others=scene.other_ids))
+                                 {}, dataclasses.replace(r.replan_info(), partner=scene.partner_id or "",
+                                                         others=scene.other_ids))
 
 
 class FollowerHuman:

@@ -195,7 +195,13 @@ def test_attach_in_traffic_plays_the_game_with_a_partner_among_others(tmp_path):
     col = {vid: j for j, vid in enumerate(log.vehicle_ids)}
     assert all(log.present[k, col[p]] for k, p in enumerate(partner) if p)  # one of the cars observed then
     assert (log.present.sum(axis=1)[played] >= 3).mean() > 0.9  # ego + partner + others
+    # the others of the ego's scene are logged too, each a car observed then, and its scene metrics read them
+    n_others = (log.other_ids()[:, 0] != "").sum(axis=1)
+    assert (n_others[played] >= 1).mean() > 0.9
+    assert all(log.present[k, col[v]] for k in range(log.time_s.size) for v in log.others_at(k, log.vehicle_ids[0]))
     m = res.metrics
+    e = m.scene.of(log.vehicle_ids[0])
+    assert e.others_max == int(n_others.max()) and e.partner_share > 0.9 and e.n_partners == len(set(partner[played]))
     assert not m.collision and m.sumo.statistics.collisions == 0
     # to its route's end: handed back when its front came within 20 m of it (one step: < 3.5 m)
     length = load_road(NET, route=route).length_m

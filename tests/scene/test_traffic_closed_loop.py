@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from hgtp_sumo.config.base import apply_overrides
 
@@ -53,6 +54,12 @@ def test_the_ego_avoids_every_car_of_its_scene(make_scenario):
     assert set(partners[:-1]) <= {"slow", "human", "far", ""}
     changes = int(np.sum(partners[1:-1] != partners[:-2]))
     assert changes <= 4, partners  # hysteresis: no flip-flopping
+    # the scene metrics count the same changes, split by kind (the ego decides at every row but the last)
+    e = m.scene.of("ego")
+    assert e.n_decisions == log.time_s.size - 1
+    assert e.partner_switches + e.partner_acquired + e.partner_lost == changes
+    assert e.partner_switches == int(np.sum((partners[1:-1] != partners[:-2]) & (partners[1:-1] != "") & (partners[:-2] != "")))
+    assert e.partner_share == np.mean(partners[:-1] != "") and e.n_partners == len(set(partners[:-1]) - {""})
 
 
 def test_a_car_out_of_every_range_leaves_the_two_car_trajectory_bit_identical(make_scenario):
@@ -63,11 +70,19 @@ def test_a_car_out_of_every_range_leaves_the_two_car_trajectory_bit_identical(ma
         "success": {"kind": "ahead_in_lane", "lane": 1}, "outputs": {"plot": False},
     }
     far = {"id": "far", "start": {"s_m": 1200.0, "lane": 0, "speed_mps": 32.0}, "driver": {"type": "scripted", "speed_mps": 32.0}}
-    a, _ = _run(make_scenario(pair))
-    b, _ = _run(make_scenario({**pair, "humans": pair["humans"] + [far]}))
+    a, ma = _run(make_scenario(pair))
+    b, mb = _run(make_scenario({**pair, "humans": pair["humans"] + [far]}))
     assert a.fallback.sum() == 0 and b.fallback.sum() == 0
     assert np.array_equal(a.states, b.states[:, :2]) and np.array_equal(a.present, b.present[:, :2])
     assert set(b.partners()[:-1, 0]) == {"human"}
+    # the two-car scene (K = 0 others in range): the listed human is the partner at every decision,
+    # all along; the optimizer human's partner is the ego; nobody else is in either scene
+    for m in (ma, mb):
+        assert [c.vehicle_id for c in m.scene.cars] == ["ego", "human"]
+        for c, partner in zip(m.scene.cars, ("human", "ego")):
+            assert (c.n_decisions, c.partner_share, c.partner_switches, c.partner_acquired, c.partner_lost) == (40, 1.0, 0, 0, 0)
+            assert c.longest_partner == partner and c.longest_partner_s == pytest.approx(4.0)
+            assert (c.others_mean, c.others_max, c.n_partners) == (0.0, 0, 1)
 
 
 HUMANS = {

@@ -124,7 +124,7 @@ def test_the_attribution_round_trips_and_old_results_read_back_unknown(tmp_path)
 
 
 def test_batch_rows_and_summary_carry_the_attributed_count_in_traffic_groups_only():
-    from hgtp_sumo.batch import RESULT_COLUMNS, _csv_text, summarise, table_columns
+    from hgtp_sumo.batch import RESULT_COLUMNS, TRAFFIC_LATE_COLUMNS, _csv_text, summarise, table_columns
 
     base = {"ego_driver": "hierarchical_3d", "status": "ok", "success": True, "collision": False, "min_ttc_s": 3.0,
             "ego_replan_p95_ms": 2.0, "n_steps": 10, "run_name": "r", "index": 0}
@@ -134,7 +134,8 @@ def test_batch_rows_and_summary_carry_the_attributed_count_in_traffic_groups_onl
     assert "traffic_hard_braking_via_ego" not in summarise(two)["hierarchical_3d vs optimizer"]
     tr = [dict(base, human_driver="traffic", traffic_vph_per_lane=1500.0, traffic_hard_braking_caused=n,
                traffic_hard_braking_via_ego=v) for n, v in ((4, 1), (3, 3))]
-    assert _csv_text(tr).splitlines()[0].endswith(",traffic_hard_braking_via_ego")
+    assert _csv_text(tr).splitlines()[0] == ",".join(RESULT_COLUMNS + TRAFFIC_LATE_COLUMNS)
+    assert TRAFFIC_LATE_COLUMNS[0] == "traffic_hard_braking_via_ego"
     s = summarise(tr)["hierarchical_3d vs traffic @ 1500 veh/h/lane"]
     assert s["traffic_hard_braking_caused"] == 7 and s["traffic_hard_braking_via_ego"] == 4
     # a run whose results predate the attribution: the group's attributed count is unknown

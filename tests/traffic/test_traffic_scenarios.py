@@ -57,3 +57,35 @@ def test_batch_rows_and_summary_carry_the_traffic_metrics():
     assert g["traffic_other_collisions"] == 2 and g["traffic_hard_braking_caused"] == 3
     assert g["traffic_reached"] == 1 and g["traffic_travel_time_s_mean"] == 90.0
     assert math.isinf(g["traffic_ego_min_ttc_s_p50"]) is False and g["traffic_ego_min_ttc_s_p5"] >= 1.5
+
+
+SCENE = {"ego": {"n_decisions": 100, "partner_share": 0.75, "partner_switches": 2, "partner_acquired": 1,
+                 "partner_lost": 1, "longest_partner_s": 4.5, "longest_partner": "main.3", "n_partners": 3,
+                 "others_mean": 5.5, "others_max": 8}}
+
+
+def test_traffic_tables_carry_the_egos_scene_two_car_tables_keep_their_bytes():
+    from hgtp_sumo.batch import SCENE_COLUMNS, TRAFFIC_LATE_COLUMNS, _csv_text
+
+    spec = load_sweep(ROOT / "scenarios" / "sweeps" / "traffic.yaml").runs[0]
+    metrics = json.loads((ROOT / "tests" / "data" / "metrics" / "traffic.json").read_text())
+    row = _row(spec, {"status": "ok", "metrics": {**metrics, "scene": SCENE}})
+    assert [row[c] for c in SCENE_COLUMNS] == [0.75, 2, 1, 1, 4.5, 5.5, 8]
+    header = _csv_text([row]).splitlines()[0].split(",")
+    assert header == list(RESULT_COLUMNS + TRAFFIC_LATE_COLUMNS) and set(SCENE_COLUMNS) <= set(header)
+    # a run without the section (SUMO's own ego, or results written before it) has empty cells
+    old = _row(spec, {"status": "ok", "metrics": metrics})
+    assert all(old[c] == "" for c in SCENE_COLUMNS)
+    (g,) = summarise([row, old, dict(row, scene_ego_partner_switches=5, scene_ego_partner_share=0.25)]).values()
+    assert (g["scene_ego_runs"], g["scene_ego_partner_switches"], g["scene_ego_partner_switches_max"]) == (2, 7, 5)
+    assert g["scene_ego_partner_share_mean"] == 0.5 and g["scene_ego_others_max"] == 8
+    # a two-car run with a scene section: its table and summary are those without one, byte for byte
+    spec2 = load_sweep(ROOT / "scenarios" / "sweeps" / "yield.yaml").runs[0]
+    assert spec2.scenario.config.traffic is None
+    two = json.loads((ROOT / "tests" / "data" / "metrics" / "two.json").read_text())
+    with_scene = _row(spec2, {"status": "ok", "metrics": {**two, "scene": {**SCENE, "human": SCENE["ego"]}}})
+    without = _row(spec2, {"status": "ok", "metrics": two})
+    assert _csv_text([with_scene]) == _csv_text([without])
+    assert _csv_text([with_scene]).splitlines()[0] == ",".join(RESULT_COLUMNS)
+    assert json.dumps(summarise([with_scene])) == json.dumps(summarise([without]))
+    assert not any(k.startswith("scene") for k in with_scene)
