@@ -44,6 +44,14 @@ table of *rows* ``r``: step ``k_r``, vehicle ``i_r``, centre ``(s, d)``, heading
     over the lane change's events; anything else (a leader that is a listed human or a background
     car that did not brake hard after this lane change, no leader) is not via the ego.
 
+  Limits, seen in real runs (SUMO's continuous lane changes, ``lanechange_duration_s``): SUMO's
+  followers answer a lane changer from the start of its manoeuvre, while the centre rule puts it
+  in the new lane only once its centre crosses. So a background car still crossing is not a
+  leader yet (the next vehicle ahead is named instead: a large ``leader_gap_m`` for a hard
+  braking says so), and braking the ego started before its own centre crossed (the window opens
+  at the held change) can reach the window only through cars whose own event is missing, so it
+  is not via the ego.
+
   ``hard_braking_via_ego`` is the number of events with ``via_ego`` (None for results written
   before the attribution existed, whose events have ``leader``/``via_ego`` None: unknown, not
   False). Cost: per event, the rows of its step only (events are few).
