@@ -54,6 +54,12 @@ class RunResult:
         for key in ("collision", "min_gap_m", "min_ttc_s", "final_lead_m", "max_speed_mps", "ego_replan_p95_ms"):
             if key in m:
                 lines.append(f"{key}: {m[key]}")
+        tm = self.metrics.traffic
+        if tm is not None:  # ``collision`` above is among the listed vehicles; the traffic's own:
+            ego_c = ", ".join(f"{'+'.join(c.vehicles)} at {c.first_time_s:.1f} s" for c in tm.ego_collisions)
+            lines.append(f"traffic_collisions_with_ego: {len(tm.ego_collisions)}" + (f" ({ego_c})" if ego_c else ""))
+            lines.append(f"traffic_collisions_other: {len(tm.other_collisions)}")
+            lines.append(f"traffic_hard_braking_caused: {len(tm.hard_braking)}")
         lines.append(f"wall_s: {self.wall_s:.2f}")
         return "\n".join(lines)
 

@@ -20,6 +20,11 @@ three steps of Intel's ad-rss-lib (DESIGN.md, example 7):
      the ego braking at ``comfort_decel_mps2`` after its response stops behind the car *if the car
      keeps its speed*. It never binds behind cars at the ego's speed, but makes the ego brake
      gently and early for slow or stopped cars, before the RSS tier needs emergency braking;
+   - the *end of the ego's lane* (an acceleration lane; :mod:`hgtp_sumo.safety.lane_end`): the lane
+     holding the ego's centre after the command ends like a stopped car across it -- the ego keeps
+     ``a`` for ``response_time_s`` and then brakes at ``ego_emergency_decel_mps2``: safe iff it
+     stops ``min_gap_m`` before the end (RSS's tier only, no comfort tier). It bounds ``a`` like a
+     car ahead; roads whose lanes all run to the route's end never compute it;
    - a car *behind* that the command makes the ego share a lane with (a lane change in front of
      it): the car keeps accelerating at ``other_accel_mps2`` for ``other_response_time_s`` and then
      brakes at ``other_min_decel_mps2``, the ego brakes at ``comfort_decel_mps2`` after its
@@ -69,6 +74,7 @@ from ..dynamics import VehicleModel
 from ..road import Road
 from ..types import Command, Observation, Plan, ShieldInfo
 from .courtesy import N_CF, SUMO_PASSENGER_DECEL_MPS2, _crossing_time, _least_accel, cf_row
+from .lane_end import LaneEnds, max_accel_to_stop
 from .rss import _min_gap
 
 #: The kinematic bicycle whose controls the response plan is written in (the planners' default).
@@ -330,6 +336,7 @@ class SafetyEnvelope:
         self.params = _params(cfg, self.dt_s, float(apparent_decel_mps2))
         self._idx = np.zeros(2, dtype=np.int64)
         self._cf_rows: dict = {}  # CarFollowing -> its kernel row (tuple), built once per model
+        self.lane_ends = LaneEnds(road)
 
     def warm_up(self) -> None:
         """Compile (or load) the kernels outside any deadline."""
@@ -430,6 +437,19 @@ class SafetyEnvelope:
         ahead = self.road.lanes_near(s_m + max(speed_mps, 0.0) * la, c)
         return not any(abs(c - ca) < 0.5 * w for ca in ahead.centers_m)
 
+    def _lane_end_accel(self, s_m: float, d1_m: float, speed_mps: float) -> tuple[float, float]:
+        """``(largest safe acceleration [m/s^2], gap [m])`` to the end of the lane that holds the
+        ego's centre after this step (at ``d1_m``), RSS's rear-car rule against a stopped obstacle
+        (:mod:`hgtp_sumo.safety.lane_end`); ``(inf, inf)`` when that lane runs to the route's end."""
+        if not self.lane_ends.any:
+            return math.inf, math.inf
+        s_end = self.lane_ends.end_s(s_m, d1_m)
+        if not math.isfinite(s_end):
+            return math.inf, math.inf
+        gap = s_end - s_m - 0.5 * self.ego_length_m - self.cfg.min_gap_m
+        cfg = self.cfg
+        return max_accel_to_stop(gap, speed_mps, cfg.response_time_s, cfg.ego_emergency_decel_mps2), gap
+
     # ------------------------------------------------------------------------------- decide
     def decide(self, obs: Observation, ego_id: str, cmd: Command) -> Decision:
         """Check ``cmd`` of ``ego_id`` at ``obs`` and return it or its replacement."""
@@ -452,7 +472,8 @@ class SafetyEnvelope:
         # same decision as waiving it in the kernel: a_hi and the RSS codes do not depend on it)
         if code == _NEW_DISCOURTEOUS and self.own_lane_ends(s0, d0, v0):
             code = _OK
-        if code == _OK and a_hi >= a_cmd:
+        a_end, gap_end = self._lane_end_accel(s0, cmd.d_m, v0)
+        if code == _OK and min(a_hi, a_end) >= a_cmd:
             return Decision(cmd, None)
         parts: list[str] = []
         reasons: list[str] = []
@@ -472,8 +493,19 @@ class SafetyEnvelope:
             r1 = self._rollout(x0, a_cmd, True, cmd, 1)[0][1]
             _, a_hi = _assess(s0, d0, psi0, v0, r1[1], r1[2], r1[3], self.ego_length_m, self.ego_width_m, a_cmd,
                               others, cf, band, p, idx)
+            a_end, gap_end = self._lane_end_accel(s0, float(r1[1]), v0)
         a_exec = a_cmd
-        if a_hi < a_cmd:
+        if a_end < min(a_hi, a_cmd):  # the end of the ego's lane binds (safety/lane_end.py)
+            if math.isinf(a_end):
+                a_exec = -self.cfg.ego_emergency_decel_mps2
+                reasons.append(f"its lane ends {gap_end:.1f} m ahead: emergency braking")
+            else:
+                a_exec = a_end
+                reasons.append(f"RSS distance to the end of its lane ({gap_end:.1f} m ahead): acceleration "
+                               f"{a_cmd:+.2f} -> {a_end:+.2f} m/s^2")
+            a_exec = min(a_exec, a_cmd)
+            parts.append(_stage(a_exec, self.cfg))
+        elif a_hi < a_cmd:
             b = int(self._idx[1])
             bound = ids[b] if b >= 0 else ""
             who = who or bound
