@@ -58,4 +58,4 @@ def test_shipped_traffic_scenarios_keep_their_run_names():
     # dense_curved's road became from_edge/to_edge.
     names = {p.stem: load_scenario(p).run_name for p in sorted((ROOT / "scenarios" / "traffic").glob("*.yaml"))}
     assert names == {"dense_curved": "dense_curved-37a9e37288f5", "dense_highway": "dense_highway-eb10db9782be",
-                     "dense_highway3": "dense_highway3-914453260feb"}
+                     "dense_highway3": "dense_highway3-914453260feb", "dense_onramp": "dense_onramp-ec98e29a69c0"}
