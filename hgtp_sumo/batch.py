@@ -399,14 +399,18 @@ def _traffic_summary(done: list[dict[str, Any]]) -> dict[str, Any]:
 def _scene_summary(done: list[dict[str, Any]]) -> dict[str, Any]:
     """The ego's partner choice over a traffic group's ok runs (the :data:`SCENE_COLUMNS` cells;
     runs without them, e.g. SUMO's ego, are left out): mean share of decisions with a partner,
-    partner switches in all and at most in one run, the most others in any scene."""
+    partner switches in all and at most in one run, the most others in any scene; None (NaN for
+    the share) when no run of the group has them."""
     have = [r for r in done if r.get("scene_ego_partner_switches") not in ("", None)]
+    if not have:  # not measured (SUMO's ego): unknown, not 0
+        return {"scene_ego_runs": 0, "scene_ego_partner_share_mean": math.nan, "scene_ego_partner_switches": None,
+                "scene_ego_partner_switches_max": None, "scene_ego_others_max": None}
     return {
         "scene_ego_runs": len(have),
         "scene_ego_partner_share_mean": _mean_finite(r.get("scene_ego_partner_share") for r in have),
         "scene_ego_partner_switches": sum(_int(r.get("scene_ego_partner_switches")) for r in have),
-        "scene_ego_partner_switches_max": max((_int(r.get("scene_ego_partner_switches")) for r in have), default=0),
-        "scene_ego_others_max": max((_int(r.get("scene_ego_others_max")) for r in have), default=0),
+        "scene_ego_partner_switches_max": max(_int(r.get("scene_ego_partner_switches")) for r in have),
+        "scene_ego_others_max": max(_int(r.get("scene_ego_others_max")) for r in have),
     }
 
 

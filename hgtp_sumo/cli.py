@@ -138,6 +138,10 @@ def _cmd_batch(args: argparse.Namespace) -> int:
                   f"reached {s['traffic_reached']}, travel time mean {s['traffic_travel_time_s_mean']:.1f} s, ego min TTC "
                   f"p5 {s['traffic_ego_min_ttc_s_p5']:.2f} s, hard braking caused {s['traffic_hard_braking_caused']} "
                   f"(via the ego {_or_unknown(s.get('traffic_hard_braking_via_ego'))})")
+        if s.get("scene_ego_runs"):  # the ego planned: how its partner choice behaved
+            print(f"  scene: ego partner in {s['scene_ego_partner_share_mean']:.0%} of its decisions, partner switches "
+                  f"{s['scene_ego_partner_switches']} in {s['scene_ego_runs']} runs (at most "
+                  f"{s['scene_ego_partner_switches_max']} in one), up to {s['scene_ego_others_max']} others")
     print(f"results: {out / 'results.csv'}")
     return 0 if counts["crashed"] == counts["timeout"] == counts["failed"] == 0 else 1
 

@@ -80,7 +80,7 @@ def partner_stats(track: SceneTrack) -> PartnerStats:
         held = t[last] + np.asarray(track.hold_s, dtype=float)[last] - t[start]
         held = np.where(has[start], held, -np.inf)
         r = int(np.argmax(held))
-        longest, who = float(held[r]), str(q[start[r]])
+        longest, who = round(float(held[r]), 9), str(q[start[r]])  # to 1 ns: no float noise of the time sums
     n = np.asarray(track.n_others, dtype=int)
     return PartnerStats(
         vehicle_id=track.vehicle_id, n_decisions=int(P),

@@ -79,6 +79,9 @@ def test_traffic_tables_carry_the_egos_scene_two_car_tables_keep_their_bytes():
     (g,) = summarise([row, old, dict(row, scene_ego_partner_switches=5, scene_ego_partner_share=0.25)]).values()
     assert (g["scene_ego_runs"], g["scene_ego_partner_switches"], g["scene_ego_partner_switches_max"]) == (2, 7, 5)
     assert g["scene_ego_partner_share_mean"] == 0.5 and g["scene_ego_others_max"] == 8
+    (none,) = summarise([old]).values()  # no run with the scene figures (SUMO's ego): unknown, not 0
+    assert none["scene_ego_runs"] == 0 and none["scene_ego_partner_switches"] is None
+    assert math.isnan(none["scene_ego_partner_share_mean"])
     # a two-car run with a scene section: its table and summary are those without one, byte for byte
     spec2 = load_sweep(ROOT / "scenarios" / "sweeps" / "yield.yaml").runs[0]
     assert spec2.scenario.config.traffic is None
