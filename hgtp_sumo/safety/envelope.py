@@ -24,7 +24,9 @@ three steps of Intel's ad-rss-lib (DESIGN.md, example 7):
      holding the ego's centre after the command ends like a stopped car across it -- the ego keeps
      ``a`` for ``response_time_s`` and then brakes at ``ego_emergency_decel_mps2``: safe iff it
      stops ``min_gap_m`` before the end (RSS's tier only, no comfort tier). It bounds ``a`` like a
-     car ahead; roads whose lanes all run to the route's end never compute it;
+     car ahead, and while it binds the response also steers back to the centre of that lane (the
+     ego stops in its lane, not across the line where cars pass); roads whose lanes all run to the
+     route's end never compute it;
    - a car *behind* that the command makes the ego share a lane with (a lane change in front of
      it): the car keeps accelerating at ``other_accel_mps2`` for ``other_response_time_s`` and then
      brakes at ``other_min_decel_mps2``, the ego brakes at ``comfort_decel_mps2`` after its
@@ -251,11 +253,14 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, ban
             if nxt and not now and code != _NEW_UNSAFE and not _behind_ok(gap, v_e, a_cmd, v_o, p):
                 code = _NEW_UNSAFE
                 out_idx[0] = k
-            elif (nxt and code == _OK and p[_C_ON] != 0.0 and cf[k, 0] != 0.0
-                  and ((do - d0) * (d1 - d0) > 0.0 or (do - d0) * math.sin(psi1) > 0.0)):
+            elif (code == _OK and p[_C_ON] != 0.0 and cf[k, 0] != 0.0
+                  and ((do - d0) * (d1 - d0) > 0.0 or (do - d0) * math.sin(psi1) > 0.0)
+                  and (nxt or _next_lane(d0, band[k, 0], band[k, 1]))):
                 # courtesy (MOBIL's b_safe under the car's own model), the ego moving or heading
-                # toward it (a heading turned toward the lane may not move the ego yet): until
-                # the ego's centre is in its lane (SUMO's followers see it from then on), even once
+                # toward it (a heading turned toward the lane may not move the ego yet), the car
+                # in the next lane (SUMO's cars react from the ego's first move toward their lane,
+                # before its body reaches it: the sweeps' chains of hard braking began there) or
+                # near the ego's widened extent: until the ego's centre is in its lane, even once
                 # the ego's body overlaps the lane
                 t_x = _crossing_time(d0, d1, p[_DT_CMD], do, band[k, 0], band[k, 1], p[_C_WIN])
                 # the ego's commanded braking counts, not its acceleration (a car ahead may cap it)
@@ -265,6 +270,14 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, ban
                     code = _NEW_DISCOURTEOUS
                     out_idx[0] = k
     return code, a_hi
+
+
+@njit(cache=True, nogil=True)
+def _next_lane(d0, lo, hi):
+    """True when the lane ``[lo, hi]`` [m] is the one beside the ego's centre ``d0`` (its near
+    border within one lane width of it, the ego not in it)."""
+    w = hi - lo
+    return (0.0 < lo - d0 < w) or (0.0 < d0 - hi < w)
 
 
 @njit(cache=True, nogil=True)
@@ -437,6 +450,20 @@ class SafetyEnvelope:
         ahead = self.road.lanes_near(s_m + max(speed_mps, 0.0) * la, c)
         return not any(abs(c - ca) < 0.5 * w for ca in ahead.centers_m)
 
+    def _crosses_before_stop(self, s_m: float, d_m: float, speed_mps: float, d1_m: float, heading_rad: float,
+                             accel_mps2: float) -> bool:
+        """True when the ego, moving from ``d_m`` toward ``d1_m`` at ``heading_rad`` and braking at
+        ``accel_mps2`` (< 0) from ``speed_mps``, gets its centre across the border of its lane
+        before it stops (the lateral reach of its stopping distance)."""
+        if d1_m == d_m or accel_mps2 >= 0.0:
+            return d1_m != d_m
+        c, w = self._ego_lane(s_m, d_m)
+        border = c + 0.5 * w if d1_m > d_m else c - 0.5 * w
+        if (border - d_m) * (d1_m - d_m) <= 0.0:
+            return True  # already across
+        stop_m = speed_mps * speed_mps / (-2.0 * accel_mps2)
+        return stop_m * abs(math.sin(heading_rad)) >= abs(border - d_m)
+
     def _lane_end_accel(self, s_m: float, d1_m: float, speed_mps: float) -> tuple[float, float]:
         """``(largest safe acceleration [m/s^2], gap [m])`` to the end of the lane that holds the
         ego's centre after this step (at ``d1_m``), RSS's rear-car rule against a stopped obstacle
@@ -495,6 +522,7 @@ class SafetyEnvelope:
                               others, cf, band, p, idx)
             a_end, gap_end = self._lane_end_accel(s0, float(r1[1]), v0)
         a_exec = a_cmd
+        steer_back = abort
         if a_end < min(a_hi, a_cmd):  # the end of the ego's lane binds (safety/lane_end.py)
             if math.isinf(a_end):
                 a_exec = -self.cfg.ego_emergency_decel_mps2
@@ -505,6 +533,9 @@ class SafetyEnvelope:
                                f"{a_cmd:+.2f} -> {a_end:+.2f} m/s^2")
             a_exec = min(a_exec, a_cmd)
             parts.append(_stage(a_exec, self.cfg))
+            # it stops in its lane, not across the line where cars pass beside it: a lane change
+            # the gate let go on continues only if its centre can still cross before the ego stops
+            steer_back = abort or not self._crosses_before_stop(s0, d0, v0, cmd.d_m, cmd.heading_rad, a_exec)
         elif a_hi < a_cmd:
             b = int(self._idx[1])
             bound = ids[b] if b >= 0 else ""
@@ -517,7 +548,7 @@ class SafetyEnvelope:
                 reasons.append(f"RSS distance to '{bound}' ahead: acceleration {a_cmd:+.2f} -> {a_hi:+.2f} m/s^2")
             a_exec = min(a_exec, a_cmd)  # never less braking than the driver's own command
             parts.append(_stage(a_exec, self.cfg))
-        return self._replace(obs, ego_id, cmd, x0, a_exec, abort, tuple(parts), who, "; ".join(reasons), a_cmd)
+        return self._replace(obs, ego_id, cmd, x0, a_exec, steer_back, tuple(parts), who, "; ".join(reasons), a_cmd)
 
     # ----------------------------------------------------------------------------- response
     def _rollout(self, x0: np.ndarray, a: float, steer_back: bool, cmd: Command,
