@@ -21,12 +21,15 @@ three steps of Intel's ad-rss-lib (DESIGN.md, example 7):
      keeps its speed*. It never binds behind cars at the ego's speed, but makes the ego brake
      gently and early for slow or stopped cars, before the RSS tier needs emergency braking;
    - the *end of the ego's lane* (an acceleration lane; :mod:`hgtp_sumo.safety.lane_end`): the lane
-     holding the ego's centre after the command ends like a stopped car across it -- the ego keeps
-     ``a`` for ``response_time_s`` and then brakes at ``ego_emergency_decel_mps2``: safe iff it
-     stops ``min_gap_m`` before the end (RSS's tier only, no comfort tier). It bounds ``a`` like a
-     car ahead, and while it binds the response also steers back to the centre of that lane (the
-     ego stops in its lane, not across the line where cars pass); roads whose lanes all run to the
-     route's end never compute it;
+     holding the ego's centre after the command ends like a stopped car across it. A waiting tier
+     first (down to ``WAIT_DECEL_MPS2``): braking at that after the response time, the ego stops
+     ``MERGE_ROOM_M`` short of the end, room to merge from standing; not while the ego merges out
+     of the lane (the gate passed the change). Then RSS's tier: keeping ``a`` for
+     ``response_time_s`` and braking at ``ego_emergency_decel_mps2``, it stops ``min_gap_m`` short.
+     It bounds ``a`` like a car ahead; while it binds the response steers back to the centre of
+     that lane (the ego stops in its lane, not across the line where cars pass), and a merge it
+     brakes re-checks the cars it enters in front of at that braking (aborted if one fails). Roads
+     whose lanes all run to the route's end never compute it;
    - a car *behind* that the command makes the ego share a lane with (a lane change in front of
      it): the car keeps accelerating at ``other_accel_mps2`` for ``other_response_time_s`` and then
      brakes at ``other_min_decel_mps2``, the ego brakes at ``comfort_decel_mps2`` after its
@@ -76,7 +79,7 @@ from ..dynamics import VehicleModel
 from ..road import Road
 from ..types import Command, Observation, Plan, ShieldInfo
 from .courtesy import N_CF, SUMO_PASSENGER_DECEL_MPS2, _crossing_time, _least_accel, cf_row
-from .lane_end import LaneEnds, max_accel_to_stop
+from .lane_end import MERGE_ROOM_M, WAIT_DECEL_MPS2, LaneEnds, max_accel_to_stop
 from .rss import _min_gap
 
 #: The kinematic bicycle whose controls the response plan is written in (the planners' default).
@@ -225,7 +228,9 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, ban
         # ``nxt``: its widened extent after the command does
         now = _shares(d0 - hd_e, d0 + hd_e, do, psio, vo, hd_o, p)
         nxt = _shares(lo1, hi1, do, psio, vo, hd_o, p)
-        if not (now or nxt):
+        # a car of known model behind in the next lane: a courtesy candidate (below)
+        beside = so < s0 and cf[k, 0] != 0.0 and p[_C_ON] != 0.0 and _next_lane(d0, band[k, 0], band[k, 1])
+        if not (now or nxt or beside):
             continue
         v_o = vo * math.cos(psio)
         if v_o < 0.0:
@@ -255,7 +260,7 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, ban
                 out_idx[0] = k
             elif (code == _OK and p[_C_ON] != 0.0 and cf[k, 0] != 0.0
                   and ((do - d0) * (d1 - d0) > 0.0 or (do - d0) * math.sin(psi1) > 0.0)
-                  and (nxt or _next_lane(d0, band[k, 0], band[k, 1]))):
+                  and (nxt or beside)):
                 # courtesy (MOBIL's b_safe under the car's own model), the ego moving or heading
                 # toward it (a heading turned toward the lane may not move the ego yet), the car
                 # in the next lane (SUMO's cars react from the ego's first move toward their lane,
@@ -450,32 +455,43 @@ class SafetyEnvelope:
         ahead = self.road.lanes_near(s_m + max(speed_mps, 0.0) * la, c)
         return not any(abs(c - ca) < 0.5 * w for ca in ahead.centers_m)
 
-    def _crosses_before_stop(self, s_m: float, d_m: float, speed_mps: float, d1_m: float, heading_rad: float,
-                             accel_mps2: float) -> bool:
-        """True when the ego, moving from ``d_m`` toward ``d1_m`` at ``heading_rad`` and braking at
-        ``accel_mps2`` (< 0) from ``speed_mps``, gets its centre across the border of its lane
-        before it stops (the lateral reach of its stopping distance)."""
-        if d1_m == d_m or accel_mps2 >= 0.0:
-            return d1_m != d_m
+    def _merging(self, s_m: float, d_m: float, cmd: Command) -> bool:
+        """True when the command -- its plan's last lateral position, else its next position or
+        heading (a car standing still cannot turn yet) -- moves the ego's centre toward the lane
+        beside its own and that lane runs farther than its own (a merge out of a lane that ends)."""
+        plan = cmd.plan
+        toward = 0.0
+        if plan is not None and plan.states.shape[0] > 1:
+            toward = float(plan.states[-1, 1]) - d_m
+        if abs(toward) < 0.05:
+            toward = cmd.d_m - d_m if cmd.d_m != d_m else math.sin(cmd.heading_rad)
+        if toward == 0.0:
+            return False
         c, w = self._ego_lane(s_m, d_m)
-        border = c + 0.5 * w if d1_m > d_m else c - 0.5 * w
-        if (border - d_m) * (d1_m - d_m) <= 0.0:
-            return True  # already across
-        stop_m = speed_mps * speed_mps / (-2.0 * accel_mps2)
-        return stop_m * abs(math.sin(heading_rad)) >= abs(border - d_m)
+        side = c + (w if toward > 0.0 else -w)
+        if self.road.lanes_at(s_m).lane_of(side) < 0:
+            return False
+        return self.lane_ends.end_s(s_m, side) > self.lane_ends.end_s(s_m, d_m)
 
-    def _lane_end_accel(self, s_m: float, d1_m: float, speed_mps: float) -> tuple[float, float]:
-        """``(largest safe acceleration [m/s^2], gap [m])`` to the end of the lane that holds the
-        ego's centre after this step (at ``d1_m``), RSS's rear-car rule against a stopped obstacle
-        (:mod:`hgtp_sumo.safety.lane_end`); ``(inf, inf)`` when that lane runs to the route's end."""
+    def _lane_end_accel(self, s_m: float, d1_m: float, speed_mps: float, merging: bool) -> tuple[float, float]:
+        """``(largest acceleration [m/s^2], gap [m])`` the end of the lane holding the ego's centre
+        after this step (at ``d1_m``) allows (:mod:`hgtp_sumo.safety.lane_end`): the waiting tier
+        (stop :data:`~hgtp_sumo.safety.lane_end.MERGE_ROOM_M` short of the end braking at
+        :data:`~hgtp_sumo.safety.lane_end.WAIT_DECEL_MPS2`, applied down to that deceleration and
+        not while ``merging``), then RSS's (stop ``min_gap_m`` short braking at the emergency
+        deceleration); ``(inf, inf)`` when that lane runs to the route's end."""
         if not self.lane_ends.any:
             return math.inf, math.inf
         s_end = self.lane_ends.end_s(s_m, d1_m)
         if not math.isfinite(s_end):
             return math.inf, math.inf
-        gap = s_end - s_m - 0.5 * self.ego_length_m - self.cfg.min_gap_m
         cfg = self.cfg
-        return max_accel_to_stop(gap, speed_mps, cfg.response_time_s, cfg.ego_emergency_decel_mps2), gap
+        gap = s_end - s_m - 0.5 * self.ego_length_m - cfg.min_gap_m
+        a = max_accel_to_stop(gap, speed_mps, cfg.response_time_s, cfg.ego_emergency_decel_mps2)
+        if not merging:
+            a_wait = max_accel_to_stop(gap - MERGE_ROOM_M, speed_mps, cfg.response_time_s, WAIT_DECEL_MPS2)
+            a = min(a, max(a_wait, -WAIT_DECEL_MPS2))
+        return a, gap
 
     # ------------------------------------------------------------------------------- decide
     def decide(self, obs: Observation, ego_id: str, cmd: Command) -> Decision:
@@ -499,7 +515,8 @@ class SafetyEnvelope:
         # same decision as waiving it in the kernel: a_hi and the RSS codes do not depend on it)
         if code == _NEW_DISCOURTEOUS and self.own_lane_ends(s0, d0, v0):
             code = _OK
-        a_end, gap_end = self._lane_end_accel(s0, cmd.d_m, v0)
+        merging = code == _OK and self._merging(s0, d0, cmd)
+        a_end, gap_end = self._lane_end_accel(s0, cmd.d_m, v0, merging)
         if code == _OK and min(a_hi, a_end) >= a_cmd:
             return Decision(cmd, None)
         parts: list[str] = []
@@ -520,7 +537,7 @@ class SafetyEnvelope:
             r1 = self._rollout(x0, a_cmd, True, cmd, 1)[0][1]
             _, a_hi = _assess(s0, d0, psi0, v0, r1[1], r1[2], r1[3], self.ego_length_m, self.ego_width_m, a_cmd,
                               others, cf, band, p, idx)
-            a_end, gap_end = self._lane_end_accel(s0, float(r1[1]), v0)
+            a_end, gap_end = self._lane_end_accel(s0, float(r1[1]), v0, False)
         a_exec = a_cmd
         steer_back = abort
         if a_end < min(a_hi, a_cmd):  # the end of the ego's lane binds (safety/lane_end.py)
@@ -533,9 +550,19 @@ class SafetyEnvelope:
                                f"{a_cmd:+.2f} -> {a_end:+.2f} m/s^2")
             a_exec = min(a_exec, a_cmd)
             parts.append(_stage(a_exec, self.cfg))
-            # it stops in its lane, not across the line where cars pass beside it: a lane change
-            # the gate let go on continues only if its centre can still cross before the ego stops
-            steer_back = abort or not self._crosses_before_stop(s0, d0, v0, cmd.d_m, cmd.heading_rad, a_exec)
+            if not merging:
+                steer_back = True  # it stops in its lane, not across the line where cars pass
+            else:
+                # the gate passed the lane change at the commanded acceleration: re-check the
+                # cars it enters in front of with the braking the lane end asks for
+                v1 = max(v0 + a_exec * dt, 0.0)
+                code2, _ = _assess(s0, d0, psi0, v0, cmd.d_m, cmd.heading_rad, v1, self.ego_length_m,
+                                   self.ego_width_m, a_exec, others, cf, band, p, idx)
+                if code2 == _NEW_UNSAFE:
+                    steer_back = True
+                    who = ids[int(self._idx[0])]
+                    parts.insert(0, "abort_lane_change")
+                    reasons.insert(0, f"lane change unsafe to '{who}' with the braking its lane's end asks for")
         elif a_hi < a_cmd:
             b = int(self._idx[1])
             bound = ids[b] if b >= 0 else ""

@@ -3,11 +3,15 @@
 An acceleration lane (or any lane that ends before the route does) is a wall across the lane at
 its end: SUMO stops a car there, or lets a car moved from outside leave the net (SUMO_NOTES.md).
 The envelope (:mod:`hgtp_sumo.safety.envelope`) treats the end of the lane holding the ego's
-centre like a stopped car ahead under RSS's rear-car rule: the ego keeps the candidate
-acceleration ``a`` for its response time ``rho`` and then brakes at ``b_e``; ``a`` is safe when
-that stops it ``min_gap`` before the end. So the ego never drives past the end of its lane: if it
-cannot merge in time it stops there (and may still merge from standing when a gap comes).
-Only RSS's tier, not the comfort tier of cars ahead: a comfort stop at 2.5 m/s^2 would bind over
+centre like a stopped car ahead, in two tiers:
+
+- *waiting* (not while the ego merges out of the lane): braking at :data:`WAIT_DECEL_MPS2` after
+  its response time, the ego stops :data:`MERGE_ROOM_M` short of the end -- where it waits for a
+  gap with room to merge from standing; applied down to that deceleration only;
+- *RSS* (always): keeping the candidate acceleration ``a`` for its response time ``rho`` and then
+  braking at ``b_e``, the ego stops ``min_gap`` short of the end.
+
+So the ego never drives past the end of its lane. A comfort tier at 2.5 m/s^2 would bind over
 the whole length of an acceleration lane and keep the ego from reaching the traffic's speed.
 
 :class:`LaneEnds` precomputes, per node of the road's lane table and lane slot, the ``s`` where
@@ -25,6 +29,14 @@ import math
 import numpy as np
 
 from ..road import Road
+
+#: Deceleration [m/s^2] of the waiting tier: SUMO's passenger car's ``decel``, what the cars
+#: behind the ego assume of it (``sim/vtypes.py``).
+WAIT_DECEL_MPS2 = 4.5
+#: Where the waiting tier stops the ego [m] short of its lane's end: room to merge from standing
+#: (the planners' kinematic bicycle, 3 m wheelbase and 5 deg steering, moves over a 3.7 m lane in
+#: about 23 m of travel).
+MERGE_ROOM_M = 30.0
 
 
 class LaneEnds:

@@ -2,11 +2,13 @@
 
 - where lanes end: the on-ramp's acceleration lane at SUMO's end of merge_0, no lane anywhere on
   the nets whose lanes run to the route's end (there the envelope is unchanged);
-- the bound: kept for the response time and followed by emergency braking, the acceleration stops
-  the ego exactly at the gap; the envelope brakes for the lane end only when it must;
+- the bound: kept for the response time and followed by the tier's braking, the acceleration
+  stops the ego exactly at the gap; the envelope waits short of the end (4.5 m/s^2), brakes harder
+  only when too late to wait, never lets the ego pass the end, and lets it go from standing when
+  its plan merges;
 - closed loop: the dense on-ramp start where the tactical ego, racing for a gap, drove past the end
-  of the acceleration lane (off SUMO's net) and then into the car beside it now stops short of the
-  end, inside its lane, with no collision (it finds no gap there: a stopped ego does not merge).
+  of the acceleration lane (off SUMO's net) and then into the car beside it now slows to wait
+  short of the end and merges when a gap comes, with no collision.
 """
 
 from __future__ import annotations
@@ -20,8 +22,8 @@ import pytest
 from hgtp_sumo.config.safety import SafetyConfig
 from hgtp_sumo.road import load_road
 from hgtp_sumo.safety.envelope import SafetyEnvelope
-from hgtp_sumo.safety.lane_end import LaneEnds, max_accel_to_stop
-from hgtp_sumo.types import Command, Observation, VehicleState
+from hgtp_sumo.safety.lane_end import MERGE_ROOM_M, WAIT_DECEL_MPS2, LaneEnds, max_accel_to_stop
+from hgtp_sumo.types import Command, Observation, Plan, VehicleState
 
 REPO = Path(__file__).resolve().parents[2]
 NETS = REPO / "sumo_nets"
@@ -52,33 +54,46 @@ def test_max_accel_to_stop_stops_exactly_at_the_gap():
     assert max_accel_to_stop(0.0, 0.0, rho, b) == 0.0
 
 
-def _decide(s: float, v: float, a_cmd: float):
+def _decide(s: float, v: float, a_cmd: float, plan_d: float | None = None):
+    """The envelope's decision for an ego in the acceleration lane (d = -3.7) commanding ``a_cmd``;
+    ``plan_d``: the lateral position its plan ends at (a merge toward the through lane), else none."""
     env = SafetyEnvelope(SafetyConfig(), ONRAMP, DT, L, W)
     env.warm_up()
     ego = VehicleState(s, -3.7, 0.0, v, L, W)
     v1 = v + a_cmd * DT
-    cmd = Command(s + 0.5 * (v + v1) * DT, -3.7, 0.0, v1)
+    plan = None
+    if plan_d is not None:
+        X = np.array([[s, -3.7, 0.0, v], [s + v1 * DT, -3.7, 0.0, v1], [s + 2 * v1 * DT, plan_d, 0.05, v1]])
+        plan = Plan("ego", 0.0, DT, X, np.zeros((2, 2)))
+    cmd = Command(s + 0.5 * (v + v1) * DT, -3.7, 0.0, v1, a_cmd, 0.0, plan)
     return env.decide(Observation(0.0, 0, DT, "ego", {"ego": ego}), "ego", cmd)
 
 
-def test_envelope_brakes_for_the_lane_end_only_when_it_must():
+def test_envelope_waits_short_of_the_lane_end_and_never_passes_it():
     s_end = LaneEnds(ONRAMP).end_s(700.0, -3.7)
     assert _decide(s_end - 200.0, 30.0, 1.0).info is None  # far: accelerate freely
-    dec = _decide(s_end - 60.0, 30.0, 1.0)  # 56 m to stop at 8 m/s^2 after 0.2 s
-    assert dec.info is not None and dec.info.kind == "brake_emergency" and "end of its lane" in dec.info.reason
-    assert dec.command.speed_mps < 30.0
-    stopped = _decide(s_end - 0.5 * L - 1.5, 0.0, 0.5)  # standing at the end: it may not creep past min_gap
-    assert stopped.command.speed_mps <= 0.5 * DT + 1e-9
+    wait = _decide(s_end - 130.0, 30.0, 1.0)  # the waiting tier: stop MERGE_ROOM_M short at 4.5 m/s^2
+    assert wait.info is not None and "end of its lane" in wait.info.reason
+    assert -WAIT_DECEL_MPS2 - 1e-9 <= wait.info.accel_mps2 < 0.0
+    late = _decide(s_end - 60.0, 30.0, 1.0)  # too late to wait: RSS's tier, harder than 4.5
+    assert late.info is not None and late.info.accel_mps2 < -WAIT_DECEL_MPS2
+    # standing at the waiting point: it stays, unless its plan merges toward the through lane
+    at = s_end - 0.5 * L - SafetyConfig().min_gap_m - MERGE_ROOM_M
+    assert _decide(at, 0.0, 1.0).command.speed_mps <= 1e-9
+    assert _decide(at, 0.0, 1.0, plan_d=-3.5).info is None
+    # at the very end even a merge may not pass it
+    end = s_end - 0.5 * L - SafetyConfig().min_gap_m
+    assert _decide(end, 0.0, 1.0, plan_d=-3.5).command.speed_mps <= 0.5 * DT + 1e-9
 
 
-def test_dense_onramp_tactical_ego_stops_short_of_the_lane_end_inside_its_lane(tmp_path):
+def test_dense_onramp_tactical_ego_waits_short_of_the_lane_end_and_merges(tmp_path):
     from hgtp_sumo.config.scenario import load_scenario
     from hgtp_sumo.run import run_scenario
 
     gains = "{leader: {lane_gains: [1.0, 4.0, 1.0]}, follower: {lane_gains: [1.0, 4.0, 1.0]}}"
     sc = load_scenario(REPO / "scenarios" / "traffic" / "dense_onramp.yaml",
                        [f"ego.driver={{type: tactical, tactical: {gains}}}", "traffic.flows.0.vehs_per_hour=1800",
-                        "ego.start.pos_m=8.1527", "ego.start.speed_mps=25.8912", "simulation.duration_s=20.0",
+                        "ego.start.pos_m=8.1527", "ego.start.speed_mps=25.8912", "simulation.duration_s=15.0",
                         "outputs.plot=false", "outputs.tripinfo=false", "outputs.statistics=false"], seed=4001)
     r = run_scenario(sc, tmp_path)
     m = r.metrics
@@ -89,7 +104,4 @@ def test_dense_onramp_tactical_ego_stops_short_of_the_lane_end_inside_its_lane(t
     s_end = LaneEnds(sc.road).end_s(700.0, -3.7)
     in_acc = X[:, 1] < -1.85  # the centre in the acceleration lane
     assert in_acc.any() and (X[in_acc, 0] + 0.5 * L < s_end).all()  # never past its end
-    # no gap came in 1800 veh/h/lane: it stopped short of the end, its whole body in its lane
-    # (before the steer-back it stopped 0.6 m across the line and the passing cars hit it)
-    stopped = X[:, 3] < 0.05
-    assert stopped.any() and (X[stopped, 1] + 0.5 * W < -1.85).all()
+    assert X[-1, 1] > -1.85  # merged: it slowed to wait short of the end and found a gap
