@@ -21,12 +21,11 @@ three steps of Intel's ad-rss-lib (DESIGN.md, example 7):
      keeps its speed*. It never binds behind cars at the ego's speed, but makes the ego brake
      gently and early for slow or stopped cars, before the RSS tier needs emergency braking;
    - the *end of the ego's lane* (an acceleration lane; :mod:`hgtp_sumo.safety.lane_end`): the lane
-     holding the ego's centre after the command ends like a stopped car across it. A waiting tier
-     first (down to ``WAIT_DECEL_MPS2``): braking at that after the response time, the ego stops
-     ``MERGE_ROOM_M`` short of the end, room to merge from standing; not while the ego merges out
-     of the lane (the gate passed the change). Then RSS's tier: keeping ``a`` for
-     ``response_time_s`` and braking at ``ego_emergency_decel_mps2``, it stops ``min_gap_m`` short.
-     It bounds ``a`` like a car ahead; while it binds the response steers back to the centre of
+     holding the ego's centre after the command ends like a stopped car across it, under RSS's
+     rule: keeping ``a`` for ``response_time_s`` and braking at ``ego_emergency_decel_mps2``, the
+     ego stops ``MERGE_ROOM_M`` short of the end (room to merge from standing), or ``min_gap_m``
+     short while it merges out of the lane (the gate passed the change). It bounds ``a`` like a
+     car ahead; while it binds the response steers back to the centre of
      that lane (the ego stops in its lane, not across the line where cars pass), and a merge it
      brakes re-checks the cars it enters in front of at that braking (aborted if one fails). Roads
      whose lanes all run to the route's end never compute it;
@@ -79,7 +78,7 @@ from ..dynamics import VehicleModel
 from ..road import Road
 from ..types import Command, Observation, Plan, ShieldInfo
 from .courtesy import N_CF, SUMO_PASSENGER_DECEL_MPS2, _crossing_time, _least_accel, cf_row
-from .lane_end import MERGE_ROOM_M, WAIT_DECEL_MPS2, LaneEnds, max_accel_to_stop
+from .lane_end import MERGE_ROOM_M, LaneEnds, max_accel_to_stop
 from .rss import _min_gap
 
 #: The kinematic bicycle whose controls the response plan is written in (the planners' default).
@@ -475,23 +474,17 @@ class SafetyEnvelope:
 
     def _lane_end_accel(self, s_m: float, d1_m: float, speed_mps: float, merging: bool) -> tuple[float, float]:
         """``(largest acceleration [m/s^2], gap [m])`` the end of the lane holding the ego's centre
-        after this step (at ``d1_m``) allows (:mod:`hgtp_sumo.safety.lane_end`): the waiting tier
-        (stop :data:`~hgtp_sumo.safety.lane_end.MERGE_ROOM_M` short of the end braking at
-        :data:`~hgtp_sumo.safety.lane_end.WAIT_DECEL_MPS2`, applied down to that deceleration and
-        not while ``merging``), then RSS's (stop ``min_gap_m`` short braking at the emergency
-        deceleration); ``(inf, inf)`` when that lane runs to the route's end."""
+        after this step (at ``d1_m``) allows (:mod:`hgtp_sumo.safety.lane_end`): RSS's rear-car rule
+        against a stopped obstacle :data:`~hgtp_sumo.safety.lane_end.MERGE_ROOM_M` short of the end,
+        or ``min_gap_m`` short while ``merging``; ``(inf, inf)`` when that lane runs to the route's end."""
         if not self.lane_ends.any:
             return math.inf, math.inf
         s_end = self.lane_ends.end_s(s_m, d1_m)
         if not math.isfinite(s_end):
             return math.inf, math.inf
         cfg = self.cfg
-        gap = s_end - s_m - 0.5 * self.ego_length_m - cfg.min_gap_m
-        a = max_accel_to_stop(gap, speed_mps, cfg.response_time_s, cfg.ego_emergency_decel_mps2)
-        if not merging:
-            a_wait = max_accel_to_stop(gap - MERGE_ROOM_M, speed_mps, cfg.response_time_s, WAIT_DECEL_MPS2)
-            a = min(a, max(a_wait, -WAIT_DECEL_MPS2))
-        return a, gap
+        gap = s_end - s_m - 0.5 * self.ego_length_m - cfg.min_gap_m - (0.0 if merging else MERGE_ROOM_M)
+        return max_accel_to_stop(gap, speed_mps, cfg.response_time_s, cfg.ego_emergency_decel_mps2), gap
 
     # ------------------------------------------------------------------------------- decide
     def decide(self, obs: Observation, ego_id: str, cmd: Command) -> Decision:

@@ -3,16 +3,15 @@
 An acceleration lane (or any lane that ends before the route does) is a wall across the lane at
 its end: SUMO stops a car there, or lets a car moved from outside leave the net (SUMO_NOTES.md).
 The envelope (:mod:`hgtp_sumo.safety.envelope`) treats the end of the lane holding the ego's
-centre like a stopped car ahead, in two tiers:
-
-- *waiting* (not while the ego merges out of the lane): braking at :data:`WAIT_DECEL_MPS2` after
-  its response time, the ego stops :data:`MERGE_ROOM_M` short of the end -- where it waits for a
-  gap with room to merge from standing; applied down to that deceleration only;
-- *RSS* (always): keeping the candidate acceleration ``a`` for its response time ``rho`` and then
-  braking at ``b_e``, the ego stops ``min_gap`` short of the end.
-
-So the ego never drives past the end of its lane. A comfort tier at 2.5 m/s^2 would bind over
-the whole length of an acceleration lane and keep the ego from reaching the traffic's speed.
+centre like a stopped car ahead under RSS's rear-car rule: keeping the candidate acceleration
+``a`` for its response time ``rho`` and then braking at ``b_e``, the ego must stop
+:data:`MERGE_ROOM_M` short of the end -- where it waits for a gap with room to merge from
+standing -- and, while it merges out of the lane (the gate passed the change), ``min_gap`` short.
+So the ego never drives past the end of its lane. Only RSS's tier: a comfort tier at 2.5 m/s^2
+would bind over the whole length of an acceleration lane and keep the ego from reaching the
+traffic's speed, and a 4.5 m/s^2 tier stopped the two-car on-ramp ego (``onramp_from_ramp``) before
+it could merge ahead of the human (so a car behind the ego in its acceleration lane may have to
+brake hard when the ego stops there).
 
 :class:`LaneEnds` precomputes, per node of the road's lane table and lane slot, the ``s`` where
 that lane ends (``inf`` where it runs to the route's end): a lane continues from one node to the
@@ -30,12 +29,9 @@ import numpy as np
 
 from ..road import Road
 
-#: Deceleration [m/s^2] of the waiting tier: SUMO's passenger car's ``decel``, what the cars
-#: behind the ego assume of it (``sim/vtypes.py``).
-WAIT_DECEL_MPS2 = 4.5
-#: Where the waiting tier stops the ego [m] short of its lane's end: room to merge from standing
-#: (the planners' kinematic bicycle, 3 m wheelbase and 5 deg steering, moves over a 3.7 m lane in
-#: about 23 m of travel).
+#: Where the ego stops [m] short of its lane's end unless it is merging out of it: room to merge
+#: from standing (the planners' kinematic bicycle, 3 m wheelbase and 5 deg steering, moves over a
+#: 3.7 m lane in about 23 m of travel).
 MERGE_ROOM_M = 30.0
 
 

@@ -166,7 +166,10 @@ def test_the_criterion_is_waived_while_the_egos_own_lane_ends_on_the_onramp():
     on = SafetyConfig()
     assert _yields(case(100.0, on))           # the lane goes on past 3 s of travel: yielded
     dec = case(250.0, on)                     # it ends within 3 s (75 m): waived, RSS still gates
-    assert not _yields(dec) and (dec.info is None or "abort" not in dec.info.kind)
+    # (44 m from its end the merge must brake at 5.2 m/s^2 for the lane end, which RSS refuses in
+    # front of a car 12 m behind: aborted by the lane end's re-check, not yielded by courtesy)
+    assert not _yields(dec) and (dec.info is None or "abort" not in dec.info.kind
+                                 or "the braking its lane's end asks for" in dec.info.reason)
     never = SafetyConfig(courtesy=CourtesyConfig(lane_end_lookahead_s=0.0))
     assert _yields(case(250.0, never))        # 0 never waives
     env = SafetyEnvelope(on, ONRAMP, DT, L, W)

@@ -2,10 +2,9 @@
 
 - where lanes end: the on-ramp's acceleration lane at SUMO's end of merge_0, no lane anywhere on
   the nets whose lanes run to the route's end (there the envelope is unchanged);
-- the bound: kept for the response time and followed by the tier's braking, the acceleration
-  stops the ego exactly at the gap; the envelope waits short of the end (4.5 m/s^2), brakes harder
-  only when too late to wait, never lets the ego pass the end, and lets it go from standing when
-  its plan merges;
+- the bound: kept for the response time and followed by emergency braking, the acceleration stops
+  the ego exactly at the gap; the envelope stops the ego MERGE_ROOM_M short of the end unless it
+  merges, never lets it pass the end, and lets it go from standing when its plan merges;
 - closed loop: the dense on-ramp start where the tactical ego, racing for a gap, drove past the end
   of the acceleration lane (off SUMO's net) and then into the car beside it now slows to wait
   short of the end and merges when a gap comes, with no collision.
@@ -22,7 +21,7 @@ import pytest
 from hgtp_sumo.config.safety import SafetyConfig
 from hgtp_sumo.road import load_road
 from hgtp_sumo.safety.envelope import SafetyEnvelope
-from hgtp_sumo.safety.lane_end import MERGE_ROOM_M, WAIT_DECEL_MPS2, LaneEnds, max_accel_to_stop
+from hgtp_sumo.safety.lane_end import MERGE_ROOM_M, LaneEnds, max_accel_to_stop
 from hgtp_sumo.types import Command, Observation, Plan, VehicleState
 
 REPO = Path(__file__).resolve().parents[2]
@@ -71,18 +70,16 @@ def _decide(s: float, v: float, a_cmd: float, plan_d: float | None = None):
 
 def test_envelope_waits_short_of_the_lane_end_and_never_passes_it():
     s_end = LaneEnds(ONRAMP).end_s(700.0, -3.7)
+    min_gap = SafetyConfig().min_gap_m
     assert _decide(s_end - 200.0, 30.0, 1.0).info is None  # far: accelerate freely
-    wait = _decide(s_end - 130.0, 30.0, 1.0)  # the waiting tier: stop MERGE_ROOM_M short at 4.5 m/s^2
-    assert wait.info is not None and "end of its lane" in wait.info.reason
-    assert -WAIT_DECEL_MPS2 - 1e-9 <= wait.info.accel_mps2 < 0.0
-    late = _decide(s_end - 60.0, 30.0, 1.0)  # too late to wait: RSS's tier, harder than 4.5
-    assert late.info is not None and late.info.accel_mps2 < -WAIT_DECEL_MPS2
+    wait = _decide(s_end - 95.0, 30.0, 1.0)  # it must stop MERGE_ROOM_M short: 56 m at 8 m/s^2 + 6 m
+    assert wait.info is not None and "end of its lane" in wait.info.reason and wait.command.speed_mps < 30.0
     # standing at the waiting point: it stays, unless its plan merges toward the through lane
-    at = s_end - 0.5 * L - SafetyConfig().min_gap_m - MERGE_ROOM_M
+    at = s_end - 0.5 * L - min_gap - MERGE_ROOM_M
     assert _decide(at, 0.0, 1.0).command.speed_mps <= 1e-9
     assert _decide(at, 0.0, 1.0, plan_d=-3.5).info is None
     # at the very end even a merge may not pass it
-    end = s_end - 0.5 * L - SafetyConfig().min_gap_m
+    end = s_end - 0.5 * L - min_gap
     assert _decide(end, 0.0, 1.0, plan_d=-3.5).command.speed_mps <= 0.5 * DT + 1e-9
 
 
