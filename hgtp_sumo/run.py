@@ -59,7 +59,9 @@ class RunResult:
             ego_c = ", ".join(f"{'+'.join(c.vehicles)} at {c.first_time_s:.1f} s" for c in tm.ego_collisions)
             lines.append(f"traffic_collisions_with_ego: {len(tm.ego_collisions)}" + (f" ({ego_c})" if ego_c else ""))
             lines.append(f"traffic_collisions_other: {len(tm.other_collisions)}")
-            lines.append(f"traffic_hard_braking_caused: {len(tm.hard_braking)}")
+            via = tm.hard_braking_via_ego
+            lines.append(f"traffic_hard_braking_caused: {len(tm.hard_braking)}"
+                         + (f" ({via} via the ego)" if via is not None else ""))
         lines.append(f"wall_s: {self.wall_s:.2f}")
         return "\n".join(lines)
 
