@@ -227,9 +227,7 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, ban
         # ``nxt``: its widened extent after the command does
         now = _shares(d0 - hd_e, d0 + hd_e, do, psio, vo, hd_o, p)
         nxt = _shares(lo1, hi1, do, psio, vo, hd_o, p)
-        # a car of known model behind in the next lane: a courtesy candidate (below)
-        beside = so < s0 and cf[k, 0] != 0.0 and p[_C_ON] != 0.0 and _next_lane(d0, band[k, 0], band[k, 1])
-        if not (now or nxt or beside):
+        if not (now or nxt):
             continue
         v_o = vo * math.cos(psio)
         if v_o < 0.0:
@@ -257,14 +255,11 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, ban
             if nxt and not now and code != _NEW_UNSAFE and not _behind_ok(gap, v_e, a_cmd, v_o, p):
                 code = _NEW_UNSAFE
                 out_idx[0] = k
-            elif (code == _OK and p[_C_ON] != 0.0 and cf[k, 0] != 0.0
-                  and ((do - d0) * (d1 - d0) > 0.0 or (do - d0) * math.sin(psi1) > 0.0)
-                  and (nxt or beside)):
+            elif (nxt and code == _OK and p[_C_ON] != 0.0 and cf[k, 0] != 0.0
+                  and ((do - d0) * (d1 - d0) > 0.0 or (do - d0) * math.sin(psi1) > 0.0)):
                 # courtesy (MOBIL's b_safe under the car's own model), the ego moving or heading
-                # toward it (a heading turned toward the lane may not move the ego yet), the car
-                # in the next lane (SUMO's cars react from the ego's first move toward their lane,
-                # before its body reaches it: the sweeps' chains of hard braking began there) or
-                # near the ego's widened extent: until the ego's centre is in its lane, even once
+                # toward it (a heading turned toward the lane may not move the ego yet): until
+                # the ego's centre is in its lane (SUMO's followers see it from then on), even once
                 # the ego's body overlaps the lane
                 t_x = _crossing_time(d0, d1, p[_DT_CMD], do, band[k, 0], band[k, 1], p[_C_WIN])
                 # the ego's commanded braking counts, not its acceleration (a car ahead may cap it)
@@ -274,14 +269,6 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, ban
                     code = _NEW_DISCOURTEOUS
                     out_idx[0] = k
     return code, a_hi
-
-
-@njit(cache=True, nogil=True)
-def _next_lane(d0, lo, hi):
-    """True when the lane ``[lo, hi]`` [m] is the one beside the ego's centre ``d0`` (its near
-    border within one lane width of it, the ego not in it)."""
-    w = hi - lo
-    return (0.0 < lo - d0 < w) or (0.0 < d0 - hi < w)
 
 
 @njit(cache=True, nogil=True)

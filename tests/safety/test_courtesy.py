@@ -184,23 +184,3 @@ def test_the_model_names_come_from_our_vtypes_a_flows_own_and_route_files(tmp_pa
     assert m["hgtp_bg_car"] == ("IDM", 4.0) and m["hgtp_bg.main.car"] == ("Krauss", 4.0)
     assert m["lorry"] == ("IDM", 3.0) and m["plain"] == ("Krauss", 4.0) and m["DEFAULT_VEHTYPE"][0] == "Krauss"
 
-
-def test_a_sumo_car_beside_is_yielded_to_from_the_egos_first_move_toward_its_lane():
-    """The held-out sweep's hard-braking chains began with a SUMO car beside the ego braking at its
-    emergency 9 m/s^2 at the ego's first move toward its lane, ~1 s before the ego's centre crossed
-    and while RSS's body test did not yet see the car: courtesy now checks the car from that move."""
-    env = SafetyEnvelope(SafetyConfig(), load_road(REPO / "sumo_nets" / "highway2long.net.xml"), DT, L, W)
-    env.warm_up()
-    krauss = CarFollowing("Krauss", 2.6, 4.5, 9.0, 1.0, 2.5, 30.0)
-    ego = VehicleState(1161.21, 3.38, -0.032, 30.29, L, W)  # lane 1, starting to move right
-    cmd = Command(1164.24, 3.30, -0.022, 30.29)
-
-    def dec(s_car, cf=krauss, d_car=0.0):
-        car = VehicleState(s_car, d_car, 0.0, 21.9, L, W, cf)
-        return env.decide(Observation(0.0, 0, DT, "ego", {"ego": ego, "car": car}), "ego", cmd).info
-
-    beside = dec(1158.06)  # 3 m behind, centre to centre
-    assert beside is not None and beside.kind.startswith("yield_lane_change") and beside.vehicle_id == "car"
-    assert dec(1120.0) is None  # far enough behind and slower: the change goes on
-    assert dec(1158.06, cf=None) is None  # a listed human (unknown model): RSS alone, as before
-    assert dec(1158.06, d_car=3.7 + 3.7) is None  # a lane away on the other side is not checked
