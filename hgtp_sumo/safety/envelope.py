@@ -459,6 +459,21 @@ class SafetyEnvelope:
             return False
         return self.lane_ends.end_s(s_m, side) > self.lane_ends.end_s(s_m, d_m)
 
+    def _crosses_before_stop(self, s_m: float, d_m: float, speed_mps: float, d1_m: float, heading_rad: float,
+                             accel_mps2: float) -> bool:
+        """True when the ego, moving from ``d_m`` toward ``d1_m`` at ``heading_rad`` and braking at
+        ``accel_mps2`` from ``speed_mps``, gets its centre across the border of its lane before it
+        stops (the lateral reach of its stopping distance; always when not braking)."""
+        if accel_mps2 >= 0.0:
+            return True
+        toward = d1_m - d_m if d1_m != d_m else math.sin(heading_rad)
+        if toward == 0.0:
+            return False
+        c, w = self._ego_lane(s_m, d_m)
+        border = c + 0.5 * w if toward > 0.0 else c - 0.5 * w
+        stop_m = speed_mps * speed_mps / (-2.0 * accel_mps2)
+        return stop_m * abs(math.sin(heading_rad)) >= abs(border - d_m)
+
     def _lane_end_accel(self, s_m: float, d1_m: float, speed_mps: float, merging: bool) -> tuple[float, float]:
         """``(largest acceleration [m/s^2], gap [m])`` the end of the lane holding the ego's centre
         after this step (at ``d1_m``) allows (:mod:`hgtp_sumo.safety.lane_end`): RSS's rear-car rule
@@ -530,6 +545,11 @@ class SafetyEnvelope:
                                f"{a_cmd:+.2f} -> {a_end:+.2f} m/s^2")
             a_exec = min(a_exec, a_cmd)
             parts.append(_stage(a_exec, self.cfg))
+            if merging and not self._crosses_before_stop(s0, d0, v0, cmd.d_m, cmd.heading_rad, a_exec):
+                merging = False  # braking, it would stop across the line: no merge this step
+                a_end, gap_end = self._lane_end_accel(s0, cmd.d_m, v0, False)
+                a_exec = min(a_exec, a_end if math.isfinite(a_end) else -self.cfg.ego_emergency_decel_mps2)
+                parts[-1] = _stage(a_exec, self.cfg)
             if not merging:
                 steer_back = True  # it stops in its lane, not across the line where cars pass
             else:
