@@ -475,8 +475,8 @@ class SafetyEnvelope:
         return stop_m * abs(math.sin(heading_rad)) >= abs(border - d_m)
 
     def _lane_end_accel(self, s_m: float, d1_m: float, speed_mps: float, merging: bool) -> tuple[float, float]:
-        """``(largest acceleration [m/s^2], gap [m])`` the end of the lane holding the ego's centre
-        after this step (at ``d1_m``) allows (:mod:`hgtp_sumo.safety.lane_end`): RSS's rear-car rule
+        """``(largest acceleration [m/s^2], distance of the ego's front to the end [m])`` the end of
+        the lane holding the ego's centre after this step (at ``d1_m``) allows (:mod:`hgtp_sumo.safety.lane_end`): RSS's rear-car rule
         against a stopped obstacle :data:`~hgtp_sumo.safety.lane_end.MERGE_ROOM_M` short of the end,
         or ``min_gap_m`` short while ``merging``; ``(inf, inf)`` when that lane runs to the route's end."""
         if not self.lane_ends.any:
@@ -485,8 +485,9 @@ class SafetyEnvelope:
         if not math.isfinite(s_end):
             return math.inf, math.inf
         cfg = self.cfg
-        gap = s_end - s_m - 0.5 * self.ego_length_m - cfg.min_gap_m - (0.0 if merging else MERGE_ROOM_M)
-        return max_accel_to_stop(gap, speed_mps, cfg.response_time_s, cfg.ego_emergency_decel_mps2), gap
+        to_end = s_end - s_m - 0.5 * self.ego_length_m
+        gap = to_end - cfg.min_gap_m - (0.0 if merging else MERGE_ROOM_M)
+        return max_accel_to_stop(gap, speed_mps, cfg.response_time_s, cfg.ego_emergency_decel_mps2), to_end
 
     # ------------------------------------------------------------------------------- decide
     def decide(self, obs: Observation, ego_id: str, cmd: Command) -> Decision:
@@ -510,7 +511,7 @@ class SafetyEnvelope:
         # same decision as waiving it in the kernel: a_hi and the RSS codes do not depend on it)
         if code == _NEW_DISCOURTEOUS and self.own_lane_ends(s0, d0, v0):
             code = _OK
-        merging = code == _OK and self._merging(s0, d0, cmd)
+        merging = code == _OK and self.lane_ends.any and self._merging(s0, d0, cmd)
         a_end, gap_end = self._lane_end_accel(s0, cmd.d_m, v0, merging)
         if code == _OK and min(a_hi, a_end) >= a_cmd:
             return Decision(cmd, None)
