@@ -476,9 +476,10 @@ class SafetyEnvelope:
 
     def _lane_end_accel(self, s_m: float, d1_m: float, speed_mps: float, merging: bool) -> tuple[float, float]:
         """``(largest acceleration [m/s^2], distance of the ego's front to the end [m])`` the end of
-        the lane holding the ego's centre after this step (at ``d1_m``) allows (:mod:`hgtp_sumo.safety.lane_end`): RSS's rear-car rule
-        against a stopped obstacle :data:`~hgtp_sumo.safety.lane_end.MERGE_ROOM_M` short of the end,
-        or ``min_gap_m`` short while ``merging``; ``(inf, inf)`` when that lane runs to the route's end."""
+        the lane holding the ego's centre after this step (at ``d1_m``) allows
+        (:mod:`hgtp_sumo.safety.lane_end`): RSS's rear-car rule against a stopped obstacle
+        :data:`~hgtp_sumo.safety.lane_end.MERGE_ROOM_M` short of the end, or ``min_gap_m`` short
+        while ``merging``; ``(inf, inf)`` when that lane runs to the route's end."""
         if not self.lane_ends.any:
             return math.inf, math.inf
         s_end = self.lane_ends.end_s(s_m, d1_m)
