@@ -450,7 +450,7 @@ class SafetyEnvelope:
         if plan is not None and plan.states.shape[0] > 1:
             toward = float(plan.states[-1, 1]) - d_m
         if abs(toward) < 0.05:
-            toward = cmd.d_m - d_m if cmd.d_m != d_m else math.sin(cmd.heading_rad)
+            toward = _toward(d_m, cmd.d_m, cmd.heading_rad)
         if toward == 0.0:
             return False
         c, w = self._ego_lane(s_m, d_m)
@@ -466,7 +466,7 @@ class SafetyEnvelope:
         stops (the lateral reach of its stopping distance; always when not braking)."""
         if accel_mps2 >= 0.0:
             return True
-        toward = d1_m - d_m if d1_m != d_m else math.sin(heading_rad)
+        toward = _toward(d_m, d1_m, heading_rad)
         if toward == 0.0:
             return False
         c, w = self._ego_lane(s_m, d_m)
@@ -625,6 +625,12 @@ class SafetyEnvelope:
         new = Command(float(nx[0]), float(nx[1]), float(nx[2]), float(nx[3]), float(a), float(U[0, 0]), new_plan,
                       cmd.predictions if cmd.predictions is not None else MappingProxyType({}), cmd.replan, info)
         return Decision(new, info)
+
+
+def _toward(d_m: float, d1_m: float, heading_rad: float) -> float:
+    """Which way [sign] a command moves the ego's centre laterally: by its next position, else its
+    heading (a car standing still cannot turn yet); 0 when neither moves it."""
+    return d1_m - d_m if d1_m != d_m else math.sin(heading_rad)
 
 
 def _stage(a: float, cfg: SafetyConfig) -> str:

@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from ..road import Road
 
@@ -33,6 +34,26 @@ from ..road import Road
 #: from standing (the planners' kinematic bicycle, 3 m wheelbase and 5 deg steering, moves over a
 #: 3.7 m lane in about 23 m of travel).
 MERGE_ROOM_M = 30.0
+
+
+@njit(cache=True, nogil=True)
+def _lane_end_s(count, centers, widths, ds, out):
+    """Fill ``out`` (n, m) with the ``s`` [m] where the lane in slot k of node i ends (``inf`` where
+    it runs to the last node): it continues into the first lane of node i + 1 whose centre is
+    within half its width, else it ends at node i. ``count`` (n,) lanes per node, ``centers`` /
+    ``widths`` (n, m) [m], ``ds`` the node spacing [m]."""
+    n, m = out.shape
+    out[:, :] = math.inf
+    for i in range(n - 2, -1, -1):
+        for k in range(count[i]):
+            c = centers[i, k]
+            half = 0.5 * widths[i, k]
+            end = i * ds
+            for j in range(count[i + 1]):
+                if abs(centers[i + 1, j] - c) < half:
+                    end = out[i + 1, j]
+                    break
+            out[i, k] = end
 
 
 class LaneEnds:
@@ -44,17 +65,9 @@ class LaneEnds:
         self._end: np.ndarray | None = None
         if table is None:  # one straight edge: its lanes run to the route's end
             return
-        n, m = table.centers.shape
-        end = np.full((n, m), math.inf)
-        ds = float(table.ds_m)
-        for i in range(n - 2, -1, -1):
-            k_i = int(table.count[i])
-            k_n = int(table.count[i + 1])
-            c_n = table.centers[i + 1, :k_n]
-            for k in range(k_i):
-                c, w = table.centers[i, k], table.widths[i, k]
-                near = np.flatnonzero(np.abs(c_n - c) < 0.5 * w)
-                end[i, k] = end[i + 1, int(near[0])] if near.size else i * ds
+        end = np.empty(table.centers.shape)
+        _lane_end_s(table.count.astype(np.int64), np.asarray(table.centers, dtype=np.float64),
+                    np.asarray(table.widths, dtype=np.float64), float(table.ds_m), end)
         if np.isfinite(end).any():
             self._end = end
 
