@@ -319,9 +319,32 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _sigterm(signum, frame) -> None:
-    # SIGTERM (e.g. a CI time limit) unwinds like Ctrl-C, so batches kill their child runs.
+def _interrupt(signum, frame) -> None:
+    """Ctrl-C, and SIGTERM (e.g. a CI time limit), unwind as KeyboardInterrupt, so batches kill
+    their child runs. While a module is being imported, or in code without a source file
+    (``<string>``), it is raised 50 ms later instead (SIGALRM), until the program is back in its
+    own code: raised inside an import, libraries swallowed it (a weakref callback of importlib's
+    module locks: 'Exception ignored'; the batch went on), wrapped it (pydantic's class creation:
+    RuntimeError) or, out of a string an extension runs through the C API, left CPython's
+    'unhandled KeyboardInterrupt' mark set (the process died by SIGINT after 'interrupted')."""
+    import signal
+
+    if _deferred(frame):
+        signal.signal(signal.SIGALRM, _interrupt)
+        signal.setitimer(signal.ITIMER_REAL, 0.05)
+        return
     raise KeyboardInterrupt
+
+
+def _deferred(frame) -> bool:
+    """True when ``frame`` has no source file or an import is on its stack."""
+    if frame is not None and frame.f_code.co_filename.startswith("<"):
+        return True
+    while frame is not None:
+        if frame.f_code.co_filename.startswith("<frozen importlib"):
+            return True
+        frame = frame.f_back
+    return False
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -329,7 +352,8 @@ def main(argv: list[str] | None = None) -> int:
 
     # Ctrl-C at any moment -- even while the first imports run -- ends with one line, no traceback.
     try:
-        signal.signal(signal.SIGTERM, _sigterm)
+        signal.signal(signal.SIGINT, _interrupt)
+        signal.signal(signal.SIGTERM, _interrupt)
         from .config import ConfigError
         from .sim.backend import BackendError
 
