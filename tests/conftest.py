@@ -70,6 +70,10 @@ BOTH_BACKENDS: dict[str, dict[str, str]] = {
     "tests/sim/test_sim_routes.py": {},
     "tests/sim/test_sim_vehicle_routes.py": {},
     "tests/sim/test_command_honoured.py": {},
+    "tests/sim/test_sim_shadow.py": {
+        "test_overlap_side": "a pure function",
+        "test_taken_over_ego_is_kept_too": "drives its own libsumo simulation through EgoLink (attach's TraCI path: tests/attach)",
+    },
     "tests/reliability/test_faults.py": {
         "test_kill_process_fault_really_kills_the_process": "kills the test's own child process; the backend plays no part",
         "test_net_truncated_after_validation_is_caught_before_libsumo": "checked before any SUMO starts",

@@ -51,6 +51,7 @@ from .backend import LIBSUMO, Backend, BackendSpec
 from .commands import DEFAULT_LIMITS, CommandChecker, CommandLimits, InvalidCommandError
 from .frames import wrap_angle
 from .outputs import OUTPUT_OPTIONS, output_options
+from .shadow import ShadowKeeper
 from .vtypes import additional_xml, departure, vtype_id
 
 #: Everything libsumo or traci may raise; libsumo's classes do not derive from traci's.
@@ -173,6 +174,9 @@ class SumoSession:
         self.start_events: list[tuple[float, str, str, str]] = []
         #: Background cars removed to make room for the listed vehicles at their insertion.
         self.cleared: tuple[str, ...] = ()
+        #: Clears SUMO's stale next-lane marks of the externally driven cars (sim/shadow.py); only
+        #: where SUMO drives a car that could react to one (continuous lane changes on).
+        self.shadows = None
         #: SUMO's lists of the last step (background traffic only): arrived and teleported ids.
         self.last_arrived: tuple[str, ...] = ()
         self.last_teleported: tuple[str, ...] = ()
@@ -313,6 +317,10 @@ class SumoSession:
             if self._traffic_cfg is not None:
                 self._warm_up()
             self._insert()
+            external = {vid: self._width[vid] for vid in self.vehicle_ids if vid not in self.sumo_driven}
+            if (self.scenario.config.simulation.sumo.lanechange_duration_s > 0.0 and external
+                    and (self._traffic_cfg is not None or self.sumo_driven)):
+                self.shadows = ShadowKeeper(self._vehicle, self._sumo.api.lane, self._sumo.api.edge, external)
             if self._traffic_cfg is not None:
                 from .traffic import TrafficObserver
 
@@ -605,6 +613,8 @@ class SumoSession:
                     e, i = "", -1
                 self._move_to_xy(vid, e, i, x, y, angle, _KEEP_ROUTE_FREE, _MATCH_THRESHOLD_M)
             self._set_speed(vid, cmd.speed_mps)
+            if self.shadows is not None:
+                self.shadows.sync(vid)
             if self.overlay is not None and vid == self.vehicle_ids[0]:
                 self.overlay.update(cmd, self._width[vid])
         except SUMO_ERRORS as exc:

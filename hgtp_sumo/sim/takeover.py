@@ -22,6 +22,7 @@ import math
 from ..road import Road
 from ..types import Command, VehicleState
 from .frames import wrap_angle
+from .shadow import ShadowKeeper
 
 _KEEP_ROUTE_FREE = 2
 # traci.constants, repeated so that this module imports neither SUMO library.
@@ -73,6 +74,8 @@ class EgoLink:
         self._dims[ego_id] = (self.length_m, self.width_m)
         self._subscribed = False
         self._fresh = True
+        #: clears SUMO's stale next-lane mark of the ego (sim/shadow.py); with continuous lane changes
+        self.shadows: ShadowKeeper | None = None
 
     # ------------------------------------------------------------------ takeover and release
     def take_over(self, s_hint_m: float | None = None) -> None:
@@ -85,6 +88,8 @@ class EgoLink:
         v.subscribeContext(self.ego_id, _CMD_GET_VEHICLE_VARIABLE, self.radius_m, list(_VARS))
         self._subscribed = True
         self._fresh = True  # SUMO fills the subscription at its next step: poll until then
+        if float(self.api.simulation.getOption("lanechange.duration")) > 0.0:
+            self.shadows = ShadowKeeper(v, self.api.lane, self.api.edge, {self.ego_id: self.width_m})
 
     def _poll(self) -> dict[str, dict[int, object]]:
         """What the context subscription holds, read call by call (the takeover step)."""
@@ -206,7 +211,7 @@ class EgoLink:
     def apply(self, cmd: Command) -> None:
         """Send ``cmd`` (the ego's pose and speed at t + dt): ``moveToXY`` keepRoute 2 with the
         edge/lane hint of the lane it is in (none on junction lanes) and a 10 m match radius on
-        route roads, then ``setSpeed``."""
+        route roads, then ``setSpeed``; then clears a stale next-lane mark (:mod:`hgtp_sumo.sim.shadow`)."""
         x, y, angle = self.to_sumo(cmd.s_m, cmd.d_m, cmd.heading_rad, 0.5 * self.length_m)
         if self._line is None:
             self._v.moveToXY(self.ego_id, "", -1, x, y, angle, _KEEP_ROUTE_FREE)
@@ -216,3 +221,5 @@ class EgoLink:
                 e, i = "", -1
             self._v.moveToXY(self.ego_id, e, i, x, y, angle, _KEEP_ROUTE_FREE, _MATCH_THRESHOLD_M)
         self._v.setSpeed(self.ego_id, cmd.speed_mps)
+        if self.shadows is not None:
+            self.shadows.sync(self.ego_id)
