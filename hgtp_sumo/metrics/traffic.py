@@ -34,23 +34,25 @@ table of *rows* ``r``: step ``k_r``, vehicle ``i_r``, centre ``(s, d)``, heading
 
   - its **leader**: at the event's step, the nearest logged vehicle ahead of the braking car (larger
     ``s`` of the centre) in the car's own lane, by the one lane rule (``lane_of`` at each car's own
-    ``(s, d)``). The logged rows of a step are the ego, the listed humans and the background cars
-    within the observation radius; a car behind the ego has its true leader between itself and the
-    ego, so inside the radius. ``leader_gap_m``: the bumper gap to it along the road
-    (``s_l - s_c - h_s,l - h_s,c``). No vehicle ahead: leader None.
+    ``(s, d)``), or *changing into* it: a car whose centre is in the next lane and that heads for
+    this one (``|psi| > 0.005`` rad, ~0.15 m/s sideways at 30 m/s, toward it). With continuous
+    lane changes SUMO moves a lane changer into its target lane when its manoeuvre starts, so the
+    followers there answer it from then on, long before its centre crosses. The logged rows of a step
+    are the ego, the listed humans and the background cars within the observation radius; a car
+    behind the ego has its true leader between itself and the ego, so inside the radius.
+    ``leader_gap_m``: the bumper gap to it along the road (``s_l - s_c - h_s,l - h_s,c``). No
+    vehicle ahead: leader None.
   - **via_ego**: the leader is the ego, or the leader is itself a car with an event of the *same*
     lane change at an earlier or the same step that is ``via_ego`` (a chain of braking the ego
     started: the follower it cut in front of, the car behind her, ...). Resolved to a fixed point
     over the lane change's events; anything else (a leader that is a listed human or a background
     car that did not brake hard after this lane change, no leader) is not via the ego.
 
-  Limits, seen in real runs (SUMO's continuous lane changes, ``lanechange_duration_s``): SUMO's
-  followers answer a lane changer from the start of its manoeuvre, while the centre rule puts it
-  in the new lane only once its centre crosses. So a background car still crossing is not a
-  leader yet (the next vehicle ahead is named instead: a large ``leader_gap_m`` for a hard
-  braking says so), and braking the ego started before its own centre crossed (the window opens
-  at the held change) can reach the window only through cars whose own event is missing, so it
-  is not via the ego.
+  Limit: braking the ego started before its own centre crossed (the window opens at the held
+  change) can reach the window only through cars whose own event is missing, so it is not via
+  the ego. (Until session 7 a car still crossing was not a leader: a background car's lane change
+  in front of a car behind the ego was put on the ego, e.g. ``leader ego, 92.7 m``, its lane
+  change 63 m ahead of the braking car.)
 
   ``hard_braking_via_ego`` is the number of events with ``via_ego`` (None for results written
   before the attribution existed, whose events have ``leader``/``via_ego`` None: unknown, not
@@ -417,31 +419,39 @@ def compute_traffic(
 
 
 class _LeaderFinder:
-    """The nearest logged vehicle ahead of a car in its lane at one step (module docstring), on that
-    step's rows of the joined table only; the lanes of a step's rows are computed once."""
+    """The nearest logged vehicle ahead of a car in its lane, or changing into it, at one step
+    (module docstring), on that step's rows of the joined table only; the lanes of a step's rows
+    (of the centre, and the one each heads for) are computed once."""
+
+    #: |heading| above which a car heads for the next lane on that side [rad]
+    CROSSING_PSI_RAD = 0.005
 
     def __init__(self, rows: _Rows, hs: np.ndarray, lane_of, n_listed: int):
         self.rows, self.hs, self.lane_of, self.n_listed = rows, hs, lane_of, n_listed
         self.order = np.argsort(rows.step, kind="stable")
         self.sorted_step = rows.step[self.order]
-        self._lanes: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._lanes: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
-    def _step(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+    def _step(self, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         got = self._lanes.get(k)
         if got is None:
             lo, hi = np.searchsorted(self.sorted_step, [k, k + 1])
             idx = self.order[lo:hi]
-            got = (idx, np.asarray(self.lane_of(self.rows.s[idx], self.rows.d[idx])))
+            psi = self.rows.psi[idx]
+            lanes = np.asarray(self.lane_of(self.rows.s[idx], self.rows.d[idx]))
+            # lane indices grow to the left, as d and psi do
+            entering = np.where((np.abs(psi) > self.CROSSING_PSI_RAD) & (lanes >= 0), lanes + np.sign(psi).astype(lanes.dtype), -1)
+            got = (idx, lanes, entering)
             self._lanes[k] = got
         return got
 
     def leader(self, k: int, bg_vehicle: int, s_m: float, lane: int) -> tuple[int | None, float | None]:
         """``(global vehicle index, bumper gap [m])`` of the leader of background car ``bg_vehicle``
         (centre at ``s_m``, in ``lane``) at step ``k``; ``(None, None)`` when no vehicle is ahead."""
-        idx, lanes = self._step(k)
+        idx, lanes, entering = self._step(k)
         rows = self.rows
         me = self.n_listed + bg_vehicle
-        ahead = idx[(lanes == lane) & (rows.s[idx] > s_m) & (rows.veh[idx] != me)]
+        ahead = idx[((lanes == lane) | (entering == lane)) & (rows.s[idx] > s_m) & (rows.veh[idx] != me)]
         if not ahead.size:
             return None, None
         j = int(ahead[np.argmin(rows.s[ahead])])

@@ -320,7 +320,7 @@ class SumoSession:
             external = {vid: self._width[vid] for vid in self.vehicle_ids if vid not in self.sumo_driven}
             if (self.scenario.config.simulation.sumo.lanechange_duration_s > 0.0 and external
                     and (self._traffic_cfg is not None or self.sumo_driven)):
-                self.shadows = ShadowKeeper(self._vehicle, self._sumo.api.lane, self._sumo.api.edge, external)
+                self.shadows = ShadowKeeper(self._vehicle, self._sumo.api.lane, self._sumo.api.edge, external, SUMO_ERRORS)
             if self._traffic_cfg is not None:
                 from .traffic import TrafficObserver
 

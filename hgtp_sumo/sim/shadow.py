@@ -50,10 +50,13 @@ class ShadowKeeper:
     """Clears the stale next-lane marks of externally driven cars (module docstring).
 
     ``vehicle``, ``lane``, ``edge``: the backend's ``vehicle``/``lane``/``edge`` domains (libsumo
-    or TraCI); ``widths_m``: ``{vehicle id: width [m]}`` of the cars to keep."""
+    or TraCI); ``widths_m``: ``{vehicle id: width [m]}`` of the cars to keep; ``errors``: what the
+    backend raises (a ``moveTo`` SUMO refuses leaves that mark, counted in :attr:`failed`)."""
 
-    def __init__(self, vehicle, lane, edge, widths_m: dict[str, float]):
+    def __init__(self, vehicle, lane, edge, widths_m: dict[str, float],
+                 errors: tuple[type[BaseException], ...] = (Exception,)):
         self._v, self._lane, self._edge = vehicle, lane, edge
+        self._errors = errors
         self._width = dict(widths_m)
         self._lane_width: dict[str, float] = {}
         self._lanes_of: dict[str, int] = {}
@@ -61,6 +64,8 @@ class ShadowKeeper:
         self._mark: dict[str, tuple[str, int]] = {}
         #: marks cleared so far, per car
         self.cleared: dict[str, int] = {}
+        #: marks SUMO would not let us clear (its ``moveTo`` to the marked lane raised), per car
+        self.failed: dict[str, int] = {}
 
     def _lane_width_m(self, lane_id: str) -> float:
         w = self._lane_width.get(lane_id)
@@ -97,8 +102,12 @@ class ShadowKeeper:
         edge_id, _, index = lane_id.rpartition("_")
         pos = float(self._v.getLanePosition(vid))
         other = f"{edge_id}_{int(index) + marked}"
-        self._v.moveTo(vid, other, min(pos, float(self._lane.getLength(other))))
-        self._v.moveTo(vid, lane_id, pos)
         self._mark[vid] = (lane_id, 0)
+        try:
+            self._v.moveTo(vid, other, min(pos, float(self._lane.getLength(other))))
+        except self._errors:
+            self.failed[vid] = self.failed.get(vid, 0) + 1
+            return False
+        self._v.moveTo(vid, lane_id, pos)  # back: a failure here is the caller's fault to handle
         self.cleared[vid] = self.cleared.get(vid, 0) + 1
         return True

@@ -102,6 +102,30 @@ def test_the_chain_follows_the_same_lane_change_only_and_no_leader_is_not_via_eg
     assert m3.hard_braking_via_ego == 0
 
 
+def test_a_car_changing_into_the_lane_is_the_leader_from_the_start_of_its_manoeuvre():
+    """SUMO moves a lane changer into its target lane when its manoeuvre starts: X, its centre
+    still in lane 0 but heading left (0.06 rad), is the leader of the car braking behind it in
+    lane 1 -- not the ego 90 m ahead. The same X driving straight, or heading right, is not."""
+    n_t = 30
+    ego = cruise(n_t, 300.0, 0.0, 25.0)
+    ego[5:, 1] = 3.7  # the ego into lane 1 at 0.5 s
+
+    def scene(x_psi):
+        rows = []
+        for k in range(n_t):
+            rows.append((k, "X", 250.0 + 2.5 * k, 0.6, x_psi, 25.0, 0.0))
+            rows.append((k, "Y", 210.0 + 2.5 * k, 3.7, 0.0, 28.0, -4.0 if k == 7 else 0.0))
+        return compute_traffic(make_log(ego, rows), [(0.5, 1)], lane_of=lane_of)
+
+    (h,) = scene(0.06).hard_braking
+    assert (h.vehicle_id, h.leader, h.via_ego) == ("Y", "X", False)
+    hs_x = 0.5 * (4.5 * np.cos(0.06) + 1.8 * np.sin(0.06))  # X's half extent along the road, turned
+    assert h.leader_gap_m == pytest.approx(40.0 - hs_x - 2.25, abs=1e-9)
+    for psi in (0.0, 0.004, -0.06):
+        (h,) = scene(psi).hard_braking
+        assert (h.leader, h.via_ego) == ("ego", True), psi
+
+
 def test_the_attribution_round_trips_and_old_results_read_back_unknown(tmp_path):
     m = compute_traffic(_scene(), [(2.0, 1)], lane_of=lane_of)
     td = json.loads(json.dumps(traffic_to_json(m)))
