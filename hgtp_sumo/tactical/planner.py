@@ -377,22 +377,24 @@ class TacticalPlanner:
     def _lanes_here(self, xL: np.ndarray, xF: np.ndarray | None) -> None:
         """On a road whose lanes change along s: each car's lane and edge terms use the lanes at
         its own predicted s at each step of the plan (:func:`~hgtp_sumo.tactical.terms.lanes_along`),
-        the fallback the lanes at the planning car's s, and the value table's lateral
-        axes are mapped onto the pair of adjacent lanes the game is played on (:func:`game_pair`).
-        Nothing changes on the straight road (its lanes are the same everywhere). ``xF`` None:
-        no partner (the leader's lanes only)."""
+        the fallback the lanes at the planning car's s. On every road the value table's lateral
+        axes are mapped onto the lanes the game is played on (:func:`table_map`); on the straight
+        road that is all (its lanes are the same everywhere). ``xF`` None: no partner (the
+        leader's lanes only)."""
         road = self.road
-        if road.is_straight or not (np.isfinite(xL[0]) and (xF is None or np.isfinite(xF[0]))):
+        if not (np.isfinite(xL[0]) and (xF is None or np.isfinite(xF[0]))):
+            return
+        if isinstance(self.problem.terminal, TerminalValue) and xF is not None:
+            self.problem.set_lateral_map(*table_map(road.lanes_at(float(xL[0])), float(xL[1]), float(xF[1]),
+                                                    self.problem.terminal.dim))
+        if road.is_straight:
             return
         cars = ((LEADER, xL, self.cfg.leader),) + (((FOLLOWER, xF, self.cfg.follower),) if xF is not None else ())
         for who, x, car in cars:
             c, g, lo, hi = lanes_along(road, car, float(x[0]), float(x[3]), float(x[1]), self.M, self.cfg.dt_s)
             self.problem.set_lanes(who, c, g, lo, hi)
-        here = road.lanes_at(float(xL[0]))
         # the fallback keeps the ego among the lanes it drives in (its ramp lane while on one)
         self.lane_centers = np.asarray(road.lanes_near(float(xL[0]), float(xL[1])).centers_m, dtype=np.float64)
-        if self.problem.terminal is not None and xF is not None:
-            self.problem.set_lateral_offset(table_offset(here, float(xL[1]), float(xF[1]), self.problem.terminal.dim))
 
     def _states(self, x_leader, x_follower) -> tuple[np.ndarray, np.ndarray]:
         xL = lift_state(self.model, np.asarray(x_leader, dtype=np.float64))
@@ -457,18 +459,27 @@ def game_pair(lanes, d_leader_m: float, d_follower_m: float, dim: int) -> int:
     return min(max(k_h - 1, 0), max(lanes.n_lanes - 2, 0))
 
 
-def table_offset(lanes, d_leader_m: float, d_follower_m: float, dim: int) -> float:
-    """``off`` [m] with ``d_table = d - off``: the value table's two lanes (centres 0 and one lane
-    width, the human's lane the left one) mapped onto the road's lanes at the ego's ``s``.
+def table_map(lanes, d_leader_m: float, d_follower_m: float, dim: int) -> tuple[float, float]:
+    """``(off [m], sign)`` with ``d_table = sign (d - off)``: the value table's two lanes (centres
+    0 and one lane width, the human's lane the left one) mapped onto the road's lanes at the
+    ego's ``s``.
 
-    3D (the human stays in her lane): her lane is the table's left lane, whatever lies to its
-    right (no lane there: the table's right lane is off the road, and the game is "get into her
-    lane ahead of her"). 4D: the pair of adjacent lanes :func:`game_pair`.
+    3D (the human stays in her lane): her lane is the table's left lane and the lane to her right
+    its right lane (``sign`` +1). When she is in the rightmost lane and a lane runs on her left,
+    the table is mirrored (``sign`` -1): its right lane is the lane on her left, so the game is
+    "pass her there, or get into her lane ahead of her" -- what the table describes, on the side
+    where it can happen (the table's lane preference then favours her lane over the passing one,
+    its left-lane bonus being hers). Without the mirror the ego behind a partner in the right lane
+    saw the lane on her left as off the road (route roads), or her in the left lane (the straight
+    road, whose map was the road's own lanes): it stayed behind her. One lane only: no mirror.
+    4D: the pair of adjacent lanes :func:`game_pair`, ``sign`` +1.
     """
     if dim == 3:
         k = lanes.lane_of(d_follower_m, clamp=True)
-        return lanes.centers_m[k] - lanes.widths_m[k]
-    return lanes.centers_m[game_pair(lanes, d_leader_m, d_follower_m, dim)]
+        if k == 0 and lanes.n_lanes > 1:
+            return lanes.centers_m[0] + lanes.widths_m[0], -1.0
+        return lanes.centers_m[k] - lanes.widths_m[k], 1.0
+    return lanes.centers_m[game_pair(lanes, d_leader_m, d_follower_m, dim)], 1.0
 
 
 def terminal_from_table(table) -> TerminalValue:
@@ -476,7 +487,7 @@ def terminal_from_table(table) -> TerminalValue:
     return TerminalValue.from_table(table)
 
 
-__all__ = ["PlanResult", "TacticalPlanner", "game_pair", "table_offset", "terminal_from_table"]
+__all__ = ["PlanResult", "TacticalPlanner", "game_pair", "table_map", "terminal_from_table"]
 
 
 def _overrun(t0: float, deadline_s: float) -> str:

@@ -13,7 +13,7 @@ import pytest
 from hgtp_sumo.config.tactical import TacticalConfig
 from hgtp_sumo.road import load_road
 from hgtp_sumo.tactical.planner import TacticalPlanner, game_pair
-from hgtp_sumo.tactical.terms import RP_LAT_OFFSET
+from hgtp_sumo.tactical.terms import RP_LAT_OFFSET, RP_LAT_SIGN
 
 from tactical_helpers import smooth_table
 
@@ -58,7 +58,14 @@ def test_4d_game_pair_on_three_lanes_through_the_planners_replan(road3, lanes, r
 
 @pytest.mark.parametrize("hum_lane", [0, 1, 2])
 def test_3d_table_puts_the_humans_lane_on_its_left_lane(road3, hum_lane):
+    """Her lane is the table's left lane (d_table = 3.7); its right lane (d_table = 0) the lane to
+    her right, or, when she is in the rightmost lane, the lane on her left (the table mirrored)."""
     c = road3.lanes_at(1500.0).centers_m
     pl = TacticalPlanner(_cfg(), road3, smooth_table(3), warm_up=False)
     pl.plan(np.array([1500.0, c[0], 0.0, 32.0]), np.array([1510.0, c[hum_lane], 0.0, 32.0]))
-    assert pl.problem.rp[0][RP_LAT_OFFSET] == pytest.approx(c[hum_lane] - 3.7)
+    off, sign = pl.problem.rp[0][RP_LAT_OFFSET], pl.problem.rp[0][RP_LAT_SIGN]
+    assert sign == (-1.0 if hum_lane == 0 else 1.0)
+    assert sign * (c[hum_lane] - off) == pytest.approx(3.7)  # her lane: the table's left lane
+    free = hum_lane + 1 if hum_lane == 0 else hum_lane - 1
+    assert sign * (c[free] - off) == pytest.approx(0.0, abs=1e-9)  # the lane to pass her in: its right lane
+    assert (pl.problem.rp[1][RP_LAT_OFFSET], pl.problem.rp[1][RP_LAT_SIGN]) == (off, sign)
