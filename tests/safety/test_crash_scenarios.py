@@ -1,13 +1,16 @@
 """Scenarios that try to make the ego crash, in closed loop on real SUMO with the real planners.
 
 Every scenario of ``scenarios/safety/`` with every ego planner behind the envelope (the default):
-no collision at all, the episode runs to its end. Without the envelope, three of them do crash
-(the 0.5 s tactical horizon sees a cut-in or a revealed stopped car too late, and the 4D game
-expects the IDM human to yield): that is what makes them tests of the envelope rather than of the
-planners. (Since the scene, issue 11, the raw 3D ego in ``stopped_car`` sees the stopped car too;
-with the others' ``behind`` term saturated it swerved after the lead and hit her in its lane
-change; since that term fades with distance (session 5) the stopped car 200 m ahead no longer
-pushes it out of its lane and it rear-ends the lead as she swerves, at the same 5.6 s.)
+no collision at all, the episode runs to its end. Without the envelope, two of them do crash
+(the 4D game follows the lead into a revealed stopped car, and expects the IDM human to yield):
+that is what makes them tests of the envelope rather than of the planners. (Since the scene,
+issue 11, the raw 3D ego in ``stopped_car`` sees the stopped car too; with the others' ``behind``
+term saturated it swerved after the lead and hit her in its lane change; since that term fades
+with distance (session 5) it rear-ended the lead as she swerved, at 5.6 s. Since session 7 the 3D
+table is mirrored when the partner is in the right lane (``tactical.planner.table_map``): the raw
+3D ego sees the lane on her left, and neither rear-ends the lead in ``stopped_car`` nor the
+cutter in ``cut_in`` any more -- ``cut_in`` now crashes no raw planner, and stays a test of the
+envelope's interventions.)
 """
 
 from __future__ import annotations
@@ -47,8 +50,7 @@ def test_no_planner_crashes_behind_the_envelope(name, planner):
 
 
 @pytest.mark.parametrize("name,planner,other,cause", [
-    ("cut_in", "hierarchical_3d", "cutter", "ego_rear_end"),
-    ("stopped_car", "hierarchical_3d", "lead", "ego_rear_end"),
+    ("stopped_car", "hierarchical_4d", "lead", "ego_rear_end"),
     ("idm_no_yield", "hierarchical_4d", "human", "ego_rear_end"),  # the case reported in issue 14
 ])
 def test_without_the_envelope_these_starts_crash(name, planner, other, cause):
