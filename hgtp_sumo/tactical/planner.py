@@ -384,9 +384,11 @@ class TacticalPlanner:
         road = self.road
         if not (np.isfinite(xL[0]) and (xF is None or np.isfinite(xF[0]))):
             return
-        if isinstance(self.problem.terminal, TerminalValue) and xF is not None:
-            self.problem.set_lateral_map(*table_map(road.lanes_at(float(xL[0])), float(xL[1]), float(xF[1]),
-                                                    self.problem.terminal.dim))
+        if self.problem.terminal is not None and xF is not None:
+            here = road.lanes_at(float(xL[0]))
+            dL, dF = float(xL[1]), float(xF[1])
+            # both maps: a mixture (the adaptive planner) may hold 3D and 4D tables
+            self.problem.set_lateral_map(*table_map(here, dL, dF, 3), table_map(here, dL, dF, 4)[0])
         if road.is_straight:
             return
         cars = ((LEADER, xL, self.cfg.leader),) + (((FOLLOWER, xF, self.cfg.follower),) if xF is not None else ())

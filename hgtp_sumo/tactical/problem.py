@@ -26,7 +26,7 @@ from ..config.tactical import TacticalConfig
 from ..dynamics import VehicleModel, _rollout_ws, _vjp, with_curvature
 from ..road import Road
 from .terms import (
-    N_TERMS, RP_EDGE_HI, RP_EDGE_LO, RP_LAT_OFFSET, RP_LAT_SIGN, RP_W_TERMINAL, TERM_NAMES, _control_reward, _others_reward,
+    N_TERMS, RP_EDGE_HI, RP_EDGE_LO, RP_LAT_OFFSET_3D, RP_LAT_OFFSET_4D, RP_LAT_SIGN_3D, RP_W_TERMINAL, TERM_NAMES, _control_reward, _others_reward,
     _state_reward, _terminal_reward, pack_reward,
 )
 
@@ -98,7 +98,7 @@ def _objective_ws(who, x0L, UL, x0F, UF, dyn, car, tv, scene, work, gUL, gUF, wa
                 total += _others_reward(XF, k, others, n_others, rp, gXF, terms)
     if pair and tv_flat.shape[0] > 0 and rp[RP_W_TERMINAL] != 0.0:
         total += _terminal_reward(XL, XF, M, rp[RP_W_TERMINAL], tv_flat, tv_lo, tv_step, tv_shape,
-                                  gXL, gXF, terms, rp[RP_LAT_OFFSET], rp[RP_LAT_SIGN])
+                                  gXL, gXF, terms, rp[RP_LAT_OFFSET_3D], rp[RP_LAT_SIGN_3D], rp[RP_LAT_OFFSET_4D])
     gc[:, :] = 0.0
     Uself = UL if who == 0 else UF
     for k in range(M):
@@ -370,12 +370,14 @@ class TacticalProblem:
             raise ValueError(f"follower bounds: expected lo < hi, each of shape (2,), got {lo}, {hi}")
         self.bounds = (self.bounds[LEADER], (lo, hi))
 
-    def set_lateral_map(self, off_m: float, sign: float = 1.0) -> None:
-        """Map road ``d`` onto the value table's lateral axes: ``d_table = sign (d - off_m)``
-        (``sign`` -1: the table mirrored; :func:`hgtp_sumo.tactical.planner.table_map`)."""
+    def set_lateral_map(self, off_3d_m: float, sign_3d: float, off_4d_m: float) -> None:
+        """Map road ``d`` onto the value tables' lateral axes: ``d_table = sign_3d (d - off_3d_m)``
+        for 3D tables (``sign_3d`` -1: mirrored), ``d - off_4d_m`` for 4D ones (each table of a
+        mixture by its own; :func:`hgtp_sumo.tactical.planner.table_map`)."""
         for who in (0, 1):
-            self.rp[who][RP_LAT_OFFSET] = off_m
-            self.rp[who][RP_LAT_SIGN] = sign
+            self.rp[who][RP_LAT_OFFSET_3D] = off_3d_m
+            self.rp[who][RP_LAT_SIGN_3D] = sign_3d
+            self.rp[who][RP_LAT_OFFSET_4D] = off_4d_m
 
     def reward_grad(self, who: int, x0L, UL, x0F, UF, gUL, gUF, want_grad: bool = True) -> float:
         """Hot path: reward of ``who``; gradients into gUL, gUF (M, 2). Inputs must be contiguous

@@ -15,7 +15,7 @@ from the road. Per step (Fisac et al. 2019, Sec. III-C, with the authors' featur
     control   = W_control * ((delta / delta_ref)^2 + (a / a_ref)^2)
     terminal  = W_terminal * V(g(x_M^leader, x_M^follower))
                 g = [s_L - s_F, d_L, v_L - v_F] (3D) or [s_L - s_F, d_L, d_F, v_L - v_F] (4D),
-                each d mapped onto the table's lanes, sgn (d - off) (:func:`_terminal_reward`)
+                each d mapped onto the table's lanes, sgn (d - off), per dimension (:func:`_terminal_reward`)
                 or, for a belief over hypotheses m (a *packed mixture*, see below),
                 W_terminal * sum_m w_m V_m(g_m(x_M^leader, x_M^follower)), each table on its own
                 projection g_m (3D or 4D); the gradient is the w-weighted sum of theirs.
@@ -67,9 +67,9 @@ N_TERMS = 7
 
 (RP_W_LANE, RP_W_EDGE, RP_W_SPEED, RP_W_OTHER, RP_W_BEHIND, RP_W_CONTROL, RP_W_TERMINAL,
  RP_LANE_SIGMA, RP_EDGE_LO, RP_EDGE_HI, RP_EDGE_K, RP_V_GOAL, RP_OTHER_SL, RP_OTHER_SW,
- RP_BEHIND_SLOPE, RP_BEHIND_HW, RP_STEER_REF, RP_ACCEL_REF, RP_LAT_OFFSET, RP_OTHERS_BEHIND_RANGE,
- RP_OTHERS_BEHIND_FADE, RP_LAT_SIGN) = range(22)
-N_RP = 22
+ RP_BEHIND_SLOPE, RP_BEHIND_HW, RP_STEER_REF, RP_ACCEL_REF, RP_LAT_OFFSET_3D, RP_OTHERS_BEHIND_RANGE,
+ RP_OTHERS_BEHIND_FADE, RP_LAT_SIGN_3D, RP_LAT_OFFSET_4D) = range(23)
+N_RP = 23
 
 
 def pack_reward(cfg: CarRewardConfig, road: Road, others: OthersConfig | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -105,7 +105,7 @@ def pack_reward(cfg: CarRewardConfig, road: Road, others: OthersConfig | None = 
     oc = others if others is not None else OthersConfig()
     rp[RP_OTHERS_BEHIND_RANGE] = oc.behind_range_m
     rp[RP_OTHERS_BEHIND_FADE] = oc.behind_fade_per_m
-    rp[RP_LAT_SIGN] = 1.0
+    rp[RP_LAT_SIGN_3D] = 1.0
     return rp, np.asarray(road.lane_centers_m, dtype=np.float64), np.asarray(cfg.lane_gains, dtype=np.float64)
 
 
@@ -260,9 +260,11 @@ def _control_reward(U, k, rp, gU, terms):
 
 
 @njit(cache=True)
-def _mixture_terminal_reward(XL, XF, k, scale, tv_flat, tv_lo, tv_step, tv_shape, gL, gF, terms, off=0.0, sgn=1.0):
+def _mixture_terminal_reward(XL, XF, k, scale, tv_flat, tv_lo, tv_step, tv_shape, gL, gF, terms,
+                             off3=0.0, sgn3=1.0, off4=0.0):
     """``scale * sum_m w_m V_m(g_m(XL[k], XF[k]))`` of a packed mixture (module docstring); adds
-    gradients into gL[k], gF[k]; ``off``, ``sgn`` as in :func:`_terminal_reward`."""
+    gradients into gL[k], gF[k]; each table mapped by its own dimension's map, as in
+    :func:`_terminal_reward`."""
     H = -tv_shape[0]
     g = np.empty(4)
     gg = np.empty(4)
@@ -278,6 +280,10 @@ def _mixture_terminal_reward(XL, XF, k, scale, tv_flat, tv_lo, tv_step, tv_shape
             size *= tv_shape[p + 2 + i]
         w = tv_lo[h]
         if w != 0.0:
+            if dim == 3:
+                off, sgn = off3, sgn3
+            else:
+                off, sgn = off4, 1.0
             g[0] = XL[k, S] - XF[k, S]
             g[1] = sgn * (XL[k, D] - off)
             if dim == 4:
@@ -302,15 +308,22 @@ def _mixture_terminal_reward(XL, XF, k, scale, tv_flat, tv_lo, tv_step, tv_shape
 
 
 @njit(cache=True)
-def _terminal_reward(XL, XF, k, scale, tv_flat, tv_lo, tv_step, tv_shape, gL, gF, terms, off=0.0, sgn=1.0):
+def _terminal_reward(XL, XF, k, scale, tv_flat, tv_lo, tv_step, tv_shape, gL, gF, terms,
+                     off3=0.0, sgn3=1.0, off4=0.0):
     """``scale * V(g(XL[k], XF[k]))`` (module docstring); adds gradients into gL[k], gF[k].
-    ``off`` [m] and ``sgn`` (+1 or -1) map road ``d`` onto the table's lateral axes,
-    ``d_table = sgn (d - off)``: the pair of lanes the game is played on, ``(0, +1)`` when the
-    road's lane 0 is the table's right lane; -1 mirrors the table (its right lane is the lane on
-    the human's left: :func:`hgtp_sumo.tactical.planner.table_map`)."""
+    Road ``d`` is mapped onto the table's lateral axes by ``d_table = sgn (d - off)``: for a 3D
+    table ``off3`` [m] and ``sgn3`` (+1, or -1 to mirror it: its right lane is then the lane on
+    the human's left), for a 4D table ``off4`` [m] and +1 -- the lanes the game is played on,
+    :func:`hgtp_sumo.tactical.planner.table_map`; ``(0, +1)`` when the road's lane 0 is the
+    table's right lane. A mixture maps each of its tables by its own dimension."""
     if tv_shape[0] < 0:
-        return _mixture_terminal_reward(XL, XF, k, scale, tv_flat, tv_lo, tv_step, tv_shape, gL, gF, terms, off, sgn)
+        return _mixture_terminal_reward(XL, XF, k, scale, tv_flat, tv_lo, tv_step, tv_shape, gL, gF, terms,
+                                        off3, sgn3, off4)
     dim = tv_shape.shape[0]
+    if dim == 3:
+        off, sgn = off3, sgn3
+    else:
+        off, sgn = off4, 1.0
     g = np.empty(dim)
     gg = np.empty(dim)
     g[0] = XL[k, S] - XF[k, S]

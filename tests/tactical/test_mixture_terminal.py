@@ -61,3 +61,33 @@ def test_weights_are_seen_in_place_and_one_hot_equals_the_single_table(road):
     assert c.value != a.value
     with pytest.raises(ValueError):
         mix.set_weights(np.array([np.nan, 0.5, 0.5]), np.array([1.0, 0.0, 0.0]))
+
+
+def _mapped(tv, who, xL, xF, off3, sgn3, off4):
+    """A table's value at the mapped strategic state (the kernels' lateral map, re-derived)."""
+    xL, xF = xL.copy(), xF.copy()
+    off, sgn = (off3, sgn3) if tv.dim == 3 else (off4, 1.0)
+    xL[1], xF[1] = sgn * (xL[1] - off), sgn * (xF[1] - off)
+    return tv.value(who, xL, xF)
+
+
+@pytest.mark.parametrize("who", [LEADER, FOLLOWER], ids=["leader", "follower"])
+def test_each_table_of_a_mixture_has_its_own_dimensions_lateral_map(road, who):
+    """The adaptive planner's mixture: its 3D table read through the 3D map (here mirrored), its
+    4D tables through the 4D one (tactical/planner.table_map gives both)."""
+    mix = _mixture()
+    mix.set_weights(np.array([0.25, 0.45, 0.3]), np.array([0.6, 0.1, 0.3]))
+    prob = _problem(road, "terminal", who, mix)
+    off3, sgn3, off4 = 4.1, -1.0, 0.4  # the scene's d (1.2, 2.9) stays inside both tables
+    prob.set_lateral_map(off3, sgn3, off4)
+    xL, UL, xF, UF = _scene(prob, np.random.default_rng(4), who)
+    ev = prob.evaluate(who, xL, UL, xF, UF)
+    w = mix.weights(who)
+    direct = sum(w[m] * _mapped(tv, who, ev.states_leader[-1], ev.states_follower[-1], off3, sgn3, off4)
+                 for m, tv in enumerate(mix.parts))
+    assert ev.terms["terminal"] == pytest.approx(5.0 * direct, rel=1e-12, abs=1e-12)
+    unmapped = sum(w[m] * tv.value(who, ev.states_leader[-1], ev.states_follower[-1]) for m, tv in enumerate(mix.parts))
+    assert abs(direct - unmapped) > 1e-3  # the maps matter here
+    scale = max(1.0, np.abs(ev.grad_leader).max(), np.abs(ev.grad_follower).max())
+    np.testing.assert_allclose(ev.grad_leader, _fd(prob, who, xL, UL, xF, UF, "L"), atol=2e-6 * scale, rtol=1e-5)
+    np.testing.assert_allclose(ev.grad_follower, _fd(prob, who, xL, UL, xF, UF, "F"), atol=2e-6 * scale, rtol=1e-5)

@@ -117,24 +117,28 @@ def test_lane_gains_must_match_the_road(road):
 
 
 @pytest.mark.parametrize("dim", [3, 4])
-def test_mirrored_table_map_value_and_gradient(road, dim):
-    """``set_lateral_map(off, -1)``: the table is read at ``d_table = off - d`` (exact on a linear
-    table) and the gradient with respect to d turns sign (against finite differences)."""
+def test_table_maps_value_and_gradient(road, dim):
+    """``set_lateral_map(off3, -1, off4)``: a 3D table is read at ``d_table = off3 - d`` (mirrored),
+    a 4D one at ``d - off4`` (exact on a linear table); the gradients against finite differences,
+    for both cars."""
     cL = [0.5, -2.0, 1.5] if dim == 3 else [0.5, -2.0, 0.7, 1.5]
     cF = [-0.25, 0.75, 3.0] if dim == 3 else [-0.25, 0.75, -0.4, 3.0]
+    off3, off4 = 4.1, 0.4  # keeps the scene inside the table (d 1.2 <-> 2.9)
     for who, coef in ((LEADER, cL), (FOLLOWER, cF)):
         prob = _problem(road, "terminal", who, linear_table(dim, cL, cF, const=10.0))
-        prob.set_lateral_map(4.1, -1.0)  # keeps the scene inside the table (d 1.2 <-> 2.9)
+        prob.set_lateral_map(off3, -1.0, off4)
         xL, UL, xF, UF = _scene(prob, np.random.default_rng(5))
         ev = prob.evaluate(who, xL, UL, xF, UF)
         g = strategic_state(ev.states_leader[-1], ev.states_follower[-1], dim)
-        g[1] = 4.1 - g[1]
-        if dim == 4:
-            g[2] = 4.1 - g[2]
+        if dim == 3:
+            g[1] = off3 - g[1]
+        else:
+            g[1], g[2] = g[1] - off4, g[2] - off4
         assert ev.terms["terminal"] == pytest.approx(5.0 * (10.0 + np.dot(coef, g)), rel=1e-12)
-    prob = _problem(road, "terminal", FOLLOWER, smooth_table(dim))
-    prob.set_lateral_map(3.7, -1.0)
-    xL, UL, xF, UF = _scene(prob, np.random.default_rng(3))
-    ev = prob.evaluate(FOLLOWER, xL, UL, xF, UF)
-    np.testing.assert_allclose(ev.grad_leader, _fd(prob, FOLLOWER, xL, UL, xF, UF, "L"), atol=1e-5, rtol=1e-5)
-    np.testing.assert_allclose(ev.grad_follower, _fd(prob, FOLLOWER, xL, UL, xF, UF, "F"), atol=1e-5, rtol=1e-5)
+    for who in (LEADER, FOLLOWER):
+        prob = _problem(road, "terminal", who, smooth_table(dim))
+        prob.set_lateral_map(3.7, -1.0, 0.4)
+        xL, UL, xF, UF = _scene(prob, np.random.default_rng(3), who)
+        ev = prob.evaluate(who, xL, UL, xF, UF)
+        np.testing.assert_allclose(ev.grad_leader, _fd(prob, who, xL, UL, xF, UF, "L"), atol=1e-5, rtol=1e-5)
+        np.testing.assert_allclose(ev.grad_follower, _fd(prob, who, xL, UL, xF, UF, "F"), atol=1e-5, rtol=1e-5)

@@ -13,7 +13,7 @@ import pytest
 from hgtp_sumo.config.tactical import TacticalConfig
 from hgtp_sumo.road import load_road
 from hgtp_sumo.tactical.planner import TacticalPlanner, game_pair
-from hgtp_sumo.tactical.terms import RP_LAT_OFFSET, RP_LAT_SIGN
+from hgtp_sumo.tactical.terms import RP_LAT_OFFSET_3D, RP_LAT_OFFSET_4D, RP_LAT_SIGN_3D
 
 from tactical_helpers import smooth_table
 
@@ -52,8 +52,8 @@ def test_4d_game_pair_on_three_lanes_through_the_planners_replan(road3, lanes, r
     res = pl.plan(x_ego, x_hum)
     assert np.all(np.isfinite(res.leader_controls))
     # the table's right lane (d_table = 0) lies on the pair's right lane
-    assert pl.problem.rp[0][RP_LAT_OFFSET] == pytest.approx(c[right])
-    assert pl.problem.rp[1][RP_LAT_OFFSET] == pytest.approx(c[right])
+    assert pl.problem.rp[0][RP_LAT_OFFSET_4D] == pytest.approx(c[right])
+    assert pl.problem.rp[1][RP_LAT_OFFSET_4D] == pytest.approx(c[right])
 
 
 @pytest.mark.parametrize("hum_lane", [0, 1, 2])
@@ -63,9 +63,9 @@ def test_3d_table_puts_the_humans_lane_on_its_left_lane(road3, hum_lane):
     c = road3.lanes_at(1500.0).centers_m
     pl = TacticalPlanner(_cfg(), road3, smooth_table(3), warm_up=False)
     pl.plan(np.array([1500.0, c[0], 0.0, 32.0]), np.array([1510.0, c[hum_lane], 0.0, 32.0]))
-    off, sign = pl.problem.rp[0][RP_LAT_OFFSET], pl.problem.rp[0][RP_LAT_SIGN]
+    off, sign = pl.problem.rp[0][RP_LAT_OFFSET_3D], pl.problem.rp[0][RP_LAT_SIGN_3D]
     assert sign == (-1.0 if hum_lane == 0 else 1.0)
     assert sign * (c[hum_lane] - off) == pytest.approx(3.7)  # her lane: the table's left lane
     free = hum_lane + 1 if hum_lane == 0 else hum_lane - 1
     assert sign * (c[free] - off) == pytest.approx(0.0, abs=1e-9)  # the lane to pass her in: its right lane
-    assert (pl.problem.rp[1][RP_LAT_OFFSET], pl.problem.rp[1][RP_LAT_SIGN]) == (off, sign)
+    assert (pl.problem.rp[1][RP_LAT_OFFSET_3D], pl.problem.rp[1][RP_LAT_SIGN_3D]) == (off, sign)
