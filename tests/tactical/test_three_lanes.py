@@ -69,3 +69,22 @@ def test_3d_table_puts_the_humans_lane_on_its_left_lane(road3, hum_lane):
     free = hum_lane + 1 if hum_lane == 0 else hum_lane - 1
     assert sign * (c[free] - off) == pytest.approx(0.0, abs=1e-9)  # the lane to pass her in: its right lane
     assert (pl.problem.rp[1][RP_LAT_OFFSET_3D], pl.problem.rp[1][RP_LAT_SIGN_3D]) == (off, sign)
+
+
+def test_the_adaptive_planners_mixture_gets_both_maps_on_a_route_road(road3):
+    """A mixture of a 3D and a 4D table (the adaptive planner's terminal) replans on the route
+    road (until session 7 this raised AttributeError) with each dimension's map of table_map."""
+    from hgtp_sumo.tactical.planner import table_map
+    from hgtp_sumo.tactical.problem import MixtureTerminalValue
+
+    c = road3.lanes_at(1500.0).centers_m
+    mix = MixtureTerminalValue([smooth_table(3), smooth_table(4)])
+    pl = TacticalPlanner(_cfg(), road3, mix, warm_up=False)
+    res = pl.plan(np.array([1500.0, c[1], 0.0, 32.0]), np.array([1510.0, c[0], 0.0, 30.0]))
+    assert np.all(np.isfinite(res.leader_controls))
+    lanes = road3.lanes_at(1500.0)
+    off3, sgn3 = table_map(lanes, c[1], c[0], 3)
+    off4, _ = table_map(lanes, c[1], c[0], 4)
+    assert sgn3 == -1.0  # she is in the rightmost lane: the 3D table mirrored
+    rp = pl.problem.rp[0]
+    assert (rp[RP_LAT_OFFSET_3D], rp[RP_LAT_SIGN_3D], rp[RP_LAT_OFFSET_4D]) == (off3, sgn3, off4)
