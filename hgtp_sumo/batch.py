@@ -28,6 +28,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from collections import defaultdict
 from dataclasses import dataclass
@@ -135,13 +136,23 @@ def execute_run(
     run_dir = Path(run_dir)
     (run_dir / "result.json").unlink(missing_ok=True)
     t0 = time.perf_counter()
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "hgtp_sumo.batch", str(run_dir)],
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=_child_env(threads), start_new_session=True,
-    )
-    if live is not None:
-        live.add(proc.pid)
+    proc = None
+    # Ctrl-C / SIGTERM are held while the child starts: one arriving after the fork but before
+    # Popen returned would leave a child nobody kills (it runs in a session of its own). Held in
+    # the main thread only, where Python handles signals (the warm-up; the pool's threads are
+    # covered by ``live``).
+    held = threading.current_thread() is threading.main_thread()
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS) if held else None
     try:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "hgtp_sumo.batch", str(run_dir)],
+            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=_child_env(threads), start_new_session=True,
+        )
+        if live is not None:
+            live.add(proc.pid)
+        if held:
+            held = False
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a held signal is raised here, in the try
         _, err = proc.communicate(timeout=timeout_s)
     except subprocess.TimeoutExpired:
         _kill_group(proc.pid)
@@ -151,11 +162,14 @@ def execute_run(
     except BaseException:
         # Ctrl-C / SIGTERM while waiting (also in the warm-up, which has no ``live`` set): the
         # child runs in a session of its own and would outlive the batch.
-        _kill_group(proc.pid)
-        proc.wait()
+        if proc is not None:
+            _kill_group(proc.pid)
+            proc.wait()
         raise
     finally:
-        if live is not None:
+        if held:
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # Popen itself failed
+        if live is not None and proc is not None:
             live.discard(proc.pid)
     result_file = run_dir / "result.json"
     if result_file.is_file():
@@ -168,6 +182,10 @@ def execute_run(
     tail = (err or b"").decode(errors="replace").strip().splitlines()[-1:] or [""]
     return {"status": "crashed", "reason": f"{why} {tail[0]}".strip()[:500], "metrics": {},
             "wall_s": time.perf_counter() - t0}
+
+
+#: The signals an interrupted batch stops on (held while a child starts, :func:`execute_run`).
+_STOP_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 
 def _kill_group(pid: int) -> None:
@@ -598,6 +616,7 @@ def _run_ray(todo, workers, timeout, results, tick, ray_address) -> None:
 
 
 if __name__ == "__main__":  # the child entry point: python -m hgtp_sumo.batch RUN_DIR
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)  # held by the parent while it started us
     if len(sys.argv) != 2:
         sys.exit("usage: python -m hgtp_sumo.batch RUN_DIR")
     raise SystemExit(_child_main(Path(sys.argv[1])))
