@@ -12,7 +12,8 @@ car in the old lane then treats it as a leader whatever its lateral position: wh
 passes the car's front, the gap (ego's back minus the car's front) is negative and the car brakes
 at its ``emergencyDecel`` for about a second. Measured (issue 11): every chain of hard braking
 behind the ``hierarchical_3d`` ego in the traffic sweeps started at a car braking at 9 m/s^2 just
-as the ego drew level with it, 20-100 s after the ego's last lane change. SUMO's issue #7496
+as the ego drew level with it, 4-40 s after the ego's previous lane change (session 6's 7
+chains). SUMO's issue #7496
 (``moveToXY`` and the shadow lane) is open.
 
 :class:`ShadowKeeper` watches each externally driven car once per command: the lane SUMO has it
@@ -25,7 +26,7 @@ one and nothing moves in between. A mark that should exist is left as SUMO makes
 starts to overlap the next lane from inside its own is seen there only once its centre crosses
 (SUMO gives a client no call that sets the mark).
 
-Costs per command: two getters (lane, lateral offset; about 1 us on libsumo) and, once per lane
+Costs per command: two getters (lane, lateral offset; 0.2-0.5 us each on libsumo, SUMO_NOTES) and, once per lane
 change, two ``moveTo``. Side effect: each clear is a leave/enter of the marked lane at one
 instant in SUMO's lane-based outputs (detectors, lane data), as the lane change itself already is.
 """
