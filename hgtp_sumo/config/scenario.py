@@ -73,7 +73,7 @@ class StartState(Strict):
     """Initial state: ``s_m`` of the vehicle centre along the road, lateral position by ``lane``
     (index at ``s`` counted from the rightmost lane present) or ``d_m``; or, in SUMO's terms,
     ``{edge, lane, pos_m}`` (the lane index on that edge, the centre's position along the lane),
-    which the loader turns into ``s_m`` and ``d_m`` (the resolved config holds those)."""
+    which the loader turns into ``s_m`` and ``d_m`` (``Scenario.config`` holds those; the run is named by the start as written)."""
 
     s_m: float | None = Field(default=None, ge=0.0)
     lane: int | None = Field(default=None, ge=0)
@@ -203,7 +203,10 @@ class ApproachStart:
 class Scenario:
     """A fully validated scenario: the config (net path absolute), its road and its hash;
     ``vehicle_routes``: the vehicles' own routes (:class:`~hgtp_sumo.road.net.VehicleRoute`, by
-    id; absent: the road's route); ``approach_starts``: starts off the road's route, by id."""
+    id; absent: the road's route); ``approach_starts``: starts off the road's route, by id;
+    ``as_written``: the config with the starts in the terms the user gave them (SUMO's
+    ``{edge, lane, pos_m}`` kept; ``config`` holds the derived ``s_m``/``d_m``): what names the run
+    and what ``config.resolved.yaml`` holds. None: the same as ``config``."""
 
     config: ScenarioConfig
     road: Road
@@ -211,6 +214,7 @@ class Scenario:
     config_hash: str
     vehicle_routes: dict = field(default_factory=dict)
     approach_starts: dict = field(default_factory=dict)
+    as_written: ScenarioConfig | None = None
 
     @property
     def run_name(self) -> str:
@@ -239,8 +243,9 @@ class Scenario:
         return self.road.lanes_at(st.s_m).centers_m[st.lane]
 
     def resolved_yaml(self) -> str:
-        """The resolved config as YAML (what ``config.resolved.yaml`` holds; loadable again)."""
-        data = self.config.model_dump(mode="json")
+        """The resolved config as YAML (what ``config.resolved.yaml`` holds; loads again to the
+        same config and hash): presets and defaults expanded, starts as the user wrote them."""
+        data = (self.as_written or self.config).model_dump(mode="json")
         header = f"# resolved from {self.source}\n# config hash {self.config_hash}\n"
         return header + yaml.safe_dump(data, sort_keys=False)
 
@@ -617,6 +622,9 @@ def parse_scenario(data: dict[str, Any], source: str | Path) -> Scenario:
     routes = _load_routes(cfg.model_dump(mode="python"), road, source)
     road = with_approaches(road, routes.values())
     approach: dict = {}
+    # The name covers what the user wrote: starts in SUMO's terms are hashed as given, never as the
+    # (s_m, d_m) the loader derives from the net, whose last bits depend on the numerical packages.
+    as_written = cfg
     if any(isinstance(v.start.edge, str) for v in cfg.vehicles):
         data = _resolve_sumo_starts(data, road, source, routes, approach)
         try:
@@ -634,7 +642,7 @@ def parse_scenario(data: dict[str, Any], source: str | Path) -> Scenario:
                           "is played on two adjacent lanes, so at least 2 lanes are needed along the whole route "
                           "(start the road where it has 2 lanes and give a car on a 1-lane approach its own route)")
     _check_against_road(cfg, road, source, routes, approach)
-    payload = cfg.model_dump(mode="json")
+    payload = as_written.model_dump(mode="json")
     payload["road"]["net"] = file_sha256(road.net_path)  # content, not machine path, names the run
     for veh in [payload["ego"], *payload["humans"]]:
         if veh.get("route") is None:  # the default keeps the hashes of scenarios written before routes
@@ -646,7 +654,8 @@ def parse_scenario(data: dict[str, Any], source: str | Path) -> Scenario:
     # runs of other planner or solver code other runs.
     payload["code_version"] = {"planner": PLANNER_VERSION, "strategic_solver": SOLVER_VERSION}
     return Scenario(config=cfg, road=road, source=source, config_hash=stable_hash(payload),
-                    vehicle_routes=routes, approach_starts=approach)
+                    vehicle_routes=routes, approach_starts=approach,
+                    as_written=None if as_written is cfg else as_written)
 
 
 def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = (), seed: int | None = None) -> Scenario:

@@ -51,11 +51,8 @@ def test_a_flow_from_the_ramp_with_its_own_car_class():
 
 
 def test_shipped_traffic_scenarios_keep_their_run_names():
-    # the new flow keys are left out of the hash when unset (runs of earlier sessions keep names).
-    # Session 5 changed these names once on purpose: the courtesy criterion (safety.courtesy) and
-    # the others' behind fade (tactical.others.behind_*) act in traffic, so they are in the hash of
-    # traffic scenarios (left out where they cannot act: the two-car scenarios keep their names);
-    # dense_curved's road became from_edge/to_edge.
+    # the flow keys are left out of the hash when unset; starts in SUMO's terms are hashed as
+    # written (tests/config/test_run_names.py), so these names hold on any install.
     names = {p.stem: load_scenario(p).run_name for p in sorted((ROOT / "scenarios" / "traffic").glob("*.yaml"))}
     assert names == {"dense_curved": "dense_curved-37a9e37288f5", "dense_highway": "dense_highway-eb10db9782be",
-                     "dense_highway3": "dense_highway3-914453260feb", "dense_onramp": "dense_onramp-ec98e29a69c0"}
+                     "dense_highway3": "dense_highway3-914453260feb", "dense_onramp": "dense_onramp-3a8d580cb1e5"}
