@@ -47,7 +47,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from .config import load_scenario
     from .run import run_scenario
 
-    scenario = load_scenario(args.scenario, args.overrides, seed=args.seed)
+    scenario = load_scenario(_shipped(args.scenario, "scenario"), args.overrides, seed=args.seed)
     backend = _backend(args, scenario.config.simulation.step_s)
     result = run_scenario(scenario, Path(args.out), fcd=args.fcd, backend=backend)
     print(result.summary())
@@ -61,7 +61,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
     from .config import load_scenario
     from .export import export_scenario
 
-    scenario = load_scenario(args.scenario, args.overrides)
+    scenario = load_scenario(_shipped(args.scenario, "scenario"), args.overrides)
     ex = export_scenario(scenario, Path(args.dir))
     for p in (ex.sumocfg, ex.routes, ex.net, ex.controller):
         print(p)
@@ -88,19 +88,58 @@ def _cmd_attach(args: argparse.Namespace) -> int:
     return 0
 
 
+def _shipped(name_or_path: str, kind: str) -> Path:
+    """A path as given, or the shipped scenario/sweep of that name (one line naming the closest)."""
+    from .shipped import UnknownScenario, resolve
+
+    try:
+        return resolve(name_or_path, kind)
+    except UnknownScenario as exc:
+        raise UserError(str(exc)) from None
+
+
+def _is_sweep(path: Path) -> bool:
+    """A sweep file names base ``scenarios:``; a scenario file has a ``road:``."""
+    import yaml
+
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError):
+        return False
+    return isinstance(data, dict) and "scenarios" in data and "road" not in data
+
+
 def _cmd_validate(args: argparse.Namespace) -> int:
     from .config import ConfigError, load_scenario
+    from .config.sweep import load_sweep
 
     bad = 0
-    for path in args.files:
+    for name in args.files:
         try:
-            sc = load_scenario(path, args.overrides)
-        except ConfigError as exc:
+            path = _shipped(name, None)
+            if _is_sweep(path):
+                sweep = load_sweep(path, tuple(args.overrides))
+                print(f"ok: {name} (sweep {sweep.config.name}-{sweep.sweep_hash}, {len(sweep.runs)} runs)")
+            else:
+                sc = load_scenario(path, args.overrides)
+                print(f"ok: {name} ({sc.run_name})")
+        except (ConfigError, UserError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             bad += 1
-        else:
-            print(f"ok: {path} ({sc.run_name})")
     return 2 if bad else 0
+
+
+def _cmd_scenarios(args: argparse.Namespace) -> int:
+    from .shipped import catalogue
+
+    items = catalogue()
+    width = max(len(s.name) for s in items)
+    for kind, title in (("scenario", "scenarios (hgtp-sumo run NAME)"), ("sweep", "sweeps (hgtp-sumo batch NAME)")):
+        print(f"{title}:")
+        for s in items:
+            if s.kind == kind:
+                print(f"  {s.name:<{width}}  {s.description}".rstrip())
+    return 0
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
@@ -116,8 +155,14 @@ def _cmd_batch(args: argparse.Namespace) -> int:
     from .batch import run_batch
     from .config.sweep import load_sweep
 
-    sweep = load_sweep(args.sweep, tuple(args.overrides))
+    sweep = load_sweep(_shipped(args.sweep, "sweep"), tuple(args.overrides))
     out = Path(args.out) if args.out else Path("out") / f"{sweep.config.name}-{sweep.sweep_hash}"
+    if args.dry_run:
+        for r in sweep.runs:
+            extra = " ".join(r.overrides)
+            print(f"{r.index:5d}  {r.run_name}  seed {r.seed}  {r.scenario_file.name}  {extra}".rstrip())
+        print(f"batch: {len(sweep.runs)} runs -> {out} (dry run: nothing ran)")
+        return 0
     print(f"batch: {len(sweep.runs)} runs -> {out}", flush=True)
     result = run_batch(sweep, out, workers=args.workers, backend=args.backend, resume=args.resume,
                        ray_address=args.ray_address)
@@ -229,7 +274,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("run", help="run one scenario and write its run folder")
-    p.add_argument("scenario", help="scenario YAML file")
+    p.add_argument("scenario", help="scenario YAML file, or a shipped scenario's name (hgtp-sumo scenarios)")
     p.add_argument("--out", default="out", help="parent folder of the run folder (default: out)")
     p.add_argument("--seed", type=int, default=None, help="override simulation.seed")
     p.add_argument("--fcd", action="store_true", help="also write SUMO's FCD output (fcd.xml) for sumo-gui")
@@ -254,7 +299,10 @@ def build_parser() -> argparse.ArgumentParser:
     _add_set(p)
     p.set_defaults(func=_cmd_attach)
 
-    p = sub.add_parser("validate", help="check scenario files without running them")
+    p = sub.add_parser("scenarios", help="list the shipped scenarios and sweeps by name")
+    p.set_defaults(func=_cmd_scenarios)
+
+    p = sub.add_parser("validate", help="check scenario and sweep files (or shipped names) without running them")
     p.add_argument("files", nargs="+")
     _add_set(p)
     p.set_defaults(func=_cmd_validate)
@@ -265,7 +313,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_plot)
 
     p = sub.add_parser("batch", help="run a sweep of scenarios, one process per run")
-    p.add_argument("sweep", help="sweep YAML file")
+    p.add_argument("sweep", help="sweep YAML file, or a shipped sweep's name (hgtp-sumo scenarios)")
+    p.add_argument("--dry-run", action="store_true", help="list the runs the sweep makes and stop")
     p.add_argument("--workers", type=int, default=max(1, os.cpu_count() or 1), help="parallel runs (default: cores)")
     p.add_argument("--backend", choices=["local", "ray"], default="local")
     p.add_argument("--ray-address", default=None, help="existing Ray cluster (default: start a local one)")

@@ -11,8 +11,9 @@ import tempfile
 from pathlib import Path
 
 from . import Figure
+from ..shipped import SCENARIOS
 
-SWEEP = Path(__file__).resolve().parents[2] / "scenarios" / "sweeps" / "bench.yaml"
+SWEEP = SCENARIOS / "sweeps" / "bench.yaml"
 
 
 def run(args) -> list[Figure]:

@@ -33,11 +33,11 @@ from __future__ import annotations
 
 import statistics
 import time
-from pathlib import Path
 
 from . import Figure
+from ..shipped import NETS
 
-_NET = Path(__file__).resolve().parents[2] / "sumo_nets" / "highway2.net.xml"
+_NET = NETS / "highway2.net.xml"
 _CURVED = {"net": str(_NET.with_name("curved2.net.xml")), "from_edge": "s0", "to_edge": "s4"}
 
 

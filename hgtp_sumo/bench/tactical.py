@@ -67,8 +67,9 @@ from pathlib import Path
 import numpy as np
 
 from . import Figure
+from ..shipped import NETS
 
-_NET = Path(__file__).resolve().parents[2] / "sumo_nets" / "highway2.net.xml"
+_NET = NETS / "highway2.net.xml"
 PLANNERS = ("tactical", "tactical_long", "hierarchical_3d", "hierarchical_4d", "hierarchical_adaptive")
 
 

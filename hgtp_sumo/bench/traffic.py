@@ -23,13 +23,13 @@ and are printed beside them.
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import numpy as np
 
 from . import Figure
+from ..shipped import SCENARIOS
 
-_SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "traffic" / "dense_highway.yaml"
+_SCENARIO = SCENARIOS / "traffic" / "dense_highway.yaml"
 #: A denser variant for the observation figure: slower cars fill the 3 km road with more vehicles.
 _DENSE_NET = ["traffic.flows.0.vehs_per_hour=2400.0", "traffic.arrival=regular", "traffic.warmup_s=240.0",
               "traffic.car.desired_speed_mps=20.0", "traffic.truck.desired_speed_mps=16.0", "traffic.truck_share=0.3",

@@ -10,8 +10,9 @@ departure attributes) -- the kind of file a SUMO user already has. Plain text, n
 from __future__ import annotations
 
 from pathlib import Path
+from ..shipped import NETS
 
-NET = Path(__file__).resolve().parents[2] / "sumo_nets" / "curved2.net.xml"
+NET = NETS / "curved2.net.xml"
 
 
 def write_traffic_sumocfg(folder: str | Path, *, vehs_per_hour: float = 1200.0, ego_depart_s: float = 10.0,

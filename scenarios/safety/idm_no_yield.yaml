@@ -1,4 +1,4 @@
-# The case that motivated the safety envelope (issue 14): the overtaking with a SUMO IDM human who
+# The case that motivated the safety envelope: the overtaking with a SUMO IDM human who
 # never changes lane, the hierarchical 4D ego, seed 7007 and a perturbed start. Without the
 # envelope the ego accelerates into her back at 12.8 s (its game predicts that she yields).
 name: safety_idm_no_yield

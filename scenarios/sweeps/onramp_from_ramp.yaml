@@ -3,6 +3,7 @@
 # ramp's 30 m/s limit (SUMO refuses a departure above it), the human's speed within +-2 m/s, 20 seeds.
 # hgtp-sumo batch scenarios/sweeps/onramp_from_ramp.yaml
 name: onramp_from_ramp
+description: "On-ramp merge robustness from the ramp: 20 perturbed starts of the 3D ego on the ramp edge."
 scenarios: [../onramp_from_ramp.yaml]
 seeds: {start: 0, count: 20}
 perturb:

@@ -5,6 +5,7 @@
 # vehicle's top speed, and her start is up to 34 m/s). hgtp-sumo batch scenarios/sweeps/robustness.yaml
 # (320 runs: 4 planners x 2 humans x 2 scenarios x 20 seeds).
 name: robustness
+description: Hard merge and overtaking from perturbed starts, against the paper's human and SUMO's IDM.
 scenarios: [../hard_merge.yaml, ../overtaking.yaml]
 grid:
   ego.driver:

@@ -1,9 +1,10 @@
-# Safety sweep of the envelope (issue 14): the paper's five scenarios x every ego planner x four
+# Safety sweep of the envelope: the paper's five scenarios x every ego planner x four
 # kinds of human -- two of them SUMO's own drivers, one changing lanes on its own -- from starts
 # perturbed well beyond the robustness sweep (start gap +-6 m, both speeds +-3 m/s), seeds never
 # used for tuning. Target: 0 ego-caused collisions (metrics.json safety.ego_caused_collisions).
 #   hgtp-sumo batch scenarios/sweeps/safety.yaml --workers 2      (320 runs)
 name: safety
+description: "The safety envelope: five scenarios x every planner x four humans, widely perturbed held-out starts."
 scenarios: [../easy_merge.yaml, ../hard_merge.yaml, ../overtaking.yaml, ../far_overtaking.yaml, ../overtaking_slow_human.yaml]
 grid:
   ego.driver:

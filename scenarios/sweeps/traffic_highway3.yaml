@@ -1,8 +1,9 @@
-# Traffic sweep on the three-lane highway (issue 11): dense_highway3 (1.5 km to cover) at two
+# Traffic sweep on the three-lane highway: dense_highway3 (1.5 km to cover) at two
 # densities x five held-out seeds x the four ego drivers, the ego's start perturbed. A grid over
 # ego.driver replaces the whole driver, so the planners repeat the three-lane lane_gains. 40 runs.
 #   hgtp-sumo batch scenarios/sweeps/traffic_highway3.yaml --workers 1
 name: traffic_highway3
+description: "Dense three-lane highway: two densities x five held-out seeds x four ego drivers (40 runs)."
 scenarios: [../traffic/dense_highway3.yaml]
 grid:
   traffic.flows.0.vehs_per_hour: [1200.0, 1800.0]

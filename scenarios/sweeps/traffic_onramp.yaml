@@ -1,9 +1,10 @@
-# Traffic sweep at an on-ramp (issue 11 on a real junction): dense_onramp, the ego merging from the
+# Traffic sweep at an on-ramp: dense_onramp, the ego merging from the
 # acceleration lane into 1200 or 1800 veh/h/lane of SUMO's IDM or Krauss cars, seeds 4000-4004
 # never used before, the ego's start perturbed (+-15 m along the 294 m acceleration lane, +-3 m/s),
 # the four ego drivers: 80 runs.
 #   hgtp-sumo batch scenarios/sweeps/traffic_onramp.yaml --workers 1
 name: traffic_onramp
+description: "Merging from an on-ramp into dense IDM or Krauss traffic: 80 runs."
 scenarios: [../traffic/dense_onramp.yaml]
 grid:
   traffic.flows.0.vehs_per_hour: [1200.0, 1800.0]

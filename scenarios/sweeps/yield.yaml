@@ -1,9 +1,10 @@
-# Does the planner make a human who does yield actually yield (issue 12)? The `boltzmann` human
+# Does the planner make a human who does yield actually yield? The `boltzmann` human
 # samples her actions from the paper's 4D game (she may move over when the AV closes in); the
 # hierarchical_4d planner expects exactly that human, the adaptive planner has to infer it.
 # Whether she yielded is read from each run's metrics.json (her lane changes).
 # hgtp-sumo batch scenarios/sweeps/yield.yaml   (40 runs)
 name: yield
+description: Does the planner make a yielding (Boltzmann) human yield? 4D and adaptive planners.
 scenarios: [../hard_merge.yaml, ../overtaking.yaml]
 grid:
   ego.driver:

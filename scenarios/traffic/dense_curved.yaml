@@ -1,4 +1,4 @@
-# Dense traffic on the S-bend two-lane highway (issue 11): curved2 (arcs of radius 300 m, five
+# Dense traffic on the S-bend two-lane highway: curved2 (arcs of radius 300 m, five
 # edges, 2 km), 1500 veh/h/lane, 20 % trucks. The ego starts at s = 200 m after 80 s of traffic
 # and must cover 1.5 km (the net is 2 km long) without a collision it is part of.
 name: dense_curved

@@ -1,4 +1,4 @@
-# Dense two-lane highway (issue 11): 1500 veh/h in each lane, 20 % trucks (desired 23 m/s, cars
+# Dense two-lane highway: 1500 veh/h in each lane, 20 % trucks (desired 23 m/s, cars
 # 30 +- 2 m/s), SUMO's IDM + LC2013 drive the background. Two minutes of traffic fill the 3 km road
 # before the ego appears at s = 300 m in the right lane at the traffic's speed; it must cover 2 km
 # without a collision it is part of. No listed human: the planner plays with the cars around it.

@@ -1,4 +1,4 @@
-# Dense three-lane highway (issue 11): 1500 veh/h in each of three lanes, 20 % slower trucks
+# Dense three-lane highway: 1500 veh/h in each of three lanes, 20 % slower trucks
 # (desired 23 m/s, cars 30 +- 2 m/s), SUMO's IDM + LC2013. highway3 is 2 km long, so the ego
 # starts at s = 250 m after 80 s of traffic and must cover 1.5 km (not 2 km) without a collision
 # it is part of. The tactical lane gains have one entry per lane (right, middle, left).

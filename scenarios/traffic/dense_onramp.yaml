@@ -1,4 +1,4 @@
-# Dense traffic at an on-ramp (issue 11 on a real junction): the highway in -> merge -> out (2 km)
+# Dense traffic at an on-ramp (a real junction): the highway in -> merge -> out (2 km)
 # carries 1500 veh/h/lane on its two through lanes, 20 % trucks; the ego starts in the acceleration
 # lane (lane 0 of 'merge', which ends 294 m later) at the traffic's speed and must merge into the
 # through traffic before its lane ends, then cover 1.2 km in all without a collision it is part of.
