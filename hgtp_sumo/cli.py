@@ -363,6 +363,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("bench", help="benchmarks; print 'name: value unit' lines")
     p.add_argument("what", choices=["sim", "strategic", "tactical", "batch", "traffic", "attach"])
     p.add_argument("--json", default=None, metavar="FILE", help="also write the figures as JSON")
+    p.add_argument("--repeats", type=int, default=None, metavar="N",
+                   help="repeats per figure where a benchmark repeats (default: its own, e.g. 7)")
     p.set_defaults(func=_cmd_bench)
 
     return parser
