@@ -26,9 +26,11 @@ def _readme_commands() -> list[str]:
 
 def test_readme_opens_with_install_run_and_test_commands():
     first, second = _readme_commands()[:2]
-    assert first.startswith('pip install -e ".[test]" && hgtp-sumo run scenarios/')
-    assert second == "python -m pytest -q"
     ci = (REPO / ".ci" / "run").read_text()
+    # the install takes the versions CI tested; the run names a shipped scenario
+    assert first.startswith('pip install -c .ci/constraints.txt -e ".[test]" && hgtp-sumo run ')
+    assert "-c .ci/constraints.txt" in ci and '-e ".[test]"' in ci
+    assert second == "python -m pytest -q"
     assert second in ci.splitlines(), ".ci/run must run the README's test command"
 
 
