@@ -43,8 +43,8 @@ from .config.base import file_sha256, stable_hash
 from .config.controller import ControllerConfig
 from .config.sumocfg import SumoConfig
 from .metrics.episode import EpisodeMetrics
-from .outputs import save_episode, save_metrics, trajectory_csv, write_text_atomic
-from .run import RunResult, sumo_metrics
+from .runner.run_folder import save_episode, save_metrics, trajectory_csv, write_text_atomic
+from .runner.run import RunResult, sumo_metrics
 from .types import EpisodeLog, Event
 
 #: Options attach sets over the user's configuration (see the module docstring).
@@ -302,7 +302,7 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
     write_text_atomic(run_dir / "trajectory.csv", trajectory_csv(log))
     save_metrics(metrics, run_dir / "metrics.json")
     if plan.controller.outputs.plot and len(log.time_s):
-        from .run import plot_log
+        from .runner.run import plot_log
 
         plot_log(log, run_dir)
         if ctl.road is not None and not ctl.road.is_straight:

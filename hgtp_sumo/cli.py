@@ -45,7 +45,7 @@ def _backend(args: argparse.Namespace, step_s: float):
 # ---------------------------------------------------------------------------------------- run
 def _cmd_run(args: argparse.Namespace) -> int:
     from .config import load_scenario
-    from .run import run_scenario
+    from .runner.run import run_scenario
 
     scenario = load_scenario(args.scenario, args.overrides, seed=args.seed)
     backend = _backend(args, scenario.config.simulation.step_s)
@@ -104,7 +104,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
-    from .run import plot_run
+    from .runner.run import plot_run
 
     for path in plot_run(Path(args.run_dir), gif=args.gif):
         print(path)
@@ -113,7 +113,7 @@ def _cmd_plot(args: argparse.Namespace) -> int:
 
 # -------------------------------------------------------------------------------------- batch
 def _cmd_batch(args: argparse.Namespace) -> int:
-    from .batch import run_batch
+    from .runner.batch import run_batch
     from .config.sweep import load_sweep
 
     sweep = load_sweep(args.sweep, tuple(args.overrides))

@@ -51,7 +51,7 @@ import yaml
 
 from .config.drivers import SumoDriver
 from .config.scenario import Scenario
-from .outputs import write_text_atomic
+from .runner.run_folder import write_text_atomic
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,7 @@
 """Reproduce the authors' own 112 logged runs, one by one (``hgtp-sumo reproduce --authors-runs``).
 
 For every run of :mod:`hgtp_sumo.authors_runs` (their settings, their start): one run of our
-system through the batch runner (:func:`hgtp_sumo.batch.run_batch`: one process per run, value
+system through the batch runner (:func:`hgtp_sumo.runner.batch.run_batch`: one process per run, value
 tables and numba warmed once, ``resume``), with the safety envelope off (raw planners, as theirs);
 then both their log and ours are measured by the same metrics and the same outcome classifier
 (:mod:`hgtp_sumo.metrics.outcomes`) and compared: outcome class (✔/✘), ego lane-change times,
@@ -173,7 +173,7 @@ def classify_authors(run: AuthorsRun, lengths_m=(4.5, 4.5), widths_m=(1.8, 1.8),
 def compare(run: AuthorsRun, run_dir: Path, row: dict[str, Any], plot_dir: Path | None) -> RunComparison:
     """Measure our run folder ``run_dir`` (batch ``row``) against the authors' ``run``."""
     from .metrics.plots import plot_overlay
-    from .outputs import load_episode, load_metrics
+    from .runner.run_folder import load_episode, load_metrics
 
     status, reason = row["status"], row.get("reason", "")
     ours = None
@@ -222,8 +222,8 @@ def reproduce_authors(out_dir: Path | str, *, workers: int = 2, resume: bool = F
     (into ``out_dir/diagnostics/``), which decides its stated cause (:func:`cause`);
     ``keep_last``: also run :func:`diagnostic_runs` with :data:`DIAGNOSTIC_OVERRIDE` (48 runs).
     ``mapping``: how their code's settings are carried (:class:`~hgtp_sumo.authors_runs.Mapping`)."""
-    from .batch import run_batch
-    from .outputs import write_json_atomic, write_text_atomic
+    from .runner.batch import run_batch
+    from .runner.run_folder import write_json_atomic, write_text_atomic
 
     t0 = time.perf_counter()
     out = Path(out_dir)
@@ -281,7 +281,7 @@ def _warm(sweep, out: Path, resume: bool) -> None:
     distinct driver config (~45 here), and tables and compiled kernels depend on these only."""
     import json as _json
 
-    from .batch import _finished, warm_up
+    from .runner.batch import _finished, warm_up
     from .config.sweep import Sweep
 
     reps: dict[str, Any] = {}

@@ -16,7 +16,7 @@ SWEEP = Path(__file__).resolve().parents[2] / "scenarios" / "sweeps" / "bench.ya
 
 
 def run(args) -> list[Figure]:
-    from ..batch import run_batch, warm_up
+    from ..runner.batch import run_batch, warm_up
     from ..config.sweep import load_sweep
 
     sweep = load_sweep(SWEEP)

@@ -151,7 +151,7 @@ class BeliefSummary:
 class EpisodeMetrics:
     """Everything :func:`compute` measures about one episode. Per-vehicle tuples follow
     ``vehicle_ids`` (ego first). ``metrics.json`` is its JSON form, written and read in one place:
-    :func:`hgtp_sumo.outputs.metrics_to_json` / :func:`hgtp_sumo.outputs.metrics_from_json`."""
+    :func:`hgtp_sumo.runner.run_folder.metrics_to_json` / :func:`hgtp_sumo.runner.run_folder.metrics_from_json`."""
 
     scenario_name: str
     config_hash: str

@@ -3,7 +3,7 @@
 Fisac et al. (ICRA 2019) describe their case studies in words -- the AV "merges ahead", "passes the
 human in the right lane but does not merge", "stays behind", "overtakes and merges back". This
 module turns an episode's metrics (the typed :class:`~hgtp_sumo.metrics.episode.EpisodeMetrics`
-of ``metrics.compute``, or of a run folder via :func:`hgtp_sumo.outputs.load_metrics`) plus a few
+of ``metrics.compute``, or of a run folder via :func:`hgtp_sumo.runner.run_folder.load_metrics`) plus a few
 time series of its log (:class:`Track`) into those words (:class:`Outcome`). What the paper
 expected of each case, and the check against it, belong to the reproduction
 (:mod:`hgtp_sumo.reproduce.paper`). Pure functions; no SUMO, no planners.

@@ -16,7 +16,7 @@ Definitions used here (SUMO 1.28's file formats):
   ``maxDRAC`` and ``PET`` children (``value="NA"`` when that measure never crossed its threshold).
 
 Pure functions of files, no SUMO. Results are dataclasses (:class:`SumoSummary`); their JSON form
-(the ``sumo`` section of ``metrics.json``) is written and read in :mod:`hgtp_sumo.outputs`.
+(the ``sumo`` section of ``metrics.json``) is written and read in :mod:`hgtp_sumo.runner.run_folder`.
 """
 
 from __future__ import annotations
@@ -219,7 +219,7 @@ class SumoSummary:
     """SUMO's figures of a run (:func:`sumo_summary`): the output files asked for (``files``),
     those SUMO did not write (``missing``), and from those it did: ``statistics``, ``trips``
     with the ``ego_trip`` (None when the ego has no trip in the file), ``ssm``; ``vs_ours`` our
-    figures beside them. In ``metrics.json`` under ``sumo`` (:mod:`hgtp_sumo.outputs`)."""
+    figures beside them. In ``metrics.json`` under ``sumo`` (:mod:`hgtp_sumo.runner.run_folder`)."""
 
     files: tuple[str, ...]
     missing: tuple[str, ...]

@@ -1,7 +1,7 @@
 """Reproduce the paper (Fisac et al., ICRA 2019): its case studies, outcome table and studies.
 
 ``reproduce(out_dir, quick=...)`` builds the run matrix (:func:`cases`), runs it in parallel with
-the batch machinery (:func:`hgtp_sumo.batch.run_batch`: one process per run, value tables and
+the batch machinery (:func:`hgtp_sumo.runner.batch.run_batch`: one process per run, value tables and
 numba warmed once before fan-out, per-run ``trajectory.png`` drawn by the children), classifies
 every episode in the paper's words (:mod:`hgtp_sumo.metrics.outcomes`), checks it against the
 paper's expectations (:mod:`hgtp_sumo.reproduce.paper`), draws the strategic value
@@ -223,7 +223,7 @@ def _sweep(case_list: tuple[Case, ...], out_dir: Path, quick: bool):
 
 
 def _evaluate(c: Case, run_dir: Path, row: dict[str, Any], reference: dict[str, CaseResult]) -> CaseResult:
-    from ..outputs import load_episode, load_metrics
+    from ..runner.run_folder import load_episode, load_metrics
 
     status, reason = row["status"], row.get("reason", "")
     metrics: EpisodeMetrics | None = None
@@ -241,7 +241,7 @@ def _evaluate(c: Case, run_dir: Path, row: dict[str, Any], reference: dict[str, 
 
 
 def _envelope_run(run_dir: Path, row: dict[str, Any]) -> EnvelopeRun:
-    from ..outputs import load_episode, load_metrics
+    from ..runner.run_folder import load_episode, load_metrics
 
     mfile = run_dir / "metrics.json"
     if row["status"] != "ok" or not mfile.is_file():
@@ -289,7 +289,7 @@ def value_snapshots(run_dir: Path, outcome: Outcome, path: Path) -> Path:
 
     from ..config import load_scenario
     from ..metrics.value_snapshots import plot_value_snapshots
-    from ..outputs import load_episode
+    from ..runner.run_folder import load_episode
     from ..strategic.cache import get_or_build
 
     sc = load_scenario(run_dir / "config.resolved.yaml")
@@ -322,10 +322,10 @@ def value_snapshots(run_dir: Path, outcome: Outcome, path: Path) -> Path:
 # ------------------------------------------------------------------------------ orchestration
 def run_cases(case_list: tuple[Case, ...], out_dir: Path | str, *, workers: int = 2, progress: bool = True,
               quick: bool = False, resume: bool = False) -> "CaseRuns":
-    """Run ``case_list`` with :func:`hgtp_sumo.batch.run_batch` into ``out_dir/runs/`` (identical
+    """Run ``case_list`` with :func:`hgtp_sumo.runner.batch.run_batch` into ``out_dir/runs/`` (identical
     runs once) and classify each; returns the :class:`CaseRuns`.
-    ``resume`` keeps runs already finished in ``out_dir`` (see :func:`hgtp_sumo.batch.run_batch`)."""
-    from ..batch import run_batch
+    ``resume`` keeps runs already finished in ``out_dir`` (see :func:`hgtp_sumo.runner.batch.run_batch`)."""
+    from ..runner.batch import run_batch
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -350,7 +350,7 @@ def reproduce(out_dir: Path | str, *, quick: bool = False, workers: int = 2, pro
     ``gifs`` (default: not ``quick``) animates the runs of :data:`GIF_CASES`; ``resume`` keeps the
     runs already finished in ``out_dir`` (same configs) and only re-draws and re-writes. Returns the
     :class:`ReproduceResult`; runs that fail are reported as such, never raised."""
-    from ..run import plot_run
+    from ..runner.run import plot_run
 
     t0 = time.perf_counter()
     out = Path(out_dir)
@@ -384,7 +384,7 @@ def reproduce(out_dir: Path | str, *, quick: bool = False, workers: int = 2, pro
     report = out / "report.md"
     text = render_report(ordered, snapshots, gif_paths, switch, out, quick=quick, wall_s=wall,
                          batch_wall_s=batch_wall, workers=workers, kept=runs.kept)
-    from ..outputs import write_json_atomic, write_text_atomic
+    from ..runner.run_folder import write_json_atomic, write_text_atomic
 
     write_text_atomic(report, text)
     write_json_atomic(out / "outcomes.json", [_json_row(r) for r in ordered])

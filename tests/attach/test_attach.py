@@ -18,9 +18,9 @@ from hgtp_sumo.bench.traffic_cfg import NET, write_traffic_sumocfg
 from hgtp_sumo.config import load_scenario
 from hgtp_sumo.config.controller import load_controller
 from hgtp_sumo.export import export_scenario
-from hgtp_sumo.outputs import load_episode
+from hgtp_sumo.runner.run_folder import load_episode
 from hgtp_sumo.road import load_road
-from hgtp_sumo.run import run_scenario
+from hgtp_sumo.runner.run import run_scenario
 from hgtp_sumo.sim.backend import BackendSpec
 
 REPO = Path(__file__).resolve().parents[2]

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from hgtp_sumo.batch import run_batch
+from hgtp_sumo.runner.batch import run_batch
 from hgtp_sumo.config.sweep import load_sweep
 
 REPO = Path(__file__).resolve().parents[2]
@@ -110,7 +110,7 @@ def test_resume_reruns_a_result_whose_metrics_do_not_read_back(one_worker, tmp_p
 
 
 def test_a_row_whose_metrics_do_not_read_is_crashed_with_its_reason(one_worker):
-    from hgtp_sumo.batch import _row
+    from hgtp_sumo.runner.batch import _row
 
     sweep, out = one_worker
     spec = load_sweep(sweep).runs[0]
@@ -138,7 +138,7 @@ def _children(run_dir: str) -> list[int]:
             cmd = (proc / "cmdline").read_bytes().split(b"\0")
         except OSError:
             continue
-        if b"hgtp_sumo.batch" in cmd and run_dir.encode() in cmd:
+        if b"hgtp_sumo.runner.batch" in cmd and run_dir.encode() in cmd:
             pids.append(int(proc.name))
     return pids
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import yaml
 
-from hgtp_sumo.batch import run_batch
+from hgtp_sumo.runner.batch import run_batch
 from hgtp_sumo.config import tactical as tactical_cfg
 from hgtp_sumo.config.sweep import load_sweep
 

@@ -8,7 +8,7 @@ import math
 
 import pytest
 
-from hgtp_sumo.batch import summarise
+from hgtp_sumo.runner.batch import summarise
 
 
 def _row(i, **kw):

@@ -13,7 +13,7 @@ import pytest
 
 from hgtp_sumo.config import load_scenario
 from hgtp_sumo.policies import build_all
-from hgtp_sumo.run import run_scenario
+from hgtp_sumo.runner.run import run_scenario
 from hgtp_sumo.sim.loop import run_episode
 
 REPO = Path(__file__).resolve().parents[2]

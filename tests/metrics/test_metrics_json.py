@@ -1,5 +1,5 @@
 """metrics.json is the JSON form of the typed EpisodeMetrics, written and read in one place
-(hgtp_sumo.outputs): files written before the metrics were typed read back and re-serialise to
+(hgtp_sumo.runner.run_folder): files written before the metrics were typed read back and re-serialise to
 the same bytes, and the typed result gives what the old dict consumers read."""
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from metrics_logs import build_log, straight
 from hgtp_sumo.config.scenario import SuccessConfig
 from hgtp_sumo.metrics import compute
 from hgtp_sumo.metrics.episode import EpisodeMetrics
-from hgtp_sumo.outputs import load_metrics, metrics_from_json, metrics_to_json, save_metrics
+from hgtp_sumo.runner.run_folder import load_metrics, metrics_from_json, metrics_to_json, save_metrics
 
 OLD = Path(__file__).resolve().parents[1] / "data" / "metrics"
 

@@ -11,7 +11,7 @@ from metrics_logs import build_log, straight
 
 from hgtp_sumo.config.scenario import SuccessConfig
 from hgtp_sumo.metrics import compute, lane_index
-from hgtp_sumo.outputs import metrics_to_json
+from hgtp_sumo.runner.run_folder import metrics_to_json
 
 N_T = 150  # 15 s at 10 Hz
 T = np.arange(N_T) * 0.1

@@ -14,7 +14,7 @@ from metrics_logs import build_log, straight
 from hgtp_sumo.config.scenario import SuccessConfig
 from hgtp_sumo.metrics import compute
 from hgtp_sumo.metrics.scene import compute_scene
-from hgtp_sumo.outputs import metrics_from_json, metrics_to_json
+from hgtp_sumo.runner.run_folder import metrics_from_json, metrics_to_json
 from hgtp_sumo.scene.log import logged_scene, others_states, partner_states, planning_cars, scene_track
 
 #: The ego's partner at rows 0..9 (row 10, the last observation, has no decision): a -> b is a

@@ -20,7 +20,7 @@ import math
 import pytest
 
 from hgtp_sumo.metrics.sumo_outputs import read_ssm, read_statistics, read_tripinfo
-from hgtp_sumo.run import run_scenario
+from hgtp_sumo.runner.run import run_scenario
 
 OUTPUTS = {"plot": False, "tripinfo": True, "statistics": True, "ssm": True}
 

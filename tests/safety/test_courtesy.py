@@ -145,7 +145,7 @@ def test_courtesy_holds_until_the_centre_is_in_the_lane_and_sees_a_heading_turne
 
 def test_closed_loop_cut_in_causes_no_hard_braking_with_courtesy(tmp_path):
     from hgtp_sumo.config.scenario import load_scenario
-    from hgtp_sumo.run import run_scenario
+    from hgtp_sumo.runner.run import run_scenario
 
     # seed 3 at 1200 veh/h/lane: the hierarchical ego's first lane change cut in 12 m ahead of an
     # IDM car, which braked at 9 m/s^2 (issue 11's sweep)

@@ -88,8 +88,8 @@ def test_cars_of_a_model_the_kernels_do_not_know_are_counted_in_a_real_run(tmp_p
     import numpy as np
 
     from hgtp_sumo.config.scenario import load_scenario
-    from hgtp_sumo.outputs import load_episode, load_metrics
-    from hgtp_sumo.run import run_scenario
+    from hgtp_sumo.runner.run_folder import load_episode, load_metrics
+    from hgtp_sumo.runner.run import run_scenario
     from hgtp_sumo.sim.vtypes import car_following_models
 
     rou = tmp_path / "mixed.rou.xml"

@@ -25,7 +25,7 @@ import pytest
 from hgtp_sumo.config import load_scenario
 from hgtp_sumo.metrics import compute
 from hgtp_sumo.policies import build_all
-from hgtp_sumo.run import run_scenario
+from hgtp_sumo.runner.run import run_scenario
 from hgtp_sumo.sim.loop import run_episode
 
 SAFETY = Path(__file__).resolve().parents[2] / "scenarios" / "safety"
@@ -74,7 +74,7 @@ def test_interventions_are_recorded_in_the_run_folder(tmp_path):
     assert sum(safety["by_stage"].values()) >= len(ego_shield)
     assert all(r["shield"] == "" for r in rows if r["vehicle_id"] != "ego")
     # each onset is also an event of the log
-    from hgtp_sumo.outputs import load_episode
+    from hgtp_sumo.runner.run_folder import load_episode
 
     log = load_episode(res.run_dir / "episode.npz")
     assert [e.time_s for e in log.events if e.kind == "shield"][0] == pytest.approx(safety["onsets"][0]["time_s"])

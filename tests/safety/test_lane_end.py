@@ -85,7 +85,7 @@ def test_envelope_waits_short_of_the_lane_end_and_never_passes_it():
 
 def test_dense_onramp_tactical_ego_waits_short_of_the_lane_end_and_merges(tmp_path):
     from hgtp_sumo.config.scenario import load_scenario
-    from hgtp_sumo.run import run_scenario
+    from hgtp_sumo.runner.run import run_scenario
 
     gains = "{leader: {lane_gains: [1.0, 4.0, 1.0]}, follower: {lane_gains: [1.0, 4.0, 1.0]}}"
     sc = load_scenario(REPO / "scenarios" / "traffic" / "dense_onramp.yaml",

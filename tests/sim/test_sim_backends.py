@@ -69,7 +69,7 @@ def test_collisions_faults_and_start_failures_recorded(make_scenario, scenario_d
 def test_libsumo_and_traci_give_the_same_trajectory_and_outputs(tmp_path):
     # A planner (tactical, M = 5) against a SUMO IDM car on the S-bend: many steps of reading,
     # planning from what was read, commanding, and SUMO's own car-following in between.
-    from hgtp_sumo.run import run_scenario
+    from hgtp_sumo.runner.run import run_scenario
 
     sets = ["simulation.duration_s=4.0", "ego.driver.type=tactical", "outputs.plot=false",
             "outputs.statistics=true", "outputs.ssm=true", "humans.0.driver={type: sumo, car_following_model: IDM}"]

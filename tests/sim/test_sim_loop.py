@@ -212,7 +212,7 @@ def test_insertion_refused_by_sumo_is_a_failed_log(make_scenario, scenario_data,
     assert log.status == "failed" and "human" in log.reason and "speed" in log.reason
     assert len(log.time_s) == 0 and not libsumo.isLoaded()
     # A whole run of it is recorded as failed with SUMO's reason, not lost in the metrics.
-    from hgtp_sumo.run import run_scenario
+    from hgtp_sumo.runner.run import run_scenario
 
     res = run_scenario(sc, tmp_path)
     assert not res.ok and "too high" in res.reason

@@ -121,7 +121,7 @@ def test_replot_remakes_the_xy_picture_with_the_ramp_lane(tmp_path):
     import sumolib
 
     from hgtp_sumo.metrics.plots import _approach_borders
-    from hgtp_sumo.run import plot_run, run_scenario
+    from hgtp_sumo.runner.run import plot_run, run_scenario
 
     data = {
         "name": "ramp_xy", "simulation": {"duration_s": 2.0, "seed": 1},
@@ -150,7 +150,7 @@ def test_replot_remakes_the_xy_picture_with_the_ramp_lane(tmp_path):
 def test_replot_of_a_folder_whose_scenario_no_longer_loads_keeps_the_other_pictures(tmp_path, capsys):
     # a run folder from before its net changed (curved2's edge ids did): the x-y picture is skipped
     # with a note naming why, the time-domain pictures are still remade
-    from hgtp_sumo.run import plot_run, run_scenario
+    from hgtp_sumo.runner.run import plot_run, run_scenario
 
     data = {
         "name": "replot_old", "simulation": {"duration_s": 1.0, "seed": 1},

@@ -16,7 +16,7 @@ from test_traffic_metrics import LANE_W, LANES, cruise, make_log
 
 from hgtp_sumo.metrics.episode import lane_index
 from hgtp_sumo.metrics.traffic import compute_traffic, joined_rows
-from hgtp_sumo.outputs import metrics_from_json, metrics_to_json, traffic_from_json, traffic_to_json
+from hgtp_sumo.runner.run_folder import metrics_from_json, metrics_to_json, traffic_from_json, traffic_to_json
 
 OLD = Path(__file__).resolve().parents[1] / "data" / "metrics"
 
@@ -148,7 +148,7 @@ def test_the_attribution_round_trips_and_old_results_read_back_unknown(tmp_path)
 
 
 def test_batch_rows_and_summary_carry_the_attributed_count_in_traffic_groups_only():
-    from hgtp_sumo.batch import RESULT_COLUMNS, TRAFFIC_LATE_COLUMNS, _csv_text, summarise, table_columns
+    from hgtp_sumo.runner.batch import RESULT_COLUMNS, TRAFFIC_LATE_COLUMNS, _csv_text, summarise, table_columns
 
     base = {"ego_driver": "hierarchical_3d", "status": "ok", "success": True, "collision": False, "min_ttc_s": 3.0,
             "ego_replan_p95_ms": 2.0, "n_steps": 10, "run_name": "r", "index": 0}

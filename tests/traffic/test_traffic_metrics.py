@@ -14,7 +14,7 @@ import pytest
 from hgtp_sumo.geometry import rectangles_overlap
 from hgtp_sumo.metrics.episode import lane_index
 from hgtp_sumo.metrics.traffic import compute_traffic, joined_rows, pair_collisions
-from hgtp_sumo.outputs import traffic_to_json
+from hgtp_sumo.runner.run_folder import traffic_to_json
 from hgtp_sumo.types import EpisodeLog, TrafficLog
 
 LANES, LANE_W = (0.0, 3.7), (3.7, 3.7)
@@ -122,7 +122,7 @@ def test_hard_braking_behind_the_ego_after_its_lane_change():
 
 
 def test_traffic_archive_and_csv_round_trip(tmp_path):
-    from hgtp_sumo.outputs import TRAFFIC_CSV_COLUMNS, load_episode, save_episode, traffic_csv
+    from hgtp_sumo.runner.run_folder import TRAFFIC_CSV_COLUMNS, load_episode, save_episode, traffic_csv
 
     ego = cruise(5, 0.0, 0.0, 20.0)
     log = make_log(ego, [(k, f"c{k % 2}", 30.0 + k, 3.7, 0.01, 19.0, -0.5) for k in range(5)])

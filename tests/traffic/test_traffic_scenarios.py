@@ -6,7 +6,7 @@ import json
 import math
 from pathlib import Path
 
-from hgtp_sumo.batch import RESULT_COLUMNS, TRAFFIC_COLUMNS, _row, summarise
+from hgtp_sumo.runner.batch import RESULT_COLUMNS, TRAFFIC_COLUMNS, _row, summarise
 from hgtp_sumo.config import load_scenario
 from hgtp_sumo.config.sweep import load_sweep
 
@@ -65,7 +65,7 @@ SCENE = {"ego": {"n_decisions": 100, "partner_share": 0.75, "partner_switches": 
 
 
 def test_traffic_tables_carry_the_egos_scene_two_car_tables_keep_their_bytes():
-    from hgtp_sumo.batch import SCENE_COLUMNS, TRAFFIC_LATE_COLUMNS, _csv_text
+    from hgtp_sumo.runner.batch import SCENE_COLUMNS, TRAFFIC_LATE_COLUMNS, _csv_text
 
     spec = load_sweep(ROOT / "scenarios" / "sweeps" / "traffic.yaml").runs[0]
     metrics = json.loads((ROOT / "tests" / "data" / "metrics" / "traffic.json").read_text())

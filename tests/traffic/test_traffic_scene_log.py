@@ -19,7 +19,7 @@ from hgtp_sumo.metrics.plots import others_track, partner_track
 from hgtp_sumo.policies import build
 from hgtp_sumo.policies.planners import PlannerPolicy
 from hgtp_sumo.scene.log import logged_scene, scene_track
-from hgtp_sumo.outputs import load_episode, save_episode, trajectory_csv
+from hgtp_sumo.runner.run_folder import load_episode, save_episode, trajectory_csv
 from hgtp_sumo.types import D, S
 
 

@@ -10,7 +10,7 @@ import libsumo
 import numpy as np
 import pytest
 
-from hgtp_sumo.outputs import metrics_to_json
+from hgtp_sumo.runner.run_folder import metrics_to_json
 from hgtp_sumo.types import Command
 from traffic_helpers import DATA, run, traffic_data
 

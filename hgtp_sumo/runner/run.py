@@ -18,16 +18,16 @@ import time
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from .config import Scenario
-from .metrics.episode import EpisodeMetrics
-from .metrics.sumo_outputs import SumoSummary
-from .outputs import load_episode, metrics_to_json, save_episode, save_metrics, traffic_csv, trajectory_csv, write_text_atomic
+from ..config import Scenario
+from ..metrics.episode import EpisodeMetrics
+from ..metrics.sumo_outputs import SumoSummary
+from .run_folder import load_episode, metrics_to_json, save_episode, save_metrics, traffic_csv, trajectory_csv, write_text_atomic
 
 
 @dataclass(frozen=True)
 class RunResult:
     """Outcome of :func:`run_scenario`: where it went, whether it ran, and its metrics (typed;
-    ``metrics.json`` is their JSON form, :func:`hgtp_sumo.outputs.metrics_to_json`)."""
+    ``metrics.json`` is their JSON form, :func:`hgtp_sumo.runner.run_folder.metrics_to_json`)."""
 
     run_dir: Path
     run_name: str
@@ -74,9 +74,9 @@ def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None,
     runs it (TraCI for the gui or a SUMO already running).
     Returns the :class:`RunResult`; never raises for faults that happen during the episode.
     """
-    from .metrics import compute
-    from .policies import build
-    from .sim.loop import run_episode
+    from ..metrics import compute
+    from ..policies import build
+    from ..sim.loop import run_episode
 
     t0 = time.perf_counter()
     cfg = scenario.config
@@ -111,7 +111,7 @@ def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None,
     if cfg.outputs.plot and len(log.time_s):
         plot_log(log, run_dir)
         if not scenario.road.is_straight:  # a route road: also the run in SUMO's x-y plane
-            from .metrics.plots import plot_xy
+            from ..metrics.plots import plot_xy
 
             plot_xy(log, scenario.road, run_dir / "trajectory_xy.png")
     return RunResult(
@@ -130,8 +130,8 @@ def sumo_metrics(outputs, run_dir: Path, ego_id: str, ours: EpisodeMetrics) -> S
     """SUMO's figures from the SUMO outputs in ``run_dir`` (``outputs`` says which were asked
     for), with ours (the run's metrics) beside them under ``vs_ours``
     (:mod:`hgtp_sumo.metrics.sumo_outputs`)."""
-    from .metrics.sumo_outputs import safety_side_by_side, sumo_summary
-    from .sim.outputs import output_files
+    from ..metrics.sumo_outputs import safety_side_by_side, sumo_summary
+    from ..sim.outputs import output_files
 
     sumo = sumo_summary(output_files(outputs, run_dir), ego_id)
     return replace(sumo, vs_ours=safety_side_by_side(ours, sumo, ego_id, outputs.ssm_ttc_s))
@@ -154,14 +154,14 @@ def replay_config(scenario: Scenario) -> str:
 def plot_log(log, run_dir: Path, *, gif: bool = False) -> list[Path]:
     """Write the run's pictures into ``run_dir`` (``trajectory.png``, and ``trajectory.gif`` with
     ``gif``); returns their paths."""
-    from .metrics.plots import plot_run as _plot
+    from ..metrics.plots import plot_run as _plot
 
     return _plot(log, run_dir, gif=gif)
 
 
 def plot_run(run_dir: Path, *, gif: bool = False) -> list[Path]:
     """(Re)make the pictures of an existing run folder from its ``episode.npz``."""
-    from .config import ConfigError
+    from ..config import ConfigError
 
     archive = Path(run_dir) / "episode.npz"
     if not archive.is_file():
@@ -172,8 +172,8 @@ def plot_run(run_dir: Path, *, gif: bool = False) -> list[Path]:
     # (an attach folder's resolved file describes the attachment, not a scenario: no x-y picture)
     resolved = Path(run_dir) / "config.resolved.yaml"
     if len(log.time_s) and resolved.is_file() and not resolved.read_text(encoding="utf-8").startswith("# attach"):
-        from .config import load_scenario
-        from .metrics.plots import plot_xy
+        from ..config import load_scenario
+        from ..metrics.plots import plot_xy
 
         try:
             scenario = load_scenario(resolved)

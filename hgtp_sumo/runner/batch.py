@@ -1,6 +1,6 @@
 """Batches: expand a sweep into runs, run each in its own process, record every outcome, resume.
 
-Each run executes in a fresh child process (``python -m hgtp_sumo.batch RUN_DIR``): libsumo holds
+Each run executes in a fresh child process (``python -m hgtp_sumo.runner.batch RUN_DIR``): libsumo holds
 one simulation per process and a broken net or a native crash can kill a process, so isolation
 is per run. The parent writes the run's ``config.resolved.yaml`` first; the child loads exactly
 that file (the resolved config reproduces the run's hash), runs it with :func:`run.run_scenario`
@@ -37,8 +37,8 @@ from typing import Any, Callable, Iterable
 
 import numpy as np
 
-from .config.sweep import RunSpec, Sweep
-from .outputs import TRAFFIC_FLAT_KEYS, json_float, metrics_from_json, metrics_to_json, traffic_to_json, write_json_atomic, write_text_atomic
+from ..config.sweep import RunSpec, Sweep
+from .run_folder import TRAFFIC_FLAT_KEYS, json_float, metrics_from_json, metrics_to_json, traffic_to_json, write_json_atomic, write_text_atomic
 
 STATUSES = ("ok", "failed", "crashed", "timeout")
 _KEEP_ON_RESUME = ("ok", "failed")
@@ -92,7 +92,7 @@ def _child_main(run_dir: Path) -> int:
     """Run the scenario in ``run_dir/config.resolved.yaml``; write ``result.json``. Exit 0."""
     import traceback
 
-    from .config import load_scenario
+    from ..config import load_scenario
     from .run import run_scenario
 
     t0 = time.perf_counter()
@@ -145,7 +145,7 @@ def execute_run(
     mask = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS) if held else None
     try:
         proc = subprocess.Popen(
-            [sys.executable, "-m", "hgtp_sumo.batch", str(run_dir)],
+            [sys.executable, "-m", "hgtp_sumo.runner.batch", str(run_dir)],
             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=_child_env(threads), start_new_session=True,
         )
         if live is not None:
@@ -197,7 +197,7 @@ def _kill_group(pid: int) -> None:
 
 def _row(spec: RunSpec, result: dict[str, Any]) -> dict[str, Any]:
     """The ``results.csv`` row of one run from its ``result.json`` content (status, reason, wall
-    time and the metrics, read back typed by :func:`hgtp_sumo.outputs.metrics_from_json`)."""
+    time and the metrics, read back typed by :func:`hgtp_sumo.runner.run_folder.metrics_from_json`)."""
     try:
         m = metrics_from_json(result.get("metrics") or {})
     except ValueError as exc:
@@ -304,7 +304,7 @@ def warm_up(sweep: Sweep, out_dir: Path) -> list[str]:
     so that concurrent workers never compile or build a table at the same time. Returns the
     combinations warmed.
     """
-    from .config import parse_scenario
+    from ..config import parse_scenario
 
     combos: dict[str, RunSpec] = {}
     for spec in sweep.runs:
@@ -584,7 +584,7 @@ def _run_ray(todo, workers, timeout, results, tick, ray_address) -> None:
     try:
         import ray
     except ImportError:
-        from .config import ConfigError
+        from ..config import ConfigError
 
         raise ConfigError("--backend", "ray", "Ray is not installed: pip install 'hgtp_sumo[ray]'") from None
     started = False
@@ -615,8 +615,8 @@ def _run_ray(todo, workers, timeout, results, tick, ray_address) -> None:
             ray.shutdown()
 
 
-if __name__ == "__main__":  # the child entry point: python -m hgtp_sumo.batch RUN_DIR
+if __name__ == "__main__":  # the child entry point: python -m hgtp_sumo.runner.batch RUN_DIR
     signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)  # held by the parent while it started us
     if len(sys.argv) != 2:
-        sys.exit("usage: python -m hgtp_sumo.batch RUN_DIR")
+        sys.exit("usage: python -m hgtp_sumo.runner.batch RUN_DIR")
     raise SystemExit(_child_main(Path(sys.argv[1])))

@@ -21,8 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from .road.lanes import LaneGrid
-from .types import EpisodeLog, Event, TrafficLog
+from ..road.lanes import LaneGrid
+from ..types import EpisodeLog, Event, TrafficLog
 
 #: Columns of ``trajectory.csv``, in order.
 CSV_COLUMNS: tuple[str, ...] = (
@@ -409,7 +409,7 @@ def sumo_to_json(su) -> dict[str, Any]:
 
 def sumo_from_json(d: dict[str, Any]):
     """Inverse of :func:`sumo_to_json`."""
-    from .metrics.sumo_outputs import EgoTrip, OursBesideSumo, SsmSummary, SumoStatistics, SumoSummary, TripTotals
+    from ..metrics.sumo_outputs import EgoTrip, OursBesideSumo, SsmSummary, SumoStatistics, SumoSummary, TripTotals
 
     parts: dict[str, Any] = {}
     if "ssm" in d:
@@ -531,7 +531,7 @@ def metrics_from_json(d: dict[str, Any]):
     (inverse of :func:`metrics_to_json`); None for an empty dict (a run that recorded none, e.g.
     a batch child that failed before measuring). Raises ``ValueError`` naming the key when the
     content is not metrics.json's."""
-    from .metrics.episode import (
+    from ..metrics.episode import (
         BeliefChange, BeliefSummary, Collision, EgoHumanMetrics, EpisodeMetrics, LaneChange, ReplanStats, SumoCollision,
     )
 
@@ -591,7 +591,7 @@ def metrics_from_json(d: dict[str, Any]):
 
 
 def _safety_from_json(sd: dict[str, Any], n_steps: int):
-    from .metrics.safety import CollisionCause, SafetyMetrics
+    from ..metrics.safety import CollisionCause, SafetyMetrics
 
     steps, rate = int(sd["intervention_steps"]), sd["intervention_rate"]
     # the ego's decision count is not in the file; it is steps / rate where that is defined (the
@@ -606,7 +606,7 @@ def _safety_from_json(sd: dict[str, Any], n_steps: int):
 
 def traffic_from_json(td: dict[str, Any]):
     """Inverse of :func:`traffic_to_json`."""
-    from .metrics.traffic import CloseCar, HardBraking, TrafficCollision, TrafficMetrics
+    from ..metrics.traffic import CloseCar, HardBraking, TrafficCollision, TrafficMetrics
 
     return TrafficMetrics(
         n_background_seen=int(td["n_background_seen"]), max_in_range=int(td["max_in_range"]),
@@ -659,7 +659,7 @@ def scene_to_json(sm) -> dict[str, Any]:
 
 def scene_from_json(d: dict[str, Any]):
     """Inverse of :func:`scene_to_json`."""
-    from .metrics.scene import PartnerStats, SceneMetrics
+    from ..metrics.scene import PartnerStats, SceneMetrics
 
     return SceneMetrics(tuple(
         PartnerStats(vid, int(c["n_decisions"]), _fl(c["partner_share"]), int(c["partner_switches"]),
