@@ -4,7 +4,7 @@ Layers (DESIGN.md): ``cli`` -> ``batch`` -> ``sim`` -> ``policies`` -> ``tactica
 all over the leaf modules ``config``, ``types``, ``road``, ``geometry`` and ``dynamics``.
 Importing the package has no side effects and does not import libsumo.
 
-Public API: :class:`Controller` (:mod:`hgtp_sumo.controller`), the planner inside your own
+Public API: :class:`Controller` (:mod:`hgtp_sumo.takeover.controller`), the planner inside your own
 libsumo/TraCI loop; imported on first use.
 """
 
@@ -18,7 +18,7 @@ __all__ = ["Controller", "ControlStep", "ControllerError", "__version__"]
 
 def __getattr__(name: str) -> Any:
     if name in ("Controller", "ControlStep", "ControllerError"):
-        from . import controller
+        from .takeover import controller
 
         return getattr(controller, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

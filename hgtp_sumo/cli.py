@@ -59,7 +59,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 def _cmd_export(args: argparse.Namespace) -> int:
     from .config import load_scenario
-    from .export import export_scenario
+    from .takeover.export import export_scenario
 
     scenario = load_scenario(args.scenario, args.overrides)
     ex = export_scenario(scenario, Path(args.dir))
@@ -72,7 +72,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 
 def _cmd_attach(args: argparse.Namespace) -> int:
-    from .attach import attach_run, plan_attach
+    from .takeover.attach import attach_run, plan_attach
     from .config.controller import load_controller
 
     if (args.ego is None) == (args.ego_type is None):

@@ -31,9 +31,9 @@ from . import Figure
 
 def run(args) -> list[Figure]:
     """Measure and return the figures (see the module docstring)."""
-    from ..attach import plan_attach, sumo_options
+    from ..takeover.attach import plan_attach, sumo_options
     from ..config.controller import load_controller
-    from ..controller import Controller
+    from ..takeover.controller import Controller
     from ..sim.backend import Backend
     from .traffic_cfg import write_traffic_sumocfg
 

@@ -13,11 +13,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hgtp_sumo.attach import attach_run, plan_attach
+from hgtp_sumo.takeover.attach import attach_run, plan_attach
 from hgtp_sumo.bench.traffic_cfg import NET, write_traffic_sumocfg
 from hgtp_sumo.config import load_scenario
 from hgtp_sumo.config.controller import load_controller
-from hgtp_sumo.export import export_scenario
+from hgtp_sumo.takeover.export import export_scenario
 from hgtp_sumo.runner.run_folder import load_episode
 from hgtp_sumo.road import load_road
 from hgtp_sumo.runner.run import run_scenario
@@ -132,7 +132,7 @@ def _attach_on_a_port(plan, sumocfg, extra, out):
 
 def test_attach_on_an_exported_curved_scenario_gives_the_run_trajectory_to_a_millimetre(tmp_path):
     """On the S-bend the export departs each car with its front bumper where the run puts it
-    (export.py): the humans then follow the run's trajectory exactly from the first step SUMO
+    (takeover/export.py): the humans then follow the run's trajectory exactly from the first step SUMO
     drives them; what remains is SUMO's departure heading (its lane's chord, the run's our
     line's tangent), < 4e-4 rad, ~1 mm across at the centre at these starts (up to 0.44 deg near
     the inflection), in the first row, which the planner carries on as a few micrometres. Before the export wrote the projected front bumper, the ego
@@ -209,7 +209,7 @@ def test_attach_in_traffic_plays_the_game_with_a_partner_among_others(tmp_path):
 
 _CHILD = r"""
 import json, sys
-from hgtp_sumo.attach import plan_attach
+from hgtp_sumo.takeover.attach import plan_attach
 from hgtp_sumo.config import ConfigError
 from hgtp_sumo.config.controller import load_controller
 out = {}

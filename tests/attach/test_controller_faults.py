@@ -96,7 +96,7 @@ def test_a_driver_error_hands_the_ego_back_before_it_propagates(user_sim):
 
 
 def test_ssm_with_an_ego_vtype_is_refused(tmp_path):
-    from hgtp_sumo.attach import plan_attach
+    from hgtp_sumo.takeover.attach import plan_attach
     from hgtp_sumo.config.controller import ControllerConfig
 
     cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=600.0, ego_depart_s=1.0, end_s=40.0, ego_route="c3a c3b c3c c3d")

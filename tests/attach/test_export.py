@@ -10,7 +10,7 @@ from pathlib import Path
 import libsumo
 
 from hgtp_sumo.config import load_scenario
-from hgtp_sumo.export import export_scenario, insertion_time_s
+from hgtp_sumo.takeover.export import export_scenario, insertion_time_s
 from hgtp_sumo.sim.session import SumoSession
 
 REPO = Path(__file__).resolve().parents[2]

@@ -93,8 +93,8 @@ def test_no_keeper_without_continuous_lane_changes(make_scenario, scenario_data)
 
 def test_taken_over_ego_is_kept_too(tmp_path):
     """attach's EgoLink: the same mark, cleared after the taken-over ego's lane change."""
-    from hgtp_sumo.controller import road_for_route
-    from hgtp_sumo.sim.takeover import EgoLink
+    from hgtp_sumo.takeover.controller import road_for_route
+    from hgtp_sumo.sim.ego_link import EgoLink
 
     def run(keep: bool) -> float:
         (tmp_path / "t.add.xml").write_text(

@@ -12,7 +12,7 @@
 Per ``step(sumo)``: before the ego departs nothing happens (``out.active`` False); at its first
 step in the simulation the controller takes it over -- the road frame of *its own SUMO route*
 (:mod:`hgtp_sumo.road`), its dimensions from its vType, speed mode 0 and lane-change mode 0 -- and
-from then on observes it and the cars near it (:mod:`hgtp_sumo.sim.takeover`), asks the driver
+from then on observes it and the cars near it (:mod:`hgtp_sumo.sim.ego_link`), asks the driver
 (the safety envelope of :mod:`hgtp_sumo.safety` in between, on by default) for a command, checks
 it, and sends it. ``step`` returns a :class:`ControlStep`: the command, the replan and shield
 diagnostics, the car the planner played against, what was observed. A command that fails the
@@ -29,8 +29,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-from .config.controller import ControllerConfig, load_controller, parse_controller
-from .types import Command, Observation, ReplanInfo, ShieldInfo, VehicleState
+from ..config.controller import ControllerConfig, load_controller, parse_controller
+from ..types import Command, Observation, ReplanInfo, ShieldInfo, VehicleState
 
 
 class ControllerError(RuntimeError):
@@ -73,7 +73,7 @@ _IDLE = ControlStep(active=False)
 def road_for_route(net: str | Path, edges: list[str] | tuple[str, ...]):
     """The road frame of a SUMO route: one straight edge -> the exact affine frame; otherwise the
     route-following frame (:func:`hgtp_sumo.road.load_road`)."""
-    from .road import NetError, load_road
+    from ..road import NetError, load_road
 
     if len(edges) == 1:
         try:
@@ -125,7 +125,7 @@ class Controller:
         return cls(load_controller(path, overrides), ego_id=ego_id, ego_type=ego_type, net=net, source=path)
 
     def _vehicle_config(self, length_m: float = 4.5, width_m: float = 1.8):
-        from .config.scenario import StartState, VehicleConfig
+        from ..config.scenario import StartState, VehicleConfig
 
         return VehicleConfig.model_construct(
             id=self.ego_id or "ego", start=StartState.model_construct(s_m=0.0, lane=0, speed_mps=0.0, heading_rad=0.0),
@@ -133,7 +133,7 @@ class Controller:
 
     def _build_driver(self):
         """The driver policy (value tables loaded or built now, not at the takeover)."""
-        from .policies.registry import factory
+        from ..policies.registry import factory
 
         return factory(self.config.driver.type)(self._vehicle_config(), None)
 
@@ -192,7 +192,7 @@ class Controller:
         parser as the scenario runner's, :func:`hgtp_sumo.sim.vtypes.route_file_car_following`), so
         the envelope's courtesy criterion sees the other cars' models; SUMO's ``DEFAULT_VEHTYPE``
         is Krauss."""
-        from .sim.vtypes import SUMO_DEFAULT_CF_MODEL, SUMO_DEFAULT_IDM_DELTA, route_file_car_following
+        from ..sim.vtypes import SUMO_DEFAULT_CF_MODEL, SUMO_DEFAULT_IDM_DELTA, route_file_car_following
 
         out = {"DEFAULT_VEHTYPE": (SUMO_DEFAULT_CF_MODEL, SUMO_DEFAULT_IDM_DELTA)}
         out.update(route_file_car_following(self._sim_files(api, "route-files") + self._sim_files(api, "additional-files")))
@@ -200,9 +200,9 @@ class Controller:
 
     def take_over(self, api) -> None:
         """Take the ego over now (``step`` calls this at the ego's first step)."""
-        from .safety.shield import with_safety
-        from .sim.commands import CommandChecker
-        from .sim.takeover import EgoLink
+        from ..safety.shield import with_safety
+        from ..sim.commands import CommandChecker
+        from ..sim.ego_link import EgoLink
 
         dt = float(api.simulation.getDeltaT())
         if abs(dt - 0.1) > 1e-9:
@@ -236,7 +236,7 @@ class Controller:
     def _check_lane_gains(self) -> None:
         from types import SimpleNamespace
 
-        from .config.scenario import _check_planners
+        from ..config.scenario import _check_planners
 
         cfg = SimpleNamespace(vehicles=(self._vehicle_config(),))
         _check_planners(cfg, self.road, Path(str(self.source or "controller settings")))
@@ -267,7 +267,7 @@ class Controller:
             self.take_over(sumo)
         link = self.link
         t = self._k * self._dt
-        from .sim.session import SUMO_ERRORS
+        from ..sim.session import SUMO_ERRORS
 
         try:
             vehicles = link.observe()
@@ -276,7 +276,7 @@ class Controller:
             return ControlStep(active=False, done=True, fault="vanished", time_s=t, reason=self._reason)
         ego = vehicles[self.ego_id]
         if self._sent is not None:
-            from .sim.commands import not_honoured
+            from ..sim.commands import not_honoured
 
             why = not_honoured(self.ego_id, t, ego.s_m, ego.d_m, ego.speed_mps, self._sent)
             if why is not None:

@@ -39,13 +39,13 @@ from typing import Any
 
 import numpy as np
 
-from .config.base import file_sha256, stable_hash
-from .config.controller import ControllerConfig
-from .config.sumocfg import SumoConfig
-from .metrics.episode import EpisodeMetrics
-from .runner.run_folder import save_episode, save_metrics, trajectory_csv, write_text_atomic
-from .runner.run import RunResult, sumo_metrics
-from .types import EpisodeLog, Event
+from ..config.base import file_sha256, stable_hash
+from ..config.controller import ControllerConfig
+from ..config.sumocfg import SumoConfig
+from ..metrics.episode import EpisodeMetrics
+from ..runner.run_folder import save_episode, save_metrics, trajectory_csv, write_text_atomic
+from ..runner.run import RunResult, sumo_metrics
+from ..types import EpisodeLog, Event
 
 #: Options attach sets over the user's configuration (see the module docstring).
 SAFETY_OPTIONS: tuple[str, ...] = (
@@ -101,8 +101,8 @@ class AttachPlan:
 def plan_attach(sumocfg: str | Path, controller: ControllerConfig, *, ego_id: str | None = None,
                 ego_type: str | None = None) -> AttachPlan:
     """Check the user's configuration and the ego (``ConfigError`` naming the file) and name the run."""
-    from .config.base import ConfigError
-    from .config.sumocfg import load_sumocfg
+    from ..config.base import ConfigError
+    from ..config.sumocfg import load_sumocfg
 
     cfg = load_sumocfg(sumocfg, ego_id=ego_id, ego_type=ego_type)
     if ego_id is None and controller.outputs.ssm:
@@ -136,7 +136,7 @@ def sumo_options(plan: AttachPlan, run_dir: Path, ego_for_ssm: str) -> list[str]
     and the user's outputs redirected into ``run_dir/sumo/``: those its options name, and those
     its additional files name (detectors, mean data, ...: the additional files are then given
     as redirected copies, :func:`hgtp_sumo.sim.outputs.redirect_additional_outputs`)."""
-    from .sim.outputs import OutputNames, output_options, redirect_additional_outputs
+    from ..sim.outputs import OutputNames, output_options, redirect_additional_outputs
 
     ours = output_options(plan.controller.outputs, run_dir, ego_for_ssm)
     names = OutputNames(run_dir / "sumo")
@@ -157,10 +157,10 @@ def sumo_options(plan: AttachPlan, run_dir: Path, ego_for_ssm: str) -> list[str]
 def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunResult:
     """Run ``plan`` (see the module docstring) into ``out_root/<run name>/``."""
     from .controller import Controller, ControllerError
-    from .metrics import compute
-    from .config.scenario import SuccessConfig
-    from .sim.backend import LIBSUMO, Backend
-    from .sim.session import SUMO_ERRORS
+    from ..metrics import compute
+    from ..config.scenario import SuccessConfig
+    from ..sim.backend import LIBSUMO, Backend
+    from ..sim.session import SUMO_ERRORS
 
     t_wall = time.perf_counter()
     ctl = Controller(plan.controller, ego_id=plan.ego_id, ego_type=plan.ego_type, net=plan.sumocfg.net,
@@ -221,7 +221,7 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
                 said = len(ctl.link.unchecked_first)
             if spec.gui and out.active:
                 if overlay is None:
-                    from .sim.gui import GuiOverlay
+                    from ..sim.gui import GuiOverlay
 
                     overlay = GuiOverlay(api, ctl.road, ctl.ego_id)
                 overlay.update(out.command, ctl.link.width_m)
@@ -302,11 +302,11 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
     write_text_atomic(run_dir / "trajectory.csv", trajectory_csv(log))
     save_metrics(metrics, run_dir / "metrics.json")
     if plan.controller.outputs.plot and len(log.time_s):
-        from .runner.run import plot_log
+        from ..runner.run import plot_log
 
         plot_log(log, run_dir)
         if ctl.road is not None and not ctl.road.is_straight:
-            from .metrics.plots import plot_xy
+            from ..metrics.plots import plot_xy
 
             plot_xy(log, ctl.road, run_dir / "trajectory_xy.png")
     return RunResult(run_dir=run_dir, run_name=plan.run_name, status=log.status, reason=log.reason,

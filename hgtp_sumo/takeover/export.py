@@ -49,9 +49,9 @@ from xml.sax.saxutils import quoteattr
 
 import yaml
 
-from .config.drivers import SumoDriver
-from .config.scenario import Scenario
-from .runner.run_folder import write_text_atomic
+from ..config.drivers import SumoDriver
+from ..config.scenario import Scenario
+from ..runner.run_folder import write_text_atomic
 
 
 @dataclass(frozen=True)
@@ -120,7 +120,7 @@ def _on_lane(shapes: _LaneShapes, lane_id: str, x: float, y: float) -> tuple[flo
 
 def departure(scenario: Scenario, v, shapes: _LaneShapes) -> Departure:
     """Where the run inserts ``v``, in SUMO's departure terms (module docstring)."""
-    from .sim.vtypes import ROUTE_ID, start_edge, vehicle_route_id
+    from ..sim.vtypes import ROUTE_ID, start_edge, vehicle_route_id
 
     road = scenario.road
     vr = scenario.vehicle_routes.get(v.id)
@@ -155,7 +155,7 @@ def insertion_time_s(scenario: Scenario) -> float:
 
 def routes_xml(scenario: Scenario, shapes: _LaneShapes | None = None) -> tuple[str, list[str]]:
     """Text of the route file and the notes on what was approximated."""
-    from .sim.vtypes import ROUTE_ID, background_xml, vehicle_route_id, vtype_attributes, vtype_id
+    from ..sim.vtypes import ROUTE_ID, background_xml, vehicle_route_id, vtype_attributes, vtype_id
 
     shapes = shapes or _LaneShapes(Path(scenario.road.net_path))
     notes: list[str] = []
