@@ -152,12 +152,12 @@ def _or_unknown(x) -> str:
 
 # ---------------------------------------------------------------------------------- reproduce
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from .reproduce import reproduce
+    from .reproduce.paper_cases import reproduce
 
     if args.workers < 1:
         raise UserError("--workers must be >= 1")
     if args.authors_runs:
-        from .reproduce_authors import reproduce_authors
+        from .reproduce.authors import reproduce_authors
 
         out = Path(args.out) if args.out else Path("out") / "reproduce-authors"
         res = reproduce_authors(out, workers=args.workers, resume=args.resume, keep_last=args.keep_last)

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from hgtp_sumo.reproduce_authors import CI_SUBSET, reproduce_authors
+from hgtp_sumo.reproduce.authors import CI_SUBSET, reproduce_authors
 
 #: What the authors' own logs of :data:`CI_SUBSET` show (our classifier on their trajectories).
 EXPECTED = {

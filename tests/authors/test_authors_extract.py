@@ -8,11 +8,11 @@ import math
 import numpy as np
 import pytest
 
-from hgtp_sumo.authors_runs import THEIRS, episode_log, load_authors_runs, overrides_for, rms_position_difference, \
+from hgtp_sumo.reproduce.authors_data import THEIRS, episode_log, load_authors_runs, overrides_for, rms_position_difference, \
     scenario_file
 from hgtp_sumo.config import load_scenario
 from hgtp_sumo.config.tactical import TacticalConfig, VehicleModelConfig
-from hgtp_sumo.reproduce_authors import classify_authors
+from hgtp_sumo.reproduce.authors import classify_authors
 
 M = 3.7 / 0.13  # metres per vis unit (their constants.METERS_TO_VIS = 0.13 / 3.7)
 
@@ -163,7 +163,7 @@ def test_episode_log_and_rms():
 
 
 def test_steer_reference_carries_their_bounded_control_barrier():
-    from hgtp_sumo.authors_runs import steer_reference_rad
+    from hgtp_sumo.reproduce.authors_data import steer_reference_rad
 
     b, w, wc, wb = 0.26 / 3.0, 0.05, -0.1, -50.0
 
@@ -189,8 +189,8 @@ def test_mapping_switches_one_setting_at_a_time(runs):
     variants change the start by 1 cm or the barrier's quadratic and nothing else."""
     from dataclasses import replace
 
-    from hgtp_sumo.authors_runs import Mapping
-    from hgtp_sumo.reproduce_authors import VARIANTS, variant_overrides
+    from hgtp_sumo.reproduce.authors_data import Mapping
+    from hgtp_sumo.reproduce.authors import VARIANTS, variant_overrides
 
     r = runs["all_case_studies/3d_strat_val_lsr_no_hessian_overtaking_vs_simple_optimizer_car"]
     base = load_scenario(scenario_file(r), overrides_for(r)).config
@@ -215,7 +215,7 @@ def test_mapping_switches_one_setting_at_a_time(runs):
             assert c.ego.driver.tactical.solver == base.ego.driver.tactical.solver
     assert replace(THEIRS, steer_barrier="curvature") == THEIRS
     # the authors had no safety envelope: every run of reproduce --authors-runs is raw
-    from hgtp_sumo.reproduce_authors import EXTRA_OVERRIDES
+    from hgtp_sumo.reproduce.authors import EXTRA_OVERRIDES
 
     assert load_scenario(scenario_file(r), overrides_for(r, EXTRA_OVERRIDES)).config.safety.enabled is False
     assert base.safety.enabled is True  # our scenario's default, which the extra overrides turn off

@@ -8,7 +8,7 @@ higher in our own objective; with 1e-10 it accelerates as theirs did."""
 import numpy as np
 import pytest
 
-from hgtp_sumo.authors_runs import Mapping, load_authors_runs, overrides_for, scenario_file
+from hgtp_sumo.reproduce.authors_data import Mapping, load_authors_runs, overrides_for, scenario_file
 from hgtp_sumo.config import load_scenario
 from hgtp_sumo.strategic.cache import get_or_build
 from hgtp_sumo.tactical.planner import TacticalPlanner

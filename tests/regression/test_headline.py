@@ -2,7 +2,7 @@
 
 Four 15 s episodes of the authors' scenarios (real libsumo, real planners, real value tables), run
 in parallel by the batch runner exactly as ``hgtp-sumo reproduce`` runs them
-(:func:`hgtp_sumo.reproduce.run_cases`):
+(:func:`hgtp_sumo.reproduce.paper_cases.run_cases`):
 
 - hard merge: ``tactical`` does not merge (it passes the human in the right lane), ``hierarchical_3d``
   merges ahead of her;
@@ -38,7 +38,7 @@ from pathlib import Path
 import pytest
 
 from hgtp_sumo.reproduce.paper import BetaSwitch
-from hgtp_sumo.reproduce import CaseResult, matrix_case, render_report, run_cases
+from hgtp_sumo.reproduce.paper_cases import CaseResult, matrix_case, render_report, run_cases
 
 GOLDEN = Path(__file__).with_name("golden.json")
 REFRESH = os.environ.get("HGTP_REFRESH_GOLDEN", "") == "1"
@@ -164,7 +164,7 @@ def test_report_renders_the_regression_rows(results, tmp_path):
 def test_value_snapshots_of_a_hierarchical_run(results, tmp_path):
     """The report's strategic-value figure is drawn from a run folder (its resolved config names
     the table); a failure here would only be a warning inside ``reproduce``."""
-    from hgtp_sumo.reproduce import value_snapshots
+    from hgtp_sumo.reproduce.paper_cases import value_snapshots
 
     r = results[_key("overtaking", "hierarchical_3d")]
     out = value_snapshots(r.run_dir, r.outcome, tmp_path / "value.png")

@@ -9,7 +9,7 @@ import pytest
 from hgtp_sumo.config import load_scenario
 from hgtp_sumo.reproduce.paper import PAPER
 from hgtp_sumo.metrics.value_snapshots import plot_value_snapshots
-from hgtp_sumo.reproduce import BETAS_QUICK, SCENARIO_DIR, cases
+from hgtp_sumo.reproduce.paper_cases import BETAS_QUICK, SCENARIO_DIR, cases
 
 
 @pytest.mark.parametrize("quick", [True, False])

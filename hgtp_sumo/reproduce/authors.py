@@ -1,6 +1,6 @@
 """Reproduce the authors' own 112 logged runs, one by one (``hgtp-sumo reproduce --authors-runs``).
 
-For every run of :mod:`hgtp_sumo.authors_runs` (their settings, their start): one run of our
+For every run of :mod:`hgtp_sumo.reproduce.authors_data` (their settings, their start): one run of our
 system through the batch runner (:func:`hgtp_sumo.runner.batch.run_batch`: one process per run, value
 tables and numba warmed once, ``resume``), with the safety envelope off (raw planners, as theirs);
 then both their log and ours are measured by the same metrics and the same outcome classifier
@@ -22,10 +22,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
-from .authors_runs import NOT_EXPRESSIBLE, THEIRS, AuthorsRun, Mapping, episode_log, load_authors_runs, \
+from .authors_data import NOT_EXPRESSIBLE, THEIRS, AuthorsRun, Mapping, episode_log, load_authors_runs, \
     overrides_for, rms_position_difference, scenario_file
-from .metrics.outcomes import Outcome, classify, describe, track_from_log
-from .reproduce.paper import PAPER, check
+from ..metrics.outcomes import Outcome, classify, describe, track_from_log
+from .paper import PAPER, check
 
 #: Overrides added to every run: the raw planners are compared, so no safety envelope.
 EXTRA_OVERRIDES: tuple[str, ...] = ("safety.enabled=false", "outputs.plot=false", "outputs.fcd=false")
@@ -33,7 +33,7 @@ EXTRA_OVERRIDES: tuple[str, ...] = ("safety.enabled=false", "outputs.plot=false"
 #: The CI subset: one run per scenario, hierarchical 3D with their default initialisation
 #: ``prev_opt`` (one game per replan, the cheapest), three against their simulated human and the
 #: easy merge against their FollowerCar. The two overtakes are the runs that our default solver
-#: stop (``solver.ftol`` 1e-8) turned into "stays behind" (``authors_runs.Mapping.ftol``).
+#: stop (``solver.ftol`` 1e-8) turned into "stays behind" (``authors_data.Mapping.ftol``).
 CI_SUBSET: tuple[str, ...] = (
     "follower_studies/3d_strat_val_prev_opt_no_hessian_easy_merging_vs_follower_car",
     "all_case_studies/3d_strat_val_prev_opt_no_hessian_hard_merging_vs_simple_optimizer_car",
@@ -121,7 +121,7 @@ def variant_overrides(run: AuthorsRun, name: str, mapping: Mapping = THEIRS) -> 
     """The mapping and extra overrides of diagnostic variant ``name`` (:data:`VARIANTS`) of ``run``."""
     from dataclasses import replace
 
-    from .config import load_scenario
+    from ..config import load_scenario
 
     if name in ("start +1 cm", "start -1 cm"):
         s0 = load_scenario(scenario_file(run)).config.ego.start.s_m
@@ -134,9 +134,9 @@ def variant_overrides(run: AuthorsRun, name: str, mapping: Mapping = THEIRS) -> 
 
 def _sweep(items: list[tuple[str, AuthorsRun, Mapping, tuple[str, ...]]], out_dir: Path, name: str = "reproduce-authors"):
     """The batch of ``items`` = (key, authors' run, mapping, extra overrides); ``names``: key -> run name."""
-    from .config import load_scenario
-    from .config.base import stable_hash
-    from .config.sweep import RunSpec, Sweep, SweepConfig
+    from ..config import load_scenario
+    from ..config.base import stable_hash
+    from ..config.sweep import RunSpec, Sweep, SweepConfig
 
     specs: list[RunSpec] = []
     names: dict[str, str] = {}
@@ -161,8 +161,8 @@ def classify_authors(run: AuthorsRun, lengths_m=(4.5, 4.5), widths_m=(1.8, 1.8),
                      lane_centers_m=(0.0, 3.7), lane_widths_m=(3.7, 3.7)) -> Outcome:
     """The authors' logged run in the paper's words, by our metrics and classifier (the success
     criterion of our scenario file of the same start)."""
-    from .config import load_scenario
-    from .metrics.episode import compute
+    from ..config import load_scenario
+    from ..metrics.episode import compute
 
     log = episode_log(run, lengths_m=lengths_m, widths_m=widths_m, lane_centers_m=lane_centers_m,
                       lane_widths_m=lane_widths_m)
@@ -172,8 +172,8 @@ def classify_authors(run: AuthorsRun, lengths_m=(4.5, 4.5), widths_m=(1.8, 1.8),
 
 def compare(run: AuthorsRun, run_dir: Path, row: dict[str, Any], plot_dir: Path | None) -> RunComparison:
     """Measure our run folder ``run_dir`` (batch ``row``) against the authors' ``run``."""
-    from .metrics.plots import plot_overlay
-    from .runner.run_folder import load_episode, load_metrics
+    from ..metrics.plots import plot_overlay
+    from ..runner.run_folder import load_episode, load_metrics
 
     status, reason = row["status"], row.get("reason", "")
     ours = None
@@ -221,9 +221,9 @@ def reproduce_authors(out_dir: Path | str, *, workers: int = 2, resume: bool = F
     ``diagnostics``: then re-run every run whose class disagrees once per :data:`VARIANTS`
     (into ``out_dir/diagnostics/``), which decides its stated cause (:func:`cause`);
     ``keep_last``: also run :func:`diagnostic_runs` with :data:`DIAGNOSTIC_OVERRIDE` (48 runs).
-    ``mapping``: how their code's settings are carried (:class:`~hgtp_sumo.authors_runs.Mapping`)."""
-    from .runner.batch import run_batch
-    from .runner.run_folder import write_json_atomic, write_text_atomic
+    ``mapping``: how their code's settings are carried (:class:`~hgtp_sumo.reproduce.authors_data.Mapping`)."""
+    from ..runner.batch import run_batch
+    from ..runner.run_folder import write_json_atomic, write_text_atomic
 
     t0 = time.perf_counter()
     out = Path(out_dir)
@@ -281,8 +281,8 @@ def _warm(sweep, out: Path, resume: bool) -> None:
     distinct driver config (~45 here), and tables and compiled kernels depend on these only."""
     import json as _json
 
-    from .runner.batch import _finished, warm_up
-    from .config.sweep import Sweep
+    from ..runner.batch import _finished, warm_up
+    from ..config.sweep import Sweep
 
     reps: dict[str, Any] = {}
     for spec in sweep.runs:
@@ -347,9 +347,9 @@ class PaperTableRow:
 
 
 def paper_table(comps: tuple[RunComparison, ...]) -> tuple[PaperTableRow, ...]:
-    """The 32 rows of the ``reproduce`` matrix (:data:`hgtp_sumo.reproduce.MATRIX_SCENARIOS` x
+    """The 32 rows of the ``reproduce`` matrix (:data:`hgtp_sumo.reproduce.paper_cases.MATRIX_SCENARIOS` x
     ``PLANNERS`` x ``HUMANS``), each on the authors' run with their settings for it (:class:`PaperTableRow`)."""
-    from .reproduce import HUMANS, MATRIX_SCENARIOS, PLANNERS
+    from .paper_cases import HUMANS, MATRIX_SCENARIOS, PLANNERS
 
     out = []
     for scen in MATRIX_SCENARIOS:
@@ -406,7 +406,7 @@ def render_report(comps: tuple[RunComparison, ...], out: Path, *, wall_s: float,
     """The text of ``report.md`` (markdown, links relative to ``out``)."""
     n_ok = sum(c.agrees for c in comps)
     try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=Path(__file__).resolve().parents[1],
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=Path(__file__).resolve().parents[2],
                                 capture_output=True, text=True, timeout=5).stdout.strip() or "unknown"
     except (OSError, subprocess.SubprocessError):
         commit = "unknown"
@@ -414,7 +414,7 @@ def render_report(comps: tuple[RunComparison, ...], out: Path, *, wall_s: float,
     L: list[str] = ["# The authors' own runs, reproduced one by one\n"]
     L.append(f"{len(comps)} of the authors' logged runs (`shermanluo/personalDriving`, "
              "`assets/data/interaction_data/{all_case_studies,follower_studies}`), each run in SUMO from the same "
-             "start with the same settings (`hgtp_sumo/authors_runs.py`), safety envelope off. Wall time "
+             "start with the same settings (`hgtp_sumo/reproduce/authors_data.py`), safety envelope off. Wall time "
              f"**{wall_s:.0f} s** (runs {batch_wall_s:.0f} s with {workers} workers"
              + (f"; {kept} runs kept from an earlier run (--resume)" if kept else "")
              + f"); commit `{commit}`; load average at the end {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f}.\n")

@@ -46,8 +46,8 @@ from typing import Any
 
 import numpy as np
 
-DATA_PATH = Path(__file__).resolve().parents[1] / "tests" / "data" / "authors_runs" / "runs.json"
-SCENARIO_DIR = Path(__file__).resolve().parents[1] / "scenarios"
+DATA_PATH = Path(__file__).resolve().parents[2] / "tests" / "data" / "authors_runs" / "runs.json"
+SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
 #: Their ``OPT_TIMEOUT = inf``: a replan deadline long enough never to be reached here.
 DEADLINE_S = 10.0
 #: Our lowest allowed braking bound (``VehicleModelConfig.accel_min_mps2``); one run of theirs had -20.
@@ -295,7 +295,7 @@ def episode_log(run: AuthorsRun, *, lengths_m=(4.5, 4.5), widths_m=(1.8, 1.8),
                 lane_centers_m=(0.0, 3.7), lane_widths_m=(3.7, 3.7)):
     """The authors' run as an :class:`~hgtp_sumo.types.EpisodeLog` (ego ``ego``, human ``human``;
     car sizes and lanes given, defaults those of our scenarios and net), for our metrics."""
-    from .types import EpisodeLog
+    from ..types import EpisodeLog
 
     T = run.time_s.size
     states = np.stack([run.ego.states(), run.human_log.states()], axis=1)
