@@ -57,6 +57,10 @@ BG_DISTRIBUTION, BG_CAR, BG_TRUCK = "hgtp_bg", "hgtp_bg_car", "hgtp_bg_truck"
 BACKGROUND_VTYPES: tuple[str, ...] = (BG_DISTRIBUTION, BG_CAR, BG_TRUCK)
 #: The vType of a listed vehicle ``v`` is ``LISTED_VTYPE_PREFIX + v`` (sim/vtypes.py).
 LISTED_VTYPE_PREFIX = "vt_"
+#: SUMO's passenger-car ``decel`` [m/s^2]: what SUMO's cars assume of a car this project drives
+#: (``sim/vtypes.py`` gives the externally driven vehicles this ``decel`` and ``apparentDecel``;
+#: the safety envelope's courtesy criterion assumes the same).
+SUMO_PASSENGER_DECEL_MPS2 = 4.5
 
 _FLOW_ID_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_-]{0,31}$")
 

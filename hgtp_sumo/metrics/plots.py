@@ -12,21 +12,15 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from ..config.scenario import SuccessConfig
 from ..types import D, HEADING, S, SPEED, EpisodeLog
+from .plot_common import partner_track, vehicle_style, write_atomic
 
-_VEHICLE_COLORS = ("tab:red", "tab:blue", "tab:green", "tab:purple", "tab:orange", "tab:brown", "tab:pink")
-_MARKERS = ("o", "s", "^", "D", "v", "P", "X")
 _CMAP = "viridis"
-
-
-def _vehicle_style(i: int) -> tuple[str, str]:
-    return _VEHICLE_COLORS[i % len(_VEHICLE_COLORS)], _MARKERS[i % len(_MARKERS)]
 
 
 def _valid(log: EpisodeLog) -> np.ndarray:
@@ -53,45 +47,6 @@ def _draw_lanes(ax, log: EpisodeLog, x0: float, x1: float) -> None:
         ax.axhline(y, color="0.45", lw=1.0, ls=(0, (6, 5)), zorder=1)
     ax.set_ylim(lo - 0.6, hi + 0.6)
     ax.set_xlim(x0, x1)
-
-
-def partner_track(log: EpisodeLog) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
-    """Where the ego's partner was at each decision it had one, read through the logged scene
-    (:func:`hgtp_sumo.scene.log.partner_states`; a listed car or a background car of the traffic
-    log): ``steps`` (P,) int, ``s``, ``d`` (P,) [m] and the partner ids (P,); NaN where the
-    partner has no logged state at that step."""
-    from ..scene.log import partner_states
-
-    if not len(log.vehicle_ids):
-        return np.zeros(0, dtype=int), np.zeros(0), np.zeros(0), ()
-    steps, ids, X = partner_states(log, log.vehicle_ids[0])
-    return steps, X[:, S], X[:, D], tuple(str(v) for v in ids)
-
-
-def others_track(log: EpisodeLog) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
-    """The other cars of the ego's scene at each decision (not the partner), long format through
-    the logged scene (:func:`hgtp_sumo.scene.log.others_states`): ``steps`` (R,), ``s``, ``d``
-    (R,) [m] and ids (R,)."""
-    from ..scene.log import others_states
-
-    if not len(log.vehicle_ids):
-        return np.zeros(0, dtype=int), np.zeros(0), np.zeros(0), ()
-    steps, ids, X = others_states(log, log.vehicle_ids[0])
-    return steps, X[:, S], X[:, D], tuple(str(v) for v in ids)
-
-
-def _write_atomic(fig, path: Path, **kw) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, **kw)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
 
 
 def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, dpi: int = 110) -> Path:
@@ -143,7 +98,7 @@ def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, 
     _draw_lanes(ax_road, log, x0, x1)
     handles = []
     for i, vid in enumerate(log.vehicle_ids):
-        col, mk = _vehicle_style(i)
+        col, mk = vehicle_style(i)
         v = valid[:, i]
         si, di = np.where(v, x[:, i, S], np.nan), np.where(v, x[:, i, D], np.nan)
         ax_road.plot(si, di, color=col, lw=0.8, alpha=0.7, zorder=2)
@@ -187,7 +142,7 @@ def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, 
         half = 10.0
     _draw_lanes(ax_rel, log, -half, half)
     for i, vid in enumerate(log.vehicle_ids):
-        col, _ = _vehicle_style(i)
+        col, _ = vehicle_style(i)
         ok = valid[:, i] & valid[:, ref]
         ax_rel.plot(np.where(ok, x[:, i, S] - ref_s, np.nan), np.where(ok, x[:, i, D], np.nan), color=col, lw=0.9, zorder=2)
         for k in picks:
@@ -201,12 +156,12 @@ def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, 
 
     # (3) speed and (4) lateral position over time
     for i, vid in enumerate(log.vehicle_ids):
-        col, _ = _vehicle_style(i)
+        col, _ = vehicle_style(i)
         v = valid[:, i]
         ax_v.plot(t, np.where(v, x[:, i, SPEED], np.nan), color=col, lw=1.5, label=vid)
         ax_d.plot(t, np.where(v, x[:, i, D], np.nan), color=col, lw=1.5, label=vid)
     for lc in m.lane_changes:
-        col, _ = _vehicle_style(log.index(lc.vehicle_id))
+        col, _ = vehicle_style(log.index(lc.vehicle_id))
         ax_d.axvline(lc.time_s, color=col, ls=":", lw=1.2)
     for c in m.collisions:
         for ax in (ax_v, ax_d):
@@ -231,7 +186,7 @@ def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, 
     ax_d.set_title("lateral position (lane lines dashed, lane changes dotted, envelope x)", fontsize=9)
     if belief:
         _plot_belief(fig.add_subplot(gs[3, :2]), log, belief, ax_d.get_xlim())
-    return _write_atomic(fig, Path(path), dpi=dpi)
+    return write_atomic(fig, Path(path), dpi=dpi)
 
 
 def _plot_belief(ax, log: EpisodeLog, keys: list[str], xlim) -> None:
@@ -302,7 +257,7 @@ def animate_run(
     ax.set_title(f"{log.scenario_name} (config {log.config_hash}, seed {log.seed})", fontsize=9)
     polys, trails = [], []
     for i, vid in enumerate(log.vehicle_ids):
-        col, _ = _vehicle_style(i)
+        col, _ = vehicle_style(i)
         p = Polygon(np.zeros((4, 2)), closed=True, facecolor=col, edgecolor="k", lw=0.8, zorder=4,
                     label=vid, animated=True)
         ax.add_patch(p)
@@ -430,7 +385,7 @@ def plot_xy(log: EpisodeLog, road, path: Path) -> Path:
     for i, vid in enumerate(log.vehicle_ids):
         v = valid[:, i]
         px, py = road.to_xy(x[v, i, S], x[v, i, D])
-        col, mk = _vehicle_style(i)
+        col, mk = vehicle_style(i)
         ax.plot(px, py, color=col, lw=1.0, label=vid)
         ax.scatter(px[::5], py[::5], c=log.time_s[v][::5], cmap=_CMAP, norm=norm, s=10, zorder=3)
         for k in np.nonzero(v)[0][::20]:
@@ -444,7 +399,7 @@ def plot_xy(log: EpisodeLog, road, path: Path) -> Path:
     ax.set_title(f"{log.scenario_name}: x-y (footprints every 2 s, dots every 0.5 s coloured by time)", fontsize=10)
     fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=_CMAP), ax=ax, label="time [s]", shrink=0.6)
     try:
-        return _write_atomic(fig, Path(path), dpi=110, bbox_inches="tight")
+        return write_atomic(fig, Path(path), dpi=110, bbox_inches="tight")
     finally:
         plt.close(fig)
 
@@ -463,7 +418,7 @@ def plot_overlay(theirs: EpisodeLog, ours: EpisodeLog, path: str | Path, *, titl
         t = np.asarray(log.time_s, dtype=float)
         x = np.asarray(log.states, dtype=float)
         for i in range(min(2, x.shape[1])):
-            col, _ = _vehicle_style(i)
+            col, _ = vehicle_style(i)
             name = "ego" if i == 0 else "human"
             ax_d.plot(t, x[:, i, D], ls, color=col, lw=1.4, label=f"{name} ({who})")
             ax_v.plot(t, x[:, i, SPEED], ls, color=col, lw=1.2)
@@ -481,4 +436,4 @@ def plot_overlay(theirs: EpisodeLog, ours: EpisodeLog, path: str | Path, *, titl
     if title:
         ax_d.set_title(title, fontsize=9)
     fig.tight_layout()
-    return _write_atomic(fig, Path(path), dpi=dpi)
+    return write_atomic(fig, Path(path), dpi=dpi)

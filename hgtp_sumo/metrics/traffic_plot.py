@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..types import D, S, EpisodeLog
-from .plots import _vehicle_style, _write_atomic, others_track, partner_track
+from .plot_common import others_track, partner_track, vehicle_style, write_atomic
 
 
 def plot_traffic(log: EpisodeLog, path: str | Path, *, dpi: int = 110) -> Path:
@@ -48,7 +48,7 @@ def plot_traffic(log: EpisodeLog, path: str | Path, *, dpi: int = 110) -> Path:
             sel = (bl == k) & (truck == is_truck)
             ax.scatter(bt[sel], rel[sel], s=1.5, c=colour, marker=".", linewidths=0, label=f"background {lab}")
         for i, vid in enumerate(log.vehicle_ids):
-            colour, _ = _vehicle_style(i)
+            colour, _ = vehicle_style(i)
             s_i = np.where(listed_lane[:, i] == k, x[:, i, S] - ego_s, np.nan)
             ax.plot(t, s_i, color=colour, lw=1.6, label=vid)
         sel = o_lane == k
@@ -66,4 +66,4 @@ def plot_traffic(log: EpisodeLog, path: str | Path, *, dpi: int = 110) -> Path:
     axes[-1].legend(loc="upper left", fontsize=7, markerscale=6, ncol=3)
     axes[-1].set_title(f"{log.scenario_name}: traffic within {tr.radius_m:g} m of the ego ({len(tr.ids)} cars seen)")
     fig.tight_layout()
-    return _write_atomic(fig, Path(path), dpi=dpi)
+    return write_atomic(fig, Path(path), dpi=dpi)

@@ -57,7 +57,7 @@ def build(vehicle_cfg: VehicleConfig, scenario: Scenario) -> DriverPolicy:
     policy = with_faults(policy, scenario)
     if vehicle_cfg.id == scenario.config.ego.id:
         # The safety envelope sits between the ego's driver (faults included) and SUMO.
-        from ..safety.shield import with_safety
+        from .shield import with_safety
 
         policy = with_safety(policy, scenario.config.safety, vehicle_cfg.length_m, vehicle_cfg.width_m)
     return policy

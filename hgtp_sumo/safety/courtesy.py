@@ -57,6 +57,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ..config.traffic import SUMO_PASSENGER_DECEL_MPS2
 from ..types import CarFollowing
 
 #: Row layout of a car-following model for the kernels, shape (8,).
@@ -67,9 +68,6 @@ N_CF = 8
 CF_UNKNOWN, CF_IDM, CF_KRAUSS = 0.0, 1.0, 2.0
 _MODEL_CODES = {"IDM": CF_IDM, "EIDM": CF_IDM, "Krauss": CF_KRAUSS}
 _DT = 0.1       # the rollout's step [s] (SUMO's step in every scenario)
-#: SUMO's passenger-car ``decel`` [m/s^2]: what SUMO's cars assume of a car this project drives
-#: (``sim/vtypes.py`` gives the externally driven vehicles this ``decel`` and ``apparentDecel``).
-SUMO_PASSENGER_DECEL_MPS2 = 4.5
 _NUMERICAL_EPS = 0.001        # SUMO's NUMERICAL_EPS (StdDefs.h)
 _EMERGENCY_AMPLIFIER = 1.2    # SUMO's EMERGENCY_DECEL_AMPLIFIER (MSCFModel.h)
 _DT_REACT = 0.25  # spacing of the reaction times checked [s]

@@ -74,10 +74,11 @@ import numpy as np
 from numba import njit
 
 from ..config.safety import SafetyConfig
+from ..config.traffic import SUMO_PASSENGER_DECEL_MPS2
 from ..dynamics import VehicleModel
 from ..road import Road
 from ..types import Command, Observation, Plan, ShieldInfo
-from .courtesy import N_CF, SUMO_PASSENGER_DECEL_MPS2, _crossing_time, _least_accel, cf_row
+from .courtesy import N_CF, _crossing_time, _least_accel, cf_row
 from .lane_end import MERGE_ROOM_M, LaneEnds, max_accel_to_stop
 from .rss import _min_gap
 

@@ -38,8 +38,6 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-import libsumo
-import traci.exceptions
 
 from ..config.base import ConfigError
 from ..config.drivers import SumoDriver
@@ -49,18 +47,11 @@ from ..road.net import check_net_file
 from ..types import Command, VehicleState
 from .backend import LIBSUMO, Backend, BackendSpec
 from .commands import DEFAULT_LIMITS, CommandChecker, CommandLimits, InvalidCommandError
+from .errors import SUMO_ERRORS
 from .frames import wrap_angle
 from .outputs import OUTPUT_OPTIONS, output_options
 from .shadow import ShadowKeeper
 from .vtypes import additional_xml, departure, vtype_id
-
-#: Everything libsumo or traci may raise; libsumo's classes do not derive from traci's.
-SUMO_ERRORS: tuple[type[BaseException], ...] = (
-    libsumo.TraCIException,
-    libsumo.FatalTraCIError,
-    traci.exceptions.TraCIException,
-    traci.exceptions.FatalTraCIError,
-)
 
 #: Options the session sets itself; ``simulation.sumo.extra_args`` may not name them.
 FIXED_OPTIONS: frozenset[str] = frozenset({

@@ -40,6 +40,7 @@ import numpy as np
 import traci.constants as tc
 
 from ..types import CarFollowing, TrafficLog
+from .errors import SUMO_ERRORS
 from .frames import wrap_angle
 
 _VARS = (tc.VAR_POSITION, tc.VAR_ANGLE, tc.VAR_SPEED, tc.VAR_ACCELERATION)
@@ -49,14 +50,6 @@ _POS, _ANG, _SPD, _ACC = _VARS
 SUBSCRIPTION_MARGIN_M = 15.0
 _JUMP_FACTOR = 1.5
 _JUMP_SLACK_M = 3.0
-
-
-
-def session_errors() -> tuple[type[BaseException], ...]:
-    """What SUMO may raise, either backend (the session's tuple)."""
-    from .session import SUMO_ERRORS
-
-    return SUMO_ERRORS
 
 
 def flow_of(vehicle_id: str) -> str:
@@ -160,7 +153,7 @@ class TrafficObserver:
         # the session's backend (libsumo or TraCI: the same API, sim/backend.py)
         api = session._sumo.api
         self._vehicle, self._simulation, self._edge = api.vehicle, api.simulation, api.edge
-        self._errors = session_errors()
+        self._errors = SUMO_ERRORS
         self._results = session._sumo.raw("vehicle", "getContextSubscriptionResults")
         self._vehicle.subscribeContext(ego_id, tc.CMD_GET_VEHICLE_VARIABLE, self.radius_m + SUBSCRIPTION_MARGIN_M, list(_VARS))
 

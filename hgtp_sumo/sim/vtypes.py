@@ -17,9 +17,10 @@ from xml.sax.saxutils import quoteattr
 
 from ..config.drivers import SumoDriver
 from ..config.scenario import Scenario, VehicleConfig
-from ..config.traffic import BG_CAR, BG_DISTRIBUTION, BG_TRUCK, LISTED_VTYPE_PREFIX, BackgroundVType
+from ..config.traffic import (
+    BG_CAR, BG_DISTRIBUTION, BG_TRUCK, LISTED_VTYPE_PREFIX, SUMO_PASSENGER_DECEL_MPS2, BackgroundVType,
+)
 from ..road import Road
-from ..safety.courtesy import SUMO_PASSENGER_DECEL_MPS2
 
 ROUTE_ID = "hgtp_route"
 

@@ -160,7 +160,7 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
     from ..metrics import compute
     from ..config.scenario import SuccessConfig
     from ..sim.backend import LIBSUMO, Backend
-    from ..sim.session import SUMO_ERRORS
+    from ..sim.errors import SUMO_ERRORS
 
     t_wall = time.perf_counter()
     ctl = Controller(plan.controller, ego_id=plan.ego_id, ego_type=plan.ego_type, net=plan.sumocfg.net,

@@ -200,7 +200,7 @@ class Controller:
 
     def take_over(self, api) -> None:
         """Take the ego over now (``step`` calls this at the ego's first step)."""
-        from ..safety.shield import with_safety
+        from ..policies.shield import with_safety
         from ..sim.commands import CommandChecker
         from ..sim.ego_link import EgoLink
 
@@ -267,7 +267,7 @@ class Controller:
             self.take_over(sumo)
         link = self.link
         t = self._k * self._dt
-        from ..sim.session import SUMO_ERRORS
+        from ..sim.errors import SUMO_ERRORS
 
         try:
             vehicles = link.observe()

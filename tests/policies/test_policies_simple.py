@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from hgtp_sumo.safety import ShieldedPolicy
+from hgtp_sumo.policies.shield import ShieldedPolicy
 from hgtp_sumo.policies import FACTORIES, DriverPolicy, build, build_all
 from hgtp_sumo.policies.registry import factory
 from hgtp_sumo.policies.scripted import ScriptedPolicy, _quintic

@@ -9,7 +9,7 @@ import numpy as np
 from hgtp_sumo.config import load_scenario
 from hgtp_sumo.policies import build_all
 from hgtp_sumo.policies.planners import PlannerPolicy
-from hgtp_sumo.safety import ShieldedPolicy
+from hgtp_sumo.policies.shield import ShieldedPolicy
 from hgtp_sumo.types import Observation, VehicleState
 
 SCEN = Path(__file__).resolve().parents[2] / "scenarios"

@@ -15,7 +15,7 @@ import pytest
 from traffic_helpers import run, traffic_data
 
 from hgtp_sumo.metrics import compute
-from hgtp_sumo.metrics.plots import others_track, partner_track
+from hgtp_sumo.metrics.plot_common import others_track, partner_track
 from hgtp_sumo.policies import build
 from hgtp_sumo.policies.planners import PlannerPolicy
 from hgtp_sumo.scene.log import logged_scene, scene_track

@@ -14,11 +14,11 @@ from __future__ import annotations
 import math
 
 from ..config.safety import SafetyConfig
-from ..policies.base import DriverPolicy
+from ..config.traffic import SUMO_PASSENGER_DECEL_MPS2
 from ..road import Road
+from ..safety.envelope import SafetyEnvelope
 from ..types import Command, Observation
-from .courtesy import SUMO_PASSENGER_DECEL_MPS2
-from .envelope import SafetyEnvelope
+from .base import DriverPolicy
 
 
 class ShieldedPolicy:
