@@ -21,7 +21,7 @@ from typing import Any
 from pydantic import Field, ValidationError, field_validator
 
 from .base import ConfigError, Strict, apply_overrides, read_yaml, stable_hash, validation_error
-from .drivers import DRIVER_TAGS, DriverConfig
+from .drivers import DRIVER_TAGS, PLANNER_TAGS, DriverConfig
 from .outputs import OutputsConfig
 from .safety import SafetyConfig
 from .strategic import SOLVER_VERSION
@@ -29,9 +29,7 @@ from .tactical import PLANNER_VERSION
 
 #: Driver types that can drive the ego of a user's simulation: the planners (human models need an
 #: ego to react to; ``constant``/``scripted`` are defined by a scenario's start state).
-EGO_DRIVERS: frozenset[str] = frozenset(
-    {"tactical", "tactical_long", "hierarchical_3d", "hierarchical_4d", "hierarchical_adaptive"}
-)
+EGO_DRIVERS: frozenset[str] = PLANNER_TAGS
 
 
 class ControllerConfig(Strict):

@@ -1,7 +1,9 @@
 """Driver configurations: one model per driver ``type``, joined in a discriminated union.
 
 A driver's ``type`` picks the policy that ``policies.build`` constructs; the other keys are that
-policy's parameters (SI units, suffixed). Adding a driver = one model here + one registry entry in
+policy's parameters (SI units, suffixed). Every model subclasses :class:`Driver`; the planners
+subclass :class:`PlannerDriver` (:class:`HierarchicalDriver` with a strategic terminal value).
+Adding a driver = one model here (in :data:`DriverConfig`) + one registry entry in
 ``policies/registry.py``.
 """
 
@@ -14,6 +16,19 @@ from pydantic import Field, field_validator, model_validator
 from .base import ConfigError, PresetConfig, Seq, Strict
 from .strategic import StrategicConfig
 from .tactical import TacticalConfig
+
+
+class Driver(Strict):
+    """Base of every driver model. What the scenario checks against the road at load is asked of
+    the driver through these hooks, so a new driver type says here what it plans with."""
+
+    def value_table(self) -> StrategicConfig | None:
+        """The strategic table this driver plays on two adjacent lanes of the road (None: none)."""
+        return None
+
+    def tactical_settings(self) -> TacticalConfig | None:
+        """The tactical settings whose ``lane_gains`` need one entry per lane of the road (None: none)."""
+        return None
 
 
 class AvoidConfig(Strict):
@@ -38,7 +53,7 @@ class AvoidConfig(Strict):
     max_decel_mps2: float = Field(default=8.0, gt=0.0, le=20.0)
 
 
-class ConstantDriver(Strict):
+class ConstantDriver(Driver):
     """Keeps its lane and its initial speed, driven externally (the simplest baseline ego)."""
 
     type: Literal["constant"]
@@ -52,7 +67,7 @@ class ProfilePoint(Strict):
     lane: int | None = Field(default=None, ge=0)
 
 
-class ScriptedDriver(Strict):
+class ScriptedDriver(Driver):
     """Externally driven scripted vehicle.
 
     Constant speed and lane (``speed_mps``/``lane``; None keeps the initial values), or a
@@ -78,7 +93,7 @@ class ScriptedDriver(Strict):
         return self
 
 
-class SumoDriver(Strict):
+class SumoDriver(Driver):
     """SUMO's own driver model: a car-following model with LC2013 lane changing.
 
     Parameters map one-to-one onto vType attributes; ``sigma`` defaults to 0 (deterministic).
@@ -171,8 +186,12 @@ def _axis_window(strategic: StrategicConfig) -> tuple[float, float]:
     return float(ax.lo), float(ax.hi)
 
 
-class _PlannerDriver(Strict):
-    """Common keys of the AV planners. ``tactical``: absent or null is the type's preset (``paper``,
+class PlannerDriver(Driver):
+    """Base of the AV planners' driver models: a new planner's model subclasses it (or
+    :class:`HierarchicalDriver`, for a strategic terminal value) and is then a planner everywhere
+    -- an ego driver of ``attach``/``Controller``, built by
+    :class:`~hgtp_sumo.policies.planners.PlannerPolicy`, checked against the road at load.
+    Common keys of the AV planners. ``tactical``: absent or null is the type's preset (``paper``,
     or ``paper_long`` for ``tactical_long``), expanded when the scenario is loaded; a mapping may
     start from ``preset: NAME``. ``human``: the id of the car to play the game with, always (None:
     chosen at each replan by the ``partner`` rule)."""
@@ -192,26 +211,29 @@ class _PlannerDriver(Strict):
         return DEFAULT_PARTNER_WINDOW_M
 
     @model_validator(mode="after")
-    def _resolve_partner(self) -> "_PlannerDriver":
+    def _resolve_partner(self) -> "PlannerDriver":
         # written out at load, so the resolved config (and its hash) says which window was used
         object.__setattr__(self, "partner", self.partner.with_window(*self._partner_window()))
         return self
 
+    def tactical_settings(self) -> TacticalConfig:
+        return self.tactical
 
-class TacticalPlannerDriver(_PlannerDriver):
+
+class TacticalPlannerDriver(PlannerDriver):
     """Tactical planner alone: M = 5, no strategic term (the paper's short-horizon baseline)."""
 
     type: Literal["tactical"]
 
 
-class TacticalLongPlannerDriver(_PlannerDriver):
+class TacticalLongPlannerDriver(PlannerDriver):
     """Tactical planner with M = 20 and full-left / straight / full-right initialisations."""
 
     default_tactical_preset: ClassVar[str] = "paper_long"
     type: Literal["tactical_long"]
 
 
-class _HierarchicalDriver(_PlannerDriver):
+class HierarchicalDriver(PlannerDriver):
     """Tactical planner (M = 5) plus the strategic terminal value of ``strategic`` (absent or null:
     the ``paper_3d`` / ``paper_4d`` preset, expanded at load; a mapping may start from
     ``preset: NAME``)."""
@@ -227,8 +249,12 @@ class _HierarchicalDriver(_PlannerDriver):
     def _partner_window(self) -> tuple[float, float]:
         return _axis_window(self.strategic)
 
+    def value_table(self) -> StrategicConfig:
+        """The table of the strategic terminal value."""
+        return self.strategic
 
-class Hierarchical3DDriver(_HierarchicalDriver):
+
+class Hierarchical3DDriver(HierarchicalDriver):
     type: Literal["hierarchical_3d"]
 
     @field_validator("strategic", mode="after")
@@ -239,7 +265,7 @@ class Hierarchical3DDriver(_HierarchicalDriver):
         return v
 
 
-class Hierarchical4DDriver(_HierarchicalDriver):
+class Hierarchical4DDriver(HierarchicalDriver):
     default_strategic_preset: ClassVar[str] = "paper_4d"
     type: Literal["hierarchical_4d"]
 
@@ -362,7 +388,7 @@ class AdaptiveConfig(Strict):
         return tuple(h.name for h in self.hypotheses)
 
 
-class HierarchicalAdaptiveDriver(_PlannerDriver):
+class HierarchicalAdaptiveDriver(PlannerDriver):
     """Tactical planner (M = 5) whose terminal value is the belief-weighted mixture of the
     ``adaptive.hypotheses``' leader values, the belief updated online from the human's motion."""
 
@@ -374,7 +400,7 @@ class HierarchicalAdaptiveDriver(_PlannerDriver):
         return min(w[0] for w in wins), max(w[1] for w in wins)
 
 
-class OptimizerHumanDriver(Strict):
+class OptimizerHumanDriver(Driver):
     """The paper's simulated human: her own tactical optimiser (the ``follower`` rewards of
     ``tactical``, absent or null: ``paper``, expanded at load) that knows the AV's actual plan for
     her horizon."""
@@ -387,8 +413,11 @@ class OptimizerHumanDriver(Strict):
     def _tactical_preset(cls, v: Any) -> Any:
         return _resolve_section(TacticalConfig, "paper", v)
 
+    def tactical_settings(self) -> TacticalConfig:
+        return self.tactical
 
-class FollowerHumanDriver(Strict):
+
+class FollowerHumanDriver(Driver):
     """Executes exactly the AV's prediction of her (keeps lane and speed when there is none,
     braking for the other cars ahead in her lane by ``avoid``)."""
 
@@ -396,7 +425,7 @@ class FollowerHumanDriver(Strict):
     avoid: AvoidConfig = AvoidConfig()
 
 
-class BoltzmannHumanDriver(Strict):
+class BoltzmannHumanDriver(Driver):
     """Every ``period_s`` samples her strategic action from ``P(a_H | s, a_A)`` of the table of
     ``strategic`` (absent or null: ``paper_3d``, expanded at load) for the AV's current action, and
     tracks it with first-order lags; seeded per episode."""
@@ -413,6 +442,9 @@ class BoltzmannHumanDriver(Strict):
     def _strategic_preset(cls, v: Any) -> Any:
         return _resolve_section(StrategicConfig, "paper_3d", v)
 
+    def value_table(self) -> StrategicConfig:
+        return self.strategic
+
 
 DriverConfig = Annotated[
     Union[ConstantDriver, ScriptedDriver, SumoDriver,
@@ -424,4 +456,9 @@ DriverConfig = Annotated[
 #: Tags of the union, stripped from error paths (pydantic inserts them into ``loc``).
 DRIVER_TAGS: frozenset[str] = frozenset(
     get_args(model.model_fields["type"].annotation)[0] for model in get_args(get_args(DriverConfig)[0])
+)
+#: Tags of the planners (models subclassing :class:`PlannerDriver`): the drivers of an ego.
+PLANNER_TAGS: frozenset[str] = frozenset(
+    get_args(model.model_fields["type"].annotation)[0] for model in get_args(get_args(DriverConfig)[0])
+    if issubclass(model, PlannerDriver)
 )

@@ -388,13 +388,11 @@ def _check_traffic(cfg: ScenarioConfig, road: Road, source: Path) -> None:
 
 
 def _check_planners(cfg: ScenarioConfig, road: Road, source: Path) -> None:
-    """Planner settings against the road, at load time (not at the first replan): one tactical
-    ``lane_gains`` entry per lane of the road's widest cross-section."""
-    from .tactical import TacticalConfig
-
+    """Planner settings against the road, at load time (not at the first replan): a driver's value
+    table (:meth:`~hgtp_sumo.config.drivers.Driver.value_table`) for the road's lane width, one
+    tactical ``lane_gains`` entry (:meth:`~hgtp_sumo.config.drivers.Driver.tactical_settings`) per
+    lane of the road's widest cross-section."""
     import numpy as np
-
-    from .strategic import StrategicConfig
 
     if road.lanes is not None:
         w = road.lanes.widths[np.isfinite(road.lanes.widths)]
@@ -404,8 +402,8 @@ def _check_planners(cfg: ScenarioConfig, road: Road, source: Path) -> None:
     for i, v in enumerate(cfg.vehicles):
         key = "ego" if i == 0 else f"humans.{i - 1}"
         drv = v.driver
-        if drv.type in ("hierarchical_3d", "hierarchical_4d", "boltzmann"):
-            scfg = drv.strategic or StrategicConfig.preset("paper_4d" if drv.type == "hierarchical_4d" else "paper_3d")
+        scfg = drv.value_table()
+        if scfg is not None:
             c = scfg.lane_centres_m
             if len(c) != 2 or abs((c[1] - c[0]) - w_lo) > 0.05 or abs((c[1] - c[0]) - w_hi) > 0.05:
                 raise ConfigError(
@@ -413,16 +411,16 @@ def _check_planners(cfg: ScenarioConfig, road: Road, source: Path) -> None:
                     f"the value table's lanes {list(c)} m do not match the road's {w_lo:g}-{w_hi:g} m lanes "
                     "(the game is played on two adjacent lanes; build the table for this road's lane width)",
                 )
-        if not hasattr(drv, "tactical"):
+        tcfg = drv.tactical_settings()
+        if tcfg is None:
             continue
-        tcfg = drv.tactical or TacticalConfig.preset("paper_long" if drv.type == "tactical_long" else "paper")
         for who in ("leader", "follower"):
             gains = getattr(tcfg, who).lane_gains
             if len(gains) != road.max_lanes:
                 raise ConfigError(
                     source, f"{key}.driver.tactical.{who}.lane_gains",
                     f"expected {road.max_lanes} entries (one per lane of the road's widest cross-section, right first), "
-                    f"got {len(gains)}" + ("" if drv.tactical else f" from the preset; set {key}.driver.tactical.{who}.lane_gains"),
+                    f"got {len(gains)}",
                 )
 
 

@@ -21,10 +21,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from ..config.drivers import (
-    DEFAULT_PARTNER_WINDOW_M, Hierarchical3DDriver, Hierarchical4DDriver, PartnerConfig, TacticalLongPlannerDriver,
-    TacticalPlannerDriver,
-)
+from ..config.drivers import DEFAULT_PARTNER_WINDOW_M, PartnerConfig, PlannerDriver
 from ..config.scenario import Scenario, VehicleConfig
 from ..config.tactical import TacticalConfig
 from ..road import Road
@@ -56,7 +53,14 @@ def command_from_plan(vehicle_id: str, t0_s: float, sim_dt_s: float, plan_dt_s: 
 
 
 class PlannerPolicy:
-    """An AV planner (see module docstring); built by the registry with :meth:`from_config`."""
+    """An AV planner (see module docstring); built by the registry with :meth:`from_config`.
+
+    The base of every planner: it drives any :class:`~hgtp_sumo.config.drivers.PlannerDriver`
+    (with the terminal value of the driver's ``value_table()`` when it has one). A planner that
+    plans differently subclasses it and overrides :meth:`from_config` and :meth:`act` (as
+    :class:`~hgtp_sumo.policies.adaptive.AdaptivePlannerPolicy` does), keeping the replan
+    (:meth:`act_with_partner`), the partner choice, the fault hook and the safety envelope's
+    ``executed`` hook."""
 
     driven_by_sumo = False
 
@@ -79,13 +83,14 @@ class PlannerPolicy:
     def from_config(cls, vehicle: VehicleConfig, scenario: Scenario, cache_dir=None) -> "PlannerPolicy":
         """Build from a planner driver config; hierarchical types load (or solve once) their table."""
         drv = vehicle.driver
-        if not isinstance(drv, (TacticalPlannerDriver, TacticalLongPlannerDriver, Hierarchical3DDriver, Hierarchical4DDriver)):
+        if not isinstance(drv, PlannerDriver):
             raise TypeError(f"vehicle '{vehicle.id}': expected a planner driver, got {type(drv).__name__}")
         terminal = None
-        if isinstance(drv, (Hierarchical3DDriver, Hierarchical4DDriver)):
+        table = drv.value_table()
+        if table is not None:
             from ..strategic.cache import get_or_build
 
-            terminal = TerminalValue.from_table(get_or_build(drv.strategic, cache_dir))
+            terminal = TerminalValue.from_table(get_or_build(table, cache_dir))
         return cls(vehicle.id, drv.type, drv.tactical, terminal, drv.human, drv.partner)
 
     def reset(self, road: Road, dt_s: float, seed: int) -> None:

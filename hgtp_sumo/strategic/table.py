@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import __version__
+from ..version import __version__
 from ..config.strategic import TIE_TOL, StrategicConfig
 from .game import action_grid, control_reward, step_state
 from .interp import interp
