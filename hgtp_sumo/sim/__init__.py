@@ -1,4 +1,4 @@
-"""SUMO co-simulation: the only package that imports ``libsumo``/``traci`` (see DESIGN.md).
+"""SUMO co-simulation: the only package that imports ``libsumo``/``traci`` (:mod:`hgtp_sumo.layers`).
 
 - :mod:`.frames`: SUMO frame (front bumper, navigational degrees) <-> road frame (no SUMO)
 - :mod:`.commands`: validation of commands before they are sent (no SUMO)
