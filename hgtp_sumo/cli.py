@@ -45,7 +45,7 @@ def _backend(args: argparse.Namespace, step_s: float):
 # ---------------------------------------------------------------------------------------- run
 def _cmd_run(args: argparse.Namespace) -> int:
     from .config import load_scenario
-    from .run import run_scenario
+    from .runner.run import run_scenario
 
     scenario = load_scenario(_shipped(args.scenario, "scenario"), args.overrides, seed=args.seed)
     backend = _backend(args, scenario.config.simulation.step_s)
@@ -59,7 +59,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 def _cmd_export(args: argparse.Namespace) -> int:
     from .config import load_scenario
-    from .export import export_scenario
+    from .takeover.export import export_scenario
 
     scenario = load_scenario(_shipped(args.scenario, "scenario"), args.overrides)
     ex = export_scenario(scenario, Path(args.dir))
@@ -72,7 +72,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 
 def _cmd_attach(args: argparse.Namespace) -> int:
-    from .attach import attach_run, plan_attach
+    from .takeover.attach import attach_run, plan_attach
     from .config.controller import load_controller
 
     if (args.ego is None) == (args.ego_type is None):
@@ -143,7 +143,7 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
-    from .run import plot_run
+    from .runner.run import plot_run
 
     for path in plot_run(Path(args.run_dir), gif=args.gif):
         print(path)
@@ -152,7 +152,7 @@ def _cmd_plot(args: argparse.Namespace) -> int:
 
 # -------------------------------------------------------------------------------------- batch
 def _cmd_batch(args: argparse.Namespace) -> int:
-    from .batch import run_batch
+    from .runner.batch import run_batch
     from .config.sweep import load_sweep
 
     sweep = load_sweep(_shipped(args.sweep, "sweep"), tuple(args.overrides))
@@ -197,12 +197,12 @@ def _or_unknown(x) -> str:
 
 # ---------------------------------------------------------------------------------- reproduce
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from .reproduce import reproduce
+    from .reproduce.paper_cases import reproduce
 
     if args.workers < 1:
         raise UserError("--workers must be >= 1")
     if args.authors_runs:
-        from .reproduce_authors import reproduce_authors
+        from .reproduce.authors import reproduce_authors
 
         out = Path(args.out) if args.out else Path("out") / "reproduce-authors"
         res = reproduce_authors(out, workers=args.workers, resume=args.resume, keep_last=args.keep_last)

@@ -17,7 +17,7 @@ SWEEP = SCENARIOS / "sweeps" / "bench.yaml"
 
 
 def run(args) -> list[Figure]:
-    from ..batch import run_batch, warm_up
+    from ..runner.batch import run_batch, warm_up
     from ..config.sweep import load_sweep
 
     sweep = load_sweep(SWEEP)
