@@ -22,9 +22,18 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
-from .authors_data import NOT_EXPRESSIBLE, THEIRS, AuthorsRun, Mapping, episode_log, load_authors_runs, \
-    overrides_for, rms_position_difference, scenario_file
 from ..metrics.outcomes import Outcome, classify, describe, track_from_log
+from .authors_data import (
+    NOT_EXPRESSIBLE,
+    THEIRS,
+    AuthorsRun,
+    Mapping,
+    episode_log,
+    load_authors_runs,
+    overrides_for,
+    rms_position_difference,
+    scenario_file,
+)
 from .paper import PAPER, check
 
 #: Overrides added to every run: the raw planners are compared, so no safety envelope.
@@ -281,8 +290,8 @@ def _warm(sweep, out: Path, resume: bool) -> None:
     distinct driver config (~45 here), and tables and compiled kernels depend on these only."""
     import json as _json
 
-    from ..runner.batch import _finished, warm_up
     from ..config.sweep import Sweep
+    from ..runner.batch import _finished, warm_up
 
     reps: dict[str, Any] = {}
     for spec in sweep.runs:
@@ -406,7 +415,7 @@ def render_report(comps: tuple[RunComparison, ...], out: Path, *, wall_s: float,
     """The text of ``report.md`` (markdown, links relative to ``out``)."""
     n_ok = sum(c.agrees for c in comps)
     try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=Path(__file__).resolve().parents[2],
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=Path(__file__).resolve().parent,
                                 capture_output=True, text=True, timeout=5).stdout.strip() or "unknown"
     except (OSError, subprocess.SubprocessError):
         commit = "unknown"

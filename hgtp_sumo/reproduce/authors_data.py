@@ -1,6 +1,6 @@
 """The authors' own 112 logged case-study runs (``shermanluo/personalDriving``), as data.
 
-``tests/data/authors_runs/runs.json`` is written by ``tests/data/authors_runs/extract.py`` from a
+``hgtp_sumo/reproduce/authors_runs.json`` (package data) is written by ``tests/data/authors_runs/extract.py`` from a
 checkout of the authors' repository (the only place their pickles and vis units are read); this
 module reads it (:func:`load_authors_runs`), turns each run's settings into the ``--set``
 overrides of one of our scenario files (:func:`overrides_for`) and its logged trajectories into
@@ -46,8 +46,11 @@ from typing import Any
 
 import numpy as np
 
-DATA_PATH = Path(__file__).resolve().parents[2] / "tests" / "data" / "authors_runs" / "runs.json"
-SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
+from ..shipped import SCENARIOS
+
+#: The extract of the authors' logged runs (package data; written by tests/data/authors_runs/extract.py).
+DATA_PATH = Path(__file__).resolve().with_name("authors_runs.json")
+SCENARIO_DIR = SCENARIOS
 #: Their ``OPT_TIMEOUT = inf``: a replan deadline long enough never to be reached here.
 DEADLINE_S = 10.0
 #: Our lowest allowed braking bound (``VehicleModelConfig.accel_min_mps2``); one run of theirs had -20.

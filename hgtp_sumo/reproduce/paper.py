@@ -14,8 +14,15 @@ from dataclasses import dataclass, field
 from typing import Mapping
 
 from ..metrics.outcomes import (
-    ACCEL_MIN_MPS, BRAKE_AFTER_PEAK_MPS, CLOSE_IN_MIN_M, HARD_BRAKE_MPS2, LABELS, MERGE_ATTEMPT_LATERAL_M, OUTCOME_KINDS,
-    Outcome, describe,
+    ACCEL_MIN_MPS,
+    BRAKE_AFTER_PEAK_MPS,
+    CLOSE_IN_MIN_M,
+    HARD_BRAKE_MPS2,
+    LABELS,
+    MERGE_ATTEMPT_LATERAL_M,
+    OUTCOME_KINDS,
+    Outcome,
+    describe,
 )
 
 

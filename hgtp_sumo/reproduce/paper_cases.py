@@ -43,12 +43,29 @@ from typing import Any
 
 from ..metrics.episode import EpisodeMetrics
 from ..metrics.outcomes import (
-    ACCEL_MIN_MPS, BRAKE_AFTER_PEAK_MPS, CLOSE_IN_MIN_M, HARD_BRAKE_MPS2, MERGE_ATTEMPT_LATERAL_M, Outcome, classify,
-    describe, track_from_log,
+    ACCEL_MIN_MPS,
+    BRAKE_AFTER_PEAK_MPS,
+    CLOSE_IN_MIN_M,
+    HARD_BRAKE_MPS2,
+    MERGE_ATTEMPT_LATERAL_M,
+    Outcome,
+    classify,
+    describe,
+    track_from_log,
 )
-from .paper import NOTES, PAPER, BetaSwitch, Expectation, Verdict, beta_expectation, check, switch_beta
+from ..shipped import SCENARIOS
+from .paper import (
+    NOTES,
+    PAPER,
+    BetaSwitch,
+    Expectation,
+    Verdict,
+    beta_expectation,
+    check,
+    switch_beta,
+)
 
-SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
+SCENARIO_DIR = SCENARIOS
 MATRIX_SCENARIOS = ("easy_merge", "hard_merge", "overtaking", "far_overtaking")
 PLANNERS = ("tactical", "tactical_long", "hierarchical_3d", "hierarchical_4d")
 HUMANS = ("optimizer", "follower")
@@ -483,7 +500,7 @@ def render_report(results: tuple[CaseResult, ...], snapshots: dict[str, Path], g
     checked = [r for r in results if r.verdict is not None and r.case.study != "diagnostic"]
     n_ok = sum(r.verdict.agrees for r in checked)
     try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=SCENARIO_DIR.parent, capture_output=True,
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=Path(__file__).resolve().parent, capture_output=True,
                                 text=True, timeout=5).stdout.strip() or "unknown"
     except (OSError, subprocess.SubprocessError):
         commit = "unknown"

@@ -1,4 +1,4 @@
-"""The extract of the authors' 112 logged runs (``tests/data/authors_runs/runs.json``) against
+"""The extract of the authors' 112 logged runs (``hgtp_sumo/reproduce/authors_runs.json``) against
 values read by hand from their raw pickles (vis units, their frame), their settings in our
 vocabulary, the overrides that configure our scenario files as their runs, and the classifier
 on their own logs."""

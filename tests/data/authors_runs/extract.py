@@ -1,8 +1,8 @@
-"""Extract the authors' 112 logged case-study runs into ``runs.json`` (SI units, our road frame).
+"""Extract the authors' 112 logged case-study runs into ``hgtp_sumo/reproduce/authors_runs.json`` (SI units, our road frame).
 
 Reads ``assets/data/interaction_data/{all_case_studies,follower_studies}/*/{config,interaction_data}.pickle``
 from a checkout of ``shermanluo/personalDriving`` (the folder given as the first argument) and
-writes ``runs.json`` beside this script: per run its settings in this package's vocabulary and
+writes that file (package data, read by ``hgtp-sumo reproduce --authors-runs``): per run its settings in this package's vocabulary and
 both cars' logged trajectories, every 0.1 s step, rounded (1 mm, 0.1 mrad, 1 mm/s).
 
 The authors' log (``visualize.save_interaction_data``): ``interaction_data[car][step]`` with car 0
@@ -191,7 +191,7 @@ def main(argv: list[str]) -> int:
         for folder in sorted((root / study).iterdir()):
             if (folder / "interaction_data.pickle").is_file():
                 runs.append(extract_run(folder))
-    out = Path(__file__).resolve().parent / "runs.json"
+    out = Path(__file__).resolve().parents[3] / "hgtp_sumo" / "reproduce" / "authors_runs.json"
     doc = {"source": SOURCE, "frame": "s along the road (human starts at 200 m), d from the right-lane centre, + left; SI",
            "m_per_vis_unit": M_PER_UNIT, "runs": runs}
     out.write_text(json.dumps(doc, separators=(",", ":")) + "\n")
