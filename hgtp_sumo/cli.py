@@ -229,6 +229,43 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------------- docs, schema
+def _cmd_schema(args: argparse.Namespace) -> int:
+    from .config.schema import dumps
+
+    text = dumps(args.kind)
+    if args.out:
+        from .runner.run_folder import write_text_atomic
+
+        write_text_atomic(Path(args.out), text)
+        print(args.out)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def _cmd_docs(args: argparse.Namespace) -> int:
+    from .runner.run_folder import write_text_atomic
+
+    if args.page == "scenarios":
+        from .docgen.scenarios import render
+
+        text = render()
+    else:
+        from .docgen.benchmarks import BenchFileError, render
+
+        if not args.source:
+            raise UserError("docs benchmarks: give --from DIR (a folder of bench --json files)")
+        try:
+            text = render(args.source)
+        except BenchFileError as exc:
+            raise UserError(str(exc)) from None
+    out = Path(args.out) if args.out else Path("docs") / f"{args.page}.md"
+    write_text_atomic(out, text)
+    print(out)
+    return 0
+
+
 # -------------------------------------------------------------------------------------- table
 def _cmd_table_build(args: argparse.Namespace) -> int:
     from .strategic.commands import build_table
@@ -359,6 +396,18 @@ def build_parser() -> argparse.ArgumentParser:
                    help="with --authors-runs: also re-run the 48 multi-initialisation runs executing the last "
                         "initialisation's optimum (solver.keep: last), their code read literally")
     p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser("schema", help="print the JSON schema of a scenario, sweep or controller file")
+    p.add_argument("kind", choices=["scenario", "sweep", "controller"])
+    p.add_argument("--out", default=None, metavar="FILE", help="write it to FILE instead")
+    p.set_defaults(func=_cmd_schema)
+
+    p = sub.add_parser("docs", help="regenerate a generated page of docs/ (scenarios, benchmarks)")
+    p.add_argument("page", choices=["scenarios", "benchmarks"])
+    p.add_argument("--from", dest="source", default=None, metavar="DIR",
+                   help="benchmarks: the folder of bench --json files")
+    p.add_argument("--out", default=None, metavar="FILE", help="default: docs/PAGE.md")
+    p.set_defaults(func=_cmd_docs)
 
     p = sub.add_parser("bench", help="benchmarks; print 'name: value unit' lines")
     p.add_argument("what", choices=["sim", "strategic", "tactical", "batch", "traffic", "attach"])

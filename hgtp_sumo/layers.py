@@ -25,7 +25,7 @@ class Layer:
 
 LAYERS: tuple[Layer, ...] = (
     Layer("base", frozenset({"types", "geometry", "dynamics", "config", "road", "version", "layers",
-                             "shipped", "_shipped"}),
+                             "shipped", "_shipped", "provenance"}),
           "settings, the road and the vehicle model: what every other layer is written in; "
           "types uses road.lanes and config uses road and geometry, so they share one layer "
           "(shipped/_shipped: where the shipped scenarios and nets are, plain paths)"),
@@ -45,9 +45,9 @@ LAYERS: tuple[Layer, ...] = (
           "computed after it, they import neither sim nor policies"),
     Layer("runner", frozenset({"runner"}),
           "one run, a batch of runs, the run folder they write"),
-    Layer("applications", frozenset({"takeover", "reproduce", "bench"}),
+    Layer("applications", frozenset({"takeover", "reproduce", "bench", "docgen"}),
           "the user's own SUMO, the paper's and the authors' runs, the benchmarks (bench measures "
-          "attach and batch, so it shares their layer)"),
+          "attach and batch, so it shares their layer), the generated documentation"),
     Layer("cli", frozenset({"cli", "__main__", ""}),
           "the command line and the package's public names (resolved lazily from every room)"),
 )

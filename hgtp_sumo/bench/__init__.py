@@ -1,7 +1,9 @@
 """Benchmarks behind ``hgtp-sumo bench WHAT``: each module has ``run(args) -> list[Figure]``.
 
 Figures are printed one per line as ``name: value unit`` and, with ``--json FILE``, written as
-``{"name": {"value": v, "unit": u}, ...}``. Benchmarks measure; tests check correctness.
+``{"name": {"value": v, "unit": u}, ..., "_meta": {date, commit, machine, cpus, load_1min, ...}}``
+(:func:`hgtp_sumo.provenance.provenance`), which ``hgtp-sumo docs benchmarks`` turns into
+``docs/benchmarks.md``. Benchmarks measure; tests check correctness.
 """
 
 from __future__ import annotations
@@ -30,7 +32,10 @@ def report(figures: list[Figure], json_path: str | None) -> None:
     for fig in figures:
         print(fig.line(), flush=True)
     if json_path:
+        from ..provenance import provenance
+
         data = {f.name: {"value": f.value, "unit": f.unit} for f in figures}
+        data["_meta"] = provenance()
         path = Path(json_path)
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
