@@ -210,8 +210,13 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         print(f"report: {res.report}")
         print(f"wall: {res.wall_s:.1f} s; outcome class agrees with the authors' log in {ok} of {n} runs")
         return 0 if all(c.status == "ok" for c in res.comparisons) else 1
+    from .reproduce.paper_cases import UnknownCases
+
     out = Path(args.out) if args.out else Path("out") / ("reproduce-quick" if args.quick else "reproduce")
-    result = reproduce(out, quick=args.quick, workers=args.workers, resume=args.resume)
+    try:
+        result = reproduce(out, quick=args.quick, workers=args.workers, resume=args.resume, only=args.cases)
+    except UnknownCases as exc:
+        raise UserError(str(exc)) from None
     print(f"report: {result.report}")
     print(f"wall: {result.wall_s:.1f} s; rows disagreeing with the paper or failed: {result.disagreements}")
     return 0 if all(r.status == "ok" for r in result.results) else 1
@@ -389,6 +394,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="output folder (default: out/reproduce or out/reproduce-quick)")
     p.add_argument("--workers", type=int, default=2, help="parallel runs (default: 2)")
     p.add_argument("--resume", action="store_true", help="keep finished runs in --out, run the rest, rewrite the report")
+    p.add_argument("--cases", default=None, metavar="GLOB[,GLOB]",
+                   help="only the cases whose key matches, e.g. 'matrix/overtaking/hierarchical_3d/*'")
     p.add_argument("--authors-runs", action="store_true",
                    help="instead: the authors' 112 logged runs one by one, with their settings (default --out "
                         "out/reproduce-authors)")

@@ -86,3 +86,11 @@ def test_bench_sim_finds_its_nets(installed):
     figures = json.loads((installed["cwd"] / "bench.json").read_text())
     assert figures and all(isinstance(v, dict) or isinstance(v, (int, float)) for v in figures.values())
     assert "sim_step_overhead_us:" in out.stdout
+
+
+def test_reproduce_a_case_of_the_paper(installed):
+    out = _run(installed, "reproduce", "--cases", "matrix/overtaking/hierarchical_3d/optimizer", "--workers", "1",
+               "--out", "rep")
+    assert out.returncode == 0, out.stdout + out.stderr
+    report = (installed["cwd"] / "rep" / "report.md").read_text()
+    assert "overtaking" in report and "hierarchical_3d" in report

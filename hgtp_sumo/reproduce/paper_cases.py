@@ -360,18 +360,39 @@ def run_cases(case_list: tuple[Case, ...], out_dir: Path | str, *, workers: int 
     return CaseRuns(results, batch.wall_s, batch.skipped)
 
 
+class UnknownCases(ValueError):
+    """A ``cases`` pattern that matches no case (the message lists some case keys)."""
+
+
+def select_cases(case_list: tuple[Case, ...], pattern: str | None) -> tuple[Case, ...]:
+    """The cases whose :attr:`Case.key` matches one of the comma-separated shell patterns of
+    ``pattern`` (``matrix/overtaking/hierarchical_3d/*``); all of them for None."""
+    import fnmatch
+
+    if pattern is None:
+        return case_list
+    pats = [p.strip() for p in pattern.split(",") if p.strip()]
+    out = tuple(c for c in case_list if any(fnmatch.fnmatchcase(c.key, p) for p in pats))
+    if not out:
+        keys = [c.key for c in case_list]
+        raise UnknownCases(f"--cases {pattern!r} matches no case; cases are named like {', '.join(keys[:3])}, ... "
+                           f"({len(keys)} in all)")
+    return out
+
+
 def reproduce(out_dir: Path | str, *, quick: bool = False, workers: int = 2, progress: bool = True,
-              gifs: bool | None = None, resume: bool = False) -> ReproduceResult:
+              gifs: bool | None = None, resume: bool = False, only: str | None = None) -> ReproduceResult:
     """Run every case of :func:`cases` into ``out_dir/runs/`` and write ``out_dir/report.md``.
 
     ``gifs`` (default: not ``quick``) animates the runs of :data:`GIF_CASES`; ``resume`` keeps the
-    runs already finished in ``out_dir`` (same configs) and only re-draws and re-writes. Returns the
+    runs already finished in ``out_dir`` (same configs) and only re-draws and re-writes; ``only``
+    runs the cases :func:`select_cases` picks (:class:`UnknownCases` if none). Returns the
     :class:`ReproduceResult`; runs that fail are reported as such, never raised."""
     from ..runner.run import plot_run
 
     t0 = time.perf_counter()
     out = Path(out_dir)
-    case_list = cases(quick)
+    case_list = select_cases(cases(quick), only)
     runs = run_cases(case_list, out, workers=workers, progress=progress, quick=quick, resume=resume)
     results, batch_wall = runs.results, runs.batch_wall_s
     ordered = tuple(results[c.key] for c in case_list)

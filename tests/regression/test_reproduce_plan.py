@@ -48,3 +48,15 @@ def test_value_snapshots_png(tmp_path):
     with pytest.raises(ValueError, match="values must have shape"):
         plot_value_snapshots(tmp_path / "w.png", [0.0], xs, ds, vals, ego[:1], hum[:1], (4.5, 4.5), (1.8, 1.8),
                              (0.0, 3.7), (3.7, 3.7))
+
+
+def test_select_cases_by_key_pattern():
+    from hgtp_sumo.reproduce.paper_cases import UnknownCases, cases, select_cases
+
+    all_cases = cases(quick=True)
+    picked = select_cases(all_cases, "matrix/overtaking/hierarchical_3d/*")
+    assert picked and all(c.key.startswith("matrix/overtaking/hierarchical_3d/") for c in picked)
+    assert len(select_cases(all_cases, "matrix/overtaking/*,beta/*")) > len(picked)
+    assert select_cases(all_cases, None) == all_cases
+    with pytest.raises(UnknownCases, match="matches no case"):
+        select_cases(all_cases, "matrix/nowhere/*")
