@@ -1,6 +1,6 @@
 """Small frozen value types shared by every layer.
 
-Frame (see DESIGN.md): the *road frame* has ``s`` along the road and ``d`` lateral from the centre
+Frame (docs/design.md, 'Road frame'): the *road frame* has ``s`` along the road and ``d`` lateral from the centre
 of lane 0 (the rightmost lane), positive to the left. A vehicle's reference point is the centre of
 its bounding box; ``heading_rad`` is measured from the road direction, counter-clockwise (toward
 +d) positive. All quantities are SI (m, s, m/s, rad).

@@ -5,7 +5,7 @@
 Needs ``netconvert``, which ships only with the ``eclipse-sumo`` wheel
 (``pip install eclipse-sumo==1.28.0``); the runtime and the tests need libsumo alone, so the
 generated nets are committed. ``--offset.disable-normalization`` keeps the plain-source
-coordinates (without it SUMO shifts the lanes, see SUMO_NOTES.md).
+coordinates (without it SUMO shifts the lanes, docs/sumo.md, 'Packages and nets').
 
 Usage: ``python sumo_nets/build_nets.py`` (from anywhere).
 """

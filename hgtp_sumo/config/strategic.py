@@ -1,7 +1,7 @@
 """Settings of the strategic game (Fisac et al. 2019, Sec. III-B and Algorithm 1), with presets.
 
 Every number the strategic dynamic program uses is a field here, in SI units (m, s, m/s, m/s^2)
-and in the road frame of DESIGN.md (``d`` lateral from the centre of the right lane, + to the left).
+and in the road frame (docs/design.md, 'Road frame') (``d`` lateral from the centre of the right lane, + to the left).
 
 State and dynamics (step ``dt_s``, ``dim`` 3 or 4)::
 

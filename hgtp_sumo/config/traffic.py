@@ -26,7 +26,7 @@ Randomness (arrival times, desired speeds, car/truck draws) is SUMO's, seeded by
 ``simulation.seed``: the same scenario and seed give the same traffic.
 
 Insertion of the listed vehicles into running traffic: SUMO places nothing on top of another car,
-and a plain ``add`` at an unsafe gap may never appear (SUMO_NOTES.md). So at the end of the warm-up
+and a plain ``add`` at an unsafe gap may never appear (docs/sumo.md, 'Insertion'). So at the end of the warm-up
 every background vehicle whose footprint comes within the *insertion zone* of a listed vehicle is
 removed (``insertion.headway_s`` of its start speed, at least ``insertion.min_gap_m``, ahead of its
 front and behind its rear, in the lateral band it occupies), and the listed vehicles are placed

@@ -1,6 +1,6 @@
 """Metrics of one episode, computed from the log by our own geometry (never trusted from SUMO).
 
-Notation (road frame, DESIGN.md): vehicle ``i`` at step ``t`` has centre ``(s, d)`` [m], heading
+Notation (road frame, docs/design.md 'Road frame'): vehicle ``i`` at step ``t`` has centre ``(s, d)`` [m], heading
 ``psi`` [rad] from the road direction (CCW), speed ``v`` [m/s], length ``L`` and width ``W`` [m].
 Its footprint is the oriented rectangle ``[s, d, psi, L, W]``; the half extents of that
 rectangle's axis-aligned box along the road axes are

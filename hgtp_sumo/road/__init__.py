@@ -1,4 +1,4 @@
-"""Roads read from SUMO nets and the road frame (DESIGN.md's ``road/`` room).
+"""Roads read from SUMO nets and the road frame (docs/design.md, 'Rooms' and 'Road frame').
 
 - :mod:`.model`: :class:`Road` -- a straight single edge (exact affine frame) or a route
 - :mod:`.frame`: :class:`ReferenceLine`, the curvilinear frame along a route (numba kernels)

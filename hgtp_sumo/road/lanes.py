@@ -4,7 +4,7 @@ Notation: on the reference line's grid ``s_i = i * ds`` node ``i`` holds ``count
 right to left, each with a centre ``d`` [m] (+ left of the reference line), a width [m], a speed
 limit [m/s] and the SUMO lane it is (edge id, lane index on that edge, lane id; internal junction
 lanes have ids starting with ``:``). Lane index ``k`` at ``s`` counts from the rightmost lane
-present there (DESIGN.md). Queries use the nearest node (``round(s / ds)``, clamped to the line);
+present there (docs/design.md, 'Road frame'). Queries use the nearest node (``round(s / ds)``, clamped to the line);
 the road edges at ``s`` are the outer borders of the outermost lanes present.
 
 Built by projecting every lane's centre line into the road frame (:func:`build_lane_table`).

@@ -1,6 +1,6 @@
 """The road a scenario is played on: a straight single edge or a route through a net.
 
-Road frame (DESIGN.md): ``s`` along the road, ``d`` lateral, + to the left.
+Road frame (docs/design.md, 'Road frame'): ``s`` along the road, ``d`` lateral, + to the left.
 
 *Straight road* (one straight edge, the paper's net; ``line is None``): with unit direction ``t``
 and left normal ``n = (-t_y, t_x)``, ``s = (p - o) . t`` and ``d = (p - o) . n``, where ``o`` is the

@@ -1,7 +1,7 @@
 """Reading a road from a SUMO ``.net.xml`` with sumolib: one straight edge, or a route.
 
 The file is validated with Python parsers before SUMO ever sees it (an empty or truncated net
-crashes ``libsumo.start`` with SIGSEGV, SUMO_NOTES.md). Errors are :class:`NetError` naming the
+crashes ``libsumo.start`` with SIGSEGV, docs/sumo.md 'Packages and nets'). Errors are :class:`NetError` naming the
 file and the problem, never a crash.
 
 A route is a list of edge ids, each connected to the next (``Edge.getConnections``), or

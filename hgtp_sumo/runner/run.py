@@ -1,4 +1,4 @@
-"""One run of one scenario, end to end (DESIGN.md "Data flow of one run").
+"""One run of one scenario, end to end (docs/design.md, 'Data flow of one run').
 
     Scenario ─► out/<name>-<hash>/config.resolved.yaml
              ─► policies.build (value tables from the cache, built once per configuration)

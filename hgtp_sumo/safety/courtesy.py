@@ -35,7 +35,8 @@ its vType's ``a`` (accel), ``b`` (decel), ``b_e`` (emergency decel), ``T`` (tau)
 Both are bounded below by ``-b_e`` (SUMO's emergency deceleration).
 
 *When the follower reacts*: SUMO's followers see an externally moved car only once its centre is
-in their lane (SUMO_NOTES.md), so the follower keeps its speed until the ego's centre crosses
+in their lane (docs/sumo.md, 'Perception of an externally moved car'), so the follower keeps
+its speed until the ego's centre crosses
 the line, predicted from the command's lateral speed (``t_x``, at most ``reaction_window_s``;
 the whole window when the ego is not moving toward the lane). The ego keeps the commanded
 acceleration for ``rho`` and then its speed; the envelope passes the commanded braking but not

@@ -2,7 +2,7 @@
 
 Every step, before a command reaches SUMO, the ego's command is checked against every car within
 ``range_m`` under *non-cooperative* predictions (never the planner's prediction of them), in the
-three steps of Intel's ad-rss-lib (DESIGN.md, example 7):
+three steps of Intel's ad-rss-lib (docs/design.md, 'Safety envelope'):
 
 1. **Situation** (:meth:`SafetyEnvelope.decide`): for each other car, its bumper gap to the ego
    along ``s`` and whether the two *share a lane* -- now (the ego's body at ``x0``) and after the

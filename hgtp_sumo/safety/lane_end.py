@@ -1,7 +1,8 @@
 """Where the ego's lane ends, as a stopped obstacle for the safety envelope.
 
 An acceleration lane (or any lane that ends before the route does) is a wall across the lane at
-its end: SUMO stops a car there, or lets a car moved from outside leave the net (SUMO_NOTES.md).
+its end: SUMO stops a car there, or lets a car moved from outside leave the net (docs/sumo.md,
+'End of route, end of lane').
 The envelope (:mod:`hgtp_sumo.safety.envelope`) treats the end of the lane holding the ego's
 centre like a stopped car ahead under RSS's rear-car rule: keeping the candidate acceleration
 ``a`` for its response time ``rho`` and then braking at ``b_e``, the ego must stop

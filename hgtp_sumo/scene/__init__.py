@@ -1,5 +1,5 @@
 """The scene: what a planner sees -- itself, the partner it plays the game with, and up to K other
-cars with predictions (DESIGN.md, "scene"). One type shared by the planners, the model humans,
+cars with predictions (docs/design.md, 'Scene'). One type shared by the planners, the model humans,
 metrics and plots.
 
 - :mod:`.model`: :class:`Scene` and :func:`build_scene` (an observation -> a scene);

@@ -1,7 +1,7 @@
 """Which SUMO a session talks to: libsumo in-process (the default) or TraCI over a socket.
 
 Both expose one API -- ``api.vehicle``, ``api.simulation``, ``api.gui``, ``api.polygon`` with the
-same functions (SUMO_NOTES.md) -- so the session (:mod:`hgtp_sumo.sim.session`) holds a
+same functions (docs/sumo.md, 'libsumo and TraCI') -- so the session (:mod:`hgtp_sumo.sim.session`) holds a
 :class:`Backend` and calls ``backend.api``; no other module knows which one is in use.
 
 - ``libsumo`` (default): SUMO inside this process, fastest (~0.3 us per call). One simulation

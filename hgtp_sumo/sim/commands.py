@@ -1,6 +1,6 @@
 """Validation of driver commands before they reach SUMO.
 
-SUMO accepts garbage silently (SUMO_NOTES.md): ``moveToXY`` with NaN parks the vehicle at
+SUMO accepts garbage silently (docs/sumo.md, 'Garbage accepted silently'): ``moveToXY`` with NaN parks the vehicle at
 (-2^30, -2^30), a pose far off the road is accepted, ``setSpeed(nan | inf | negative)`` is ignored.
 So every command is checked here first: a :class:`~hgtp_sumo.types.Command` targets the state at
 t + dt, and is accepted only if

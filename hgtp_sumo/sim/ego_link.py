@@ -1,8 +1,8 @@
 """Driving one vehicle of a simulation someone else runs: the SUMO side of a takeover.
 
 ``api`` is whatever the user steps -- the ``libsumo`` module, the ``traci`` module or a TraCI
-connection (the same functions, SUMO_NOTES.md). :class:`EgoLink` takes the ego over (speed mode 0,
-lane-change mode 0: SUMO no longer moves it, SUMO_NOTES "Driving a vehicle from outside"),
+connection (the same functions, docs/sumo.md 'libsumo and TraCI'). :class:`EgoLink` takes the ego over (speed mode 0,
+lane-change mode 0: SUMO no longer moves it, docs/sumo.md 'Driving a vehicle from outside'),
 observes it and the cars near it in the road frame of its own route, sends its commands
 (``moveToXY`` keepRoute 2 with the edge/lane hint of the lane it is in, + ``setSpeed``, exactly
 as :class:`~hgtp_sumo.sim.session.SumoSession` does) and hands it back to SUMO at the end.

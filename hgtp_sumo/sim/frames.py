@@ -2,7 +2,7 @@
 
 SUMO reports a vehicle by its *front bumper* position ``(x, y)`` [m] and a *navigational* angle
 ``a`` [deg], clockwise from north (+y), so that driving toward +x is ``a = 90``. The road frame
-(DESIGN.md) uses the centre of the bounding box ``(s, d)`` and a heading ``psi`` [rad] measured
+(docs/design.md, 'Road frame') uses the centre of the bounding box ``(s, d)`` and a heading ``psi`` [rad] measured
 counter-clockwise from the road direction. With the road heading ``theta`` (CCW from +x) and the
 vehicle length ``L``:
 

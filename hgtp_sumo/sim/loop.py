@@ -3,7 +3,7 @@
 Per step ``k`` (time ``t_k = k * dt``) the loop reads every vehicle's state into row ``k`` of
 preallocated arrays, ends the episode if it is over (duration reached, or a vehicle's front
 within ``simulation.end_margin_m`` of the road end -- an externally driven ego is clamped at its
-route's end and never arrives, SUMO_NOTES.md), and otherwise asks every externally driven policy,
+route's end and never arrives, docs/sumo.md 'End of route, end of lane'), and otherwise asks every externally driven policy,
 the ego first, for its command (each sees the commands issued before it in ``obs.commands``),
 validates all of them, and only then sends them and steps SUMO. SUMO-driven vehicles are never
 asked. The ego's policy arrives here already wrapped by the safety envelope

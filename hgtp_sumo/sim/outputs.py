@@ -2,7 +2,7 @@
 
 Pure text, no SUMO: :func:`output_options` turns the outputs config, the run folder and the ego id
 into the options every backend passes to SUMO. The files appear when SUMO closes (it writes
-unfinished trips then; an externally driven ego never arrives, SUMO_NOTES.md). File names are
+unfinished trips then; an externally driven ego never arrives, docs/sumo.md 'End of route, end of lane'). File names are
 fixed (:data:`TRIPINFO_FILE`, :data:`STATISTICS_FILE`, :data:`SSM_FILE`), so the metrics find them
 in any run folder.
 """

@@ -4,7 +4,7 @@ This module (with the rest of ``sim/``) is the only code that imports ``libsumo`
 session talks to SUMO through a :class:`~hgtp_sumo.sim.backend.Backend` -- libsumo in-process by
 default, or TraCI over a socket (``sumo``/``sumo-gui``, or a SUMO already running); the API is the
 same and nothing outside ``sim/`` knows which one is in use. The rules it follows are the checked
-facts of SUMO_NOTES.md:
+facts of docs/sumo.md:
 
 - The net is validated by Python parsers (``road.load_road``, already done by the scenario
   loader) and re-checked here before ``libsumo.start`` sees it: a truncated net crashes the process.
@@ -62,7 +62,7 @@ FIXED_OPTIONS: frozenset[str] = frozenset({
     "--error-log", "--fcd-output", "--lateral-resolution",
 }) | OUTPUT_OPTIONS
 
-_KEEP_ROUTE_FREE = 2  # moveToXY: place anywhere, keep the exact pose (SUMO_NOTES)
+_KEEP_ROUTE_FREE = 2  # moveToXY: place anywhere, keep the exact pose (docs/sumo.md, 'Driving a vehicle from outside')
 #: moveToXY's lane search radius on route roads [m] (SUMO's default: 100 m). Its cost grows with
 #: the shape points of every lane whose box lies within the radius (long curved edges have many,
 #: measured: 40 -> 32 us per call on the S-bend, 15 -> 6 us with 50 m edges). A commanded front
@@ -235,7 +235,7 @@ class SumoSession:
     def _stderr_to(path: Path):
         """Send file descriptor 2 to ``path`` while SUMO starts: errors in the command line are
         printed before ``--error-log`` takes effect and libsumo raises only 'Could not parse
-        commandline options' / 'Process Error' (SUMO_NOTES.md)."""
+        commandline options' / 'Process Error' (docs/sumo.md, 'Errors')."""
         try:
             sys.stderr.flush()
             saved = os.dup(2)

@@ -1,6 +1,6 @@
 """SUMO's mark of an externally driven car in the next lane (its "shadow"), kept true to its pose.
 
-With continuous lane changes (``--lanechange.duration`` > 0, SUMO_NOTES.md) a car whose body
+With continuous lane changes (``--lanechange.duration`` > 0, docs/sumo.md 'Stale next-lane mark') a car whose body
 reaches into the next lane is registered there as a *partial occupant*, and SUMO's cars in that
 lane follow it as a leader. For a car moved by ``moveToXY`` SUMO sets that mark only when it puts
 the car into a new lane (``MSVehicle::enterLaneAtInsertion`` -> ``updateShadowLane``), and never
@@ -26,7 +26,7 @@ one and nothing moves in between. A mark that should exist is left as SUMO makes
 starts to overlap the next lane from inside its own is seen there only once its centre crosses
 (SUMO gives a client no call that sets the mark).
 
-Costs per command: two getters (lane, lateral offset; 0.2-0.5 us each on libsumo, SUMO_NOTES) and, once per lane
+Costs per command: two getters (lane, lateral offset; 0.2-0.5 us each on libsumo, docs/sumo.md 'Costs') and, once per lane
 change, two ``moveTo``. Side effect: each clear is a leave/enter of the marked lane at one
 instant in SUMO's lane-based outputs (detectors, lane data), as the lane change itself already is.
 """

@@ -2,7 +2,7 @@
 
 The ego holds one SUMO *context subscription* (``vehicle.subscribeContext`` for position, angle,
 speed and acceleration of every vehicle within ``radius + margin`` of the ego's front bumper,
-SUMO_NOTES.md), so one call per step returns only the cars near the ego, whatever the number of
+docs/sumo.md, 'Traffic around the ego'), so one call per step returns only the cars near the ego, whatever the number of
 vehicles in the net. Those are converted to the road frame (centre of the vehicle, the same
 equations as :meth:`SumoSession.read`) and kept when ``|s - s_ego| <= radius`` (the radius is
 along the road, not the 2-D distance SUMO filters with; the margin makes SUMO's circle contain
