@@ -55,7 +55,7 @@ def make_scenario() -> Callable[..., Scenario]:
 
 
 # ------------------------------------------------------------------ libsumo / TraCI parity
-#: The integration tests that run on both SUMO backends (issue 13: libsumo and TraCI "pass the
+#: The integration tests that run on both SUMO backends (libsumo and TraCI "pass the
 #: same integration tests where a binary is available"): by module, the tests left on libsumo
 #: alone and why. Every other test of these modules runs twice, ``[libsumo]`` and ``[traci]``
 #: (TraCI: the eclipse-sumo wheel's headless ``sumo`` over a local socket), through the

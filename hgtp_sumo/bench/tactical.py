@@ -23,7 +23,7 @@ best). Figures per planner ``P``:
 - ``P_envelope_decision_p95_ratio``: in each envelope-on episode, the p95 of the whole decision
   divided by the p95 of the planner's ``act`` under the envelope *at the same steps* (so the ratio
   is the envelope's own share -- check, response, warm-start hook -- free of episode-to-episode
-  noise); the median over the repeats. The issue-14 target (within 10 %) is judged on this one and
+  noise); the median over the repeats. The envelope's target (within 10 %) is judged on this one and
   on the pooled ratio.
 
 The safety envelope's own cost, outside any episode (:mod:`hgtp_sumo.safety.envelope`):
@@ -38,7 +38,7 @@ folder), as :func:`hgtp_sumo.strategic.cache.get_or_build_many` does before an e
 
 Targets (2 cores): hierarchical p95 <= 10 ms (stretch 1 ms), tactical_long p95 <= 100 ms, a
 hierarchical episode >= 10x faster than real time; ``safety_check_us`` <= 50 us with 8 cars and the
-replan p95 with the envelope within 10 % of without (issue 14); hierarchical_adaptive p95 <= 2 ms.
+replan p95 with the envelope within 10 % of without; hierarchical_adaptive p95 <= 2 ms.
 The decision p95 (replan + envelope) is reported beside it: where the envelope replaces most
 commands of the episode it also carries the response's cost.
 
@@ -47,7 +47,7 @@ radius-300 m arcs; lanes at each car's ``s``, Frenet dynamics with the route's c
 on) gives ``curved_hierarchical_3d_replan_p50_ms`` / ``_p95_ms`` / ``_max_ms`` /
 ``_realtime_factor`` / ``_fallbacks``, and ``curved_vs_straight_p95_ratio`` (target <= 1.2).
 
-A scene with 8 other cars in range (issue 11, :func:`scene_data`): the same overtaking start with
+A scene with 8 other cars in range (:func:`scene_data`): the same overtaking start with
 eight more scripted cars at 29-30 m/s in both lanes around the ego (all within the scene's 150 m
 for the whole episode), ``hierarchical_3d``, envelope on: ``scene_k8_hierarchical_3d_replan_p50_ms``
 / ``_p95_ms`` (target <= 3 ms) / ``_max_ms`` / ``_realtime_factor`` / ``_fallbacks``, and

@@ -277,7 +277,7 @@ class Hierarchical4DDriver(HierarchicalDriver):
         return v
 
 
-# --- the adaptive planner (issue 12): a belief over human-model hypotheses ---
+# --- the adaptive planner: a belief over human-model hypotheses ---
 
 
 class HypothesisConfig(Strict):

@@ -6,7 +6,7 @@ responsibility-sensitive-safety (RSS) longitudinal criterion of Shalev-Shwartz, 
 Shashua (2017), and replaces unsafe commands by the least intrusive safe one. All quantities are
 SI; decelerations are positive magnitudes.
 
-Defaults, and why a highway engineer would defend them:
+Defaults, and why each is defensible in highway traffic:
 
 - ``response_time_s = 0.2``: the controller decides every 0.1 s and SUMO executes the command one
   step later; 0.2 s covers one decision period plus one step of execution.
@@ -52,12 +52,12 @@ class CourtesyConfig(Strict):
     not checked, so scenes without ``traffic:`` are unchanged).
 
     - ``safe_decel_mps2 = 2.0``: MOBIL's ``b_safe``; below the 3 m/s^2 that counts as hard braking
-      caused (issue 11), with 1 m/s^2 for what the prediction misses (SUMO's step, the exact
+      caused (:mod:`hgtp_sumo.metrics.traffic`), with 1 m/s^2 for what the prediction misses (SUMO's step, the exact
       moment it sees the ego).
     - ``reaction_window_s = 2.0``: reaction times up to the predicted crossing of the lane line,
       at most this, are checked (a lane change takes 0.5-2 s).
     - ``horizon_s = 3.0``: the follower's model is rolled out this long after it reacts (the
-      hard-braking window of issue 11).
+      hard-braking window of :mod:`hgtp_sumo.metrics.traffic`).
     - ``lane_end_lookahead_s = 3.0``: the criterion is waived while the ego's own lane ends within
       this much travel (an on-ramp's acceleration lane; the tactical layer's
       ``lane_end_lookahead_s`` default): in dense traffic it would yield until SUMO freezes the

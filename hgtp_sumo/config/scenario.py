@@ -555,7 +555,7 @@ def _drop_unset_new_keys(payload: dict[str, Any]) -> None:
     for f in payload.get("faults", []):
         if f.get("other") is None:
             f.pop("other", None)
-    for fl in (payload.get("traffic") or {}).get("flows", []):  # flow keys added in session 5
+    for fl in (payload.get("traffic") or {}).get("flows", []):  # optional flow keys: absent when unset
         for k in ("from_edge", "to_edge", "car", "truck", "truck_share"):
             if fl.get(k) is None:
                 fl.pop(k, None)
@@ -574,7 +574,7 @@ def _drop_ineffective_defaults(payload: dict[str, Any]) -> None:
     no_traffic = payload.get("traffic") is None
     court = payload.get("safety", {}).get("courtesy")
     if isinstance(court, dict) and court.get("lane_end_lookahead_s") == _COURTESY_DEFAULT["lane_end_lookahead_s"]:
-        del court["lane_end_lookahead_s"]  # added after the traffic runs were named (session 5 review)
+        del court["lane_end_lookahead_s"]  # added after the traffic runs were named
     if no_traffic and court == {k: v for k, v in _COURTESY_DEFAULT.items() if k != "lane_end_lookahead_s"}:
         del payload["safety"]["courtesy"]
     if not (no_traffic and len(payload.get("humans", [])) <= 1):

@@ -53,7 +53,7 @@ def _authors_to_si() -> dict[str, float]:
 #: Bumped whenever a change to the planners' code (tactical, policies, inference) changes what a
 #: run with the same settings does; it is part of every scenario's hash, so ``batch --resume``
 #: and the run folders never mix runs of different planner code. 1: presets resolved at load,
-#: the adaptive planner (issue 12). 2: the scene (issue 11): a partner chosen by a rule with
+#: the adaptive planner. 2: the scene: a partner chosen by a rule with
 #: hysteresis, the K nearest other cars in both cars' rewards, model humans that avoid them.
 PLANNER_VERSION = 2
 

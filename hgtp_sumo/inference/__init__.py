@@ -1,4 +1,4 @@
-"""Online inference of the human model (issue 12): a belief over hypotheses per human.
+"""Online inference of the human model: a belief over hypotheses per human.
 
 :mod:`hgtp_sumo.inference.belief` holds the likelihood of the human's observed motion under each
 hypothesis' strategic table and the belief update. Used by the ``hierarchical_adaptive`` planner

@@ -25,7 +25,7 @@ table of *rows* ``r``: step ``k_r``, vehicle ``i_r``, centre ``(s, d)``, heading
 - *Traffic*: the net-wide mean speed (SUMO's per-edge means, vehicle-weighted, sampled every 1 s),
   the background cars' mean speed near the ego, and their *time loss* near the ego
   ``sum_r max(0, 1 - v_r / v_des,r) dt`` (SUMO's definition of timeLoss, over the logged rows).
-- *Hard braking caused* (the AV's cost to others, the issue's metric): within ``window_s`` (3 s)
+- *Hard braking caused* (the AV's cost to others): within ``window_s`` (3 s)
   after each ego lane change (the held changes of ``metrics.episode``), every car behind the ego in
   the lane the ego entered whose acceleration (SUMO's) is ``<= -hard_decel_mps2`` (3 m/s^2);
   counted once per (car, lane change), at its first such step. This counts braking the ego did not
@@ -50,9 +50,8 @@ table of *rows* ``r``: step ``k_r``, vehicle ``i_r``, centre ``(s, d)``, heading
 
   Limit: braking the ego started before its own centre crossed (the window opens at the held
   change) can reach the window only through cars whose own event is missing, so it is not via
-  the ego. (Until session 7 a car still crossing was not a leader: a background car's lane change
-  in front of a car behind the ego was put on the ego, e.g. ``leader ego, 92.7 m``, its lane
-  change 63 m ahead of the braking car.)
+  the ego. (A car still crossing is a leader: without that, a background car's lane change in
+  front of a car behind the ego would be put on the ego.)
 
   ``hard_braking_via_ego`` is the number of events with ``via_ego`` (None for results written
   before the attribution existed, whose events have ``leader``/``via_ego`` None: unknown, not

@@ -1,5 +1,5 @@
 """The ``hierarchical_adaptive`` planner: infer online which human model explains her, and plan
-with it (issue 12).
+with it.
 
 It is the hierarchical planner of :mod:`hgtp_sumo.policies.planners` whose terminal value is a
 :class:`~hgtp_sumo.tactical.problem.MixtureTerminalValue` over the ``adaptive.hypotheses``' tables

@@ -9,7 +9,7 @@ All three act after the ego in each step and read its command from ``obs.command
   plan, e.g. a scripted ego, it is assumed to keep its speed). The other cars of her scene (the
   ``tactical.others`` nearest to her, with their predictions, :mod:`hgtp_sumo.scene`) are in her
   reward too, so she avoids them as the AV does. The ego is the partner of her scene, logged as
-  her ``partner`` (logs written before session 6 have '' there).
+  her ``partner`` (older logs have '' there).
 - ``follower`` -- executes exactly the AV's prediction of her (``predictions[her id]``): the human
   who adapts to the AV's plan (the AV's game puts the other cars in her reward too). Without a
   prediction (she is not the AV's partner) she keeps her lane and speed, braking for the other

@@ -108,7 +108,7 @@ def check(outcome: Outcome, expectation: Expectation) -> Verdict:
     return Verdict(agrees=not failed, expected=expectation.text, measured=describe(outcome), failed=tuple(failed))
 
 
-#: The paper's expectations (issue 5, from the paper's text and the authors' logs), keyed by
+#: The paper's expectations (from the paper's text and the authors' logs), keyed by
 #: ``(scenario, ego driver, variant)``; variant ``""`` = the default human of the scenario.
 _MERGE = ("merged_ahead",)
 _AHEAD = ("overtook_merged_back", "ahead_in_lane")
@@ -198,7 +198,7 @@ NOTES: dict[str, str] = {
         "~exp(-8) at the ego's position 3.7 m away, so the optimiser never leaves the right lane (a flat local "
         "optimum, not a decision). The diagnostics table shows it merges within about 1 s once it is given "
         "full-left/right initialisations or a twice-wider lane reward. The authors' implementation presumably "
-        "had more lateral reach in its initialisation or reward; the issue's presets do not."),
+        "had more lateral reach in its initialisation or reward; the shipped presets do not."),
     "matrix/hard_merge/tactical_long": _TL_INITS,
     "matrix/overtaking/tactical_long": _TL_INITS,
     "slow_human/overtaking_slow_human/tactical_long": _TL_INITS,

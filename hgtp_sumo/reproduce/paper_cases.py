@@ -18,7 +18,7 @@ the authors' starts are never changed):
     influence   hard_merge × hierarchical_3d/4d with ``tactical.solver.influence: true``
                 (the "off" rows are the matrix runs: the paper preset has it off)
     beta        overtaking × hierarchical_4d × beta in BETAS_QUICK / BETAS_FULL
-    adaptive    the five scenarios × hierarchical_adaptive (issue 12, not in the paper: no
+    adaptive    the five scenarios × hierarchical_adaptive (not in the paper: no
                 expectation, rows marked —) against the optimizer human (the scripted one in
                 overtaking_slow_human)
 
@@ -537,7 +537,7 @@ def render_report(results: tuple[CaseResult, ...], snapshots: dict[str, Path], g
         ("slow_human", None, "Constant 24 m/s human (`overtaking_slow_human`)"),
         ("influence", None, "Influence term on / off (hard merge); *off* = the paper preset, the same runs as above"),
         ("beta", None, "Beta sweep (`hierarchical_4d`, overtaking)"),
-        ("adaptive", None, "The adaptive planner (`hierarchical_adaptive`, issue 12; not in the paper): a belief "
+        ("adaptive", None, "The adaptive planner (`hierarchical_adaptive`; not in the paper): a belief "
          "over {4D, 3D} x beta {0.1, 0.3, 1, 3}, updated from her motion; see each run's `metrics.json` "
          "(`belief_final`, `belief_map_changes`) and the belief panel of its `trajectory.png`"),
         ("diagnostic", None, "Diagnostics: one planner setting changed (human column says which); checked "

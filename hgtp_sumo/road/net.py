@@ -135,7 +135,7 @@ def load_road(net_path: str | Path, edge_id: str | None = None, *, route: Sequen
 
 def _not_in_net(net, edge_id: str, what: str = "edge") -> str:
     """The message for an edge id the net does not have, with the net's edges that continue it
-    (``c1`` -> ``c1a, c1b, ...``: curved2's arcs were cut into ~50 m edges in session 5) or the
+    (``c1`` -> ``c1a, c1b, ...``: curved2's arcs were cut into ~50 m edges) or the
     closest ids, so an old scenario says what to write instead."""
     import difflib
 

@@ -214,8 +214,8 @@ def load_episode(path: Path) -> EpisodeLog:
 
 # ------------------------------------------------------------------------------ metrics.json
 # The one place where :class:`~hgtp_sumo.metrics.episode.EpisodeMetrics` becomes JSON and back.
-# The keys, their order and their spelling are those of every metrics.json written since
-# session 4 (NaN -> null, +-inf -> "inf"/"-inf"); old run folders read back unchanged, and
+# The keys, their order and their spelling are those of every typed metrics.json
+# (NaN -> null, +-inf -> "inf"/"-inf"); old run folders read back unchanged, and
 # ``metrics_to_json(metrics_from_json(d)) == d`` for them (tests/data/metrics/).
 
 #: Flat copies of the traffic figures at the top level of metrics.json (for tables).

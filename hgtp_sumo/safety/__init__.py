@@ -1,4 +1,4 @@
-"""The safety envelope between every ego policy and SUMO (issue 14), independent of any human model.
+"""The safety envelope between every ego policy and SUMO, independent of any human model.
 
 ``rss`` -- safe distances (RSS closed form, exact minimum gap of two braking cars);
 ``envelope`` -- situation, check and proper response for one ego command.

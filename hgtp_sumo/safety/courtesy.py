@@ -9,7 +9,7 @@ lane need not brake harder than ``b_safe``::
 with the acceleration given by *that follower's* car-following model. The envelope's RSS gate
 (:mod:`hgtp_sumo.safety.envelope`) asks a different question -- can the follower avoid a
 collision if it brakes at least ``other_min_decel_mps2`` after a reaction time -- which passes
-cut-ins that make a SUMO IDM follower brake at its emergency deceleration (issue 11's sweep: the
+cut-ins that make a SUMO IDM follower brake at its emergency deceleration (in the traffic sweeps: the
 follower 4-14 m behind at a similar speed, 6-9 m/s^2). This module is the second criterion of the
 gate, for cars whose model is known (:class:`~hgtp_sumo.types.CarFollowing`, SUMO-driven
 background traffic).

@@ -10,10 +10,9 @@ the car into the new lane with its body still over the old one, the old lane kee
 long as the car stays in its new lane -- on a single-edge highway, for the rest of the run. A SUMO
 car in the old lane then treats it as a leader whatever its lateral position: when the ego's front
 passes the car's front, the gap (ego's back minus the car's front) is negative and the car brakes
-at its ``emergencyDecel`` for about a second. Measured (issue 11): every chain of hard braking
+at its ``emergencyDecel`` for about a second. Measured: every chain of hard braking
 behind the ``hierarchical_3d`` ego in the traffic sweeps started at a car braking at 9 m/s^2 just
-as the ego drew level with it, 4-40 s after the ego's previous lane change (session 6's 7
-chains). SUMO's issue #7496
+as the ego drew level with it, 4-40 s after the ego's previous lane change (7 chains). SUMO's issue #7496
 (``moveToXY`` and the shadow lane) is open.
 
 :class:`ShadowKeeper` watches each externally driven car once per command: the lane SUMO has it

@@ -29,7 +29,7 @@ ROUTE_ID = "hgtp_route"
 #: ``max(their decel, the leader's apparentDecel)``, and LC2013 sizes the gap it needs in front of
 #: or behind a car from that car's ``decel``; a limit of 50 m/s^2 (it is not applied in speed mode 0)
 #: made Krauss cars behind the ego brake at their emergency deceleration whenever it entered their
-#: lane (issue 11), and let SUMO's cars cut in front of it as if it could stop at once.
+#: lane, and let SUMO's cars cut in front of it as if it could stop at once.
 EXTERNAL_DECEL_MPS2 = SUMO_PASSENGER_DECEL_MPS2
 #: vType limits of externally driven vehicles (not applied in speed mode 0; see module docstring).
 _EXTERNAL_LIMITS = {"accel": 50.0, "decel": EXTERNAL_DECEL_MPS2, "apparentDecel": EXTERNAL_DECEL_MPS2,

@@ -12,7 +12,7 @@ follower action ``a_H``, with ``s+ = phi(s, a_A, a_H)`` and ``V(s+)`` multilinea
 (the state rewards ``r(s)`` are the same for every action pair, so they leave the softmax). The
 follower's "most likely action" is the first a_H with q_H >= max q_H - tie for a_A*.
 
-Why it is fast (see ``/work/shared/PERF_NOTES.md``): the longitudinal update (x_rel, v_rel)
+Why it is fast: the longitudinal update (x_rel, v_rel)
 depends on the actions only through ``da = a_A - a_H`` and is the same for every lateral cell; the
 lateral updates depend only on ``(d_A, w_A)`` and ``(d_H, w_H)``. One task handles one
 x_rel node and a block of v_rel nodes with their whole lateral slices (``L = n_v_block * n_dA *

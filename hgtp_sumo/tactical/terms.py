@@ -174,7 +174,7 @@ def _pair_reward(X, k, ys, yd, c, sn, rp, gX, gY, grad_y, terms, total, fade):
     """The other-car and behind terms of self at ``X[k]`` with another car at ``(ys, yd)``
     (s [m], d [m]) whose heading has cosine ``c`` and sine ``sn``; adds d/dX[k] into ``gX[k]`` and, with ``grad_y``, d/dY[k] into
     ``gY[k]``; the terms' values into ``terms``. Returns ``total`` plus the two terms (added in
-    this order, so the partner's sum is the same float sum as before the scene existed).
+    this order: the partner's float sum is the one the regression trajectories were recorded with).
     ``fade`` [1/m] > 0: the behind term fades with distance behind the car (module docstring,
     range ``rp[RP_OTHERS_BEHIND_RANGE]``); 0: the paper's term (the partner's)."""
     d = X[k, D]

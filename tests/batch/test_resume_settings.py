@@ -1,5 +1,5 @@
 """``batch --resume`` never keeps a run made with other settings: when a driver preset changes,
-the run's hash (and folder) changes and it runs again (issue 12, item 5)."""
+the run's hash (and folder) changes and it runs again."""
 
 from __future__ import annotations
 

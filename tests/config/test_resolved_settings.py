@@ -1,4 +1,4 @@
-"""Configs that tell the truth (issue 12, item 5): driver presets are expanded when a scenario is
+"""Configs that tell the truth: driver presets are expanded when a scenario is
 loaded, so ``config.resolved.yaml`` holds the effective tactical and strategic settings, and the
 run hash covers them and the planner code version."""
 

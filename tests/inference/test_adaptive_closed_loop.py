@@ -1,5 +1,5 @@
 """The adaptive planner in closed loop with real SUMO, real tables (the default 8 hypotheses)
-and real kernels (issue 12): the belief concentrates on the right family on seeded runs, and the
+and real kernels: the belief concentrates on the right family on seeded runs, and the
 belief is visible in the run folder (trajectory.csv columns, metrics.json, the plot)."""
 
 from __future__ import annotations

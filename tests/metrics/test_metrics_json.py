@@ -28,7 +28,7 @@ def test_old_metrics_files_read_back_typed_and_write_the_same_bytes(name, tmp_pa
     save_metrics(m, tmp_path / "metrics.json")
     assert (tmp_path / "metrics.json").read_text() == src.read_text()
     d = json.loads(src.read_text())
-    # the typed figures are the file's (what classify, batch and reproduce used to parse)
+    # the typed figures are the file's
     assert m.success == d["success"] and m.collision == d["collision"]
     assert m.ego_lane_change_times_s == tuple(d["ego_lane_change_times_s"])
     assert m.trajectory_hash == d["trajectory_hash"] and m.wall_s == d["wall_s"]

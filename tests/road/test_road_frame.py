@@ -109,7 +109,7 @@ def test_bad_routes_name_the_problem(kwargs, key, msg):
 
 
 def test_an_old_curved2_route_is_told_the_edges_that_replaced_its_arcs():
-    # curved2's arcs c1, c2, c3 were cut into ~50 m edges (session 5): a scenario written before
+    # curved2's arcs c1, c2, c3 were cut into ~50 m edges: a scenario written for the old net
     # names edges the net no longer has, and the message lists what to write instead
     with pytest.raises(NetError, match=r"route edge 'c1' not in net \(the net has c1a, c1b, c1c, c1d;") as ei:
         load_road(NETS / "curved2.net.xml", route=["s0", "c1", "c2", "c3", "s4"])

@@ -68,7 +68,7 @@ def test_idm_and_krauss_are_sumos():
 
 
 def test_krauss_follower_keeps_its_gap_by_the_leaders_apparent_decel():
-    # the session-5 sweep's Krauss events: a leader declared able to brake at 50 m/s^2 made the car
+    # a leader declared able to brake at 50 m/s^2 made the car
     # 10 m behind a faster ego brake at its emergency deceleration; at SUMO's passenger 4.5 it does not
     krauss = CarFollowing("Krauss", 2.6, 4.5, 9.0, 1.0, 2.5, 31.0)
     row = np.empty(N_CF)
@@ -148,7 +148,7 @@ def test_closed_loop_cut_in_causes_no_hard_braking_with_courtesy(tmp_path):
     from hgtp_sumo.runner.run import run_scenario
 
     # seed 3 at 1200 veh/h/lane: the hierarchical ego's first lane change cut in 12 m ahead of an
-    # IDM car, which braked at 9 m/s^2 (issue 11's sweep)
+    # IDM car, which braked at 9 m/s^2 without the gate
     sets = ["traffic.flows.0.vehs_per_hour=1200", "simulation.duration_s=8.0", "outputs.plot=false",
             "outputs.tripinfo=false", "outputs.statistics=false"]
     caused = {}

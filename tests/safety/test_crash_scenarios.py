@@ -3,14 +3,11 @@
 Every scenario of ``scenarios/safety/`` with every ego planner behind the envelope (the default):
 no collision at all, the episode runs to its end. Without the envelope, two of them do crash
 (the 4D game follows the lead into a revealed stopped car, and expects the IDM human to yield):
-that is what makes them tests of the envelope rather than of the planners. (Since the scene,
-issue 11, the raw 3D ego in ``stopped_car`` sees the stopped car too; with the others' ``behind``
-term saturated it swerved after the lead and hit her in its lane change; since that term fades
-with distance (session 5) it rear-ended the lead as she swerved, at 5.6 s. Since session 7 the 3D
-table is mirrored when the partner is in the right lane (``tactical.planner.table_map``): the raw
-3D ego sees the lane on her left, and neither rear-ends the lead in ``stopped_car`` nor the
-cutter in ``cut_in`` any more -- ``cut_in`` now crashes no raw planner, and stays a test of the
-envelope's interventions.)
+that is what makes them tests of the envelope rather than of the planners. (The raw 3D ego sees the stopped car through its
+scene, and its 3D table is mirrored when the partner is in the right lane
+(``tactical.planner.table_map``), so it sees the lane on her left: it neither rear-ends the lead in
+``stopped_car`` nor the cutter in ``cut_in`` -- ``cut_in`` crashes no raw planner, and stays a test
+of the envelope's interventions.)
 """
 
 from __future__ import annotations
@@ -51,7 +48,7 @@ def test_no_planner_crashes_behind_the_envelope(name, planner):
 
 @pytest.mark.parametrize("name,planner,other,cause", [
     ("stopped_car", "hierarchical_4d", "lead", "ego_rear_end"),
-    ("idm_no_yield", "hierarchical_4d", "human", "ego_rear_end"),  # the case reported in issue 14
+    ("idm_no_yield", "hierarchical_4d", "human", "ego_rear_end"),  # the envelope's raw case: the 4D ego rear-ends the IDM human
 ])
 def test_without_the_envelope_these_starts_crash(name, planner, other, cause):
     log, m = _run(name, f"ego.driver.type={planner}", "safety.enabled=false")

@@ -1,7 +1,7 @@
 """SUMO must put an externally moved car where it was commanded; when it does not, the episode
 fails with the reason instead of logging SUMO's pose as driving (sim/loop.py, ``command_not_honoured``).
 
-The case is a real one, found by a perturbed sweep of ``onramp_from_ramp`` (seed 0, session 4):
+The case is a real one, found by a perturbed sweep of ``onramp_from_ramp`` (seed 0):
 the hierarchical ego moved back into the ending acceleration lane, and at the lane's dead end SUMO
 reported it at 0 m/s although it was commanded to keep ~38.8 m/s. The planner no longer enters
 an ending lane it has left (``lane_entry_lookahead_s``), so the test drives a constant-speed car

@@ -46,7 +46,7 @@ def test_spearman_rank_correlation_with_the_authors(dim, min_rho, paper_3d_table
     table = paper_3d_table if dim == 3 else paper_4d_table
     ours, theirs, ours_h, theirs_h = _samples(table, _ref(dim))
     rho = spearmanr(ours, theirs).correlation
-    assert rho >= 0.95  # the bar
+    assert rho >= 0.95  # the agreement required
     assert rho >= min_rho  # what this implementation reaches (measured 0.9990 and 0.999996 on all cells)
     if dim == 4:
         # the values themselves (offset included) agree closely, both players

@@ -1,4 +1,4 @@
-"""The belief-weighted terminal value (issue 12): a packed mixture of 3D and 4D tables, each on
+"""The belief-weighted terminal value: a packed mixture of 3D and 4D tables, each on
 its own strategic-state projection, against a table-by-table re-derivation, with its gradient
 against finite differences; a one-table mixture is the table itself."""
 

@@ -154,7 +154,7 @@ def test_solver_options_plan_without_fallback(road, over):
 
 
 def test_solver_memory_setting_is_read(road):
-    """``solver.memory`` reaches the L-BFGS (it used to be a setting nothing read)."""
+    """``solver.memory`` reaches the L-BFGS (a setting the solver reads)."""
     x = np.array([100.0, 0.2, 0.01, 30.0])
     y = np.array([112.0, 3.5, -0.01, 28.0])
     iters = {}

@@ -73,7 +73,7 @@ def test_3d_table_puts_the_humans_lane_on_its_left_lane(road3, hum_lane):
 
 def test_the_adaptive_planners_mixture_gets_both_maps_on_a_route_road(road3):
     """A mixture of a 3D and a 4D table (the adaptive planner's terminal) replans on the route
-    road (until session 7 this raised AttributeError) with each dimension's map of table_map."""
+    road with each dimension's map of table_map."""
     from hgtp_sumo.tactical.planner import table_map
     from hgtp_sumo.tactical.problem import MixtureTerminalValue
 

@@ -31,7 +31,7 @@ def _scene():
     at 2.6 s too (the same step: via B, via C). F behind D brakes at 2.4 s, *before* its leader D
     does: not via D. Further back in lane 1 a slow car S (10 m/s, never braking hard) and E 15 m
     behind it braking at 5 m/s^2 at 2.3 s, and G behind E at 3.0 s: behind the ego in the lane it
-    entered, so counted by the issue's metric, but a chain that S started, not the ego."""
+    entered, so counted by hard_braking_caused, but a chain that S started, not the ego."""
     n_t = 50
     ego = cruise(n_t, 200.0, 0.0, 25.0)
     ego[20:, 1] = 3.7
@@ -57,7 +57,7 @@ def test_the_chain_the_ego_started_is_via_ego_the_unrelated_braking_is_not():
     log = _scene()
     m = compute_traffic(log, [(2.0, 1)], lane_of=lane_of)
     got = {h.vehicle_id: h for h in m.hard_braking}
-    assert sorted(got) == ["A", "B", "C", "D", "E", "F", "G"]  # the issue's metric: all of them
+    assert sorted(got) == ["A", "B", "C", "D", "E", "F", "G"]  # hard_braking_caused: all of them
     assert {v: h.leader for v, h in got.items()} == {"A": "ego", "B": "A", "C": "B", "D": "C", "F": "D", "E": "S",
                                                      "G": "E"}
     assert {v for v, h in got.items() if h.via_ego} == {"A", "B", "C", "D"}

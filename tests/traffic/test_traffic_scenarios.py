@@ -35,7 +35,7 @@ def test_traffic_sweep_is_at_least_60_runs_over_four_ego_drivers():
 def test_batch_rows_and_summary_carry_the_traffic_metrics():
     sweep = load_sweep(ROOT / "scenarios" / "sweeps" / "traffic.yaml")
     spec = sweep.runs[0]
-    # a real metrics.json (session 4's, tests/data/metrics) with its traffic figures changed
+    # a real metrics.json (tests/data/metrics) with its traffic figures changed
     metrics = json.loads((ROOT / "tests" / "data" / "metrics" / "traffic.json").read_text())
     tr = metrics["traffic"]
     col = {"vehicles": ["ego", "x"], "first_time_s": 1.0, "last_time_s": 1.0, "n_steps": 1, "source": "both"}

@@ -1,4 +1,4 @@
-"""The courtesy gate after the session-5 review (issue 11):
+"""The courtesy gate in detail:
 
 1. lanes by the project's lane rule (the follower's lane at its own ``s``, the ego's at its own),
    not the follower's centre +- half a mean lane width: a follower drifting in her lane;
