@@ -1,7 +1,7 @@
 """Reading a road from a SUMO ``.net.xml`` with sumolib: one straight edge, or a route.
 
 The file is validated with Python parsers before SUMO ever sees it (an empty or truncated net
-crashes ``libsumo.start`` with SIGSEGV, SUMO_NOTES.md). Errors are :class:`NetError` naming the
+crashes ``libsumo.start`` with SIGSEGV, docs/sumo.md 'Packages and nets'). Errors are :class:`NetError` naming the
 file and the problem, never a crash.
 
 A route is a list of edge ids, each connected to the next (``Edge.getConnections``), or
@@ -135,7 +135,7 @@ def load_road(net_path: str | Path, edge_id: str | None = None, *, route: Sequen
 
 def _not_in_net(net, edge_id: str, what: str = "edge") -> str:
     """The message for an edge id the net does not have, with the net's edges that continue it
-    (``c1`` -> ``c1a, c1b, ...``: curved2's arcs were cut into ~50 m edges in session 5) or the
+    (``c1`` -> ``c1a, c1b, ...``: curved2's arcs were cut into ~50 m edges) or the
     closest ids, so an old scenario says what to write instead."""
     import difflib
 
