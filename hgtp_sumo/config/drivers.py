@@ -11,16 +11,50 @@ from __future__ import annotations
 
 from typing import Annotated, Any, ClassVar, Literal, Union, get_args
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, PrivateAttr, field_validator, model_validator
 
 from .base import ConfigError, PresetConfig, Seq, Strict
 from .strategic import StrategicConfig
 from .tactical import TacticalConfig
 
 
+def _dotted_keys(data: dict, prefix: str = "") -> list[str]:
+    """Every key path of nested mappings, dotted (lists are leaves)."""
+    out = []
+    for k, v in data.items():
+        path = f"{prefix}{k}"
+        out.append(path)
+        if isinstance(v, dict):
+            out.extend(_dotted_keys(v, path + "."))
+    return out
+
+
 class Driver(Strict):
     """Base of every driver model. What the scenario checks against the road at load is asked of
-    the driver through these hooks, so a new driver type says here what it plans with."""
+    the driver through these hooks, so a new driver type says here what it plans with.
+    ``given_keys``: the dotted keys the user wrote below the driver (``tactical.leader.lane_gains``),
+    so that what is fitted to the road at load (:mod:`hgtp_sumo.config.road_fit`) is only what
+    the user left out; not part of the settings or their hash."""
+
+    _given: frozenset[str] = PrivateAttr(default=frozenset())
+
+    @model_validator(mode="wrap")
+    @classmethod
+    def _record_given(cls, data: Any, handler: Any) -> Any:
+        model = handler(data)
+        if isinstance(data, dict) and model is not data:
+            model._given = frozenset(_dotted_keys(data))
+        return model
+
+    @property
+    def given_keys(self) -> frozenset[str]:
+        return self._given
+
+    def __eq__(self, other: object) -> bool:
+        # the settings alone: two drivers with the same settings are equal however they were written
+        if not isinstance(other, Driver):
+            return NotImplemented
+        return type(self) is type(other) and self.__dict__ == other.__dict__
 
     def value_table(self) -> StrategicConfig | None:
         """The strategic table this driver plays on two adjacent lanes of the road (None: none)."""

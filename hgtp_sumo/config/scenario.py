@@ -23,6 +23,7 @@ from ..road import NetError, Road, VehicleRoute, load_road, load_vehicle_route, 
 from .base import ConfigError, Seq, Strict, apply_overrides, file_sha256, read_yaml, stable_hash, validation_error
 from .drivers import DRIVER_TAGS, DriverConfig, ScriptedDriver, SumoDriver
 from .outputs import OutputsConfig
+from .road_fit import WIDTH_STEP_M, fit_driver, route_lane_width_m
 from .safety import CourtesyConfig, SafetyConfig
 from .strategic import SOLVER_VERSION
 from .tactical import PLANNER_VERSION, OthersConfig
@@ -392,29 +393,34 @@ def _check_traffic(cfg: ScenarioConfig, road: Road, source: Path) -> None:
         )
 
 
+def _fit_to_road(cfg: ScenarioConfig, road: Road) -> ScenarioConfig:
+    """``cfg`` with every vehicle's driver fitted to ``road`` (:func:`~hgtp_sumo.config.road_fit.fit_driver`)."""
+    vehicles = [v if (d := fit_driver(v.driver, road)) is v.driver else v.model_copy(update={"driver": d})
+                for v in cfg.vehicles]
+    if all(a is b for a, b in zip(vehicles, cfg.vehicles)):
+        return cfg
+    return cfg.model_copy(update={"ego": vehicles[0], "humans": tuple(vehicles[1:])})
+
+
 def _check_planners(cfg: ScenarioConfig, road: Road, source: Path) -> None:
     """Planner settings against the road, at load time (not at the first replan): a driver's value
-    table (:meth:`~hgtp_sumo.config.drivers.Driver.value_table`) for the road's lane width, one
-    tactical ``lane_gains`` entry (:meth:`~hgtp_sumo.config.drivers.Driver.tactical_settings`) per
-    lane of the road's widest cross-section."""
-    import numpy as np
-
-    if road.lanes is not None:
-        w = road.lanes.widths[np.isfinite(road.lanes.widths)]
-        w_lo, w_hi = float(w.min()), float(w.max())
-    else:
-        w_lo, w_hi = min(road.lane_widths_m), max(road.lane_widths_m)
+    table (:meth:`~hgtp_sumo.config.drivers.Driver.value_table`) for the road's lane width (the
+    most common one, :func:`~hgtp_sumo.config.road_fit.route_lane_width_m`), one tactical
+    ``lane_gains`` entry (:meth:`~hgtp_sumo.config.drivers.Driver.tactical_settings`) per lane of
+    the road's widest cross-section. Drivers fitted by :func:`_fit_to_road` pass; what the user
+    gave that contradicts the road does not."""
+    width = route_lane_width_m(road)
     for i, v in enumerate(cfg.vehicles):
         key = "ego" if i == 0 else f"humans.{i - 1}"
         drv = v.driver
         scfg = drv.value_table()
         if scfg is not None:
             c = scfg.lane_centres_m
-            if len(c) != 2 or abs((c[1] - c[0]) - w_lo) > 0.05 or abs((c[1] - c[0]) - w_hi) > 0.05:
+            if len(c) != 2 or abs((c[1] - c[0]) - width) > 0.5 * WIDTH_STEP_M:
                 raise ConfigError(
                     source, f"{key}.driver.strategic.lane_centres_m",
-                    f"the value table's lanes {list(c)} m do not match the road's {w_lo:g}-{w_hi:g} m lanes "
-                    "(the game is played on two adjacent lanes; build the table for this road's lane width)",
+                    f"the value table's lanes {list(c)} m do not match the road's {width:g} m lanes "
+                    "(the game is played on two adjacent lanes)",
                 )
         tcfg = drv.tactical_settings()
         if tcfg is None:
@@ -629,16 +635,8 @@ def parse_scenario(data: dict[str, Any], source: str | Path) -> Scenario:
             cfg = ScenarioConfig.model_validate(data)
         except ValidationError as exc:  # pragma: no cover - the resolved starts are plain numbers
             raise validation_error(source, exc, {"driver": DRIVER_TAGS}) from None
-    if road.min_lanes < 2:
-        import numpy as np
-
-        i = int(np.flatnonzero(road.lanes.count < 2)[0])
-        s_bad = i * road.lanes.ds_m
-        edge = road.sumo_lane(s_bad, 0.0)[0]
-        raise ConfigError(source, "road.route",
-                          f"the route has only {road.min_lanes} lane(s) from s={s_bad:.0f} m (edge '{edge}'); the game "
-                          "is played on two adjacent lanes, so at least 2 lanes are needed along the whole route "
-                          "(start the road where it has 2 lanes and give a car on a 1-lane approach its own route)")
+    # the drivers' settings fitted to this road (lane width, lane count, speed limit), once, here
+    cfg, as_written = _fit_to_road(cfg, road), _fit_to_road(as_written, road)
     _check_against_road(cfg, road, source, routes, approach)
     payload = as_written.model_dump(mode="json")
     payload["road"]["net"] = file_sha256(road.net_path)  # content, not machine path, names the run

@@ -97,6 +97,7 @@ class PlannerPolicy:
         # Building the planner compiles/loads its kernels (warm-up) outside any replan deadline.
         self.planner = TacticalPlanner(self.tactical, road, self.terminal)
         self.selector = PartnerSelector(self.partner_cfg, road, self.human_id)
+        self._road = road
         self._half_lane = half_lane_m(road)
         self._dt = float(dt_s)
         self._last_t = None
@@ -117,10 +118,18 @@ class PlannerPolicy:
             self.planner.set_leader_warm_start(cmd.plan.controls)
 
     def choose_partner(self, obs: Observation) -> str | None:
-        """The partner for this replan (the ``human`` id, else the rule of :mod:`hgtp_sumo.scene.partner`)."""
+        """The partner for this replan (the ``human`` id, else the rule of :mod:`hgtp_sumo.scene.partner`);
+        None where the road has one lane at the ego's ``s``: there is no game to play (no lane
+        to pass in), the ego keeps its lane and follows the cars ahead (they stay in its reward as
+        the scene's other cars)."""
         if self.selector is None:
             raise RuntimeError(f"policy of '{self.vehicle_id}' used before reset")
-        return self.selector.choose(obs, self.vehicle_id)
+        partner = self.selector.choose(obs, self.vehicle_id)
+        if partner is not None and self._road.min_lanes < 2:
+            ego = obs.vehicles.get(self.vehicle_id)
+            if ego is not None and self._road.lanes_at(ego.s_m).n_lanes < 2:
+                return None
+        return partner
 
     def act(self, obs: Observation) -> Command:
         return self.act_with_partner(obs, self.choose_partner(obs))

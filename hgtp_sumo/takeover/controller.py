@@ -213,7 +213,7 @@ class Controller:
             self.road = road_for_route(self._net_path(api), edges)
         except Exception as exc:  # NetError and sumolib's own: one line naming the route
             raise ControllerError(f"cannot build the road of '{vid}''s route {edges}: {exc}") from None
-        self._check_lane_gains()
+        self._fit_to_road(api, vid)
         link = EgoLink(api, vid, self.road, self.config.observe_radius_m, self._car_following_models(api))
         self._inner.vehicle_id = vid  # (found by vType: known only now)
         self.policy = with_safety(self._inner, self.config.safety, link.length_m, link.width_m,
@@ -232,6 +232,19 @@ class Controller:
         self._t0 = float(api.simulation.getTime())
         self._k = 0
         self._sent = None
+
+    def _fit_to_road(self, api, vid: str) -> None:
+        """The driver's settings fitted to the ego's road and its own speed wish (its
+        ``speedFactor`` and vType ``maxSpeed``; :mod:`hgtp_sumo.config.road_fit`), the driver
+        rebuilt when they change, then checked against the road."""
+        from ..config.road_fit import VehicleSpeed, fit_driver
+
+        wish = VehicleSpeed(float(api.vehicle.getSpeedFactor(vid)), float(api.vehicle.getMaxSpeed(vid)))
+        driver = fit_driver(self.config.driver, self.road, wish)
+        if driver is not self.config.driver:
+            self.config = self.config.model_copy(update={"driver": driver})
+            self._inner = self._build_driver()
+        self._check_lane_gains()
 
     def _check_lane_gains(self) -> None:
         from types import SimpleNamespace
