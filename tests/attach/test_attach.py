@@ -44,7 +44,10 @@ def test_ego_taken_over_at_departure_follows_its_route_to_the_end(tmp_path):
 """.encode()))
     cfg.write_text(cfg.read_text().replace(
         '<route-files value="traffic.rou.xml"/>', '<route-files value="traffic.rou.xml"/>\n        <additional-files value="det.add.xml.gz"/>'))
-    ctl = load_controller(None, ["outputs.tripinfo=true", "outputs.statistics=true", "outputs.ssm=true"])
+    # the goal speed given (its own desired speed would be its vType's 40 m/s): the ego then keeps
+    # near the background cars (30 m/s), which the checks of its log below need
+    ctl = load_controller(None, ["outputs.tripinfo=true", "outputs.statistics=true", "outputs.ssm=true",
+                                 "driver.tactical.leader.goal_speed_mps=35.0"])
     res = attach_run(plan_attach(cfg, ctl, ego_id="ego"), tmp_path / "out")
     assert res.ok, res.reason
     d = res.run_dir

@@ -172,3 +172,43 @@ def test_a_route_with_a_one_lane_stretch_loads_and_plays_no_game_there():
     assert (partner[one_lane[: len(partner)]] == "").all()  # no game on the ramp
     assert (partner[~one_lane[: len(partner)]] == "human").any()  # the game is played once there are lanes
     assert not compute(log, sc.config.success).collision
+
+
+def test_a_takeover_on_sumos_own_3_2_m_ramp_net_starts_with_default_settings(tmp_path):
+    """SUMO's ``tools/game`` ramp (3.2 m lanes, 33.33 m/s, a truck of maxSpeed 27.78 m/s on the
+    exit route) at a 0.1 s step: the default controller takes the truck over and drives it."""
+    import shutil
+
+    import sumo
+    import traci
+
+    from hgtp_sumo import Controller
+    from hgtp_sumo.sim.backend import BackendSpec, find_binary
+
+    game = tmp_path / "game"
+    shutil.copytree(Path(sumo.SUMO_HOME) / "tools" / "game" / "ramp", game / "ramp")
+    shutil.copy(Path(sumo.SUMO_HOME) / "tools" / "game" / "input_additional.add.xml", game)
+    cfg = game / "ramp.sumocfg"
+    cfg.write_text((Path(sumo.SUMO_HOME) / "tools" / "game" / "ramp.sumocfg").read_text()
+                   .replace('<step-length value=".2"/>', '<step-length value="0.1"/>'))
+    assert 'value="0.1"' in cfg.read_text()
+    ctl = Controller.from_config(None, ego_id="offramp.3")
+    traci.start([find_binary(BackendSpec("traci")), "-c", str(cfg), "--no-step-log", "true", "--seed", "1"],
+                label="roadfit-ramp")
+    conn = traci.getConnection("roadfit-ramp")
+    try:
+        active = 0
+        for _ in range(1200):
+            out = ctl.step(conn)
+            active += out.active
+            if out.done:
+                break
+            conn.simulationStep()
+        wish = (conn.vehicle.getSpeedFactor("offramp.3"), conn.vehicle.getMaxSpeed("offramp.3"))
+    finally:
+        conn.close()
+    drv = ctl.config.driver
+    assert drv.strategic.lane_centres_m == (0.0, 3.2)
+    assert drv.tactical.leader.lane_gains == (1.0, 4.0, 4.0)
+    assert drv.tactical.leader.goal_speed_mps == pytest.approx(min(33.33 * wish[0], wish[1]))
+    assert active > 100 and not out.failed, out.reason
