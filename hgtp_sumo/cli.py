@@ -325,7 +325,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("export", help="write a scenario as plain SUMO files (.sumocfg + routes + net) into DIR")
-    p.add_argument("scenario", help="scenario YAML file")
+    p.add_argument("scenario", help="scenario YAML file, or a shipped scenario's name")
     p.add_argument("dir", help="output folder")
     _add_set(p)
     p.set_defaults(func=_cmd_export)

@@ -1,6 +1,6 @@
 name: curved_hard_merge
 description: >
-  The paper's hard merge on the S-bend net (radius 300 m, five edges): the ego in the right lane
+  The paper's hard merge on the S-bend net (radius 300 m, 18 edges): the ego in the right lane
   8.5 m behind the human must merge into the left lane ahead of her.
 simulation: {step_s: 0.1, duration_s: 15.0, seed: 0}
 road:

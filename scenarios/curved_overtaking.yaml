@@ -1,6 +1,6 @@
 name: curved_overtaking
 description: >
-  The paper's overtaking on the S-bend net (radius 300 m, five edges): both cars at 32 m/s in the
+  The paper's overtaking on the S-bend net (radius 300 m, 18 edges): both cars at 32 m/s in the
   left lane, the ego 19.9 m behind; success when the ego ends ahead of the human in her lane.
 simulation: {step_s: 0.1, duration_s: 15.0, seed: 0}
 road:

@@ -9,7 +9,7 @@
              ─► run folder: config.resolved.yaml, trajectory.csv, metrics.json, episode.npz,
                 plots, SUMO's outputs (ours under their names, the user's under sumo/)
 
-Options applied over the user's configuration (README "attach"): ``--collision.action warn``
+Options applied over the user's configuration (docs/own-sumo.md): ``--collision.action warn``
 (a teleported or removed collider would hide the collision from the record),
 ``--collision.mingap-factor 0`` (a gap under minGap is not a collision),
 ``--collision.check-junctions true``, ``--time-to-teleport -1`` (SUMO must never teleport the
