@@ -83,5 +83,8 @@ def resolve(name_or_path: str | Path, kind: str | None = None) -> Path:
     names = [s.name for s in items]
     close = by_stem and [s.name for s in by_stem] or difflib.get_close_matches(text, names, n=4, cutoff=0.4)
     what = {"sweep": "shipped sweep", "scenario": "shipped scenario"}.get(kind or "", "shipped scenario or sweep")
+    if path.is_absolute() or path.suffix in (".yaml", ".yml"):  # meant as a file
+        hint = f" (shipped names close to it: {', '.join(close)})" if close else ""
+        raise UnknownScenario(f"{name_or_path}: file not found{hint}")
     hint = f"closest: {', '.join(close)}" if close else "list them with: hgtp-sumo scenarios"
     raise UnknownScenario(f"{name_or_path}: no such file and no {what} of that name ({hint})")
