@@ -41,7 +41,10 @@ one entry per lane of the road's widest cross-section.
   capped by the limit (the shipped nets' limits are higher, so the paper's scenarios keep them).
 
 The limit is the route's most common speed limit by length (:func:`route_speed_limit_mps`, the
-fastest lane at each cross-section).
+fastest lane at each cross-section). For a vehicle taken over, that is only the goal the planner
+starts from: at every replan each car's goal speed follows the limit of the lane it is in, where it
+is (:func:`goal_speed_rules`, :mod:`hgtp_sumo.tactical.speed_limits`), and the vehicle's
+``maxSpeed`` is a hard bound of the ego's plans.
 """
 
 from __future__ import annotations
@@ -197,3 +200,16 @@ def fit_driver(driver: Any, road: Road, vehicle: VehicleSpeed | None = None) -> 
         if any(cars[w] is not getattr(tac, w) for w in cars):
             update["tactical"] = tac.model_copy(update=cars)
     return driver.model_copy(update=update) if update else driver
+
+
+def goal_speed_rules(driver: Any, vehicle: VehicleSpeed) -> tuple[Any, Any]:
+    """The per-replan goal-speed rules ``(leader, follower)`` of a vehicle taken over
+    (:class:`~hgtp_sumo.tactical.speed_limits.GoalSpeedRule`): the ego's limit x its
+    ``speedFactor`` capped by its ``maxSpeed``, the other car's the limit itself; None for a car
+    whose ``goal_speed_mps`` the user gave (it stays fixed)."""
+    from ..tactical.speed_limits import GoalSpeedRule
+
+    leader = None if _given(driver, "tactical.leader.goal_speed_mps") else \
+        GoalSpeedRule(vehicle.speed_factor, min(vehicle.max_speed_mps, _GOAL_SPEED_MAX_MPS))
+    follower = None if _given(driver, "tactical.follower.goal_speed_mps") else GoalSpeedRule(1.0, _GOAL_SPEED_MAX_MPS)
+    return leader, follower

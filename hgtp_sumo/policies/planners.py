@@ -78,6 +78,7 @@ class PlannerPolicy:
         self.scene: Scene | None = None
         self._last_t: float | None = None
         self._dt = 0.1
+        self._speed_limits: tuple = ()
 
     @classmethod
     def from_config(cls, vehicle: VehicleConfig, scenario: Scenario, cache_dir=None) -> "PlannerPolicy":
@@ -93,9 +94,19 @@ class PlannerPolicy:
             terminal = TerminalValue.from_table(get_or_build(table, cache_dir))
         return cls(vehicle.id, drv.type, drv.tactical, terminal, drv.human, drv.partner)
 
+    def set_speed_limits(self, max_speed_mps: float, leader_goal=None, follower_goal=None) -> None:
+        """The vehicle's own speeds for every planner built from now on
+        (:meth:`TacticalPlanner.set_speed_limits`): its top speed, a hard bound of its plans, and
+        the goal-speed rules of both cars (a vehicle taken over from the user's simulation)."""
+        self._speed_limits = (max_speed_mps, leader_goal, follower_goal)
+        if self.planner is not None:
+            self.planner.set_speed_limits(*self._speed_limits)
+
     def reset(self, road: Road, dt_s: float, seed: int) -> None:
         # Building the planner compiles/loads its kernels (warm-up) outside any replan deadline.
         self.planner = TacticalPlanner(self.tactical, road, self.terminal)
+        if self._speed_limits:
+            self.planner.set_speed_limits(*self._speed_limits)
         self.selector = PartnerSelector(self.partner_cfg, road, self.human_id)
         self._road = road
         self._half_lane = half_lane_m(road)

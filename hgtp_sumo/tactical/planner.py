@@ -23,6 +23,11 @@ each of ``respond_inits``, the best kept.
 Every replan has a wall-time ``deadline_s``. When the solver raises, returns a non-finite
 objective or plan, or the deadline passes (inside the solve or by the end of it), the result is
 the safe fallback of :mod:`hgtp_sumo.tactical.fallback` with ``fallback=True`` and the reason.
+
+A vehicle's own speeds (:meth:`TacticalPlanner.set_speed_limits`, :mod:`hgtp_sumo.tactical.speed_limits`):
+its top speed bounds the leader's plan (the solver's acceleration bound and the kept plan's
+projection), and each car's goal speed follows the limit of the lane it is in at every replan.
+Without them (the default) the goal speeds are the settings' and the speed is unbounded.
 """
 
 from __future__ import annotations
@@ -42,6 +47,7 @@ from .inits import expand_inits, initial_plan
 from .problem import FOLLOWER, LEADER, TacticalProblem, TerminalValue
 from .terms import lanes_along
 from .solve import DeadlineExceeded, GameSolution, best_response, iterated_best_response, nested_best_response
+from .speed_limits import GoalSpeedRule, accel_cap_mps2, cap_plan_speed
 
 
 @dataclass(frozen=True)
@@ -113,6 +119,9 @@ class TacticalPlanner:
         self._fault = ""
         self._g = (np.zeros((self.M, 2)), np.zeros((self.M, 2)))
         self._bounds = (self.model.control_lo, self.model.control_hi)
+        #: The leader's top speed [m/s] and each car's goal-speed rule (None: the settings' goal).
+        self.max_speed_mps = math.inf
+        self.goal_rules: tuple[GoalSpeedRule | None, GoalSpeedRule | None] = (None, None)
         if warm_up:
             self.warm_up()
 
@@ -153,6 +162,16 @@ class TacticalPlanner:
         if kind == "overrun":
             time.sleep(max(deadline - time.perf_counter(), 0.0) + 1e-3)
         return kind == "nan" or self.inject_nan
+
+    def set_speed_limits(self, max_speed_mps: float = math.inf, leader_goal: GoalSpeedRule | None = None,
+                         follower_goal: GoalSpeedRule | None = None) -> None:
+        """The leader's top speed ``max_speed_mps`` [m/s] (a hard bound of its plans) and the
+        goal-speed rules of the leader and the follower (None: the settings' fixed goal speed);
+        :mod:`hgtp_sumo.tactical.speed_limits`."""
+        if not max_speed_mps > 0.0:
+            raise ValueError(f"max_speed_mps: expected > 0, got {max_speed_mps!r}")
+        self.max_speed_mps = float(max_speed_mps)
+        self.goal_rules = (leader_goal, follower_goal)
 
     def reset(self) -> None:
         """Forget the warm starts (start of an episode)."""
@@ -201,6 +220,7 @@ class TacticalPlanner:
         deadline = t0 + sc.deadline_s
         xL, xF = self._states(x_leader, x_follower)
         self._lanes_here(xL, xF)
+        self._speeds_here(xL, xF)
         prev_F = self._prev_F if self._prev_F_id == partner_id else None
         it = ne = 0
         infl = 0.0
@@ -245,10 +265,12 @@ class TacticalPlanner:
         # keep = "last" (the authors' code): the last initialisation's leader plan is executed, the
         # prediction of the follower stays her response to the best one.
         run, run_name = (last, last_name) if sc.keep == "last" else (best, best_name)
-        self._prev_L, self._prev_F, self._prev_F_id = run.leader_controls, best.follower_controls, partner_id
-        return self._result(LEADER, xL, xF, run.leader_controls, best.follower_controls, it, run.rounds,
-                            run.converged, t0, init=run_name, n_evals=ne, influence_s=infl, per_init=per_init,
-                            partner=partner_id, n_others=self.problem.n_others)
+        UL = self._capped(xL, run.leader_controls)
+        self._prev_L, self._prev_F, self._prev_F_id = UL, best.follower_controls, partner_id
+        r = self._result(LEADER, xL, xF, UL, best.follower_controls, it, run.rounds,
+                         run.converged, t0, init=run_name, n_evals=ne, influence_s=infl, per_init=per_init,
+                         partner=partner_id, n_others=self.problem.n_others)
+        return self._capped_states(r)
 
     def _plan_alone(self, x_leader: np.ndarray, shift: int, t0: float) -> PlanResult:
         """No partner: the leader's best response from each initialisation, no pair terms, no
@@ -257,6 +279,7 @@ class TacticalPlanner:
         deadline = t0 + sc.deadline_s
         xL, _ = self._states(x_leader, x_leader)
         self._lanes_here(xL, None)
+        self._speeds_here(xL, None)
         Z = np.zeros((self.M, 2))
         self._prev_F, self._prev_F_id = None, None
         it = ne = 0
@@ -295,8 +318,8 @@ class TacticalPlanner:
                            follower_states=np.full_like(r.follower_states, np.nan), alone=True, n_others=prob.n_others)
         assert best is not None and last is not None
         run, run_name = (last, last_name) if sc.keep == "last" else (best, best_name)
-        self._prev_L = run.controls
-        UL = np.ascontiguousarray(run.controls)
+        UL = np.ascontiguousarray(self._capped(xL, run.controls))
+        self._prev_L = UL
         g1, g2 = self._g
         prob.set_pair(False)
         try:
@@ -305,12 +328,12 @@ class TacticalPlanner:
             XL = prob._XL.copy()
         finally:
             prob.set_pair(True)
-        return PlanResult(
+        return self._capped_states(PlanResult(
             who=LEADER, leader_controls=UL.copy(), leader_states=XL, follower_controls=np.full((self.M, 2), np.nan),
             follower_states=np.full_like(XL, np.nan), objective=float(v), terms=terms, other_objective=math.nan,
             other_terms={}, iterations=it, rounds=1, converged=run.converged, wall_s=time.perf_counter() - t0,
             init=run_name, n_evals=ne, per_init=per_init, alone=True, n_others=prob.n_others,
-        )
+        ))
 
     def _solve_game(self, xL, xF, UL0, UF0, deadline, poisoned=False) -> GameSolution:
         sc = self.cfg.solver
@@ -374,6 +397,38 @@ class TacticalPlanner:
                             n_others=self.problem.n_others)
 
     # ---------------------------------------------------------------------------- helpers
+    def _speeds_here(self, xL: np.ndarray, xF: np.ndarray | None) -> None:
+        """This replan's goal speeds (each car's rule at its own position) and the leader's
+        acceleration bound under its top speed (:mod:`hgtp_sumo.tactical.speed_limits`)."""
+        for who, x in ((LEADER, xL), (FOLLOWER, xF)):
+            rule = self.goal_rules[who]
+            if rule is not None and x is not None and np.all(np.isfinite(x[:4])):
+                self.problem.set_goal_speed(who, rule.goal_mps(self.road, float(x[0]), float(x[1]), float(x[3])))
+        if math.isfinite(self.max_speed_mps):
+            lo, hi = self._bounds
+            m = self.model
+            cap = accel_cap_mps2(float(xL[3]), self.max_speed_mps, self.cfg.dt_s, m.drag_per_m, float(lo[1]), float(hi[1]))
+            hi_here = hi.copy()
+            hi_here[1] = cap
+            self.problem.bounds = ((lo, hi_here), self.problem.bounds[FOLLOWER])
+
+    def _capped(self, xL: np.ndarray, UL: np.ndarray) -> np.ndarray:
+        """The leader's plan ``UL`` with no step above its top speed (itself when none is)."""
+        if not math.isfinite(self.max_speed_mps):
+            return UL
+        X = rollout(self.model, xL, UL, self.cfg.dt_s, self.problem.curvature)
+        U, _ = cap_plan_speed(self.model, xL, UL, X, self.cfg.dt_s, self.max_speed_mps, self.problem.curvature)
+        return U
+
+    def _capped_states(self, r: PlanResult) -> PlanResult:
+        """``r`` with the leader's planned speeds clamped to its top speed (the round-off of the
+        projection; the plan itself is already capped by :meth:`_capped`)."""
+        if not math.isfinite(self.max_speed_mps) or not np.any(r.leader_states[:, 3] > self.max_speed_mps):
+            return r
+        X = r.leader_states.copy()
+        X[1:, 3] = np.minimum(X[1:, 3], self.max_speed_mps)
+        return replace(r, leader_states=X)
+
     def _lanes_here(self, xL: np.ndarray, xF: np.ndarray | None) -> None:
         """On a road whose lanes change along s: each car's lane and edge terms use the lanes at
         its own predicted s at each step of the plan (:func:`~hgtp_sumo.tactical.terms.lanes_along`),

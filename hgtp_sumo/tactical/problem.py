@@ -26,7 +26,7 @@ from ..config.tactical import TacticalConfig
 from ..dynamics import VehicleModel, _rollout_ws, _vjp, with_curvature
 from ..road import Road
 from .terms import (
-    N_TERMS, RP_EDGE_HI, RP_EDGE_LO, RP_LAT_OFFSET_3D, RP_LAT_OFFSET_4D, RP_LAT_SIGN_3D, RP_W_TERMINAL, TERM_NAMES, _control_reward, _others_reward,
+    N_TERMS, RP_EDGE_HI, RP_EDGE_LO, RP_V_GOAL, RP_LAT_OFFSET_3D, RP_LAT_OFFSET_4D, RP_LAT_SIGN_3D, RP_W_TERMINAL, TERM_NAMES, _control_reward, _others_reward,
     _state_reward, _terminal_reward, pack_reward,
 )
 
@@ -360,6 +360,11 @@ class TacticalProblem:
         self.edges[who] = np.ascontiguousarray(np.stack([lo, hi], axis=1))
         self.rp[who][RP_EDGE_LO] = lo[0]
         self.rp[who][RP_EDGE_HI] = hi[0]
+
+    def set_goal_speed(self, who: int, goal_speed_mps: float) -> None:
+        """Car ``who``'s goal speed [m/s] in its ``speed`` term (the lane's limit where it is,
+        :mod:`hgtp_sumo.tactical.speed_limits`)."""
+        self.rp[who][RP_V_GOAL] = float(goal_speed_mps)
 
     def set_follower_bounds(self, lo: np.ndarray, hi: np.ndarray) -> None:
         """Bound the follower's controls by ``lo``, ``hi`` (2,) ``[steer_rad, accel_mps2]`` instead

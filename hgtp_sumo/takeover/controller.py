@@ -201,7 +201,7 @@ class Controller:
     def take_over(self, api) -> None:
         """Take the ego over now (``step`` calls this at the ego's first step)."""
         from ..policies.shield import with_safety
-        from ..sim.commands import CommandChecker
+        from ..sim.commands import DEFAULT_LIMITS, CommandChecker, CommandLimits
         from ..sim.ego_link import EgoLink
 
         dt = float(api.simulation.getDeltaT())
@@ -225,7 +225,9 @@ class Controller:
             except Exception:
                 seed = 0
         self.policy.reset(self.road, dt, seed)
-        self._checker = CommandChecker(self.road, dt)
+        # a command above the vehicle's maxSpeed is refused (the planner never plans one)
+        limits = CommandLimits(max_speed_mps=min(DEFAULT_LIMITS.max_speed_mps, self._max_speed_mps + 1e-6))
+        self._checker = CommandChecker(self.road, dt, limits)
         link.take_over()
         self.link = link
         self._dt = dt
@@ -237,13 +239,18 @@ class Controller:
         """The driver's settings fitted to the ego's road and its own speed wish (its
         ``speedFactor`` and vType ``maxSpeed``; :mod:`hgtp_sumo.config.road_fit`), the driver
         rebuilt when they change, then checked against the road."""
-        from ..config.road_fit import VehicleSpeed, fit_driver
+        from ..config.road_fit import VehicleSpeed, fit_driver, goal_speed_rules
 
         wish = VehicleSpeed(float(api.vehicle.getSpeedFactor(vid)), float(api.vehicle.getMaxSpeed(vid)))
         driver = fit_driver(self.config.driver, self.road, wish)
         if driver is not self.config.driver:
             self.config = self.config.model_copy(update={"driver": driver})
             self._inner = self._build_driver()
+        # its maxSpeed bounds the plans; the goal speeds follow the lane's limit where it is
+        set_limits = getattr(self._inner, "set_speed_limits", None)
+        if set_limits is not None:
+            set_limits(wish.max_speed_mps, *goal_speed_rules(driver, wish))
+        self._max_speed_mps = wish.max_speed_mps
         self._check_lane_gains()
 
     def _check_lane_gains(self) -> None:

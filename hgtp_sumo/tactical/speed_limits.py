@@ -1,0 +1,107 @@
+"""The speeds a planned car may and wants to drive at, from the road and the vehicle, per replan.
+
+**Top speed (hard).** A vehicle taken over from a SUMO simulation may never be commanded above its
+vType's ``maxSpeed`` ``v_max`` (SUMO's own drivers never exceed it, and SUMO warns when a moved
+vehicle does). The leader's plan respects it in two places:
+
+- the solver's box bound of the leader's acceleration at this replan is
+  ``min(accel_max, (v_max - v_0) / dt + alpha v_0^2)`` (:func:`accel_cap_mps2`; ``alpha`` the
+  model's drag), never below ``accel_min``: a car at its top speed may only hold it;
+- the kept plan is then projected (:func:`cap_plan_speed`): step by step, an acceleration that
+  would take the speed above ``v_max`` is lowered so the step ends at ``v_max`` (exact for the
+  one-step Euler kinematic model: ``v_{k+1} = v_k + dt (a_k - alpha v_k^2)`` is affine in
+  ``a_k``; the dynamic model is corrected by the same slope and its speed clamped), the states
+  rolled out again. A plan that never exceeds ``v_max`` is returned unchanged (the same arrays).
+
+**Goal speed (soft, the tactical ``speed`` term).** For a taken-over vehicle the goal speed of a
+car follows the limit of the lane it is in, where it is (:class:`GoalSpeedRule`): the limit of
+the lane at ``(s, d)`` (the road's lane rule, clamped to the nearest lane) times the car's
+``speedFactor``, capped by its ``maxSpeed`` -- SUMO's own desired speed. A lower limit ahead is
+anticipated as SUMO's drivers do (they arrive at a slower lane at its limit): the goal at ``s``
+is at most ``sqrt(g(s')^2 + 2 b (s' - s))`` for every ``s'`` up to :data:`LOOKAHEAD_S` of travel
+ahead, ``g(s')`` the goal there and ``b`` = :data:`ANTICIPATION_DECEL_MPS2`. The strategic
+tables depend on the goal speeds only through their difference and stay as built.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..dynamics import VehicleModel, rollout
+from ..road import Road
+
+#: Deceleration [m/s^2] of the goal-speed profile before a lower limit ahead (gentle: the speed
+#: term follows the goal with a lag of a few seconds, so the car brakes harder than this).
+ANTICIPATION_DECEL_MPS2 = 1.0
+#: How far ahead lower limits are looked for, in travel time at the current speed [s] (plus
+#: the distance to brake from the current speed to zero at ``ANTICIPATION_DECEL_MPS2``, capped).
+LOOKAHEAD_S = 5.0
+_MAX_LOOKAHEAD_M = 600.0
+
+
+def accel_cap_mps2(v0_mps: float, v_max_mps: float, dt_s: float, drag_per_m: float, accel_min_mps2: float,
+                   accel_max_mps2: float) -> float:
+    """The leader's acceleration upper bound at a replan from speed ``v0_mps`` (module docstring)."""
+    cap = (v_max_mps - v0_mps) / dt_s + drag_per_m * v0_mps * v0_mps
+    return float(min(accel_max_mps2, max(cap, accel_min_mps2 + 1e-6)))
+
+
+def cap_plan_speed(model: VehicleModel, x0: np.ndarray, U: np.ndarray, X: np.ndarray, dt_s: float,
+                   v_max_mps: float, curvature=None) -> tuple[np.ndarray, np.ndarray]:
+    """Controls (M, 2) and states (M+1, nx) of the plan ``U``, ``X`` from ``x0`` with no state
+    faster than ``v_max_mps`` (module docstring); ``U``, ``X`` themselves when none is."""
+    if not np.any(X[1:, 3] > v_max_mps):
+        return U, X
+    U = np.array(U, dtype=np.float64)
+    X = np.array(X, dtype=np.float64)
+    lo = float(model.control_lo[1])
+    for k in range(U.shape[0]):
+        for _ in range(3):
+            nxt = rollout(model, X[k], U[k:k + 1], dt_s, curvature)[1]
+            over = nxt[3] - v_max_mps
+            if over <= 0.0 or U[k, 1] <= lo:
+                break
+            U[k, 1] = max(U[k, 1] - over / dt_s, lo)
+        X[k + 1] = nxt
+        if nxt[3] > v_max_mps and U[k, 1] > lo:  # round-off of the correction (dynamic model)
+            X[k + 1, 3] = v_max_mps
+    return U, X
+
+
+@dataclass(frozen=True, slots=True)
+class GoalSpeedRule:
+    """A car's goal speed from the limit of the lane it is in (module docstring): the limit times
+    ``speed_factor``, capped by ``max_speed_mps``."""
+
+    speed_factor: float = 1.0
+    max_speed_mps: float = math.inf
+
+    def wish_mps(self, limit_mps: float) -> float:
+        """The goal speed on a lane of limit ``limit_mps``."""
+        return min(limit_mps * self.speed_factor, self.max_speed_mps)
+
+    def goal_mps(self, road: Road, s_m: float, d_m: float, v_mps: float) -> float:
+        """The goal speed of a car at ``(s_m, d_m)`` driving at ``v_mps`` on ``road``."""
+        here = road.lanes_near(s_m, d_m)
+        goal = self.wish_mps(here.speed_limits_mps[max(here.lane_of(d_m, clamp=True), 0)])
+        lanes = road.lanes
+        if lanes is None:  # one cross-section: the same limits everywhere
+            return goal
+        b = ANTICIPATION_DECEL_MPS2
+        reach = min(max(v_mps, 0.0) * LOOKAHEAD_S + v_mps * v_mps / (2.0 * b), _MAX_LOOKAHEAD_M)
+        i0, i1 = lanes.node(s_m), lanes.node(s_m + reach)
+        if i1 <= i0:
+            return goal
+        nodes = np.arange(i0 + 1, i1 + 1)
+        S = nodes * lanes.ds_m
+        idx = lanes.grid().lane_index(S, np.full(S.shape, d_m), clamp=True)
+        ok = idx >= 0
+        if not np.any(ok):
+            return goal
+        lim = lanes.speeds[nodes[ok], idx[ok]]
+        wish = np.minimum(lim * self.speed_factor, self.max_speed_mps)
+        bound = np.sqrt(wish * wish + 2.0 * b * np.maximum(S[ok] - s_m, 0.0))
+        return float(min(goal, bound.min()))
