@@ -43,7 +43,7 @@ one entry per lane of the road's widest cross-section.
 The limit is the route's most common speed limit by length (:func:`route_speed_limit_mps`, the
 fastest lane at each cross-section). For a vehicle taken over, that is only the goal the planner
 starts from: at every replan each car's goal speed follows the limit of the lane it is in, where it
-is (:func:`goal_speed_rules`, :mod:`hgtp_sumo.tactical.speed_limits`), and the vehicle's
+is (:func:`hgtp_sumo.tactical.speed_limits.goal_speed_rules`), and the vehicle's
 ``maxSpeed`` is a hard bound of the ego's plans.
 """
 
@@ -65,7 +65,7 @@ _STEPS_PER_M = 10  # 1 / WIDTH_STEP_M, exact
 RIGHT_LANE_GAIN = 1.0
 PASSING_LANE_GAIN = 4.0
 #: Upper bound of a tactical goal speed (the field's own bound, ``CarRewardConfig.goal_speed_mps``).
-_GOAL_SPEED_MAX_MPS = 70.0
+GOAL_SPEED_MAX_MPS = 70.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -150,25 +150,25 @@ def scale_strategic(cfg: StrategicConfig, width_m: float) -> StrategicConfig:
 
 
 # ---------------------------------------------------------------------------------- drivers
-def _given(driver: Any, path: str) -> bool:
+def given_by_user(driver: Any, path: str) -> bool:
     """True when the user wrote ``path`` (dotted, below the driver) in the driver's settings."""
     return path in getattr(driver, "given_keys", frozenset())
 
 
 def _fit_car(driver: Any, who: str, car: Any, n_lanes: int, limit_mps: float, vehicle: VehicleSpeed | None) -> Any:
     update: dict[str, Any] = {}
-    if not _given(driver, f"tactical.{who}.lane_gains"):
+    if not given_by_user(driver, f"tactical.{who}.lane_gains"):
         gains = lane_gains_for(n_lanes)
         if tuple(car.lane_gains) != gains:
             update["lane_gains"] = gains
-    if not _given(driver, f"tactical.{who}.goal_speed_mps"):
+    if not given_by_user(driver, f"tactical.{who}.goal_speed_mps"):
         if vehicle is None:
             goal = min(car.goal_speed_mps, limit_mps)
         elif who == "leader":
             goal = min(limit_mps * vehicle.speed_factor, vehicle.max_speed_mps)
         else:
             goal = limit_mps
-        goal = float(min(max(goal, 0.0), _GOAL_SPEED_MAX_MPS))
+        goal = float(min(max(goal, 0.0), GOAL_SPEED_MAX_MPS))
         if goal != car.goal_speed_mps:
             update["goal_speed_mps"] = goal
     return car.model_copy(update=update) if update else car
@@ -200,16 +200,3 @@ def fit_driver(driver: Any, road: Road, vehicle: VehicleSpeed | None = None) -> 
         if any(cars[w] is not getattr(tac, w) for w in cars):
             update["tactical"] = tac.model_copy(update=cars)
     return driver.model_copy(update=update) if update else driver
-
-
-def goal_speed_rules(driver: Any, vehicle: VehicleSpeed) -> tuple[Any, Any]:
-    """The per-replan goal-speed rules ``(leader, follower)`` of a vehicle taken over
-    (:class:`~hgtp_sumo.tactical.speed_limits.GoalSpeedRule`): the ego's limit x its
-    ``speedFactor`` capped by its ``maxSpeed``, the other car's the limit itself; None for a car
-    whose ``goal_speed_mps`` the user gave (it stays fixed)."""
-    from ..tactical.speed_limits import GoalSpeedRule
-
-    leader = None if _given(driver, "tactical.leader.goal_speed_mps") else \
-        GoalSpeedRule(vehicle.speed_factor, min(vehicle.max_speed_mps, _GOAL_SPEED_MAX_MPS))
-    follower = None if _given(driver, "tactical.follower.goal_speed_mps") else GoalSpeedRule(1.0, _GOAL_SPEED_MAX_MPS)
-    return leader, follower

@@ -27,9 +27,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from ..config.road_fit import GOAL_SPEED_MAX_MPS, VehicleSpeed, given_by_user
 from ..dynamics import VehicleModel, rollout
 from ..road import Road
 
@@ -105,3 +107,14 @@ class GoalSpeedRule:
         wish = np.minimum(lim * self.speed_factor, self.max_speed_mps)
         bound = np.sqrt(wish * wish + 2.0 * b * np.maximum(S[ok] - s_m, 0.0))
         return float(min(goal, bound.min()))
+
+
+def goal_speed_rules(driver: Any, vehicle: VehicleSpeed) -> tuple[GoalSpeedRule | None, GoalSpeedRule | None]:
+    """The per-replan goal-speed rules ``(leader, follower)`` of a vehicle taken over
+    (:class:`GoalSpeedRule`): the ego's limit x its
+    ``speedFactor`` capped by its ``maxSpeed``, the other car's the limit itself; None for a car
+    whose ``goal_speed_mps`` the user gave (it stays fixed)."""
+    leader = None if given_by_user(driver, "tactical.leader.goal_speed_mps") else \
+        GoalSpeedRule(vehicle.speed_factor, min(vehicle.max_speed_mps, GOAL_SPEED_MAX_MPS))
+    follower = None if given_by_user(driver, "tactical.follower.goal_speed_mps") else GoalSpeedRule(1.0, GOAL_SPEED_MAX_MPS)
+    return leader, follower

@@ -192,7 +192,11 @@ class Controller:
         parser as the scenario runner's, :func:`hgtp_sumo.sim.vtypes.route_file_car_following`), so
         the envelope's courtesy criterion sees the other cars' models; SUMO's ``DEFAULT_VEHTYPE``
         is Krauss."""
-        from ..sim.vtypes import SUMO_DEFAULT_CF_MODEL, SUMO_DEFAULT_IDM_DELTA, route_file_car_following
+        from ..sim.vtypes import (
+            SUMO_DEFAULT_CF_MODEL,
+            SUMO_DEFAULT_IDM_DELTA,
+            route_file_car_following,
+        )
 
         out = {"DEFAULT_VEHTYPE": (SUMO_DEFAULT_CF_MODEL, SUMO_DEFAULT_IDM_DELTA)}
         out.update(route_file_car_following(self._sim_files(api, "route-files") + self._sim_files(api, "additional-files")))
@@ -239,7 +243,8 @@ class Controller:
         """The driver's settings fitted to the ego's road and its own speed wish (its
         ``speedFactor`` and vType ``maxSpeed``; :mod:`hgtp_sumo.config.road_fit`), the driver
         rebuilt when they change, then checked against the road."""
-        from ..config.road_fit import VehicleSpeed, fit_driver, goal_speed_rules
+        from ..config.road_fit import VehicleSpeed, fit_driver
+        from ..tactical.speed_limits import goal_speed_rules
 
         wish = VehicleSpeed(float(api.vehicle.getSpeedFactor(vid)), float(api.vehicle.getMaxSpeed(vid)))
         driver = fit_driver(self.config.driver, self.road, wish)
