@@ -289,7 +289,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_export)
 
     p = sub.add_parser("attach", help="drive one vehicle of your own .sumocfg with the planner; SUMO drives the rest")
-    p.add_argument("sumocfg", help="the SUMO configuration, run unchanged (step length 0.1 s)")
+    p.add_argument("sumocfg", help="the SUMO configuration, run unchanged (step length a multiple of 0.1 s up to 1 s)")
     p.add_argument("--ego", default=None, metavar="VEH_ID", help="the vehicle to take over when it departs")
     p.add_argument("--ego-type", default=None, metavar="VTYPE", help="take over the first vehicle of this vType")
     p.add_argument("--driver", default=None, help="the ego's driver type (default hierarchical_3d)")

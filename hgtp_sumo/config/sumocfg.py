@@ -7,7 +7,8 @@ What is checked, each failure one :class:`~hgtp_sumo.config.base.ConfigError` na
   (``sumo_options.txt``, from ``sumo --save-template``) -- SUMO itself would refuse it later;
 - ``net-file``, ``route-files`` and ``additional-files`` exist (paths relative to the
   ``.sumocfg``, lists separated by commas or spaces) and the net is a readable SUMO net;
-- ``step-length`` is 0.1 s (SUMO's default is 1 s; the planners decide every 0.1 s);
+- ``step-length`` is a multiple of 0.1 s from 0.1 s to 1.0 s (SUMO's default is 1 s): the planners
+  decide every 0.1 s, :func:`decisions_per_step` of them inside one SUMO step;
 - the ego (``--ego ID``) is a ``<vehicle>`` or ``<trip>`` of the route files (or ``<flow>`` id +
   ``.N``), or ``--ego-type`` names a vType that some vehicle, trip or flow uses; it departs before
   the configuration's ``end``; a ``<vehicle>``'s (or the ego's flow's) route edges are in the net
@@ -30,10 +31,30 @@ from pathlib import Path
 
 from .base import ConfigError
 
-#: The one step length the planners use [s].
+#: The planners' decision period [s]: SUMO's step must be a whole number of them.
 STEP_S = 0.1
+#: The longest SUMO step served [s]: a car at 40 m/s covers 40 m in it, beyond which the envelope's
+#: one-step prediction and the handback before a route's end no longer hold.
+MAX_STEP_S = 1.0
 _OPTIONS_FILE = Path(__file__).with_name("sumo_options.txt")
 _SPLIT = re.compile(r"[,\s]+")
+
+
+def decisions_per_step(step_s: float) -> int | None:
+    """How many 0.1 s decisions one SUMO step of ``step_s`` [s] holds; None when the step is not a
+    multiple of 0.1 s from 0.1 s to :data:`MAX_STEP_S`."""
+    n = round(step_s / STEP_S)
+    if not 1 <= n <= round(MAX_STEP_S / STEP_S) or abs(n * STEP_S - step_s) > 1e-9:
+        return None
+    return n
+
+
+def step_problem(step_s: float) -> str | None:
+    """Why a SUMO step of ``step_s`` [s] cannot be served (None: it can)."""
+    if decisions_per_step(step_s) is not None:
+        return None
+    return (f"expected a multiple of {STEP_S:g} s from {STEP_S:g} to {MAX_STEP_S:g} s (the planners decide "
+            f"every {STEP_S:g} s), got {step_s:g} s")
 
 
 @lru_cache(maxsize=1)
@@ -304,9 +325,9 @@ def load_sumocfg(path: str | Path, *, ego_id: str | None = None, ego_type: str |
     routes = _files(opts, ("route-files", "r"), base, p)
     adds = _files(opts, ("additional-files", "a"), base, p)
     step = _time(opts, ("step-length",), 1.0, p)
-    if abs(step - STEP_S) > 1e-9:
-        got = f"{step:g} s" + ("" if "step-length" in opts else ", SUMO's default")
-        raise ConfigError(p, "step-length", f"expected 0.1 (the planners decide every 0.1 s), got {got}")
+    why = step_problem(step)
+    if why is not None:
+        raise ConfigError(p, "step-length", why)
     begin = _time(opts, ("begin", "b"), 0.0, p)
     end = _time(opts, ("end", "e"), math.inf, p)
     if end < 0:

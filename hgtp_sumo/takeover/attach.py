@@ -1,10 +1,10 @@
 """``hgtp-sumo attach SUMOCFG --ego ID``: drive one vehicle of the user's own SUMO configuration.
 
-    .sumocfg ─► config.sumocfg.load_sumocfg (files, options, step 0.1 s, the ego in the routes)
+    .sumocfg ─► config.sumocfg.load_sumocfg (files, options, step 0.1-1 s, the ego in the routes)
              ─► Controller (driver + safety envelope; value tables built before SUMO starts)
              ─► SUMO (libsumo or TraCI) with the user's configuration unchanged, plus the safety
                 options below and our outputs; the user's own outputs redirected into the run folder
-             ─► step until the ego departs; from then on Controller.step every 0.1 s; at the
+             ─► step until the ego departs; from then on Controller.step every SUMO step (a decision every 0.1 s); at the
                 handback (route end) SUMO drives the ego on to its arrival, unlogged
              ─► run folder: config.resolved.yaml, trajectory.csv, metrics.json, episode.npz,
                 plots, SUMO's outputs (ours under their names, the user's under sumo/)
@@ -17,7 +17,7 @@ ego; SUMO has no per-vehicle switch, so nobody is teleported). Every output file
 configuration names -- by option (``*-output``, ``device.*.file``) or inside its additional files
 (detectors, mean data, ...: redirected copies of those files are loaded instead) -- is written
 under ``sumo/`` of the run folder, and a user's ``output-prefix`` is cleared. The step length is not overridden:
-anything but 0.1 s is refused before SUMO starts.
+a step that is not a multiple of 0.1 s from 0.1 s to 1 s is refused before SUMO starts.
 
 With ``--traci-port`` the running SUMO keeps its own options: those of the above it has
 otherwise are recorded (``sumo_option`` events, ``running_sumo_unsafe_options`` in the metrics).
@@ -209,7 +209,7 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
             try:
                 out = ctl.step(api)
             except ControllerError as exc:
-                fail("controller_error", len(rows) * 0.1, ctl.ego_id or "", str(exc))
+                fail("controller_error", len(rows) * plan.sumocfg.step_s, ctl.ego_id or "", str(exc))
                 break
             if ctl.link is not None and len(ctl.link.unchecked_first) > said:
                 # other cars of a model the courtesy criterion does not know: once per vType
@@ -277,7 +277,7 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
                     events.append(Event(t, "arrived", ctl.ego_id, "reached the end of its route"))
                     break
     except SUMO_ERRORS as exc:
-        fail("sumo_error", len(rows) * 0.1, ctl.ego_id or "", f"SUMO raised: {exc}")
+        fail("sumo_error", len(rows) * plan.sumocfg.step_s, ctl.ego_id or "", f"SUMO raised: {exc}")
     finally:
         try:
             sumo.close()

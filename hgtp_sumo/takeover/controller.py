@@ -18,7 +18,21 @@ it, and sends it. ``step`` returns a :class:`ControlStep`: the command, the repl
 diagnostics, the car the planner played against, what was observed. A command that fails the
 checks is never sent: :class:`ControllerError` is raised instead. Within ``end_margin_m`` of its
 route's end the ego is handed back to SUMO (``out.done``), which then drives it to its arrival.
-The simulation's step length must be 0.1 s.
+
+SUMO's step may be any multiple of 0.1 s up to 1.0 s (:func:`hgtp_sumo.config.sumocfg.decisions_per_step`):
+the driver still decides every 0.1 s. One ``step(sumo)`` observes once, then runs ``n = step / 0.1``
+decisions: the first from the observation, each next one from the ego's commanded state of the
+decision before and the other cars moved on at their observed speed and heading for 0.1 s (what
+can be known inside one SUMO step); each decision is checked like a sent command, and the pose of
+the last one -- the ego at the end of SUMO's step -- is sent. The safety envelope's response time
+grows by the step beyond 0.1 s (``safety.response_time_s + step - 0.1``): the ego's reaction to
+what it sees comes up to one SUMO step later. The handback comes one step's travel earlier too,
+so the last command never reaches past the route's end. Deciding every 0.1 s rather than once per
+SUMO step keeps the planners at the decision period their value tables and horizons are built for.
+
+Besides its SUMO route's end, the ego's trip may end as a fault: ``left_route`` when SUMO's route
+of the ego no longer holds the road it is driven on (another client or a rerouting device changed
+it), or SUMO puts it on an edge off that road.
 """
 
 from __future__ import annotations
@@ -44,8 +58,11 @@ class ControlStep:
     ``active``: the controller drove the ego this step; ``done``: it has handed the ego back
     (route end, or the ego left the simulation) and does nothing any more; ``fault``: why that
     handback was a fault, '' when it was not: ``vanished`` (the ego could not be observed: it left
-    the simulation or SUMO raised) or ``command_not_honoured`` (SUMO did not put it where it was
-    commanded), with the ``reason``; ``time_s``: episode
+    the simulation or SUMO raised), ``command_not_honoured`` (SUMO did not put it where it was
+    commanded) or ``left_route`` (its SUMO route or edge is off the road it is driven on), with
+    the ``reason``; ``command``: the command sent (the last decision of the step), ``decisions``:
+    every 0.1 s decision of the step in order (one at 0.1 s steps); ``shield``: the first
+    intervention of the envelope among them; ``time_s``: episode
     time since the takeover [s]; ``states``: the ego and the observed cars (road frame, ego
     first); ``partner``: the car the planner played against (None: none near).
     """
@@ -60,6 +77,7 @@ class ControlStep:
     replan: ReplanInfo | None = None
     shield: ShieldInfo | None = None
     reason: str = ""
+    decisions: tuple[Command, ...] = ()
 
     @property
     def failed(self) -> bool:
@@ -103,7 +121,9 @@ class Controller:
         self._sent: Command | None = None  # the command applied at the previous step
         self._t0 = math.nan
         self._done = False
-        self._dt = 0.1
+        self._dt = 0.1  # the decision period [s]
+        self._n = 1  # decisions per SUMO step
+        self._route_edges: frozenset[str] = frozenset()
         self._inner = self._build_driver()
 
     # ------------------------------------------------------------------ construction
@@ -204,9 +224,13 @@ class Controller:
         from ..sim.commands import CommandChecker
         from ..sim.ego_link import EgoLink
 
-        dt = float(api.simulation.getDeltaT())
-        if abs(dt - 0.1) > 1e-9:
-            raise ControllerError(f"the simulation's step length is {dt:g} s; the controller needs 0.1 s")
+        from ..config.sumocfg import STEP_S, decisions_per_step, step_problem
+
+        step_s = float(api.simulation.getDeltaT())
+        n = decisions_per_step(step_s)
+        if n is None:
+            raise ControllerError(f"the simulation's step-length: {step_problem(step_s)}")
+        dt = STEP_S
         vid = self.ego_id
         edges = list(api.vehicle.getRoute(vid))
         try:
@@ -216,8 +240,10 @@ class Controller:
         self._check_lane_gains()
         link = EgoLink(api, vid, self.road, self.config.observe_radius_m, self._car_following_models(api))
         self._inner.vehicle_id = vid  # (found by vType: known only now)
-        self.policy = with_safety(self._inner, self.config.safety, link.length_m, link.width_m,
-                                  link.apparent_decel_mps2)
+        safety = self.config.safety
+        if n > 1:  # the ego answers what it sees up to one SUMO step later
+            safety = safety.model_copy(update={"response_time_s": safety.response_time_s + (n - 1) * dt})
+        self.policy = with_safety(self._inner, safety, link.length_m, link.width_m, link.apparent_decel_mps2)
         seed = self.config.seed
         if seed is None:
             try:
@@ -229,6 +255,8 @@ class Controller:
         link.take_over()
         self.link = link
         self._dt = dt
+        self._n = n
+        self._route_edges = frozenset(edges)
         self._t0 = float(api.simulation.getTime())
         self._k = 0
         self._sent = None
@@ -252,8 +280,9 @@ class Controller:
         self._reason = reason
 
     def step(self, sumo) -> ControlStep:
-        """One decision for the ego in the simulation behind ``sumo`` (the libsumo module, the
-        traci module or a TraCI connection); call it once per simulation step, before stepping."""
+        """The ego's decisions for one SUMO step of the simulation behind ``sumo`` (the libsumo
+        module, the traci module or a TraCI connection; module docstring); call it once per
+        simulation step, before stepping."""
         if self._done:
             return ControlStep(active=False, done=True, reason=getattr(self, "_reason", ""))
         if self.link is None:
@@ -283,29 +312,72 @@ class Controller:
                 self.release(why)
                 return ControlStep(active=False, done=True, fault="command_not_honoured", time_s=t,
                                    states=vehicles, reason=self._reason)
-        if ego.s_m + 0.5 * ego.length_m >= self.road.length_m - self.config.end_margin_m:
+        why = self._off_route(sumo)
+        if why is not None:
+            self.release(why)
+            return ControlStep(active=False, done=True, fault="left_route", time_s=t, states=vehicles, reason=self._reason)
+        reach = ego.speed_mps * (self._n - 1) * self._dt  # travel within one SUMO step beyond a decision
+        if ego.s_m + 0.5 * ego.length_m + reach >= self.road.length_m - self.config.end_margin_m:
             self.release(f"front of '{self.ego_id}' within {self.config.end_margin_m:g} m of its route's end")
             return ControlStep(active=False, done=True, time_s=t, states=vehicles, reason=self._reason)
-        obs = Observation(t, self._k, self._dt, self.ego_id, vehicles, {})
-        try:
-            cmd = self.policy.act(obs)
-        except BaseException:
-            self.release("the driver raised")  # hand the ego back to SUMO before the error propagates
-            raise
-        if not isinstance(cmd, Command):
-            msg = f"the driver returned {type(cmd).__name__}, not a Command, at t={t:.2f} s"
-            self.release(msg)
-            raise ControllerError(msg)
-        why = self._checker.problem(cmd, ego.s_m, ego.d_m, ego.speed_mps)
-        if why is not None:
-            msg = f"invalid command for '{self.ego_id}' at t={t:.2f} s (not sent): {why}"
-            self.release(msg)
-            raise ControllerError(msg)
+        decisions: list[Command] = []
+        seen = vehicles
+        state = ego
+        for i in range(self._n):
+            if i:
+                seen = _advanced(seen, self.ego_id, cmd, self._dt)
+                state = seen[self.ego_id]
+            obs = Observation(t + i * self._dt, self._k, self._dt, self.ego_id, seen, {})
+            try:
+                cmd = self.policy.act(obs)
+            except BaseException:
+                self.release("the driver raised")  # hand the ego back to SUMO before the error propagates
+                raise
+            if not isinstance(cmd, Command):
+                msg = f"the driver returned {type(cmd).__name__}, not a Command, at t={t + i * self._dt:.2f} s"
+                self.release(msg)
+                raise ControllerError(msg)
+            why = self._checker.problem(cmd, state.s_m, state.d_m, state.speed_mps)
+            if why is not None:
+                msg = f"invalid command for '{self.ego_id}' at t={t + i * self._dt:.2f} s (not sent): {why}"
+                self.release(msg)
+                raise ControllerError(msg)
+            decisions.append(cmd)
+            self._k += 1
         link.apply(cmd)
         self._sent = cmd
-        self._k += 1
         rp = cmd.replan
         partner = (rp.partner or None) if rp is not None else None
+        shield = next((c.shield for c in decisions if c.shield is not None), None)
         return ControlStep(active=True, time_s=t, command=cmd, states=vehicles, partner=partner,
-                           replan=cmd.replan, shield=cmd.shield)
+                           replan=cmd.replan, shield=shield, decisions=tuple(decisions))
+
+    def _off_route(self, api) -> str | None:
+        """Why the ego is no longer on the road it is driven on (its SUMO route lost an edge of
+        it, or SUMO put it on an edge off it; junction lanes count as on it), or None."""
+        vid = self.ego_id
+        route = api.vehicle.getRoute(vid)
+        if not self._route_edges.issubset(route):
+            lost = sorted(self._route_edges.difference(route))
+            return (f"'{vid}' left its route: SUMO's route of it {list(route)} no longer holds edge(s) "
+                    f"{lost} of the road it is driven on")
+        edge = api.vehicle.getRoadID(vid)
+        if edge and not edge.startswith(":") and edge not in self._route_edges:
+            return f"'{vid}' left its route: SUMO puts it on edge '{edge}', which is not on its route"
+        return None
+
+
+def _advanced(vehicles: Mapping[str, VehicleState], ego_id: str, cmd: Command, dt_s: float) -> dict[str, VehicleState]:
+    """The scene ``dt_s`` [s] on: the ego at its commanded state, every other car moved at its
+    speed and heading (road frame, constant velocity)."""
+    from dataclasses import replace
+
+    out: dict[str, VehicleState] = {}
+    for vid, st in vehicles.items():
+        if vid == ego_id:
+            out[vid] = replace(st, s_m=cmd.s_m, d_m=cmd.d_m, heading_rad=cmd.heading_rad, speed_mps=cmd.speed_mps)
+        else:
+            out[vid] = replace(st, s_m=st.s_m + st.speed_mps * math.cos(st.heading_rad) * dt_s,
+                               d_m=st.d_m + st.speed_mps * math.sin(st.heading_rad) * dt_s)
+    return out
 

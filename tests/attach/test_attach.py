@@ -233,7 +233,8 @@ def test_bad_configurations_rejected_before_sumo_starts_naming_the_file(tmp_path
 
     ok = make("ok")
     late = make("late", ego_depart_s=500.0, end_s=100.0)
-    step = make("step", step_s=0.5)
+    step = make("step", step_s=0.25)
+    long_step = make("long_step", step_s=1.5)
     unknown = make("unknown")
     unknown.write_text(unknown.read_text().replace("<random_number>", '<processing>\n        <no-such-option value="1"/>\n    </processing>\n    <random_number>'))
     nostep = make("nostep")
@@ -260,8 +261,8 @@ def test_bad_configurations_rejected_before_sumo_starts_naming_the_file(tmp_path
         '<route-files value="traffic.rou.xml"/>', '<route-files value="traffic.rou.xml"/>\n        <additional-files value="r.add.xml"/>'))
     cases = {
         f"{late}::ego": (str(late.with_name("traffic.rou.xml")), "departs at 500 s, at or after the configuration's end (100 s): it never departs"),
-        f"{step}::ego": (str(step), "step-length: expected 0.1 (the planners decide every 0.1 s), got 0.5 s"),
-        f"{nostep}::ego": (str(nostep), "step-length: expected 0.1 (the planners decide every 0.1 s), got 1 s, SUMO's default"),
+        f"{step}::ego": (str(step), "step-length: expected a multiple of 0.1 s from 0.1 to 1 s (the planners decide every 0.1 s), got 0.25 s"),
+        f"{long_step}::ego": (str(long_step), "step-length: expected a multiple of 0.1 s from 0.1 to 1 s (the planners decide every 0.1 s), got 1.5 s"),
         f"{unknown}::ego": (str(unknown), "processing.no-such-option: unknown SUMO option"),
         f"{missing}::ego": (str(missing), "route-files: file not found"),
         f"{ok}::nobody": (str(ok.with_name("traffic.rou.xml")), "--ego: vehicle 'nobody' is not in the route files"),
@@ -272,13 +273,14 @@ def test_bad_configurations_rejected_before_sumo_starts_naming_the_file(tmp_path
         f"{ok}::bg.99999": (str(ok.with_name("traffic.rou.xml")), "flow 'bg' (one vehicle every 3 s from 0 s) ends at 200 s"),
         f"{trip}::ego": (str(rou), "vehicle 'ego'.to: edge 'nowhere' is not in the net"),
     }
-    proc = subprocess.run([sys.executable, "-c", _CHILD, f"{ok}::ego", f"{ok}::type:av", f"{ok}::bg.3", f"{elsewhere}::ego", f"{elsewhere}::ego2", *cases],
+    proc = subprocess.run([sys.executable, "-c", _CHILD, f"{ok}::ego", f"{ok}::type:av", f"{ok}::bg.3", f"{elsewhere}::ego", f"{elsewhere}::ego2", f"{nostep}::ego", *cases],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     got = json.loads(proc.stdout)
     assert got.pop("__sumo__") is False  # nothing started SUMO, nothing imported it
     assert got.pop(f"{ok}::ego") is None and got.pop(f"{ok}::type:av") is None and got.pop(f"{ok}::bg.3") is None
     assert got.pop(f"{elsewhere}::ego") is None and got.pop(f"{elsewhere}::ego2") is None
+    assert got.pop(f"{nostep}::ego") is None  # SUMO's default step, 1 s: ten decisions per step
     for arg, (file, expect) in cases.items():
         assert got[arg] is not None, f"{arg} accepted"
         assert got[arg].startswith(file) and expect in got[arg], (arg, got[arg])
