@@ -72,7 +72,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 
 def _cmd_attach(args: argparse.Namespace) -> int:
-    from .takeover.attach import attach_run, plan_attach
+    from .takeover.attach import attach_run, plan_attach, trip_lines
     from .config.controller import load_controller
 
     if (args.ego is None) == (args.ego_type is None):
@@ -82,6 +82,8 @@ def _cmd_attach(args: argparse.Namespace) -> int:
     backend = _backend(args, plan.sumocfg.step_s)
     result = attach_run(plan, Path(args.out), backend=backend)
     print(result.summary())
+    for line in trip_lines(result.metrics):
+        print(line)
     if not result.ok:
         print(f"error: run failed: {result.reason}", file=sys.stderr)
         return 1

@@ -27,7 +27,15 @@ Other cars of a car-following model the envelope's courtesy criterion does not k
 and counted by model in ``metrics.json`` (``bg_models_unchecked``).
 
 Faults during the run (SUMO raising, the ego teleported or vanished, an invalid command, the ego
-never departing) end it with ``status: failed`` and a reason, recorded in the run folder.
+never departing, the ego off its route) end it with ``status: failed`` and a reason, recorded in
+the run folder.
+
+The takeover is judged as a trip (:mod:`hgtp_sumo.metrics.trip`): ``success`` means the ego reached
+its handback point with no collision; otherwise ``success_reason`` says why (``collision``,
+``left_route``, ``offroad``, ``stalled``, or the run's fault), and ``trip`` in ``metrics.json``
+holds the trip's figures (trip time and time loss from SUMO's tripinfo, which attach always
+writes; off-road steps, lane changes, hard braking caused, min TTC, lateral acceleration and jerk
+in the world). A simulation that ends while the ego is still driven hands it back first.
 """
 
 from __future__ import annotations
@@ -105,6 +113,8 @@ def plan_attach(sumocfg: str | Path, controller: ControllerConfig, *, ego_id: st
     from ..config.sumocfg import load_sumocfg
 
     cfg = load_sumocfg(sumocfg, ego_id=ego_id, ego_type=ego_type)
+    if not controller.outputs.tripinfo:  # the trip is judged on SUMO's tripinfo (its timeLoss, its duration)
+        controller = controller.model_copy(update={"outputs": controller.outputs.model_copy(update={"tripinfo": True})})
     if ego_id is None and controller.outputs.ssm:
         # SUMO's SSM device is put on the ego by id when SUMO starts, before a vType's first vehicle
         # is known: with --ego-type it would measure nobody
@@ -181,10 +191,11 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
     events: list[Event] = []
     collisions: list[tuple[float, str, str]] = []
     status, reason = "ok", ""
+    fault, handed_back = "", False
 
     def fail(kind: str, t: float, vid: str, why: str) -> None:
-        nonlocal status, reason
-        status, reason = "failed", why
+        nonlocal status, reason, fault
+        status, reason, fault = "failed", why, kind
         events.append(Event(t, kind, vid, why))
 
     ego_label = plan.ego_id or f"first vehicle of vType '{plan.ego_type}'"
@@ -252,6 +263,7 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
                     fail(out.fault, out.time_s, ctl.ego_id or "", out.reason)
                     break
                 events.append(Event(out.time_s, "road_end", ctl.ego_id or "", out.reason))
+                handed_back = True
                 _finish(api, ctl.ego_id, end_s)
                 break
             now = float(sim.getTime())
@@ -259,6 +271,10 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
                 if not rows:
                     fail("never_departed", 0.0, plan.ego_id or "", f"{ego_label} did not depart before the "
                          f"configuration's end ({end_s:g} s)")
+                elif ctl.active:  # the simulation ends with the ego still driven: hand it back first
+                    events.append(Event(out.time_s, "sim_end", ctl.ego_id or "", f"the simulation ended at {now:g} s "
+                                        f"before '{ctl.ego_id}' reached its handback point"))
+                    ctl.release("the simulation ended")
                 break
             if not ctl.active and sim.getMinExpectedNumber() == 0:
                 fail("never_departed", 0.0, plan.ego_id or "", f"{ego_label} never departed (the simulation ran "
@@ -275,6 +291,7 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
                     break
                 if ctl.ego_id in sim.getArrivedIDList():
                     events.append(Event(t, "arrived", ctl.ego_id, "reached the end of its route"))
+                    handed_back = True
                     break
     except SUMO_ERRORS as exc:
         fail("sumo_error", len(rows) * plan.sumocfg.step_s, ctl.ego_id or "", f"SUMO raised: {exc}")
@@ -298,6 +315,14 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
     metrics = replace(metrics, wall_s=time.perf_counter() - t_wall, extra=extra)
     if plan.controller.outputs.any_sumo:
         metrics = replace(metrics, sumo=sumo_metrics(plan.controller.outputs, run_dir, ctl.ego_id or "", metrics))
+    if len(log.time_s):
+        from ..metrics.trip import judge_trip
+
+        trip = judge_trip(log, metrics, road=ctl.road, ego_trip=metrics.sumo.ego_trip if metrics.sumo else None,
+                          reached_handback=handed_back, fault=fault)
+        metrics = replace(metrics, success=trip.success, success_kind="trip", success_reason=trip.detail,
+                          max_abs_lat_accel_mps2=trip.max_abs_lat_accel_mps2,
+                          extra={**metrics.extra, "trip": trip.to_json()})
     save_episode(log, run_dir / "episode.npz")
     write_text_atomic(run_dir / "trajectory.csv", trajectory_csv(log))
     save_metrics(metrics, run_dir / "metrics.json")
@@ -312,6 +337,19 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
     return RunResult(run_dir=run_dir, run_name=plan.run_name, status=log.status, reason=log.reason,
                      success=bool(metrics.success), trajectory_hash=log.trajectory_hash(),
                      wall_s=metrics.wall_s, metrics=metrics)
+
+
+def trip_lines(metrics: EpisodeMetrics) -> list[str]:
+    """``name: value`` lines of the trip figures of an attach run's metrics (none before a takeover)."""
+    trip = (metrics.extra or {}).get("trip")
+    if not trip:
+        return []
+    out = [f"trip: {'ok' if trip['success'] else trip['reason']}" + (f" ({trip['detail']})" if trip["detail"] else "")]
+    for key in ("trip_time_s", "time_loss_s", "offroad_steps", "lane_changes", "hard_braking_caused", "min_ttc_s",
+                "max_abs_lat_accel_mps2", "max_abs_lat_jerk_mps3"):
+        v = trip[key]
+        out.append(f"{key}: {'n/a' if v is None else (f'{v:.3g}' if isinstance(v, float) else v)}")
+    return out
 
 
 def _finish(api, ego_id: str | None, end_s: float) -> None:
