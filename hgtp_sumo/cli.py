@@ -77,6 +77,9 @@ def _cmd_attach(args: argparse.Namespace) -> int:
 
     if (args.ego is None) == (args.ego_type is None):
         raise UserError("give exactly one of --ego VEH_ID or --ego-type VTYPE")
+    if args.compare and args.traci_port is not None:
+        raise UserError("--compare runs the untouched simulation itself, which a SUMO already running on "
+                        f"--traci-port {args.traci_port} cannot give: drop one of them")
     ctl = load_controller(args.config, args.overrides, driver=args.driver)
     plan = plan_attach(args.sumocfg, ctl, ego_id=args.ego, ego_type=args.ego_type)
     backend = _backend(args, plan.sumocfg.step_s)
@@ -84,6 +87,17 @@ def _cmd_attach(args: argparse.Namespace) -> int:
     print(result.summary())
     for line in trip_lines(result.metrics):
         print(line)
+    if args.compare and result.metrics.extra.get("trip"):
+        from .takeover.compare import compare_table, sumo_driver_trip, write_compare
+
+        ego = result.metrics.extra["ego_id"]
+        own = sumo_driver_trip(plan, result.run_dir, ego)
+        if "error" in own:
+            print(f"error: --compare: {own['error']}", file=sys.stderr)
+            return 1
+        for line in compare_table(result.metrics.extra["trip"], own):
+            print(line)
+        print(f"compare: {write_compare(result.run_dir, result.metrics.extra['trip'], own)}")
     if not result.ok:
         print(f"error: run failed: {result.reason}", file=sys.stderr)
         return 1
@@ -297,6 +311,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--driver", default=None, help="the ego's driver type (default hierarchical_3d)")
     p.add_argument("--config", default=None, metavar="YAML", help="controller settings (driver, safety, outputs, ...)")
     p.add_argument("--out", default="out", help="parent folder of the run folder (default: out)")
+    p.add_argument("--compare", action="store_true",
+                   help="also run the untouched simulation (SUMO's own driver for the ego) and print both trips side by side")
     _add_backend(p)
     _add_set(p)
     p.set_defaults(func=_cmd_attach)
