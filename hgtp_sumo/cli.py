@@ -75,12 +75,24 @@ def _cmd_attach(args: argparse.Namespace) -> int:
     from .takeover.attach import attach_run, plan_attach, trip_lines
     from .config.controller import load_controller
 
-    if (args.ego is None) == (args.ego_type is None):
-        raise UserError("give exactly one of --ego VEH_ID or --ego-type VTYPE")
+    if sum(x is not None for x in (args.ego, args.ego_type, args.ego_sample)) != 1:
+        raise UserError("give exactly one of --ego VEH_ID, --ego-type VTYPE or --ego-sample N")
     if args.compare and args.traci_port is not None:
         raise UserError("--compare runs the untouched simulation itself, which a SUMO already running on "
                         f"--traci-port {args.traci_port} cannot give: drop one of them")
     ctl = load_controller(args.config, args.overrides, driver=args.driver)
+    if args.ego_sample is not None:
+        if args.gui or args.traci or args.traci_port is not None:
+            raise UserError("--ego-sample runs its takeovers with libsumo, one process each: drop --gui/--traci/--traci-port")
+        from .takeover.sample import run_sample, table_lines
+
+        rows, summary, path = run_sample(args.sumocfg, ctl, args.ego_sample, Path(args.out), compare=args.compare)
+        import json as _json
+
+        for line in table_lines(rows, summary, _json.loads(path.read_text())["net"]):
+            print(line)
+        print(f"sample: {path}")
+        return 0
     plan = plan_attach(args.sumocfg, ctl, ego_id=args.ego, ego_type=args.ego_type)
     backend = _backend(args, plan.sumocfg.step_s)
     result = attach_run(plan, Path(args.out), backend=backend)
@@ -311,6 +323,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--driver", default=None, help="the ego's driver type (default hierarchical_3d)")
     p.add_argument("--config", default=None, metavar="YAML", help="controller settings (driver, safety, outputs, ...)")
     p.add_argument("--out", default="out", help="parent folder of the run folder (default: out)")
+    p.add_argument("--ego-sample", type=int, default=None, metavar="N",
+                   help="N takeovers, every k-th departing vehicle of the configuration, as one batch (resumable)")
     p.add_argument("--compare", action="store_true",
                    help="also run the untouched simulation (SUMO's own driver for the ego) and print both trips side by side")
     _add_backend(p)

@@ -310,6 +310,46 @@ def _trip_route(net: Path, ego: EgoSpec) -> EgoSpec:
     return EgoSpec(ego.vehicle_id, ego.vtype, ego.depart_s, (), ego.source)
 
 
+def _ego_vclass(ego: EgoSpec, files: tuple[Path, ...]) -> str | None:
+    """The vClass of the ego's vType (SUMO's default ``passenger``; None: a vType distribution,
+    whose class is drawn at departure)."""
+    if ego.vtype is None or ego.vtype == "DEFAULT_VEHTYPE":
+        return "passenger"
+    for f in files:
+        for e in _parse_xml(f).iter():
+            if e.tag == "vType" and e.attrib.get("id") == ego.vtype:
+                return e.attrib.get("vClass", "passenger")
+    return None
+
+
+def _lane_allows(lane: ET.Element, vclass: str) -> bool:
+    allow = lane.attrib.get("allow")
+    if allow is not None:
+        classes = allow.split()
+        return "all" in classes or vclass in classes
+    disallow = lane.attrib.get("disallow", "").split()
+    return "all" not in disallow and vclass not in disallow
+
+
+def _check_vclass(net: Path, ego: EgoSpec, files: tuple[Path, ...]) -> None:
+    """Every edge of the ego's route has a lane its vClass may use (SUMO's ``allow``/``disallow``);
+    else :class:`ConfigError` naming the route file, the edge and the net."""
+    vclass = _ego_vclass(ego, files)
+    if vclass is None:
+        return
+    want = set(ego.route_edges)
+    lanes: dict[str, list[ET.Element]] = {}
+    for e in read_xml_tree(net).getroot().iter("edge"):
+        if e.attrib.get("id") in want:
+            lanes[e.attrib["id"]] = [ln for ln in e if ln.tag == "lane"]
+    for edge in ego.route_edges:
+        here = lanes.get(edge, [])
+        if here and not any(_lane_allows(ln, vclass) for ln in here):
+            raise ConfigError(ego.source, f"vehicle '{ego.vehicle_id}'.route",
+                              f"its vClass '{vclass}' may use no lane of edge '{edge}' in the net {net.name} "
+                              f"(lanes allow: {'; '.join(ln.attrib.get('allow') or 'all but ' + ln.attrib.get('disallow', '') for ln in here)})")
+
+
 def load_sumocfg(path: str | Path, *, ego_id: str | None = None, ego_type: str | None = None) -> SumoConfig:
     """Read and check the ``.sumocfg`` at ``path`` and find the ego in its route files (see the
     module docstring). Raises :class:`ConfigError` naming the file and key; never starts SUMO."""
@@ -357,6 +397,7 @@ def load_sumocfg(path: str | Path, *, ego_id: str | None = None, ego_type: str |
         if ego.route_edges and ego.route_edges[0].startswith("?"):
             ego = _trip_route(nets[0], ego)
         if ego.route_edges:
+            _check_vclass(nets[0], ego, routes + adds)
             from ..road import load_road
 
             try:
@@ -365,3 +406,65 @@ def load_sumocfg(path: str | Path, *, ego_id: str | None = None, ego_type: str |
                 raise ConfigError(ego.source, f"vehicle '{ego_id}'.route", str(exc)) from None
     return SumoConfig(path=p, net=nets[0], route_files=routes, additional_files=adds, begin_s=begin, end_s=end,
                       step_s=step, seed=seed, options=opts, ego=ego)
+
+
+def departing_vehicles(cfg: SumoConfig) -> list[tuple[float, str]]:
+    """``(depart [s], vehicle id)`` of every vehicle of ``cfg``'s route files whose departure is
+    known before SUMO runs, in departure order: ``<vehicle>``/``<trip>`` with a numeric ``depart``,
+    and the vehicles ``<flow id>.N`` of flows with equal headways (``period``, ``vehsPerHour``, or
+    ``number`` over ``begin``-``end``), departing before the flow's and the configuration's ``end``.
+    Random flows (``probability``, ``period="exp(...)"``) are left out: which of their vehicles
+    depart is drawn by SUMO."""
+    out: list[tuple[float, str]] = []
+    for rf in cfg.route_files:
+        for e in _parse_xml(rf).iter():
+            if e.tag in ("vehicle", "trip"):
+                try:
+                    dep = float(e.attrib.get("depart", ""))
+                except ValueError:
+                    continue
+                if cfg.begin_s <= dep < cfg.end_s:
+                    out.append((dep, e.attrib.get("id", "")))
+            elif e.tag == "flow":
+                fid = e.attrib.get("id", "")
+
+                def num(key: str) -> float | None:
+                    try:
+                        return float(e.attrib[key])
+                    except (KeyError, ValueError):
+                        return None
+
+                begin = num("begin") or 0.0
+                end = num("end")
+                number = num("number")
+                period = num("period")
+                if period is None and num("vehsPerHour"):
+                    period = 3600.0 / num("vehsPerHour")
+                if period is None and number and end is not None:
+                    period = (end - begin) / number
+                if period is None or period <= 0.0:
+                    continue
+                stop = min(end if end is not None else math.inf, cfg.end_s)
+                count = math.inf if number is None else int(number)
+                i = 0
+                while i < count and begin + i * period < stop - 1e-9:
+                    if begin + i * period >= cfg.begin_s:
+                        out.append((begin + i * period, f"{fid}.{i}"))
+                    i += 1
+    out.sort()
+    return out
+
+
+def sample_egos(cfg: SumoConfig, n: int) -> list[str]:
+    """``n`` vehicles of ``cfg`` to take over, every ``k``-th of :func:`departing_vehicles`
+    (``k = count // n``, from the first); :class:`ConfigError` naming the configuration when fewer
+    than ``n`` depart."""
+    deps = departing_vehicles(cfg)
+    if n < 1:
+        raise ConfigError(cfg.path, "--ego-sample", f"expected a number of takeovers >= 1, got {n}")
+    if n > len(deps):
+        raise ConfigError(cfg.path, "--ego-sample", f"{n} takeovers asked, but only {len(deps)} vehicles of its route "
+                          "files depart before its end with a departure known before SUMO runs (vehicles, trips, "
+                          "flows with equal headways)")
+    k = len(deps) // n
+    return [deps[i * k][1] for i in range(n)]
