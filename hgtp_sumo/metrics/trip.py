@@ -12,8 +12,11 @@ holds of, in this order:
 - the run's own fault (``left_route``: SUMO's route or edge of the ego is off the road it is
   driven on; ``vanished``, ``teleport``, ``command_not_honoured``, ``controller_error``,
   ``sumo_error``, ``never_departed``), as the run recorded it;
-- ``offroad``: the ego's footprint off the road edges (``EpisodeMetrics.offroad_steps``) for at
-  least :data:`OFFROAD_LIMIT_S` in all (a graze of the edge is counted, not failed);
+- ``offroad``: the ego's footprint off the road for at least :data:`OFFROAD_LIMIT_S` in all (a
+  graze of the edge is counted, not failed) -- off SUMO's own road when the run recorded it
+  (``sumo_offroad``, :mod:`hgtp_sumo.sim.road_check`: every lane of the edge SUMO maps it onto),
+  else off our road frame's edges (``EpisodeMetrics.offroad_steps``). Our frame holds one lane
+  chain of the route; an OSM edge's further lanes are road all the same, so SUMO's map judges;
 - ``stalled``: slower than :data:`STALL_SPEED_MPS` for :data:`STALL_TIME_S` in a row while its lane
   is free for :data:`STALL_FREE_M` ahead (no logged car whose footprint overlaps the ego's
   laterally has its rear bumper within that distance of the ego's front: not a queue), or the
@@ -24,7 +27,8 @@ Figures of the trip:
 - ``trip_time_s``: SUMO's ``duration`` of the ego's trip (depart to arrival; SUMO drives it on
   from the handback), NaN when SUMO has none or the trip did not finish;
   ``time_loss_s``: SUMO's ``timeLoss`` (time lost against its desired speed);
-- ``offroad_steps``, ``lane_changes`` (held changes, :mod:`hgtp_sumo.metrics.episode`),
+- ``offroad_steps`` (our frame's), ``sumo_offroad_steps`` (SUMO's map; None when not recorded),
+  ``lane_changes`` (held changes, :mod:`hgtp_sumo.metrics.episode`),
   ``min_ttc_s`` (the ego's smallest TTC to any logged car);
 - ``hard_braking_caused``: within :data:`~hgtp_sumo.metrics.traffic.HARD_BRAKING_WINDOW_S` after
   each ego lane change, the cars behind the ego whose footprint overlaps the ego's laterally and
@@ -72,6 +76,7 @@ class TripMetrics:
     trip_time_s: float
     time_loss_s: float
     offroad_steps: int
+    sumo_offroad_steps: int | None
     lane_changes: int
     hard_braking_caused: int
     min_ttc_s: float
@@ -222,16 +227,19 @@ def hard_braking_caused(log: EpisodeLog, ego_lane_change_times_s) -> int:
 
 
 def judge_trip(log: EpisodeLog, metrics, *, road=None, ego_trip=None, reached_handback: bool,
-               fault: str = "") -> TripMetrics:
+               fault: str = "", sumo_offroad=None) -> TripMetrics:
     """The trip of the ego of ``log`` (module docstring). ``metrics``: its EpisodeMetrics;
     ``ego_trip``: its EgoTrip or None; ``reached_handback``: the run ended at the ego's handback
-    point or arrival; ``fault``: the run's fault tag ('' when none)."""
+    point or arrival; ``fault``: the run's fault tag ('' when none); ``sumo_offroad``: per logged
+    step, the ego off SUMO's road (bool, (n_t,)), or None when not recorded."""
     ego = log.vehicle_ids[0]
     t = np.asarray(log.time_s, dtype=float)
     dt = float(log.dt_s)
     ev = np.asarray(log.present[:, 0], dtype=bool) if t.size else np.zeros(0, dtype=bool)
     lcs = [lc.time_s for lc in metrics.lane_changes if lc.vehicle_id == ego]
     off = int(metrics.offroad_steps[0]) if metrics.offroad_steps else 0
+    sumo_off = None if sumo_offroad is None else int(np.count_nonzero(sumo_offroad))
+    judged_off = off if sumo_off is None else sumo_off
     hits = [c for c in metrics.collisions if ego in c.vehicles]
     stall = stall_start_s(log) if t.size else math.nan
     if t.size:
@@ -247,9 +255,9 @@ def judge_trip(log: EpisodeLog, metrics, *, road=None, ego_trip=None, reached_ha
         reason, detail = "collision", f"collision {c.vehicles[0]}-{c.vehicles[1]} at t={c.first_time_s:.2f} s"
     elif fault:
         reason, detail = fault, log.reason or fault
-    elif off * dt >= OFFROAD_LIMIT_S - 1e-9:
-        reason, detail = "offroad", (f"'{ego}' off the road for {off} steps ({off * dt:.1f} s, at least "
-                                     f"{OFFROAD_LIMIT_S:g} s fails)")
+    elif judged_off * dt >= OFFROAD_LIMIT_S - 1e-9:
+        reason, detail = "offroad", (f"'{ego}' off {'SUMO' if sumo_off is not None else 'the'}'s road for {judged_off} "
+                                     f"steps ({judged_off * dt:.1f} s, at least {OFFROAD_LIMIT_S:g} s fails)")
     elif math.isfinite(stall):
         reason, detail = "stalled", (f"'{ego}' below {STALL_SPEED_MPS:g} m/s for {STALL_TIME_S:g} s from t={stall:.1f} s "
                                      f"with its lane free for {STALL_FREE_M:g} m ahead")
@@ -263,7 +271,7 @@ def judge_trip(log: EpisodeLog, metrics, *, road=None, ego_trip=None, reached_ha
         success=not reason, reason=reason, detail=detail, reached_handback=bool(reached_handback),
         trip_time_s=float(trip.duration_s) if finished else math.nan,
         time_loss_s=float(trip.time_loss_s) if trip is not None else math.nan,
-        offroad_steps=off, lane_changes=len(lcs), hard_braking_caused=hard_braking_caused(log, lcs),
+        offroad_steps=off, sumo_offroad_steps=sumo_off, lane_changes=len(lcs), hard_braking_caused=hard_braking_caused(log, lcs),
         min_ttc_s=ego_min_ttc_s(log) if t.size else math.inf, stalled_at_s=stall,
         max_abs_lat_accel_mps2=a_lat, max_abs_lat_jerk_mps3=j_lat,
     )

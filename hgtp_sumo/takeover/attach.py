@@ -192,6 +192,8 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
     collisions: list[tuple[float, str, str]] = []
     status, reason = "ok", ""
     fault, handed_back = "", False
+    sumo_off: list[bool] = []  # per logged step: the ego off SUMO's road (sim/road_check.py)
+    road_check = None
 
     def fail(kind: str, t: float, vid: str, why: str) -> None:
         nonlocal status, reason, fault
@@ -238,6 +240,14 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
                 overlay.update(out.command, ctl.link.width_m)
             if out.states:
                 rows.append({vid: (st.s_m, st.d_m, st.heading_rad, st.speed_mps) for vid, st in out.states.items()})
+                if road_check is None:
+                    from ..sim.road_check import SumoRoadCheck
+
+                    road_check = SumoRoadCheck(api)
+                try:
+                    sumo_off.append(road_check.off_road(ctl.ego_id, 0.5 * ctl.link.width_m))
+                except SUMO_ERRORS:
+                    sumo_off.append(False)
                 for vid, st in out.states.items():
                     if vid not in dims:
                         dims[vid] = (st.length_m, st.width_m)
@@ -319,7 +329,7 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
         from ..metrics.trip import judge_trip
 
         trip = judge_trip(log, metrics, road=ctl.road, ego_trip=metrics.sumo.ego_trip if metrics.sumo else None,
-                          reached_handback=handed_back, fault=fault)
+                          reached_handback=handed_back, fault=fault, sumo_offroad=np.array(sumo_off[:len(log.time_s)]))
         metrics = replace(metrics, success=trip.success, success_kind="trip", success_reason=trip.detail,
                           max_abs_lat_accel_mps2=trip.max_abs_lat_accel_mps2,
                           extra={**metrics.extra, "trip": trip.to_json()})
@@ -345,7 +355,7 @@ def trip_lines(metrics: EpisodeMetrics) -> list[str]:
     if not trip:
         return []
     out = [f"trip: {'ok' if trip['success'] else trip['reason']}" + (f" ({trip['detail']})" if trip["detail"] else "")]
-    for key in ("trip_time_s", "time_loss_s", "offroad_steps", "lane_changes", "hard_braking_caused", "min_ttc_s",
+    for key in ("trip_time_s", "time_loss_s", "offroad_steps", "sumo_offroad_steps", "lane_changes", "hard_braking_caused", "min_ttc_s",
                 "max_abs_lat_accel_mps2", "max_abs_lat_jerk_mps3"):
         v = trip[key]
         out.append(f"{key}: {'n/a' if v is None else (f'{v:.3g}' if isinstance(v, float) else v)}")

@@ -22,7 +22,7 @@ from typing import Any
 from ..runner.run_folder import write_text_atomic
 
 #: The figures set side by side (keys of :class:`~hgtp_sumo.metrics.trip.TripMetrics`).
-COMPARED = ("trip_time_s", "time_loss_s", "min_ttc_s", "hard_braking_caused", "lane_changes", "offroad_steps",
+COMPARED = ("trip_time_s", "time_loss_s", "min_ttc_s", "hard_braking_caused", "lane_changes", "sumo_offroad_steps",
             "max_abs_lat_accel_mps2")
 SUMO_DIR = "sumo_driver"
 
@@ -39,6 +39,7 @@ def _sumo_driver_trip(plan, run_dir: str, ego_id: str) -> dict[str, Any]:
     from ..runner.run import sumo_metrics
     from ..sim.backend import LIBSUMO, Backend
     from ..sim.ego_link import EgoLink
+    from ..sim.road_check import SumoRoadCheck
     from .attach import _log, sumo_options
     from .controller import road_for_route
 
@@ -55,6 +56,7 @@ def _sumo_driver_trip(plan, run_dir: str, ego_id: str) -> dict[str, Any]:
     rows: list[dict[str, tuple[float, float, float, float]]] = []
     link = road = None
     reached = False
+    sumo_off: list[bool] = []
     sumo.start(sumo_options(own, out_dir, ego_id), plan.sumocfg.step_s)
     try:
         api = sumo.api
@@ -63,12 +65,14 @@ def _sumo_driver_trip(plan, run_dir: str, ego_id: str) -> dict[str, Any]:
             if link is None and ego_id in api.vehicle.getIDList():
                 road = road_for_route(plan.sumocfg.net, list(api.vehicle.getRoute(ego_id)))
                 link = EgoLink(api, ego_id, road, plan.controller.observe_radius_m)
+                check = SumoRoadCheck(api)
             if link is not None and not reached:
                 if ego_id not in api.vehicle.getIDList():
                     break
                 states = link.observe()
                 ego = states[ego_id]
                 rows.append({vid: (st.s_m, st.d_m, st.heading_rad, st.speed_mps) for vid, st in states.items()})
+                sumo_off.append(check.off_road(ego_id, 0.5 * link.width_m))
                 for vid, st in states.items():
                     if vid not in dims:
                         dims[vid] = (st.length_m, st.width_m)
@@ -93,7 +97,8 @@ def _sumo_driver_trip(plan, run_dir: str, ego_id: str) -> dict[str, Any]:
     log = replace(log, safety_enabled=False)
     metrics = compute(log, SuccessConfig(kind="no_collision"))
     summary = sumo_metrics(outputs, out_dir, ego_id, metrics)
-    trip = judge_trip(log, metrics, road=road, ego_trip=summary.ego_trip, reached_handback=reached)
+    trip = judge_trip(log, metrics, road=road, ego_trip=summary.ego_trip, reached_handback=reached,
+                      sumo_offroad=np.array(sumo_off))
     return trip.to_json()
 
 

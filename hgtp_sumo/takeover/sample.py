@@ -57,7 +57,7 @@ def _row(ego: str, run_dir: Path, trip: dict[str, Any], own: dict[str, Any] | No
         "trip_time_ratio": (t / s) if (t and s) else None, "time_loss_s": trip.get("time_loss_s"),
         "sumo_time_loss_s": own.get("time_loss_s"), "min_ttc_s": trip.get("min_ttc_s"),
         "sumo_min_ttc_s": own.get("min_ttc_s"), "hard_braking_caused": trip.get("hard_braking_caused"),
-        "sumo_hard_braking_caused": own.get("hard_braking_caused"), "offroad_steps": trip.get("offroad_steps"),
+        "sumo_hard_braking_caused": own.get("hard_braking_caused"), "offroad_steps": trip.get("sumo_offroad_steps"),
         "run": str(run_dir), "detail": trip.get("detail") or "",
     }
 

@@ -39,7 +39,7 @@ def test_compare_prints_the_takeover_beside_sumos_own_driver(tmp_path):
     # both drove the same 627 m trip to its end: SUMO's driver at its own speed (40 m/s vType, 50 m/s limit)
     assert 12.0 < sumo["trip_time_s"] < 25.0 and 12.0 < ours["trip_time_s"] < 30.0
     assert data["trip_time_ratio"] == pytest.approx(ours["trip_time_s"] / sumo["trip_time_s"])
-    assert sumo["success"] and sumo["offroad_steps"] == 0 and sumo["reached_handback"]
+    assert sumo["success"] and sumo["sumo_offroad_steps"] == 0 and sumo["reached_handback"]
     assert float(table["trip_time_s"][1]) == pytest.approx(sumo["trip_time_s"], rel=1e-2)
     assert (folder / "sumo_driver" / "tripinfo.xml").is_file()
 

@@ -67,7 +67,7 @@ def test_a_wide_ego_whose_footprint_leaves_the_road_is_offroad(tmp_path):
                      tmp_path / "out")
     trip = res.metrics.extra["trip"]
     assert res.ok and not res.success and trip["reason"] == "offroad", trip
-    assert trip["reached_handback"] and trip["offroad_steps"] >= 10
+    assert trip["reached_handback"] and trip["offroad_steps"] >= 10 and trip["sumo_offroad_steps"] >= 10  # both maps agree
     assert trip["trip_time_s"] > 0.0  # SUMO finished its trip after the handback
 
 
