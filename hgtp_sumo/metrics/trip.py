@@ -163,6 +163,49 @@ def free_ahead_m(log: EpisodeLog) -> np.ndarray:
     return np.where(pres[:, 0], out, np.nan)
 
 
+def lane_free_ahead_m(ego, others) -> float:
+    """The bumper gap [m] from ``ego``'s front to the nearest of ``others`` ahead of it whose
+    footprint overlaps its own laterally (inf: none); the states are road-frame
+    :class:`~hgtp_sumo.types.VehicleState` -- :func:`free_ahead_m` for one step."""
+    def half(st):
+        c, s_ = abs(math.cos(st.heading_rad)), abs(math.sin(st.heading_rad))
+        return 0.5 * (st.length_m * c + st.width_m * s_), 0.5 * (st.length_m * s_ + st.width_m * c)
+
+    hs_e, hd_e = half(ego)
+    best = math.inf
+    for st in others:
+        if st.s_m <= ego.s_m:
+            continue
+        hs, hd = half(st)
+        if abs(st.d_m - ego.d_m) < hd + hd_e:
+            best = min(best, (st.s_m - hs) - (ego.s_m + hs_e))
+    return best
+
+
+class StallWatch:
+    """The stall rule of the module docstring, step by step (a :class:`~hgtp_sumo.takeover.controller.Controller`
+    in the user's own loop): :meth:`update` with each observation; ``stalled_at_s`` the episode time
+    the stall began (NaN until one lasted :data:`STALL_TIME_S`)."""
+
+    def __init__(self):
+        self._since = math.nan
+        self.stalled_at_s = math.nan
+
+    def update(self, t_s: float, ego, others) -> bool:
+        """Feed one step (``t_s`` [s], the ego's and the other cars' states); True once stalled."""
+        if math.isfinite(self.stalled_at_s):
+            return True
+        if ego.speed_mps < STALL_SPEED_MPS and lane_free_ahead_m(ego, others) > STALL_FREE_M:
+            if not math.isfinite(self._since):
+                self._since = t_s
+            if t_s - self._since >= STALL_TIME_S - 1e-9:
+                self.stalled_at_s = self._since
+                return True
+        else:
+            self._since = math.nan
+        return False
+
+
 def stall_start_s(log: EpisodeLog) -> float:
     """Episode time [s] at which the ego began a stall (module docstring), NaN if it never did."""
     t = np.asarray(log.time_s, dtype=float)

@@ -32,7 +32,11 @@ SUMO step keeps the planners at the decision period their value tables and horiz
 
 Besides its SUMO route's end, the ego's trip may end as a fault: ``left_route`` when SUMO's route
 of the ego no longer holds the road it is driven on (another client or a rerouting device changed
-it), or SUMO puts it on an edge off that road.
+it), or SUMO puts it on an edge off that road. ``stalled_at_s`` says, as it happens, when the ego
+began a stall by the trip's rule (:class:`hgtp_sumo.metrics.trip.StallWatch`: below 1 m/s for 10 s
+with its lane free 50 m ahead; NaN while none), and ``reached_handback`` whether it got to its
+handback point; a whole run is judged as a trip by :func:`hgtp_sumo.metrics.trip.judge_trip`
+(what ``attach`` does).
 """
 
 from __future__ import annotations
@@ -124,6 +128,11 @@ class Controller:
         self._dt = 0.1  # the decision period [s]
         self._n = 1  # decisions per SUMO step
         self._route_edges: frozenset[str] = frozenset()
+        from ..metrics.trip import StallWatch
+
+        self._stall = StallWatch()
+        #: the ego got to its handback point (its route's end less ``end_margin_m``)
+        self.reached_handback = False
         self._inner = self._build_driver()
 
     # ------------------------------------------------------------------ construction
@@ -162,6 +171,11 @@ class Controller:
     def active(self) -> bool:
         """True between the takeover and the handback."""
         return self.link is not None and not self._done
+
+    @property
+    def stalled_at_s(self) -> float:
+        """Episode time [s] at which the ego began a stall (module docstring); NaN while none."""
+        return self._stall.stalled_at_s
 
     @property
     def unchecked_models(self) -> dict[str, int] | None:
@@ -317,7 +331,9 @@ class Controller:
             self.release(why)
             return ControlStep(active=False, done=True, fault="left_route", time_s=t, states=vehicles, reason=self._reason)
         reach = ego.speed_mps * (self._n - 1) * self._dt  # travel within one SUMO step beyond a decision
+        self._stall.update(t, ego, [st for vid, st in vehicles.items() if vid != self.ego_id])
         if ego.s_m + 0.5 * ego.length_m + reach >= self.road.length_m - self.config.end_margin_m:
+            self.reached_handback = True
             self.release(f"front of '{self.ego_id}' within {self.config.end_margin_m:g} m of its route's end")
             return ControlStep(active=False, done=True, time_s=t, states=vehicles, reason=self._reason)
         decisions: list[Command] = []

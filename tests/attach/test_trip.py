@@ -7,6 +7,7 @@ SUMO steps of 0.2, 0.5 and 1 s are served with decisions every 0.1 s."""
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -187,6 +188,32 @@ def test_the_controller_decides_every_0_1_s_inside_a_long_step(tmp_path):
         assert all(b > a for a, b in zip(s, s[1:]))
         assert [round(o.time_s, 6) for o in outs] == [0.0, 0.5, 1.0, 1.5, 2.0, 2.5]
         assert ctl.policy.cfg.response_time_s == pytest.approx(ctl.config.safety.response_time_s + 0.4)
+        ctl.release()
+    finally:
+        libsumo.close()
+
+
+def test_the_controller_in_the_users_loop_says_when_its_ego_stalled(tmp_path):
+    import libsumo
+
+    from hgtp_sumo import Controller
+
+    cfg = write_traffic_sumocfg(tmp_path / "u", vehs_per_hour=600.0, ego_depart_s=2.0, end_s=30.0, ego_route=C2C3,
+                                ego_depart='departLane="1" departSpeed="5"')
+    ctl = Controller.from_config({"driver": {"type": "tactical", "tactical": {"leader": {"goal_speed_mps": 0.0}}}},
+                                 ego_id="ego")
+    libsumo.start(["sumo", "-c", str(cfg), "--no-step-log", "true"])
+    try:
+        seen = []
+        while libsumo.simulation.getTime() < 20.0:
+            out = ctl.step(libsumo)
+            if out.active:
+                seen.append((out.time_s, ctl.stalled_at_s))
+            libsumo.simulationStep()
+        # stopped within a few seconds, stalled 10 s later; NaN until then
+        assert all(math.isnan(a) for t, a in seen if t < 10.0)
+        stalled = seen[-1][1]
+        assert 0.0 < stalled < 6.0 and not ctl.reached_handback
         ctl.release()
     finally:
         libsumo.close()
