@@ -38,6 +38,7 @@ from typing import Any, Callable, Iterable
 import numpy as np
 
 from ..config.sweep import RunSpec, Sweep
+from .stream import RowStream, read_rows
 from .run_folder import TRAFFIC_FLAT_KEYS, json_float, metrics_from_json, metrics_to_json, traffic_to_json, write_json_atomic, write_text_atomic
 
 STATUSES = ("ok", "failed", "crashed", "timeout")
@@ -517,28 +518,38 @@ def run_batch(
     out_dir.mkdir(parents=True, exist_ok=True)
     write_text_atomic(out_dir / "sweep.resolved.yaml", _sweep_listing(sweep))
 
-    results: dict[int, dict[str, Any]] = {}
     todo: list[tuple[RunSpec, Path]] = []
-    for spec in sweep.runs:
-        run_dir = _prepare(spec, runs_dir)
-        done = _finished(run_dir) if resume else None
-        if done is not None:
-            results[spec.index] = done
+    skipped = 0
+    with RowStream(out_dir) as stream:
+        # Rows are streamed as runs finish (results.jsonl); no run's result is kept after its row.
+        for spec in sweep.runs:
+            run_dir = _prepare(spec, runs_dir)
+            done = _finished(run_dir) if resume else None
+            if done is not None:
+                stream.add(_row(spec, done))
+                skipped += 1
+            else:
+                todo.append((spec, run_dir))
+
+        if todo and warm:
+            warm_up(Sweep(sweep.config, sweep.source, tuple(s for s, _ in todo), sweep.sweep_hash), out_dir)
+
+        tick = _progress(len(todo), progress)
+
+        def finished(spec: RunSpec, result: dict[str, Any]) -> None:
+            row = _row(spec, result)
+            stream.add(row)
+            tick(row)
+
+        timeout = sweep.config.timeout_s
+        if backend == "local":
+            _run_local(todo, workers, timeout, finished)
         else:
-            todo.append((spec, run_dir))
-    skipped = len(results)
+            from .ray_backend import run_ray
 
-    if todo and warm:
-        warm_up(Sweep(sweep.config, sweep.source, tuple(s for s, _ in todo), sweep.sweep_hash), out_dir)
+            run_ray(todo, workers, timeout, finished, ray_address)
 
-    tick = _progress(len(todo), progress)
-    timeout = sweep.config.timeout_s
-    if backend == "local":
-        _run_local(todo, workers, timeout, results, tick)
-    else:
-        _run_ray(todo, workers, timeout, results, tick, ray_address)
-
-    rows = [_row(spec, results[spec.index]) for spec in sweep.runs]
+    rows = read_rows(stream.path, [spec.index for spec in sweep.runs])
     summary = summarise(rows)
     write_text_atomic(out_dir / "results.csv", _csv_text(rows))
     write_json_atomic(out_dir / "summary.json", summary)
@@ -558,7 +569,7 @@ def _sweep_listing(sweep: Sweep) -> str:
     return f"# resolved from {sweep.source}\n" + yaml.safe_dump(data, sort_keys=False)
 
 
-def _run_local(todo, workers, timeout, results, tick) -> None:
+def _run_local(todo, workers, timeout, finished) -> None:
     from concurrent.futures import ThreadPoolExecutor, as_completed
 
     # Threads only wait on child processes; the work happens in the children, which run in
@@ -569,50 +580,14 @@ def _run_local(todo, workers, timeout, results, tick) -> None:
     try:
         futures = {pool.submit(execute_run, run_dir, timeout, 1, live): spec for spec, run_dir in todo}
         for fut in as_completed(futures):
-            spec = futures[fut]
-            results[spec.index] = fut.result()
-            tick(_row(spec, results[spec.index]))
+            spec = futures.pop(fut)
+            finished(spec, fut.result())
     except BaseException:
         pool.shutdown(wait=False, cancel_futures=True)
         for pid in list(live):
             _kill_group(pid)
         raise
     pool.shutdown(wait=True)
-
-
-def _run_ray(todo, workers, timeout, results, tick, ray_address) -> None:
-    try:
-        import ray
-    except ImportError:
-        from ..config import ConfigError
-
-        raise ConfigError("--backend", "ray", "Ray is not installed: pip install 'hgtp_sumo[ray]'") from None
-    started = False
-    if not ray.is_initialized():
-        kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
-        if ray_address:
-            kwargs["address"] = ray_address
-        else:
-            kwargs["num_cpus"] = workers
-        ray.init(**kwargs)
-        started = True
-    try:
-        # One task per run; max_retries=0: a crashing run is recorded, never blindly retried.
-        remote = ray.remote(num_cpus=1, max_retries=0)(execute_run)
-        pending = {remote.remote(str(run_dir), timeout): spec for spec, run_dir in todo}
-        while pending:
-            ready, _ = ray.wait(list(pending), num_returns=1)
-            for ref in ready:
-                spec = pending.pop(ref)
-                try:
-                    results[spec.index] = ray.get(ref)
-                except Exception as exc:  # the task itself died (worker lost)
-                    results[spec.index] = {"status": "crashed", "reason": f"ray task failed: {type(exc).__name__}",
-                                           "metrics": {}, "wall_s": math.nan}
-                tick(_row(spec, results[spec.index]))
-    finally:
-        if started:
-            ray.shutdown()
 
 
 if __name__ == "__main__":  # the child entry point: python -m hgtp_sumo.runner.batch RUN_DIR
