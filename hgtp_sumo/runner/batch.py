@@ -12,9 +12,13 @@ and writes ``result.json`` atomically. The parent classifies every run:
     timeout  the run exceeded ``timeout_s`` and its process group was killed
 
 ``--resume`` keeps runs whose ``result.json`` says ok or failed (deterministic outcomes) and runs
-the rest again (crashed/timeout may have had external causes, e.g. a killed worker). The final
-``results.csv`` is written from the per-run results in run order, so an interrupted-then-resumed
-batch produces the same table as an uninterrupted one. Value tables and numba caches are warmed
+the rest again (crashed/timeout may have had external causes, e.g. a killed worker). Each run's
+row is appended to ``results.jsonl`` as it finishes (:mod:`.stream`; the driver keeps no run's
+result after that, so its memory does not grow with the batch); the final ``results.csv`` (run
+order) and ``summary.json`` are made from that table, so an interrupted-then-resumed batch
+produces the same table as an uninterrupted one. On Ray (:mod:`.ray_backend`) a run crosses as
+data, never as a path (:mod:`.remote`): the task runs it in a folder of its own node and returns
+its files, and the driver writes the run folder. Value tables and numba caches are warmed
 once, before fan-out, by one short warm-up run per distinct driver combination.
 """
 
