@@ -365,6 +365,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", default=None, metavar="FILE", help="also write the figures as JSON")
     p.add_argument("--repeats", type=int, default=None, metavar="N",
                    help="repeats per figure where a benchmark repeats (default: its own, e.g. 7)")
+    p.add_argument("--runs", type=int, default=None, metavar="N",
+                   help="batch: runs of the many-runs memory figure (default 1000)")
     p.set_defaults(func=_cmd_bench)
 
     return parser

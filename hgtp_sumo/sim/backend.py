@@ -25,7 +25,7 @@ import socket
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
@@ -47,6 +47,8 @@ class BackendSpec:
     connect to a SUMO already listening on this port instead of starting one (TraCI only).
     ``realtime``: in the gui, one simulated second per wall second (``--delay`` = step length).
     ``binary``: the ``sumo``/``sumo-gui`` executable (default: the eclipse-sumo wheel's, then PATH).
+    ``timer``: a :class:`~hgtp_sumo.sim.call_timer.CallTimer` timing every API call the session
+    makes (benchmarks; None: the API's own functions, no cost).
     """
 
     kind: Literal["libsumo", "traci"] = "libsumo"
@@ -54,6 +56,7 @@ class BackendSpec:
     port: int | None = None
     realtime: bool = False
     binary: str | None = None
+    timer: Any = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         if self.kind not in ("libsumo", "traci"):
@@ -170,6 +173,11 @@ class Backend:
     def start(self, options: list[str], step_s: float, *, stderr_path: Path | None = None) -> None:
         """Start SUMO with ``options`` (or, with ``spec.port``, connect and load them into the
         running SUMO). ``stderr_path`` receives the child's stderr (TraCI)."""
+        self._start(options, step_s, stderr_path)
+        if self.spec.timer is not None:
+            self.api = self.spec.timer.proxy(self.api)
+
+    def _start(self, options: list[str], step_s: float, stderr_path: Path | None) -> None:
         if self.is_libsumo:
             import libsumo
 
@@ -223,10 +231,15 @@ class Backend:
     def raw(self, domain: str, name: str):
         """The per-step function ``domain.name``: for libsumo the SWIG function behind the
         wrapper (saves one Python call, ~0.15 us), else the connection's method."""
-        public = getattr(getattr(self.api, domain), name)
+        fn = self._raw(domain, name)
+        return fn if self.spec.timer is None else self.spec.timer.wrap(fn)
+
+    def _raw(self, domain: str, name: str):
+        api = self.api if self.spec.timer is None else self.api._target
+        public = getattr(getattr(api, domain), name)
         if not self.is_libsumo:
             return public
-        module = getattr(getattr(self.api, "libsumo", None), "_libsumo", None)
+        module = getattr(getattr(api, "libsumo", None), "_libsumo", None)
         return getattr(module, f"{domain}_{name}", public) if module is not None else public
 
     def close(self) -> None:
