@@ -7,9 +7,10 @@ steady-state throughput of process-per-run execution: runs per minute with 1 and
 their ratio (target >= 1.6 on 2 cores), locally and on a local Ray started for the batch with 1
 and 2 CPUs (``ray_scaling_2_workers``, target >= 1.9). The many-runs figure
 (:mod:`.many_runs`) runs ``--runs`` (default 1000) runs of the smoke scenario, 0.5 s each, and
-reports the driver's peak resident memory (target <= 300 MB for 1,000 runs); measured on fewer
-runs it also prints the memory extrapolated to 1,000 from the growth after the first tenth of
-the runs (``driver_rss_1000_runs_extrapolated_mb``).
+reports the driver's peak resident memory (target <= 300 MB for 1,000 runs) and its growth
+while the runs run (after the first tenth had finished, per 1,000 runs). The peak also holds the
+expanded sweep, loaded before the first run: with fewer runs than 1,000 compare the peaks of two
+sizes before extrapolating.
 """
 
 from __future__ import annotations
@@ -57,7 +58,4 @@ def run(args) -> list[Figure]:
         Figure("driver_rss_peak_mb", many.rss_peak_mb, "MB"),
         Figure("driver_rss_growth_mb_per_1000_runs", 1000.0 * many.growth_mb_per_run(), "MB"),
     ]
-    if many.runs < 1000:
-        figures.append(Figure("driver_rss_1000_runs_extrapolated_mb",
-                              many.rss_peak_mb + (1000 - many.runs) * many.growth_mb_per_run(), "MB"))
     return figures
