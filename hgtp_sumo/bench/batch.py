@@ -9,8 +9,8 @@ and 2 CPUs (``ray_scaling_2_workers``, target >= 1.9). The many-runs figure
 (:mod:`.many_runs`) runs ``--runs`` (default 1000) runs of the smoke scenario, 0.5 s each, and
 reports the driver's peak resident memory (target <= 300 MB for 1,000 runs) and its growth
 while the runs run (after the first tenth had finished, per 1,000 runs). The peak also holds the
-expanded sweep, loaded before the first run: with fewer runs than 1,000 compare the peaks of two
-sizes before extrapolating.
+imports and the expanded sweep, loaded before the first run (about 0.04 MB per run of the smoke
+scenario).
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 A sweep of ``n`` runs of the smoke scenario, 0.5 s each (the human's start perturbed by seed, so
 that every run is its own), runs with 2 local workers in a fresh process
 (``python -m hgtp_sumo.bench.many_runs N OUT``), which samples its own resident memory while the
-batch runs and prints one JSON object: the peak (``ru_maxrss``), the memory once a tenth of the
+batch runs and prints one JSON object: the peak (``VmHWM``), the memory once a tenth of the
 runs had finished and at the end, the runs and the wall time. The memory is the driver's only:
 every run is a child process of its own.
 """
@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import json
 import os
-import resource
 import sys
 import threading
 import time
@@ -27,7 +26,7 @@ from ..shipped import SCENARIOS
 @dataclass(frozen=True)
 class ManyRuns:
     """The driver's memory over one batch of ``runs`` runs: ``rss_peak_mb`` (the process's peak
-    resident memory), ``rss_tenth_mb`` (once a tenth of the runs had finished), ``rss_end_mb``
+    resident memory, imports included), ``rss_tenth_mb`` (once a tenth of the runs had finished), ``rss_end_mb``
     (after the last) [MB]; ``wall_s`` the batch's wall time [s]; ``ok`` the runs that ended ok."""
 
     runs: int
@@ -45,6 +44,16 @@ class ManyRuns:
 def _rss_mb() -> float:
     with open("/proc/self/statm") as fh:
         return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 1e6
+
+
+def _peak_rss_mb() -> float:
+    """This process's peak resident memory [MB]: ``VmHWM``, the high-water mark of its own memory
+    map (``ru_maxrss`` would also hold the parent's memory at the fork that started this process)."""
+    with open("/proc/self/status") as fh:
+        for line in fh:
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) * 1024 / 1e6
+    raise RuntimeError("/proc/self/status has no VmHWM")
 
 
 def measure_in_process(n: int, out: Path) -> ManyRuns:
@@ -78,7 +87,7 @@ def measure_in_process(n: int, out: Path) -> ManyRuns:
     stop.set()
     t.join()
     end = _rss_mb()
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 / 1e6  # KiB on Linux
+    peak = _peak_rss_mb()
     return ManyRuns(runs=len(res.rows), ok=res.counts()["ok"], rss_peak_mb=peak,
                     rss_tenth_mb=tenth[0] if tenth else end, rss_end_mb=end, wall_s=wall)
 

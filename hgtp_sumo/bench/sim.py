@@ -25,12 +25,15 @@ does) and, with ``_median`` in the name, the median:
 - ``curved_movetoxy_us``: CPU time of one ``moveToXY`` on the S-bend as the session sends it
   (hints + 10 m match radius; best of 5 x 400 calls), the largest part of the curved step; SUMO's
   cost grows with the shape points of the lanes within the match radius.
-- ``sumo_calls_us_per_step`` / ``own_us_per_step`` (and ``curved_`` on the S-bend): the same
-  differential step split in two: the wall time inside the libsumo calls the session makes (each
-  call timed by a thin wrapper around the backend's API, :mod:`hgtp_sumo.sim.call_timer`, present
-  in this benchmark only) and everything else (observation, scene, drivers, envelope, logging);
-  the wrapper's own per-call cost is measured and charged to neither. ``sumo_calls_per_step``:
-  the API calls of one step. Target ``own_us_per_step`` <= 15 us (2 cars, straight net).
+- ``sumo_calls_us_per_step`` (and ``curved_`` on the S-bend): the wall time per step inside the
+  libsumo calls the session makes, every call timed by a thin wrapper around the backend's API
+  (:mod:`hgtp_sumo.sim.call_timer`, installed in these timed episodes only), as the same
+  differential (best of the repeats); ``sumo_calls_per_step``: the API calls of one step.
+- ``own_us_per_step`` (and ``curved_``): everything else in the step (observation, scene,
+  drivers, envelope, logging): the untimed ``sim_step_overhead_us`` minus SUMO's calls, so the
+  wrapper's own cost is in neither; ``own_cpu_us_per_step`` the same from the CPU-time
+  differential (SUMO's calls run on this thread: their wall time is CPU time when the machine
+  lets them run). Target ``own_us_per_step`` <= 15 us (2 cars, straight net).
 - ``frame_to_frame_us``: one point, SUMO x-y -> road frame near a hint (``Road.to_road`` on the
   S-bend route, the scalar path the session uses), averaged over 20 000 points. Target <= 5 us.
 """
@@ -73,21 +76,17 @@ def _episode(duration_s: float, curved: bool = False, backend=None) -> tuple[flo
     return wall, cpu
 
 
-def _split(curved: bool) -> tuple[float, float, float]:
-    """One differential (60 s minus 1 s episode) with every SUMO call timed: (SUMO's calls [us],
-    ours [us], calls) per step."""
+def _sumo_calls(curved: bool) -> tuple[float, float]:
+    """One differential (60 s minus 1 s episode) with every SUMO call timed: the wall time inside
+    SUMO's calls [us] and their number, per step."""
     from ..sim.backend import BackendSpec
-    from ..sim.call_timer import CallTimer, wrapper_overhead_s
+    from ..sim.call_timer import CallTimer
 
     long_t, short_t = CallTimer(), CallTimer()
-    long_ = _episode(60.0, curved, BackendSpec("libsumo", timer=long_t))
-    short = _episode(1.0, curved, BackendSpec("libsumo", timer=short_t))
+    _episode(60.0, curved, BackendSpec("libsumo", timer=long_t))
+    _episode(1.0, curved, BackendSpec("libsumo", timer=short_t))
     steps = 600 - 10
-    wall = (long_[0] - short[0]) / steps
-    sumo = (long_t.total_s - short_t.total_s) / steps
-    calls = (long_t.calls - short_t.calls) / steps
-    own = wall - sumo - calls * wrapper_overhead_s(50_000)
-    return sumo * 1e6, own * 1e6, calls
+    return (long_t.total_s - short_t.total_s) / steps * 1e6, (long_t.calls - short_t.calls) / steps
 
 
 def _movetoxy_us(n_rep: int = 5) -> float:
@@ -190,7 +189,8 @@ def run(args) -> list[Figure]:
         curved.append((long_[0] - short[0]) / (600 - 10) * 1e6)
         curved_cpu.append((long_[1] - short[1]) / (600 - 10) * 1e6)
     frame = _frame_us()
-    split = {c: [_split(c) for _ in range(repeats)] for c in (False, True)}
+    calls = {c: [_sumo_calls(c) for _ in range(repeats)] for c in (False, True)}
+    sumo_us = {c: min(x[0] for x in calls[c]) for c in calls}
     from ..sim.backend import BackendSpec
 
     remote = [_session_step_us(BackendSpec("traci")) for _ in range(max(3, repeats // 2))]
@@ -202,14 +202,14 @@ def run(args) -> list[Figure]:
         Figure("curved_movetoxy_us", _movetoxy_us(), "us"),
         Figure("sim_step_overhead_cpu_us", min(cpu), "us"),
         Figure("frame_to_frame_us", frame, "us"),
-        Figure("sumo_calls_us_per_step", min(x[0] for x in split[False]), "us"),
-        Figure("own_us_per_step", min(x[1] for x in split[False]), "us"),
-        Figure("own_us_per_step_median", statistics.median(x[1] for x in split[False]), "us"),
-        Figure("sumo_calls_per_step", split[False][0][2], "calls"),
-        Figure("curved_sumo_calls_us_per_step", min(x[0] for x in split[True]), "us"),
-        Figure("curved_own_us_per_step", min(x[1] for x in split[True]), "us"),
-        Figure("curved_own_us_per_step_median", statistics.median(x[1] for x in split[True]), "us"),
-        Figure("curved_sumo_calls_per_step", split[True][0][2], "calls"),
+        Figure("sumo_calls_us_per_step", sumo_us[False], "us"),
+        Figure("own_us_per_step", min(overhead) - sumo_us[False], "us"),
+        Figure("own_cpu_us_per_step", min(cpu) - sumo_us[False], "us"),
+        Figure("sumo_calls_per_step", calls[False][0][1], "calls"),
+        Figure("curved_sumo_calls_us_per_step", sumo_us[True], "us"),
+        Figure("curved_own_us_per_step", min(curved) - sumo_us[True], "us"),
+        Figure("curved_own_cpu_us_per_step", min(curved_cpu) - sumo_us[True], "us"),
+        Figure("curved_sumo_calls_per_step", calls[True][0][1], "calls"),
         Figure("sim_step_overhead_us", min(overhead), "us"),
         Figure("sim_step_overhead_median_us", statistics.median(overhead), "us"),
         Figure("episode_20s_wall_s", min(wall20), "s"),
