@@ -48,10 +48,14 @@ class CallTimer:
         return _Proxy(api, self, depth=0)
 
 
+_PLAIN = (int, float, str, bytes, tuple, list, dict)
+
+
 class _Proxy:
-    """Attribute access forwarded to the wrapped object: the domains (``vehicle``, ``simulation``,
-    ...) one level down are proxied too, their functions timed; classes (exceptions) and other
-    values are returned as they are."""
+    """Attribute access forwarded to the wrapped object: the domains one level down (``vehicle``,
+    ``simulation``, ...: classes of static functions in libsumo, objects in TraCI) are proxied
+    too, their functions timed; exceptions, classes below the domains and plain values are
+    returned as they are."""
 
     def __init__(self, target: Any, timer: CallTimer, depth: int) -> None:
         self._target, self._timer, self._depth = target, timer, depth
@@ -63,12 +67,12 @@ class _Proxy:
         except KeyError:
             pass
         value = getattr(self._target, name)
-        if isinstance(value, type) or name.startswith("__"):
+        if name.startswith("__") or (isinstance(value, type) and issubclass(value, BaseException)):
             out = value
-        elif callable(value):
+        elif self._depth == 0 and (isinstance(value, type) or not (callable(value) or isinstance(value, _PLAIN))):
+            out = _Proxy(value, self._timer, 1)  # a domain: libsumo's are classes, TraCI's objects
+        elif callable(value) and not isinstance(value, type):
             out = self._timer.wrap(value)
-        elif self._depth == 0 and not isinstance(value, (int, float, str, bytes, tuple, list, dict)):
-            out = _Proxy(value, self._timer, 1)  # a domain (module or object of functions)
         else:
             out = value
         self._cache[name] = out

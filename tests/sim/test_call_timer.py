@@ -38,3 +38,13 @@ def test_a_timed_function_returns_and_raises_as_the_function_does():
         raise AssertionError("the exception was swallowed")
     assert timer.calls == 2
     assert 0.0 <= wrapper_overhead_s(10_000) < 1e-4
+
+
+def test_the_proxy_times_the_domains_functions_and_passes_exceptions_through():
+    import libsumo
+
+    timer = CallTimer()
+    api = timer.proxy(libsumo)
+    assert api.TraCIException is libsumo.TraCIException
+    assert api.vehicle.getIDCount is api.vehicle.getIDCount  # wrapped once
+    assert api.vehicle.getIDCount is not libsumo.vehicle.getIDCount
