@@ -28,7 +28,7 @@ does) and, with ``_median`` in the name, the median:
 - ``sumo_calls_us_per_step`` (and ``curved_`` on the S-bend): the wall time per step inside the
   libsumo calls the session makes, every call timed by a thin wrapper around the backend's API
   (:mod:`hgtp_sumo.sim.call_timer`, installed in these timed episodes only), as the same
-  differential (best of the repeats); ``sumo_calls_per_step``: the API calls of one step.
+  differential (median of the repeats); ``sumo_calls_per_step``: the API calls of one step.
 - ``own_us_per_step`` (and ``curved_``): everything else in the step (observation, scene,
   drivers, envelope, logging): the untimed ``sim_step_overhead_us`` minus SUMO's calls, so the
   wrapper's own cost is in neither; ``own_cpu_us_per_step`` the same from the CPU-time
@@ -190,7 +190,8 @@ def run(args) -> list[Figure]:
         curved_cpu.append((long_[1] - short[1]) / (600 - 10) * 1e6)
     frame = _frame_us()
     calls = {c: [_sumo_calls(c) for _ in range(repeats)] for c in (False, True)}
-    sumo_us = {c: min(x[0] for x in calls[c]) for c in calls}
+    # the median: a differential of two timed totals, one disturbed short episode makes it small or negative
+    sumo_us = {c: statistics.median(x[0] for x in calls[c]) for c in calls}
     from ..sim.backend import BackendSpec
 
     remote = [_session_step_us(BackendSpec("traci")) for _ in range(max(3, repeats // 2))]
