@@ -69,20 +69,32 @@ def run_ray(todo: list[tuple[RunSpec, Path]], workers: int, timeout_s: float,
             pending[submit(item[0])] = item
             if len(pending) >= window:
                 break
-        while pending:
-            ready, _ = ray.wait(list(pending), num_returns=1)
-            for ref in ready:
-                spec, run_dir = pending.pop(ref)
-                try:
-                    result = write_outcome(ray.get(ref), spec, run_dir)
-                except Exception as exc:  # the task itself died (worker lost)
-                    result = {"status": "crashed", "reason": f"ray task failed: {type(exc).__name__}",
-                              "metrics": {}, "wall_s": math.nan}
-                del ref
-                done(spec, result)
-                nxt = next(queue, None)
-                if nxt is not None:
-                    pending[submit(nxt[0])] = nxt
+        try:
+            _drain(ray, pending, queue, submit, done)
+        except BaseException:
+            # an interrupted batch leaves nothing running on the cluster: a waiting task never
+            # starts, a running one gets KeyboardInterrupt and kills its run's child (execute_run)
+            for ref in pending:
+                ray.cancel(ref)
+            raise
     finally:
         if started:
             ray.shutdown()
+
+
+def _drain(ray, pending, queue, submit, done) -> None:
+    """Wait for the tasks in ``pending``, write each outcome and submit the next run of ``queue``."""
+    while pending:
+        ready, _ = ray.wait(list(pending), num_returns=1)
+        for ref in ready:
+            spec, run_dir = pending.pop(ref)
+            try:
+                result = write_outcome(ray.get(ref), spec, run_dir)
+            except Exception as exc:  # the task itself died (worker lost)
+                result = {"status": "crashed", "reason": f"ray task failed: {type(exc).__name__}",
+                          "metrics": {}, "wall_s": math.nan}
+            del ref
+            done(spec, result)
+            nxt = next(queue, None)
+            if nxt is not None:
+                pending[submit(nxt[0])] = nxt

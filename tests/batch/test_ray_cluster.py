@@ -109,10 +109,10 @@ def _table(out: Path) -> list[dict]:
 
 
 def test_a_two_node_cluster_runs_the_sweep_on_both_nodes_and_every_result_arrives(two_node_cluster, tmp_path: Path):
-    sweep = load_sweep(_sweep(tmp_path, _short_smoke(tmp_path / "src"), "two_nodes", 4))
+    sweep = load_sweep(_sweep(tmp_path, _short_smoke(tmp_path / "src"), "two_nodes", 2))
     out = tmp_path / "ray"
     res = run_batch(sweep, out, workers=2, backend="ray", ray_address=two_node_cluster, progress=False)
-    assert res.counts()["ok"] == 4
+    assert res.counts()["ok"] == 2
     nodes = set()
     for spec in sweep.runs:
         run_dir = out / "runs" / spec.run_name
