@@ -25,15 +25,14 @@ does) and, with ``_median`` in the name, the median:
 - ``curved_movetoxy_us``: CPU time of one ``moveToXY`` on the S-bend as the session sends it
   (hints + 10 m match radius; best of 5 x 400 calls), the largest part of the curved step; SUMO's
   cost grows with the shape points of the lanes within the match radius.
-- ``sumo_calls_us_per_step`` (and ``curved_`` on the S-bend): the wall time per step inside the
-  libsumo calls the session makes, every call timed by a thin wrapper around the backend's API
-  (:mod:`hgtp_sumo.sim.call_timer`, installed in these timed episodes only), as the same
-  differential (median of the repeats); ``sumo_calls_per_step``: the API calls of one step.
-- ``own_us_per_step`` (and ``curved_``): everything else in the step (observation, scene,
-  drivers, envelope, logging): the untimed ``sim_step_overhead_us`` minus SUMO's calls, so the
-  wrapper's own cost is in neither; ``own_cpu_us_per_step`` the same from the CPU-time
-  differential (SUMO's calls run on this thread: their wall time is CPU time when the machine
-  lets them run). Target ``own_us_per_step`` <= 15 us (2 cars, straight net).
+- ``sumo_calls_us_per_step`` / ``own_us_per_step`` (and ``curved_`` on the S-bend): the
+  differential step split within the same two episodes, every SUMO call timed by a thin wrapper
+  around the backend's API (:mod:`hgtp_sumo.sim.call_timer`, installed in these timed episodes
+  only): the wall time inside the libsumo calls the session makes, and everything else
+  (observation, scene, drivers, envelope, logging); the wrapper's own per-call cost is measured
+  and charged to neither. Best of 3 x repeats (and the median of ``own``);
+  ``sumo_calls_per_step``: the API calls of one step. Target ``own_us_per_step`` <= 15 us
+  (2 cars, straight net).
 - ``frame_to_frame_us``: one point, SUMO x-y -> road frame near a hint (``Road.to_road`` on the
   S-bend route, the scalar path the session uses), averaged over 20 000 points. Target <= 5 us.
 """
@@ -76,17 +75,21 @@ def _episode(duration_s: float, curved: bool = False, backend=None) -> tuple[flo
     return wall, cpu
 
 
-def _sumo_calls(curved: bool) -> tuple[float, float]:
-    """One differential (60 s minus 1 s episode) with every SUMO call timed: the wall time inside
-    SUMO's calls [us] and their number, per step."""
+def _split(curved: bool) -> tuple[float, float, float]:
+    """One differential (60 s minus 1 s episode) with every SUMO call timed, split within the same
+    two episodes: (SUMO's calls [us], the rest [us], calls) per step; the wrapper's own cost per
+    call (:func:`~hgtp_sumo.sim.call_timer.wrapper_overhead_s`) is charged to neither."""
     from ..sim.backend import BackendSpec
-    from ..sim.call_timer import CallTimer
+    from ..sim.call_timer import CallTimer, wrapper_overhead_s
 
     long_t, short_t = CallTimer(), CallTimer()
-    _episode(60.0, curved, BackendSpec("libsumo", timer=long_t))
-    _episode(1.0, curved, BackendSpec("libsumo", timer=short_t))
+    long_ = _episode(60.0, curved, BackendSpec("libsumo", timer=long_t))
+    short = _episode(1.0, curved, BackendSpec("libsumo", timer=short_t))
     steps = 600 - 10
-    return (long_t.total_s - short_t.total_s) / steps * 1e6, (long_t.calls - short_t.calls) / steps
+    wall = (long_[0] - short[0]) / steps
+    sumo = (long_t.total_s - short_t.total_s) / steps
+    calls = (long_t.calls - short_t.calls) / steps
+    return sumo * 1e6, (wall - sumo - calls * wrapper_overhead_s(20_000)) * 1e6, calls
 
 
 def _movetoxy_us(n_rep: int = 5) -> float:
@@ -189,9 +192,7 @@ def run(args) -> list[Figure]:
         curved.append((long_[0] - short[0]) / (600 - 10) * 1e6)
         curved_cpu.append((long_[1] - short[1]) / (600 - 10) * 1e6)
     frame = _frame_us()
-    calls = {c: [_sumo_calls(c) for _ in range(repeats)] for c in (False, True)}
-    # the median: a differential of two timed totals, one disturbed short episode makes it small or negative
-    sumo_us = {c: statistics.median(x[0] for x in calls[c]) for c in calls}
+    split = {c: [_split(c) for _ in range(3 * repeats)] for c in (False, True)}
     from ..sim.backend import BackendSpec
 
     remote = [_session_step_us(BackendSpec("traci")) for _ in range(max(3, repeats // 2))]
@@ -203,14 +204,14 @@ def run(args) -> list[Figure]:
         Figure("curved_movetoxy_us", _movetoxy_us(), "us"),
         Figure("sim_step_overhead_cpu_us", min(cpu), "us"),
         Figure("frame_to_frame_us", frame, "us"),
-        Figure("sumo_calls_us_per_step", sumo_us[False], "us"),
-        Figure("own_us_per_step", min(overhead) - sumo_us[False], "us"),
-        Figure("own_cpu_us_per_step", min(cpu) - sumo_us[False], "us"),
-        Figure("sumo_calls_per_step", calls[False][0][1], "calls"),
-        Figure("curved_sumo_calls_us_per_step", sumo_us[True], "us"),
-        Figure("curved_own_us_per_step", min(curved) - sumo_us[True], "us"),
-        Figure("curved_own_cpu_us_per_step", min(curved_cpu) - sumo_us[True], "us"),
-        Figure("curved_sumo_calls_per_step", calls[True][0][1], "calls"),
+        Figure("sumo_calls_us_per_step", min(x[0] for x in split[False]), "us"),
+        Figure("own_us_per_step", min(x[1] for x in split[False]), "us"),
+        Figure("own_us_per_step_median", statistics.median(x[1] for x in split[False]), "us"),
+        Figure("sumo_calls_per_step", split[False][0][2], "calls"),
+        Figure("curved_sumo_calls_us_per_step", min(x[0] for x in split[True]), "us"),
+        Figure("curved_own_us_per_step", min(x[1] for x in split[True]), "us"),
+        Figure("curved_own_us_per_step_median", statistics.median(x[1] for x in split[True]), "us"),
+        Figure("curved_sumo_calls_per_step", split[True][0][2], "calls"),
         Figure("sim_step_overhead_us", min(overhead), "us"),
         Figure("sim_step_overhead_median_us", statistics.median(overhead), "us"),
         Figure("episode_20s_wall_s", min(wall20), "s"),

@@ -131,7 +131,7 @@ def test_a_two_node_cluster_runs_the_sweep_on_both_nodes_and_every_result_arrive
 def test_a_task_is_given_no_driver_path_and_runs_where_the_driver_files_are_gone(tmp_path: Path, monkeypatch):
     src = tmp_path / "driver_side"
     sweep = load_sweep(_sweep(tmp_path, _short_smoke(src), "no_paths", 1))
-    local = run_batch(sweep, tmp_path / "local", progress=False)
+    local = run_batch(sweep, tmp_path / "local", progress=False, warm=False)
     (spec,) = sweep.runs
     payload = make_payload(spec, timeout_s=120.0)
     blobs = tuple(inp.source.read_bytes() for inp in run_inputs(spec))  # read by the driver
