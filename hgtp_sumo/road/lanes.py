@@ -305,11 +305,20 @@ class LaneTable:
         return lo, hi
 
 
-def build_lane_table(line: ReferenceLine, lanes: list[tuple]) -> LaneTable:
+#: How far short of the route's start or end [m] a lane of its first or last edge may stop and still
+#: be counted there (an edge end cut at 60 degrees across four 3.2 m lanes staggers them by ~7 m).
+END_REACH_M = 10.0
+
+
+def build_lane_table(line: ReferenceLine, lanes: list[tuple], reach_ends: frozenset = frozenset()) -> LaneTable:
     """Project lanes into ``line``'s frame. ``lanes``: ``(lane id, edge id, index on edge,
     shape (k, 2), width, speed, internal[, length])`` (``length``: SUMO's lane length, which
     scales positions along the shape; default the shape's length). Where two lanes cover the same
-    place (junction boundaries, lanes converging inside a junction) the normal-edge lane is kept."""
+    place (junction boundaries, lanes converging inside a junction) the normal-edge lane is kept.
+    Lanes named in ``reach_ends`` (those of the route's first and last edge) are held at their end
+    offset out to the line's first and last node where they stop short of it by less than
+    :data:`END_REACH_M`: an edge cut at an angle to the road starts its lanes at staggered ``s``,
+    and every one of them is there at the route's start."""
     n = line.x.shape[0]
     ds = line.ds_m
     per_node: list[list[tuple[float, float, float, int, bool]]] = [[] for _ in range(n)]
@@ -338,6 +347,11 @@ def build_lane_table(line: ReferenceLine, lanes: list[tuple]) -> LaneTable:
         arcs[lid] = (S, Dd, pos)
         i0 = max(int(math.ceil(S[0] / ds - 1e-9)), 0)
         i1 = min(int(math.floor(S[-1] / ds + 1e-9)), n - 1)
+        if lid in reach_ends:
+            if 0 < S[0] < END_REACH_M:
+                i0 = 0
+            if 0 < (n - 1) * ds - S[-1] < END_REACH_M:
+                i1 = n - 1
         for i in range(i0, i1 + 1):
             per_node[i].append((float(np.interp(i * ds, S, Dd)), float(width), float(speed), ref, internal))
     K = max(1, max(len(p) for p in per_node))

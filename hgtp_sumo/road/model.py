@@ -49,6 +49,9 @@ class Road:
     lane_shapes: dict = field(default_factory=dict)
     #: Lanes of the vehicles' approaches (e.g. an on-ramp) projected into this frame; None if none.
     approach: LaneTable | None = None
+    #: The route's lane graph (:class:`~hgtp_sumo.road.continuation.RouteLanes`: usable lanes,
+    #: lane changes needed, continuing lengths per edge and lane); None on a straight road.
+    route_lanes: object = None
 
     # --------------------------------------------------------------------------- kind
     @property

@@ -25,6 +25,7 @@ from typing import Sequence
 import numpy as np
 
 from .frame import build_reference_line
+from .continuation import DEFAULT_VCLASS, RouteLanes, route_lanes
 from .lanes import build_lane_table
 from .model import Road
 
@@ -71,17 +72,19 @@ def check_net_file(net_path: str | Path) -> None:
 
 
 def load_road(net_path: str | Path, edge_id: str | None = None, *, route: Sequence[str] | None = None,
-              from_edge: str | None = None, to_edge: str | None = None) -> Road:
+              from_edge: str | None = None, to_edge: str | None = None, vclass: str | None = DEFAULT_VCLASS) -> Road:
     """Read and validate a road from a SUMO ``.net.xml``.
 
     Without ``route``/``from_edge``: one straight edge (``edge_id``, or the net's only edge), the
     exact affine frame of :mod:`hgtp_sumo.road.model`. With ``route`` (edge ids in driving order)
     or ``from_edge`` + ``to_edge``: a route road (curved, several edges, lanes varying with ``s``).
-    Raises :class:`NetError` naming the file and the problem.
+    ``vclass``: the vehicle class whose lanes the route's reference chain and its lane graph
+    (``Road.route_lanes``, :mod:`hgtp_sumo.road.continuation`) use (SUMO's ``allow``/``disallow``;
+    None: every lane). Raises :class:`NetError` naming the file and the problem.
     """
     path = Path(net_path)
     if route is not None or from_edge is not None or to_edge is not None:
-        return _load_route_cached(path, route, from_edge, to_edge)
+        return _load_route_cached(path, route, from_edge, to_edge, vclass)
     net = _read_net(path, with_internal=False)
     edges = [e for e in net.getEdges() if e.getFunction() != "internal"]
     if edge_id is None:
@@ -196,6 +199,56 @@ def _via_chain(net, conn) -> list:
     return out
 
 
+def _blend(a: np.ndarray, b: np.ndarray, step_m: float = 1.0) -> np.ndarray:
+    """A centre line that runs from polyline ``a``'s start to polyline ``b``'s end: both are
+    sampled at the same fractions of their lengths and mixed with weight ``w = 3t^2 - 2t^3``
+    (``t`` the fraction), so it leaves ``a`` and meets ``b`` tangentially (the reference line
+    across an edge on which the route needs a lane change)."""
+    def at(p: np.ndarray, t: np.ndarray) -> np.ndarray:
+        seg = np.hypot(*np.diff(p, axis=0).T)
+        cum = np.concatenate([[0.0], np.cumsum(seg)])
+        u = t * cum[-1]
+        return np.column_stack([np.interp(u, cum, p[:, 0]), np.interp(u, cum, p[:, 1])])
+
+    length = max(float(np.hypot(*np.diff(a, axis=0).T).sum()), float(np.hypot(*np.diff(b, axis=0).T).sum()))
+    t = np.linspace(0.0, 1.0, max(int(np.ceil(length / step_m)), 2) + 1)
+    w = (t * t * (3.0 - 2.0 * t))[:, None]
+    return (1.0 - w) * at(a, t) + w * at(b, t)
+
+
+def _reference_chain(net, edges: list, graph: RouteLanes) -> tuple[list[np.ndarray], list[list]]:
+    """The polylines of the route's reference chain, in driving order, and the connections
+    between consecutive route edges (all of them: their internal lanes belong to the road).
+
+    The chain starts on the rightmost lane of the first edge with the fewest lane changes to the
+    route's end and, at each junction, takes the connection that needs the fewest lane changes
+    after it (the rightmost target lane on ties), joined through its internal lanes. Where the
+    lane it enters an edge on has no such connection (an on-ramp's acceleration lane, a lane that
+    is dropped), the chain crosses over on that edge to the nearest lane that has one
+    (:func:`_blend`). Where one lane runs through the whole route this is that lane."""
+    m = len(edges)
+    conns = [list(edges[k].getConnections(edges[k + 1])) for k in range(m - 1)]
+    start = [i for i, c in enumerate(graph.changes[0]) if c >= 0]
+    lane_idx = min(start, key=lambda i: (graph.changes[0][i], i))
+    pts: list[np.ndarray] = []
+    for k, e in enumerate(edges):
+        shape = np.asarray(e.getLanes()[lane_idx].getShape(), dtype=float)
+        if k == m - 1:
+            pts.append(shape)
+            break
+        # the exit lane j on this edge and the link onward: fewest changes, then stay in lane, rightmost target
+        cands = [ln for ln in graph.links[k] if graph.changes[k + 1][ln.to_lane] >= 0]
+        ln = min(cands, key=lambda ln: (abs(ln.from_lane - lane_idx) + graph.changes[k + 1][ln.to_lane],
+                                         abs(ln.from_lane - lane_idx), ln.to_lane))
+        if ln.from_lane != lane_idx:
+            shape = _blend(shape, np.asarray(e.getLanes()[ln.from_lane].getShape(), dtype=float))
+        pts.append(shape)
+        for via in _via_chain(net, ln.conn):
+            pts.append(np.asarray(via.getShape(), dtype=float))
+        lane_idx = ln.to_lane
+    return pts, conns
+
+
 #: Route roads already built in this process, by (net file content hash, route request): building
 #: one costs ~0.2-0.6 s (smoothing spline + lane table) and every scenario of a sweep on one net
 #: asks for the same road. Roads are immutable values, so sharing one is safe; keyed by content,
@@ -204,15 +257,15 @@ _ROUTE_CACHE: "OrderedDict[tuple, Road]" = OrderedDict()
 _ROUTE_CACHE_SIZE = 8
 
 
-def _load_route_cached(path: Path, route, from_edge, to_edge) -> Road:
+def _load_route_cached(path: Path, route, from_edge, to_edge, vclass: str | None = DEFAULT_VCLASS) -> Road:
     try:
         digest = hashlib.sha256(path.read_bytes()).hexdigest()
     except OSError:
-        return _load_route(path, route, from_edge, to_edge)  # reports the missing file
-    key = (str(path.resolve()), digest, None if route is None else tuple(route), from_edge, to_edge)
+        return _load_route(path, route, from_edge, to_edge, vclass)  # reports the missing file
+    key = (str(path.resolve()), digest, None if route is None else tuple(route), from_edge, to_edge, vclass)
     road = _ROUTE_CACHE.get(key)
     if road is None:
-        road = _ROUTE_CACHE[key] = _load_route(path, route, from_edge, to_edge)
+        road = _ROUTE_CACHE[key] = _load_route(path, route, from_edge, to_edge, vclass)
         while len(_ROUTE_CACHE) > _ROUTE_CACHE_SIZE:
             _ROUTE_CACHE.popitem(last=False)
     else:
@@ -220,32 +273,18 @@ def _load_route_cached(path: Path, route, from_edge, to_edge) -> Road:
     return road
 
 
-def _load_route(path: Path, route, from_edge, to_edge) -> Road:
+def _load_route(path: Path, route, from_edge, to_edge, vclass: str | None = DEFAULT_VCLASS) -> Road:
     net = _read_net(path, with_internal=True)
     edges = resolve_route(net, path, route, from_edge, to_edge)
     m = len(edges)
-    # reach[k] = lanes of edge k from which the rest of the route is reachable
-    reach: list[set[int]] = [set() for _ in range(m)]
-    reach[-1] = set(range(len(edges[-1].getLanes())))
-    conns: list[list] = [[] for _ in range(m - 1)]
-    for k in range(m - 2, -1, -1):
-        conns[k] = list(edges[k].getConnections(edges[k + 1]))
-        reach[k] = {c.getFromLane().getIndex() for c in conns[k] if c.getToLane().getIndex() in reach[k + 1]}
-        if not reach[k]:
-            raise _parse_error(path, f"no lane of edge '{edges[k].getID()}' leads on to '{edges[k + 1].getID()}'", "route")
-    lane_idx = min(reach[0])
-    pts: list[np.ndarray] = []
-    starts: list[float] = []
-    for k, e in enumerate(edges):
-        lane = e.getLanes()[lane_idx]
-        starts.append(float(sum(np.hypot(*np.diff(p, axis=0).T).sum() for p in pts)) if pts else 0.0)
-        pts.append(np.asarray(lane.getShape(), dtype=float))
-        if k < m - 1:
-            cands = [c for c in conns[k] if c.getFromLane().getIndex() == lane_idx and c.getToLane().getIndex() in reach[k + 1]]
-            c = min(cands, key=lambda c: c.getToLane().getIndex())
-            for via in _via_chain(net, c):
-                pts.append(np.asarray(via.getShape(), dtype=float))
-            lane_idx = c.getToLane().getIndex()
+    graph = route_lanes(net, edges, vclass)
+    k_bad = graph.blocked_at()
+    if k_bad is not None:
+        if k_bad == m - 1 or not any(graph.usable[k_bad]):
+            raise _parse_error(path, f"no lane of edge '{edges[k_bad].getID()}' may be used by vClass '{vclass}'", "route")
+        raise _parse_error(path, f"no lane of edge '{edges[k_bad].getID()}' leads on to '{edges[k_bad + 1].getID()}' "
+                           f"for vClass '{vclass}'", "route")
+    pts, conns = _reference_chain(net, edges, graph)
     raw = np.concatenate(pts)
     try:
         line = build_reference_line(raw)
@@ -260,7 +299,8 @@ def _load_route(path: Path, route, from_edge, to_edge) -> Road:
                 for via in _via_chain(net, c):
                     lanes_in.append((via.getID(), via.getEdge().getID(), via.getIndex(), via.getShape(), via.getWidth(),
                                      via.getSpeed(), True, via.getLength()))
-    table = build_lane_table(line, lanes_in)
+    first_last = frozenset(ln.getID() for e in (edges[0], edges[-1]) for ln in e.getLanes())
+    table = build_lane_table(line, lanes_in, reach_ends=first_last)
     if table.min_lanes < 1:
         i = int(np.argmin(table.count))
         raise _parse_error(path, f"route has no lane at s={i * table.ds_m:.0f} m (a gap in the lane geometry)", "route")
@@ -279,6 +319,7 @@ def _load_route(path: Path, route, from_edge, to_edge) -> Road:
         lane_centers_m=L0.centers_m, lane_widths_m=L0.widths_m, speed_limits_mps=L0.speed_limits_mps,
         route_edges=tuple(e.getID() for e in edges), line=line, lanes=table, edge_starts_m=tuple(edge_starts),
         lane_shapes={ln.getID(): np.asarray(ln.getShape(), dtype=float) for e in edges for ln in e.getLanes()},
+        route_lanes=graph,
     )
 
 

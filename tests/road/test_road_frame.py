@@ -90,10 +90,18 @@ def test_on_ramp_lanes_as_functions_of_s():
 def test_from_to_edges_give_the_shortest_path():
     road = load_road(NETS / "onramp.net.xml", from_edge="in", to_edge="out")
     assert road.edges == ("in", "merge", "out")
-    # ramp -> merge -> out is the shortest path, but no lane of it leads through: the ramp's
-    # lane feeds the acceleration lane, which ends
-    with pytest.raises(NetError, match="no lane of edge 'ramp' leads on to 'merge'"):
-        load_road(NETS / "onramp.net.xml", from_edge="ramp", to_edge="out")
+    # ramp -> merge -> out: the ramp's lane feeds the acceleration lane, which ends; SUMO drives
+    # the route by a lane change on 'merge', and so does the reference line (it crosses from
+    # merge_0 to merge_1 along that edge)
+    ramp = load_road(NETS / "onramp.net.xml", from_edge="ramp", to_edge="out")
+    assert ramp.edges == ("ramp", "merge", "out")
+    assert ramp.route_lanes.changes == ((1,), (1, 0, 0), (0, 0))
+    s_merge, s_out = ramp.edge_starts_m[1], ramp.edge_starts_m[2]
+    early, late = ramp.lanes_at(s_merge + 5.0), ramp.lanes_at(s_out - 15.0)
+    assert early.lane_ids == late.lane_ids == ("merge_0", "merge_1", "merge_2")
+    assert early.centers_m[0] == pytest.approx(0.0, abs=0.3)  # on the acceleration lane
+    assert late.centers_m[1] == pytest.approx(0.0, abs=0.3)  # on the through lane it continues in
+    assert ramp.lanes_at(s_out + 50.0).centers_m == pytest.approx((0.0, 3.7), abs=1e-3)
 
 
 @pytest.mark.parametrize("kwargs, key, msg", [
