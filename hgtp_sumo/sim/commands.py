@@ -7,12 +7,14 @@ t + dt, and is accepted only if
 
     all of s, d, heading, speed are finite,
     0 <= speed <= max_speed_mps,
-    0 <= s <= road length,                   edge_lo - lateral_margin <= d <= edge_hi + lateral_margin,
+    s_lo <= s <= road length,                edge_lo - lateral_margin <= d <= edge_hi + lateral_margin,
     |heading| <= max_heading_rad,
     |(s, d) - (s0, d0)| <= max_speed_mps * dt + step_slack_m,   s - s0 >= -backward_tol_m,
     |speed - speed0| <= max_accel_mps2 * dt + speed_slack_mps
 
-where ``(s0, d0, speed0)`` is the vehicle's observed state at t. The bounds catch broken or
+where ``(s0, d0, speed0)`` is the vehicle's observed state at t and ``s_lo`` is 0, or minus half
+the vehicle's length for a car SUMO departed with its front bumper at its route's start (its
+centre is then behind the route's first edge: ``departPos="free"``, ``"base"`` and others). The bounds catch broken or
 diverged drivers, not uncomfortable driving (metrics judge that); they are deliberately generous.
 """
 
@@ -54,12 +56,17 @@ DEFAULT_LIMITS = CommandLimits()
 class CommandChecker:
     """:func:`command_problem` with the road and step bounds precomputed (the per-step path)."""
 
-    __slots__ = ("road", "dt_s", "limits", "_s_hi", "_d_lo", "_d_hi", "_psi", "_v", "_back", "_reach2", "_dv")
+    __slots__ = ("road", "dt_s", "limits", "_s_lo", "_s_hi", "_d_lo", "_d_hi", "_psi", "_v", "_back", "_reach2", "_dv")
 
-    def __init__(self, road: Road, dt_s: float, limits: CommandLimits = DEFAULT_LIMITS, approach=None):
+    def __init__(self, road: Road, dt_s: float, limits: CommandLimits = DEFAULT_LIMITS, approach=None,
+                 s_lo_m: float = 0.0):
         """``approach``: the lanes of a vehicle's approach in the road frame (a
-        :class:`~hgtp_sumo.road.lanes.LaneTable`, e.g. an on-ramp), which widen its lateral bounds."""
+        :class:`~hgtp_sumo.road.lanes.LaneTable`, e.g. an on-ramp), which widen its lateral bounds;
+        ``s_lo_m``: the lowest centre ``s`` accepted [m] (module docstring)."""
+        if not (math.isfinite(s_lo_m) and s_lo_m <= 0.0):
+            raise ValueError(f"s_lo_m: expected a finite number <= 0, got {s_lo_m!r}")
         self.road, self.dt_s, self.limits = road, float(dt_s), limits
+        self._s_lo = float(s_lo_m)
         self._s_hi = road.length_m
         self._d_lo, self._d_hi = lateral_bounds(road, limits, approach)
         self._psi = limits.max_heading_rad
@@ -79,11 +86,12 @@ class CommandChecker:
         if fast:
             ds, dd = s - s0_m, d - d0_m
             dv = v - speed0_mps
-            if (0.0 <= v <= self._v and 0.0 <= s <= self._s_hi and self._d_lo <= d <= self._d_hi
+            if (0.0 <= v <= self._v and self._s_lo <= s <= self._s_hi and self._d_lo <= d <= self._d_hi
                     and -self._psi <= psi <= self._psi and ds >= self._back
                     and ds * ds + dd * dd <= self._reach2 and -self._dv <= dv <= self._dv):
                 return None
-        return _explain(cmd, s0_m, d0_m, speed0_mps, self.road, self.dt_s, self.limits, (self._d_lo, self._d_hi))
+        return _explain(cmd, s0_m, d0_m, speed0_mps, self.road, self.dt_s, self.limits, (self._d_lo, self._d_hi),
+                        self._s_lo)
 
 
 def lateral_bounds(road: Road, limits: CommandLimits, approach=None) -> tuple[float, float]:
@@ -108,7 +116,7 @@ def command_problem(
 
 def _explain(
     cmd: Command, s0_m: float, d0_m: float, speed0_mps: float, road: Road, dt_s: float, limits: CommandLimits,
-    bounds: tuple[float, float] | None = None,
+    bounds: tuple[float, float] | None = None, s_lo_m: float = 0.0,
 ) -> str | None:
     s, d, psi, v = cmd.s_m, cmd.d_m, cmd.heading_rad, cmd.speed_mps
     for name, val in (("s_m", s), ("d_m", d), ("heading_rad", psi), ("speed_mps", v)):
@@ -116,8 +124,8 @@ def _explain(
             return f"{name}={val!r} is not a finite number"
     if not 0.0 <= v <= limits.max_speed_mps:
         return f"speed_mps={v:.6g} outside [0, {limits.max_speed_mps:g}]"
-    if not 0.0 <= s <= road.length_m:
-        return f"s_m={s:.6g} off the road (0..{road.length_m:.6g} m)"
+    if not s_lo_m <= s <= road.length_m:
+        return f"s_m={s:.6g} off the road ({s_lo_m:.6g}..{road.length_m:.6g} m)"
     lo, hi = bounds if bounds is not None else lateral_bounds(road, limits)
     if not lo <= d <= hi:
         return f"d_m={d:.6g} off the road ([{lo:.3g}, {hi:.3g}] m incl. margin)"

@@ -70,9 +70,9 @@ class ControlStep:
 _IDLE = ControlStep(active=False)
 
 
-def road_for_route(net: str | Path, edges: list[str] | tuple[str, ...]):
+def road_for_route(net: str | Path, edges: list[str] | tuple[str, ...], vclass: str | None = "passenger"):
     """The road frame of a SUMO route: one straight edge -> the exact affine frame; otherwise the
-    route-following frame (:func:`hgtp_sumo.road.load_road`)."""
+    route-following frame (:func:`hgtp_sumo.road.load_road`) over the lanes ``vclass`` may use."""
     from ..road import NetError, load_road
 
     if len(edges) == 1:
@@ -80,7 +80,7 @@ def road_for_route(net: str | Path, edges: list[str] | tuple[str, ...]):
             return load_road(net, edges[0])
         except NetError:
             pass
-    return load_road(net, route=list(edges))
+    return load_road(net, route=list(edges), vclass=vclass)
 
 
 class Controller:
@@ -201,7 +201,7 @@ class Controller:
     def take_over(self, api) -> None:
         """Take the ego over now (``step`` calls this at the ego's first step)."""
         from ..policies.shield import with_safety
-        from ..sim.commands import CommandChecker
+        from ..sim.commands import DEFAULT_LIMITS, CommandChecker
         from ..sim.ego_link import EgoLink
 
         dt = float(api.simulation.getDeltaT())
@@ -210,7 +210,7 @@ class Controller:
         vid = self.ego_id
         edges = list(api.vehicle.getRoute(vid))
         try:
-            self.road = road_for_route(self._net_path(api), edges)
+            self.road = road_for_route(self._net_path(api), edges, api.vehicle.getVehicleClass(vid))
         except Exception as exc:  # NetError and sumolib's own: one line naming the route
             raise ControllerError(f"cannot build the road of '{vid}''s route {edges}: {exc}") from None
         self._fit_to_road(api, vid)
@@ -225,7 +225,7 @@ class Controller:
             except Exception:
                 seed = 0
         self.policy.reset(self.road, dt, seed)
-        self._checker = CommandChecker(self.road, dt)
+        self._checker = CommandChecker(self.road, dt, s_lo_m=-0.5 * link.length_m - DEFAULT_LIMITS.step_slack_m)
         link.take_over()
         self.link = link
         self._dt = dt
