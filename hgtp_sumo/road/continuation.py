@@ -10,12 +10,14 @@ So a route is a graph of lanes, not one chain. Per route edge ``k`` and lane ind
 - ``changes[k][i]``: the fewest lane changes needed, from lane ``i`` at the start of edge ``k``, to
   reach the route's end (lane changes only across usable lanes; -1 where the route's end cannot be
   reached from lane ``i`` at all);
-- ``length_m[k][i]``: how far lane ``i`` can be driven from its start without a lane change, along
+- ``run_m[k][i]``: how far lane ``i`` can be driven from its start without any lane change, along
   the route: its own length plus the longest such run over its connections onto the next route
-  edge (SUMO's best-lanes ``length``; internal junction lanes count, as in SUMO);
-- ``offset[k][i]``: the signed number of lanes to change (+1 one to the left, -1 one to the right,
-  0 stay) to the nearest usable lane of the edge whose ``length_m`` is the longest (SUMO's
-  ``bestLaneOffset``; ties between a left and a right lane go to the right).
+  edge (normal lanes only: the internal junction lanes' lengths are not counted, as in SUMO);
+- ``length_m[k][i]`` and ``offset[k][i]``: SUMO's ``vehicle.getBestLanes`` figures, ``length`` and
+  ``bestLaneOffset`` (:func:`_best_lanes`), over the whole rest of the route (SUMO looks a limited
+  number of edges ahead: :data:`SUMO_BEST_LANES_MIN_EDGES`): the length counts one lane change on
+  the next edge as free, and the offset is the signed number of lanes to change (+1 one to the
+  left, -1 one to the right, 0 stay) to the edge's longest lane.
 
 :func:`route_lanes` builds it from a sumolib net (with internal lanes); :class:`RouteLanes` also
 names the links between edges that the route's reference chain (:mod:`hgtp_sumo.road.net`) follows.
@@ -28,6 +30,11 @@ from typing import Sequence
 
 #: The vehicle class SUMO gives a vType that names none.
 DEFAULT_VCLASS = "passenger"
+#: SUMO's best lanes look ahead over a limited part of the route: at least this many route edges
+#: (the vehicle's own included) were always covered in libsumo 1.28 runs on the wheel's OSM
+#: motorway interchange, and nine or ten where the route had more; ``length_m`` runs to the
+#: route's end, so within this many edges of the end it is SUMO's figure.
+SUMO_BEST_LANES_MIN_EDGES = 9
 
 
 @dataclass(frozen=True)
@@ -43,14 +50,15 @@ class Link:
 
 @dataclass(frozen=True)
 class RouteLanes:
-    """Per route edge and lane index: usable, lane changes needed, continuing length, offset
-    (module docstring). ``links[k]``: the usable connections from edge ``k`` onto edge ``k + 1``."""
+    """Per route edge and lane index: usable, lane changes needed, run without a lane change,
+    SUMO's best-lanes length and offset (module docstring). ``links[k]``: the usable connections from edge ``k`` onto edge ``k + 1``."""
 
     edges: tuple[str, ...]
     lane_lengths_m: tuple[tuple[float, ...], ...]
     usable: tuple[tuple[bool, ...], ...]
     links: tuple[tuple[Link, ...], ...]
     changes: tuple[tuple[int, ...], ...]
+    run_m: tuple[tuple[float, ...], ...]
     length_m: tuple[tuple[float, ...], ...]
     offset: tuple[tuple[int, ...], ...]
 
@@ -109,22 +117,20 @@ def route_lanes(net, edges: Sequence, vclass: str | None = DEFAULT_VCLASS) -> Ro
                 out.append(Link(a, b, _via_length(net, c), c))
         links.append(tuple(out))
     changes: list[list[int]] = [[-1] * len(u) for u in usable]
-    length: list[list[float]] = [[0.0] * len(u) for u in usable]
+    run: list[list[float]] = [[0.0] * len(u) for u in usable]
     changes[-1] = [0 if u else -1 for u in usable[-1]]
-    length[-1] = [lens[-1][i] if usable[-1][i] else 0.0 for i in range(len(usable[-1]))]
+    run[-1] = [lens[-1][i] if usable[-1][i] else 0.0 for i in range(len(usable[-1]))]
     for k in range(m - 2, -1, -1):
         exit_cost = [-1] * len(usable[k])  # fewest changes after leaving edge k from lane j
         for ln in links[k]:
             c = changes[k + 1][ln.to_lane]
             if c >= 0 and (exit_cost[ln.from_lane] < 0 or c < exit_cost[ln.from_lane]):
                 exit_cost[ln.from_lane] = c
-            run = lens[k][ln.from_lane] + ln.via_length_m + length[k + 1][ln.to_lane]
-            length[k][ln.from_lane] = max(length[k][ln.from_lane], run)
+            run[k][ln.from_lane] = max(run[k][ln.from_lane], lens[k][ln.from_lane] + run[k + 1][ln.to_lane])
         for i in range(len(usable[k])):
             if not usable[k][i]:
                 continue
-            if length[k][i] == 0.0:
-                length[k][i] = lens[k][i]
+            run[k][i] = max(run[k][i], lens[k][i])
             best = -1
             for j in _reachable_within_edge(usable[k], i):
                 if exit_cost[j] >= 0:
@@ -132,17 +138,54 @@ def route_lanes(net, edges: Sequence, vclass: str | None = DEFAULT_VCLASS) -> Ro
                     if best < 0 or c < best:
                         best = c
             changes[k][i] = best
-    offset = []
-    for k in range(m):
-        top = max((length[k][i] for i in range(len(usable[k])) if usable[k][i]), default=0.0)
-        best_lanes = [i for i in range(len(usable[k])) if usable[k][i] and length[k][i] >= top - 1e-6]
-        row = []
-        for i in range(len(usable[k])):
-            if not best_lanes:
-                row.append(0)
-                continue
-            j = min(best_lanes, key=lambda b: (abs(b - i), b))
-            row.append(j - i)
-        offset.append(tuple(row))
+    length, offset = _best_lanes(lens, usable, links)
     return RouteLanes(tuple(e.getID() for e in edges), tuple(lens), tuple(usable), tuple(links),
-                      tuple(tuple(c) for c in changes), tuple(tuple(x) for x in length), tuple(offset))
+                      tuple(tuple(c) for c in changes), tuple(tuple(x) for x in run), length, offset)
+
+
+def _best_lanes(lens, usable, links, start: int = 0, stop: int | None = None
+                ) -> tuple[tuple[tuple[float, ...], ...], tuple[tuple[int, ...], ...]]:
+    """SUMO's best-lanes ``length`` and ``bestLaneOffset`` per route edge and lane (module
+    docstring), from the route's end backwards. A lane with no connection onward counts its own
+    length. A lane with connections counts its own length plus that of its best connected lane
+    on the next edge (longest; fewest lane changes on ties) -- or, when that lane is as long as
+    the longest lane reachable from this edge and needs at most one lane change, the longest
+    length on the next edge (SUMO treats that one change as free). The offset points from each
+    lane to the nearest longest lane of its edge (:func:`_offsets`). Over the route's edges
+    ``start`` to ``stop - 1`` (default: all), the last of them taken as the route's end; the
+    result has one row per edge of that window."""
+    stop = len(lens) if stop is None else min(stop, len(lens))
+    lens, usable, links = lens[start:stop], usable[start:stop], links[start:stop - 1]
+    m = len(lens)
+    L = [[0.0] * len(u) for u in usable]
+    off = [[0] * len(u) for u in usable]
+    L[-1] = [lens[-1][i] if usable[-1][i] else 0.0 for i in range(len(usable[-1]))]
+    for k in range(m - 2, -1, -1):
+        nxt_len, nxt_off = L[k + 1], off[k + 1]
+        best_next = max(nxt_len, default=0.0)
+        connected = [ln for ln in links[k]]
+        best_connected = max((nxt_len[ln.to_lane] for ln in connected), default=-1.0)
+        for i in range(len(usable[k])):
+            if not usable[k][i]:
+                continue
+            mine = [ln.to_lane for ln in connected if ln.from_lane == i]
+            total = lens[k][i]
+            if mine:
+                b = min(mine, key=lambda t: (-nxt_len[t], abs(nxt_off[t])))
+                if nxt_len[b] == best_connected and abs(nxt_off[b]) < 2:
+                    total += best_next
+                else:
+                    total += nxt_len[b]
+            L[k][i] = total
+        _offsets(L[k], off[k])
+    _offsets(L[-1], off[-1])
+    return tuple(tuple(r) for r in L), tuple(tuple(r) for r in off)
+
+
+def _offsets(length: list[float], out: list[int]) -> None:
+    """``out[i]``: from lane ``i`` to the nearest lane of the longest ``length`` (the right one
+    of two equally near), 0 for the longest lanes themselves."""
+    top = max(length, default=0.0)
+    best = [i for i in range(len(length)) if length[i] >= top]
+    for i in range(len(length)):
+        out[i] = min(best, key=lambda b: (abs(b - i), b)) - i
