@@ -21,12 +21,19 @@ So a route is a graph of lanes, not one chain. Per route edge ``k`` and lane ind
 
 :func:`route_lanes` builds it from a sumolib net (with internal lanes); :class:`RouteLanes` also
 names the links between edges that the route's reference chain (:mod:`hgtp_sumo.road.net`) follows.
+:func:`lane_route_ends` carries it into the road frame: per node of the lane table and lane, the
+``s`` where the lane stops continuing along the route (``Road.lane_route_end_s``), the figure the
+planners fence and penalise lanes by.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Sequence
+
+import numpy as np
+from numba import njit
 
 #: The vehicle class SUMO gives a vType that names none.
 DEFAULT_VCLASS = "passenger"
@@ -189,3 +196,112 @@ def _offsets(length: list[float], out: list[int]) -> None:
     best = [i for i in range(len(length)) if length[i] >= top]
     for i in range(len(length)):
         out[i] = min(best, key=lambda b: (abs(b - i), b)) - i
+
+
+def lane_route_ends(table, graph: RouteLanes, via_links: dict) -> np.ndarray:
+    """Per node ``i`` and lane slot ``k`` of lane table ``table`` (n, K): the ``s`` [m] where that
+    lane stops continuing along the route without a lane change -- ``inf`` where it runs to the
+    route's end. A lane of route edge ``e`` runs on through its usable connections onto the next
+    route edge (the farthest of them); with none it ends where its shape ends (an exit's
+    neighbours, a dropped lane, an acceleration lane); a lane its vehicle class may not use has
+    ended where it starts. ``via_links``: internal lane id -> ``(edge index, from lane, to lane)``
+    of the connection it belongs to (it runs on as that connection's target lane)."""
+    m = len(graph.edges)
+    arcs = table.lane_arcs
+    ends: dict[tuple[int, int], float] = {}
+
+    def arc_end(lid: str, last: bool) -> float:
+        arc = arcs.get(lid)
+        if arc is None:
+            return math.inf
+        return float(arc[0][-1] if last else arc[0][0])
+
+    for k in range(m - 1, -1, -1):
+        for j in range(len(graph.usable[k])):
+            lid = f"{graph.edges[k]}_{j}"
+            if not graph.usable[k][j]:
+                ends[(k, j)] = arc_end(lid, False)
+            elif k == m - 1:
+                ends[(k, j)] = math.inf
+            else:
+                nxt = [ends[(k + 1, ln.to_lane)] for ln in graph.links[k] if ln.from_lane == j]
+                ends[(k, j)] = max(nxt) if nxt else arc_end(lid, True)
+    usable_link = {(k, ln.from_lane, ln.to_lane) for k in range(m - 1) for ln in graph.links[k]}
+    by_ref = np.full(len(table.lane_ids), math.inf)
+    for r, lid in enumerate(table.lane_ids):
+        if lid in via_links:
+            k, a, b = via_links[lid]
+            by_ref[r] = ends[(k + 1, b)] if (k, a, b) in usable_link else arc_end(lid, True)
+            continue
+        e, j = table.edge_of[r], table.index_on_edge[r]
+        if e in graph.edges:
+            by_ref[r] = ends[(graph.edges.index(e), j)]
+    out = np.full(table.centers.shape, math.inf)
+    for i in range(table.n_nodes):
+        c = int(table.count[i])
+        refs = table.lane_ref[i, :c]
+        out[i, :c] = by_ref[refs]
+    return out
+
+
+#: A lane's route end counts as a cut (:func:`route_cuts`) only this far [m] before the end its
+#: geometry gives: within it the two are one end, seen through the lane table's 1 m nodes.
+ROUTE_CUT_TOL_M = 5.0
+
+
+@njit(cache=True, nogil=True)
+def _geometric_lane_ends(count, centers, widths, ds, out):
+    """Fill ``out`` (n, m) with the ``s`` [m] where the lane in slot k of node i ends by geometry
+    (``inf`` where it runs to the last node): it continues into the first lane of node i + 1
+    whose centre is within half its width, else it ends at node i. ``count`` (n,) lanes per node,
+    ``centers`` / ``widths`` (n, m) [m], ``ds`` the node spacing [m]."""
+    n, m = out.shape
+    out[:, :] = math.inf
+    for i in range(n - 2, -1, -1):
+        for k in range(count[i]):
+            c = centers[i, k]
+            half = 0.5 * widths[i, k]
+            end = i * ds
+            for j in range(count[i + 1]):
+                if abs(centers[i + 1, j] - c) < half:
+                    end = out[i + 1, j]
+                    break
+            out[i, k] = end
+
+
+def geometric_lane_ends(table) -> np.ndarray:
+    """:func:`_geometric_lane_ends` of a lane table: (n, K) ``s`` [m] where each lane ends."""
+    end = np.empty(table.centers.shape)
+    _geometric_lane_ends(table.count.astype(np.int64), np.asarray(table.centers, dtype=np.float64),
+                         np.asarray(table.widths, dtype=np.float64), float(table.ds_m), end)
+    return end
+
+
+def route_cuts(table, route_end_s: np.ndarray) -> np.ndarray:
+    """(n, K): the ``s`` [m] where a lane stops continuing along the route *before* its geometry
+    ends -- it runs on into a lane it has no connection to along the route, or into one its
+    vehicle class may not use (a bus lane) -- else ``inf``. Where a lane simply ends (an
+    acceleration lane, a dropped lane, an exit's neighbours) its geometry says so already and
+    there is no cut."""
+    geo = geometric_lane_ends(table)
+    with np.errstate(invalid="ignore"):
+        return np.where(route_end_s < geo - ROUTE_CUT_TOL_M, route_end_s, np.inf)
+
+
+def route_changes(route_end_s: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """(n, K) int: per node and lane slot, the lane changes from that lane to the nearest lane of
+    the same node that continues farther along the route (``route_end_s`` (n, K) of
+    :func:`lane_route_ends`, by more than :data:`ROUTE_CUT_TOL_M`); 0 for a lane none continues
+    farther than (it is among the best). On an exit route the lane two to the left of the exit
+    lane needs 2 before its route end."""
+    n, K = route_end_s.shape
+    out = np.zeros((n, K), dtype=np.int64)
+    for i in range(n):
+        c = int(count[i])
+        e = route_end_s[i, :c]
+        for k in range(c):
+            if not math.isfinite(e[k]):
+                continue
+            better = [j for j in range(c) if e[j] > e[k] + ROUTE_CUT_TOL_M]
+            out[i, k] = min(abs(j - k) for j in better) if better else 0
+    return out

@@ -52,6 +52,35 @@ class Road:
     #: The route's lane graph (:class:`~hgtp_sumo.road.continuation.RouteLanes`: usable lanes,
     #: lane changes needed, continuing lengths per edge and lane); None on a straight road.
     route_lanes: object = None
+    #: Per node of ``lanes`` and lane slot (n, K): the ``s`` [m] where that lane stops continuing
+    #: along the route without a lane change (``inf``: it runs to the route's end;
+    #: :func:`~hgtp_sumo.road.continuation.lane_route_ends`); None on a straight road.
+    lane_route_end_s: np.ndarray | None = None
+    #: The same where it comes before the lane's geometric end (n, K; ``inf`` elsewhere): a lane
+    #: that runs on into one it has no connection to, or one its vClass may not use
+    #: (:func:`~hgtp_sumo.road.continuation.route_cuts`); None on a straight road.
+    lane_route_cut_s: np.ndarray | None = None
+
+    #: Per node and lane slot (n, K): the lane changes from that lane to the nearest one that
+    #: continues farther along the route (:func:`~hgtp_sumo.road.continuation.route_changes`).
+    lane_route_changes: np.ndarray | None = None
+
+    def route_urgent(self, s_m: float, k: int, lookahead_m: float) -> bool:
+        """True when lane ``k`` at ``s_m`` needs two or more lane changes to a lane that
+        continues farther along the route and its route end is within ``lookahead_m`` [m] per
+        change needed: the urgency of SUMO's strategic lane change, which grows with the changes
+        left (one change is the lane-end rule the planners already apply)."""
+        if self.lane_route_changes is None:
+            return False
+        i = self.lanes.node(s_m)
+        ch = int(self.lane_route_changes[i, k])
+        return ch >= 2 and float(self.lane_route_end_s[i, k]) - s_m <= ch * lookahead_m
+
+    def route_cut_s(self, s_m: float, k: int) -> float:
+        """:attr:`lane_route_cut_s` of lane ``k`` (index among :meth:`lanes_at` ``(s_m)``) [m]."""
+        if self.lane_route_cut_s is None:
+            return math.inf
+        return float(self.lane_route_cut_s[self.lanes.node(s_m), k])
 
     # --------------------------------------------------------------------------- kind
     @property

@@ -25,7 +25,7 @@ from typing import Sequence
 import numpy as np
 
 from .frame import build_reference_line
-from .continuation import DEFAULT_VCLASS, RouteLanes, route_lanes
+from .continuation import DEFAULT_VCLASS, RouteLanes, lane_route_ends, route_changes, route_cuts, route_lanes
 from .lanes import build_lane_table
 from .model import Road
 
@@ -301,6 +301,8 @@ def _load_route(path: Path, route, from_edge, to_edge, vclass: str | None = DEFA
                                      via.getSpeed(), True, via.getLength()))
     first_last = frozenset(ln.getID() for e in (edges[0], edges[-1]) for ln in e.getLanes())
     table = build_lane_table(line, lanes_in, reach_ends=first_last)
+    via_links = {via.getID(): (k, c.getFromLane().getIndex(), c.getToLane().getIndex())
+                 for k in range(m - 1) for c in conns[k] for via in _via_chain(net, c)}
     if table.min_lanes < 1:
         i = int(np.argmin(table.count))
         raise _parse_error(path, f"route has no lane at s={i * table.ds_m:.0f} m (a gap in the lane geometry)", "route")
@@ -319,7 +321,8 @@ def _load_route(path: Path, route, from_edge, to_edge, vclass: str | None = DEFA
         lane_centers_m=L0.centers_m, lane_widths_m=L0.widths_m, speed_limits_mps=L0.speed_limits_mps,
         route_edges=tuple(e.getID() for e in edges), line=line, lanes=table, edge_starts_m=tuple(edge_starts),
         lane_shapes={ln.getID(): np.asarray(ln.getShape(), dtype=float) for e in edges for ln in e.getLanes()},
-        route_lanes=graph,
+        route_lanes=graph, lane_route_end_s=(ends := lane_route_ends(table, graph, via_links)),
+        lane_route_cut_s=route_cuts(table, ends), lane_route_changes=route_changes(ends, table.count),
     )
 
 

@@ -17,7 +17,9 @@ brake hard when the ego stops there).
 :class:`LaneEnds` precomputes, per node of the road's lane table and lane slot, the ``s`` where
 that lane ends (``inf`` where it runs to the route's end): a lane continues from one node to the
 next where a lane of the next node has its centre within half a lane width (the tactical layer's
-and ``SafetyEnvelope.own_lane_ends``'s test). Lanes by the project's lane rule
+and ``SafetyEnvelope.own_lane_ends``'s test), and stops where it stops continuing along the
+vehicle's route even though a lane runs on there (``Road.lane_route_cut_s``: no connection along
+the route, or a lane its vClass may not use). Lanes by the project's lane rule
 (:meth:`~hgtp_sumo.road.lanes.LaneSet.lane_of`); a car off the road's lanes (e.g. on an on-ramp
 beside the road, ``Road.approach``) has no lane end here.
 """
@@ -27,34 +29,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from ..road import Road
+from ..road.continuation import geometric_lane_ends
 
 #: Where the ego stops [m] short of its lane's end unless it is merging out of it: room to merge
 #: from standing (the planners' kinematic bicycle, 3 m wheelbase and 5 deg steering, moves over a
 #: 3.7 m lane in about 23 m of travel).
 MERGE_ROOM_M = 30.0
-
-
-@njit(cache=True, nogil=True)
-def _lane_end_s(count, centers, widths, ds, out):
-    """Fill ``out`` (n, m) with the ``s`` [m] where the lane in slot k of node i ends (``inf`` where
-    it runs to the last node): it continues into the first lane of node i + 1 whose centre is
-    within half its width, else it ends at node i. ``count`` (n,) lanes per node, ``centers`` /
-    ``widths`` (n, m) [m], ``ds`` the node spacing [m]."""
-    n, m = out.shape
-    out[:, :] = math.inf
-    for i in range(n - 2, -1, -1):
-        for k in range(count[i]):
-            c = centers[i, k]
-            half = 0.5 * widths[i, k]
-            end = i * ds
-            for j in range(count[i + 1]):
-                if abs(centers[i + 1, j] - c) < half:
-                    end = out[i + 1, j]
-                    break
-            out[i, k] = end
 
 
 class LaneEnds:
@@ -66,9 +48,9 @@ class LaneEnds:
         self._end: np.ndarray | None = None
         if table is None:  # one straight edge: its lanes run to the route's end
             return
-        end = np.empty(table.centers.shape)
-        _lane_end_s(table.count.astype(np.int64), np.asarray(table.centers, dtype=np.float64),
-                    np.asarray(table.widths, dtype=np.float64), float(table.ds_m), end)
+        end = geometric_lane_ends(table)
+        if road.lane_route_cut_s is not None:  # lanes that stop continuing along the route earlier
+            end = np.minimum(end, road.lane_route_cut_s)
         if np.isfinite(end).any():
             self._end = end
 

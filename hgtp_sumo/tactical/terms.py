@@ -350,8 +350,11 @@ def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float
     The lanes present at ``s_m`` (right to left) with the road edges there. Gains: ``lane_gains``
     has one entry per lane of the road's widest cross-section (right first); where fewer lanes are
     present the leftmost entries apply (lanes are added and dropped on the right). A lane that is
-    gone ``lane_end_lookahead_s`` of travel ahead (a lane that ends) gets gain 0: nothing holds
-    the car in a lane that ends. A car on its approach (``d_m`` in an on-ramp's lane beside the
+    gone ``lane_end_lookahead_s`` of travel ahead (a lane that ends), or that stops continuing
+    along the route by then though a lane runs on (``Road.route_cut_s``: no connection along the
+    route, a lane its vClass may not use), gets gain 0: nothing holds the car in a lane that ends.
+    So does a lane that needs ``n >= 2`` lane changes to one that continues farther along the
+    route within ``n`` times that look-ahead (``Road.route_urgent``: the lanes left of an exit). A car on its approach (``d_m`` in an on-ramp's lane beside the
     road, :meth:`Road.lanes_near`) sees that lane alone, with the rightmost gain and its edges as
     the road edges: it stays in the ramp until the ramp joins the road. The ramp lane is taken
     ``horizon_s / 2`` [s] of travel ahead (0 from :func:`lanes_along`, which asks at each step's
@@ -377,11 +380,14 @@ def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float
     n = here.n_lanes
     g_all = cfg.lane_gains
     gains = np.empty(n)
+    off_route = [False] * n  # the lane stops continuing along the route in time (docstring)
     for k in range(n):
         g = g_all[len(g_all) - n + k] if len(g_all) >= n else g_all[min(k, len(g_all) - 1)]
         c, w = here.centers_m[k], here.widths_m[k]
         continues = any(abs(c - ca) < 0.5 * w for ca in ahead.centers_m)
-        gains[k] = g if continues else 0.0
+        off_route[k] = (road.route_cut_s(s_m, k) <= s_m + v * cfg.lane_end_lookahead_s
+                        or road.route_urgent(s_m, k, v * cfg.lane_end_lookahead_s))
+        gains[k] = g if continues and not off_route[k] else 0.0
     lo, hi = 0, n  # the lanes offered: here[lo:hi]
     if d_m == d_m and n > 1:
         reach = road.lanes_at(s_m + v * cfg.lane_entry_lookahead_s) if cfg.lane_entry_lookahead_s > 0.0 else here
@@ -389,7 +395,7 @@ def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float
 
         def gone(k: int) -> bool:  # an outer lane not offered (docstring)
             c, w = here.centers_m[k], here.widths_m[k]
-            if gains[k] == 0.0 and not any(abs(c - ca) < 0.5 * w for ca in ahead.centers_m):
+            if gains[k] == 0.0 and (off_route[k] or not any(abs(c - ca) < 0.5 * w for ca in ahead.centers_m)):
                 return True  # it ends within lane_end_lookahead_s: for every car, its own too
             return k != mine and not any(abs(c - ca) < 0.5 * w for ca in reach.centers_m)
 
