@@ -83,3 +83,15 @@ def test_bad_override_is_a_clear_error(override: str, key: str, message: str):
 def test_override_value_is_validated_like_the_file():
     with pytest.raises(ConfigError, match=r"ego\.start\.speed_mps: Input should be a valid number \(got 'fast'\)"):
         load_scenario(SMOKE, ["ego.start.speed_mps=fast"])
+
+
+def test_a_route_entering_from_a_ramp_loads(make_scenario):
+    """The ramp's lane feeds an acceleration lane that ends: SUMO drives ramp -> merge -> out by a
+    lane change on 'merge', and the scenario's road follows it."""
+    sc = make_scenario({
+        "name": "ramp_route", "road": {"net": str(REPO / "sumo_nets" / "onramp.net.xml"), "from_edge": "ramp", "to_edge": "out"},
+        "ego": {"id": "ego", "start": {"s_m": 50.0, "lane": 0, "speed_mps": 30.0}, "driver": {"type": "constant"}},
+        "humans": [{"id": "human", "start": {"s_m": 80.0, "lane": 0, "speed_mps": 30.0}, "driver": {"type": "constant"}}],
+    })
+    assert sc.road.edges == ("ramp", "merge", "out")
+    assert sc.road.lanes.count[0] == 1 and sc.road.max_lanes == 3

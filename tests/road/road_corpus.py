@@ -23,8 +23,12 @@ REPO_ROUTES = [
 GAME_ROUTES = [
     ("ramp/ramp.net.xml", "through", "gneE2 offramp gneE3 gneE7 gneE8 gneE11"),
     ("ramp/ramp.net.xml", "exit", "gneE2 offramp gneE4 gneE16 gneE18 gneE9"),
+    # starting on a two-lane edge whose lanes shift index where the acceleration lane is added
+    ("ramp/ramp.net.xml", "through", "gneE3 gneE7 gneE8 gneE11"),
     ("ramp/ramp.net.xml", "entry", "gneE15 gneE17 gneE18 gneE13 gneE14 gneE7 gneE8 gneE11"),
     ("highway/highway.net.xml", "through", "145354574 189597495 E0 191842213"),
+    # starting on an edge cut at an angle whose rightmost lanes end at its junction
+    ("highway/highway.net.xml", "through", "E0 191842213"),
     ("highway/highway.net.xml", "entry", "153180751 201283198 201283198.145 201283198.145.16 E0 191842213"),
     ("A10KW/osm.net.xml", "through", "264306385 264308375 264308383 4054057 264308376"),
     ("A10KW/osm.net.xml", "through", "290296351 240042212 151495040 264308374 399250313 264308373"),
