@@ -534,7 +534,9 @@ def _load_routes(data: dict[str, Any], road: Road, source: Path) -> dict:
                 continue
             key = "ego" if group == "ego" else f"humans.{j}"
             try:
-                routes[veh["id"]] = load_vehicle_route(road, list(veh["route"]))
+                driver = veh.get("driver")
+                sumo_driven = isinstance(driver, dict) and driver.get("type") == "sumo"
+                routes[veh["id"]] = load_vehicle_route(road, list(veh["route"]), may_leave=sumo_driven)
             except NetError as exc:
                 raise ConfigError(source, f"{key}.route", str(exc)) from None
     return routes

@@ -365,11 +365,12 @@ class VehicleRoute:
         return self.edges[self.edges.index(edge):]
 
 
-def load_vehicle_route(road: Road, route: Sequence[str]) -> VehicleRoute:
+def load_vehicle_route(road: Road, route: Sequence[str], *, may_leave: bool = False) -> VehicleRoute:
     """Validate a vehicle's own route against ``road`` (a route road) and its net; raises
     :class:`NetError` (``key`` ``route``) naming the problem: an edge not in the net, two
     consecutive edges that are not connected (the route leaves the net), a route that never joins
-    the road's route, or one that leaves it again."""
+    the road's route, or one that leaves it again -- unless ``may_leave`` (a car SUMO drives: it
+    follows its own route, e.g. out by an exit, and is seen where it is)."""
     path = Path(road.net_path)
     if road.is_straight:
         raise _parse_error(path, "a vehicle route needs a route road (road.route or road.from_edge/to_edge)", "route")
@@ -383,9 +384,12 @@ def load_vehicle_route(road: Road, route: Sequence[str]) -> VehicleRoute:
     k = road.edges.index(ids[j])
     for n, e in enumerate(ids[j:]):
         if k + n >= len(road.edges) or road.edges[k + n] != e:
+            if may_leave:
+                break
             prev = ids[j + n - 1]
             raise _parse_error(path, f"route leaves the road's route after edge '{prev}' (at '{e}'); a vehicle "
-                               "route may only approach the road and then follow it", "route")
+                               "route may only approach the road and then follow it (or give the car "
+                               "driver type 'sumo': SUMO drives it along its own route)", "route")
     shapes: dict = {}
     speeds: dict = {}
     lanes_in: list = []
