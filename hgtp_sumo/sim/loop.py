@@ -132,6 +132,8 @@ def run_episode(
         return _log(scenario, ids, lengths, widths, 0, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series)
 
     traffic = sess.traffic  # background traffic: the ego's observer (sim/traffic.py), or None
+    # merges into a dense lane: SUMO's own driver for the manoeuvre (sim/cooperation.py)
+    handover = sess.merge_handover() if traffic is not None and ego_id not in sess.sumo_driven else None
     for ev in sess.start_events:
         events.append(Event(*ev))
     try:
@@ -233,6 +235,13 @@ def run_episode(
             for j, vid, _ in external:
                 cmd = commands.get(vid)
                 if cmd is not None:
+                    if j == 0 and handover is not None:
+                        n_changes = len(handover.changes)
+                        sumo_drives = handover.sumo_drives(t, cmd)
+                        for ch in handover.changes[n_changes:]:
+                            events.append(Event(t, "merge_handover" if ch.to_sumo else "merge_takeback", vid, ch.reason))
+                        if sumo_drives:
+                            continue
                     sess.apply(vid, cmd, checked=True)
                     sent[j] = cmd
             # Injected faults go in after the commands, so that SUMO's next step carries them.

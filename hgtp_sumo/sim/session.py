@@ -569,6 +569,12 @@ class SumoSession:
         s, d, psi, v = self.read(vid)
         return VehicleState(s, d, psi, v, self._length[vid], self._width[vid])
 
+    def merge_handover(self):
+        """The ego's :class:`~hgtp_sumo.sim.cooperation.MergeHandover` in this simulation."""
+        from .cooperation import MergeHandover
+
+        return MergeHandover(self._vehicle, self._sumo.api.lane, self.vehicle_ids[0])
+
     def check(self, vid: str, cmd: Command) -> None:
         """Raise :class:`InvalidCommandError` unless ``cmd`` is a plausible next state of ``vid``
         from its last observed state (``read`` must have been called this step)."""

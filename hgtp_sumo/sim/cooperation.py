@@ -1,0 +1,135 @@
+"""Merging into a dense lane with the cooperation SUMO's drivers give a SUMO lane changer.
+
+SUMO's drivers open a gap only for a vehicle whose own lane-change model runs: LC2013, blocked
+on its way into a lane, tells the blocking follower its wish (``informFollower``) and that
+follower slows for it (its ``lcCooperative`` speed adaptation). A vehicle moved by ``moveToXY``
+is remote-controlled, and SUMO's lane changer skips it altogether (``MSLaneChanger::change``
+returns at ``isRemoteControlled()``), so its wish reaches nobody: blinkers (``setSignals``) and
+``changeLane`` requests sent next to ``moveToXY`` do not change what the followers do.
+
+:class:`MergeHandover` therefore hands the ego to SUMO's own driver for the merge itself, and
+only for it: while the ego's lane does not continue along its route (SUMO's strategic lane
+information, ``vehicle.getBestLanes``: the lane offset it needs is not 0) and the lane it must
+change into is dense (at least ``DENSE_MIN_VEHICLES`` vehicles within ``DENSE_WINDOW_M`` of the
+ego along that lane), SUMO drives the ego with its default speed mode (its safe speeds) and
+lane-change mode, LC2013 and a passenger car's limits (``SUMO_DRIVER_LIMITS``). The planner and
+its safety envelope keep running on every step; an envelope command with an emergency stage
+(``brake_emergency``) ends the handover and is sent. Once the ego is in a lane that continues
+and its lane change is complete, the planner takes the ego back (speed and lane-change modes 0,
+its own limits). Where no such lane change is wanted -- or no SUMO-driven car is around, as in
+the two-car scenarios -- nothing here acts.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+#: a target lane is dense with this many vehicles within :data:`DENSE_WINDOW_M` of the ego
+DENSE_MIN_VEHICLES = 2
+#: half-width of the window along the target lane, centred at the ego's position [m]
+DENSE_WINDOW_M = 50.0
+#: the ego's lane change counts as complete within this lateral offset from its lane's centre [m]
+ALIGNED_M = 0.05
+#: SUMO's default speed mode and lane-change mode: the modes of SUMO's own driver
+SUMO_SPEED_MODE = 31
+SUMO_LANE_CHANGE_MODE = 1621
+#: a passenger car's limits in SUMO (accel, decel, emergencyDecel) [m/s^2], for SUMO's driving of the ego
+SUMO_DRIVER_LIMITS = (2.6, 4.5, 9.0)
+#: an envelope stage that takes the ego back at once
+EMERGENCY_STAGE = "brake_emergency"
+
+
+@dataclass(frozen=True)
+class HandoverChange:
+    """A change of who drives the ego: ``to_sumo`` True when SUMO's driver takes it, at ``time_s``."""
+
+    time_s: float
+    to_sumo: bool
+    reason: str
+
+
+class MergeHandover:
+    """The ego ``ego_id`` of the simulation behind ``vehicle_api`` (libsumo's or TraCI's
+    ``vehicle``), handed to SUMO's driver while it must merge into a dense lane."""
+
+    def __init__(self, vehicle_api, lane_api, ego_id: str):
+        self._v = vehicle_api
+        self._lane = lane_api
+        self.ego_id = ego_id
+        self.active = False
+        self.changes: list[HandoverChange] = []
+        self._own_limits: tuple[float, float, float] | None = None
+        #: steps on which SUMO's driver moved the ego
+        self.steps = 0
+
+    # ------------------------------------------------------------------ what SUMO knows
+    def _wish(self) -> tuple[int, str]:
+        """The lane offset the ego needs to continue along its route (0: none) and its lane."""
+        v = self._v
+        lane_id = v.getLaneID(self.ego_id)
+        if not lane_id or lane_id.startswith(":"):
+            return 0, lane_id
+        for entry in v.getBestLanes(self.ego_id):
+            if entry[0] == lane_id:
+                return int(entry[3]), lane_id
+        return 0, lane_id
+
+    def _dense(self, lane_id: str, offset: int) -> bool:
+        edge, _, index = lane_id.rpartition("_")
+        target = f"{edge}_{int(index) + (1 if offset > 0 else -1)}"
+        try:
+            ids = self._lane.getLastStepVehicleIDs(target)
+        except Exception:  # no such lane (the route's lanes end): nothing to merge into here
+            return False
+        pos = self._v.getLanePosition(self.ego_id)
+        near = sum(1 for vid in ids if vid != self.ego_id and abs(self._v.getLanePosition(vid) - pos) <= DENSE_WINDOW_M)
+        return near >= DENSE_MIN_VEHICLES
+
+    # ------------------------------------------------------------------ per step
+    def sumo_drives(self, time_s: float, cmd) -> bool:
+        """Whether SUMO's driver moves the ego in the coming step (then ``cmd``, the envelope's
+        command, is not sent); hands over or takes back as the module docstring says."""
+        offset, lane_id = self._wish()
+        if not self.active:
+            if offset != 0 and self._dense(lane_id, offset) and not self._emergency(cmd):
+                self._hand_over(time_s, f"lane '{lane_id}' does not continue (offset {offset:+d}); the target lane is dense")
+        else:
+            if self._emergency(cmd):
+                self._take_back(time_s, cmd.speed_mps, "the safety envelope brakes for an emergency")
+            elif offset == 0 and abs(self._v.getLateralLanePosition(self.ego_id)) <= ALIGNED_M:
+                self._take_back(time_s, None, f"in lane '{lane_id}', which continues along the route")
+        if self.active:
+            self.steps += 1
+        return self.active
+
+    @staticmethod
+    def _emergency(cmd) -> bool:
+        shield = getattr(cmd, "shield", None)
+        return shield is not None and EMERGENCY_STAGE in shield.kind
+
+    def _hand_over(self, time_s: float, reason: str) -> None:
+        v, ego = self._v, self.ego_id
+        if self._own_limits is None:
+            self._own_limits = (v.getAccel(ego), v.getDecel(ego), v.getEmergencyDecel(ego))
+        accel, decel, emergency = SUMO_DRIVER_LIMITS
+        v.setAccel(ego, accel)
+        v.setDecel(ego, decel)
+        v.setEmergencyDecel(ego, emergency)
+        v.setSpeedMode(ego, SUMO_SPEED_MODE)
+        v.setLaneChangeMode(ego, SUMO_LANE_CHANGE_MODE)
+        v.setSpeed(ego, -1.0)
+        self.active = True
+        self.changes.append(HandoverChange(time_s, True, reason))
+
+    def _take_back(self, time_s: float, speed_mps: float | None, reason: str) -> None:
+        v, ego = self._v, self.ego_id
+        v.setSpeedMode(ego, 0)
+        v.setLaneChangeMode(ego, 0)
+        if self._own_limits is not None:
+            accel, decel, emergency = self._own_limits
+            v.setAccel(ego, accel)
+            v.setDecel(ego, decel)
+            v.setEmergencyDecel(ego, emergency)
+        v.setSpeed(ego, v.getSpeed(ego) if speed_mps is None else speed_mps)
+        self.active = False
+        self.changes.append(HandoverChange(time_s, False, reason))
