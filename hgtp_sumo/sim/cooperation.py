@@ -4,8 +4,8 @@ SUMO's drivers open a gap only for a vehicle whose own lane-change model runs: L
 on its way into a lane, tells the blocking follower its wish (``informFollower``) and that
 follower slows for it (its ``lcCooperative`` speed adaptation). A vehicle moved by ``moveToXY``
 is remote-controlled, and SUMO's lane changer skips it altogether (``MSLaneChanger::change``
-returns at ``isRemoteControlled()``), so its wish reaches nobody: blinkers (``setSignals``) and
-``changeLane`` requests sent next to ``moveToXY`` do not change what the followers do.
+returns at ``isRemoteControlled()``), so its wish reaches nobody; blinkers (``setSignals``) and
+``changeLane`` requests sent next to ``moveToXY`` do not make that lane changer run for it.
 
 :class:`MergeHandover` therefore hands the ego to SUMO's own driver for the merge itself, and
 only for it: while the ego's lane does not continue along its route (SUMO's strategic lane
