@@ -14,7 +14,8 @@ change into is dense (at least ``DENSE_MIN_VEHICLES`` vehicles within ``DENSE_WI
 ego along that lane), SUMO drives the ego with its default speed mode (its safe speeds) and
 lane-change mode, LC2013 and a passenger car's limits (``SUMO_DRIVER_LIMITS``). The planner and
 its safety envelope keep running on every step; an envelope command with an emergency stage
-(``brake_emergency``) ends the handover and is sent. Once the ego is in a lane that continues
+(``brake_emergency``) bound by another car ends the handover and is sent (the end of the ego's
+own lane is SUMO's driver's to handle, as for SUMO's own ego). Once the ego is in a lane that continues
 and its lane change is complete, the planner takes the ego back (speed and lane-change modes 0,
 its own limits). Where no such lane change is wanted -- or no SUMO-driven car is around, as in
 the two-car scenarios -- nothing here acts.
@@ -63,16 +64,17 @@ class MergeHandover:
         self.steps = 0
 
     # ------------------------------------------------------------------ what SUMO knows
-    def _wish(self) -> tuple[int, str]:
-        """The lane offset the ego needs to continue along its route (0: none) and its lane."""
+    def _wish(self) -> tuple[int, str, float]:
+        """The lane offset the ego needs to continue along its route (0: none), its lane and the
+        distance its lane continues along the route ahead of it [m]."""
         v = self._v
         lane_id = v.getLaneID(self.ego_id)
         if not lane_id or lane_id.startswith(":"):
-            return 0, lane_id
+            return 0, lane_id, float("inf")
         for entry in v.getBestLanes(self.ego_id):
             if entry[0] == lane_id:
-                return int(entry[3]), lane_id
-        return 0, lane_id
+                return int(entry[3]), lane_id, float(entry[1]) - v.getLanePosition(self.ego_id)
+        return 0, lane_id, float("inf")
 
     def _dense(self, lane_id: str, offset: int) -> bool:
         edge, _, index = lane_id.rpartition("_")
@@ -89,13 +91,15 @@ class MergeHandover:
     def sumo_drives(self, time_s: float, cmd) -> bool:
         """Whether SUMO's driver moves the ego in the coming step (then ``cmd``, the envelope's
         command, is not sent); hands over or takes back as the module docstring says."""
-        offset, lane_id = self._wish()
+        offset, lane_id, ahead_m = self._wish()
         if not self.active:
+            # from the first step in such a lane: SUMO's driver handed an ego late (fast, near the
+            # lane's end, between lanes) stops at the end and waits there
             if offset != 0 and self._dense(lane_id, offset) and not self._emergency(cmd):
-                self._hand_over(time_s, f"lane '{lane_id}' does not continue (offset {offset:+d}); the target lane is dense")
+                self._hand_over(time_s, f"lane '{lane_id}' ends in {ahead_m:.0f} m (offset {offset:+d}); the target lane is dense")
         else:
             if self._emergency(cmd):
-                self._take_back(time_s, cmd.speed_mps, "the safety envelope brakes for an emergency")
+                self._take_back(time_s, cmd.speed_mps, f"the safety envelope brakes for '{cmd.shield.vehicle_id}' (an emergency)")
             elif offset == 0 and abs(self._v.getLateralLanePosition(self.ego_id)) <= ALIGNED_M:
                 self._take_back(time_s, None, f"in lane '{lane_id}', which continues along the route")
         if self.active:
@@ -105,7 +109,7 @@ class MergeHandover:
     @staticmethod
     def _emergency(cmd) -> bool:
         shield = getattr(cmd, "shield", None)
-        return shield is not None and EMERGENCY_STAGE in shield.kind
+        return shield is not None and EMERGENCY_STAGE in shield.kind and bool(shield.vehicle_id)
 
     def _hand_over(self, time_s: float, reason: str) -> None:
         v, ego = self._v, self.ego_id
