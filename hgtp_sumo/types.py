@@ -339,6 +339,6 @@ class EpisodeLog:
 
         h = hashlib.sha256()
         for arr in (self.time_s, self.states, self.present):
-            h.update(np.ascontiguousarray(arr).tobytes())
+            h.update(np.ascontiguousarray(arr))  # the buffer itself: no copy of the bytes
         h.update("|".join(self.vehicle_ids).encode())
         return h.hexdigest()[:16]

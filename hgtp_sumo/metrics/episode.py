@@ -46,14 +46,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
 from ..config.scenario import SuccessConfig
 from ..geometry import rectangles_overlap
 from ..road.lanes import LaneGrid
-from ..types import D, HEADING, S, SPEED, EpisodeLog
+from ..types import HEADING, SPEED, D, EpisodeLog, S
+from .pairs import footprint_distances, near_pairs
 from .safety import SafetyMetrics, compute_safety
 from .scene import SceneMetrics, compute_scene
 from .sumo_outputs import SumoSummary
@@ -307,38 +308,6 @@ def _extents(states: np.ndarray, lengths: np.ndarray, widths: np.ndarray) -> tup
     return 0.5 * (lengths * c + widths * si), 0.5 * (lengths * si + widths * c)
 
 
-def _corners(fp: np.ndarray) -> np.ndarray:
-    """Corners of footprints ``fp`` (T, 5) ``[s, d, psi, L, W]`` -> (T, 4, 2), same order as
-    :func:`hgtp_sumo.geometry.corners`."""
-    c, si = np.cos(fp[:, 2]), np.sin(fp[:, 2])
-    hl, hw = 0.5 * fp[:, 3], 0.5 * fp[:, 4]
-    lx = np.stack([hl, hl, -hl, -hl], axis=1)
-    ly = np.stack([-hw, hw, hw, -hw], axis=1)
-    x = fp[:, 0:1] + lx * c[:, None] - ly * si[:, None]
-    y = fp[:, 1:2] + lx * si[:, None] + ly * c[:, None]
-    return np.stack([x, y], axis=2)
-
-
-def _point_to_polygon_edges(p: np.ndarray, poly: np.ndarray) -> np.ndarray:
-    """Min distance from each of the points ``p`` (T, 4, 2) to the edges of ``poly`` (T, 4, 2) -> (T,)."""
-    a = poly
-    b = np.roll(poly, -1, axis=1)
-    ab = (b - a)[:, None, :, :]  # (T, 1, 4 edges, 2)
-    ap = p[:, :, None, :] - a[:, None, :, :]  # (T, 4 points, 4 edges, 2)
-    denom = np.maximum(np.sum(ab * ab, axis=-1), 1e-300)
-    u = np.clip(np.sum(ap * ab, axis=-1) / denom, 0.0, 1.0)
-    diff = ap - u[..., None] * ab
-    return np.sqrt(np.min(np.sum(diff * diff, axis=-1), axis=(1, 2)))
-
-
-def _pair_collision_steps(fp_i: np.ndarray, fp_j: np.ndarray, candidates: np.ndarray) -> np.ndarray:
-    """Exact overlap at the candidate steps (bool (T,)); elsewhere False."""
-    hit = np.zeros(candidates.shape[0], dtype=bool)
-    for t in np.flatnonzero(candidates):
-        hit[t] = rectangles_overlap(fp_i[t], fp_j[t])
-    return hit
-
-
 def lane_index(d_m: np.ndarray, lane_centers_m: tuple[float, ...], lane_widths_m: tuple[float, ...]) -> np.ndarray:
     """Lane containing each lateral position ``d_m`` (any shape) [m] with one cross-section of
     lanes -> int array, same shape: the road package's lane rule, clamped (centres off the paved
@@ -347,19 +316,15 @@ def lane_index(d_m: np.ndarray, lane_centers_m: tuple[float, ...], lane_widths_m
     return LaneGrid.single(lane_centers_m, lane_widths_m).lane_index(np.zeros(d.shape), d)
 
 
-def _lane_changes(
-    vid: str, t: np.ndarray, s: np.ndarray, d: np.ndarray, lanes: np.ndarray, grid: LaneGrid, hold_s: float,
+def _held_changes(
+    vid: str, t: np.ndarray, s: np.ndarray, d: np.ndarray, lanes: np.ndarray, prev_here: np.ndarray, cont: np.ndarray,
+    grid: LaneGrid, hold_s: float,
 ) -> list[LaneChange]:
-    """Held lane changes of one vehicle from its valid samples (t, s, d, lane), each shape (K,).
-
-    ``cont`` numbers the lanes as the first sample's cross-section does (the index minus the
+    """Held lane changes of one vehicle from its valid samples (t, s, d, lane), each shape (K,),
+    K >= 2; ``prev_here`` (K-1,): each previous sample's lane in the next sample's cross-section;
+    ``cont`` (K,): the lanes numbered as the first sample's cross-section does (the index minus the
     renumbering met along ``s``), so it changes only where the car crosses a border."""
     k = t.shape[0]
-    if k < 2:
-        return []
-    prev_here = grid.lane_index(s[1:], d[:-1])  # the previous position's lane in the next cross-section
-    renumber = np.concatenate(([0], np.cumsum(prev_here - lanes[:-1])))
-    cont = lanes - renumber
     starts = np.concatenate(([0], np.flatnonzero(np.diff(cont)) + 1))
     ends = np.concatenate((starts[1:], [k]))  # exclusive
     out: list[LaneChange] = []
@@ -445,6 +410,10 @@ def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0
     long a vehicle must stay in a new lane for the crossing to count as a lane change (see the
     module docstring). Pure function of its inputs; raises ``ValueError`` on a malformed log or a
     ``success.other`` that is not in the log.
+
+    Cost: linear in the present samples (vehicle, step) -- all work is on them, in long format; the
+    pairs of vehicles are the nearby pairs of each step (:mod:`hgtp_sumo.metrics.pairs`), never all
+    pairs; the ego is measured against every vehicle at every step both are present.
     """
     n_t, n = _validate(log)
     if not (lane_hold_s >= 0.0 and math.isfinite(lane_hold_s)):
@@ -454,71 +423,29 @@ def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0
     lengths = np.asarray(log.lengths_m, dtype=float)
     widths = np.asarray(log.widths_m, dtype=float)
     ids = tuple(log.vehicle_ids)
-    valid = np.asarray(log.present, dtype=bool) & np.all(np.isfinite(x), axis=-1)
-    hs, hd = _extents(x, lengths, widths)
+    rows, valid = _present_rows(x, np.asarray(log.present, dtype=bool), lengths, widths)
     grid = log.lanes()
-    lanes = np.where(valid, grid.lane_index(x[..., S], x[..., D]), -1)
-    edge_lo, edge_hi = grid.edges(x[..., S])  # (T, N): the road edges at each car's s
-    vlong = x[..., SPEED] * np.cos(x[..., HEADING])
 
-    # ---- pairwise: collisions, TTC; ego-human: gaps, clearance, lead
-    collisions: list[Collision] = []
-    collide_any = np.zeros(n_t, dtype=bool)
-    min_ttc, min_ttc_pair, min_ttc_time = math.inf, None, math.nan
-    ego_h: list[EgoHumanMetrics] = []
-    lead_of: dict[int, np.ndarray] = {}
-    for i in range(n):
-        fp_i = np.column_stack([x[:, i, S], x[:, i, D], x[:, i, HEADING], np.full(n_t, lengths[i]), np.full(n_t, widths[i])])
-        for j in range(i + 1, n):
-            fp_j = np.column_stack([x[:, j, S], x[:, j, D], x[:, j, HEADING], np.full(n_t, lengths[j]), np.full(n_t, widths[j])])
-            both = valid[:, i] & valid[:, j]
-            ds = np.where(both, x[:, j, S] - x[:, i, S], np.nan)
-            dd = np.where(both, x[:, j, D] - x[:, i, D], np.nan)
-            with np.errstate(invalid="ignore"):
-                aabb = both & (np.abs(ds) <= hs[:, i] + hs[:, j]) & (np.abs(dd) <= hd[:, i] + hd[:, j])
-                lat = both & (np.abs(dd) < hd[:, i] + hd[:, j])
-            hit = _pair_collision_steps(fp_i, fp_j, aabb)
-            if hit.any():
-                k = np.flatnonzero(hit)
-                collisions.append(Collision((ids[i], ids[j]), float(t[k[0]]), float(t[k[-1]]), int(k.size)))
-                collide_any |= hit
-            # Follower/leader per step: j leads where ds >= 0.
-            j_leads = ds >= 0
-            gap = np.abs(ds) - hs[:, i] - hs[:, j]
-            closing = np.where(j_leads, vlong[:, i] - vlong[:, j], vlong[:, j] - vlong[:, i])
-            with np.errstate(invalid="ignore", divide="ignore"):
-                ttc = np.where(lat & (gap >= 0) & (closing > 0), gap / closing, np.inf)
-            ttc = np.where(hit, 0.0, ttc)
-            ttc = np.where(both, ttc, np.inf)
-            kt = int(np.argmin(ttc))
-            pair_ttc = float(ttc[kt])
-            if pair_ttc < min_ttc:
-                min_ttc, min_ttc_pair, min_ttc_time = pair_ttc, (ids[i], ids[j]), float(t[kt])
-            if i == 0:
-                gap_lat = np.where(lat, gap, np.inf)
-                kg = int(np.argmin(gap_lat))
-                ci, cj = _corners(fp_i[both]), _corners(fp_j[both])
-                clear = np.full(n_t, np.inf)
-                if ci.shape[0]:
-                    cl = np.minimum(_point_to_polygon_edges(ci, cj), _point_to_polygon_edges(cj, ci))
-                    clear[both] = np.where(hit[both], 0.0, cl)
-                kc = int(np.argmin(clear))
-                lead = np.where(both, (x[:, 0, S] - hs[:, 0]) - (x[:, j, S] + hs[:, j]), np.nan)
-                lead_of[j] = lead
-                kb = np.flatnonzero(both)
-                last = int(kb[-1]) if kb.size else -1
-                ego_h.append(EgoHumanMetrics(
-                    human_id=ids[j],
-                    min_gap_m=float(gap_lat[kg]),
-                    min_gap_time_s=float(t[kg]) if math.isfinite(gap_lat[kg]) else math.nan,
-                    min_ttc_s=pair_ttc,
-                    min_ttc_time_s=float(t[kt]) if math.isfinite(pair_ttc) else math.nan,
-                    min_clearance_m=float(clear[kc]),
-                    min_clearance_time_s=float(t[kc]) if math.isfinite(clear[kc]) else math.nan,
-                    final_rel_s_m=float(ds[last] * -1.0) if last >= 0 else math.nan,
-                    final_lead_m=float(lead[last]) if last >= 0 else math.nan,
-                ))
+    # ---- pairs: collisions (exact test on the nearby box candidates) and the smallest TTC
+    near = near_pairs(rows.step, rows.veh, rows.s, rows.d, rows.hs, rows.hd, rows.u)
+    hits: dict[tuple[int, int], list[int]] = {}
+    for ri, rj in zip(near.cand_row_i.tolist(), near.cand_row_j.tolist()):
+        if rectangles_overlap(rows.footprint(ri), rows.footprint(rj)):
+            hits.setdefault((int(rows.veh[ri]), int(rows.veh[rj])), []).append(int(rows.step[ri]))
+    collisions = []
+    for (i, j), ks in hits.items():
+        ks = sorted(set(ks))
+        collisions.append(Collision((ids[i], ids[j]), float(t[ks[0]]), float(t[ks[-1]]), len(ks)))
     collisions.sort(key=lambda c: (c.first_time_s, c.vehicles))
+    best = (near.ttc_s, near.ttc_i, near.ttc_j, near.ttc_step)
+    for (i, j), ks in hits.items():  # colliding steps have TTC 0
+        best = min(best, (0.0, i, j, min(ks)))
+    min_ttc = float(best[0])
+    min_ttc_pair = (ids[best[1]], ids[best[2]]) if math.isfinite(min_ttc) else None
+    min_ttc_time = float(t[best[3]]) if math.isfinite(min_ttc) else math.nan
+
+    # ---- the ego against every human: gaps, TTC, clearance, final relation
+    ego_h = _ego_humans(rows, t, ids, hits)
     min_gap = min((h.min_gap_m for h in ego_h), default=math.inf)
 
     # ---- SUMO's own reports, compared by unordered pair
@@ -531,19 +458,8 @@ def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0
         out = [tuple(sorted(p, key=lambda v: (order.get(v, n), v))) for p in pairs]
         return tuple(sorted(out, key=lambda p: (order.get(p[0], n), order.get(p[1], n), p)))
 
-    # ---- lanes
-    lane_changes: list[LaneChange] = []
-    final_lanes, offroad = [], []
-    for i in range(n):
-        v = valid[:, i]
-        lane_changes += _lane_changes(ids[i], t[v], x[v, i, S], x[v, i, D], lanes[v, i], grid, lane_hold_s)
-        kv = np.flatnonzero(v)
-        final_lanes.append(int(lanes[kv[-1], i]) if kv.size else -1)
-        with np.errstate(invalid="ignore"):
-            off = v & ((x[:, i, D] - hd[:, i] < edge_lo[:, i] - 1e-9) | (x[:, i, D] + hd[:, i] > edge_hi[:, i] + 1e-9))
-        if log.approach_grid is not None and off.any():  # inside an on-ramp's lane is on the road
-            off &= ~log.approach_grid.contains(x[:, i, S], x[:, i, D] - hd[:, i], x[:, i, D] + hd[:, i])
-        offroad.append(int(off.sum()))
+    # ---- lanes, lane changes, off-road (per row; a Python loop only over vehicles that cross a border)
+    lane_changes, final_lanes, offroad = _lanes(rows, t, ids, grid, log.approach_grid, lane_hold_s)
     lane_changes.sort(key=lambda lc: (lc.time_s, order[lc.vehicle_id]))
 
     # ---- ego kinematics from the logged states
@@ -557,13 +473,12 @@ def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0
     # ---- planners
     replan_ms = np.asarray(log.replan_ms, dtype=float)
     fallback = np.asarray(log.fallback, dtype=bool)
+    finite = np.isfinite(replan_ms)
     replan: list[ReplanStats] = []
-    for i in range(n):
-        r = replan_ms[:, i]
-        r = r[np.isfinite(r)]
-        if r.size:
-            replan.append(ReplanStats(ids[i], int(r.size), float(np.percentile(r, 50)), float(np.percentile(r, 95)),
-                                      float(r.max()), int(fallback[:, i].sum())))
+    for i in np.flatnonzero(finite.any(axis=0)):
+        r = replan_ms[finite[:, i], i]
+        replan.append(ReplanStats(ids[i], int(r.size), float(np.percentile(r, 50)), float(np.percentile(r, 95)),
+                                  float(r.max()), int(fallback[:, i].sum())))
 
     # ---- background traffic (metrics/traffic.py): every car the ego observed
     traffic = None
@@ -577,7 +492,16 @@ def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0
         )
 
     # ---- success predicate
-    ok, why, other_id, lane_target, t_succ = _success(log, success, t, valid, lanes, lead_of, collisions, ids, grid, x, traffic)
+    def lanes_of(i: int) -> np.ndarray:
+        return np.where(valid[:, i], grid.lane_index(x[:, i, S], x[:, i, D]), -1)
+
+    def lead_of(j: int) -> np.ndarray:
+        hs0, _ = _extents(x[:, 0], lengths[0], widths[0])
+        hsj, _ = _extents(x[:, j], lengths[j], widths[j])
+        return np.where(valid[:, 0] & valid[:, j], (x[:, 0, S] - hs0) - (x[:, j, S] + hsj), np.nan)
+
+    ok, why, other_id, lane_target, t_succ = _success(log, success, t, valid, lanes_of, lead_of, collisions, ids, grid, x,
+                                                      traffic)
 
     return EpisodeMetrics(
         scenario_name=log.scenario_name, config_hash=log.config_hash, seed=int(log.seed),
@@ -588,9 +512,8 @@ def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0
         collisions=tuple(collisions), sumo_collisions=sumo,
         sumo_missed_pairs=_sorted_pairs(ours_pairs - sumo_pairs),
         sumo_only_pairs=_sorted_pairs(sumo_pairs - ours_pairs),
-        ego_humans=tuple(ego_h), min_gap_m=float(min_gap), min_ttc_s=float(min_ttc),
-        min_ttc_vehicles=min_ttc_pair if math.isfinite(min_ttc) else None,
-        min_ttc_time_s=min_ttc_time if math.isfinite(min_ttc) else math.nan,
+        ego_humans=tuple(ego_h), min_gap_m=float(min_gap), min_ttc_s=min_ttc,
+        min_ttc_vehicles=min_ttc_pair, min_ttc_time_s=min_ttc_time,
         lane_changes=tuple(lane_changes), final_lanes=tuple(final_lanes), offroad_steps=tuple(offroad),
         max_speed_mps=max_speed, min_speed_mps=min_speed,
         max_abs_accel_mps2=_nanmax_abs(acc), max_abs_jerk_mps3=_nanmax_abs(jerk),
@@ -602,6 +525,146 @@ def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0
         scene=compute_scene(log),
         trajectory_hash=log.trajectory_hash(),
     )
+
+
+@dataclass(frozen=True)
+class _Rows:
+    """The present samples of the listed vehicles in long format, one row per (vehicle, step),
+    vehicle-major and in time order within a vehicle; each array (R,): ``veh``, ``step`` (int),
+    centre ``s``, ``d`` [m], heading ``psi`` [rad], speed ``v`` [m/s], ``length``, ``width`` [m], the
+    half extents ``hs``, ``hd`` [m] and the speed along the road ``u = v cos psi`` [m/s];
+    ``starts`` (N+1,): where each vehicle's rows begin."""
+
+    veh: np.ndarray
+    step: np.ndarray
+    s: np.ndarray
+    d: np.ndarray
+    psi: np.ndarray
+    v: np.ndarray
+    length: np.ndarray
+    width: np.ndarray
+    hs: np.ndarray
+    hd: np.ndarray
+    u: np.ndarray
+    starts: np.ndarray
+
+    def footprint(self, r: int) -> np.ndarray:
+        """``[s, d, psi, L, W]`` of row ``r``."""
+        return np.array([self.s[r], self.d[r], self.psi[r], self.length[r], self.width[r]])
+
+
+def _present_rows(x: np.ndarray, present: np.ndarray, lengths: np.ndarray, widths: np.ndarray) -> tuple[_Rows, np.ndarray]:
+    """The :class:`_Rows` of the valid samples (present, all four state values finite) and the
+    (T, N) bool mask of them."""
+    veh, step = np.nonzero(present.T)
+    X = x[step, veh]
+    fin = np.all(np.isfinite(X), axis=1)
+    if not fin.all():
+        veh, step, X = veh[fin], step[fin], X[fin]
+    valid = np.zeros(present.shape, dtype=bool)
+    valid[step, veh] = True
+    L, W = lengths[veh], widths[veh]
+    hs, hd = _extents(X, L, W)
+    psi = X[:, HEADING]
+    starts = np.searchsorted(veh, np.arange(present.shape[1] + 1))
+    rows = _Rows(veh.astype(np.int64), step.astype(np.int64), X[:, S], X[:, D], psi, X[:, SPEED], L, W, hs, hd,
+                 X[:, SPEED] * np.cos(psi), starts)
+    return rows, valid
+
+
+def _group_min(vals: np.ndarray, starts: np.ndarray, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Minimum of each contiguous non-empty group of ``vals`` (groups begin at ``starts``, sizes
+    ``counts``) and the index of its first occurrence."""
+    gmin = np.minimum.reduceat(vals, starts)
+    grp = np.repeat(np.arange(starts.size), counts)
+    at = np.flatnonzero(vals == gmin[grp])
+    return gmin, at[np.searchsorted(grp[at], np.arange(starts.size))]
+
+
+def _ego_humans(rows: _Rows, t: np.ndarray, ids: tuple[str, ...], hits: dict) -> list[EgoHumanMetrics]:
+    """:class:`EgoHumanMetrics` of the ego against every other listed vehicle, over the steps both
+    are present (module docstring), vectorised over those (step, vehicle) rows."""
+    n = len(ids)
+    n_t = t.shape[0]
+    e_row = np.full(n_t, -1, dtype=np.int64)
+    e_row[rows.step[rows.starts[0]:rows.starts[1]]] = np.arange(rows.starts[0], rows.starts[1])
+    o = np.flatnonzero((rows.veh > 0) & (e_row[rows.step] >= 0))
+    e = e_row[rows.step[o]]
+    ds = rows.s[o] - rows.s[e]
+    dd = rows.d[o] - rows.d[e]
+    lat = np.abs(dd) < rows.hd[e] + rows.hd[o]
+    gap = np.abs(ds) - rows.hs[e] - rows.hs[o]
+    closing = np.where(ds >= 0, rows.u[e] - rows.u[o], rows.u[o] - rows.u[e])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ttc = np.where(lat & (gap >= 0) & (closing > 0), gap / closing, np.inf)
+    hit = np.zeros(o.size, dtype=bool)
+    veh_o, step_o = rows.veh[o], rows.step[o]
+    for (i, j), ks in hits.items():
+        if i == 0:
+            hit |= (veh_o == j) & np.isin(step_o, ks)
+    ttc[hit] = 0.0
+    gap_lat = np.where(lat, gap, np.inf)
+    clear = footprint_distances(e, o, rows.s, rows.d, rows.psi, rows.length, rows.width)
+    clear[hit] = 0.0
+    lead = (rows.s[e] - rows.hs[e]) - (rows.s[o] + rows.hs[o])
+    # per human: o is grouped by vehicle and in time order within it
+    uniq, g_start, g_count = np.unique(veh_o, return_index=True, return_counts=True)
+    out: dict[int, EgoHumanMetrics] = {}
+    if o.size:
+        g_gap, k_gap = _group_min(gap_lat, g_start, g_count)
+        g_ttc, k_ttc = _group_min(ttc, g_start, g_count)
+        g_clr, k_clr = _group_min(clear, g_start, g_count)
+        last = g_start + g_count - 1
+        for q, j in enumerate(uniq.tolist()):
+            out[j] = EgoHumanMetrics(
+                human_id=ids[j],
+                min_gap_m=float(g_gap[q]),
+                min_gap_time_s=float(t[step_o[k_gap[q]]]) if math.isfinite(g_gap[q]) else math.nan,
+                min_ttc_s=float(g_ttc[q]),
+                min_ttc_time_s=float(t[step_o[k_ttc[q]]]) if math.isfinite(g_ttc[q]) else math.nan,
+                min_clearance_m=float(g_clr[q]),
+                min_clearance_time_s=float(t[step_o[k_clr[q]]]) if math.isfinite(g_clr[q]) else math.nan,
+                final_rel_s_m=float(ds[last[q]] * -1.0),
+                final_lead_m=float(lead[last[q]]),
+            )
+    inf, nan = math.inf, math.nan
+    return [out.get(j) or EgoHumanMetrics(ids[j], inf, nan, inf, nan, inf, nan, nan, nan) for j in range(1, n)]
+
+
+def _lanes(rows: _Rows, t: np.ndarray, ids: tuple[str, ...], grid: LaneGrid, approach: LaneGrid | None,
+           hold_s: float) -> tuple[list[LaneChange], list[int], list[int]]:
+    """Lane changes (unsorted), final lane and off-road steps of every vehicle (module docstring)."""
+    n = len(ids)
+    lanes = grid.lane_index(rows.s, rows.d)
+    R = lanes.size
+    # the previous sample's lane in the next sample's cross-section (within one vehicle's rows)
+    same = np.zeros(R, dtype=bool)
+    same[1:] = rows.veh[1:] == rows.veh[:-1]
+    prev_here = np.zeros(R, dtype=np.int64)  # row r: the lane of sample r - 1 seen at sample r
+    if R > 1:
+        prev_here[1:] = grid.lane_index(rows.s[1:], rows.d[:-1])
+    step_ren = np.where(same, prev_here - np.concatenate(([0], lanes[:-1])), 0)
+    cum = np.cumsum(step_ren)
+    first = rows.starts[:-1]
+    nonempty = rows.starts[1:] > first
+    base = np.zeros(n, dtype=np.int64)
+    base[nonempty] = cum[first[nonempty]]
+    cont = lanes - (cum - base[rows.veh])  # lanes numbered as each vehicle's first cross-section does
+    moved = np.zeros(R, dtype=bool)
+    moved[1:] = same[1:] & (cont[1:] != cont[:-1])
+    changes: list[LaneChange] = []
+    for i in np.unique(rows.veh[moved]).tolist():
+        a, b = int(rows.starts[i]), int(rows.starts[i + 1])
+        changes += _held_changes(ids[i], t[rows.step[a:b]], rows.s[a:b], rows.d[a:b], lanes[a:b], prev_here[a + 1:b],
+                                 cont[a:b], grid, hold_s)
+    final_lanes = [int(lanes[rows.starts[i + 1] - 1]) if nonempty[i] else -1 for i in range(n)]
+    edge_lo, edge_hi = grid.edges(rows.s)
+    off = (rows.d - rows.hd < edge_lo - 1e-9) | (rows.d + rows.hd > edge_hi + 1e-9)
+    if approach is not None and off.any():  # inside an on-ramp's lane is on the road
+        k = np.flatnonzero(off)
+        off[k] = ~approach.contains(rows.s[k], rows.d[k] - rows.hd[k], rows.d[k] + rows.hd[k])
+    offroad = np.bincount(rows.veh[off], minlength=n)
+    return changes, final_lanes, [int(c) for c in offroad]
 
 
 BELIEF_PREFIX = "belief_"
@@ -633,8 +696,9 @@ def belief_summary(log: EpisodeLog) -> BeliefSummary | None:
 
 
 def _success(
-    log: EpisodeLog, success: SuccessConfig, t: np.ndarray, valid: np.ndarray, lanes: np.ndarray,
-    lead_of: dict[int, np.ndarray], collisions: list[Collision], ids: tuple[str, ...], grid: LaneGrid, x: np.ndarray, traffic=None,
+    log: EpisodeLog, success: SuccessConfig, t: np.ndarray, valid: np.ndarray, lanes_of: Callable[[int], np.ndarray],
+    lead_of: Callable[[int], np.ndarray], collisions: list[Collision], ids: tuple[str, ...], grid: LaneGrid, x: np.ndarray,
+    traffic=None,
 ) -> tuple[bool, str, str | None, int | None, float]:
     """The scenario's predicate: (holds, reason if not, other id, target lane, time from which it
     holds until the end [s] or NaN).
@@ -642,7 +706,9 @@ def _success(
     Lanes are taken at the ego's ``s``: ``success.lane`` is an index in the cross-section where the
     ego is; without it the target is the lane the other car ends in, seen at the ego's ``s`` (its
     final ``d`` in the ego's cross-section), so that cars at different ``s`` across a lane drop
-    compare one lane, not two numbers."""
+    compare one lane, not two numbers. ``lanes_of(i)`` / ``lead_of(j)``: vehicle ``i``'s lane at
+    each step (-1 absent) and the ego's lead over human ``j`` at each step (NaN unless both are
+    present), (T,) each."""
     reasons: list[str] = []
     if success.kind == "distance":
         # the ego covered distance_m; only collisions the ego is part of fail it (traffic's
@@ -687,9 +753,10 @@ def _success(
         target = np.where(valid[:, 0], grid.lane_index(x[:, 0, S], np.full(t.shape[0], d_final)), -1)
         if not kv.size:
             target = None
+    lanes = np.column_stack([lanes_of(0), lanes_of(j)])  # the ego's and the other's
     lane_target = None if target is None else (int(target[end]) if valid[end, 0] else
-                                               int(lanes[np.flatnonzero(valid[:, j])[-1], j]))
-    lead = lead_of[j]
+                                               int(lanes[np.flatnonzero(valid[:, j])[-1], 1]))
+    lead = lead_of(j)
     if not valid[end, 0]:
         reasons.append(f"ego '{ids[0]}' not present at the end")
     if not valid[end, j]:

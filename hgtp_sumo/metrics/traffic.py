@@ -7,13 +7,13 @@ table of *rows* ``r``: step ``k_r``, vehicle ``i_r``, centre ``(s, d)``, heading
 ``v``, length ``L``, width ``W``; the notation of :mod:`hgtp_sumo.metrics.episode` (half extents
 ``h_s = (L|cos psi| + W|sin psi|)/2``, ``h_d = (L|sin psi| + W|cos psi|)/2``).
 
-- *Collisions between any two vehicles* (ours, geometric): the rows are sorted by (step, s); for
-  offsets ``m = 1, 2, ...`` the row pairs ``(r, r + m)`` of the same step are tested with the
-  axis-aligned boxes (``s_{r+m} - s_r <= h_s,r + h_s,r+m`` and ``|d_{r+m} - d_r| <= h_d + h_d``), all
-  pairs of one offset at once; the offsets stop when no pair of the same step is within
-  ``2 max h_s`` along the road. The exact oriented-rectangle test
-  (:func:`hgtp_sumo.geometry.rectangles_overlap`) then runs on the few candidates only. Cost
-  O(R log R + R m_max), no loop over pairs of vehicles. SUMO's own reports (the whole net) are
+- *Collisions between any two vehicles* (ours, geometric): the nearby pairs of each step
+  (:func:`hgtp_sumo.metrics.pairs.near_pairs`: the rows sorted by s within each step, the pairs
+  within ``2 max h_s`` of each other along the road) are tested with the axis-aligned boxes
+  (``|s_j - s_i| <= h_s,i + h_s,j`` and ``|d_j - d_i| <= h_d,i + h_d,j``); the exact
+  oriented-rectangle test (:func:`hgtp_sumo.geometry.rectangles_overlap`) then runs on the few
+  candidates only. Cost O(R log R + R m), ``m`` the rows of a step within that distance of one; no
+  loop over pairs of vehicles. SUMO's own reports (the whole net) are
   merged by unordered pair; each collision says who was involved and which source saw it.
   Background cars are only seen by our geometry while they are within the radius.
 - *Ego to every car*: each row of another car is joined with the ego's row of the same step;
@@ -71,7 +71,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry import rectangles_overlap
-from ..types import D, HEADING, S, SPEED, EpisodeLog
+from ..types import HEADING, SPEED, D, EpisodeLog, S
+from .pairs import near_pairs
 
 HARD_DECEL_MPS2 = 3.0
 HARD_BRAKING_WINDOW_S = 3.0
@@ -221,31 +222,17 @@ def _half_extents(rows: _Rows) -> tuple[np.ndarray, np.ndarray]:
 
 def pair_collisions(rows: _Rows, time_s: np.ndarray) -> dict[tuple[int, int], list[int]]:
     """Our geometric collisions among all rows: ``{(i, j) global indices, i < j: [steps]}``
-    (module docstring: sorted sweep along s per step, boxes first, exact test on candidates)."""
+    (module docstring: the nearby pairs of each step, boxes first, exact test on candidates)."""
     out: dict[tuple[int, int], list[int]] = {}
     if rows.s.size < 2:
         return out
     hs, hd = _half_extents(rows)
-    order = np.lexsort((rows.s, rows.step))
-    st, s, d = rows.step[order], rows.s[order], rows.d[order]
-    hs_o, hd_o, veh = hs[order], hd[order], rows.veh[order]
-    reach = 2.0 * float(hs.max())
-    R = s.size
-    for m in range(1, R):
-        same = st[m:] == st[:-m]
-        ds = s[m:] - s[:-m]
-        near = same & (ds <= reach)
-        if not near.any():
-            break
-        cand = near & (ds <= hs_o[m:] + hs_o[:-m]) & (np.abs(d[m:] - d[:-m]) <= hd_o[m:] + hd_o[:-m])
-        for a in np.flatnonzero(cand):
-            ra, rb = order[a], order[a + m]
-            fa = (rows.s[ra], rows.d[ra], rows.psi[ra], rows.length[ra], rows.width[ra])
-            fb = (rows.s[rb], rows.d[rb], rows.psi[rb], rows.length[rb], rows.width[rb])
-            if rectangles_overlap(np.asarray(fa), np.asarray(fb)):
-                i, j = int(veh[a]), int(veh[a + m])
-                key = (i, j) if i < j else (j, i)
-                out.setdefault(key, []).append(int(st[a]))
+    near = near_pairs(rows.step, rows.veh, rows.s, rows.d, hs, hd)
+    for ra, rb in zip(near.cand_row_i.tolist(), near.cand_row_j.tolist()):
+        fa = (rows.s[ra], rows.d[ra], rows.psi[ra], rows.length[ra], rows.width[ra])
+        fb = (rows.s[rb], rows.d[rb], rows.psi[rb], rows.length[rb], rows.width[rb])
+        if rectangles_overlap(np.asarray(fa), np.asarray(fb)):
+            out.setdefault((int(rows.veh[ra]), int(rows.veh[rb])), []).append(int(rows.step[ra]))
     return out
 
 
