@@ -304,11 +304,11 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
     if plan.controller.outputs.plot and len(log.time_s):
         from .run import plot_log
 
-        plot_log(log, run_dir)
+        plot_log(log, run_dir, metrics=metrics)
         if ctl.road is not None and not ctl.road.is_straight:
             from .metrics.plots import plot_xy
 
-            plot_xy(log, ctl.road, run_dir / "trajectory_xy.png")
+            plot_xy(log, ctl.road, run_dir / "trajectory_xy.png", metrics=metrics)
     return RunResult(run_dir=run_dir, run_name=plan.run_name, status=log.status, reason=log.reason,
                      success=bool(metrics.success), trajectory_hash=log.trajectory_hash(),
                      wall_s=metrics.wall_s, metrics=metrics)

@@ -109,11 +109,11 @@ def run_scenario(scenario: Scenario, out_root: Path, *, fcd: bool | None = None,
         write_text_atomic(run_dir / "traffic.csv", traffic_csv(log))
     save_metrics(metrics, run_dir / "metrics.json")
     if cfg.outputs.plot and len(log.time_s):
-        plot_log(log, run_dir)
+        plot_log(log, run_dir, metrics=metrics)
         if not scenario.road.is_straight:  # a route road: also the run in SUMO's x-y plane
             from .metrics.plots import plot_xy
 
-            plot_xy(log, scenario.road, run_dir / "trajectory_xy.png")
+            plot_xy(log, scenario.road, run_dir / "trajectory_xy.png", metrics=metrics)
     return RunResult(
         run_dir=run_dir,
         run_name=scenario.run_name,
@@ -151,12 +151,12 @@ def replay_config(scenario: Scenario) -> str:
     )
 
 
-def plot_log(log, run_dir: Path, *, gif: bool = False) -> list[Path]:
+def plot_log(log, run_dir: Path, *, gif: bool = False, metrics=None) -> list[Path]:
     """Write the run's pictures into ``run_dir`` (``trajectory.png``, and ``trajectory.gif`` with
-    ``gif``); returns their paths."""
+    ``gif``); ``metrics``: the run's metrics, if computed already; returns their paths."""
     from .metrics.plots import plot_run as _plot
 
-    return _plot(log, run_dir, gif=gif)
+    return _plot(log, run_dir, gif=gif, metrics=metrics)
 
 
 def plot_run(run_dir: Path, *, gif: bool = False) -> list[Path]:

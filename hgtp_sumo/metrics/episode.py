@@ -53,7 +53,7 @@ import numpy as np
 from ..config.scenario import SuccessConfig
 from ..geometry import rectangles_overlap
 from ..road.lanes import LaneGrid
-from ..types import HEADING, SPEED, D, EpisodeLog, S
+from ..types import D, HEADING, S, SPEED, EpisodeLog
 from .pairs import footprint_distances, near_pairs
 from .safety import SafetyMetrics, compute_safety
 from .scene import SceneMetrics, compute_scene

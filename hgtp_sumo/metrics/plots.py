@@ -20,8 +20,9 @@ import numpy as np
 from ..config.scenario import SuccessConfig
 from ..types import D, HEADING, S, SPEED, EpisodeLog
 
-_VEHICLE_COLORS = ("tab:red", "tab:blue", "tab:green", "tab:purple", "tab:orange", "tab:brown", "tab:pink")
-_MARKERS = ("o", "s", "^", "D", "v", "P", "X")
+_VEHICLE_COLORS = ("tab:red", "tab:blue", "tab:green", "tab:purple", "tab:orange", "tab:brown", "tab:pink",
+                   "tab:cyan", "tab:olive")
+_MARKERS = ("o", "s", "^", "D", "v", "P", "X", "h", "*")
 _CMAP = "viridis"
 
 
@@ -94,36 +95,102 @@ def _write_atomic(fig, path: Path, **kw) -> Path:
     return path
 
 
-def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, dpi: int = 110) -> Path:
-    """Write the trajectory figure of ``log`` as a PNG at ``path`` and return the path.
+#: Figure size of :func:`plot_trajectory` [in] (width, height without / with the belief panel):
+#: fixed, whatever the number of vehicles (at the default 110 dpi at most 1320 x 1375 px).
+TRAJECTORY_FIGSIZE_IN = (12.0, 9.5, 12.5)
 
-    Panels: (1) the road frame, every vehicle's centre path with markers every step coloured by
-    time [s] (vehicles told apart by marker shape and edge colour); (2) the frame moving with the
-    first human, footprints to scale every ``every_s`` [s]; (3) speed [m/s] and (4) lateral
-    position ``d`` [m] over time with lane lines, lane changes (dotted) and our geometric collisions
-    (red crosses); in (1) the ego's partner at each step is ringed in black (:func:`partner_track`); (5, when the ego logged one) the adaptive planner's belief over its
-    hypotheses over time, stacked, with the hypothesis it planned with (MAP) marked. Works with
-    absent vehicles (NaN rows) and single-vehicle logs.
+
+class _OtherPaths:
+    """The samples of the listed vehicles drawn grey (columns ``cols`` of the (T, N) mask
+    ``valid``) as rows ``(k, c)``, vehicle by vehicle in time order, drawn as one polyline broken
+    (NaN) between vehicles and where a vehicle is absent: one Line2D instead of an artist per
+    vehicle."""
+
+    def __init__(self, valid: np.ndarray, cols: np.ndarray):
+        cols = np.asarray(cols, dtype=np.int64)
+        c, k = np.nonzero(valid[:, cols].T) if cols.size else (np.zeros(0, dtype=np.int64),) * 2
+        self.k, self.c = k, cols[c]
+        self.cut = np.flatnonzero((np.diff(c) != 0) | (np.diff(k) != 1)) + 1
+
+    def line(self, ax, xv: np.ndarray, yv: np.ndarray, zorder: float = 1.5) -> None:
+        """Draw the values ``xv``, ``yv`` (R,) of the rows (NaN: a gap)."""
+        from .named_cars import OTHER_COLOR, OTHER_LW
+
+        if self.k.size:
+            ax.plot(np.insert(xv, self.cut, np.nan), np.insert(yv, self.cut, np.nan), color=OTHER_COLOR, lw=OTHER_LW,
+                    alpha=0.8, zorder=zorder)
+
+
+#: The most markers per vehicle in the road panel (every step up to this many steps, then evenly
+#: thinned) and the most footprints per vehicle in the relative panel.
+_MAX_MARKERS = 500
+_MAX_FOOTPRINTS = 150
+
+
+def _marker_stride(n_steps: int) -> int:
+    """Every how many steps a marker is drawn: 1 up to :data:`_MAX_MARKERS` steps."""
+    return max(1, -(-n_steps // _MAX_MARKERS))
+
+
+def _reference_vehicle(valid: np.ndarray) -> int:
+    """The vehicle of the relative panel: the human present together with the ego longest, when
+    that is at least 80 % of the ego's steps (a scenario's human); else the ego (0)."""
+    if valid.shape[1] < 2:
+        return 0
+    together = np.sum(valid[:, 1:] & valid[:, :1], axis=0)
+    j = int(np.argmax(together)) + 1
+    return j if together[j - 1] >= 0.8 * max(int(valid[:, 0].sum()), 1) else 0
+
+
+def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, dpi: int = 110,
+                    metrics=None) -> Path:
+    """Write the trajectory figure of ``log`` (:func:`trajectory_figure`) as a PNG at ``path`` and
+    return the path."""
+    return _write_atomic(trajectory_figure(log, every_s=every_s, metrics=metrics), Path(path), dpi=dpi)
+
+
+def trajectory_figure(log: EpisodeLog, *, every_s: float = 1.0, metrics=None):
+    """The trajectory figure of ``log`` (a matplotlib ``Figure`` on the Agg canvas).
+
+    The vehicles named (:mod:`hgtp_sumo.metrics.named_cars`: the ego, its partners, the nearest
+    cars; all of them in a log of at most eight) have a colour, a marker and a legend entry; every
+    other listed vehicle is a thin grey line, one legend entry for all. Panels: (1) the road frame,
+    each named vehicle's centre path with markers every step coloured by time [s] (told apart by
+    marker shape and edge colour); (2) the frame moving with the human present with the ego
+    longest (the ego when none is there for 80 % of its steps), footprints of the named vehicles to scale
+    every ``every_s`` [s]; (3) speed [m/s] and (4) lateral position ``d`` [m] over time with lane
+    lines, the named vehicles' lane changes (dotted) and our geometric collisions (red); in (1) the
+    ego's partner at each step is ringed in black (:func:`partner_track`); (5, when the ego logged
+    one) the adaptive planner's belief over its hypotheses over time, stacked, with the hypothesis
+    it planned with (MAP) marked. ``metrics``: the run's
+    :class:`~hgtp_sumo.metrics.episode.EpisodeMetrics` (None: computed here). The figure is
+    :data:`TRAJECTORY_FIGSIZE_IN` whatever the log. Works with absent vehicles (NaN rows) and
+    single-vehicle logs.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.cm import ScalarMappable
+    from matplotlib.collections import PolyCollection
     from matplotlib.colors import Normalize
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
-    from matplotlib.patches import Polygon
 
-    from .episode import compute
+    from .named_cars import OTHER_COLOR, named_cars
 
     if not (every_s > 0 and math.isfinite(every_s)):
         raise ValueError(f"every_s must be a positive finite number of seconds, got {every_s}")
     t = np.asarray(log.time_s, dtype=float)
     x = np.asarray(log.states, dtype=float)
     valid = _valid(log)
-    n = len(log.vehicle_ids)
-    m = compute(log, SuccessConfig(kind="no_collision"))
+    if metrics is None:
+        from .episode import compute
+
+        metrics = compute(log, SuccessConfig(kind="no_collision"))
+    m = metrics
+    cars = named_cars(log, m)
     norm = Normalize(vmin=float(t[0]), vmax=float(t[-1]) if t[-1] > t[0] else float(t[0]) + 1.0)
     belief = [k for k in log.series if k.startswith("belief_") and k != "belief_map"]
-    fig = Figure(figsize=(12.0, 12.5 if belief else 9.5))
+    w_in, h_in, h_belief_in = TRAJECTORY_FIGSIZE_IN
+    fig = Figure(figsize=(w_in, h_belief_in if belief else h_in))
     FigureCanvasAgg(fig)
     # Fixed margins instead of the constrained layout engine, which alone costs half the draw.
     rows = 4 if belief else 3
@@ -136,32 +203,45 @@ def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, 
     cbar = fig.colorbar(ScalarMappable(norm=norm, cmap=_CMAP), cax=fig.add_subplot(gs[0:2, 2]))
     cbar.set_label("time [s]")
     cmap = cbar.cmap
+    others = cars.others
+    named = list(cars.named)
+    xs = np.where(valid[:, named], x[:, named, S], np.nan)  # (T, K) of the named, by rank
+    xd = np.where(valid[:, named], x[:, named, D], np.nan)
+    grey = _OtherPaths(valid, others)
+    ok_, oc_ = grey.k, grey.c
+    other_handle = Line2D([], [], color=OTHER_COLOR, lw=1.2, label=cars.others_label())
 
     # (1) road frame
     s_all = x[..., S][valid]
     x0, x1 = (float(s_all.min()) - 10.0, float(s_all.max()) + 10.0) if s_all.size else (0.0, 1.0)
     _draw_lanes(ax_road, log, x0, x1)
+    grey.line(ax_road, x[ok_, oc_, S], x[ok_, oc_, D])
     handles = []
-    for i, vid in enumerate(log.vehicle_ids):
-        col, mk = _vehicle_style(i)
-        v = valid[:, i]
-        si, di = np.where(v, x[:, i, S], np.nan), np.where(v, x[:, i, D], np.nan)
-        ax_road.plot(si, di, color=col, lw=0.8, alpha=0.7, zorder=2)
+    every = _marker_stride(t.shape[0])
+    for rank, i in enumerate(cars.named):
+        col, mk = _vehicle_style(rank)
+        v = valid[:, i] & (np.arange(t.shape[0]) % every == 0)
+        ax_road.plot(xs[:, rank], xd[:, rank], color=col, lw=0.8, alpha=0.7, zorder=2)
         ax_road.scatter(x[v, i, S], x[v, i, D], c=t[v], cmap=_CMAP, norm=norm, marker=mk, s=22,
                         edgecolors=col, linewidths=0.8, zorder=3)
-        role = "ego" if i == 0 else "human"
-        handles.append(Line2D([], [], color=col, marker=mk, markerfacecolor="0.8", ls="-", label=vid if vid == role else f"{vid} ({role})"))
-    for c in m.collisions:
-        k = int(np.searchsorted(t, c.first_time_s))
-        for vid in c.vehicles:
-            i = log.index(vid)
-            ax_road.plot(x[k, i, S], x[k, i, D], "x", color="red", ms=11, mew=2.5, zorder=5)
+        handles.append(Line2D([], [], color=col, marker=mk, markerfacecolor="0.8", ls="-", label=cars.label(log, rank)))
+    if others.size:
+        handles.append(other_handle)
     if m.collisions:
+        cx, cy = [], []
+        for c in m.collisions:
+            k = int(np.searchsorted(t, c.first_time_s))
+            for vid in c.vehicles:
+                i = log.index(vid)
+                cx.append(x[k, i, S])
+                cy.append(x[k, i, D])
+        ax_road.plot(cx, cy, "x", color="red", ms=11, mew=2.5, ls="", zorder=5)
         handles.append(Line2D([], [], color="red", marker="x", ls="", mew=2.5, label="collision (ours)"))
     # the car the ego played the game with at each step (a listed human or a background car)
     p_steps, p_s, p_d, p_ids = partner_track(log)
     if p_steps.size:
-        ax_road.scatter(p_s, p_d, s=70, facecolors="none", edgecolors="k", linewidths=0.9, zorder=4)
+        ring = p_steps % every == 0
+        ax_road.scatter(p_s[ring], p_d[ring], s=70, facecolors="none", edgecolors="k", linewidths=0.9, zorder=4)
         names = sorted(set(p_ids))
         label = "ego's partner" + (f" ({', '.join(names)})" if len(names) <= 3 else f" ({len(names)} cars)")
         handles.append(Line2D([], [], color="k", marker="o", markerfacecolor="none", ms=8, ls="", label=label))
@@ -173,41 +253,55 @@ def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, 
         title += f": {log.reason}"
     ax_road.set_title(title, fontsize=10)
 
-    # (2) frame of the first human: footprints to scale every `every_s`
-    ref = 1 if n > 1 else 0
+    # (2) frame of the reference vehicle: footprints of the named vehicles to scale every `every_s`
+    ref = _reference_vehicle(valid)
     ref_s = x[:, ref, S]
     stride = max(1, int(round(every_s / log.dt_s))) if log.dt_s > 0 else 1
+    stride *= -(-t.shape[0] // (stride * _MAX_FOOTPRINTS))  # at most _MAX_FOOTPRINTS per vehicle
     picks = np.arange(0, t.shape[0], stride)
     if picks[-1] != t.shape[0] - 1:
         picks = np.append(picks, t.shape[0] - 1)
-    rel_all = (x[..., S] - ref_s[:, None])[valid & valid[:, ref : ref + 1]]
+    with_ref = valid[:, named] & valid[:, ref: ref + 1]
+    rel = np.where(with_ref, x[:, named, S] - ref_s[:, None], np.nan)  # (T, K) of the named
+    rel_o = np.abs(x[ok_, oc_, S] - ref_s[ok_])[valid[ok_, ref]]
+    rel_all = np.concatenate([np.abs(rel[with_ref]), rel_o])
     if rel_all.size:
-        half = max(float(np.max(np.abs(rel_all))) + 0.6 * float(np.max(log.lengths_m)) + 3.0, 10.0)
+        half = max(float(np.max(rel_all)) + 0.6 * float(np.max(log.lengths_m)) + 3.0, 10.0)
     else:
         half = 10.0
     _draw_lanes(ax_rel, log, -half, half)
-    for i, vid in enumerate(log.vehicle_ids):
-        col, _ = _vehicle_style(i)
-        ok = valid[:, i] & valid[:, ref]
-        ax_rel.plot(np.where(ok, x[:, i, S] - ref_s, np.nan), np.where(ok, x[:, i, D], np.nan), color=col, lw=0.9, zorder=2)
-        for k in picks:
-            if not ok[k]:
-                continue
-            poly = _corners(x[k, i, S] - ref_s[k], x[k, i, D], x[k, i, HEADING], float(log.lengths_m[i]), float(log.widths_m[i]))
-            ax_rel.add_patch(Polygon(poly, closed=True, facecolor=cmap(norm(t[k])), edgecolor=col, lw=1.2, alpha=0.85, zorder=3))
+    grey.line(ax_rel, np.where(valid[ok_, ref], x[ok_, oc_, S] - ref_s[ok_], np.nan), x[ok_, oc_, D])
+    polys, faces, edges = [], [], []
+    for rank, i in enumerate(cars.named):
+        col, _ = _vehicle_style(rank)
+        ok = with_ref[:, rank]
+        ax_rel.plot(rel[:, rank], np.where(ok, x[:, i, D], np.nan), color=col, lw=0.9, zorder=2)
+        ks = picks[ok[picks]]
+        for k in ks:
+            polys.append(_corners(rel[k, rank], x[k, i, D], x[k, i, HEADING], float(log.lengths_m[i]),
+                                  float(log.widths_m[i])))
+        faces.extend(cmap(norm(t[ks])))
+        edges.extend([col] * ks.size)
+    if polys:
+        ax_rel.add_collection(PolyCollection(polys, closed=True, facecolors=faces, edgecolors=edges, linewidths=1.2,
+                                             alpha=0.85, zorder=3))
     ax_rel.set_xlabel(f"s - s[{log.vehicle_ids[ref]}] [m]" if ref else "s - s_ego [m]")
     ax_rel.set_ylabel("d [m]")
     ax_rel.set_title(f"relative to {log.vehicle_ids[ref]}; footprints every {stride * log.dt_s:.1f} s", fontsize=9)
 
     # (3) speed and (4) lateral position over time
-    for i, vid in enumerate(log.vehicle_ids):
-        col, _ = _vehicle_style(i)
-        v = valid[:, i]
-        ax_v.plot(t, np.where(v, x[:, i, SPEED], np.nan), color=col, lw=1.5, label=vid)
-        ax_d.plot(t, np.where(v, x[:, i, D], np.nan), color=col, lw=1.5, label=vid)
+    xv = np.where(valid[:, named], x[:, named, SPEED], np.nan)
+    grey.line(ax_v, t[ok_], x[ok_, oc_, SPEED])
+    grey.line(ax_d, t[ok_], x[ok_, oc_, D])
+    for rank, i in enumerate(cars.named):
+        col, _ = _vehicle_style(rank)
+        ax_v.plot(t, xv[:, rank], color=col, lw=1.5, label=log.vehicle_ids[i])
+        ax_d.plot(t, xd[:, rank], color=col, lw=1.5, label=log.vehicle_ids[i])
+    rank_of = {i: r for r, i in enumerate(cars.named)}
     for lc in m.lane_changes:
-        col, _ = _vehicle_style(log.index(lc.vehicle_id))
-        ax_d.axvline(lc.time_s, color=col, ls=":", lw=1.2)
+        r = rank_of.get(log.index(lc.vehicle_id))
+        if r is not None:
+            ax_d.axvline(lc.time_s, color=_vehicle_style(r)[0], ls=":", lw=1.2)
     for c in m.collisions:
         for ax in (ax_v, ax_d):
             ax.axvline(c.first_time_s, color="red", lw=1.0, alpha=0.6)
@@ -221,17 +315,23 @@ def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, 
     for cy in log.lane_centers_m:
         ax_d.axhline(cy, color="0.7", lw=0.6, ls=":", zorder=1)
     ax_v.set_xlim(ax_d.get_xlim())
+    if others.size:
+        v_all = np.concatenate([xv[np.isfinite(xv)], x[ok_, oc_, SPEED]])
+        ax_v.set_ylim(float(v_all.min()) - 1.0, float(v_all.max()) + 1.0)
     ax_v.set_xlabel("time [s]")
     ax_v.set_ylabel("speed [m/s]")
     ax_v.grid(alpha=0.3)
-    ax_v.legend(fontsize=8)
+    v_handles, _ = ax_v.get_legend_handles_labels()
+    # "best" would test every vertex of the grey line for overlap: a fixed corner with others
+    ax_v.legend(handles=v_handles + ([other_handle] if others.size else []), fontsize=8,
+                loc="upper right" if others.size else "best")
     ax_d.set_xlabel("time [s]")
     ax_d.set_ylabel("d [m]")
     ax_v.set_title("speed", fontsize=9)
     ax_d.set_title("lateral position (lane lines dashed, lane changes dotted, envelope x)", fontsize=9)
     if belief:
         _plot_belief(fig.add_subplot(gs[3, :2]), log, belief, ax_d.get_xlim())
-    return _write_atomic(fig, Path(path), dpi=dpi)
+    return fig
 
 
 def _plot_belief(ax, log: EpisodeLog, keys: list[str], xlim) -> None:
@@ -270,20 +370,25 @@ def _plot_belief(ax, log: EpisodeLog, keys: list[str], xlim) -> None:
 
 def animate_run(
     log: EpisodeLog, path_gif: str | Path, *, fps: float = 10.0, max_frames: int = 150,
-    window_m: float = 120.0, dpi: int = 80,
+    window_m: float = 120.0, dpi: int = 80, metrics=None,
 ) -> Path:
     """Write an animated GIF of ``log`` at ``path_gif`` and return the path.
 
     The view (``window_m`` [m] of road) moves with the mean ``s`` of the vehicles present, so the
     x axis is ``s - s_view`` [m] (``s_view`` printed in each frame); footprints are drawn to scale
-    with a 3 s trail. At most ``max_frames`` frames (steps subsampled evenly), played at ``fps``
+    with a 3 s trail; the named vehicles (:mod:`hgtp_sumo.metrics.named_cars`; ``metrics``
+    names the nearest) in colour with a legend entry and their speeds printed, every other listed
+    vehicle grey. At most ``max_frames`` frames (steps subsampled evenly), played at ``fps``
     frames per second. Frames are blitted onto a background drawn once (the axes never change),
     then written with Pillow (a matplotlib dependency).
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.collections import PolyCollection
     from matplotlib.figure import Figure
     from matplotlib.patches import Polygon
     from PIL import Image
+
+    from .named_cars import OTHER_COLOR, named_cars
 
     if max_frames < 1 or not (fps > 0) or not (window_m > 0):
         raise ValueError("max_frames must be >= 1 and fps, window_m > 0")
@@ -300,16 +405,20 @@ def animate_run(
     ax.set_xlabel("s - s_view [m]")
     ax.set_ylabel("d [m]")
     ax.set_title(f"{log.scenario_name} (config {log.config_hash}, seed {log.seed})", fontsize=9)
+    cars = named_cars(log, metrics)
     polys, trails = [], []
-    for i, vid in enumerate(log.vehicle_ids):
-        col, _ = _vehicle_style(i)
+    for rank, i in enumerate(cars.named):
+        col, _ = _vehicle_style(rank)
         p = Polygon(np.zeros((4, 2)), closed=True, facecolor=col, edgecolor="k", lw=0.8, zorder=4,
-                    label=vid, animated=True)
+                    label=log.vehicle_ids[i], animated=True)
         ax.add_patch(p)
         polys.append(p)
         (tr,) = ax.plot([], [], color=col, lw=1.2, alpha=0.6, zorder=3, animated=True)
         trails.append(tr)
-    ax.legend(handles=polys, loc="upper right", fontsize=7)
+    rest = PolyCollection([], facecolors=OTHER_COLOR, edgecolors="0.35", linewidths=0.5, zorder=3.5, animated=True,
+                          label=cars.others_label())
+    ax.add_collection(rest)
+    ax.legend(handles=polys + ([rest] if cars.others.size else []), loc="upper right", fontsize=7)
     text = ax.text(0.01, 0.97, "", transform=ax.transAxes, va="top", fontsize=8, animated=True,
                    bbox={"facecolor": "white", "alpha": 0.8, "lw": 0})
     canvas.draw()
@@ -319,16 +428,22 @@ def animate_run(
         here = valid[k]
         centre = float(np.mean(x[k, here, S])) if here.any() else 0.0
         canvas.restore_region(background)
-        for i in range(len(log.vehicle_ids)):
+        if cars.others.size:
+            o = cars.others[here[cars.others]]
+            o = o[np.abs(x[k, o, S] - centre) <= 0.5 * window_m + 20.0]
+            rest.set_verts([_corners(x[k, i, S] - centre, x[k, i, D], x[k, i, HEADING], float(log.lengths_m[i]),
+                                     float(log.widths_m[i])) for i in o])
+            ax.draw_artist(rest)
+        for rank, i in enumerate(cars.named):
             seg = slice(max(0, k - trail_steps), k + 1)
             vv = valid[seg, i]
-            trails[i].set_data(x[seg, i, S][vv] - centre, x[seg, i, D][vv])
-            ax.draw_artist(trails[i])
+            trails[rank].set_data(x[seg, i, S][vv] - centre, x[seg, i, D][vv])
+            ax.draw_artist(trails[rank])
             if here[i]:
-                polys[i].set_xy(_corners(x[k, i, S] - centre, x[k, i, D], x[k, i, HEADING],
-                                         float(log.lengths_m[i]), float(log.widths_m[i])))
-                ax.draw_artist(polys[i])
-        speeds = ", ".join(f"{vid} {x[k, i, SPEED]:.1f} m/s" for i, vid in enumerate(log.vehicle_ids) if here[i])
+                polys[rank].set_xy(_corners(x[k, i, S] - centre, x[k, i, D], x[k, i, HEADING],
+                                            float(log.lengths_m[i]), float(log.widths_m[i])))
+                ax.draw_artist(polys[rank])
+        speeds = ", ".join(f"{log.vehicle_ids[i]} {x[k, i, SPEED]:.1f} m/s" for i in cars.named if here[i])
         text.set_text(f"t = {t[k]:.1f} s   s_view = {centre:.0f} m   {speeds}")
         ax.draw_artist(text)
         images.append(Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3].copy()))
@@ -353,19 +468,24 @@ def animate_run(
     return path_gif
 
 
-def plot_run(log: EpisodeLog, out_dir: str | Path, *, gif: bool = False) -> list[Path]:
+def plot_run(log: EpisodeLog, out_dir: str | Path, *, gif: bool = False, metrics=None) -> list[Path]:
     """Write the pictures of a run into ``out_dir``: ``trajectory.png`` (see
     :func:`plot_trajectory`), ``traffic.png`` for a run with background traffic
     (:func:`hgtp_sumo.metrics.traffic_plot.plot_traffic`) and, with ``gif=True``, ``trajectory.gif`` (:func:`animate_run`).
-    Returns the written paths."""
+    ``metrics``: the run's :class:`~hgtp_sumo.metrics.episode.EpisodeMetrics` (None: computed
+    once here). Returns the written paths."""
+    if metrics is None:
+        from .episode import compute
+
+        metrics = compute(log, SuccessConfig(kind="no_collision"))
     out = Path(out_dir)
-    paths = [plot_trajectory(log, out / "trajectory.png")]
+    paths = [plot_trajectory(log, out / "trajectory.png", metrics=metrics)]
     if log.traffic is not None:  # the cars around the ego: space-time per lane
         from .traffic_plot import plot_traffic
 
-        paths.append(plot_traffic(log, out / "traffic.png"))
+        paths.append(plot_traffic(log, out / "traffic.png", metrics=metrics))
     if gif:
-        paths.append(animate_run(log, out / "trajectory.gif"))
+        paths.append(animate_run(log, out / "trajectory.gif", metrics=metrics))
     return paths
 
 
@@ -396,57 +516,100 @@ def _approach_borders(road, lo_s: float, hi_s: float) -> list[tuple[np.ndarray, 
     return out
 
 
-def plot_xy(log: EpisodeLog, road, path: Path) -> Path:
+#: Figure size of :func:`plot_xy` [in]: fixed, legend inside the axes (at the default 110 dpi
+#: 1210 x 715 px).
+XY_FIGSIZE_IN = (11.0, 6.5)
+
+
+def _lane_borders(road, lo_s: float, hi_s: float) -> list[tuple[np.ndarray, np.ndarray]]:
+    """x-y polylines of the road's lane borders between ``lo_s`` and ``hi_s`` [m] (the lanes
+    present at every metre of ``s``; a border is split where it is absent for more than 1.5 m)."""
+    s = np.arange(lo_s, hi_s, 1.0)
+    if not s.size:
+        return []
+    grid = road.lane_grid
+    i = grid.node(s)
+    k = grid.centers_m.shape[1]
+    c, w = grid.centers_m[i], grid.widths_m[i]
+    present = np.arange(k)[None, :] < grid.count[i][:, None]
+    b = np.round(np.concatenate([c - 0.5 * w, c + 0.5 * w], axis=1), 1)
+    b = np.where(np.concatenate([present, present], axis=1), b, np.nan)
+    out = []
+    for val in np.unique(b[np.isfinite(b)]):
+        ss = s[np.any(b == val, axis=1)]
+        for part in np.split(ss, np.flatnonzero(np.diff(ss) > 1.5) + 1):
+            bx, by = road.to_xy(part, np.full(part.shape, val))
+            out.append((bx, by))
+    return out
+
+
+def plot_xy(log: EpisodeLog, road, path: Path, *, metrics=None, dpi: int = 110) -> Path:
+    """Write the x-y figure of ``log`` on ``road`` (:func:`xy_figure`) as a PNG at ``path``
+    (atomically) and return the path."""
+    return _write_atomic(xy_figure(log, road, metrics=metrics), Path(path), dpi=dpi)
+
+
+def xy_figure(log: EpisodeLog, road, *, metrics=None):
     """The run in SUMO's x-y plane on a route road (``road``: a :class:`~hgtp_sumo.road.Road`):
     the road's lane borders (from the lanes present at each ``s``), the lanes of the vehicles'
-    approaches (``road.approach``, e.g. an on-ramp; dashed), every vehicle's centre path coloured
-    by time, and its footprint every 2 s. Writes ``path`` (PNG) atomically."""
-    import matplotlib
+    approaches (``road.approach``, e.g. an on-ramp; dashed), each named vehicle's
+    (:mod:`hgtp_sumo.metrics.named_cars`) centre path coloured by time and its footprint every
+    2 s, every other listed vehicle's path thin and grey (one legend entry). ``metrics``: the run's
+    metrics, to name the nearest cars (None: the ego, its partners and log order). The figure is
+    :data:`XY_FIGSIZE_IN` whatever the log (a matplotlib ``Figure`` on the Agg canvas)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.collections import LineCollection, PolyCollection
+    from matplotlib.colors import Normalize
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from .named_cars import OTHER_COLOR, named_cars
 
-    x = log.states
+    x = np.asarray(log.states, dtype=float)
     valid = _valid(log)
+    t = np.asarray(log.time_s, dtype=float)
+    cars = named_cars(log, metrics)
     s_all = x[..., S][valid]
     lo_s, hi_s = max(float(np.min(s_all)) - 60.0, 0.0), min(float(np.max(s_all)) + 60.0, road.length_m)
-    s = np.arange(lo_s, hi_s, 1.0)
-    fig, ax = plt.subplots(figsize=(11, 6.5))
-    borders: dict[float, list] = {}
-    for si in s:
-        L = road.lanes_at(float(si))
-        for c, w in zip(L.centers_m, L.widths_m):
-            for b in (round(c - 0.5 * w, 1), round(c + 0.5 * w, 1)):
-                borders.setdefault(b, []).append(si)
-    for b, ss in borders.items():
-        ss = np.asarray(ss)
-        breaks = np.where(np.diff(ss) > 1.5)[0]
-        for part in np.split(ss, breaks + 1):
-            bx, by = road.to_xy(part, np.full(part.shape, b))
-            ax.plot(bx, by, color="0.4", lw=0.8)
+    fig = Figure(figsize=XY_FIGSIZE_IN)
+    FigureCanvasAgg(fig)
+    ax = fig.add_axes((0.07, 0.09, 0.80, 0.83))
+    cax = fig.add_axes((0.895, 0.2, 0.015, 0.6))
+    ax.add_collection(LineCollection([np.column_stack(b) for b in _lane_borders(road, lo_s, hi_s)], colors="0.4",
+                                     linewidths=0.8))
     for bx, by in _approach_borders(road, lo_s, hi_s):
         ax.plot(bx, by, color="0.4", lw=0.8, ls="--")
-    norm = plt.Normalize(float(log.time_s[0]), float(log.time_s[-1]))
-    for i, vid in enumerate(log.vehicle_ids):
+    # the others: every listed vehicle not named, one grey line broken by NaN
+    grey = _OtherPaths(valid, cars.others)
+    if grey.k.size:
+        grey.line(ax, *road.to_xy(x[grey.k, grey.c, S], x[grey.k, grey.c, D]))
+    norm = Normalize(float(t[0]), float(t[-1]))
+    handles = []
+    for rank, i in enumerate(cars.named):
         v = valid[:, i]
         px, py = road.to_xy(x[v, i, S], x[v, i, D])
-        col, mk = _vehicle_style(i)
-        ax.plot(px, py, color=col, lw=1.0, label=vid)
-        ax.scatter(px[::5], py[::5], c=log.time_s[v][::5], cmap=_CMAP, norm=norm, s=10, zorder=3)
+        col, _ = _vehicle_style(rank)
+        ax.plot(px, py, color=col, lw=1.0)
+        ax.scatter(px[::5], py[::5], c=t[v][::5], cmap=_CMAP, norm=norm, s=10, zorder=3)
+        polys = []
         for k in np.nonzero(v)[0][::20]:
             cs = _corners(x[k, i, S], x[k, i, D], x[k, i, HEADING], log.lengths_m[i], log.widths_m[i])
             cx, cy = road.to_xy(cs[:, 0], cs[:, 1])
-            ax.fill(cx, cy, color=col, alpha=0.6, zorder=4)
-    ax.set_aspect("equal")
+            polys.append(np.column_stack([cx, cy]))
+        if polys:
+            ax.add_collection(PolyCollection(polys, facecolors=col, edgecolors="none", alpha=0.6, zorder=4))
+        handles.append(Line2D([], [], color=col, lw=1.0, label=cars.label(log, rank)))
+    if cars.others.size:
+        handles.append(Line2D([], [], color=OTHER_COLOR, lw=1.2, label=cars.others_label()))
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.autoscale_view()
     ax.set_xlabel("x [m] (SUMO)")
     ax.set_ylabel("y [m]")
-    ax.legend(loc="best", fontsize=8)
+    ax.legend(handles=handles, loc="best" if not cars.others.size else "upper right", fontsize=8, framealpha=0.9)
     ax.set_title(f"{log.scenario_name}: x-y (footprints every 2 s, dots every 0.5 s coloured by time)", fontsize=10)
-    fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=_CMAP), ax=ax, label="time [s]", shrink=0.6)
-    try:
-        return _write_atomic(fig, Path(path), dpi=110, bbox_inches="tight")
-    finally:
-        plt.close(fig)
+    fig.colorbar(ScalarMappable(norm=norm, cmap=_CMAP), cax=cax, label="time [s]")
+    return fig
 
 
 def plot_overlay(theirs: EpisodeLog, ours: EpisodeLog, path: str | Path, *, title: str = "", dpi: int = 90) -> Path:

@@ -71,7 +71,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry import rectangles_overlap
-from ..types import HEADING, SPEED, D, EpisodeLog, S
+from ..types import D, HEADING, S, SPEED, EpisodeLog
 from .pairs import near_pairs
 
 HARD_DECEL_MPS2 = 3.0

@@ -1,13 +1,15 @@
 """Space-time picture of the traffic around the ego: one panel per lane, ``s - s_ego`` over time.
 
 Positions are drawn relative to the ego's (the frame moving with it), so gaps, queues and cars
-closing in are readable over a 2 km run. Each background car within the observation radius is a thin grey trace in the lane its centre is
-in (trucks darker), the listed vehicles are coloured lines (the ego red), the ego's partner at each step a black ring and the
-other cars of its scene small orange rings (both read through the logged scene,
-:mod:`hgtp_sumo.scene.log`), so queues, gaps the ego used and shock waves behind its lane changes
-are visible. Lanes by the one lane rule at each
-car's ``s`` (``EpisodeLog.lanes().lane_index``). matplotlib through ``Figure`` + Agg, imported
-inside the function.
+closing in are readable over a 2 km run. Each background car within the observation radius is a
+thin grey trace in the lane its centre is in (trucks darker), the named listed vehicles
+(:mod:`hgtp_sumo.metrics.named_cars`) are coloured lines (the ego red), any other listed vehicle a
+thin grey line, the ego's partner at each step a black ring and the other cars of its scene small
+orange rings (both read through the logged scene, :mod:`hgtp_sumo.scene.log`), so queues, gaps the
+ego used and shock waves behind its lane changes are visible. Lanes by the one lane rule at each
+car's ``s`` (``EpisodeLog.lanes().lane_index``). The figure is at most :data:`TRAFFIC_FIGSIZE_IN`
+(panels share the height when there are many lanes). matplotlib through ``Figure`` + Agg,
+imported inside the function.
 """
 
 from __future__ import annotations
@@ -17,12 +19,34 @@ from pathlib import Path
 import numpy as np
 
 from ..types import D, S, EpisodeLog
-from .plots import _vehicle_style, _write_atomic, others_track, partner_track
+from .plots import (
+    _OtherPaths,
+    _vehicle_style,
+    _write_atomic,
+    others_track,
+    partner_track,
+)
+
+#: Width and largest height of the figure [in]; a lane panel is 2.6 in high while they fit (at the
+#: default 110 dpi at most 990 x 1430 px).
+TRAFFIC_FIGSIZE_IN = (9.0, 13.0)
+_PANEL_IN = 2.6
 
 
-def plot_traffic(log: EpisodeLog, path: str | Path, *, dpi: int = 110) -> Path:
-    """Write the space-time plot of ``log`` (which must have a traffic log) to ``path``."""
+def plot_traffic(log: EpisodeLog, path: str | Path, *, dpi: int = 110, metrics=None) -> Path:
+    """Write the space-time plot of ``log`` (:func:`traffic_figure`) to ``path``."""
+    return _write_atomic(traffic_figure(log, metrics=metrics), Path(path), dpi=dpi)
+
+
+def traffic_figure(log: EpisodeLog, *, metrics=None):
+    """The space-time figure of ``log`` (which must have a traffic log; a matplotlib ``Figure``
+    on the Agg canvas); ``metrics``: the run's :class:`~hgtp_sumo.metrics.episode.EpisodeMetrics`,
+    to name the nearest listed cars (None: the ego, its partners and log order)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+
+    from .named_cars import OTHER_COLOR, named_cars
 
     tr = log.traffic
     if tr is None:
@@ -30,7 +54,12 @@ def plot_traffic(log: EpisodeLog, path: str | Path, *, dpi: int = 110) -> Path:
     grid = log.lanes()
     n_lanes = int(np.max(grid.count))
     t = np.asarray(log.time_s, dtype=float)
-    fig = Figure(figsize=(9.0, 2.6 * n_lanes + 0.6))
+    width_in, max_h_in = TRAFFIC_FIGSIZE_IN
+    height_in = min(_PANEL_IN * n_lanes + 0.6, max_h_in)
+    fig = Figure(figsize=(width_in, height_in))
+    FigureCanvasAgg(fig)
+    # fixed margins (tight_layout costs a draw): 0.55 in at the bottom, 0.45 in on top
+    fig.subplots_adjust(left=0.1, right=0.97, bottom=0.55 / height_in, top=1.0 - 0.45 / height_in, hspace=0.12)
     axes = [fig.add_subplot(n_lanes, 1, n_lanes - k) for k in range(n_lanes)]  # the left lane on top
     bl = grid.lane_index(tr.states[:, S], tr.states[:, D])
     bt = t[tr.step]
@@ -43,27 +72,43 @@ def plot_traffic(log: EpisodeLog, path: str | Path, *, dpi: int = 110) -> Path:
     p_lane = grid.lane_index(p_s, p_d) if p_steps.size else np.zeros(0, dtype=int)
     o_steps, o_s, o_d, _ = others_track(log)
     o_lane = grid.lane_index(o_s, o_d) if o_steps.size else np.zeros(0, dtype=int)
+    cars = named_cars(log, metrics)
+    rel_listed = x[..., S] - ego_s[:, None]
+    grey = _OtherPaths(listed_lane >= 0, cars.others)
+    grey_lane = listed_lane[grey.k, grey.c]
+    grey_rel = rel_listed[grey.k, grey.c]
     for k, ax in enumerate(axes):
-        for is_truck, colour, lab in ((False, "0.6", "car"), (True, "0.15", "truck")):
+        for is_truck, colour in ((False, "0.6"), (True, "0.15")):
             sel = (bl == k) & (truck == is_truck)
-            ax.scatter(bt[sel], rel[sel], s=1.5, c=colour, marker=".", linewidths=0, label=f"background {lab}")
-        for i, vid in enumerate(log.vehicle_ids):
-            colour, _ = _vehicle_style(i)
-            s_i = np.where(listed_lane[:, i] == k, x[:, i, S] - ego_s, np.nan)
-            ax.plot(t, s_i, color=colour, lw=1.6, label=vid)
+            ax.plot(bt[sel], rel[sel], ls="", marker=".", ms=1.2, mew=0, color=colour)
+        grey.line(ax, t[grey.k], np.where(grey_lane == k, grey_rel, np.nan))
+        for rank, i in enumerate(cars.named):
+            colour, _ = _vehicle_style(rank)
+            ax.plot(t, np.where(listed_lane[:, i] == k, rel_listed[:, i], np.nan), color=colour, lw=1.6)
         sel = o_lane == k
         if sel.any():
             ax.scatter(t[o_steps[sel]], o_s[sel] - ego_s[o_steps[sel]], s=4, facecolors="none", edgecolors="tab:orange",
-                       linewidths=0.4, label="in the ego's scene")
+                       linewidths=0.4)
         sel = p_lane == k
         if sel.any():
             ax.scatter(t[p_steps[sel]], p_s[sel] - ego_s[p_steps[sel]], s=9, facecolors="none", edgecolors="k",
-                       linewidths=0.5, label="ego's partner")
-        ax.set_ylabel(f"lane {k}: s - s_ego [m]")
+                       linewidths=0.5)
+        ax.set_ylabel(f"lane {k}: s - s_ego [m]", fontsize=8 if n_lanes > 4 else 10)
         ax.set_ylim(-tr.radius_m, tr.radius_m)
+        ax.set_xlim(float(t[0]), float(t[-1]) if t[-1] > t[0] else float(t[0]) + 1.0)
         ax.grid(alpha=0.3)
+        if ax is not axes[0]:
+            ax.tick_params(labelbottom=False)
     axes[0].set_xlabel("time [s]")
-    axes[-1].legend(loc="upper left", fontsize=7, markerscale=6, ncol=3)
+    handles = [Line2D([], [], ls="", marker=".", ms=6, color="0.6", label="background car"),
+               Line2D([], [], ls="", marker=".", ms=6, color="0.15", label="background truck")]
+    handles += [Line2D([], [], color=_vehicle_style(r)[0], lw=1.6, label=cars.label(log, r)) for r in range(len(cars.named))]
+    if cars.others.size:
+        handles.append(Line2D([], [], color=OTHER_COLOR, lw=1.2, label=cars.others_label()))
+    if o_steps.size:
+        handles.append(Line2D([], [], ls="", marker="o", ms=4, mfc="none", mec="tab:orange", label="in the ego's scene"))
+    if p_steps.size:
+        handles.append(Line2D([], [], ls="", marker="o", ms=5, mfc="none", mec="k", label="ego's partner"))
+    axes[-1].legend(handles=handles, loc="upper left", fontsize=7, ncol=3)
     axes[-1].set_title(f"{log.scenario_name}: traffic within {tr.radius_m:g} m of the ego ({len(tr.ids)} cars seen)")
-    fig.tight_layout()
-    return _write_atomic(fig, Path(path), dpi=dpi)
+    return fig
