@@ -312,7 +312,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("bench", help="benchmarks; print 'name: value unit' lines")
-    p.add_argument("what", choices=["sim", "strategic", "tactical", "batch", "traffic", "attach"])
+    p.add_argument("what", choices=["sim", "strategic", "tactical", "batch", "traffic", "attach", "metrics"])
     p.add_argument("--json", default=None, metavar="FILE", help="also write the figures as JSON")
     p.set_defaults(func=_cmd_bench)
 

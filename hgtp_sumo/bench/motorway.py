@@ -223,7 +223,7 @@ def simulate(spec: MotorwaySpec = MotorwaySpec()) -> Motion:
     """Run the traffic model of ``spec`` (module docstring) and return the :class:`Motion`."""
     rng = np.random.default_rng(spec.seed)
     dt, L, w = spec.dt_s, spec.n_lanes, spec.lane_width_m
-    n_t = int(round(spec.duration_s / dt)) + 1
+    n_t = round(spec.duration_s / dt) + 1
     s_start = spec.band_m + 50.0
     tr = _Traffic(spec, rng)
     # the ego: car 0, lane 1, desired speed swinging between 24 and 38 m/s
@@ -501,7 +501,7 @@ def traffic_log(m: Motion) -> EpisodeLog:
         others = np.full((n_t, 1, k_max), "", dtype=f"<U{width}")
         for k, o in enumerate(others_ego):
             others[k, 0, :len(o)] = o
-    samples = np.arange(0, n_t, max(int(round(1.0 / m.spec.dt_s)), 1))
+    samples = np.arange(0, n_t, max(round(1.0 / m.spec.dt_s), 1))
     traffic = TrafficLog(
         ids=m.ids[1:], vtypes=m.vtypes[1:], lengths_m=m.lengths_m[1:].copy(), widths_m=m.widths_m[1:].copy(),
         desired_speed_mps=m.desired_speed_mps[1:].copy(), step=m.step[bg].astype(np.int32),

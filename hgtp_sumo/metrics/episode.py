@@ -45,8 +45,9 @@ are only taken between consecutive steps at which the ego is present.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 

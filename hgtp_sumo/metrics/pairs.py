@@ -106,8 +106,7 @@ def _scan(step, veh, s, d, hs, hd, u, n_steps, reach, hs_max, with_ttc, cand, be
         m = np.inf
         for q in range(hi - 1, lo - 1, -1):
             tail_min[q] = m
-            if U[q] < m:
-                m = U[q]
+            m = min(m, U[q])
         for a in range(lo, hi - 1):
             # the largest closing speed of a on any row ahead of it (b with s_b > s_a)
             c_a = U[a] - tail_min[a]
@@ -183,8 +182,7 @@ def _clearance(ia, ib, s, d, cos_psi, sin_psi, length, width, out):
                     t = min(max((apx * abx + apy * aby) / denom, 0.0), 1.0)
                     dx, dy = apx - t * abx, apy - t * aby
                     dist2 = dx * dx + dy * dy
-                    if dist2 < best:
-                        best = dist2
+                    best = min(best, dist2)
         out[q] = math.sqrt(best)
 
 

@@ -256,7 +256,7 @@ def trajectory_figure(log: EpisodeLog, *, every_s: float = 1.0, metrics=None):
     # (2) frame of the reference vehicle: footprints of the named vehicles to scale every `every_s`
     ref = _reference_vehicle(valid)
     ref_s = x[:, ref, S]
-    stride = max(1, int(round(every_s / log.dt_s))) if log.dt_s > 0 else 1
+    stride = max(1, round(every_s / log.dt_s)) if log.dt_s > 0 else 1
     stride *= -(-t.shape[0] // (stride * _MAX_FOOTPRINTS))  # at most _MAX_FOOTPRINTS per vehicle
     picks = np.arange(0, t.shape[0], stride)
     if picks[-1] != t.shape[0] - 1:
@@ -298,13 +298,18 @@ def trajectory_figure(log: EpisodeLog, *, every_s: float = 1.0, metrics=None):
         ax_v.plot(t, xv[:, rank], color=col, lw=1.5, label=log.vehicle_ids[i])
         ax_d.plot(t, xd[:, rank], color=col, lw=1.5, label=log.vehicle_ids[i])
     rank_of = {i: r for r, i in enumerate(cars.named)}
+    lc_times: dict[int, list[float]] = {}
     for lc in m.lane_changes:
         r = rank_of.get(log.index(lc.vehicle_id))
         if r is not None:
-            ax_d.axvline(lc.time_s, color=_vehicle_style(r)[0], ls=":", lw=1.2)
-    for c in m.collisions:
+            lc_times.setdefault(r, []).append(lc.time_s)
+    for r, times in lc_times.items():  # one artist per vehicle and one for all collisions
+        ax_d.vlines(times, 0.0, 1.0, transform=ax_d.get_xaxis_transform(), colors=_vehicle_style(r)[0], linestyles=":",
+                    lw=1.2)
+    if m.collisions:
+        times = sorted({c.first_time_s for c in m.collisions})
         for ax in (ax_v, ax_d):
-            ax.axvline(c.first_time_s, color="red", lw=1.0, alpha=0.6)
+            ax.vlines(times, 0.0, 1.0, transform=ax.get_xaxis_transform(), colors="red", lw=1.0, alpha=0.6)
     # safety-envelope interventions on the ego: crosses on its speed and lateral traces
     sh = log.interventions()[:, 0] != ""
     if sh.any():
