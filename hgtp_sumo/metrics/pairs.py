@@ -14,13 +14,14 @@ in order of ``s_b - s_a`` and a pair further apart than is needed is never visit
   ``g >= 0``, ``c > 0``, with the bumper gap ``g`` and the closing speed ``c`` of the follower on the
   leader), and which pair and step have it: ties go to the smaller vehicle indices ``(i, j)``, then
   the earlier step -- the key ``(TTC, i, j, k)`` is minimised. A pair further apart along the road
-  than ``reach`` is visited only while it could still beat the best TTC found so far: at a step
-  whose speeds along the road span ``c_k = max u - min u`` (no closing speed is larger), every pair
-  with ``s_b - s_a = D`` has ``TTC >= (D - h_s,a - max h_s) / c_k``; once that bound exceeds the best
-  (with a relative margin of 1e-9 against rounding), the rest of that ``a``'s partners are skipped.
-  The result is exact (the same as over all pairs); the work is the pairs within ``reach``, plus,
-  for the TTC, those within ``best TTC x c_k`` -- a few car lengths in traffic, all pairs of a step
-  only while no finite TTC has been found.
+  than ``reach`` is visited only while it could still beat the best TTC found so far: the follower
+  of a pair is the one behind (``b`` ahead of ``a``: ``a`` follows), so ``a`` closes on no row ahead
+  of it faster than ``c_a = u_a - min_{b ahead} u_b``, and every such pair with ``s_b - s_a = D``
+  has ``TTC >= (D - h_s,a - max h_s) / c_a``; once that bound exceeds the best (with a relative
+  margin of 1e-9 against rounding), the rest of ``a``'s partners are skipped (all of them when
+  ``c_a <= 0``). The result is exact (the same as over all pairs); the work is the pairs within
+  ``reach``, plus, for the TTC, those within ``best TTC x c_a`` of a car -- a few car lengths in
+  traffic; all pairs of a step only while no finite TTC has been found.
 
 Every quantity of a pair ``(i, j)`` (``i < j``, vehicle indices) is computed in the same floating
 point order as the per-pair formulas of :mod:`~hgtp_sumo.metrics.episode`
