@@ -45,9 +45,9 @@ def _backend(args: argparse.Namespace, step_s: float):
 # ---------------------------------------------------------------------------------------- run
 def _cmd_run(args: argparse.Namespace) -> int:
     from .config import load_scenario
-    from .run import run_scenario
+    from .runner.run import run_scenario
 
-    scenario = load_scenario(args.scenario, args.overrides, seed=args.seed)
+    scenario = load_scenario(_shipped(args.scenario, "scenario"), args.overrides, seed=args.seed)
     backend = _backend(args, scenario.config.simulation.step_s)
     result = run_scenario(scenario, Path(args.out), fcd=args.fcd, backend=backend)
     print(result.summary())
@@ -59,9 +59,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 def _cmd_export(args: argparse.Namespace) -> int:
     from .config import load_scenario
-    from .export import export_scenario
+    from .takeover.export import export_scenario
 
-    scenario = load_scenario(args.scenario, args.overrides)
+    scenario = load_scenario(_shipped(args.scenario, "scenario"), args.overrides)
     ex = export_scenario(scenario, Path(args.dir))
     for p in (ex.sumocfg, ex.routes, ex.net, ex.controller):
         print(p)
@@ -72,7 +72,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 
 def _cmd_attach(args: argparse.Namespace) -> int:
-    from .attach import attach_run, plan_attach
+    from .takeover.attach import attach_run, plan_attach
     from .config.controller import load_controller
 
     if (args.ego is None) == (args.ego_type is None):
@@ -88,23 +88,62 @@ def _cmd_attach(args: argparse.Namespace) -> int:
     return 0
 
 
+def _shipped(name_or_path: str, kind: str) -> Path:
+    """A path as given, or the shipped scenario/sweep of that name (one line naming the closest)."""
+    from .shipped import UnknownScenario, resolve
+
+    try:
+        return resolve(name_or_path, kind)
+    except UnknownScenario as exc:
+        raise UserError(str(exc)) from None
+
+
+def _is_sweep(path: Path) -> bool:
+    """A sweep file names base ``scenarios:``; a scenario file has a ``road:``."""
+    import yaml
+
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError):
+        return False
+    return isinstance(data, dict) and "scenarios" in data and "road" not in data
+
+
 def _cmd_validate(args: argparse.Namespace) -> int:
     from .config import ConfigError, load_scenario
+    from .config.sweep import load_sweep
 
     bad = 0
-    for path in args.files:
+    for name in args.files:
         try:
-            sc = load_scenario(path, args.overrides)
-        except ConfigError as exc:
+            path = _shipped(name, None)
+            if _is_sweep(path):
+                sweep = load_sweep(path, tuple(args.overrides))
+                print(f"ok: {name} (sweep {sweep.config.name}-{sweep.sweep_hash}, {len(sweep.runs)} runs)")
+            else:
+                sc = load_scenario(path, args.overrides)
+                print(f"ok: {name} ({sc.run_name})")
+        except (ConfigError, UserError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             bad += 1
-        else:
-            print(f"ok: {path} ({sc.run_name})")
     return 2 if bad else 0
 
 
+def _cmd_scenarios(args: argparse.Namespace) -> int:
+    from .shipped import catalogue
+
+    items = catalogue()
+    width = max(len(s.name) for s in items)
+    for kind, title in (("scenario", "scenarios (hgtp-sumo run NAME)"), ("sweep", "sweeps (hgtp-sumo batch NAME)")):
+        print(f"{title}:")
+        for s in items:
+            if s.kind == kind:
+                print(f"  {s.name:<{width}}  {s.description}".rstrip())
+    return 0
+
+
 def _cmd_plot(args: argparse.Namespace) -> int:
-    from .run import plot_run
+    from .runner.run import plot_run
 
     for path in plot_run(Path(args.run_dir), gif=args.gif):
         print(path)
@@ -113,11 +152,17 @@ def _cmd_plot(args: argparse.Namespace) -> int:
 
 # -------------------------------------------------------------------------------------- batch
 def _cmd_batch(args: argparse.Namespace) -> int:
-    from .batch import run_batch
+    from .runner.batch import run_batch
     from .config.sweep import load_sweep
 
-    sweep = load_sweep(args.sweep, tuple(args.overrides))
+    sweep = load_sweep(_shipped(args.sweep, "sweep"), tuple(args.overrides))
     out = Path(args.out) if args.out else Path("out") / f"{sweep.config.name}-{sweep.sweep_hash}"
+    if args.dry_run:
+        for r in sweep.runs:
+            extra = " ".join(r.overrides)
+            print(f"{r.index:5d}  {r.run_name}  seed {r.seed}  {r.scenario_file.name}  {extra}".rstrip())
+        print(f"batch: {len(sweep.runs)} runs -> {out} (dry run: nothing ran)")
+        return 0
     print(f"batch: {len(sweep.runs)} runs -> {out}", flush=True)
     result = run_batch(sweep, out, workers=args.workers, backend=args.backend, resume=args.resume,
                        ray_address=args.ray_address)
@@ -152,12 +197,12 @@ def _or_unknown(x) -> str:
 
 # ---------------------------------------------------------------------------------- reproduce
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from .reproduce import reproduce
+    from .reproduce.paper_cases import reproduce
 
     if args.workers < 1:
         raise UserError("--workers must be >= 1")
     if args.authors_runs:
-        from .reproduce_authors import reproduce_authors
+        from .reproduce.authors import reproduce_authors
 
         out = Path(args.out) if args.out else Path("out") / "reproduce-authors"
         res = reproduce_authors(out, workers=args.workers, resume=args.resume, keep_last=args.keep_last)
@@ -165,8 +210,13 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         print(f"report: {res.report}")
         print(f"wall: {res.wall_s:.1f} s; outcome class agrees with the authors' log in {ok} of {n} runs")
         return 0 if all(c.status == "ok" for c in res.comparisons) else 1
+    from .reproduce.paper_cases import UnknownCases
+
     out = Path(args.out) if args.out else Path("out") / ("reproduce-quick" if args.quick else "reproduce")
-    result = reproduce(out, quick=args.quick, workers=args.workers, resume=args.resume)
+    try:
+        result = reproduce(out, quick=args.quick, workers=args.workers, resume=args.resume, only=args.cases)
+    except UnknownCases as exc:
+        raise UserError(str(exc)) from None
     print(f"report: {result.report}")
     print(f"wall: {result.wall_s:.1f} s; rows disagreeing with the paper or failed: {result.disagreements}")
     return 0 if all(r.status == "ok" for r in result.results) else 1
@@ -181,6 +231,43 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     module = importlib.import_module(f".bench.{args.what}", __package__)
     figures = module.run(args)
     report(figures, args.json)
+    return 0
+
+
+# --------------------------------------------------------------------------------- docs, schema
+def _cmd_schema(args: argparse.Namespace) -> int:
+    from .config.schema import dumps
+
+    text = dumps(args.kind)
+    if args.out:
+        from .runner.run_folder import write_text_atomic
+
+        write_text_atomic(Path(args.out), text)
+        print(args.out)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def _cmd_docs(args: argparse.Namespace) -> int:
+    from .runner.run_folder import write_text_atomic
+
+    if args.page == "scenarios":
+        from .docgen.scenarios import render
+
+        text = render()
+    else:
+        from .docgen.benchmarks import BenchFileError, render
+
+        if not args.source:
+            raise UserError("docs benchmarks: give --from DIR (a folder of bench --json files)")
+        try:
+            text = render(args.source)
+        except BenchFileError as exc:
+            raise UserError(str(exc)) from None
+    out = Path(args.out) if args.out else Path("docs") / f"{args.page}.md"
+    write_text_atomic(out, text)
+    print(out)
     return 0
 
 
@@ -229,7 +316,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("run", help="run one scenario and write its run folder")
-    p.add_argument("scenario", help="scenario YAML file")
+    p.add_argument("scenario", help="scenario YAML file, or a shipped scenario's name (hgtp-sumo scenarios)")
     p.add_argument("--out", default="out", help="parent folder of the run folder (default: out)")
     p.add_argument("--seed", type=int, default=None, help="override simulation.seed")
     p.add_argument("--fcd", action="store_true", help="also write SUMO's FCD output (fcd.xml) for sumo-gui")
@@ -254,7 +341,10 @@ def build_parser() -> argparse.ArgumentParser:
     _add_set(p)
     p.set_defaults(func=_cmd_attach)
 
-    p = sub.add_parser("validate", help="check scenario files without running them")
+    p = sub.add_parser("scenarios", help="list the shipped scenarios and sweeps by name")
+    p.set_defaults(func=_cmd_scenarios)
+
+    p = sub.add_parser("validate", help="check scenario and sweep files (or shipped names) without running them")
     p.add_argument("files", nargs="+")
     _add_set(p)
     p.set_defaults(func=_cmd_validate)
@@ -265,7 +355,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_plot)
 
     p = sub.add_parser("batch", help="run a sweep of scenarios, one process per run")
-    p.add_argument("sweep", help="sweep YAML file")
+    p.add_argument("sweep", help="sweep YAML file, or a shipped sweep's name (hgtp-sumo scenarios)")
+    p.add_argument("--dry-run", action="store_true", help="list the runs the sweep makes and stop")
     p.add_argument("--workers", type=int, default=max(1, os.cpu_count() or 1), help="parallel runs (default: cores)")
     p.add_argument("--backend", choices=["local", "ray"], default="local")
     p.add_argument("--ray-address", default=None, help="existing Ray cluster (default: start a local one)")
@@ -303,6 +394,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="output folder (default: out/reproduce or out/reproduce-quick)")
     p.add_argument("--workers", type=int, default=2, help="parallel runs (default: 2)")
     p.add_argument("--resume", action="store_true", help="keep finished runs in --out, run the rest, rewrite the report")
+    p.add_argument("--cases", default=None, metavar="GLOB[,GLOB]",
+                   help="only the cases whose key matches, e.g. 'matrix/overtaking/hierarchical_3d/*'")
     p.add_argument("--authors-runs", action="store_true",
                    help="instead: the authors' 112 logged runs one by one, with their settings (default --out "
                         "out/reproduce-authors)")
@@ -311,9 +404,23 @@ def build_parser() -> argparse.ArgumentParser:
                         "initialisation's optimum (solver.keep: last), their code read literally")
     p.set_defaults(func=_cmd_reproduce)
 
+    p = sub.add_parser("schema", help="print the JSON schema of a scenario, sweep or controller file")
+    p.add_argument("kind", choices=["scenario", "sweep", "controller"])
+    p.add_argument("--out", default=None, metavar="FILE", help="write it to FILE instead")
+    p.set_defaults(func=_cmd_schema)
+
+    p = sub.add_parser("docs", help="regenerate a generated page of docs/ (scenarios, benchmarks)")
+    p.add_argument("page", choices=["scenarios", "benchmarks"])
+    p.add_argument("--from", dest="source", default=None, metavar="DIR",
+                   help="benchmarks: the folder of bench --json files")
+    p.add_argument("--out", default=None, metavar="FILE", help="default: docs/PAGE.md")
+    p.set_defaults(func=_cmd_docs)
+
     p = sub.add_parser("bench", help="benchmarks; print 'name: value unit' lines")
     p.add_argument("what", choices=["sim", "strategic", "tactical", "batch", "traffic", "attach", "metrics"])
     p.add_argument("--json", default=None, metavar="FILE", help="also write the figures as JSON")
+    p.add_argument("--repeats", type=int, default=None, metavar="N",
+                   help="repeats per figure where a benchmark repeats (default: its own, e.g. 7)")
     p.set_defaults(func=_cmd_bench)
 
     return parser

@@ -11,12 +11,13 @@ import tempfile
 from pathlib import Path
 
 from . import Figure
+from ..shipped import SCENARIOS
 
-SWEEP = Path(__file__).resolve().parents[2] / "scenarios" / "sweeps" / "bench.yaml"
+SWEEP = SCENARIOS / "sweeps" / "bench.yaml"
 
 
 def run(args) -> list[Figure]:
-    from ..batch import run_batch, warm_up
+    from ..runner.batch import run_batch, warm_up
     from ..config.sweep import load_sweep
 
     sweep = load_sweep(SWEEP)

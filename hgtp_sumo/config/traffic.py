@@ -26,7 +26,7 @@ Randomness (arrival times, desired speeds, car/truck draws) is SUMO's, seeded by
 ``simulation.seed``: the same scenario and seed give the same traffic.
 
 Insertion of the listed vehicles into running traffic: SUMO places nothing on top of another car,
-and a plain ``add`` at an unsafe gap may never appear (SUMO_NOTES.md). So at the end of the warm-up
+and a plain ``add`` at an unsafe gap may never appear (docs/sumo.md, 'Insertion'). So at the end of the warm-up
 every background vehicle whose footprint comes within the *insertion zone* of a listed vehicle is
 removed (``insertion.headway_s`` of its start speed, at least ``insertion.min_gap_m``, ahead of its
 front and behind its rear, in the lateral band it occupies), and the listed vehicles are placed
@@ -57,6 +57,10 @@ BG_DISTRIBUTION, BG_CAR, BG_TRUCK = "hgtp_bg", "hgtp_bg_car", "hgtp_bg_truck"
 BACKGROUND_VTYPES: tuple[str, ...] = (BG_DISTRIBUTION, BG_CAR, BG_TRUCK)
 #: The vType of a listed vehicle ``v`` is ``LISTED_VTYPE_PREFIX + v`` (sim/vtypes.py).
 LISTED_VTYPE_PREFIX = "vt_"
+#: SUMO's passenger-car ``decel`` [m/s^2]: what SUMO's cars assume of a car this project drives
+#: (``sim/vtypes.py`` gives the externally driven vehicles this ``decel`` and ``apparentDecel``;
+#: the safety envelope's courtesy criterion assumes the same).
+SUMO_PASSENGER_DECEL_MPS2 = 4.5
 
 _FLOW_ID_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_-]{0,31}$")
 

@@ -1,6 +1,6 @@
 """Metrics of one episode, computed from the log by our own geometry (never trusted from SUMO).
 
-Notation (road frame, DESIGN.md): vehicle ``i`` at step ``t`` has centre ``(s, d)`` [m], heading
+Notation (road frame, docs/design.md 'Road frame'): vehicle ``i`` at step ``t`` has centre ``(s, d)`` [m], heading
 ``psi`` [rad] from the road direction (CCW), speed ``v`` [m/s], length ``L`` and width ``W`` [m].
 Its footprint is the oriented rectangle ``[s, d, psi, L, W]``; the half extents of that
 rectangle's axis-aligned box along the road axes are
@@ -153,7 +153,7 @@ class BeliefSummary:
 class EpisodeMetrics:
     """Everything :func:`compute` measures about one episode. Per-vehicle tuples follow
     ``vehicle_ids`` (ego first). ``metrics.json`` is its JSON form, written and read in one place:
-    :func:`hgtp_sumo.outputs.metrics_to_json` / :func:`hgtp_sumo.outputs.metrics_from_json`."""
+    :func:`hgtp_sumo.runner.run_folder.metrics_to_json` / :func:`hgtp_sumo.runner.run_folder.metrics_from_json`."""
 
     scenario_name: str
     config_hash: str

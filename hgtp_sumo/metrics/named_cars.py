@@ -13,7 +13,7 @@ thin grey line under one legend entry ("other cars (N)"). Named, in this order:
    (``EgoHumanMetrics.min_clearance_m``), until :data:`MAX_NAMED` are named.
 
 A log with at most :data:`MAX_NAMED` listed vehicles names them all, in log order (the paper's
-scenarios: ego and human, as they always were drawn).
+scenarios: ego and human).
 """
 
 from __future__ import annotations

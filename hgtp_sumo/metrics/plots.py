@@ -12,22 +12,15 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from ..config.scenario import SuccessConfig
 from ..types import D, HEADING, S, SPEED, EpisodeLog
+from .plot_common import OtherPaths, partner_track, vehicle_style, write_atomic
 
-_VEHICLE_COLORS = ("tab:red", "tab:blue", "tab:green", "tab:purple", "tab:orange", "tab:brown", "tab:pink",
-                   "tab:cyan", "tab:olive")
-_MARKERS = ("o", "s", "^", "D", "v", "P", "X", "h", "*")
 _CMAP = "viridis"
-
-
-def _vehicle_style(i: int) -> tuple[str, str]:
-    return _VEHICLE_COLORS[i % len(_VEHICLE_COLORS)], _MARKERS[i % len(_MARKERS)]
 
 
 def _valid(log: EpisodeLog) -> np.ndarray:
@@ -56,70 +49,9 @@ def _draw_lanes(ax, log: EpisodeLog, x0: float, x1: float) -> None:
     ax.set_xlim(x0, x1)
 
 
-def partner_track(log: EpisodeLog) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
-    """Where the ego's partner was at each decision it had one, read through the logged scene
-    (:func:`hgtp_sumo.scene.log.partner_states`; a listed car or a background car of the traffic
-    log): ``steps`` (P,) int, ``s``, ``d`` (P,) [m] and the partner ids (P,); NaN where the
-    partner has no logged state at that step."""
-    from ..scene.log import partner_states
-
-    if not len(log.vehicle_ids):
-        return np.zeros(0, dtype=int), np.zeros(0), np.zeros(0), ()
-    steps, ids, X = partner_states(log, log.vehicle_ids[0])
-    return steps, X[:, S], X[:, D], tuple(str(v) for v in ids)
-
-
-def others_track(log: EpisodeLog) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
-    """The other cars of the ego's scene at each decision (not the partner), long format through
-    the logged scene (:func:`hgtp_sumo.scene.log.others_states`): ``steps`` (R,), ``s``, ``d``
-    (R,) [m] and ids (R,)."""
-    from ..scene.log import others_states
-
-    if not len(log.vehicle_ids):
-        return np.zeros(0, dtype=int), np.zeros(0), np.zeros(0), ()
-    steps, ids, X = others_states(log, log.vehicle_ids[0])
-    return steps, X[:, S], X[:, D], tuple(str(v) for v in ids)
-
-
-def _write_atomic(fig, path: Path, **kw) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, **kw)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
-
-
 #: Figure size of :func:`plot_trajectory` [in] (width, height without / with the belief panel):
 #: fixed, whatever the number of vehicles (at the default 110 dpi at most 1320 x 1375 px).
 TRAJECTORY_FIGSIZE_IN = (12.0, 9.5, 12.5)
-
-
-class _OtherPaths:
-    """The samples of the listed vehicles drawn grey (columns ``cols`` of the (T, N) mask
-    ``valid``) as rows ``(k, c)``, vehicle by vehicle in time order, drawn as one polyline broken
-    (NaN) between vehicles and where a vehicle is absent: one Line2D instead of an artist per
-    vehicle."""
-
-    def __init__(self, valid: np.ndarray, cols: np.ndarray):
-        cols = np.asarray(cols, dtype=np.int64)
-        c, k = np.nonzero(valid[:, cols].T) if cols.size else (np.zeros(0, dtype=np.int64),) * 2
-        self.k, self.c = k, cols[c]
-        self.cut = np.flatnonzero((np.diff(c) != 0) | (np.diff(k) != 1)) + 1
-
-    def line(self, ax, xv: np.ndarray, yv: np.ndarray, zorder: float = 1.5) -> None:
-        """Draw the values ``xv``, ``yv`` (R,) of the rows (NaN: a gap)."""
-        from .named_cars import OTHER_COLOR, OTHER_LW
-
-        if self.k.size:
-            ax.plot(np.insert(xv, self.cut, np.nan), np.insert(yv, self.cut, np.nan), color=OTHER_COLOR, lw=OTHER_LW,
-                    alpha=0.8, zorder=zorder)
-
 
 #: The most markers per vehicle in the road panel (every step up to this many steps, then evenly
 #: thinned) and the most footprints per vehicle in the relative panel.
@@ -146,7 +78,7 @@ def plot_trajectory(log: EpisodeLog, path: str | Path, *, every_s: float = 1.0, 
                     metrics=None) -> Path:
     """Write the trajectory figure of ``log`` (:func:`trajectory_figure`) as a PNG at ``path`` and
     return the path."""
-    return _write_atomic(trajectory_figure(log, every_s=every_s, metrics=metrics), Path(path), dpi=dpi)
+    return write_atomic(trajectory_figure(log, every_s=every_s, metrics=metrics), Path(path), dpi=dpi)
 
 
 def trajectory_figure(log: EpisodeLog, *, every_s: float = 1.0, metrics=None):
@@ -207,7 +139,7 @@ def trajectory_figure(log: EpisodeLog, *, every_s: float = 1.0, metrics=None):
     named = list(cars.named)
     xs = np.where(valid[:, named], x[:, named, S], np.nan)  # (T, K) of the named, by rank
     xd = np.where(valid[:, named], x[:, named, D], np.nan)
-    grey = _OtherPaths(valid, others)
+    grey = OtherPaths(valid, others)
     ok_, oc_ = grey.k, grey.c
     other_handle = Line2D([], [], color=OTHER_COLOR, lw=1.2, label=cars.others_label())
 
@@ -219,7 +151,7 @@ def trajectory_figure(log: EpisodeLog, *, every_s: float = 1.0, metrics=None):
     handles = []
     every = _marker_stride(t.shape[0])
     for rank, i in enumerate(cars.named):
-        col, mk = _vehicle_style(rank)
+        col, mk = vehicle_style(rank)
         v = valid[:, i] & (np.arange(t.shape[0]) % every == 0)
         ax_road.plot(xs[:, rank], xd[:, rank], color=col, lw=0.8, alpha=0.7, zorder=2)
         ax_road.scatter(x[v, i, S], x[v, i, D], c=t[v], cmap=_CMAP, norm=norm, marker=mk, s=22,
@@ -273,7 +205,7 @@ def trajectory_figure(log: EpisodeLog, *, every_s: float = 1.0, metrics=None):
     grey.line(ax_rel, np.where(valid[ok_, ref], x[ok_, oc_, S] - ref_s[ok_], np.nan), x[ok_, oc_, D])
     polys, faces, edges = [], [], []
     for rank, i in enumerate(cars.named):
-        col, _ = _vehicle_style(rank)
+        col, _ = vehicle_style(rank)
         ok = with_ref[:, rank]
         ax_rel.plot(rel[:, rank], np.where(ok, x[:, i, D], np.nan), color=col, lw=0.9, zorder=2)
         ks = picks[ok[picks]]
@@ -294,7 +226,7 @@ def trajectory_figure(log: EpisodeLog, *, every_s: float = 1.0, metrics=None):
     grey.line(ax_v, t[ok_], x[ok_, oc_, SPEED])
     grey.line(ax_d, t[ok_], x[ok_, oc_, D])
     for rank, i in enumerate(cars.named):
-        col, _ = _vehicle_style(rank)
+        col, _ = vehicle_style(rank)
         ax_v.plot(t, xv[:, rank], color=col, lw=1.5, label=log.vehicle_ids[i])
         ax_d.plot(t, xd[:, rank], color=col, lw=1.5, label=log.vehicle_ids[i])
     rank_of = {i: r for r, i in enumerate(cars.named)}
@@ -304,7 +236,7 @@ def trajectory_figure(log: EpisodeLog, *, every_s: float = 1.0, metrics=None):
         if r is not None:
             lc_times.setdefault(r, []).append(lc.time_s)
     for r, times in lc_times.items():  # one artist per vehicle and one for all collisions
-        ax_d.vlines(times, 0.0, 1.0, transform=ax_d.get_xaxis_transform(), colors=_vehicle_style(r)[0], linestyles=":",
+        ax_d.vlines(times, 0.0, 1.0, transform=ax_d.get_xaxis_transform(), colors=vehicle_style(r)[0], linestyles=":",
                     lw=1.2)
     if m.collisions:
         times = sorted({c.first_time_s for c in m.collisions})
@@ -413,7 +345,7 @@ def animate_run(
     cars = named_cars(log, metrics)
     polys, trails = [], []
     for rank, i in enumerate(cars.named):
-        col, _ = _vehicle_style(rank)
+        col, _ = vehicle_style(rank)
         p = Polygon(np.zeros((4, 2)), closed=True, facecolor=col, edgecolor="k", lw=0.8, zorder=4,
                     label=log.vehicle_ids[i], animated=True)
         ax.add_patch(p)
@@ -551,7 +483,7 @@ def _lane_borders(road, lo_s: float, hi_s: float) -> list[tuple[np.ndarray, np.n
 def plot_xy(log: EpisodeLog, road, path: Path, *, metrics=None, dpi: int = 110) -> Path:
     """Write the x-y figure of ``log`` on ``road`` (:func:`xy_figure`) as a PNG at ``path``
     (atomically) and return the path."""
-    return _write_atomic(xy_figure(log, road, metrics=metrics), Path(path), dpi=dpi)
+    return write_atomic(xy_figure(log, road, metrics=metrics), Path(path), dpi=dpi)
 
 
 def xy_figure(log: EpisodeLog, road, *, metrics=None):
@@ -586,7 +518,7 @@ def xy_figure(log: EpisodeLog, road, *, metrics=None):
     for bx, by in _approach_borders(road, lo_s, hi_s):
         ax.plot(bx, by, color="0.4", lw=0.8, ls="--")
     # the others: every listed vehicle not named, one grey line broken by NaN
-    grey = _OtherPaths(valid, cars.others)
+    grey = OtherPaths(valid, cars.others)
     if grey.k.size:
         grey.line(ax, *road.to_xy(x[grey.k, grey.c, S], x[grey.k, grey.c, D]))
     norm = Normalize(float(t[0]), float(t[-1]))
@@ -594,7 +526,7 @@ def xy_figure(log: EpisodeLog, road, *, metrics=None):
     for rank, i in enumerate(cars.named):
         v = valid[:, i]
         px, py = road.to_xy(x[v, i, S], x[v, i, D])
-        col, _ = _vehicle_style(rank)
+        col, _ = vehicle_style(rank)
         ax.plot(px, py, color=col, lw=1.0)
         ax.scatter(px[::5], py[::5], c=t[v][::5], cmap=_CMAP, norm=norm, s=10, zorder=3)
         polys = []
@@ -631,7 +563,7 @@ def plot_overlay(theirs: EpisodeLog, ours: EpisodeLog, path: str | Path, *, titl
         t = np.asarray(log.time_s, dtype=float)
         x = np.asarray(log.states, dtype=float)
         for i in range(min(2, x.shape[1])):
-            col, _ = _vehicle_style(i)
+            col, _ = vehicle_style(i)
             name = "ego" if i == 0 else "human"
             ax_d.plot(t, x[:, i, D], ls, color=col, lw=1.4, label=f"{name} ({who})")
             ax_v.plot(t, x[:, i, SPEED], ls, color=col, lw=1.2)
@@ -649,4 +581,4 @@ def plot_overlay(theirs: EpisodeLog, ours: EpisodeLog, path: str | Path, *, titl
     if title:
         ax_d.set_title(title, fontsize=9)
     fig.tight_layout()
-    return _write_atomic(fig, Path(path), dpi=dpi)
+    return write_atomic(fig, Path(path), dpi=dpi)

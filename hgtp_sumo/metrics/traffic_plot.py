@@ -19,13 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..types import D, S, EpisodeLog
-from .plots import (
-    _OtherPaths,
-    _vehicle_style,
-    _write_atomic,
-    others_track,
-    partner_track,
-)
+from .plot_common import OtherPaths, others_track, partner_track, vehicle_style, write_atomic
 
 #: Width and largest height of the figure [in]; a lane panel is 2.6 in high while they fit (at the
 #: default 110 dpi at most 990 x 1430 px).
@@ -35,7 +29,7 @@ _PANEL_IN = 2.6
 
 def plot_traffic(log: EpisodeLog, path: str | Path, *, dpi: int = 110, metrics=None) -> Path:
     """Write the space-time plot of ``log`` (:func:`traffic_figure`) to ``path``."""
-    return _write_atomic(traffic_figure(log, metrics=metrics), Path(path), dpi=dpi)
+    return write_atomic(traffic_figure(log, metrics=metrics), Path(path), dpi=dpi)
 
 
 def traffic_figure(log: EpisodeLog, *, metrics=None):
@@ -74,7 +68,7 @@ def traffic_figure(log: EpisodeLog, *, metrics=None):
     o_lane = grid.lane_index(o_s, o_d) if o_steps.size else np.zeros(0, dtype=int)
     cars = named_cars(log, metrics)
     rel_listed = x[..., S] - ego_s[:, None]
-    grey = _OtherPaths(listed_lane >= 0, cars.others)
+    grey = OtherPaths(listed_lane >= 0, cars.others)
     grey_lane = listed_lane[grey.k, grey.c]
     grey_rel = rel_listed[grey.k, grey.c]
     for k, ax in enumerate(axes):
@@ -83,7 +77,7 @@ def traffic_figure(log: EpisodeLog, *, metrics=None):
             ax.plot(bt[sel], rel[sel], ls="", marker=".", ms=1.2, mew=0, color=colour)
         grey.line(ax, t[grey.k], np.where(grey_lane == k, grey_rel, np.nan))
         for rank, i in enumerate(cars.named):
-            colour, _ = _vehicle_style(rank)
+            colour, _ = vehicle_style(rank)
             ax.plot(t, np.where(listed_lane[:, i] == k, rel_listed[:, i], np.nan), color=colour, lw=1.6)
         sel = o_lane == k
         if sel.any():
@@ -102,7 +96,7 @@ def traffic_figure(log: EpisodeLog, *, metrics=None):
     axes[0].set_xlabel("time [s]")
     handles = [Line2D([], [], ls="", marker=".", ms=6, color="0.6", label="background car"),
                Line2D([], [], ls="", marker=".", ms=6, color="0.15", label="background truck")]
-    handles += [Line2D([], [], color=_vehicle_style(r)[0], lw=1.6, label=cars.label(log, r)) for r in range(len(cars.named))]
+    handles += [Line2D([], [], color=vehicle_style(r)[0], lw=1.6, label=cars.label(log, r)) for r in range(len(cars.named))]
     if cars.others.size:
         handles.append(Line2D([], [], color=OTHER_COLOR, lw=1.2, label=cars.others_label()))
     if o_steps.size:

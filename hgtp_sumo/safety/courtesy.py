@@ -9,7 +9,7 @@ lane need not brake harder than ``b_safe``::
 with the acceleration given by *that follower's* car-following model. The envelope's RSS gate
 (:mod:`hgtp_sumo.safety.envelope`) asks a different question -- can the follower avoid a
 collision if it brakes at least ``other_min_decel_mps2`` after a reaction time -- which passes
-cut-ins that make a SUMO IDM follower brake at its emergency deceleration (issue 11's sweep: the
+cut-ins that make a SUMO IDM follower brake at its emergency deceleration (in the traffic sweeps: the
 follower 4-14 m behind at a similar speed, 6-9 m/s^2). This module is the second criterion of the
 gate, for cars whose model is known (:class:`~hgtp_sumo.types.CarFollowing`, SUMO-driven
 background traffic).
@@ -35,7 +35,8 @@ its vType's ``a`` (accel), ``b`` (decel), ``b_e`` (emergency decel), ``T`` (tau)
 Both are bounded below by ``-b_e`` (SUMO's emergency deceleration).
 
 *When the follower reacts*: SUMO's followers see an externally moved car only once its centre is
-in their lane (SUMO_NOTES.md), so the follower keeps its speed until the ego's centre crosses
+in their lane (docs/sumo.md, 'Perception of an externally moved car'), so the follower keeps
+its speed until the ego's centre crosses
 the line, predicted from the command's lateral speed (``t_x``, at most ``reaction_window_s``;
 the whole window when the ego is not moving toward the lane). The ego keeps the commanded
 acceleration for ``rho`` and then its speed; the envelope passes the commanded braking but not
@@ -57,6 +58,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ..config.traffic import SUMO_PASSENGER_DECEL_MPS2
 from ..types import CarFollowing
 
 #: Row layout of a car-following model for the kernels, shape (8,).
@@ -67,9 +69,6 @@ N_CF = 8
 CF_UNKNOWN, CF_IDM, CF_KRAUSS = 0.0, 1.0, 2.0
 _MODEL_CODES = {"IDM": CF_IDM, "EIDM": CF_IDM, "Krauss": CF_KRAUSS}
 _DT = 0.1       # the rollout's step [s] (SUMO's step in every scenario)
-#: SUMO's passenger-car ``decel`` [m/s^2]: what SUMO's cars assume of a car this project drives
-#: (``sim/vtypes.py`` gives the externally driven vehicles this ``decel`` and ``apparentDecel``).
-SUMO_PASSENGER_DECEL_MPS2 = 4.5
 _NUMERICAL_EPS = 0.001        # SUMO's NUMERICAL_EPS (StdDefs.h)
 _EMERGENCY_AMPLIFIER = 1.2    # SUMO's EMERGENCY_DECEL_AMPLIFIER (MSCFModel.h)
 _DT_REACT = 0.25  # spacing of the reaction times checked [s]

@@ -2,7 +2,7 @@
 
 Every step, before a command reaches SUMO, the ego's command is checked against every car within
 ``range_m`` under *non-cooperative* predictions (never the planner's prediction of them), in the
-three steps of Intel's ad-rss-lib (DESIGN.md, example 7):
+three steps of Intel's ad-rss-lib (docs/design.md, 'Safety envelope'):
 
 1. **Situation** (:meth:`SafetyEnvelope.decide`): for each other car, its bumper gap to the ego
    along ``s`` and whether the two *share a lane* -- now (the ego's body at ``x0``) and after the
@@ -74,10 +74,11 @@ import numpy as np
 from numba import njit
 
 from ..config.safety import SafetyConfig
+from ..config.traffic import SUMO_PASSENGER_DECEL_MPS2
 from ..dynamics import VehicleModel
 from ..road import Road
 from ..types import Command, Observation, Plan, ShieldInfo
-from .courtesy import N_CF, SUMO_PASSENGER_DECEL_MPS2, _crossing_time, _least_accel, cf_row
+from .courtesy import N_CF, _crossing_time, _least_accel, cf_row
 from .lane_end import MERGE_ROOM_M, LaneEnds, max_accel_to_stop
 from .rss import _min_gap
 

@@ -5,9 +5,9 @@ over the steps, a Python loop over the pairs: O(N^2 T)), the ego's clearance wit
 corner arrays, the lanes vehicle by vehicle, and the traffic collisions by offsets in the
 (step, s)-sorted rows (:func:`reference_pair_collisions`). The package computes the same in long
 format over the nearby pairs (:mod:`hgtp_sumo.metrics.pairs`); both must agree to 1e-9
-(:func:`assert_same`). Pieces that did not change with the long format (the success predicate, a
-vehicle's held lane changes from its lane sequence, kinematics, safety, scene, the rest of the
-traffic metrics) are the package's own, fed with the reference's inputs.
+(:func:`assert_same`). Pieces that both compute alike (the success predicate, a vehicle's held
+lane changes from its lane sequence, kinematics, safety, scene, the traffic metrics but their
+collisions) are the package's own, fed with the reference's inputs.
 """
 
 from __future__ import annotations

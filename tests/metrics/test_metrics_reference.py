@@ -52,7 +52,7 @@ def test_shipped_scenarios(name, overrides, compute_checked_against_the_referenc
 
 
 def test_the_authors_runs():
-    from hgtp_sumo.authors_runs import episode_log, load_authors_runs
+    from hgtp_sumo.reproduce.authors_data import episode_log, load_authors_runs
 
     runs = load_authors_runs()
     assert len(runs) == 112
