@@ -3,9 +3,13 @@
 ``plot_trajectory`` draws, in one PNG: the cars over the road (``s`` horizontal, ``d`` vertical,
 lane lines and road edges, markers coloured by time, like the paper's Fig. 2/3), the same in the
 frame moving with the first human (``s - s_human``; footprints drawn to scale every ``every_s``),
-and speed and lateral position over time. ``animate_run`` makes an animated GIF that follows the
-cars (frames blitted with Agg, written with Pillow). matplotlib is used through ``Figure`` + ``FigureCanvasAgg`` (no pyplot, no global backend
-switch) and imported inside the functions, so importing this module has no side effects.
+and speed and lateral position over time; ``plot_xy`` the run in SUMO's x-y plane on a route
+road. ``animate_run`` makes an animated GIF that follows the cars (frames blitted with Agg, written
+with Pillow). A picture names at most eight vehicles and draws the rest thin and grey under one
+legend entry (:mod:`hgtp_sumo.metrics.named_cars`); its size is fixed whatever the log
+(:data:`TRAJECTORY_FIGSIZE_IN`, :data:`XY_FIGSIZE_IN`). matplotlib is used through ``Figure`` +
+``FigureCanvasAgg`` (no pyplot, no global backend switch) and imported inside the functions, so
+importing this module has no side effects.
 """
 
 from __future__ import annotations
@@ -64,11 +68,14 @@ def _marker_stride(n_steps: int) -> int:
     return max(1, -(-n_steps // _MAX_MARKERS))
 
 
-def _reference_vehicle(valid: np.ndarray) -> int:
-    """The vehicle of the relative panel: the human present together with the ego longest, when
-    that is at least 80 % of the ego's steps (a scenario's human); else the ego (0)."""
+def _reference_vehicle(valid: np.ndarray, all_named: bool) -> int:
+    """The vehicle of the relative panel: the first human when every vehicle is named (the
+    paper's scenarios); among many, the human present together with the ego longest when that is
+    at least 80 % of the ego's steps; else the ego (0)."""
     if valid.shape[1] < 2:
         return 0
+    if all_named:
+        return 1
     together = np.sum(valid[:, 1:] & valid[:, :1], axis=0)
     j = int(np.argmax(together)) + 1
     return j if together[j - 1] >= 0.8 * max(int(valid[:, 0].sum()), 1) else 0
@@ -87,10 +94,12 @@ def trajectory_figure(log: EpisodeLog, *, every_s: float = 1.0, metrics=None):
     The vehicles named (:mod:`hgtp_sumo.metrics.named_cars`: the ego, its partners, the nearest
     cars; all of them in a log of at most eight) have a colour, a marker and a legend entry; every
     other listed vehicle is a thin grey line, one legend entry for all. Panels: (1) the road frame,
-    each named vehicle's centre path with markers every step coloured by time [s] (told apart by
-    marker shape and edge colour); (2) the frame moving with the human present with the ego
-    longest (the ego when none is there for 80 % of its steps), footprints of the named vehicles to scale
-    every ``every_s`` [s]; (3) speed [m/s] and (4) lateral position ``d`` [m] over time with lane
+    each named vehicle's centre path with markers every step (at most 500 per vehicle, evenly
+    thinned on long runs) coloured by time [s] (told apart by marker shape and edge colour); (2)
+    the frame moving with the first human (among many cars: the human present with the ego
+    longest, the ego when none is there for 80 % of its steps), footprints of the named vehicles
+    to scale every ``every_s`` [s] (at most 150 per vehicle); (3) speed [m/s] and (4) lateral
+    position ``d`` [m] over time with lane
     lines, the named vehicles' lane changes (dotted) and our geometric collisions (red); in (1) the
     ego's partner at each step is ringed in black (:func:`partner_track`); (5, when the ego logged
     one) the adaptive planner's belief over its hypotheses over time, stacked, with the hypothesis
@@ -186,7 +195,7 @@ def trajectory_figure(log: EpisodeLog, *, every_s: float = 1.0, metrics=None):
     ax_road.set_title(title, fontsize=10)
 
     # (2) frame of the reference vehicle: footprints of the named vehicles to scale every `every_s`
-    ref = _reference_vehicle(valid)
+    ref = _reference_vehicle(valid, not others.size)
     ref_s = x[:, ref, S]
     stride = max(1, round(every_s / log.dt_s)) if log.dt_s > 0 else 1
     stride *= -(-t.shape[0] // (stride * _MAX_FOOTPRINTS))  # at most _MAX_FOOTPRINTS per vehicle
