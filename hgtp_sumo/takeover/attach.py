@@ -1,15 +1,15 @@
 """``hgtp-sumo attach SUMOCFG --ego ID``: drive one vehicle of the user's own SUMO configuration.
 
-    .sumocfg ─► config.sumocfg.load_sumocfg (files, options, step 0.1 s, the ego in the routes)
+    .sumocfg ─► config.sumocfg.load_sumocfg (files, options, step 0.1-1 s, the ego in the routes)
              ─► Controller (driver + safety envelope; value tables built before SUMO starts)
              ─► SUMO (libsumo or TraCI) with the user's configuration unchanged, plus the safety
                 options below and our outputs; the user's own outputs redirected into the run folder
-             ─► step until the ego departs; from then on Controller.step every 0.1 s; at the
+             ─► step until the ego departs; from then on Controller.step every SUMO step (a decision every 0.1 s); at the
                 handback (route end) SUMO drives the ego on to its arrival, unlogged
              ─► run folder: config.resolved.yaml, trajectory.csv, metrics.json, episode.npz,
                 plots, SUMO's outputs (ours under their names, the user's under sumo/)
 
-Options applied over the user's configuration (README "attach"): ``--collision.action warn``
+Options applied over the user's configuration (docs/own-sumo.md): ``--collision.action warn``
 (a teleported or removed collider would hide the collision from the record),
 ``--collision.mingap-factor 0`` (a gap under minGap is not a collision),
 ``--collision.check-junctions true``, ``--time-to-teleport -1`` (SUMO must never teleport the
@@ -17,7 +17,7 @@ ego; SUMO has no per-vehicle switch, so nobody is teleported). Every output file
 configuration names -- by option (``*-output``, ``device.*.file``) or inside its additional files
 (detectors, mean data, ...: redirected copies of those files are loaded instead) -- is written
 under ``sumo/`` of the run folder, and a user's ``output-prefix`` is cleared. The step length is not overridden:
-anything but 0.1 s is refused before SUMO starts.
+a step that is not a multiple of 0.1 s from 0.1 s to 1 s is refused before SUMO starts.
 
 With ``--traci-port`` the running SUMO keeps its own options: those of the above it has
 otherwise are recorded (``sumo_option`` events, ``running_sumo_unsafe_options`` in the metrics).
@@ -27,7 +27,15 @@ Other cars of a car-following model the envelope's courtesy criterion does not k
 and counted by model in ``metrics.json`` (``bg_models_unchecked``).
 
 Faults during the run (SUMO raising, the ego teleported or vanished, an invalid command, the ego
-never departing) end it with ``status: failed`` and a reason, recorded in the run folder.
+never departing, the ego off its route) end it with ``status: failed`` and a reason, recorded in
+the run folder.
+
+The takeover is judged as a trip (:mod:`hgtp_sumo.metrics.trip`): ``success`` means the ego reached
+its handback point with no collision; otherwise ``success_reason`` says why (``collision``,
+``left_route``, ``offroad``, ``stalled``, or the run's fault), and ``trip`` in ``metrics.json``
+holds the trip's figures (trip time and time loss from SUMO's tripinfo, which attach always
+writes; off-road steps, lane changes, hard braking caused, min TTC, lateral acceleration and jerk
+in the world). A simulation that ends while the ego is still driven hands it back first.
 """
 
 from __future__ import annotations
@@ -105,6 +113,8 @@ def plan_attach(sumocfg: str | Path, controller: ControllerConfig, *, ego_id: st
     from ..config.sumocfg import load_sumocfg
 
     cfg = load_sumocfg(sumocfg, ego_id=ego_id, ego_type=ego_type)
+    if not controller.outputs.tripinfo:  # the trip is judged on SUMO's tripinfo (its timeLoss, its duration)
+        controller = controller.model_copy(update={"outputs": controller.outputs.model_copy(update={"tripinfo": True})})
     if ego_id is None and controller.outputs.ssm:
         # SUMO's SSM device is put on the ego by id when SUMO starts, before a vType's first vehicle
         # is known: with --ego-type it would measure nobody
@@ -181,10 +191,13 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
     events: list[Event] = []
     collisions: list[tuple[float, str, str]] = []
     status, reason = "ok", ""
+    fault, handed_back = "", False
+    sumo_off: list[bool] = []  # per logged step: the ego off SUMO's road (sim/road_check.py)
+    road_check = None
 
     def fail(kind: str, t: float, vid: str, why: str) -> None:
-        nonlocal status, reason
-        status, reason = "failed", why
+        nonlocal status, reason, fault
+        status, reason, fault = "failed", why, kind
         events.append(Event(t, kind, vid, why))
 
     ego_label = plan.ego_id or f"first vehicle of vType '{plan.ego_type}'"
@@ -209,7 +222,7 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
             try:
                 out = ctl.step(api)
             except ControllerError as exc:
-                fail("controller_error", len(rows) * 0.1, ctl.ego_id or "", str(exc))
+                fail("controller_error", len(rows) * plan.sumocfg.step_s, ctl.ego_id or "", str(exc))
                 break
             if ctl.link is not None and len(ctl.link.unchecked_first) > said:
                 # other cars of a model the courtesy criterion does not know: once per vType
@@ -227,6 +240,14 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
                 overlay.update(out.command, ctl.link.width_m)
             if out.states:
                 rows.append({vid: (st.s_m, st.d_m, st.heading_rad, st.speed_mps) for vid, st in out.states.items()})
+                if road_check is None:
+                    from ..sim.road_check import SumoRoadCheck
+
+                    road_check = SumoRoadCheck(api)
+                try:
+                    sumo_off.append(road_check.off_road(ctl.ego_id, 0.5 * ctl.link.width_m))
+                except SUMO_ERRORS:
+                    sumo_off.append(False)
                 for vid, st in out.states.items():
                     if vid not in dims:
                         dims[vid] = (st.length_m, st.width_m)
@@ -252,6 +273,7 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
                     fail(out.fault, out.time_s, ctl.ego_id or "", out.reason)
                     break
                 events.append(Event(out.time_s, "road_end", ctl.ego_id or "", out.reason))
+                handed_back = True
                 _finish(api, ctl.ego_id, end_s)
                 break
             now = float(sim.getTime())
@@ -259,6 +281,10 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
                 if not rows:
                     fail("never_departed", 0.0, plan.ego_id or "", f"{ego_label} did not depart before the "
                          f"configuration's end ({end_s:g} s)")
+                elif ctl.active:  # the simulation ends with the ego still driven: hand it back first
+                    events.append(Event(out.time_s, "sim_end", ctl.ego_id or "", f"the simulation ended at {now:g} s "
+                                        f"before '{ctl.ego_id}' reached its handback point"))
+                    ctl.release("the simulation ended")
                 break
             if not ctl.active and sim.getMinExpectedNumber() == 0:
                 fail("never_departed", 0.0, plan.ego_id or "", f"{ego_label} never departed (the simulation ran "
@@ -275,9 +301,10 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
                     break
                 if ctl.ego_id in sim.getArrivedIDList():
                     events.append(Event(t, "arrived", ctl.ego_id, "reached the end of its route"))
+                    handed_back = True
                     break
     except SUMO_ERRORS as exc:
-        fail("sumo_error", len(rows) * 0.1, ctl.ego_id or "", f"SUMO raised: {exc}")
+        fail("sumo_error", len(rows) * plan.sumocfg.step_s, ctl.ego_id or "", f"SUMO raised: {exc}")
     finally:
         try:
             sumo.close()
@@ -298,6 +325,14 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
     metrics = replace(metrics, wall_s=time.perf_counter() - t_wall, extra=extra)
     if plan.controller.outputs.any_sumo:
         metrics = replace(metrics, sumo=sumo_metrics(plan.controller.outputs, run_dir, ctl.ego_id or "", metrics))
+    if len(log.time_s):
+        from ..metrics.trip import judge_trip
+
+        trip = judge_trip(log, metrics, road=ctl.road, ego_trip=metrics.sumo.ego_trip if metrics.sumo else None,
+                          reached_handback=handed_back, fault=fault, sumo_offroad=np.array(sumo_off[:len(log.time_s)]))
+        metrics = replace(metrics, success=trip.success, success_kind="trip", success_reason=trip.detail,
+                          max_abs_lat_accel_mps2=trip.max_abs_lat_accel_mps2,
+                          extra={**metrics.extra, "trip": trip.to_json()})
     save_episode(log, run_dir / "episode.npz")
     write_text_atomic(run_dir / "trajectory.csv", trajectory_csv(log))
     save_metrics(metrics, run_dir / "metrics.json")
@@ -312,6 +347,19 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
     return RunResult(run_dir=run_dir, run_name=plan.run_name, status=log.status, reason=log.reason,
                      success=bool(metrics.success), trajectory_hash=log.trajectory_hash(),
                      wall_s=metrics.wall_s, metrics=metrics)
+
+
+def trip_lines(metrics: EpisodeMetrics) -> list[str]:
+    """``name: value`` lines of the trip figures of an attach run's metrics (none before a takeover)."""
+    trip = (metrics.extra or {}).get("trip")
+    if not trip:
+        return []
+    out = [f"trip: {'ok' if trip['success'] else trip['reason']}" + (f" ({trip['detail']})" if trip["detail"] else "")]
+    for key in ("trip_time_s", "time_loss_s", "offroad_steps", "sumo_offroad_steps", "lane_changes", "hard_braking_caused", "min_ttc_s",
+                "max_abs_lat_accel_mps2", "max_abs_lat_jerk_mps3"):
+        v = trip[key]
+        out.append(f"{key}: {'n/a' if v is None else (f'{v:.3g}' if isinstance(v, float) else v)}")
+    return out
 
 
 def _finish(api, ego_id: str | None, end_s: float) -> None:
