@@ -401,7 +401,7 @@ def load_sumocfg(path: str | Path, *, ego_id: str | None = None, ego_type: str |
             from ..road import load_road
 
             try:
-                load_road(nets[0], route=list(ego.route_edges))
+                load_road(nets[0], route=list(ego.route_edges), vclass=_ego_vclass(ego, routes + adds) or "passenger")
             except NetError as exc:
                 raise ConfigError(ego.source, f"vehicle '{ego_id}'.route", str(exc)) from None
     return SumoConfig(path=p, net=nets[0], route_files=routes, additional_files=adds, begin_s=begin, end_s=end,
