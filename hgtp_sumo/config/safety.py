@@ -33,6 +33,8 @@ Defaults, and why each is defensible in highway traffic:
 - ``courtesy``: a second criterion of the lane-change gate, MOBIL's safe deceleration of the
   new follower under its own car-following model (:class:`CourtesyConfig`); it is comfort for
   others, not safety, and applies only where the car's model is known (background traffic).
+- ``lateral``: RSS's lateral rule (:class:`LateralConfig`): in a dangerous situation (lateral and
+  longitudinal distances both unsafe) no command may reduce the lateral distance.
 - ``range_m = 250``: cars further away along the road are not checked. It covers the comfort
   tier's stopping distance (``v^2 / (2 comfort)``: 245 m at 35 m/s), so a stopped car is braked
   for gently; the emergency stopping distance at 40 m/s is only 100 m.
@@ -71,6 +73,33 @@ class CourtesyConfig(Strict):
     lane_end_lookahead_s: float = Field(default=3.0, ge=0.0, le=60.0)
 
 
+class LateralConfig(Strict):
+    """RSS's lateral safe distance and the lateral restriction of the proper response
+    (:mod:`hgtp_sumo.safety.lateral`). The ego's lateral response time is ``response_time_s`` and
+    its lateral braking ``lateral_decel_mps2`` (what the envelope's steering uses); the other car's
+    are below. Defaults, and why:
+
+    - ``fluctuation_margin_m = 0.2``: RSS's ``mu``, the lateral wander of a car driving straight;
+      the lane-change gate's ``lateral_margin_m``, so both agree on when footprints are too close.
+    - ``accel_max_mps2 = 0.2``: lateral acceleration toward the other car during the response
+      time (RSS's ``a_lat_max``; ad-rss-lib's and CARLA's default).
+    - ``other_response_time_s = 0.5``: the other car keeps drifting toward the ego this long before
+      it brakes laterally (a driver correcting a drift; shorter than a longitudinal reaction, as
+      a lane keeping driver steers continuously).
+    - ``other_brake_min_mps2 = 1.0``: the least lateral braking of the other car after its
+      response (RSS's ``b_lat_min``; ad-rss-lib's default is 0.8). With these a car alongside in
+      the next lane (1.9 m between the footprints on 3.7 m lanes) is laterally unsafe from about
+      1.3 m/s of lateral speed toward the ego -- a cut-in within its first 0.4 s, not a drift.
+
+    ``enabled: false`` turns the lateral rule off (the longitudinal checks stay)."""
+
+    enabled: bool = True
+    fluctuation_margin_m: float = Field(default=0.2, ge=0.0, le=2.0)
+    accel_max_mps2: float = Field(default=0.2, ge=0.0, le=5.0)
+    other_response_time_s: float = Field(default=0.5, ge=0.0, le=3.0)
+    other_brake_min_mps2: float = Field(default=1.0, gt=0.0, le=10.0)
+
+
 class SafetyConfig(Strict):
     """Parameters of the safety envelope (see the module docstring for each default's reason).
 
@@ -95,6 +124,8 @@ class SafetyConfig(Strict):
     abort_lateral_gain_rad_per_m: float = Field(default=0.08, gt=0.0, le=1.0)
     abort_max_heading_rad: float = Field(default=0.08, gt=0.0, le=0.5)
     range_m: float = Field(default=250.0, gt=0.0, le=2000.0)
+    #: RSS's lateral rule (see :class:`LateralConfig`).
+    lateral: LateralConfig = LateralConfig()
     #: The courtesy criterion of the lane-change gate (see :class:`CourtesyConfig`).
     courtesy: CourtesyConfig = CourtesyConfig()
 

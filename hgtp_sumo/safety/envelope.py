@@ -80,6 +80,7 @@ from ..road import Road
 from ..types import Command, Observation, Plan, ShieldInfo
 from .courtesy import N_CF, _crossing_time, _least_accel, cf_row
 from .lane_end import MERGE_ROOM_M, LaneEnds, max_accel_to_stop
+from .lateral import _lateral_safe_distance, _toward_bound
 from .rss import _min_gap
 
 #: The kinematic bicycle whose controls the response plan is written in (the planners' default).
@@ -87,13 +88,15 @@ _BICYCLE = VehicleModel()
 
 # parameter vector layout of the kernels
 (_RHO, _B_E, _B_C, _B_O, _RHO_O, _A_O, _B_OMIN, _GAP, _LAT_M, _B_LAT, _RANGE,
- _C_ON, _C_BSAFE, _C_WIN, _C_HOR, _DT_CMD, _C_LEAD_B) = range(17)
-_N_PARAMS = 17
+ _C_ON, _C_BSAFE, _C_WIN, _C_HOR, _DT_CMD, _C_LEAD_B,
+ _L_ON, _L_MU, _L_ACC, _L_RHO_O, _L_B_O) = range(22)
+_N_PARAMS = 22
 _BISECT = 22  # (a_cmd + b_e) / 2^22 < 1e-5 m/s^2
 
 #: Kinds of intervention, in increasing order of intrusiveness (``shield`` column values are
 #: '+'-joined subsets, e.g. ``abort_lane_change+brake_comfort``).
-KINDS = ("cap_accel", "brake_comfort", "brake_emergency", "yield_lane_change", "abort_lane_change", "unknown_state")
+KINDS = ("cap_accel", "brake_comfort", "brake_emergency", "hold_lateral", "yield_lane_change", "abort_lane_change",
+         "unknown_state")
 
 _ZERO_CF = (0.0,) * N_CF  # the row of a car whose model is unknown
 
@@ -121,6 +124,12 @@ def _params(cfg: SafetyConfig, dt_s: float = 0.1, apparent_decel_mps2: float = S
     p[_LAT_M] = cfg.lateral_margin_m
     p[_B_LAT] = cfg.lateral_decel_mps2
     p[_RANGE] = cfg.range_m
+    lat = cfg.lateral
+    p[_L_ON] = 1.0 if lat.enabled else 0.0
+    p[_L_MU] = lat.fluctuation_margin_m
+    p[_L_ACC] = lat.accel_max_mps2
+    p[_L_RHO_O] = lat.other_response_time_s
+    p[_L_B_O] = lat.other_brake_min_mps2
     return p
 
 
@@ -192,7 +201,7 @@ def _largest(ok_kind, gap, v_e, lo, hi, v_o, p):
 
 
 @njit(cache=True, nogil=True)
-def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, band, p, out_idx):
+def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, band, p, out_idx, lat_out):
     """Check a candidate command (see the module docstring).
 
     ``s0, d0, psi0, v0``: the ego now; ``d1, psi1, v1``: after the command; ``others`` (K, 6)
@@ -206,9 +215,19 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, ban
     else ``_OK``; ``a_hi`` the largest acceleration in ``[-b_e, a_cmd]`` that is RSS-safe against the
     shared cars ahead and, down to ``-comfort``, also passes the comfort tier (``-inf`` if no
     acceleration is RSS-safe; binding row in ``out_idx[1]``, -1 if none binds).
+
+    The lateral rule (:mod:`hgtp_sumo.safety.lateral`; when ``p[_L_ON]``): a car whose footprint
+    is laterally apart from the ego's by less than RSS's lateral safe distance is checked as a
+    car ahead (the longitudinal bound above) even if the lanes are not shared; when its
+    longitudinal distance is unsafe too (a dangerous situation), the ego's lateral velocity
+    ``d'`` [m/s] after the command is bounded, ``lat_out = [lo, hi]`` (``-inf, inf`` when no car
+    restricts it; the row of the car that binds most in ``out_idx[2]``, -1 if none).
     """
     out_idx[0] = -1
     out_idx[1] = -1
+    out_idx[2] = -1
+    lat_lo = -math.inf
+    lat_hi = math.inf
     hs_e, hd_e = _extents(psi0, ego_l, ego_w)
     hs_e1, hd_e1 = _extents(psi1, ego_l, ego_w)
     lo1, hi1 = _ego_band(d1, psi1, v1, hd_e1, p)
@@ -228,11 +247,41 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, ban
         # ``nxt``: its widened extent after the command does
         now = _shares(d0 - hd_e, d0 + hd_e, do, psio, vo, hd_o, p)
         nxt = _shares(lo1, hi1, do, psio, vo, hd_o, p)
-        if not (now or nxt):
+        lat_unsafe = False
+        if p[_L_ON] != 0.0 and (not now or abs(do - d0) > 0.5 * (hd_e + hd_o)):
+            # RSS's lateral distance between the footprints now (negative once they overlap
+            # laterally; a car whose centre is within half a width of the ego's is in its lane,
+            # the longitudinal rule's), each car's lateral velocity taken toward the other
+            side = 1.0 if do > d0 else -1.0
+            lat_gap = abs(do - d0) - hd_e - hd_o
+            u_e = side * v0 * math.sin(psi0)
+            u_o = -side * vo * math.sin(psio)
+            lat_unsafe = lat_gap < _lateral_safe_distance(u_e, p[_RHO], p[_L_ACC], p[_B_LAT], u_o, p[_L_RHO_O],
+                                                          p[_L_ACC], p[_L_B_O], p[_L_MU])
+        if not (now or nxt or lat_unsafe):
             continue
         v_o = vo * math.cos(psio)
         if v_o < 0.0:
             v_o = 0.0
+        if lat_unsafe:
+            # dangerous when the longitudinal distance is unsafe too: side by side, or the
+            # ego's rear-car rule (ahead) or the other's (behind) failing at the ego's speed
+            gap_a = (so - hs_o) - (s0 + hs_e)
+            gap_b = (s0 - hs_e) - (so + hs_o)
+            if gap_a >= 0.0:
+                lon_unsafe = not _ahead_ok(gap_a, v_e, 0.0, v_o, p)
+            elif gap_b >= 0.0:
+                lon_unsafe = not _behind_ok(gap_b, v_e, 0.0, v_o, p)
+            else:
+                lon_unsafe = True
+            if lon_unsafe:
+                bound = _toward_bound(side * v0 * math.sin(psi0), p[_B_LAT], p[_DT_CMD])
+                if side > 0.0 and bound < lat_hi:
+                    lat_hi = bound
+                    out_idx[2] = k
+                elif side < 0.0 and -bound > lat_lo:
+                    lat_lo = -bound
+                    out_idx[2] = k
         if so >= s0:
             gap = (so - hs_o) - (s0 + hs_e)
             if nxt and not now and code != _NEW_UNSAFE and not _ahead_ok(gap, v_e, a_cmd, v_o, p):
@@ -269,14 +318,19 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, ban
                         and _least_accel(gap, v_e, a_e, p[_RHO], v_o, cf[k], t_x, p[_C_HOR], p[_C_LEAD_B]) < -p[_C_BSAFE]):
                     code = _NEW_DISCOURTEOUS
                     out_idx[0] = k
+    lat_out[0] = lat_lo
+    lat_out[1] = lat_hi
     return code, a_hi
 
 
 @njit(cache=True, nogil=True)
-def _respond(x0, a, psi_ref_mode, c_lane, plan_psi, n_steps, dt, gain, psi_max, lat_acc, wheelbase, drag, out,
-             out_u):
+def _respond(x0, a, psi_ref_mode, c_lane, plan_psi, n_steps, dt, gain, psi_max, lat_acc, wheelbase, drag, lat_lo,
+             lat_hi, out, out_u):
     """Response states ``out`` (n_steps + 1, 4) from ``x0`` with net acceleration ``a``; lateral:
-    mode 0 follows ``plan_psi`` (n_steps,) headings, mode 1 steers toward ``d = c_lane``.
+    mode 0 follows ``plan_psi`` (n_steps,) headings, mode 1 steers toward ``d = c_lane``; either
+    heading is then bounded so that the lateral velocity ``v sin(psi)`` after the first step lies
+    in ``[lat_lo, lat_hi]`` [m/s] (the lateral rule; +-inf: unbounded), a bound that relaxes
+    toward zero by ``lat_acc * dt`` a step (lateral braking, :func:`~hgtp_sumo.safety.lateral._toward_bound`).
     ``out_u`` (n_steps, 2): the kinematic bicycle's ``[steer, accel]`` that reproduce it (steer
     from the heading rate, accel = net acceleration + drag), for drivers that read the ego's plan."""
     out[0, 0] = x0[0]
@@ -299,6 +353,14 @@ def _respond(x0, a, psi_ref_mode, c_lane, plan_psi, n_steps, dt, gain, psi_max, 
             v1 = 0.0
         else:
             dist = 0.5 * (v + v1) * dt
+        if v1 > 0.0:
+            if lat_hi < v1 and v1 * math.sin(psi1) > lat_hi:
+                psi1 = math.asin(max(lat_hi, -v1) / v1)
+            if lat_lo > -v1 and v1 * math.sin(psi1) < lat_lo:
+                psi1 = math.asin(min(lat_lo, v1) / v1)
+        # the next step's bound: an ego braking laterally at lat_acc from this one
+        lat_hi = _toward_bound(lat_hi, lat_acc, dt)
+        lat_lo = -_toward_bound(-lat_lo, lat_acc, dt)
         ph = 0.5 * (psi + psi1)
         out[k + 1, 0] = s + dist * math.cos(ph)
         out[k + 1, 1] = d + dist * math.sin(ph)
@@ -339,7 +401,8 @@ class SafetyEnvelope:
         if not (math.isfinite(apparent_decel_mps2) and apparent_decel_mps2 > 0.0):
             raise ValueError(f"apparent_decel_mps2: expected a finite value > 0, got {apparent_decel_mps2!r}")
         self.params = _params(cfg, self.dt_s, float(apparent_decel_mps2))
-        self._idx = np.zeros(2, dtype=np.int64)
+        self._idx = np.zeros(3, dtype=np.int64)
+        self._lat = np.empty(2)
         self._cf_rows: dict = {}  # CarFollowing -> its kernel row (tuple), built once per model
         self.lane_ends = LaneEnds(road)
 
@@ -349,14 +412,14 @@ class SafetyEnvelope:
         oth = np.array([[30.0, 0.0, 0.0, 20.0, 4.5, 1.8], [-30.0, 0.0, 0.0, 20.0, 4.5, 1.8]])
         cf = np.zeros((2, N_CF))
         band = np.zeros((2, 3))
-        _assess(0.0, 0.0, 0.0, 20.0, 0.0, 0.0, 20.0, 4.5, 1.8, 0.0, oth, cf, band, self.params, self._idx)
+        _assess(0.0, 0.0, 0.0, 20.0, 0.0, 0.0, 20.0, 4.5, 1.8, 0.0, oth, cf, band, self.params, self._idx, self._lat)
         cf[1] = (1.0, 2.6, 4.5, 9.0, 1.0, 2.5, 30.0, 4.0)  # the courtesy kernels too
         band[1] = (1.75, 5.25, 0.0)
         _assess(0.0, 0.0, 0.0, 20.0, 1.0, 0.1, 20.0, 4.5, 1.8, 0.0, oth + [[0, 3.5, 0, 0, 0, 0]], cf, band,
-                self.params, self._idx)
+                self.params, self._idx, self._lat)
         out, out_u = np.empty((2, 4)), np.empty((1, 2))
         for mode in (0, 1):
-            _respond(x, -1.0, mode, 0.0, np.zeros(1), 1, 0.1, 0.1, 0.1, 0.1, 3.0, 0.0, out, out_u)
+            _respond(x, -1.0, mode, 0.0, np.zeros(1), 1, 0.1, 0.1, 0.1, 0.1, 3.0, 0.0, -1.0, 1.0, out, out_u)
 
     # ------------------------------------------------------------------ situation extraction
     def _situation(self, obs: Observation, ego_id: str
@@ -508,14 +571,20 @@ class SafetyEnvelope:
         p = self.params
         idx = self._idx
         code, a_hi = _assess(s0, d0, psi0, v0, cmd.d_m, cmd.heading_rad, cmd.speed_mps, self.ego_length_m,
-                             self.ego_width_m, a_cmd, others, cf, band, p, idx)
+                             self.ego_width_m, a_cmd, others, cf, band, p, idx, self._lat)
+        # the lateral rule's bounds on the lateral velocity (a property of the state, not of the
+        # command: the re-checks below leave them as they are)
+        lat = (float(self._lat[0]), float(self._lat[1]))
+        lat_who = ids[int(idx[2])] if idx[2] >= 0 else ""
+        v_lat = cmd.speed_mps * math.sin(cmd.heading_rad)
+        hold = v_lat > lat[1] + 1e-9 or v_lat < lat[0] - 1e-9
         # courtesy waived while the ego's own lane ends: tested only when it is what failed (the
         # same decision as waiving it in the kernel: a_hi and the RSS codes do not depend on it)
         if code == _NEW_DISCOURTEOUS and self.own_lane_ends(s0, d0, v0):
             code = _OK
         merging = code == _OK and self.lane_ends.any and self._merging(s0, d0, cmd)
         a_end, gap_end = self._lane_end_accel(s0, cmd.d_m, v0, merging)
-        if code == _OK and min(a_hi, a_end) >= a_cmd:
+        if code == _OK and min(a_hi, a_end) >= a_cmd and not hold:
             return Decision(cmd, None)
         parts: list[str] = []
         reasons: list[str] = []
@@ -532,9 +601,9 @@ class SafetyEnvelope:
                 reasons.append(f"lane change yields to '{who}' (behind in the target lane): its car-following model "
                                f"would brake harder than {self.cfg.courtesy.safe_decel_mps2:g} m/s^2 (courtesy)")
             # re-check with the ego steering back toward the centre of the lane it is in
-            r1 = self._rollout(x0, a_cmd, True, cmd, 1)[0][1]
+            r1 = self._rollout(x0, a_cmd, True, cmd, 1, lat)[0][1]
             _, a_hi = _assess(s0, d0, psi0, v0, r1[1], r1[2], r1[3], self.ego_length_m, self.ego_width_m, a_cmd,
-                              others, cf, band, p, idx)
+                              others, cf, band, p, idx, self._lat)
             a_end, gap_end = self._lane_end_accel(s0, float(r1[1]), v0, False)
         a_exec = a_cmd
         steer_back = abort
@@ -560,7 +629,7 @@ class SafetyEnvelope:
                 # cars it enters in front of with the braking the lane end asks for
                 v1 = max(v0 + a_exec * dt, 0.0)
                 code2, _ = _assess(s0, d0, psi0, v0, cmd.d_m, cmd.heading_rad, v1, self.ego_length_m,
-                                   self.ego_width_m, a_exec, others, cf, band, p, idx)
+                                   self.ego_width_m, a_exec, others, cf, band, p, idx, self._lat)
                 if code2 == _NEW_UNSAFE:
                     steer_back = True
                     who = ids[int(self._idx[0])]
@@ -578,12 +647,19 @@ class SafetyEnvelope:
                 reasons.append(f"RSS distance to '{bound}' ahead: acceleration {a_cmd:+.2f} -> {a_hi:+.2f} m/s^2")
             a_exec = min(a_exec, a_cmd)  # never less braking than the driver's own command
             parts.append(_stage(a_exec, self.cfg))
-        return self._replace(obs, ego_id, cmd, x0, a_exec, steer_back, tuple(parts), who, "; ".join(reasons), a_cmd)
+        if hold:
+            parts.append("hold_lateral")
+            who = who or lat_who
+            reasons.append(f"lateral distance to '{lat_who}' unsafe while its longitudinal distance is: lateral "
+                           f"velocity {v_lat:+.2f} m/s bounded to [{lat[0]:+.2f}, {lat[1]:+.2f}] m/s")
+        return self._replace(obs, ego_id, cmd, x0, a_exec, steer_back, tuple(parts), who, "; ".join(reasons), a_cmd,
+                             lat)
 
     # ----------------------------------------------------------------------------- response
-    def _rollout(self, x0: np.ndarray, a: float, steer_back: bool, cmd: Command,
-                 n_steps: int) -> tuple[np.ndarray, np.ndarray]:
-        """States (n_steps + 1, 4) and controls (n_steps, 2) of the response (see ``_respond``)."""
+    def _rollout(self, x0: np.ndarray, a: float, steer_back: bool, cmd: Command, n_steps: int,
+                 lat: tuple[float, float] = (-math.inf, math.inf)) -> tuple[np.ndarray, np.ndarray]:
+        """States (n_steps + 1, 4) and controls (n_steps, 2) of the response (see ``_respond``;
+        ``lat``: the lateral rule's ``[lo, hi]`` bounds on the lateral velocity [m/s])."""
         cfg = self.cfg
         plan = cmd.plan
         if plan is not None and plan.states.shape[0] >= n_steps + 1 and abs(plan.dt_s - self.dt_s) < 1e-12:
@@ -594,7 +670,7 @@ class SafetyEnvelope:
         out_u = np.empty((n_steps, 2))
         _respond(x0, float(a), 1 if steer_back else 0, self._lane_centre(float(x0[0]), float(x0[1])), plan_psi, n_steps,
                  self.dt_s, cfg.abort_lateral_gain_rad_per_m, cfg.abort_max_heading_rad, cfg.lateral_decel_mps2,
-                 self.wheelbase_m, self.drag_per_m, out, out_u)
+                 self.wheelbase_m, self.drag_per_m, float(lat[0]), float(lat[1]), out, out_u)
         return out, out_u
 
     def _lane_centre(self, s_m: float, d_m: float) -> float:
@@ -613,12 +689,13 @@ class SafetyEnvelope:
         return float(lanes.centers_m[lane])
 
     def _replace(self, obs: Observation, ego_id: str, cmd: Command, x0: np.ndarray, a: float, steer_back: bool,
-                 parts: tuple[str, ...], who: str, reason: str, a_cmd: float) -> Decision:
+                 parts: tuple[str, ...], who: str, reason: str, a_cmd: float,
+                 lat: tuple[float, float] = (-math.inf, math.inf)) -> Decision:
         plan = cmd.plan
         n = max(plan.controls.shape[0] if plan is not None else 0, 1)
         if plan is not None and abs(plan.dt_s - self.dt_s) > 1e-12:
             n = 1
-        X, U = self._rollout(x0, a, steer_back, cmd, n)
+        X, U = self._rollout(x0, a, steer_back, cmd, n, lat)
         new_plan = Plan(ego_id, obs.time_s, self.dt_s, X, U)
         info = ShieldInfo(kind="+".join(parts), reason=reason, vehicle_id=who, planned_accel_mps2=float(a_cmd),
                           accel_mps2=float(a))
