@@ -82,22 +82,22 @@ class LateralConfig(Strict):
     - ``fluctuation_margin_m = 0.2``: RSS's ``mu``, the lateral wander of a car driving straight;
       the lane-change gate's ``lateral_margin_m``, so both agree on when footprints are too close.
     - ``accel_max_mps2 = 0.2``: lateral acceleration toward the other car during the response
-      time (RSS's ``a_lat_max``; ad-rss-lib's and CARLA's default).
-    - ``other_response_time_s = 0.5``: the other car keeps drifting toward the ego this long before
-      it brakes laterally (a driver correcting a drift; shorter than a longitudinal reaction, as
-      a lane keeping driver steers continuously).
-    - ``other_brake_min_mps2 = 1.0``: the least lateral braking of the other car after its
-      response (RSS's ``b_lat_min``; ad-rss-lib's default is 0.8). With these a car alongside in
-      the next lane (1.9 m between the footprints on 3.7 m lanes) is laterally unsafe from about
-      1.3 m/s of lateral speed toward the ego -- a cut-in within its first 0.4 s, not a drift.
+      time (RSS's ``a_lat_max``), both cars.
+    - ``other_response_time_s = 1.0``: the other car keeps drifting toward the ego this long before
+      it brakes laterally (a human's reaction time, as ``other_response_time_s`` of a car behind).
+    - ``other_brake_min_mps2 = 0.8``: the least lateral braking of the other car after its
+      response (RSS's ``b_lat_min``). With
+      these a car alongside in the next lane (1.9 m between the footprints on 3.7 m lanes) is
+      laterally unsafe from about 0.8 m/s of lateral speed toward the ego: a cut-in 0.3 s into a
+      2 s lane change, while a lane-keeping wander (a few tenths of a m/s) is not.
 
     ``enabled: false`` turns the lateral rule off (the longitudinal checks stay)."""
 
     enabled: bool = True
     fluctuation_margin_m: float = Field(default=0.2, ge=0.0, le=2.0)
     accel_max_mps2: float = Field(default=0.2, ge=0.0, le=5.0)
-    other_response_time_s: float = Field(default=0.5, ge=0.0, le=3.0)
-    other_brake_min_mps2: float = Field(default=1.0, gt=0.0, le=10.0)
+    other_response_time_s: float = Field(default=1.0, ge=0.0, le=3.0)
+    other_brake_min_mps2: float = Field(default=0.8, gt=0.0, le=10.0)
 
 
 class SafetyConfig(Strict):

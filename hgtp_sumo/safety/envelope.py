@@ -248,10 +248,12 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, ban
         now = _shares(d0 - hd_e, d0 + hd_e, do, psio, vo, hd_o, p)
         nxt = _shares(lo1, hi1, do, psio, vo, hd_o, p)
         lat_unsafe = False
-        if p[_L_ON] != 0.0 and (not now or abs(do - d0) > 0.5 * (hd_e + hd_o)):
+        if p[_L_ON] != 0.0 and (not now or (abs(do - d0) > p[_L_MU] and (s0 - hs_e) - (so + hs_o) < 0.0)):
             # RSS's lateral distance between the footprints now (negative once they overlap
-            # laterally; a car whose centre is within half a width of the ego's is in its lane,
-            # the longitudinal rule's), each car's lateral velocity taken toward the other
+            # laterally: then only for a car not behind the ego -- one behind in the lane it
+            # holds is that car's responsibility -- and not on the ego's line, its centre within
+            # the fluctuation margin: no side to keep away from), each car's lateral velocity
+            # taken toward the other
             side = 1.0 if do > d0 else -1.0
             lat_gap = abs(do - d0) - hd_e - hd_o
             u_e = side * v0 * math.sin(psi0)

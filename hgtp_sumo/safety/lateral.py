@@ -8,7 +8,10 @@ cutting in), ``u`` the lateral velocity of a car *toward the other* (negative: m
 ``a_acc`` of lateral acceleration for its response time ``rho`` and then brakes laterally at
 least ``b`` until its lateral velocity is zero; the distance each covers toward the other is::
 
-    D(u, rho, a_acc, b) = u rho + a_acc rho^2 / 2 + sign(u_rho) u_rho^2 / (2 b),  u_rho = u + rho a_acc
+    D(u, rho, a_acc, b) = u rho + a_acc rho^2 / 2 + [u_rho]_+^2 / (2 b),  u_rho = u + rho a_acc
+
+(a car still moving away after its response time is counted as stopping there, as ad-rss-lib
+does: the distance it would open while braking that motion is not relied on)
 
 and the lateral distance between the two footprints is safe iff it is at least::
 
@@ -42,13 +45,12 @@ from numba import njit
 @njit(cache=True, nogil=True)
 def _lateral_offset(u, rho, a_acc, b):
     """Distance [m] a car moving toward the other at ``u`` covers toward it: ``a_acc`` for ``rho``
-    s, then lateral braking at ``b`` to a lateral standstill (negative when it moves away)."""
+    s, then lateral braking at ``b`` to a lateral standstill (negative when it moves away; a car
+    moving away after ``rho`` is counted as stopping there)."""
     u_rho = u + rho * a_acc
     d = u * rho + 0.5 * a_acc * rho * rho
     if u_rho > 0.0:
         d += u_rho * u_rho / (2.0 * b)
-    else:
-        d -= u_rho * u_rho / (2.0 * b)
     return d
 
 
