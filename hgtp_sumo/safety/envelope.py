@@ -34,6 +34,15 @@ three steps of Intel's ad-rss-lib (docs/design.md, 'Safety envelope'):
      brakes at ``other_min_decel_mps2``, the ego brakes at ``comfort_decel_mps2`` after its
      response: safe iff the gap stays >= ``min_gap_m``. A car behind in the lane the ego already
      holds is that car's responsibility (RSS) and is not checked;
+   - *RSS's lateral rule* (``lateral``, :mod:`hgtp_sumo.safety.lateral`): a car whose footprint
+     is laterally closer to the ego's than RSS's lateral safe distance (each car's lateral velocity
+     toward the other kept for its lateral response time, then braked) is checked as a car ahead
+     above although it shares no lane yet (a cut-in is braked for when it starts); when its
+     longitudinal distance is unsafe too (side by side, or the rear-car rule failing at the
+     ego's speed: RSS's dangerous situation) the ego's lateral velocity toward it after the step
+     is bounded by ``max(u0 - lateral_decel dt, 0)``. Footprints that already overlap laterally
+     are the longitudinal rule's when the car is behind or its centre within the fluctuation
+     margin of the ego's;
    - *courtesy* (``courtesy``, :mod:`hgtp_sumo.safety.courtesy`), for a car behind in the lane the
      ego moves toward, from when its widened extent reaches the lane until its *centre* is in it
      (SUMO's followers see it from then on; the body may already overlap the lane), when the car's
@@ -54,7 +63,9 @@ three steps of Intel's ad-rss-lib (docs/design.md, 'Safety envelope'):
    capped at ``a_hi``: ``cap_accel`` (still >= 0), ``brake_comfort`` (down to -comfort),
    ``brake_emergency`` (down to -emergency; also when no acceleration is safe). A non-finite state
    of a car in range cannot be checked: the ego brakes at the comfort limit and keeps its lane
-   (``unknown_state``).
+   (``unknown_state``). The lateral rule's bound restricts the headings of whatever response
+   goes out, over its whole plan (``hold_lateral`` when the command itself broke it), like
+   ad-rss-lib's lateral acceleration restriction; moving away is always allowed.
 
 The replaced command is the first step of a response plan over the planner's horizon (held
 acceleration, heading toward the lane centre or the planner's heading), so later drivers in the
