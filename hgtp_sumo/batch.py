@@ -26,9 +26,7 @@ import json
 import math
 import os
 import signal
-import subprocess
 import sys
-import threading
 import time
 from collections import defaultdict
 from dataclasses import dataclass
@@ -132,67 +130,25 @@ def execute_run(
     """Run one prepared run folder in a child process and return its classified result.
 
     ``threads`` caps numba/OpenMP threads in the child (None: the machine default). ``live``, if
-    given, holds the child's pid while it runs, so that an interrupted batch can kill it."""
+    given, holds the child's pid while it runs, so that an interrupted batch can kill it. The
+    child's process handling (its own session, signals held while it starts, its group killed on
+    a timeout or an interruption) is :func:`hgtp_sumo.sim.isolation.run_child`."""
+    from .sim.isolation import run_child
+
     run_dir = Path(run_dir)
     (run_dir / "result.json").unlink(missing_ok=True)
-    t0 = time.perf_counter()
-    proc = None
-    # Ctrl-C / SIGTERM are held while the child starts: one arriving after the fork but before
-    # Popen returned would leave a child nobody kills (it runs in a session of its own). Held in
-    # the main thread only, where Python handles signals (the warm-up; the pool's threads are
-    # covered by ``live``).
-    held = threading.current_thread() is threading.main_thread()
-    mask = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS) if held else None
-    try:
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "hgtp_sumo.batch", str(run_dir)],
-            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=_child_env(threads), start_new_session=True,
-        )
-        if live is not None:
-            live.add(proc.pid)
-        if held:
-            held = False
-            signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a held signal is raised here, in the try
-        _, err = proc.communicate(timeout=timeout_s)
-    except subprocess.TimeoutExpired:
-        _kill_group(proc.pid)
-        proc.communicate()
-        return {"status": "timeout", "reason": f"exceeded timeout_s={timeout_s:g}", "metrics": {},
-                "wall_s": time.perf_counter() - t0}
-    except BaseException:
-        # Ctrl-C / SIGTERM while waiting (also in the warm-up, which has no ``live`` set): the
-        # child runs in a session of its own and would outlive the batch.
-        if proc is not None:
-            _kill_group(proc.pid)
-            proc.wait()
-        raise
-    finally:
-        if held:
-            signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # Popen itself failed
-        if live is not None and proc is not None:
-            live.discard(proc.pid)
+    done = run_child([sys.executable, "-m", "hgtp_sumo.batch", str(run_dir)], timeout_s=timeout_s,
+                     env=_child_env(threads), live=live, capture_stderr=True)
+    if done.timed_out:
+        return {"status": "timeout", "reason": f"exceeded timeout_s={timeout_s:g}", "metrics": {}, "wall_s": done.wall_s}
     result_file = run_dir / "result.json"
     if result_file.is_file():
         try:
             return json.loads(result_file.read_text())
         except json.JSONDecodeError:
             pass
-    code = proc.returncode
-    why = f"killed by signal {signal.Signals(-code).name}" if code < 0 else f"exited with status {code}"
-    tail = (err or b"").decode(errors="replace").strip().splitlines()[-1:] or [""]
-    return {"status": "crashed", "reason": f"{why} {tail[0]}".strip()[:500], "metrics": {},
-            "wall_s": time.perf_counter() - t0}
-
-
-#: The signals an interrupted batch stops on (held while a child starts, :func:`execute_run`).
-_STOP_SIGNALS = {signal.SIGINT, signal.SIGTERM}
-
-
-def _kill_group(pid: int) -> None:
-    try:
-        os.killpg(pid, signal.SIGKILL)
-    except ProcessLookupError:
-        pass  # already gone
+    return {"status": "crashed", "reason": f"{done.describe()} {done.stderr_tail}".strip()[:500], "metrics": {},
+            "wall_s": done.wall_s}
 
 
 def _row(spec: RunSpec, result: dict[str, Any]) -> dict[str, Any]:
@@ -561,6 +517,8 @@ def _sweep_listing(sweep: Sweep) -> str:
 def _run_local(todo, workers, timeout, results, tick) -> None:
     from concurrent.futures import ThreadPoolExecutor, as_completed
 
+    from .sim.isolation import kill_group
+
     # Threads only wait on child processes; the work happens in the children, which run in
     # sessions of their own (a timeout kills the whole group), so an interrupted batch must kill
     # them itself.
@@ -575,7 +533,7 @@ def _run_local(todo, workers, timeout, results, tick) -> None:
     except BaseException:
         pool.shutdown(wait=False, cancel_futures=True)
         for pid in list(live):
-            _kill_group(pid)
+            kill_group(pid)
         raise
     pool.shutdown(wait=True)
 
@@ -616,7 +574,9 @@ def _run_ray(todo, workers, timeout, results, tick, ray_address) -> None:
 
 
 if __name__ == "__main__":  # the child entry point: python -m hgtp_sumo.batch RUN_DIR
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)  # held by the parent while it started us
+    from .sim.isolation import STOP_SIGNALS
+
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)  # held by the parent while it started us
     if len(sys.argv) != 2:
         sys.exit("usage: python -m hgtp_sumo.batch RUN_DIR")
     raise SystemExit(_child_main(Path(sys.argv[1])))

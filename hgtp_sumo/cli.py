@@ -1,7 +1,9 @@
 """Command line: parses arguments and calls the library; no logic of its own.
 
 Exit codes: 0 done, 1 the run (or a benchmark) failed, 2 bad input (a one-line message, no
-traceback). Library modules are imported inside the handlers so that ``hgtp-sumo --help`` and
+traceback). ``run``, ``attach`` and ``bench`` run their simulations in a child process of their
+own (:mod:`hgtp_sumo.sim.isolation`): a crash in SUMO ends that process, and the command with exit
+1 and one line saying how it died. Library modules are imported inside the handlers so that ``hgtp-sumo --help`` and
 ``validate`` stay fast and never import libsumo or compile numba kernels.
 """
 
@@ -46,10 +48,11 @@ def _backend(args: argparse.Namespace, step_s: float):
 def _cmd_run(args: argparse.Namespace) -> int:
     from .config import load_scenario
     from .run import run_scenario
+    from .sim.isolation import run_isolated
 
     scenario = load_scenario(args.scenario, args.overrides, seed=args.seed)
     backend = _backend(args, scenario.config.simulation.step_s)
-    result = run_scenario(scenario, Path(args.out), fcd=args.fcd, backend=backend)
+    result = run_isolated(run_scenario, scenario, Path(args.out), fcd=args.fcd, backend=backend).unwrap()
     print(result.summary())
     if not result.ok:
         print(f"error: run failed: {result.reason}", file=sys.stderr)
@@ -74,13 +77,14 @@ def _cmd_export(args: argparse.Namespace) -> int:
 def _cmd_attach(args: argparse.Namespace) -> int:
     from .attach import attach_run, plan_attach
     from .config.controller import load_controller
+    from .sim.isolation import run_isolated
 
     if (args.ego is None) == (args.ego_type is None):
         raise UserError("give exactly one of --ego VEH_ID or --ego-type VTYPE")
     ctl = load_controller(args.config, args.overrides, driver=args.driver)
     plan = plan_attach(args.sumocfg, ctl, ego_id=args.ego, ego_type=args.ego_type)
     backend = _backend(args, plan.sumocfg.step_s)
-    result = attach_run(plan, Path(args.out), backend=backend)
+    result = run_isolated(attach_run, plan, Path(args.out), backend=backend).unwrap()
     print(result.summary())
     if not result.ok:
         print(f"error: run failed: {result.reason}", file=sys.stderr)
@@ -177,9 +181,10 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     import importlib
 
     from .bench import report
+    from .sim.isolation import run_isolated
 
     module = importlib.import_module(f".bench.{args.what}", __package__)
-    figures = module.run(args)
+    figures = run_isolated(module.run, args).unwrap()
     report(figures, args.json)
     return 0
 
@@ -356,6 +361,7 @@ def main(argv: list[str] | None = None) -> int:
         signal.signal(signal.SIGTERM, _interrupt)
         from .config import ConfigError
         from .sim.backend import BackendError
+        from .sim.isolation import ChildCrashed
 
         args = build_parser().parse_args(argv)
         try:
@@ -363,6 +369,9 @@ def main(argv: list[str] | None = None) -> int:
         except (ConfigError, UserError, BackendError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
+        except ChildCrashed as exc:  # the simulation's own process died: the command did not
+            print(f"error: {args.command} crashed: {exc}", file=sys.stderr)
+            return 1
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

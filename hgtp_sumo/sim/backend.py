@@ -230,13 +230,19 @@ class Backend:
         return getattr(module, f"{domain}_{name}", public) if module is not None else public
 
     def close(self) -> None:
-        """Close the simulation (SUMO writes its outputs); idempotent."""
+        """Close the simulation (SUMO writes its outputs); idempotent. libsumo: then clear the
+        moves it would hand the next simulation of this process (:mod:`hgtp_sumo.sim.leftovers`),
+        also when the simulation was already closed underneath."""
         api, self.api = self.api, None
         if api is None:
             return
         try:
             api.close()
         finally:
+            if self.is_libsumo:
+                from .leftovers import clear_remote_control
+
+                clear_remote_control()
             if self._proc is not None:
                 try:
                     self._proc.wait(timeout=30)
