@@ -1,9 +1,12 @@
-"""Shared fixtures: the repo's net and a scenario builder from plain dicts (validated like YAML)."""
+"""Shared fixtures: the repo's net and a scenario builder from plain dicts (validated like YAML);
+libsumo left clean between tests; a job run in a child process of its own."""
 
 from __future__ import annotations
 
 import copy
 import os
+import re
+import sys
 
 # One BLAS thread: scipy's L-BFGS-B calls BLAS on tiny vectors, and OpenBLAS worker threads
 # spinning on a loaded 2-core machine made a 0.1 s planner deadline miss (a scipy-backend test).
@@ -112,3 +115,47 @@ def sumo_backend(request, monkeypatch):
         monkeypatch.setitem(session.SumoSession.__init__.__kwdefaults__, "backend", spec)
         monkeypatch.setitem(loop.run_episode.__kwdefaults__, "backend", spec)
     return name
+
+
+# ------------------------------------------------------------------ libsumo between tests
+_DRIVES_LIBSUMO: dict[str, bool] = {}
+
+
+def _drives_libsumo(module) -> bool:
+    """True for a test module that imports libsumo itself (it may start and close simulations
+    outside the package's Backend)."""
+    path = getattr(module, "__file__", None)
+    if path is None:
+        return False
+    if path not in _DRIVES_LIBSUMO:
+        _DRIVES_LIBSUMO[path] = re.search(r"^\s*import libsumo\b", Path(path).read_text(encoding="utf-8"), re.M) is not None
+    return _DRIVES_LIBSUMO[path]
+
+
+@pytest.fixture(autouse=True)
+def _libsumo_left_clean(request):
+    """After each test of a module that drives libsumo itself: a simulation it left running is
+    closed, and the moves a closed simulation left behind are cleared
+    (:mod:`hgtp_sumo.sim.leftovers`), so that the next test's simulation is not handed a deleted
+    vehicle. The package's own simulations clear them when they close (``Backend.close``)."""
+    yield
+    if "libsumo" not in sys.modules or not _drives_libsumo(request.module):
+        return
+    import libsumo
+
+    from hgtp_sumo.sim.leftovers import clear_remote_control
+
+    if libsumo.isLoaded():
+        libsumo.close()
+    clear_remote_control()
+
+
+@pytest.fixture
+def in_child():
+    """:func:`hgtp_sumo.sim.isolation.run_isolated`: ``in_child(job, *args, **kwargs)`` runs a
+    module-level function of the test in a process of its own and returns its ``Isolated``
+    outcome, for checks whose failure would be a native crash (the test then fails on the
+    recorded fault instead of taking the test run down)."""
+    from hgtp_sumo.sim.isolation import run_isolated
+
+    return run_isolated

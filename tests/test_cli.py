@@ -57,6 +57,16 @@ def test_bad_input_is_one_line_exit_2_without_traceback(tmp_path: Path):
     assert not (tmp_path / "out").exists(), "nothing is written for rejected input"
 
 
+def test_a_run_whose_simulation_process_dies_is_one_line_exit_1(tmp_path: Path):
+    # the kill_process fault SIGKILLs the process the simulation runs in: the run's own child, not the command
+    proc = _cli("run", "scenarios/smoke.yaml", "--out", str(tmp_path), "--set", "outputs.plot=false",
+                "--set", "faults=[{kind: kill_process, at_s: 0.5}]")
+    assert proc.returncode == 1, proc.stderr
+    assert proc.stderr.strip() == "error: run crashed: its process was killed by signal 9 (SIGKILL)"
+    (run_dir,) = list(tmp_path.iterdir())
+    assert (run_dir / "config.resolved.yaml").is_file() and not (run_dir / "metrics.json").exists()
+
+
 def test_validate_reports_each_file(tmp_path: Path):
     proc = _cli("validate", "scenarios/smoke.yaml", str(tmp_path / "missing.yaml"))
     assert proc.returncode == 2
