@@ -5,6 +5,8 @@
 - :mod:`.vtypes`: the generated vType/route file (no SUMO)
 - :mod:`.session`: :class:`SumoSession`, the context manager around one libsumo simulation
 - :mod:`.loop`: :func:`run_episode`
+- :mod:`.leftovers`: what a closed libsumo simulation leaves in the process, cleared by ``Backend.close``
+- :mod:`.isolation`: a simulation job in a child process of its own (result or recorded fault)
 
 ``SumoSession`` and ``run_episode`` are imported lazily so that ``import hgtp_sumo.sim.frames``
 does not load libsumo.

@@ -8,7 +8,8 @@ here starts in a fresh ``python -m hgtp_sumo.sim.isolation`` child (the caller's
 and environment; no simulation inherited, as a fork would) and hands back its result, or
 a :class:`ChildFault`: killed by a signal (with its number), exited without a result, or over
 its time limit (then its whole process group is killed). An exception the job raises is raised
-again in the caller, with the child's traceback as a note.
+again in the caller, with the child's traceback as a note. Ctrl-C in the caller interrupts the
+job as well (SIGINT, then SIGKILL after :data:`_INTERRUPT_GRACE_S`).
 
 :func:`run_child` is the process handling itself, shared with the batch runner
 (:mod:`hgtp_sumo.batch`): the child runs in a session of its own, Ctrl-C / SIGTERM are held while
@@ -80,14 +81,32 @@ def kill_group(pid: int) -> None:
         pass  # already gone
 
 
+def _stop(proc: subprocess.Popen, grace_s: float) -> None:
+    """End ``proc``'s process group: SIGINT first when ``grace_s`` > 0 (the child unwinds as
+    KeyboardInterrupt and stops what it started itself, e.g. a batch's runs), SIGKILL after
+    ``grace_s`` [s] or at once."""
+    try:
+        if grace_s > 0.0:
+            try:
+                os.killpg(proc.pid, signal.SIGINT)
+                proc.wait(timeout=grace_s)
+            except (ProcessLookupError, subprocess.TimeoutExpired):
+                pass
+    finally:
+        kill_group(proc.pid)
+        proc.wait()
+
+
 def run_child(argv: list[str], *, timeout_s: float | None = None, env: dict[str, str] | None = None,
-              live: set[int] | None = None, capture_stderr: bool = False, keep_stdout: bool = False) -> ChildExit:
+              live: set[int] | None = None, capture_stderr: bool = False, keep_stdout: bool = False,
+              interrupt_grace_s: float = 0.0) -> ChildExit:
     """Run ``argv`` (a Python child that unblocks :data:`STOP_SIGNALS` first thing) in a session
-    of its own and wait for it, at most ``timeout_s`` [s] (None: no limit). Its stdout is
-    discarded unless ``keep_stdout``, its stderr is the caller's unless ``capture_stderr``.
-    ``live``, if given, holds the child's pid while it runs (so that an interrupted caller waiting
-    in other threads can kill it). The caller's KeyboardInterrupt (or any exception) while
-    waiting kills the child's group, then propagates."""
+    of its own and wait for it, at most ``timeout_s`` [s] (None: no limit; over it, the group is
+    killed). Its stdout is discarded unless ``keep_stdout``, its stderr is the caller's unless
+    ``capture_stderr``. ``live``, if given, holds the child's pid while it runs (so that an
+    interrupted caller waiting in other threads can kill it). The caller's KeyboardInterrupt (or
+    any exception) while waiting ends the child's group -- SIGINT and up to
+    ``interrupt_grace_s`` [s] to unwind, then SIGKILL -- and propagates."""
     t0 = time.perf_counter()
     proc = None
     err = b""
@@ -110,8 +129,7 @@ def run_child(argv: list[str], *, timeout_s: float | None = None, env: dict[str,
         timed_out = True
     except BaseException:
         if proc is not None:
-            kill_group(proc.pid)
-            proc.wait()
+            _stop(proc, interrupt_grace_s)
         raise
     finally:
         if held:
@@ -179,6 +197,10 @@ class Isolated(Generic[T]):
         return self.value  # type: ignore[return-value]
 
 
+#: Seconds an interrupted job gets to unwind (and stop the processes it started) before SIGKILL.
+_INTERRUPT_GRACE_S = 10.0
+
+
 def run_isolated(job: Callable[..., T], *args: Any, timeout_s: float | None = None, **kwargs: Any) -> Isolated[T]:
     """Run ``job(*args, **kwargs)`` in a child process of its own (module docstring) and return
     its :class:`Isolated` outcome. ``job`` must be importable by name in the child (a module-level
@@ -191,7 +213,7 @@ def run_isolated(job: Callable[..., T], *args: Any, timeout_s: float | None = No
         # the caller's import path (a test module, a worktree on PYTHONPATH), as the child's own
         env["PYTHONPATH"] = os.pathsep.join(p for p in sys.path if isinstance(p, str) and p)
         done = run_child([sys.executable, "-m", "hgtp_sumo.sim.isolation", str(job_file), str(out_file)],
-                         timeout_s=timeout_s, env=env, keep_stdout=True)
+                         timeout_s=timeout_s, env=env, keep_stdout=True, interrupt_grace_s=_INTERRUPT_GRACE_S)
         if done.timed_out:
             return Isolated(None, ChildFault("timeout", done.signal, None, done.wall_s), done.wall_s)
         if done.returncode != 0 or not out_file.is_file():

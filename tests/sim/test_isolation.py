@@ -6,7 +6,10 @@ from __future__ import annotations
 
 import os
 import signal
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -42,6 +45,27 @@ class _TwoArgError(Exception):
 
 def _raise_unpicklable():
     raise _TwoArgError(1, 2)
+
+
+def _sleep_until_interrupted(marker):
+    Path(marker).write_text("started")
+    try:
+        time.sleep(60)
+    except KeyboardInterrupt:
+        Path(marker).write_text("unwound")
+        raise
+
+
+_CALLER = """
+import sys
+sys.path.insert(0, sys.argv[1])
+from test_isolation import _sleep_until_interrupted
+from hgtp_sumo.sim.isolation import run_isolated
+try:
+    run_isolated(_sleep_until_interrupted, sys.argv[2])
+except KeyboardInterrupt:
+    print("interrupted", flush=True)
+"""
 
 
 def test_the_jobs_result_comes_back_from_another_process():
@@ -86,3 +110,21 @@ def test_an_exception_that_does_not_pickle_is_named_in_a_child_error():
     with pytest.raises(ChildError, match="_TwoArgError: 1 and 2") as info:
         run_isolated(_raise_unpicklable)
     assert "_raise_unpicklable" in "\n".join(info.value.__notes__)
+
+
+def test_ctrl_c_in_the_caller_interrupts_the_job_too(tmp_path):
+    marker = tmp_path / "marker"
+    caller = subprocess.Popen([sys.executable, "-c", _CALLER, str(Path(__file__).parent), str(marker)],
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60.0
+        while not (marker.is_file() and marker.read_text() == "started"):
+            assert time.monotonic() < deadline and caller.poll() is None, "the job never started"
+            time.sleep(0.05)
+        caller.send_signal(signal.SIGINT)
+        out, _ = caller.communicate(timeout=30)
+    finally:
+        if caller.poll() is None:
+            caller.kill()
+    assert out.strip() == "interrupted"
+    assert marker.read_text() == "unwound"  # the job got SIGINT and unwound before it was killed
