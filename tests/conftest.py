@@ -128,7 +128,8 @@ def _drives_libsumo(module) -> bool:
     if path is None:
         return False
     if path not in _DRIVES_LIBSUMO:
-        _DRIVES_LIBSUMO[path] = re.search(r"^\s*import libsumo\b", Path(path).read_text(encoding="utf-8"), re.M) is not None
+        text = Path(path).read_text(encoding="utf-8")
+        _DRIVES_LIBSUMO[path] = re.search(r"^\s*import libsumo\b", text, re.MULTILINE) is not None
     return _DRIVES_LIBSUMO[path]
 
 
