@@ -2,9 +2,9 @@
 
 Exit codes: 0 done, 1 the run (or a benchmark) failed, 2 bad input (a one-line message, no
 traceback). ``run``, ``attach`` and ``bench`` run their simulations in a child process of their
-own (:mod:`hgtp_sumo.sim.isolation`): a crash in SUMO ends that process, and the command with exit
-1 and one line saying how it died. Library modules are imported inside the handlers so that ``hgtp-sumo --help`` and
-``validate`` stay fast and never import libsumo or compile numba kernels.
+own (:mod:`hgtp_sumo.sim.isolation`): a crash in SUMO ends that process, and the command with
+exit 1 and one line saying how it died. Library modules are imported inside the handlers so that
+``hgtp-sumo --help`` and ``validate`` stay fast and never import libsumo or compile numba kernels.
 """
 
 from __future__ import annotations

@@ -253,6 +253,9 @@ def _child_main(job_file: Path, out_file: Path) -> None:
 
 
 if __name__ == "__main__":  # the child: python -m hgtp_sumo.sim.isolation JOB_FILE RESULT_FILE
+    # the parent sends SIGINT only when it is interrupted itself: unwind then, even if the parent
+    # was started with SIGINT ignored (a background job of a script), which the child inherits
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)  # held by the parent while it started us
     if len(sys.argv) != 3:
         sys.exit("usage: python -m hgtp_sumo.sim.isolation JOB_FILE RESULT_FILE")

@@ -57,7 +57,8 @@ def _sleep_until_interrupted(marker):
 
 
 _CALLER = """
-import sys
+import signal, sys
+signal.signal(signal.SIGINT, signal.default_int_handler)  # as in a terminal, whatever started this test
 sys.path.insert(0, sys.argv[1])
 from test_isolation import _sleep_until_interrupted
 from hgtp_sumo.sim.isolation import run_isolated
