@@ -1,8 +1,10 @@
 """Command line: parses arguments and calls the library; no logic of its own.
 
 Exit codes: 0 done, 1 the run (or a benchmark) failed, 2 bad input (a one-line message, no
-traceback). Library modules are imported inside the handlers so that ``hgtp-sumo --help`` and
-``validate`` stay fast and never import libsumo or compile numba kernels.
+traceback). ``run``, ``attach`` and ``bench`` run their simulations in a child process of their
+own (:mod:`hgtp_sumo.sim.isolation`): a crash in SUMO ends that process, and the command with
+exit 1 and one line saying how it died. Library modules are imported inside the handlers so that
+``hgtp-sumo --help`` and ``validate`` stay fast and never import libsumo or compile numba kernels.
 """
 
 from __future__ import annotations
@@ -46,10 +48,11 @@ def _backend(args: argparse.Namespace, step_s: float):
 def _cmd_run(args: argparse.Namespace) -> int:
     from .config import load_scenario
     from .runner.run import run_scenario
+    from .sim.isolation import run_isolated
 
     scenario = load_scenario(_shipped(args.scenario, "scenario"), args.overrides, seed=args.seed)
     backend = _backend(args, scenario.config.simulation.step_s)
-    result = run_scenario(scenario, Path(args.out), fcd=args.fcd, backend=backend)
+    result = run_isolated(run_scenario, scenario, Path(args.out), fcd=args.fcd, backend=backend).unwrap()
     print(result.summary())
     if not result.ok:
         print(f"error: run failed: {result.reason}", file=sys.stderr)
@@ -74,6 +77,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
 def _cmd_attach(args: argparse.Namespace) -> int:
     from .takeover.attach import attach_run, plan_attach, trip_lines
     from .config.controller import load_controller
+    from .sim.isolation import run_isolated
 
     if sum(x is not None for x in (args.ego, args.ego_type, args.ego_sample)) != 1:
         raise UserError("give exactly one of --ego VEH_ID, --ego-type VTYPE or --ego-sample N")
@@ -95,7 +99,7 @@ def _cmd_attach(args: argparse.Namespace) -> int:
         return 0
     plan = plan_attach(args.sumocfg, ctl, ego_id=args.ego, ego_type=args.ego_type)
     backend = _backend(args, plan.sumocfg.step_s)
-    result = attach_run(plan, Path(args.out), backend=backend)
+    result = run_isolated(attach_run, plan, Path(args.out), backend=backend).unwrap()
     print(result.summary())
     for line in trip_lines(result.metrics):
         print(line)
@@ -255,9 +259,10 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     import importlib
 
     from .bench import report
+    from .sim.isolation import run_isolated
 
     module = importlib.import_module(f".bench.{args.what}", __package__)
-    figures = module.run(args)
+    figures = run_isolated(module.run, args).unwrap()
     report(figures, args.json)
     return 0
 
@@ -498,6 +503,7 @@ def main(argv: list[str] | None = None) -> int:
         signal.signal(signal.SIGTERM, _interrupt)
         from .config import ConfigError
         from .sim.backend import BackendError
+        from .sim.isolation import ChildCrashed
 
         args = build_parser().parse_args(argv)
         try:
@@ -505,6 +511,9 @@ def main(argv: list[str] | None = None) -> int:
         except (ConfigError, UserError, BackendError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
+        except ChildCrashed as exc:  # the simulation's own process died: the command did not
+            print(f"error: {args.command} crashed: {exc}", file=sys.stderr)
+            return 1
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
