@@ -5,10 +5,8 @@ The configuration is SUMO's own ``tools/game/A10KW.sumocfg`` from the eclipse-su
 OSM extract of the A10 around Berlin with its own demand), copied with ``step-length`` 0.1 s and
 ``end`` at :data:`END_S` (the net holds about 400 cars from 240 s on and about 540 at 420 s).
 The ego is ``veh306`` (departs at 306 s on a 2.9 km route of motorway edges that the road
-loader accepts), driven by :data:`DRIVER`: the tactical planner with the safety envelope (lane gains for
-four lanes, :data:`OVERRIDES`). The
-hierarchical drivers' value tables are built for 3.7 m lanes and refuse this net's 3.2 m lanes,
-so the hierarchical ego does not start here yet.
+loader accepts), driven by attach's defaults: the hierarchical 3D planner with the safety
+envelope, its value table, lane gains and goal speeds fitted to the road at the takeover.
 
 - ``osm_running_vehicles``: vehicles in the simulation during the controlled phase, mean.
 - ``own_us_per_step`` (``_p95``): per controlled step, the wall time of ``Controller.step``
@@ -38,11 +36,9 @@ from . import Figure
 #: The simulated end [s] of the copied configuration.
 END_S = 420.0
 EGO = "veh306"
-DRIVER = "tactical"
-#: The tactical planner's lane gains for the route's four lanes at its widest (right first; the
-#: defaults are for two lanes).
-OVERRIDES = ("driver.tactical.leader.lane_gains=[1.0, 4.0, 4.0, 4.0]",
-             "driver.tactical.follower.lane_gains=[1.0, 4.0, 4.0, 4.0]")
+#: attach's default driver (None: ``hierarchical_3d``), no settings given.
+DRIVER = None
+OVERRIDES: tuple[str, ...] = ()
 
 
 def _config(folder: Path) -> Path:
