@@ -449,7 +449,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_docs)
 
     p = sub.add_parser("bench", help="benchmarks; print 'name: value unit' lines")
-    p.add_argument("what", choices=["sim", "strategic", "tactical", "batch", "traffic", "attach", "attach_osm"])
+    p.add_argument("what", choices=["sim", "strategic", "tactical", "batch", "traffic", "attach", "attach_osm",
+                                           "realworld"])
     p.add_argument("--json", default=None, metavar="FILE", help="also write the figures as JSON")
     p.add_argument("--repeats", type=int, default=None, metavar="N",
                    help="repeats per figure where a benchmark repeats (default: its own, e.g. 7)")

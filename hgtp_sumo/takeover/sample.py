@@ -11,7 +11,10 @@ name is the hash of the files, the settings and the ego.
 Written into ``out_root``: ``sample-<config>.csv`` (one row per takeover) and
 ``sample-<config>.json`` (the rows and the summary of the net: takeovers, ``takeovers_ok``,
 ``stalls``, ``collisions``, ``offroad``, ``left_route``, hard braking caused, the trip-time ratio
-against SUMO's own driver, median and max).
+against SUMO's own driver, median and max, and ``envelope_rate``: the share of all controlled
+steps of the takeovers at which the safety envelope replaced the command).
+
+:func:`run_takeovers` runs the same batch for a given list of egos (``hgtp-sumo bench realworld``).
 """
 
 from __future__ import annotations
@@ -27,7 +30,17 @@ from typing import Any
 from ..runner.run_folder import write_text_atomic
 
 COLUMNS = ("ego", "trip", "trip_time_s", "sumo_trip_time_s", "trip_time_ratio", "time_loss_s", "sumo_time_loss_s",
-           "min_ttc_s", "sumo_min_ttc_s", "hard_braking_caused", "sumo_hard_braking_caused", "offroad_steps", "run")
+           "min_ttc_s", "sumo_min_ttc_s", "hard_braking_caused", "sumo_hard_braking_caused", "offroad_steps",
+           "envelope_steps", "controlled_steps", "run")
+
+
+def _envelope(run_dir: Path) -> tuple[int | None, int | None]:
+    """(steps the envelope replaced the command, controlled steps) of the run's ``metrics.json``."""
+    path = Path(run_dir) / "metrics.json"
+    if not path.is_file():
+        return None, None
+    m = json.loads(path.read_text(encoding="utf-8"))
+    return m.get("shield_interventions"), m.get("n_steps")
 
 
 def _one(plan, out_root: str, compare: bool, result_path: str) -> None:
@@ -52,13 +65,14 @@ def _one(plan, out_root: str, compare: bool, result_path: str) -> None:
 def _row(ego: str, run_dir: Path, trip: dict[str, Any], own: dict[str, Any] | None) -> dict[str, Any]:
     own = own if own and "error" not in own else {}
     t, s = trip.get("trip_time_s"), own.get("trip_time_s")
+    env, steps = _envelope(run_dir)
     return {
         "ego": ego, "trip": trip.get("reason") or "ok", "trip_time_s": t, "sumo_trip_time_s": s,
         "trip_time_ratio": (t / s) if (t and s) else None, "time_loss_s": trip.get("time_loss_s"),
         "sumo_time_loss_s": own.get("time_loss_s"), "min_ttc_s": trip.get("min_ttc_s"),
         "sumo_min_ttc_s": own.get("min_ttc_s"), "hard_braking_caused": trip.get("hard_braking_caused"),
         "sumo_hard_braking_caused": own.get("hard_braking_caused"), "offroad_steps": trip.get("sumo_offroad_steps"),
-        "run": str(run_dir), "detail": trip.get("detail") or "",
+        "envelope_steps": env, "controlled_steps": steps, "run": str(run_dir), "detail": trip.get("detail") or "",
     }
 
 
@@ -76,6 +90,8 @@ def _resumed(plan, out_root: Path, compare: bool) -> dict[str, Any] | None:
 def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
     """The net's figures over its takeovers (module docstring)."""
     ratios = [r["trip_time_ratio"] for r in rows if isinstance(r.get("trip_time_ratio"), (int, float))]
+    env = sum(int(r.get("envelope_steps") or 0) for r in rows)
+    steps = sum(int(r.get("controlled_steps") or 0) for r in rows)
     return {
         "takeovers": len(rows),
         "not_taken_over": sum(r["trip"] == "not_taken_over" for r in rows),
@@ -87,6 +103,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "hard_braking_caused": sum(int(r.get("hard_braking_caused") or 0) for r in rows),
         "trip_time_ratio_vs_sumo_median": statistics.median(ratios) if ratios else None,
         "trip_time_ratio_vs_sumo_max": max(ratios) if ratios else None,
+        "envelope_rate": env / steps if steps else None,
     }
 
 
@@ -112,14 +129,23 @@ def run_sample(sumocfg: str | Path, controller, n: int, out_root: str | Path, *,
     """``n`` takeovers of ``sumocfg`` (module docstring); returns the rows, the summary and the
     ``.json`` written. Bad input (the configuration, ``n`` larger than the vehicles that depart)
     raises ``ConfigError`` before any simulation starts."""
+    from ..config.sumocfg import load_sumocfg, sample_egos
+
+    cfg = load_sumocfg(sumocfg)
+    return run_takeovers(sumocfg, controller, sample_egos(cfg, n), out_root, compare=compare, timeout_s=timeout_s)
+
+
+def run_takeovers(sumocfg: str | Path, controller, egos: list[str], out_root: str | Path, *, compare: bool = False,
+                  timeout_s: float | None = None) -> tuple[list[dict[str, Any]], dict[str, Any], Path]:
+    """The takeovers of ``egos`` of ``sumocfg`` as one batch (module docstring); returns the rows,
+    the summary and the ``.json`` written."""
     import multiprocessing as mp
 
-    from ..config.sumocfg import load_sumocfg, sample_egos
+    from ..config.sumocfg import load_sumocfg
     from .attach import plan_attach
 
     out = Path(out_root).resolve()
     cfg = load_sumocfg(sumocfg)
-    egos = sample_egos(cfg, n)
     plans = [plan_attach(sumocfg, controller, ego_id=e) for e in egos]
     out.mkdir(parents=True, exist_ok=True)
     rows: list[dict[str, Any]] = []
