@@ -20,14 +20,17 @@ from ..dynamics import D, HEADING, SPEED, VehicleModel, step
 
 
 def fallback_plan(model: VehicleModel, x0: np.ndarray, horizon_steps: int, dt_s: float,
-                  lane_centers_m: np.ndarray, cfg: FallbackConfig, curvature=None) -> tuple[np.ndarray, np.ndarray]:
+                  lane_centers_m: np.ndarray, cfg: FallbackConfig, curvature=None,
+                  steer_max_rad: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """``(controls (M, 2), states (M+1, nx))`` of the fallback from ``x0`` (nx,); ``lane_centers_m``
-    are the lanes at the car's ``s``, ``curvature`` the road's (``dynamics.step``; None: straight)."""
+    are the lanes at the car's ``s``, ``curvature`` the road's (``dynamics.step``; None: straight);
+    ``steer_max_rad`` the steering bound (None: the model's)."""
     x = np.asarray(x0, dtype=np.float64).copy()
     lanes = np.asarray(lane_centers_m, dtype=np.float64)
     if not np.all(np.isfinite(x)):
         raise ValueError("x0: the fallback needs a finite state")
     c = float(lanes[int(np.argmin(np.abs(lanes - x[D])))])
+    steer_max = model.steer_max_rad if steer_max_rad is None else float(steer_max_rad)
     U = np.empty((horizon_steps, 2))
     X = np.empty((horizon_steps + 1, x.shape[0]))
     X[0] = x
@@ -35,7 +38,7 @@ def fallback_plan(model: VehicleModel, x0: np.ndarray, horizon_steps: int, dt_s:
         psi_ref = -float(np.clip(cfg.lateral_gain_rad_per_m * (x[D] - c), -cfg.max_heading_rad, cfg.max_heading_rad))
         v = max(float(x[SPEED]), 1.0)
         delta = math.atan(model.wheelbase_m * cfg.heading_gain_per_s * (psi_ref - x[HEADING]) / v)
-        delta = float(np.clip(delta, -model.steer_max_rad, model.steer_max_rad))
+        delta = float(np.clip(delta, -steer_max, steer_max))
         if x[SPEED] > cfg.min_speed_mps:
             # do not brake below the minimum speed within this step
             a = -min(cfg.decel_mps2, (x[SPEED] - cfg.min_speed_mps) / dt_s + model.drag_per_m * x[SPEED] ** 2)

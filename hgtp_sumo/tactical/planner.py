@@ -48,6 +48,7 @@ from .problem import FOLLOWER, LEADER, TacticalProblem, TerminalValue
 from .terms import lanes_along
 from .solve import DeadlineExceeded, GameSolution, best_response, iterated_best_response, nested_best_response
 from .speed_limits import GoalSpeedRule, accel_cap_mps2, cap_plan_speed
+from .steer_bound import REACH_PAD_M, max_curvature_ahead, steer_bound_rad
 
 
 @dataclass(frozen=True)
@@ -119,6 +120,8 @@ class TacticalPlanner:
         self._fault = ""
         self._g = (np.zeros((self.M, 2)), np.zeros((self.M, 2)))
         self._bounds = (self.model.control_lo, self.model.control_hi)
+        #: Each car's own control bounds (leader, follower), which :meth:`_steer_here` widens.
+        self._base_bounds = self.problem.bounds
         #: The leader's top speed [m/s] and each car's goal-speed rule (None: the settings' goal).
         self.max_speed_mps = math.inf
         self.goal_rules: tuple[GoalSpeedRule | None, GoalSpeedRule | None] = (None, None)
@@ -404,13 +407,37 @@ class TacticalPlanner:
             rule = self.goal_rules[who]
             if rule is not None and x is not None and np.all(np.isfinite(x[:4])):
                 self.problem.set_goal_speed(who, rule.goal_mps(self.road, float(x[0]), float(x[1]), float(x[3])))
+        if self.problem.curvature is not None:
+            self._steer_here(xL, xF)
         if math.isfinite(self.max_speed_mps):
-            lo, hi = self._bounds
+            lo, hi = self.problem.bounds[LEADER] if self.problem.curvature is not None else self._bounds
             m = self.model
             cap = accel_cap_mps2(float(xL[3]), self.max_speed_mps, self.cfg.dt_s, m.drag_per_m, float(lo[1]), float(hi[1]))
             hi_here = hi.copy()
             hi_here[1] = cap
             self.problem.bounds = ((lo, hi_here), self.problem.bounds[FOLLOWER])
+
+    def _steer_here(self, xL: np.ndarray, xF: np.ndarray | None) -> None:
+        """Each car's steering bound for this replan: its own, widened where the road ahead of it
+        turns more than that bound can follow (:mod:`hgtp_sumo.tactical.steer_bound`)."""
+        ds, kappa = self.problem.curvature
+        M_s = self.M * self.cfg.dt_s
+        out = []
+        for (lo, hi), x in zip(self._base_bounds, (xL, xF)):
+            if x is not None and np.all(np.isfinite(x[:4])):
+                k = max_curvature_ahead(ds, kappa, float(x[0]), abs(float(x[3])) * M_s + REACH_PAD_M)
+                b = steer_bound_rad(float(hi[0]), self.model.wheelbase_m, k)
+                if b > hi[0]:
+                    lo, hi = lo.copy(), hi.copy()
+                    lo[0], hi[0] = -b, b
+            out.append((lo, hi))
+        self.problem.bounds = (out[0], out[1])
+
+    def _widened_steer(self, who: int) -> float | None:
+        """Car ``who``'s steering bound of this replan [rad] where :meth:`_steer_here` widened it
+        above the model's (None: the model's)."""
+        b = float(self.problem.bounds[who][1][0])
+        return b if b > max(float(self._base_bounds[who][1][0]), self.model.steer_max_rad) else None
 
     def _capped(self, xL: np.ndarray, UL: np.ndarray) -> np.ndarray:
         """The leader's plan ``UL`` with no step above its top speed (itself when none is)."""
@@ -479,7 +506,7 @@ class TacticalPlanner:
 
     def _fallback(self, who, x_self, x_other, reason, t0, it, ne, other_controls=None, partner_id=None) -> PlanResult:
         U, X = fallback_plan(self.model, x_self, self.M, self.cfg.dt_s, self.lane_centers, self.cfg.fallback,
-                             self.problem.curvature)
+                             self.problem.curvature, self._widened_steer(who))
         if other_controls is None:
             other_controls = initial_plan("keep_speed", self.model, self.M, x_other)
         other_controls = np.asarray(other_controls, dtype=np.float64)

@@ -1,0 +1,34 @@
+"""The steering bound of a replan on a turning road: the vehicle's own wherever it can follow the
+road with half of itself to spare, else the road's need plus that headroom."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hgtp_sumo.tactical.steer_bound import max_curvature_ahead, steer_bound_rad
+
+PAPER_STEER_RAD = 0.0867
+
+
+def test_the_paper_bound_stands_on_the_paper_curve_and_on_a_straight():
+    assert steer_bound_rad(PAPER_STEER_RAD, 3.0, 0.0) == PAPER_STEER_RAD
+    # the curved scenarios' road turns with at most 0.0036 1/m: atan(3 * 0.0036) = 0.0108 rad
+    assert steer_bound_rad(PAPER_STEER_RAD, 3.0, 0.0036) == PAPER_STEER_RAD
+
+
+def test_a_ramp_loop_gets_the_steering_it_needs_plus_the_headroom():
+    # 0.044 1/m on a 3 m wheelbase needs atan(0.132) = 0.1312 rad; the paper's 0.0867 follows 0.029 1/m
+    b = steer_bound_rad(PAPER_STEER_RAD, 3.0, -0.044)
+    assert math.isclose(b, math.atan(3.0 * 0.044) + 0.5 * PAPER_STEER_RAD)
+    assert math.tan(b - 0.5 * PAPER_STEER_RAD) / 3.0 >= 0.044 - 1e-12
+
+
+def test_the_curvature_ahead_is_the_largest_within_the_reach():
+    kappa = np.zeros(200)
+    kappa[120:130] = -0.044  # a loop from s = 120 m to 130 m (samples every 1 m)
+    assert max_curvature_ahead(1.0, kappa, 0.0, 100.0) == 0.0
+    assert math.isclose(max_curvature_ahead(1.0, kappa, 50.0, 75.0), 0.044)
+    assert max_curvature_ahead(1.0, kappa, 131.0, 50.0) == 0.0
+    assert max_curvature_ahead(1.0, kappa, 500.0, 50.0) == 0.0  # past the road: its last sample
