@@ -1,0 +1,32 @@
+"""Takeovers with default settings on the OSM-like nets with their own demand (3.2 m lanes, lane
+indices that shift, an exit, an entry, a lane dropped on the left, a bus lane): each vehicle drives
+to its route's end with no collision, no stall, never off SUMO's road, and its trip takes at most
+1.10 times SUMO's own driver's for the same vehicle (real libsumo, both runs)."""
+
+from __future__ import annotations
+
+import pytest
+
+from hgtp_sumo.bench.realworld import CORPUS, copy_config
+from hgtp_sumo.config.controller import load_controller
+from hgtp_sumo.takeover.sample import run_takeovers
+
+NETS = {net.name: net for net in CORPUS}
+
+#: (net, ego): the through vehicles of both nets and a vehicle joining from the entry, whose
+#: acceleration lane ends.
+CASES = [("osm_exit_entry", "through.5"), ("osm_exit_entry", "entry.2"), ("osm_lane_drop", "through.5")]
+
+
+@pytest.mark.parametrize("net_name, ego", CASES)
+def test_a_default_takeover_drives_the_trip_as_fast_as_sumos_driver(tmp_path, net_name, ego):
+    net = NETS[net_name]
+    cfg = copy_config(net, tmp_path / net.name)
+    rows, summary, _ = run_takeovers(cfg, load_controller(None, ["outputs.plot=false"]), [ego], tmp_path / "runs",
+                                     compare=True, timeout_s=600.0)
+    row = rows[0]
+    assert row["trip"] == "ok", row  # reached its handback point with no collision, not stalled
+    assert summary["collisions"] == 0 and summary["stalls"] == 0
+    assert row["offroad_steps"] == 0, row
+    assert row["sumo_trip_time_s"] and row["trip_time_s"], row
+    assert row["trip_time_s"] <= 1.10 * row["sumo_trip_time_s"], row
