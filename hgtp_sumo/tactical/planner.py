@@ -124,6 +124,9 @@ class TacticalPlanner:
         self._base_bounds = self.problem.bounds
         #: The leader's top speed [m/s] and each car's goal-speed rule (None: the settings' goal).
         self.max_speed_mps = math.inf
+        #: This replan's top speed of the leader [m/s]: ``max_speed_mps``, and its goal rule's top
+        #: speed at its position (:meth:`GoalSpeedRule.top_mps`).
+        self._top_mps = math.inf
         self.goal_rules: tuple[GoalSpeedRule | None, GoalSpeedRule | None] = (None, None)
         if warm_up:
             self.warm_up()
@@ -174,6 +177,7 @@ class TacticalPlanner:
         if not max_speed_mps > 0.0:
             raise ValueError(f"max_speed_mps: expected > 0, got {max_speed_mps!r}")
         self.max_speed_mps = float(max_speed_mps)
+        self._top_mps = self.max_speed_mps
         self.goal_rules = (leader_goal, follower_goal)
 
     def reset(self) -> None:
@@ -409,10 +413,15 @@ class TacticalPlanner:
                 self.problem.set_goal_speed(who, rule.goal_mps(self.road, float(x[0]), float(x[1]), float(x[3])))
         if self.problem.curvature is not None:
             self._steer_here(xL, xF)
-        if math.isfinite(self.max_speed_mps):
+        self._top_mps = self.max_speed_mps
+        rule = self.goal_rules[LEADER]
+        if rule is not None and np.all(np.isfinite(xL[:4])):
+            self._top_mps = min(self.max_speed_mps, rule.top_mps(self.road, float(xL[0]), float(xL[1]), float(xL[3]),
+                                                                       self.cfg.dt_s))
+        if math.isfinite(self._top_mps):
             lo, hi = self.problem.bounds[LEADER] if self.problem.curvature is not None else self._bounds
             m = self.model
-            cap = accel_cap_mps2(float(xL[3]), self.max_speed_mps, self.cfg.dt_s, m.drag_per_m, float(lo[1]), float(hi[1]))
+            cap = accel_cap_mps2(float(xL[3]), self._top_mps, self.cfg.dt_s, m.drag_per_m, float(lo[1]), float(hi[1]))
             hi_here = hi.copy()
             hi_here[1] = cap
             self.problem.bounds = ((lo, hi_here), self.problem.bounds[FOLLOWER])
@@ -441,19 +450,19 @@ class TacticalPlanner:
 
     def _capped(self, xL: np.ndarray, UL: np.ndarray) -> np.ndarray:
         """The leader's plan ``UL`` with no step above its top speed (itself when none is)."""
-        if not math.isfinite(self.max_speed_mps):
+        if not math.isfinite(self._top_mps):
             return UL
         X = rollout(self.model, xL, UL, self.cfg.dt_s, self.problem.curvature)
-        U, _ = cap_plan_speed(self.model, xL, UL, X, self.cfg.dt_s, self.max_speed_mps, self.problem.curvature)
+        U, _ = cap_plan_speed(self.model, xL, UL, X, self.cfg.dt_s, self._top_mps, self.problem.curvature)
         return U
 
     def _capped_states(self, r: PlanResult) -> PlanResult:
         """``r`` with the leader's planned speeds clamped to its top speed (the round-off of the
         projection; the plan itself is already capped by :meth:`_capped`)."""
-        if not math.isfinite(self.max_speed_mps) or not np.any(r.leader_states[:, 3] > self.max_speed_mps):
+        if not math.isfinite(self._top_mps) or not np.any(r.leader_states[:, 3] > self._top_mps):
             return r
         X = r.leader_states.copy()
-        X[1:, 3] = np.minimum(X[1:, 3], self.max_speed_mps)
+        X[1:, 3] = np.minimum(X[1:, 3], self._top_mps)
         return replace(r, leader_states=X)
 
     def _lanes_here(self, xL: np.ndarray, xF: np.ndarray | None) -> None:

@@ -21,6 +21,15 @@ anticipated as SUMO's drivers do (they arrive at a slower lane at its limit): th
 is at most ``sqrt(g(s')^2 + 2 b (s' - s))`` for every ``s'`` up to :data:`LOOKAHEAD_S` of travel
 ahead, ``g(s')`` the goal there and ``b`` = :data:`ANTICIPATION_DECEL_MPS2`. The strategic
 tables depend on the goal speeds only through their difference and stay as built.
+
+**Top speed at the position (hard, a taken-over ego).** The speed term alone follows a lower limit
+ahead with a lag of seconds: a car leaving a 33 m/s motorway by a 13.9 m/s ramp that turns with
+0.04 1/m would enter it near motorway speed. So the leader's top speed at each replan is also at
+most :meth:`GoalSpeedRule.top_mps`: the same profile with :data:`TOP_DECEL_MPS2` (its wish here,
+and ``sqrt(g(s')^2 + 2 b (s' - s))`` for the limits ahead) -- SUMO's own drivers never drive
+above their desired speed and arrive at a slower lane at its limit. A car already above it brakes
+toward it at ``TOP_DECEL_MPS2`` (its top speed is never below its speed less that for one
+step), not at once. Used as the top speed above (both places).
 """
 
 from __future__ import annotations
@@ -38,6 +47,9 @@ from ..road import Road
 #: Deceleration [m/s^2] of the goal-speed profile before a lower limit ahead (gentle: the speed
 #: term follows the goal with a lag of a few seconds, so the car brakes harder than this).
 ANTICIPATION_DECEL_MPS2 = 1.0
+#: Deceleration [m/s^2] of the top-speed profile before a lower limit ahead (hard: the car arrives
+#: at a slower lane at its wish, as SUMO's drivers do, braking at most this much).
+TOP_DECEL_MPS2 = 2.0
 #: How far ahead lower limits are looked for, in travel time at the current speed [s] (plus
 #: the distance to brake from the current speed to zero at ``ANTICIPATION_DECEL_MPS2``, capped).
 LOOKAHEAD_S = 5.0
@@ -87,13 +99,26 @@ class GoalSpeedRule:
 
     def goal_mps(self, road: Road, s_m: float, d_m: float, v_mps: float) -> float:
         """The goal speed of a car at ``(s_m, d_m)`` driving at ``v_mps`` on ``road``."""
+        return self._ahead_mps(road, s_m, d_m, v_mps, ANTICIPATION_DECEL_MPS2)
+
+    def top_mps(self, road: Road, s_m: float, d_m: float, v_mps: float, step_s: float) -> float:
+        """The top speed [m/s] of a car at ``(s_m, d_m)`` driving at ``v_mps`` on ``road``, for a
+        replan of step ``step_s`` [s] (module docstring, 'Top speed at the position'): the wish
+        here and the arrival at each lower limit ahead braking at :data:`TOP_DECEL_MPS2`, never
+        below ``v_mps`` less :data:`TOP_DECEL_MPS2` for one step."""
+        top = self._ahead_mps(road, s_m, d_m, v_mps, TOP_DECEL_MPS2)
+        return max(top, v_mps - TOP_DECEL_MPS2 * step_s)
+
+    def _ahead_mps(self, road: Road, s_m: float, d_m: float, v_mps: float, b: float) -> float:
+        """The wish at ``(s_m, d_m)``, at most ``sqrt(g(s')^2 + 2 b (s' - s))`` for the lower
+        limits ahead (module docstring)."""
         here = road.lanes_near(s_m, d_m)
         goal = self.wish_mps(here.speed_limits_mps[max(here.lane_of(d_m, clamp=True), 0)])
         lanes = road.lanes
         if lanes is None:  # one cross-section: the same limits everywhere
             return goal
-        b = ANTICIPATION_DECEL_MPS2
-        reach = min(max(v_mps, 0.0) * LOOKAHEAD_S + v_mps * v_mps / (2.0 * b), _MAX_LOOKAHEAD_M)
+        b0 = ANTICIPATION_DECEL_MPS2
+        reach = min(max(v_mps, 0.0) * LOOKAHEAD_S + v_mps * v_mps / (2.0 * b0), _MAX_LOOKAHEAD_M)
         i0, i1 = lanes.node(s_m), lanes.node(s_m + reach)
         if i1 <= i0:
             return goal

@@ -104,3 +104,20 @@ def test_a_truck_taken_over_on_sumos_ramp_never_exceeds_its_max_speed_and_slows_
     goal = 13.89 * sf
     assert np.all(v_ramp < goal + 1.0)
     assert np.median(v_ramp) == pytest.approx(goal, abs=2.0)  # 11.4 against 13.0: the merging on-ramp traffic there
+
+
+def test_the_top_speed_brings_the_car_onto_a_slower_ramp_at_its_limit(tmp_path):
+    from hgtp_sumo.takeover.controller import road_for_route
+    from hgtp_sumo.tactical.speed_limits import TOP_DECEL_MPS2
+
+    road = road_for_route(_ramp_dir(tmp_path) / "ramp" / "ramp.net.xml", RAMP_ROUTE)
+    rule = GoalSpeedRule(1.0, 40.0)
+    lim = np.array([road.lanes_at(s).speed_limits_mps[0] for s in np.arange(0.0, road.length_m, 1.0)])
+    ramp_s = float(np.argmax(lim < 20.0))
+    assert rule.top_mps(road, 10.0, 0.0, 30.0, 0.1) == pytest.approx(33.33)  # the motorway's limit
+    # 100 m before the ramp: the speed from which braking at TOP_DECEL_MPS2 arrives at 13.89 m/s
+    before = rule.top_mps(road, ramp_s - 100.0, 0.0, 20.0, 0.1)
+    assert before == pytest.approx(np.sqrt(13.89 ** 2 + 2 * TOP_DECEL_MPS2 * 100.0), abs=0.5)
+    # a car above it brakes toward it at TOP_DECEL_MPS2, not at once
+    assert rule.top_mps(road, ramp_s + 40.0, 0.0, 25.0, 0.1) == pytest.approx(25.0 - TOP_DECEL_MPS2 * 0.1)
+    assert rule.top_mps(road, ramp_s + 40.0, 0.0, 13.0, 0.1) == pytest.approx(13.89)
