@@ -4,8 +4,9 @@
 connection (the same functions, docs/sumo.md 'libsumo and TraCI'). :class:`EgoLink` takes the ego over (speed mode 0,
 lane-change mode 0: SUMO no longer moves it, docs/sumo.md 'Driving a vehicle from outside'),
 observes it and the cars near it in the road frame of its own route, sends its commands
-(``moveToXY`` keepRoute 2 with the edge/lane hint of the lane it is in, + ``setSpeed``, exactly
-as :class:`~hgtp_sumo.sim.session.SumoSession` does) and hands it back to SUMO at the end.
+(``moveToXY`` with the exact pose and the edge/lane hint of the lane it is in, mapped onto its
+route's edges -- keepRoute 3 -- + ``setSpeed``; :class:`~hgtp_sumo.sim.session.SumoSession` sends
+the same with keepRoute 2) and hands it back to SUMO at the end.
 
 Observation: one context subscription on the ego (position, angle, speed, length, width of every
 vehicle within ``radius_m``; one call per step on either backend). A car counts as near when its
@@ -25,6 +26,10 @@ from .frames import wrap_angle
 from .shadow import ShadowKeeper
 
 _KEEP_ROUTE_FREE = 2
+#: keepRoute 3: the exact pose (bit 1), mapped onto the edges of the vehicle's own route (bit 0) --
+#: where another road crosses the route at grade (ramps of an interchange drawn without levels),
+#: the nearest edge may be the other road's, and SUMO would replace the route by it.
+_KEEP_ROUTE_ON_ROUTE = 3
 # traci.constants, repeated so that this module imports neither SUMO library.
 _VAR_SPEED, _VAR_POSITION, _VAR_ANGLE, _VAR_LENGTH, _VAR_WIDTH = 0x40, 0x42, 0x43, 0x44, 0x4D
 _CMD_GET_VEHICLE_VARIABLE = 0xA4
@@ -209,9 +214,9 @@ class EgoLink:
                 self.unchecked_first.append((vid, vtype, model))
 
     def apply(self, cmd: Command) -> None:
-        """Send ``cmd`` (the ego's pose and speed at t + dt): ``moveToXY`` keepRoute 2 with the
-        edge/lane hint of the lane it is in (none on junction lanes) and a 10 m match radius on
-        route roads, then ``setSpeed``; then clears a stale next-lane mark (:mod:`hgtp_sumo.sim.shadow`)."""
+        """Send ``cmd`` (the ego's pose and speed at t + dt): ``moveToXY`` with the exact pose,
+        on route roads keepRoute 3 (mapped onto its route's edges) with the edge/lane hint of the
+        lane it is in (none on junction lanes) and a 10 m match radius, else keepRoute 2, then ``setSpeed``; then clears a stale next-lane mark (:mod:`hgtp_sumo.sim.shadow`)."""
         x, y, angle = self.to_sumo(cmd.s_m, cmd.d_m, cmd.heading_rad, 0.5 * self.length_m)
         if self._line is None:
             self._v.moveToXY(self.ego_id, "", -1, x, y, angle, _KEEP_ROUTE_FREE)
@@ -219,7 +224,7 @@ class EgoLink:
             e, i, lid = self.road.sumo_lane(cmd.s_m, cmd.d_m)
             if lid.startswith(":"):
                 e, i = "", -1
-            self._v.moveToXY(self.ego_id, e, i, x, y, angle, _KEEP_ROUTE_FREE, _MATCH_THRESHOLD_M)
+            self._v.moveToXY(self.ego_id, e, i, x, y, angle, _KEEP_ROUTE_ON_ROUTE, _MATCH_THRESHOLD_M)
         self._v.setSpeed(self.ego_id, cmd.speed_mps)
         if self.shadows is not None:
             self.shadows.sync(self.ego_id)

@@ -13,9 +13,11 @@ from hgtp_sumo.takeover.sample import run_takeovers
 
 NETS = {net.name: net for net in CORPUS}
 
-#: (net, ego): the through vehicles of both nets and a vehicle joining from the entry, whose
-#: acceleration lane ends.
-CASES = [("osm_exit_entry", "through.5"), ("osm_exit_entry", "entry.2"), ("osm_lane_drop", "through.5")]
+#: (net, ego): the through vehicles of both nets; on the first a vehicle leaving by the exit (whose
+#: ramp crosses the entry ramp at grade) and one joining from the entry (whose acceleration lane
+#: ends); on the second one joining from the on-ramp.
+CASES = [("osm_exit_entry", "through.5"), ("osm_exit_entry", "exit.2"), ("osm_exit_entry", "entry.2"),
+         ("osm_lane_drop", "through.5"), ("osm_lane_drop", "entry.2")]
 
 
 @pytest.mark.parametrize("net_name, ego", CASES)
