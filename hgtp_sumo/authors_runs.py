@@ -314,14 +314,7 @@ def rms_position_difference(t_a: np.ndarray, a: np.ndarray, t_b: np.ndarray, b: 
                             dt_s: float = 0.1) -> float:
     """RMS over the common steps of ``sqrt((s_a - s_b)^2 + (d_a - d_b)^2)`` [m]; ``a``, ``b`` are
     (T, >=2) ``[s, d, ...]`` at times ``t_a``, ``t_b`` [s] (matched on the ``dt_s`` grid). NaN when
-    no step is common."""
-    ia = {int(round(t / dt_s)): i for i, t in enumerate(np.asarray(t_a))}
-    pairs = [(ia[k], j) for j, k in enumerate(int(round(t / dt_s)) for t in np.asarray(t_b)) if k in ia]
-    if not pairs:
-        return math.nan
-    i, j = map(np.asarray, zip(*pairs))
-    diff = np.asarray(a)[i, :2] - np.asarray(b)[j, :2]
-    ok = np.all(np.isfinite(diff), axis=1)
-    if not ok.any():
-        return math.nan
-    return float(np.sqrt(np.mean(np.sum(diff[ok] ** 2, axis=1))))
+    no step is common (:func:`hgtp_sumo.reproduce.agreement.trajectory_agreement`)."""
+    from .reproduce.agreement import trajectory_agreement
+
+    return trajectory_agreement(t_a, a, t_b, b, dt_s).rms_m

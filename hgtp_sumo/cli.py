@@ -157,19 +157,45 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     if args.workers < 1:
         raise UserError("--workers must be >= 1")
     if args.authors_runs:
-        from .reproduce_authors import reproduce_authors
-
-        out = Path(args.out) if args.out else Path("out") / "reproduce-authors"
-        res = reproduce_authors(out, workers=args.workers, resume=args.resume, keep_last=args.keep_last)
-        ok, n = res.agreement
-        print(f"report: {res.report}")
-        print(f"wall: {res.wall_s:.1f} s; outcome class agrees with the authors' log in {ok} of {n} runs")
-        return 0 if all(c.status == "ok" for c in res.comparisons) else 1
+        return _cmd_reproduce_authors(args)
+    for flag in ("ids", "config", "report"):
+        if getattr(args, flag) is not None:
+            raise UserError(f"--{flag} needs --authors-runs")
     out = Path(args.out) if args.out else Path("out") / ("reproduce-quick" if args.quick else "reproduce")
     result = reproduce(out, quick=args.quick, workers=args.workers, resume=args.resume)
     print(f"report: {result.report}")
     print(f"wall: {result.wall_s:.1f} s; rows disagreeing with the paper or failed: {result.disagreements}")
     return 0 if all(r.status == "ok" for r in result.results) else 1
+
+
+def _cmd_reproduce_authors(args: argparse.Namespace) -> int:
+    import shlex
+
+    from .reproduce.selection import SelectionError, split_ids
+    from .reproduce_authors import reproduce_authors, select_runs
+
+    ids = split_ids(args.ids) if args.ids is not None else None
+    if ids is not None and not ids:
+        raise UserError("--ids: expected ID[,ID...], got an empty list")
+    try:
+        select_runs(ids, args.config)  # a bad name fails here, before any simulation
+    except SelectionError as exc:
+        raise UserError(str(exc)) from None
+    out = Path(args.out) if args.out else Path("out") / "reproduce-authors"
+    cmd = ["hgtp-sumo", "reproduce", "--authors-runs"]
+    for flag, val in (("--ids", args.ids), ("--config", args.config), ("--out", args.out), ("--report", args.report)):
+        if val is not None:
+            cmd += [flag, val]
+    cmd += ["--workers", str(args.workers)] + [f for f, on in (("--resume", args.resume), ("--keep-last", args.keep_last),
+                                                              ("--no-diagnostics", args.no_diagnostics)) if on]
+    res = reproduce_authors(out, workers=args.workers, resume=args.resume, keep_last=args.keep_last, ids=ids,
+                            config=args.config, diagnostics=not args.no_diagnostics, report_path=args.report,
+                            command=" ".join(shlex.quote(c) for c in cmd))
+    ok, n = res.agreement
+    print(f"report: {res.report}" + (f" (and {args.report})" if args.report else ""))
+    print(f"wall: {res.wall_s:.1f} s; agreement with the authors' runs: {ok} of {n} (trivial baseline "
+          f"{res.baseline_hits} of {n})")
+    return 0 if all(c.status == "ok" for c in res.comparisons) else 1
 
 
 # -------------------------------------------------------------------------------------- bench
@@ -309,6 +335,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--keep-last", action="store_true",
                    help="with --authors-runs: also re-run the 48 multi-initialisation runs executing the last "
                         "initialisation's optimum (solver.keep: last), their code read literally")
+    p.add_argument("--ids", default=None, metavar="ID,ID",
+                   help="with --authors-runs: only these runs (id <study>/<folder>, the folder alone, or "
+                        "<scenario>/<config>/<human>)")
+    p.add_argument("--config", default=None, metavar="NAME",
+                   help="with --authors-runs: only the runs of this configuration (e.g. hierarchical_4d/lsr) or "
+                        "planner type (e.g. tactical_long)")
+    p.add_argument("--report", default=None, metavar="PATH",
+                   help="with --authors-runs: also write the report to PATH (e.g. docs/reproduction_authors.md)")
+    p.add_argument("--no-diagnostics", action="store_true",
+                   help="with --authors-runs: do not re-run the disagreements with the diagnostic variants "
+                        "(their causes are then not derived)")
     p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("bench", help="benchmarks; print 'name: value unit' lines")

@@ -3,28 +3,30 @@
 For every run of :mod:`hgtp_sumo.authors_runs` (their settings, their start): one run of our
 system through the batch runner (:func:`hgtp_sumo.batch.run_batch`: one process per run, value
 tables and numba warmed once, ``resume``), with the safety envelope off (raw planners, as theirs);
-then both their log and ours are measured by the same metrics and the same outcome classifier
-(:mod:`hgtp_sumo.metrics.outcomes`) and compared: outcome class (✔/✘), ego lane-change times,
-final gap, and the RMS difference of each car's ``(s, d)`` over the common 0.1 s steps. The
-report (``report.md``) has one row per run with an overlay plot of both trajectories, a summary
-per planner configuration (agreement, median RMS) and the paper's outcome statements re-derived
-on the authors' runs that bear on them (:func:`paper_rows`).
+then both their log and ours are described by the same outcome descriptors
+(:mod:`hgtp_sumo.metrics.descriptors`: both cars' lane sequences and change times, the final
+order with an ``alongside`` band, her yield) and compared (:mod:`hgtp_sumo.reproduce.agreement`),
+beside the trivial baseline of guessing each scenario's most common outcome of the authors' runs,
+and each car's trajectories are compared (RMS position difference, first parting by more than
+1 m). The report (:mod:`hgtp_sumo.reproduce.report`; ``report.md`` and, with ``report_path``,
+a copy there) holds the tally, the baseline, the summaries per planner configuration, the
+paper's statements re-derived on the runs (:func:`paper_rows`), every run and the cause of every
+disagreement, from diagnostic re-runs; overlay plots of both trajectories go to ``overlays/``.
 """
 
 from __future__ import annotations
 
 import math
-import os
-import statistics
-import subprocess
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
 from .authors_runs import NOT_EXPRESSIBLE, THEIRS, AuthorsRun, Mapping, episode_log, load_authors_runs, \
-    overrides_for, rms_position_difference, scenario_file
-from .metrics.outcomes import Outcome, classify, describe, track_from_log
+    overrides_for, scenario_file
+from .metrics.outcomes import Outcome, classify, track_from_log
+from .reproduce.agreement import CHANGE_TIME_TOL_S, Agreement, TrajectoryAgreement, agreement, outcome_key, \
+    trajectory_agreement, trivial_baseline
 from .reproduce.paper import PAPER, check
 
 #: Overrides added to every run: the raw planners are compared, so no safety envelope.
@@ -44,9 +46,10 @@ CI_SUBSET: tuple[str, ...] = (
 
 @dataclass(frozen=True)
 class RunComparison:
-    """One authors' run against ours: ``theirs`` / ``ours`` outcomes (``ours`` None when our run
-    did not finish), ``agrees`` (same outcome kind), RMS position differences [m] of the ego and
-    the human, the overlay plot (None when not drawn) and the run folder."""
+    """One authors' run against ours: ``theirs`` / ``ours`` outcomes with their descriptors
+    (``ours`` None when our run did not finish), their ``agreement`` (None: no run of ours),
+    each car's trajectory agreement (``traj_ego``, ``traj_human``), the overlay plot (None when
+    not drawn) and the run folder."""
 
     run: AuthorsRun
     run_name: str
@@ -55,16 +58,29 @@ class RunComparison:
     reason: str
     theirs: Outcome
     ours: Outcome | None
-    rms_ego_m: float
-    rms_human_m: float
+    agreement: Agreement | None
+    traj_ego: TrajectoryAgreement
+    traj_human: TrajectoryAgreement
     plot: Path | None
     fallbacks: int
-    #: Whether the human ever left her start lane (theirs, ours; None: our run did not finish).
-    human_moved: tuple[bool, bool | None] = (False, None)
 
     @property
     def agrees(self) -> bool:
+        """Ours agrees with their log by the descriptors (:func:`~hgtp_sumo.reproduce.agreement.agreement`)."""
+        return self.agreement is not None and self.agreement.agrees
+
+    @property
+    def class_agrees(self) -> bool:
+        """The coarse summary: the same outcome class."""
         return self.ours is not None and self.ours.kind == self.theirs.kind
+
+    @property
+    def rms_ego_m(self) -> float:
+        return self.traj_ego.rms_m
+
+    @property
+    def rms_human_m(self) -> float:
+        return self.traj_human.rms_m
 
 
 @dataclass(frozen=True)
@@ -78,22 +94,21 @@ class AuthorsResult:
     diagnostics: tuple[RunComparison, ...] = ()
     #: Per disagreeing run id: variant name (:data:`VARIANTS`) -> its comparison.
     variants: dict[str, dict[str, RunComparison]] = field(default_factory=dict)
+    #: Runs agreeing with their scenario's trivial guess (:func:`hgtp_sumo.reproduce.agreement.trivial_baseline`).
+    baseline_hits: int = 0
 
     @property
     def agreement(self) -> tuple[int, int]:
         return sum(c.agrees for c in self.comparisons), len(self.comparisons)
 
 
-def select_runs(ids: Iterable[str] | None = None) -> tuple[AuthorsRun, ...]:
-    """The authors' runs with these ``id`` s (None: all 112), in the order given."""
-    runs = load_authors_runs()
-    if ids is None:
-        return runs
-    by_id = {r.id: r for r in runs}
-    missing = [i for i in ids if i not in by_id]
-    if missing:
-        raise KeyError(f"no such authors' run: {missing}")
-    return tuple(by_id[i] for i in ids)
+def select_runs(ids: Iterable[str] | None = None, config: str | None = None) -> tuple[AuthorsRun, ...]:
+    """The authors' runs named by ``ids`` (in the order given) and of configuration ``config``
+    (:func:`hgtp_sumo.reproduce.selection.select`; neither: all 112). Raises
+    :class:`~hgtp_sumo.reproduce.selection.SelectionError` for a name that matches no run."""
+    from .reproduce.selection import select
+
+    return select(load_authors_runs(), None if ids is None else list(ids), config)
 
 
 #: The diagnostic: the same runs executing the *last* initialisation's optimum (their
@@ -177,7 +192,8 @@ def compare(run: AuthorsRun, run_dir: Path, row: dict[str, Any], plot_dir: Path 
 
     status, reason = row["status"], row.get("reason", "")
     ours = None
-    rms_e = rms_h = math.nan
+    none = TrajectoryAgreement(math.nan, None, 0.0)
+    traj_e = traj_h = none
     plot = None
     fallbacks = 0
     kw: dict[str, Any] = {}
@@ -188,47 +204,40 @@ def compare(run: AuthorsRun, run_dir: Path, row: dict[str, Any], plot_dir: Path 
         kw = dict(lengths_m=tuple(float(x) for x in log.lengths_m[:2]), widths_m=tuple(float(x) for x in log.widths_m[:2]),
                   lane_centers_m=log.lane_centers_m, lane_widths_m=log.lane_widths_m)
         e, h = log.index(log.ego_id), 1 - log.index(log.ego_id)
-        rms_e = rms_position_difference(run.time_s, run.ego.states(), log.time_s, log.states[:, e], run.dt_s)
-        rms_h = rms_position_difference(run.time_s, run.human_log.states(), log.time_s, log.states[:, h], run.dt_s)
+        traj_e = trajectory_agreement(run.time_s, run.ego.states(), log.time_s, log.states[:, e], run.dt_s)
+        traj_h = trajectory_agreement(run.time_s, run.human_log.states(), log.time_s, log.states[:, h], run.dt_s)
         if plot_dir is not None:
             theirs_log = episode_log(run, **kw)
             plot = plot_overlay(theirs_log, log, plot_dir / (run.id.replace("/", "__") + ".png"),
                                 title=f"{run.id}: authors dashed, ours solid")
     theirs = classify_authors(run, **kw)
-    moved_ours = _human_moved(log.states[:, h, 1], log.lane_centers_m) if ours is not None else None
-    moved_theirs = _human_moved(run.human_log.d_m, kw.get("lane_centers_m", (0.0, 3.7)))
-    return RunComparison(run, row["run_name"], run_dir, status, reason, theirs, ours, rms_e, rms_h, plot, fallbacks,
-                         (moved_theirs, moved_ours))
-
-
-def _human_moved(d_m, lane_centers_m) -> bool:
-    """Whether a lateral trace ``d_m`` (T,) ever gets nearer another lane centre than its first one."""
-    import numpy as np
-
-    c = np.asarray(lane_centers_m, dtype=float)
-    d = np.asarray(d_m, dtype=float)
-    d = d[np.isfinite(d)]
-    lanes = np.argmin(np.abs(d[:, None] - c[None, :]), axis=1)
-    return bool(np.any(lanes != lanes[0]))
+    agr = agreement(theirs.descriptor, ours.descriptor) if ours is not None else None
+    return RunComparison(run, row["run_name"], run_dir, status, reason, theirs, ours, agr, traj_e, traj_h, plot,
+                         fallbacks)
 
 
 def reproduce_authors(out_dir: Path | str, *, workers: int = 2, resume: bool = False, progress: bool = True,
-                      ids: Iterable[str] | None = None, plots: bool = True, diagnostics: bool = True,
-                      keep_last: bool = False, extra_overrides: tuple[str, ...] = (),
-                      mapping: Mapping = THEIRS) -> AuthorsResult:
-    """Run the authors' runs ``ids`` (None: all 112) into ``out_dir/runs/``, compare each with the
-    authors' log and write ``out_dir/report.md`` and ``out_dir/authors_runs.json``.
-    ``diagnostics``: then re-run every run whose class disagrees once per :data:`VARIANTS`
+                      ids: Iterable[str] | None = None, config: str | None = None, plots: bool = True,
+                      diagnostics: bool = True, keep_last: bool = False, extra_overrides: tuple[str, ...] = (),
+                      mapping: Mapping = THEIRS, report_path: Path | str | None = None,
+                      command: str = "hgtp-sumo reproduce --authors-runs") -> AuthorsResult:
+    """Run the authors' runs ``ids`` and those of configuration ``config`` (:func:`select_runs`;
+    neither: all 112) into ``out_dir/runs/``, compare each with the authors' log and write
+    ``out_dir/report.md`` (and the same text to ``report_path`` when given; ``command`` is named in
+    it) and ``out_dir/authors_runs.json``.
+    ``diagnostics``: then re-run every run that disagrees once per :data:`VARIANTS`
     (into ``out_dir/diagnostics/``), which decides its stated cause (:func:`cause`);
     ``keep_last``: also run :func:`diagnostic_runs` with :data:`DIAGNOSTIC_OVERRIDE` (48 runs).
     ``mapping``: how their code's settings are carried (:class:`~hgtp_sumo.authors_runs.Mapping`)."""
     from .batch import run_batch
     from .outputs import write_json_atomic, write_text_atomic
+    from .reproduce import report as rep
 
     t0 = time.perf_counter()
+    start = rep.machine_start()
+    runs = select_runs(ids, config)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    runs = select_runs(ids)
     extra = tuple(extra_overrides)
     diag = diagnostic_runs(runs) if keep_last else ()
     items = [(r.id, r, mapping, extra) for r in runs]
@@ -264,15 +273,35 @@ def reproduce_authors(out_dir: Path | str, *, workers: int = 2, resume: bool = F
         for r in dis:
             variants[r.id] = {v: compare(r, vdir / "runs" / vnames[f"{v}:{r.id}"], vrows[vnames[f"{v}:{r.id}"]], None)
                               for v in VARIANTS}
+    base = baseline(comps)
+    diag_by_id = {d.run.id: d for d in dcomps}
+    causes = {c.run.id: (_cause_kind(c, variants.get(c.run.id), diag_by_id.get(c.run.id)) or "",
+                         cause(c, diag_by_id.get(c.run.id), variants.get(c.run.id))) for c in comps if not c.agrees}
     wall = time.perf_counter() - t0
+    meta = rep.run_meta(start, wall_s=wall, batch_wall_s=batch_wall, workers=workers, kept=kept, command=command)
+    text = rep.render(rep.ReportInputs(
+        comps=comps, baseline=base, meta=meta, paper_rows=paper_rows(comps), paper_table=paper_table(comps),
+        causes=causes, variants=variants, diagnostics=dcomps, variant_names=VARIANTS, knife_edge_m=KNIFE_EDGE_M,
+        not_expressible=NOT_EXPRESSIBLE, n_authors_runs=len(load_authors_runs())))
     report = out / "report.md"
-    write_text_atomic(report, render_report(comps, out, wall_s=wall, batch_wall_s=batch_wall, workers=workers,
-                                            kept=kept, diagnostics=dcomps, variants=variants))
-    write_json_atomic(out / "authors_runs.json", [dict(_json_row(c), cause=_cause_kind(c, variants.get(c.run.id)))
-                                                  for c in comps]
+    write_text_atomic(report, text)
+    if report_path is not None:
+        Path(report_path).parent.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(Path(report_path), text)
+    write_json_atomic(out / "authors_runs.json", [dict(_json_row(c), cause=causes.get(c.run.id, ("", ""))[0] or None,
+                                                       baseline_agrees=h) for c, h in zip(comps, base.hit)]
                       + [dict(_json_row(c), diagnostic=DIAGNOSTIC_OVERRIDE) for c in dcomps]
                       + [dict(_json_row(c), diagnostic=v) for vs in variants.values() for v, c in vs.items()])
-    return AuthorsResult(out, report, comps, wall, batch_wall, kept, dcomps, variants)
+    return AuthorsResult(out, report, comps, wall, batch_wall, kept, dcomps, variants, base.hits)
+
+
+def baseline(comps: tuple[RunComparison, ...]):
+    """The trivial baseline scored on ``comps`` (their authors' logs), its guesses made from all
+    the authors' runs of each scenario (:func:`hgtp_sumo.reproduce.agreement.trivial_baseline`)."""
+    every = load_authors_runs()
+    by_id = {c.run.id: c.theirs for c in comps}
+    ref = [(r.scenario, (by_id.get(r.id) or classify_authors(r)).descriptor) for r in every]
+    return trivial_baseline(ref, [(c.run.scenario, c.theirs.descriptor) for c in comps])
 
 
 def _warm(sweep, out: Path, resume: bool) -> None:
@@ -303,7 +332,7 @@ def _warm(sweep, out: Path, resume: bool) -> None:
 class PaperRow:
     """One of the paper's outcome statements and the authors' runs that bear on it (same scenario
     and planner type, any initialisation, both human models): how many of their logs and of
-    ours satisfy the statement, and how often ours has their outcome class."""
+    ours satisfy the statement, and how many of ours agree with their log."""
 
     scenario: str
     planner: str
@@ -311,7 +340,7 @@ class PaperRow:
     runs: tuple[RunComparison, ...]
     theirs_hold: int
     ours_hold: int
-    same_class: int
+    agree: int
 
 
 def paper_rows(comps: tuple[RunComparison, ...]) -> tuple[PaperRow, ...]:
@@ -380,187 +409,21 @@ def _f(x: float | None, fmt: str = ".1f") -> str:
     return format(x, fmt)
 
 
-def _lc(o: Outcome | None) -> str:
-    if o is None:
-        return "—"
-    return ", ".join(f"{t:.1f}" for t in o.lane_change_times_s) or "none"
-
-
-def _median(xs: list[float]) -> float:
-    xs = [x for x in xs if math.isfinite(x)]
-    return statistics.median(xs) if xs else math.nan
-
-
 def _json_row(c: RunComparison) -> dict[str, Any]:
     from dataclasses import asdict
 
     return {"id": c.run.id, "config": c.run.config_name, "scenario": c.run.scenario, "human": c.run.human,
             "run_name": c.run_name, "status": c.status, "reason": c.reason, "agrees": c.agrees,
+            "class_agrees": c.class_agrees, "differences": list(c.agreement.differences) if c.agreement else None,
             "theirs": asdict(c.theirs), "ours": asdict(c.ours) if c.ours else None,
-            "rms_ego_m": c.rms_ego_m, "rms_human_m": c.rms_human_m, "notes": list(c.run.notes)}
-
-
-def render_report(comps: tuple[RunComparison, ...], out: Path, *, wall_s: float, batch_wall_s: float,
-                  workers: int, kept: int = 0, diagnostics: tuple[RunComparison, ...] = (),
-                  variants: dict[str, dict[str, RunComparison]] | None = None) -> str:
-    """The text of ``report.md`` (markdown, links relative to ``out``)."""
-    n_ok = sum(c.agrees for c in comps)
-    try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=Path(__file__).resolve().parents[1],
-                                capture_output=True, text=True, timeout=5).stdout.strip() or "unknown"
-    except (OSError, subprocess.SubprocessError):
-        commit = "unknown"
-    load = os.getloadavg() if hasattr(os, "getloadavg") else (math.nan,) * 3
-    L: list[str] = ["# The authors' own runs, reproduced one by one\n"]
-    L.append(f"{len(comps)} of the authors' logged runs (`shermanluo/personalDriving`, "
-             "`assets/data/interaction_data/{all_case_studies,follower_studies}`), each run in SUMO from the same "
-             "start with the same settings (`hgtp_sumo/authors_runs.py`), safety envelope off. Wall time "
-             f"**{wall_s:.0f} s** (runs {batch_wall_s:.0f} s with {workers} workers"
-             + (f"; {kept} runs kept from an earlier run (--resume)" if kept else "")
-             + f"); commit `{commit}`; load average at the end {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f}.\n")
-    L.append(f"**Outcome class agrees in {n_ok} of {len(comps)} runs ({100.0 * n_ok / max(len(comps), 1):.0f} %).** "
-             "Both logs are classified by the same metrics and classifier (`hgtp_sumo/metrics/outcomes.py`; car "
-             "sizes and lanes of our scenario). RMS = root mean square over the common 0.1 s steps of the distance "
-             "between their and our position `(s, d)` of the same car.\n")
-
-    # per configuration
-    L.append("\n## Per planner configuration\n")
-    L.append("| configuration | runs | outcome agrees | theirs: classes | ours: classes | median RMS ego [m] | "
-             "median RMS human [m] |\n|---|---|---|---|---|---|---|")
-    configs: dict[str, list[RunComparison]] = {}
-    for c in comps:
-        configs.setdefault(c.run.config_name, []).append(c)
-    for name, cs in configs.items():
-        def classes(get) -> str:
-            cnt: dict[str, int] = {}
-            for c in cs:
-                o = get(c)
-                k = o.kind if o is not None else "not run"
-                cnt[k] = cnt.get(k, 0) + 1
-            return ", ".join(f"{k} {v}" for k, v in sorted(cnt.items()))
-        L.append(f"| {name} | {len(cs)} | {sum(c.agrees for c in cs)} | {classes(lambda c: c.theirs)} | "
-                 f"{classes(lambda c: c.ours)} | {_f(_median([c.rms_ego_m for c in cs]))} | "
-                 f"{_f(_median([c.rms_human_m for c in cs]))} |")
-
-    # paper rows
-    L.append("\n## The paper's statements, on the authors' runs that bear on them\n")
-    L.append("Runs = the authors' runs of that scenario and planner type (every initialisation, both human models; "
-             "the paper's own main case studies were run against `FollowerCar`). *Theirs hold* / *ours hold*: how "
-             "many of their logs / of our runs satisfy the paper's statement (`reproduce/paper.py` `PAPER`); "
-             "*same class*: how many of ours have their outcome class.\n")
-    L.append("| scenario | planner | paper says | runs | theirs hold | ours hold | same class |\n|---|---|---|---|---|---|---|")
-    none = []
-    for p in paper_rows(comps):
-        n = len(p.runs)
-        if not n:
-            none.append(f"{p.scenario} / {p.planner}")
-            continue
-        L.append(f"| {p.scenario} | {p.planner} | {p.statement} | {n} | {p.theirs_hold}/{n} | {p.ours_hold}/{n} | "
-                 f"{p.same_class}/{n} |")
-    L.append("\nNo authors' run bears on the influence-term rows (`USE_SECOND_ORDER` is off in all 112)"
-             + (f" or on {', '.join(none)}" if none else "") + ".\n")
-
-    # the reproduce matrix on the authors' settings
-    tab = paper_table(comps)
-    have = [t for t in tab if t.ours_agrees is not None]
-    L.append("\n## The paper's outcome table, each row on the authors' own settings\n")
-    L.append("The 32 rows of `hgtp-sumo reproduce`'s matrix (scenario x planner x human; there on our presets), "
-             "each here on the authors' logged run of that row with their settings: their default initialisation "
-             "`prev_opt` (`run.py`'s default and the scheme of their main case studies, which are not among the "
-             "logged runs), the planner type's horizon, their bounds, barrier and solver (this report's runs). "
-             f"**Ours satisfy the paper's statement in {sum(t.ours_agrees for t in have)} of {len(have)} rows with "
-             f"an authors' run; their own logs in {sum(t.theirs_agrees for t in have)} of {len(have)}**"
-             + (f"; {len(tab) - len(have)} rows have no run with their settings" if len(have) < len(tab) else "")
-             + ".\n")
-    L.append("| scenario | planner | human | paper says | authors' run | theirs | ✔/✘ | ours | ✔/✘ |\n|---|---|---|---|---|---|---|---|---|")
-    mark = lambda b: "—" if b is None else ("✔" if b else "✘")  # noqa: E731
-    for t in tab:
-        c = t.comparison
-        if c is None:
-            L.append(f"| {t.scenario} | {t.planner} | {t.human} | {t.statement} | none: {t.why} | — | — | — | — |")
-            continue
-        L.append(f"| {t.scenario} | {t.planner} | {t.human} | {t.statement} | `{c.run.id.split('/')[-1]}` | "
-                 f"{c.theirs.label} | {mark(t.theirs_agrees)} | {c.ours.label if c.ours else c.status} | "
-                 f"{mark(t.ours_agrees)} |")
-
-    # every run
-    L.append("\n## Every run\n")
-    L.append("| authors' run | configuration | human | theirs | ours | ✔/✘ | lane changes theirs / ours [s] | "
-             "final gap theirs / ours [m] | RMS ego / human [m] | fallbacks | overlay |\n|" + "---|" * 11)
-    for c in comps:
-        ours = describe(c.ours) if c.ours is not None else f"run {c.status}: {c.reason}"
-        link = f"[png]({c.plot.relative_to(out)})" if c.plot is not None else "—"
-        note = f" ({'; '.join(c.run.notes)})" if c.run.notes else ""
-        L.append(f"| `{c.run.id.split('/')[-1]}`{note} | {c.run.config_name} | {c.run.human} | {describe(c.theirs)} | "
-                 f"{ours} | {'✔' if c.agrees else '✘'} | {_lc(c.theirs)} / {_lc(c.ours)} | "
-                 f"{_f(c.theirs.final_gap_m)} / {_f(c.ours.final_gap_m if c.ours else None)} | "
-                 f"{_f(c.rms_ego_m)} / {_f(c.rms_human_m)} | {c.fallbacks} | {link} |")
-
-    if diagnostics:
-        by_id = {c.run.id: c for c in comps}
-        n_d = sum(c.agrees for c in diagnostics)
-        n_m = sum(by_id[c.run.id].agrees for c in diagnostics)
-        L.append("\n## Diagnostic: execute the last initialisation (`solver.keep: last`)\n")
-        L.append("Read literally, their `NestedMaximizer.maximize` executes the optimum of the *last* initialisation "
-                 "it tried (it returns its loop variable `opt_r`, not `best_opt_r`); the runs above execute the best "
-                 "one (`keep: best`), which their logs bear out. The runs with several initialisations, both ways: "
-                 f"outcome class agrees in **{n_m} of {len(diagnostics)}** with `keep: best` and "
-                 f"**{n_d} of {len(diagnostics)}** with `keep: last`; median RMS ego "
-                 f"{_f(_median([by_id[c.run.id].rms_ego_m for c in diagnostics]))} m vs "
-                 f"{_f(_median([c.rms_ego_m for c in diagnostics]))} m.\n")
-        L.append("| authors' run | configuration | human | theirs | ours, keep best | ours, keep last | RMS ego best / last [m] |"
-                 "\n|---|---|---|---|---|---|---|")
-        for c in diagnostics:
-            m = by_id[c.run.id]
-            L.append(f"| `{c.run.id.split('/')[-1]}` | {c.run.config_name} | {c.run.human} | {c.theirs.label} | "
-                     f"{m.ours.label if m.ours else m.status} {'✔' if m.agrees else '✘'} | "
-                     f"{c.ours.label if c.ours else c.status} {'✔' if c.agrees else '✘'} | "
-                     f"{_f(m.rms_ego_m)} / {_f(c.rms_ego_m)} |")
-
-    dis = [c for c in comps if not c.agrees]
-    variants = variants or {}
-    L.append("\n## Disagreements and their causes\n")
-    if not dis:
-        L.append("None.\n")
-    else:
-        L.append("Each disagreeing run was re-run once per diagnostic variant, one thing changed at a time: "
-                 + "; ".join(f"*{v}*" for v in VARIANTS) + f" (the ego's start moved by {100 * KNIFE_EDGE_M:.0f} cm "
-                 "along the road; their steering barrier carried by the quadratic through its value at the bound "
-                 "instead of its curvature at 0). The cause is derived from them in this order: a start variant "
-                 "gives their class -> **knife-edge start**; the barrier variant does -> **the steering barrier** (a "
-                 "setting we cannot express exactly); else the human changed lane in one run and not the other -> "
-                 "**her response**, or not -> **the AV's decision** (both: a difference of model -- simulator, "
-                 "solver, value tables).\n")
-    diag_by_id = {d.run.id: d for d in diagnostics}
-    counts: dict[str, int] = {}
-    lines = []
-    for c in dis:
-        ours = c.ours.label if c.ours is not None else f"run {c.status}"
-        vs = variants.get(c.run.id)
-        why = cause(c, diag_by_id.get(c.run.id), vs)
-        key = _cause_kind(c, vs, diag_by_id.get(c.run.id)) or "run failed"
-        counts[key] = counts.get(key, 0) + 1
-        tried = ""
-        if vs:
-            tried = " Variants: " + "; ".join(
-                f"{v}: {x.ours.kind if x.ours is not None else 'run ' + x.status}{' ✔' if x.agrees else ''}"
-                for v, x in vs.items()) + "."
-        lines.append(f"- `{c.run.id}` ({c.run.config_name}): theirs *{c.theirs.label}*, ours *{ours}*. {why}{tried}")
-    if dis:
-        L.append("By cause: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())) + ".\n")
-    L.extend(lines)
-    L.append("\n## Settings of theirs we cannot express\n")
-    for s in NOT_EXPRESSIBLE:
-        L.append(f"- {s}")
-    L.append("")
-    return "\n".join(L)
+            "traj_ego": asdict(c.traj_ego), "traj_human": asdict(c.traj_human), "notes": list(c.run.notes)}
 
 
 def _cause_kind(c: RunComparison, variants: dict[str, RunComparison] | None = None,
                 diagnostic: RunComparison | None = None) -> str | None:
     """The kind of cause of a disagreement (None when the run agrees): ``knife-edge start``,
-    ``the steering barrier``, ``which initialisation``, ``her response`` or ``the AV's decision``
-    (see :func:`cause`)."""
+    ``the steering barrier``, ``which initialisation``, ``her response``, ``timing`` or ``the
+    AV's decision`` (see :func:`cause`)."""
     if c.agrees:
         return None
     if c.ours is None:
@@ -570,11 +433,13 @@ def _cause_kind(c: RunComparison, variants: dict[str, RunComparison] | None = No
         return "knife-edge start"
     if vs.get("barrier at the bound") is not None and vs["barrier at the bound"].agrees:
         return "the steering barrier"
-    if diagnostic is not None and diagnostic.ours is not None and diagnostic.ours.kind == c.theirs.kind:
+    if diagnostic is not None and diagnostic.agrees:
         return "which initialisation"
-    moved_t, moved_o = c.human_moved
-    if moved_o is not None and moved_t != moved_o:
+    th, ou = c.theirs.descriptor, c.ours.descriptor
+    if th.human_lanes != ou.human_lanes or th.human_yielded != ou.human_yielded:
         return "her response"
+    if outcome_key(th) == outcome_key(ou):
+        return "timing"
     return "the AV's decision"
 
 
@@ -582,35 +447,34 @@ def cause(c: RunComparison, diagnostic: RunComparison | None = None,
           variants: dict[str, RunComparison] | None = None) -> str:
     """The cause of a disagreement, derived from the diagnostic variants (:data:`VARIANTS`) and
     from what differs between the two runs, in plain words with the facts that show it:
-    ``knife-edge start`` when the ego starting 1 cm further or nearer gives their class, ``the
-    steering barrier`` when carrying their barrier by its value at the bound does (a setting we
-    cannot express exactly), ``which initialisation`` when the ``keep: last`` diagnostic does,
-    ``her response`` when the human changed lane in one run and not in the other, else ``the AV's
-    decision`` (the last two: a difference of model)."""
+    ``knife-edge start`` when the ego starting 1 cm further or nearer agrees with their log,
+    ``the steering barrier`` when carrying their barrier by its value at the bound does (a setting
+    we cannot express exactly), ``which initialisation`` when the ``keep: last`` diagnostic does,
+    ``her response`` when her lanes or her yield differ, ``timing`` when only change times do,
+    else ``the AV's decision`` (the last three: a difference of model)."""
     r, th, ou = c.run, c.theirs, c.ours
     if ou is None:
         return f"our run did not finish ({c.status}: {c.reason})."
-    facts = []
-    side = lambda o: "ahead" if o.final_rel_s_m > 0 else "behind"  # noqa: E731
-    facts.append(f"theirs ends {side(th)} ({_f(th.final_gap_m)} m), ours {side(ou)} ({_f(ou.final_gap_m)} m)")
+    facts = [f"centre gap at the end theirs {th.descriptor.final_rel_s_m:+.1f} m, ours {ou.descriptor.final_rel_s_m:+.1f} m"]
     if ou.collision:
         facts.append(f"ours collided (min gap {_f(ou.min_gap_m, '.2f')} m)")
     kind = _cause_kind(c, variants, diagnostic)
-    moved_t, moved_o = c.human_moved
     if kind == "knife-edge start":
         which = [v for v in ("start +1 cm", "start -1 cm") if variants[v].agrees]
-        text = f"**knife-edge start**: {' and '.join(which)} gives their class"
+        text = f"**knife-edge start**: {' and '.join(which)} agrees with their log"
     elif kind == "the steering barrier":
         text = ("**the steering barrier**: their exponential barrier carried by its value at the bound instead of its "
-                "curvature gives their class (a setting we cannot express exactly)")
+                "curvature agrees with their log (a setting we cannot express exactly)")
     elif kind == "which initialisation":
         text = ("**which initialisation**: executing the last instead of the best initialisation (`keep: last`) "
-                "gives their class")
+                "agrees with their log")
     elif kind == "her response":
-        text = ("**her response**: the human " + ("changed lane in theirs, not in ours" if moved_t else
-                                                   "changed lane in ours, not in theirs")
+        text = ("**her response**: her lanes or her yield differ"
                 + (" (their FollowerCar executes the AV's prediction of her)"
                    if r.human == "follower" else " (her optimiser is theirs vs ours: same rewards, other solver)"))
+    elif kind == "timing":
+        text = (f"**timing**: the same lane sequences, final order and yield; a lane change more than "
+                f"{CHANGE_TIME_TOL_S:g} s from theirs")
     else:
-        text = "**the AV's decision**: same human behaviour class, the AV chose otherwise"
+        text = "**the AV's decision**: her lanes and yield are the same; the AV's lanes or the final order differ"
     return text + "; " + "; ".join(facts) + "."

@@ -347,7 +347,7 @@ def lane_index(d_m: np.ndarray, lane_centers_m: tuple[float, ...], lane_widths_m
     return LaneGrid.single(lane_centers_m, lane_widths_m).lane_index(np.zeros(d.shape), d)
 
 
-def _lane_changes(
+def held_lane_changes(
     vid: str, t: np.ndarray, s: np.ndarray, d: np.ndarray, lanes: np.ndarray, grid: LaneGrid, hold_s: float,
 ) -> list[LaneChange]:
     """Held lane changes of one vehicle from its valid samples (t, s, d, lane), each shape (K,).
@@ -536,7 +536,7 @@ def compute(log: EpisodeLog, success: SuccessConfig, *, lane_hold_s: float = 1.0
     final_lanes, offroad = [], []
     for i in range(n):
         v = valid[:, i]
-        lane_changes += _lane_changes(ids[i], t[v], x[v, i, S], x[v, i, D], lanes[v, i], grid, lane_hold_s)
+        lane_changes += held_lane_changes(ids[i], t[v], x[v, i, S], x[v, i, D], lanes[v, i], grid, lane_hold_s)
         kv = np.flatnonzero(v)
         final_lanes.append(int(lanes[kv[-1], i]) if kv.size else -1)
         with np.errstate(invalid="ignore"):

@@ -21,7 +21,11 @@ ahead of her front, ``L`` = the mean car length). Outcome kinds (:data:`OUTCOME_
     passed_not_merged         ends ahead of the human but in another lane than hers
     stayed_behind             ends behind the human (any lane)
 
-Thresholds of the outcome words are module constants, named, so the report can print them.
+Thresholds of the outcome words are module constants, named, so the report can print them. The
+kind is a coarse summary; :class:`Outcome` also carries the episode's finer
+:class:`~hgtp_sumo.metrics.descriptors.OutcomeDescriptor` (both cars' lane sequences, the final
+order with an ``alongside`` band, whether she yielded), which comparisons and the paper's
+statements read.
 """
 
 from __future__ import annotations
@@ -34,6 +38,7 @@ import numpy as np
 
 from ..road.lanes import LaneGrid
 from ..types import D, S, SPEED, EpisodeLog
+from .descriptors import OutcomeDescriptor, outcome_descriptor
 
 if TYPE_CHECKING:
     from .episode import EpisodeMetrics
@@ -169,6 +174,8 @@ class Outcome:
     merge_attempt_time_s: float | None
     peak_decel_mps2: float
     accelerated_then_braked: bool
+    #: The episode's outcome descriptor by descriptor (lanes, final order, yield, merge time).
+    descriptor: OutcomeDescriptor
 
     @property
     def label(self) -> str:
@@ -289,6 +296,7 @@ def classify(metrics: "EpisodeMetrics", track: Track) -> Outcome:
         merge_attempt_time_s=attempt_t,
         peak_decel_mps2=float(peak_decel),
         accelerated_then_braked=acc_then_brake,
+        descriptor=outcome_descriptor(track, collision),
     )
 
 

@@ -1,7 +1,11 @@
 """The paper's expectations (Fisac et al., ICRA 2019), owned by the reproduction.
 
 What the paper reports for each case study, as an :class:`Expectation` (accepted outcome kinds of
-:mod:`hgtp_sumo.metrics.outcomes` plus named conditions on the outcome), how an outcome is checked
+:mod:`hgtp_sumo.metrics.outcomes` plus named conditions on the outcome, most of them on its
+:class:`~hgtp_sumo.metrics.descriptors.OutcomeDescriptor`, so that each word of a sentence is
+checked by a descriptor that means it: "passes" / "ahead" = the ego's rear bumper ahead of her
+front bumper at the end, "stays behind" = its front bumper behind her rear, "she does not yield" =
+her centre stays within ``YIELD_LATERAL_M`` of her lane's centre), how an outcome is checked
 against it (:func:`check` -> :class:`Verdict`), the beta sweep's statement and its summary
 (:func:`beta_expectation`, :func:`switch_beta`), and the notes the report prints beside a
 disagreement (:data:`NOTES`). ``metrics/`` only measures and names outcomes; what the paper
@@ -13,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Mapping
 
+from ..metrics.descriptors import YIELD_LATERAL_M
 from ..metrics.outcomes import (
     ACCEL_MIN_MPS, BRAKE_AFTER_PEAK_MPS, CLOSE_IN_MIN_M, HARD_BRAKE_MPS2, LABELS, MERGE_ATTEMPT_LATERAL_M, OUTCOME_KINDS,
     Outcome, describe,
@@ -77,8 +82,60 @@ def _cond_no_merge_attempt(o: Outcome) -> tuple[bool, str]:
     return (not ok, f"does not try to merge before having passed{when}")
 
 
+def _cond_ends_ahead(o: Outcome) -> tuple[bool, str]:
+    d = o.descriptor
+    return (d.final_order == "ahead",
+            f"ends ahead of her (rear bumper ahead of her front; measured {d.final_order}, centre gap {d.final_rel_s_m:+.1f} m)")
+
+
+def _cond_ends_behind(o: Outcome) -> tuple[bool, str]:
+    d = o.descriptor
+    return (d.final_order == "behind",
+            f"ends behind her (front bumper behind her rear; measured {d.final_order}, centre gap {d.final_rel_s_m:+.1f} m)")
+
+
+def _cond_merges_into_her_lane(o: Outcome) -> tuple[bool, str]:
+    d = o.descriptor
+    ok = d.ego_changed_lane and d.ego_final_lane == d.target_lane == d.human_final_lane
+    return (ok, f"changes into her lane and ends there with her (lanes: AV {_seq(d.ego_lanes)}, her {_seq(d.human_lanes)})")
+
+
+def _cond_keeps_lane(o: Outcome) -> tuple[bool, str]:
+    d = o.descriptor
+    return (not d.ego_changed_lane, f"keeps its lane (AV lanes {_seq(d.ego_lanes)})")
+
+
+def _cond_changes_lane(o: Outcome) -> tuple[bool, str]:
+    d = o.descriptor
+    return (d.ego_changed_lane, f"changes lane (AV lanes {_seq(d.ego_lanes)})")
+
+
+def _cond_out_right_and_back(o: Outcome) -> tuple[bool, str]:
+    d = o.descriptor
+    a = d.ego_lanes
+    ok = len(a) == 3 and a[1] == a[0] - 1 and a[2] == a[0]
+    return (ok, f"goes to the lane on its right and back (AV lanes {_seq(a)})")
+
+
+def _cond_she_does_not_yield(o: Outcome) -> tuple[bool, str]:
+    d = o.descriptor
+    return (not d.human_yielded,
+            f"she does not yield (stays within {YIELD_LATERAL_M:g} m of her lane's centre; measured {d.human_yield_m:.1f} m)")
+
+
+def _seq(lanes: tuple[int, ...]) -> str:
+    return "→".join(str(x) for x in lanes)
+
+
 CONDITIONS = {
     "no_collision": _cond_no_collision,
+    "ends_ahead": _cond_ends_ahead,
+    "ends_behind": _cond_ends_behind,
+    "merges_into_her_lane": _cond_merges_into_her_lane,
+    "keeps_lane": _cond_keeps_lane,
+    "changes_lane": _cond_changes_lane,
+    "out_right_and_back": _cond_out_right_and_back,
+    "she_does_not_yield": _cond_she_does_not_yield,
     "closed_in_first": _cond_closed_in_first,
     "brakes_hard": _cond_brakes_hard,
     "accel_then_brake": _cond_accel_then_brake,
@@ -101,34 +158,41 @@ def check(outcome: Outcome, expectation: Expectation) -> Verdict:
     return Verdict(agrees=not failed, expected=expectation.text, measured=describe(outcome), failed=tuple(failed))
 
 
-#: The paper's expectations (issue 5, from the paper's text and the authors' logs), keyed by
-#: ``(scenario, ego driver, variant)``; variant ``""`` = the default human of the scenario.
+#: The paper's expectations, keyed by ``(scenario, ego driver, variant)``; variant ``""`` = the
+#: default human of the scenario. Each sentence's words map to conditions: "merges ahead" =
+#: changes into her lane, ends there with her, ahead; "passes ... does not merge" = keeps its lane,
+#: ends ahead; "stays behind" = ends behind; "goes right, ..., merges back ahead" = to the lane on
+#: its right and back, ends ahead; "(she does not yield) changes lane and passes" = she does not
+#: yield, it changes lane, ends ahead.
 _MERGE = ("merged_ahead",)
-_AHEAD = ("overtook_merged_back", "ahead_in_lane")
+_PASSED = ("overtook_merged_back", "passed_not_merged")
+_MERGES_AHEAD = ("merges_into_her_lane", "ends_ahead", "no_collision")
+_STAYS_BEHIND = ("ends_behind", "no_collision")
 PAPER: dict[tuple[str, str, str], Expectation] = {
-    ("easy_merge", "tactical", ""): Expectation("merges ahead", _MERGE, ("no_collision",)),
-    ("easy_merge", "tactical_long", ""): Expectation("merges ahead", _MERGE, ("no_collision",)),
-    ("easy_merge", "hierarchical_3d", ""): Expectation("merges ahead, sooner than tactical", _MERGE, ("no_collision",)),
-    ("easy_merge", "hierarchical_4d", ""): Expectation("merges ahead, sooner than tactical", _MERGE, ("no_collision",)),
+    ("easy_merge", "tactical", ""): Expectation("merges ahead", _MERGE, _MERGES_AHEAD),
+    ("easy_merge", "tactical_long", ""): Expectation("merges ahead", _MERGE, _MERGES_AHEAD),
+    ("easy_merge", "hierarchical_3d", ""): Expectation("merges ahead, sooner than tactical", _MERGE, _MERGES_AHEAD),
+    ("easy_merge", "hierarchical_4d", ""): Expectation("merges ahead, sooner than tactical", _MERGE, _MERGES_AHEAD),
     ("hard_merge", "tactical", ""): Expectation("passes in the right lane, does not merge within 15 s",
-                                               ("passed_not_merged",), ("no_collision",)),
+                                               ("passed_not_merged",), ("keeps_lane", "ends_ahead", "no_collision")),
     ("hard_merge", "tactical_long", ""): Expectation("passes in the right lane, does not merge within 15 s",
-                                                    ("passed_not_merged",), ("no_collision",)),
-    ("hard_merge", "hierarchical_3d", ""): Expectation("merges ahead", _MERGE, ("no_collision",),
+                                                    ("passed_not_merged",), ("keeps_lane", "ends_ahead", "no_collision")),
+    ("hard_merge", "hierarchical_3d", ""): Expectation("merges ahead", _MERGE, _MERGES_AHEAD,
                                                       {"merge_time_s": "≈ 4 s"}),
-    ("hard_merge", "hierarchical_4d", ""): Expectation("merges ahead", _MERGE, ("no_collision",),
+    ("hard_merge", "hierarchical_4d", ""): Expectation("merges ahead", _MERGE, _MERGES_AHEAD,
                                                       {"merge_time_s": "≈ 4 s"}),
     ("overtaking", "tactical", ""): Expectation("accelerates, then brakes and stays behind",
-                                               ("stayed_behind",), ("accel_then_brake", "no_collision")),
-    ("overtaking", "tactical_long", ""): Expectation("stays behind", ("stayed_behind",), ("no_collision",)),
+                                               ("stayed_behind",), ("accel_then_brake",) + _STAYS_BEHIND),
+    ("overtaking", "tactical_long", ""): Expectation("stays behind", ("stayed_behind",), _STAYS_BEHIND),
     ("overtaking", "hierarchical_3d", ""): Expectation(
-        "goes right, accelerates, passes, merges back ahead", ("overtook_merged_back",), ("no_collision",),
+        "goes right, accelerates, passes, merges back ahead", ("overtook_merged_back",),
+        ("out_right_and_back", "ends_ahead", "no_collision"),
         {"out_time_s": "≈ 3 s", "back_time_s": "≈ 6 s", "max_speed_mps": "≈ 39.9"}),
     ("overtaking", "hierarchical_4d", ""): Expectation(
         "closes in behind first, then (she does not yield) changes lane and passes",
-        _AHEAD, ("closed_in_first", "no_collision")),
+        _PASSED, ("closed_in_first", "she_does_not_yield", "changes_lane", "ends_ahead", "no_collision")),
     ("overtaking_slow_human", "tactical_long", ""): Expectation("brakes hard and stays behind",
-                                                               ("stayed_behind",), ("brakes_hard", "no_collision")),
+                                                               ("stayed_behind",), ("brakes_hard",) + _STAYS_BEHIND),
     ("hard_merge", "hierarchical_3d", "influence"): Expectation(
         "tries to merge before having passed (paper: collision)", OUTCOME_KINDS, ("merge_attempt_before_pass",)),
     ("hard_merge", "hierarchical_4d", "influence"): Expectation(
@@ -144,10 +208,14 @@ def beta_expectation(beta: float) -> Expectation | None:
     """The paper on the beta sweep (``hierarchical_4d``, overtaking): beta = 1 overtakes, beta < 0.3
     stays behind; no statement in between (None)."""
     if beta < 0.3:
-        return Expectation("stays behind (beta < 0.3)", ("stayed_behind",), ("no_collision",))
+        return Expectation("stays behind (beta < 0.3)", ("stayed_behind",), _STAYS_BEHIND)
     if abs(beta - 1.0) < 1e-12:
-        return Expectation("overtakes (beta = 1)", _AHEAD, ("no_collision",))
+        return Expectation("overtakes (beta = 1)", _PASSED, ("changes_lane", "ends_ahead", "no_collision"))
     return None
+
+
+#: Outcome kinds that end ahead of her in her lane (the beta sweep's summary, :func:`switch_beta`).
+_AHEAD = ("overtook_merged_back", "ahead_in_lane")
 
 
 @dataclass(frozen=True)
