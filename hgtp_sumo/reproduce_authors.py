@@ -123,13 +123,17 @@ def diagnostic_runs(runs: tuple[AuthorsRun, ...]) -> tuple[AuthorsRun, ...]:
     return tuple(r for r in runs if r.ego_init in ("lsr", "maintain_speed_lsr"))
 
 
-#: Per-disagreement diagnostics: each re-runs a run whose class disagrees with one thing changed
+#: Per-disagreement diagnostics: each re-runs a run that disagrees with one thing changed
 #: (name -> (mapping, extra overrides) of the run). ``start +-1 cm``: the ego starts 1 cm further
 #: / nearer along the road (a knife-edge start flips); ``barrier at the bound``: their steering
 #: barrier carried by the quadratic through its value at the bound instead of its curvature at 0
-#: (the other end of what our quadratic penalty can express of it).
+#: (the other end of what our quadratic penalty can express of it); ``solver further``: every
+#: L-BFGS solve run on to a relative stop of :data:`FURTHER_FTOL` and :data:`FURTHER_ITER`
+#: iterations (theirs runs to convergence in other units: does our stop decide the outcome?).
 KNIFE_EDGE_M = 0.01
-VARIANTS: tuple[str, ...] = ("start +1 cm", "start -1 cm", "barrier at the bound")
+FURTHER_FTOL = 1e-12
+FURTHER_ITER = 1000
+VARIANTS: tuple[str, ...] = ("start +1 cm", "start -1 cm", "barrier at the bound", "solver further")
 
 
 def variant_overrides(run: AuthorsRun, name: str, mapping: Mapping = THEIRS) -> tuple[Mapping, tuple[str, ...]]:
@@ -144,6 +148,8 @@ def variant_overrides(run: AuthorsRun, name: str, mapping: Mapping = THEIRS) -> 
         return mapping, (f"ego.start.s_m={round(s0 + ds, 6)!r}",)
     if name == "barrier at the bound":
         return replace(mapping, steer_barrier="bound"), ()
+    if name == "solver further":
+        return replace(mapping, ftol=FURTHER_FTOL, max_iter=FURTHER_ITER, inner_max_iter=FURTHER_ITER), ()
     raise KeyError(f"no such diagnostic variant: {name!r}")
 
 
@@ -422,20 +428,26 @@ def _json_row(c: RunComparison) -> dict[str, Any]:
 def _cause_kind(c: RunComparison, variants: dict[str, RunComparison] | None = None,
                 diagnostic: RunComparison | None = None) -> str | None:
     """The kind of cause of a disagreement (None when the run agrees): ``knife-edge start``,
-    ``the steering barrier``, ``which initialisation``, ``her response``, ``timing`` or ``the
-    AV's decision`` (see :func:`cause`)."""
+    ``the steering barrier``, ``the solver's stop``, ``which initialisation``, ``sensitive
+    start``, ``her response``, ``timing`` or ``the AV's decision`` (see :func:`cause`)."""
     if c.agrees:
         return None
     if c.ours is None:
         return "run failed"
     vs = variants or {}
-    if any(vs.get(v) is not None and vs[v].agrees for v in ("start +1 cm", "start -1 cm")):
+    agrees = lambda v: vs.get(v) is not None and vs[v].agrees  # noqa: E731
+    if agrees("start +1 cm") or agrees("start -1 cm"):
         return "knife-edge start"
-    if vs.get("barrier at the bound") is not None and vs["barrier at the bound"].agrees:
+    if agrees("barrier at the bound"):
         return "the steering barrier"
+    if agrees("solver further"):
+        return "the solver's stop"
     if diagnostic is not None and diagnostic.agrees:
         return "which initialisation"
     th, ou = c.theirs.descriptor, c.ours.descriptor
+    if any(vs.get(v) is not None and vs[v].ours is not None and not agreement(ou, vs[v].ours.descriptor).agrees
+           for v in ("start +1 cm", "start -1 cm")):
+        return "sensitive start"
     if th.human_lanes != ou.human_lanes or th.human_yielded != ou.human_yielded:
         return "her response"
     if outcome_key(th) == outcome_key(ou):
@@ -449,9 +461,11 @@ def cause(c: RunComparison, diagnostic: RunComparison | None = None,
     from what differs between the two runs, in plain words with the facts that show it:
     ``knife-edge start`` when the ego starting 1 cm further or nearer agrees with their log,
     ``the steering barrier`` when carrying their barrier by its value at the bound does (a setting
-    we cannot express exactly), ``which initialisation`` when the ``keep: last`` diagnostic does,
-    ``her response`` when her lanes or her yield differ, ``timing`` when only change times do,
-    else ``the AV's decision`` (the last three: a difference of model)."""
+    we cannot express exactly), ``the solver's stop`` when solving further does, ``which
+    initialisation`` when the ``keep: last`` diagnostic does; else ``sensitive start`` when 1 cm
+    of start changes our own outcome (to another one than theirs: the start decides at this
+    precision), ``her response`` when her lanes or her yield differ, ``timing`` when only change
+    times do, else ``the AV's decision`` (the last three: a difference of model)."""
     r, th, ou = c.run, c.theirs, c.ours
     if ou is None:
         return f"our run did not finish ({c.status}: {c.reason})."
@@ -465,6 +479,14 @@ def cause(c: RunComparison, diagnostic: RunComparison | None = None,
     elif kind == "the steering barrier":
         text = ("**the steering barrier**: their exponential barrier carried by its value at the bound instead of its "
                 "curvature agrees with their log (a setting we cannot express exactly)")
+    elif kind == "the solver's stop":
+        text = (f"**the solver's stop**: every solve run on to a relative stop of {FURTHER_FTOL:g} and "
+                f"{FURTHER_ITER} iterations agrees with their log")
+    elif kind == "sensitive start":
+        moved = [v for v in ("start +1 cm", "start -1 cm") if variants.get(v) is not None and variants[v].ours is not None
+                 and not agreement(ou.descriptor, variants[v].ours.descriptor).agrees]
+        text = (f"**sensitive start**: {' and '.join(moved)} {'changes' if len(moved) == 1 else 'change'} our own "
+                "outcome, though not to theirs (at this start 1 cm decides)")
     elif kind == "which initialisation":
         text = ("**which initialisation**: executing the last instead of the best initialisation (`keep: last`) "
                 "agrees with their log")

@@ -18,12 +18,12 @@ import os
 import re
 import statistics
 import subprocess
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Sequence
 
 from ..metrics.descriptors import LANE_HOLD_S, YIELD_LATERAL_M
-from .agreement import CHANGE_TIME_TOL_S, PART_M, Baseline
+from .agreement import CHANGE_TIME_TOL_S, PART_M, Baseline, agreement
 
 TALLY_PREFIX = "Agreement with the authors' runs: "
 TITLE = "# The authors' own runs, reproduced one by one"
@@ -168,6 +168,33 @@ def _by_config(comps) -> dict[str, list[Any]]:
     return out
 
 
+#: Rows of the report's sensitivity table: (label, lane-change time tolerance [s], fold
+#: ``alongside`` into ahead / behind by the sign of the centre gap).
+_SENSITIVITY: tuple[tuple[str, float, bool], ...] = (
+    (f"as defined: lane changes within {CHANGE_TIME_TOL_S:g} s", CHANGE_TIME_TOL_S, False),
+    ("lane changes within 0.5 s", 0.5, False),
+    ("lane changes within 2 s", 2.0, False),
+    ("change times not compared", math.inf, False),
+    (f"alongside folded into ahead / behind by the sign of the centre gap (within {CHANGE_TIME_TOL_S:g} s)",
+     CHANGE_TIME_TOL_S, True),
+)
+
+
+def _fold(d):
+    if d.final_order != "alongside":
+        return d
+    return replace(d, final_order="ahead" if d.final_rel_s_m > 0 else "behind")
+
+
+def _tally_under(comps, base: Baseline, time_tol_s: float, fold: bool) -> tuple[int, int]:
+    """(agree, baseline hits) of ``comps`` under another time tolerance / with ``alongside`` folded."""
+    f = _fold if fold else (lambda d: d)
+    ok = sum(c.ours is not None and agreement(f(c.theirs.descriptor), f(c.ours.descriptor), time_tol_s).agrees
+             for c in comps)
+    hits = sum(agreement(f(c.theirs.descriptor), f(base.guesses[c.run.scenario][0]), time_tol_s).agrees for c in comps)
+    return ok, hits
+
+
 # ------------------------------------------------------------------------------ render
 def render(inp: ReportInputs) -> str:
     """The report's markdown."""
@@ -207,6 +234,13 @@ def render(inp: ReportInputs) -> str:
              "same measure against the authors' log of the run. *Trajectory agreement*: the RMS over the common "
              "0.1 s steps of the distance between their and our position `(s, d)` of the same car, and the first time "
              f"the two positions are more than {PART_M:g} m apart (*parting*; *never* when they stay within it).\n")
+
+    L.append("How the tally moves with the measure (the same runs; the headline is the first row):\n")
+    L.append("| measure | agree | trivial baseline |\n|---|---|---|")
+    for label, tol, fold in _SENSITIVITY:
+        a, b = _tally_under(comps, base, tol, fold)
+        L.append(f"| {label} | {a} of {n} | {b} of {n} |")
+    L.append("")
 
     L.append("## Trivial baseline\n")
     L.append("| scenario | runs here | guess (most common outcome of the authors' runs) | authors' runs with it | "
@@ -275,7 +309,8 @@ def render(inp: ReportInputs) -> str:
 
     L.append("\n## Every run\n")
     L.append("Descriptors: AV and human lane sequences (change times), final order (centre gap), yield (her largest "
-             "distance from her lane's centre).\n")
+             "distance from her lane's centre). Overlay plots of both runs of each (theirs dashed, ours solid) are "
+             "written to `overlays/` in the `--out` folder, not into this file.\n")
     L.append("| authors' run | configuration | human | theirs | ours | ✔/✘ | what differs | RMS ego / human [m] | "
              "parting ego / human [s] | fallbacks |\n|" + "---|" * 10)
     for c in comps:
@@ -312,11 +347,13 @@ def render(inp: ReportInputs) -> str:
         L.append("Each disagreeing run was re-run once per diagnostic variant, one thing changed at a time: "
                  + "; ".join(f"*{v}*" for v in inp.variant_names) + f" (the ego's start moved by "
                  f"{100 * inp.knife_edge_m:.0f} cm along the road; their steering barrier carried by the quadratic "
-                 "through its value at the bound instead of its curvature at 0). The cause is derived in this order: a "
-                 "start variant agrees -> **knife-edge start**; the barrier variant does -> **the steering barrier** (a "
-                 "setting we cannot express exactly); else her lanes or her yield differ -> **her response**; else only "
-                 "change times differ -> **timing**; else **the AV's decision** (the last three: a difference of model "
-                 "-- simulator, solver, value tables).\n")
+                 "through its value at the bound instead of its curvature at 0; every solve run on further). The cause "
+                 "is derived in this order: a start variant agrees with their log -> **knife-edge start**; the barrier "
+                 "variant does -> **the steering barrier** (a setting we cannot express exactly); solving further does "
+                 "-> **the solver's stop**; else a start variant changes our own outcome -> **sensitive start** (1 cm "
+                 "decides); else her lanes or her yield differ -> **her response**; else only change times differ -> "
+                 "**timing**; else **the AV's decision** (the last three: a difference of model -- simulator, solver, "
+                 "value tables).\n")
         counts: dict[str, int] = {}
         for c in dis:
             kind = inp.causes.get(c.run.id, ("run failed", ""))[0]

@@ -1,6 +1,6 @@
 """CI subset of ``reproduce --authors-runs``: four of the authors' logged runs (one per scenario,
 hierarchical 3D), each run in SUMO with their settings through the batch runner, and our outcome
-class asserted equal to the one our classifier gives their own log; the report has their rows."""
+class and descriptors asserted equal to those of their own log; the report has their rows."""
 
 import math
 
@@ -36,6 +36,7 @@ def test_outcome_class_agrees_with_the_authors_log(result):
         assert c.status == "ok", (c.run.id, c.reason)
         assert c.theirs.kind == EXPECTED[c.run.scenario], c.run.id
         assert c.ours.kind == c.theirs.kind, (c.run.id, c.ours.kind, c.theirs.kind)
+        assert c.agrees, (c.run.id, c.agreement.differences)  # lanes, change times, order, yield
         assert not c.ours.collision
         assert math.isfinite(c.rms_ego_m) and math.isfinite(c.rms_human_m)
         if c.theirs.kind == "overtook_merged_back":  # out and back within a second of theirs
@@ -45,7 +46,7 @@ def test_outcome_class_agrees_with_the_authors_log(result):
 
 def test_report_rows_and_overlays(result):
     text = result.report.read_text()
-    assert "Outcome class agrees in 4 of 4 runs" in text
+    assert "Agreement with the authors' runs: **4 of 4** (trivial baseline **" in text.splitlines()[2]
     for c in result.comparisons:
         assert f"`{c.run.id.split('/')[-1]}`" in text
         assert c.plot is not None and c.plot.is_file() and c.plot.stat().st_size > 10_000

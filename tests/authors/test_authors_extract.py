@@ -209,10 +209,18 @@ def test_mapping_switches_one_setting_at_a_time(runs):
         if v.startswith("start"):
             assert c.ego.start.s_m - base.ego.start.s_m == pytest.approx(0.01 if "+" in v else -0.01, abs=1e-9)
             assert c.ego.driver == base.ego.driver
-        else:
+        elif v == "barrier at the bound":
             assert c.ego.start == base.ego.start
             assert c.ego.driver.tactical.leader.control_ref_steer_rad < base.ego.driver.tactical.leader.control_ref_steer_rad
             assert c.ego.driver.tactical.solver == base.ego.driver.tactical.solver
+        else:  # solver further: only the stops of every solve (the AV's and the optimizer human's)
+            assert v == "solver further" and c.ego.start == base.ego.start
+            sol, b0 = c.ego.driver.tactical.solver, base.ego.driver.tactical.solver
+            assert (sol.ftol, sol.max_iter, sol.inner_max_iter) == (1e-12, 1000, 1000)
+            assert sol.model_copy(update={"ftol": b0.ftol, "max_iter": b0.max_iter, "inner_max_iter": b0.inner_max_iter}) == b0
+            assert c.ego.driver.tactical.leader == base.ego.driver.tactical.leader
+            hs = c.humans[0].driver.tactical.solver
+            assert (hs.ftol, hs.max_iter) == (1e-12, 1000)
     assert replace(THEIRS, steer_barrier="curvature") == THEIRS
     # the authors had no safety envelope: every run of reproduce --authors-runs is raw
     from hgtp_sumo.reproduce_authors import EXTRA_OVERRIDES
