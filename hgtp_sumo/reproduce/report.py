@@ -34,7 +34,8 @@ _REPO = Path(__file__).resolve().parents[2]
 class RunMeta:
     """When, on what and how a report was made: ``date_utc`` (ISO 8601), ``commit`` (short hash
     of HEAD, ``unknown`` outside git), ``dirty`` (uncommitted changes under ``hgtp_sumo/``,
-    ``scenarios/`` or ``sumo_nets/`` -- the report then did not run on ``commit`` alone),
+    ``scenarios/``, ``sumo_nets/`` or the extract of the authors' runs -- the report then did not
+    run on ``commit`` alone),
     ``cores`` (``os.cpu_count()``), ``load_start`` / ``load_end`` (1/5/15-min load averages),
     wall and batch times [s], ``workers``, ``kept`` (runs kept from an earlier batch by
     ``--resume``) and the ``command`` that made it."""
@@ -73,7 +74,7 @@ def run_meta(start: dict[str, Any], *, wall_s: float, batch_wall_s: float, worke
              command: str) -> RunMeta:
     """The :class:`RunMeta` of a run that began with ``start`` (:func:`machine_start`)."""
     head = (_git("rev-parse", "--short", "HEAD") or "").strip() or "unknown"
-    status = _git("status", "--porcelain", "--", "hgtp_sumo", "scenarios", "sumo_nets")
+    status = _git("status", "--porcelain", "--", "hgtp_sumo", "scenarios", "sumo_nets", "tests/data/authors_runs")
     return RunMeta(start["date_utc"], head, bool(status and status.strip()), int(os.cpu_count() or 0),
                    tuple(start["load_start"]), _load(), wall_s, batch_wall_s, workers, kept, command)
 
@@ -264,10 +265,10 @@ def render(inp: ReportInputs) -> str:
 
     L.append("\n## Trajectory agreement\n")
     ran = [c for c in comps if c.ours is not None]
-    L.append(f"Over the {len(ran)} runs that finished: RMS ego (median / max) {_rms_dist([c.traj_ego.rms_m for c in ran])} m, "
-             f"human {_rms_dist([c.traj_human.rms_m for c in ran])} m; parting time ego (median / max) "
-             f"{_part_dist([c.traj_ego.parting_time_s for c in ran])} s, human "
-             f"{_part_dist([c.traj_human.parting_time_s for c in ran])} s; "
+    L.append(f"Over the {len(ran)} runs that finished: RMS [m] (median / max) ego {_rms_dist([c.traj_ego.rms_m for c in ran])}, "
+             f"human {_rms_dist([c.traj_human.rms_m for c in ran])}; parting time [s] (median / max) ego "
+             f"{_part_dist([c.traj_ego.parting_time_s for c in ran])}, human "
+             f"{_part_dist([c.traj_human.parting_time_s for c in ran])}; "
              f"{sum(c.traj_ego.parting_time_s is None for c in ran)} ego and "
              f"{sum(c.traj_human.parting_time_s is None for c in ran)} human trajectories never part.\n")
     L.append("| configuration | runs | RMS ego median / max [m] | RMS human median / max [m] | parting ego median / max [s] "

@@ -118,3 +118,14 @@ def test_a_bad_name_is_one_line_with_close_names(runs):
     assert "all_case_studies/3d_strat_val_lsr_no_hessian_overtaking_vs_simple_optimizer_car" in msg
     with pytest.raises(SelectionError, match=r"--config: no configuration 'hierarchical_4d/lrs'; close: .*hierarchical_4d/lsr"):
         select(runs, config="hierarchical_4d/lrs")
+
+
+def test_tally_line_and_report_structure():
+    from hgtp_sumo.reproduce.report import parse_tally, structure, tally_line
+
+    line = tally_line(89, 78, 112)
+    assert line == "Agreement with the authors' runs: **89 of 112** (trivial baseline **78 of 112**)"
+    assert parse_tally(f"# T\n\n{line}\n") == (89, 78, 112)
+    assert parse_tally("Agreement with the authors' runs: **89 of 112** (trivial baseline **78 of 100**)") is None
+    text = "# T\n\n## A\n\n| x | y |\n|---|---|\n| 1 | 2 |\n\n### only some runs\n\n## B\n\nNone.\n"
+    assert structure(text) == ["# T", "## A", "| x | y |", "## B"]
