@@ -23,6 +23,7 @@ from ..road import NetError, Road, VehicleRoute, load_road, load_vehicle_route, 
 from .base import ConfigError, Seq, Strict, apply_overrides, file_sha256, read_yaml, stable_hash, validation_error
 from .drivers import DRIVER_TAGS, DriverConfig, ScriptedDriver, SumoDriver
 from .outputs import OutputsConfig
+from .road_fit import WIDTH_STEP_M, fit_driver, route_lane_width_m
 from .safety import CourtesyConfig, SafetyConfig
 from .strategic import SOLVER_VERSION
 from .tactical import PLANNER_VERSION, OthersConfig
@@ -73,7 +74,7 @@ class StartState(Strict):
     """Initial state: ``s_m`` of the vehicle centre along the road, lateral position by ``lane``
     (index at ``s`` counted from the rightmost lane present) or ``d_m``; or, in SUMO's terms,
     ``{edge, lane, pos_m}`` (the lane index on that edge, the centre's position along the lane),
-    which the loader turns into ``s_m`` and ``d_m`` (the resolved config holds those)."""
+    which the loader turns into ``s_m`` and ``d_m`` (``Scenario.config`` holds those; the run is named by the start as written)."""
 
     s_m: float | None = Field(default=None, ge=0.0)
     lane: int | None = Field(default=None, ge=0)
@@ -203,7 +204,10 @@ class ApproachStart:
 class Scenario:
     """A fully validated scenario: the config (net path absolute), its road and its hash;
     ``vehicle_routes``: the vehicles' own routes (:class:`~hgtp_sumo.road.net.VehicleRoute`, by
-    id; absent: the road's route); ``approach_starts``: starts off the road's route, by id."""
+    id; absent: the road's route); ``approach_starts``: starts off the road's route, by id;
+    ``as_written``: the config with the starts in the terms the user gave them (SUMO's
+    ``{edge, lane, pos_m}`` kept; ``config`` holds the derived ``s_m``/``d_m``): what names the run
+    and what ``config.resolved.yaml`` holds. None: the same as ``config``."""
 
     config: ScenarioConfig
     road: Road
@@ -211,6 +215,7 @@ class Scenario:
     config_hash: str
     vehicle_routes: dict = field(default_factory=dict)
     approach_starts: dict = field(default_factory=dict)
+    as_written: ScenarioConfig | None = None
 
     @property
     def run_name(self) -> str:
@@ -239,8 +244,9 @@ class Scenario:
         return self.road.lanes_at(st.s_m).centers_m[st.lane]
 
     def resolved_yaml(self) -> str:
-        """The resolved config as YAML (what ``config.resolved.yaml`` holds; loadable again)."""
-        data = self.config.model_dump(mode="json")
+        """The resolved config as YAML (what ``config.resolved.yaml`` holds; loads again to the
+        same config and hash): presets and defaults expanded, starts as the user wrote them."""
+        data = (self.as_written or self.config).model_dump(mode="json")
         header = f"# resolved from {self.source}\n# config hash {self.config_hash}\n"
         return header + yaml.safe_dump(data, sort_keys=False)
 
@@ -387,42 +393,45 @@ def _check_traffic(cfg: ScenarioConfig, road: Road, source: Path) -> None:
         )
 
 
+def _fit_to_road(cfg: ScenarioConfig, road: Road) -> ScenarioConfig:
+    """``cfg`` with every vehicle's driver fitted to ``road`` (:func:`~hgtp_sumo.config.road_fit.fit_driver`)."""
+    vehicles = [v if (d := fit_driver(v.driver, road)) is v.driver else v.model_copy(update={"driver": d})
+                for v in cfg.vehicles]
+    if all(a is b for a, b in zip(vehicles, cfg.vehicles)):
+        return cfg
+    return cfg.model_copy(update={"ego": vehicles[0], "humans": tuple(vehicles[1:])})
+
+
 def _check_planners(cfg: ScenarioConfig, road: Road, source: Path) -> None:
-    """Planner settings against the road, at load time (not at the first replan): one tactical
-    ``lane_gains`` entry per lane of the road's widest cross-section."""
-    from .tactical import TacticalConfig
-
-    import numpy as np
-
-    from .strategic import StrategicConfig
-
-    if road.lanes is not None:
-        w = road.lanes.widths[np.isfinite(road.lanes.widths)]
-        w_lo, w_hi = float(w.min()), float(w.max())
-    else:
-        w_lo, w_hi = min(road.lane_widths_m), max(road.lane_widths_m)
+    """Planner settings against the road, at load time (not at the first replan): a driver's value
+    table (:meth:`~hgtp_sumo.config.drivers.Driver.value_table`) for the road's lane width (the
+    most common one, :func:`~hgtp_sumo.config.road_fit.route_lane_width_m`), one tactical
+    ``lane_gains`` entry (:meth:`~hgtp_sumo.config.drivers.Driver.tactical_settings`) per lane of
+    the road's widest cross-section. Drivers fitted by :func:`_fit_to_road` pass; what the user
+    gave that contradicts the road does not."""
+    width = route_lane_width_m(road)
     for i, v in enumerate(cfg.vehicles):
         key = "ego" if i == 0 else f"humans.{i - 1}"
         drv = v.driver
-        if drv.type in ("hierarchical_3d", "hierarchical_4d", "boltzmann"):
-            scfg = drv.strategic or StrategicConfig.preset("paper_4d" if drv.type == "hierarchical_4d" else "paper_3d")
+        scfg = drv.value_table()
+        if scfg is not None:
             c = scfg.lane_centres_m
-            if len(c) != 2 or abs((c[1] - c[0]) - w_lo) > 0.05 or abs((c[1] - c[0]) - w_hi) > 0.05:
+            if len(c) != 2 or abs((c[1] - c[0]) - width) > 0.5 * WIDTH_STEP_M:
                 raise ConfigError(
                     source, f"{key}.driver.strategic.lane_centres_m",
-                    f"the value table's lanes {list(c)} m do not match the road's {w_lo:g}-{w_hi:g} m lanes "
-                    "(the game is played on two adjacent lanes; build the table for this road's lane width)",
+                    f"the value table's lanes {list(c)} m do not match the road's {width:g} m lanes "
+                    "(the game is played on two adjacent lanes)",
                 )
-        if not hasattr(drv, "tactical"):
+        tcfg = drv.tactical_settings()
+        if tcfg is None:
             continue
-        tcfg = drv.tactical or TacticalConfig.preset("paper_long" if drv.type == "tactical_long" else "paper")
         for who in ("leader", "follower"):
             gains = getattr(tcfg, who).lane_gains
             if len(gains) != road.max_lanes:
                 raise ConfigError(
                     source, f"{key}.driver.tactical.{who}.lane_gains",
                     f"expected {road.max_lanes} entries (one per lane of the road's widest cross-section, right first), "
-                    f"got {len(gains)}" + ("" if drv.tactical else f" from the preset; set {key}.driver.tactical.{who}.lane_gains"),
+                    f"got {len(gains)}",
                 )
 
 
@@ -525,7 +534,9 @@ def _load_routes(data: dict[str, Any], road: Road, source: Path) -> dict:
                 continue
             key = "ego" if group == "ego" else f"humans.{j}"
             try:
-                routes[veh["id"]] = load_vehicle_route(road, list(veh["route"]))
+                driver = veh.get("driver")
+                sumo_driven = isinstance(driver, dict) and driver.get("type") == "sumo"
+                routes[veh["id"]] = load_vehicle_route(road, list(veh["route"]), may_leave=sumo_driven)
             except NetError as exc:
                 raise ConfigError(source, f"{key}.route", str(exc)) from None
     return routes
@@ -552,7 +563,7 @@ def _drop_unset_new_keys(payload: dict[str, Any]) -> None:
     for f in payload.get("faults", []):
         if f.get("other") is None:
             f.pop("other", None)
-    for fl in (payload.get("traffic") or {}).get("flows", []):  # flow keys added in session 5
+    for fl in (payload.get("traffic") or {}).get("flows", []):  # optional flow keys: absent when unset
         for k in ("from_edge", "to_edge", "car", "truck", "truck_share"):
             if fl.get(k) is None:
                 fl.pop(k, None)
@@ -571,7 +582,7 @@ def _drop_ineffective_defaults(payload: dict[str, Any]) -> None:
     no_traffic = payload.get("traffic") is None
     court = payload.get("safety", {}).get("courtesy")
     if isinstance(court, dict) and court.get("lane_end_lookahead_s") == _COURTESY_DEFAULT["lane_end_lookahead_s"]:
-        del court["lane_end_lookahead_s"]  # added after the traffic runs were named (session 5 review)
+        del court["lane_end_lookahead_s"]  # added after the traffic runs were named
     if no_traffic and court == {k: v for k, v in _COURTESY_DEFAULT.items() if k != "lane_end_lookahead_s"}:
         del payload["safety"]["courtesy"]
     if not (no_traffic and len(payload.get("humans", [])) <= 1):
@@ -617,24 +628,19 @@ def parse_scenario(data: dict[str, Any], source: str | Path) -> Scenario:
     routes = _load_routes(cfg.model_dump(mode="python"), road, source)
     road = with_approaches(road, routes.values())
     approach: dict = {}
+    # The name covers what the user wrote: starts in SUMO's terms are hashed as given, never as the
+    # (s_m, d_m) the loader derives from the net, whose last bits depend on the numerical packages.
+    as_written = cfg
     if any(isinstance(v.start.edge, str) for v in cfg.vehicles):
         data = _resolve_sumo_starts(data, road, source, routes, approach)
         try:
             cfg = ScenarioConfig.model_validate(data)
         except ValidationError as exc:  # pragma: no cover - the resolved starts are plain numbers
             raise validation_error(source, exc, {"driver": DRIVER_TAGS}) from None
-    if road.min_lanes < 2:
-        import numpy as np
-
-        i = int(np.flatnonzero(road.lanes.count < 2)[0])
-        s_bad = i * road.lanes.ds_m
-        edge = road.sumo_lane(s_bad, 0.0)[0]
-        raise ConfigError(source, "road.route",
-                          f"the route has only {road.min_lanes} lane(s) from s={s_bad:.0f} m (edge '{edge}'); the game "
-                          "is played on two adjacent lanes, so at least 2 lanes are needed along the whole route "
-                          "(start the road where it has 2 lanes and give a car on a 1-lane approach its own route)")
+    # the drivers' settings fitted to this road (lane width, lane count, speed limit), once, here
+    cfg, as_written = _fit_to_road(cfg, road), _fit_to_road(as_written, road)
     _check_against_road(cfg, road, source, routes, approach)
-    payload = cfg.model_dump(mode="json")
+    payload = as_written.model_dump(mode="json")
     payload["road"]["net"] = file_sha256(road.net_path)  # content, not machine path, names the run
     for veh in [payload["ego"], *payload["humans"]]:
         if veh.get("route") is None:  # the default keeps the hashes of scenarios written before routes
@@ -646,7 +652,8 @@ def parse_scenario(data: dict[str, Any], source: str | Path) -> Scenario:
     # runs of other planner or solver code other runs.
     payload["code_version"] = {"planner": PLANNER_VERSION, "strategic_solver": SOLVER_VERSION}
     return Scenario(config=cfg, road=road, source=source, config_hash=stable_hash(payload),
-                    vehicle_routes=routes, approach_starts=approach)
+                    vehicle_routes=routes, approach_starts=approach,
+                    as_written=None if as_written is cfg else as_written)
 
 
 def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = (), seed: int | None = None) -> Scenario:

@@ -19,8 +19,15 @@ from typing import Mapping
 
 from ..metrics.descriptors import YIELD_LATERAL_M
 from ..metrics.outcomes import (
-    ACCEL_MIN_MPS, BRAKE_AFTER_PEAK_MPS, CLOSE_IN_MIN_M, HARD_BRAKE_MPS2, LABELS, MERGE_ATTEMPT_LATERAL_M, OUTCOME_KINDS,
-    Outcome, describe,
+    ACCEL_MIN_MPS,
+    BRAKE_AFTER_PEAK_MPS,
+    CLOSE_IN_MIN_M,
+    HARD_BRAKE_MPS2,
+    LABELS,
+    MERGE_ATTEMPT_LATERAL_M,
+    OUTCOME_KINDS,
+    Outcome,
+    describe,
 )
 
 
@@ -259,7 +266,7 @@ NOTES: dict[str, str] = {
         "~exp(-8) at the ego's position 3.7 m away, so the optimiser never leaves the right lane (a flat local "
         "optimum, not a decision). The diagnostics table shows it merges within about 1 s once it is given "
         "full-left/right initialisations or a twice-wider lane reward. The authors' implementation presumably "
-        "had more lateral reach in its initialisation or reward; the issue's presets do not."),
+        "had more lateral reach in its initialisation or reward; the shipped presets do not."),
     "matrix/hard_merge/tactical_long": _TL_INITS,
     "matrix/overtaking/tactical_long": _TL_INITS,
     "slow_human/overtaking_slow_human/tactical_long": _TL_INITS,

@@ -27,15 +27,15 @@ from .agreement import CHANGE_TIME_TOL_S, PART_M, Baseline, agreement
 
 TALLY_PREFIX = "Agreement with the authors' runs: "
 TITLE = "# The authors' own runs, reproduced one by one"
-_REPO = Path(__file__).resolve().parents[2]
+_HERE = Path(__file__).resolve().parent
 
 
 @dataclass(frozen=True)
 class RunMeta:
     """When, on what and how a report was made: ``date_utc`` (ISO 8601), ``commit`` (short hash
-    of HEAD, ``unknown`` outside git), ``dirty`` (uncommitted changes under ``hgtp_sumo/``,
-    ``scenarios/``, ``sumo_nets/`` or the extract of the authors' runs -- the report then did not
-    run on ``commit`` alone),
+    of HEAD, ``unknown`` outside git), ``dirty`` (uncommitted changes under ``hgtp_sumo/`` (the
+    extract of the authors' runs included), ``scenarios/`` or ``sumo_nets/`` -- the report then did
+    not run on ``commit`` alone),
     ``cores`` (``os.cpu_count()``), ``load_start`` / ``load_end`` (1/5/15-min load averages),
     wall and batch times [s], ``workers``, ``kept`` (runs kept from an earlier batch by
     ``--resume``) and the ``command`` that made it."""
@@ -59,7 +59,7 @@ def _load() -> tuple[float, float, float]:
 
 def _git(*args: str) -> str | None:
     try:
-        p = subprocess.run(["git", *args], cwd=_REPO, capture_output=True, text=True, timeout=10)
+        p = subprocess.run(["git", *args], cwd=_HERE, capture_output=True, text=True, timeout=10)
     except (OSError, subprocess.SubprocessError):
         return None
     return p.stdout if p.returncode == 0 else None
@@ -74,7 +74,7 @@ def run_meta(start: dict[str, Any], *, wall_s: float, batch_wall_s: float, worke
              command: str) -> RunMeta:
     """The :class:`RunMeta` of a run that began with ``start`` (:func:`machine_start`)."""
     head = (_git("rev-parse", "--short", "HEAD") or "").strip() or "unknown"
-    status = _git("status", "--porcelain", "--", "hgtp_sumo", "scenarios", "sumo_nets", "tests/data/authors_runs")
+    status = _git("status", "--porcelain", "--", ":/hgtp_sumo", ":/scenarios", ":/sumo_nets")
     return RunMeta(start["date_utc"], head, bool(status and status.strip()), int(os.cpu_count() or 0),
                    tuple(start["load_start"]), _load(), wall_s, batch_wall_s, workers, kept, command)
 
@@ -82,7 +82,7 @@ def run_meta(start: dict[str, Any], *, wall_s: float, batch_wall_s: float, worke
 @dataclass(frozen=True)
 class ReportInputs:
     """Everything :func:`render` prints. ``comps``: the per-run comparisons of
-    :mod:`hgtp_sumo.reproduce_authors` (``run``, ``theirs`` / ``ours`` outcomes with their
+    :mod:`hgtp_sumo.reproduce.authors` (``run``, ``theirs`` / ``ours`` outcomes with their
     descriptors, ``agreement``, ``agrees``, ``class_agrees``, ``traj_ego`` / ``traj_human``,
     ``status``, ``reason``, ``fallbacks``); ``baseline``: the trivial baseline evaluated on those
     runs; ``paper_rows`` / ``paper_table``: the paper's statements on them; ``causes``: run id ->
@@ -214,7 +214,7 @@ def render(inp: ReportInputs) -> str:
              f"{load(meta.load_end)} at the end; wall {meta.wall_s:.0f} s (runs {meta.batch_wall_s:.0f} s with "
              f"{meta.workers} workers" + (f", {meta.kept} runs kept from an earlier batch by --resume" if meta.kept else "")
              + f"). {n} of the authors' {inp.n_authors_runs} logged runs (`shermanluo/personalDriving`), each run in "
-             "SUMO from the same start with the same settings (`hgtp_sumo/authors_runs.py`), safety envelope off.\n")
+             "SUMO from the same start with the same settings (`hgtp_sumo/reproduce/authors_data.py`), safety envelope off.\n")
 
     L.append("## The measure\n")
     L.append("Both logs, theirs and ours, are described by the same code (`hgtp_sumo/metrics/descriptors.py`, car "

@@ -13,7 +13,7 @@ from __future__ import annotations
 import difflib
 from typing import Iterable, Sequence
 
-from ..authors_runs import AuthorsRun
+from .authors_data import AuthorsRun
 
 
 class SelectionError(ValueError):

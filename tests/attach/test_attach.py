@@ -13,14 +13,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hgtp_sumo.attach import attach_run, plan_attach
+from hgtp_sumo.takeover.attach import attach_run, plan_attach
 from hgtp_sumo.bench.traffic_cfg import NET, write_traffic_sumocfg
 from hgtp_sumo.config import load_scenario
 from hgtp_sumo.config.controller import load_controller
-from hgtp_sumo.export import export_scenario
-from hgtp_sumo.outputs import load_episode
+from hgtp_sumo.takeover.export import export_scenario
+from hgtp_sumo.runner.run_folder import load_episode
 from hgtp_sumo.road import load_road
-from hgtp_sumo.run import run_scenario
+from hgtp_sumo.runner.run import run_scenario
 from hgtp_sumo.sim.backend import BackendSpec
 
 REPO = Path(__file__).resolve().parents[2]
@@ -44,7 +44,10 @@ def test_ego_taken_over_at_departure_follows_its_route_to_the_end(tmp_path):
 """.encode()))
     cfg.write_text(cfg.read_text().replace(
         '<route-files value="traffic.rou.xml"/>', '<route-files value="traffic.rou.xml"/>\n        <additional-files value="det.add.xml.gz"/>'))
-    ctl = load_controller(None, ["outputs.tripinfo=true", "outputs.statistics=true", "outputs.ssm=true"])
+    # the goal speed given (its own desired speed would be its vType's 40 m/s): the ego then keeps
+    # near the background cars (30 m/s), which the checks of its log below need
+    ctl = load_controller(None, ["outputs.tripinfo=true", "outputs.statistics=true", "outputs.ssm=true",
+                                 "driver.tactical.leader.goal_speed_mps=35.0"])
     res = attach_run(plan_attach(cfg, ctl, ego_id="ego"), tmp_path / "out")
     assert res.ok, res.reason
     d = res.run_dir
@@ -132,7 +135,7 @@ def _attach_on_a_port(plan, sumocfg, extra, out):
 
 def test_attach_on_an_exported_curved_scenario_gives_the_run_trajectory_to_a_millimetre(tmp_path):
     """On the S-bend the export departs each car with its front bumper where the run puts it
-    (export.py): the humans then follow the run's trajectory exactly from the first step SUMO
+    (takeover/export.py): the humans then follow the run's trajectory exactly from the first step SUMO
     drives them; what remains is SUMO's departure heading (its lane's chord, the run's our
     line's tangent), < 4e-4 rad, ~1 mm across at the centre at these starts (up to 0.44 deg near
     the inflection), in the first row, which the planner carries on as a few micrometres. Before the export wrote the projected front bumper, the ego
@@ -209,7 +212,7 @@ def test_attach_in_traffic_plays_the_game_with_a_partner_among_others(tmp_path):
 
 _CHILD = r"""
 import json, sys
-from hgtp_sumo.attach import plan_attach
+from hgtp_sumo.takeover.attach import plan_attach
 from hgtp_sumo.config import ConfigError
 from hgtp_sumo.config.controller import load_controller
 out = {}
@@ -233,7 +236,8 @@ def test_bad_configurations_rejected_before_sumo_starts_naming_the_file(tmp_path
 
     ok = make("ok")
     late = make("late", ego_depart_s=500.0, end_s=100.0)
-    step = make("step", step_s=0.5)
+    step = make("step", step_s=0.25)
+    long_step = make("long_step", step_s=1.5)
     unknown = make("unknown")
     unknown.write_text(unknown.read_text().replace("<random_number>", '<processing>\n        <no-such-option value="1"/>\n    </processing>\n    <random_number>'))
     nostep = make("nostep")
@@ -260,8 +264,8 @@ def test_bad_configurations_rejected_before_sumo_starts_naming_the_file(tmp_path
         '<route-files value="traffic.rou.xml"/>', '<route-files value="traffic.rou.xml"/>\n        <additional-files value="r.add.xml"/>'))
     cases = {
         f"{late}::ego": (str(late.with_name("traffic.rou.xml")), "departs at 500 s, at or after the configuration's end (100 s): it never departs"),
-        f"{step}::ego": (str(step), "step-length: expected 0.1 (the planners decide every 0.1 s), got 0.5 s"),
-        f"{nostep}::ego": (str(nostep), "step-length: expected 0.1 (the planners decide every 0.1 s), got 1 s, SUMO's default"),
+        f"{step}::ego": (str(step), "step-length: expected a multiple of 0.1 s from 0.1 to 1 s (the planners decide every 0.1 s), got 0.25 s"),
+        f"{long_step}::ego": (str(long_step), "step-length: expected a multiple of 0.1 s from 0.1 to 1 s (the planners decide every 0.1 s), got 1.5 s"),
         f"{unknown}::ego": (str(unknown), "processing.no-such-option: unknown SUMO option"),
         f"{missing}::ego": (str(missing), "route-files: file not found"),
         f"{ok}::nobody": (str(ok.with_name("traffic.rou.xml")), "--ego: vehicle 'nobody' is not in the route files"),
@@ -272,13 +276,14 @@ def test_bad_configurations_rejected_before_sumo_starts_naming_the_file(tmp_path
         f"{ok}::bg.99999": (str(ok.with_name("traffic.rou.xml")), "flow 'bg' (one vehicle every 3 s from 0 s) ends at 200 s"),
         f"{trip}::ego": (str(rou), "vehicle 'ego'.to: edge 'nowhere' is not in the net"),
     }
-    proc = subprocess.run([sys.executable, "-c", _CHILD, f"{ok}::ego", f"{ok}::type:av", f"{ok}::bg.3", f"{elsewhere}::ego", f"{elsewhere}::ego2", *cases],
+    proc = subprocess.run([sys.executable, "-c", _CHILD, f"{ok}::ego", f"{ok}::type:av", f"{ok}::bg.3", f"{elsewhere}::ego", f"{elsewhere}::ego2", f"{nostep}::ego", *cases],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     got = json.loads(proc.stdout)
     assert got.pop("__sumo__") is False  # nothing started SUMO, nothing imported it
     assert got.pop(f"{ok}::ego") is None and got.pop(f"{ok}::type:av") is None and got.pop(f"{ok}::bg.3") is None
     assert got.pop(f"{elsewhere}::ego") is None and got.pop(f"{elsewhere}::ego2") is None
+    assert got.pop(f"{nostep}::ego") is None  # SUMO's default step, 1 s: ten decisions per step
     for arg, (file, expect) in cases.items():
         assert got[arg] is not None, f"{arg} accepted"
         assert got[arg].startswith(file) and expect in got[arg], (arg, got[arg])

@@ -9,7 +9,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from hgtp_sumo.authors_runs import load_authors_runs, rms_position_difference
+from hgtp_sumo.reproduce.authors_data import load_authors_runs, rms_position_difference
 from hgtp_sumo.metrics.descriptors import OutcomeDescriptor
 from hgtp_sumo.reproduce.agreement import (
     CHANGE_TIME_TOL_S, PART_M, agreement, outcome_key, trajectory_agreement, trivial_baseline,

@@ -90,10 +90,18 @@ def test_on_ramp_lanes_as_functions_of_s():
 def test_from_to_edges_give_the_shortest_path():
     road = load_road(NETS / "onramp.net.xml", from_edge="in", to_edge="out")
     assert road.edges == ("in", "merge", "out")
-    # ramp -> merge -> out is the shortest path, but no lane of it leads through: the ramp's
-    # lane feeds the acceleration lane, which ends
-    with pytest.raises(NetError, match="no lane of edge 'ramp' leads on to 'merge'"):
-        load_road(NETS / "onramp.net.xml", from_edge="ramp", to_edge="out")
+    # ramp -> merge -> out: the ramp's lane feeds the acceleration lane, which ends; SUMO drives
+    # the route by a lane change on 'merge', and so does the reference line (it crosses from
+    # merge_0 to merge_1 along that edge)
+    ramp = load_road(NETS / "onramp.net.xml", from_edge="ramp", to_edge="out")
+    assert ramp.edges == ("ramp", "merge", "out")
+    assert ramp.route_lanes.changes == ((1,), (1, 0, 0), (0, 0))
+    s_merge, s_out = ramp.edge_starts_m[1], ramp.edge_starts_m[2]
+    early, late = ramp.lanes_at(s_merge + 5.0), ramp.lanes_at(s_out - 15.0)
+    assert early.lane_ids == late.lane_ids == ("merge_0", "merge_1", "merge_2")
+    assert early.centers_m[0] == pytest.approx(0.0, abs=0.3)  # on the acceleration lane
+    assert late.centers_m[1] == pytest.approx(0.0, abs=0.3)  # on the through lane it continues in
+    assert ramp.lanes_at(s_out + 50.0).centers_m == pytest.approx((0.0, 3.7), abs=1e-3)
 
 
 @pytest.mark.parametrize("kwargs, key, msg", [
@@ -109,7 +117,7 @@ def test_bad_routes_name_the_problem(kwargs, key, msg):
 
 
 def test_an_old_curved2_route_is_told_the_edges_that_replaced_its_arcs():
-    # curved2's arcs c1, c2, c3 were cut into ~50 m edges (session 5): a scenario written before
+    # curved2's arcs c1, c2, c3 were cut into ~50 m edges: a scenario written for the old net
     # names edges the net no longer has, and the message lists what to write instead
     with pytest.raises(NetError, match=r"route edge 'c1' not in net \(the net has c1a, c1b, c1c, c1d;") as ei:
         load_road(NETS / "curved2.net.xml", route=["s0", "c1", "c2", "c3", "s4"])
