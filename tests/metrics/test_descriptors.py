@@ -34,6 +34,8 @@ def step(t0, t1, a, b):
 
 
 HUM_S = 200 + 32 * T
+#: The metrics' default hold, read at import (this folder's fixtures wrap ``compute`` per test).
+COMPUTE_HOLD_S = inspect.signature(compute).parameters["lane_hold_s"].default
 
 
 def test_held_lane_change_counts_with_its_crossing_time():
@@ -58,7 +60,7 @@ def test_a_visit_shorter_than_the_hold_is_no_lane_change():
 
 
 def test_the_hold_is_the_metrics_one():
-    assert inspect.signature(compute).parameters["lane_hold_s"].default == LANE_HOLD_S
+    assert COMPUTE_HOLD_S == LANE_HOLD_S
 
 
 @pytest.mark.parametrize("x_rel_end, order", [
