@@ -317,6 +317,18 @@ def lane_index(d_m: np.ndarray, lane_centers_m: tuple[float, ...], lane_widths_m
     return LaneGrid.single(lane_centers_m, lane_widths_m).lane_index(np.zeros(d.shape), d)
 
 
+def held_lane_changes(
+    vid: str, t: np.ndarray, s: np.ndarray, d: np.ndarray, lanes: np.ndarray, grid: LaneGrid, hold_s: float,
+) -> list[LaneChange]:
+    """Held lane changes of one vehicle from its valid samples ``t``, ``s``, ``d`` and ``lanes``
+    (its lane index at each sample), each shape (K,), by the rule of :func:`compute`."""
+    if t.shape[0] < 2:
+        return []
+    prev_here = grid.lane_index(s[1:], d[:-1])  # the previous position's lane in the next cross-section
+    cont = lanes - np.concatenate(([0], np.cumsum(prev_here - lanes[:-1])))
+    return _held_changes(vid, t, s, d, lanes, prev_here, cont, grid, hold_s)
+
+
 def _held_changes(
     vid: str, t: np.ndarray, s: np.ndarray, d: np.ndarray, lanes: np.ndarray, prev_here: np.ndarray, cont: np.ndarray,
     grid: LaneGrid, hold_s: float,
