@@ -367,7 +367,7 @@ class Controller:
         state = ego
         for i in range(self._n):
             if i:
-                seen = _advanced(seen, self.ego_id, cmd, self._dt)
+                seen = _advanced(seen, self.ego_id, decisions[-1], self._dt)
                 state = seen[self.ego_id]
             obs = Observation(t + i * self._dt, self._k, self._dt, self.ego_id, seen, {})
             try:
