@@ -52,7 +52,8 @@ def test_a_flow_from_the_ramp_with_its_own_car_class():
 
 def test_shipped_traffic_scenarios_keep_their_run_names():
     # the flow keys are left out of the hash when unset; starts in SUMO's terms are hashed as
-    # written (tests/config/test_run_names.py), so these names hold on any install.
+    # written (tests/config/test_run_names.py), so these names hold on any install. They change
+    # when a setting of the resolved config changes (e.g. a new safety rule's parameters).
     names = {p.stem: load_scenario(p).run_name for p in sorted((ROOT / "scenarios" / "traffic").glob("*.yaml"))}
-    assert names == {"dense_curved": "dense_curved-37a9e37288f5", "dense_highway": "dense_highway-eb10db9782be",
-                     "dense_highway3": "dense_highway3-914453260feb", "dense_onramp": "dense_onramp-3a8d580cb1e5"}
+    assert names == {"dense_curved": "dense_curved-c43c2bf4a4b8", "dense_highway": "dense_highway-d177fcc6391f",
+                     "dense_highway3": "dense_highway3-a7dad551d1ac", "dense_onramp": "dense_onramp-7e25e4c80c12"}
