@@ -235,7 +235,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         raise UserError("--workers must be >= 1")
     if args.authors_runs:
         return _cmd_reproduce_authors(args)
-    for flag in ("ids", "config", "report"):
+    for flag in ("ids", "config"):
         if getattr(args, flag) is not None:
             raise UserError(f"--{flag} needs --authors-runs")
     from .reproduce.paper_cases import UnknownCases
@@ -246,6 +246,16 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     except UnknownCases as exc:
         raise UserError(str(exc)) from None
     print(f"report: {result.report}")
+    if args.report:
+        import shlex
+
+        from .docgen.reproduction import as_docs_page
+        from .runner.run_folder import write_text_atomic
+
+        command = "hgtp-sumo reproduce" + (" --quick" if args.quick else "") + \
+            (f" --cases {shlex.quote(args.cases)}" if args.cases else "") + f" --report {args.report}"
+        write_text_atomic(Path(args.report), as_docs_page(result.report.read_text(), command))
+        print(f"page: {args.report}")
     print(f"wall: {result.wall_s:.1f} s; rows disagreeing with the paper or failed: {result.disagreements}")
     return 0 if all(r.status == "ok" for r in result.results) else 1
 
@@ -472,7 +482,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="with --authors-runs: only the runs of this configuration (e.g. hierarchical_4d/lsr) or "
                         "planner type (e.g. tactical_long)")
     p.add_argument("--report", default=None, metavar="PATH",
-                   help="with --authors-runs: also write the report to PATH (e.g. docs/reproduction_authors.md)")
+                   help="also write the report as a docs page to PATH (docs/reproduction.md; with --authors-runs "
+                        "docs/reproduction_authors.md)")
     p.add_argument("--no-diagnostics", action="store_true",
                    help="with --authors-runs: do not re-run the disagreements with the diagnostic variants "
                         "(their causes are then not derived)")
