@@ -279,7 +279,10 @@ def _deriv_jac(x, u, P, f, Fx, Fu, want_jac):
 @njit(cache=True)
 def _deriv_jac_curved(x, u, P, f, Fx, Fu, want_jac):
     """:func:`_deriv_jac` on a curved road (module docstring): the straight-road derivatives with
-    ``s'`` divided by ``1 - kappa d`` and ``kappa s'`` taken off the heading rate."""
+    ``s'`` divided by ``1 - kappa d`` and ``kappa s'`` taken off the heading rate. A separate copy
+    of the straight-road kernel on purpose: the straight roads' kernel stays the paper's equations
+    bit for bit (the regression floor), and a branch on ``kappa`` inside one kernel would change
+    its floating-point operations."""
     s = x[S]
     d = x[D]
     psi = x[HEADING]

@@ -81,18 +81,26 @@ class RouteLanes:
         return None
 
 
-def _via_length(net, conn) -> float:
-    total, vid, seen = 0.0, conn.getViaLaneID(), set()
+def via_chain(net, conn) -> list:
+    """Internal lanes of one connection, in driving order (a via lane may continue in another)."""
+    out = []
+    vid = conn.getViaLaneID()
+    seen = set()
     while vid and vid not in seen:
         seen.add(vid)
         try:
             lane = net.getLane(vid)
         except Exception:  # noqa: BLE001 - sumolib raises KeyError-like errors for unknown lanes
             break
-        total += float(lane.getLength())
+        out.append(lane)
         nxt = [c for c in lane.getOutgoing() if c.getViaLaneID() and c.getViaLaneID().startswith(":")]
         vid = nxt[0].getViaLaneID() if nxt else ""
-    return total
+    return out
+
+
+def _via_length(net, conn) -> float:
+    """Length [m] of a connection's internal lanes (0 without any)."""
+    return float(sum(lane.getLength() for lane in via_chain(net, conn)))
 
 
 def _reachable_within_edge(usable: Sequence[bool], i: int) -> range:

@@ -25,7 +25,7 @@ from typing import Sequence
 import numpy as np
 
 from .frame import build_reference_line
-from .continuation import DEFAULT_VCLASS, RouteLanes, lane_route_ends, route_changes, route_cuts, route_lanes
+from .continuation import DEFAULT_VCLASS, RouteLanes, lane_route_ends, route_changes, route_cuts, route_lanes, via_chain
 from .lanes import build_lane_table
 from .model import Road
 
@@ -182,23 +182,6 @@ def resolve_route(net, path: Path, route: Sequence[str] | None, from_edge: str |
     return list(edges)
 
 
-def _via_chain(net, conn) -> list:
-    """Internal lanes of one connection, in driving order (a via lane may continue in another)."""
-    out = []
-    vid = conn.getViaLaneID()
-    seen = set()
-    while vid and vid not in seen:
-        seen.add(vid)
-        try:
-            lane = net.getLane(vid)
-        except Exception:  # noqa: BLE001 - sumolib raises KeyError-like errors for unknown lanes
-            break
-        out.append(lane)
-        nxt = [c for c in lane.getOutgoing() if c.getViaLaneID() and c.getViaLaneID().startswith(":")]
-        vid = nxt[0].getViaLaneID() if nxt else ""
-    return out
-
-
 def _blend(a: np.ndarray, b: np.ndarray, step_m: float = 1.0) -> np.ndarray:
     """A centre line that runs from polyline ``a``'s start to polyline ``b``'s end: both are
     sampled at the same fractions of their lengths and mixed with weight ``w = 3t^2 - 2t^3``
@@ -243,7 +226,7 @@ def _reference_chain(net, edges: list, graph: RouteLanes) -> tuple[list[np.ndarr
         if ln.from_lane != lane_idx:
             shape = _blend(shape, np.asarray(e.getLanes()[ln.from_lane].getShape(), dtype=float))
         pts.append(shape)
-        for via in _via_chain(net, ln.conn):
+        for via in via_chain(net, ln.conn):
             pts.append(np.asarray(via.getShape(), dtype=float))
         lane_idx = ln.to_lane
     return pts, conns
@@ -296,13 +279,13 @@ def _load_route(path: Path, route, from_edge, to_edge, vclass: str | None = DEFA
             lanes_in.append((ln.getID(), e.getID(), ln.getIndex(), ln.getShape(), ln.getWidth(), ln.getSpeed(), False, ln.getLength()))
         if k < m - 1:
             for c in conns[k]:
-                for via in _via_chain(net, c):
+                for via in via_chain(net, c):
                     lanes_in.append((via.getID(), via.getEdge().getID(), via.getIndex(), via.getShape(), via.getWidth(),
                                      via.getSpeed(), True, via.getLength()))
     first_last = frozenset(ln.getID() for e in (edges[0], edges[-1]) for ln in e.getLanes())
     table = build_lane_table(line, lanes_in, reach_ends=first_last)
     via_links = {via.getID(): (k, c.getFromLane().getIndex(), c.getToLane().getIndex())
-                 for k in range(m - 1) for c in conns[k] for via in _via_chain(net, c)}
+                 for k in range(m - 1) for c in conns[k] for via in via_chain(net, c)}
     if table.min_lanes < 1:
         i = int(np.argmin(table.count))
         raise _parse_error(path, f"route has no lane at s={i * table.ds_m:.0f} m (a gap in the lane geometry)", "route")
@@ -400,7 +383,7 @@ def load_vehicle_route(road: Road, route: Sequence[str], *, may_leave: bool = Fa
             lanes_in.append((ln.getID(), e.getID(), ln.getIndex(), ln.getShape(), ln.getWidth(), ln.getSpeed(), False, ln.getLength()))
         nxt = edges[i + 1]
         for c in e.getConnections(nxt):
-            for via in _via_chain(net, c):
+            for via in via_chain(net, c):
                 lanes_in.append((via.getID(), via.getEdge().getID(), via.getIndex(), via.getShape(), via.getWidth(),
                                  via.getSpeed(), True, via.getLength()))
     approach = build_lane_table(road.line, lanes_in) if lanes_in else None
