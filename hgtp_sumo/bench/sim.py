@@ -30,7 +30,8 @@ does) and, with ``_median`` in the name, the median:
   around the backend's API (:mod:`hgtp_sumo.sim.call_timer`, installed in these timed episodes
   only): the wall time inside the libsumo calls the session makes, and everything else
   (observation, scene, drivers, envelope, logging); the wrapper's own per-call cost is measured
-  and charged to neither. Best of 3 x repeats (and the median of ``own``);
+  and charged to neither. The median of 3 x repeats: a differential's best is biased low (a
+  slow short episode makes it smaller, even negative), its median is not;
   ``sumo_calls_per_step``: the API calls of one step. Target ``own_us_per_step`` <= 15 us
   (2 cars, straight net).
 - ``frame_to_frame_us``: one point, SUMO x-y -> road frame near a hint (``Road.to_road`` on the
@@ -204,13 +205,11 @@ def run(args) -> list[Figure]:
         Figure("curved_movetoxy_us", _movetoxy_us(), "us"),
         Figure("sim_step_overhead_cpu_us", min(cpu), "us"),
         Figure("frame_to_frame_us", frame, "us"),
-        Figure("sumo_calls_us_per_step", min(x[0] for x in split[False]), "us"),
-        Figure("own_us_per_step", min(x[1] for x in split[False]), "us"),
-        Figure("own_us_per_step_median", statistics.median(x[1] for x in split[False]), "us"),
+        Figure("sumo_calls_us_per_step", statistics.median(x[0] for x in split[False]), "us"),
+        Figure("own_us_per_step", statistics.median(x[1] for x in split[False]), "us"),
         Figure("sumo_calls_per_step", split[False][0][2], "calls"),
-        Figure("curved_sumo_calls_us_per_step", min(x[0] for x in split[True]), "us"),
-        Figure("curved_own_us_per_step", min(x[1] for x in split[True]), "us"),
-        Figure("curved_own_us_per_step_median", statistics.median(x[1] for x in split[True]), "us"),
+        Figure("curved_sumo_calls_us_per_step", statistics.median(x[0] for x in split[True]), "us"),
+        Figure("curved_own_us_per_step", statistics.median(x[1] for x in split[True]), "us"),
         Figure("curved_sumo_calls_per_step", split[True][0][2], "calls"),
         Figure("sim_step_overhead_us", min(overhead), "us"),
         Figure("sim_step_overhead_median_us", statistics.median(overhead), "us"),
