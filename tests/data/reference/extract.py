@@ -1,7 +1,7 @@
 """Extract the few hundred reference figures the strategic tests need from the authors' grids.
 
-Reads ``/work/shared/reference/authors_grids/value_{3d,4d}_beta1.mat`` (or the folder given as
-the first argument) and writes ``authors_3d.json`` and ``authors_4d.json`` beside this script:
+Reads ``value_{3d,4d}_beta1.mat`` (the authors' published grids, from their repository
+``shermanluo/personalDriving``) from the folder given as the first argument and writes ``authors_3d.json`` and ``authors_4d.json`` beside this script:
 the grid axes and a fixed random sample of finite cells, converted to SI and to this package's
 frame, plus the documented properties evaluated on the authors' grid.
 
@@ -10,7 +10,7 @@ points right with the left lane centre at 0 and lengths in "vis units" of 28.46 
 from the right lane centre, + to the left, in metres. Their AV lateral-rate axis is therefore
 flipped too, which only matters for policies (not stored here).
 
-Run: ``python tests/data/reference/extract.py [/work/shared/reference/authors_grids]``
+Run: ``python tests/data/reference/extract.py FOLDER_WITH_THE_MAT_FILES``
 """
 
 from __future__ import annotations
@@ -112,7 +112,7 @@ def _package(dim: int, axes: list[np.ndarray], vr: np.ndarray, vh: np.ndarray, p
         for idx in pick
     ]
     return {
-        "source": "shermanluo/personalDriving@5e80bb7 via /work/shared/reference/authors_grids",
+        "source": "shermanluo/personalDriving@5e80bb7, the published value grids value_{3d,4d}_beta1.mat",
         "matfile_config_beta": float(m["config"].beta),
         "dim": dim,
         "axis_names": names,
@@ -124,7 +124,10 @@ def _package(dim: int, axes: list[np.ndarray], vr: np.ndarray, vh: np.ndarray, p
 
 
 def main(argv: list[str]) -> int:
-    src = Path(argv[1]) if len(argv) > 1 else Path("/work/shared/reference/authors_grids")
+    if len(argv) != 2:
+        print("usage: extract.py FOLDER_WITH_THE_MAT_FILES (value_3d_beta1.mat, value_4d_beta1.mat)")
+        return 2
+    src = Path(argv[1])
     out = Path(__file__).resolve().parent
     for dim, fn in ((3, extract_3d), (4, extract_4d)):
         data = fn(src / f"value_{dim}d_beta1.mat")
