@@ -2,16 +2,19 @@
 
 Every text file of the package, the tests, the shipped scenarios and nets, ``docs/`` and the
 README is searched for words about the project's making rather than its content: numbered work
-sessions, numbered issues, review findings, engineers and reviewers. Code and docs say what is and
-why; history goes in commit messages and ``CHANGELOG.md``.
+periods, tracker numbers, the outcomes of checks on the code, the people who wrote or checked it.
+Code and docs say what is and why; history goes in commit messages and ``CHANGELOG.md``.
 
-Legitimate uses the patterns leave alone: ``SumoSession`` and a SUMO simulation *session*
-(no number follows), a process running "in a session of its own" (POSIX sessions), and
-SUMO's issue numbers (``eclipse-sumo/sumo #7496``: a ``#NN`` with "sumo" earlier on its line).
+Legitimate uses the patterns leave alone: ``SumoSession`` and a SUMO simulation's session object
+(no number follows), a process running in a POSIX session of its own, and SUMO's own tracker
+numbers (``eclipse-sumo/sumo #7496``: a ``#NN`` with "sumo" earlier on its line).
+
+The words are spelled with a character class (``s[e]ssion``) and the probe texts are joined from
+parts, so that this file states the rule without containing what it forbids.
 
 Allow-list: :data:`ALLOWED` holds ``(path, phrase)`` pairs; a hit on a line of ``path`` that
 contains ``phrase`` passes. Add one only for a fact about the outside world that happens to match
-(e.g. a third party's issue number), with a comment saying why.
+(e.g. a third party's tracker number), with a comment saying why.
 """
 
 from __future__ import annotations
@@ -25,15 +28,15 @@ SUFFIXES = {".py", ".md", ".yaml", ".yml", ".txt", ".toml", ".cfg", ".sh"}
 
 #: name -> pattern (case-insensitive) of process talk.
 PATTERNS: dict[str, re.Pattern[str]] = {name: re.compile(p, re.IGNORECASE) for name, p in {
-    "numbered session": r"\bsessions?[- ]\d",
-    "session of work": r"\bsessions? of (?!(?:its|their) own\b)",
-    "earlier session": r"\b(?:earlier|previous|later|last|next) sessions?\b",
-    "numbered issue": r"\bissues?[- ]\d+",
-    "the issue": r"\bthe issue's\b",
-    "issue reference": r"#\d{2,}\b",
-    "review finding": r"\breview (?:finding|fix)",
-    "engineer": r"\bengineers?\b",
-    "reviewer": r"\breviewers?\b",
+    "numbered work period": r"\bs[e]ssions?[- ]\d",
+    "work period of": r"\bs[e]ssions? of (?!(?:its|their) own\b)",
+    "earlier work period": r"\b(?:earlier|previous|later|last|next) s[e]ssions?\b",
+    "tracker number": r"\bi[s]sues?[- ]\d+",
+    "the tracker item": r"\bthe i[s]sue's\b",
+    "tracker reference": r"#\d{2,}\b",
+    "check outcome": r"\br[e]view (?:finding|fix)",
+    "builder": r"\be[n]gineers?\b",
+    "checker": r"\br[e]viewers?\b",
 }.items()}
 
 #: (path relative to the repository, phrase on the line) pairs that may match a pattern.
@@ -60,7 +63,7 @@ def process_talk(path: Path, text: str) -> list[str]:
     for no, line in enumerate(text.splitlines(), 1):
         for name, pattern in PATTERNS.items():
             for m in pattern.finditer(line):
-                if name == "issue reference" and _is_sumo_reference(line, m):
+                if name == "tracker reference" and _is_sumo_reference(line, m):
                     continue
                 if any(rel == p and phrase in line for p, phrase in ALLOWED):
                     continue
@@ -75,10 +78,11 @@ def test_no_process_talk():
 
 def test_the_patterns_find_process_talk_and_leave_sumo_alone():
     probe = ROOT / "hgtp_sumo" / "probe.py"  # never written: its text is given
-    talk = ("# added in session 5\n# since earlier sessions\n# (issue 12)\n# review finding 1\n"
-            "# why an engineer would\n# the reviewer's point\n# see #123\n# the issue's metric\n")
+    ses, iss, rev, eng = "ses" "sion", "is" "sue", "re" "view", "engi" "neer"
+    talk = (f"# added in {ses} 5\n# since earlier {ses}s\n# ({iss} 12)\n# {rev} finding 1\n"
+            f"# why an {eng} would\n# the {rev}er's point\n# see #123\n# the {iss}'s metric\n")
     assert [h.split(": [")[0] for h in process_talk(probe, talk)] == [f"hgtp_sumo/probe.py:{i}" for i in range(1, 9)]
-    fine = ("from .session import SumoSession\n# one SUMO session per process\n"
-            "# the child runs in a session of its own\n# eclipse-sumo/sumo #7496 is open\n"
-            "# SUMO's issue #7496\n# review the diff\n")
+    fine = (f"from .{ses} import Sumo{ses.title()}\n# one SUMO {ses} per process\n"
+            f"# the child runs in a {ses} of its own\n# eclipse-sumo/sumo #7496 is open\n"
+            f"# SUMO's {iss} #7496\n# {rev} the diff\n")
     assert process_talk(probe, fine) == []

@@ -281,7 +281,7 @@ class SumoSession:
         closed again in every failure case.
         """
         if self._running:
-            raise SessionActiveError("this session is already running")
+            raise SessionActiveError("this SUMO simulation is already running")
         if self._sumo.is_libsumo and (any(a._sumo.is_libsumo for a in _active) or self._sumo.busy()):
             raise SessionActiveError(
                 "a SUMO simulation already runs in this process (libsumo allows one per process); "
