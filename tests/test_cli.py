@@ -30,7 +30,7 @@ def test_readme_opens_with_install_run_and_test_commands():
     # the install takes the versions CI tested; the run names a shipped scenario
     assert first.startswith('pip install -c .ci/constraints.txt -e ".[test]" && hgtp-sumo run ')
     assert "-c .ci/constraints.txt" in ci and '-e ".[test]"' in ci
-    assert second == "python -m pytest -q"
+    assert second == "python -m pytest -q -n 2"
     assert second in ci.splitlines(), ".ci/run must run the README's test command"
 
 

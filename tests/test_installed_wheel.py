@@ -22,8 +22,10 @@ ROOT = Path(__file__).resolve().parents[1]
 def installed(tmp_path_factory) -> dict:
     """``{"bin": venv bin folder, "env": environment, "cwd": an empty folder}``."""
     tmp = tmp_path_factory.mktemp("wheel")
+    # pip sees no package of a PYTHONPATH entry: a checkout there (this one, say) is not installed
+    clean = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
     build = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "-w", str(tmp / "dist"),
-                            str(ROOT)], capture_output=True, text=True, timeout=300)
+                            str(ROOT)], capture_output=True, text=True, timeout=300, env=clean)
     assert build.returncode == 0, build.stdout + build.stderr
     (wheel,) = (tmp / "dist").glob("hgtp_sumo-*.whl")
     venv = tmp / "venv"
@@ -35,9 +37,10 @@ def installed(tmp_path_factory) -> dict:
     deps = [sysconfig.get_path("purelib"), sysconfig.get_path("platlib"), *site.getsitepackages()]
     (purelib / "test_env_deps.pth").write_text("\n".join(dict.fromkeys(deps)) + "\n")
     inst = subprocess.run([sys.executable, "-m", "pip", "--python", str(venv / "bin" / "python"), "install",
-                           "--no-deps", "--no-index", "--quiet", str(wheel)], capture_output=True, text=True, timeout=300)
+                           "--no-deps", "--no-index", "--quiet", str(wheel)], capture_output=True, text=True, timeout=300,
+                          env=clean)
     assert inst.returncode == 0, inst.stdout + inst.stderr
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+    env = dict(clean)
     env["PATH"] = f"{venv / 'bin'}{os.pathsep}{env.get('PATH', '')}"
     cwd = tmp / "empty"
     cwd.mkdir()

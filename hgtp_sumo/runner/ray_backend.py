@@ -46,6 +46,9 @@ def run_ray(todo: list[tuple[RunSpec, Path]], workers: int, timeout_s: float,
         if address:
             kwargs["address"] = address
         else:
+            # "local": a new instance of `workers` CPUs. Without an address Ray would join the
+            # latest cluster a `ray start` left on this machine (or $RAY_ADDRESS's).
+            kwargs["address"] = "local"
             kwargs["num_cpus"] = workers
         ray.init(**kwargs)
         started = True

@@ -14,6 +14,7 @@ import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -37,21 +38,33 @@ def _free_port() -> int:
 
 def _nodes_alive(address: str, env: dict) -> int:
     code = f"import ray; ray.init(address={address!r}, log_to_driver=False); print(len([n for n in ray.nodes() if n['Alive']]))"
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60)
+    try:
+        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=30)
+    except subprocess.TimeoutExpired:  # a node still starting may not answer: ask again
+        return 0
     return int(r.stdout.strip().splitlines()[-1]) if r.returncode == 0 and r.stdout.strip() else 0
 
 
 @pytest.fixture(scope="module")
 def two_node_cluster(tmp_path_factory):
     """The address of a Ray cluster of two nodes on this machine, one CPU each; both nodes are
-    killed (their whole process groups) when the module's tests are done, whatever happened."""
-    tmp = tmp_path_factory.mktemp("ray")
+    killed (their whole process groups) when the module's tests are done, whatever happened.
+    The nodes' temp dirs are short paths of their own: Ray's sockets live there and an AF_UNIX
+    path may not exceed 107 bytes (pytest's folders, more so under pytest-xdist, are longer)."""
+    tmp = Path(tempfile.mkdtemp(prefix="hgtp-ray-"))
     port = _free_port()
     address = f"127.0.0.1:{port}"
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")]),
                RAY_USAGE_STATS_ENABLED="0", MPLBACKEND="Agg")
     common = ["--block", "--num-cpus=1", "--node-ip-address=127.0.0.1", "--disable-usage-stats"]
     procs: list[subprocess.Popen] = []
+
+    def wait_for(nodes: int, name: str) -> None:
+        while _nodes_alive(address, env) < nodes:
+            log = (tmp / f"{name}.log").read_text()[-2000:]
+            assert procs[-1].poll() is None, f"ray start {name} exited: {log}"
+            assert time.monotonic() < deadline, log
+            time.sleep(0.5)
 
     def start(args: list[str], name: str) -> None:
         (tmp / name).mkdir()
@@ -61,14 +74,10 @@ def two_node_cluster(tmp_path_factory):
 
     try:
         start(["--head", f"--port={port}", "--include-dashboard=false"], "head")
-        deadline = time.monotonic() + 90
-        while _nodes_alive(address, env) < 1:
-            assert time.monotonic() < deadline, (tmp / "head.log").read_text()[-2000:]
-            time.sleep(0.5)
+        deadline = time.monotonic() + 150
+        wait_for(1, "head")
         start([f"--address={address}"], "node2")
-        while _nodes_alive(address, env) < 2:
-            assert time.monotonic() < deadline, (tmp / "node2.log").read_text()[-2000:]
-            time.sleep(0.5)
+        wait_for(2, "node2")
         yield address
     finally:
         for p in procs:
@@ -78,6 +87,7 @@ def two_node_cluster(tmp_path_factory):
                 pass
         for p in procs:
             p.wait(timeout=30)
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def _sweep(tmp_path: Path, smoke: Path, name: str, count: int) -> Path:
