@@ -79,7 +79,7 @@ class OutputNames:
     name get ``name``, ``name_1``, ..."""
 
     def __init__(self, dest: Path):
-        self.dest = Path(dest)
+        self.dest = Path(dest).resolve()  # the rewritten attributes are absolute paths
         self._by_src: dict[str, Path] = {}
         self._taken: set[str] = set()
 

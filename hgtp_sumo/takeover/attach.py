@@ -94,7 +94,10 @@ class AttachPlan:
     ego_type: str | None
     run_name: str
 
-    def resolved(self) -> dict[str, Any]:
+    def resolved(self, fitted: ControllerConfig | None = None) -> dict[str, Any]:
+        """The run's settings as YAML data. ``fitted``: the controller as fitted to the ego's road
+        at takeover (its tables' lane width, lane gains, goal speed: what drove); before the
+        takeover, or without one, the controller as given. The run's name hashes the given one."""
         c = self.sumocfg
         return {
             "attach": {"sumocfg": str(c.path), "ego": self.ego_id, "ego_type": self.ego_type,
@@ -102,7 +105,9 @@ class AttachPlan:
                        "additional_files": [str(p) for p in c.additional_files],
                        "begin_s": c.begin_s, "end_s": c.end_s if np.isfinite(c.end_s) else None,
                        "step_s": c.step_s, "seed": c.seed, "overridden_options": list(SAFETY_OPTIONS)},
-            "controller": self.controller.model_dump(mode="json"),
+            "controller": (fitted or self.controller).model_dump(mode="json"),
+            "fitted_to_road": fitted is not None,
+            "given_controller_hash": self.controller.config_hash(),
         }
 
 
@@ -175,11 +180,17 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
     t_wall = time.perf_counter()
     ctl = Controller(plan.controller, ego_id=plan.ego_id, ego_type=plan.ego_type, net=plan.sumocfg.net,
                      source=plan.sumocfg.path)
-    run_dir = Path(out_root) / plan.run_name
+    # absolute: the redirected copies of the user's additional files name outputs in it, and SUMO
+    # reads a relative path there from the copy's folder
+    run_dir = Path(out_root).resolve() / plan.run_name
     run_dir.mkdir(parents=True, exist_ok=True)
     import yaml
 
-    write_text_atomic(run_dir / "config.resolved.yaml", f"# attach {plan.sumocfg.path}\n" + yaml.safe_dump(plan.resolved(), sort_keys=False))
+    def write_resolved(fitted=None) -> None:
+        write_text_atomic(run_dir / "config.resolved.yaml",
+                          f"# attach {plan.sumocfg.path}\n" + yaml.safe_dump(plan.resolved(fitted), sort_keys=False))
+
+    write_resolved()
     spec = backend or LIBSUMO
     sumo = Backend(spec)
     end_s = plan.sumocfg.end_s
@@ -311,6 +322,8 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
         except SUMO_ERRORS:
             pass
 
+    if ctl.link is not None:  # taken over: the settings that drove, fitted to the ego's road
+        write_resolved(ctl.config)
     log = _log(plan, ctl, ids, dims, rows, ego_ctrl, series, events, collisions, status, reason)
     if len(log.time_s):
         metrics = compute(log, SuccessConfig(kind="no_collision"))

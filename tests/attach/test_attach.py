@@ -26,7 +26,7 @@ from hgtp_sumo.sim.backend import BackendSpec
 REPO = Path(__file__).resolve().parents[2]
 
 
-def test_ego_taken_over_at_departure_follows_its_route_to_the_end(tmp_path):
+def test_ego_taken_over_at_departure_follows_its_route_to_the_end(tmp_path, monkeypatch):
     cfg = write_traffic_sumocfg(tmp_path / "user", vehs_per_hour=1500.0, ego_depart_s=8.0, end_s=120.0,
                                 ego_route="c2a c2b c2c c2d c2e c2f c2g c2h c3a c3b c3c c3d")
     # the user's detectors and mean data, writing beside the file, into a subfolder and to an
@@ -48,9 +48,11 @@ def test_ego_taken_over_at_departure_follows_its_route_to_the_end(tmp_path):
     # near the background cars (30 m/s), which the checks of its log below need
     ctl = load_controller(None, ["outputs.tripinfo=true", "outputs.statistics=true", "outputs.ssm=true",
                                  "driver.tactical.leader.goal_speed_mps=35.0"])
-    res = attach_run(plan_attach(cfg, ctl, ego_id="ego"), tmp_path / "out")
+    monkeypatch.chdir(tmp_path)  # a relative output folder, as `--out out` gives it
+    res = attach_run(plan_attach(cfg, ctl, ego_id="ego"), "out")
     assert res.ok, res.reason
     d = res.run_dir
+    assert d.is_absolute() and d.parent == tmp_path / "out"
     for f in ("config.resolved.yaml", "trajectory.csv", "metrics.json", "episode.npz", "trajectory.png",
               "trajectory_xy.png", "tripinfo.xml", "statistics.xml", "ssm.xml", "sumo/summary.xml",
               "sumo/det.xml", "sumo/area.xml", "sumo/edges.xml"):

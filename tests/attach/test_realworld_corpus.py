@@ -5,7 +5,10 @@ to its route's end with no collision, no stall, never off SUMO's road, and its t
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
+import yaml
 
 from hgtp_sumo.bench.realworld import CORPUS, copy_config
 from hgtp_sumo.config.controller import load_controller
@@ -32,3 +35,8 @@ def test_a_default_takeover_drives_the_trip_as_fast_as_sumos_driver(tmp_path, ne
     assert row["offroad_steps"] == 0, row
     assert row["sumo_trip_time_s"] and row["trip_time_s"], row
     assert row["trip_time_s"] <= 1.10 * row["sumo_trip_time_s"], row
+    # the run folder records the settings that drove: the tables fitted to the 3.2 m lanes
+    resolved = yaml.safe_load((Path(row["run"]) / "config.resolved.yaml").read_text())
+    assert resolved["fitted_to_road"] is True
+    centres = resolved["controller"]["driver"]["strategic"]["lane_centres_m"]
+    assert centres[1] - centres[0] == pytest.approx(3.2)
