@@ -85,12 +85,17 @@ def _cmd_attach(args: argparse.Namespace) -> int:
         raise UserError("--compare runs the untouched simulation itself, which a SUMO already running on "
                         f"--traci-port {args.traci_port} cannot give: drop one of them")
     ctl = load_controller(args.config, args.overrides, driver=args.driver)
+    if args.ego_sample is None and (args.workers != 1 or args.batch_backend != "local" or args.ray_address):
+        raise UserError("--workers, --backend and --ray-address schedule the takeovers of --ego-sample N")
     if args.ego_sample is not None:
+        if args.workers < 1:
+            raise UserError(f"--workers: expected a number of parallel takeovers >= 1, got {args.workers}")
         if args.gui or args.traci or args.traci_port is not None:
             raise UserError("--ego-sample runs its takeovers with libsumo, one process each: drop --gui/--traci/--traci-port")
         from .takeover.sample import run_sample, table_lines
 
-        rows, summary, path = run_sample(args.sumocfg, ctl, args.ego_sample, Path(args.out), compare=args.compare)
+        rows, summary, path = run_sample(args.sumocfg, ctl, args.ego_sample, Path(args.out), compare=args.compare,
+                                         workers=args.workers, backend=args.batch_backend, ray_address=args.ray_address)
         import json as _json
 
         for line in table_lines(rows, summary, _json.loads(path.read_text())["net"]):
@@ -410,6 +415,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="N takeovers, every k-th departing vehicle of the configuration, as one batch (resumable)")
     p.add_argument("--compare", action="store_true",
                    help="also run the untouched simulation (SUMO's own driver for the ego) and print both trips side by side")
+    p.add_argument("--workers", type=int, default=1, help="--ego-sample: takeovers at a time (default 1)")
+    p.add_argument("--backend", dest="batch_backend", choices=["local", "ray"], default="local",
+                   help="--ego-sample: the takeovers as processes here, or as Ray tasks (no shared disk needed)")
+    p.add_argument("--ray-address", default=None, help="--ego-sample with --backend ray: existing Ray cluster (default: a local one)")
     _add_backend(p)
     _add_set(p)
     p.set_defaults(func=_cmd_attach)

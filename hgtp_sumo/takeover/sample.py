@@ -1,12 +1,15 @@
 """``attach CFG --ego-sample N``: N takeovers of one configuration as one batch, one table per net.
 
 The egos are every ``k``-th departing vehicle of the configuration's route files
-(:func:`hgtp_sumo.config.sumocfg.sample_egos`). Each takeover runs in its own ``spawn`` child
-process, one after the other (libsumo holds one simulation per process, and a crash of one
-takeover cannot end the batch); with ``compare`` each also runs SUMO's own driver for its ego
-(:mod:`hgtp_sumo.takeover.compare`). Resumable: a takeover whose run folder already holds its
-``metrics.json`` (and ``compare.json`` with ``compare``) is read, not run again -- the run folder's
-name is the hash of the files, the settings and the ego.
+(:func:`hgtp_sumo.config.sumocfg.sample_egos`). Each takeover runs in a child process of its own
+(:func:`hgtp_sumo.sim.isolation.run_isolated`: libsumo holds one simulation per process, and a
+crash of one takeover cannot end the batch), ``workers`` at a time; with ``compare`` each also
+runs SUMO's own driver for its ego (:mod:`hgtp_sumo.takeover.compare`). With ``backend="ray"``
+each takeover is a Ray task that gets the user's files as data and returns its run folder as data
+(:mod:`hgtp_sumo.takeover.remote`): the cluster's nodes need no shared disk. Resumable: a takeover
+whose run folder already holds its ``metrics.json`` (and ``compare.json`` with ``compare``) is
+read, not run again -- the run folder's name is the hash of the files, the settings and the ego.
+The rows keep the order of the egos, whatever order the takeovers finish in.
 
 Written into ``out_root``: ``sample-<config>.csv`` (one row per takeover) and
 ``sample-<config>.json`` (the rows and the summary of the net: takeovers, ``takeovers_ok``,
@@ -43,8 +46,9 @@ def _envelope(run_dir: Path) -> tuple[int | None, int | None]:
     return m.get("shield_interventions"), m.get("n_steps")
 
 
-def _one(plan, out_root: str, compare: bool, result_path: str) -> None:
-    """In the child: one takeover (and SUMO's own driver for it), its row written to ``result_path``."""
+def takeover_row(plan, out_root: str, compare: bool) -> dict[str, Any]:
+    """In the takeover's own process: the takeover (and SUMO's own driver for it) into
+    ``out_root``; its row. An exception is the row's ``trip`` (``error: ...``), never lost."""
     try:
         from .attach import attach_run
         from .compare import sumo_driver_trip, write_compare
@@ -56,10 +60,20 @@ def _one(plan, out_root: str, compare: bool, result_path: str) -> None:
             own = sumo_driver_trip(plan, res.run_dir, res.metrics.extra["ego_id"])
             if "error" not in own:
                 write_compare(res.run_dir, trip, own)
-        out = _row(plan.ego_id, res.run_dir, trip, own)
+        return _row(plan.ego_id, res.run_dir, trip, own)
     except Exception as exc:  # recorded as the takeover's row
-        out = {"ego": plan.ego_id, "trip": f"error: {type(exc).__name__}: {exc}", "run": ""}
-    Path(result_path).write_text(json.dumps(out), encoding="utf-8")
+        return {"ego": plan.ego_id, "trip": f"error: {type(exc).__name__}: {exc}", "run": ""}
+
+
+def isolated_row(plan, out_root: Path, compare: bool, timeout_s: float | None) -> dict[str, Any]:
+    """:func:`takeover_row` in a child process of its own, at most ``timeout_s`` [s]; a child that
+    crashed or ran over is the row's ``trip`` (``error: ...``)."""
+    from ..sim.isolation import run_isolated
+
+    done = run_isolated(takeover_row, plan, str(out_root), compare, timeout_s=timeout_s)
+    if done.ok:
+        return done.value
+    return {"ego": plan.ego_id, "trip": f"error: the takeover: {done.fault.reason}", "run": str(Path(out_root) / plan.run_name)}
 
 
 def _row(ego: str, run_dir: Path, trip: dict[str, Any], own: dict[str, Any] | None) -> dict[str, Any]:
@@ -125,49 +139,102 @@ def table_lines(rows: list[dict[str, Any]], summary: dict[str, Any], net: str) -
 
 
 def run_sample(sumocfg: str | Path, controller, n: int, out_root: str | Path, *, compare: bool = False,
-               timeout_s: float | None = None) -> tuple[list[dict[str, Any]], dict[str, Any], Path]:
+               timeout_s: float | None = None, workers: int = 1, backend: str = "local",
+               ray_address: str | None = None) -> tuple[list[dict[str, Any]], dict[str, Any], Path]:
     """``n`` takeovers of ``sumocfg`` (module docstring); returns the rows, the summary and the
     ``.json`` written. Bad input (the configuration, ``n`` larger than the vehicles that depart)
     raises ``ConfigError`` before any simulation starts."""
     from ..config.sumocfg import load_sumocfg, sample_egos
 
     cfg = load_sumocfg(sumocfg)
-    return run_takeovers(sumocfg, controller, sample_egos(cfg, n), out_root, compare=compare, timeout_s=timeout_s)
+    return run_takeovers(sumocfg, controller, sample_egos(cfg, n), out_root, compare=compare, timeout_s=timeout_s,
+                         workers=workers, backend=backend, ray_address=ray_address)
+
+
+def _run_local(plans: list, out: Path, compare: bool, timeout_s: float | None, workers: int) -> list[dict[str, Any]]:
+    """The rows of ``plans``, ``workers`` takeovers at a time, each in a process of its own."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    if workers <= 1 or len(plans) <= 1:
+        return [isolated_row(p, out, compare, timeout_s) for p in plans]
+    with ThreadPoolExecutor(max_workers=workers) as pool:  # the threads only wait for the processes
+        return list(pool.map(lambda p: isolated_row(p, out, compare, timeout_s), plans))
+
+
+def _ray_task(payload, *blobs: bytes):
+    """The Ray task of one takeover (Ray resolves the file references passed)."""
+    import ray
+
+    from .remote import execute_payload
+
+    return execute_payload(payload, blobs, node_id=ray.get_runtime_context().get_node_id())
+
+
+def _run_ray(plans: list, out: Path, compare: bool, timeout_s: float | None, workers: int,
+             address: str | None) -> list[dict[str, Any]]:
+    """The rows of ``plans`` as Ray tasks (module docstring); each run folder is written on the driver."""
+    try:
+        import ray
+    except ImportError:
+        from ..config import ConfigError
+
+        raise ConfigError("--backend", "ray", "Ray is not installed: pip install 'hgtp_sumo[ray]'") from None
+    from .remote import make_payload, write_outcome
+
+    started = False
+    if not ray.is_initialized():
+        # "local" unless told: Ray would join the latest cluster a `ray start` left on this machine
+        kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
+        kwargs.update({"address": address} if address else {"address": "local", "num_cpus": max(workers, 1)})
+        ray.init(**kwargs)
+        started = True
+    try:
+        remote = ray.remote(num_cpus=1, max_retries=0)(_ray_task)
+        blobs: dict[Path, Any] = {}  # each user file put once for the whole sweep
+        refs = {}
+        for plan in plans:
+            payload, files = make_payload(plan, compare, timeout_s)
+            for f in files:
+                if f not in blobs:
+                    blobs[f] = ray.put(f.read_bytes())
+            refs[plan.run_name] = remote.remote(payload, *(blobs[f] for f in files))
+        rows = []
+        for plan in plans:
+            try:
+                rows.append(write_outcome(ray.get(refs[plan.run_name]), out))
+            except Exception as exc:  # the task itself failed (its node died, ...): the row says so
+                rows.append({"ego": plan.ego_id, "trip": f"error: the Ray task: {type(exc).__name__}: {exc}",
+                             "run": str(out / plan.run_name)})
+        return rows
+    finally:
+        if started:
+            ray.shutdown()
 
 
 def run_takeovers(sumocfg: str | Path, controller, egos: list[str], out_root: str | Path, *, compare: bool = False,
-                  timeout_s: float | None = None) -> tuple[list[dict[str, Any]], dict[str, Any], Path]:
-    """The takeovers of ``egos`` of ``sumocfg`` as one batch (module docstring); returns the rows,
-    the summary and the ``.json`` written."""
-    import multiprocessing as mp
-
+                  timeout_s: float | None = None, workers: int = 1, backend: str = "local",
+                  ray_address: str | None = None) -> tuple[list[dict[str, Any]], dict[str, Any], Path]:
+    """The takeovers of ``egos`` of ``sumocfg`` as one batch (module docstring): ``workers`` at a
+    time, on this machine (``backend="local"``) or as Ray tasks (``"ray"``, on the cluster at
+    ``ray_address``, default a local Ray instance); returns the rows, the summary and the
+    ``.json`` written."""
     from ..config.sumocfg import load_sumocfg
     from .attach import plan_attach
 
+    if backend not in ("local", "ray"):
+        raise ValueError(f"backend: expected 'local' or 'ray', got {backend!r}")
     out = Path(out_root).resolve()
     cfg = load_sumocfg(sumocfg)
     plans = [plan_attach(sumocfg, controller, ego_id=e) for e in egos]
     out.mkdir(parents=True, exist_ok=True)
-    rows: list[dict[str, Any]] = []
-    ctx = mp.get_context("spawn")
-    for plan in plans:
-        row = _resumed(plan, out, compare)
-        if row is None:
-            result = out / f".sample-{plan.run_name}.json"
-            result.unlink(missing_ok=True)
-            proc = ctx.Process(target=_one, args=(plan, str(out), compare, str(result)))
-            proc.start()
-            proc.join(timeout_s)
-            if proc.is_alive():
-                proc.kill()
-                proc.join()
-            if result.is_file():
-                row = json.loads(result.read_text(encoding="utf-8"))
-                result.unlink()
-            else:
-                row = {"ego": plan.ego_id, "trip": f"error: the takeover's process ended with exit code {proc.exitcode}",
-                       "run": str(out / plan.run_name)}
-        rows.append(row)
+    resumed = {p.run_name: _resumed(p, out, compare) for p in plans}
+    todo = [p for p in plans if resumed[p.run_name] is None]
+    if backend == "ray" and todo:
+        done = _run_ray(todo, out, compare, timeout_s, workers, ray_address)
+    else:
+        done = _run_local(todo, out, compare, timeout_s, workers)
+    new = {p.run_name: row for p, row in zip(todo, done)}
+    rows: list[dict[str, Any]] = [resumed[p.run_name] or new[p.run_name] for p in plans]
     summary = summarise(rows)
     stem = cfg.path.stem
     buf = io.StringIO()

@@ -51,7 +51,7 @@ def test_ego_sample_runs_every_kth_vehicle_as_one_resumable_batch(tmp_path):
     # the flow's cars every 6 s from 0 s before 50 s (bg.0 .. bg.8), and the ego at 4 s
     assert [v for _, v in deps] == ["bg.0", "ego", "bg.1", "bg.2", "bg.3", "bg.4", "bg.5", "bg.6", "bg.7", "bg.8"]
     assert sample_egos(c, 2) == ["bg.0", "bg.4"] and sample_egos(c, 3) == ["bg.0", "bg.2", "bg.5"]
-    args = (cfg, "--ego-sample", 2, "--out", tmp_path / "out", "--set", "outputs.plot=false")
+    args = (cfg, "--ego-sample", 2, "--out", tmp_path / "out", "--set", "outputs.plot=false", "--workers", 2)
     first = _attach(*args)
     assert first.returncode == 0, first.stderr
     data = json.loads((tmp_path / "out" / "sample-traffic.json").read_text())
@@ -66,6 +66,32 @@ def test_ego_sample_runs_every_kth_vehicle_as_one_resumable_batch(tmp_path):
     assert again.returncode == 0, again.stderr
     assert [(p / "metrics.json").stat().st_mtime_ns for p in runs] == stamps
     assert json.loads((tmp_path / "out" / "sample-traffic.json").read_text())["rows"] == data["rows"]
+    # as Ray tasks that get the files as data: the same takeovers, the run folders written here
+    ray_run = _attach(cfg, "--ego-sample", 2, "--out", tmp_path / "ray", "--set", "outputs.plot=false",
+                      "--backend", "ray", "--workers", 2, timeout=300)
+    assert ray_run.returncode == 0, ray_run.stderr
+    rows = json.loads((tmp_path / "ray" / "sample-traffic.json").read_text())["rows"]
+    assert [r["ego"] for r in rows] == ["bg.0", "bg.4"] and all(r["node_id"] for r in rows)
+    for mine, theirs in zip(rows, data["rows"]):
+        assert Path(mine["run"]).parent == tmp_path / "ray" and Path(mine["run"]).name == Path(theirs["run"]).name
+        same = ("trip", "trip_time_s", "min_ttc_s", "offroad_steps", "envelope_steps", "controlled_steps")
+        assert {k: mine[k] for k in same} == {k: theirs[k] for k in same}
+        hashes = [json.loads((Path(r["run"]) / "metrics.json").read_text())["trajectory_hash"] for r in (mine, theirs)]
+        assert hashes[0] == hashes[1]  # the same trajectory, bit for bit
+
+
+def test_a_takeover_payload_names_no_driver_path(tmp_path):
+    from hgtp_sumo.config.controller import load_controller
+    from hgtp_sumo.takeover.attach import plan_attach
+    from hgtp_sumo.takeover.remote import make_payload
+
+    cfg = write_traffic_sumocfg(tmp_path / "u", vehs_per_hour=600.0, ego_depart_s=4.0, end_s=50.0, ego_route=C2C3)
+    plan = plan_attach(cfg, load_controller(None, []), ego_id="bg.1")
+    payload, files = make_payload(plan, True, 60.0)
+    assert len(files) == len(payload.files) >= 3 and all(f.is_file() for f in files)  # .sumocfg, net, routes
+    text = repr(payload)
+    assert str(tmp_path) not in text and str(NET.parent) not in text
+    assert not any(Path(f).is_absolute() for f in (payload.sumocfg, *payload.files))
 
 
 def test_bad_input_of_compare_and_ego_sample_is_one_line(tmp_path):
@@ -75,6 +101,8 @@ def test_bad_input_of_compare_and_ego_sample_is_one_line(tmp_path):
     many = _attach(cfg, "--ego-sample", 11, "--out", tmp_path / "out")
     assert many.returncode == 2 and many.stderr.count("\n") == 1, many.stderr
     assert many.stderr.startswith(f"error: {cfg.resolve()}: --ego-sample: 11 takeovers asked, but only 10 vehicles")
+    ray_alone = _attach(cfg, "--ego", "ego", "--backend", "ray", "--out", tmp_path / "out")
+    assert ray_alone.returncode == 2 and ray_alone.stderr.count("\n") == 1 and "--ego-sample" in ray_alone.stderr
     assert not (tmp_path / "out").exists()  # nothing ran
 
 
