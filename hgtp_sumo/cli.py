@@ -166,6 +166,21 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     return 2 if bad else 0
 
 
+def _cmd_takeovers(args: argparse.Namespace) -> int:
+    from .config.takeover_sweep import load_takeover_sweep
+    from .takeover.sweep import run_sweep
+
+    if args.workers < 1:
+        raise UserError(f"--workers: expected a number of parallel takeovers >= 1, got {args.workers}")
+    sweep = load_takeover_sweep(args.sweep)  # every configuration and selector checked first
+    result, path = run_sweep(sweep, Path(args.out), workers=args.workers, backend=args.backend,
+                             ray_address=args.ray_address)
+    for key, value in result["total"].items():
+        print(f"total_{key}: {value if value is not None else 'n/a'}")
+    print(f"takeovers: {path}")
+    return 0
+
+
 def _cmd_scenarios(args: argparse.Namespace) -> int:
     from .shipped import catalogue
 
@@ -422,6 +437,15 @@ def build_parser() -> argparse.ArgumentParser:
     _add_backend(p)
     _add_set(p)
     p.set_defaults(func=_cmd_attach)
+
+    p = sub.add_parser("takeovers", help="a takeover sweep: vehicles of your own .sumocfg files, each taken over "
+                       "beside SUMO's own driver, as one batch")
+    p.add_argument("sweep", help="takeover sweep YAML (configurations x vehicle selectors)")
+    p.add_argument("--out", default="out", help="parent folder of the run folders and tables (default: out)")
+    p.add_argument("--workers", type=int, default=1, help="takeovers at a time (default 1)")
+    p.add_argument("--backend", choices=["local", "ray"], default="local")
+    p.add_argument("--ray-address", default=None, help="existing Ray cluster (default: start a local one)")
+    p.set_defaults(func=_cmd_takeovers)
 
     p = sub.add_parser("scenarios", help="list the shipped scenarios and sweeps by name")
     p.set_defaults(func=_cmd_scenarios)

@@ -408,14 +408,26 @@ def load_sumocfg(path: str | Path, *, ego_id: str | None = None, ego_type: str |
                       step_s=step, seed=seed, options=opts, ego=ego)
 
 
-def departing_vehicles(cfg: SumoConfig) -> list[tuple[float, str]]:
-    """``(depart [s], vehicle id)`` of every vehicle of ``cfg``'s route files whose departure is
-    known before SUMO runs, in departure order: ``<vehicle>``/``<trip>`` with a numeric ``depart``,
-    and the vehicles ``<flow id>.N`` of flows with equal headways (``period``, ``vehsPerHour``, or
-    ``number`` over ``begin``-``end``), departing before the flow's and the configuration's ``end``.
-    Random flows (``probability``, ``period="exp(...)"``) are left out: which of their vehicles
-    depart is drawn by SUMO."""
-    out: list[tuple[float, str]] = []
+@dataclass(frozen=True, slots=True)
+class Departure:
+    """One vehicle whose departure is known before SUMO runs: ``depart_s`` [s], its id, the flow
+    it belongs to (None for a ``<vehicle>``/``<trip>``) and the id of the route it names (its
+    ``route`` attribute or its flow's; None for an inline route or a trip)."""
+
+    depart_s: float
+    vehicle_id: str
+    flow_id: str | None
+    route_id: str | None
+
+
+def departures(cfg: SumoConfig) -> list[Departure]:
+    """Every vehicle of ``cfg``'s route files whose departure is known before SUMO runs, in
+    departure order: ``<vehicle>``/``<trip>`` with a numeric ``depart``, and the vehicles
+    ``<flow id>.N`` of flows with equal headways (``period``, ``vehsPerHour``, or ``number`` over
+    ``begin``-``end``), departing before the flow's and the configuration's ``end``. Random flows
+    (``probability``, ``period="exp(...)"``) are left out: which of their vehicles depart is drawn
+    by SUMO."""
+    out: list[Departure] = []
     for rf in cfg.route_files:
         for e in _parse_xml(rf).iter():
             if e.tag in ("vehicle", "trip"):
@@ -424,7 +436,7 @@ def departing_vehicles(cfg: SumoConfig) -> list[tuple[float, str]]:
                 except ValueError:
                     continue
                 if cfg.begin_s <= dep < cfg.end_s:
-                    out.append((dep, e.attrib.get("id", "")))
+                    out.append(Departure(dep, e.attrib.get("id", ""), None, e.attrib.get("route")))
             elif e.tag == "flow":
                 fid = e.attrib.get("id", "")
 
@@ -449,10 +461,15 @@ def departing_vehicles(cfg: SumoConfig) -> list[tuple[float, str]]:
                 i = 0
                 while i < count and begin + i * period < stop - 1e-9:
                     if begin + i * period >= cfg.begin_s:
-                        out.append((begin + i * period, f"{fid}.{i}"))
+                        out.append(Departure(begin + i * period, f"{fid}.{i}", fid, e.attrib.get("route")))
                     i += 1
-    out.sort()
+    out.sort(key=lambda d: (d.depart_s, d.vehicle_id))
     return out
+
+
+def departing_vehicles(cfg: SumoConfig) -> list[tuple[float, str]]:
+    """``(depart [s], vehicle id)`` of :func:`departures`, in departure order."""
+    return [(d.depart_s, d.vehicle_id) for d in departures(cfg)]
 
 
 def sample_egos(cfg: SumoConfig, n: int) -> list[str]:
