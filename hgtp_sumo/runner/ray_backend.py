@@ -13,6 +13,7 @@ local Ray with ``workers`` CPUs is started for the batch and stopped after it.
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Callable
 
@@ -30,10 +31,13 @@ def _task(payload: RunPayload, *blobs: bytes) -> RunOutcome:
     return execute_payload(payload, blobs, node_id=ray.get_runtime_context().get_node_id())
 
 
-def run_ray(todo: list[tuple[RunSpec, Path]], workers: int, timeout_s: float,
-            done: Callable[[RunSpec, dict[str, Any]], None], address: str | None) -> None:
-    """Run every ``(spec, run_dir)`` of ``todo`` as a Ray task; ``done(spec, result)`` is called on
-    the driver for each, in completion order, after its run folder is written."""
+@contextmanager
+def ray_instance(workers: int, address: str | None):
+    """Ray, initialised for one batch: joined to the cluster at ``address``, or a new local
+    instance of ``workers`` CPUs -- ``address="local"``: without an address Ray would join the
+    latest cluster a ``ray start`` left on this machine (or ``$RAY_ADDRESS``'s). Shut down after
+    the batch if it was started here (a caller's own ``ray.init`` is kept). Yields the ``ray``
+    module; ``ConfigError`` when Ray is not installed."""
     try:
         import ray
     except ImportError:
@@ -43,16 +47,21 @@ def run_ray(todo: list[tuple[RunSpec, Path]], workers: int, timeout_s: float,
     started = False
     if not ray.is_initialized():
         kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
-        if address:
-            kwargs["address"] = address
-        else:
-            # "local": a new instance of `workers` CPUs. Without an address Ray would join the
-            # latest cluster a `ray start` left on this machine (or $RAY_ADDRESS's).
-            kwargs["address"] = "local"
-            kwargs["num_cpus"] = workers
+        kwargs.update({"address": address} if address else {"address": "local", "num_cpus": max(workers, 1)})
         ray.init(**kwargs)
         started = True
     try:
+        yield ray
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def run_ray(todo: list[tuple[RunSpec, Path]], workers: int, timeout_s: float,
+            done: Callable[[RunSpec, dict[str, Any]], None], address: str | None) -> None:
+    """Run every ``(spec, run_dir)`` of ``todo`` as a Ray task; ``done(spec, result)`` is called on
+    the driver for each, in completion order, after its run folder is written."""
+    with ray_instance(workers, address) as ray:
         remote = ray.remote(num_cpus=1, max_retries=0)(_task)
         cpus = int(ray.cluster_resources().get("CPU", workers))
         window = max(INFLIGHT_PER_CPU * max(cpus, workers), 1)
@@ -80,9 +89,6 @@ def run_ray(todo: list[tuple[RunSpec, Path]], workers: int, timeout_s: float,
             for ref in pending:
                 ray.cancel(ref)
             raise
-    finally:
-        if started:
-            ray.shutdown()
 
 
 def _drain(ray, pending, queue, submit, done) -> None:

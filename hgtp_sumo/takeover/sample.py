@@ -173,42 +173,32 @@ def _ray_task(payload, *blobs: bytes):
 def _run_ray(plans: list, out: Path, compare: bool, timeout_s: float | None, workers: int,
              address: str | None) -> list[dict[str, Any]]:
     """The rows of ``plans`` as Ray tasks (module docstring); each run folder is written on the driver."""
-    try:
-        import ray
-    except ImportError:
-        from ..config import ConfigError
-
-        raise ConfigError("--backend", "ray", "Ray is not installed: pip install 'hgtp_sumo[ray]'") from None
+    from ..runner.ray_backend import ray_instance
     from .remote import make_payload, write_outcome
 
-    started = False
-    if not ray.is_initialized():
-        # "local" unless told: Ray would join the latest cluster a `ray start` left on this machine
-        kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
-        kwargs.update({"address": address} if address else {"address": "local", "num_cpus": max(workers, 1)})
-        ray.init(**kwargs)
-        started = True
-    try:
+    with ray_instance(workers, address) as ray:
         remote = ray.remote(num_cpus=1, max_retries=0)(_ray_task)
         blobs: dict[Path, Any] = {}  # each user file put once for the whole sweep
-        refs = {}
+        refs = []
         for plan in plans:
             payload, files = make_payload(plan, compare, timeout_s)
             for f in files:
                 if f not in blobs:
                     blobs[f] = ray.put(f.read_bytes())
-            refs[plan.run_name] = remote.remote(payload, *(blobs[f] for f in files))
+            refs.append(remote.remote(payload, *(blobs[f] for f in files)))
         rows = []
-        for plan in plans:
-            try:
-                rows.append(write_outcome(ray.get(refs[plan.run_name]), out))
-            except Exception as exc:  # the task itself failed (its node died, ...): the row says so
-                rows.append({"ego": plan.ego_id, "trip": f"error: the Ray task: {type(exc).__name__}: {exc}",
-                             "run": str(out / plan.run_name)})
+        try:
+            for plan, ref in zip(plans, refs):
+                try:
+                    rows.append(write_outcome(ray.get(ref), out))
+                except (ray.exceptions.RayError, OSError) as exc:  # the task died (its node lost, ...)
+                    rows.append({"ego": plan.ego_id, "trip": f"error: the Ray task: {type(exc).__name__}: {exc}",
+                                 "run": str(out / plan.run_name)})
+        except BaseException:  # interrupted: nothing is left running on the cluster
+            for ref in refs:
+                ray.cancel(ref)
+            raise
         return rows
-    finally:
-        if started:
-            ray.shutdown()
 
 
 def run_takeovers(sumocfg: str | Path, controller, egos: list[str], out_root: str | Path, *, compare: bool = False,
