@@ -17,6 +17,7 @@ terms, no terminal value, the others still in its reward (no phantom car).
 from __future__ import annotations
 
 import dataclasses
+import math
 from types import MappingProxyType
 
 import numpy as np
@@ -79,6 +80,7 @@ class PlannerPolicy:
         self._last_t: float | None = None
         self._dt = 0.1
         self._speed_limits: tuple = ()
+        self._next_speed_mps = math.inf
 
     @classmethod
     def from_config(cls, vehicle: VehicleConfig, scenario: Scenario, cache_dir=None) -> "PlannerPolicy":
@@ -128,6 +130,18 @@ class PlannerPolicy:
         if self.planner is not None and cmd.plan is not None and cmd.plan.controls.shape[0] > 0:
             self.planner.set_leader_warm_start(cmd.plan.controls)
 
+    @property
+    def accel_max_mps2(self) -> float:
+        """The most the planner's plans accelerate [m/s^2] (its vehicle model's bound)."""
+        return float(self.tactical.vehicle.accel_max_mps2)
+
+    def limit_next_speed(self, speed_mps: float) -> None:
+        """Hook of the safety envelope: the next replan keeps the plan's speeds at or below
+        ``speed_mps`` [m/s] (the envelope's longitudinal bound for this step,
+        :meth:`~hgtp_sumo.safety.envelope.SafetyEnvelope.safe_speed_mps`; ``inf``: none), for
+        that replan only (:meth:`TacticalPlanner.limit_next_speed`)."""
+        self._next_speed_mps = float(speed_mps)
+
     def choose_partner(self, obs: Observation) -> str | None:
         """The partner for this replan (the ``human`` id, else the rule of :mod:`hgtp_sumo.scene.partner`);
         None where the road has one lane at the ego's ``s``: there is no game to play (no lane
@@ -154,6 +168,9 @@ class PlannerPolicy:
                             self._half_lane)
         self.scene = scene
         shift = 1 if self._last_t is None else max(int(round((obs.time_s - self._last_t) / pdt)), 0)
+        if self._next_speed_mps < math.inf:
+            self.planner.limit_next_speed(self._next_speed_mps)
+            self._next_speed_mps = math.inf
         r = self.planner.plan_scene(scene, shift=shift)
         self._last_t = obs.time_s
         self.last = r

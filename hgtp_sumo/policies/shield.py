@@ -5,6 +5,11 @@ reach the planner underneath) when the scenario's ``safety.enabled`` is true. Th
 never knows: it plans as always, and the wrapper replaces its command when the envelope says so.
 The planner is then *told* through the optional hook ``executed(command)`` of the innermost
 policy that has one (the planners shift their next warm start from what was actually executed).
+Before it plans, the innermost policy with the hook ``limit_next_speed(speed_mps)`` (the planners)
+is given the envelope's own longitudinal bound for this step
+(:meth:`~hgtp_sumo.safety.envelope.SafetyEnvelope.safe_speed_mps`, for its ``accel_max_mps2``):
+a planner that plans within it keeps the following distance the envelope's rule asks for, so the
+envelope does not have to cap it (the check itself is unchanged and still runs on every command).
 Commands that are not finite are passed through untouched: the episode loop rejects them and ends
 the episode ``failed`` (a broken driver must not be hidden behind a braking manoeuvre).
 """
@@ -35,6 +40,9 @@ class ShieldedPolicy:
         self.apparent_decel_mps2 = float(apparent_decel_mps2)
         self.envelope: SafetyEnvelope | None = None
         self._notify = _hook(inner)
+        self._advise = _hook(inner, "limit_next_speed")
+        owner = getattr(self._advise, "__self__", None)
+        self._advise_accel_mps2 = float(getattr(owner, "accel_max_mps2", math.inf))
 
     def reset(self, road: Road, dt_s: float, seed: int) -> None:
         self.inner.reset(road, dt_s, seed)
@@ -45,6 +53,8 @@ class ShieldedPolicy:
     def act(self, obs: Observation) -> Command:
         if self.envelope is None:
             raise RuntimeError(f"policy of '{self.vehicle_id}' used before reset")
+        if self._advise is not None and math.isfinite(self._advise_accel_mps2) and self.vehicle_id in obs.vehicles:
+            self._advise(self.envelope.safe_speed_mps(obs, self.vehicle_id, self._advise_accel_mps2))
         cmd = self.inner.act(obs)
         if not isinstance(cmd, Command) or not _finite(cmd):
             return cmd
@@ -61,14 +71,14 @@ def _finite(cmd: Command) -> bool:
         return False
 
 
-def _hook(policy):
-    """The ``executed`` method of the innermost wrapped policy that has one, else None."""
+def _hook(policy, name: str = "executed"):
+    """The method ``name`` of the innermost wrapped policy that has one, else None."""
     found = None
     p = policy
     while p is not None:
-        fn = getattr(type(p), "executed", None)
+        fn = getattr(type(p), name, None)
         if fn is not None:
-            found = getattr(p, "executed")
+            found = getattr(p, name)
         p = getattr(p, "inner", None)
     return found
 

@@ -111,6 +111,11 @@ KINDS = ("cap_accel", "brake_comfort", "brake_emergency", "hold_lateral", "yield
 
 _ZERO_CF = (0.0,) * N_CF  # the row of a car whose model is unknown
 
+#: How far below the envelope's bound [m/s^2] :meth:`SafetyEnvelope.safe_speed_mps` advises a
+#: planner to stay (the bisection's tolerance and the round-off of a speed turned into an
+#: acceleration, so that a plan at the advised speed passes the check).
+ADVICE_MARGIN_MPS2 = 1e-3
+
 # kernel outcome codes of _assess
 _OK, _NEW_UNSAFE, _NEW_DISCOURTEOUS = 0, 1, 2
 
@@ -566,6 +571,33 @@ class SafetyEnvelope:
         to_end = s_end - s_m - 0.5 * self.ego_length_m
         gap = to_end - cfg.min_gap_m - (0.0 if merging else MERGE_ROOM_M)
         return max_accel_to_stop(gap, speed_mps, cfg.response_time_s, cfg.ego_emergency_decel_mps2), to_end
+
+    # ------------------------------------------------------------------------- speed advice
+    def safe_speed_mps(self, obs: Observation, ego_id: str, accel_max_mps2: float) -> float:
+        """The largest speed [m/s] after one step that the envelope's longitudinal check lets
+        ``ego_id`` reach while it keeps its lateral position and heading: ``v0 + a_hi dt`` with
+        ``a_hi`` the bound :func:`_assess` puts on a command of ``accel_max_mps2`` (the comfort
+        and RSS tiers for the cars ahead in the lanes its body and its lateral motion share, and
+        RSS's lateral rule), less :data:`ADVICE_MARGIN_MPS2`. ``inf`` when nothing binds below
+        ``accel_max_mps2``; the most it can brake, ``v0 - ego_emergency_decel dt`` floored at 0,
+        when no acceleration is safe. A planner that keeps its plan at or below it is not capped
+        by the envelope for the cars it already shares a lane with (the planner's side of the same
+        rule, :class:`~hgtp_sumo.policies.shield.ShieldedPolicy`)."""
+        me = obs.vehicles[ego_id]
+        s0, d0, psi0, v0 = me.s_m, me.d_m, me.heading_rad, me.speed_mps
+        if not math.isfinite(s0 + d0 + psi0 + v0):
+            return math.inf
+        others, cf, band, _, bad = self._situation(obs, ego_id)
+        if bad or others.shape[0] == 0:
+            return math.inf
+        a_max = float(accel_max_mps2)
+        _, a_hi = _assess(s0, d0, psi0, v0, d0, psi0, v0, self.ego_length_m, self.ego_width_m, a_max, others, cf,
+                          band, self.params, np.zeros(3, dtype=np.int64), np.empty(2))
+        if a_hi >= a_max:
+            return math.inf
+        if math.isinf(a_hi):
+            a_hi = -self.cfg.ego_emergency_decel_mps2
+        return max(v0 + (a_hi - ADVICE_MARGIN_MPS2) * self.dt_s, 0.0)
 
     # ------------------------------------------------------------------------------- decide
     def decide(self, obs: Observation, ego_id: str, cmd: Command) -> Decision:

@@ -28,6 +28,9 @@ A vehicle's own speeds (:meth:`TacticalPlanner.set_speed_limits`, :mod:`hgtp_sum
 its top speed bounds the leader's plan (the solver's acceleration bound and the kept plan's
 projection), and each car's goal speed follows the limit of the lane it is in at every replan.
 Without them (the default) the goal speeds are the settings' and the speed is unbounded.
+:meth:`TacticalPlanner.limit_next_speed` lowers the top speed for the next replan only (the safety
+envelope's longitudinal bound of that step: the plan then keeps the following distance the
+envelope asks for), in the same two places.
 """
 
 from __future__ import annotations
@@ -128,6 +131,8 @@ class TacticalPlanner:
         #: speed at its position (:meth:`GoalSpeedRule.top_mps`).
         self._top_mps = math.inf
         self.goal_rules: tuple[GoalSpeedRule | None, GoalSpeedRule | None] = (None, None)
+        #: The next replan's extra top speed [m/s] (:meth:`limit_next_speed`; inf: none).
+        self._next_top_mps = math.inf
         if warm_up:
             self.warm_up()
 
@@ -179,6 +184,14 @@ class TacticalPlanner:
         self.max_speed_mps = float(max_speed_mps)
         self._top_mps = self.max_speed_mps
         self.goal_rules = (leader_goal, follower_goal)
+
+    def limit_next_speed(self, speed_mps: float) -> None:
+        """Keep the next replan's leader plan at or below ``speed_mps`` [m/s] (a top speed of that
+        replan only, with the vehicle's own: the solver's acceleration bound and the kept plan's
+        projection, :mod:`hgtp_sumo.tactical.speed_limits`); ``inf``: no limit."""
+        if not speed_mps >= 0.0:
+            raise ValueError(f"speed_mps: expected >= 0, got {speed_mps!r}")
+        self._next_top_mps = float(speed_mps)
 
     def reset(self) -> None:
         """Forget the warm starts (start of an episode)."""
@@ -418,6 +431,8 @@ class TacticalPlanner:
         if rule is not None and np.all(np.isfinite(xL[:4])):
             self._top_mps = min(self.max_speed_mps, rule.top_mps(self.road, float(xL[0]), float(xL[1]), float(xL[3]),
                                                                        self.cfg.dt_s))
+        self._top_mps = min(self._top_mps, self._next_top_mps)  # this replan only
+        self._next_top_mps = math.inf
         if math.isfinite(self._top_mps):
             lo, hi = self.problem.bounds[LEADER] if self.problem.curvature is not None else self._bounds
             m = self.model
@@ -425,6 +440,8 @@ class TacticalPlanner:
             hi_here = hi.copy()
             hi_here[1] = cap
             self.problem.bounds = ((lo, hi_here), self.problem.bounds[FOLLOWER])
+        elif self.problem.curvature is None:  # no top speed: the model's bounds (a limit may have set others)
+            self.problem.bounds = (self._bounds, self.problem.bounds[FOLLOWER])
 
     def _steer_here(self, xL: np.ndarray, xF: np.ndarray | None) -> None:
         """Each car's steering bound for this replan: its own, widened where the road ahead of it
