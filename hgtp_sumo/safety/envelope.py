@@ -115,6 +115,11 @@ _ZERO_CF = (0.0,) * N_CF  # the row of a car whose model is unknown
 #: planner to stay (the bisection's tolerance and the round-off of a speed turned into an
 #: acceleration, so that a plan at the advised speed passes the check).
 ADVICE_MARGIN_MPS2 = 1e-3
+#: Extra gap [m] over ``min_gap_m`` in the bound :meth:`SafetyEnvelope.safe_speed_mps` advises: a
+#: planner at the advised speed then stays off the boundary of the rear-car rule, so that braking
+#: is never needed to pass it and RSS's lateral rule does not see a dangerous situation with the
+#: car it follows (which would hold the ego's lateral motion, its re-centring in its lane too).
+ADVICE_GAP_MARGIN_M = 2.0
 
 # kernel outcome codes of _assess
 _OK, _NEW_UNSAFE, _NEW_DISCOURTEOUS = 0, 1, 2
@@ -419,6 +424,8 @@ class SafetyEnvelope:
         if not (math.isfinite(apparent_decel_mps2) and apparent_decel_mps2 > 0.0):
             raise ValueError(f"apparent_decel_mps2: expected a finite value > 0, got {apparent_decel_mps2!r}")
         self.params = _params(cfg, self.dt_s, float(apparent_decel_mps2))
+        self._advice_params = self.params.copy()
+        self._advice_params[_GAP] += ADVICE_GAP_MARGIN_M
         self._idx = np.zeros(3, dtype=np.int64)
         self._lat = np.empty(2)
         self._cf_rows: dict = {}  # CarFollowing -> its kernel row (tuple), built once per model
@@ -578,7 +585,8 @@ class SafetyEnvelope:
         ``ego_id`` reach while it keeps its lateral position and heading: ``v0 + a_hi dt`` with
         ``a_hi`` the bound :func:`_assess` puts on a command of ``accel_max_mps2`` (the comfort
         and RSS tiers for the cars ahead in the lanes its body and its lateral motion share, and
-        RSS's lateral rule), less :data:`ADVICE_MARGIN_MPS2`. ``inf`` when nothing binds below
+        RSS's lateral rule) with :data:`ADVICE_GAP_MARGIN_M` more than ``min_gap_m`` to keep,
+        less :data:`ADVICE_MARGIN_MPS2`. ``inf`` when nothing binds below
         ``accel_max_mps2``; the most it can brake, ``v0 - ego_emergency_decel dt`` floored at 0,
         when no acceleration is safe. A planner that keeps its plan at or below it is not capped
         by the envelope for the cars it already shares a lane with (the planner's side of the same
@@ -592,7 +600,7 @@ class SafetyEnvelope:
             return math.inf
         a_max = float(accel_max_mps2)
         _, a_hi = _assess(s0, d0, psi0, v0, d0, psi0, v0, self.ego_length_m, self.ego_width_m, a_max, others, cf,
-                          band, self.params, np.zeros(3, dtype=np.int64), np.empty(2))
+                          band, self._advice_params, np.zeros(3, dtype=np.int64), np.empty(2))
         if a_hi >= a_max:
             return math.inf
         if math.isinf(a_hi):
