@@ -80,7 +80,7 @@ class PlannerPolicy:
         self._last_t: float | None = None
         self._dt = 0.1
         self._speed_limits: tuple = ()
-        self._next_speed_mps = math.inf
+        self._next_speed = (math.inf, 0.0)
 
     @classmethod
     def from_config(cls, vehicle: VehicleConfig, scenario: Scenario, cache_dir=None) -> "PlannerPolicy":
@@ -135,12 +135,12 @@ class PlannerPolicy:
         """The most the planner's plans accelerate [m/s^2] (its vehicle model's bound)."""
         return float(self.tactical.vehicle.accel_max_mps2)
 
-    def limit_next_speed(self, speed_mps: float) -> None:
-        """Hook of the safety envelope: the next replan keeps the plan's speeds at or below
-        ``speed_mps`` [m/s] (the envelope's longitudinal bound for this step,
+    def limit_next_speed(self, speed_mps: float, within_s: float) -> None:
+        """Hook of the safety envelope: the next replan's plan is at most ``speed_mps`` [m/s] fast
+        after ``within_s`` [s] (the envelope's longitudinal bound for the step it checks,
         :meth:`~hgtp_sumo.safety.envelope.SafetyEnvelope.safe_speed_mps`; ``inf``: none), for
         that replan only (:meth:`TacticalPlanner.limit_next_speed`)."""
-        self._next_speed_mps = float(speed_mps)
+        self._next_speed = (float(speed_mps), float(within_s))
 
     def choose_partner(self, obs: Observation) -> str | None:
         """The partner for this replan (the ``human`` id, else the rule of :mod:`hgtp_sumo.scene.partner`);
@@ -168,9 +168,9 @@ class PlannerPolicy:
                             self._half_lane)
         self.scene = scene
         shift = 1 if self._last_t is None else max(int(round((obs.time_s - self._last_t) / pdt)), 0)
-        if self._next_speed_mps < math.inf:
-            self.planner.limit_next_speed(self._next_speed_mps)
-            self._next_speed_mps = math.inf
+        if self._next_speed[0] < math.inf:
+            self.planner.limit_next_speed(*self._next_speed)
+            self._next_speed = (math.inf, 0.0)
         r = self.planner.plan_scene(scene, shift=shift)
         self._last_t = obs.time_s
         self.last = r

@@ -5,11 +5,15 @@ reach the planner underneath) when the scenario's ``safety.enabled`` is true. Th
 never knows: it plans as always, and the wrapper replaces its command when the envelope says so.
 The planner is then *told* through the optional hook ``executed(command)`` of the innermost
 policy that has one (the planners shift their next warm start from what was actually executed).
-Before it plans, the innermost policy with the hook ``limit_next_speed(speed_mps)`` (the planners)
-is given the envelope's own longitudinal bound for this step
-(:meth:`~hgtp_sumo.safety.envelope.SafetyEnvelope.safe_speed_mps`, for its ``accel_max_mps2``):
-a planner that plans within it keeps the following distance the envelope's rule asks for, so the
+With ``advise_planner`` (a vehicle taken over in a user's SUMO simulation,
+:mod:`hgtp_sumo.takeover.controller`), before it plans, the innermost policy with the hook
+``limit_next_speed(speed_mps, within_s)`` (the planners) is given the envelope's own longitudinal
+bound for this step (the speed after one step;
+:meth:`~hgtp_sumo.safety.envelope.SafetyEnvelope.safe_speed_mps`, for its ``accel_max_mps2``): a
+planner that plans within it keeps the following distance the envelope's rule asks for, so the
 envelope does not have to cap it (the check itself is unchanged and still runs on every command).
+The scenarios' planners are not advised: behind the envelope they plan as the paper's planners do
+(the overtaking ego closes in on the car it passes, to the envelope's bound).
 Commands that are not finite are passed through untouched: the episode loop rejects them and ends
 the episode ``failed`` (a broken driver must not be hidden behind a braking manoeuvre).
 """
@@ -30,7 +34,7 @@ class ShieldedPolicy:
     """``inner`` with its commands filtered by a :class:`SafetyEnvelope` of ``cfg``."""
 
     def __init__(self, inner: DriverPolicy, cfg: SafetyConfig, length_m: float, width_m: float,
-                 apparent_decel_mps2: float = SUMO_PASSENGER_DECEL_MPS2):
+                 apparent_decel_mps2: float = SUMO_PASSENGER_DECEL_MPS2, advise_planner: bool = False):
         self.inner = inner
         self.vehicle_id = inner.vehicle_id
         self.driven_by_sumo = inner.driven_by_sumo
@@ -40,7 +44,7 @@ class ShieldedPolicy:
         self.apparent_decel_mps2 = float(apparent_decel_mps2)
         self.envelope: SafetyEnvelope | None = None
         self._notify = _hook(inner)
-        self._advise = _hook(inner, "limit_next_speed")
+        self._advise = _hook(inner, "limit_next_speed") if advise_planner else None
         owner = getattr(self._advise, "__self__", None)
         self._advise_accel_mps2 = float(getattr(owner, "accel_max_mps2", math.inf))
 
@@ -54,7 +58,7 @@ class ShieldedPolicy:
         if self.envelope is None:
             raise RuntimeError(f"policy of '{self.vehicle_id}' used before reset")
         if self._advise is not None and math.isfinite(self._advise_accel_mps2) and self.vehicle_id in obs.vehicles:
-            self._advise(self.envelope.safe_speed_mps(obs, self.vehicle_id, self._advise_accel_mps2))
+            self._advise(self.envelope.safe_speed_mps(obs, self.vehicle_id, self._advise_accel_mps2), self.envelope.dt_s)
         cmd = self.inner.act(obs)
         if not isinstance(cmd, Command) or not _finite(cmd):
             return cmd
@@ -84,10 +88,11 @@ def _hook(policy, name: str = "executed"):
 
 
 def with_safety(policy: DriverPolicy, cfg: SafetyConfig, length_m: float, width_m: float,
-                apparent_decel_mps2: float = SUMO_PASSENGER_DECEL_MPS2) -> DriverPolicy:
+                apparent_decel_mps2: float = SUMO_PASSENGER_DECEL_MPS2, advise_planner: bool = False) -> DriverPolicy:
     """``policy`` behind the envelope when ``cfg.enabled`` and the vehicle is driven externally;
     ``apparent_decel_mps2`` is its deceleration as SUMO's cars assume it (the vType's
-    ``apparentDecel``: SUMO's passenger car for the vehicles a scenario lists)."""
+    ``apparentDecel``: SUMO's passenger car for the vehicles a scenario lists); ``advise_planner``:
+    the planner is given the envelope's longitudinal bound before it plans (module docstring)."""
     if not cfg.enabled or policy.driven_by_sumo:
         return policy
-    return ShieldedPolicy(policy, cfg, length_m, width_m, apparent_decel_mps2)
+    return ShieldedPolicy(policy, cfg, length_m, width_m, apparent_decel_mps2, advise_planner)

@@ -28,9 +28,10 @@ A vehicle's own speeds (:meth:`TacticalPlanner.set_speed_limits`, :mod:`hgtp_sum
 its top speed bounds the leader's plan (the solver's acceleration bound and the kept plan's
 projection), and each car's goal speed follows the limit of the lane it is in at every replan.
 Without them (the default) the goal speeds are the settings' and the speed is unbounded.
-:meth:`TacticalPlanner.limit_next_speed` lowers the top speed for the next replan only (the safety
-envelope's longitudinal bound of that step: the plan then keeps the following distance the
-envelope asks for), in the same two places.
+:meth:`TacticalPlanner.limit_next_speed` bounds the speed the next replan's plan reaches after its
+first steps (the safety envelope's longitudinal bound for the step it checks: the plan then keeps
+the following distance the envelope asks for), by an acceleration ceiling of those steps in the
+solve and the same projection of the kept plan.
 """
 
 from __future__ import annotations
@@ -131,8 +132,11 @@ class TacticalPlanner:
         #: speed at its position (:meth:`GoalSpeedRule.top_mps`).
         self._top_mps = math.inf
         self.goal_rules: tuple[GoalSpeedRule | None, GoalSpeedRule | None] = (None, None)
-        #: The next replan's extra top speed [m/s] (:meth:`limit_next_speed`; inf: none).
-        self._next_top_mps = math.inf
+        #: The next replan's speed limit [m/s] and when it applies [s] (:meth:`limit_next_speed`),
+        #: this replan's ``(steps, limit)`` (None: none) and whether the problem holds a ceiling.
+        self._next_limit = (math.inf, 0.0)
+        self._first_cap: tuple[int, float] | None = None
+        self._ceiling_set = False
         if warm_up:
             self.warm_up()
 
@@ -185,13 +189,17 @@ class TacticalPlanner:
         self._top_mps = self.max_speed_mps
         self.goal_rules = (leader_goal, follower_goal)
 
-    def limit_next_speed(self, speed_mps: float) -> None:
-        """Keep the next replan's leader plan at or below ``speed_mps`` [m/s] (a top speed of that
-        replan only, with the vehicle's own: the solver's acceleration bound and the kept plan's
-        projection, :mod:`hgtp_sumo.tactical.speed_limits`); ``inf``: no limit."""
+    def limit_next_speed(self, speed_mps: float, within_s: float) -> None:
+        """In the next replan only, the leader's plan is at most ``speed_mps`` [m/s] fast
+        ``within_s`` [s] from now (a multiple of ``dt_s``; ``inf``: no limit): its acceleration
+        over those first steps is bounded in the solve (``TacticalProblem.set_accel_ceiling``) and
+        the kept plan projected onto the limit; the rest of the plan is free (a lane change
+        planned behind a slower car may speed up once out of its lane)."""
         if not speed_mps >= 0.0:
             raise ValueError(f"speed_mps: expected >= 0, got {speed_mps!r}")
-        self._next_top_mps = float(speed_mps)
+        if not (math.isfinite(within_s) and within_s > 0.0):
+            raise ValueError(f"within_s: expected a finite value > 0, got {within_s!r}")
+        self._next_limit = (float(speed_mps), float(within_s))
 
     def reset(self) -> None:
         """Forget the warm starts (start of an episode)."""
@@ -285,7 +293,7 @@ class TacticalPlanner:
         # keep = "last" (the authors' code): the last initialisation's leader plan is executed, the
         # prediction of the follower stays her response to the best one.
         run, run_name = (last, last_name) if sc.keep == "last" else (best, best_name)
-        UL = self._capped(xL, run.leader_controls)
+        UL = self._first_capped(xL, self._capped(xL, run.leader_controls))
         self._prev_L, self._prev_F, self._prev_F_id = UL, best.follower_controls, partner_id
         r = self._result(LEADER, xL, xF, UL, best.follower_controls, it, run.rounds,
                          run.converged, t0, init=run_name, n_evals=ne, influence_s=infl, per_init=per_init,
@@ -338,7 +346,7 @@ class TacticalPlanner:
                            follower_states=np.full_like(r.follower_states, np.nan), alone=True, n_others=prob.n_others)
         assert best is not None and last is not None
         run, run_name = (last, last_name) if sc.keep == "last" else (best, best_name)
-        UL = np.ascontiguousarray(self._capped(xL, run.controls))
+        UL = np.ascontiguousarray(self._first_capped(xL, self._capped(xL, run.controls)))
         self._prev_L = UL
         g1, g2 = self._g
         prob.set_pair(False)
@@ -431,8 +439,6 @@ class TacticalPlanner:
         if rule is not None and np.all(np.isfinite(xL[:4])):
             self._top_mps = min(self.max_speed_mps, rule.top_mps(self.road, float(xL[0]), float(xL[1]), float(xL[3]),
                                                                        self.cfg.dt_s))
-        self._top_mps = min(self._top_mps, self._next_top_mps)  # this replan only
-        self._next_top_mps = math.inf
         if math.isfinite(self._top_mps):
             lo, hi = self.problem.bounds[LEADER] if self.problem.curvature is not None else self._bounds
             m = self.model
@@ -440,8 +446,48 @@ class TacticalPlanner:
             hi_here = hi.copy()
             hi_here[1] = cap
             self.problem.bounds = ((lo, hi_here), self.problem.bounds[FOLLOWER])
-        elif self.problem.curvature is None:  # no top speed: the model's bounds (a limit may have set others)
-            self.problem.bounds = (self._bounds, self.problem.bounds[FOLLOWER])
+        self._first_steps_here(xL)
+
+    def _first_steps_here(self, xL: np.ndarray) -> None:
+        """The leader's acceleration ceiling of this replan from :meth:`limit_next_speed` (none
+        without one): over the first ``n = within_s / dt`` steps the acceleration that ends them at
+        the speed limit, never below the model's lower bound."""
+        lim, within = self._next_limit
+        self._next_limit = (math.inf, 0.0)
+        self._first_cap = None
+        if not (math.isfinite(lim) and np.all(np.isfinite(xL[:4]))):
+            if self._ceiling_set:
+                self.problem.set_accel_ceiling(LEADER, None)
+                self._ceiling_set = False
+            return
+        dt = self.cfg.dt_s
+        n = min(max(int(round(within / dt)), 1), self.M)
+        v0 = float(xL[3])
+        lo = float(self.problem.bounds[LEADER][0][1])
+        a = (lim - v0) / (n * dt) + self.model.drag_per_m * v0 * v0
+        ceil = np.full(self.M, np.inf)
+        ceil[:n] = max(a, lo)
+        self.problem.set_accel_ceiling(LEADER, ceil)
+        self._ceiling_set = True
+        self._first_cap = (n, lim)
+
+    def _first_capped(self, xL: np.ndarray, UL: np.ndarray) -> np.ndarray:
+        """The leader's plan ``UL`` with its speed after the first ``n`` steps at most this replan's
+        limit (:meth:`limit_next_speed`): the solver's ceiling is exact up to the speed-dependent
+        drag of the steps, which this removes (itself when nothing is over)."""
+        if self._first_cap is None:
+            return UL
+        n, lim = self._first_cap
+        dt = self.cfg.dt_s
+        lo = float(self.problem.bounds[LEADER][0][1])
+        U = UL
+        for _ in range(3):
+            v = float(rollout(self.model, xL, U[:n], dt, self.problem.curvature)[n, 3])
+            if v <= lim or np.all(U[:n, 1] <= lo):
+                break
+            U = np.array(U, dtype=np.float64)
+            U[:n, 1] = np.maximum(U[:n, 1] - (v - lim) / (n * dt) - 1e-9, lo)
+        return U
 
     def _steer_here(self, xL: np.ndarray, xF: np.ndarray | None) -> None:
         """Each car's steering bound for this replan: its own, widened where the road ahead of it

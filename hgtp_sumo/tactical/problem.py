@@ -286,6 +286,9 @@ class TacticalProblem:
         #: Per car (leader, follower): control bounds ``(lo (2,), hi (2,))`` of its best responses;
         #: both the model's unless :meth:`set_follower_bounds`.
         self.bounds = ((self.lo, self.hi), (self.lo, self.hi))
+        #: Per car (leader, follower): a per-step upper bound (M,) [m/s^2] of its acceleration
+        #: under ``bounds`` (inf: none; :meth:`set_accel_ceiling`).
+        self.accel_ceiling = (np.full(self.M, np.inf), np.full(self.M, np.inf))
         self._work = _work(M, nx)
         self._XL, self._XF = self._work[0], self._work[1]
         self._terms = self._work[8]
@@ -365,6 +368,17 @@ class TacticalProblem:
         """Car ``who``'s goal speed [m/s] in its ``speed`` term (the lane's limit where it is,
         :mod:`hgtp_sumo.tactical.speed_limits`)."""
         self.rp[who][RP_V_GOAL] = float(goal_speed_mps)
+
+    def set_accel_ceiling(self, who: int, ceiling: np.ndarray | None) -> None:
+        """Bound car ``who``'s acceleration at each step by ``ceiling`` (M,) [m/s^2] as well as
+        by its control bounds (inf: no extra bound at that step; None: none at all)."""
+        if ceiling is None:
+            c = np.full(self.M, np.inf)
+        else:
+            c = np.ascontiguousarray(ceiling, dtype=np.float64)
+            if c.shape != (self.M,) or np.any(np.isnan(c)):
+                raise ValueError(f"ceiling: expected {self.M} values (inf: none), got {ceiling!r}")
+        self.accel_ceiling = (c, self.accel_ceiling[FOLLOWER]) if who == LEADER else (self.accel_ceiling[LEADER], c)
 
     def set_follower_bounds(self, lo: np.ndarray, hi: np.ndarray) -> None:
         """Bound the follower's controls by ``lo``, ``hi`` (2,) ``[steer_rad, accel_mps2]`` instead
