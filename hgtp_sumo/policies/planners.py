@@ -81,6 +81,8 @@ class PlannerPolicy:
         self._dt = 0.1
         self._speed_limits: tuple = ()
         self._next_speed = (math.inf, 0.0)
+        #: Until when [s] the lanes right (index 0) and left (1) of the ego's lane are closed to it.
+        self._closed_until = [-math.inf, -math.inf]
 
     @classmethod
     def from_config(cls, vehicle: VehicleConfig, scenario: Scenario, cache_dir=None) -> "PlannerPolicy":
@@ -116,6 +118,7 @@ class PlannerPolicy:
         self._last_t = None
         self.last = None
         self.scene = None
+        self._closed_until = [-math.inf, -math.inf]
 
     def inject_fault(self, kind: str) -> None:
         """Scenario fault hook: the next replan's optimiser returns NaN, raises or overruns."""
@@ -141,6 +144,24 @@ class PlannerPolicy:
         :meth:`~hgtp_sumo.safety.envelope.SafetyEnvelope.safe_speed_mps`; ``inf``: none), for
         that replan only (:meth:`TacticalPlanner.limit_next_speed`)."""
         self._next_speed = (float(speed_mps), float(within_s))
+
+    def refused_lane_change(self, side: float, until_s: float) -> None:
+        """Hook of the safety envelope: it refused a lane change toward ``side`` (> 0 left, < 0
+        right); until ``until_s`` [s] the planner keeps out of the lanes on that side of the lane
+        it is in (:meth:`TacticalPlanner.fence_next`), rather than try again at every step."""
+        k = 1 if side > 0.0 else 0
+        self._closed_until[k] = max(self._closed_until[k], float(until_s))
+
+    def _fence(self, obs: Observation) -> None:
+        """The next replan's lateral fence: the border of the ego's lane on each closed side."""
+        left, right = obs.time_s < self._closed_until[1], obs.time_s < self._closed_until[0]
+        me = obs.vehicles.get(self.vehicle_id)
+        if not (left or right) or me is None or not math.isfinite(me.s_m + me.d_m):
+            return
+        lanes = self._road.lanes_near(me.s_m, me.d_m)
+        j = lanes.lane_of(me.d_m, clamp=True)
+        c, w = float(lanes.centers_m[j]), float(lanes.widths_m[j])
+        self.planner.fence_next(c - 0.5 * w if right else -math.inf, c + 0.5 * w if left else math.inf)
 
     def choose_partner(self, obs: Observation) -> str | None:
         """The partner for this replan (the ``human`` id, else the rule of :mod:`hgtp_sumo.scene.partner`);
@@ -168,6 +189,7 @@ class PlannerPolicy:
                             self._half_lane)
         self.scene = scene
         shift = 1 if self._last_t is None else max(int(round((obs.time_s - self._last_t) / pdt)), 0)
+        self._fence(obs)
         if self._next_speed[0] < math.inf:
             self.planner.limit_next_speed(*self._next_speed)
             self._next_speed = (math.inf, 0.0)

@@ -12,6 +12,9 @@ bound for this step (the speed after one step;
 :meth:`~hgtp_sumo.safety.envelope.SafetyEnvelope.safe_speed_mps`, for its ``accel_max_mps2``): a
 planner that plans within it keeps the following distance the envelope's rule asks for, so the
 envelope does not have to cap it (the check itself is unchanged and still runs on every command).
+When the envelope refuses a lane change (``abort_lane_change``, ``yield_lane_change``), an advised
+planner with the hook ``refused_lane_change(side, until_s)`` is told the side, and keeps out of the
+lanes on that side for :data:`REFUSAL_HOLD_S` (instead of trying again at every step).
 The scenarios' planners are not advised: behind the envelope they plan as the paper's planners do
 (the overtaking ego closes in on the car it passes, to the envelope's bound).
 Commands that are not finite are passed through untouched: the episode loop rejects them and ends
@@ -30,6 +33,10 @@ from ..types import Command, Observation
 from .base import DriverPolicy
 
 
+#: How long [s] an advised planner keeps out of the side of a lane change the envelope refused.
+REFUSAL_HOLD_S = 2.0
+
+
 class ShieldedPolicy:
     """``inner`` with its commands filtered by a :class:`SafetyEnvelope` of ``cfg``."""
 
@@ -45,6 +52,7 @@ class ShieldedPolicy:
         self.envelope: SafetyEnvelope | None = None
         self._notify = _hook(inner)
         self._advise = _hook(inner, "limit_next_speed") if advise_planner else None
+        self._refused = _hook(inner, "refused_lane_change") if advise_planner else None
         owner = getattr(self._advise, "__self__", None)
         self._advise_accel_mps2 = float(getattr(owner, "accel_max_mps2", math.inf))
 
@@ -65,7 +73,22 @@ class ShieldedPolicy:
         decision = self.envelope.decide(obs, self.vehicle_id, cmd)
         if decision.info is not None and self._notify is not None:
             self._notify(decision.command)
+        if decision.info is not None and self._refused is not None and "lane_change" in decision.info.kind:
+            side = _side(obs.vehicles[self.vehicle_id].d_m, cmd)
+            if side != 0.0:
+                self._refused(side, obs.time_s + REFUSAL_HOLD_S)
         return decision.command
+
+
+def _side(d_m: float, cmd: Command) -> float:
+    """Which way [sign] a command moves the ego laterally from ``d_m``: its plan's last lateral
+    position, else its next position, else its heading; 0 when none moves it."""
+    plan = cmd.plan
+    if plan is not None and plan.states.shape[0] > 1 and abs(float(plan.states[-1, 1]) - d_m) >= 0.05:
+        return math.copysign(1.0, float(plan.states[-1, 1]) - d_m)
+    if cmd.d_m != d_m:
+        return math.copysign(1.0, cmd.d_m - d_m)
+    return 0.0 if cmd.heading_rad == 0.0 else math.copysign(1.0, cmd.heading_rad)
 
 
 def _finite(cmd: Command) -> bool:

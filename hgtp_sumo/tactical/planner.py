@@ -28,7 +28,9 @@ A vehicle's own speeds (:meth:`TacticalPlanner.set_speed_limits`, :mod:`hgtp_sum
 its top speed bounds the leader's plan (the solver's acceleration bound and the kept plan's
 projection), and each car's goal speed follows the limit of the lane it is in at every replan.
 Without them (the default) the goal speeds are the settings' and the speed is unbounded.
-:meth:`TacticalPlanner.limit_next_speed` bounds the speed the next replan's plan reaches after its
+:meth:`TacticalPlanner.fence_next` keeps the next replan's plan out of the lanes beyond a lateral
+fence (a lane change the safety envelope refused), and :meth:`TacticalPlanner.limit_next_speed`
+bounds the speed the next replan's plan reaches after its
 first steps (the safety envelope's longitudinal bound for the step it checks: the plan then keeps
 the following distance the envelope asks for), by an acceleration ceiling of those steps in the
 solve and the same projection of the kept plan.
@@ -137,6 +139,12 @@ class TacticalPlanner:
         self._next_limit = (math.inf, 0.0)
         self._first_cap: tuple[int, float] | None = None
         self._ceiling_set = False
+        #: The next replan's lateral fence ``(lo, hi)`` [m] of the leader (:meth:`fence_next`), and
+        #: whether this replan's lanes are fenced; the straight road's lanes, restored after a fence.
+        self._next_fence = (-math.inf, math.inf)
+        self._fenced = False
+        p = self.problem
+        self._lanes0 = (p.lane_cs[LEADER], p.gains[LEADER], p.edges[LEADER][:, 0].copy(), p.edges[LEADER][:, 1].copy())
         if warm_up:
             self.warm_up()
 
@@ -201,6 +209,30 @@ class TacticalPlanner:
             raise ValueError(f"within_s: expected a finite value > 0, got {within_s!r}")
         self._next_limit = (float(speed_mps), float(within_s))
 
+    def fence_next(self, lo_m: float, hi_m: float) -> None:
+        """In the next replan only, the leader's lane and edge terms see no lane outside
+        ``[lo_m, hi_m]`` [m] (gain 0) and road edges no wider than it (-inf/inf: no fence on that
+        side): the plan keeps out of the lanes beyond, as out of a lane that is not offered
+        (:func:`~hgtp_sumo.tactical.terms.lanes_for_car`)."""
+        if not lo_m < hi_m:
+            raise ValueError(f"fence: expected lo_m < hi_m, got {lo_m!r}, {hi_m!r}")
+        self._next_fence = (float(lo_m), float(hi_m))
+
+    def _fence_here(self) -> None:
+        """This replan's lateral fence of the leader (:meth:`fence_next`; none without one)."""
+        lo, hi = self._next_fence
+        self._next_fence = (-math.inf, math.inf)
+        prob = self.problem
+        if self._fenced and self.road.is_straight:  # its lanes are set once: restore them
+            prob.set_lanes(LEADER, *self._lanes0)
+        self._fenced = False
+        if lo == -math.inf and hi == math.inf:
+            return
+        C, G, E = prob.lane_cs[LEADER], prob.gains[LEADER], prob.edges[LEADER]
+        G = np.where((C < lo) | (C > hi), 0.0, G)
+        prob.set_lanes(LEADER, C, G, np.maximum(E[:, 0], lo), np.minimum(E[:, 1], hi))
+        self._fenced = True
+
     def reset(self) -> None:
         """Forget the warm starts (start of an episode)."""
         self._prev_L = None
@@ -248,6 +280,7 @@ class TacticalPlanner:
         deadline = t0 + sc.deadline_s
         xL, xF = self._states(x_leader, x_follower)
         self._lanes_here(xL, xF)
+        self._fence_here()
         self._speeds_here(xL, xF)
         prev_F = self._prev_F if self._prev_F_id == partner_id else None
         it = ne = 0
@@ -307,6 +340,7 @@ class TacticalPlanner:
         deadline = t0 + sc.deadline_s
         xL, _ = self._states(x_leader, x_leader)
         self._lanes_here(xL, None)
+        self._fence_here()
         self._speeds_here(xL, None)
         Z = np.zeros((self.M, 2))
         self._prev_F, self._prev_F_id = None, None
