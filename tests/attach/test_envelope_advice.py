@@ -1,0 +1,80 @@
+"""A taken-over planner does what the safety envelope would otherwise make it do (real SUMO).
+
+- Following: on the repository's OSM-like lane-drop net the taken-over ``through.5`` departs
+  faster than ``through.4`` ahead of it in its lane and catches up with it after about 20 s. The
+  planner plans within the envelope's own longitudinal bound (``SafetyEnvelope.safe_speed_mps``,
+  handed to it by the shield before every replan), so it settles behind the slower car at a gap
+  the envelope's rear-car rule accepts, and the envelope hardly ever has to replace its command.
+- Refused lane changes: on the exit/entry net the taken-over ``entry.2`` wants the lane on its
+  left for about 30 s while the car behind in it would brake harder than the courtesy criterion
+  allows. The envelope refuses the change; the planner then keeps out of that side for
+  ``REFUSAL_HOLD_S`` instead of trying again at every step.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from hgtp_sumo.bench.realworld import CORPUS, copy_config
+from hgtp_sumo.config.controller import load_controller
+from hgtp_sumo.config.safety import SafetyConfig
+from hgtp_sumo.policies.shield import REFUSAL_HOLD_S
+from hgtp_sumo.runner.run_folder import load_episode
+from hgtp_sumo.safety.rss import min_gap
+from hgtp_sumo.takeover.attach import attach_run, plan_attach
+
+EGO, LEADER = "through.5", "through.4"
+
+
+def _takeover(tmp_path, net_name: str, ego: str, end_s: float):
+    net = dataclasses.replace(next(n for n in CORPUS if n.name == net_name), end_s=end_s)
+    cfg = copy_config(net, tmp_path / "net")
+    res = attach_run(plan_attach(cfg, load_controller(None, ["outputs.plot=false"]), ego_id=ego), tmp_path / "out")
+    return res, load_episode(res.run_dir / "episode.npz")
+
+
+def test_planner_alone_keeps_the_envelopes_gap_behind_a_slower_leader(tmp_path):
+    res, log = _takeover(tmp_path, "osm_lane_drop", EGO, 45.0)
+    ids = list(log.vehicle_ids)
+    e, k = ids.index(EGO), ids.index(LEADER)
+    assert not res.metrics.collisions
+    safety = SafetyConfig()
+    controlled = shielded = following = 0
+    closest = math.inf
+    for t in range(log.time_s.shape[0]):
+        if not (log.present[t, e] and log.present[t, k]) or math.isnan(log.accel_mps2[t, e]):
+            continue
+        controlled += 1
+        shielded += bool(log.shield[t, e])
+        s_e, d_e, _, v_e = log.states[t, e]
+        s_k, d_k, _, v_k = log.states[t, k]
+        gap = (s_k - s_e) - 0.5 * (log.lengths_m[e] + log.lengths_m[k])
+        if abs(d_k - d_e) < 1.0 and 0.0 < gap < 60.0:  # the slower car ahead in the ego's lane
+            following += 1
+            # the envelope's rear-car rule at the speed the ego holds: it keeps the ego's speed for
+            # the response time and brakes at the emergency limit, the car ahead brakes at once
+            left = min_gap(gap, v_e, (0.0, safety.response_time_s, -safety.ego_emergency_decel_mps2),
+                           v_k, (-safety.other_max_decel_mps2, 0.0, -safety.other_max_decel_mps2))
+            closest = min(closest, left)
+    assert following >= 100, f"the ego followed {LEADER} in only {following} steps: the scene changed"
+    # the gap holds the envelope's minimum at every step the ego follows
+    assert closest >= safety.min_gap_m, f"gap left by the rear-car rule {closest:.2f} m < {safety.min_gap_m} m"
+    assert controlled >= 300
+    assert shielded <= 0.02 * controlled, f"the envelope replaced {shielded} of {controlled} commands ({following} following)"
+
+
+def test_a_lane_change_the_envelope_refuses_is_not_tried_again_at_every_step(tmp_path):
+    res, log = _takeover(tmp_path, "osm_exit_entry", "entry.2", 130.0)
+    assert res.metrics.extra["trip"]["success"], res.metrics.extra["trip"]
+    assert not res.metrics.collisions
+    e = list(log.vehicle_ids).index("entry.2")
+    controlled = [t for t in range(log.time_s.shape[0]) if log.present[t, e] and not math.isnan(log.accel_mps2[t, e])]
+    refused = [float(log.time_s[t]) for t in controlled if "lane_change" in str(log.shield[t, e])]
+    shielded = sum(bool(log.shield[t, e]) for t in controlled)
+    # the scene: the envelope does refuse the change, more than once
+    assert len(refused) >= 5, f"{len(refused)} refusals: the scene changed"
+    # after each refusal the planner waits before it tries that lane again
+    gaps = [b - a for a, b in zip(refused, refused[1:])]
+    assert min(gaps) >= REFUSAL_HOLD_S - 1e-6, f"a lane change was retried {min(gaps):.1f} s after its refusal"
+    assert shielded <= 0.05 * len(controlled), f"the envelope replaced {shielded} of {len(controlled)} commands"
