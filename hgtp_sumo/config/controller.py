@@ -4,6 +4,7 @@
 ```yaml
 driver: {type: hierarchical_3d}      # any planner driver of a scenario (same keys, presets resolved)
 safety: {enabled: true}              # the safety envelope (on by default; config/safety.py)
+plan_within_envelope: true           # the planner keeps the envelope's gap and refused lanes itself
 observe_radius_m: 150.0              # cars within this distance of the ego are observed
 end_margin_m: 20.0                   # hand the ego back this far before its route's end
 outputs: {plot: true, tripinfo: false, statistics: false, ssm: false}   # attach only
@@ -37,6 +38,12 @@ class ControllerConfig(Strict):
 
     driver: DriverConfig = Field(default_factory=lambda: _default_driver())
     safety: SafetyConfig = SafetyConfig()
+    #: The planner is told the envelope's bounds before it plans -- the speed its longitudinal rule
+    #: allows this step, the side of a lane change it refused (``policies/shield.py``) -- so that
+    #: it keeps the envelope's following distance and stops retrying refused lane changes itself.
+    #: False: it plans as in a scenario run (an exported scenario's settings, whose attach must
+    #: give the scenario run's trajectory).
+    plan_within_envelope: bool = True
     observe_radius_m: float = Field(default=150.0, gt=0.0, le=2000.0)
     end_margin_m: float = Field(default=20.0, ge=0.0)
     #: Seed of the driver's own sampling (None: SUMO's ``--seed``).

@@ -261,9 +261,8 @@ class Controller:
         safety = self.config.safety
         if n > 1:  # the ego answers what it sees up to one SUMO step later
             safety = safety.model_copy(update={"response_time_s": safety.response_time_s + (n - 1) * dt})
-        # the planner keeps the envelope's following distance itself (policies/shield.py)
         self.policy = with_safety(self._inner, safety, link.length_m, link.width_m, link.apparent_decel_mps2,
-                                  advise_planner=True)
+                                  advise_planner=self.config.plan_within_envelope)
         seed = self.config.seed
         if seed is None:
             try:

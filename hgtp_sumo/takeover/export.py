@@ -238,7 +238,7 @@ def controller_yaml(scenario: Scenario) -> str:
     """The ego's driver, safety and observation settings as a controller YAML (``attach --config``)."""
     cfg = scenario.config
     data = {"driver": cfg.ego.driver.model_dump(mode="json"), "safety": cfg.safety.model_dump(mode="json"),
-            "end_margin_m": float(cfg.simulation.end_margin_m), "seed": int(cfg.simulation.seed),
+            "plan_within_envelope": False, "end_margin_m": float(cfg.simulation.end_margin_m), "seed": int(cfg.simulation.seed),
             "outputs": {"plot": bool(cfg.outputs.plot)}}
     if cfg.traffic is not None:
         data["observe_radius_m"] = float(cfg.traffic.observe_radius_m)
