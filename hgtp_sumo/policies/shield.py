@@ -6,9 +6,9 @@ never knows: it plans as always, and the wrapper replaces its command when the e
 The planner is then *told* through the optional hook ``executed(command)`` of the innermost
 policy that has one (the planners shift their next warm start from what was actually executed).
 With ``advise_planner`` (a vehicle taken over in a user's SUMO simulation,
-:mod:`hgtp_sumo.takeover.controller`, setting ``plan_within_envelope``), before it plans, the innermost policy with the hook
-``limit_next_speed(speed_mps, within_s)`` (the planners) is given the envelope's own longitudinal
-bound for this step (the speed after one step;
+:mod:`hgtp_sumo.takeover.controller`, setting ``plan_within_envelope``), before it plans, the
+innermost policy with the hook ``limit_next_speed(speed_mps, within_s)`` (the planners) is given
+the envelope's own longitudinal bound for this step (the speed after one step;
 :meth:`~hgtp_sumo.safety.envelope.SafetyEnvelope.safe_speed_mps`, for its ``accel_max_mps2``): a
 planner that plans within it keeps the following distance the envelope's rule asks for, so the
 envelope does not have to cap it (the check itself is unchanged and still runs on every command).
