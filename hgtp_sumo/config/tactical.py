@@ -58,6 +58,10 @@ def _authors_to_si() -> dict[str, float]:
 PLANNER_VERSION = 2
 
 
+#: The AV's ``route_lookahead_s`` [s] (:class:`CarRewardConfig`): LC2013's strategic look-ahead.
+LEADER_ROUTE_LOOKAHEAD_S = 10.0
+
+
 class VehicleModelConfig(Strict):
     """The bicycle model of both cars in the planner (see :mod:`hgtp_sumo.dynamics`)."""
 
@@ -127,6 +131,16 @@ class CarRewardConfig(Strict):
     #: still use to pass (8 s: the on-ramp sweep fell from 19 to 8 of 20 merges ahead); 4 s let the
     #: car back in too late (a dead end in the sweep). 0 turns this off.
     lane_entry_lookahead_s: float = Field(default=5.0, ge=0.0, le=60.0)
+    #: On route roads: a lane that leads off the car's route (an exit's lane on a through route,
+    #: the motorway's lanes on an exit route, a lane running into one its vClass may not use;
+    #: ``Road.route_leaving``) and needs ``n`` lane changes to one that continues is treated like a
+    #: lane that ends -- gain 0, not offered when outer -- from ``n`` times this much travel time
+    #: before it leads away: SUMO's LC2013 looks 10 s ahead per change for its strategic lane
+    #: changes, so the car gets over while it has room to find a gap (3 s, the lane-end look-ahead,
+    #: left it in an exit lane until the gap it needed had closed). Dead ends (acceleration
+    #: lanes, dropped lanes) keep the rules above. 0 turns this off (the AV's model of a human:
+    #: it does not know the human's route).
+    route_lookahead_s: float = Field(default=0.0, ge=0.0, le=60.0)
 
 
 class SolverConfig(Strict):
@@ -241,7 +255,7 @@ class TacticalConfig(PresetConfig):
     horizon_steps: int = Field(default=5, ge=1, le=200)
     dt_s: float = Field(default=0.1, gt=0.0, le=1.0)
     vehicle: VehicleModelConfig = VehicleModelConfig()
-    leader: CarRewardConfig = CarRewardConfig(behind=-3.0, goal_speed_mps=35.0)
+    leader: CarRewardConfig = CarRewardConfig(behind=-3.0, goal_speed_mps=35.0, route_lookahead_s=LEADER_ROUTE_LOOKAHEAD_S)
     follower: CarRewardConfig = CarRewardConfig(behind=0.0, goal_speed_mps=32.0)
     solver: SolverConfig = SolverConfig()
     fallback: FallbackConfig = FallbackConfig()
@@ -273,7 +287,7 @@ def _paper() -> dict[str, Any]:
     return dict(
         horizon_steps=5, dt_s=0.1,
         vehicle=VehicleModelConfig(drag_per_m=a["drag_per_m"]).model_dump(),
-        leader=dict(car, behind=-3.0, goal_speed_mps=35.0),
+        leader=dict(car, behind=-3.0, goal_speed_mps=35.0, route_lookahead_s=LEADER_ROUTE_LOOKAHEAD_S),
         follower=dict(car, behind=0.0, goal_speed_mps=32.0),
         solver=SolverConfig().model_dump(),
         fallback=FallbackConfig().model_dump(),

@@ -13,6 +13,9 @@ So a route is a graph of lanes, not one chain. Per route edge ``k`` and lane ind
 - ``run_m[k][i]``: how far lane ``i`` can be driven from its start without any lane change, along
   the route: its own length plus the longest such run over its connections onto the next route
   edge (normal lanes only: the internal junction lanes' lengths are not counted, as in SUMO);
+- ``leads_off[k][i]``: lane ``i`` has a connection in the net that is not one along the route
+  (an exit's lane on a through route, the motorway's lanes on an exit route): where it stops
+  continuing along the route it runs on elsewhere, rather than ending;
 - ``length_m[k][i]`` and ``offset[k][i]``: SUMO's ``vehicle.getBestLanes`` figures, ``length`` and
   ``bestLaneOffset`` (:func:`_best_lanes`), over the whole rest of the route (SUMO looks a limited
   number of edges ahead: :data:`SUMO_BEST_LANES_MIN_EDGES`): the length counts one lane change on
@@ -23,7 +26,8 @@ So a route is a graph of lanes, not one chain. Per route edge ``k`` and lane ind
 names the links between edges that the route's reference chain (:mod:`hgtp_sumo.road.net`) follows.
 :func:`lane_route_ends` carries it into the road frame: per node of the lane table and lane, the
 ``s`` where the lane stops continuing along the route (``Road.lane_route_end_s``), the figure the
-planners fence and penalise lanes by.
+planners fence and penalise lanes by -- and :func:`lane_route_leaves` whether that end is where the
+lane leads off the route (``Road.lane_route_leaves``) rather than a dead end.
 """
 
 from __future__ import annotations
@@ -68,6 +72,7 @@ class RouteLanes:
     run_m: tuple[tuple[float, ...], ...]
     length_m: tuple[tuple[float, ...], ...]
     offset: tuple[tuple[int, ...], ...]
+    leads_off: tuple[tuple[bool, ...], ...] = ()
 
     def edge_index(self, edge: str) -> int:
         return self.edges.index(edge)
@@ -154,8 +159,13 @@ def route_lanes(net, edges: Sequence, vclass: str | None = DEFAULT_VCLASS) -> Ro
                         best = c
             changes[k][i] = best
     length, offset = _best_lanes(lens, usable, links)
+    on_route = [{(ln.from_lane, ln.to_lane) for ln in links[k]} if k < m - 1 else set() for k in range(m)]
+    leads_off = tuple(tuple(any(k == m - 1 or c.getTo() is not edges[k + 1]
+                                or (j, c.getToLane().getIndex()) not in on_route[k]
+                                for c in ln.getOutgoing()) for j, ln in enumerate(e.getLanes()))
+                      for k, e in enumerate(edges))
     return RouteLanes(tuple(e.getID() for e in edges), tuple(lens), tuple(usable), tuple(links),
-                      tuple(tuple(c) for c in changes), tuple(tuple(x) for x in run), length, offset)
+                      tuple(tuple(c) for c in changes), tuple(tuple(x) for x in run), length, offset, leads_off)
 
 
 def _best_lanes(lens, usable, links, start: int = 0, stop: int | None = None
@@ -214,9 +224,35 @@ def lane_route_ends(table, graph: RouteLanes, via_links: dict) -> np.ndarray:
     neighbours, a dropped lane, an acceleration lane); a lane its vehicle class may not use has
     ended where it starts. ``via_links``: internal lane id -> ``(edge index, from lane, to lane)``
     of the connection it belongs to (it runs on as that connection's target lane)."""
+    return route_ends(table, graph, via_links).end_s
+
+
+def lane_route_leaves(table, graph: RouteLanes, via_links: dict) -> np.ndarray:
+    """Per node and lane slot of lane table ``table`` (n, K), bool: True where the lane's route end
+    (:func:`lane_route_ends`) is where it leads off the route -- it runs on in the net, into an exit
+    not on the route, along the motorway past the route's exit, or into a lane its vehicle class
+    may not use -- and False where it runs to the route's end or its route end is a dead end (an
+    acceleration lane, a dropped lane: no connection onward at all). A driver who knows its route
+    leaves such a lane early; a dead end is where merging happens."""
+    return route_ends(table, graph, via_links).leaves
+
+
+@dataclass(frozen=True)
+class RouteEnds:
+    """Per node and lane slot of a lane table (n, K): ``end_s`` [m] (:func:`lane_route_ends`) and
+    ``leaves`` (bool, :func:`lane_route_leaves`)."""
+
+    end_s: np.ndarray
+    leaves: np.ndarray
+
+
+def route_ends(table, graph: RouteLanes, via_links: dict) -> RouteEnds:
+    """:func:`lane_route_ends` and :func:`lane_route_leaves` from one walk of the route's lanes."""
     m = len(graph.edges)
     arcs = table.lane_arcs
     ends: dict[tuple[int, int], float] = {}
+    leaves: dict[tuple[int, int], bool] = {}
+    leads_off = graph.leads_off or tuple((False,) * len(u) for u in graph.usable)
 
     def arc_end(lid: str, last: bool) -> float:
         arc = arcs.get(lid)
@@ -228,28 +264,40 @@ def lane_route_ends(table, graph: RouteLanes, via_links: dict) -> np.ndarray:
         for j in range(len(graph.usable[k])):
             lid = f"{graph.edges[k]}_{j}"
             if not graph.usable[k][j]:
-                ends[(k, j)] = arc_end(lid, False)
+                ends[(k, j)], leaves[(k, j)] = arc_end(lid, False), True
             elif k == m - 1:
-                ends[(k, j)] = math.inf
+                ends[(k, j)], leaves[(k, j)] = math.inf, False
             else:
-                nxt = [ends[(k + 1, ln.to_lane)] for ln in graph.links[k] if ln.from_lane == j]
-                ends[(k, j)] = max(nxt) if nxt else arc_end(lid, True)
+                nxt = [(ends[(k + 1, ln.to_lane)], leaves[(k + 1, ln.to_lane)])
+                       for ln in graph.links[k] if ln.from_lane == j]
+                if nxt:
+                    ends[(k, j)], leaves[(k, j)] = max(nxt)
+                else:
+                    ends[(k, j)], leaves[(k, j)] = arc_end(lid, True), bool(leads_off[k][j])
     usable_link = {(k, ln.from_lane, ln.to_lane) for k in range(m - 1) for ln in graph.links[k]}
     by_ref = np.full(len(table.lane_ids), math.inf)
+    off_ref = np.zeros(len(table.lane_ids), dtype=bool)
     for r, lid in enumerate(table.lane_ids):
         if lid in via_links:
             k, a, b = via_links[lid]
-            by_ref[r] = ends[(k + 1, b)] if (k, a, b) in usable_link else arc_end(lid, True)
+            if (k, a, b) in usable_link:
+                by_ref[r], off_ref[r] = ends[(k + 1, b)], leaves[(k + 1, b)]
+            else:
+                by_ref[r], off_ref[r] = arc_end(lid, True), True
             continue
         e, j = table.edge_of[r], table.index_on_edge[r]
         if e in graph.edges:
-            by_ref[r] = ends[(graph.edges.index(e), j)]
+            key = (graph.edges.index(e), j)
+            by_ref[r], off_ref[r] = ends[key], leaves[key]
     out = np.full(table.centers.shape, math.inf)
+    off = np.zeros(table.centers.shape, dtype=bool)
     for i in range(table.n_nodes):
         c = int(table.count[i])
         refs = table.lane_ref[i, :c]
         out[i, :c] = by_ref[refs]
-    return out
+        off[i, :c] = off_ref[refs]
+    off &= np.isfinite(out)
+    return RouteEnds(out, off)
 
 
 #: A lane's route end counts as a cut (:func:`route_cuts`) only this far [m] before the end its

@@ -56,6 +56,11 @@ class Road:
     #: along the route without a lane change (``inf``: it runs to the route's end;
     #: :func:`~hgtp_sumo.road.continuation.lane_route_ends`); None on a straight road.
     lane_route_end_s: np.ndarray | None = None
+    #: Per node and lane slot (n, K), bool: that lane's route end is where it leads off the route
+    #: (an exit not on the route, the motorway past the route's exit, a lane its vClass may not
+    #: use), not a dead end (:func:`~hgtp_sumo.road.continuation.lane_route_leaves`); None on a
+    #: straight road.
+    lane_route_leaves: np.ndarray | None = None
     #: The same where it comes before the lane's geometric end (n, K; ``inf`` elsewhere): a lane
     #: that runs on into one it has no connection to, or one its vClass may not use
     #: (:func:`~hgtp_sumo.road.continuation.route_cuts`); None on a straight road.
@@ -75,6 +80,20 @@ class Road:
         i = self.lanes.node(s_m)
         ch = int(self.lane_route_changes[i, k])
         return ch >= 2 and float(self.lane_route_end_s[i, k]) - s_m <= ch * lookahead_m
+
+    def route_leaving(self, s_m: float, k: int, lookahead_m: float) -> bool:
+        """True when lane ``k`` at ``s_m`` leads off the route (:attr:`lane_route_leaves`), needs
+        ``n >= 1`` lane changes to a lane that continues farther along it, and its route end is
+        within ``n`` times ``lookahead_m`` [m]: a driver who knows its route leaves such a lane
+        well before it leads away (LC2013's strategic look-ahead, per change needed), while a dead
+        end (an acceleration lane) is left to the merge."""
+        if self.lane_route_leaves is None or self.lane_route_changes is None or lookahead_m <= 0.0:
+            return False
+        i = self.lanes.node(s_m)
+        if not self.lane_route_leaves[i, k]:
+            return False
+        ch = int(self.lane_route_changes[i, k])
+        return ch >= 1 and float(self.lane_route_end_s[i, k]) - s_m <= ch * lookahead_m
 
     def route_cut_s(self, s_m: float, k: int) -> float:
         """:attr:`lane_route_cut_s` of lane ``k`` (index among :meth:`lanes_at` ``(s_m)``) [m]."""

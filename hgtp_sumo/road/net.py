@@ -25,7 +25,7 @@ from typing import Sequence
 import numpy as np
 
 from .frame import build_reference_line
-from .continuation import DEFAULT_VCLASS, RouteLanes, lane_route_ends, route_changes, route_cuts, route_lanes, via_chain
+from .continuation import DEFAULT_VCLASS, RouteLanes, route_changes, route_ends, route_cuts, route_lanes, via_chain
 from .lanes import build_lane_table
 from .model import Road
 
@@ -298,14 +298,15 @@ def _load_route(path: Path, route, from_edge, to_edge, vclass: str | None = DEFA
     edge_starts[0] = 0.0
     L0 = table.at(0.0)
     th0 = float(line.theta[0])
+    ends = route_ends(table, graph, via_links)
     return Road(
         net_path=path.resolve(), edge_id=edges[0].getID(), length_m=float(line.length_m),
         origin_xy=(float(line.x[0]), float(line.y[0])), direction_xy=(float(np.cos(th0)), float(np.sin(th0))),
         lane_centers_m=L0.centers_m, lane_widths_m=L0.widths_m, speed_limits_mps=L0.speed_limits_mps,
         route_edges=tuple(e.getID() for e in edges), line=line, lanes=table, edge_starts_m=tuple(edge_starts),
         lane_shapes={ln.getID(): np.asarray(ln.getShape(), dtype=float) for e in edges for ln in e.getLanes()},
-        route_lanes=graph, lane_route_end_s=(ends := lane_route_ends(table, graph, via_links)),
-        lane_route_cut_s=route_cuts(table, ends), lane_route_changes=route_changes(ends, table.count),
+        route_lanes=graph, lane_route_end_s=ends.end_s, lane_route_leaves=ends.leaves,
+        lane_route_cut_s=route_cuts(table, ends.end_s), lane_route_changes=route_changes(ends.end_s, table.count),
     )
 
 

@@ -354,7 +354,9 @@ def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float
     along the route by then though a lane runs on (``Road.route_cut_s``: no connection along the
     route, a lane its vClass may not use), gets gain 0: nothing holds the car in a lane that ends.
     So does a lane that needs ``n >= 2`` lane changes to one that continues farther along the
-    route within ``n`` times that look-ahead (``Road.route_urgent``: the lanes left of an exit). A car on its approach (``d_m`` in an on-ramp's lane beside the
+    route within ``n`` times that look-ahead (``Road.route_urgent``: the lanes left of an exit),
+    and a lane that leads off the route (``Road.route_leaving``) within ``n`` times
+    ``route_lookahead_s`` of travel (the AV knows its route and leaves it early). A car on its approach (``d_m`` in an on-ramp's lane beside the
     road, :meth:`Road.lanes_near`) sees that lane alone, with the rightmost gain and its edges as
     the road edges: it stays in the ramp until the ramp joins the road. The ramp lane is taken
     ``horizon_s / 2`` [s] of travel ahead (0 from :func:`lanes_along`, which asks at each step's
@@ -386,7 +388,8 @@ def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float
         c, w = here.centers_m[k], here.widths_m[k]
         continues = any(abs(c - ca) < 0.5 * w for ca in ahead.centers_m)
         off_route[k] = (road.route_cut_s(s_m, k) <= s_m + v * cfg.lane_end_lookahead_s
-                        or road.route_urgent(s_m, k, v * cfg.lane_end_lookahead_s))
+                        or road.route_urgent(s_m, k, v * cfg.lane_end_lookahead_s)
+                        or road.route_leaving(s_m, k, v * cfg.route_lookahead_s))
         gains[k] = g if continues and not off_route[k] else 0.0
     lo, hi = 0, n  # the lanes offered: here[lo:hi]
     if d_m == d_m and n > 1:
