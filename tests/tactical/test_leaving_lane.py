@@ -1,0 +1,59 @@
+"""An ego whose lane leads off its route (the exit lane of a through route) leaves it in time,
+with traffic in the lane it must enter, and never stands at the lane's end (real libsumo run on
+the repository's OSM-like net: ``m1_0`` runs into the exit, ``m1_1`` and ``m1_2`` on along the
+motorway)."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from hgtp_sumo.config import parse_scenario
+from hgtp_sumo.road import load_road
+
+REPO = Path(__file__).resolve().parents[2]
+NET = REPO / "sumo_nets" / "osm_exit_entry.net.xml"
+ROUTE = ["m1", "m2", "m3", "m4"]
+
+
+def test_the_exit_lane_of_a_through_route_leads_off_it_and_is_no_dead_end():
+    road = load_road(NET, route=ROUTE)
+    i = road.lanes.node(100.0)
+    assert road.lanes_at(100.0).lane_ids[:3] == ("m1_0", "m1_1", "m1_2")
+    end = road.lane_route_end_s[i, :3]
+    assert np.isfinite(end[0]) and np.isinf(end[1]) and np.isinf(end[2])
+    assert tuple(road.lane_route_leaves[i, :3]) == (True, False, False)
+    assert road.route_leaving(100.0, 0, 10.0 * 30.0) is (float(end[0]) - 100.0 <= 300.0)
+    assert road.route_leaving(float(end[0]) - 250.0, 0, 10.0 * 30.0)
+    assert not road.route_leaving(float(end[0]) - 250.0, 1, 10.0 * 30.0)
+
+
+def test_an_ego_in_the_exit_lane_of_its_through_route_merges_into_traffic_and_goes_on(tmp_path):
+    from hgtp_sumo.runner.run import run_scenario
+
+    # two cars in the lane the ego must enter, one beside it and one close behind that one, at
+    # the ego's speed: it has to find its way in among them
+    humans = [{"id": f"h{k}", "start": {"edge": "m1", "lane": 1, "pos_m": pos, "speed_mps": 25.0},
+               "driver": {"type": "scripted", "speed_mps": 25.0}} for k, pos in enumerate((40.0, 15.0))]
+    data = {"name": "leave_exit_lane", "simulation": {"duration_s": 36.0, "seed": 0},
+            "road": {"net": str(NET), "route": ROUTE},
+            "ego": {"id": "ego", "start": {"edge": "m1", "lane": 0, "pos_m": 40.0, "speed_mps": 25.0},
+                    "driver": {"type": "hierarchical_3d"}},
+            "humans": humans,
+            "success": {"kind": "ahead_in_lane", "lane": 1}}
+    sc = parse_scenario(data, REPO / "scenarios" / "_test.yaml")
+    res = run_scenario(sc, tmp_path)
+    assert res.status == "ok", res.reason
+    assert not res.metrics.collision
+    rows = [r for r in csv.DictReader(open(res.run_dir / "trajectory.csv")) if r["vehicle_id"] == "ego"]
+    lanes = [sc.road.sumo_lane(float(r["s_m"]), float(r["d_m"]))[2] for r in rows]
+    assert lanes[0] == "m1_0"
+    assert lanes[-1].startswith(("m2_", "m3_", "m4_")), lanes[-1]  # it went on along its route, past the exit
+    left = next(k for k, lane in enumerate(lanes) if lane != "m1_0")
+    end = float(sc.road.lane_route_end_s[sc.road.lanes.node(0.0), 0])
+    assert end - float(rows[left]["s_m"]) > 100.0  # it was over with room to spare
+    # never braked hard for its lane's end, never came near standing
+    assert not any("brake_emergency" in r["shield"] for r in rows)
+    assert min(float(r["speed_mps"]) for r in rows) > 15.0
