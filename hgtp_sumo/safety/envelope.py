@@ -111,6 +111,9 @@ KINDS = ("cap_accel", "brake_comfort", "brake_emergency", "hold_lateral", "yield
 
 _ZERO_CF = (0.0,) * N_CF  # the row of a car whose model is unknown
 
+#: Below this speed [m/s] the side the ego's plan steers to is its merge intent (``_merging``).
+_STEER_INTENT_MPS = 1.0
+
 # kernel outcome codes of _assess
 _OK, _NEW_UNSAFE, _NEW_DISCOURTEOUS = 0, 1, 2
 
@@ -518,14 +521,20 @@ class SafetyEnvelope:
         ahead = self.road.lanes_near(s_m + max(speed_mps, 0.0) * la, c)
         return not any(abs(c - ca) < 0.5 * w for ca in ahead.centers_m)
 
-    def _merging(self, s_m: float, d_m: float, cmd: Command) -> bool:
+    def _merging(self, s_m: float, d_m: float, cmd: Command, speed_mps: float = math.inf) -> bool:
         """True when the command -- its plan's last lateral position, else its next position or
-        heading (a car standing still cannot turn yet) -- moves the ego's centre toward the lane
-        beside its own and that lane runs farther than its own (a merge out of a lane that ends)."""
+        heading (a car standing still cannot turn yet), and for an ego slower than
+        :data:`_STEER_INTENT_MPS` the side its plan steers to (standing, its heading says nothing
+        of where it wants to go) -- moves the ego's centre toward the lane beside its own and that
+        lane runs farther than its own (a merge out of a lane that ends)."""
         plan = cmd.plan
         toward = 0.0
         if plan is not None and plan.states.shape[0] > 1:
             toward = float(plan.states[-1, 1]) - d_m
+        if abs(toward) < 0.05 and speed_mps < _STEER_INTENT_MPS and plan is not None and plan.controls.shape[0] > 0:
+            steer = float(np.sum(plan.controls[:, 0]))
+            if abs(steer) > 1e-3:
+                toward = steer
         if abs(toward) < 0.05:
             toward = _toward(d_m, cmd.d_m, cmd.heading_rad)
         if toward == 0.0:
@@ -595,7 +604,7 @@ class SafetyEnvelope:
         # same decision as waiving it in the kernel: a_hi and the RSS codes do not depend on it)
         if code == _NEW_DISCOURTEOUS and self.own_lane_ends(s0, d0, v0):
             code = _OK
-        merging = code == _OK and self.lane_ends.any and self._merging(s0, d0, cmd)
+        merging = code == _OK and self.lane_ends.any and self._merging(s0, d0, cmd, v0)
         a_end, gap_end = self._lane_end_accel(s0, cmd.d_m, v0, merging)
         if code == _OK and min(a_hi, a_end) >= a_cmd and not hold:
             return Decision(cmd, None)

@@ -45,9 +45,10 @@ from ..types import ReplanInfo
 from .fallback import fallback_plan
 from .inits import expand_inits, initial_plan
 from .problem import FOLLOWER, LEADER, TacticalProblem, TerminalValue
-from .terms import lanes_along
+from .terms import lanes_along, route_lookahead_m
 from .solve import DeadlineExceeded, GameSolution, best_response, iterated_best_response, nested_best_response
-from .speed_limits import GoalSpeedRule, accel_cap_mps2, cap_plan_speed
+from .lane_end_approach import approach_top_mps
+from .speed_limits import TOP_DECEL_MPS2, GoalSpeedRule, accel_cap_mps2, cap_plan_speed
 from .steer_bound import REACH_PAD_M, max_curvature_ahead, steer_bound_rad
 
 
@@ -128,6 +129,7 @@ class TacticalPlanner:
         #: speed at its position (:meth:`GoalSpeedRule.top_mps`).
         self._top_mps = math.inf
         self.goal_rules: tuple[GoalSpeedRule | None, GoalSpeedRule | None] = (None, None)
+        self._capped_bounds = False  # the leader's bound of this replan holds a top-speed cap
         if warm_up:
             self.warm_up()
 
@@ -418,6 +420,11 @@ class TacticalPlanner:
         if rule is not None and np.all(np.isfinite(xL[:4])):
             self._top_mps = min(self.max_speed_mps, rule.top_mps(self.road, float(xL[0]), float(xL[1]), float(xL[3]),
                                                                        self.cfg.dt_s))
+        look = self.cfg.leader.route_lookahead_s
+        if look > 0.0 and self.road.lane_route_leaves is not None and np.all(np.isfinite(xL[:4])):
+            top = approach_top_mps(self.road, float(xL[0]), float(xL[1]), route_lookahead_m(float(xL[3]), look))
+            if math.isfinite(top):  # never below its speed less TOP_DECEL_MPS2 for one step
+                self._top_mps = min(self._top_mps, max(top, float(xL[3]) - TOP_DECEL_MPS2 * self.cfg.dt_s))
         if math.isfinite(self._top_mps):
             lo, hi = self.problem.bounds[LEADER] if self.problem.curvature is not None else self._bounds
             m = self.model
@@ -425,6 +432,10 @@ class TacticalPlanner:
             hi_here = hi.copy()
             hi_here[1] = cap
             self.problem.bounds = ((lo, hi_here), self.problem.bounds[FOLLOWER])
+            self._capped_bounds = True
+        elif self._capped_bounds and self.problem.curvature is None:  # an earlier replan's cap
+            self.problem.bounds = (self._bounds, self.problem.bounds[FOLLOWER])
+            self._capped_bounds = False
 
     def _steer_here(self, xL: np.ndarray, xF: np.ndarray | None) -> None:
         """Each car's steering bound for this replan: its own, widened where the road ahead of it

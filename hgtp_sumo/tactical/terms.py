@@ -343,6 +343,17 @@ def _terminal_reward(XL, XF, k, scale, tv_flat, tv_lo, tv_step, tv_shape, gL, gF
     return val
 
 
+#: The speed [m/s] below which the route look-ahead (``route_lookahead_s``) no longer shrinks: a
+#: car slowed in a lane that leads off its route to merge behind still sees that lane end.
+ROUTE_LOOKAHEAD_MIN_SPEED_MPS = 10.0
+
+
+def route_lookahead_m(speed_mps: float, lookahead_s: float) -> float:
+    """The route look-ahead [m] per lane change of a car at ``speed_mps``: ``lookahead_s`` of
+    travel, at no less than :data:`ROUTE_LOOKAHEAD_MIN_SPEED_MPS` (0 when ``lookahead_s`` is 0)."""
+    return max(speed_mps, ROUTE_LOOKAHEAD_MIN_SPEED_MPS) * lookahead_s
+
+
 def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float,
                   d_m: float = math.nan, horizon_s: float = 0.0) -> tuple[np.ndarray, np.ndarray, float, float]:
     """The lane terms' geometry for a car at ``s_m``: ``(centres (n,), gains (n,), edge_lo, edge_hi)``.
@@ -356,7 +367,8 @@ def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float
     So does a lane that needs ``n >= 2`` lane changes to one that continues farther along the
     route within ``n`` times that look-ahead (``Road.route_urgent``: the lanes left of an exit),
     and a lane that leads off the route (``Road.route_leaving``) within ``n`` times
-    ``route_lookahead_s`` of travel (the AV knows its route and leaves it early). A car on its approach (``d_m`` in an on-ramp's lane beside the
+    ``route_lookahead_s`` of travel (:func:`route_lookahead_m`; the AV knows its route and leaves
+    it early). A car on its approach (``d_m`` in an on-ramp's lane beside the
     road, :meth:`Road.lanes_near`) sees that lane alone, with the rightmost gain and its edges as
     the road edges: it stays in the ramp until the ramp joins the road. The ramp lane is taken
     ``horizon_s / 2`` [s] of travel ahead (0 from :func:`lanes_along`, which asks at each step's
@@ -389,7 +401,7 @@ def lanes_for_car(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float
         continues = any(abs(c - ca) < 0.5 * w for ca in ahead.centers_m)
         off_route[k] = (road.route_cut_s(s_m, k) <= s_m + v * cfg.lane_end_lookahead_s
                         or road.route_urgent(s_m, k, v * cfg.lane_end_lookahead_s)
-                        or road.route_leaving(s_m, k, v * cfg.route_lookahead_s))
+                        or road.route_leaving(s_m, k, route_lookahead_m(v, cfg.route_lookahead_s)))
         gains[k] = g if continues and not off_route[k] else 0.0
     lo, hi = 0, n  # the lanes offered: here[lo:hi]
     if d_m == d_m and n > 1:

@@ -4,7 +4,8 @@
   the nets whose lanes run to the route's end (there the envelope is unchanged);
 - the bound: kept for the response time and followed by emergency braking, the acceleration stops
   the ego exactly at the gap; the envelope stops the ego MERGE_ROOM_M short of the end unless it
-  merges, never lets it pass the end, and lets it go from standing when its plan merges;
+  merges, never lets it pass the end, and lets it go from standing when its plan merges (at
+  rest: when its plan steers toward the lane that runs on);
 - closed loop: the dense on-ramp start where the tactical ego, racing for a gap, drove past the end
   of the acceleration lane (off SUMO's net) and then into the car beside it now slows to wait
   short of the end and merges when a gap comes, with no collision.
@@ -81,6 +82,27 @@ def test_envelope_waits_short_of_the_lane_end_and_never_passes_it():
     # at the very end even a merge may not pass it
     end = s_end - 0.5 * L - min_gap
     assert _decide(end, 0.0, 1.0, plan_d=-3.5).command.speed_mps <= 0.5 * DT + 1e-9
+
+
+def test_a_standing_ego_whose_plan_steers_toward_the_through_lane_may_go():
+    # at rest the bicycle cannot move sideways within the plan's horizon, and its heading (here
+    # toward the road's edge, as it stopped) says nothing of where it wants to go: the side its
+    # plan steers to does
+    s_end = LaneEnds(ONRAMP).end_s(700.0, -3.7)
+    at = s_end - 0.5 * L - SafetyConfig().min_gap_m - MERGE_ROOM_M
+    env = SafetyEnvelope(SafetyConfig(), ONRAMP, DT, L, W)
+    env.warm_up()
+    ego = VehicleState(at, -3.7, -0.04, 0.0, L, W)
+
+    def speed(steer: float) -> float:
+        v = np.array([0.0, 0.25, 0.5])
+        X = np.array([[at, -3.7, -0.04, 0.0], [at + 0.01, -3.7, -0.04, v[1]], [at + 0.04, -3.7, -0.04, v[2]]])
+        U = np.array([[steer, 2.5], [steer, 2.5]])
+        cmd = Command(at, -3.7, -0.04, 0.25, 2.5, steer, Plan("ego", 0.0, DT, X, U))
+        return env.decide(Observation(0.0, 0, DT, "ego", {"ego": ego}), "ego", cmd).command.speed_mps
+
+    assert speed(0.08) == pytest.approx(0.25)  # it steers left, toward the through lane: it goes
+    assert speed(-0.08) <= 1e-9 and speed(0.0) <= 1e-9  # toward the edge, or straight on: it waits
 
 
 def test_dense_onramp_tactical_ego_waits_short_of_the_lane_end_and_merges(tmp_path):

@@ -6,9 +6,11 @@ motorway)."""
 from __future__ import annotations
 
 import csv
+import math
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from hgtp_sumo.config import parse_scenario
 from hgtp_sumo.road import load_road
@@ -30,17 +32,36 @@ def test_the_exit_lane_of_a_through_route_leads_off_it_and_is_no_dead_end():
     assert not road.route_leaving(float(end[0]) - 250.0, 1, 10.0 * 30.0)
 
 
+def test_the_approach_to_a_leaving_lanes_end_slows_to_a_creep_and_never_binds_elsewhere():
+    from hgtp_sumo.tactical.lane_end_approach import APPROACH_DECEL_MPS2, APPROACH_ROOM_M, CREEP_MPS, approach_top_mps
+
+    road = load_road(NET, route=ROUTE)
+    end = float(road.lane_route_end_s[road.lanes.node(100.0), 0])
+    d0, d1 = road.lanes_at(100.0).centers_m[:2]
+    look = 300.0
+    assert math.isinf(approach_top_mps(road, end - 1.5 * look, d0, look))  # not yet within the look-ahead
+    s = end - 200.0
+    assert approach_top_mps(road, s, d0, look) == pytest.approx(
+        math.sqrt(CREEP_MPS**2 + 2.0 * APPROACH_DECEL_MPS2 * (200.0 - APPROACH_ROOM_M)))
+    assert approach_top_mps(road, end - APPROACH_ROOM_M + 5.0, d0, look) == pytest.approx(CREEP_MPS)
+    assert math.isinf(approach_top_mps(road, s, d1, look))  # the lane that runs on is never capped
+    straight = load_road(REPO / "sumo_nets" / "highway2.net.xml")
+    assert math.isinf(approach_top_mps(straight, 100.0, 0.0, look))
+
+
 def test_an_ego_in_the_exit_lane_of_its_through_route_merges_into_traffic_and_goes_on(tmp_path):
     from hgtp_sumo.runner.run import run_scenario
 
-    # two cars in the lane the ego must enter, one beside it and one close behind that one, at
-    # the ego's speed: it has to find its way in among them
-    humans = [{"id": f"h{k}", "start": {"edge": "m1", "lane": 1, "pos_m": pos, "speed_mps": 25.0},
-               "driver": {"type": "scripted", "speed_mps": 25.0}} for k, pos in enumerate((40.0, 15.0))]
+    # the lane it must enter holds a platoon at its own speed, 16 m from front to front, that
+    # it is in the middle of and cannot outrun before its lane leads off to the exit: it slows
+    # and finds its way in
+    humans = [{"id": f"h{k}", "start": {"edge": "m1", "lane": 1, "pos_m": 5.0 + 16.0 * k, "speed_mps": 25.0},
+               "driver": {"type": "scripted", "speed_mps": 25.0}} for k in range(30)]
     data = {"name": "leave_exit_lane", "simulation": {"duration_s": 36.0, "seed": 0},
             "road": {"net": str(NET), "route": ROUTE},
-            "ego": {"id": "ego", "start": {"edge": "m1", "lane": 0, "pos_m": 40.0, "speed_mps": 25.0},
-                    "driver": {"type": "hierarchical_3d"}},
+            "ego": {"id": "ego", "start": {"edge": "m1", "lane": 0, "pos_m": 247.0, "speed_mps": 25.0},
+                    "driver": {"type": "hierarchical_3d",
+                               "tactical": {"preset": "paper", "leader": {"goal_speed_mps": 25.0}}}},
             "humans": humans,
             "success": {"kind": "ahead_in_lane", "lane": 1}}
     sc = parse_scenario(data, REPO / "scenarios" / "_test.yaml")
@@ -53,7 +74,5 @@ def test_an_ego_in_the_exit_lane_of_its_through_route_merges_into_traffic_and_go
     assert lanes[-1].startswith(("m2_", "m3_", "m4_")), lanes[-1]  # it went on along its route, past the exit
     left = next(k for k, lane in enumerate(lanes) if lane != "m1_0")
     end = float(sc.road.lane_route_end_s[sc.road.lanes.node(0.0), 0])
-    assert end - float(rows[left]["s_m"]) > 100.0  # it was over with room to spare
-    # never braked hard for its lane's end, never came near standing
-    assert not any("brake_emergency" in r["shield"] for r in rows)
-    assert min(float(r["speed_mps"]) for r in rows) > 15.0
+    assert float(rows[left]["s_m"]) < end - 40.0  # over before it had to wait at the lane's end
+    assert min(float(r["speed_mps"]) for r in rows) > 10.0  # it never came near standing
