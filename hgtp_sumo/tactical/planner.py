@@ -45,7 +45,7 @@ from ..types import ReplanInfo
 from .fallback import fallback_plan
 from .inits import expand_inits, initial_plan
 from .problem import FOLLOWER, LEADER, TacticalProblem, TerminalValue
-from .terms import lanes_along, route_lookahead_m
+from .terms import RP_W_TERMINAL, lanes_along, route_lookahead_m
 from .solve import DeadlineExceeded, GameSolution, best_response, iterated_best_response, nested_best_response
 from .lane_end_approach import approach_top_mps
 from .speed_limits import TOP_DECEL_MPS2, GoalSpeedRule, accel_cap_mps2, cap_plan_speed
@@ -481,8 +481,10 @@ class TacticalPlanner:
         its own predicted s at each step of the plan (:func:`~hgtp_sumo.tactical.terms.lanes_along`),
         the fallback the lanes at the planning car's s. On every road the value table's lateral
         axes are mapped onto the lanes the game is played on (:func:`table_map`); on the straight
-        road that is all (its lanes are the same everywhere). ``xF`` None: no partner (the
-        leader's lanes only)."""
+        road that is all (its lanes are the same everywhere). The leader's terminal term is off
+        while the partner's lane leads off the leader's route within its route look-ahead
+        (``Road.route_leaving``): the table would draw it into that lane. ``xF`` None: no
+        partner (the leader's lanes only)."""
         road = self.road
         if not (np.isfinite(xL[0]) and (xF is None or np.isfinite(xF[0]))):
             return
@@ -491,6 +493,14 @@ class TacticalPlanner:
             dL, dF = float(xL[1]), float(xF[1])
             # both maps: a mixture (the adaptive planner) may hold 3D and 4D tables
             self.problem.set_lateral_map(*table_map(here, dL, dF, 3), table_map(here, dL, dF, 4)[0])
+            look = self.cfg.leader.route_lookahead_s
+            if look > 0.0 and road.lane_route_leaves is not None:
+                # the table's game is for the partner's lane (its left lane, which its value draws
+                # the leader into): where that lane leads off the leader's route within its route
+                # look-ahead it is not the leader's game, and the lane terms alone lead it out
+                k_h = here.lane_of(dF, clamp=True)
+                off = road.route_leaving(float(xL[0]), k_h, route_lookahead_m(float(xL[3]), look))
+                self.problem.rp[LEADER][RP_W_TERMINAL] = 0.0 if off else self.cfg.leader.terminal_scale
         if road.is_straight:
             return
         cars = ((LEADER, xL, self.cfg.leader),) + (((FOLLOWER, xF, self.cfg.follower),) if xF is not None else ())
