@@ -51,9 +51,10 @@ from ..types import ReplanInfo
 from .fallback import fallback_plan
 from .inits import expand_inits, initial_plan
 from .problem import FOLLOWER, LEADER, TacticalProblem, TerminalValue
-from .terms import lanes_along
+from .terms import RP_W_TERMINAL, lanes_along, route_lookahead_m
 from .solve import DeadlineExceeded, GameSolution, best_response, iterated_best_response, nested_best_response
-from .speed_limits import GoalSpeedRule, accel_cap_mps2, cap_plan_speed
+from .lane_end_approach import approach_top_mps
+from .speed_limits import TOP_DECEL_MPS2, GoalSpeedRule, accel_cap_mps2, cap_plan_speed
 from .steer_bound import REACH_PAD_M, max_curvature_ahead, steer_bound_rad
 
 
@@ -145,6 +146,7 @@ class TacticalPlanner:
         self._fenced = False
         p = self.problem
         self._lanes0 = (p.lane_cs[LEADER], p.gains[LEADER], p.edges[LEADER][:, 0].copy(), p.edges[LEADER][:, 1].copy())
+        self._capped_bounds = False  # the leader's bound of this replan holds a top-speed cap
         if warm_up:
             self.warm_up()
 
@@ -473,6 +475,11 @@ class TacticalPlanner:
         if rule is not None and np.all(np.isfinite(xL[:4])):
             self._top_mps = min(self.max_speed_mps, rule.top_mps(self.road, float(xL[0]), float(xL[1]), float(xL[3]),
                                                                        self.cfg.dt_s))
+        look = self.cfg.leader.route_lookahead_s
+        if look > 0.0 and self.road.lane_route_leaves is not None and np.all(np.isfinite(xL[:4])):
+            top = approach_top_mps(self.road, float(xL[0]), float(xL[1]), route_lookahead_m(float(xL[3]), look))
+            if math.isfinite(top):  # never below its speed less TOP_DECEL_MPS2 for one step
+                self._top_mps = min(self._top_mps, max(top, float(xL[3]) - TOP_DECEL_MPS2 * self.cfg.dt_s))
         if math.isfinite(self._top_mps):
             lo, hi = self.problem.bounds[LEADER] if self.problem.curvature is not None else self._bounds
             m = self.model
@@ -480,6 +487,10 @@ class TacticalPlanner:
             hi_here = hi.copy()
             hi_here[1] = cap
             self.problem.bounds = ((lo, hi_here), self.problem.bounds[FOLLOWER])
+            self._capped_bounds = True
+        elif self._capped_bounds and self.problem.curvature is None:  # an earlier replan's cap
+            self.problem.bounds = (self._bounds, self.problem.bounds[FOLLOWER])
+            self._capped_bounds = False
         self._first_steps_here(xL)
 
     def _first_steps_here(self, xL: np.ndarray) -> None:
@@ -567,8 +578,10 @@ class TacticalPlanner:
         its own predicted s at each step of the plan (:func:`~hgtp_sumo.tactical.terms.lanes_along`),
         the fallback the lanes at the planning car's s. On every road the value table's lateral
         axes are mapped onto the lanes the game is played on (:func:`table_map`); on the straight
-        road that is all (its lanes are the same everywhere). ``xF`` None: no partner (the
-        leader's lanes only)."""
+        road that is all (its lanes are the same everywhere). The leader's terminal term is off
+        while the partner's lane leads off the leader's route within its route look-ahead
+        (``Road.route_leaving``): the table would draw it into that lane. ``xF`` None: no
+        partner (the leader's lanes only)."""
         road = self.road
         if not (np.isfinite(xL[0]) and (xF is None or np.isfinite(xF[0]))):
             return
@@ -577,6 +590,14 @@ class TacticalPlanner:
             dL, dF = float(xL[1]), float(xF[1])
             # both maps: a mixture (the adaptive planner) may hold 3D and 4D tables
             self.problem.set_lateral_map(*table_map(here, dL, dF, 3), table_map(here, dL, dF, 4)[0])
+            look = self.cfg.leader.route_lookahead_s
+            if look > 0.0 and road.lane_route_leaves is not None:
+                # the table's game is for the partner's lane (its left lane, which its value draws
+                # the leader into): where that lane leads off the leader's route within its route
+                # look-ahead it is not the leader's game, and the lane terms alone lead it out
+                k_h = here.lane_of(dF, clamp=True)
+                off = road.route_leaving(float(xL[0]), k_h, route_lookahead_m(float(xL[3]), look))
+                self.problem.rp[LEADER][RP_W_TERMINAL] = 0.0 if off else self.cfg.leader.terminal_scale
         if road.is_straight:
             return
         cars = ((LEADER, xL, self.cfg.leader),) + (((FOLLOWER, xF, self.cfg.follower),) if xF is not None else ())
