@@ -17,6 +17,7 @@ from typing import Mapping
 
 import numpy as np
 
+from .slot_init import slot_init
 from .road.lanes import LaneGrid
 
 #: Column order of a vehicle state vector, shape (4,): s [m], d [m], heading [rad], speed [m/s].
@@ -42,6 +43,7 @@ class CarFollowing:
     delta: float = 4.0
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class VehicleState:
     """Observed state of one vehicle in the road frame (centre of the bounding box).
@@ -62,6 +64,7 @@ class VehicleState:
         return np.array([self.s_m, self.d_m, self.heading_rad, self.speed_mps])
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class Plan:
     """A planned or predicted trajectory of one vehicle.
@@ -90,6 +93,7 @@ class Plan:
         return (1.0 - w) * self.states[i] + w * self.states[i + 1]
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class ReplanInfo:
     """Diagnostics of one planner decision (one replan), for the episode log."""
@@ -111,6 +115,7 @@ class ReplanInfo:
     others: tuple[str, ...] = ()
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class ShieldInfo:
     """An intervention of the safety envelope (:mod:`hgtp_sumo.safety`) on one command.
@@ -127,6 +132,7 @@ class ShieldInfo:
     accel_mps2: float = math.nan
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class Command:
     """What a driver wants its vehicle to be at the *next* simulation step (t + dt).
@@ -153,6 +159,7 @@ class Command:
         return np.array([self.s_m, self.d_m, self.heading_rad, self.speed_mps])
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class Observation:
     """Everything a driver may see at one decision instant.

@@ -46,19 +46,18 @@ class ShieldedPolicy:
         if self.envelope is None:
             raise RuntimeError(f"policy of '{self.vehicle_id}' used before reset")
         cmd = self.inner.act(obs)
-        if not isinstance(cmd, Command) or not _finite(cmd):
+        if not isinstance(cmd, Command):
+            return cmd
+        try:  # the sum of the four is finite only when each is
+            finite = math.isfinite(cmd.s_m + cmd.d_m + cmd.heading_rad + cmd.speed_mps)
+        except TypeError:
+            finite = False
+        if not finite:
             return cmd
         decision = self.envelope.decide(obs, self.vehicle_id, cmd)
         if decision.info is not None and self._notify is not None:
             self._notify(decision.command)
         return decision.command
-
-
-def _finite(cmd: Command) -> bool:
-    try:
-        return math.isfinite(cmd.s_m + cmd.d_m + cmd.heading_rad + cmd.speed_mps)
-    except TypeError:
-        return False
 
 
 def _hook(policy):

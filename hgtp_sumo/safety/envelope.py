@@ -88,6 +88,7 @@ from ..config.safety import SafetyConfig
 from ..config.traffic import SUMO_PASSENGER_DECEL_MPS2
 from ..dynamics import VehicleModel
 from ..road import Road
+from ..slot_init import slot_init
 from ..types import Command, Observation, Plan, ShieldInfo
 from .courtesy import N_CF, _crossing_time, _least_accel, cf_row
 from .lane_end import MERGE_ROOM_M, LaneEnds, max_accel_to_stop
@@ -383,6 +384,7 @@ def _respond(x0, a, psi_ref_mode, c_lane, plan_psi, n_steps, dt, gain, psi_max, 
         out_u[k, 1] = (v1 - v) / dt + drag * v * v
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class Decision:
     """What the envelope did with one command: ``info`` is None when it let it through."""
@@ -417,6 +419,8 @@ class SafetyEnvelope:
         self._idx = np.zeros(3, dtype=np.int64)
         self._lat = np.empty(2)
         self._cf_rows: dict = {}  # CarFollowing -> its kernel row (tuple), built once per model
+        self._zero_cf = np.zeros((8, N_CF))  # the models and bands when none is known (_situation)
+        self._zero_band = np.zeros((8, 3))
         self.lane_ends = LaneEnds(road)
 
     def warm_up(self) -> None:
@@ -440,7 +444,9 @@ class SafetyEnvelope:
         """Others in range as (K, 6) rows ``[s, d, psi, v, L, W]``, their car-following models
         (K, N_CF) (:func:`~hgtp_sumo.safety.courtesy.cf_row`; zeros where unknown), their lane
         bands (K, 3) ``[lo, hi, ego_in]`` (:meth:`_band`; for the cars behind with a known model,
-        zeros elsewhere), their ids, and the ids of cars in range whose state is not finite."""
+        zeros elsewhere), their ids, and the ids of cars in range whose state is not finite. When
+        no model is known the last two are shared all-zero arrays of at least K rows (the kernel
+        reads rows below K only)."""
         me = obs.vehicles[ego_id]
         s_e = me.s_m
         vals: list[float] = []
@@ -475,9 +481,14 @@ class SafetyEnvelope:
                     row = rows[cf] = tuple(buf.tolist())
                 cfs.append(row)
         n = len(ids)
-        cf_arr = np.array(cfs, dtype=np.float64) if known else np.zeros((n, N_CF))
+        if not known:  # all zeros, never written: the shared buffers (rows beyond K unread)
+            if self._zero_cf.shape[0] < n:
+                self._zero_cf = np.zeros((2 * n, N_CF))
+                self._zero_band = np.zeros((2 * n, 3))
+            return np.array(vals, dtype=np.float64).reshape(n, 6), self._zero_cf, self._zero_band, ids, bad
+        cf_arr = np.array(cfs, dtype=np.float64)
         band = np.zeros((n, 3))
-        if known and self.cfg.courtesy.enabled:
+        if self.cfg.courtesy.enabled:
             ego_lane = None
             for k, vid in enumerate(ids):
                 st = obs.vehicles[vid]
@@ -577,8 +588,8 @@ class SafetyEnvelope:
             return Decision(cmd, None)  # nothing to reason from; the loop rejects what follows
         a_cmd = (cmd.speed_mps - v0) / dt
         others, cf, band, ids, bad = self._situation(obs, ego_id)
-        x0 = np.array([s0, d0, psi0, v0])
         if bad:
+            x0 = np.array([s0, d0, psi0, v0])
             return self._replace(obs, ego_id, cmd, x0, min(-self.cfg.comfort_decel_mps2, a_cmd), True, ("unknown_state",),
                                  bad[0], f"state of '{bad[0]}' is not finite: braking, keeping the lane", a_cmd)
         p = self.params
@@ -587,10 +598,9 @@ class SafetyEnvelope:
                              self.ego_width_m, a_cmd, others, cf, band, p, idx, self._lat)
         # the lateral rule's bounds on the lateral velocity (a property of the state, not of the
         # command: the re-checks below leave them as they are)
-        lat = (float(self._lat[0]), float(self._lat[1]))
-        lat_who = ids[int(idx[2])] if idx[2] >= 0 else ""
+        lat_lo, lat_hi = lat = tuple(self._lat.tolist())
         v_lat = cmd.speed_mps * math.sin(cmd.heading_rad)
-        hold = v_lat > lat[1] + 1e-9 or v_lat < lat[0] - 1e-9
+        hold = v_lat > lat_hi + 1e-9 or v_lat < lat_lo - 1e-9
         # courtesy waived while the ego's own lane ends: tested only when it is what failed (the
         # same decision as waiving it in the kernel: a_hi and the RSS codes do not depend on it)
         if code == _NEW_DISCOURTEOUS and self.own_lane_ends(s0, d0, v0):
@@ -599,6 +609,8 @@ class SafetyEnvelope:
         a_end, gap_end = self._lane_end_accel(s0, cmd.d_m, v0, merging)
         if code == _OK and min(a_hi, a_end) >= a_cmd and not hold:
             return Decision(cmd, None)
+        x0 = np.array([s0, d0, psi0, v0])
+        lat_who = ids[int(idx[2])] if idx[2] >= 0 else ""
         parts: list[str] = []
         reasons: list[str] = []
         who = ""

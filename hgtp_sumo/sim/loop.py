@@ -16,6 +16,8 @@ invalid is ever sent to SUMO.
 
 from __future__ import annotations
 
+import math
+from array import array
 from pathlib import Path
 from typing import Mapping
 
@@ -93,10 +95,13 @@ def run_episode(
 
     rows = n_steps + 1
     time_s = np.arange(rows, dtype=float) * dt
-    states = np.full((rows, n, 4), np.nan)
-    present = np.zeros((rows, n), dtype=bool)
-    accel = np.full((rows, n), np.nan)
-    steer = np.full((rows, n), np.nan)
+    # states (rows, n, 4), presence and the controls (rows, n) as flat lists of Python values while
+    # the episode runs (a list write is several times cheaper than a numpy item write); arrays in _log
+    flat: list[float] = [math.nan] * (rows * n * 4)
+    present: list[bool] = [False] * (rows * n)
+    accel: list[float] = [math.nan] * (rows * n)
+    steer: list[float] = [math.nan] * (rows * n)
+    n4 = 4 * n
     replan_ms = np.full((rows, n), np.nan)
     fallback = np.zeros((rows, n), dtype=bool)
     shield = np.full((rows, n), "", dtype="<U64")
@@ -126,10 +131,10 @@ def run_episode(
         sess.start()
     except _PolicyFault as exc:
         fail("policy_error", 0.0, exc.vehicle_id, str(exc))
-        return _log(scenario, ids, lengths, widths, 0, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series)
+        return _log(scenario, ids, lengths, widths, 0, time_s, flat, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series)
     except SimError as exc:
         fail(exc.kind, 0.0, exc.vehicle_id, str(exc))
-        return _log(scenario, ids, lengths, widths, 0, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series)
+        return _log(scenario, ids, lengths, widths, 0, time_s, flat, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series)
 
     traffic = sess.traffic  # background traffic: the ego's observer (sim/traffic.py), or None
     # merges into a dense lane: SUMO's own driver for the manoeuvre (sim/cooperation.py)
@@ -142,8 +147,8 @@ def run_episode(
         for k in range(rows):
             t = k * dt
             used = k + 1
-            row = states[k]
-            prow = present[k]
+            kb = k * n4
+            kp = k * n
             obs_vehicles: dict[str, VehicleState] = {}
             ended = ""
             for j, vid in enumerate(ids):
@@ -163,8 +168,9 @@ def run_episode(
                     why = not_honoured(vid, t, s, d, v, c)
                     if why is not None:
                         raise SimError("command_not_honoured", why, vid)
-                row[j] = prev_state[j] = (s, d, psi, v)
-                prow[j] = True
+                b = kb + 4 * j
+                flat[b:b + 4] = prev_state[j] = (s, d, psi, v)
+                present[kp + j] = True
                 obs_vehicles[vid] = VehicleState(s, d, psi, v, len_f[j], wid_f[j])
                 if s + halves[j] >= end_front and not ended:
                     ended = vid
@@ -176,7 +182,7 @@ def run_episode(
                     if traffic.events:
                         events.extend(Event(*ev) for ev in traffic.events)
                         traffic.events.clear()
-            if target_m is not None and prow[0] and row[0, 0] - states[0, 0, 0] >= target_m:
+            if target_m is not None and present[kp] and flat[kb] - flat[0] >= target_m:
                 events.append(Event(t, "distance_reached", ego_id, f"the ego covered {target_m:g} m"))
                 break
             if ended:
@@ -205,8 +211,8 @@ def run_episode(
                     fail("invalid_command", t, vid, str(exc))
                     break
                 commands[vid] = cmd
-                accel[k, j] = cmd.accel_mps2
-                steer[k, j] = cmd.steer_rad
+                accel[kp + j] = cmd.accel_mps2
+                steer[kp + j] = cmd.steer_rad
                 info = cmd.replan
                 if info is not None:
                     replan_ms[k, j] = info.wall_ms
@@ -269,8 +275,9 @@ def run_episode(
                     k1 = k + 1
                     for j, vid in enumerate(ids):
                         if is_present(vid):
-                            states[k1, j] = read(vid)
-                            present[k1, j] = True
+                            b = k1 * n4 + 4 * j
+                            flat[b:b + 4] = read(vid)
+                            present[k1 * n + j] = True
                     used = k1 + 1
                 break
     except SimError as exc:
@@ -280,7 +287,7 @@ def run_episode(
     finally:
         tlog = _traffic_log(sess, used, collisions) if traffic is not None else None
         sess.close()
-    return _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series, tlog, partner, others)
+    return _log(scenario, ids, lengths, widths, used, time_s, flat, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series, tlog, partner, others)
 
 
 def _traffic_log(sess: SumoSession, used: int, collisions) -> "TrafficLog":
@@ -304,7 +311,7 @@ class _PolicyFault(Exception):
         super().__init__(message)
 
 
-def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series=None, traffic=None, partner=None, others=None) -> EpisodeLog:
+def _log(scenario, ids, lengths, widths, used, time_s, flat, present, accel, steer, replan_ms, fallback, shield, events, collisions, status, reason, series=None, traffic=None, partner=None, others=None) -> EpisodeLog:
     cfg = scenario.config
     road = scenario.road
     return EpisodeLog(
@@ -319,10 +326,10 @@ def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, s
         lane_centers_m=tuple(road.lane_centers_m),
         lane_widths_m=tuple(road.lane_widths_m),
         time_s=time_s[:used].copy(),
-        states=states[:used].copy(),
-        present=present[:used].copy(),
-        accel_mps2=accel[:used].copy(),
-        steer_rad=steer[:used].copy(),
+        states=_states(flat, used, len(ids)),
+        present=np.array(present[:used * len(ids)], dtype=bool).reshape(used, len(ids)),
+        accel_mps2=np.array(accel[:used * len(ids)], dtype=np.float64).reshape(used, len(ids)),
+        steer_rad=np.array(steer[:used * len(ids)], dtype=np.float64).reshape(used, len(ids)),
         replan_ms=replan_ms[:used].copy(),
         fallback=fallback[:used].copy(),
         events=tuple(events),
@@ -338,6 +345,11 @@ def _log(scenario, ids, lengths, widths, used, time_s, states, present, accel, s
         partner=partner[:used].copy() if partner is not None else None,
         others=_others_array(others, used, len(ids)),
     )
+
+
+def _states(flat: list[float], rows: int, n: int) -> np.ndarray:
+    """The (rows, n, 4) float64 array of the first ``rows`` rows of the flat state list."""
+    return np.frombuffer(array("d", flat[:rows * n * 4])).reshape(rows, n, 4).copy()
 
 
 def _others_array(others: dict[tuple[int, int], tuple[str, ...]] | None, rows: int, n: int) -> np.ndarray | None:
