@@ -342,6 +342,7 @@ class SumoSession:
         self._sim_step = b.raw("simulation", "step")
         self._arrived_ids = b.raw("simulation", "getArrivedIDList")
         self._teleport_ids = b.raw("simulation", "getStartingTeleportIDList")
+        self._collisions = b.raw("simulation", "getCollisions")
     def _warm_up(self) -> None:
         """Run the background traffic alone for ``traffic.warmup_s``, then remove the background
         cars in the insertion zones of the listed vehicles (config/traffic.py), recorded."""
@@ -627,7 +628,7 @@ class SumoSession:
             self._step += 1
             arrived = self._arrived_ids()
             teleported = self._teleport_ids()
-            collisions = self._simulation.getCollisions()
+            collisions = self._collisions()
             count = self._id_count()
         except SUMO_ERRORS as exc:
             why = self._error_log_tail(1)
