@@ -213,7 +213,7 @@ def _largest(ok_kind, gap, v_e, lo, hi, v_o, p):
 
 
 @njit(cache=True, nogil=True)
-def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, band, p, out_idx, lat_out):
+def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, band, p):
     """Check a candidate command (see the module docstring).
 
     ``s0, d0, psi0, v0``: the ego now; ``d1, psi1, v1``: after the command; ``others`` (K, 6)
@@ -221,23 +221,25 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, ban
     (:mod:`hgtp_sumo.safety.courtesy` rows, model code 0 = unknown); ``band`` (K, 3) ``[lo, hi,
     ego_in]``: the lateral band [m] of each car's lane by the lane rule at its own ``s`` and 1.0
     when the ego's centre is in that lane by the lane rule at the ego's ``s`` (courtesy only;
-    filled for the cars behind with a known model). Returns ``(code, a_hi)``: code
-    ``_NEW_UNSAFE`` if a car the command newly shares a lane with fails at ``a_cmd`` (its row in
-    ``out_idx[0]``), else ``_NEW_DISCOURTEOUS`` if one behind fails only the courtesy criterion,
-    else ``_OK``; ``a_hi`` the largest acceleration in ``[-b_e, a_cmd]`` that is RSS-safe against the
-    shared cars ahead and, down to ``-comfort``, also passes the comfort tier (``-inf`` if no
-    acceleration is RSS-safe; binding row in ``out_idx[1]``, -1 if none binds).
+    filled for the cars behind with a known model). Returns ``(code, a_hi, k_new, k_bound, k_lat,
+    lat_lo, lat_hi)``: code ``_NEW_UNSAFE`` if a car the command newly shares a lane with fails at
+    ``a_cmd`` (its row ``k_new``), else ``_NEW_DISCOURTEOUS`` if one behind fails only the courtesy
+    criterion, else ``_OK`` (``k_new`` -1 then); ``a_hi`` the largest acceleration in
+    ``[-b_e, a_cmd]`` that is RSS-safe against the shared cars ahead and, down to ``-comfort``, also
+    passes the comfort tier (``-inf`` if no acceleration is RSS-safe; binding row ``k_bound``, -1 if
+    none binds). Scalars, not output arrays: each array argument costs the call more than the
+    tuple does.
 
     The lateral rule (:mod:`hgtp_sumo.safety.lateral`; when ``p[_L_ON]``): a car whose footprint
     is laterally apart from the ego's by less than RSS's lateral safe distance is checked as a
     car ahead (the longitudinal bound above) even if the lanes are not shared; when its
     longitudinal distance is unsafe too (a dangerous situation), the ego's lateral velocity
-    ``d'`` [m/s] after the command is bounded, ``lat_out = [lo, hi]`` (``-inf, inf`` when no car
-    restricts it; the row of the car that binds most in ``out_idx[2]``, -1 if none).
+    ``d'`` [m/s] after the command is bounded to ``[lat_lo, lat_hi]`` (``-inf, inf`` when no car
+    restricts it; the row of the car that binds most ``k_lat``, -1 if none).
     """
-    out_idx[0] = -1
-    out_idx[1] = -1
-    out_idx[2] = -1
+    k_new = -1
+    k_bound = -1
+    k_lat = -1
     lat_lo = -math.inf
     lat_hi = math.inf
     hs_e, hd_e = _extents(psi0, ego_l, ego_w)
@@ -292,15 +294,15 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, ban
                 bound = _toward_bound(side * v0 * math.sin(psi0), p[_B_LAT], p[_DT_CMD])
                 if side > 0.0 and bound < lat_hi:
                     lat_hi = bound
-                    out_idx[2] = k
+                    k_lat = k
                 elif side < 0.0 and -bound > lat_lo:
                     lat_lo = -bound
-                    out_idx[2] = k
+                    k_lat = k
         if so >= s0:
             gap = (so - hs_o) - (s0 + hs_e)
             if nxt and not now and code != _NEW_UNSAFE and not _ahead_ok(gap, v_e, a_cmd, v_o, p):
                 code = _NEW_UNSAFE
-                out_idx[0] = k
+                k_new = k
             a_k = a_hi
             # comfort tier, only above -comfort: brake gently early for slow or stopped cars
             if a_k > -b_c and not _comfort_ok(gap, v_e, a_k, v_o, p):
@@ -313,12 +315,12 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, ban
                     a_k = _largest(0, gap, v_e, -b_e, a_k, v_o, p)
             if a_k < a_hi:
                 a_hi = a_k
-                out_idx[1] = k
+                k_bound = k
         else:
             gap = (s0 - hs_e) - (so + hs_o)
             if nxt and not now and code != _NEW_UNSAFE and not _behind_ok(gap, v_e, a_cmd, v_o, p):
                 code = _NEW_UNSAFE
-                out_idx[0] = k
+                k_new = k
             elif (nxt and code == _OK and p[_C_ON] != 0.0 and cf[k, 0] != 0.0
                   and ((do - d0) * (d1 - d0) > 0.0 or (do - d0) * math.sin(psi1) > 0.0)):
                 # courtesy (MOBIL's b_safe under the car's own model), the ego moving or heading
@@ -331,10 +333,8 @@ def _assess(s0, d0, psi0, v0, d1, psi1, v1, ego_l, ego_w, a_cmd, others, cf, ban
                 if (band[k, 2] == 0.0
                         and _least_accel(gap, v_e, a_e, p[_RHO], v_o, cf[k], t_x, p[_C_HOR], p[_C_LEAD_B]) < -p[_C_BSAFE]):
                     code = _NEW_DISCOURTEOUS
-                    out_idx[0] = k
-    lat_out[0] = lat_lo
-    lat_out[1] = lat_hi
-    return code, a_hi
+                    k_new = k
+    return code, a_hi, k_new, k_bound, k_lat, lat_lo, lat_hi
 
 
 @njit(cache=True, nogil=True)
@@ -416,8 +416,6 @@ class SafetyEnvelope:
         if not (math.isfinite(apparent_decel_mps2) and apparent_decel_mps2 > 0.0):
             raise ValueError(f"apparent_decel_mps2: expected a finite value > 0, got {apparent_decel_mps2!r}")
         self.params = _params(cfg, self.dt_s, float(apparent_decel_mps2))
-        self._idx = np.zeros(3, dtype=np.int64)
-        self._lat = np.empty(2)
         self._cf_rows: dict = {}  # CarFollowing -> its kernel row (tuple), built once per model
         self._zero_cf = np.zeros((8, N_CF))  # the models and bands when none is known (_situation)
         self._zero_band = np.zeros((8, 3))
@@ -429,11 +427,11 @@ class SafetyEnvelope:
         oth = np.array([[30.0, 0.0, 0.0, 20.0, 4.5, 1.8], [-30.0, 0.0, 0.0, 20.0, 4.5, 1.8]])
         cf = np.zeros((2, N_CF))
         band = np.zeros((2, 3))
-        _assess(0.0, 0.0, 0.0, 20.0, 0.0, 0.0, 20.0, 4.5, 1.8, 0.0, oth, cf, band, self.params, self._idx, self._lat)
+        _assess(0.0, 0.0, 0.0, 20.0, 0.0, 0.0, 20.0, 4.5, 1.8, 0.0, oth, cf, band, self.params)
         cf[1] = (1.0, 2.6, 4.5, 9.0, 1.0, 2.5, 30.0, 4.0)  # the courtesy kernels too
         band[1] = (1.75, 5.25, 0.0)
         _assess(0.0, 0.0, 0.0, 20.0, 1.0, 0.1, 20.0, 4.5, 1.8, 0.0, oth + [[0, 3.5, 0, 0, 0, 0]], cf, band,
-                self.params, self._idx, self._lat)
+                self.params)
         out, out_u = np.empty((2, 4)), np.empty((1, 2))
         for mode in (0, 1):
             _respond(x, -1.0, mode, 0.0, np.zeros(1), 1, 0.1, 0.1, 0.1, 0.1, 3.0, 0.0, -1.0, 1.0, out, out_u)
@@ -593,12 +591,12 @@ class SafetyEnvelope:
             return self._replace(obs, ego_id, cmd, x0, min(-self.cfg.comfort_decel_mps2, a_cmd), True, ("unknown_state",),
                                  bad[0], f"state of '{bad[0]}' is not finite: braking, keeping the lane", a_cmd)
         p = self.params
-        idx = self._idx
-        code, a_hi = _assess(s0, d0, psi0, v0, cmd.d_m, cmd.heading_rad, cmd.speed_mps, self.ego_length_m,
-                             self.ego_width_m, a_cmd, others, cf, band, p, idx, self._lat)
         # the lateral rule's bounds on the lateral velocity (a property of the state, not of the
         # command: the re-checks below leave them as they are)
-        lat_lo, lat_hi = lat = tuple(self._lat.tolist())
+        code, a_hi, k_new, k_bound, k_lat, lat_lo, lat_hi = _assess(
+            s0, d0, psi0, v0, cmd.d_m, cmd.heading_rad, cmd.speed_mps, self.ego_length_m, self.ego_width_m, a_cmd,
+            others, cf, band, p)
+        lat = (lat_lo, lat_hi)
         v_lat = cmd.speed_mps * math.sin(cmd.heading_rad)
         hold = v_lat > lat_hi + 1e-9 or v_lat < lat_lo - 1e-9
         # courtesy waived while the ego's own lane ends: tested only when it is what failed (the
@@ -610,14 +608,14 @@ class SafetyEnvelope:
         if code == _OK and min(a_hi, a_end) >= a_cmd and not hold:
             return Decision(cmd, None)
         x0 = np.array([s0, d0, psi0, v0])
-        lat_who = ids[int(idx[2])] if idx[2] >= 0 else ""
+        lat_who = ids[k_lat] if k_lat >= 0 else ""
         parts: list[str] = []
         reasons: list[str] = []
         who = ""
         abort = code != _OK
         if abort:
-            who = ids[int(self._idx[0])]
-            behind = others[int(self._idx[0]), 0] < me.s_m
+            who = ids[k_new]
+            behind = others[k_new, 0] < me.s_m
             if code == _NEW_UNSAFE:
                 parts.append("abort_lane_change")
                 reasons.append(f"lane change unsafe to '{who}' ({'behind' if behind else 'ahead'} in the target lane)")
@@ -627,8 +625,8 @@ class SafetyEnvelope:
                                f"would brake harder than {self.cfg.courtesy.safe_decel_mps2:g} m/s^2 (courtesy)")
             # re-check with the ego steering back toward the centre of the lane it is in
             r1 = self._rollout(x0, a_cmd, True, cmd, 1, lat)[0][1]
-            _, a_hi = _assess(s0, d0, psi0, v0, r1[1], r1[2], r1[3], self.ego_length_m, self.ego_width_m, a_cmd,
-                              others, cf, band, p, idx, self._lat)
+            _, a_hi, k_new, k_bound, _, _, _ = _assess(s0, d0, psi0, v0, r1[1], r1[2], r1[3], self.ego_length_m,
+                                                      self.ego_width_m, a_cmd, others, cf, band, p)
             a_end, gap_end = self._lane_end_accel(s0, float(r1[1]), v0, False)
         a_exec = a_cmd
         steer_back = abort
@@ -653,16 +651,16 @@ class SafetyEnvelope:
                 # the gate passed the lane change at the commanded acceleration: re-check the
                 # cars it enters in front of with the braking the lane end asks for
                 v1 = max(v0 + a_exec * dt, 0.0)
-                code2, _ = _assess(s0, d0, psi0, v0, cmd.d_m, cmd.heading_rad, v1, self.ego_length_m,
-                                   self.ego_width_m, a_exec, others, cf, band, p, idx, self._lat)
+                code2, _, k_new, k_bound, _, _, _ = _assess(s0, d0, psi0, v0, cmd.d_m, cmd.heading_rad, v1,
+                                                            self.ego_length_m, self.ego_width_m, a_exec, others,
+                                                            cf, band, p)
                 if code2 == _NEW_UNSAFE:
                     steer_back = True
-                    who = ids[int(self._idx[0])]
+                    who = ids[k_new]
                     parts.insert(0, "abort_lane_change")
                     reasons.insert(0, f"lane change unsafe to '{who}' with the braking its lane's end asks for")
         elif a_hi < a_cmd:
-            b = int(self._idx[1])
-            bound = ids[b] if b >= 0 else ""
+            bound = ids[k_bound] if k_bound >= 0 else ""
             who = who or bound
             if math.isinf(a_hi):
                 a_exec = -self.cfg.ego_emergency_decel_mps2
