@@ -54,8 +54,10 @@ class ShieldedPolicy:
             finite = False
         if not finite:
             return cmd
-        decision = self.envelope.decide(obs, self.vehicle_id, cmd)
-        if decision.info is not None and self._notify is not None:
+        decision = self.envelope.intervention(obs, self.vehicle_id, cmd)
+        if decision is None:
+            return cmd
+        if self._notify is not None:
             self._notify(decision.command)
         return decision.command
 

@@ -579,11 +579,17 @@ class SafetyEnvelope:
     # ------------------------------------------------------------------------------- decide
     def decide(self, obs: Observation, ego_id: str, cmd: Command) -> Decision:
         """Check ``cmd`` of ``ego_id`` at ``obs`` and return it or its replacement."""
+        decision = self.intervention(obs, ego_id, cmd)
+        return Decision(cmd, None) if decision is None else decision
+
+    def intervention(self, obs: Observation, ego_id: str, cmd: Command) -> Decision | None:
+        """:meth:`decide`, with None when ``cmd`` goes through unchanged (the per-step path: no
+        :class:`Decision` is built for a command let through)."""
         me = obs.vehicles[ego_id]
         dt = self.dt_s
         s0, d0, psi0, v0 = me.s_m, me.d_m, me.heading_rad, me.speed_mps
         if not math.isfinite(s0 + d0 + psi0 + v0):
-            return Decision(cmd, None)  # nothing to reason from; the loop rejects what follows
+            return None  # nothing to reason from; the loop rejects what follows
         a_cmd = (cmd.speed_mps - v0) / dt
         others, cf, band, ids, bad = self._situation(obs, ego_id)
         if bad:
@@ -606,7 +612,7 @@ class SafetyEnvelope:
         merging = code == _OK and self.lane_ends.any and self._merging(s0, d0, cmd)
         a_end, gap_end = self._lane_end_accel(s0, cmd.d_m, v0, merging)
         if code == _OK and min(a_hi, a_end) >= a_cmd and not hold:
-            return Decision(cmd, None)
+            return None
         x0 = np.array([s0, d0, psi0, v0])
         lat_who = ids[k_lat] if k_lat >= 0 else ""
         parts: list[str] = []
