@@ -142,7 +142,7 @@ def run_episode(
     for ev in sess.start_events:
         events.append(Event(*ev))
     try:
-        read = sess.read
+        read, check, apply = sess.read, sess.check, sess.apply
         is_present = sess.is_present
         for k in range(rows):
             t = k * dt
@@ -206,7 +206,7 @@ def run_episode(
                     fail("invalid_command", t, vid, f"policy of '{vid}' returned {type(cmd).__name__}, not a Command, at t={t:.2f} s")
                     break
                 try:
-                    sess.check(vid, cmd)
+                    check(vid, cmd)
                 except InvalidCommandError as exc:
                     fail("invalid_command", t, vid, str(exc))
                     break
@@ -248,7 +248,7 @@ def run_episode(
                             events.append(Event(t, "merge_handover" if ch.to_sumo else "merge_takeback", vid, ch.reason))
                         if sumo_drives:
                             continue
-                    sess.apply(vid, cmd, checked=True)
+                    apply(vid, cmd, checked=True)
                     sent[j] = cmd
             # Injected faults go in after the commands, so that SUMO's next step carries them.
             while sim_faults and sim_faults[0].at_s <= t + 1e-9:
@@ -260,7 +260,7 @@ def run_episode(
                 else:
                     events.append(Event(t, "fault_injected", fault.vehicle or "", fault.kind + (f" onto '{fault.other}'" if fault.other else "")))
             rep = sess.step()
-            if not rep:
+            if not (rep.arrived or rep.collisions):  # a quiet step (StepReport's falsy case)
                 continue
             if rep.collisions:
                 for c in rep.collisions:

@@ -633,10 +633,11 @@ class SumoSession:
         except SUMO_ERRORS as exc:
             why = self._error_log_tail(1)
             raise SimError("sumo_error", f"SUMO raised at t={self.time_s:.2f} s: {exc}" + (f" ({why})" if why else "")) from None
-        t = self.time_s
-        ours = [vid for vid in teleported if vid in self._present]
-        if ours:
-            raise SimError("teleport", f"SUMO teleported vehicle '{ours[0]}' at t={t:.2f} s", ours[0])
+        t = self._step * self.dt_s
+        if teleported:
+            ours = [vid for vid in teleported if vid in self._present]
+            if ours:
+                raise SimError("teleport", f"SUMO teleported vehicle '{ours[0]}' at t={t:.2f} s", ours[0])
         if arrived:
             self._present.difference_update(arrived)
         if self.traffic is not None:
