@@ -25,10 +25,11 @@ class Layer:
 
 LAYERS: tuple[Layer, ...] = (
     Layer("base", frozenset({"types", "geometry", "dynamics", "config", "road", "version", "layers",
-                             "shipped", "_shipped", "provenance"}),
+                             "shipped", "_shipped", "provenance", "slot_init"}),
           "settings, the road and the vehicle model: what every other layer is written in; "
           "types uses road.lanes and config uses road and geometry, so they share one layer "
-          "(shipped/_shipped: where the shipped scenarios and nets are, plain paths)"),
+          "(shipped/_shipped: where the shipped scenarios and nets are, plain paths; slot_init: "
+          "the constructor of the value types)"),
     Layer("models", frozenset({"strategic", "scene", "inference"}),
           "the strategic game and its value tables, the ego's scene, the belief over human models "
           "(inference reads the strategic game's values, so the two share a layer)"),
