@@ -46,7 +46,7 @@ def slot_init(cls: T) -> T:
             params.append(name)
         body.append(f"    _set_{name}(self, {name})")
     src = f"def __init__(self, {', '.join(params)}):\n" + "\n".join(body or ["    pass"]) + "\n"
-    exec(src, ns)  # noqa: S102 - source built above from the field names only
+    exec(compile(src, f"<slot_init {cls.__qualname__}>", "exec"), ns)  # noqa: S102 - built from the field names only
     init = ns["__init__"]
     init.__qualname__ = f"{cls.__qualname__}.__init__"
     init.__module__ = cls.__module__
