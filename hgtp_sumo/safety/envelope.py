@@ -417,6 +417,7 @@ class SafetyEnvelope:
             raise ValueError(f"apparent_decel_mps2: expected a finite value > 0, got {apparent_decel_mps2!r}")
         self.params = _params(cfg, self.dt_s, float(apparent_decel_mps2))
         self._cf_rows: dict = {}  # CarFollowing -> its kernel row (tuple), built once per model
+        self._others = np.empty((8, 6))  # the rows of the cars in range (_situation)
         self._zero_cf = np.zeros((8, N_CF))  # the models and bands when none is known (_situation)
         self._zero_band = np.zeros((8, 3))
         self.lane_ends = LaneEnds(road)
@@ -442,12 +443,13 @@ class SafetyEnvelope:
         """Others in range as (K, 6) rows ``[s, d, psi, v, L, W]``, their car-following models
         (K, N_CF) (:func:`~hgtp_sumo.safety.courtesy.cf_row`; zeros where unknown), their lane
         bands (K, 3) ``[lo, hi, ego_in]`` (:meth:`_band`; for the cars behind with a known model,
-        zeros elsewhere), their ids, and the ids of cars in range whose state is not finite. When
-        no model is known the last two are shared all-zero arrays of at least K rows (the kernel
-        reads rows below K only)."""
+        zeros elsewhere), their ids, and the ids of cars in range whose state is not finite. The
+        rows are a view of the envelope's buffer, valid until the next call (a row write is cheaper
+        than converting a list); when no model is known the models and bands are shared all-zero
+        arrays of at least K rows (the kernel reads rows below K only)."""
         me = obs.vehicles[ego_id]
         s_e = me.s_m
-        vals: list[float] = []
+        out = self._others
         ids: list[str] = []
         bad: list[str] = []
         cfs: list[tuple] = []
@@ -465,7 +467,12 @@ class SafetyEnvelope:
                 continue
             if abs(s - s_e) > rng:
                 continue
-            vals += (s, st.d_m, st.heading_rad, st.speed_mps, st.length_m, st.width_m)
+            k = len(ids)
+            if k == out.shape[0]:
+                grown = np.empty((2 * k, 6))
+                grown[:k] = out
+                out = self._others = grown
+            out[k] = (s, st.d_m, st.heading_rad, st.speed_mps, st.length_m, st.width_m)
             ids.append(vid)
             cf = st.car_following
             if cf is None:
@@ -483,7 +490,7 @@ class SafetyEnvelope:
             if self._zero_cf.shape[0] < n:
                 self._zero_cf = np.zeros((2 * n, N_CF))
                 self._zero_band = np.zeros((2 * n, 3))
-            return np.array(vals, dtype=np.float64).reshape(n, 6), self._zero_cf, self._zero_band, ids, bad
+            return out[:n], self._zero_cf, self._zero_band, ids, bad
         cf_arr = np.array(cfs, dtype=np.float64)
         band = np.zeros((n, 3))
         if self.cfg.courtesy.enabled:
@@ -494,7 +501,7 @@ class SafetyEnvelope:
                     if ego_lane is None:
                         ego_lane = self._ego_lane(me.s_m, me.d_m)
                     band[k] = self._band(st.s_m, st.d_m, ego_lane[0])
-        return np.array(vals, dtype=np.float64).reshape(n, 6), cf_arr, band, ids, bad
+        return out[:n], cf_arr, band, ids, bad
 
     def _ego_lane(self, s_m: float, d_m: float) -> tuple[float, float]:
         """``(centre, width)`` [m] of the lane holding the ego's centre by the lane rule at its own
