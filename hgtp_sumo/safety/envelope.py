@@ -616,8 +616,11 @@ class SafetyEnvelope:
         # same decision as waiving it in the kernel: a_hi and the RSS codes do not depend on it)
         if code == _NEW_DISCOURTEOUS and self.own_lane_ends(s0, d0, v0):
             code = _OK
-        merging = code == _OK and self.lane_ends.any and self._merging(s0, d0, cmd)
-        a_end, gap_end = self._lane_end_accel(s0, cmd.d_m, v0, merging)
+        if self.lane_ends.any:
+            merging = code == _OK and self._merging(s0, d0, cmd)
+            a_end, gap_end = self._lane_end_accel(s0, cmd.d_m, v0, merging)
+        else:  # every lane runs to the route's end (_lane_end_accel's first case)
+            merging, a_end, gap_end = False, math.inf, math.inf
         if code == _OK and min(a_hi, a_end) >= a_cmd and not hold:
             return None
         x0 = np.array([s0, d0, psi0, v0])
