@@ -68,10 +68,18 @@ class ShieldedPolicy:
         if self._advise is not None and math.isfinite(self._advise_accel_mps2) and self.vehicle_id in obs.vehicles:
             self._advise(self.envelope.safe_speed_mps(obs, self.vehicle_id, self._advise_accel_mps2), self.envelope.dt_s)
         cmd = self.inner.act(obs)
-        if not isinstance(cmd, Command) or not _finite(cmd):
+        if not isinstance(cmd, Command):
             return cmd
-        decision = self.envelope.decide(obs, self.vehicle_id, cmd)
-        if decision.info is not None and self._notify is not None:
+        try:  # the sum of the four is finite only when each is
+            finite = math.isfinite(cmd.s_m + cmd.d_m + cmd.heading_rad + cmd.speed_mps)
+        except TypeError:
+            finite = False
+        if not finite:
+            return cmd
+        decision = self.envelope.intervention(obs, self.vehicle_id, cmd)
+        if decision is None:
+            return cmd
+        if self._notify is not None:
             self._notify(decision.command)
         if decision.info is not None and self._refused is not None and "lane_change" in decision.info.kind:
             side = _side(obs.vehicles[self.vehicle_id].d_m, cmd)
@@ -89,13 +97,6 @@ def _side(d_m: float, cmd: Command) -> float:
     if cmd.d_m != d_m:
         return math.copysign(1.0, cmd.d_m - d_m)
     return 0.0 if cmd.heading_rad == 0.0 else math.copysign(1.0, cmd.heading_rad)
-
-
-def _finite(cmd: Command) -> bool:
-    try:
-        return math.isfinite(cmd.s_m + cmd.d_m + cmd.heading_rad + cmd.speed_mps)
-    except TypeError:
-        return False
 
 
 def _hook(policy, name: str = "executed"):

@@ -342,6 +342,7 @@ class SumoSession:
         self._sim_step = b.raw("simulation", "step")
         self._arrived_ids = b.raw("simulation", "getArrivedIDList")
         self._teleport_ids = b.raw("simulation", "getStartingTeleportIDList")
+        self._collisions = b.raw("simulation", "getCollisions")
     def _warm_up(self) -> None:
         """Run the background traffic alone for ``traffic.warmup_s``, then remove the background
         cars in the insertion zones of the listed vehicles (config/traffic.py), recorded."""
@@ -627,15 +628,16 @@ class SumoSession:
             self._step += 1
             arrived = self._arrived_ids()
             teleported = self._teleport_ids()
-            collisions = self._simulation.getCollisions()
+            collisions = self._collisions()
             count = self._id_count()
         except SUMO_ERRORS as exc:
             why = self._error_log_tail(1)
             raise SimError("sumo_error", f"SUMO raised at t={self.time_s:.2f} s: {exc}" + (f" ({why})" if why else "")) from None
-        t = self.time_s
-        ours = [vid for vid in teleported if vid in self._present]
-        if ours:
-            raise SimError("teleport", f"SUMO teleported vehicle '{ours[0]}' at t={t:.2f} s", ours[0])
+        t = self._step * self.dt_s
+        if teleported:
+            ours = [vid for vid in teleported if vid in self._present]
+            if ours:
+                raise SimError("teleport", f"SUMO teleported vehicle '{ours[0]}' at t={t:.2f} s", ours[0])
         if arrived:
             self._present.difference_update(arrived)
         if self.traffic is not None:
