@@ -20,6 +20,17 @@ Construction (:func:`build_reference_line`): the raw polyline (lane centre lines
 internal junction lanes) is resampled every metre, fitted with a cubic smoothing spline per
 coordinate (so heading and curvature are continuous), evaluated densely, re-parameterised by arc
 length and sampled on the uniform grid. A straight single-segment polyline is kept as it is.
+
+*Bounded deviation.* SUMO places and judges a moved car by its lanes' polylines, and a junction
+of a real net may turn its lanes by 30-45 degrees within a few metres (an internal lane of 1-5 m
+between straight ramp edges). A spline smoothed over ``smooth_m`` cuts such a corner by up to a
+metre, so the lane's centre swings by that much across the frame within ~10 m -- more than a car
+tracking it can follow, and more than the 0.7 m a 1.8 m car has on either side in a 3.2 m lane.
+So the fit is repeated with larger weights where a raw sample lies more than ``max_dev_m`` from
+its fitted point (:data:`MAX_DEVIATION_M`; the weights of the samples within ``smooth_m`` of it
+times :data:`_REFIT_WEIGHT_GAIN`, at most :data:`_MAX_REFITS` times) until none does: the line
+then stays within ``max_dev_m`` of every raw sample, and its curvature is the corner's. A line
+whose first fit already stays that close (the smooth roads drawn for the paper) is that fit.
 """
 
 from __future__ import annotations
@@ -34,6 +45,12 @@ from numba import njit
 DEFAULT_DS_M = 1.0
 #: Search window around the hint [m] (a vehicle moves a few metres per step).
 DEFAULT_WINDOW_M = 40.0
+#: Largest distance [m] of a raw sample from its point on the fitted line (module docstring).
+MAX_DEVIATION_M = 0.25
+#: Factor on the weights near a sample still too far from the line, per refit.
+_REFIT_WEIGHT_GAIN = 4.0
+#: Refits at most (the weights grow by ``_REFIT_WEIGHT_GAIN ** _MAX_REFITS`` at most).
+_MAX_REFITS = 16
 
 
 @njit(cache=True)
@@ -238,21 +255,40 @@ def _resample(pts: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
     return t, np.column_stack([np.interp(t, s, pts[:, 0]), np.interp(t, s, pts[:, 1])])
 
 
-def build_reference_line(points, ds_m: float = DEFAULT_DS_M, smooth_m: float = 8.0) -> ReferenceLine:
+def _fit(t: np.ndarray, P: np.ndarray, lam: float, smooth_m: float, max_dev_m: float):
+    """The smoothing splines ``(x(t), y(t))`` of samples ``P`` (n, 2) at ``t`` (n,) [m] with penalty
+    ``lam``, refitted with larger weights where a sample lies farther than ``max_dev_m`` [m] from
+    its fitted point (module docstring, 'Bounded deviation')."""
+    from scipy.interpolate import make_smoothing_spline
+
+    w = None  # the plain fit first: a line within the bound is exactly that fit
+    reach = max(int(math.ceil(smooth_m)), 1)
+    for _ in range(_MAX_REFITS + 1):
+        sx = make_smoothing_spline(t, P[:, 0], w=w, lam=lam)
+        sy = make_smoothing_spline(t, P[:, 1], w=w, lam=lam)
+        far = np.hypot(sx(t) - P[:, 0], sy(t) - P[:, 1]) > max_dev_m
+        if not far.any():
+            break
+        near = np.convolve(far.astype(np.float64), np.ones(2 * reach + 1), mode="same") > 0.0
+        w = np.ones(t.shape[0]) if w is None else w
+        w[near] *= _REFIT_WEIGHT_GAIN
+    return sx, sy
+
+
+def build_reference_line(points, ds_m: float = DEFAULT_DS_M, smooth_m: float = 8.0,
+                         max_dev_m: float = MAX_DEVIATION_M) -> ReferenceLine:
     """The reference line of a raw polyline ``points`` (k, 2) [m] (module docstring).
 
     ``smooth_m`` is the length scale of the smoothing spline (its penalty is ``smooth_m**3``
-    per metre of samples): kinks of the joined lane shapes are rounded over roughly that length.
+    per metre of samples): kinks of the joined lane shapes are rounded over roughly that length,
+    but the line keeps within ``max_dev_m`` [m] of the polyline's samples ('Bounded deviation').
     """
-    from scipy.interpolate import make_smoothing_spline
-
     pts = np.asarray(points, dtype=np.float64)
     t, P = _resample(pts, 1.0)
     if t.shape[0] < 5:
         raise ValueError("reference line shorter than 4 m")
     lam = smooth_m**3
-    sx = make_smoothing_spline(t, P[:, 0], lam=lam)
-    sy = make_smoothing_spline(t, P[:, 1], lam=lam)
+    sx, sy = _fit(t, P, lam, smooth_m, max_dev_m)
     tf = np.linspace(0.0, t[-1], int(math.ceil(t[-1] / 0.1)) + 1)
     x, y = sx(tf), sy(tf)
     dx, dy = sx(tf, 1), sy(tf, 1)

@@ -45,10 +45,10 @@ from ..types import ReplanInfo
 from .fallback import fallback_plan
 from .inits import expand_inits, initial_plan
 from .problem import FOLLOWER, LEADER, TacticalProblem, TerminalValue
-from .terms import lanes_along
+from .terms import RP_STEER_REF, lanes_along
 from .solve import DeadlineExceeded, GameSolution, best_response, iterated_best_response, nested_best_response
 from .speed_limits import GoalSpeedRule, accel_cap_mps2, cap_plan_speed
-from .steer_bound import REACH_PAD_M, max_curvature_ahead, steer_bound_rad
+from .steer_bound import REACH_PAD_M, max_curvature_ahead, steer_bound_rad, steer_ref_rad
 
 
 @dataclass(frozen=True)
@@ -122,6 +122,8 @@ class TacticalPlanner:
         self._bounds = (self.model.control_lo, self.model.control_hi)
         #: Each car's own control bounds (leader, follower), which :meth:`_steer_here` widens.
         self._base_bounds = self.problem.bounds
+        #: Each car's own steering reference of its control term [rad], which :meth:`_steer_here` widens.
+        self._base_steer_refs = tuple(float(self.problem.rp[who][RP_STEER_REF]) for who in (LEADER, FOLLOWER))
         #: The leader's top speed [m/s] and each car's goal-speed rule (None: the settings' goal).
         self.max_speed_mps = math.inf
         #: This replan's top speed of the leader [m/s]: ``max_speed_mps``, and its goal rule's top
@@ -427,18 +429,23 @@ class TacticalPlanner:
             self.problem.bounds = ((lo, hi_here), self.problem.bounds[FOLLOWER])
 
     def _steer_here(self, xL: np.ndarray, xF: np.ndarray | None) -> None:
-        """Each car's steering bound for this replan: its own, widened where the road ahead of it
-        turns more than that bound can follow (:mod:`hgtp_sumo.tactical.steer_bound`)."""
+        """Each car's steering bound and control term's steering reference for this replan: its
+        own, widened where the road ahead of it turns more than that bound can follow
+        (:mod:`hgtp_sumo.tactical.steer_bound`)."""
         ds, kappa = self.problem.curvature
         M_s = self.M * self.cfg.dt_s
         out = []
-        for (lo, hi), x in zip(self._base_bounds, (xL, xF)):
+        for who, (lo, hi), x in zip((LEADER, FOLLOWER), self._base_bounds, (xL, xF)):
+            own = float(hi[0])
+            ref = self._base_steer_refs[who]
             if x is not None and np.all(np.isfinite(x[:4])):
                 k = max_curvature_ahead(ds, kappa, float(x[0]), abs(float(x[3])) * M_s + REACH_PAD_M)
-                b = steer_bound_rad(float(hi[0]), self.model.wheelbase_m, k)
-                if b > hi[0]:
+                b = steer_bound_rad(own, self.model.wheelbase_m, k)
+                if b > own:
                     lo, hi = lo.copy(), hi.copy()
                     lo[0], hi[0] = -b, b
+                    ref = steer_ref_rad(ref, own, b)
+            self.problem.rp[who][RP_STEER_REF] = ref
             out.append((lo, hi))
         self.problem.bounds = (out[0], out[1])
 

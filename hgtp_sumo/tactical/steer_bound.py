@@ -9,6 +9,13 @@ above what the road needs; where it does not (a ramp's loop of 0.044 1/m), the b
 is ``atan(L |kappa|max) + steer_max_rad / 2``, with ``|kappa|max`` the largest curvature within
 the reach of the horizon ahead of the car (its speed times the horizon, plus :data:`REACH_PAD_M`).
 On the paper's roads (straight, or 0.0036 1/m at most) the bound is the vehicle's own.
+
+Where the bound is widened, the control term's steering reference (``control_ref_steer_rad``,
+:mod:`hgtp_sumo.tactical.terms`) is widened in the same ratio (:func:`steer_ref_rad`): the paper's
+reference prices a steer of its own bound as a hard manoeuvre, and on a junction curve of a real
+net (a 0.13 1/m ramp corner, 0.37 rad merely to follow it) that price outweighs the lane term, so
+the planned car cuts too little of the curve and leaves its lane on the far side. Scaled, following
+such a curve costs what following the paper's curve costs. Elsewhere the reference is the car's own.
 """
 
 from __future__ import annotations
@@ -37,3 +44,12 @@ def steer_bound_rad(steer_max_rad: float, wheelbase_m: float, kappa_max: float) 
     [1/m] (module docstring): ``steer_max_rad`` unless the road needs more."""
     need = math.atan(wheelbase_m * abs(kappa_max)) + HEADROOM_SHARE * steer_max_rad
     return max(steer_max_rad, need)
+
+
+def steer_ref_rad(steer_ref_rad: float, steer_max_rad: float, bound_rad: float) -> float:
+    """The control term's steering reference [rad] of a replan whose steering bound is
+    ``bound_rad`` (module docstring): ``steer_ref_rad`` scaled by ``bound_rad / steer_max_rad``
+    where the bound is widened above the car's own ``steer_max_rad``, else ``steer_ref_rad``."""
+    if bound_rad <= steer_max_rad:
+        return steer_ref_rad
+    return steer_ref_rad * bound_rad / steer_max_rad
