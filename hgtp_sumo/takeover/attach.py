@@ -415,4 +415,8 @@ def _log(plan, ctl, ids, dims, rows, ego_ctrl, series, events, collisions, statu
         sumo_collisions=tuple(collisions), status=status, reason=reason, series=ser, shield=shield, partner=partner,
         others=others,
         safety_enabled=bool(plan.controller.safety.enabled),
+        # the lanes at every s of the ego's route (junction lanes, lanes added and dropped), not
+        # the first cross-section's: the metrics' lanes and off-road steps are taken from them
+        lane_grid=road.lane_grid if road is not None else None,
+        approach_grid=road.approach.grid() if road is not None and road.approach is not None else None,
     )
