@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from hgtp_sumo.road import NetError, build_reference_line, load_road
+from hgtp_sumo.road.frame import MAX_DEVIATION_M
 
 NETS = Path(__file__).resolve().parents[2] / "sumo_nets"
 ROUTES = {
@@ -151,3 +152,49 @@ def test_projection_is_local_near_the_hint_on_a_hairpin():
     s_b, d_b, _ = line.frame1(-150.0, 4.0, line.length_m - 50.0)
     assert s_a == pytest.approx(50.0, abs=0.5) and d_a == pytest.approx(19.0, abs=0.2)
     assert s_b == pytest.approx(line.length_m - 50.0, abs=0.5) and d_b == pytest.approx(11.0, abs=0.2)
+
+
+def _corner(turn_deg: float, leg_m: float = 60.0) -> np.ndarray:
+    """Two straight legs meeting at a corner that turns left by ``turn_deg`` (a ramp junction of a
+    real net: straight edges joined by an internal lane of a metre or two)."""
+    th = math.radians(turn_deg)
+    a = np.column_stack([np.linspace(-leg_m, 0.0, 61), np.zeros(61)])
+    b = np.column_stack([np.linspace(0.0, leg_m, 61) * math.cos(th), np.linspace(0.0, leg_m, 61) * math.sin(th)])
+    return np.concatenate([a, b[1:]])
+
+
+def test_the_reference_line_keeps_close_to_a_sharp_junction_corner():
+    pts = _corner(30.0)
+    dense = np.concatenate([np.linspace(pts[i], pts[i + 1], 11)[:-1] for i in range(len(pts) - 1)] + [pts[-1:]])
+    plain = build_reference_line(pts, max_dev_m=math.inf)
+    line = build_reference_line(pts)
+    _, d_plain = plain.to_frame(dense[:, 0], dense[:, 1])
+    _, d = line.to_frame(dense[:, 0], dense[:, 1])
+    # the smoothing spline alone cuts the corner by most of the 0.7 m a 1.8 m car has in a 3.2 m lane
+    assert np.abs(d_plain).max() > 0.6
+    assert np.abs(d).max() <= MAX_DEVIATION_M + 0.01
+    # it turns the whole corner, and no sharper than the corner within that distance must
+    assert line.theta[-1] - line.theta[0] == pytest.approx(math.radians(30.0), abs=1e-3)
+    assert np.abs(line.kappa).max() < 1.0 / 6.0
+
+
+def test_a_line_already_within_the_bound_is_the_plain_fit():
+    th = np.linspace(0.0, 0.5, 151)  # a 300 m radius arc, as the S-bend's
+    pts = np.column_stack([300.0 * np.sin(th), 300.0 * (1.0 - np.cos(th))])
+    a, b = build_reference_line(pts), build_reference_line(pts, max_dev_m=math.inf)
+    for name in ("x", "y", "theta", "kappa"):
+        assert np.array_equal(getattr(a, name), getattr(b, name))
+
+
+def test_the_lanes_of_a_ramp_route_stay_on_its_frame_through_the_junction_corners():
+    # SUMO's own ramp example: the off-ramp leaves the motorway and turns by 29 degrees at a junction
+    # whose internal lane is 0.84 m long, then by 44 degrees onto the exit; one lane all the way
+    import sumo
+
+    net = Path(sumo.SUMO_HOME) / "tools" / "game" / "ramp" / "ramp.net.xml"
+    road = load_road(net, route="gneE2 offramp gneE4 gneE16 gneE18 gneE9".split())
+    ramp = [i for i in range(road.lanes.n_nodes) if road.lanes.count[i] == 1]
+    ids = {road.lanes.lane_ids[road.lanes.lane_ref[i, 0]] for i in ramp}
+    assert {":gneJ5_0_0", ":gneJ6_0_0", "gneE16_0"} <= ids
+    # the lane's centre never leaves the frame by more than the bound (a car on the frame is on SUMO's lane)
+    assert np.abs(road.lanes.centers[ramp, 0]).max() <= MAX_DEVIATION_M + 0.05

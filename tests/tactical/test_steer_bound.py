@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from hgtp_sumo.tactical.steer_bound import max_curvature_ahead, steer_bound_rad
+from hgtp_sumo.tactical.steer_bound import max_curvature_ahead, steer_bound_rad, steer_ref_rad
 
 PAPER_STEER_RAD = 0.0867
 
@@ -32,3 +32,14 @@ def test_the_curvature_ahead_is_the_largest_within_the_reach():
     assert math.isclose(max_curvature_ahead(1.0, kappa, 50.0, 75.0), 0.044)
     assert max_curvature_ahead(1.0, kappa, 131.0, 50.0) == 0.0
     assert max_curvature_ahead(1.0, kappa, 500.0, 50.0) == 0.0  # past the road: its last sample
+
+
+def test_the_steering_reference_widens_with_the_bound_only_where_the_bound_is_widened():
+    # the paper's road: the bound is the car's own, and so is the control term's reference
+    assert steer_ref_rad(PAPER_STEER_RAD, PAPER_STEER_RAD, steer_bound_rad(PAPER_STEER_RAD, 3.0, 0.0036)) == PAPER_STEER_RAD
+    # a ramp corner of 0.13 1/m: following it takes atan(0.39) = 0.372 rad, 4.3 paper references;
+    # with the reference widened in the bound's ratio it costs what 0.0867 rad costs on the paper's road
+    b = steer_bound_rad(PAPER_STEER_RAD, 3.0, 0.13)
+    ref = steer_ref_rad(PAPER_STEER_RAD, PAPER_STEER_RAD, b)
+    assert math.isclose(ref, PAPER_STEER_RAD * b / PAPER_STEER_RAD)
+    assert (math.atan(0.39) / ref) ** 2 < 1.0 < (math.atan(0.39) / PAPER_STEER_RAD) ** 2
