@@ -46,7 +46,7 @@ DEFAULT_DS_M = 1.0
 #: Search window around the hint [m] (a vehicle moves a few metres per step).
 DEFAULT_WINDOW_M = 40.0
 #: Largest distance [m] of a raw sample from its point on the fitted line (module docstring).
-MAX_DEVIATION_M = 0.35
+MAX_DEVIATION_M = 0.25
 #: Factor on the weights near a sample still too far from the line, per refit.
 _REFIT_WEIGHT_GAIN = 4.0
 #: Refits at most (the weights grow by ``_REFIT_WEIGHT_GAIN ** _MAX_REFITS`` at most).
