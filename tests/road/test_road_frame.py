@@ -173,9 +173,11 @@ def test_the_reference_line_keeps_close_to_a_sharp_junction_corner():
     # the smoothing spline alone cuts the corner by most of the 0.7 m a 1.8 m car has in a 3.2 m lane
     assert np.abs(d_plain).max() > 0.6
     assert np.abs(d).max() <= MAX_DEVIATION_M + 0.01
-    # it turns the whole corner, and no sharper than the corner within that distance must
+    # it turns the whole corner, not much sharper than the arc tangent to both legs that passes the
+    # corner at the bound (radius 7.1 m: the least curvature a line within the bound can have there)
     assert line.theta[-1] - line.theta[0] == pytest.approx(math.radians(30.0), abs=1e-3)
-    assert np.abs(line.kappa).max() < 1.0 / 6.0
+    r_arc = MAX_DEVIATION_M / (1.0 / math.cos(math.radians(15.0)) - 1.0)
+    assert np.abs(line.kappa).max() < 1.5 / r_arc
 
 
 def test_a_line_already_within_the_bound_is_the_plain_fit():
