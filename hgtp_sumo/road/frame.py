@@ -27,10 +27,18 @@ between straight ramp edges). A spline smoothed over ``smooth_m`` cuts such a co
 metre, so the lane's centre swings by that much across the frame within ~10 m -- more than a car
 tracking it can follow, and more than the 0.7 m a 1.8 m car has on either side in a 3.2 m lane.
 So the fit is repeated with larger weights where a raw sample lies more than ``max_dev_m`` from
-its fitted point (:data:`MAX_DEVIATION_M`; the weights of the samples within ``smooth_m`` of it
-times :data:`_REFIT_WEIGHT_GAIN`, at most :data:`_MAX_REFITS` times) until none does: the line
-then stays within ``max_dev_m`` of every raw sample, and its curvature is the corner's. A line
-whose first fit already stays that close (the smooth roads drawn for the paper) is that fit.
+its fitted point toward a side with no lane beside the chain (:data:`MAX_DEVIATION_M`; the
+weights of the samples within ``smooth_m`` of it times :data:`_REFIT_WEIGHT_GAIN`, at most
+:data:`_MAX_REFITS` times) until none does: there the line stays within ``max_dev_m`` of every raw
+sample, and its curvature is the corner's. Toward a side where the road goes on (``on_road``
+holds the point :data:`NEIGHBOUR_PROBE_M` beside the sample: a lane of the route there) the cut
+is left as the spline makes it: a car on the line is on the road, and the lanes' centres in the
+frame say where each lane is. This also leaves alone a lane chain that jogs sideways by a lane
+within a junction (an OSM one-lane ramp joining a three-lane edge, its internal lane at 50
+degrees to both), which a bounded line would follow with a sharp S. A line whose first fit already
+keeps within the bound (the smooth roads drawn for the paper) is that fit. Nor is the line drawn
+tighter where it already turns with :data:`MAX_CURVATURE_PER_M` (a lane that jogs sideways by a
+lane width within a few metres, as OSM imports have at junctions: no car follows it).
 """
 
 from __future__ import annotations
@@ -45,8 +53,15 @@ from numba import njit
 DEFAULT_DS_M = 1.0
 #: Search window around the hint [m] (a vehicle moves a few metres per step).
 DEFAULT_WINDOW_M = 40.0
-#: Largest distance [m] of a raw sample from its point on the fitted line (module docstring).
+#: Largest distance [m] of a raw sample from its point on the fitted line toward a side with no
+#: lane beside the chain (module docstring).
 MAX_DEVIATION_M = 0.25
+#: Curvature [1/m] beyond which the line is not drawn tighter (a 5 m radius: a car's turning
+#: circle); where meeting the bound would take more, the line keeps the deviation it has.
+MAX_CURVATURE_PER_M = 0.2
+#: How far beside a raw sample [m] a lane of the route must cover the road for that side to be
+#: free of the bound (less than a lane width: the lane next to the chain's).
+NEIGHBOUR_PROBE_M = 2.5
 #: Factor on the weights near a sample still too far from the line, per refit.
 _REFIT_WEIGHT_GAIN = 4.0
 #: Refits at most (the weights grow by ``_REFIT_WEIGHT_GAIN ** _MAX_REFITS`` at most).
@@ -255,18 +270,28 @@ def _resample(pts: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
     return t, np.column_stack([np.interp(t, s, pts[:, 0]), np.interp(t, s, pts[:, 1])])
 
 
-def _fit(t: np.ndarray, P: np.ndarray, lam: float, smooth_m: float, max_dev_m: float):
+def _fit(t: np.ndarray, P: np.ndarray, lam: float, smooth_m: float, max_dev_m: float, bound_left: np.ndarray,
+         bound_right: np.ndarray):
     """The smoothing splines ``(x(t), y(t))`` of samples ``P`` (n, 2) at ``t`` (n,) [m] with penalty
-    ``lam``, refitted with larger weights where a sample lies farther than ``max_dev_m`` [m] from
-    its fitted point (module docstring, 'Bounded deviation')."""
+    ``lam``, refitted with larger weights where a fitted point lies farther than ``max_dev_m`` [m]
+    to the left of its sample where ``bound_left`` (n,) holds, or to the right where
+    ``bound_right`` does (module docstring, 'Bounded deviation')."""
     from scipy.interpolate import make_smoothing_spline
 
+    tan = np.gradient(P, axis=0)
+    tan /= np.maximum(np.hypot(tan[:, 0], tan[:, 1]), 1e-12)[:, None]
     w = None  # the plain fit first: a line within the bound is exactly that fit
     reach = max(int(math.ceil(smooth_m)), 1)
     for _ in range(_MAX_REFITS + 1):
         sx = make_smoothing_spline(t, P[:, 0], w=w, lam=lam)
         sy = make_smoothing_spline(t, P[:, 1], w=w, lam=lam)
-        far = np.hypot(sx(t) - P[:, 0], sy(t) - P[:, 1]) > max_dev_m
+        ex, ey = sx(t) - P[:, 0], sy(t) - P[:, 1]
+        lat = ey * tan[:, 0] - ex * tan[:, 1]  # + to the left of the chain
+        far = (bound_left & (lat > max_dev_m)) | (bound_right & (lat < -max_dev_m))
+        dx, dy, ddx, ddy = sx(t, 1), sy(t, 1), sx(t, 2), sy(t, 2)
+        sharp = np.abs(dx * ddy - dy * ddx) > MAX_CURVATURE_PER_M * np.hypot(dx, dy) ** 3
+        if sharp.any():  # no tighter where the line already turns as sharply as a car can
+            far &= ~(np.convolve(sharp.astype(np.float64), np.ones(2 * reach + 1), mode="same") > 0.0)
         if not far.any():
             break
         near = np.convolve(far.astype(np.float64), np.ones(2 * reach + 1), mode="same") > 0.0
@@ -276,19 +301,27 @@ def _fit(t: np.ndarray, P: np.ndarray, lam: float, smooth_m: float, max_dev_m: f
 
 
 def build_reference_line(points, ds_m: float = DEFAULT_DS_M, smooth_m: float = 8.0,
-                         max_dev_m: float = MAX_DEVIATION_M) -> ReferenceLine:
+                         max_dev_m: float = MAX_DEVIATION_M, on_road=None) -> ReferenceLine:
     """The reference line of a raw polyline ``points`` (k, 2) [m] (module docstring).
 
     ``smooth_m`` is the length scale of the smoothing spline (its penalty is ``smooth_m**3``
     per metre of samples): kinks of the joined lane shapes are rounded over roughly that length,
-    but the line keeps within ``max_dev_m`` [m] of the polyline's samples ('Bounded deviation').
+    but the line keeps within ``max_dev_m`` [m] of the polyline's samples on the sides with no
+    lane beside it ('Bounded deviation'). ``on_road``: ``(m, 2) points -> (m,) bool``, whether
+    each point lies on a lane of the road; None: no lane beside the polyline anywhere.
     """
     pts = np.asarray(points, dtype=np.float64)
     t, P = _resample(pts, 1.0)
     if t.shape[0] < 5:
         raise ValueError("reference line shorter than 4 m")
     lam = smooth_m**3
-    sx, sy = _fit(t, P, lam, smooth_m, max_dev_m)
+    bound_left = bound_right = np.ones(t.shape[0], dtype=bool)
+    if on_road is not None and math.isfinite(max_dev_m):
+        tan = np.gradient(P, axis=0)
+        nrm = np.column_stack([-tan[:, 1], tan[:, 0]]) / np.maximum(np.hypot(tan[:, 0], tan[:, 1]), 1e-12)[:, None]
+        bound_left = ~np.asarray(on_road(P + NEIGHBOUR_PROBE_M * nrm), dtype=bool)
+        bound_right = ~np.asarray(on_road(P - NEIGHBOUR_PROBE_M * nrm), dtype=bool)
+    sx, sy = _fit(t, P, lam, smooth_m, max_dev_m, bound_left, bound_right)
     tf = np.linspace(0.0, t[-1], int(math.ceil(t[-1] / 0.1)) + 1)
     x, y = sx(tf), sy(tf)
     dx, dy = sx(tf, 1), sy(tf, 1)

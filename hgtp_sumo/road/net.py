@@ -232,6 +232,27 @@ def _reference_chain(net, edges: list, graph: RouteLanes) -> tuple[list[np.ndarr
     return pts, conns
 
 
+def _on_lanes(lanes_in: list):
+    """``points (m, 2) -> (m,) bool``: whether each point lies on one of the lanes ``lanes_in``
+    (entries as :func:`~hgtp_sumo.road.lanes.build_lane_table` takes them): within half the lane's
+    width of its centre line."""
+    shapes = [(np.asarray(e[3], dtype=np.float64), 0.5 * float(e[4])) for e in lanes_in if len(e[3]) >= 2]
+
+    def on_road(q: np.ndarray) -> np.ndarray:
+        q = np.asarray(q, dtype=np.float64)
+        inside = np.zeros(q.shape[0], dtype=bool)
+        for shape, half in shapes:
+            a, b = shape[:-1], shape[1:]
+            ab = b - a
+            L2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12)
+            u = np.clip(((q[:, None, :] - a[None]) * ab[None]).sum(-1) / L2[None], 0.0, 1.0)
+            near = a[None] + u[..., None] * ab[None]
+            inside |= (np.hypot(*(q[:, None, :] - near).transpose(2, 0, 1)) <= half).any(axis=1)
+        return inside
+
+    return on_road
+
+
 #: Route roads already built in this process, by (net file content hash, route request): building
 #: one costs ~0.2-0.6 s (smoothing spline + lane table) and every scenario of a sweep on one net
 #: asks for the same road. Roads are immutable values, so sharing one is safe; keyed by content,
@@ -269,10 +290,6 @@ def _load_route(path: Path, route, from_edge, to_edge, vclass: str | None = DEFA
                            f"for vClass '{vclass}'", "route")
     pts, conns = _reference_chain(net, edges, graph)
     raw = np.concatenate(pts)
-    try:
-        line = build_reference_line(raw)
-    except ValueError as exc:
-        raise _parse_error(path, f"route: {exc}", "route") from None
     lanes_in: list = []
     for k, e in enumerate(edges):
         for ln in e.getLanes():
@@ -282,6 +299,10 @@ def _load_route(path: Path, route, from_edge, to_edge, vclass: str | None = DEFA
                 for via in via_chain(net, c):
                     lanes_in.append((via.getID(), via.getEdge().getID(), via.getIndex(), via.getShape(), via.getWidth(),
                                      via.getSpeed(), True, via.getLength()))
+    try:
+        line = build_reference_line(raw, on_road=_on_lanes(lanes_in))
+    except ValueError as exc:
+        raise _parse_error(path, f"route: {exc}", "route") from None
     first_last = frozenset(ln.getID() for e in (edges[0], edges[-1]) for ln in e.getLanes())
     table = build_lane_table(line, lanes_in, reach_ends=first_last)
     via_links = {via.getID(): (k, c.getFromLane().getIndex(), c.getToLane().getIndex())
