@@ -37,8 +37,9 @@ frame say where each lane is. This also leaves alone a lane chain that jogs side
 within a junction (an OSM one-lane ramp joining a three-lane edge, its internal lane at 50
 degrees to both), which a bounded line would follow with a sharp S. A line whose first fit already
 keeps within the bound (the smooth roads drawn for the paper) is that fit. Nor is the line drawn
-tighter where it already turns with :data:`MAX_CURVATURE_PER_M` (a lane that jogs sideways by a
-lane width within a few metres, as OSM imports have at junctions: no car follows it).
+tighter than :data:`MAX_CURVATURE_PER_M` (a refit that turns it sharper somewhere is undone there,
+and that stretch keeps its deviation): a lane that jogs sideways by a lane width within a few
+metres, as OSM imports have at junctions, is not followed with an S no car could drive.
 """
 
 from __future__ import annotations
@@ -282,21 +283,29 @@ def _fit(t: np.ndarray, P: np.ndarray, lam: float, smooth_m: float, max_dev_m: f
     tan /= np.maximum(np.hypot(tan[:, 0], tan[:, 1]), 1e-12)[:, None]
     w = None  # the plain fit first: a line within the bound is exactly that fit
     reach = max(int(math.ceil(smooth_m)), 1)
-    for _ in range(_MAX_REFITS + 1):
+    kernel = np.ones(2 * reach + 1)
+    frozen = np.zeros(t.shape[0], dtype=bool)  # where the line turns as sharply as a car can
+    raised = None  # the samples whose weights the last refit raised
+    for _ in range(2 * _MAX_REFITS + 1):
         sx = make_smoothing_spline(t, P[:, 0], w=w, lam=lam)
         sy = make_smoothing_spline(t, P[:, 1], w=w, lam=lam)
+        if raised is not None:
+            dx, dy, ddx, ddy = sx(t, 1), sy(t, 1), sx(t, 2), sy(t, 2)
+            sharp = np.abs(dx * ddy - dy * ddx) > MAX_CURVATURE_PER_M * np.hypot(dx, dy) ** 3
+            back = (np.convolve(sharp.astype(np.float64), kernel, mode="same") > 0.0) & raised
+            if back.any():  # too sharp there: that refit is undone there, and no more are made there
+                w[back] /= _REFIT_WEIGHT_GAIN
+                frozen |= np.convolve(back.astype(np.float64), kernel, mode="same") > 0.0
+                raised = None
+                continue
         ex, ey = sx(t) - P[:, 0], sy(t) - P[:, 1]
         lat = ey * tan[:, 0] - ex * tan[:, 1]  # + to the left of the chain
-        far = (bound_left & (lat > max_dev_m)) | (bound_right & (lat < -max_dev_m))
-        dx, dy, ddx, ddy = sx(t, 1), sy(t, 1), sx(t, 2), sy(t, 2)
-        sharp = np.abs(dx * ddy - dy * ddx) > MAX_CURVATURE_PER_M * np.hypot(dx, dy) ** 3
-        if sharp.any():  # no tighter where the line already turns as sharply as a car can
-            far &= ~(np.convolve(sharp.astype(np.float64), np.ones(2 * reach + 1), mode="same") > 0.0)
+        far = ((bound_left & (lat > max_dev_m)) | (bound_right & (lat < -max_dev_m))) & ~frozen
         if not far.any():
             break
-        near = np.convolve(far.astype(np.float64), np.ones(2 * reach + 1), mode="same") > 0.0
+        raised = (np.convolve(far.astype(np.float64), kernel, mode="same") > 0.0) & ~frozen
         w = np.ones(t.shape[0]) if w is None else w
-        w[near] *= _REFIT_WEIGHT_GAIN
+        w[raised] *= _REFIT_WEIGHT_GAIN
     return sx, sy
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from hgtp_sumo.road import NetError, build_reference_line, load_road
-from hgtp_sumo.road.frame import MAX_DEVIATION_M
+from hgtp_sumo.road.frame import MAX_CURVATURE_PER_M, MAX_DEVIATION_M
 
 NETS = Path(__file__).resolve().parents[2] / "sumo_nets"
 ROUTES = {
@@ -200,3 +200,29 @@ def test_the_lanes_of_a_ramp_route_stay_on_its_frame_through_the_junction_corner
     assert {":gneJ5_0_0", ":gneJ6_0_0", "gneE16_0"} <= ids
     # the lane's centre never leaves the frame by more than the bound (a car on the frame is on SUMO's lane)
     assert np.abs(road.lanes.centers[ramp, 0]).max() <= MAX_DEVIATION_M + 0.05
+
+
+def test_a_corner_cut_toward_a_lane_beside_the_chain_is_left_to_the_spline():
+    # the corner turns left; a second lane on the left of both legs takes the cut: no lane is left
+    pts = _corner(30.0)
+    th = math.radians(30.0)
+
+    def on_road(q):  # the chain's lane and one 3.2 m lane to its left, on both legs
+        q = np.asarray(q)
+        first = (q[:, 0] <= 0.0) & (q[:, 1] >= -1.6) & (q[:, 1] <= 4.8)
+        along = q[:, 0] * math.cos(th) + q[:, 1] * math.sin(th)
+        side = -q[:, 0] * math.sin(th) + q[:, 1] * math.cos(th)
+        return first | ((along >= 0.0) & (side >= -1.6) & (side <= 4.8))
+
+    a = build_reference_line(pts, on_road=on_road)
+    b = build_reference_line(pts, max_dev_m=math.inf)
+    assert np.array_equal(a.x, b.x) and np.array_equal(a.kappa, b.kappa)
+
+
+def test_a_lane_chain_jogging_by_a_lane_is_not_followed_tighter_than_a_turning_circle():
+    # a one-lane edge, a 4 m junction lane at 50 degrees, then the next edge's rightmost lane
+    # 3 m to the right (as OSM imports have): the line turns no sharper than the cap
+    a = np.column_stack([np.linspace(-80.0, 0.0, 81), np.zeros(81)])
+    b = np.column_stack([np.linspace(2.5, 82.5, 81), np.full(81, -3.0)])
+    line = build_reference_line(np.concatenate([a, b]))
+    assert np.abs(line.kappa).max() <= 1.1 * MAX_CURVATURE_PER_M
