@@ -432,6 +432,9 @@ class SafetyEnvelope:
         self._advice_params[_GAP] += ADVICE_GAP_MARGIN_M
         self._cf_rows: dict = {}  # CarFollowing -> its kernel row (tuple), built once per model
         self._others = np.empty((8, 6))  # the rows of the cars in range (_situation)
+        self._sit_obs: Observation | None = None  # the observation of the rows kept (_situation)
+        self._sit_ego = ""
+        self._sit: tuple = ()
         self._zero_cf = np.zeros((8, N_CF))  # the models and bands when none is known (_situation)
         self._zero_band = np.zeros((8, 3))
         self.lane_ends = LaneEnds(road)
@@ -454,6 +457,17 @@ class SafetyEnvelope:
     # ------------------------------------------------------------------ situation extraction
     def _situation(self, obs: Observation, ego_id: str
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str], list[str]]:
+        """:meth:`_situation_of`, kept for the observation last asked about: the speed advice
+        (:meth:`safe_speed_mps`) and the check of a step (:meth:`intervention`) read one
+        observation, and the second gets the first's rows instead of building them again."""
+        if obs is self._sit_obs and ego_id == self._sit_ego:
+            return self._sit
+        sit = self._situation_of(obs, ego_id)
+        self._sit_obs, self._sit_ego, self._sit = obs, ego_id, sit
+        return sit
+
+    def _situation_of(self, obs: Observation, ego_id: str
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str], list[str]]:
         """Others in range as (K, 6) rows ``[s, d, psi, v, L, W]``, their car-following models
         (K, N_CF) (:func:`~hgtp_sumo.safety.courtesy.cf_row`; zeros where unknown), their lane
         bands (K, 3) ``[lo, hi, ego_in]`` (:meth:`_band`; for the cars behind with a known model,

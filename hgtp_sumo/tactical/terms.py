@@ -464,7 +464,7 @@ def lanes_along(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float, 
     # exactly (1 um) on a road with approaches, whose ramp lanes converge on the road
     tol = _SAME_LANES_M if road.approach is None else 1e-6
     if (first[0].shape == last[0].shape and np.array_equal(first[1], last[1])
-            and np.allclose(first[0], last[0], rtol=0.0, atol=tol)
+            and float(np.max(np.abs(first[0] - last[0]), initial=0.0)) <= tol
             and abs(first[2] - last[2]) <= tol and abs(first[3] - last[3]) <= tol):
         return first[0].reshape(1, -1), first[1].reshape(1, -1), np.array([first[2]]), np.array([first[3]])
     rows = [first] + [lanes_for_car(road, cfg, s_m + v * k * dt_s, speed_mps, d_m) for k in range(1, steps)] + [last]
