@@ -3,7 +3,6 @@ backends, atomic per-run results, resume after interruption, and a SIGKILLed wor
 
 from __future__ import annotations
 
-import csv
 import json
 import os
 import signal
@@ -14,6 +13,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from batch_results import results_table
 from hgtp_sumo.runner.batch import run_batch
 from hgtp_sumo.config.sweep import load_sweep
 
@@ -29,14 +29,6 @@ def _sweep(tmp_path: Path, name: str = "b", **extra) -> Path:
     return path
 
 
-def _table(out: Path) -> list[dict]:
-    with open(out / "results.csv") as fh:
-        rows = list(csv.DictReader(fh))
-    for r in rows:
-        r.pop("wall_s")
-    return rows
-
-
 @pytest.fixture(scope="module")
 def one_worker(tmp_path_factory) -> tuple[Path, Path]:
     tmp = tmp_path_factory.mktemp("w1")
@@ -49,7 +41,7 @@ def one_worker(tmp_path_factory) -> tuple[Path, Path]:
 
 def test_every_run_has_its_folder_and_atomic_result(one_worker):
     _, out = one_worker
-    rows = _table(out)
+    rows = results_table(out)
     assert [r["status"] for r in rows] == ["ok"] * 3
     for r in rows:
         run_dir = out / "runs" / r["run_name"]
@@ -66,22 +58,22 @@ def test_two_workers_give_identical_trajectories(one_worker, tmp_path: Path):
     sweep, out1 = one_worker
     out2 = tmp_path / "out2"
     run_batch(load_sweep(sweep), out2, workers=2, progress=False)
-    assert _table(out2) == _table(out1)
-    assert len({r["trajectory_hash"] for r in _table(out2)}) == 3  # the perturbations differ
+    assert results_table(out2) == results_table(out1)
+    assert len({r["trajectory_hash"] for r in results_table(out2)}) == 3  # the perturbations differ
 
 
 def test_ray_backend_gives_identical_trajectories(one_worker, tmp_path: Path):
     sweep, out1 = one_worker
     out3 = tmp_path / "out3"
     run_batch(load_sweep(sweep), out3, workers=2, backend="ray", progress=False)
-    assert _table(out3) == _table(out1)
+    assert results_table(out3) == results_table(out1)
 
 
 def test_resume_reruns_only_unfinished_runs_and_matches(one_worker, tmp_path: Path):
     sweep, out1 = one_worker
     out = tmp_path / "out"
     run_batch(load_sweep(sweep), out, workers=1, progress=False)
-    rows = _table(out)
+    rows = results_table(out)
     (out / "runs" / rows[0]["run_name"] / "result.json").unlink()          # never finished
     crashed = out / "runs" / rows[1]["run_name"] / "result.json"
     crashed.write_text(json.dumps({"status": "crashed", "reason": "killed", "metrics": {}}))
@@ -89,7 +81,7 @@ def test_resume_reruns_only_unfinished_runs_and_matches(one_worker, tmp_path: Pa
     res = run_batch(load_sweep(sweep), out, workers=1, resume=True, progress=False)
     assert (res.ran, res.skipped) == (2, 1)
     assert (out / "runs" / rows[2]["run_name"] / "result.json").read_text() == kept
-    assert _table(out) == _table(out1)
+    assert results_table(out) == results_table(out1)
 
 
 def test_resume_reruns_a_result_whose_metrics_do_not_read_back(one_worker, tmp_path: Path):
@@ -98,7 +90,7 @@ def test_resume_reruns_a_result_whose_metrics_do_not_read_back(one_worker, tmp_p
     sweep, out1 = one_worker
     out = tmp_path / "out"
     run_batch(load_sweep(sweep), out, workers=1, progress=False)
-    rows = _table(out)
+    rows = results_table(out)
     broken = out / "runs" / rows[0]["run_name"] / "result.json"
     result = json.loads(broken.read_text())
     del result["metrics"]["n_steps"]
@@ -106,7 +98,7 @@ def test_resume_reruns_a_result_whose_metrics_do_not_read_back(one_worker, tmp_p
     res = run_batch(load_sweep(sweep), out, workers=1, resume=True, progress=False)
     assert (res.ran, res.skipped) == (1, 2)
     assert "n_steps" in json.loads(broken.read_text())["metrics"]
-    assert _table(out) == _table(out1)
+    assert results_table(out) == results_table(out1)
 
 
 def test_a_row_whose_metrics_do_not_read_is_crashed_with_its_reason(one_worker):
@@ -200,4 +192,4 @@ def test_interrupted_batch_kills_its_runs_and_resume_matches(one_worker, tmp_pat
     assert 1 <= len(done) < 3
     res = run_batch(load_sweep(sweep), out, workers=2, resume=True, progress=False)
     assert res.skipped == len(done) and res.ran == 3 - len(done)
-    assert _table(out) == _table(out1)
+    assert results_table(out) == results_table(out1)

@@ -5,7 +5,6 @@ returns the same run folder as the local backend."""
 
 from __future__ import annotations
 
-import csv
 import json
 import os
 import pickle
@@ -21,6 +20,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from batch_results import results_table
 from hgtp_sumo.config.sweep import load_sweep
 from hgtp_sumo.runner.batch import run_batch
 from hgtp_sumo.runner.remote import DRIVER_FILES, execute_payload, make_payload, run_inputs, write_outcome
@@ -110,14 +110,6 @@ def _short_smoke(folder: Path) -> Path:
     return path
 
 
-def _table(out: Path) -> list[dict]:
-    with open(out / "results.csv") as fh:
-        rows = list(csv.DictReader(fh))
-    for r in rows:
-        r.pop("wall_s")
-    return rows
-
-
 def test_a_two_node_cluster_runs_the_sweep_on_both_nodes_and_every_result_arrives(two_node_cluster, tmp_path: Path):
     sweep = load_sweep(_sweep(tmp_path, _short_smoke(tmp_path / "src"), "two_nodes", 2))
     out = tmp_path / "ray"
@@ -135,7 +127,7 @@ def test_a_two_node_cluster_runs_the_sweep_on_both_nodes_and_every_result_arrive
     assert len(nodes) == 2 and all(len(n) > 8 for n in nodes), nodes  # the runs landed on both nodes
     assert not list(out.rglob("*.tmp"))
     local = run_batch(sweep, tmp_path / "local", workers=2, progress=False, warm=False)
-    assert _table(out) == _table(local.out_dir)
+    assert results_table(out) == results_table(local.out_dir)
 
 
 def test_a_task_is_given_no_driver_path_and_runs_where_the_driver_files_are_gone(tmp_path: Path, monkeypatch):
