@@ -171,6 +171,8 @@ class TacticalPlanner:
             self.problem.set_pair(True)
             self.problem.set_others(None)
         fallback_plan(self.model, x, self.M, self.cfg.dt_s, self.lane_centers, self.cfg.fallback, self.problem.curvature)
+        if self.road.lanes is not None:  # the goal-speed rules' lane queries along the route
+            self.road.lanes.grid().lane_index(np.zeros(1), np.zeros(1))
         self.problem.n_evals = 0
 
     def inject_fault(self, kind: str) -> None:

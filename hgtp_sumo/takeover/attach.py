@@ -49,7 +49,7 @@ import numpy as np
 
 from ..config.base import file_sha256, stable_hash
 from ..config.controller import ControllerConfig
-from ..config.sumocfg import SumoConfig
+from ..config.sumocfg import STEP_S, SumoConfig
 from ..metrics.episode import EpisodeMetrics
 from ..runner.run_folder import save_episode, save_metrics, trajectory_csv, write_text_atomic
 from ..runner.run import RunResult, sumo_metrics
@@ -265,12 +265,16 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
                         ids.append(vid)
                 cmd = out.command
                 rp = out.replan
+                # every 0.1 s decision of the step counts: the slowest replan, any fallback
+                replans = [(i, c.replan) for i, c in enumerate(out.decisions) if c.replan is not None]
                 ego_ctrl.append((cmd.accel_mps2 if cmd else np.nan, cmd.steer_rad if cmd else np.nan,
-                                 rp.wall_ms if rp else np.nan, bool(rp.fallback) if rp else False,
+                                 max(r.wall_ms for _, r in replans) if replans else np.nan,
+                                 any(r.fallback for _, r in replans),
                                  out.shield.kind if out.shield else "", out.partner or "",
                                  tuple(rp.others) if rp is not None else ()))
-                if rp is not None and rp.fallback:
-                    events.append(Event(out.time_s, "fallback", ctl.ego_id, rp.reason))
+                for i, r in replans:
+                    if r.fallback:
+                        events.append(Event(out.time_s + i * STEP_S, "fallback", ctl.ego_id, r.reason))
                 if rp is not None and rp.series:
                     for name, value in rp.series.items():
                         series.setdefault(name, [np.nan] * (len(rows) - 1)).append(value)

@@ -217,3 +217,19 @@ def test_the_controller_in_the_users_loop_says_when_its_ego_stalled(tmp_path):
         ctl.release()
     finally:
         libsumo.close()
+
+
+def test_every_decision_of_a_long_step_that_falls_back_is_recorded(tmp_path):
+    """A replan past its deadline falls back; inside a 0.5 s SUMO step each of the five decisions
+    is a replan, and each fallback is an event of its own at its 0.1 s time (not only the last)."""
+    cfg = write_traffic_sumocfg(tmp_path / "u", vehs_per_hour=600.0, ego_depart_s=1.0, end_s=6.0, ego_route=C3, step_s=0.5)
+    ctl = load_controller(None, ["outputs.plot=false", "driver.tactical.solver.deadline_s=0.000000001"])
+    res = attach_run(plan_attach(cfg, ctl, ego_id="ego"), tmp_path / "out")
+    log = load_episode(res.run_dir / "episode.npz")
+    driven = int(np.sum(np.isfinite(log.replan_ms[:, 0])))
+    falls = [e for e in log.events if e.kind == "fallback"]
+    assert driven >= 4 and bool(np.all(log.fallback[np.isfinite(log.replan_ms[:, 0]), 0]))
+    assert len(falls) == 5 * driven and all("deadline" in e.detail for e in falls)
+    t = np.array([e.time_s for e in falls])
+    assert np.allclose(np.diff(t), 0.1)
+    assert res.metrics.fallback_count == driven  # steps with a fallback
