@@ -117,6 +117,13 @@ class CarRewardConfig(Strict):
     control: float = -0.1
     control_ref_steer_rad: float = Field(default=0.0867, gt=0.0)
     control_ref_accel_mps2: float = Field(default=2.5, gt=0.0)
+    #: The control term counts the acceleration beyond the one that holds the car's speed at the
+    #: replan's start against the model's drag (``drag_per_m * v0^2``). Off (the paper's cars),
+    #: the 0.5 s horizon settles 1-2 m/s below the goal speed: holding the speed costs effort at
+    #: every step, while the speed it keeps pays mostly beyond the horizon. A vehicle taken over
+    #: from the user's simulation sets it (``config.road_fit``), so it drives at its desired speed
+    #: as SUMO's driver does.
+    control_holds_speed: bool = False
     #: Multiplies the strategic value of the predicted final state (0: no terminal term).
     terminal_scale: float = Field(default=5.0, ge=0.0)
     #: On roads whose lanes change along s: a lane that is gone this much travel time ahead (a
@@ -281,7 +288,7 @@ def _paper() -> dict[str, Any]:
         speed_per_mps2=a["speed_per_mps2"],
         other_car=-60.0, other_sigma_long_m=a["other_sigma_long_m"], other_sigma_lat_m=a["other_sigma_lat_m"],
         behind_slope_per_m=a["behind_slope_per_m"], behind_halfwidth_lane_widths=0.5,
-        control=-0.1, control_ref_steer_rad=0.0867, control_ref_accel_mps2=2.5,
+        control=-0.1, control_ref_steer_rad=0.0867, control_ref_accel_mps2=2.5, control_holds_speed=False,
         terminal_scale=5.0,
     )
     return dict(

@@ -69,6 +69,11 @@ class Road:
     #: Per node and lane slot (n, K): the lane changes from that lane to the nearest one that
     #: continues farther along the route (:func:`~hgtp_sumo.road.continuation.route_changes`).
     lane_route_changes: np.ndarray | None = None
+    #: The net's edges that meet the route (:func:`~hgtp_sumo.road.net.meeting_edges`): its own,
+    #: every edge starting or ending at one of its junctions, and those junctions' internal
+    #: edges. A car on any other edge -- a ramp on a bridge over the route, a road beside it --
+    #: cannot reach the route's lanes there; None (a straight road): every edge may.
+    meeting_edges: frozenset[str] | None = None
 
     def route_urgent(self, s_m: float, k: int, lookahead_m: float) -> bool:
         """True when lane ``k`` at ``s_m`` needs two or more lane changes to a lane that

@@ -328,7 +328,25 @@ def _load_route(path: Path, route, from_edge, to_edge, vclass: str | None = DEFA
         lane_shapes={ln.getID(): np.asarray(ln.getShape(), dtype=float) for e in edges for ln in e.getLanes()},
         route_lanes=graph, lane_route_end_s=ends.end_s, lane_route_leaves=ends.leaves,
         lane_route_cut_s=route_cuts(table, ends.end_s), lane_route_changes=route_changes(ends.end_s, table.count),
+        meeting_edges=meeting_edges(net, edges),
     )
+
+
+def meeting_edges(net, edges: list) -> frozenset[str]:
+    """The ids of the edges of ``net`` (sumolib) that meet the route ``edges``: the route's own,
+    every edge from or to one of the route's junctions (an on-ramp, an exit, a crossing road),
+    and the internal edges of those junctions (``:<junction id>_<k>``). Roads that cross the
+    route without a junction (an interchange's ramps drawn without levels) are not among them."""
+    nodes = {n.getID() for e in edges for n in (e.getFromNode(), e.getToNode())}
+    out = {e.getID() for e in edges}
+    for e in net.getEdges(withInternal=True):
+        eid = e.getID()
+        if eid.startswith(":"):
+            if eid[1:].rsplit("_", 1)[0] in nodes:
+                out.add(eid)
+        elif e.getFromNode().getID() in nodes or e.getToNode().getID() in nodes:
+            out.add(eid)
+    return frozenset(out)
 
 
 @dataclass(frozen=True, eq=False)

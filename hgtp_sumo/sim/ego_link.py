@@ -9,9 +9,10 @@ route's edges -- keepRoute 3 -- + ``setSpeed``; :class:`~hgtp_sumo.sim.session.S
 the same with keepRoute 2) and hands it back to SUMO at the end.
 
 Observation: one context subscription on the ego (position, angle, speed, length, width of every
-vehicle within ``radius_m``; one call per step on either backend). A car counts as near when its
-centre projects onto the ego's route (``0 <= s <= length``) within the road's edges plus one
-metre; cars on other roads around a junction are left out. Frames as in the session: SUMO gives
+vehicle within ``radius_m``; one call per step on either backend). A car counts as near when it
+is on an edge that meets the route (``Road.meeting_edges``: not a ramp crossing it on a bridge)
+and its centre projects onto the ego's route (``0 <= s <= length``) within the road's edges plus
+one metre; cars on other roads around a junction are left out. Frames as in the session: SUMO gives
 the front bumper and navigational degrees; the road frame the centre and a heading relative to
 the road (:mod:`hgtp_sumo.sim.frames`).
 """
@@ -31,9 +32,9 @@ _KEEP_ROUTE_FREE = 2
 #: the nearest edge may be the other road's, and SUMO would replace the route by it.
 _KEEP_ROUTE_ON_ROUTE = 3
 # traci.constants, repeated so that this module imports neither SUMO library.
-_VAR_SPEED, _VAR_POSITION, _VAR_ANGLE, _VAR_LENGTH, _VAR_WIDTH = 0x40, 0x42, 0x43, 0x44, 0x4D
+_VAR_SPEED, _VAR_POSITION, _VAR_ANGLE, _VAR_LENGTH, _VAR_WIDTH, _VAR_ROAD_ID = 0x40, 0x42, 0x43, 0x44, 0x4D, 0x50
 _CMD_GET_VEHICLE_VARIABLE = 0xA4
-_VARS = (_VAR_POSITION, _VAR_ANGLE, _VAR_SPEED, _VAR_LENGTH, _VAR_WIDTH)
+_VARS = (_VAR_POSITION, _VAR_ANGLE, _VAR_SPEED, _VAR_LENGTH, _VAR_WIDTH, _VAR_ROAD_ID)
 #: SUMO's default speed mode and lane-change mode, restored when the ego is handed back.
 _SUMO_SPEED_MODE = 31
 _SUMO_LANE_CHANGE_MODE = 1621
@@ -106,7 +107,7 @@ class EgoLink:
             x, y = v.getPosition(vid)
             if (x - ex) ** 2 + (y - ey) ** 2 <= r2:
                 out[vid] = {_VAR_POSITION: (x, y), _VAR_ANGLE: v.getAngle(vid), _VAR_SPEED: v.getSpeed(vid),
-                            _VAR_LENGTH: v.getLength(vid), _VAR_WIDTH: v.getWidth(vid)}
+                            _VAR_LENGTH: v.getLength(vid), _VAR_WIDTH: v.getWidth(vid), _VAR_ROAD_ID: v.getRoadID(vid)}
         return out
 
     def release(self) -> None:
@@ -169,9 +170,12 @@ class EgoLink:
             th = self._theta
         c, si = math.cos(th), math.sin(th)
         road = self.road
+        meets = road.meeting_edges
         for vid, vals in res.items():
             if vid == self.ego_id:
                 continue
+            if meets is not None and vals[_VAR_ROAD_ID] not in meets:
+                continue  # on a road that does not meet the route (a ramp on a bridge over it)
             if vid not in self._dims:
                 self._dims[vid] = (float(vals[_VAR_LENGTH]), float(vals[_VAR_WIDTH]))
                 if self._cf_models is not None:

@@ -51,7 +51,7 @@ from ..types import ReplanInfo
 from .fallback import fallback_plan
 from .inits import expand_inits, initial_plan
 from .problem import FOLLOWER, LEADER, TacticalProblem, TerminalValue
-from .terms import RP_STEER_REF, RP_W_TERMINAL, lanes_along, route_lookahead_m
+from .terms import RP_ACCEL_HOLD, RP_STEER_REF, RP_W_TERMINAL, lanes_along, route_lookahead_m
 from .solve import DeadlineExceeded, GameSolution, best_response, iterated_best_response, nested_best_response
 from .lane_end_approach import approach_top_mps
 from .speed_limits import TOP_DECEL_MPS2, GoalSpeedRule, accel_cap_mps2, cap_plan_speed
@@ -429,6 +429,7 @@ class TacticalPlanner:
         deadline = t0 + sc.deadline_s
         xL, xF = self._states(x_follower=x_follower, x_leader=x_leader)
         self._lanes_here(xL, xF)
+        self._holding_here(xL, xF)
         UL = np.ascontiguousarray(leader_controls, dtype=np.float64)
         if UL.shape != (self.M, 2):
             raise ValueError(f"leader_controls: expected shape ({self.M}, 2), got {UL.shape}")
@@ -465,6 +466,13 @@ class TacticalPlanner:
                             n_others=self.problem.n_others)
 
     # ---------------------------------------------------------------------------- helpers
+    def _holding_here(self, xL: np.ndarray, xF: np.ndarray | None) -> None:
+        """Each car's speed-holding acceleration of this replan [m/s^2] where it has
+        ``control_holds_speed``: the model's drag at its speed now, ``drag_per_m * v0^2``."""
+        for who, x, car in ((LEADER, xL, self.cfg.leader), (FOLLOWER, xF, self.cfg.follower)):
+            if car.control_holds_speed and x is not None and math.isfinite(float(x[3])):
+                self.problem.rp[who][RP_ACCEL_HOLD] = self.model.drag_per_m * float(x[3]) ** 2
+
     def _speeds_here(self, xL: np.ndarray, xF: np.ndarray | None) -> None:
         """This replan's goal speeds (each car's rule at its own position) and the leader's
         acceleration bound under its top speed (:mod:`hgtp_sumo.tactical.speed_limits`)."""
@@ -472,6 +480,7 @@ class TacticalPlanner:
             rule = self.goal_rules[who]
             if rule is not None and x is not None and np.all(np.isfinite(x[:4])):
                 self.problem.set_goal_speed(who, rule.goal_mps(self.road, float(x[0]), float(x[1]), float(x[3])))
+        self._holding_here(xL, xF)
         if self.problem.curvature is not None:
             self._steer_here(xL, xF)
         self._top_mps = self.max_speed_mps

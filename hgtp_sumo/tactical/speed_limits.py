@@ -44,12 +44,15 @@ from ..config.road_fit import GOAL_SPEED_MAX_MPS, VehicleSpeed, given_by_user
 from ..dynamics import VehicleModel, rollout
 from ..road import Road
 
-#: Deceleration [m/s^2] of the goal-speed profile before a lower limit ahead (gentle: the speed
-#: term follows the goal with a lag of a few seconds, so the car brakes harder than this).
-ANTICIPATION_DECEL_MPS2 = 1.0
+#: Deceleration [m/s^2] of the goal-speed profile before a lower limit ahead. SUMO's drivers keep
+#: their speed until they must brake at their own deceleration (4.5 m/s^2 for SUMO's default car)
+#: to arrive at the slower lane's limit; a gentler profile starts braking seconds earlier and
+#: loses that time on every exit (1 m/s^2: 0.7 s of a 39 s trip onto a 22 m/s exit ramp).
+ANTICIPATION_DECEL_MPS2 = 3.0
 #: Deceleration [m/s^2] of the top-speed profile before a lower limit ahead (hard: the car arrives
-#: at a slower lane at its wish, as SUMO's drivers do, braking at most this much).
-TOP_DECEL_MPS2 = 2.0
+#: at a slower lane at its wish, as SUMO's drivers do, braking at most this much; the speed term
+#: follows the goal profile with a lag, which this margin over it absorbs).
+TOP_DECEL_MPS2 = 4.0
 #: How far ahead lower limits are looked for, in travel time at the current speed [s] (plus
 #: the distance to brake from the current speed to zero at ``ANTICIPATION_DECEL_MPS2``, capped).
 LOOKAHEAD_S = 5.0

@@ -68,8 +68,8 @@ N_TERMS = 7
 (RP_W_LANE, RP_W_EDGE, RP_W_SPEED, RP_W_OTHER, RP_W_BEHIND, RP_W_CONTROL, RP_W_TERMINAL,
  RP_LANE_SIGMA, RP_EDGE_LO, RP_EDGE_HI, RP_EDGE_K, RP_V_GOAL, RP_OTHER_SL, RP_OTHER_SW,
  RP_BEHIND_SLOPE, RP_BEHIND_HW, RP_STEER_REF, RP_ACCEL_REF, RP_LAT_OFFSET_3D, RP_OTHERS_BEHIND_RANGE,
- RP_OTHERS_BEHIND_FADE, RP_LAT_SIGN_3D, RP_LAT_OFFSET_4D) = range(23)
-N_RP = 23
+ RP_OTHERS_BEHIND_FADE, RP_LAT_SIGN_3D, RP_LAT_OFFSET_4D, RP_ACCEL_HOLD) = range(24)
+N_RP = 24
 
 
 def pack_reward(cfg: CarRewardConfig, road: Road, others: OthersConfig | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -244,14 +244,16 @@ def _others_reward(X, k, others, n_others, rp, gX, terms):
 
 @njit(cache=True)
 def _control_reward(U, k, rp, gU, terms):
-    """Control-effort reward of step ``k`` of plan U (M, 2); adds d/dU[k] into ``gU[k]``."""
+    """Control-effort reward of step ``k`` of plan U (M, 2); adds d/dU[k] into ``gU[k]``. The
+    acceleration counts from ``rp[RP_ACCEL_HOLD]`` [m/s^2] (0, or the acceleration that holds
+    the car's speed against drag, ``control_holds_speed``)."""
     w = rp[RP_W_CONTROL]
     if w == 0.0:
         return 0.0
     i0 = 1.0 / rp[RP_STEER_REF]
     i1 = 1.0 / rp[RP_ACCEL_REF]
     a = U[k, 0] * i0
-    b = U[k, 1] * i1
+    b = (U[k, 1] - rp[RP_ACCEL_HOLD]) * i1
     val = w * (a * a + b * b)
     terms[5] += val
     gU[k, 0] += 2.0 * w * a * i0

@@ -11,7 +11,7 @@ import pytest
 
 from hgtp_sumo.config.tactical import TacticalConfig
 from hgtp_sumo.dynamics import VehicleModel, rollout
-from hgtp_sumo.tactical.speed_limits import GoalSpeedRule, accel_cap_mps2, cap_plan_speed
+from hgtp_sumo.tactical.speed_limits import ANTICIPATION_DECEL_MPS2, GoalSpeedRule, accel_cap_mps2, cap_plan_speed
 
 RAMP_ROUTE = ["gneE2", "offramp", "gneE4", "gneE16", "gneE18", "gneE9"]
 
@@ -59,8 +59,9 @@ def test_the_goal_speed_is_the_limit_where_the_car_is_and_anticipates_a_slower_r
     assert far == pytest.approx(min(33.33 * 0.9, 27.78))  # the motorway: speedFactor x limit, capped
     on_ramp = rule.goal_mps(road, ramp_s + 40.0, 0.0, 14.0)
     assert on_ramp == pytest.approx(13.89 * 0.9)
-    before = rule.goal_mps(road, ramp_s - 100.0, 0.0, 27.0)  # braking ahead of the ramp at 1 m/s^2
-    assert 13.89 * 0.9 < before < 27.78 and before == pytest.approx(np.sqrt((13.89 * 0.9) ** 2 + 2 * 100.0), abs=1.5)
+    before = rule.goal_mps(road, ramp_s - 60.0, 0.0, 27.0)  # braking ahead of the ramp
+    b = ANTICIPATION_DECEL_MPS2
+    assert 13.89 * 0.9 < before < 27.78 and before == pytest.approx(np.sqrt((13.89 * 0.9) ** 2 + 2 * b * 60.0), abs=1.5)
 
 
 def test_a_truck_taken_over_on_sumos_ramp_never_exceeds_its_max_speed_and_slows_to_the_ramp_limit(tmp_path):
