@@ -31,11 +31,6 @@ lanes, ``[1, 4, 4]`` on three (the three-lane traffic scenario's); one lane: ``[
 every tactical car (``leader``, ``follower``) whose ``lane_gains`` the user did not give, with
 one entry per lane of the road's widest cross-section.
 
-**A vehicle taken over holds its speed** (:func:`fit_driver`, ``vehicle`` given): both tactical
-cars' control terms count the acceleration beyond the one that holds their speed against drag
-(``control_holds_speed``), where the user did not say otherwise; without it the 0.5 s horizon
-settles 1-2 m/s below the goal speed, and the trip takes longer than SUMO's driver's.
-
 **Speed limit -> the tactical goal speeds** (:func:`fit_driver`), where the user did not give them:
 
 - a vehicle taken over from the user's simulation (``vehicle`` given): its own desired speed as
@@ -176,8 +171,6 @@ def _fit_car(driver: Any, who: str, car: Any, n_lanes: int, limit_mps: float, ve
         goal = float(min(max(goal, 0.0), GOAL_SPEED_MAX_MPS))
         if goal != car.goal_speed_mps:
             update["goal_speed_mps"] = goal
-    if vehicle is not None and not car.control_holds_speed and not given_by_user(driver, f"tactical.{who}.control_holds_speed"):
-        update["control_holds_speed"] = True
     return car.model_copy(update=update) if update else car
 
 
