@@ -12,11 +12,13 @@ only for it: while the ego's lane does not continue along its route (SUMO's stra
 information, ``vehicle.getBestLanes``: the lane offset it needs is not 0) and the lane it must
 change into is dense (at least ``DENSE_MIN_VEHICLES`` vehicles within ``DENSE_WINDOW_M`` of the
 ego along that lane), SUMO drives the ego with its default speed mode (its safe speeds) and
-lane-change mode, LC2013 and a passenger car's limits (``SUMO_DRIVER_LIMITS``). The planner and
+lane-change mode, LC2013 and a passenger car's limits (``SUMO_DRIVER_LIMITS``; a vehicle of the
+user's own simulation keeps its vType's, ``sumo_limits=None``). The planner and
 its safety envelope keep running on every step; an envelope command with an emergency stage
 (``brake_emergency``) bound by another car ends the handover and is sent (the end of the ego's
 own lane is SUMO's driver's to handle, as for SUMO's own ego). Once the ego is in a lane that continues
-and its lane change is complete, the planner takes the ego back (speed and lane-change modes 0,
+and its lane change is complete (centred, or its lateral offset no longer moving: ``ALIGNED_M``,
+``SETTLED_M``), the planner takes the ego back (speed and lane-change modes 0,
 its own limits). Where no such lane change is wanted -- or no SUMO-driven car is around, as in
 the two-car scenarios -- nothing here acts.
 """
@@ -31,6 +33,9 @@ DENSE_MIN_VEHICLES = 2
 DENSE_WINDOW_M = 50.0
 #: the ego's lane change counts as complete within this lateral offset from its lane's centre [m]
 ALIGNED_M = 0.05
+#: ... or once its lateral offset holds within this between two steps [m]: SUMO's driver keeps the
+#: offset a planner left (a lane change without sublanes moves the car by whole lanes)
+SETTLED_M = 0.01
 #: SUMO's default speed mode and lane-change mode: the modes of SUMO's own driver
 SUMO_SPEED_MODE = 31
 SUMO_LANE_CHANGE_MODE = 1621
@@ -51,10 +56,13 @@ class HandoverChange:
 
 class MergeHandover:
     """The ego ``ego_id`` of the simulation behind ``vehicle_api`` (libsumo's or TraCI's
-    ``vehicle``), handed to SUMO's driver while it must merge into a dense lane."""
+    ``vehicle``), handed to SUMO's driver while it must merge into a dense lane; SUMO drives it
+    with ``sumo_limits`` (accel, decel, emergencyDecel) [m/s^2], or with its own vType's when None."""
 
-    def __init__(self, vehicle_api, lane_api, ego_id: str):
+    def __init__(self, vehicle_api, lane_api, ego_id: str,
+                 sumo_limits: tuple[float, float, float] | None = SUMO_DRIVER_LIMITS):
         self._v = vehicle_api
+        self._sumo_limits = sumo_limits
         self._lane = lane_api
         self.ego_id = ego_id
         self.active = False
@@ -62,6 +70,8 @@ class MergeHandover:
         self._own_limits: tuple[float, float, float] | None = None
         #: steps on which SUMO's driver moved the ego
         self.steps = 0
+        #: the ego's lane and lateral offset in it [m] at the previous step
+        self._last_lateral: tuple[str, float] | None = None
 
     # ------------------------------------------------------------------ what SUMO knows
     def _wish(self) -> tuple[int, str, float]:
@@ -95,30 +105,41 @@ class MergeHandover:
         if not self.active:
             # from the first step in such a lane: SUMO's driver handed an ego late (fast, near the
             # lane's end, between lanes) stops at the end and waits there
-            if offset != 0 and self._dense(lane_id, offset) and not self._emergency(cmd):
+            if offset != 0 and self._dense(lane_id, offset) and not self.emergency(cmd):
                 self._hand_over(time_s, f"lane '{lane_id}' ends in {ahead_m:.0f} m (offset {offset:+d}); the target lane is dense")
         else:
-            if self._emergency(cmd):
+            if self.emergency(cmd):
                 self._take_back(time_s, cmd.speed_mps, f"the safety envelope brakes for '{cmd.shield.vehicle_id}' (an emergency)")
-            elif offset == 0 and abs(self._v.getLateralLanePosition(self.ego_id)) <= ALIGNED_M:
+            elif offset == 0 and self._settled(lane_id):
                 self._take_back(time_s, None, f"in lane '{lane_id}', which continues along the route")
+        self._last_lateral = (lane_id, float(self._v.getLateralLanePosition(self.ego_id)))
         if self.active:
             self.steps += 1
         return self.active
 
+    def _settled(self, lane_id: str) -> bool:
+        """Whether the ego's lane change into ``lane_id`` is complete (module docstring)."""
+        lat = float(self._v.getLateralLanePosition(self.ego_id))
+        if abs(lat) <= ALIGNED_M:
+            return True
+        last = self._last_lateral
+        return last is not None and last[0] == lane_id and abs(lat - last[1]) <= SETTLED_M
+
     @staticmethod
-    def _emergency(cmd) -> bool:
+    def emergency(cmd) -> bool:
+        """Whether ``cmd``'s envelope intervention is an emergency brake bound by another car."""
         shield = getattr(cmd, "shield", None)
         return shield is not None and EMERGENCY_STAGE in shield.kind and bool(shield.vehicle_id)
 
     def _hand_over(self, time_s: float, reason: str) -> None:
         v, ego = self._v, self.ego_id
-        if self._own_limits is None:
-            self._own_limits = (v.getAccel(ego), v.getDecel(ego), v.getEmergencyDecel(ego))
-        accel, decel, emergency = SUMO_DRIVER_LIMITS
-        v.setAccel(ego, accel)
-        v.setDecel(ego, decel)
-        v.setEmergencyDecel(ego, emergency)
+        if self._sumo_limits is not None:
+            if self._own_limits is None:
+                self._own_limits = (v.getAccel(ego), v.getDecel(ego), v.getEmergencyDecel(ego))
+            accel, decel, emergency = self._sumo_limits
+            v.setAccel(ego, accel)
+            v.setDecel(ego, decel)
+            v.setEmergencyDecel(ego, emergency)
         v.setSpeedMode(ego, SUMO_SPEED_MODE)
         v.setLaneChangeMode(ego, SUMO_LANE_CHANGE_MODE)
         v.setSpeed(ego, -1.0)

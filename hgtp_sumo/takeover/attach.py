@@ -214,6 +214,7 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
     ego_label = plan.ego_id or f"first vehicle of vType '{plan.ego_type}'"
     running: dict[str, str] = {}
     said = 0  # the link's unchecked vTypes already said as events
+    handed = 0  # the merge handover's changes already recorded as events
     try:
         if spec.port is not None:
             sumo.attach()
@@ -243,6 +244,12 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
                                         f"the courtesy criterion does not know: lane changes in front of them are "
                                         f"checked by RSS only (counted by model in bg_models_unchecked)"))
                 said = len(ctl.link.unchecked_first)
+            if ctl.merge_handover is not None and len(ctl.merge_handover.changes) > handed:
+                # SUMO's own driver for a merge into a dense lane, and the planner taking the ego back
+                for ch in ctl.merge_handover.changes[handed:]:
+                    events.append(Event(ch.time_s, "merge_handover" if ch.to_sumo else "merge_takeback",
+                                        ctl.ego_id, ch.reason))
+                handed = len(ctl.merge_handover.changes)
             if spec.gui and out.active:
                 if overlay is None:
                     from ..sim.gui import GuiOverlay

@@ -19,6 +19,15 @@ diagnostics, the car the planner played against, what was observed. A command th
 checks is never sent: :class:`ControllerError` is raised instead. Within ``end_margin_m`` of its
 route's end the ego is handed back to SUMO (``out.done``), which then drives it to its arrival.
 
+Where the ego's lane does not continue along its route and the lane it must change into is
+dense, SUMO's own driver (its vType's limits, LC2013) drives the ego for that lane change
+(:class:`hgtp_sumo.sim.cooperation.MergeHandover`, as in scenario runs): SUMO's drivers open a
+gap only for a SUMO lane changer, and a planner-driven ego that cannot get in would wait at its
+lane's end while the target lane moves. The planner and its envelope keep deciding on every step
+(an emergency brake for another car takes the ego back and is sent); the ego is taken back once
+it is in a lane that continues. ``ControlStep.sumo_drives`` says when SUMO moved it,
+``Controller.merge_handover.changes`` when and why it changed hands.
+
 SUMO's step may be any multiple of 0.1 s up to 1.0 s (:func:`hgtp_sumo.config.sumocfg.decisions_per_step`):
 the driver still decides every 0.1 s. One ``step(sumo)`` observes once, then runs ``n = step / 0.1``
 decisions: the first from the observation, each next one from the ego's commanded state of the
@@ -82,6 +91,9 @@ class ControlStep:
     shield: ShieldInfo | None = None
     reason: str = ""
     decisions: tuple[Command, ...] = ()
+    #: SUMO's own driver moves the ego in the coming step (a merge into a dense lane; the
+    #: module docstring): ``command`` was decided and checked but not sent
+    sumo_drives: bool = False
 
     @property
     def failed(self) -> bool:
@@ -120,6 +132,7 @@ class Controller:
         self.road = None
         self.policy = None
         self.link = None
+        self.merge_handover = None
         self._checker = None
         self._k = 0
         self._sent: Command | None = None  # the command applied at the previous step
@@ -275,6 +288,10 @@ class Controller:
         self._checker = CommandChecker(self.road, dt, limits,
                                        s_lo_m=-0.5 * link.length_m - DEFAULT_LIMITS.step_slack_m)
         link.take_over()
+        from ..sim.cooperation import MergeHandover
+
+        #: SUMO's own driver for a merge into a dense lane (module docstring), with its vType's limits
+        self.merge_handover = MergeHandover(api.vehicle, api.lane, vid, sumo_limits=None)
         self.link = link
         self._dt = dt
         self._n = n
@@ -387,13 +404,19 @@ class Controller:
                 raise ControllerError(msg)
             decisions.append(cmd)
             self._k += 1
-        link.apply(cmd)
-        self._sent = cmd
+        # an emergency brake among the step's decisions takes the ego back from SUMO's driver
+        probe = next((c for c in decisions if self.merge_handover.emergency(c)), cmd)
+        sumo_drives = self.merge_handover.sumo_drives(t, probe)
+        if sumo_drives:
+            self._sent = None  # SUMO's driver moves the ego: no pose to honour
+        else:
+            link.apply(cmd)
+            self._sent = cmd
         rp = cmd.replan
         partner = (rp.partner or None) if rp is not None else None
         shield = next((c.shield for c in decisions if c.shield is not None), None)
         return ControlStep(active=True, time_s=t, command=cmd, states=vehicles, partner=partner,
-                           replan=cmd.replan, shield=shield, decisions=tuple(decisions))
+                           replan=cmd.replan, shield=shield, decisions=tuple(decisions), sumo_drives=sumo_drives)
 
     def _off_route(self, api) -> str | None:
         """Why the ego is no longer on the road it is driven on (its SUMO route lost an edge of
