@@ -1,0 +1,60 @@
+"""A taken-over vehicle whose lane does not continue along its route, on SUMO's own example nets
+(the eclipse-sumo wheel's ``tools/game``, real libsumo): the Controller hands the merge to SUMO's
+own driver (hgtp_sumo/sim/cooperation.py) where the target lane is dense or the safety envelope
+refuses the lane change, takes the ego back once it is in a lane that continues, and the ego
+drives its whole trip -- it never waits at its lane's end while the target lane moves."""
+
+from __future__ import annotations
+
+import math
+
+import libsumo
+import pytest
+
+from hgtp_sumo import Controller
+from hgtp_sumo.bench.realworld import CORPUS, copy_config
+
+NETS = {net.name: net for net in CORPUS}
+
+#: (net, ego, lane it must leave): a through vehicle inserted in the lane that leads to the
+#: off-ramp (0.2 s steps), and a vehicle entering the Bremen motorway by an acceleration lane
+#: (0.5 s steps)
+CASES = [("ramp", "highway1.30", "gneE2_0"), ("A10KW", "veh25", "4054057_0")]
+
+
+def _drive(cfg, ego: str):
+    ctl = Controller.from_config({"outputs": {"plot": False}}, ego_id=ego)
+    libsumo.start(["sumo", "-c", str(cfg), "--no-step-log", "true", "--no-warnings", "true"])
+    sumo_steps, hits, lanes = 0, [], set()
+    try:
+        while libsumo.simulation.getMinExpectedNumber() > 0:
+            out = ctl.step(libsumo)
+            if out.done:
+                break
+            if out.active:
+                sumo_steps += out.sumo_drives
+                lanes.add(libsumo.vehicle.getLaneID(ego))
+            libsumo.simulationStep()
+            hits += [c for c in libsumo.simulation.getCollisions() if ego in (c.collider, c.victim)]
+    finally:
+        libsumo.close()
+    return ctl, out, sumo_steps, hits, lanes
+
+
+@pytest.mark.parametrize("net_name, ego, own_lane", CASES)
+def test_a_vehicle_whose_lane_leaves_its_route_merges_and_drives_its_trip(tmp_path, net_name, ego, own_lane):
+    cfg = copy_config(NETS[net_name], tmp_path / net_name)
+    ctl, out, sumo_steps, hits, lanes = _drive(cfg, ego)
+    assert out.done and not out.failed, out.reason
+    assert ctl.reached_handback, out.reason  # its route's end, not the simulation's
+    assert math.isnan(ctl.stalled_at_s)
+    assert not hits
+    assert own_lane in lanes
+    changes = ctl.merge_handover.changes
+    # SUMO's driver took the merge out of the lane that leaves the route, and gave the ego back in
+    # a lane that continues (its lateral offset there held): the planner drove the rest
+    assert [c.to_sumo for c in changes[:2]] == [True, False], changes
+    assert own_lane in changes[0].reason
+    assert "continues along the route" in changes[1].reason
+    assert not ctl.merge_handover.active
+    assert 0 < sumo_steps
