@@ -25,26 +25,26 @@ CASES = [("ramp", "highway1.30", "gneE2_0"), ("A10KW", "veh25", "4054057_0")]
 def _drive(cfg, ego: str):
     ctl = Controller.from_config({"outputs": {"plot": False}}, ego_id=ego)
     libsumo.start(["sumo", "-c", str(cfg), "--no-step-log", "true", "--no-warnings", "true"])
-    sumo_steps, hits, lanes = 0, [], set()
+    hits, lanes = [], set()
     try:
-        while libsumo.simulation.getMinExpectedNumber() > 0:
+        end_s = float(libsumo.simulation.getOption("end"))
+        while libsumo.simulation.getMinExpectedNumber() > 0 and libsumo.simulation.getTime() < end_s:
             out = ctl.step(libsumo)
             if out.done:
                 break
             if out.active:
-                sumo_steps += out.sumo_drives
                 lanes.add(libsumo.vehicle.getLaneID(ego))
             libsumo.simulationStep()
             hits += [c for c in libsumo.simulation.getCollisions() if ego in (c.collider, c.victim)]
     finally:
         libsumo.close()
-    return ctl, out, sumo_steps, hits, lanes
+    return ctl, out, hits, lanes
 
 
 @pytest.mark.parametrize("net_name, ego, own_lane", CASES)
 def test_a_vehicle_whose_lane_leaves_its_route_merges_and_drives_its_trip(tmp_path, net_name, ego, own_lane):
     cfg = copy_config(NETS[net_name], tmp_path / net_name)
-    ctl, out, sumo_steps, hits, lanes = _drive(cfg, ego)
+    ctl, out, hits, lanes = _drive(cfg, ego)
     assert out.done and not out.failed, out.reason
     assert ctl.reached_handback, out.reason  # its route's end, not the simulation's
     assert math.isnan(ctl.stalled_at_s)
@@ -57,4 +57,4 @@ def test_a_vehicle_whose_lane_leaves_its_route_merges_and_drives_its_trip(tmp_pa
     assert own_lane in changes[0].reason
     assert "continues along the route" in changes[1].reason
     assert not ctl.merge_handover.active
-    assert 0 < sumo_steps
+    assert ctl.merge_handover.steps > 0  # steps SUMO's driver moved the ego

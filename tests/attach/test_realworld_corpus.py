@@ -1,5 +1,7 @@
 """Takeovers with default settings on the OSM-like nets with their own demand (3.2 m lanes, lane
-indices that shift, an exit, an entry, a lane dropped on the left, a bus lane): each vehicle drives to its route's end with no collision, no stall, never off SUMO's road, and its trip takes at most
+indices that shift, an exit, an entry, a lane dropped on the left, a bus lane) and on SUMO's own
+ramp example: each vehicle drives to its route's end with no collision, no stall, never off SUMO's
+road, and its trip takes at most
 1.10 times SUMO's own driver's for the same vehicle (real libsumo, both runs)."""
 
 from __future__ import annotations
@@ -17,9 +19,11 @@ NETS = {net.name: net for net in CORPUS}
 
 #: (net, ego): the through vehicles of both nets; on the first a vehicle leaving by the exit (whose
 #: ramp crosses the entry ramp at grade) and one joining from the entry (whose acceleration lane
-#: ends); on the second one joining from the on-ramp.
+#: ends); on the second one joining from the on-ramp; on SUMO's own ramp example (the wheel's
+#: ``tools/game``, 0.2 s steps) a through vehicle that departs in the lane leading to the off-ramp
+#: and must get over into the motorway's traffic.
 CASES = [("osm_exit_entry", "through.5"), ("osm_exit_entry", "exit.2"), ("osm_exit_entry", "entry.2"),
-         ("osm_lane_drop", "through.5"), ("osm_lane_drop", "entry.2")]
+         ("osm_lane_drop", "through.5"), ("osm_lane_drop", "entry.2"), ("ramp", "highway1.30")]
 
 
 @pytest.mark.parametrize("net_name, ego", CASES)
