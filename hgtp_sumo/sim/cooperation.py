@@ -11,9 +11,10 @@ returns at ``isRemoteControlled()``), so its wish reaches nobody; blinkers (``se
 only for it: while the ego's lane does not continue along its route (SUMO's strategic lane
 information, ``vehicle.getBestLanes``: the lane offset it needs is not 0) and the lane it must
 change into is dense (at least ``DENSE_MIN_VEHICLES`` vehicles within ``DENSE_WINDOW_M`` of the
-ego along that lane; with ``on_refusal``, also from the first step at which the safety envelope
-refuses the ego's lane change in such a lane, ``REFUSED_KINDS``: the target lane has no gap the
-ego's own driver may take), SUMO drives the ego with its default speed mode (its safe speeds) and
+ego along that lane; with ``when_blocked``, also from the first step at which the safety envelope
+refuses the ego's lane change in such a lane, ``REFUSED_KINDS``, or the ego stands in it, below
+``STANDING_MPS``: the target lane has no gap the ego's own driver may take, or the planner, at
+rest, has no lateral reach within its horizon), SUMO drives the ego with its default speed mode (its safe speeds) and
 lane-change mode, LC2013 and a passenger car's limits (``SUMO_DRIVER_LIMITS``; a vehicle of the
 user's own simulation keeps its vType's, ``sumo_limits=None``). The planner and
 its safety envelope keep running on every step; an envelope command with an emergency stage
@@ -45,8 +46,10 @@ SUMO_LANE_CHANGE_MODE = 1621
 SUMO_DRIVER_LIMITS = (2.6, 4.5, 9.0)
 #: an envelope stage that takes the ego back at once
 EMERGENCY_STAGE = "brake_emergency"
-#: envelope stages that refuse a lane change (``on_refusal``: the ego is handed over)
+#: envelope stages that refuse a lane change (``when_blocked``: the ego is handed over)
 REFUSED_KINDS = ("yield_lane_change", "abort_lane_change")
+#: below this speed [m/s] the ego stands (``when_blocked``: the ego is handed over)
+STANDING_MPS = 1.0
 
 
 @dataclass(frozen=True)
@@ -62,13 +65,14 @@ class MergeHandover:
     """The ego ``ego_id`` of the simulation behind ``vehicle_api`` (libsumo's or TraCI's
     ``vehicle``), handed to SUMO's driver while it must merge into a dense lane; SUMO drives it
     with ``sumo_limits`` (accel, decel, emergencyDecel) [m/s^2], or with its own vType's when None;
-    ``on_refusal``: a lane change the envelope refuses there hands it over too (module docstring)."""
+    ``when_blocked``: a lane change the envelope refuses there, or standing there, hands it over
+    too (module docstring)."""
 
     def __init__(self, vehicle_api, lane_api, ego_id: str,
-                 sumo_limits: tuple[float, float, float] | None = SUMO_DRIVER_LIMITS, on_refusal: bool = False):
+                 sumo_limits: tuple[float, float, float] | None = SUMO_DRIVER_LIMITS, when_blocked: bool = False):
         self._v = vehicle_api
         self._sumo_limits = sumo_limits
-        self._on_refusal = on_refusal
+        self._when_blocked = when_blocked
         self._lane = lane_api
         self.ego_id = ego_id
         self.active = False
@@ -114,9 +118,12 @@ class MergeHandover:
             if offset != 0 and not self.emergency(cmd):
                 if self._dense(lane_id, offset):
                     self._hand_over(time_s, f"lane '{lane_id}' ends in {ahead_m:.0f} m (offset {offset:+d}); the target lane is dense")
-                elif self._on_refusal and self.refused(cmd):
+                elif self._when_blocked and self.refused(cmd):
                     self._hand_over(time_s, f"lane '{lane_id}' ends in {ahead_m:.0f} m (offset {offset:+d}); the safety "
                                             f"envelope refuses its lane change ({cmd.shield.kind}, '{cmd.shield.vehicle_id}')")
+                elif self._when_blocked and float(self._v.getSpeed(self.ego_id)) < STANDING_MPS:
+                    self._hand_over(time_s, f"lane '{lane_id}' ends in {ahead_m:.0f} m (offset {offset:+d}); the ego "
+                                            f"stands in it")
         else:
             if self.emergency(cmd):
                 self._take_back(time_s, cmd.speed_mps, f"the safety envelope brakes for '{cmd.shield.vehicle_id}' (an emergency)")

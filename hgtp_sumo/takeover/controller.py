@@ -20,7 +20,7 @@ checks is never sent: :class:`ControllerError` is raised instead. Within ``end_m
 route's end the ego is handed back to SUMO (``out.done``), which then drives it to its arrival.
 
 Where the ego's lane does not continue along its route and the lane it must change into is
-dense, or the safety envelope refuses its lane change there, SUMO's own driver (its vType's limits, LC2013) drives the ego for that lane change
+dense, or the safety envelope refuses its lane change there, or the ego stands there, SUMO's own driver (its vType's limits, LC2013) drives the ego for that lane change
 (:class:`hgtp_sumo.sim.cooperation.MergeHandover`, as in scenario runs): SUMO's drivers open a
 gap only for a SUMO lane changer, and a planner-driven ego that cannot get in would wait at its
 lane's end while the target lane moves. The planner and its envelope keep deciding on every step
@@ -291,7 +291,7 @@ class Controller:
         from ..sim.cooperation import MergeHandover
 
         #: SUMO's own driver for a merge into a dense lane (module docstring), with its vType's limits
-        self.merge_handover = MergeHandover(api.vehicle, api.lane, vid, sumo_limits=None, on_refusal=True)
+        self.merge_handover = MergeHandover(api.vehicle, api.lane, vid, sumo_limits=None, when_blocked=True)
         self.link = link
         self._dt = dt
         self._n = n
