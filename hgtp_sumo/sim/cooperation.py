@@ -14,16 +14,16 @@ change into is dense (at least ``DENSE_MIN_VEHICLES`` vehicles within ``DENSE_WI
 ego along that lane; with ``when_blocked``, also from the first step at which the safety envelope
 refuses the ego's lane change in such a lane, ``REFUSED_KINDS``, or the ego stands in it, below
 ``STANDING_MPS``: the target lane has no gap the ego's own driver may take, or the planner, at
-rest, has no lateral reach within its horizon), SUMO drives the ego with its default speed mode (its safe speeds) and
-lane-change mode, LC2013 and a passenger car's limits (``SUMO_DRIVER_LIMITS``; a vehicle of the
-user's own simulation keeps its vType's, ``sumo_limits=None``). The planner and
-its safety envelope keep running on every step; an envelope command with an emergency stage
-(``brake_emergency``) bound by another car ends the handover and is sent (the end of the ego's
-own lane is SUMO's driver's to handle, as for SUMO's own ego). Once the ego is in a lane that continues
-and its lane change is complete (centred, or its lateral offset no longer moving: ``ALIGNED_M``,
-``SETTLED_M``), the planner takes the ego back (speed and lane-change modes 0,
-its own limits). Where no such lane change is wanted -- or no SUMO-driven car is around, as in
-the two-car scenarios -- nothing here acts.
+rest, has no lateral reach within its horizon), SUMO drives the ego with its default speed mode
+(its safe speeds) and lane-change mode, LC2013 and a passenger car's limits
+(``SUMO_DRIVER_LIMITS``; a vehicle of the user's own simulation keeps its vType's,
+``sumo_limits=None``). The planner and its safety envelope keep running on every step; an
+envelope command with an emergency stage (``brake_emergency``) bound by another car ends the
+handover and is sent (the end of the ego's own lane is SUMO's driver's to handle, as for SUMO's
+own ego). Once the ego is in a lane that continues and its lane change is complete (centred, or
+its lateral offset no longer moving: ``ALIGNED_M``, ``SETTLED_M``), the planner takes the ego
+back (speed and lane-change modes 0, its own limits). Where no such lane change is wanted -- or
+no SUMO-driven car is around, as in the two-car scenarios -- nothing here acts.
 """
 
 from __future__ import annotations

@@ -20,7 +20,8 @@ checks is never sent: :class:`ControllerError` is raised instead. Within ``end_m
 route's end the ego is handed back to SUMO (``out.done``), which then drives it to its arrival.
 
 Where the ego's lane does not continue along its route and the lane it must change into is
-dense, or the safety envelope refuses its lane change there, or the ego stands there, SUMO's own driver (its vType's limits, LC2013) drives the ego for that lane change
+dense, or the safety envelope refuses its lane change there, or the ego stands there, SUMO's own
+driver (its vType's limits, LC2013) drives the ego for that lane change
 (:class:`hgtp_sumo.sim.cooperation.MergeHandover`, as in scenario runs): SUMO's drivers open a
 gap only for a SUMO lane changer, and a planner-driven ego that cannot get in would wait at its
 lane's end while the target lane moves. The planner and its envelope keep deciding on every step
