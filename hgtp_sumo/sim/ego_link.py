@@ -23,6 +23,7 @@ import math
 from ..road import Road
 from ..types import Command, VehicleState
 from .frames import wrap_angle
+from .nearby import NO_LANES, OFF_EDGES, ON_ROAD, FrontsToFrame
 from .shadow import ShadowKeeper
 
 _KEEP_ROUTE_FREE = 2
@@ -77,6 +78,8 @@ class EgoLink:
         #: the ego's deceleration as SUMO's cars assume it [m/s^2] (its vType's apparentDecel)
         self.apparent_decel_mps2 = float(self._v.getApparentDecel(ego_id))
         self._dims[ego_id] = (self.length_m, self.width_m)
+        #: the other cars' frame conversion and road test, all cars in one call (sim/nearby.py)
+        self._fronts = FrontsToFrame(road, _OFFROAD_MARGIN_M)
         self._subscribed = False
         self._fresh = True
         #: clears SUMO's stale next-lane mark of the ego (sim/shadow.py); with continuous lane changes
@@ -91,6 +94,7 @@ class EgoLink:
         if s_hint_m is not None:
             self._hint[self.ego_id] = float(s_hint_m)
         v.subscribeContext(self.ego_id, _CMD_GET_VEHICLE_VARIABLE, self.radius_m, list(_VARS))
+        self._fronts.warm_up()
         self._subscribed = True
         self._fresh = True  # SUMO fills the subscription at its next step: poll until then
         if float(self.api.simulation.getOption("lanechange.duration")) > 0.0:
@@ -168,31 +172,42 @@ class EgoLink:
         else:
             th = self._theta
         c, si = math.cos(th), math.sin(th)
-        road = self.road
+        # every other car's row for the frame kernel (sim/nearby.py), then one call for all
+        ids: list[str] = []
+        flat: list[float] = []
+        dims, hints = self._dims, self._hint
         for vid, vals in res.items():
             if vid == self.ego_id:
                 continue
-            if vid not in self._dims:
-                self._dims[vid] = (float(vals[_VAR_LENGTH]), float(vals[_VAR_WIDTH]))
+            dim = dims.get(vid)
+            if dim is None:
+                dim = dims[vid] = (float(vals[_VAR_LENGTH]), float(vals[_VAR_WIDTH]))
                 if self._cf_models is not None:
                     self._first_sight(vid)
             x, y = vals[_VAR_POSITION]
-            h = self._hint.get(vid)
+            h = hints.get(vid)
             if h is None:
                 h = s + (x - ex) * c + (y - ey) * si
-            try:
-                st = self._from_sumo(vid, x, y, vals[_VAR_ANGLE], vals[_VAR_SPEED], h)
-            except (ValueError, IndexError):
+            ids.append(vid)
+            flat += (x, y, vals[_VAR_ANGLE], 0.5 * dim[0], h)
+        if not ids:
+            return out
+        rows, codes = self._fronts(flat)
+        cfs = self._cf
+        pi = math.pi
+        for vid, row, code in zip(ids, rows, codes):
+            if code != ON_ROAD:
+                if code == OFF_EDGES:
+                    hints.pop(vid, None)
+                elif code == NO_LANES:
+                    self.road.lanes_at(row[0]).edge_lo_m  # a node without lanes: LaneSet's own IndexError
                 continue
-            if not 0.0 <= st[0] <= road.length_m:
-                continue
-            here = road.lanes_at(st[0])
-            if not here.edge_lo_m - _OFFROAD_MARGIN_M <= st[1] <= here.edge_hi_m + _OFFROAD_MARGIN_M:
-                self._hint.pop(vid, None)
-                continue
-            self._hint[vid] = st[0]
-            length, width = self._dims[vid]
-            out[vid] = VehicleState(st[0], st[1], st[2], st[3], length, width, self._cf.get(vid))
+            s_o, d_o, psi_o = row
+            if not -pi < psi_o <= pi:
+                psi_o = wrap_angle(psi_o)
+            hints[vid] = s_o
+            length, width = dims[vid]
+            out[vid] = VehicleState(s_o, d_o, psi_o, res[vid][_VAR_SPEED], length, width, cfs.get(vid))
         return out
 
     def _first_sight(self, vid: str) -> None:
