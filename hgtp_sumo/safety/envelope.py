@@ -111,6 +111,7 @@ KINDS = ("cap_accel", "brake_comfort", "brake_emergency", "hold_lateral", "yield
          "unknown_state")
 
 _ZERO_CF = (0.0,) * N_CF  # the row of a car whose model is unknown
+_CF_IDS_MAX = 4096  # model objects the envelope keeps by id at most (SafetyEnvelope._cf_by_id)
 
 #: How far below the envelope's bound [m/s^2] :meth:`SafetyEnvelope.safe_speed_mps` advises a
 #: planner to stay (the bisection's tolerance and the round-off of a speed turned into an
@@ -431,13 +432,18 @@ class SafetyEnvelope:
         self._advice_params = self.params.copy()
         self._advice_params[_GAP] += ADVICE_GAP_MARGIN_M
         self._cf_rows: dict = {}  # CarFollowing -> its kernel row (tuple), built once per model
+        #: id(CarFollowing) -> (it, its row): the rows of the model objects seen (kept alive here, so
+        #: an id is never another object's), looked up without hashing the model's fields
+        self._cf_by_id: dict[int, tuple] = {}
         self._others = np.empty((8, 6))  # the rows of the cars in range (_situation)
+        self._views: list[np.ndarray] = []  # self._others[:k] by k (the rows handed out per step)
         self._sit_obs: Observation | None = None  # the observation of the rows kept (_situation)
         self._sit_ego = ""
         self._sit: tuple = ()
         self._zero_cf = np.zeros((8, N_CF))  # the models and bands when none is known (_situation)
         self._zero_band = np.zeros((8, 3))
         self.lane_ends = LaneEnds(road)
+        self._lane_ends_any = self.lane_ends.any
 
     def warm_up(self) -> None:
         """Compile (or load) the kernels outside any deadline."""
@@ -483,6 +489,7 @@ class SafetyEnvelope:
         cfs: list[tuple] = []
         known = False
         rows = self._cf_rows
+        by_id = self._cf_by_id
         zero = _ZERO_CF
         rng = self.cfg.range_m
         isfinite = math.isfinite
@@ -500,6 +507,7 @@ class SafetyEnvelope:
                 grown = np.empty((2 * k, 6))
                 grown[:k] = out
                 out = self._others = grown
+                self._views = []
             out[k] = (s, st.d_m, st.heading_rad, st.speed_mps, st.length_m, st.width_m)
             ids.append(vid)
             cf = st.car_following
@@ -507,18 +515,26 @@ class SafetyEnvelope:
                 cfs.append(zero)
             else:
                 known = True
-                row = rows.get(cf)
-                if row is None:
-                    buf = np.empty(N_CF)
-                    cf_row(cf, buf)
-                    row = rows[cf] = tuple(buf.tolist())
-                cfs.append(row)
+                got = by_id.get(id(cf))
+                if got is None:
+                    row = rows.get(cf)
+                    if row is None:
+                        buf = np.empty(N_CF)
+                        cf_row(cf, buf)
+                        row = rows[cf] = tuple(buf.tolist())
+                    if len(by_id) >= _CF_IDS_MAX:  # model objects made afresh per step: keep it bounded
+                        by_id.clear()
+                    got = by_id[id(cf)] = (cf, row)
+                cfs.append(got[1])
         n = len(ids)
+        views = self._views
+        while len(views) <= n:
+            views.append(out[:len(views)])
         if not known:  # all zeros, never written: the shared buffers (rows beyond K unread)
             if self._zero_cf.shape[0] < n:
                 self._zero_cf = np.zeros((2 * n, N_CF))
                 self._zero_band = np.zeros((2 * n, 3))
-            return out[:n], self._zero_cf, self._zero_band, ids, bad
+            return views[n], self._zero_cf, self._zero_band, ids, bad
         cf_arr = np.array(cfs, dtype=np.float64)
         band = np.zeros((n, 3))
         if self.cfg.courtesy.enabled:
@@ -529,7 +545,7 @@ class SafetyEnvelope:
                     if ego_lane is None:
                         ego_lane = self._ego_lane(me.s_m, me.d_m)
                     band[k] = self._band(st.s_m, st.d_m, ego_lane[0])
-        return out[:n], cf_arr, band, ids, bad
+        return views[n], cf_arr, band, ids, bad
 
     def _ego_lane(self, s_m: float, d_m: float) -> tuple[float, float]:
         """``(centre, width)`` [m] of the lane holding the ego's centre by the lane rule at its own
@@ -671,20 +687,20 @@ class SafetyEnvelope:
         code, a_hi, k_new, k_bound, k_lat, lat_lo, lat_hi = _assess(
             s0, d0, psi0, v0, cmd.d_m, cmd.heading_rad, cmd.speed_mps, self.ego_length_m, self.ego_width_m, a_cmd,
             others, cf, band, p)
-        lat = (lat_lo, lat_hi)
         v_lat = cmd.speed_mps * math.sin(cmd.heading_rad)
         hold = v_lat > lat_hi + 1e-9 or v_lat < lat_lo - 1e-9
         # courtesy waived while the ego's own lane ends: tested only when it is what failed (the
         # same decision as waiving it in the kernel: a_hi and the RSS codes do not depend on it)
         if code == _NEW_DISCOURTEOUS and self.own_lane_ends(s0, d0, v0):
             code = _OK
-        if self.lane_ends.any:
+        if self._lane_ends_any:
             merging = code == _OK and self._merging(s0, d0, cmd, v0)
             a_end, gap_end = self._lane_end_accel(s0, cmd.d_m, v0, merging)
         else:  # every lane runs to the route's end (_lane_end_accel's first case)
             merging, a_end, gap_end = False, math.inf, math.inf
         if code == _OK and min(a_hi, a_end) >= a_cmd and not hold:
             return None
+        lat = (lat_lo, lat_hi)
         x0 = np.array([s0, d0, psi0, v0])
         lat_who = ids[k_lat] if k_lat >= 0 else ""
         parts: list[str] = []
