@@ -54,6 +54,7 @@ from .problem import FOLLOWER, LEADER, TacticalProblem, TerminalValue
 from .terms import RP_STEER_REF, RP_W_TERMINAL, lanes_along, route_lookahead_m
 from .solve import DeadlineExceeded, GameSolution, best_response, iterated_best_response, nested_best_response
 from .lane_end_approach import approach_top_mps
+from . import speed_limits
 from .speed_limits import TOP_DECEL_MPS2, GoalSpeedRule, accel_cap_mps2, cap_plan_speed
 from .steer_bound import REACH_PAD_M, max_curvature_ahead, steer_bound_rad, steer_ref_rad
 
@@ -171,8 +172,7 @@ class TacticalPlanner:
             self.problem.set_pair(True)
             self.problem.set_others(None)
         fallback_plan(self.model, x, self.M, self.cfg.dt_s, self.lane_centers, self.cfg.fallback, self.problem.curvature)
-        if self.road.lanes is not None:  # the goal-speed rules' lane queries along the route
-            self.road.lanes.grid().lane_index(np.zeros(1), np.zeros(1))
+        speed_limits.warm_up_kernels(self.road)  # the goal-speed rules' lane queries along the route
         self.problem.n_evals = 0
 
     def inject_fault(self, kind: str) -> None:

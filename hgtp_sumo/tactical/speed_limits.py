@@ -39,10 +39,12 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from ..config.road_fit import GOAL_SPEED_MAX_MPS, VehicleSpeed, given_by_user
 from ..dynamics import VehicleModel, rollout
 from ..road import Road
+from ..road.lanes import _lane_rule
 
 #: Deceleration [m/s^2] of the goal-speed profile before a lower limit ahead (gentle: the speed
 #: term follows the goal with a lag of a few seconds, so the car brakes harder than this).
@@ -122,16 +124,57 @@ class GoalSpeedRule:
         i0, i1 = lanes.node(s_m), lanes.node(s_m + reach)
         if i1 <= i0:
             return goal
-        nodes = np.arange(i0 + 1, i1 + 1)
-        S = nodes * lanes.ds_m
-        idx = lanes.grid().lane_index(S, np.full(S.shape, d_m), clamp=True)
-        ok = idx >= 0
-        if not np.any(ok):
+        found, least = _least_bound_ahead(i0, i1, float(lanes.ds_m), float(d_m), lanes.count, lanes.centers,
+                                          lanes.widths, lanes.speeds, float(self.speed_factor),
+                                          float(self.max_speed_mps), float(b), float(s_m))
+        if not found:
             return goal
-        lim = lanes.speeds[nodes[ok], idx[ok]]
-        wish = np.minimum(lim * self.speed_factor, self.max_speed_mps)
-        bound = np.sqrt(wish * wish + 2.0 * b * np.maximum(S[ok] - s_m, 0.0))
-        return float(min(goal, bound.min()))
+        return float(min(goal, least))
+
+
+@njit(cache=True)
+def _least_bound_ahead(i0, i1, ds, d, count, C, W, speeds, speed_factor, max_speed, b, s_m):
+    """Over the lane nodes ``i0 < i <= i1`` (at ``s_i = i ds`` [m]): the least
+    ``sqrt(wish_i^2 + 2 b max(s_i - s_m, 0))`` [m/s] with ``wish_i = min(limit * speed_factor,
+    max_speed)`` of the lane holding ``d`` [m] there by the lane rule (clamped; ``count`` (n,),
+    ``C``, ``W``, ``speeds`` (n, K) the lane table). Returns ``(found, least)``: found False when
+    no node has a lane; least NaN when a term is NaN (as numpy's ``min``, ``minimum``, ``maximum``
+    propagate it)."""
+    n = count.shape[0]
+    two_b = 2.0 * b
+    found = False
+    least = math.inf
+    for i in range(i0 + 1, i1 + 1):
+        s = float(i) * ds
+        node = int(math.floor(s / ds + 0.5))
+        node = min(max(node, 0), n - 1)
+        j = _lane_rule(d, C[node], W[node], count[node], True)
+        if j < 0:
+            continue
+        found = True
+        w = speeds[i, j] * speed_factor
+        if w != w or max_speed != max_speed:
+            wish = math.nan
+        elif max_speed < w:
+            wish = max_speed
+        else:
+            wish = w
+        gap = s - s_m
+        if not (gap != gap or gap > 0.0):
+            gap = 0.0
+        bound = math.sqrt(wish * wish + two_b * gap)
+        if least == least and (bound != bound or bound < least):
+            least = bound
+    return found, least
+
+
+def warm_up_kernels(road: Road) -> None:
+    """Compile (or load) the goal-speed rules' kernel for ``road``'s lane table, outside any
+    deadline (no lane table: nothing to compile)."""
+    lanes = road.lanes
+    if lanes is not None:
+        _least_bound_ahead(0, 0, float(lanes.ds_m), 0.0, lanes.count, lanes.centers, lanes.widths, lanes.speeds,
+                           1.0, 1.0, 1.0, 0.0)
 
 
 def goal_speed_rules(driver: Any, vehicle: VehicleSpeed) -> tuple[GoalSpeedRule | None, GoalSpeedRule | None]:
