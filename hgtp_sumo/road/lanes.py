@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -204,12 +205,13 @@ class LaneTable:
     def n_nodes(self) -> int:
         return self.count.shape[0]
 
-    @property
+    @cached_property
     def max_lanes(self) -> int:
         return int(self.count.max())
 
-    @property
+    @cached_property
     def min_lanes(self) -> int:
+        # cached: the planners ask every replan, and ``count`` never changes
         return int(self.count.min())
 
     def node(self, s_m: float) -> int:

@@ -64,7 +64,7 @@ def shift_plan(U: np.ndarray, shift: int = 1) -> np.ndarray:
 
 
 def _previous_or_zeros(previous: np.ndarray | None, M: int) -> np.ndarray:
-    if previous is not None and np.asarray(previous).shape == (M, 2) and np.all(np.isfinite(previous)):
+    if previous is not None and np.asarray(previous).shape == (M, 2) and np.isfinite(previous).all():
         return np.array(previous, dtype=np.float64)
     return np.zeros((M, 2))
 
@@ -75,7 +75,7 @@ def initial_plan(name: str, model: VehicleModel, horizon_steps: int, x0: np.ndar
     M = horizon_steps
     keep = min(model.drag_per_m * float(x0[SPEED]) ** 2, model.accel_max_mps2)
     if name == "shifted":
-        if previous is not None and np.asarray(previous).shape == (M, 2) and np.all(np.isfinite(previous)):
+        if previous is not None and np.asarray(previous).shape == (M, 2) and np.isfinite(previous).all():
             U = shift_plan(previous, shift)
             return np.clip(U, model.control_lo, model.control_hi)
         name = "keep_speed"

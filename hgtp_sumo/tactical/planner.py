@@ -296,7 +296,7 @@ class TacticalPlanner:
         best_name = last_name = ""
         per_init: dict[str, float] = {}
         reason = ""
-        if not np.all(np.isfinite(xF)):
+        if not np.isfinite(xF).all():
             reason = "non-finite state of the other car"
         else:
             try:
@@ -313,8 +313,8 @@ class TacticalPlanner:
                     ne += sol.n_evals
                     infl += sol.influence_s
                     per_init[name] = sol.leader_value
-                    ok = math.isfinite(sol.leader_value) and np.all(np.isfinite(sol.leader_controls)) \
-                        and np.all(np.isfinite(sol.follower_controls))
+                    ok = math.isfinite(sol.leader_value) and np.isfinite(sol.leader_controls).all() \
+                        and np.isfinite(sol.follower_controls).all()
                     if ok and (best is None or sol.leader_value > best.leader_value):
                         best, best_name = sol, name
                     if ok:
@@ -366,7 +366,7 @@ class TacticalPlanner:
                 it, ne = it + br.iterations, ne + br.n_evals
                 v = math.nan if poisoned else br.value
                 per_init[name] = v
-                if math.isfinite(v) and np.all(np.isfinite(br.controls)):
+                if math.isfinite(v) and np.isfinite(br.controls).all():
                     if best is None or v > best.value:
                         best, best_name = br, name
                     last, last_name = br, name
@@ -436,7 +436,7 @@ class TacticalPlanner:
         it = ne = 0
         br = None
         br_name = ""
-        if not (np.all(np.isfinite(xL)) and np.all(np.isfinite(UL))):
+        if not (np.isfinite(xL).all() and np.isfinite(UL).all()):
             reason = "non-finite state or plan of the other car"
         else:
             try:
@@ -447,7 +447,7 @@ class TacticalPlanner:
                     sol = best_response(self.problem, FOLLOWER, xL, xF, U0, UL, max_iter=sc.max_iter, ftol=sc.ftol,
                                         gtol=sc.gtol, deadline=deadline, backend=sc.backend, memory=sc.memory)
                     it, ne = it + sol.iterations, ne + sol.n_evals
-                    if (math.isfinite(sol.value) and np.all(np.isfinite(sol.controls))
+                    if (math.isfinite(sol.value) and np.isfinite(sol.controls).all()
                             and (br is None or sol.value > br.value)):
                         br, br_name = sol, name
                 if br is None:
@@ -470,17 +470,17 @@ class TacticalPlanner:
         acceleration bound under its top speed (:mod:`hgtp_sumo.tactical.speed_limits`)."""
         for who, x in ((LEADER, xL), (FOLLOWER, xF)):
             rule = self.goal_rules[who]
-            if rule is not None and x is not None and np.all(np.isfinite(x[:4])):
+            if rule is not None and x is not None and np.isfinite(x[:4]).all():
                 self.problem.set_goal_speed(who, rule.goal_mps(self.road, float(x[0]), float(x[1]), float(x[3])))
         if self.problem.curvature is not None:
             self._steer_here(xL, xF)
         self._top_mps = self.max_speed_mps
         rule = self.goal_rules[LEADER]
-        if rule is not None and np.all(np.isfinite(xL[:4])):
+        if rule is not None and np.isfinite(xL[:4]).all():
             self._top_mps = min(self.max_speed_mps, rule.top_mps(self.road, float(xL[0]), float(xL[1]), float(xL[3]),
                                                                        self.cfg.dt_s))
         look = self.cfg.leader.route_lookahead_s
-        if look > 0.0 and self.road.lane_route_leaves is not None and np.all(np.isfinite(xL[:4])):
+        if look > 0.0 and self.road.lane_route_leaves is not None and np.isfinite(xL[:4]).all():
             top = approach_top_mps(self.road, float(xL[0]), float(xL[1]), route_lookahead_m(float(xL[3]), look))
             if math.isfinite(top):  # never below its speed less TOP_DECEL_MPS2 for one step
                 self._top_mps = min(self._top_mps, max(top, float(xL[3]) - TOP_DECEL_MPS2 * self.cfg.dt_s))
@@ -504,7 +504,7 @@ class TacticalPlanner:
         lim, within = self._next_limit
         self._next_limit = (math.inf, 0.0)
         self._first_cap = None
-        if not (math.isfinite(lim) and np.all(np.isfinite(xL[:4]))):
+        if not (math.isfinite(lim) and np.isfinite(xL[:4]).all()):
             if self._ceiling_set:
                 self.problem.set_accel_ceiling(LEADER, None)
                 self._ceiling_set = False
@@ -548,7 +548,7 @@ class TacticalPlanner:
         for who, (lo, hi), x in zip((LEADER, FOLLOWER), self._base_bounds, (xL, xF)):
             own = float(hi[0])
             ref = self._base_steer_refs[who]
-            if x is not None and np.all(np.isfinite(x[:4])):
+            if x is not None and np.isfinite(x[:4]).all():
                 k = max_curvature_ahead(ds, kappa, float(x[0]), abs(float(x[3])) * M_s + REACH_PAD_M)
                 b = steer_bound_rad(own, self.model.wheelbase_m, k)
                 if b > own:
@@ -576,7 +576,7 @@ class TacticalPlanner:
     def _capped_states(self, r: PlanResult) -> PlanResult:
         """``r`` with the leader's planned speeds clamped to its top speed (the round-off of the
         projection; the plan itself is already capped by :meth:`_capped`)."""
-        if not math.isfinite(self._top_mps) or not np.any(r.leader_states[:, 3] > self._top_mps):
+        if not math.isfinite(self._top_mps) or not (r.leader_states[:, 3] > self._top_mps).any():
             return r
         X = r.leader_states.copy()
         X[1:, 3] = np.minimum(X[1:, 3], self._top_mps)
@@ -646,7 +646,7 @@ class TacticalPlanner:
         if other_controls is None:
             other_controls = initial_plan("keep_speed", self.model, self.M, x_other)
         other_controls = np.asarray(other_controls, dtype=np.float64)
-        if np.all(np.isfinite(x_other)) and np.all(np.isfinite(other_controls)):
+        if np.isfinite(x_other).all() and np.isfinite(other_controls).all():
             Xo = rollout(self.model, x_other, other_controls, self.cfg.dt_s, self.problem.curvature)
         else:
             Xo = np.full_like(X, np.nan)

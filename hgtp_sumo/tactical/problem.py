@@ -219,7 +219,7 @@ class MixtureTerminalValue:
         """Set both cars' weights (H,) in place (finite, >= 0; not renormalised)."""
         for who, w in ((LEADER, leader), (FOLLOWER, follower)):
             w = np.asarray(w, dtype=np.float64)
-            if w.shape != (self.n,) or not np.all(np.isfinite(w)) or np.any(w < 0.0):
+            if w.shape != (self.n,) or not np.isfinite(w).all() or np.any(w < 0.0):
                 raise ValueError(f"weights: expected {self.n} finite non-negative values, got {w!r}")
             self._lo[who][: self.n] = w
 
@@ -376,7 +376,7 @@ class TacticalProblem:
             c = np.full(self.M, np.inf)
         else:
             c = np.ascontiguousarray(ceiling, dtype=np.float64)
-            if c.shape != (self.M,) or np.any(np.isnan(c)):
+            if c.shape != (self.M,) or np.isnan(c).any():
                 raise ValueError(f"ceiling: expected {self.M} values (inf: none), got {ceiling!r}")
         self.accel_ceiling = (c, self.accel_ceiling[FOLLOWER]) if who == LEADER else (self.accel_ceiling[LEADER], c)
 

@@ -69,7 +69,7 @@ def cap_plan_speed(model: VehicleModel, x0: np.ndarray, U: np.ndarray, X: np.nda
                    v_max_mps: float, curvature=None) -> tuple[np.ndarray, np.ndarray]:
     """Controls (M, 2) and states (M+1, nx) of the plan ``U``, ``X`` from ``x0`` with no state
     faster than ``v_max_mps`` (module docstring); ``U``, ``X`` themselves when none is."""
-    if not np.any(X[1:, 3] > v_max_mps):
+    if not (X[1:, 3] > v_max_mps).any():
         return U, X
     U = np.array(U, dtype=np.float64)
     X = np.array(X, dtype=np.float64)

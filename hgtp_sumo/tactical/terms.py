@@ -462,9 +462,11 @@ def lanes_along(road: Road, cfg: CarRewardConfig, s_m: float, speed_mps: float, 
     # change moves an edge by a lane width; the lane centres projected onto the smoothed line of
     # the S-bend wander by up to 5.4 cm along s, near its curvature reversal, which is no change);
     # exactly (1 um) on a road with approaches, whose ramp lanes converge on the road
+    # (compared as Python floats: a handful of lanes, where numpy's per-call cost dominates; NaN
+    # never compares equal or within tol, as with np.array_equal and np.max)
     tol = _SAME_LANES_M if road.approach is None else 1e-6
-    if (first[0].shape == last[0].shape and np.array_equal(first[1], last[1])
-            and float(np.max(np.abs(first[0] - last[0]), initial=0.0)) <= tol
+    if (first[0].shape == last[0].shape and first[1].tolist() == last[1].tolist()
+            and all(abs(a - b) <= tol for a, b in zip(first[0].tolist(), last[0].tolist()))
             and abs(first[2] - last[2]) <= tol and abs(first[3] - last[3]) <= tol):
         return first[0].reshape(1, -1), first[1].reshape(1, -1), np.array([first[2]]), np.array([first[3]])
     rows = [first] + [lanes_for_car(road, cfg, s_m + v * k * dt_s, speed_mps, d_m) for k in range(1, steps)] + [last]
