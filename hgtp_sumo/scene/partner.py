@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 
+from ..road.lanes import lane_rule
 from ..types import Observation
 
 #: Class of a kept partner that is no longer a candidate (any candidate is preferred to it).
@@ -67,11 +68,14 @@ class PartnerSelector:
         lat_keep = lat + 1
         m = self.cfg.release_margin_m
         out: dict[str, tuple[int, float, bool]] = {}
+        # LaneSet.lane_of's rule, its arguments taken once for every car
+        centres, widths = lanes.centers_m, lanes.widths_m
+        n_lanes = len(centres)
         for vid, st in obs.vehicles.items():
             if vid == ego_id or not math.isfinite(st.s_m + st.d_m + st.heading_rad + st.speed_mps):
                 continue
             x_rel = me.s_m - st.s_m
-            k = lanes.lane_of(st.d_m, clamp=True)
+            k = lane_rule(st.d_m, centres, widths, n_lanes, True)
             dk = abs(k - k_ego)
             keep = self.lo - m <= x_rel <= self.hi + m and dk <= lat_keep
             if self.lo <= x_rel <= self.hi and dk <= lat:
