@@ -589,7 +589,7 @@ class SafetyEnvelope:
         if plan is not None and plan.states.shape[0] > 1:
             toward = float(plan.states[-1, 1]) - d_m
         if abs(toward) < 0.05 and speed_mps < _STEER_INTENT_MPS and plan is not None and plan.controls.shape[0] > 0:
-            steer = float(np.sum(plan.controls[:, 0]))
+            steer = float(plan.controls[:, 0].sum())
             if abs(steer) > 1e-3:
                 toward = steer
         if abs(toward) < 0.05:

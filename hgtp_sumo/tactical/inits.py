@@ -77,7 +77,7 @@ def initial_plan(name: str, model: VehicleModel, horizon_steps: int, x0: np.ndar
     if name == "shifted":
         if previous is not None and np.asarray(previous).shape == (M, 2) and np.isfinite(previous).all():
             U = shift_plan(previous, shift)
-            return np.clip(U, model.control_lo, model.control_hi)
+            return U.clip(model.control_lo, model.control_hi)
         name = "keep_speed"
     if name in ("prev_opt", "previous", "maintain_speed_prev_steer", "max_speed_prev_steer"):
         U = _previous_or_zeros(previous, M)

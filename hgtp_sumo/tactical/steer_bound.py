@@ -36,7 +36,7 @@ def max_curvature_ahead(ds_m: float, kappa: np.ndarray, s_m: float, reach_m: flo
     n = kappa.shape[0]
     i0 = min(max(int(math.floor(s_m / ds_m)), 0), n - 1)
     i1 = min(max(int(math.ceil((s_m + max(reach_m, 0.0)) / ds_m)), i0), n - 1)
-    return float(np.max(np.abs(kappa[i0:i1 + 1])))
+    return float(np.abs(kappa[i0:i1 + 1]).max())
 
 
 def steer_bound_rad(steer_max_rad: float, wheelbase_m: float, kappa_max: float) -> float:
