@@ -463,24 +463,17 @@ class SafetyEnvelope:
     # ------------------------------------------------------------------ situation extraction
     def _situation(self, obs: Observation, ego_id: str
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str], list[str]]:
-        """:meth:`_situation_of`, kept for the observation last asked about: the speed advice
-        (:meth:`safe_speed_mps`) and the check of a step (:meth:`intervention`) read one
-        observation, and the second gets the first's rows instead of building them again."""
-        if obs is self._sit_obs and ego_id == self._sit_ego:
-            return self._sit
-        sit = self._situation_of(obs, ego_id)
-        self._sit_obs, self._sit_ego, self._sit = obs, ego_id, sit
-        return sit
-
-    def _situation_of(self, obs: Observation, ego_id: str
-                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str], list[str]]:
         """Others in range as (K, 6) rows ``[s, d, psi, v, L, W]``, their car-following models
         (K, N_CF) (:func:`~hgtp_sumo.safety.courtesy.cf_row`; zeros where unknown), their lane
         bands (K, 3) ``[lo, hi, ego_in]`` (:meth:`_band`; for the cars behind with a known model,
         zeros elsewhere), their ids, and the ids of cars in range whose state is not finite. The
         rows are a view of the envelope's buffer, valid until the next call (a row write is cheaper
         than converting a list); when no model is known the models and bands are shared all-zero
-        arrays of at least K rows (the kernel reads rows below K only)."""
+        arrays of at least K rows (the kernel reads rows below K only). Kept for the observation
+        last asked about: the speed advice (:meth:`safe_speed_mps`) and the check of a step
+        (:meth:`intervention`) read one observation, and the second gets the first's rows."""
+        if obs is self._sit_obs and ego_id == self._sit_ego:
+            return self._sit
         me = obs.vehicles[ego_id]
         s_e = me.s_m
         out = self._others
@@ -534,7 +527,9 @@ class SafetyEnvelope:
             if self._zero_cf.shape[0] < n:
                 self._zero_cf = np.zeros((2 * n, N_CF))
                 self._zero_band = np.zeros((2 * n, 3))
-            return views[n], self._zero_cf, self._zero_band, ids, bad
+            sit = (views[n], self._zero_cf, self._zero_band, ids, bad)
+            self._sit_obs, self._sit_ego, self._sit = obs, ego_id, sit
+            return sit
         cf_arr = np.array(cfs, dtype=np.float64)
         band = np.zeros((n, 3))
         if self.cfg.courtesy.enabled:
@@ -545,7 +540,9 @@ class SafetyEnvelope:
                     if ego_lane is None:
                         ego_lane = self._ego_lane(me.s_m, me.d_m)
                     band[k] = self._band(st.s_m, st.d_m, ego_lane[0])
-        return views[n], cf_arr, band, ids, bad
+        sit = (views[n], cf_arr, band, ids, bad)
+        self._sit_obs, self._sit_ego, self._sit = obs, ego_id, sit
+        return sit
 
     def _ego_lane(self, s_m: float, d_m: float) -> tuple[float, float]:
         """``(centre, width)`` [m] of the lane holding the ego's centre by the lane rule at its own

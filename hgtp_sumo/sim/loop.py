@@ -27,7 +27,7 @@ from ..config.scenario import Scenario
 from ..policies.base import DriverPolicy
 from ..types import Command, EpisodeLog, Event, Observation, TrafficLog, VehicleState
 from .backend import LIBSUMO, BackendSpec
-from .commands import InvalidCommandError, not_honoured
+from .commands import HONOUR_POS_M, HONOUR_SPEED_MPS, InvalidCommandError, not_honoured
 from .session import SimError, SumoSession
 
 
@@ -164,10 +164,10 @@ def run_episode(
                         raise SimError("teleport", f"vehicle '{vid}' jumped {s - prev[0]:+.1f} m along and "
                                        f"{d - prev[1]:+.1f} m across the road in one step at t={t:.2f} s (a teleport)", vid)
                 c = sent.get(j)
-                if c is not None:
-                    why = not_honoured(vid, t, s, d, v, c)
-                    if why is not None:
-                        raise SimError("command_not_honoured", why, vid)
+                # not_honoured's own test, inline (each car, each step); the message only on a miss
+                if c is not None and not (abs(s - c.s_m) + abs(d - c.d_m) <= HONOUR_POS_M
+                                          and abs(v - c.speed_mps) <= HONOUR_SPEED_MPS):
+                    raise SimError("command_not_honoured", not_honoured(vid, t, s, d, v, c), vid)
                 b = kb + 4 * j
                 flat[b:b + 4] = prev_state[j] = (s, d, psi, v)
                 present[kp + j] = True

@@ -43,6 +43,7 @@ from ..config.base import ConfigError
 from ..config.drivers import SumoDriver
 from ..config.scenario import Scenario
 from ..road import NetError
+from ..road.frame import _to_frame1, _to_xy1
 from ..road.net import check_net_file
 from ..types import Command, VehicleState
 from .backend import LIBSUMO, Backend, BackendSpec
@@ -153,6 +154,9 @@ class SumoSession:
         self._theta = self.road.heading_rad
         #: Route roads: the curvilinear frame (scalar numba calls); None on the straight road.
         self._line = self.road.line
+        #: the line's frame kernels' arguments (nodes, spacing, search window), for the per-step
+        #: calls without ReferenceLine's wrappers
+        self._frame_args = (self._line._G, self._line.ds_m, self._line._w) if self._line is not None else ()
         self._lanes = self.road.lanes
         self._hint: dict[str, float] = {}
         #: Approach lanes (LaneTable in the road frame) of vehicles with their own route.
@@ -440,7 +444,8 @@ class SumoSession:
     # ------------------------------------------------------------------------------ frames
     def _to_sumo(self, vid: str, s: float, d: float, psi: float) -> tuple[float, float, float]:
         if self._line is not None:
-            xc, yc, th = self._line.xy1(s, d)
+            G, ds, _ = self._frame_args
+            xc, yc, th = _to_xy1(float(s), float(d), G, ds)
             phi = th + psi
             half = self._half[vid]
             angle = math.fmod(90.0 - math.degrees(phi), 360.0)
@@ -546,7 +551,8 @@ class SumoSession:
         phi = math.radians(90.0 - angle)
         half = self._half[vid]
         if self._line is not None:
-            s, d, th = self._line.frame1(x - half * math.cos(phi), y - half * math.sin(phi), self._hint.get(vid, math.nan))
+            s, d, th, _ = _to_frame1(float(x - half * math.cos(phi)), float(y - half * math.sin(phi)),
+                                     float(self._hint.get(vid, math.nan)), *self._frame_args)
             self._hint[vid] = s
             psi = phi - th
             if not -math.pi < psi <= math.pi:

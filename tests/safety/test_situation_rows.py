@@ -35,7 +35,7 @@ def test_rows_follow_the_observation_and_each_cars_model():
         cars = {"ego": VehicleState(200.0, 0.0, 0.0, 25.0, 4.5, 1.8)}
         for k, cf in enumerate(models):
             cars[f"c{k}"] = VehicleState(200.0 + 7.0 * (k - 8) + step, 3.7 * (k % 2), 0.0, 24.0, 4.5, 1.8, cf)
-        others, cfs, _, ids, bad = env._situation_of(Observation(0.1 * step, step, 0.1, "ego", cars, {}), "ego")
+        others, cfs, _, ids, bad = env._situation(Observation(0.1 * step, step, 0.1, "ego", cars, {}), "ego")
         assert not bad and ids == [f"c{k}" for k in range(len(models))]
         assert others.tolist() == [[c.s_m, c.d_m, c.heading_rad, c.speed_mps, c.length_m, c.width_m]
                                    for c in (cars[i] for i in ids)]
@@ -48,6 +48,6 @@ def test_models_kept_by_object_stay_bounded():
     for step in range(E._CF_IDS_MAX + 10):
         cf = CarFollowing("IDM", 2.6, 4.5, 9.0, 1.0, 2.5, 20.0 + (step % 7))
         cars = {"ego": ego, "a": VehicleState(180.0, 3.7, 0.0, 24.0, 4.5, 1.8, cf)}
-        _, cfs, _, _, _ = env._situation_of(Observation(0.0, step, 0.1, "ego", cars, {}), "ego")
+        _, cfs, _, _, _ = env._situation(Observation(0.0, step, 0.1, "ego", cars, {}), "ego")
         assert cfs[0].tolist() == _row(cf)
     assert len(env._cf_by_id) <= E._CF_IDS_MAX
