@@ -199,8 +199,8 @@ class EgoLink:
             if code != ON_ROAD:
                 if code == OFF_EDGES:
                     hints.pop(vid, None)
-                elif code == NO_LANES:
-                    self.road.lanes_at(row[0]).edge_lo_m  # a node without lanes: LaneSet's own IndexError
+                elif code == NO_LANES:  # the road's edges there are undefined (LaneSet.edge_lo_m's error)
+                    raise IndexError(f"no lanes at s={row[0]:.1f} m of the road, where '{vid}' is")
                 continue
             s_o, d_o, psi_o = row
             if not -pi < psi_o <= pi:
