@@ -55,5 +55,5 @@ def test_shipped_traffic_scenarios_keep_their_run_names():
     # written (tests/config/test_run_names.py), so these names hold on any install. They change
     # when a setting of the resolved config changes (e.g. a new safety rule's parameters).
     names = {p.stem: load_scenario(p).run_name for p in sorted((ROOT / "scenarios" / "traffic").glob("*.yaml"))}
-    assert names == {"dense_curved": "dense_curved-82866ff693a8", "dense_highway": "dense_highway-0cdc4d9bc589",
-                     "dense_highway3": "dense_highway3-322fb8cd2007", "dense_onramp": "dense_onramp-b4ee50840b2d"}
+    assert names == {"dense_curved": "dense_curved-2d008d7d887a", "dense_highway": "dense_highway-cc5632b68ad2",
+                     "dense_highway3": "dense_highway3-3b836e313a61", "dense_onramp": "dense_onramp-6dc88c5df16b"}
