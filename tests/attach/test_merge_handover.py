@@ -51,10 +51,11 @@ def test_a_vehicle_whose_lane_leaves_its_route_merges_and_drives_its_trip(tmp_pa
     assert not hits
     assert own_lane in lanes
     changes = ctl.merge_handover.changes
-    # SUMO's driver took the merge out of the lane that leaves the route, and gave the ego back in
-    # a lane that continues (its lateral offset there held): the planner drove the rest
-    assert [c.to_sumo for c in changes[:2]] == [True, False], changes
-    assert own_lane in changes[0].reason
-    assert "continues along the route" in changes[1].reason
+    # SUMO's driver took the merge out of the lane that leaves the route; the planner took the ego
+    # back in a lane that continues (its lateral offset there held), or at once for an emergency
+    # brake the envelope sent (SUMO's driver may then have taken the merge again), and drove the rest
+    assert changes and changes[0].to_sumo and own_lane in changes[0].reason, changes
+    assert [c.to_sumo for c in changes] == [k % 2 == 0 for k in range(len(changes))], changes
+    assert all("continues along the route" in c.reason or "an emergency" in c.reason for c in changes[1::2]), changes
     assert not ctl.merge_handover.active
     assert ctl.merge_handover.steps > 0  # steps SUMO's driver moved the ego
