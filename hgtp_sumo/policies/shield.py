@@ -14,7 +14,12 @@ planner that plans within it keeps the following distance the envelope's rule as
 envelope does not have to cap it (the check itself is unchanged and still runs on every command).
 When the envelope refuses a lane change (``abort_lane_change``, ``yield_lane_change``), an advised
 planner with the hook ``refused_lane_change(side, until_s)`` is told the side, and keeps out of the
-lanes on that side for :data:`REFUSAL_HOLD_S` (instead of trying again at every step).
+lanes on that side for :data:`REFUSAL_HOLD_S` (instead of trying again at every step); after that,
+before each replan, the envelope's gate is asked about that change again
+(:meth:`~hgtp_sumo.safety.envelope.SafetyEnvelope.lane_change_refusal`, at the refused command's
+lateral speed and acceleration) and the planner keeps out of that side for the replan as long as
+the gate would still refuse it: it tries again once the change would pass, not whenever the hold
+runs out (at long SUMO steps a try every hold is one replaced step in a few).
 The scenarios' planners are not advised: behind the envelope they plan as the paper's planners do
 (the overtaking ego closes in on the car it passes, to the envelope's bound).
 Commands that are not finite are passed through untouched: the episode loop rejects them and ends
@@ -53,6 +58,9 @@ class ShieldedPolicy:
         self._notify = _hook(inner)
         self._advise = _hook(inner, "limit_next_speed") if advise_planner else None
         self._refused = _hook(inner, "refused_lane_change") if advise_planner else None
+        #: per side (+1 left, -1 right): ``(time [s], lateral speed [m/s], acceleration [m/s^2])``
+        #: of the last refused lane change toward it, kept while the gate would still refuse it
+        self._refusals: dict[float, tuple[float, float, float]] = {}
         owner = getattr(self._advise, "__self__", None)
         self._advise_accel_mps2 = float(getattr(owner, "accel_max_mps2", math.inf))
 
@@ -61,12 +69,15 @@ class ShieldedPolicy:
         self.envelope = SafetyEnvelope(self.cfg, road, dt_s, self.length_m, self.width_m,
                                        apparent_decel_mps2=self.apparent_decel_mps2)
         self.envelope.warm_up()
+        self._refusals = {}
 
     def act(self, obs: Observation) -> Command:
         if self.envelope is None:
             raise RuntimeError(f"policy of '{self.vehicle_id}' used before reset")
         if self._advise is not None and math.isfinite(self._advise_accel_mps2) and self.vehicle_id in obs.vehicles:
             self._advise(self.envelope.safe_speed_mps(obs, self.vehicle_id, self._advise_accel_mps2), self.envelope.dt_s)
+        if self._refusals:
+            self._keep_out_while_refused(obs)
         cmd = self.inner.act(obs)
         if not isinstance(cmd, Command):
             return cmd
@@ -82,10 +93,28 @@ class ShieldedPolicy:
         if self._notify is not None:
             self._notify(decision.command)
         if decision.info is not None and self._refused is not None and "lane_change" in decision.info.kind:
-            side = _side(obs.vehicles[self.vehicle_id].d_m, cmd)
+            me = obs.vehicles[self.vehicle_id]
+            side = _side(me.d_m, cmd)
             if side != 0.0:
                 self._refused(side, obs.time_s + REFUSAL_HOLD_S)
+                u = side * (cmd.d_m - me.d_m) / self.envelope.dt_s
+                self._refusals[side] = (obs.time_s, max(u, 0.0), decision.info.planned_accel_mps2)
         return decision.command
+
+    def _keep_out_while_refused(self, obs: Observation) -> None:
+        """Past the hold of a refused lane change, the planner keeps out of its side for this
+        replan while the envelope's gate would still refuse it (module docstring); the refusal is
+        forgotten once the gate would let it pass."""
+        if self.vehicle_id not in obs.vehicles:
+            return
+        dt = self.envelope.dt_s
+        for side, (t_refused, u, a) in list(self._refusals.items()):
+            if obs.time_s < t_refused + REFUSAL_HOLD_S - 1e-9:
+                continue  # the hold itself keeps the planner out
+            if self.envelope.lane_change_refusal(obs, self.vehicle_id, side, u, a):
+                self._refused(side, obs.time_s + 0.5 * dt)
+            else:
+                del self._refusals[side]
 
 
 def _side(d_m: float, cmd: Command) -> float:

@@ -658,6 +658,46 @@ class SafetyEnvelope:
             a_hi = -self.cfg.ego_emergency_decel_mps2
         return max(v0 + (a_hi - ADVICE_MARGIN_MPS2) * self.dt_s, 0.0)
 
+    def lane_change_refusal(self, obs: Observation, ego_id: str, side: float, lateral_speed_mps: float,
+                            accel_mps2: float) -> str:
+        """The kind of refusal (``abort_lane_change`` or ``yield_lane_change``; '' when none) the
+        gate of :meth:`intervention` gives a lane change of ``ego_id`` into the lane beside its
+        own on ``side`` (> 0 left, < 0 right), begun now at ``lateral_speed_mps`` [m/s] (>= 0,
+        toward that side) and ``accel_mps2``: the cars whose centre is in that lane, each taken as
+        newly shared (as when the ego's widened extent reaches them), under the same RSS checks
+        and courtesy criterion (waived while the ego's own lane ends, :meth:`own_lane_ends`), the
+        crossing time from that lateral speed. A car the ego's body already shares is not
+        checked, as in the gate; '' when there is no lane on that side or its state is not finite.
+        """
+        me = obs.vehicles[ego_id]
+        s0, d0, psi0, v0 = me.s_m, me.d_m, me.heading_rad, me.speed_mps
+        if not math.isfinite(s0 + d0 + psi0 + v0 + lateral_speed_mps + accel_mps2) or side == 0.0:
+            return ""
+        others, cf, band, _, bad = self._situation(obs, ego_id)
+        if bad or others.shape[0] == 0:
+            return ""
+        lanes = self.road.lanes_near(s0, d0)
+        j = lanes.lane_of(d0, clamp=True) + (1 if side > 0.0 else -1)
+        if not 0 <= j < lanes.n_lanes:
+            return ""
+        c, w = float(lanes.centers_m[j]), float(lanes.widths_m[j])
+        rows = [k for k in range(others.shape[0]) if abs(others[k, 1] - c) < 0.5 * w]
+        if not rows:
+            return ""
+        sgn = 1.0 if side > 0.0 else -1.0
+        dt = self.dt_s
+        d1 = d0 + sgn * max(float(lateral_speed_mps), 0.0) * dt
+        # a heading across the road: the ego's widened extent after the step reaches every car of
+        # the lane beside it (only those are passed), so each is checked as newly shared
+        psi1 = sgn * 0.5 * math.pi
+        v1 = max(v0 + float(accel_mps2) * dt, 0.0)
+        code = _assess(s0, d0, psi0, v0, d1, psi1, v1, self.ego_length_m, self.ego_width_m, float(accel_mps2),
+                       np.ascontiguousarray(others[rows]), np.ascontiguousarray(cf[rows]),
+                       np.ascontiguousarray(band[rows]), self.params)[0]
+        if code == _NEW_DISCOURTEOUS and self.own_lane_ends(s0, d0, v0):
+            code = _OK
+        return "abort_lane_change" if code == _NEW_UNSAFE else "yield_lane_change" if code == _NEW_DISCOURTEOUS else ""
+
     # ------------------------------------------------------------------------------- decide
     def decide(self, obs: Observation, ego_id: str, cmd: Command) -> Decision:
         """Check ``cmd`` of ``ego_id`` at ``obs`` and return it or its replacement."""
