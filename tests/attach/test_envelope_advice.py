@@ -9,6 +9,13 @@
   left for about 30 s while the car behind in it would brake harder than the courtesy criterion
   allows. The envelope refuses the change; the planner then keeps out of that side for
   ``REFUSAL_HOLD_S`` instead of trying again at every step.
+- At SUMO's own long steps (the wheel's ``tools/game`` examples): on A10KW (0.5 s steps) the
+  taken-over ``veh12`` wants the lane on its side for about 30 s while the cars in it would be
+  cut off; the planner stays out of that side while the envelope's gate would still refuse the
+  change, rather than try again each time the hold runs out (each try is a replaced SUMO step:
+  one in four at 0.5 s steps). On the ramp net (0.2 s steps) ``highway1.30`` comes to its
+  lane's end: the planner plans within the RSS stop the end asks for (part of the envelope's
+  advice), so the envelope does not cap it at every step there.
 """
 
 from __future__ import annotations
@@ -25,6 +32,13 @@ from hgtp_sumo.safety.rss import min_gap
 from hgtp_sumo.takeover.attach import attach_run, plan_attach
 
 EGO, LEADER = "through.5", "through.4"
+
+
+def _shielded_steps(log, ego: str) -> tuple[list[int], list[int]]:
+    """(the controlled steps of ``ego``, those the envelope replaced its command in)."""
+    e = list(log.vehicle_ids).index(ego)
+    controlled = [t for t in range(log.time_s.shape[0]) if log.present[t, e] and not math.isnan(log.accel_mps2[t, e])]
+    return controlled, [t for t in controlled if log.shield[t, e]]
 
 
 def _takeover(tmp_path, net_name: str, ego: str, end_s: float):
@@ -84,3 +98,38 @@ def test_a_lane_change_the_envelope_refuses_is_not_tried_again_at_every_step(tmp
     assert len(early) <= len(starts) // 3, f"new attempts {early} s after the one before (of {len(starts)})"
     # the figure bench realworld reports per net, at its target
     assert shielded <= 0.10 * len(controlled), f"the envelope replaced {shielded} of {len(controlled)} commands"
+
+
+def test_at_half_second_steps_a_refused_lane_change_waits_for_the_envelopes_gate(tmp_path):
+    res, log = _takeover(tmp_path, "A10KW", "veh12", 150.0)
+    trip = res.metrics.extra["trip"]
+    assert trip["success"], trip
+    assert not [c for c in res.metrics.collisions if "veh12" in c.vehicles]
+    assert not res.metrics.sumo_collisions
+    e = list(log.vehicle_ids).index("veh12")
+    controlled, shielded = _shielded_steps(log, "veh12")
+    assert len(controlled) >= 150, f"{len(controlled)} controlled steps: the scene changed"
+    refused = [float(log.time_s[t]) for t in controlled if "lane_change" in str(log.shield[t, e])]
+    assert refused, "the envelope refused no lane change: the scene changed"
+    step = float(log.time_s[1] - log.time_s[0])
+    assert abs(step - 0.5) < 1e-9
+    # a new attempt of a refused change after a pause (not the same change aborted over
+    # consecutive steps), while the cars that made the gate refuse it are still there: without
+    # the gate's verdict before each replan, one every 2.0-2.5 s for 45 s
+    starts = [b for a, b in zip([-math.inf] + refused, refused) if b - a > step + 1e-6]
+    assert len(starts) <= 2, f"refused lane changes begun at {starts} s"
+    # the figure bench realworld reports per net, at its target
+    assert len(shielded) <= 0.10 * len(controlled), f"the envelope replaced {len(shielded)} of {len(controlled)} commands"
+
+
+def test_at_its_lanes_end_a_planner_plans_within_the_envelopes_stop(tmp_path):
+    res, log = _takeover(tmp_path, "ramp", "highway1.30", 80.0)
+    assert not [c for c in res.metrics.collisions if "highway1.30" in c.vehicles]
+    assert not res.metrics.sumo_collisions
+    controlled, shielded = _shielded_steps(log, "highway1.30")
+    e = list(log.vehicle_ids).index("highway1.30")
+    assert len(controlled) >= 150, f"{len(controlled)} controlled steps: the scene changed"
+    # the scene: the ego comes to the end of its lane (an ending lane on its right)
+    assert min(float(log.states[t, e, 3]) for t in controlled) < 8.0, "the ego never slowed for its lane's end"
+    # without the lane's end in the advice: capped at every step from about 22 s on (two in five)
+    assert len(shielded) <= 0.10 * len(controlled), f"the envelope replaced {len(shielded)} of {len(controlled)} commands"
