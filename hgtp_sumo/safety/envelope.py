@@ -637,8 +637,10 @@ class SafetyEnvelope:
         ``ego_id`` reach while it keeps its lateral position and heading: ``v0 + a_hi dt`` with
         ``a_hi`` the bound :func:`_assess` puts on a command of ``accel_max_mps2`` (the comfort
         and RSS tiers for the cars ahead in the lanes its body and its lateral motion share, and
-        RSS's lateral rule) with :data:`ADVICE_GAP_MARGIN_M` more than ``min_gap_m`` to keep,
-        less :data:`ADVICE_MARGIN_MPS2`. ``inf`` when nothing binds below
+        RSS's lateral rule) with :data:`ADVICE_GAP_MARGIN_M` more than ``min_gap_m`` to keep, and
+        the bound of the end of the lane holding the ego (:meth:`_lane_end_accel`, merging when
+        ``last``, the command that went out at the step before, merges out of it), less
+        :data:`ADVICE_MARGIN_MPS2`. ``inf`` when nothing binds below
         ``accel_max_mps2``; the most it can brake, ``v0 - ego_emergency_decel dt`` floored at 0,
         when no acceleration is safe. A planner that keeps its plan at or below it is not capped
         by the envelope for the cars it already shares a lane with (the planner's side of the same
