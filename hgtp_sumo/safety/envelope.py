@@ -122,6 +122,9 @@ ADVICE_MARGIN_MPS2 = 1e-3
 #: is never needed to pass it and RSS's lateral rule does not see a dangerous situation with the
 #: car it follows (which would hold the ego's lateral motion, its re-centring in its lane too).
 ADVICE_GAP_MARGIN_M = 2.0
+#: The least speed [m/s] of the probe of :meth:`SafetyEnvelope.lane_change_refusal` across the
+#: road: its lateral stopping distance (> 3 m) then reaches across any lane beside the ego's.
+_PROBE_REACH_MPS = 5.0
 #: Below this speed [m/s] the side the ego's plan steers to is its merge intent (``_merging``).
 _STEER_INTENT_MPS = 1.0
 
@@ -695,10 +698,11 @@ class SafetyEnvelope:
         sgn = 1.0 if side > 0.0 else -1.0
         dt = self.dt_s
         d1 = d0 + sgn * max(float(lateral_speed_mps), 0.0) * dt
-        # a heading across the road: the ego's widened extent after the step reaches every car of
-        # the lane beside it (only those are passed), so each is checked as newly shared
+        # a heading across the road at no less than _PROBE_REACH_MPS (the speed after the step
+        # only widens the ego's extent in the kernel): that extent reaches every car of the lane
+        # beside it (only those are passed), so each is checked as newly shared
         psi1 = sgn * 0.5 * math.pi
-        v1 = max(v0 + float(accel_mps2) * dt, 0.0)
+        v1 = max(v0 + float(accel_mps2) * dt, _PROBE_REACH_MPS)
         code = _assess(s0, d0, psi0, v0, d1, psi1, v1, self.ego_length_m, self.ego_width_m, float(accel_mps2),
                        np.ascontiguousarray(others[rows]), np.ascontiguousarray(cf[rows]),
                        np.ascontiguousarray(band[rows]), self.params)[0]

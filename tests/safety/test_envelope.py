@@ -162,3 +162,23 @@ def test_response_plan_is_what_the_command_executes():
     np.testing.assert_allclose(plan.states[1], dec.command.as_array())
     # the response holds its acceleration over the plan (speed floored at zero)
     np.testing.assert_allclose(np.diff(plan.states[:, 3]) / DT, dec.info.accel_mps2, atol=1e-9)
+
+
+def test_the_gates_verdict_on_a_lane_change_asked_before_it_begins():
+    env = _env()
+    ego = _car(100.0, 0.0, 30.0)  # at the centre of lane 0, not moving toward lane 1 yet
+    ask = lambda obs, side=1.0, u=1.0, a=0.0: env.lane_change_refusal(obs, "ego", side, u, a)  # noqa: E731
+    # the cars of the gate's own tests: 36 m/s 10 m behind in lane 1, 26 m/s 8 m ahead in it
+    assert ask(_obs(ego, rear=_car(100.0 - L - 10.0, 3.7, 36.0))) == "abort_lane_change"
+    assert ask(_obs(ego, slow=_car(100.0 + L + 8.0, 3.7, 26.0))) == "abort_lane_change"
+    assert ask(_obs(ego, rear=_car(100.0 - L - 80.0, 3.7, 36.0))) == ""
+    # what the gate says of the command that begins that change, once it shares the lane
+    moving = _car(100.0, 1.2, 30.0, psi=0.05)
+    assert "abort_lane_change" in env.decide(_obs(moving, rear=_car(100.0 - L - 10.0, 3.7, 36.0)), "ego",
+                                             _cmd(moving, 0.0, heading=0.06)).info.kind
+    # no lane on the right of lane 0; a car in the ego's own lane is no lane change's business
+    assert ask(_obs(ego, rear=_car(100.0 - L - 10.0, 3.7, 36.0)), side=-1.0) == ""
+    assert ask(_obs(ego, lead=_car(100.0 + L + 3.0, 0.0, 20.0))) == ""
+    # standing still, a car passing in lane 1 right behind is still seen (3.7 m lanes)
+    still = _car(100.0, 0.0, 0.0)
+    assert ask(_obs(still, rear=_car(100.0 - L - 3.0, 3.7, 20.0)), u=0.5) == "abort_lane_change"
