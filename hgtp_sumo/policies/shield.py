@@ -61,7 +61,6 @@ class ShieldedPolicy:
         #: per side (+1 left, -1 right): ``(time [s], lateral speed [m/s], acceleration [m/s^2])``
         #: of the last refused lane change toward it, kept while the gate would still refuse it
         self._refusals: dict[float, tuple[float, float, float]] = {}
-        self._last: Command | None = None
         owner = getattr(self._advise, "__self__", None)
         self._advise_accel_mps2 = float(getattr(owner, "accel_max_mps2", math.inf))
 
@@ -71,14 +70,12 @@ class ShieldedPolicy:
                                        apparent_decel_mps2=self.apparent_decel_mps2)
         self.envelope.warm_up()
         self._refusals = {}
-        self._last: Command | None = None  # the command that went out at the last step
 
     def act(self, obs: Observation) -> Command:
         if self.envelope is None:
             raise RuntimeError(f"policy of '{self.vehicle_id}' used before reset")
         if self._advise is not None and math.isfinite(self._advise_accel_mps2) and self.vehicle_id in obs.vehicles:
-            self._advise(self.envelope.safe_speed_mps(obs, self.vehicle_id, self._advise_accel_mps2, self._last),
-                         self.envelope.dt_s)
+            self._advise(self.envelope.safe_speed_mps(obs, self.vehicle_id, self._advise_accel_mps2), self.envelope.dt_s)
         if self._refusals:
             self._keep_out_while_refused(obs)
         cmd = self.inner.act(obs)
@@ -92,9 +89,7 @@ class ShieldedPolicy:
             return cmd
         decision = self.envelope.intervention(obs, self.vehicle_id, cmd)
         if decision is None:
-            self._last = cmd
             return cmd
-        self._last = decision.command
         if self._notify is not None:
             self._notify(decision.command)
         if decision.info is not None and self._refused is not None and "lane_change" in decision.info.kind:

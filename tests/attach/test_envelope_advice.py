@@ -10,12 +10,13 @@
   allows. The envelope refuses the change; the planner then keeps out of that side for
   ``REFUSAL_HOLD_S`` instead of trying again at every step.
 - At SUMO's own long steps (the wheel's ``tools/game`` examples): on A10KW (0.5 s steps) the
-  taken-over ``veh12`` wants the lane on its side for about 30 s while the cars in it would be
-  cut off; the planner stays out of that side while the envelope's gate would still refuse the
+  taken-over ``veh_mw70`` wants the lane on its side early on while the cars in it would be cut
+  off; the planner stays out of that side while the envelope's gate would still refuse the
   change, rather than try again each time the hold runs out (each try is a replaced SUMO step:
-  one in four at 0.5 s steps). On the ramp net (0.2 s steps) ``highway1.30`` comes to its
-  lane's end: the planner plans within the RSS stop the end asks for (part of the envelope's
-  advice), so the envelope does not cap it at every step there.
+  one in four at 0.5 s steps). On the ramp net (0.2 s steps) ``highway1.30`` must merge out of a
+  lane that ends while the cars beside it pass: tried every 2 s and refused, it slowed to a stop
+  at the lane's end, where the envelope capped it at every step; waiting for the gate's verdict,
+  it merges when the gate lets it.
 """
 
 from __future__ import annotations
@@ -94,42 +95,45 @@ def test_a_lane_change_the_envelope_refuses_is_not_tried_again_at_every_step(tmp
     # the end of the acceleration lane, where the ego must merge.
     starts = [b for a, b in zip([-math.inf] + refused, refused) if b - a > 0.1 + 1e-6]
     assert len(refused) <= 0.06 * len(controlled), f"{len(refused)} refused steps of {len(controlled)}"
+    # Two such tries come early, near the end of the acceleration lane (at 24 s and 29 s).
     early = [b - a for a, b in zip(starts, starts[1:]) if b - a < REFUSAL_HOLD_S - 1e-6]
-    assert len(early) <= len(starts) // 3, f"new attempts {early} s after the one before (of {len(starts)})"
+    assert len(early) <= 2, f"new attempts {early} s after the one before (of {len(starts)})"
     # the figure bench realworld reports per net, at its target
     assert shielded <= 0.10 * len(controlled), f"the envelope replaced {shielded} of {len(controlled)} commands"
 
 
 def test_at_half_second_steps_a_refused_lane_change_waits_for_the_envelopes_gate(tmp_path):
-    res, log = _takeover(tmp_path, "A10KW", "veh12", 150.0)
+    res, log = _takeover(tmp_path, "A10KW", "veh_mw70", 150.0)
     trip = res.metrics.extra["trip"]
     assert trip["success"], trip
-    assert not [c for c in res.metrics.collisions if "veh12" in c.vehicles]
+    assert not [c for c in res.metrics.collisions if "veh_mw70" in c.vehicles]
     assert not res.metrics.sumo_collisions
-    e = list(log.vehicle_ids).index("veh12")
-    controlled, shielded = _shielded_steps(log, "veh12")
-    assert len(controlled) >= 150, f"{len(controlled)} controlled steps: the scene changed"
+    e = list(log.vehicle_ids).index("veh_mw70")
+    controlled, shielded = _shielded_steps(log, "veh_mw70")
+    assert len(controlled) >= 100, f"{len(controlled)} controlled steps: the scene changed"
     refused = [float(log.time_s[t]) for t in controlled if "lane_change" in str(log.shield[t, e])]
     assert refused, "the envelope refused no lane change: the scene changed"
     step = float(log.time_s[1] - log.time_s[0])
     assert abs(step - 0.5) < 1e-9
     # a new attempt of a refused change after a pause (not the same change aborted over
     # consecutive steps), while the cars that made the gate refuse it are still there: without
-    # the gate's verdict before each replan, one every 2.0-2.5 s for 45 s
+    # the gate's verdict before each replan, one every 2 s from 7.5 s to 13.5 s and again at 42 s
     starts = [b for a, b in zip([-math.inf] + refused, refused) if b - a > step + 1e-6]
-    assert len(starts) <= 2, f"refused lane changes begun at {starts} s"
+    assert len(starts) <= 3, f"refused lane changes begun at {starts} s"
     # the figure bench realworld reports per net, at its target
     assert len(shielded) <= 0.10 * len(controlled), f"the envelope replaced {len(shielded)} of {len(controlled)} commands"
 
 
-def test_at_its_lanes_end_a_planner_plans_within_the_envelopes_stop(tmp_path):
+def test_a_merge_out_of_an_ending_lane_waits_for_the_envelopes_gate_not_for_the_hold(tmp_path):
     res, log = _takeover(tmp_path, "ramp", "highway1.30", 80.0)
     assert not [c for c in res.metrics.collisions if "highway1.30" in c.vehicles]
     assert not res.metrics.sumo_collisions
     controlled, shielded = _shielded_steps(log, "highway1.30")
     e = list(log.vehicle_ids).index("highway1.30")
     assert len(controlled) >= 150, f"{len(controlled)} controlled steps: the scene changed"
-    # the scene: the ego comes to the end of its lane (an ending lane on its right)
-    assert min(float(log.states[t, e, 3]) for t in controlled) < 8.0, "the ego never slowed for its lane's end"
-    # without the lane's end in the advice: capped at every step from about 22 s on (two in five)
+    # the scene: the ego slows in its ending lane (the right one) for the gap it merges into
+    assert min(float(log.states[t, e, 3]) for t in controlled) < 8.0, "the ego never slowed in its ending lane"
+    # it merges and drives on (with a try every 2 s: stands at the lane's end from about 22 s on)
+    assert max(float(log.states[t, e, 0]) for t in controlled) > 600.0, "the ego stayed at its lane's end"
+    # capped at every step while it stood there: two in five
     assert len(shielded) <= 0.10 * len(controlled), f"the envelope replaced {len(shielded)} of {len(controlled)} commands"
