@@ -61,6 +61,7 @@ class ShieldedPolicy:
         #: per side (+1 left, -1 right): ``(time [s], lateral speed [m/s], acceleration [m/s^2])``
         #: of the last refused lane change toward it, kept while the gate would still refuse it
         self._refusals: dict[float, tuple[float, float, float]] = {}
+        self._planned: Command | None = None  # the planner's own command at the last step
         owner = getattr(self._advise, "__self__", None)
         self._advise_accel_mps2 = float(getattr(owner, "accel_max_mps2", math.inf))
 
@@ -70,12 +71,14 @@ class ShieldedPolicy:
                                        apparent_decel_mps2=self.apparent_decel_mps2)
         self.envelope.warm_up()
         self._refusals = {}
+        self._planned = None
 
     def act(self, obs: Observation) -> Command:
         if self.envelope is None:
             raise RuntimeError(f"policy of '{self.vehicle_id}' used before reset")
         if self._advise is not None and math.isfinite(self._advise_accel_mps2) and self.vehicle_id in obs.vehicles:
-            self._advise(self.envelope.safe_speed_mps(obs, self.vehicle_id, self._advise_accel_mps2), self.envelope.dt_s)
+            self._advise(self.envelope.safe_speed_mps(obs, self.vehicle_id, self._advise_accel_mps2, self._planned),
+                         self.envelope.dt_s)
         if self._refusals:
             self._keep_out_while_refused(obs)
         cmd = self.inner.act(obs)
@@ -87,6 +90,7 @@ class ShieldedPolicy:
             finite = False
         if not finite:
             return cmd
+        self._planned = cmd
         decision = self.envelope.intervention(obs, self.vehicle_id, cmd)
         if decision is None:
             return cmd

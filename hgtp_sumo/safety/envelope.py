@@ -634,13 +634,17 @@ class SafetyEnvelope:
         return max_accel_to_stop(gap, speed_mps, cfg.response_time_s, cfg.ego_emergency_decel_mps2), to_end
 
     # ------------------------------------------------------------------------- speed advice
-    def safe_speed_mps(self, obs: Observation, ego_id: str, accel_max_mps2: float) -> float:
+    def safe_speed_mps(self, obs: Observation, ego_id: str, accel_max_mps2: float,
+                       last: Command | None = None) -> float:
         """The largest speed [m/s] after one step that the envelope's longitudinal check lets
         ``ego_id`` reach while it keeps its lateral position and heading: ``v0 + a_hi dt`` with
         ``a_hi`` the bound :func:`_assess` puts on a command of ``accel_max_mps2`` (the comfort
         and RSS tiers for the cars ahead in the lanes its body and its lateral motion share, and
-        RSS's lateral rule) with :data:`ADVICE_GAP_MARGIN_M` more than ``min_gap_m`` to keep,
-        less :data:`ADVICE_MARGIN_MPS2`. ``inf`` when nothing binds below
+        RSS's lateral rule) with :data:`ADVICE_GAP_MARGIN_M` more than ``min_gap_m`` to keep, and
+        for an ego slower than :data:`_STEER_INTENT_MPS` the stop the end of its lane asks for
+        (:meth:`_lane_end_accel`, merging when ``last``, the planner's own command at the step
+        before, merges out of the lane), less :data:`ADVICE_MARGIN_MPS2`. ``inf`` when nothing
+        binds below
         ``accel_max_mps2``; the most it can brake, ``v0 - ego_emergency_decel dt`` floored at 0,
         when no acceleration is safe. A planner that keeps its plan at or below it is not capped
         by the envelope for the cars it already shares a lane with (the planner's side of the same
@@ -650,11 +654,19 @@ class SafetyEnvelope:
         if not math.isfinite(s0 + d0 + psi0 + v0):
             return math.inf
         others, cf, band, _, bad = self._situation(obs, ego_id)
-        if bad or others.shape[0] == 0:
+        if bad:
             return math.inf
         a_max = float(accel_max_mps2)
-        a_hi = _assess(s0, d0, psi0, v0, d0, psi0, v0, self.ego_length_m, self.ego_width_m, a_max, others, cf,
-                       band, self._advice_params)[1]
+        a_hi = a_max
+        if others.shape[0]:
+            a_hi = _assess(s0, d0, psi0, v0, d0, psi0, v0, self.ego_length_m, self.ego_width_m, a_max, others, cf,
+                           band, self._advice_params)[1]
+        if self.lane_ends.any and v0 < _STEER_INTENT_MPS:
+            # standing at the end of its lane: the lane end's stop too (merging by the planner's
+            # own command at the step before); not while it moves, where the check's choice of
+            # that stop depends on the lane change the command makes, unknown before it plans
+            merging = last is not None and self._merging(s0, d0, last, v0)
+            a_hi = min(a_hi, self._lane_end_accel(s0, d0, v0, merging)[0])
         if a_hi >= a_max:
             return math.inf
         if math.isinf(a_hi):
