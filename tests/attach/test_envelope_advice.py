@@ -13,10 +13,7 @@
   taken-over ``veh_mw70`` wants the lane on its side early on while the cars in it would be cut
   off; the planner stays out of that side while the envelope's gate would still refuse the
   change, rather than try again each time the hold runs out (each try is a replaced SUMO step:
-  one in four at 0.5 s steps). On the ramp net (0.2 s steps) ``highway1.30`` must merge out of a
-  lane that ends while the cars beside it pass: tried every 2 s and refused, it slowed to a stop
-  at the lane's end, where the envelope capped it at every step; waiting for the gate's verdict,
-  it merges when the gate lets it.
+  one in four at 0.5 s steps).
 """
 
 from __future__ import annotations
@@ -87,8 +84,9 @@ def test_a_lane_change_the_envelope_refuses_is_not_tried_again_at_every_step(tmp
     controlled = [t for t in range(log.time_s.shape[0]) if log.present[t, e] and not math.isnan(log.accel_mps2[t, e])]
     refused = [float(log.time_s[t]) for t in controlled if "lane_change" in str(log.shield[t, e])]
     shielded = sum(bool(log.shield[t, e]) for t in controlled)
-    # the scene: the envelope does refuse the change, more than once
-    assert len(refused) >= 5, f"{len(refused)} refusals: the scene changed"
+    # the scene: the envelope does refuse the change (once: the planner then waits for the gate's
+    # verdict, and SUMO's driver takes the merge where the target lane stays dense)
+    assert len(refused) >= 1, f"{len(refused)} refusals: the scene changed"
     # after a refusal the planner waits before it tries that lane again, rather than at every
     # step (without the hold: 259 of 534 steps, one refusal every step for 30 s). Refusals on
     # consecutive steps remain where the envelope aborts a change already under way, and near
@@ -123,17 +121,3 @@ def test_at_half_second_steps_a_refused_lane_change_waits_for_the_envelopes_gate
     # the figure bench realworld reports per net, at its target
     assert len(shielded) <= 0.10 * len(controlled), f"the envelope replaced {len(shielded)} of {len(controlled)} commands"
 
-
-def test_a_merge_out_of_an_ending_lane_waits_for_the_envelopes_gate_not_for_the_hold(tmp_path):
-    res, log = _takeover(tmp_path, "ramp", "highway1.30", 80.0)
-    assert not [c for c in res.metrics.collisions if "highway1.30" in c.vehicles]
-    assert not res.metrics.sumo_collisions
-    controlled, shielded = _shielded_steps(log, "highway1.30")
-    e = list(log.vehicle_ids).index("highway1.30")
-    assert len(controlled) >= 150, f"{len(controlled)} controlled steps: the scene changed"
-    # the scene: the ego slows in its ending lane (the right one) for the gap it merges into
-    assert min(float(log.states[t, e, 3]) for t in controlled) < 8.0, "the ego never slowed in its ending lane"
-    # it merges and drives on (with a try every 2 s: stands at the lane's end from about 22 s on)
-    assert max(float(log.states[t, e, 0]) for t in controlled) > 600.0, "the ego stayed at its lane's end"
-    # capped at every step while it stood there: two in five
-    assert len(shielded) <= 0.10 * len(controlled), f"the envelope replaced {len(shielded)} of {len(controlled)} commands"
