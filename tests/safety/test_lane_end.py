@@ -124,3 +124,23 @@ def test_dense_onramp_tactical_ego_waits_short_of_the_lane_end_and_merges(tmp_pa
     in_acc = X[:, 1] < -1.85  # the centre in the acceleration lane
     assert in_acc.any() and (X[in_acc, 0] + 0.5 * L < s_end).all()  # never past its end
     assert X[-1, 1] > -1.85  # merged: it slowed to wait short of the end and found a gap
+
+
+def test_a_standing_ego_is_advised_the_stop_its_lanes_end_asks_for():
+    env = SafetyEnvelope(SafetyConfig(), ONRAMP, DT, L, W)
+    env.warm_up()
+    s_end = LaneEnds(ONRAMP).end_s(700.0, -3.7)
+    at = s_end - 0.5 * L - SafetyConfig().min_gap_m - MERGE_ROOM_M - 0.05  # 5 cm short of the waiting point
+    ego = VehicleState(at, -3.7, 0.0, 0.0, L, W)
+    obs = Observation(0.0, 0, DT, "ego", {"ego": ego})
+    advised = env.safe_speed_mps(obs, "ego", 2.5)
+    assert 0.0 < advised < 2.5 * DT
+    # a command at the advised speed goes through; the planner's wish to creep on at 2.5 m/s^2 is capped
+    cmd = Command(at + 0.5 * advised * DT, -3.7, 0.0, advised, advised / DT, 0.0, None)
+    assert env.decide(obs, "ego", cmd).info is None
+    assert _decide(at, 0.0, 2.5).info is not None
+    # far from the end, and while it moves, the advice leaves the lane's end to the check
+    assert env.safe_speed_mps(Observation(0.0, 0, DT, "ego", {"ego": VehicleState(at - 300.0, -3.7, 0.0, 0.0, L, W)}),
+                              "ego", 2.5) == float("inf")
+    assert env.safe_speed_mps(Observation(0.0, 0, DT, "ego", {"ego": VehicleState(at - 40.0, -3.7, 0.0, 20.0, L, W)}),
+                              "ego", 2.5) == float("inf")
