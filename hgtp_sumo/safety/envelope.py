@@ -122,6 +122,9 @@ ADVICE_MARGIN_MPS2 = 1e-3
 #: is never needed to pass it and RSS's lateral rule does not see a dangerous situation with the
 #: car it follows (which would hold the ego's lateral motion, its re-centring in its lane too).
 ADVICE_GAP_MARGIN_M = 2.0
+#: The least speed [m/s] of the probe of :meth:`SafetyEnvelope.lane_change_refusal` across the
+#: road: its lateral stopping distance (> 3 m) then reaches across any lane beside the ego's.
+_PROBE_REACH_MPS = 5.0
 #: Below this speed [m/s] the side the ego's plan steers to is its merge intent (``_merging``).
 _STEER_INTENT_MPS = 1.0
 
@@ -631,13 +634,17 @@ class SafetyEnvelope:
         return max_accel_to_stop(gap, speed_mps, cfg.response_time_s, cfg.ego_emergency_decel_mps2), to_end
 
     # ------------------------------------------------------------------------- speed advice
-    def safe_speed_mps(self, obs: Observation, ego_id: str, accel_max_mps2: float) -> float:
+    def safe_speed_mps(self, obs: Observation, ego_id: str, accel_max_mps2: float,
+                       last: Command | None = None) -> float:
         """The largest speed [m/s] after one step that the envelope's longitudinal check lets
         ``ego_id`` reach while it keeps its lateral position and heading: ``v0 + a_hi dt`` with
         ``a_hi`` the bound :func:`_assess` puts on a command of ``accel_max_mps2`` (the comfort
         and RSS tiers for the cars ahead in the lanes its body and its lateral motion share, and
-        RSS's lateral rule) with :data:`ADVICE_GAP_MARGIN_M` more than ``min_gap_m`` to keep,
-        less :data:`ADVICE_MARGIN_MPS2`. ``inf`` when nothing binds below
+        RSS's lateral rule) with :data:`ADVICE_GAP_MARGIN_M` more than ``min_gap_m`` to keep, and
+        for an ego slower than :data:`_STEER_INTENT_MPS` the stop the end of its lane asks for
+        (:meth:`_lane_end_accel`, merging when ``last``, the planner's own command at the step
+        before, merges out of the lane), less :data:`ADVICE_MARGIN_MPS2`. ``inf`` when nothing
+        binds below
         ``accel_max_mps2``; the most it can brake, ``v0 - ego_emergency_decel dt`` floored at 0,
         when no acceleration is safe. A planner that keeps its plan at or below it is not capped
         by the envelope for the cars it already shares a lane with (the planner's side of the same
@@ -647,16 +654,65 @@ class SafetyEnvelope:
         if not math.isfinite(s0 + d0 + psi0 + v0):
             return math.inf
         others, cf, band, _, bad = self._situation(obs, ego_id)
-        if bad or others.shape[0] == 0:
+        if bad:
             return math.inf
         a_max = float(accel_max_mps2)
-        a_hi = _assess(s0, d0, psi0, v0, d0, psi0, v0, self.ego_length_m, self.ego_width_m, a_max, others, cf,
-                       band, self._advice_params)[1]
+        a_hi = a_max
+        if others.shape[0]:
+            a_hi = _assess(s0, d0, psi0, v0, d0, psi0, v0, self.ego_length_m, self.ego_width_m, a_max, others, cf,
+                           band, self._advice_params)[1]
+        if self.lane_ends.any and v0 < _STEER_INTENT_MPS:
+            # standing at the end of its lane: the lane end's stop too (merging by the planner's
+            # own command at the step before); not while it moves, where the check's choice of
+            # that stop depends on the lane change the command makes, unknown before it plans
+            merging = last is not None and self._merging(s0, d0, last, v0)
+            a_hi = min(a_hi, self._lane_end_accel(s0, d0, v0, merging)[0])
         if a_hi >= a_max:
             return math.inf
         if math.isinf(a_hi):
             a_hi = -self.cfg.ego_emergency_decel_mps2
         return max(v0 + (a_hi - ADVICE_MARGIN_MPS2) * self.dt_s, 0.0)
+
+    def lane_change_refusal(self, obs: Observation, ego_id: str, side: float, lateral_speed_mps: float,
+                            accel_mps2: float) -> str:
+        """The kind of refusal (``abort_lane_change`` or ``yield_lane_change``; '' when none) the
+        gate of :meth:`intervention` gives a lane change of ``ego_id`` into the lane beside its
+        own on ``side`` (> 0 left, < 0 right), begun now at ``lateral_speed_mps`` [m/s] (>= 0,
+        toward that side) and ``accel_mps2``: the cars whose centre is in that lane, each taken as
+        newly shared (as when the ego's widened extent reaches them), under the same RSS checks
+        and courtesy criterion (waived while the ego's own lane ends, :meth:`own_lane_ends`), the
+        crossing time from that lateral speed. A car the ego's body already shares is not
+        checked, as in the gate; '' when there is no lane on that side or its state is not finite.
+        """
+        me = obs.vehicles[ego_id]
+        s0, d0, psi0, v0 = me.s_m, me.d_m, me.heading_rad, me.speed_mps
+        if not math.isfinite(s0 + d0 + psi0 + v0 + lateral_speed_mps + accel_mps2) or side == 0.0:
+            return ""
+        others, cf, band, _, bad = self._situation(obs, ego_id)
+        if bad or others.shape[0] == 0:
+            return ""
+        lanes = self.road.lanes_near(s0, d0)
+        j = lanes.lane_of(d0, clamp=True) + (1 if side > 0.0 else -1)
+        if not 0 <= j < lanes.n_lanes:
+            return ""
+        c, w = float(lanes.centers_m[j]), float(lanes.widths_m[j])
+        rows = [k for k in range(others.shape[0]) if abs(others[k, 1] - c) < 0.5 * w]
+        if not rows:
+            return ""
+        sgn = 1.0 if side > 0.0 else -1.0
+        dt = self.dt_s
+        d1 = d0 + sgn * max(float(lateral_speed_mps), 0.0) * dt
+        # a heading across the road at no less than _PROBE_REACH_MPS (the speed after the step
+        # only widens the ego's extent in the kernel): that extent reaches every car of the lane
+        # beside it (only those are passed), so each is checked as newly shared
+        psi1 = sgn * 0.5 * math.pi
+        v1 = max(v0 + float(accel_mps2) * dt, _PROBE_REACH_MPS)
+        code = _assess(s0, d0, psi0, v0, d1, psi1, v1, self.ego_length_m, self.ego_width_m, float(accel_mps2),
+                       np.ascontiguousarray(others[rows]), np.ascontiguousarray(cf[rows]),
+                       np.ascontiguousarray(band[rows]), self.params)[0]
+        if code == _NEW_DISCOURTEOUS and self.own_lane_ends(s0, d0, v0):
+            code = _OK
+        return "abort_lane_change" if code == _NEW_UNSAFE else "yield_lane_change" if code == _NEW_DISCOURTEOUS else ""
 
     # ------------------------------------------------------------------------------- decide
     def decide(self, obs: Observation, ego_id: str, cmd: Command) -> Decision:
