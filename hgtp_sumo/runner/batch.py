@@ -1,10 +1,10 @@
 """Batches: expand a sweep into runs, run each in its own process, record every outcome, resume.
 
-Each run executes in a fresh child process (``python -m hgtp_sumo.runner.batch RUN_DIR``): libsumo holds
-one simulation per process and a broken net or a native crash can kill a process, so isolation
-is per run. The parent writes the run's ``config.resolved.yaml`` first; the child loads exactly
-that file (the resolved config reproduces the run's hash), runs it with :func:`run.run_scenario`
-and writes ``result.json`` atomically. The parent classifies every run:
+Each run executes in a fresh child process (:mod:`.child_run`): libsumo holds one simulation per
+process and a broken net or a native crash can kill a process, so isolation is per run. The
+parent writes the run's ``config.resolved.yaml`` first; the child loads exactly that file (the
+resolved config reproduces the run's hash), runs it with :func:`run.run_scenario` and writes
+``result.json`` atomically. The parent classifies every run:
 
     ok       the episode ran to its end (the scenario may or may not have succeeded)
     failed   the episode or the child raised; the reason is recorded
@@ -28,8 +28,6 @@ import csv
 import io
 import json
 import math
-import os
-import signal
 import sys
 import time
 from collections import defaultdict
@@ -40,8 +38,9 @@ from typing import Any, Callable, Iterable
 import numpy as np
 
 from ..config.sweep import RunSpec, Sweep
+from .child_run import execute_run
 from .stream import RowStream, read_rows
-from .run_folder import TRAFFIC_FLAT_KEYS, json_float, metrics_from_json, metrics_to_json, traffic_to_json, write_json_atomic, write_text_atomic
+from .run_folder import TRAFFIC_FLAT_KEYS, json_float, metrics_from_json, traffic_to_json, write_json_atomic, write_text_atomic
 
 STATUSES = ("ok", "failed", "crashed", "timeout")
 _KEEP_ON_RESUME = ("ok", "failed")
@@ -88,72 +87,6 @@ class BatchResult:
         for r in self.rows:
             c[r["status"]] += 1
         return c
-
-
-# ------------------------------------------------------------------------------ child side
-def _child_main(run_dir: Path) -> int:
-    """Run the scenario in ``run_dir/config.resolved.yaml``; write ``result.json``. Exit 0."""
-    import traceback
-
-    from ..config import load_scenario
-    from .run import run_scenario
-
-    t0 = time.perf_counter()
-    result: dict[str, Any]
-    try:
-        scenario = load_scenario(run_dir / "config.resolved.yaml")
-        res = run_scenario(scenario, run_dir.parent)
-        if res.run_dir.resolve() != run_dir.resolve():
-            raise RuntimeError(f"resolved config names another run ({res.run_name})")
-        result = {"status": "ok" if res.ok else "failed", "reason": res.reason, "metrics": metrics_to_json(res.metrics)}
-    except Exception as exc:  # recorded, never lost: this is the child's whole job
-        result = {
-            "status": "failed",
-            "reason": f"{type(exc).__name__}: {exc}".splitlines()[0][:500],
-            "traceback": traceback.format_exc(),
-            "metrics": {},
-        }
-    result["wall_s"] = time.perf_counter() - t0
-    write_json_atomic(run_dir / "result.json", result)
-    return 0
-
-
-# ----------------------------------------------------------------------------- parent side
-def _child_env(threads: int | None) -> dict[str, str]:
-    env = dict(os.environ)
-    if threads is not None:
-        # The parallelism of a batch is across runs: one thread per numba kernel in each child.
-        env.setdefault("NUMBA_NUM_THREADS", str(threads))
-        env.setdefault("OMP_NUM_THREADS", str(threads))
-    env.setdefault("MPLBACKEND", "Agg")
-    return env
-
-
-def execute_run(
-    run_dir: Path | str, timeout_s: float, threads: int | None = 1, live: set[int] | None = None,
-) -> dict[str, Any]:
-    """Run one prepared run folder in a child process and return its classified result.
-
-    ``threads`` caps numba/OpenMP threads in the child (None: the machine default). ``live``, if
-    given, holds the child's pid while it runs, so that an interrupted batch can kill it. The
-    child's process handling (its own session, signals held while it starts, its group killed on
-    a timeout or an interruption) is :func:`hgtp_sumo.sim.isolation.run_child`."""
-    from ..sim.isolation import run_child
-
-    run_dir = Path(run_dir)
-    (run_dir / "result.json").unlink(missing_ok=True)
-    done = run_child([sys.executable, "-m", "hgtp_sumo.runner.batch", str(run_dir)], timeout_s=timeout_s,
-                     env=_child_env(threads), live=live, capture_stderr=True)
-    if done.timed_out:
-        return {"status": "timeout", "reason": f"exceeded timeout_s={timeout_s:g}", "metrics": {}, "wall_s": done.wall_s}
-    result_file = run_dir / "result.json"
-    if result_file.is_file():
-        try:
-            return json.loads(result_file.read_text())
-        except json.JSONDecodeError:
-            pass
-    return {"status": "crashed", "reason": f"{done.describe()} {done.stderr_tail}".strip()[:500], "metrics": {},
-            "wall_s": done.wall_s}
 
 
 def _row(spec: RunSpec, result: dict[str, Any]) -> dict[str, Any]:
@@ -550,12 +483,3 @@ def _run_local(todo, workers, timeout, finished) -> None:
             kill_group(pid)
         raise
     pool.shutdown(wait=True)
-
-
-if __name__ == "__main__":  # the child entry point: python -m hgtp_sumo.runner.batch RUN_DIR
-    from ..sim.isolation import STOP_SIGNALS
-
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)  # held by the parent while it started us
-    if len(sys.argv) != 2:
-        sys.exit("usage: python -m hgtp_sumo.runner.batch RUN_DIR")
-    raise SystemExit(_child_main(Path(sys.argv[1])))

@@ -7,7 +7,10 @@ run folder. At most a few tasks per CPU of the cluster are in flight, so the dri
 bounded number of outcomes whatever the batch's size. ``max_retries=0``: a run that crashes its
 worker is recorded as crashed, never blindly run again. With ``address`` the driver joins that
 cluster (``ray start --head`` elsewhere, any number of ``ray start --address``); without it, a
-local Ray with ``workers`` CPUs is started for the batch and stopped after it.
+local Ray with ``workers`` CPUs is started for the batch and stopped after it. A worker process runs
+task after task of the batch; what it imports to run one (this module, :mod:`.remote`,
+:mod:`.child_run`) leaves the configuration models, numpy and numba to each run's child, which
+loads them anyway, so a worker starts its first run without loading them first.
 """
 
 from __future__ import annotations
@@ -15,10 +18,12 @@ from __future__ import annotations
 import math
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
-from ..config.sweep import RunSpec
 from .remote import RunOutcome, RunPayload, execute_payload, make_payload, run_inputs, write_outcome
+
+if TYPE_CHECKING:
+    from ..config.sweep import RunSpec
 
 #: Tasks in flight per CPU of the cluster (enough to keep every CPU busy while outcomes are written).
 INFLIGHT_PER_CPU = 2

@@ -5,7 +5,7 @@ A worker of a cluster does not see the driver's disk, so a remote run crosses as
     driver ─► RunPayload (resolved scenario YAML text with its input files named, never located;
               overrides and seed for the record) + the input files' bytes (the SUMO net, route files)
     task   ─► writes them into a folder of its own (a temporary folder on its machine), runs the run
-              there in a child process exactly as the local backend does (:func:`.batch.execute_run`)
+              there in a child process exactly as the local backend does (:func:`.child_run.execute_run`)
               and returns
     driver ◄─ RunOutcome (the run's classified result, every file of its run folder as bytes, the
               node and host it ran on); the driver writes the run folder (atomically, ``result.json``
@@ -13,7 +13,9 @@ A worker of a cluster does not see the driver's disk, so a remote run crosses as
 
 The run's name is its config hash, which covers the net's and route files' *contents* (not their
 paths), so the task's run of the relocated configuration has the driver's run name; the child
-checks that it does. Nothing here knows Ray: :mod:`.ray_backend` schedules these.
+checks that it does. Nothing here knows Ray: :mod:`.ray_backend` schedules these. The task's side
+(:func:`execute_payload`) imports only the child's process handling: the configuration models,
+numpy and numba are loaded by each run's child, never by the process that hands runs out.
 """
 
 from __future__ import annotations
@@ -22,12 +24,12 @@ import shutil
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
 
-from ..config.sweep import RunSpec
-from .run_folder import write_bytes_atomic, write_json_atomic
+if TYPE_CHECKING:
+    from ..config.sweep import RunSpec
 
 #: Files of a run folder that the driver writes itself rather than take from the task: the
 #: resolved config (the driver's, naming its own paths), the result (returned as data) and SUMO's
@@ -65,7 +67,7 @@ class RunPayload:
 @dataclass(frozen=True)
 class RunOutcome:
     """What a task returns for one run: the classified ``result`` (what ``result.json`` holds,
-    :func:`.batch.execute_run`), ``files`` (every file of the run folder but :data:`DRIVER_FILES`,
+    :func:`.child_run.execute_run`), ``files`` (every file of the run folder but :data:`DRIVER_FILES`,
     by path relative to it, as bytes), and where it ran (``node_id``: the cluster's node id, ""
     outside a cluster; ``host``; ``pid`` of the task's process)."""
 
@@ -118,7 +120,7 @@ def execute_payload(payload: RunPayload, blobs: tuple[bytes, ...], *, node_id: s
     import os
     import socket
 
-    from .batch import execute_run
+    from .child_run import execute_run
 
     if len(blobs) != len(payload.inputs):
         raise ValueError(f"{payload.run_name}: {len(payload.inputs)} input files named, {len(blobs)} sent")
@@ -148,6 +150,7 @@ def write_outcome(outcome: RunOutcome, spec: RunSpec, run_dir: Path) -> dict[str
     """Write ``outcome``'s files into the driver's ``run_dir`` (each atomically; SUMO's replay
     configuration remade for the driver's net; ``result.json`` last) and return its result."""
     from .run import replay_config
+    from .run_folder import write_bytes_atomic, write_json_atomic
 
     for rel, blob in outcome.files.items():
         write_bytes_atomic(run_dir / rel, blob)

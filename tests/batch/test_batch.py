@@ -130,7 +130,7 @@ def _children(run_dir: str) -> list[int]:
             cmd = (proc / "cmdline").read_bytes().split(b"\0")
         except OSError:
             continue
-        if b"hgtp_sumo.runner.batch" in cmd and run_dir.encode() in cmd:
+        if b"hgtp_sumo.runner.child_run" in cmd and run_dir.encode() in cmd:
             pids.append(int(proc.name))
     return pids
 

@@ -160,3 +160,16 @@ def test_a_task_is_given_no_driver_path_and_runs_where_the_driver_files_are_gone
     want = json.loads((local_dir / "result.json").read_text())["metrics"]
     got.pop("wall_s"), want.pop("wall_s")
     assert got == want
+
+
+def test_the_task_side_loads_no_configuration_numpy_or_numba():
+    """What a Ray worker imports to run a batch task (the task function's module, the payload's
+    and the child's process handling) leaves the heavy modules to each run's child process."""
+    code = ("import sys, pickle; import hgtp_sumo.runner.ray_backend as rb, hgtp_sumo.runner.remote as rm;"
+            " import hgtp_sumo.runner.child_run, hgtp_sumo.sim.isolation;"
+            " pickle.loads(pickle.dumps((rb._task, rm.execute_payload)));"
+            " print(' '.join(sorted(m for m in sys.modules if m.split('.')[0] in ('numpy', 'numba', 'pydantic', 'libsumo')"
+            " or m.startswith('hgtp_sumo.config'))))")
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=REPO, check=True)
+    assert out.stdout.strip() == "", out.stdout
