@@ -25,6 +25,12 @@ from .remote import RunOutcome, RunPayload, execute_payload, make_payload, run_i
 if TYPE_CHECKING:
     from ..config.sweep import RunSpec
 
+#: The batch's job on a local instance: its workers (and so every run's child) at the driver's
+#: priority, as the local backend's children are. Ray's default lowers workers to niceness 15,
+#: under every other process of the machine, so a local Ray batch gave its CPUs away to any other
+#: load. A cluster at an address keeps its own setting.
+LOCAL_RUNTIME_ENV = {"env_vars": {"RAY_worker_niceness": "0"}}
+
 #: Tasks in flight per CPU of the cluster (enough to keep every CPU busy while outcomes are written).
 INFLIGHT_PER_CPU = 2
 
@@ -40,7 +46,8 @@ def _task(payload: RunPayload, *blobs: bytes) -> RunOutcome:
 def ray_instance(workers: int, address: str | None):
     """Ray, initialised for one batch: joined to the cluster at ``address``, or a new local
     instance of ``workers`` CPUs -- ``address="local"``: without an address Ray would join the
-    latest cluster a ``ray start`` left on this machine (or ``$RAY_ADDRESS``'s). Shut down after
+    latest cluster a ``ray start`` left on this machine (or ``$RAY_ADDRESS``'s); its tasks run at
+    the driver's priority (:data:`LOCAL_RUNTIME_ENV`). Shut down after
     the batch if it was started here (a caller's own ``ray.init`` is kept). Yields the ``ray``
     module; ``ConfigError`` when Ray is not installed."""
     try:
@@ -52,7 +59,10 @@ def ray_instance(workers: int, address: str | None):
     started = False
     if not ray.is_initialized():
         kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
-        kwargs.update({"address": address} if address else {"address": "local", "num_cpus": max(workers, 1)})
+        if address:
+            kwargs["address"] = address
+        else:
+            kwargs.update({"address": "local", "num_cpus": max(workers, 1), "runtime_env": LOCAL_RUNTIME_ENV})
         ray.init(**kwargs)
         started = True
     try:

@@ -173,3 +173,23 @@ def test_the_task_side_loads_no_configuration_numpy_or_numba():
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=REPO, check=True)
     assert out.stdout.strip() == "", out.stdout
+
+
+
+def test_a_local_ray_runs_its_tasks_and_their_children_at_the_drivers_priority():
+    """Ray's workers would run at niceness 15 (under every other process of the machine); the
+    batch's local instance keeps them, and the run's child each starts, at the driver's."""
+    from hgtp_sumo.runner.ray_backend import ray_instance
+
+    def niceness_of_task_and_child() -> tuple[int, int]:  # defined here: sent to the worker by value
+        import os
+        import subprocess
+        import sys
+
+        child = subprocess.run([sys.executable, "-c", "import os; print(os.nice(0))"], capture_output=True, text=True,
+                               check=True)
+        return os.nice(0), int(child.stdout)
+
+    with ray_instance(1, None) as ray:
+        got = ray.get(ray.remote(num_cpus=1)(niceness_of_task_and_child).remote())
+    assert got == (os.nice(0), os.nice(0))
