@@ -7,7 +7,10 @@ run folder. At most a few tasks per CPU of the cluster are in flight, so the dri
 bounded number of outcomes whatever the batch's size. ``max_retries=0``: a run that crashes its
 worker is recorded as crashed, never blindly run again. With ``address`` the driver joins that
 cluster (``ray start --head`` elsewhere, any number of ``ray start --address``); without it, a
-local Ray with ``workers`` CPUs is started for the batch and stopped after it.
+local Ray with ``workers`` CPUs is started for the batch and stopped after it. A worker process runs
+task after task of the batch; what it imports to run one (this module, :mod:`.remote`,
+:mod:`.child_run`) leaves the configuration models, numpy and numba to each run's child, which
+loads them anyway, so a worker starts its first run without loading them first.
 """
 
 from __future__ import annotations
@@ -15,10 +18,18 @@ from __future__ import annotations
 import math
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
-from ..config.sweep import RunSpec
 from .remote import RunOutcome, RunPayload, execute_payload, make_payload, run_inputs, write_outcome
+
+if TYPE_CHECKING:
+    from ..config.sweep import RunSpec
+
+#: The batch's job on a local instance: its workers (and so every run's child) at the driver's
+#: priority, as the local backend's children are. Ray's default lowers workers to niceness 15,
+#: under every other process of the machine, so a local Ray batch gave its CPUs away to any other
+#: load. A cluster at an address keeps its own setting.
+LOCAL_RUNTIME_ENV = {"env_vars": {"RAY_worker_niceness": "0"}}
 
 #: Tasks in flight per CPU of the cluster (enough to keep every CPU busy while outcomes are written).
 INFLIGHT_PER_CPU = 2
@@ -35,7 +46,8 @@ def _task(payload: RunPayload, *blobs: bytes) -> RunOutcome:
 def ray_instance(workers: int, address: str | None):
     """Ray, initialised for one batch: joined to the cluster at ``address``, or a new local
     instance of ``workers`` CPUs -- ``address="local"``: without an address Ray would join the
-    latest cluster a ``ray start`` left on this machine (or ``$RAY_ADDRESS``'s). Shut down after
+    latest cluster a ``ray start`` left on this machine (or ``$RAY_ADDRESS``'s); its tasks run at
+    the driver's priority (:data:`LOCAL_RUNTIME_ENV`). Shut down after
     the batch if it was started here (a caller's own ``ray.init`` is kept). Yields the ``ray``
     module; ``ConfigError`` when Ray is not installed."""
     try:
@@ -47,7 +59,10 @@ def ray_instance(workers: int, address: str | None):
     started = False
     if not ray.is_initialized():
         kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
-        kwargs.update({"address": address} if address else {"address": "local", "num_cpus": max(workers, 1)})
+        if address:
+            kwargs["address"] = address
+        else:
+            kwargs.update({"address": "local", "num_cpus": max(workers, 1), "runtime_env": LOCAL_RUNTIME_ENV})
         ray.init(**kwargs)
         started = True
     try:
