@@ -49,7 +49,7 @@ from ..road.lanes import _lane_rule
 #: Deceleration [m/s^2] of the goal-speed profile before a lower limit ahead. SUMO's drivers keep
 #: their speed until they must brake at their own deceleration (4.5 m/s^2 for SUMO's default car)
 #: to arrive at the slower lane's limit; a gentler profile starts braking seconds earlier and
-#: loses that time on every exit (1 m/s^2: 0.7 s of a 39 s trip onto a 22 m/s exit ramp).
+#: loses that time on every exit (1 m/s^2: 0.8 s of the OSM-like net's 40 s trip onto its 22 m/s exit).
 ANTICIPATION_DECEL_MPS2 = 3.0
 #: Deceleration [m/s^2] of the top-speed profile before a lower limit ahead (hard: the car arrives
 #: at a slower lane at its wish, as SUMO's drivers do, braking at most this much; the speed term
