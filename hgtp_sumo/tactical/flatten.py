@@ -22,11 +22,16 @@ def to_plan(z: np.ndarray, horizon_steps: int) -> np.ndarray:
     return np.ascontiguousarray(z, dtype=np.float64).reshape(horizon_steps, 2)
 
 
-def box_bounds(horizon_steps: int, lo: np.ndarray, hi: np.ndarray, accel_ceiling: np.ndarray | None = None) -> np.ndarray:
+def box_bounds(horizon_steps: int, lo: np.ndarray, hi: np.ndarray, accel_ceiling: np.ndarray | None = None,
+               steer_window: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
     """Bounds (2M, 2) ``[[lo, hi], ...]`` of the flat vector from per-control bounds lo, hi (2,);
-    ``accel_ceiling`` (M,): a per-step upper bound of the acceleration under ``hi`` (inf: none)."""
+    ``accel_ceiling`` (M,): a per-step upper bound of the acceleration under ``hi`` (inf: none);
+    ``steer_window`` ``(lo (M,), hi (M,))``: a per-step steering window inside lo, hi (-inf/inf: none)."""
     lo_v = np.tile(np.asarray(lo, dtype=np.float64), horizon_steps)
     hi_v = np.tile(np.asarray(hi, dtype=np.float64), horizon_steps)
     if accel_ceiling is not None:
         hi_v[1::2] = np.minimum(hi_v[1::2], accel_ceiling)
+    if steer_window is not None:
+        lo_v[0::2] = np.maximum(lo_v[0::2], steer_window[0])
+        hi_v[0::2] = np.minimum(hi_v[0::2], steer_window[1])
     return np.column_stack([lo_v, hi_v])

@@ -97,11 +97,12 @@ def _best_response(who, x0L, x0F, U_init, U_other, resp, dyn, car, tv, scene, bo
 
     ``resp = (J, UL_ref, UF_ref)`` (J empty: none) the follower's response model; ``dyn``,
     ``car``, ``tv``, ``scene`` the bundles of :func:`~hgtp_sumo.tactical.problem._objective_ws`;
-    ``bounds = (lo, hi, accel_ceiling)``: (2,) control bounds and (M,) a per-step upper bound of the
-    acceleration under ``hi`` (inf: none; at least ``lo``); ``opts = (max_iter, mem, ftol, gtol)``. ``info``
+    ``bounds = (lo, hi, accel_ceiling, steer_lo, steer_hi)``: (2,) control bounds, (M,) a per-step
+    upper bound of the acceleration under ``hi`` (inf: none; at least ``lo``) and (M,) a per-step
+    steering window inside ``lo``/``hi`` (-inf/inf: none; ``steer_lo <= steer_hi``); ``opts = (max_iter, mem, ftol, gtol)``. ``info``
     (4,) receives [reward, iterations, evaluations, converged (1/0)]. Returns the reward.
     """
-    lo, hi, ceil = bounds
+    lo, hi, ceil, slo, shi = bounds
     max_iter, mem, ftol, gtol = opts
     M = U_init.shape[0]
     n = 2 * M
@@ -120,6 +121,10 @@ def _best_response(who, x0L, x0F, U_init, U_other, resp, dyn, car, tv, scene, bo
             z[2 * k + j] = U_init[k, j] / scale[j]
         if ceil[k] < hi[1]:
             zhi[2 * k + 1] = ceil[k] / scale[1]
+        if slo[k] > lo[0]:
+            zlo[2 * k] = slo[k] / scale[0]
+        if shi[k] < hi[0]:
+            zhi[2 * k] = shi[k] / scale[0]
     _project(z, zlo, zhi, z)
     g = np.empty(n)
     f = _eval(who, z, scale, x0L, x0F, U_other, resp, dyn, car, tv, scene, B, g, True)

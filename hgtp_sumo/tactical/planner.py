@@ -56,7 +56,7 @@ from .solve import DeadlineExceeded, GameSolution, best_response, iterated_best_
 from .lane_end_approach import approach_top_mps
 from . import speed_limits
 from .speed_limits import TOP_DECEL_MPS2, GoalSpeedRule, accel_cap_mps2, cap_plan_speed
-from .steer_bound import REACH_PAD_M, max_curvature_ahead, steer_bound_rad, steer_ref_rad
+from .steer_bound import REACH_PAD_M, max_curvature_ahead, steer_bound_rad, steer_ref_rad, steer_window_rad
 
 
 @dataclass(frozen=True)
@@ -548,23 +548,27 @@ class TacticalPlanner:
         return U
 
     def _steer_here(self, xL: np.ndarray, xF: np.ndarray | None) -> None:
-        """Each car's steering bound and control term's steering reference for this replan: its
-        own, widened where the road ahead of it turns more than that bound can follow
-        (:mod:`hgtp_sumo.tactical.steer_bound`)."""
+        """Each car's steering bound, per-step steering window and control term's steering
+        reference for this replan: its own (no window), widened where the road ahead of it turns
+        more than that bound can follow (:mod:`hgtp_sumo.tactical.steer_bound`)."""
         ds, kappa = self.problem.curvature
         M_s = self.M * self.cfg.dt_s
         out = []
         for who, (lo, hi), x in zip((LEADER, FOLLOWER), self._base_bounds, (xL, xF)):
             own = float(hi[0])
             ref = self._base_steer_refs[who]
+            window = None
             if x is not None and np.isfinite(x[:4]).all():
                 k = max_curvature_ahead(ds, kappa, float(x[0]), abs(float(x[3])) * M_s + REACH_PAD_M)
                 b = steer_bound_rad(own, self.model.wheelbase_m, k)
                 if b > own:
+                    window = steer_window_rad(ds, kappa, float(x[0]), float(x[1]), float(x[3]), self.cfg.dt_s, self.M,
+                                              float(lo[1]), float(hi[1]), self.model.wheelbase_m, own, b)
                     lo, hi = lo.copy(), hi.copy()
                     lo[0], hi[0] = -b, b
                     ref = steer_ref_rad(ref, own, b)
             self.problem.rp[who][RP_STEER_REF] = ref
+            self.problem.set_steer_window(who, window)
             out.append((lo, hi))
         self.problem.bounds = (out[0], out[1])
 

@@ -289,6 +289,9 @@ class TacticalProblem:
         #: Per car (leader, follower): a per-step upper bound (M,) [m/s^2] of its acceleration
         #: under ``bounds`` (inf: none; :meth:`set_accel_ceiling`).
         self.accel_ceiling = (np.full(self.M, np.inf), np.full(self.M, np.inf))
+        #: Per car (leader, follower): a per-step steering window ``(lo (M,), hi (M,))`` [rad] inside
+        #: ``bounds`` (-inf/inf: none; :meth:`set_steer_window`).
+        self.steer_window = ((np.full(self.M, -np.inf), np.full(self.M, np.inf)),) * 2
         self._work = _work(M, nx)
         self._XL, self._XF = self._work[0], self._work[1]
         self._terms = self._work[8]
@@ -379,6 +382,17 @@ class TacticalProblem:
             if c.shape != (self.M,) or np.isnan(c).any():
                 raise ValueError(f"ceiling: expected {self.M} values (inf: none), got {ceiling!r}")
         self.accel_ceiling = (c, self.accel_ceiling[FOLLOWER]) if who == LEADER else (self.accel_ceiling[LEADER], c)
+
+    def set_steer_window(self, who: int, window: tuple[np.ndarray, np.ndarray] | None) -> None:
+        """Bound car ``who``'s steering at each step to ``window = (lo (M,), hi (M,))`` [rad] as well
+        as by its control bounds (None: no window)."""
+        if window is None:
+            w = (np.full(self.M, -np.inf), np.full(self.M, np.inf))
+        else:
+            w = tuple(np.ascontiguousarray(a, dtype=np.float64) for a in window)
+            if any(a.shape != (self.M,) or np.isnan(a).any() for a in w) or np.any(w[0] > w[1]):
+                raise ValueError(f"steer window: expected lo <= hi, {self.M} values each, got {window!r}")
+        self.steer_window = (w, self.steer_window[FOLLOWER]) if who == LEADER else (self.steer_window[LEADER], w)
 
     def set_follower_bounds(self, lo: np.ndarray, hi: np.ndarray) -> None:
         """Bound the follower's controls by ``lo``, ``hi`` (2,) ``[steer_rad, accel_mps2]`` instead

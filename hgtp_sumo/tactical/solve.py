@@ -97,15 +97,16 @@ class InfluenceGradient:
 # ------------------------------------------------------------------------- best response
 def maximise(fun: RewardFn, U0: np.ndarray, lo: np.ndarray, hi: np.ndarray, *, max_iter: int = 30,
              ftol: float = 1e-9, gtol: float = 1e-6, deadline: float | None = None,
-             accel_ceiling: np.ndarray | None = None) -> BestResponse:
+             accel_ceiling: np.ndarray | None = None,
+             steer_window: tuple[np.ndarray, np.ndarray] | None = None) -> BestResponse:
     """Maximise ``fun(U) -> (reward, dreward/dU)`` over plans (M, 2) within bounds lo, hi (2,)
-    (and the per-step acceleration ceiling (M,) when given).
+    (and the per-step acceleration ceiling (M,) and steering window ``(lo (M,), hi (M,))`` when given).
 
     ``deadline``: absolute ``time.perf_counter()`` value; past it :class:`DeadlineExceeded` is
     raised from inside the solve.
     """
     M = U0.shape[0]
-    bounds = box_bounds(M, lo, hi, accel_ceiling)
+    bounds = box_bounds(M, lo, hi, accel_ceiling, steer_window)
     n_evals = 0
 
     def f(z: np.ndarray) -> tuple[float, np.ndarray]:
@@ -170,7 +171,7 @@ def best_response(problem: TacticalProblem, who: int, x0L: np.ndarray, x0F: np.n
         U_out = np.empty((M, 2))
         info = np.empty(4)
         _lbfgs_best_response(who, x0L, x0F, U_init, U_other, (J, UL_ref, UF_ref), problem.dyn(), problem.car(who),
-                             problem._tv[who], problem.scene(), (*problem.bounds[who], problem.accel_ceiling[who]),
+                             problem._tv[who], problem.scene(), (*problem.bounds[who], problem.accel_ceiling[who], *problem.steer_window[who]),
                              (int(max_iter), int(memory), float(ftol), float(gtol)), U_out, info)
         problem.n_evals += int(info[2])
         return BestResponse(controls=U_out, value=float(info[0]), iterations=int(info[1]), n_evals=int(info[2]),
@@ -183,7 +184,7 @@ def best_response(problem: TacticalProblem, who: int, x0L: np.ndarray, x0F: np.n
         fun = _surrogate(problem, x0L, x0F, response[1], response[2], response[0])
     lo, hi = problem.bounds[who]
     return maximise(fun, U_init, lo, hi, max_iter=max_iter, ftol=ftol, gtol=gtol, deadline=deadline,
-                    accel_ceiling=problem.accel_ceiling[who])
+                    accel_ceiling=problem.accel_ceiling[who], steer_window=problem.steer_window[who])
 
 
 _EMPTY_J = np.zeros((0, 0))
@@ -310,7 +311,8 @@ def nested_best_response(problem: TacticalProblem, x0L: np.ndarray, x0F: np.ndar
         return val, g
 
     brL = maximise(fun, np.asarray(UL0, dtype=np.float64), *problem.bounds[LEADER], max_iter=max_iter,
-                   ftol=ftol, gtol=gtol, deadline=deadline, accel_ceiling=problem.accel_ceiling[LEADER])
+                   ftol=ftol, gtol=gtol, deadline=deadline, accel_ceiling=problem.accel_ceiling[LEADER],
+                   steer_window=problem.steer_window[LEADER])
     brF = best_response(problem, FOLLOWER, x0L, x0F, inner["UF"], brL.controls, max_iter=inner_max_iter,
                         ftol=ftol, gtol=gtol, deadline=deadline, backend=backend)
     vL = _leader_value(problem, x0L, x0F, brL.controls, brF.controls)

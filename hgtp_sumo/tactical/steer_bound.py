@@ -10,6 +10,18 @@ is ``atan(L |kappa|max) + steer_max_rad / 2``, with ``|kappa|max`` the largest c
 the reach of the horizon ahead of the car (its speed times the horizon, plus :data:`REACH_PAD_M`).
 On the paper's roads (straight, or 0.0036 1/m at most) the bound is the vehicle's own.
 
+Where the bound is widened, each step of the plan also gets its own steering window: the steer
+that holds the car's heading relative to the road at the curvature it can meet during that step,
+``atan(L kappa / (1 - kappa d))`` over the ``s`` it reaches at the model's acceleration bounds, give or take the vehicle's own ``steer_max_rad``, within the
+replan's bound (:func:`steer_window_rad`). The replan's bound alone is one box for the whole
+horizon: on a junction corner shorter than the horizon's reach (a ramp's 6.6 m radius, 45 degrees
+in 12 m) it let the plan steer by the corner's need plus its own bound *against* the corner (a
+right-hand corner's 0.42 rad taken at +0.47 rad: a swing across two lanes within 0.4 s), and at a
+crawl through such a corner, where the lane term sees little of the road within the horizon, the
+control term held the steer near zero while the road turned under the car (its heading 0.16 rad
+off the road after a metre, the car's front off the lane). Within the window the car follows the
+corner and keeps its own bound for lane keeping and lane changes, as on a straight road.
+
 Where the bound is widened, the control term's steering reference (``control_ref_steer_rad``,
 :mod:`hgtp_sumo.tactical.terms`) is widened in the same ratio (:func:`steer_ref_rad`): the paper's
 reference prices a steer of its own bound as a hard manoeuvre, and on a junction curve of a real
@@ -28,6 +40,8 @@ import numpy as np
 REACH_PAD_M = 10.0
 #: Share of the vehicle's steering bound kept for lane keeping above the road's need.
 HEADROOM_SHARE = 0.5
+#: Smallest ``1 - kappa d`` of a window's road-following steer (a car far inside a tight curve).
+MIN_FRAME_SCALE = 0.5
 
 
 def max_curvature_ahead(ds_m: float, kappa: np.ndarray, s_m: float, reach_m: float) -> float:
@@ -53,3 +67,29 @@ def steer_ref_rad(steer_ref_rad: float, steer_max_rad: float, bound_rad: float) 
     if bound_rad <= steer_max_rad:
         return steer_ref_rad
     return steer_ref_rad * bound_rad / steer_max_rad
+
+
+def steer_window_rad(ds_m: float, kappa: np.ndarray, s_m: float, d_m: float, speed_mps: float, dt_s: float,
+                     steps: int, accel_lo_mps2: float, accel_hi_mps2: float, wheelbase_m: float,
+                     steer_max_rad: float, bound_rad: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per-step steering windows ``(lo (steps,), hi (steps,))`` [rad] of a replan from ``s_m``,
+    ``d_m`` at ``speed_mps`` (module docstring): step ``k`` starts within the travel of
+    ``k dt_s`` at accelerations ``accel_lo_mps2 .. accel_hi_mps2`` (never backwards); its window is
+    the road-following steer over that span (the curvature linear between its samples, as the
+    model reads it) widened by ``steer_max_rad`` either side, clipped to ``[-bound_rad, bound_rad]``."""
+    n = kappa.shape[0]
+    v = max(float(speed_mps), 0.0)
+    lo = np.empty(steps)
+    hi = np.empty(steps)
+    grid = np.arange(n) * ds_m
+    for k in range(steps):
+        t = k * dt_s
+        a = s_m + max(v * t + 0.5 * min(accel_lo_mps2, 0.0) * t * t, 0.0)
+        b = s_m + v * t + 0.5 * max(accel_hi_mps2, 0.0) * t * t
+        i0 = min(max(int(math.ceil(a / ds_m)), 0), n - 1)
+        i1 = min(max(int(math.floor(b / ds_m)), 0), n - 1)
+        kap = np.concatenate([np.interp([a, b], grid, kappa), kappa[i0:i1 + 1] if i1 >= i0 else kappa[:0]])
+        need = np.arctan(wheelbase_m * kap / np.maximum(1.0 - kap * d_m, MIN_FRAME_SCALE))
+        lo[k] = min(max(float(need.min()) - steer_max_rad, -bound_rad), bound_rad)
+        hi[k] = min(max(float(need.max()) + steer_max_rad, -bound_rad), bound_rad)
+    return lo, hi
