@@ -1,0 +1,46 @@
+"""Steering through a junction corner where an acceleration lane begins: SUMO's own ramp example
+(eclipse-sumo wheel, ``tools/game/ramp.sumocfg``, its own demand and 0.2 s step), the on-ramp
+vehicle ``onramp.12`` taken over with default settings. Its route's third corner turns right by
+45 degrees within 12 m (radius 6.6 m) exactly where the acceleration lane starts, and the lane
+term draws the car into the motorway lane on its left. The car follows the corner: its heading
+relative to the road moves by less than 0.2 rad per SUMO step and it stays on SUMO's lanes
+(real libsumo; the configuration's end cut to just after the corner)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from hgtp_sumo.bench.realworld import CORPUS, Net, copy_config
+from hgtp_sumo.runner.run_folder import load_episode
+
+RAMP = next(net for net in CORPUS if net.name == "ramp")
+#: onramp.12 departs at 36 s; the corner (s = 386-398 m of its route) is passed 30-31 s later.
+END_S = 67.0
+
+
+def test_an_entry_follows_a_sharp_corner_where_its_acceleration_lane_begins(tmp_path):
+    net = Net(RAMP.name, RAMP.source, RAMP.sumocfg, RAMP.files, END_S, ("onramp.12",))
+    cfg = copy_config(net, tmp_path / "ramp")
+    out = tmp_path / "out"
+    # in its own process: a run that ends with the simulation leaves libsumo unfit for another
+    proc = subprocess.run([sys.executable, "-m", "hgtp_sumo", "attach", str(cfg), "--ego", "onramp.12", "--out",
+                           str(out), "--set", "outputs.plot=false"], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    folder = Path(next(ln.split(": ", 1)[1] for ln in proc.stdout.splitlines() if ln.startswith("folder: ")))
+    trip = json.loads((folder / "metrics.json").read_text())["trip"]
+    log = load_episode(folder / "episode.npz")
+    ego = log.vehicle_ids.index("onramp.12")
+    s, heading = log.states[:, ego, 0], log.states[:, ego, 2]
+    assert s.max() > 396.0, s.max()  # the run covers the corner
+    at = s > 380.0
+    assert at.sum() >= 5
+    jumps = np.abs(np.diff(heading[at]))
+    assert jumps.max() < 0.2, jumps  # it steers with the corner, not across it
+    assert np.abs(heading[at]).max() < 0.35, heading[at]
+    assert trip["sumo_offroad_steps"] == 0, trip
+    assert not trip.get("collision", False) and "collision" not in trip["reason"], trip
