@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from hgtp_sumo.tactical.steer_bound import max_curvature_ahead, steer_bound_rad, steer_ref_rad
+from hgtp_sumo.tactical.steer_bound import max_curvature_ahead, steer_bound_rad, steer_ref_rad, steer_window_rad
 
 PAPER_STEER_RAD = 0.0867
 
@@ -43,3 +43,27 @@ def test_the_steering_reference_widens_with_the_bound_only_where_the_bound_is_wi
     ref = steer_ref_rad(PAPER_STEER_RAD, PAPER_STEER_RAD, b)
     assert math.isclose(ref, PAPER_STEER_RAD * b / PAPER_STEER_RAD)
     assert (math.atan(0.39) / ref) ** 2 < 1.0 < (math.atan(0.39) / PAPER_STEER_RAD) ** 2
+
+
+def test_each_step_steers_around_what_the_corner_needs_where_it_is():
+    # a right-hand corner of 0.15 1/m from s = 20 m to 30 m, straight before and after (samples every 1 m)
+    kappa = np.zeros(100)
+    kappa[20:31] = -0.15
+    bound = steer_bound_rad(PAPER_STEER_RAD, 3.0, 0.15)
+    need = math.atan(3.0 * -0.15)
+    # at 10 m/s from s = 0 m: every step on the straight, the car's own bound
+    lo, hi = steer_window_rad(1.0, kappa, 0.0, 0.0, 10.0, 0.1, 5, -5.0, 2.5, 3.0, PAPER_STEER_RAD, bound)
+    assert np.allclose(lo, -PAPER_STEER_RAD) and np.allclose(hi, PAPER_STEER_RAD)
+    # from s = 22 m: every step in the corner, its need give or take the car's own bound, never
+    # the car's bound against the corner (the replan's box alone allows +bound)
+    lo, hi = steer_window_rad(1.0, kappa, 22.0, 0.0, 10.0, 0.1, 5, -5.0, 2.5, 3.0, PAPER_STEER_RAD, bound)
+    assert np.allclose(lo, max(need - PAPER_STEER_RAD, -bound)) and np.allclose(hi, need + PAPER_STEER_RAD)
+    assert hi.max() < 0.0 < bound
+    # from s = 17 m: the steps still on the straight keep their own bound, those in the corner follow it
+    lo, hi = steer_window_rad(1.0, kappa, 17.0, 0.0, 10.0, 0.1, 5, -5.0, 2.5, 3.0, PAPER_STEER_RAD, bound)
+    assert hi[0] == PAPER_STEER_RAD and hi[-1] < 0.0
+    assert np.all(lo <= hi) and np.all(lo >= -bound) and np.all(hi <= bound)
+    # standing still: one s for every step, so one window
+    lo, hi = steer_window_rad(1.0, kappa, 25.0, 0.0, 0.0, 0.1, 5, -5.0, 0.0, 3.0, PAPER_STEER_RAD, bound)
+    assert np.all(lo == lo[0]) and np.all(hi == hi[0])
+    assert math.isclose(hi[0], need + PAPER_STEER_RAD) and math.isclose(lo[0], max(need - PAPER_STEER_RAD, -bound))
