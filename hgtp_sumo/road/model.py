@@ -74,6 +74,9 @@ class Road:
     #: edges. A car on any other edge -- a ramp on a bridge over the route, a road beside it --
     #: cannot reach the route's lanes there; None (a straight road): every edge may.
     meeting_edges: frozenset[str] | None = None
+    #: Lanes off the route that lead into it at its junctions (the motorway beside an on-ramp),
+    #: by SUMO lane id (:func:`~hgtp_sumo.road.feeders.feeder_lanes`); None on a straight road.
+    feeder_lanes: dict | None = None
 
     def route_urgent(self, s_m: float, k: int, lookahead_m: float) -> bool:
         """True when lane ``k`` at ``s_m`` needs two or more lane changes to a lane that

@@ -25,6 +25,7 @@ from typing import Sequence
 import numpy as np
 
 from .frame import build_reference_line
+from .feeders import feeder_lanes
 from .continuation import DEFAULT_VCLASS, RouteLanes, route_changes, route_ends, route_cuts, route_lanes, via_chain
 from .lanes import build_lane_table
 from .model import Road
@@ -328,7 +329,7 @@ def _load_route(path: Path, route, from_edge, to_edge, vclass: str | None = DEFA
         lane_shapes={ln.getID(): np.asarray(ln.getShape(), dtype=float) for e in edges for ln in e.getLanes()},
         route_lanes=graph, lane_route_end_s=ends.end_s, lane_route_leaves=ends.leaves,
         lane_route_cut_s=route_cuts(table, ends.end_s), lane_route_changes=route_changes(ends.end_s, table.count),
-        meeting_edges=meeting_edges(net, edges),
+        meeting_edges=meeting_edges(net, edges), feeder_lanes=feeder_lanes(net, edges, table.lane_arcs),
     )
 
 

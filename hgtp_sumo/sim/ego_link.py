@@ -12,7 +12,11 @@ Observation: one context subscription on the ego (position, angle, speed, length
 vehicle within ``radius_m``; one call per step on either backend). A car counts as near when it
 is on an edge that meets the route (``Road.meeting_edges``: not a ramp crossing it on a bridge)
 and its centre projects onto the ego's route (``0 <= s <= length``) within the road's edges plus
-one metre; cars on other roads around a junction are left out. Frames as in the session: SUMO gives
+one metre; cars on other roads around a junction are left out. A car on a lane that leads into
+the route at a junction (``Road.feeder_lanes``: the motorway beside an on-ramp) is placed where
+it will join the route, as far along its own lanes before the lane it joins as it is from it now
+(:mod:`hgtp_sumo.road.feeders`): a car about to enter the ego's acceleration lane's motorway lane
+is seen behind it there, not only once it has crossed the junction. Frames as in the session: SUMO gives
 the front bumper and navigational degrees; the road frame the centre and a heading relative to
 the road (:mod:`hgtp_sumo.sim.frames`).
 """
@@ -34,8 +38,9 @@ _KEEP_ROUTE_FREE = 2
 _KEEP_ROUTE_ON_ROUTE = 3
 # traci.constants, repeated so that this module imports neither SUMO library.
 _VAR_SPEED, _VAR_POSITION, _VAR_ANGLE, _VAR_LENGTH, _VAR_WIDTH, _VAR_ROAD_ID = 0x40, 0x42, 0x43, 0x44, 0x4D, 0x50
+_VAR_LANE_ID, _VAR_LANEPOSITION = 0x51, 0x56
 _CMD_GET_VEHICLE_VARIABLE = 0xA4
-_VARS = (_VAR_POSITION, _VAR_ANGLE, _VAR_SPEED, _VAR_LENGTH, _VAR_WIDTH, _VAR_ROAD_ID)
+_VARS = (_VAR_POSITION, _VAR_ANGLE, _VAR_SPEED, _VAR_LENGTH, _VAR_WIDTH, _VAR_ROAD_ID, _VAR_LANE_ID, _VAR_LANEPOSITION)
 #: SUMO's default speed mode and lane-change mode, restored when the ego is handed back.
 _SUMO_SPEED_MODE = 31
 _SUMO_LANE_CHANGE_MODE = 1621
@@ -111,7 +116,8 @@ class EgoLink:
             x, y = v.getPosition(vid)
             if (x - ex) ** 2 + (y - ey) ** 2 <= r2:
                 out[vid] = {_VAR_POSITION: (x, y), _VAR_ANGLE: v.getAngle(vid), _VAR_SPEED: v.getSpeed(vid),
-                            _VAR_LENGTH: v.getLength(vid), _VAR_WIDTH: v.getWidth(vid), _VAR_ROAD_ID: v.getRoadID(vid)}
+                            _VAR_LENGTH: v.getLength(vid), _VAR_WIDTH: v.getWidth(vid), _VAR_ROAD_ID: v.getRoadID(vid),
+                            _VAR_LANE_ID: v.getLaneID(vid), _VAR_LANEPOSITION: v.getLanePosition(vid)}
         return out
 
     def release(self) -> None:
@@ -178,6 +184,8 @@ class EgoLink:
         flat: list[float] = []
         dims, hints = self._dims, self._hint
         meets = self.road.meeting_edges
+        feeders = self.road.feeder_lanes
+        joining: list[tuple[str, float, float]] = []
         for vid, vals in res.items():
             if vid == self.ego_id:
                 continue
@@ -188,12 +196,22 @@ class EgoLink:
                 dim = dims[vid] = (float(vals[_VAR_LENGTH]), float(vals[_VAR_WIDTH]))
                 if self._cf_models is not None:
                     self._first_sight(vid)
+            feed = feeders.get(vals[_VAR_LANE_ID]) if feeders else None
+            if feed is not None:  # on a lane leading into the route: where it will join it
+                s_j = feed.centre_s_m(float(vals[_VAR_LANEPOSITION]), dim[0])
+                if 0.0 <= s_j <= self.road.length_m:
+                    joining.append((vid, s_j, feed.d_join_m))
+                hints.pop(vid, None)
+                continue
             x, y = vals[_VAR_POSITION]
             h = hints.get(vid)
             if h is None:
                 h = s + (x - ex) * c + (y - ey) * si
             ids.append(vid)
             flat += (x, y, vals[_VAR_ANGLE], 0.5 * dim[0], h)
+        for vid, s_j, d_j in joining:
+            length, width = dims[vid]
+            out[vid] = VehicleState(s_j, d_j, 0.0, res[vid][_VAR_SPEED], length, width, self._cf.get(vid))
         if not ids:
             return out
         rows, codes = self._fronts(flat)
