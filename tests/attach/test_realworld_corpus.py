@@ -21,10 +21,10 @@ NETS = {net.name: net for net in CORPUS}
 #: ramp crosses the entry ramp at grade) and one joining from the entry (whose acceleration lane
 #: ends); on the second one joining from the on-ramp; on SUMO's own ramp example (the wheel's
 #: ``tools/game``, 0.2 s steps) a through vehicle that departs in the lane leading to the off-ramp
-#: and must get over into the motorway's traffic, and an on-ramp vehicle whose acceleration lane
-#: begins at a 45-degree junction corner while the motorway's cars arrive beside it.
+#: and must get over into the motorway's traffic (its on-ramp vehicle at the junction corner where
+#: the acceleration lane begins: ``test_corner_steering.py``).
 CASES = [("osm_exit_entry", "through.5"), ("osm_exit_entry", "exit.2"), ("osm_exit_entry", "entry.2"),
-         ("osm_lane_drop", "through.5"), ("osm_lane_drop", "entry.2"), ("ramp", "highway1.30"), ("ramp", "onramp.12")]
+         ("osm_lane_drop", "through.5"), ("osm_lane_drop", "entry.2"), ("ramp", "highway1.30")]
 
 
 @pytest.mark.parametrize("net_name, ego", CASES)
