@@ -24,6 +24,10 @@ Optionally (``J.size > 0``, leader only) the other car's plan follows the first-
 (:mod:`hgtp_sumo.tactical.solve`).
 
 The terminal arrays ``tv`` are one table or a packed mixture (:mod:`hgtp_sumo.tactical.terms`).
+
+Flags handed to other kernels are ``np.bool_(True)`` / ``np.bool_(False)``, never the bare
+constants: numba compiles a literal specialisation of the callee (and of everything it calls) for
+each bare constant, which would compile the whole objective twice on first use.
 """
 
 from __future__ import annotations
@@ -65,7 +69,7 @@ def _eval(who, z, scale, x0L, x0F, U_other, resp, dyn, car, tv, scene, B, g_out,
             UL[k, 0] = U_other[k, 0]
             UL[k, 1] = U_other[k, 1]
     fixed = (not first) and J.shape[0] == 0
-    r = _objective_ws(who, x0L, UL, x0F, UF, dyn, car, tv, scene, work, gUL, gUF, True, fixed)
+    r = _objective_ws(who, x0L, UL, x0F, UF, dyn, car, tv, scene, work, gUL, gUF, np.bool_(True), fixed)
     gs = gUL if who == 0 else gUF
     for k in range(M):
         g_out[2 * k] = -gs[k, 0] * scale[0]
@@ -127,7 +131,7 @@ def _best_response(who, x0L, x0F, U_init, U_other, resp, dyn, car, tv, scene, bo
             zhi[2 * k] = shi[k] / scale[0]
     _project(z, zlo, zhi, z)
     g = np.empty(n)
-    f = _eval(who, z, scale, x0L, x0F, U_other, resp, dyn, car, tv, scene, B, g, True)
+    f = _eval(who, z, scale, x0L, x0F, U_other, resp, dyn, car, tv, scene, B, g, np.bool_(True))
     n_eval = 1
     S = np.zeros((mem, n))
     Y = np.zeros((mem, n))
@@ -216,7 +220,7 @@ def _best_response(who, x0L, x0F, U_init, U_other, resp, dyn, car, tv, scene, bo
             dec = 0.0
             for i in range(n):
                 dec += g[i] * (zt[i] - z[i])
-            ft = _eval(who, zt, scale, x0L, x0F, U_other, resp, dyn, car, tv, scene, B, gt, False)
+            ft = _eval(who, zt, scale, x0L, x0F, U_other, resp, dyn, car, tv, scene, B, gt, np.bool_(False))
             n_eval += 1
             if np.isfinite(ft) and ft <= f + 1e-4 * dec:
                 accepted = True
@@ -299,7 +303,7 @@ def _response_jacobian(x0L, x0F, UL, UF, dyn, car, tv, scene, bounds, h, J):
                     UFp[k, c] = UF[k, c] + step
                 else:
                     ULp[k, c] = UL[k, c] + step
-                _objective_ws(1, x0L, ULp, x0F, UFp, dyn, car, tv, scene, work, gUL, gUF, True, False)
+                _objective_ws(1, x0L, ULp, x0F, UFp, dyn, car, tv, scene, work, gUL, gUF, np.bool_(True), np.bool_(False))
                 if sgn == 0:
                     for i in range(n):
                         gp[i] = gUF[i // 2, i % 2]

@@ -44,7 +44,9 @@ A weight of exactly 0 skips its table (exact: 0 * V = 0 for the finite tables us
 
 The reward parameters of one car are packed into one float64 vector (:func:`pack_reward`, named
 indices ``RP_*``); kernels add each term's value into ``terms`` (indices ``T_*``, names
-:data:`TERM_NAMES`) and its gradient into caller buffers.
+:data:`TERM_NAMES`) and its gradient into caller buffers. Flags between kernels are passed as
+``np.bool_(...)``, not bare constants, so numba compiles one version of the callee, not one per
+constant.
 """
 
 from __future__ import annotations
@@ -165,7 +167,7 @@ def _state_reward(X, Y, k, rp, lane_c, lane_g, lane_e, gX, gY, terms, pair=True)
         gX[k, SPEED] += 2.0 * w * ev
     if pair:
         th = Y[k, HEADING]
-        total = _pair_reward(X, k, Y[k, S], Y[k, D], math.cos(th), math.sin(th), rp, gX, gY, True, terms, total, 0.0)
+        total = _pair_reward(X, k, Y[k, S], Y[k, D], math.cos(th), math.sin(th), rp, gX, gY, np.bool_(True), terms, total, 0.0)
     return total
 
 
@@ -238,7 +240,7 @@ def _others_reward(X, k, others, n_others, rp, gX, terms):
     fade = rp[RP_OTHERS_BEHIND_FADE]
     for o in range(n_others):
         total = _pair_reward(X, k, others[o, k, S], others[o, k, D], others[o, k, 4], others[o, k, 5], rp, gX, gX,
-                             False, terms, total, fade)
+                             np.bool_(False), terms, total, fade)
     return total
 
 
