@@ -32,7 +32,6 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy.optimize import minimize
 
 from .flatten import box_bounds, to_plan, to_vector
 from .lbfgs import _best_response as _lbfgs_best_response
@@ -116,6 +115,8 @@ def maximise(fun: RewardFn, U0: np.ndarray, lo: np.ndarray, hi: np.ndarray, *, m
         n_evals += 1
         r, g = fun(to_plan(z, M))
         return -r, -to_vector(g)
+
+    from scipy.optimize import minimize  # the reference backend only: 0.3-0.6 s of import a run need not pay
 
     z0 = np.clip(to_vector(U0), bounds[:, 0], bounds[:, 1])
     res = minimize(f, z0, jac=True, method="L-BFGS-B", bounds=bounds,

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import threading
 import time
@@ -71,14 +72,13 @@ def test_ray_backend_gives_identical_trajectories(one_worker, tmp_path: Path):
 
 def test_resume_reruns_only_unfinished_runs_and_matches(one_worker, tmp_path: Path):
     sweep, out1 = one_worker
-    out = tmp_path / "out"
-    run_batch(load_sweep(sweep), out, workers=1, progress=False)
+    out = shutil.copytree(out1, tmp_path / "out")  # a finished batch, as the module's batch left it
     rows = results_table(out)
     (out / "runs" / rows[0]["run_name"] / "result.json").unlink()          # never finished
     crashed = out / "runs" / rows[1]["run_name"] / "result.json"
     crashed.write_text(json.dumps({"status": "crashed", "reason": "killed", "metrics": {}}))
     kept = (out / "runs" / rows[2]["run_name"] / "result.json").read_text()
-    res = run_batch(load_sweep(sweep), out, workers=1, resume=True, progress=False)
+    res = run_batch(load_sweep(sweep), out, workers=1, resume=True, progress=False, warm=False)
     assert (res.ran, res.skipped) == (2, 1)
     assert (out / "runs" / rows[2]["run_name"] / "result.json").read_text() == kept
     assert results_table(out) == results_table(out1)
@@ -88,14 +88,13 @@ def test_resume_reruns_a_result_whose_metrics_do_not_read_back(one_worker, tmp_p
     """A result.json that says ok but whose metrics lost a key (hand-edited, or written by other
     code) is run again on resume -- it must not enter the table as a collision-free run."""
     sweep, out1 = one_worker
-    out = tmp_path / "out"
-    run_batch(load_sweep(sweep), out, workers=1, progress=False)
+    out = shutil.copytree(out1, tmp_path / "out")  # a finished batch, as the module's batch left it
     rows = results_table(out)
     broken = out / "runs" / rows[0]["run_name"] / "result.json"
     result = json.loads(broken.read_text())
     del result["metrics"]["n_steps"]
     broken.write_text(json.dumps(result))
-    res = run_batch(load_sweep(sweep), out, workers=1, resume=True, progress=False)
+    res = run_batch(load_sweep(sweep), out, workers=1, resume=True, progress=False, warm=False)
     assert (res.ran, res.skipped) == (1, 2)
     assert "n_steps" in json.loads(broken.read_text())["metrics"]
     assert results_table(out) == results_table(out1)
