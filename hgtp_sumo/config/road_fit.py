@@ -31,6 +31,13 @@ lanes, ``[1, 4, 4]`` on three (the three-lane traffic scenario's); one lane: ``[
 every tactical car (``leader``, ``follower``) whose ``lane_gains`` the user did not give, with
 one entry per lane of the road's widest cross-section.
 
+**A vehicle taken over holds its speed** (:func:`fit_driver`, ``vehicle`` given): both tactical
+cars' control terms count the acceleration beyond the one that holds their speed against drag
+(``control_holds_speed``), where the user did not say otherwise. Without it the 0.5 s horizon
+settles 3-4 % below the goal speed (30.2 m/s for a goal of 31.6 m/s, 20.5 for 21.1), and that
+deficit is most of the time a takeover loses against SUMO's driver on a free motorway. A
+scenario's cars keep the paper's control term.
+
 **Speed limit -> the tactical goal speeds** (:func:`fit_driver`), where the user did not give them:
 
 - a vehicle taken over from the user's simulation (``vehicle`` given): its own desired speed as
@@ -171,6 +178,8 @@ def _fit_car(driver: Any, who: str, car: Any, n_lanes: int, limit_mps: float, ve
         goal = float(min(max(goal, 0.0), GOAL_SPEED_MAX_MPS))
         if goal != car.goal_speed_mps:
             update["goal_speed_mps"] = goal
+    if vehicle is not None and not car.control_holds_speed and not given_by_user(driver, f"tactical.{who}.control_holds_speed"):
+        update["control_holds_speed"] = True
     return car.model_copy(update=update) if update else car
 
 

@@ -121,9 +121,8 @@ class CarRewardConfig(Strict):
     #: replan's start against the model's drag (``drag_per_m * v0^2``). Off (the paper's cars),
     #: the 0.5 s horizon settles 1-2 m/s below the goal speed: holding the speed costs effort at
     #: every step, while the speed it keeps pays mostly beyond the horizon; on, a car taken over
-    #: drives at its desired speed as SUMO's driver does. Off by default: on SUMO's ramp example
-    #: the faster car runs 0.1 m over the lane's outer border for two steps out of a sharp
-    #: junction curve.
+    #: drives at its desired speed as SUMO's driver does. Off by default (the paper's cars); a
+    #: vehicle taken over from the user's simulation sets it (``config.road_fit``).
     control_holds_speed: bool = False
     #: Multiplies the strategic value of the predicted final state (0: no terminal term).
     terminal_scale: float = Field(default=5.0, ge=0.0)
