@@ -24,6 +24,9 @@ NETS = {net.name: net for net in CORPUS}
 #: and must get over into the motorway's traffic.
 CASES = [("osm_exit_entry", "through.5"), ("osm_exit_entry", "exit.2"), ("osm_exit_entry", "entry.2"),
          ("osm_lane_drop", "through.5"), ("osm_lane_drop", "entry.2"), ("ramp", "highway1.30")]
+#: Trips on a free motorway (no car holds the vehicle below its desired speed): the takeover drives
+#: at the vehicle's desired speed, as SUMO's driver does, so its trip takes no longer than his.
+FREE = {("osm_exit_entry", "through.5"), ("osm_exit_entry", "exit.2")}
 
 
 @pytest.mark.parametrize("net_name, ego", CASES)
@@ -38,6 +41,8 @@ def test_a_default_takeover_drives_the_trip_as_fast_as_sumos_driver(tmp_path, ne
     assert row["offroad_steps"] == 0, row
     assert row["sumo_trip_time_s"] and row["trip_time_s"], row
     assert row["trip_time_s"] <= 1.10 * row["sumo_trip_time_s"], row
+    if (net_name, ego) in FREE:
+        assert row["trip_time_s"] <= row["sumo_trip_time_s"], row
     # the run folder records the settings that drove: the tables fitted to the 3.2 m lanes
     resolved = yaml.safe_load((Path(row["run"]) / "config.resolved.yaml").read_text())
     assert resolved["fitted_to_road"] is True

@@ -26,3 +26,18 @@ def test_a_car_that_holds_its_speed_keeps_its_goal_speed_on_a_free_road(road):
     held, paper = _speed_after(road, True), _speed_after(road, False)
     assert abs(held - GOAL_MPS) < 0.05, held
     assert paper < GOAL_MPS - 0.5, paper  # the paper's cars: a steady deficit
+
+
+def test_a_vehicle_taken_over_holds_its_speed_and_a_scenario_car_does_not(road):
+    from pydantic import TypeAdapter
+
+    from hgtp_sumo.config.drivers import DriverConfig
+    from hgtp_sumo.config.road_fit import VehicleSpeed, fit_driver
+
+    td = TypeAdapter(DriverConfig)
+    driver = td.validate_python({"type": "tactical"})
+    taken = fit_driver(driver, road, VehicleSpeed(1.0, 40.0))
+    assert taken.tactical.leader.control_holds_speed and taken.tactical.follower.control_holds_speed
+    assert not fit_driver(driver, road).tactical.leader.control_holds_speed  # a scenario's car: the paper's
+    mine = td.validate_python({"type": "tactical", "tactical": {"preset": "paper", "leader": {"control_holds_speed": False}}})
+    assert not fit_driver(mine, road, VehicleSpeed(1.0, 40.0)).tactical.leader.control_holds_speed  # the user's word
