@@ -74,11 +74,6 @@ class Road:
     #: edges. A car on any other edge -- a ramp on a bridge over the route, a road beside it --
     #: cannot reach the route's lanes there; None (a straight road): every edge may.
     meeting_edges: frozenset[str] | None = None
-    #: The edges that join the route at one of its junctions (:func:`~hgtp_sumo.road.net.joining_edges`):
-    #: every edge off the route that ends at a route junction (an on-ramp, a road merging into
-    #: it, a crossing road's approach) and the internal edges of those junctions. A car on one of
-    #: them beside the road may enter the route's lanes at the junction; None: none known.
-    joining_edges: frozenset[str] | None = None
 
     def route_urgent(self, s_m: float, k: int, lookahead_m: float) -> bool:
         """True when lane ``k`` at ``s_m`` needs two or more lane changes to a lane that

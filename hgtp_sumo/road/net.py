@@ -328,7 +328,7 @@ def _load_route(path: Path, route, from_edge, to_edge, vclass: str | None = DEFA
         lane_shapes={ln.getID(): np.asarray(ln.getShape(), dtype=float) for e in edges for ln in e.getLanes()},
         route_lanes=graph, lane_route_end_s=ends.end_s, lane_route_leaves=ends.leaves,
         lane_route_cut_s=route_cuts(table, ends.end_s), lane_route_changes=route_changes(ends.end_s, table.count),
-        meeting_edges=meeting_edges(net, edges), joining_edges=joining_edges(net, edges),
+        meeting_edges=meeting_edges(net, edges),
     )
 
 
@@ -345,23 +345,6 @@ def meeting_edges(net, edges: list) -> frozenset[str]:
             if eid[1:].rsplit("_", 1)[0] in nodes:
                 out.add(eid)
         elif e.getFromNode().getID() in nodes or e.getToNode().getID() in nodes:
-            out.add(eid)
-    return frozenset(out)
-
-
-def joining_edges(net, edges: list) -> frozenset[str]:
-    """The ids of the edges of ``net`` (sumolib) that join the route ``edges`` at one of its
-    junctions: every edge off the route that ends at a route junction, and the internal edges of
-    the route's junctions (a car on them enters the route's lanes there, or crosses them)."""
-    nodes = {n.getID() for e in edges for n in (e.getFromNode(), e.getToNode())}
-    own = {e.getID() for e in edges}
-    out = set()
-    for e in net.getEdges(withInternal=True):
-        eid = e.getID()
-        if eid.startswith(":"):
-            if eid[1:].rsplit("_", 1)[0] in nodes:
-                out.add(eid)
-        elif eid not in own and e.getToNode().getID() in nodes:
             out.add(eid)
     return frozenset(out)
 

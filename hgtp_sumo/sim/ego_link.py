@@ -12,9 +12,7 @@ Observation: one context subscription on the ego (position, angle, speed, length
 vehicle within ``radius_m``; one call per step on either backend). A car counts as near when it
 is on an edge that meets the route (``Road.meeting_edges``: not a ramp crossing it on a bridge)
 and its centre projects onto the ego's route (``0 <= s <= length``) within the road's edges plus
-one metre, or, on a road that joins the route at one of its junctions (``Road.joining_edges``),
-within 5 m of them (beside the road, about to enter it); cars on other roads around a junction
-are left out. Frames as in the session: SUMO gives
+one metre; cars on other roads around a junction are left out. Frames as in the session: SUMO gives
 the front bumper and navigational degrees; the road frame the centre and a heading relative to
 the road (:mod:`hgtp_sumo.sim.frames`).
 """
@@ -42,11 +40,6 @@ _VARS = (_VAR_POSITION, _VAR_ANGLE, _VAR_SPEED, _VAR_LENGTH, _VAR_WIDTH, _VAR_RO
 _SUMO_SPEED_MODE = 31
 _SUMO_LANE_CHANGE_MODE = 1621
 _OFFROAD_MARGIN_M = 1.0
-#: A car on a road that joins the route at a junction (``Road.joining_edges``: a road merging
-#: into it, an on-ramp, a crossing road) counts as near when its centre is within this distance
-#: [m] of the road's paved edges: it may enter the lane beside it at the junction (a lane
-#: change there into a lane the joining road feeds met a car no one saw).
-_JOINING_REACH_M = 5.0
 #: moveToXY's lane search radius on route roads [m], as the session sends it (sim/session.py says why).
 _MATCH_THRESHOLD_M = 10.0
 
@@ -206,11 +199,7 @@ class EgoLink:
         rows, codes = self._fronts(flat)
         cfs = self._cf
         pi = math.pi
-        joining = self.road.joining_edges
         for vid, row, code in zip(ids, rows, codes):
-            if code == OFF_EDGES and joining is not None and res[vid][_VAR_ROAD_ID] in joining \
-                    and self._joining_near(row[0], row[1]):
-                code = ON_ROAD  # beside the road on a road that joins it at the junction ahead
             if code != ON_ROAD:
                 if code == OFF_EDGES:
                     hints.pop(vid, None)
@@ -224,12 +213,6 @@ class EgoLink:
             length, width = dims[vid]
             out[vid] = VehicleState(s_o, d_o, psi_o, res[vid][_VAR_SPEED], length, width, cfs.get(vid))
         return out
-
-    def _joining_near(self, s_m: float, d_m: float) -> bool:
-        """True when a car at ``(s_m, d_m)`` beside the road is within :data:`_JOINING_REACH_M`
-        of its paved edges there."""
-        lanes = self.road.lanes_at(s_m)
-        return lanes.edge_lo_m - _JOINING_REACH_M <= d_m <= lanes.edge_hi_m + _JOINING_REACH_M
 
     def _first_sight(self, vid: str) -> None:
         from .vtypes import car_following_of
