@@ -2,7 +2,8 @@
 (the eclipse-sumo wheel's ``tools/game``, real libsumo): the Controller hands the merge to SUMO's
 own driver (hgtp_sumo/sim/cooperation.py) where the target lane is dense or the safety envelope
 refuses the lane change, takes the ego back once it is in a lane that continues, and the ego
-drives its whole trip -- it never waits at its lane's end while the target lane moves."""
+drives its whole trip -- it never waits at its lane's end while the target lane moves. (Driving
+at the vehicle's desired speed, the planner may find the gap itself and merge with no handover.)"""
 
 from __future__ import annotations
 
@@ -50,12 +51,15 @@ def test_a_vehicle_whose_lane_leaves_its_route_merges_and_drives_its_trip(tmp_pa
     assert math.isnan(ctl.stalled_at_s)
     assert not hits
     assert own_lane in lanes
+    assert lanes - {own_lane}  # it left the lane that leaves its route
     changes = ctl.merge_handover.changes
+    assert not ctl.merge_handover.active
+    if not changes:  # the planner merged by itself, at the vehicle's desired speed
+        return
     # SUMO's driver took the merge out of the lane that leaves the route; the planner took the ego
     # back in a lane that continues (its lateral offset there held), or at once for an emergency
     # brake the envelope sent (SUMO's driver may then have taken the merge again), and drove the rest
-    assert changes and changes[0].to_sumo and own_lane in changes[0].reason, changes
+    assert changes[0].to_sumo and own_lane in changes[0].reason, changes
     assert [c.to_sumo for c in changes] == [k % 2 == 0 for k in range(len(changes))], changes
     assert all("continues along the route" in c.reason or "an emergency" in c.reason for c in changes[1::2]), changes
-    assert not ctl.merge_handover.active
     assert ctl.merge_handover.steps > 0  # steps SUMO's driver moved the ego
