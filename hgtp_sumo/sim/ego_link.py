@@ -84,6 +84,9 @@ class EgoLink:
         #: the ego's deceleration as SUMO's cars assume it [m/s^2] (its vType's apparentDecel)
         self.apparent_decel_mps2 = float(self._v.getApparentDecel(ego_id))
         self._dims[ego_id] = (self.length_m, self.width_m)
+        #: the cars of the last observation placed where they will join the route (on a feeder
+        #: lane, not yet on the route's frame): the driver sees them, a log of where cars are does not
+        self.joining: frozenset[str] = frozenset()
         #: the other cars' frame conversion and road test, all cars in one call (sim/nearby.py)
         self._fronts = FrontsToFrame(road, _OFFROAD_MARGIN_M)
         self._subscribed = False
@@ -212,6 +215,7 @@ class EgoLink:
         for vid, s_j, d_j in joining:
             length, width = dims[vid]
             out[vid] = VehicleState(s_j, d_j, 0.0, res[vid][_VAR_SPEED], length, width, self._cf.get(vid))
+        self.joining = frozenset(vid for vid, _, _ in joining)
         if not ids:
             return out
         rows, codes = self._fronts(flat)
