@@ -257,7 +257,11 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
                     overlay = GuiOverlay(api, ctl.road, ctl.ego_id)
                 overlay.update(out.command, ctl.link.width_m)
             if out.states:
-                rows.append({vid: (st.s_m, st.d_m, st.heading_rad, st.speed_mps) for vid, st in out.states.items()})
+                # the log holds where the cars are: a feeder lane's car, which the driver sees where
+                # it will join the route, is not on the route's frame yet
+                joining = ctl.link.joining if ctl.link is not None else frozenset()
+                located = {vid: st for vid, st in out.states.items() if vid not in joining}
+                rows.append({vid: (st.s_m, st.d_m, st.heading_rad, st.speed_mps) for vid, st in located.items()})
                 if road_check is None:
                     from ..sim.road_check import SumoRoadCheck
 
@@ -266,7 +270,7 @@ def attach_run(plan: AttachPlan, out_root: str | Path, *, backend=None) -> RunRe
                     sumo_off.append(road_check.off_road(ctl.ego_id, 0.5 * ctl.link.width_m))
                 except SUMO_ERRORS:
                     sumo_off.append(False)
-                for vid, st in out.states.items():
+                for vid, st in located.items():
                     if vid not in dims:
                         dims[vid] = (st.length_m, st.width_m)
                         ids.append(vid)

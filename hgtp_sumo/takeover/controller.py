@@ -77,9 +77,9 @@ class ControlStep:
     the ``reason``; ``command``: the command sent (the last decision of the step), ``decisions``:
     every 0.1 s decision of the step in order (one at 0.1 s steps); ``shield``: the first
     intervention of the envelope among them; ``time_s``: episode
-    time since the takeover [s]; ``states``: the ego and the observed cars where they are (road
-    frame, ego first; a car on a lane feeding the route, which the driver sees where it will join
-    the route, is not there yet and is left out); ``partner``: the car the planner played against (None: none near).
+    time since the takeover [s]; ``states``: the ego and the observed cars as the driver saw them
+    (road frame, ego first; a car on a lane feeding the route where it will join the route,
+    ``EgoLink.joining``); ``partner``: the car the planner played against (None: none near).
     """
 
     active: bool
@@ -364,9 +364,6 @@ class Controller:
             self.release(f"the ego could not be observed: {exc}")
             return ControlStep(active=False, done=True, fault="vanished", time_s=t, reason=self._reason)
         ego = vehicles[self.ego_id]
-        # the states the step reports: where the cars are (a feeder lane's car is seen by the
-        # driver where it will join the route, but it is not on the route's frame yet)
-        located = vehicles if not link.joining else {k: v for k, v in vehicles.items() if k not in link.joining}
         if self._sent is not None:
             from ..sim.commands import not_honoured
 
@@ -374,17 +371,17 @@ class Controller:
             if why is not None:
                 self.release(why)
                 return ControlStep(active=False, done=True, fault="command_not_honoured", time_s=t,
-                                   states=located, reason=self._reason)
+                                   states=vehicles, reason=self._reason)
         why = self._off_route(sumo)
         if why is not None:
             self.release(why)
-            return ControlStep(active=False, done=True, fault="left_route", time_s=t, states=located, reason=self._reason)
+            return ControlStep(active=False, done=True, fault="left_route", time_s=t, states=vehicles, reason=self._reason)
         reach = ego.speed_mps * (self._n - 1) * self._dt  # travel within one SUMO step beyond a decision
-        self._stall.update(t, ego, [st for vid, st in located.items() if vid != self.ego_id])
+        self._stall.update(t, ego, [st for vid, st in vehicles.items() if vid != self.ego_id])
         if ego.s_m + 0.5 * ego.length_m + reach >= self.road.length_m - self.config.end_margin_m:
             self.reached_handback = True
             self.release(f"front of '{self.ego_id}' within {self.config.end_margin_m:g} m of its route's end")
-            return ControlStep(active=False, done=True, time_s=t, states=located, reason=self._reason)
+            return ControlStep(active=False, done=True, time_s=t, states=vehicles, reason=self._reason)
         decisions: list[Command] = []
         seen = vehicles
         state = ego
@@ -423,7 +420,7 @@ class Controller:
         rp = cmd.replan
         partner = (rp.partner or None) if rp is not None else None
         shield = next((c.shield for c in decisions if c.shield is not None), None)
-        return ControlStep(active=True, time_s=t, command=cmd, states=located, partner=partner,
+        return ControlStep(active=True, time_s=t, command=cmd, states=vehicles, partner=partner,
                            replan=cmd.replan, shield=shield, decisions=tuple(decisions), sumo_drives=sumo_drives)
 
     def _off_route(self, api) -> str | None:

@@ -16,9 +16,11 @@ from pathlib import Path
 import numpy as np
 
 from hgtp_sumo.bench.realworld import CORPUS, Net, copy_config
+from hgtp_sumo.road import load_road
 from hgtp_sumo.runner.run_folder import load_episode
 
 RAMP = next(net for net in CORPUS if net.name == "ramp")
+ENTRY = "gneE15 gneE17 gneE18 gneE13 gneE14 gneE7 gneE8 gneE11".split()  # onramp.12's route
 #: onramp.12 departs at 36 s; the corner (s = 386-398 m of its route) is passed 30-31 s later.
 END_S = 67.0
 
@@ -43,4 +45,12 @@ def test_an_entry_follows_a_sharp_corner_where_its_acceleration_lane_begins(tmp_
     assert jumps.max() < 0.2, jumps  # it steers with the corner, not across it
     assert np.abs(heading[at]).max() < 0.35, heading[at]
     assert trip["sumo_offroad_steps"] == 0, trip
+    # the log holds where cars are: the motorway's cars, which the planner sees where they will
+    # join the route while they are still on the road beside the ramp, enter it only on the route
+    road = load_road(cfg.parent / "ramp" / "ramp.net.xml", route=ENTRY)
+    join_s = road.edge_starts_m[ENTRY.index("gneE7")]
+    others = [j for j, vid in enumerate(log.vehicle_ids) if vid != "onramp.12"]
+    before = log.states[:, others, 0] < join_s - 1.0
+    beside = np.abs(log.states[:, others, 1] - 3.17) < 0.5
+    assert not (before & beside).any(), "a car on the motorway beside the ramp was logged on the route's frame"
     assert not trip.get("collision", False) and "collision" not in trip["reason"], trip

@@ -64,6 +64,7 @@ def test_a_takeover_at_the_on_ramp_sees_the_motorway_car_before_it_crosses_the_j
                 for vid, st in out.states.items():
                     if vid != "onramp.12" and libsumo.vehicle.getRoadID(vid) == "gneE3":
                         seen.append((st.s_m - ego.s_m, st.d_m, ego.s_m))
+                        assert vid in ctl.link.joining  # marked: not where the log puts cars
             libsumo.simulationStep()
     finally:
         ctl.release("test over")
