@@ -77,8 +77,9 @@ class ControlStep:
     the ``reason``; ``command``: the command sent (the last decision of the step), ``decisions``:
     every 0.1 s decision of the step in order (one at 0.1 s steps); ``shield``: the first
     intervention of the envelope among them; ``time_s``: episode
-    time since the takeover [s]; ``states``: the ego and the observed cars (road frame, ego
-    first); ``partner``: the car the planner played against (None: none near).
+    time since the takeover [s]; ``states``: the ego and the observed cars as the driver saw them
+    (road frame, ego first; a car on a lane feeding the route where it will join the route,
+    ``EgoLink.joining``); ``partner``: the car the planner played against (None: none near).
     """
 
     active: bool
