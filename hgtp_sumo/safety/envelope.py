@@ -439,6 +439,9 @@ class SafetyEnvelope:
         #: an id is never another object's), looked up without hashing the model's fields
         self._cf_by_id: dict[int, tuple] = {}
         self._others = np.empty((8, 6))  # the rows of the cars in range (_situation)
+        #: the same buffer as a flat memoryview (six item writes a row cost less than one numpy
+        #: row assignment from a tuple)
+        self._flat = memoryview(self._others).cast("B").cast("d")
         self._views: list[np.ndarray] = []  # self._others[:k] by k (the rows handed out per step)
         self._sit_obs: Observation | None = None  # the observation of the rows kept (_situation)
         self._sit_ego = ""
@@ -447,6 +450,14 @@ class SafetyEnvelope:
         self._zero_band = np.zeros((8, 3))
         self.lane_ends = LaneEnds(road)
         self._lane_ends_any = self.lane_ends.any
+
+    def __getstate__(self) -> dict:
+        state = {k: getattr(self, k) for k in self.__dict__ if k != "_flat"}
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._flat = memoryview(self._others).cast("B").cast("d")  # a memoryview does not pickle
 
     def warm_up(self) -> None:
         """Compile (or load) the kernels outside any deadline."""
@@ -480,6 +491,7 @@ class SafetyEnvelope:
         me = obs.vehicles[ego_id]
         s_e = me.s_m
         out = self._others
+        flat = self._flat
         ids: list[str] = []
         bad: list[str] = []
         cfs: list[tuple] = []
@@ -503,8 +515,15 @@ class SafetyEnvelope:
                 grown = np.empty((2 * k, 6))
                 grown[:k] = out
                 out = self._others = grown
+                flat = self._flat = memoryview(grown).cast("B").cast("d")
                 self._views = []
-            out[k] = (s, st.d_m, st.heading_rad, st.speed_mps, st.length_m, st.width_m)
+            b = 6 * k
+            flat[b] = s
+            flat[b + 1] = st.d_m
+            flat[b + 2] = st.heading_rad
+            flat[b + 3] = st.speed_mps
+            flat[b + 4] = st.length_m
+            flat[b + 5] = st.width_m
             ids.append(vid)
             cf = st.car_following
             if cf is None:

@@ -143,7 +143,9 @@ def run_episode(
         events.append(Event(*ev))
     try:
         read, check, apply = sess.read, sess.check, sess.apply
-        is_present = sess.is_present
+        live = sess.live_ids  # the session's set of the vehicles in the simulation
+        # per vehicle: index, id, half length, length, width [m] (one tuple unpacked a step)
+        cars = tuple(zip(range(n), ids, halves, len_f, wid_f))
         for k in range(rows):
             t = k * dt
             used = k + 1
@@ -151,8 +153,8 @@ def run_episode(
             kp = k * n
             obs_vehicles: dict[str, VehicleState] = {}
             ended = ""
-            for j, vid in enumerate(ids):
-                if not is_present(vid):
+            for j, vid, half, ln, wd in cars:
+                if vid not in live:
                     prev_state[j] = None
                     continue
                 s, d, psi, v = read(vid)
@@ -171,8 +173,8 @@ def run_episode(
                 b = kb + 4 * j
                 flat[b:b + 4] = prev_state[j] = (s, d, psi, v)
                 present[kp + j] = True
-                obs_vehicles[vid] = VehicleState(s, d, psi, v, len_f[j], wid_f[j])
-                if s + halves[j] >= end_front and not ended:
+                obs_vehicles[vid] = VehicleState(s, d, psi, v, ln, wd)
+                if s + half >= end_front and not ended:
                     ended = vid
             if traffic is not None:
                 ego_obs = obs_vehicles.get(ego_id)
@@ -274,7 +276,7 @@ def run_episode(
                 if k + 1 <= n_steps:
                     k1 = k + 1
                     for j, vid in enumerate(ids):
-                        if is_present(vid):
+                        if vid in live:
                             b = k1 * n4 + 4 * j
                             flat[b:b + 4] = read(vid)
                             present[k1 * n + j] = True

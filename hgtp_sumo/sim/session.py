@@ -144,7 +144,7 @@ class SumoSession:
         self._half = {v.id: 0.5 * float(v.length_m) for v in vehicles}
         self._width = {v.id: float(v.width_m) for v in vehicles}
         self._last: dict[str, tuple[float, float, float, float]] = {}
-        self._present: set[str] = set()
+        self._present: set[str] = set()  # filled and emptied in place, never replaced (live_ids)
         self._step = 0
         self._running = False
         self._tmp: Path | None = None
@@ -206,6 +206,13 @@ class SumoSession:
     def present(self) -> frozenset[str]:
         """Ids of the vehicles currently in the simulation."""
         return frozenset(self._present)
+
+    @property
+    def live_ids(self) -> set[str]:
+        """The session's own set of the ids in the simulation, kept up to date as vehicles arrive
+        or vanish (the same set for the whole session): ``vid in live_ids`` is :meth:`is_present`
+        without a method call, for the per-step loop. Read only; :attr:`present` is a copy."""
+        return self._present
 
     def _options(self, add_file: Path, err_file: Path) -> list[str]:
         sim = self.scenario.config.simulation
@@ -424,7 +431,8 @@ class SumoSession:
                 "insertion", f"SUMO did not insert vehicle(s) {', '.join(missing)}" + (f": {why}" if why else ""),
                 vehicle_id=missing[0],
             )
-        self._present = set(self.vehicle_ids)
+        self._present.clear()
+        self._present.update(self.vehicle_ids)
         self._step = 0
 
     def close(self) -> None:
@@ -600,11 +608,19 @@ class SumoSession:
         :class:`InvalidCommandError` (nothing sent) or :class:`SimError`."""
         if not checked:
             self.check(vid, cmd)
-        x, y, angle = self._to_sumo(vid, cmd.s_m, cmd.d_m, cmd.heading_rad)
         try:
             if self._line is None:
-                self._move_to_xy(vid, "", -1, x, y, angle, _KEEP_ROUTE_FREE)
+                # _to_sumo's straight-road case, inlined (the per-step path)
+                phi = self._theta + cmd.heading_rad
+                half = self._half[vid]
+                tx, ty = self._tx, self._ty
+                s, d = cmd.s_m, cmd.d_m
+                angle = math.fmod(90.0 - math.degrees(phi), 360.0)
+                self._move_to_xy(vid, "", -1, self._ox + s * tx - d * ty + half * math.cos(phi),
+                                 self._oy + s * ty + d * tx + half * math.sin(phi),
+                                 angle + 360.0 if angle < 0.0 else angle, _KEEP_ROUTE_FREE)
             else:
+                x, y, angle = self._to_sumo(vid, cmd.s_m, cmd.d_m, cmd.heading_rad)
                 # the edge/lane hints of the lane the car is in (internal junction lanes: no hint)
                 if vid in self._approach:
                     e, i, lid = self.sumo_lane(vid, cmd.s_m, cmd.d_m)
@@ -635,21 +651,21 @@ class SumoSession:
             arrived = self._arrived_ids()
             teleported = self._teleport_ids()
             collisions = self._collisions()
-            count = self._id_count()
+            traffic = self.traffic
+            # the count finds a vanished listed vehicle; with background traffic its next read does
+            count = self._id_count() if traffic is None else 0
         except SUMO_ERRORS as exc:
             why = self._error_log_tail(1)
             raise SimError("sumo_error", f"SUMO raised at t={self.time_s:.2f} s: {exc}" + (f" ({why})" if why else "")) from None
-        t = self._step * self.dt_s
         if teleported:
             ours = [vid for vid in teleported if vid in self._present]
             if ours:
-                raise SimError("teleport", f"SUMO teleported vehicle '{ours[0]}' at t={t:.2f} s", ours[0])
+                raise SimError("teleport", f"SUMO teleported vehicle '{ours[0]}' at t={self.time_s:.2f} s", ours[0])
         if arrived:
             self._present.difference_update(arrived)
-        if self.traffic is not None:
-            # Background vehicles are in the count: a vanished listed vehicle shows at its next read.
+        if traffic is not None:
             self.last_arrived, self.last_teleported = arrived, teleported
-            self.traffic.note_departed(self._simulation.getDepartedIDList())
+            traffic.note_departed(self._simulation.getDepartedIDList())
             if not collisions:
                 return StepReport(tuple(a for a in arrived if a in self._length)) if arrived else _QUIET
         elif count != len(self._present):
@@ -658,11 +674,12 @@ class SumoSession:
             if gone:
                 self._present.difference_update(gone)
                 raise SimError(
-                    "vanished", f"vehicle '{gone[0]}' vanished from the simulation at t={t:.2f} s "
+                    "vanished", f"vehicle '{gone[0]}' vanished from the simulation at t={self.time_s:.2f} s "
                     "(it neither arrived nor teleported)", gone[0],
                 )
         if not arrived and not collisions:
             return _QUIET
+        t = self.time_s
         return StepReport(
             tuple(a for a in arrived if a in self._length),
             tuple((t, c.collider, c.victim) for c in collisions),
