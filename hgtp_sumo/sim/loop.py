@@ -36,6 +36,8 @@ SIM_FAULTS = frozenset({"remove_vehicle", "teleport", "collide", "sumo_error", "
 # Observed motion beyond speed * dt * factor + slack in one step is a teleport.
 _JUMP_FACTOR = 1.5
 _JUMP_SLACK_M = 3.0
+#: Characters kept of a str column's value (shield kinds, partners).
+_STR_CHARS = 64
 
 
 def _check_policies(scenario: Scenario, policies: Mapping[str, DriverPolicy], sumo_ids: frozenset[str]) -> None:
@@ -104,8 +106,10 @@ def run_episode(
     n4 = 4 * n
     replan_ms = np.full((rows, n), np.nan)
     fallback = np.zeros((rows, n), dtype=bool)
-    shield = np.full((rows, n), "", dtype="<U64")
-    partner = np.full((rows, n), "", dtype="<U64")  # ReplanInfo.partner: whom a planner played with
+    # the shield and partner columns (ReplanInfo.partner: whom a planner played with) by flat index
+    # k * n + j, only where set; the '<U64' arrays are made once, in _log
+    shield: dict[int, str] = {}
+    partner: dict[int, str] = {}
     others: dict[tuple[int, int], tuple[str, ...]] = {}  # ReplanInfo.others by (row, vehicle)
     series: dict[str, np.ndarray] = {}  # named per-step diagnostics (ReplanInfo.series), (rows, n)
     events: list[Event] = []
@@ -157,7 +161,8 @@ def run_episode(
                 if vid not in live:
                     prev_state[j] = None
                     continue
-                s, d, psi, v = read(vid)
+                st = read(vid)
+                s, d, psi, v = st
                 prev = prev_state[j]
                 if prev is not None:
                     # A displacement no driving can produce in one step is a teleport, whatever
@@ -171,7 +176,7 @@ def run_episode(
                                           and abs(v - c.speed_mps) <= HONOUR_SPEED_MPS):
                     raise SimError("command_not_honoured", not_honoured(vid, t, s, d, v, c), vid)
                 b = kb + 4 * j
-                flat[b:b + 4] = prev_state[j] = (s, d, psi, v)
+                flat[b:b + 4] = prev_state[j] = st
                 present[kp + j] = True
                 obs_vehicles[vid] = VehicleState(s, d, psi, v, ln, wd)
                 if s + half >= end_front and not ended:
@@ -219,7 +224,7 @@ def run_episode(
                 if info is not None:
                     replan_ms[k, j] = info.wall_ms
                     if info.partner:
-                        partner[k, j] = info.partner
+                        partner[kp + j] = info.partner
                     if info.others:
                         others[(k, j)] = tuple(info.others)
                     if info.fallback:
@@ -233,9 +238,10 @@ def run_episode(
                             col[k, j] = value
                 si = cmd.shield
                 if si is not None:
-                    shield[k, j] = si.kind
-                    # one event per onset (or change) of an intervention, not one per step
-                    if k == 0 or shield[k - 1, j] != si.kind:
+                    shield[kp + j] = si.kind
+                    # one event per onset (or change) of an intervention, not one per step (the
+                    # column keeps 64 characters of a kind)
+                    if k == 0 or shield.get(kp - n + j, "")[:_STR_CHARS] != si.kind:
                         events.append(Event(t, "shield", vid, f"{si.kind}: {si.reason}"))
             if status != "ok":
                 break
@@ -338,15 +344,27 @@ def _log(scenario, ids, lengths, widths, used, time_s, flat, present, accel, ste
         sumo_collisions=tuple(collisions),
         status=status,
         reason=reason,
-        shield=shield[:used].copy(),
+        shield=_str_column(shield, used, len(ids)),
         safety_enabled=bool(cfg.safety.enabled) and cfg.ego.driver.type != "sumo",
         series={name: col[:used].copy() for name, col in (series or {}).items()},
         lane_grid=road.lane_grid,
         traffic=traffic,
         approach_grid=road.approach.grid() if road.approach is not None else None,
-        partner=partner[:used].copy() if partner is not None else None,
+        partner=_str_column(partner, used, len(ids)) if partner is not None else None,
         others=_others_array(others, used, len(ids)),
     )
+
+
+def _str_column(values: dict[int, str], rows: int, n: int) -> np.ndarray:
+    """The (rows, n) '<U64' array of the str column ``{k * n + j: value}`` ('' where unset; a value
+    keeps its first 64 characters)."""
+    out = np.zeros((rows, n), dtype=f"<U{_STR_CHARS}")
+    flat = out.reshape(-1)
+    m = rows * n
+    for i, value in values.items():
+        if i < m:
+            flat[i] = value
+    return out
 
 
 def _states(flat: list[float], rows: int, n: int) -> np.ndarray:

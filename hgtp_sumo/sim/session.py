@@ -162,6 +162,9 @@ class SumoSession:
         #: Approach lanes (LaneTable in the road frame) of vehicles with their own route.
         self._approach = {vid: vr.approach for vid, vr in scenario.vehicle_routes.items() if vr.approach is not None}
         self._checkers = {vid: CommandChecker(self.road, self.dt_s, limits, a) for vid, a in self._approach.items()}
+        #: each externally driven vehicle's command test (``CommandChecker.problem``), bound once
+        self._problem = {vid: self._checkers.get(vid, self._checker).problem
+                         for vid in self.vehicle_ids if vid not in self.sumo_driven}
         #: Background traffic (``traffic:``): the ego's observer, built at start (sim/traffic.py).
         self.traffic = None
         self._traffic_cfg = cfg.traffic
@@ -593,12 +596,15 @@ class SumoSession:
     def check(self, vid: str, cmd: Command) -> None:
         """Raise :class:`InvalidCommandError` unless ``cmd`` is a plausible next state of ``vid``
         from its last observed state (``read`` must have been called this step)."""
-        if vid in self.sumo_driven:
-            raise InvalidCommandError(vid, self.time_s, "vehicle is driven by SUMO; it takes no commands")
         last = self._last.get(vid)
-        if last is None:
-            raise InvalidCommandError(vid, self.time_s, "no observed state to command from (call read first)")
-        why = self._checkers.get(vid, self._checker).problem(cmd, last[0], last[1], last[3])
+        problem = self._problem.get(vid)
+        if problem is None or last is None:
+            if vid in self.sumo_driven:
+                raise InvalidCommandError(vid, self.time_s, "vehicle is driven by SUMO; it takes no commands")
+            if last is None:
+                raise InvalidCommandError(vid, self.time_s, "no observed state to command from (call read first)")
+            problem = self._checker.problem  # a vehicle the scenario does not list: the road's bounds
+        why = problem(cmd, last[0], last[1], last[3])
         if why is not None:
             raise InvalidCommandError(vid, self.time_s, why)
 
