@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import inspect
 import math
@@ -53,6 +54,8 @@ def test_value_types_stay_frozen_equal_hashable_and_picklable():
     assert dataclasses.replace(cmd, s_m=5.0).s_m == 5.0
     back = pickle.loads(pickle.dumps(Command(1.0, 2.0, 0.0, 3.0, 0.5, 0.0, shield=ShieldInfo("cap_accel", "r"))))
     assert (back.s_m, back.accel_mps2, back.shield.kind, back.shield.reason) == (1.0, 0.5, "cap_accel", "r")
+    assert type(st) is VehicleState and copy.copy(st) == st and copy.deepcopy(cmd) == cmd
+    assert type(copy.deepcopy(st)) is VehicleState
     obs = Observation(0.5, 5, 0.1, "ego", {"ego": st})
     assert obs.commands == {} and obs.vehicles["ego"] is st
     assert ReplanInfo(1.0, 3, True).series is None and Plan("ego", 0.0, 0.1, None, None).vehicle_id == "ego"
@@ -74,6 +77,10 @@ def test_refuses_what_it_cannot_reproduce():
     class KwOnly:
         a: float = field(kw_only=True)
 
-    for cls in (NoSlots, PostInit, KwOnly):
+    @dataclass(frozen=True, slots=True)
+    class Derived(_Plain):
+        d: float = 0.0
+
+    for cls in (NoSlots, PostInit, KwOnly, Derived):
         with pytest.raises(TypeError, match="slot_init"):
             slot_init(cls)

@@ -34,6 +34,14 @@ does) and, with ``_median`` in the name, the median:
   slow short episode makes it smaller, even negative), its median is not;
   ``sumo_calls_per_step``: the API calls of one step. Target ``own_us_per_step`` <= 15 us
   (2 cars, straight net).
+- ``own_us_per_step_p50`` / ``sumo_calls_us_per_step_p50`` (and ``curved_``): the same split
+  per step, as ``bench attach_osm`` measures it: within the long episodes of the split, each
+  step from one return of SUMO's step to the next (the loop's read, drivers, envelope, checks,
+  commands and SUMO's step), less its SUMO calls and their wrappers; the median over the steps
+  of all repeats (the first 10 steps of each episode left out). A step the machine's other jobs
+  preempt (a lost time slice, milliseconds) moves a whole-episode differential by several us
+  per step; the median step does not see it. It leaves out what an episode costs once
+  (start-up, the log's arrays at the end).
 - ``frame_to_frame_us``: one point, SUMO x-y -> road frame near a hint (``Road.to_road`` on the
   S-bend route, the scalar path the session uses), averaged over 20 000 points. Target <= 5 us.
 """
@@ -76,21 +84,28 @@ def _episode(duration_s: float, curved: bool = False, backend=None) -> tuple[flo
     return wall, cpu
 
 
-def _split(curved: bool) -> tuple[float, float, float]:
+def _split(curved: bool, per_step: list[tuple[float, float]] | None = None) -> tuple[float, float, float]:
     """One differential (60 s minus 1 s episode) with every SUMO call timed, split within the same
     two episodes: (SUMO's calls [us], the rest [us], calls) per step; the wrapper's own cost per
-    call (:func:`~hgtp_sumo.sim.call_timer.wrapper_overhead_s`) is charged to neither."""
+    call (:func:`~hgtp_sumo.sim.call_timer.wrapper_overhead_s`) is charged to neither.
+    ``per_step`` receives ``(SUMO's calls [us], the rest [us])`` of each step of the long episode
+    (from one return of SUMO's step to the next; the first 10 left out)."""
     from ..sim.backend import BackendSpec
     from ..sim.call_timer import CallTimer, wrapper_overhead_s
 
-    long_t, short_t = CallTimer(), CallTimer()
+    long_t, short_t = CallTimer(per_step=True), CallTimer()
     long_ = _episode(60.0, curved, BackendSpec("libsumo", timer=long_t))
     short = _episode(1.0, curved, BackendSpec("libsumo", timer=short_t))
     steps = 600 - 10
     wall = (long_[0] - short[0]) / steps
     sumo = (long_t.total_s - short_t.total_s) / steps
     calls = (long_t.calls - short_t.calls) / steps
-    return sumo * 1e6, (wall - sumo - calls * wrapper_overhead_s(20_000)) * 1e6, calls
+    over = wrapper_overhead_s(20_000)
+    if per_step is not None:
+        marks = long_t.steps[10:]
+        for (t0, s0, c0), (t1, s1, c1) in zip(marks, marks[1:]):
+            per_step.append(((s1 - s0) * 1e6, (t1 - t0 - (s1 - s0) - (c1 - c0) * over) * 1e6))
+    return sumo * 1e6, (wall - sumo - calls * over) * 1e6, calls
 
 
 def _movetoxy_us(n_rep: int = 5) -> float:
@@ -193,7 +208,8 @@ def run(args) -> list[Figure]:
         curved.append((long_[0] - short[0]) / (600 - 10) * 1e6)
         curved_cpu.append((long_[1] - short[1]) / (600 - 10) * 1e6)
     frame = _frame_us()
-    split = {c: [_split(c) for _ in range(3 * repeats)] for c in (False, True)}
+    steps: dict[bool, list[tuple[float, float]]] = {False: [], True: []}
+    split = {c: [_split(c, steps[c]) for _ in range(3 * repeats)] for c in (False, True)}
     from ..sim.backend import BackendSpec
 
     remote = [_session_step_us(BackendSpec("traci")) for _ in range(max(3, repeats // 2))]
@@ -208,9 +224,13 @@ def run(args) -> list[Figure]:
         Figure("sumo_calls_us_per_step", statistics.median(x[0] for x in split[False]), "us"),
         Figure("own_us_per_step", statistics.median(x[1] for x in split[False]), "us"),
         Figure("sumo_calls_per_step", split[False][0][2], "calls"),
+        Figure("sumo_calls_us_per_step_p50", statistics.median(x[0] for x in steps[False]), "us"),
+        Figure("own_us_per_step_p50", statistics.median(x[1] for x in steps[False]), "us"),
         Figure("curved_sumo_calls_us_per_step", statistics.median(x[0] for x in split[True]), "us"),
         Figure("curved_own_us_per_step", statistics.median(x[1] for x in split[True]), "us"),
         Figure("curved_sumo_calls_per_step", split[True][0][2], "calls"),
+        Figure("curved_sumo_calls_us_per_step_p50", statistics.median(x[0] for x in steps[True]), "us"),
+        Figure("curved_own_us_per_step_p50", statistics.median(x[1] for x in steps[True]), "us"),
         Figure("sim_step_overhead_us", min(overhead), "us"),
         Figure("sim_step_overhead_median_us", statistics.median(overhead), "us"),
         Figure("episode_20s_wall_s", min(wall20), "s"),

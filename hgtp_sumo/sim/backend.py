@@ -232,7 +232,7 @@ class Backend:
         """The per-step function ``domain.name``: for libsumo the SWIG function behind the
         wrapper (saves one Python call, ~0.15 us), else the connection's method."""
         fn = self._raw(domain, name)
-        return fn if self.spec.timer is None else self.spec.timer.wrap(fn)
+        return fn if self.spec.timer is None else self.spec.timer.wrap(fn, step=(domain, name) == ("simulation", "step"))
 
     def _raw(self, domain: str, name: str):
         api = self.api if self.spec.timer is None else self.api._target

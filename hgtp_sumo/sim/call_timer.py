@@ -16,22 +16,43 @@ from typing import Any, Callable
 
 
 class CallTimer:
-    """Accumulates the wall time [s] and the number of SUMO API calls made through its wrappers."""
+    """Accumulates the wall time [s] and the number of SUMO API calls made through its wrappers.
 
-    __slots__ = ("total_s", "calls")
+    With ``per_step``, the wrapper of SUMO's step (``step=True`` in :meth:`wrap`) also appends
+    ``(clock [s], total_s [s], calls)`` to :attr:`steps` as each step returns: the interval between
+    two marks is one step of the caller's loop, and the differences of the other two its SUMO
+    time and calls."""
 
-    def __init__(self) -> None:
+    __slots__ = ("total_s", "calls", "steps")
+
+    def __init__(self, per_step: bool = False) -> None:
         self.total_s = 0.0
         self.calls = 0
+        self.steps: list[tuple[float, float, int]] | None = [] if per_step else None
 
     def reset(self) -> None:
         self.total_s = 0.0
         self.calls = 0
+        if self.steps is not None:
+            self.steps = []
 
-    def wrap(self, fn: Callable) -> Callable:
-        """``fn`` timed: the same arguments, result and exceptions."""
+    def wrap(self, fn: Callable, step: bool = False) -> Callable:
+        """``fn`` timed: the same arguments, result and exceptions; ``step``: ``fn`` is SUMO's step
+        (marked in :attr:`steps` when the timer keeps them)."""
         clock = time.perf_counter
         timer = self
+        if step and self.steps is not None:
+            def timed_step(*args, **kwargs):
+                t0 = clock()
+                try:
+                    return fn(*args, **kwargs)
+                finally:
+                    t1 = clock()
+                    timer.total_s += t1 - t0
+                    timer.calls += 1
+                    timer.steps.append((t1, timer.total_s, timer.calls))
+
+            return timed_step
 
         def timed(*args, **kwargs):
             t0 = clock()
@@ -57,8 +78,8 @@ class _Proxy:
     too, their functions timed; exceptions, classes below the domains and plain values are
     returned as they are."""
 
-    def __init__(self, target: Any, timer: CallTimer, depth: int) -> None:
-        self._target, self._timer, self._depth = target, timer, depth
+    def __init__(self, target: Any, timer: CallTimer, depth: int, domain: str = "") -> None:
+        self._target, self._timer, self._depth, self._domain = target, timer, depth, domain
         self._cache: dict[str, Any] = {}
 
     def __getattr__(self, name: str) -> Any:
@@ -70,9 +91,10 @@ class _Proxy:
         if name.startswith("__") or (isinstance(value, type) and issubclass(value, BaseException)):
             out = value
         elif self._depth == 0 and (isinstance(value, type) or not (callable(value) or isinstance(value, _PLAIN))):
-            out = _Proxy(value, self._timer, 1)  # a domain: libsumo's are classes, TraCI's objects
+            out = _Proxy(value, self._timer, 1, name)  # a domain: libsumo's are classes, TraCI's objects
         elif callable(value) and not isinstance(value, type):
-            out = self._timer.wrap(value)
+            step = (self._domain, name) == ("simulation", "step") or (self._depth == 0 and name == "simulationStep")
+            out = self._timer.wrap(value, step=step)
         else:
             out = value
         self._cache[name] = out

@@ -48,3 +48,18 @@ def test_the_proxy_times_the_domains_functions_and_passes_exceptions_through():
     assert api.TraCIException is libsumo.TraCIException
     assert api.vehicle.getIDCount is api.vehicle.getIDCount  # wrapped once
     assert api.vehicle.getIDCount is not libsumo.vehicle.getIDCount
+
+
+def test_a_per_step_timer_marks_every_sumo_step_of_the_episode():
+    timer = CallTimer(per_step=True)
+    log = _log(False, BackendSpec("libsumo", timer=timer))
+    marks = timer.steps
+    # insertion's step, then one per row after the first (the last row ends the episode)
+    assert len(marks) == len(log.time_s)
+    clocks, totals, calls = zip(*marks)
+    assert list(clocks) == sorted(clocks) and list(totals) == sorted(totals)
+    assert calls[-1] <= timer.calls and all(b - a >= 1 for a, b in zip(calls, calls[1:]))
+    # each step's SUMO time lies within the step
+    assert all(s1 - s0 <= t1 - t0 for (t0, s0, _), (t1, s1, _) in zip(marks, marks[1:]))
+    timer.reset()
+    assert timer.steps == [] and CallTimer().steps is None
