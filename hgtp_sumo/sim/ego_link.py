@@ -18,7 +18,10 @@ it will join the route, as far along its own lanes before the lane it joins as i
 (:mod:`hgtp_sumo.road.feeders`): a car about to enter the ego's acceleration lane's motorway lane
 is seen behind it there, not only once it has crossed the junction. Frames as in the session: SUMO gives
 the front bumper and navigational degrees; the road frame the centre and a heading relative to
-the road (:mod:`hgtp_sumo.sim.frames`).
+the road (:mod:`hgtp_sumo.sim.frames`); on a route's line the ego's heading is measured from the
+chord to its front's point of the lane, so that its front bumper, which SUMO maps onto a lane,
+stays on the lane where the road turns (:mod:`hgtp_sumo.sim.body_pose`); the lane hint sent with
+its pose is the lane at its front.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ import math
 
 from ..road import Road
 from ..types import Command, VehicleState
+from .body_pose import chord_heading_rad
 from .frames import wrap_angle
 from .nearby import NO_LANES, OFF_EDGES, ON_ROAD, FrontsToFrame
 from .shadow import ShadowKeeper
@@ -135,8 +139,8 @@ class EgoLink:
         half = 0.5 * self._dims[vid][0]
         xc, yc = x - half * math.cos(phi), y - half * math.sin(phi)
         if self._line is not None:
-            s, d, th = self._line.frame1(xc, yc, hint)
-            psi = phi - th
+            s, d, _ = self._line.frame1(xc, yc, hint)
+            psi = phi - chord_heading_rad(self._line, s, d, half)[2]
         else:
             dx, dy = xc - self._ox, yc - self._oy
             s, d = dx * self._tx + dy * self._ty, -dx * self._ty + dy * self._tx
@@ -146,9 +150,10 @@ class EgoLink:
         return s, d, psi, speed
 
     def to_sumo(self, s: float, d: float, psi: float, half: float) -> tuple[float, float, float]:
-        """SUMO ``(x, y, angle)`` of the front bumper of a car with centre ``(s, d)``, heading ``psi``."""
+        """SUMO ``(x, y, angle)`` of the front bumper of a car with centre ``(s, d)``, heading ``psi``
+        (from the chord to its front's point of the lane on a route's line: :mod:`hgtp_sumo.sim.body_pose`)."""
         if self._line is not None:
-            xc, yc, th = self._line.xy1(s, d)
+            xc, yc, th = chord_heading_rad(self._line, s, d, half)
             phi = th + psi
         else:
             phi = self._theta + psi
@@ -258,7 +263,7 @@ class EgoLink:
         if self._line is None:
             self._v.moveToXY(self.ego_id, "", -1, x, y, angle, _KEEP_ROUTE_FREE)
         else:
-            e, i, lid = self.road.sumo_lane(cmd.s_m, cmd.d_m)
+            e, i, lid = self.road.sumo_lane(min(cmd.s_m + 0.5 * self.length_m, self.road.length_m), cmd.d_m)
             if lid.startswith(":"):
                 e, i = "", -1
             self._v.moveToXY(self.ego_id, e, i, x, y, angle, _KEEP_ROUTE_ON_ROUTE, _MATCH_THRESHOLD_M)

@@ -13,7 +13,14 @@ On the paper's roads (straight, or 0.0036 1/m at most) the bound is the vehicle'
 Where the bound is widened, each step of the plan also gets its own steering window: the steer
 that holds the car's heading relative to the road at the curvature it can meet during that step,
 ``atan(L kappa / (1 - kappa d))`` over the ``s`` it reaches at the model's acceleration bounds, give or take the vehicle's own ``steer_max_rad``, within the
-replan's bound (:func:`steer_window_rad`). The replan's bound alone is one box for the whole
+replan's bound (:func:`steer_window_rad`); toward the corner's outside (less steer than the corner
+needs) the window keeps ``steer_max_rad`` only from :data:`CRAWL_FULL_MPS` up, and a share of it
+in proportion to the speed below (:data:`CRAWL_MIN_SHARE` at least). The control term pulls the
+steer toward zero, which on a corner is that side's edge; where the car is slow its lane term sees
+too little road within the horizon to pull back, and a steer at that edge turns the heading away
+from the road's by ``steer_max_rad / L`` per metre travelled whatever the speed: a truck queued
+through a 6.4 m-radius corner, a metre at a time, turned 0.1 rad off the road, which put its front
+bumper, 6 m ahead, 0.7 m off its lane's centre. The replan's bound alone is one box for the whole
 horizon: on a junction corner shorter than the horizon's reach (a ramp's 6.6 m radius, 45 degrees
 in 12 m) it let the plan steer by the corner's need plus its own bound *against* the corner (a
 right-hand corner's 0.42 rad taken at +0.47 rad: a swing across two lanes within 0.4 s), and at a
@@ -42,6 +49,11 @@ REACH_PAD_M = 10.0
 HEADROOM_SHARE = 0.5
 #: Smallest ``1 - kappa d`` of a window's road-following steer (a car far inside a tight curve).
 MIN_FRAME_SCALE = 0.5
+#: Speed [m/s] from which a window's side toward the corner's outside is the car's whole
+#: ``steer_max_rad``; below it that side shrinks in proportion to the speed.
+CRAWL_FULL_MPS = 5.0
+#: Smallest share of ``steer_max_rad`` a window keeps toward the corner's outside (at a standstill).
+CRAWL_MIN_SHARE = 0.1
 
 
 def max_curvature_ahead(ds_m: float, kappa: np.ndarray, s_m: float, reach_m: float) -> float:
@@ -81,6 +93,7 @@ def steer_window_rad(ds_m: float, kappa: np.ndarray, s_m: float, d_m: float, spe
     v = max(float(speed_mps), 0.0)
     lo = np.empty(steps)
     hi = np.empty(steps)
+    out = steer_max_rad * min(max(v / CRAWL_FULL_MPS, CRAWL_MIN_SHARE), 1.0)
     grid = np.arange(n) * ds_m
     for k in range(steps):
         t = k * dt_s
@@ -90,6 +103,7 @@ def steer_window_rad(ds_m: float, kappa: np.ndarray, s_m: float, d_m: float, spe
         i1 = min(max(int(math.floor(b / ds_m)), 0), n - 1)
         kap = np.concatenate([np.interp([a, b], grid, kappa), kappa[i0:i1 + 1] if i1 >= i0 else kappa[:0]])
         need = np.arctan(wheelbase_m * kap / np.maximum(1.0 - kap * d_m, MIN_FRAME_SCALE))
-        lo[k] = min(max(float(need.min()) - steer_max_rad, -bound_rad), bound_rad)
-        hi[k] = min(max(float(need.max()) + steer_max_rad, -bound_rad), bound_rad)
+        n_lo, n_hi = float(need.min()), float(need.max())
+        lo[k] = min(max(n_lo - (out if n_lo > 0.0 else steer_max_rad), -bound_rad), bound_rad)
+        hi[k] = min(max(n_hi + (out if n_hi < 0.0 else steer_max_rad), -bound_rad), bound_rad)
     return lo, hi

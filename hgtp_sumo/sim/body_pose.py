@@ -1,0 +1,54 @@
+"""Where a vehicle's body points on a curved road frame: its heading measured from the chord to
+its front's point of the lane, not from the road's tangent at its centre.
+
+The road frame holds a vehicle by the centre of its box ``(s, d)`` and a heading ``psi``; SUMO
+places it by its *front bumper* and maps that point onto a lane. Measured from the tangent at the
+centre, ``psi = 0`` on a curve of curvature ``kappa`` puts the front ``L/2`` ahead along the
+tangent, off the lane's centre by about ``kappa (L/2)^2 / 2`` toward the outside: 2.8 m for a
+12 m truck in a junction corner of 6.4 m radius (SUMO maps its front bumper 1.4-1.9 m off a
+3.2 m lane's centre while its centre stands on the lane's centre), 0.6 m for a 5 m car at
+0.18 1/m. SUMO's own driver sets a vehicle's angle from its front and back on the lane, so its
+body is a chord of the lane.
+
+So the heading ``psi`` of the frame is measured from the chord ``chi(s, d)`` from the centre's
+point ``P(s, d)`` to the point ``P(s + L/2, d)`` of the same offset half a length ahead:
+``phi = chi(s, d) + psi`` is the body's world heading, and a vehicle that holds ``psi = 0`` at
+``d`` has its front on the lane line at ``d`` wherever the road turns (its centre on that line
+too). On a straight stretch ``chi`` is the road's heading. The map is its own exact inverse:
+from SUMO's front ``F`` and heading ``phi``, ``C = F - L/2 (cos phi, sin phi)``, ``(s, d)`` the
+frame point of ``C``, ``psi = phi - chi(s, d)``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from ..road.frame import _to_xy1
+
+
+@njit(cache=True)
+def _chord_heading(s, d, half, G, ds):
+    """``(x, y, chi)`` [m, m, rad]: the world point of frame point ``(s, d)`` and the heading of the
+    chord from it to the frame point ``(s + half, d)`` (CCW from +x, on the branch of the road's
+    heading at ``s``); ``G`` the reference line's nodes (:func:`hgtp_sumo.road.frame._to_xy1`)."""
+    xc, yc, th = _to_xy1(s, d, G, ds)
+    if half <= 0.0:
+        return xc, yc, th
+    xf, yf, _ = _to_xy1(s + half, d, G, ds)
+    dx = xf - xc
+    dy = yf - yc
+    if dx * dx + dy * dy < 1e-12:
+        return xc, yc, th
+    # the chord's turn from the tangent, in (-pi, pi], added to the tangent's unwrapped heading
+    c = math.cos(th)
+    sn = math.sin(th)
+    return xc, yc, th + math.atan2(-dx * sn + dy * c, dx * c + dy * sn)
+
+
+def chord_heading_rad(line, s_m: float, d_m: float, half_length_m: float) -> tuple[float, float, float]:
+    """``(x [m], y [m], chi [rad])`` of a vehicle's centre at frame point ``(s_m, d_m)`` of the
+    reference line ``line`` (:class:`~hgtp_sumo.road.frame.ReferenceLine`) and the chord heading
+    its frame heading is measured from (module docstring), for half length ``half_length_m``."""
+    return _chord_heading(float(s_m), float(d_m), float(half_length_m), line._G, float(line.ds_m))
