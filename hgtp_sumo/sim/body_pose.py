@@ -11,7 +11,8 @@ tangent, off the lane's centre by about ``kappa (L/2)^2 / 2`` toward the outside
 body is a chord of the lane.
 
 So the heading ``psi`` of the frame is measured from the chord ``chi(s, d)`` from the centre's
-point ``P(s, d)`` to the point ``P(s + L/2, d)`` of the same offset half a length ahead:
+point ``P(s, d)`` to the point ``P(s_f, d)`` of the same offset half a length ahead (``s_f >= s``
+with ``|P(s_f, d) - P(s, d)| = L/2``; ``s_f = s + L/2`` on a straight):
 ``phi = chi(s, d) + psi`` is the body's world heading, and a vehicle that holds ``psi = 0`` at
 ``d`` has its front on the lane line at ``d`` wherever the road turns (its centre on that line
 too). On a straight stretch ``chi`` is the road's heading. The map is its own exact inverse:
@@ -28,17 +29,35 @@ from numba import njit
 from ..road.frame import _to_xy1
 
 
+#: Steps of the search for the lane line's point half a length from the centre (``_chord_heading``).
+_CHORD_STEPS = 8
+
+
 @njit(cache=True)
 def _chord_heading(s, d, half, G, ds):
     """``(x, y, chi)`` [m, m, rad]: the world point of frame point ``(s, d)`` and the heading of the
-    chord from it to the frame point ``(s + half, d)`` (CCW from +x, on the branch of the road's
-    heading at ``s``); ``G`` the reference line's nodes (:func:`hgtp_sumo.road.frame._to_xy1`)."""
+    chord from it to the point of the line at offset ``d`` a distance ``half`` from it (CCW from
+    +x, on the branch of the road's heading at ``s``); ``G`` the reference line's nodes
+    (:func:`hgtp_sumo.road.frame._to_xy1`)."""
     xc, yc, th = _to_xy1(s, d, G, ds)
     if half <= 0.0:
         return xc, yc, th
-    xf, yf, _ = _to_xy1(s + half, d, G, ds)
-    dx = xf - xc
-    dy = yf - yc
+    # the point of the line at offset d whose distance from the centre is the half length: the
+    # distance grows with the arc length ahead (at a rate (1 - kappa d) cos(angle)); secant steps
+    # from the centre (distance 0) and s + half converge within a few steps
+    s0 = s
+    r0 = 0.0
+    sf = s + half
+    dx = 0.0
+    dy = 0.0
+    for _ in range(_CHORD_STEPS):
+        xf, yf, _t = _to_xy1(sf, d, G, ds)
+        dx = xf - xc
+        dy = yf - yc
+        r = math.sqrt(dx * dx + dy * dy)
+        if abs(r - half) < 1e-6 or abs(r - r0) < 1e-9:
+            break
+        s0, r0, sf = sf, r, sf + (half - r) * (sf - s0) / (r - r0)
     if dx * dx + dy * dy < 1e-12:
         return xc, yc, th
     # the chord's turn from the tangent, in (-pi, pi], added to the tangent's unwrapped heading

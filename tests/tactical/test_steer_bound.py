@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from hgtp_sumo.tactical.steer_bound import max_curvature_ahead, steer_bound_rad, steer_ref_rad, steer_window_rad
+from hgtp_sumo.tactical.steer_bound import CRAWL_FULL_MPS, CRAWL_MIN_SHARE, max_curvature_ahead, steer_bound_rad, steer_ref_rad, steer_window_rad
 
 PAPER_STEER_RAD = 0.0867
 
@@ -63,7 +63,25 @@ def test_each_step_steers_around_what_the_corner_needs_where_it_is():
     lo, hi = steer_window_rad(1.0, kappa, 17.0, 0.0, 10.0, 0.1, 5, -5.0, 2.5, 3.0, PAPER_STEER_RAD, bound)
     assert hi[0] == PAPER_STEER_RAD and hi[-1] < 0.0
     assert np.all(lo <= hi) and np.all(lo >= -bound) and np.all(hi <= bound)
-    # standing still: one s for every step, so one window
+    # standing still: one s for every step, so one window; toward the corner's outside (less steer
+    # than it needs: above the need of this right-hand corner) only the crawl's share of the bound
     lo, hi = steer_window_rad(1.0, kappa, 25.0, 0.0, 0.0, 0.1, 5, -5.0, 0.0, 3.0, PAPER_STEER_RAD, bound)
     assert np.all(lo == lo[0]) and np.all(hi == hi[0])
-    assert math.isclose(hi[0], need + PAPER_STEER_RAD) and math.isclose(lo[0], max(need - PAPER_STEER_RAD, -bound))
+    assert math.isclose(hi[0], need + CRAWL_MIN_SHARE * PAPER_STEER_RAD)
+    assert math.isclose(lo[0], max(need - PAPER_STEER_RAD, -bound))
+
+
+def test_a_crawl_through_a_corner_keeps_little_steer_toward_its_outside():
+    # a left-hand corner of 0.157 1/m (a 6.4 m radius): at 1 m/s a fifth of the car's bound below
+    # what the corner needs, the whole bound above it; from CRAWL_FULL_MPS on the whole bound both ways
+    kappa = np.full(100, 0.157)
+    bound = steer_bound_rad(PAPER_STEER_RAD, 3.0, 0.157)
+    need = math.atan(3.0 * 0.157)
+    lo, hi = steer_window_rad(1.0, kappa, 50.0, 0.0, 1.0, 0.1, 5, -5.0, 2.5, 3.0, PAPER_STEER_RAD, bound)
+    assert np.allclose(lo, need - PAPER_STEER_RAD / CRAWL_FULL_MPS)
+    assert np.allclose(hi, min(need + PAPER_STEER_RAD, bound))
+    lo, hi = steer_window_rad(1.0, kappa, 50.0, 0.0, CRAWL_FULL_MPS, 0.1, 5, -5.0, 2.5, 3.0, PAPER_STEER_RAD, bound)
+    assert np.allclose(lo, need - PAPER_STEER_RAD)
+    # on the straight both sides are the car's own at any speed
+    lo, hi = steer_window_rad(1.0, np.zeros(100), 50.0, 0.0, 1.0, 0.1, 5, -5.0, 2.5, 3.0, PAPER_STEER_RAD, bound)
+    assert np.allclose(lo, -PAPER_STEER_RAD) and np.allclose(hi, PAPER_STEER_RAD)

@@ -1,0 +1,43 @@
+"""A 12 m truck queued through a junction corner keeps its front bumper on SUMO's lane: SUMO's own
+ramp example (eclipse-sumo wheel, ``tools/game/ramp.sumocfg``, its own demand and 0.2 s step), the
+exit vehicle ``offramp.9`` (vType ``truck``, 12 m) taken over with default settings. Behind the
+queue of the off-ramp it crawls into the corner of junction ``gneJ5`` (curvature up to 0.157 1/m,
+a 6.4 m radius) and stands there with its centre in the corner and its front on edge ``gneE16``,
+which SUMO maps onto a lane and judges. Its front stays on that lane (0 steps off SUMO's road);
+the trip ends with the simulation, before its handback point, as SUMO's own driver's does
+(real libsumo; the configuration's end cut to a few seconds after it stops)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from hgtp_sumo.bench.realworld import CORPUS, Net, copy_config
+from hgtp_sumo.runner.run_folder import load_episode
+
+RAMP = next(net for net in CORPUS if net.name == "ramp")
+#: offramp.9 departs at 32.8 s, its centre reaches the corner (s = 495-502 m of its route) at
+#: 80-85 s and stands there from 88 s.
+END_S = 92.0
+
+
+def test_a_truck_standing_in_a_tight_corner_keeps_its_front_in_the_lane(tmp_path):
+    net = Net(RAMP.name, RAMP.source, RAMP.sumocfg, RAMP.files, END_S, ("offramp.9",))
+    cfg = copy_config(net, tmp_path / "ramp")
+    out = tmp_path / "out"
+    # in its own process: a run that ends with the simulation leaves libsumo unfit for another
+    proc = subprocess.run([sys.executable, "-m", "hgtp_sumo", "attach", str(cfg), "--ego", "offramp.9", "--out",
+                           str(out), "--set", "outputs.plot=false"], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    folder = Path(next(ln.split(": ", 1)[1] for ln in proc.stdout.splitlines() if ln.startswith("folder: ")))
+    trip = json.loads((folder / "metrics.json").read_text())["trip"]
+    log = load_episode(folder / "episode.npz")
+    ego = log.vehicle_ids.index("offramp.9")
+    s, speed = log.states[:, ego, 0], log.states[:, ego, 3]
+    assert 497.0 < s[-1] < 505.0, s[-1]  # it ends in the corner
+    assert (speed[-10:] < 0.1).all(), speed[-10:]  # standing
+    assert trip["sumo_offroad_steps"] == 0, trip
+    assert trip["reason"] == "stalled" and "before the simulation's end" in trip["detail"], trip
+    assert not trip.get("collision", False), trip
