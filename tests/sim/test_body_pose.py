@@ -62,3 +62,10 @@ def test_the_chord_is_the_tangent_on_a_straight_and_the_map_inverts_exactly():
         s2, d2, _ = line.frame1(fx - half * math.cos(phi), fy - half * math.sin(phi), s)
         psi2 = phi - chord_heading_rad(line, s2, d2, half)[2]
         assert abs(s2 - s) < 1e-6 and abs(d2 - d) < 1e-6 and abs(psi2 - psi) < 1e-6
+
+
+def test_on_a_gentle_curve_the_heading_is_the_tangents():
+    # the paper's curves (0.0036 1/m): exactly the tangent, as the scenario session measures it
+    line = _line(0.0036)
+    x, y, chi = chord_heading_rad(line, 50.0, 1.0, 6.0)
+    assert (x, y, chi) == line.xy1(50.0, 1.0)
