@@ -67,6 +67,44 @@ def _lane_index_grid(S, D, ds, count, C, W, clamp, out):
         out[i] = _lane_rule(D[i], C[node], W[node], count[node], clamp)
 
 
+@njit(cache=True)
+def _lane_slope_grid(S, D, ds, count, C, W, out):
+    """``out[i]`` = the slope ``dc/ds`` of the centre of the lane holding ``(S[i], D[i])`` (the lane
+    rule, clamped, at the node nearest ``S[i]``), by central differences over the neighbouring
+    nodes; a neighbour counts only where a lane's centre lies within half that lane's width of
+    this one's (the same lane; 0 where neither does). ``S``, ``D``, ``out`` (m,), ``count`` (n,),
+    ``C``, ``W`` (n, K)."""
+    n = count.shape[0]
+    for i in range(S.shape[0]):
+        out[i] = 0.0
+        s = S[i]
+        if s != s or n < 2:
+            continue
+        node = min(max(int(math.floor(s / ds + 0.5)), 0), n - 1)
+        j = _lane_rule(D[i], C[node], W[node], count[node], True)
+        if j < 0:
+            continue
+        c = C[node, j]
+        half = 0.5 * W[node, j]
+        lo_c, hi_c = c, c
+        lo_n, hi_n = node, node
+        for nb in (node - 1, node + 1):
+            if nb < 0 or nb >= n:
+                continue
+            best = -1
+            for q in range(count[nb]):
+                if abs(C[nb, q] - c) < half and (best < 0 or abs(C[nb, q] - c) < abs(C[nb, best] - c)):
+                    best = q
+            if best < 0:
+                continue
+            if nb < node:
+                lo_c, lo_n = C[nb, best], nb
+            else:
+                hi_c, hi_n = C[nb, best], nb
+        if hi_n > lo_n:
+            out[i] = (hi_c - lo_c) / ((hi_n - lo_n) * ds)
+
+
 @dataclass(frozen=True, eq=False)
 class LaneGrid:
     """The lanes as functions of ``s`` as plain arrays (what an episode log keeps, so metrics use
@@ -101,6 +139,17 @@ class LaneGrid:
         out = np.empty(s.size, dtype=np.int64)
         _lane_index_grid(np.ascontiguousarray(s).ravel(), np.ascontiguousarray(d).ravel(), float(self.ds_m),
                          self.count, self.centers_m, self.widths_m, bool(clamp), out)
+        return out.reshape(s.shape)
+
+    def lane_slope(self, s_m, d_m) -> np.ndarray:
+        """Slope ``dc/ds`` [m/m] of the centre of the lane holding each point ``(s_m, d_m)``
+        (:func:`_lane_slope_grid`; broadcast, any shape): where lanes run askew to the reference
+        line (a frame that passes from one lane's centre to another's), ``atan`` of it is the
+        lane's heading in the frame. 0 on a one-node grid."""
+        s, d = np.broadcast_arrays(np.asarray(s_m, dtype=np.float64), np.asarray(d_m, dtype=np.float64))
+        out = np.empty(s.size, dtype=np.float64)
+        _lane_slope_grid(np.ascontiguousarray(s).ravel(), np.ascontiguousarray(d).ravel(), float(self.ds_m),
+                         self.count, self.centers_m, self.widths_m, out)
         return out.reshape(s.shape)
 
     def edges(self, s_m) -> tuple[np.ndarray, np.ndarray]:

@@ -450,6 +450,10 @@ class SafetyEnvelope:
         self._zero_band = np.zeros((8, 3))
         self.lane_ends = LaneEnds(road)
         self._lane_ends_any = self.lane_ends.any
+        #: the lanes along ``s`` where they may run askew to the reference line (None: one
+        #: cross-section everywhere, every lane parallel to it)
+        grid = road.lane_grid
+        self._askew = grid if grid.n_nodes > 1 else None
 
     def __getstate__(self) -> dict:
         state = {k: getattr(self, k) for k in self.__dict__ if k != "_flat"}
@@ -542,6 +546,11 @@ class SafetyEnvelope:
                     got = by_id[id(cf)] = (cf, row)
                 cfs.append(got[1])
         n = len(ids)
+        if self._askew is not None and n:
+            # headings relative to each car's own lane: where the frame passes askew across
+            # parallel lanes (from one lane's centre to another's), a car keeping its lane would
+            # otherwise seem to move sideways at v sin(slope), toward or away from the ego
+            out[:n, 2] -= np.arctan(self._askew.lane_slope(out[:n, 0], out[:n, 1]))
         views = self._views
         while len(views) <= n:
             views.append(out[:len(views)])

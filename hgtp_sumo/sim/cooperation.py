@@ -18,9 +18,14 @@ rest, has no lateral reach within its horizon), SUMO drives the ego with its def
 (its safe speeds) and lane-change mode, LC2013 and a passenger car's limits
 (``SUMO_DRIVER_LIMITS``; a vehicle of the user's own simulation keeps its vType's,
 ``sumo_limits=None``). The planner and its safety envelope keep running on every step; an
-envelope command with an emergency stage (``brake_emergency``) bound by another car ends the
-handover and is sent (the end of the ego's own lane is SUMO's driver's to handle, as for SUMO's
-own ego). Once the ego is in a lane that continues and its lane change is complete (centred, or
+envelope command with an emergency stage (``brake_emergency``) bound by another car in the lane
+SUMO holds the ego in (that lane, or SUMO's leader of the ego along its route) ends the handover
+and is sent, and no handover starts on such a step. A car in the lane beside it is not one: the
+envelope checks the planner's command, whose lateral move SUMO does not make, and RSS's lateral
+rule brakes a slow ego for every car that passes close beside it, which braking cannot help;
+SUMO's lane changer, which moves the ego into that lane only through a gap it accepts, is the
+judge there, as for SUMO's own ego (and the end of the ego's own lane is SUMO's driver's to
+handle). Once the ego is in a lane that continues and its lane change is complete (centred, or
 its lateral offset no longer moving: ``ALIGNED_M``, ``SETTLED_M``), the planner takes the ego
 back (speed and lane-change modes 0, its own limits). Where no such lane change is wanted -- or
 no SUMO-driven car is around, as in the two-car scenarios -- nothing here acts.
@@ -50,6 +55,9 @@ EMERGENCY_STAGE = "brake_emergency"
 REFUSED_KINDS = ("yield_lane_change", "abort_lane_change")
 #: below this speed [m/s] the ego stands (``when_blocked``: the ego is handed over)
 STANDING_MPS = 1.0
+#: how far ahead along its route SUMO's leader of the ego is looked for [m] (an emergency brake
+#: bound by it takes the ego back)
+LEADER_LOOKAHEAD_M = 100.0
 
 
 @dataclass(frozen=True)
@@ -115,7 +123,7 @@ class MergeHandover:
         if not self.active:
             # from the first step in such a lane: SUMO's driver handed an ego late (fast, near the
             # lane's end, between lanes) stops at the end and waits there
-            if offset != 0 and not self.emergency(cmd):
+            if offset != 0 and not self._own_lane_emergency(cmd):
                 if self._dense(lane_id, offset):
                     self._hand_over(time_s, f"lane '{lane_id}' ends in {ahead_m:.0f} m (offset {offset:+d}); the target lane is dense")
                 elif self._when_blocked and self.refused(cmd):
@@ -125,7 +133,7 @@ class MergeHandover:
                     self._hand_over(time_s, f"lane '{lane_id}' ends in {ahead_m:.0f} m (offset {offset:+d}); the ego "
                                             f"stands in it")
         else:
-            if self.emergency(cmd):
+            if self._own_lane_emergency(cmd):
                 self._take_back(time_s, cmd.speed_mps, f"the safety envelope brakes for '{cmd.shield.vehicle_id}' (an emergency)")
             elif offset == 0 and self._settled(lane_id):
                 self._take_back(time_s, None, f"in lane '{lane_id}', which continues along the route")
@@ -141,6 +149,21 @@ class MergeHandover:
             return True
         last = self._last_lateral
         return last is not None and last[0] == lane_id and abs(lat - last[1]) <= SETTLED_M
+
+    def _own_lane_emergency(self, cmd) -> bool:
+        """Whether ``cmd``'s envelope intervention is an emergency brake (:meth:`emergency`) bound by
+        a car in the lane SUMO holds the ego in: on that lane, or SUMO's leader of the ego."""
+        if not self.emergency(cmd):
+            return False
+        other = cmd.shield.vehicle_id
+        v = self._v
+        try:
+            if v.getLaneID(other) == v.getLaneID(self.ego_id):
+                return True
+            leader = v.getLeader(self.ego_id, LEADER_LOOKAHEAD_M)  # libsumo: ('', -1.0) when none; TraCI: None
+        except Exception:  # the car left the simulation: nothing of the ego's lane binds
+            return False
+        return bool(leader) and leader[0] == other
 
     @staticmethod
     def refused(cmd) -> bool:
