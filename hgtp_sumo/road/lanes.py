@@ -70,10 +70,10 @@ def _lane_index_grid(S, D, ds, count, C, W, clamp, out):
 @njit(cache=True)
 def _lane_slope_grid(S, D, ds, count, C, W, out):
     """``out[i]`` = the slope ``dc/ds`` of the centre of the lane holding ``(S[i], D[i])`` (the lane
-    rule, clamped, at the node nearest ``S[i]``), by central differences over the neighbouring
-    nodes; a neighbour counts only where a lane's centre lies within half that lane's width of
-    this one's (the same lane; 0 where neither does). ``S``, ``D``, ``out`` (m,), ``count`` (n,),
-    ``C``, ``W`` (n, K)."""
+    rule at the node nearest ``S[i]``), by central differences over the neighbouring nodes; a
+    neighbour counts only where a lane's centre lies within half that lane's width of this one's
+    (the same lane; 0 where neither does); 0 off the paved road (a point on none of these lanes
+    has none of their headings). ``S``, ``D``, ``out`` (m,), ``count`` (n,), ``C``, ``W`` (n, K)."""
     n = count.shape[0]
     for i in range(S.shape[0]):
         out[i] = 0.0
@@ -81,7 +81,7 @@ def _lane_slope_grid(S, D, ds, count, C, W, out):
         if s != s or n < 2:
             continue
         node = min(max(int(math.floor(s / ds + 0.5)), 0), n - 1)
-        j = _lane_rule(D[i], C[node], W[node], count[node], True)
+        j = _lane_rule(D[i], C[node], W[node], count[node], False)
         if j < 0:
             continue
         c = C[node, j]
@@ -145,7 +145,7 @@ class LaneGrid:
         """Slope ``dc/ds`` [m/m] of the centre of the lane holding each point ``(s_m, d_m)``
         (:func:`_lane_slope_grid`; broadcast, any shape): where lanes run askew to the reference
         line (a frame that passes from one lane's centre to another's), ``atan`` of it is the
-        lane's heading in the frame. 0 on a one-node grid."""
+        lane's heading in the frame. 0 on a one-node grid and off the paved road."""
         s, d = np.broadcast_arrays(np.asarray(s_m, dtype=np.float64), np.asarray(d_m, dtype=np.float64))
         out = np.empty(s.size, dtype=np.float64)
         _lane_slope_grid(np.ascontiguousarray(s).ravel(), np.ascontiguousarray(d).ravel(), float(self.ds_m),
