@@ -55,6 +55,14 @@ three steps of Intel's ad-rss-lib (docs/design.md, 'Safety envelope'):
      dead end). Not a safety criterion (the RSS check above is): a lane change that passes RSS but
      fails it is *yielded* (``yield_lane_change``), with the same response as an abort.
 
+   The other cars' headings are taken relative to their own lane (the lane holding each car's
+   centre, whose heading in the frame is ``atan(dc/ds)``,
+   :meth:`~hgtp_sumo.road.lanes.LaneGrid.lane_slope`): where the frame passes askew across
+   parallel lanes -- along an acceleration lane, from its centre to the centre of the lane the
+   route continues in -- a car keeping its lane would otherwise seem to move sideways at
+   ``v sin(slope)``, and RSS's lateral rule would brake the ego for every car passing in the lane
+   beside it. A car off the route's lanes keeps its heading.
+
 3. **Response** (least intrusive first): a lane change (a car *newly* shared) may go on only when
    every newly shared car passes at the commanded acceleration (and the courtesy criterion);
    otherwise it is *aborted* (``yield_lane_change`` when only courtesy failed): the
