@@ -55,6 +55,14 @@ three steps of Intel's ad-rss-lib (docs/design.md, 'Safety envelope'):
      dead end). Not a safety criterion (the RSS check above is): a lane change that passes RSS but
      fails it is *yielded* (``yield_lane_change``), with the same response as an abort.
 
+   The other cars' headings are taken relative to their own lane (the lane holding each car's
+   centre, whose heading in the frame is ``atan(dc/ds)``,
+   :meth:`~hgtp_sumo.road.lanes.LaneGrid.lane_slope`): where the frame passes askew across
+   parallel lanes -- along an acceleration lane, from its centre to the centre of the lane the
+   route continues in -- a car keeping its lane would otherwise seem to move sideways at
+   ``v sin(slope)``, and RSS's lateral rule would brake the ego for every car passing in the lane
+   beside it. A car off the route's lanes keeps its heading.
+
 3. **Response** (least intrusive first): a lane change (a car *newly* shared) may go on only when
    every newly shared car passes at the commanded acceleration (and the courtesy criterion);
    otherwise it is *aborted* (``yield_lane_change`` when only courtesy failed): the
@@ -450,6 +458,10 @@ class SafetyEnvelope:
         self._zero_band = np.zeros((8, 3))
         self.lane_ends = LaneEnds(road)
         self._lane_ends_any = self.lane_ends.any
+        #: the lanes along ``s`` where they may run askew to the reference line (None: one
+        #: cross-section everywhere, every lane parallel to it)
+        grid = road.lane_grid
+        self._askew = grid if grid.n_nodes > 1 else None
 
     def __getstate__(self) -> dict:
         state = {k: getattr(self, k) for k in self.__dict__ if k != "_flat"}
@@ -542,6 +554,11 @@ class SafetyEnvelope:
                     got = by_id[id(cf)] = (cf, row)
                 cfs.append(got[1])
         n = len(ids)
+        if self._askew is not None and n:
+            # headings relative to each car's own lane: where the frame passes askew across
+            # parallel lanes (from one lane's centre to another's), a car keeping its lane would
+            # otherwise seem to move sideways at v sin(slope), toward or away from the ego
+            out[:n, 2] -= np.arctan(self._askew.lane_slope(out[:n, 0], out[:n, 1]))
         views = self._views
         while len(views) <= n:
             views.append(out[:len(views)])
