@@ -9,31 +9,20 @@ relative to the road moves by less than 0.2 rad per SUMO step and it stays on SU
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 
-from hgtp_sumo.bench.realworld import CORPUS, Net, copy_config
 from hgtp_sumo.road import load_road
 from hgtp_sumo.runner.run_folder import load_episode
+from ramp_takeover import attach_on_ramp
 
-RAMP = next(net for net in CORPUS if net.name == "ramp")
 ENTRY = "gneE15 gneE17 gneE18 gneE13 gneE14 gneE7 gneE8 gneE11".split()  # onramp.12's route
 #: onramp.12 departs at 36 s; the corner (s = 386-398 m of its route) is passed 30-31 s later.
 END_S = 67.0
 
 
 def test_an_entry_follows_a_sharp_corner_where_its_acceleration_lane_begins(tmp_path):
-    net = Net(RAMP.name, RAMP.source, RAMP.sumocfg, RAMP.files, END_S, ("onramp.12",))
-    cfg = copy_config(net, tmp_path / "ramp")
-    out = tmp_path / "out"
-    # in its own process: a run that ends with the simulation leaves libsumo unfit for another
-    proc = subprocess.run([sys.executable, "-m", "hgtp_sumo", "attach", str(cfg), "--ego", "onramp.12", "--out",
-                           str(out), "--set", "outputs.plot=false"], capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stderr
-    folder = Path(next(ln.split(": ", 1)[1] for ln in proc.stdout.splitlines() if ln.startswith("folder: ")))
+    folder = attach_on_ramp(tmp_path, "onramp.12", END_S)
     trip = json.loads((folder / "metrics.json").read_text())["trip"]
     log = load_episode(folder / "episode.npz")
     ego = log.vehicle_ids.index("onramp.12")
@@ -47,7 +36,7 @@ def test_an_entry_follows_a_sharp_corner_where_its_acceleration_lane_begins(tmp_
     assert trip["sumo_offroad_steps"] == 0, trip
     # the log holds where cars are: the motorway's cars, which the planner sees where they will
     # join the route while they are still on the road beside the ramp, enter it only on the route
-    road = load_road(cfg.parent / "ramp" / "ramp.net.xml", route=ENTRY)
+    road = load_road(tmp_path / "ramp" / "ramp" / "ramp.net.xml", route=ENTRY)
     join_s = road.edge_starts_m[ENTRY.index("gneE7")]
     others = [j for j, vid in enumerate(log.vehicle_ids) if vid != "onramp.12"]
     before = log.states[:, others, 0] < join_s - 1.0

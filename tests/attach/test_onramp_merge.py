@@ -12,27 +12,16 @@ just after its arrival)."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
-from pathlib import Path
 
-from hgtp_sumo.bench.realworld import CORPUS, Net, copy_config
 from hgtp_sumo.runner.run_folder import load_episode
+from ramp_takeover import attach_on_ramp
 
-RAMP = next(net for net in CORPUS if net.name == "ramp")
 #: onramp.5 departs at 15.6 s; SUMO's own driver arrives at 103.8 s.
 END_S = 112.0
 
 
 def test_an_entry_into_dense_traffic_merges_and_drives_its_trip_as_fast_as_sumos_driver(tmp_path):
-    net = Net(RAMP.name, RAMP.source, RAMP.sumocfg, RAMP.files, END_S, ("onramp.5",))
-    cfg = copy_config(net, tmp_path / "ramp")
-    # in its own process: a run that ends with the simulation leaves libsumo unfit for another
-    proc = subprocess.run([sys.executable, "-m", "hgtp_sumo", "attach", str(cfg), "--ego", "onramp.5", "--compare",
-                           "--out", str(tmp_path / "out"), "--set", "outputs.plot=false"],
-                          capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stderr
-    folder = Path(next(ln.split(": ", 1)[1] for ln in proc.stdout.splitlines() if ln.startswith("folder: ")))
+    folder = attach_on_ramp(tmp_path, "onramp.5", END_S, "--compare")
     trip = json.loads((folder / "metrics.json").read_text())["trip"]
     compare = json.loads((folder / "compare.json").read_text())
     assert trip["success"] and trip["reached_handback"], trip

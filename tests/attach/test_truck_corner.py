@@ -10,28 +10,17 @@ the trip ends with the simulation, before its handback point, as SUMO's own driv
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
-from pathlib import Path
 
-from hgtp_sumo.bench.realworld import CORPUS, Net, copy_config
 from hgtp_sumo.runner.run_folder import load_episode
+from ramp_takeover import attach_on_ramp
 
-RAMP = next(net for net in CORPUS if net.name == "ramp")
 #: offramp.9 departs at 32.8 s, its centre reaches the corner (s = 495-502 m of its route) at
 #: 80-85 s and stands there from 88 s.
 END_S = 92.0
 
 
 def test_a_truck_standing_in_a_tight_corner_keeps_its_front_in_the_lane(tmp_path):
-    net = Net(RAMP.name, RAMP.source, RAMP.sumocfg, RAMP.files, END_S, ("offramp.9",))
-    cfg = copy_config(net, tmp_path / "ramp")
-    out = tmp_path / "out"
-    # in its own process: a run that ends with the simulation leaves libsumo unfit for another
-    proc = subprocess.run([sys.executable, "-m", "hgtp_sumo", "attach", str(cfg), "--ego", "offramp.9", "--out",
-                           str(out), "--set", "outputs.plot=false"], capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stderr
-    folder = Path(next(ln.split(": ", 1)[1] for ln in proc.stdout.splitlines() if ln.startswith("folder: ")))
+    folder = attach_on_ramp(tmp_path, "offramp.9", END_S)
     trip = json.loads((folder / "metrics.json").read_text())["trip"]
     log = load_episode(folder / "episode.npz")
     ego = log.vehicle_ids.index("offramp.9")
