@@ -8,12 +8,18 @@ motorway car at 25 m/s, a few metres behind an ego that has just entered its acc
 :func:`feeder_lanes` maps each feeder lane (and the junction lanes of its connection) to the
 route lane it leads into; :meth:`FeederLane.state` places a car on it in the frame where it will
 be: as far before the start of that route lane, along its own lanes, as it is from there now, on
-that lane's centre, heading along it.
+that lane's centre, heading along it. Once on that route lane, a car still turning into it at the
+junction corner has its centre beside the frame's lanes there (before the lane starts in the
+frame, or outside its edges), where a projection misses it again; :func:`centre_on_lane` places it
+by its position along that lane: the same rule continued.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+
+import numpy as np
 
 from .continuation import via_chain
 
@@ -70,3 +76,19 @@ def feeder_lanes(net, edges: list, lane_arcs: dict) -> dict[str, FeederLane]:
                     rest -= float(v.getLength())
                     out.setdefault(v.getID(), FeederLane(target, s0, d0, rest, float(v.getLength())))
     return out
+
+
+def centre_on_lane(arc: tuple, lane_pos_m: float, length_m: float) -> tuple[float, float, float]:
+    """``(s, d, heading)`` in the frame [m, m, rad] of the centre of a car of ``length_m`` [m] whose
+    front is at ``lane_pos_m`` (SUMO's lane position) on a route lane with the frame arc ``arc``
+    (``(s, d, pos)`` arrays, :attr:`~hgtp_sumo.road.lanes.LaneTable.lane_arcs`): the arc's point at
+    the centre's lane position, heading along the lane there; a centre before the arc's first
+    point is as far before it in ``s`` as along the lane, at that point's ``d``, heading along the
+    frame (the rule of :meth:`FeederLane.centre_s_m` continued onto the lane it joins)."""
+    S, D, P = arc
+    pos = float(lane_pos_m) - 0.5 * float(length_m)
+    if pos <= P[0] or S.shape[0] < 2:
+        return float(S[0]) + pos - float(P[0]), float(D[0]), 0.0
+    i = min(int(np.searchsorted(P, pos)) - 1, S.shape[0] - 2)
+    heading = math.atan2(float(D[i + 1] - D[i]), max(float(S[i + 1] - S[i]), 1e-9))
+    return float(np.interp(pos, P, S)), float(np.interp(pos, P, D)), heading

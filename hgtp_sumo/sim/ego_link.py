@@ -16,7 +16,10 @@ one metre; cars on other roads around a junction are left out. A car on a lane t
 the route at a junction (``Road.feeder_lanes``: the motorway beside an on-ramp) is placed where
 it will join the route, as far along its own lanes before the lane it joins as it is from it now
 (:mod:`hgtp_sumo.road.feeders`): a car about to enter the ego's acceleration lane's motorway lane
-is seen behind it there, not only once it has crossed the junction. Frames as in the session: SUMO gives
+is seen behind it there, not only once it has crossed the junction; on the route lane it joins, while
+its centre still projects beside the road's lanes (turning into the lane at the junction corner), it
+is placed by its position along that lane (:func:`~hgtp_sumo.road.feeders.centre_on_lane`), not
+dropped until its projection reaches the lanes. Frames as in the session: SUMO gives
 the front bumper and navigational degrees; the road frame the centre and a heading relative to
 the road (:mod:`hgtp_sumo.sim.frames`); on a route's line the ego's heading is measured from the
 chord to its front's point of the lane, so that its front bumper, which SUMO maps onto a lane,
@@ -29,6 +32,7 @@ from __future__ import annotations
 import math
 
 from ..road import Road
+from ..road.feeders import centre_on_lane
 from ..types import Command, VehicleState
 from .body_pose import chord_heading_rad
 from .frames import wrap_angle
@@ -91,6 +95,10 @@ class EgoLink:
         #: the cars of the last observation placed where they will join the route (on a feeder
         #: lane, not yet on the route's frame): the driver sees them, a log of where cars are does not
         self.joining: frozenset[str] = frozenset()
+        #: the frame arcs of the route lanes the feeder lanes lead into, by SUMO lane id
+        feeders = road.feeder_lanes
+        arcs = road.lanes.lane_arcs if road.lanes is not None else {}
+        self._joined_arcs = {f.target_lane: arcs[f.target_lane] for f in feeders.values()} if feeders else {}
         #: the other cars' frame conversion and road test, all cars in one call (sim/nearby.py)
         self._fronts = FrontsToFrame(road, _OFFROAD_MARGIN_M)
         self._subscribed = False
@@ -220,14 +228,24 @@ class EgoLink:
         for vid, s_j, d_j in joining:
             length, width = dims[vid]
             out[vid] = VehicleState(s_j, d_j, 0.0, res[vid][_VAR_SPEED], length, width, self._cf.get(vid))
-        self.joining = frozenset(vid for vid, _, _ in joining)
         if not ids:
+            self.joining = frozenset(vid for vid, _, _ in joining)
             return out
         rows, codes = self._fronts(flat)
         cfs = self._cf
         pi = math.pi
+        joined = self._joined_arcs
         for vid, row, code in zip(ids, rows, codes):
             if code != ON_ROAD:
+                arc = joined.get(res[vid][_VAR_LANE_ID]) if joined else None
+                if arc is not None:  # on the lane a feeder leads into, still turning into it
+                    length, width = dims[vid]
+                    s_o, d_o, psi_o = centre_on_lane(arc, float(res[vid][_VAR_LANEPOSITION]), length)
+                    hints.pop(vid, None)
+                    if 0.0 <= s_o <= self.road.length_m:
+                        out[vid] = VehicleState(s_o, d_o, psi_o, res[vid][_VAR_SPEED], length, width, cfs.get(vid))
+                        joining.append((vid, s_o, d_o))
+                    continue
                 if code == OFF_EDGES:
                     hints.pop(vid, None)
                 elif code == NO_LANES:  # the road's edges there are undefined (LaneSet.edge_lo_m's error)
@@ -239,6 +257,7 @@ class EgoLink:
             hints[vid] = s_o
             length, width = dims[vid]
             out[vid] = VehicleState(s_o, d_o, psi_o, res[vid][_VAR_SPEED], length, width, cfs.get(vid))
+        self.joining = frozenset(vid for vid, _, _ in joining)
         return out
 
     def _first_sight(self, vid: str) -> None:
