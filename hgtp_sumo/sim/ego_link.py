@@ -93,7 +93,8 @@ class EgoLink:
         self.apparent_decel_mps2 = float(self._v.getApparentDecel(ego_id))
         self._dims[ego_id] = (self.length_m, self.width_m)
         #: the cars of the last observation placed where they will join the route (on a feeder
-        #: lane, not yet on the route's frame): the driver sees them, a log of where cars are does not
+        #: lane, or turning into the lane it leads into: not yet on the route's frame): the driver
+        #: sees them, a log of where cars are does not
         self.joining: frozenset[str] = frozenset()
         #: the frame arcs of the route lanes the feeder lanes lead into, by SUMO lane id
         feeders = road.feeder_lanes
