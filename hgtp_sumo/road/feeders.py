@@ -6,7 +6,7 @@ such a *feeder lane* is beside the route's frame, not on it (the frame there hol
 lanes: the ramp), so a projection onto the frame misses it until it crosses the junction -- for a
 motorway car at 25 m/s, a few metres behind an ego that has just entered its acceleration lane.
 :func:`feeder_lanes` maps each feeder lane (and the junction lanes of its connection) to the
-route lane it leads into; :meth:`FeederLane.state` places a car on it in the frame where it will
+route lane it leads into; :meth:`FeederLane.centre_s_m` places a car on it in the frame where it will
 be: as far before the start of that route lane, along its own lanes, as it is from there now, on
 that lane's centre, heading along it. Once on that route lane, a car still turning into it at the
 junction corner has its centre beside the frame's lanes there (before the lane starts in the
