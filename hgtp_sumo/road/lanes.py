@@ -67,13 +67,23 @@ def _lane_index_grid(S, D, ds, count, C, W, clamp, out):
         out[i] = _lane_rule(D[i], C[node], W[node], count[node], clamp)
 
 
+#: Half the span [m] over which a lane's slope is measured (:func:`_lane_slope_grid`): the lane
+#: table's centres step by a few centimetres where its sections join, which a difference over the
+#: neighbouring nodes (1 m apart) reads as a slope of 0.01-0.03 -- a car keeping its lane at 27 m/s
+#: would seem to move sideways at up to 0.9 m/s -- while lanes that run askew to the frame (an
+#: acceleration lane's 110 m over which the frame passes from one lane's centre to the next's) keep
+#: their slope over 20 m.
+SLOPE_HALF_SPAN_M = 10.0
+
+
 @njit(cache=True)
-def _lane_slope_grid(S, D, ds, count, C, W, out):
+def _lane_slope_grid(S, D, ds, reach, count, C, W, out):
     """``out[i]`` = the slope ``dc/ds`` of the centre of the lane holding ``(S[i], D[i])`` (the lane
-    rule at the node nearest ``S[i]``), by central differences over the neighbouring nodes; a
-    neighbour counts only where a lane's centre lies within half that lane's width of this one's
-    (the same lane; 0 where neither does); 0 off the paved road (a point on none of these lanes
-    has none of their headings). ``S``, ``D``, ``out`` (m,), ``count`` (n,), ``C``, ``W`` (n, K)."""
+    rule at the node nearest ``S[i]``): the change of that lane's centre over up to ``reach`` nodes
+    each way, following the lane node by node (a neighbour's lane counts where its centre lies
+    within half the lane's width of the last one's; the walk stops where none does); 0 where it
+    reaches no node either way, and off the paved road (a point on none of these lanes has none of
+    their headings). ``S``, ``D``, ``out`` (m,), ``count`` (n,), ``C``, ``W`` (n, K)."""
     n = count.shape[0]
     for i in range(S.shape[0]):
         out[i] = 0.0
@@ -84,25 +94,29 @@ def _lane_slope_grid(S, D, ds, count, C, W, out):
         j = _lane_rule(D[i], C[node], W[node], count[node], False)
         if j < 0:
             continue
-        c = C[node, j]
         half = 0.5 * W[node, j]
-        lo_c, hi_c = c, c
-        lo_n, hi_n = node, node
-        for nb in (node - 1, node + 1):
-            if nb < 0 or nb >= n:
-                continue
-            best = -1
-            for q in range(count[nb]):
-                if abs(C[nb, q] - c) < half and (best < 0 or abs(C[nb, q] - c) < abs(C[nb, best] - c)):
-                    best = q
-            if best < 0:
-                continue
-            if nb < node:
-                lo_c, lo_n = C[nb, best], nb
+        ends_c = (C[node, j], C[node, j])
+        ends_n = (node, node)
+        for side in range(2):
+            step = -1 if side == 0 else 1
+            c, at = C[node, j], node
+            for _k in range(reach):
+                nb = at + step
+                if nb < 0 or nb >= n:
+                    break
+                best = -1
+                for q in range(count[nb]):
+                    if abs(C[nb, q] - c) < half and (best < 0 or abs(C[nb, q] - c) < abs(C[nb, best] - c)):
+                        best = q
+                if best < 0:
+                    break
+                c, at = C[nb, best], nb
+            if side == 0:
+                ends_c, ends_n = (c, ends_c[1]), (at, ends_n[1])
             else:
-                hi_c, hi_n = C[nb, best], nb
-        if hi_n > lo_n:
-            out[i] = (hi_c - lo_c) / ((hi_n - lo_n) * ds)
+                ends_c, ends_n = (ends_c[0], c), (ends_n[0], at)
+        if ends_n[1] > ends_n[0]:
+            out[i] = (ends_c[1] - ends_c[0]) / ((ends_n[1] - ends_n[0]) * ds)
 
 
 @dataclass(frozen=True, eq=False)
@@ -143,12 +157,14 @@ class LaneGrid:
 
     def lane_slope(self, s_m, d_m) -> np.ndarray:
         """Slope ``dc/ds`` [m/m] of the centre of the lane holding each point ``(s_m, d_m)``
-        (:func:`_lane_slope_grid`; broadcast, any shape): where lanes run askew to the reference
+        over :data:`SLOPE_HALF_SPAN_M` each way (:func:`_lane_slope_grid`; broadcast, any shape):
+        where lanes run askew to the reference
         line (a frame that passes from one lane's centre to another's), ``atan`` of it is the
         lane's heading in the frame. 0 on a one-node grid and off the paved road."""
         s, d = np.broadcast_arrays(np.asarray(s_m, dtype=np.float64), np.asarray(d_m, dtype=np.float64))
         out = np.empty(s.size, dtype=np.float64)
-        _lane_slope_grid(np.ascontiguousarray(s).ravel(), np.ascontiguousarray(d).ravel(), float(self.ds_m),
+        reach = max(int(round(SLOPE_HALF_SPAN_M / self.ds_m)), 1)
+        _lane_slope_grid(np.ascontiguousarray(s).ravel(), np.ascontiguousarray(d).ravel(), float(self.ds_m), reach,
                          self.count, self.centers_m, self.widths_m, out)
         return out.reshape(s.shape)
 

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from hgtp_sumo.config.safety import SafetyConfig
-from hgtp_sumo.road.lanes import LaneGrid
+from hgtp_sumo.road.lanes import SLOPE_HALF_SPAN_M, LaneGrid
 from hgtp_sumo.safety.envelope import SafetyEnvelope
 from hgtp_sumo.takeover.controller import road_for_route
 from hgtp_sumo.types import Command, Observation, Plan, VehicleState
@@ -42,8 +42,8 @@ def test_lane_slope_of_a_hand_built_grid():
     Wd = np.where(np.isnan(C), np.nan, 3.2)
     g = LaneGrid(1.0, count, C, Wd)
     got = g.lane_slope([1.0, 3.0, 1.0, 2.0, 3.0, 0.0, 4.0, 2.0], [-0.05, 3.05, 3.15, 6.4, 6.4, 0.0, 3.0, -9.0])
-    # central differences inside, one-sided at the grid's ends; the new lane's first node has
-    # no same lane behind it; off the paved road 0
+    # the lane followed over the whole span each way (this grid is shorter), one-sided at the
+    # grid's ends; the new lane has no same lane behind its first node; off the paved road 0
     np.testing.assert_allclose(got, [-0.05, -0.05, -0.05, 0.0, 0.0, -0.05, -0.05, 0.0], atol=1e-12)
     assert (LaneGrid.single([0.0, 3.7], [3.7, 3.7]).lane_slope([10.0, 50.0], [0.0, 3.7]) == 0.0).all()
 
@@ -54,8 +54,9 @@ def test_the_parallel_lanes_of_the_acceleration_lane_edge_share_one_slope(road):
         lanes = road.lanes_at(s)
         assert lanes.lane_ids[:2] == ("gneE7_0", "gneE7_1")
         c0, c1 = lanes.centers_m[0], lanes.centers_m[1]
-        # the centre's own change over +-1 m of the frame (hand computed from the lane table)
-        want = (road.lanes_at(s + 1.0).centers_m[0] - road.lanes_at(s - 1.0).centers_m[0]) / 2.0
+        # the centre's own change over the slope's span of the frame (hand computed from the lane table)
+        h = SLOPE_HALF_SPAN_M
+        want = (road.lanes_at(s + h).centers_m[0] - road.lanes_at(s - h).centers_m[0]) / (2.0 * h)
         got = g.lane_slope([s, s], [c0, c1])
         assert got[0] == pytest.approx(want, abs=1e-9)
         assert got[1] == pytest.approx(got[0], abs=2e-3)  # parallel lanes
@@ -87,3 +88,16 @@ def test_a_car_passing_in_the_lane_beside_an_askew_frame_is_no_cut_in(road):
     other = VehicleState(s + 0.5, float(lanes.centers_m[1]) - 0.6, psi_lane - 0.08, 26.0, L, W)
     dec = env.decide(Observation(0.0, 0, DT, "ego", {"ego": ego, "other": other}), "ego", _keep_lane(ego))
     assert dec.info is not None and dec.info.vehicle_id == "other", dec.info
+
+
+def test_a_step_in_the_lane_table_where_its_sections_join_is_no_slope():
+    # parallel lanes along the frame whose centres step by 5 cm at node 20 (a section join):
+    # over the neighbouring nodes that read as a slope of 0.025 (0.7 m/s sideways at 27 m/s)
+    s = np.arange(41.0)
+    count = np.full(41, 2)
+    C = np.empty((41, 2))
+    C[:, 0] = np.where(s < 20, 0.0, 0.05)
+    C[:, 1] = C[:, 0] + 3.2
+    g = LaneGrid(1.0, count, C, np.full((41, 2), 3.2))
+    got = g.lane_slope([20.0, 20.0], [0.0, 3.2])
+    assert np.abs(got).max() <= 0.05 / (2.0 * SLOPE_HALF_SPAN_M) + 1e-12, got
