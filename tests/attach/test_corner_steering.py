@@ -8,23 +8,18 @@ relative to the road moves by less than 0.2 rad per SUMO step and it stays on SU
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 
 from hgtp_sumo.road import load_road
-from hgtp_sumo.runner.run_folder import load_episode
-from ramp_takeover import attach_on_ramp
+from ramp_takeover import ONRAMP_ROUTE, attach_on_ramp
 
-ENTRY = "gneE15 gneE17 gneE18 gneE13 gneE14 gneE7 gneE8 gneE11".split()  # onramp.12's route
 #: onramp.12 departs at 36 s; the corner (s = 386-398 m of its route) is passed 30-31 s later.
 END_S = 67.0
 
 
 def test_an_entry_follows_a_sharp_corner_where_its_acceleration_lane_begins(tmp_path):
-    folder = attach_on_ramp(tmp_path, "onramp.12", END_S)
-    trip = json.loads((folder / "metrics.json").read_text())["trip"]
-    log = load_episode(folder / "episode.npz")
+    run = attach_on_ramp(tmp_path, "onramp.12", END_S)
+    trip, log = run.trip, run.log
     ego = log.vehicle_ids.index("onramp.12")
     s, heading = log.states[:, ego, 0], log.states[:, ego, 2]
     assert s.max() > 396.0, s.max()  # the run covers the corner
@@ -36,8 +31,8 @@ def test_an_entry_follows_a_sharp_corner_where_its_acceleration_lane_begins(tmp_
     assert trip["sumo_offroad_steps"] == 0, trip
     # the log holds where cars are: the motorway's cars, which the planner sees where they will
     # join the route while they are still on the road beside the ramp, enter it only on the route
-    road = load_road(tmp_path / "ramp" / "ramp" / "ramp.net.xml", route=ENTRY)
-    join_s = road.edge_starts_m[ENTRY.index("gneE7")]
+    road = load_road(tmp_path / "ramp" / "ramp" / "ramp.net.xml", route=ONRAMP_ROUTE)
+    join_s = road.edge_starts_m[ONRAMP_ROUTE.index("gneE7")]
     others = [j for j, vid in enumerate(log.vehicle_ids) if vid != "onramp.12"]
     before = log.states[:, others, 0] < join_s - 1.0
     beside = np.abs(log.states[:, others, 1] - 3.17) < 0.5

@@ -9,14 +9,11 @@ change lanes into it (real libsumo; the configuration's end cut to just after th
 
 from __future__ import annotations
 
-import json
 import math
 
-from hgtp_sumo.bench.realworld import CORPUS, Net, copy_config
-from hgtp_sumo.runner.run_folder import load_episode
-from ramp_takeover import attach_on_ramp
+from hgtp_sumo.bench.realworld import Net, copy_config
+from ramp_takeover import RAMP, attach_on_ramp
 
-RAMP = next(net for net in CORPUS if net.name == "ramp")
 #: onramp.2 departs at 6.2 s; the truck crosses gneJ4 beside it at 38.2-38.8 s.
 END_S = 41.0
 TRUCK = "highway1.10"
@@ -51,10 +48,9 @@ def test_a_car_turning_into_the_lane_beside_the_ego_at_the_junction_stays_in_its
 
 
 def test_the_entry_does_not_change_lanes_into_the_car_crossing_the_junction(tmp_path):
-    folder = attach_on_ramp(tmp_path, "onramp.2", END_S)
-    trip = json.loads((folder / "metrics.json").read_text())["trip"]
+    run = attach_on_ramp(tmp_path, "onramp.2", END_S)
+    trip, log = run.trip, run.log
     assert not trip.get("collision", False) and "collision" not in trip["reason"], trip
     assert trip["sumo_offroad_steps"] == 0, trip
-    log = load_episode(folder / "episode.npz")
     assert not log.sumo_collisions, log.sumo_collisions
     assert log.time_s[-1] > 33.5  # past the moment the truck enters the lane beside the ego

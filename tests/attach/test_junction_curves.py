@@ -13,8 +13,9 @@ import sys
 from pathlib import Path
 
 from hgtp_sumo.runner.run_folder import load_episode
+from ramp_takeover import ONRAMP_ROUTE
 
-ENTRY = "gneE15 gneE17 gneE18 gneE13 gneE14 gneE7 gneE8 gneE11"
+ENTRY = " ".join(ONRAMP_ROUTE)
 
 
 def _ramp_cfg(folder: Path) -> Path:

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import json
 
-from hgtp_sumo.runner.run_folder import load_episode
 from ramp_takeover import attach_on_ramp
 
 #: onramp.5 departs at 15.6 s; SUMO's own driver arrives at 103.8 s.
@@ -21,14 +20,14 @@ END_S = 112.0
 
 
 def test_an_entry_into_dense_traffic_merges_and_drives_its_trip_as_fast_as_sumos_driver(tmp_path):
-    folder = attach_on_ramp(tmp_path, "onramp.5", END_S, "--compare")
-    trip = json.loads((folder / "metrics.json").read_text())["trip"]
+    run = attach_on_ramp(tmp_path, "onramp.5", END_S, "--compare")
+    folder, trip, log = run.folder, run.trip, run.log
     compare = json.loads((folder / "compare.json").read_text())
     assert trip["success"] and trip["reached_handback"], trip
     assert not trip.get("collision", False) and "collision" not in trip["reason"], trip
     ratio = compare["trip_time_ratio"]
     assert ratio <= 1.10, (ratio, trip)
-    events = load_episode(folder / "episode.npz").events
+    events = log.events
     merges = [e for e in events if e.kind.startswith("merge_")]
     # handed over once and taken back in the lane that continues, not by an emergency brake
     assert [e.kind for e in merges] == ["merge_handover", "merge_takeback"], merges

@@ -9,9 +9,6 @@ the trip ends with the simulation, before its handback point, as SUMO's own driv
 
 from __future__ import annotations
 
-import json
-
-from hgtp_sumo.runner.run_folder import load_episode
 from ramp_takeover import attach_on_ramp
 
 #: offramp.9 departs at 32.8 s, its centre reaches the corner (s = 495-502 m of its route) at
@@ -20,9 +17,8 @@ END_S = 92.0
 
 
 def test_a_truck_standing_in_a_tight_corner_keeps_its_front_in_the_lane(tmp_path):
-    folder = attach_on_ramp(tmp_path, "offramp.9", END_S)
-    trip = json.loads((folder / "metrics.json").read_text())["trip"]
-    log = load_episode(folder / "episode.npz")
+    run = attach_on_ramp(tmp_path, "offramp.9", END_S)
+    trip, log = run.trip, run.log
     ego = log.vehicle_ids.index("offramp.9")
     s, speed = log.states[:, ego, 0], log.states[:, ego, 3]
     assert 497.0 < s[-1] < 505.0, s[-1]  # it ends in the corner
